@@ -1,0 +1,70 @@
+"""`accmocap` command line: one module per subcommand in accmocap/commands/.
+
+Each command module has ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
+Errors a person can act on are raised as ``UserError`` (or ``DecodeError``) and printed as one
+line on stderr with exit status 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from accmocap import __version__
+
+# Order is the order `accmocap --help` lists them.
+COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range"]
+
+
+class UserError(Exception):
+    """Bad input or usage; str() is one line telling the person what to do."""
+
+
+def _load(name: str):
+    try:
+        return importlib.import_module(f"accmocap.commands.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name == f"accmocap.commands.{name}":
+            return None
+        raise
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="accmocap",
+        description="Low-cost accelerometer motion capture over a sound card.",
+    )
+    parser.add_argument("--version", action="version", version=f"accmocap {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        module = _load(name)
+        if module is None:
+            continue
+        p = sub.add_parser(name.replace("_", "-"), help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from accmocap.decode.errors import DecodeError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except (UserError, DecodeError) as exc:
+        print(f"accmocap {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"accmocap {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

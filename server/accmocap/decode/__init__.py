@@ -1,0 +1,14 @@
+"""Batch demultiplexer (DESIGN.md sections 1-2): stereo WAV in, one frame per cycle out.
+
+The public surface the CLI, the server and the benchmarks use:
+
+- ``decode_file(path, progress=None, ranges=None) -> DecodeResult``
+- ``decode_array(audio, sample_rate_hz, ...) -> DecodeResult``
+- ``DecodeResult``: ``t_s`` (n,), ``values`` (n, 15), ``flags`` (n,), ``report`` (dict)
+- ``DecodeError``: a message a person can act on; never a traceback.
+"""
+
+from accmocap.decode.errors import DecodeError
+from accmocap.decode.result import DecodeResult
+
+__all__ = ["DecodeError", "DecodeResult"]
