@@ -13,13 +13,10 @@ import sys
 from collections.abc import Sequence
 
 from accmocap import __version__
+from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
 COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range"]
-
-
-class UserError(Exception):
-    """Bad input or usage; str() is one line telling the person what to do."""
 
 
 def _load(name: str):
