@@ -39,6 +39,9 @@ class SignalContract:
     sensor_volts_per_g: float  # V/g
     frame_columns: tuple[str, ...]
     flags: dict[str, int]
+    supply_volts: float  # V
+    zero_g_volts: float  # V, a sensor axis at 0 g
+    reference_volts: float  # V, slot 15; below zero_g_volts by design
 
     @property
     def data_slots(self) -> int:
@@ -66,6 +69,9 @@ def load_contract(path: Path | None = None) -> SignalContract:
         sensor_volts_per_g=float(raw["sensor_volts_per_g"]),
         frame_columns=tuple(raw["frame_columns"]),
         flags={k: int(v) for k, v in raw["flags"].items() if not k.startswith("$")},
+        supply_volts=float(raw["board"]["supply_volts"]),
+        zero_g_volts=float(raw["board"]["zero_g_volts"]),
+        reference_volts=float(raw["board"]["reference_volts"]),
     )
 
 
