@@ -1,0 +1,172 @@
+"""Runs every cross-language test vector in shared/vectors against the Python implementation.
+
+The TypeScript twin is web/src/vectors.test.ts; both hold their side to the same files
+(DESIGN.md section 3). The format is in shared/vectors/README.md.
+
+To add a kind: write its adapter (input dict, vectors folder) -> output dict, and add one line
+to KINDS. A vector whose kind is not in KINDS is skipped, with the kind named in the reason.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import soundfile as sf
+from accmocap.mocap.inclination import inclination_deg
+
+VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
+SCHEMA_PATH = VECTORS_DIR / "vector.schema.json"
+VECTOR_FILES = sorted(p for p in VECTORS_DIR.rglob("*.json") if p != SCHEMA_PATH)
+
+Adapter = Callable[[dict[str, Any], Path], dict[str, Any]]
+
+
+def _wav_read(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
+    data, rate = sf.read(vectors_dir / inp["file"], dtype="float64", always_2d=True)
+    return {
+        "sample_rate_hz": rate,
+        "channels": data.shape[1],
+        "frames": data.shape[0],
+        "data": data.T,
+    }
+
+
+# kind -> adapter. One line per kind.
+KINDS: dict[str, Adapter] = {
+    "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
+    "wav.read": _wav_read,
+}
+
+
+# --- schema check: the subset of JSON Schema that vector.schema.json uses --------------------
+
+_JSON_TYPES: dict[str, Callable[[Any], bool]] = {
+    "object": lambda v: isinstance(v, dict),
+    "string": lambda v: isinstance(v, str),
+    "number": lambda v: isinstance(v, int | float) and not isinstance(v, bool),
+}
+_KEYWORDS = {"$schema", "$id", "$comment", "title", "description", "type", "required"}
+_KEYWORDS |= {"additionalProperties", "properties", "pattern", "minLength", "minimum"}
+_KEYWORDS |= {"minProperties"}
+
+
+def schema_errors(value: Any, schema: dict[str, Any], where: str = "$") -> list[str]:
+    """Errors of `value` against `schema`; raises on a keyword this checker does not know, so a
+    schema change cannot be silently ignored."""
+    unknown = set(schema) - _KEYWORDS
+    if unknown:
+        raise AssertionError(f"vector.schema.json uses {sorted(unknown)}: teach schema_errors them")
+    if "type" in schema and not _JSON_TYPES[schema["type"]](value):
+        return [f"{where}: should be {schema['type']}, is {type(value).__name__}"]
+    errors: list[str] = []
+    if isinstance(value, dict):
+        errors += [f"{where}: missing {k!r}" for k in schema.get("required", []) if k not in value]
+        properties = schema.get("properties", {})
+        for key, item in value.items():
+            if key in properties:
+                errors += schema_errors(item, properties[key], f"{where}.{key}")
+            elif schema.get("additionalProperties", True) is False:
+                errors.append(f"{where}: unexpected key {key!r}")
+        if len(value) < schema.get("minProperties", 0):
+            errors.append(f"{where}: needs at least {schema['minProperties']} keys")
+    if isinstance(value, str):
+        if "pattern" in schema and not re.search(schema["pattern"], value):
+            errors.append(f"{where}: {value!r} does not match {schema['pattern']}")
+        if len(value) < schema.get("minLength", 0):
+            errors.append(f"{where}: shorter than {schema['minLength']}")
+    if _JSON_TYPES["number"](value) and value < schema.get("minimum", -math.inf):
+        errors.append(f"{where}: {value} is below {schema['minimum']}")
+    return errors
+
+
+# --- comparison: README "Comparing" ----------------------------------------------------------
+
+
+def assert_matches(actual: Any, expected: Any, tol: dict[str, float], where: str = "") -> None:
+    """Raises AssertionError, naming the first place where `actual` differs from `expected`."""
+    abs_tol, rel_tol = tol["abs"], tol.get("rel", 0.0)
+    if isinstance(expected, dict):
+        for key, item in expected.items():
+            assert key in actual, f"{where}.{key}: missing from the output"
+            assert_matches(actual[key], item, tol, f"{where}.{key}")
+    elif isinstance(expected, list) and all(e is None or _is_number(e) for e in expected):
+        want = np.array([math.nan if e is None else e for e in expected], dtype=np.float64)
+        got = np.asarray(actual, dtype=np.float64).reshape(-1)
+        assert got.shape == want.shape, f"{where}: {got.size} values, expected {want.size}"
+        ok = np.where(
+            np.isnan(want), np.isnan(got), np.abs(got - want) <= abs_tol + rel_tol * np.abs(want)
+        )
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            i = int(bad[0])
+            raise AssertionError(
+                f"{where}[{i}]: got {float(got[i])!r}, expected {float(want[i])!r} (abs {abs_tol}, rel {rel_tol});"
+                f" {bad.size} of {want.size} values differ"
+            )
+    elif isinstance(expected, list):
+        assert len(actual) == len(expected), (
+            f"{where}: length {len(actual)}, expected {len(expected)}"
+        )
+        for i, (a, e) in enumerate(zip(actual, expected, strict=True)):
+            assert_matches(a, e, tol, f"{where}[{i}]")
+    elif expected is None or _is_number(expected):
+        assert_matches([actual], [expected], tol, where)
+    else:
+        assert actual == expected, f"{where}: got {actual!r}, expected {expected!r}"
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+# --- the tests -------------------------------------------------------------------------------
+
+
+def test_shared_vectors_exist() -> None:
+    assert VECTOR_FILES, f"no test vectors in {VECTORS_DIR}: the cross-language check ran nothing"
+
+
+@pytest.mark.parametrize(
+    "path", VECTOR_FILES, ids=[str(p.relative_to(VECTORS_DIR)) for p in VECTOR_FILES]
+)
+def test_vector(path: Path) -> None:
+    vector = json.loads(path.read_text())
+    errors = schema_errors(vector, json.loads(SCHEMA_PATH.read_text()))
+    assert not errors, f"{path.name} breaks vector.schema.json: " + "; ".join(errors)
+    assert path.relative_to(VECTORS_DIR).as_posix() == f"{vector['kind']}/{vector['name']}.json", (
+        "a vector lives at <kind>/<name>.json"
+    )
+    adapter = KINDS.get(vector["kind"])
+    if adapter is None:
+        pytest.skip(f"kind {vector['kind']!r} has no Python implementation in KINDS")
+    actual = adapter(vector["input"], VECTORS_DIR)
+    assert_matches(actual, vector["expected"], vector["tolerance"], vector["name"])
+
+
+def test_comparison_catches_a_wrong_value() -> None:
+    # The runner must fail on disagreement, not only pass on agreement.
+    tol = {"abs": 1e-9}
+    assert_matches({"x": [1.0, math.nan]}, {"x": [1.0 + 1e-10, None]}, tol)
+    with pytest.raises(AssertionError, match=r"\.x\[1\]: got 2\.0"):
+        assert_matches({"x": [1.0, 2.0]}, {"x": [1.0, 2.1]}, tol)
+    with pytest.raises(AssertionError, match="NaN|nan"):
+        assert_matches({"x": [0.0]}, {"x": [None]}, tol)
+    with pytest.raises(AssertionError, match="missing"):
+        assert_matches({}, {"x": 1}, tol)
+
+
+def test_schema_check_catches_a_bad_vector() -> None:
+    schema = json.loads(SCHEMA_PATH.read_text())
+    bad = {"kind": "Inclination", "name": "x", "description": "", "input": {}, "expected": {}}
+    errors = " ".join(schema_errors(bad, schema))
+    assert "missing 'tolerance'" in errors
+    assert "does not match" in errors  # kind
+    assert "shorter than 1" in errors  # description
+    assert "at least 1 keys" in errors  # expected
