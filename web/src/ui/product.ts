@@ -1,0 +1,2 @@
+/** The product's name as people see it. */
+export const PRODUCT_NAME = 'accmocap';

@@ -1,0 +1,60 @@
+/**
+ * The TypeScript side of the cross-language test vectors (shared/vectors/README.md): kind ->
+ * adapter that runs our implementation on a vector's input and returns its output, to be
+ * compared with the vector's `expected`. The Python twin is KINDS in tests/python/test_vectors.py.
+ *
+ * To add a kind, add one line to VECTOR_KINDS (and, if the input needs unpacking, a small adapter
+ * above it). Vectors of a kind that is not here are reported as skipped by src/vectors.test.ts.
+ */
+import { readWav } from './dsp/wav';
+import { inclinationDegBatch } from './mocap/inclination';
+
+/** What an adapter may ask of the runner; keeps adapters free of node:fs. */
+export interface VectorContext {
+  /** The bytes of a file named relative to shared/vectors. */
+  readFile(relativePath: string): Uint8Array;
+}
+
+export type VectorInput = Readonly<Record<string, unknown>>;
+export type VectorAdapter = (input: VectorInput, context: VectorContext) => Record<string, unknown>;
+
+/** input[key] as a flat Float64Array of rows of `width` numbers ([[x, y, z], ...]). */
+export function numberRows(input: VectorInput, key: string, width: number): Float64Array {
+  const rows = input[key];
+  if (!Array.isArray(rows)) throw new Error(`vector input "${key}" is not a list of rows`);
+  const out = new Float64Array(rows.length * width);
+  rows.forEach((row: unknown, i) => {
+    if (!Array.isArray(row) || row.length !== width || !row.every((v) => typeof v === 'number')) {
+      throw new Error(`vector input "${key}"[${i}] is not ${width} numbers`);
+    }
+    out.set(row as number[], i * width);
+  });
+  return out;
+}
+
+function inputString(input: VectorInput, key: string): string {
+  const value = input[key];
+  if (typeof value !== 'string') throw new Error(`vector input "${key}" is not a string`);
+  return value;
+}
+
+const inclinationVector: VectorAdapter = (input) => {
+  const a = numberRows(input, 'a', 3);
+  return { inclination_deg: inclinationDegBatch(a, new Float64Array(a.length / 3)) };
+};
+
+const wavReadVector: VectorAdapter = (input, context) => {
+  const wav = readWav(context.readFile(inputString(input, 'file')));
+  return {
+    sample_rate_hz: wav.sampleRateHz,
+    channels: wav.channels,
+    frames: wav.frames,
+    data: wav.data,
+  };
+};
+
+/** kind -> adapter. One line per kind. */
+export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
+  'mocap.inclination_deg': inclinationVector,
+  'wav.read': wavReadVector,
+};
