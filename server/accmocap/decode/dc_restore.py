@@ -1,0 +1,194 @@
+"""DC restoration: identify the sound card's AC coupling from the sync channel and undo it.
+
+DESIGN.md section 1. The right channel is a known square wave that went through the same
+high-pass as the left channel, so its droop between edges tells the path's time constants. We fold
+many cycles of it on their edges, take the median, and fit the periodic steady-state response of a
+first- and of a second-order high-pass to a square wave (corner, Q, amplitude); the better fit is
+the coupling. The left channel is then filtered with its exact inverse (which integrates, so the
+caller re-anchors every cycle on the reference slot; see slots.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy import optimize, signal
+
+from accmocap.decode.sync import Cycles
+
+FOLD_POINTS = 512  # grid points per cycle of the folded sync profile
+# Part of each half cycle the fit uses: away from the edges, where the anti-aliasing filter
+# rings and the 555 jitters.
+FIT_FROM, FIT_TO = 0.15, 0.85
+# Below this corner the path counts as DC coupled: nothing to undo.
+DC_COUPLED_BELOW_HZ = 0.1
+# A second-order model must explain the droop this much better to be kept.
+SECOND_ORDER_GAIN = 0.8
+
+
+@dataclass(frozen=True)
+class Coupling:
+    order: int  # 0 DC coupled, 1 or 2 stages
+    corner_hz: float  # Hz, the high-pass corner (order 2: the natural frequency)
+    q: float  # quality factor of the second-order model (0.5 for two equal real poles)
+    sync_amplitude_fs: float  # half the sync swing before the coupling, full-scale units
+    fit_rms_fs: float  # rms residual of the fit on the folded sync, full-scale units
+
+    def to_dict(self) -> dict[str, float | int]:
+        return asdict(self)
+
+
+def analog_highpass(order: int, corner_hz: float, q: float) -> tuple[np.ndarray, np.ndarray]:
+    """(b, a) of the analog high-pass in s: s/(s+w) or s^2/(s^2 + (w/Q) s + w^2)."""
+    w = 2 * np.pi * corner_hz
+    if order == 1:
+        return np.array([1.0, 0.0]), np.array([1.0, w])
+    if order == 2:
+        return np.array([1.0, 0.0, 0.0]), np.array([1.0, w / q, w * w])
+    raise ValueError(f"coupling order must be 1 or 2, not {order}")
+
+
+def digital_highpass(coupling: Coupling, fs_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The coupling as a digital filter at the recording's rate (bilinear transform)."""
+    b, a = analog_highpass(coupling.order, coupling.corner_hz, coupling.q)
+    bz, az = signal.bilinear(b, a, fs=fs_hz)
+    return np.asarray(bz, float), np.asarray(az, float)
+
+
+def square_response(order: int, corner_hz: float, q: float, cycle_hz: float, points: int) -> np.ndarray:
+    """Periodic steady-state response of the high-pass to a square wave that is -1 in the first
+    half cycle and +1 in the second, on a grid of ``points`` per cycle (exact for the bilinear
+    filter on that grid: the spectrum of a periodic signal times the frequency response)."""
+    fs_grid = points * cycle_hz
+    sq = np.ones(points)
+    sq[: points // 2] = -1.0
+    spec = np.fft.rfft(sq)
+    k = np.arange(spec.size)
+    # bilinear transform: digital frequency k/points maps to analog 2 fs tan(pi k / points)
+    with np.errstate(over="ignore"):
+        omega = 2 * fs_grid * np.tan(np.minimum(np.pi * k / points, np.pi / 2 - 1e-9))
+    s = 1j * omega
+    w = 2 * np.pi * corner_hz
+    if order == 1:
+        h = s / (s + w)
+    else:
+        h = s * s / (s * s + s * w / q + w * w)
+    return np.fft.irfft(spec * h, n=points)
+
+
+def fold_sync(sync: np.ndarray, cycles: Cycles, points: int = FOLD_POINTS) -> np.ndarray:
+    """Median of the sync channel over many cycles, each half cycle resampled on its own edges."""
+    half = points // 2
+    u = np.arange(half) / half
+    t1 = cycles.fall[:, None] + (cycles.rise - cycles.fall)[:, None] * u[None, :]
+    t2 = cycles.rise[:, None] + (cycles.next_fall - cycles.rise)[:, None] * u[None, :]
+    t = np.concatenate([t1, t2], axis=1)
+    i0 = np.floor(t).astype(np.int64)
+    i0 = np.clip(i0, 0, sync.size - 2)
+    frac = t - i0
+    vals = sync[i0] * (1 - frac) + sync[i0 + 1] * frac
+    return np.median(vals, axis=0)
+
+
+def _fit_mask(points: int) -> np.ndarray:
+    half = points // 2
+    u = np.arange(half) / half
+    return (u >= FIT_FROM) & (u <= FIT_TO)
+
+
+def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
+    """Fit first- and second-order high-pass models to the folded sync profile."""
+    points = profile.size
+    half = points // 2
+    # The antisymmetric part: a linear time-invariant path keeps x(t + T/2) = -x(t) of a 50 %
+    # square wave; what is not antisymmetric (DC offsets, even harmonics) is not the coupling.
+    anti = 0.5 * (profile[:half] - profile[half:])
+    mask = _fit_mask(points)
+    p = anti[mask]
+
+    def project(order: int, corner_hz: float, q: float) -> tuple[float, np.ndarray]:
+        g = square_response(order, corner_hz, q, cycle_hz, points)[:half][mask]
+        amp = float(np.dot(g, p) / np.dot(g, g))
+        return amp, p - amp * g
+
+    def fit(order: int) -> tuple[float, float, float, float]:
+        corners = np.geomspace(0.05, 60.0, 40)
+        qs = [0.7071] if order == 1 else [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, 0.7071, 0.9, 1.2, 2.0]
+        best = None
+        for fc in corners:
+            for q in qs:
+                _, r = project(order, fc, q)
+                cost = float(np.dot(r, r))
+                if best is None or cost < best[0]:
+                    best = (cost, fc, q)
+        assert best is not None
+        _, fc0, q0 = best
+
+        if order == 1:
+            def res1(th: np.ndarray) -> np.ndarray:
+                return project(1, float(np.exp(th[0])), 0.7071)[1]
+
+            sol = optimize.least_squares(res1, [np.log(fc0)], bounds=([np.log(0.01)], [np.log(200)]))
+            fc, q = float(np.exp(sol.x[0])), 0.7071
+        else:
+            def res2(th: np.ndarray) -> np.ndarray:
+                return project(2, float(np.exp(th[0])), float(np.exp(th[1])))[1]
+
+            sol = optimize.least_squares(
+                res2,
+                [np.log(fc0), np.log(q0)],
+                bounds=([np.log(0.01), np.log(0.02)], [np.log(200), np.log(10)]),
+            )
+            fc, q = float(np.exp(sol.x[0])), float(np.exp(sol.x[1]))
+        amp, r = project(order, fc, q)
+        return fc, q, amp, float(np.sqrt(np.mean(r * r)))
+
+    fc1, _, amp1, rms1 = fit(1)
+    fc2, q2, amp2, rms2 = fit(2)
+    if rms2 < SECOND_ORDER_GAIN * rms1 and fc2 >= DC_COUPLED_BELOW_HZ:
+        return Coupling(2, fc2, q2, abs(amp2), rms2)
+    if fc1 < DC_COUPLED_BELOW_HZ:
+        return Coupling(0, 0.0, 0.7071, abs(amp1), rms1)
+    return Coupling(1, fc1, 0.7071, abs(amp1), rms1)
+
+
+class InverseCoupling:
+    """The exact inverse of the identified coupling, applied block by block.
+
+    H(z) = g (1 - z^-1)^n / A(z), so H^-1 = A(z)/g followed by n running sums. The running sums
+    are integrators: their constants (and, for n = 2, a slope) are arbitrary, which is why every
+    cycle is re-anchored on the reference slot afterwards.
+    """
+
+    def __init__(self, coupling: Coupling, fs_hz: float) -> None:
+        self.order = coupling.order
+        if self.order == 0:
+            return
+        b, a = digital_highpass(coupling, fs_hz)
+        gain = b[0]
+        self._fir = a / gain
+        self._hist = np.zeros(self._fir.size - 1)  # last input samples
+        self._sums = np.zeros(self.order)  # running sum states
+
+    def process(self, y: np.ndarray) -> np.ndarray:
+        """Restore one block; blocks must be consecutive."""
+        if self.order == 0:
+            return np.asarray(y, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        taps = self._fir.size
+        ext = np.concatenate([self._hist, y])
+        w = self._fir[0] * ext[taps - 1 :]
+        for j in range(1, taps):
+            w += self._fir[j] * ext[taps - 1 - j : ext.size - j]
+        if y.size >= taps - 1:
+            self._hist = y[y.size - (taps - 1) :].copy()
+        else:
+            self._hist = ext[ext.size - (taps - 1) :].copy()
+        x = w
+        for j in range(self.order):
+            x = np.cumsum(x)
+            x += self._sums[j]
+            if x.size:
+                self._sums[j] = x[-1]
+        return x

@@ -1,0 +1,106 @@
+"""Slot levels: the settled part of each slot averaged, then re-anchored on the reference slot.
+
+DESIGN.md section 1: the anti-aliasing filter rings at every slot transition, so only the middle
+of a slot is averaged; the inverse coupling integrates, so each cycle is re-anchored on the
+reference levels of its neighbours (a line for first order, a parabola through three for
+second).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from accmocap.signal import SIGNAL
+
+# The part of a slot that is averaged (fractions of the slot's length): the anti-aliasing
+# filter is linear phase, so its ringing is symmetric about each transition.
+SETTLE_FROM, SETTLE_TO = 0.22, 0.78
+
+
+def slot_windows(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Integer sample windows [start, end) of the settled part of each slot, (c, 16) each."""
+    start = bounds[:, :-1]
+    length = bounds[:, 1:] - start
+    a = np.ceil(start + SETTLE_FROM * length).astype(np.int64)
+    end = np.floor(start + SETTLE_TO * length).astype(np.int64) + 1
+    end = np.maximum(end, a + 1)
+    return a, end
+
+
+def slot_levels(x: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of ``x`` over each slot's settled window and the window's centre (samples).
+
+    ``bounds`` are (c, 17) slot boundaries in samples of ``x`` (see sync.slot_bounds).
+    """
+    if bounds.shape[0] == 0:
+        return np.zeros((0, SIGNAL.slots_per_cycle)), np.zeros((0, SIGNAL.slots_per_cycle))
+    a, end = slot_windows(bounds)
+    idx = np.empty(a.size * 2, dtype=np.int64)
+    idx[0::2] = a.ravel()
+    idx[1::2] = end.ravel()
+    padded = np.append(x, 0.0)  # a window may end exactly at the buffer's end
+    sums = np.add.reduceat(padded, idx)[0::2].reshape(a.shape)
+    counts = (end - a).astype(np.float64)
+    return sums / counts, 0.5 * (a + end - 1)
+
+
+def reanchor(
+    levels: np.ndarray, centers: np.ndarray, contiguous: np.ndarray, order: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Data slots minus the reference baseline, and which cycles had no neighbour to anchor on.
+
+    ``contiguous[i]`` says cycle i directly follows cycle i - 1. The baseline under cycle i's data
+    slots is the reference of cycle i - 1 and i (a line), and of i + 1 too (a parabola) for a
+    second-order coupling, whose inverse leaves a slope and a curvature; at a gap it falls back
+    to the neighbours there are.
+    """
+    n = levels.shape[0]
+    ref = SIGNAL.reference_slot
+    data = [k for k in range(SIGNAL.slots_per_cycle) if k != ref]
+    r = levels[:, ref]
+    tr = centers[:, ref]
+    t = centers[:, data]
+    if n == 0:
+        return np.zeros((0, len(data))), np.zeros(0, dtype=bool)
+    has_prev = np.zeros(n, dtype=bool)
+    has_prev[1:] = contiguous[1:]
+    has_next = np.zeros(n, dtype=bool)
+    has_next[:-1] = contiguous[1:]
+
+    def shift(a: np.ndarray, k: int) -> np.ndarray:
+        out = np.empty_like(a)
+        if k > 0:
+            out[k:] = a[:-k]
+            out[:k] = a[:k]
+        else:
+            out[:k] = a[-k:]
+            out[k:] = a[k:]
+        return out
+
+    r_prev, t_prev = shift(r, 1), shift(tr, 1)
+    r_next, t_next = shift(r, -1), shift(tr, -1)
+    rc, tc = r[:, None], tr[:, None]
+    rp, tp = r_prev[:, None], t_prev[:, None]
+    rn, tn = r_next[:, None], t_next[:, None]
+
+    def line(ra, ta, rb, tb):
+        den = np.where(tb != ta, tb - ta, 1.0)
+        return ra + (rb - ra) * (t - ta) / den
+
+    base = np.broadcast_to(rc, t.shape).copy()
+    use = has_prev
+    base[use] = line(rp, tp, rc, tc)[use]
+    use = ~has_prev & has_next
+    base[use] = line(rc, tc, rn, tn)[use]
+    if order == 2:
+        use = has_prev & has_next
+        # Lagrange parabola through the three references (rows without both neighbours divide
+        # by zero here and are not used).
+        with np.errstate(invalid="ignore", divide="ignore"):
+            l0 = (t - tc) * (t - tn) / ((tp - tc) * (tp - tn))
+            l1 = (t - tp) * (t - tn) / ((tc - tp) * (tc - tn))
+            l2 = (t - tp) * (t - tc) / ((tn - tp) * (tn - tc))
+            par = rp * l0 + rc * l1 + rn * l2
+        base[use] = par[use]
+    isolated = ~has_prev & ~has_next
+    return levels[:, data] - base, isolated

@@ -1,0 +1,202 @@
+"""Sync: edges of the counter's MSB, cycles from them, and which channel carries it.
+
+DESIGN.md section 1: the right channel is a 50 % square wave whose falling edge starts slot 0 and
+whose rising edge starts slot 8. AC coupling droops it between edges, so edges are found on a
+short difference (a step of the whole swing within a few samples) rather than on a threshold.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from accmocap.signal import SIGNAL
+
+# Half-width (samples) of the difference that sees an edge: the anti-aliasing filter spreads a
+# step over 2-4 samples at any rate, since its cutoff follows the rate.
+EDGE_SPAN = 2
+# A step must be at least this fraction of the sync's full swing to count as an edge.
+EDGE_FRACTION = 0.5
+# Sync swing below which the signal counts as absent (full-scale units, about -46 dBFS).
+MIN_SWING_FS = 0.005
+# Swing below which frames are flagged weak (about -30 dBFS).
+WEAK_SWING_FS = 0.03
+
+
+@dataclass
+class Edges:
+    pos: np.ndarray  # (m,) sub-sample positions, samples from the buffer's start
+    rising: np.ndarray  # (m,) bool
+    step: np.ndarray  # (m,) signed step size, full-scale units
+
+
+def sync_swing(sync: np.ndarray) -> float:
+    """Robust peak-to-peak of a short difference: the size of one sync edge (full scale)."""
+    if sync.size < 2 * EDGE_SPAN + 2:
+        return 0.0
+    d = sync[2 * EDGE_SPAN :] - sync[: -2 * EDGE_SPAN]
+    hi = np.percentile(d, 99.7)
+    lo = np.percentile(d, 0.3)
+    return float(max(hi, -lo))
+
+
+def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
+    """Edges of the sync square wave in ``sync`` (one channel), with sub-sample positions.
+
+    ``swing_fs`` is the expected size of a step; ``min_sep`` the least distance in samples
+    between two edges (a fraction of a half cycle).
+    """
+    s = EDGE_SPAN
+    n = sync.size
+    if n < 8 * s + 2 or swing_fs <= 0:
+        return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
+    d = np.empty(n)
+    d[:s] = 0.0
+    d[n - s :] = 0.0
+    d[s : n - s] = sync[2 * s :] - sync[: -2 * s]
+    ad = np.abs(d)
+    thr = EDGE_FRACTION * swing_fs
+    above = ad > thr
+    if not above.any():
+        return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
+    # One peak per run of samples above threshold.
+    idx = np.flatnonzero(above)
+    breaks = np.flatnonzero(np.diff(idx) > 1) + 1
+    starts = np.concatenate(([0], breaks))
+    run_max = np.maximum.reduceat(ad[idx], starts)
+    # Position of each run's maximum.
+    run_id = np.repeat(np.arange(starts.size), np.diff(np.append(starts, idx.size)))
+    is_max = ad[idx] == run_max[run_id]
+    cand = np.flatnonzero(is_max)
+    # the first maximum of each run
+    _, first = np.unique(run_id[cand], return_index=True)
+    peaks = idx[cand[first]]
+    # Enforce a minimum separation (ringing or a glitch can split an edge).
+    if peaks.size > 1:
+        keep = np.ones(peaks.size, dtype=bool)
+        gaps = np.diff(peaks)
+        close = np.flatnonzero(gaps < min_sep)
+        for i in close:  # rare: only on glitches
+            if keep[i] and keep[i + 1]:
+                if ad[peaks[i + 1]] > ad[peaks[i]]:
+                    keep[i] = False
+                else:
+                    keep[i + 1] = False
+        peaks = peaks[keep]
+    # Drop edges too close to the buffer ends to measure.
+    w = 3 * s + 2
+    peaks = peaks[(peaks >= w) & (peaks < n - w - 1)]
+    if peaks.size == 0:
+        return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
+    lo = sync[peaks - w]
+    hi = sync[peaks + w]
+    mid = 0.5 * (lo + hi)
+    rising = hi > lo
+    # Sub-sample 50 % crossing inside the window around the peak.
+    off = np.arange(-2 * s, 2 * s + 1)
+    win = sync[peaks[:, None] + off[None, :]] - mid[:, None]
+    sgn = np.where(rising, 1.0, -1.0)[:, None]
+    below = (win * sgn) < 0
+    # last sample below mid followed by one at/above it
+    cross = below[:, :-1] & ~below[:, 1:]
+    has = cross.any(axis=1)
+    j = np.argmax(cross, axis=1)
+    a = np.take_along_axis(win, j[:, None], axis=1)[:, 0]
+    b = np.take_along_axis(win, (j + 1)[:, None], axis=1)[:, 0]
+    frac = np.where(b != a, -a / np.where(b != a, b - a, 1.0), 0.5)
+    pos = peaks - 2 * s + j + frac
+    pos = np.where(has, pos, peaks.astype(float))
+    return Edges(pos.astype(float), rising, (hi - lo).astype(float))
+
+
+@dataclass
+class Cycles:
+    fall: np.ndarray  # (c,) falling edge (slot 0 start), samples
+    rise: np.ndarray  # (c,) rising edge (slot 8 start), samples
+    next_fall: np.ndarray  # (c,) next falling edge (end of slot 15), samples
+    swing: np.ndarray  # (c,) mean |step| of the three edges, full scale
+
+
+def assemble_cycles(edges: Edges, period_hint: float | None = None) -> Cycles:
+    """Falling-rising-falling triples that look like one whole cycle, no more, no less.
+
+    A cycle whose halves disagree with the running period (a dropped or repeated run of samples,
+    a glitch) is left out, so no frame is ever made of shifted slots.
+    """
+    pos, rising = edges.pos, edges.rising
+    m = pos.size
+    empty = Cycles(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0))
+    if m < 3:
+        return empty
+    i = np.flatnonzero(~rising[:-2] & rising[1:-1] & ~rising[2:])
+    if i.size == 0:
+        return empty
+    f, r, f2 = pos[i], pos[i + 1], pos[i + 2]
+    h1 = r - f
+    h2 = f2 - r
+    period = f2 - f
+    # Running median period: robust to the odd bad cycle, follows the 555's slow drift.
+    size = min(31, period.size if period.size % 2 else period.size - 1)
+    size = max(size, 1)
+    ref = ndimage.median_filter(period, size=size, mode="nearest")
+    if period_hint is not None and period.size < 5:
+        ref = np.full_like(period, period_hint)
+    tol = np.maximum(1.0, 0.006 * ref)
+    ok = (
+        (np.abs(period - ref) < tol)
+        & (np.abs(h1 - 0.5 * ref) < tol)
+        & (np.abs(h2 - 0.5 * ref) < tol)
+    )
+    sw = (np.abs(edges.step[i]) + np.abs(edges.step[i + 1]) + np.abs(edges.step[i + 2])) / 3.0
+    return Cycles(f[ok], r[ok], f2[ok], sw[ok])
+
+
+def slot_bounds(cycles: Cycles) -> np.ndarray:
+    """(c, 17) sample positions of the slot boundaries: 0..7 between the falling and rising
+    edge, 8..15 between the rising and the next falling edge (the 555 may run unevenly between
+    edges, so each half is spaced by its own length)."""
+    half = SIGNAL.slots_per_cycle // 2
+    u = np.arange(half + 1) / half
+    first = cycles.fall[:, None] + (cycles.rise - cycles.fall)[:, None] * u[None, :]
+    second = cycles.rise[:, None] + (cycles.next_fall - cycles.rise)[:, None] * u[None, 1:]
+    return np.concatenate([first, second], axis=1)
+
+
+def half_wave_antisymmetry(x: np.ndarray, half_period: float) -> float:
+    """How much x(t + T/2) = -x(t): -1 for the sync square wave (any coupling keeps it), far
+    from -1 for the multiplexer staircase."""
+    n = x.size
+    k = int(np.floor(half_period))
+    frac = half_period - k
+    if n <= k + 2:
+        return 0.0
+    a = x[: n - k - 1]
+    b = (1 - frac) * x[k : n - 1] + frac * x[k + 1 : n]
+    a = a - a.mean()
+    b = b - b.mean()
+    den = np.sqrt(np.dot(a, a) * np.dot(b, b))
+    return float(np.dot(a, b) / den) if den > 0 else 0.0
+
+
+def fundamental_hz(x: np.ndarray, fs: float) -> float | None:
+    """The cycle rate from the strongest spectral line near the nominal rate."""
+    nominal = SIGNAL.nominal_cycle_hz
+    n = x.size
+    if n < fs / nominal * 8:
+        return None
+    win = np.hanning(n)
+    spec = np.abs(np.fft.rfft((x - x.mean()) * win))
+    freqs = np.fft.rfftfreq(n, 1.0 / fs)
+    band = (freqs > nominal * 0.8) & (freqs < nominal * 1.2)
+    if not band.any():
+        return None
+    k = np.flatnonzero(band)[np.argmax(spec[band])]
+    if 0 < k < spec.size - 1:
+        a, b, c = np.log(spec[k - 1 : k + 2] + 1e-30)
+        den = a - 2 * b + c
+        delta = 0.5 * (a - c) / den if den != 0 else 0.0
+    else:
+        delta = 0.0
+    return float((k + delta) * fs / n)
