@@ -1,0 +1,56 @@
+"""Frames in g: each position's serial (the recording's sensor map) -> its newest range
+calibration (DESIGN.md section 2.1) -> applied to that position's three columns."""
+
+from __future__ import annotations
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from accmocap.api.errors import ApiError
+from accmocap.api.models import SENSOR_POSITIONS
+from accmocap.storage.models import RangeCalibration, Recording
+
+
+def latest_calibration(db: Session, serial: str) -> RangeCalibration | None:
+    return db.scalars(
+        select(RangeCalibration)
+        .where(RangeCalibration.serial == serial)
+        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
+        .limit(1)
+    ).first()
+
+
+def load_range_calibration(data: dict):
+    """A RangeCalibration object from its stored dict (accmocap.mocap.range_cal)."""
+    try:
+        from accmocap.mocap.range_cal import RangeCalibration as RangeCal
+    except ImportError:
+        raise ApiError(
+            503, "range calibration is not installed on this server yet: ask its operator"
+        ) from None
+    return RangeCal.from_dict(data)
+
+
+def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndarray:
+    sensors = rec.sensors or {}
+    missing = [pos for pos in SENSOR_POSITIONS if not sensors.get(pos)]
+    if missing:
+        raise ApiError(
+            409,
+            f"no sensor serial for position(s) {', '.join(missing)}: set them with PATCH "
+            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+        )
+    out = np.empty_like(values, dtype=np.float64)
+    for k, pos in enumerate(SENSOR_POSITIONS):
+        serial = sensors[pos]
+        row = latest_calibration(db, serial)
+        if row is None:
+            raise ApiError(
+                409,
+                f"sensor {serial} (position {pos}) has no range calibration: record a sweep "
+                f"and POST it to /api/sensors/{serial}/range-calibration",
+            )
+        cal = load_range_calibration(row.calibration)
+        out[:, 3 * k : 3 * k + 3] = np.asarray(cal.apply(values[:, 3 * k : 3 * k + 3]))
+    return out

@@ -1,0 +1,183 @@
+"""The API's pydantic models, in the template's ladder: Base -> Create/Update -> Public.
+(The table rung is accmocap/storage/models.py.)"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+SENSOR_POSITIONS = ("s1", "s2", "s3", "s4", "s5")
+SerialStr = str  # a physical sensor's serial, as printed on it
+JobStatus = Literal["queued", "decoding", "done", "failed"]
+Access = Literal["edit", "view"]
+
+
+class ErrorBody(BaseModel):
+    detail: str
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    version: str
+    database: str  # "sqlite" or "postgresql"
+    queued_jobs: int
+
+
+# -- recordings ---------------------------------------------------------------------------
+class SensorMap(BaseModel):
+    """Which physical sensor (by serial) sits at each of the five positions s1..s5."""
+
+    model_config = ConfigDict(extra="forbid")
+    s1: SerialStr | None = Field(default=None, max_length=64)
+    s2: SerialStr | None = Field(default=None, max_length=64)
+    s3: SerialStr | None = Field(default=None, max_length=64)
+    s4: SerialStr | None = Field(default=None, max_length=64)
+    s5: SerialStr | None = Field(default=None, max_length=64)
+
+
+class RecordingBase(BaseModel):
+    name: str = Field(default="", max_length=255)
+    sensors: SensorMap = Field(default_factory=SensorMap)
+
+
+class RecordingUpdate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str | None = Field(default=None, max_length=255)
+    sensors: SensorMap | None = None
+
+
+class RecordingPublic(RecordingBase):
+    id: str
+    created_at: datetime
+    size_bytes: int  # bytes of the audio file
+    sample_rate_hz: int
+    channels: int
+    audio_frames: int  # samples per channel
+    audio_format: str
+    audio_subtype: str
+    duration_s: float
+    status: JobStatus
+    progress: float  # 0..1
+    error: str | None  # why decoding failed, for a person
+    attempts: int  # times a worker took the decode job
+    frame_count: int | None  # decoded frames (one per cycle), once done
+    report: dict[str, Any] | None  # the decoder's report, once done
+
+
+class RecordingList(BaseModel):
+    items: list[RecordingPublic]
+    count: int
+
+
+class JobEvent(BaseModel):
+    status: JobStatus
+    progress: float
+    error: str | None
+
+
+# -- uploads (tus) ------------------------------------------------------------------------
+class UploadPublic(BaseModel):
+    id: str
+    offset: int
+    length: int | None
+    status: Literal["uploading", "complete", "failed"]
+    error: str | None
+    recording_id: str | None
+
+
+# -- range calibrations -------------------------------------------------------------------
+class RangeCalibrationCreate(BaseModel):
+    """Either compute from a decoded sweep recording, or post a calibration as it is."""
+
+    model_config = ConfigDict(extra="forbid")
+    recording_id: str | None = Field(default=None, max_length=64)
+    position: Literal["s1", "s2", "s3", "s4", "s5"] | None = None  # default: from the map
+    method: str = Field(default="ellipsoid", max_length=32)
+    calibration: dict[str, Any] | None = None  # RangeCalibration.to_dict()
+
+
+class RangeCalibrationPublic(BaseModel):
+    id: int
+    serial: str
+    created_at: datetime
+    method: str
+    calibration: dict[str, Any]
+    source_recording_id: str | None
+
+
+class RangeCalibrationHistory(BaseModel):
+    serial: str
+    items: list[RangeCalibrationPublic]  # newest first
+
+
+class SensorPublic(BaseModel):
+    serial: str
+    calibrations: int
+    latest_at: datetime
+
+
+# -- sessions -----------------------------------------------------------------------------
+class SessionDocument(BaseModel):
+    """The session: what the web edits. Unknown keys are kept, so the web can grow it."""
+
+    model_config = ConfigDict(extra="allow")
+    name: str = Field(default="", max_length=255)
+    rig: dict[str, Any] | None = None
+    sensor_assignment: dict[str, Any] = Field(default_factory=dict)  # bone -> position/serial
+    mounting_calibrations: dict[str, Any] = Field(default_factory=dict)  # per bone
+    twist_keys: list[Any] = Field(default_factory=list)
+    peak_markers: list[Any] = Field(default_factory=list)
+    recordings: list[str] = Field(default_factory=list)  # recording ids
+
+
+class SessionCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    document: SessionDocument = Field(default_factory=SessionDocument)
+
+
+class SessionUpdate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    document: SessionDocument
+
+
+class LinkCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    access: Access = "view"
+    label: str = Field(default="", max_length=255)
+
+
+class LinkPublic(BaseModel):
+    id: str
+    access: Access
+    label: str
+    created_at: datetime
+    revoked_at: datetime | None
+
+
+class LinkCreated(LinkPublic):
+    token: str  # shown once; only its hash is kept
+
+
+class SessionCreated(BaseModel):
+    id: str
+    version: int
+    edit_token: str
+    view_token: str
+    edit_link_id: str
+    view_link_id: str
+
+
+class SessionPublic(BaseModel):
+    id: str
+    access: Access
+    version: int
+    created_at: datetime
+    updated_at: datetime
+    document: SessionDocument
+    links: list[LinkPublic] | None  # edit access only
+
+
+class LinkList(BaseModel):
+    items: list[LinkPublic]

@@ -1,0 +1,155 @@
+"""Range calibrations per physical sensor (DESIGN.md section 2.1), kept with their history."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Response
+from sqlalchemy import func, select
+
+from accmocap.api.calibrated import latest_calibration, load_range_calibration
+from accmocap.api.deps import BlobsDep, DbDep
+from accmocap.api.errors import ApiError
+from accmocap.api.models import (
+    SENSOR_POSITIONS,
+    ErrorBody,
+    RangeCalibrationCreate,
+    RangeCalibrationHistory,
+    RangeCalibrationPublic,
+    SensorPublic,
+)
+from accmocap.api.routes.recordings import get_recording, require_done
+from accmocap.storage.blobs import frames_npz_key
+from accmocap.storage.frames import load_frames_npz
+from accmocap.storage.models import RangeCalibration
+
+router = APIRouter(prefix="/sensors", tags=["sensors"])
+MAX_SERIAL_CHARS = 64
+ERRORS = {
+    404: {"model": ErrorBody, "description": "no calibration for this sensor"},
+    409: {"model": ErrorBody, "description": "the recording is not decoded"},
+    422: {"model": ErrorBody, "description": "bad input, or the sweep covers too little"},
+}
+
+
+def _check_serial(serial: str) -> str:
+    if not serial.strip() or len(serial) > MAX_SERIAL_CHARS:
+        raise ApiError(422, f"a sensor serial has 1 to {MAX_SERIAL_CHARS} characters")
+    return serial
+
+
+def _public(row: RangeCalibration) -> RangeCalibrationPublic:
+    return RangeCalibrationPublic(
+        id=row.id,
+        serial=row.serial,
+        created_at=row.created_at,
+        method=row.method,
+        calibration=row.calibration,
+        source_recording_id=row.source_recording_id,
+    )
+
+
+@router.get("", response_model=list[SensorPublic])
+def list_sensors(db: DbDep) -> list[SensorPublic]:
+    """Every sensor that has a range calibration."""
+    rows = db.execute(
+        select(
+            RangeCalibration.serial,
+            func.count(RangeCalibration.id),
+            func.max(RangeCalibration.created_at),
+        )
+        .group_by(RangeCalibration.serial)
+        .order_by(RangeCalibration.serial)
+    ).all()
+    from accmocap.storage.models import UTCDateTime
+
+    fix = UTCDateTime().process_result_value
+    return [
+        SensorPublic(serial=s, calibrations=n, latest_at=fix(t, db.get_bind().dialect))
+        for s, n, t in rows
+    ]
+
+
+@router.get("/{serial}/range-calibration", response_model=RangeCalibrationPublic, responses=ERRORS)
+def read_range_calibration(serial: str, db: DbDep) -> RangeCalibrationPublic:
+    """The sensor's newest range calibration (the one calibrated frames use)."""
+    row = latest_calibration(db, _check_serial(serial))
+    if row is None:
+        raise ApiError(
+            404,
+            f"sensor {serial} has no range calibration: record a slow sweep through all "
+            "orientations and POST it here",
+        )
+    return _public(row)
+
+
+@router.get(
+    "/{serial}/range-calibration/history",
+    response_model=RangeCalibrationHistory,
+    responses=ERRORS,
+)
+def range_calibration_history(serial: str, db: DbDep) -> RangeCalibrationHistory:
+    """All of the sensor's range calibrations, newest first."""
+    rows = db.scalars(
+        select(RangeCalibration)
+        .where(RangeCalibration.serial == _check_serial(serial))
+        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
+    ).all()
+    return RangeCalibrationHistory(serial=serial, items=[_public(r) for r in rows])
+
+
+@router.post(
+    "/{serial}/range-calibration",
+    status_code=201,
+    response_model=RangeCalibrationPublic,
+    responses=ERRORS,
+)
+def create_range_calibration(
+    serial: str, body: RangeCalibrationCreate, db: DbDep, blobs: BlobsDep, response: Response
+) -> RangeCalibrationPublic:
+    """A new range calibration: computed from a decoded sweep recording (``recording_id``,
+    the sensor's ``position`` in it, ``method``) or posted as it is (``calibration``)."""
+    _check_serial(serial)
+    if (body.recording_id is None) == (body.calibration is None):
+        raise ApiError(422, "send either recording_id (to compute) or calibration (to store)")
+    if body.calibration is not None:
+        cal = load_range_calibration(body.calibration)  # refuses a malformed one
+        data, method, source = cal.to_dict(), body.method, None
+    else:
+        rec = get_recording(db, body.recording_id)
+        require_done(db, rec)
+        position = body.position
+        if position is None:
+            held = [p for p in SENSOR_POSITIONS if (rec.sensors or {}).get(p) == serial]
+            if len(held) != 1:
+                raise ApiError(
+                    422,
+                    f"say which position sensor {serial} had in recording {rec.id} "
+                    '("position": "s1".."s5"), or set it in the recording\'s sensor map',
+                )
+            position = held[0]
+        k = SENSOR_POSITIONS.index(position)
+        t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+        data, method = compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
+        source = rec.id
+    row = RangeCalibration(
+        serial=serial, method=method, calibration=data, source_recording_id=source
+    )
+    db.add(row)
+    db.commit()
+    response.headers["Location"] = f"/api/sensors/{serial}/range-calibration"
+    return _public(row)
+
+
+def compute_range_calibration(t_s, values, flags, report, sensor_index: int, method: str):
+    """Fit one sensor's range calibration from a decoded sweep (accmocap.mocap.range_cal)."""
+    try:
+        from accmocap.mocap.range_cal import calibrate_range
+    except ImportError:
+        raise ApiError(
+            503, "range calibration is not installed on this server yet: ask its operator"
+        ) from None
+    from accmocap.decode import DecodeResult
+
+    result = DecodeResult(t_s=t_s, values=values, flags=flags, report=dict(report or {}))
+    cal = calibrate_range(result, method=method)
+    data = cal.to_dict()
+    return data, method

@@ -1,0 +1,279 @@
+"""Sessions and their share links.
+
+``POST /api/sessions`` makes a session and two links (edit, view). Everything else goes
+through a link's token: ``/api/s/{token}``. Writes need ``If-Match`` with the ETag of the
+version they were based on (428 without, 412 when another editor got there first), so two
+editors never overwrite each other unknowingly. Tokens are stored as SHA-256 only; a revoked
+or unknown token is 404 (not 403: a stranger learns nothing about which tokens exist).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Annotated
+
+from fastapi import APIRouter, Header, Response
+from sqlalchemy import func, select, update
+from sqlalchemy.orm import Session
+
+from accmocap.api.deps import DbDep
+from accmocap.api.errors import ApiError
+from accmocap.api.models import (
+    ErrorBody,
+    LinkCreate,
+    LinkCreated,
+    LinkList,
+    LinkPublic,
+    SessionCreate,
+    SessionCreated,
+    SessionDocument,
+    SessionPublic,
+    SessionUpdate,
+)
+from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
+from accmocap.storage.models import SessionLink, SessionRow, utcnow
+
+router = APIRouter(tags=["sessions"])
+MAX_DOCUMENT_BYTES = 4 * 1024 * 1024  # bytes of a session document's JSON
+SHARED_HEADERS = {"Cache-Control": "no-store", "Referrer-Policy": "no-referrer"}
+NOT_FOUND = {"model": ErrorBody, "description": "unknown or revoked link"}
+FORBIDDEN = {"model": ErrorBody, "description": "a view link cannot change the session"}
+
+
+def _etag(version: int) -> str:
+    return f'"{version}"'
+
+
+def _check_size(document: SessionDocument) -> dict:
+    data = document.model_dump(mode="json")
+    if len(json.dumps(data)) > MAX_DOCUMENT_BYTES:
+        raise ApiError(413, f"the session document is over {MAX_DOCUMENT_BYTES} bytes")
+    return data
+
+
+def _add_link(
+    db: Session, session_id: str, access: str, label: str = ""
+) -> tuple[SessionLink, str]:
+    token = new_token()
+    link = SessionLink(
+        session_id=session_id, token_hash=hash_token(token), access=access, label=label
+    )
+    db.add(link)
+    return link, token
+
+
+def _by_token(db: Session, token: str) -> tuple[SessionLink, SessionRow]:
+    link = None
+    if 0 < len(token) <= MAX_TOKEN_CHARS:
+        link = db.scalars(
+            select(SessionLink).where(
+                SessionLink.token_hash == hash_token(token), SessionLink.revoked_at.is_(None)
+            )
+        ).first()
+    session = db.get(SessionRow, link.session_id) if link else None
+    if link is None or session is None:
+        raise ApiError(
+            404,
+            "this link is unknown or was revoked: ask the session's owner for a new one",
+            SHARED_HEADERS,
+        )
+    return link, session
+
+
+def _require_edit(link: SessionLink) -> None:
+    if link.access != "edit":
+        raise ApiError(403, "this is a view link: it cannot change the session", SHARED_HEADERS)
+
+
+def _link_public(link: SessionLink) -> LinkPublic:
+    return LinkPublic(
+        id=link.id,
+        access=link.access,
+        label=link.label,
+        created_at=link.created_at,
+        revoked_at=link.revoked_at,
+    )
+
+
+def _links(db: Session, session_id: str) -> list[LinkPublic]:
+    rows = db.scalars(
+        select(SessionLink)
+        .where(SessionLink.session_id == session_id)
+        .order_by(SessionLink.created_at, SessionLink.id)
+    ).all()
+    return [_link_public(r) for r in rows]
+
+
+def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPublic:
+    return SessionPublic(
+        id=s.id,
+        access=link.access,
+        version=s.version,
+        created_at=s.created_at,
+        updated_at=s.updated_at,
+        document=SessionDocument.model_validate(s.document),
+        links=_links(db, s.id) if link.access == "edit" else None,
+    )
+
+
+@router.post(
+    "/sessions",
+    status_code=201,
+    response_model=SessionCreated,
+    responses={413: {"model": ErrorBody, "description": "document too large"}},
+)
+def create_session(body: SessionCreate, db: DbDep, response: Response) -> SessionCreated:
+    """A new session, with one edit link and one view link (their tokens are shown once)."""
+    row = SessionRow(document=_check_size(body.document), version=1)
+    db.add(row)
+    db.flush()
+    edit, edit_token = _add_link(db, row.id, "edit", "owner")
+    view, view_token = _add_link(db, row.id, "view", "")
+    db.commit()
+    response.headers.update(SHARED_HEADERS)
+    response.headers["ETag"] = _etag(row.version)
+    return SessionCreated(
+        id=row.id,
+        version=row.version,
+        edit_token=edit_token,
+        view_token=view_token,
+        edit_link_id=edit.id,
+        view_link_id=view.id,
+    )
+
+
+@router.get("/s/{token}", response_model=SessionPublic, responses={404: NOT_FOUND})
+def read_session(token: str, db: DbDep, response: Response) -> SessionPublic:
+    """The session document, the link's access (edit or view) and its ETag."""
+    link, s = _by_token(db, token)
+    response.headers.update(SHARED_HEADERS)
+    response.headers["ETag"] = _etag(s.version)
+    return _session_public(db, link, s)
+
+
+def _if_match_versions(if_match: str) -> list[str]:
+    return [tag.strip() for tag in if_match.split(",") if tag.strip()]
+
+
+@router.put(
+    "/s/{token}",
+    response_model=SessionPublic,
+    responses={
+        403: FORBIDDEN,
+        404: NOT_FOUND,
+        412: {"model": ErrorBody, "description": "the session changed since that ETag"},
+        413: {"model": ErrorBody, "description": "document too large"},
+        428: {"model": ErrorBody, "description": "If-Match is required"},
+    },
+)
+def replace_session(
+    token: str,
+    body: SessionUpdate,
+    db: DbDep,
+    response: Response,
+    if_match: Annotated[str | None, Header(alias="If-Match")] = None,
+) -> SessionPublic:
+    """Replace the document. Send ``If-Match`` with the ETag you read."""
+    link, s = _by_token(db, token)
+    _require_edit(link)
+    if not if_match:
+        raise ApiError(
+            428, "send If-Match with the ETag of the version you edited (from GET)", SHARED_HEADERS
+        )
+    tags = _if_match_versions(if_match)
+    current = s.version
+    if "*" in tags:
+        expected = current
+    else:
+        matching = [t for t in tags if t == _etag(current)]
+        if not matching:
+            raise ApiError(
+                412,
+                f"the session changed since you read it (it is at version {current}): "
+                "reload it, merge your change and save again",
+                {**SHARED_HEADERS, "ETag": _etag(current)},
+            )
+        expected = current
+    data = _check_size(body.document)
+    # The version guard in the UPDATE itself: of two editors racing on one version, exactly
+    # one matches a row; the other gets 412 and loses nothing it cannot re-apply.
+    result = db.execute(
+        update(SessionRow)
+        .where(SessionRow.id == s.id, SessionRow.version == expected)
+        .values(document=data, version=SessionRow.version + 1, updated_at=utcnow())
+    )
+    if result.rowcount != 1:
+        db.rollback()
+        fresh = db.scalar(select(SessionRow.version).where(SessionRow.id == s.id))
+        raise ApiError(
+            412,
+            "another editor saved first: reload the session, merge your change and save again",
+            {**SHARED_HEADERS, "ETag": _etag(fresh or current)},
+        )
+    db.commit()
+    db.refresh(s)
+    response.headers.update(SHARED_HEADERS)
+    response.headers["ETag"] = _etag(s.version)
+    return _session_public(db, link, s)
+
+
+@router.get("/s/{token}/links", response_model=LinkList, responses={403: FORBIDDEN, 404: NOT_FOUND})
+def list_links(token: str, db: DbDep, response: Response) -> LinkList:
+    """The session's links (edit links only); tokens are never shown again."""
+    link, s = _by_token(db, token)
+    _require_edit(link)
+    response.headers.update(SHARED_HEADERS)
+    return LinkList(items=_links(db, s.id))
+
+
+@router.post(
+    "/s/{token}/links",
+    status_code=201,
+    response_model=LinkCreated,
+    responses={403: FORBIDDEN, 404: NOT_FOUND},
+)
+def create_link(token: str, body: LinkCreate, db: DbDep, response: Response) -> LinkCreated:
+    """Mint another link (view by default); its token is in this answer only."""
+    link, s = _by_token(db, token)
+    _require_edit(link)
+    new, new_tok = _add_link(db, s.id, body.access, body.label)
+    db.commit()
+    response.headers.update(SHARED_HEADERS)
+    return LinkCreated(**_link_public(new).model_dump(), token=new_tok)
+
+
+@router.delete(
+    "/s/{token}/links/{link_id}",
+    status_code=204,
+    responses={
+        403: FORBIDDEN,
+        404: NOT_FOUND,
+        409: {"model": ErrorBody, "description": "the last edit link"},
+    },
+)
+def revoke_link(token: str, link_id: str, db: DbDep) -> Response:
+    """Revoke a link: its token answers 404 from now on."""
+    link, s = _by_token(db, token)
+    _require_edit(link)
+    target = db.get(SessionLink, link_id) if len(link_id) <= 64 else None
+    if target is None or target.session_id != s.id or target.revoked_at is not None:
+        raise ApiError(404, f"this session has no live link {link_id[:64]!r}", SHARED_HEADERS)
+    if target.access == "edit":
+        live_edit = db.scalar(
+            select(func.count())
+            .select_from(SessionLink)
+            .where(
+                SessionLink.session_id == s.id,
+                SessionLink.access == "edit",
+                SessionLink.revoked_at.is_(None),
+            )
+        )
+        if live_edit <= 1:
+            raise ApiError(
+                409,
+                "this is the session's last edit link: mint another edit link before revoking it",
+                SHARED_HEADERS,
+            )
+    target.revoked_at = utcnow()
+    db.commit()
+    return Response(status_code=204, headers=SHARED_HEADERS)

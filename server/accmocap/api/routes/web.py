@@ -1,0 +1,40 @@
+"""The built web app (web/dist) at /: files as they are, client routes fall back to
+index.html; without a build, a plain page says how to make one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fastapi import APIRouter, Request
+from fastapi.responses import FileResponse, HTMLResponse
+
+from accmocap.api.errors import ApiError
+
+router = APIRouter(include_in_schema=False)
+
+NO_BUILD_PAGE = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>accmocap</title></head>
+<body><h1>accmocap</h1>
+<p>The API is running at <a href="/api/health">/api/health</a>, but the web app is not built.
+Run <code>make web-build</code> (or <code>make run</code>) and reload.</p></body></html>
+"""
+
+
+@router.get("/{path:path}")
+def web_app(path: str, request: Request):
+    if path == "api" or path.startswith("api/"):
+        raise ApiError(404, f"no API route /{path[:200]}")
+    dist: Path = request.app.state.settings.web_dist.resolve()
+    index = dist / "index.html"
+    if not index.is_file():
+        return HTMLResponse(NO_BUILD_PAGE)
+    if path:
+        candidate = (dist / path).resolve()
+        if dist in candidate.parents and candidate.is_file():
+            cache = (
+                "public, max-age=31536000, immutable"
+                if path.startswith("assets/")
+                else ("no-cache")
+            )
+            return FileResponse(candidate, headers={"Cache-Control": cache})
+    return FileResponse(index, headers={"Cache-Control": "no-cache"})

@@ -1,0 +1,59 @@
+"""`accmocap serve`: the API under /api and the web app at /, with a decode worker inside."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+HELP = "run the server: the API under /api, the web app at /, and a decode worker"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="address to listen on")
+    parser.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    parser.add_argument(
+        "--data",
+        type=Path,
+        default=None,
+        help="folder for the database (SQLite) and the files (default ./data, or "
+        "ACCMOCAP_DATA_DIR); set DATABASE_URL for PostgreSQL",
+    )
+    parser.add_argument(
+        "--no-worker",
+        action="store_true",
+        help="do not decode in this process (run `accmocap worker` processes instead)",
+    )
+    parser.add_argument(
+        "--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"]
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from accmocap.api.app import create_app
+    from accmocap.errors import UserError
+    from accmocap.settings import Settings
+
+    overrides: dict = {}
+    if args.data is not None:
+        overrides["data_dir"] = args.data
+    if args.no_worker:
+        overrides["in_process_worker"] = False
+    settings = Settings(**overrides)
+    if not 0 < args.port < 65536:
+        raise UserError(f"--port {args.port} is not a TCP port (1..65535)")
+    logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
+    app = create_app(settings)
+    try:
+        uvicorn.run(
+            app,
+            host=args.host,
+            port=args.port,
+            log_level=args.log_level,
+            timeout_graceful_shutdown=10,
+        )
+    except OSError as exc:
+        raise UserError(f"cannot listen on {args.host}:{args.port}: {exc.strerror}") from exc
+    return 0

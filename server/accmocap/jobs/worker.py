@@ -1,0 +1,206 @@
+"""The decode worker: claims a job, decodes the recording's audio, stores the frames.
+
+Runs as a thread inside `accmocap serve` (the default) or as `accmocap worker` processes; the
+database is the only thing they share. A heartbeat thread extends the lease and writes progress
+while the decoder runs, so a worker that dies simply stops extending it, and another worker
+takes the job when the lease runs out.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+import traceback
+
+from sqlalchemy.orm import Session, sessionmaker
+
+from accmocap.errors import UserError
+from accmocap.jobs import queue
+from accmocap.settings import Settings
+from accmocap.storage.blobs import LocalBlobStore, audio_key, frames_csv_key, frames_npz_key
+from accmocap.storage.frames import save_frames_npz
+from accmocap.storage.models import Recording
+
+log = logging.getLogger("accmocap.worker")
+
+
+class _Stop(Exception):
+    """Raised from the progress callback to abandon a decode (lease lost, or shutting down)."""
+
+
+def default_worker_id() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}:{threading.get_ident()}"
+
+
+class Worker:
+    def __init__(
+        self,
+        settings: Settings,
+        sessions: sessionmaker[Session],
+        blobs: LocalBlobStore,
+        worker_id: str | None = None,
+    ) -> None:
+        self.settings = settings
+        self.sessions = sessions
+        self.blobs = blobs
+        self.worker_id = worker_id or default_worker_id()
+        self.stop_event = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    # -- the loop -------------------------------------------------------------------------
+    def run_forever(self) -> None:
+        log.info("decode worker %s started", self.worker_id)
+        while not self.stop_event.is_set():
+            try:
+                worked = self.run_once()
+            except Exception:  # the database went away for a moment: log, wait, go on
+                log.exception("decode worker %s: error in the loop", self.worker_id)
+                worked = False
+            if not worked:
+                self.stop_event.wait(self.settings.worker_poll_s)
+        log.info("decode worker %s stopped", self.worker_id)
+
+    def run_once(self) -> bool:
+        """Take and run one job; False when there was none."""
+        s = self.settings
+        queue.fail_exhausted(self.sessions, s.job_max_attempts)
+        claim = queue.claim(self.sessions, self.worker_id, s.job_lease_s, s.job_max_attempts)
+        if claim is None:
+            return False
+        self.process(claim)
+        return True
+
+    def start_thread(self) -> threading.Thread:
+        self._thread = threading.Thread(target=self.run_forever, name="decode-worker", daemon=True)
+        self._thread.start()
+        return self._thread
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        self.stop_event.set()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+
+    # -- one job --------------------------------------------------------------------------
+    def process(self, claim: queue.Claim) -> None:
+        s = self.settings
+        log.info(
+            "job %s: decoding recording %s (attempt %d)",
+            claim.job_id,
+            claim.recording_id,
+            claim.attempts,
+        )
+        latest = {"progress": 0.0}
+        lost = threading.Event()
+        done = threading.Event()
+
+        def beat() -> None:
+            while not done.wait(s.job_heartbeat_s):
+                try:
+                    if not queue.heartbeat(self.sessions, claim, s.job_lease_s, latest["progress"]):
+                        lost.set()
+                        return
+                except Exception:
+                    log.exception("job %s: heartbeat failed", claim.job_id)
+
+        def progress(fraction: float) -> None:
+            latest["progress"] = float(fraction)
+            if lost.is_set() or self.stop_event.is_set():
+                raise _Stop()
+
+        beater = threading.Thread(target=beat, name=f"heartbeat-{claim.job_id}", daemon=True)
+        beater.start()
+        try:
+            self._decode(claim, progress)
+        except _Stop:
+            if lost.is_set():
+                log.warning("job %s: lease lost, another worker has it", claim.job_id)
+            else:
+                queue.release(self.sessions, claim)
+                log.info("job %s: given back to the queue (shutting down)", claim.job_id)
+        except UserError as exc:
+            queue.finish(self.sessions, claim, error=_one_line(str(exc)))
+            log.info("job %s: failed: %s", claim.job_id, exc)
+        except MemoryError:
+            queue.finish(
+                self.sessions,
+                claim,
+                error=("the decoder ran out of memory: split the recording into shorter files"),
+            )
+        except Exception as exc:  # noqa: BLE001 - any decoder bug ends the job, not the worker
+            log.error("job %s: decoder crashed:\n%s", claim.job_id, traceback.format_exc())
+            queue.finish(
+                self.sessions,
+                claim,
+                error=(
+                    f"the decoder failed unexpectedly ({type(exc).__name__}): please report this "
+                    "recording to the accmocap developers"
+                ),
+            )
+        finally:
+            done.set()
+            beater.join(5.0)
+
+    def _decode(self, claim: queue.Claim, progress) -> None:
+        from accmocap.decode import decode_file  # imported late: the heavy numpy layer
+
+        rec_id = claim.recording_id
+        result = decode_file(self.blobs.local_path(audio_key(rec_id)), progress=progress)
+        with self.blobs.writing(frames_csv_key(rec_id)) as tmp:
+            result.to_csv(tmp)
+        with self.blobs.writing(frames_npz_key(rec_id)) as tmp:
+            save_frames_npz(tmp, result.t_s, result.values, result.flags)
+        report = _jsonable(result.report)
+
+        def store(db: Session) -> None:
+            rec = db.get(Recording, rec_id)
+            if rec is not None:
+                rec.report = report
+                rec.frame_count = len(result.t_s)
+
+        if not queue.finish(self.sessions, claim, on_done=store):
+            log.warning("job %s: finished after its lease was lost; result dropped", claim.job_id)
+
+
+def _one_line(message: str) -> str:
+    return " ".join(message.split()) or "the recording could not be decoded"
+
+
+def _jsonable(value):
+    """The report as plain JSON types (numpy scalars and arrays become numbers and lists)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def wait_for_database(settings: Settings, timeout_s: float = 60.0) -> None:
+    """Block until the database answers (docker-compose starts PostgreSQL alongside)."""
+    from accmocap.storage.db import make_engine
+
+    deadline = time.monotonic() + timeout_s
+    engine = make_engine(settings.sqlalchemy_url)
+    try:
+        while True:
+            try:
+                queue.ping(engine)
+                return
+            except Exception as exc:
+                if time.monotonic() > deadline:
+                    raise UserError(f"the database at DATABASE_URL does not answer: {exc}") from exc
+                time.sleep(1.0)
+    finally:
+        engine.dispose()

@@ -1,0 +1,59 @@
+"""The server's settings: one pydantic-settings class, read from the environment.
+
+Every variable is ``ACCMOCAP_<FIELD>`` (``ACCMOCAP_DATA_DIR``, ``ACCMOCAP_MAX_UPLOAD_BYTES``...),
+except the database, which also answers to the conventional ``DATABASE_URL``.
+Command-line flags (``accmocap serve --data DIR``) override the environment.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import AliasChoices, Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+GIB = 1024**3
+
+
+def _default_web_dist() -> Path:
+    # The repository's web/dist when running from a checkout; else ./web/dist.
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "web" / "package.json").is_file():
+            return parent / "web" / "dist"
+    return Path("web/dist").resolve()
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="ACCMOCAP_", extra="ignore")
+
+    data_dir: Path = Path("./data")  # the database (SQLite) and the blobs live here
+    database_url: str | None = Field(
+        default=None, validation_alias=AliasChoices("DATABASE_URL", "ACCMOCAP_DATABASE_URL")
+    )  # None: SQLite in WAL mode at <data_dir>/accmocap.sqlite3
+    max_upload_bytes: int = 2 * GIB  # bytes; larger uploads are answered 413
+    upload_chunk_bytes: int = 1024 * 1024  # bytes written per disk write while streaming
+    job_lease_s: float = 30.0  # seconds a claimed job stays a worker's without a heartbeat
+    job_heartbeat_s: float = 2.0  # seconds between a worker's heartbeats (progress + lease)
+    job_max_attempts: int = 3  # claims of one job before it is failed for good
+    worker_poll_s: float = 0.5  # seconds an idle worker waits before looking for a job again
+    in_process_worker: bool = True  # `accmocap serve` runs a decode worker thread itself
+    events_poll_s: float = 0.5  # seconds between database reads of a server-sent event stream
+    events_keepalive_s: float = 15.0  # seconds between SSE comments that keep proxies open
+    migrate_on_start: bool = True  # apply Alembic migrations when the app or a worker starts
+    web_dist: Path = Field(default_factory=_default_web_dist)  # the built web app (Vite)
+
+    @property
+    def sqlalchemy_url(self) -> str:
+        """The URL for SQLAlchemy; plain postgres:// URLs are sent to psycopg 3."""
+        url = self.database_url
+        if not url:
+            return f"sqlite:///{(self.data_dir / 'accmocap.sqlite3').resolve()}"
+        for prefix in ("postgres://", "postgresql://"):
+            if url.startswith(prefix):
+                return "postgresql+psycopg://" + url[len(prefix) :]
+        return url
+
+    @property
+    def blob_dir(self) -> Path:
+        return self.data_dir / "blobs"

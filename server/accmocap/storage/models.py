@@ -1,0 +1,148 @@
+"""The database tables (the "table" rung of the model ladder; the API's pydantic models in
+accmocap/api/models.py are the Create/Update/Public rungs).
+
+Times of day are UTC; a job's lease is a unix time in seconds (a float compares the same way
+in SQLite and PostgreSQL and needs no time-zone handling).
+"""
+
+from __future__ import annotations
+
+import secrets
+from datetime import UTC, datetime
+from typing import Any, ClassVar
+
+from sqlalchemy import JSON, BigInteger, DateTime, Float, ForeignKey, Index, Integer, String, Text
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+from sqlalchemy.types import TypeDecorator
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+def new_id() -> str:
+    """A public identifier: 128 random bits, 32 hex digits (unguessable, URL-safe)."""
+    return secrets.token_hex(16)
+
+
+class UTCDateTime(TypeDecorator):
+    """A time zone aware UTC datetime on every backend (SQLite stores it naive)."""
+
+    impl = DateTime(timezone=True)
+    cache_ok = True
+
+    def process_bind_param(self, value: datetime | None, dialect) -> datetime | None:
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            value = value.replace(tzinfo=UTC)
+        value = value.astimezone(UTC)
+        return value.replace(tzinfo=None) if dialect.name == "sqlite" else value
+
+    def process_result_value(self, value: datetime | None, dialect) -> datetime | None:
+        if value is None:
+            return None
+        return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
+
+
+class Base(DeclarativeBase):
+    type_annotation_map: ClassVar[dict] = {datetime: UTCDateTime, dict[str, Any]: JSON}
+
+
+class Recording(Base):
+    __tablename__ = "recordings"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
+    name: Mapped[str] = mapped_column(String(255), default="")
+    size_bytes: Mapped[int] = mapped_column(BigInteger)  # bytes of the audio file
+    sample_rate_hz: Mapped[int] = mapped_column(Integer)
+    channels: Mapped[int] = mapped_column(Integer)
+    audio_frames: Mapped[int] = mapped_column(BigInteger)  # samples per channel
+    audio_format: Mapped[str] = mapped_column(String(32))  # e.g. "WAV"
+    audio_subtype: Mapped[str] = mapped_column(String(32))  # e.g. "PCM_16", "FLOAT"
+    duration_s: Mapped[float] = mapped_column(Float)
+    # Sensor position ("s1".."s5") -> the physical sensor's serial, for calibrated frames.
+    sensors: Mapped[dict[str, Any]] = mapped_column(default=dict)
+    report: Mapped[dict[str, Any] | None] = mapped_column(default=None)  # the decoder's report
+    frame_count: Mapped[int | None] = mapped_column(Integer, default=None)
+
+
+class Job(Base):
+    """A decode job: queued -> decoding -> done | failed (DESIGN.md section 3)."""
+
+    __tablename__ = "jobs"
+    __table_args__ = (Index("ix_jobs_claim", "status", "lease_expires_at"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    recording_id: Mapped[str] = mapped_column(
+        String(32), ForeignKey("recordings.id", ondelete="CASCADE"), index=True
+    )
+    status: Mapped[str] = mapped_column(String(16), default="queued")
+    progress: Mapped[float] = mapped_column(Float, default=0.0)  # 0..1
+    error: Mapped[str | None] = mapped_column(Text, default=None)  # one line for a person
+    attempts: Mapped[int] = mapped_column(Integer, default=0)  # claims so far
+    worker_id: Mapped[str | None] = mapped_column(String(128), default=None)
+    lease_token: Mapped[str | None] = mapped_column(String(32), default=None)
+    lease_expires_at: Mapped[float | None] = mapped_column(Float, default=None)  # unix s
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    started_at: Mapped[datetime | None] = mapped_column(default=None)
+    finished_at: Mapped[datetime | None] = mapped_column(default=None)
+
+
+class Upload(Base):
+    """A tus upload in progress; its bytes are the blob ``uploads/<id>``."""
+
+    __tablename__ = "uploads"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    length: Mapped[int | None] = mapped_column(BigInteger, default=None)  # None: deferred
+    offset: Mapped[int] = mapped_column(BigInteger, default=0)
+    upload_metadata: Mapped[dict[str, Any]] = mapped_column(default=dict)
+    status: Mapped[str] = mapped_column(String(16), default="uploading")  # complete, failed
+    error: Mapped[str | None] = mapped_column(Text, default=None)
+    recording_id: Mapped[str | None] = mapped_column(String(32), default=None)
+
+
+class RangeCalibration(Base):
+    """One range calibration of one physical sensor (DESIGN.md section 2.1); the newest wins."""
+
+    __tablename__ = "range_calibrations"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    serial: Mapped[str] = mapped_column(String(64), index=True)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    method: Mapped[str] = mapped_column(String(32))
+    calibration: Mapped[dict[str, Any]] = mapped_column()  # RangeCalibration.to_dict()
+    source_recording_id: Mapped[str | None] = mapped_column(
+        String(32), ForeignKey("recordings.id", ondelete="SET NULL"), default=None
+    )
+
+
+class SessionRow(Base):
+    """A capture session: one JSON document with a version for optimistic concurrency."""
+
+    __tablename__ = "sessions"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow)
+    version: Mapped[int] = mapped_column(Integer, default=1)
+    document: Mapped[dict[str, Any]] = mapped_column()
+
+
+class SessionLink(Base):
+    """A share link: the token is never stored, only its SHA-256."""
+
+    __tablename__ = "session_links"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    session_id: Mapped[str] = mapped_column(
+        String(32), ForeignKey("sessions.id", ondelete="CASCADE"), index=True
+    )
+    token_hash: Mapped[str] = mapped_column(String(64), unique=True)
+    access: Mapped[str] = mapped_column(String(8))  # "edit" or "view"
+    label: Mapped[str] = mapped_column(String(255), default="")
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    revoked_at: Mapped[datetime | None] = mapped_column(default=None)
