@@ -12,12 +12,8 @@ test('the home page names the product and says the server is ok', async ({ page 
 });
 
 test('an unknown address shows a page that leads back home', async ({ page }) => {
-  await page.goto('/');
-  // Client-side navigation, as a link inside the app would do it.
-  await page.evaluate(() => {
-    history.pushState({}, '', '/no-such-page');
-    dispatchEvent(new PopStateEvent('popstate'));
-  });
+  // Loaded directly, as a shared link would be: the server answers index.html for app routes.
+  await page.goto('/no-such-page');
   await expect(page.getByRole('heading', { name: 'Nothing here' })).toBeVisible();
   await page.getByRole('link', { name: 'Go to the start page.' }).click();
   await expect(page).toHaveURL('/');

@@ -34,6 +34,7 @@ export const CHROMIUM_ARGS = [
 export default defineConfig({
   testDir: '.',
   testMatch: '*.spec.ts',
+  globalTeardown: './global-teardown.ts',
   outputDir: join(repoRoot, 'test-results'),
   fullyParallel: true,
   forbidOnly: Boolean(process.env.CI),
