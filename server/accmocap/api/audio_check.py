@@ -49,6 +49,8 @@ def repair_wav_sizes(path: Path) -> bool:
             chunk_id, chunk_size = struct.unpack("<4sI", fh.read(8))
             if chunk_id == b"fmt " and chunk_size >= 16:
                 fmt = fh.read(16)
+                if len(fmt) < 16:
+                    return False  # a cut-off header: soundfile will say so
                 block_align = struct.unpack("<H", fmt[12:14])[0]
             if chunk_id == b"data":
                 available = size - pos - 8
@@ -74,6 +76,13 @@ def check_audio(path: Path) -> AudioInfo:
         info = sf.info(str(path))
     except (sf.LibsndfileError, RuntimeError, TypeError, ValueError) as exc:
         reason = str(exc).split(":", 1)[-1].strip().rstrip(".") or "unreadable"
+        with open(path, "rb") as fh:
+            magic = fh.read(4)
+        if magic in (b"RIFF", b"RF64", b"RIFX"):
+            raise UserError(
+                f"the WAV header is damaged or cut short ({reason}): upload the file again, "
+                "or copy it from the recorder again"
+            ) from exc
         raise UserError(
             f"this is not a sound file the server can read ({reason}): upload the WAV exactly "
             "as the recorder wrote it"
