@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, fold_sync, identify_coupling
 from accmocap.decode.errors import DecodeError
@@ -32,7 +33,7 @@ ANALYSIS_S = 20.0  # seconds of audio the analysis looks at
 MIN_CYCLES = 20  # complete cycles the analysis needs
 SILENT_RMS_FS = 1e-4  # both channels quieter than this (-80 dBFS): nothing is plugged in
 SYNC_ANTISYMMETRY = -0.7  # a sync channel correlates with itself half a cycle later below this
-REFERENCE_CONTRAST = 1.5  # how much stiller the reference slot must be to tell the sync polarity
+REFERENCE_CONTRAST = 2.0  # how much better the chosen polarity must fit |a| = 1 than the next
 
 
 @dataclass
@@ -79,15 +80,26 @@ def _levels(sync: np.ndarray, data: np.ndarray, swing: float, coupling: Coupling
     return cycles, levels, centers, contiguous
 
 
-def _motion_energy(levels: np.ndarray, contiguous: np.ndarray) -> np.ndarray:
-    """Per slot, mean square of the second difference across consecutive cycles: motion and
-    noise, not the integrator's drift (a line has none)."""
-    ok = contiguous[1:-1] & contiguous[2:]
-    if ok.sum() < 3:
-        return np.ones(levels.shape[1])
-    d2 = levels[2:] - 2 * levels[1:-1] + levels[:-2]
-    d2 = d2[ok]
-    return np.mean(d2 * d2, axis=0)
+def _sphere_misfit(levels: np.ndarray, centers: np.ndarray, ref_slot: int, sign: float,
+                   sync_half_swing_fs: float) -> float:
+    """How far the readings are from |a| = 1 g if ``ref_slot`` is the reference and the data
+    channel has polarity ``sign``.
+
+    The board fixes the scales (DESIGN.md section 1 and shared/signal.json): the MSB swings from
+    0 V to the supply, a sensor gives sensor_volts_per_g, and zero g sits (zero_g - reference)
+    above the reference. So with the sync's swing as the ruler every sensor's triple should have
+    a length near 1 g (within its ~10 % errors) whatever the pose, still or moving slowly. With
+    the wrong slot as reference, or the wrong polarity, it does not.
+    """
+    g_fs = SIGNAL.sensor_volts_per_g / (SIGNAL.supply_volts / 2) * sync_half_swing_fs
+    zero_g = (SIGNAL.zero_g_volts - SIGNAL.reference_volts) / SIGNAL.sensor_volts_per_g
+    t_ref, r = centers[:, ref_slot], levels[:, ref_slot]
+    order = np.argsort(t_ref)
+    base = np.interp(centers, t_ref[order], r[order])
+    v = sign * (levels - base) / g_fs
+    data = [k for k in range(levels.shape[1]) if k != ref_slot]
+    a = v[:, data].reshape(levels.shape[0], SIGNAL.sensors, 3) - zero_g
+    return float(np.median(np.abs(np.linalg.norm(a, axis=2) - 1.0)))
 
 
 def analyse(audio: np.ndarray, fs: float) -> Analysis:
@@ -139,28 +151,31 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
         )
     coupling = identify_coupling(fold_sync(sync, cycles), cycle_hz)
 
-    # Which edge starts the cycle: the reference slot is the stillest.
+    # Which edge starts the cycle, and the data channel's polarity: of the four readings (sync
+    # as it came or inverted, data as it came or inverted) the right one makes every sensor read
+    # |a| = 1 g on the board's own scale.
     _, levels, centers, contiguous = _levels(sync, data, swing, coupling, fs)
-    energy = _motion_energy(levels, contiguous)
     ref = SIGNAL.reference_slot
     other = (ref + SIGNAL.slots_per_cycle // 2) % SIGNAL.slots_per_cycle
-    sync_sign = 1.0
-    if energy[other] * REFERENCE_CONTRAST < energy[ref]:
-        sync_sign = -1.0
-        sync = -sync
-        _, levels, centers, contiguous = _levels(sync, data, swing, coupling, fs)
-        notes.append("the sync arrived inverted; cycles start on its rising edges")
-    elif energy[ref] * REFERENCE_CONTRAST >= energy[other]:
+    half_swing = coupling.sync_amplitude_fs
+    misfit = {
+        (s_sync, s_data): _sphere_misfit(levels, centers, ref if s_sync > 0 else other, s_data,
+                                         half_swing)
+        for s_sync in (1.0, -1.0)
+        for s_data in (1.0, -1.0)
+    }
+    ranked = sorted(misfit, key=misfit.get)
+    sync_sign, data_sign = ranked[0]
+    if misfit[ranked[1]] < REFERENCE_CONTRAST * misfit[ranked[0]]:
         notes.append(
-            "nothing moved in the analysed stretch, so the sync's polarity could not be "
-            "checked against the reference slot; assumed as wired"
+            "the channels' polarity was hard to tell (readings far from 1 g either way: is the "
+            "line-in gain the same on both channels?)"
         )
-
-    values, _ = reanchor(levels, centers, contiguous, coupling.order)
-    med = float(np.median(values)) if values.size else 1.0
-    data_sign = -1.0 if med < 0 else 1.0
+    if sync_sign < 0:
+        notes.append("the sync arrived inverted; cycles start on its rising edges")
     if data_sign < 0:
         notes.append("the multiplexer channel arrived inverted; decoded as inverted")
+    notes.append(f"|a| misfit on the board's scale: {misfit[ranked[0]]:.3f} g")
     return Analysis(
         sample_rate_hz=fs,
         sync_channel=sync_ch,

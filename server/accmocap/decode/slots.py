@@ -18,30 +18,39 @@ SETTLE_FROM, SETTLE_TO = 0.22, 0.78
 
 
 def slot_windows(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Integer sample windows [start, end) of the settled part of each slot, (c, 16) each."""
+    """Continuous sample windows [start, end) of the settled part of each slot, (c, 16) each."""
     start = bounds[:, :-1]
     length = bounds[:, 1:] - start
-    a = np.ceil(start + SETTLE_FROM * length).astype(np.int64)
-    end = np.floor(start + SETTLE_TO * length).astype(np.int64) + 1
-    end = np.maximum(end, a + 1)
-    return a, end
+    return start + SETTLE_FROM * length, start + SETTLE_TO * length
 
 
 def slot_levels(x: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``x`` over each slot's settled window and the window's centre (samples).
 
-    ``bounds`` are (c, 17) slot boundaries in samples of ``x`` (see sync.slot_bounds).
+    ``bounds`` are (c, 17) slot boundaries in samples of ``x`` (see sync.slot_bounds). Sample n
+    stands for the interval [n - 1/2, n + 1/2); a window takes whole samples inside it and the
+    covered fraction of the two at its ends, so the average does not jump by a sample as the
+    555's timing slides past the sample grid.
     """
     if bounds.shape[0] == 0:
         return np.zeros((0, SIGNAL.slots_per_cycle)), np.zeros((0, SIGNAL.slots_per_cycle))
-    a, end = slot_windows(bounds)
+    a, b = slot_windows(bounds)
+    first = np.ceil(a + 0.5).astype(np.int64)  # first sample wholly inside
+    last = np.floor(b - 0.5).astype(np.int64)  # last sample wholly inside
+    last = np.maximum(last, first - 1)
     idx = np.empty(a.size * 2, dtype=np.int64)
-    idx[0::2] = a.ravel()
-    idx[1::2] = end.ravel()
+    idx[0::2] = first.ravel()
+    idx[1::2] = (last + 1).ravel()
     padded = np.append(x, 0.0)  # a window may end exactly at the buffer's end
-    sums = np.add.reduceat(padded, idx)[0::2].reshape(a.shape)
-    counts = (end - a).astype(np.float64)
-    return sums / counts, 0.5 * (a + end - 1)
+    inner = np.add.reduceat(padded, idx)[0::2].reshape(a.shape)
+    inner = np.where(last >= first, inner, 0.0)
+    w_left = np.clip((first - 0.5) - a, 0.0, 1.0)
+    w_right = np.clip(b - (last + 0.5), 0.0, 1.0)
+    n = x.size
+    left = x[np.clip(first - 1, 0, n - 1)]
+    right = x[np.clip(last + 1, 0, n - 1)]
+    total = inner + w_left * left + w_right * right
+    return total / (b - a), 0.5 * (a + b)
 
 
 def reanchor(

@@ -1,0 +1,39 @@
+"""`accmocap calibrate-range SWEEP.wav -o ranges.json [--method ellipsoid|minmax]`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from accmocap.commands.progress import progress_bar
+from accmocap.decode import decode_file
+from accmocap.mocap.range_cal import METHODS, calibrate_range
+
+HELP = "range-calibrate the five sensors from a sweep recording (turned through all orientations)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", type=Path, help="the sweep recording (stereo WAV)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="ranges.json to write")
+    p.add_argument("--method", choices=METHODS, default="ellipsoid", help="default: ellipsoid")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+
+
+def run(args: argparse.Namespace) -> int:
+    with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
+        result = decode_file(args.input, progress=progress)
+    cal = calibrate_range(result, method=args.method)
+    cal.source["recording"] = args.input.name
+    args.output.write_text(json.dumps(cal.to_dict(), indent=2) + "\n")
+    if not args.quiet:
+        print(f"range calibration ({cal.method}) from {len(result)} frames:", file=sys.stderr)
+        for i, s in enumerate(cal.sensors):
+            print(
+                f"  sensor {i + 1}: | |a| - 1 | mean {s.residual_mean_g:.4f} g, "
+                f"max {s.residual_max_g:.4f} g; {s.coverage:.0%} of orientations; "
+                f"{s.still_samples} still frames",
+                file=sys.stderr,
+            )
+    return 0

@@ -1,0 +1,59 @@
+"""`accmocap decode IN.wav -o frames.csv [--range ranges.json] [--report report.json]`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from accmocap.commands.progress import progress_bar
+from accmocap.commands.ranges import load_ranges
+from accmocap.decode import decode_file
+from accmocap.errors import UserError
+
+HELP = "decode a stereo WAV from the board into frames.csv (one frame per cycle)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", type=Path, help="the recording (stereo WAV)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="frames.csv to write")
+    p.add_argument(
+        "--range",
+        dest="range_file",
+        type=Path,
+        help="ranges.json from `accmocap calibrate-range`: values in g instead of full scale",
+    )
+    p.add_argument("--report", type=Path, help="write what the decoder found as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+
+
+def run(args: argparse.Namespace) -> int:
+    ranges = load_ranges(args.range_file) if args.range_file else None
+    if args.output.is_dir():
+        raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
+    with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
+        result = decode_file(args.input, progress=progress)
+    if ranges is not None:
+        result.values = ranges.apply(result.values)
+        result.report["units"] = "g"
+        result.report["range_calibration"] = str(args.range_file)
+    else:
+        result.report["units"] = "full scale (DC-restored level minus reference)"
+    result.to_csv(args.output)
+    if args.report:
+        args.report.write_text(json.dumps(result.report, indent=2) + "\n")
+    if not args.quiet:
+        r = result.report
+        c = r["coupling"]
+        coupling = "DC coupled" if c["order"] == 0 else f"{c['corner_hz']:.1f} Hz, order {c['order']}"
+        print(
+            f"{len(result)} frames from {r['duration_s']:.1f} s at {r['sample_rate_hz'] / 1000:g} kHz; "
+            f"cycle {r['cycle_hz']:.2f} Hz; coupling {coupling}; "
+            f"{len(r['gaps'])} gaps; {r['clipped_frames']} clipped frames"
+            + ("; the file was cut short" if r.get("truncated") else ""),
+            file=sys.stderr,
+        )
+        for note in r["notes"]:
+            print(f"  note: {note}", file=sys.stderr)
+    return 0

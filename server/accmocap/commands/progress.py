@@ -1,0 +1,25 @@
+"""A progress bar on a terminal (tqdm), silence elsewhere: a callback taking a fraction 0..1."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+from tqdm import tqdm
+
+
+@contextmanager
+def progress_bar(label: str, quiet: bool = False) -> Iterator[Callable[[float], None]]:
+    if quiet or not sys.stderr.isatty():
+        yield lambda fraction: None
+        return
+    bar = tqdm(total=1000, desc=label, unit="‰", leave=False, file=sys.stderr)
+
+    def update(fraction: float) -> None:
+        bar.update(max(0, int(fraction * 1000) - bar.n))
+
+    try:
+        yield update
+    finally:
+        bar.close()
