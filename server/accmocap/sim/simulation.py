@@ -238,6 +238,21 @@ class Simulation:
                 if progress is not None:
                     progress(done, self.n_samples)
 
+    def write(
+        self,
+        out_wav: str | Path,
+        truth_csv: str | Path | None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> dict[str, Any]:
+        """The WAV, and with truth_csv the truth and its sidecar JSON; returns the metadata."""
+        self.write_wav(out_wav, progress)
+        meta = self.metadata(truth_csv)
+        meta["wav"] = Path(out_wav).name
+        if truth_csv is not None:
+            self.write_truth_csv(truth_csv)
+            sidecar_path(truth_csv).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+        return meta
+
     def truth_times(self) -> np.ndarray:
         rate = self.params["truth_hz"]
         return np.arange(int(np.floor(self.duration_s * rate)) + 1) / rate
@@ -333,11 +348,4 @@ def simulate_to_wav(
 
     Returns the metadata (the sidecar's content).
     """
-    sim = simulate(motion, profile, duration_s, seed, overrides)
-    sim.write_wav(out_wav, progress)
-    meta = sim.metadata(truth_csv)
-    meta["wav"] = Path(out_wav).name
-    if truth_csv is not None:
-        sim.write_truth_csv(truth_csv)
-        sidecar_path(truth_csv).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
-    return meta
+    return simulate(motion, profile, duration_s, seed, overrides).write(out_wav, truth_csv, progress)
