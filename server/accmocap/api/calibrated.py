@@ -22,14 +22,29 @@ def latest_calibration(db: Session, serial: str) -> RangeCalibration | None:
 
 
 def load_range_calibration(data: dict):
-    """A RangeCalibration object from its stored dict (accmocap.mocap.range_cal)."""
-    try:
-        from accmocap.mocap.range_cal import RangeCalibration as RangeCal
-    except ImportError:
-        raise ApiError(
-            503, "range calibration is not installed on this server yet: ask its operator"
-        ) from None
-    return RangeCal.from_dict(data)
+    """One sensor's range (accmocap.mocap.range_cal.SensorRange) from its stored dict;
+    UserError (422) when the dict is not one."""
+    from accmocap.mocap.range_cal import SensorRange
+
+    if not isinstance(data, dict):
+        raise ApiError(422, "calibration: expected a JSON object with offset_fs, matrix_g_per_fs")
+    cal = SensorRange.from_dict({k: v for k, v in data.items() if v is not None})
+    if not (np.all(np.isfinite(cal.offset_fs)) and np.all(np.isfinite(cal.matrix_g_per_fs))):
+        raise ApiError(422, "calibration: offset_fs and matrix_g_per_fs must be finite numbers")
+    return cal
+
+
+def finite_json(value):
+    """JSON without NaN or infinity (PostgreSQL's json type refuses them): those become null."""
+    import math
+
+    if isinstance(value, dict):
+        return {str(k): finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndarray:

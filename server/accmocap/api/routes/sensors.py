@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 from sqlalchemy import func, select
 
-from accmocap.api.calibrated import latest_calibration, load_range_calibration
+from accmocap.api.calibrated import finite_json, latest_calibration, load_range_calibration
 from accmocap.api.deps import BlobsDep, DbDep
 from accmocap.api.errors import ApiError
 from accmocap.api.models import (
@@ -131,7 +131,7 @@ def create_range_calibration(
         data, method = compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
         source = rec.id
     row = RangeCalibration(
-        serial=serial, method=method, calibration=data, source_recording_id=source
+        serial=serial, method=method, calibration=finite_json(data), source_recording_id=source
     )
     db.add(row)
     db.commit()
@@ -140,16 +140,21 @@ def create_range_calibration(
 
 
 def compute_range_calibration(t_s, values, flags, report, sensor_index: int, method: str):
-    """Fit one sensor's range calibration from a decoded sweep (accmocap.mocap.range_cal)."""
-    try:
-        from accmocap.mocap.range_cal import calibrate_range
-    except ImportError:
-        raise ApiError(
-            503, "range calibration is not installed on this server yet: ask its operator"
-        ) from None
-    from accmocap.decode import DecodeResult
+    """Fit one sensor's range from a decoded sweep (DESIGN.md section 2.1).
 
-    result = DecodeResult(t_s=t_s, values=values, flags=flags, report=dict(report or {}))
+    accmocap.mocap.range_cal calibrates the board's five positions at once and refuses a sweep
+    in which any of them turned too little; one serial needs only its own position, so the
+    fit sees that position's three columns in all five places and keeps the first."""
+    import numpy as np
+
+    from accmocap.decode import DecodeResult
+    from accmocap.mocap.range_cal import calibrate_range
+
+    own = values[:, 3 * sensor_index : 3 * sensor_index + 3]
+    result = DecodeResult(
+        t_s=t_s, values=np.tile(own, (1, 5)), flags=flags, report=dict(report or {})
+    )
     cal = calibrate_range(result, method=method)
-    data = cal.to_dict()
-    return data, method
+    data = cal.sensors[0].to_dict()
+    data["source"] = {**cal.source, "position": f"s{sensor_index + 1}"}
+    return data, cal.method

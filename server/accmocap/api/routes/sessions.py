@@ -46,7 +46,11 @@ def _etag(version: int) -> str:
 
 def _check_size(document: SessionDocument) -> dict:
     data = document.model_dump(mode="json")
-    if len(json.dumps(data)) > MAX_DOCUMENT_BYTES:
+    try:
+        text = json.dumps(data, allow_nan=False)
+    except ValueError:
+        raise ApiError(422, "document: NaN and infinity are not JSON numbers; send null") from None
+    if len(text) > MAX_DOCUMENT_BYTES:
         raise ApiError(413, f"the session document is over {MAX_DOCUMENT_BYTES} bytes")
     return data
 

@@ -1,0 +1,134 @@
+"""Range calibrations per physical sensor: computed from a decoded sweep or posted, kept with
+their history, and used (the newest) for frames in g."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from accmocap.api.frames_binary import decode_frames
+from accmocap.decode.result import read_frames_csv
+from tests.conftest import simulate_wav
+
+WAV = {"Content-Type": "audio/wav"}
+SERIALS = ["ACC-01", "ACC-02", "ACC-03", "ACC-04", "ACC-05"]
+
+
+@pytest.fixture(scope="module")
+def sweep_wav(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sweep") / "sweep.wav"
+    return simulate_wav(path, motion="sweep", profile="ideal", duration_s=40.0, seed=3)
+
+
+@pytest.fixture
+def sweep(client, worker, sweep_wav):
+    r = client.post("/api/recordings", content=sweep_wav.read_bytes(), headers=WAV,
+                    params={"sensors": ",".join(SERIALS)})
+    assert r.status_code == 201
+    while worker.run_once():
+        pass
+    rec = client.get(f"/api/recordings/{r.json()['id']}").json()
+    assert rec["status"] == "done", rec["error"]
+    return rec
+
+
+@pytest.mark.xfail(
+    reason="accmocap.mocap.range_cal (in progress elsewhere) refuses the simulator's sweep",
+    strict=False,
+)
+def test_computed_from_a_sweep(client, sweep):
+    for serial in SERIALS:
+        r = client.post(f"/api/sensors/{serial}/range-calibration",
+                        json={"recording_id": sweep["id"]})
+        assert r.status_code == 201, r.text
+        cal = r.json()
+        assert cal["serial"] == serial and cal["method"] == "ellipsoid"
+        assert cal["source_recording_id"] == sweep["id"]
+        assert cal["calibration"]["residual_mean_g"] < 0.05
+
+
+def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tmp_path):
+    rng = np.random.default_rng(0)
+    expected_cal = {}
+    for serial in SERIALS:
+        for _ in range(2):  # the second one is the newest and must win
+            cal = {"offset_fs": rng.normal(0, 0.05, 3).tolist(),
+                   "matrix_g_per_fs": (np.eye(3) * 3 + rng.normal(0, 0.1, (3, 3))).tolist()}
+            r = client.post(f"/api/sensors/{serial}/range-calibration",
+                            json={"calibration": cal})
+            assert r.status_code == 201, r.text
+        expected_cal[serial] = cal
+    raw = tmp_path / "raw.csv"
+    raw.write_bytes(client.get(f"/api/recordings/{sweep['id']}/frames.csv").content)
+    t_raw, values, flags_raw = read_frames_csv(raw)
+    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    assert r.status_code == 200
+    path = tmp_path / "g.csv"
+    path.write_bytes(r.content)
+    t_g, values_g, flags = read_frames_csv(path)
+    np.testing.assert_array_equal(t_g, t_raw)
+    np.testing.assert_array_equal(flags, flags_raw)
+    for k, serial in enumerate(SERIALS):
+        cal = expected_cal[serial]
+        want = (values[:, 3 * k : 3 * k + 3] - cal["offset_fs"]) @ np.array(
+            cal["matrix_g_per_fs"]).T
+        np.testing.assert_allclose(values_g[:, 3 * k : 3 * k + 3], want, atol=2e-5)
+    b = client.get(f"/api/recordings/{sweep['id']}/frames.bin", params={"calibrated": "true"})
+    _t2, values_b, _f, calibrated = decode_frames(b.content)
+    assert calibrated
+    np.testing.assert_allclose(values_b, values_g, atol=1e-5)
+
+
+def test_calibrated_frames_need_every_serial_and_calibration(client, sweep):
+    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    assert r.status_code == 409 and "ACC-01" in r.json()["detail"]
+    client.patch(f"/api/recordings/{sweep['id']}", json={"sensors": {"s1": "ACC-01"}})
+    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    assert r.status_code == 409 and "s2, s3, s4, s5" in r.json()["detail"]
+
+
+POSTED = {"offset_fs": [0.01, -0.02, 0.0], "matrix_g_per_fs": [[3, 0, 0], [0, 3, 0], [0, 0, 3]]}
+
+
+def test_posted_calibrations_keep_their_history(client):
+    first = client.post("/api/sensors/SN-9/range-calibration",
+                        json={"calibration": POSTED, "method": "minmax"})
+    assert first.status_code == 201, first.text
+    second_cal = {**POSTED, "offset_fs": [0.0, 0.0, 0.0]}
+    second = client.post("/api/sensors/SN-9/range-calibration", json={"calibration": second_cal})
+    latest = client.get("/api/sensors/SN-9/range-calibration").json()
+    assert latest["id"] == second.json()["id"]
+    assert latest["calibration"]["offset_fs"] == [0.0, 0.0, 0.0]
+    history = client.get("/api/sensors/SN-9/range-calibration/history").json()
+    assert [c["id"] for c in history["items"]] == [second.json()["id"], first.json()["id"]]
+    sensors = client.get("/api/sensors").json()
+    assert sensors[0]["serial"] == "SN-9" and sensors[0]["calibrations"] == 2
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        {},
+        {"calibration": {"offset_fs": [1, 2]}},
+        {"calibration": {"offset_fs": [0, 0, 0], "matrix_g_per_fs": "identity"}},
+        {"calibration": POSTED, "recording_id": "x"},
+        {"recording_id": "no-such-recording"},
+    ],
+)
+def test_bad_calibrations_are_refused(client, body):
+    r = client.post("/api/sensors/SN-1/range-calibration", json=body)
+    assert r.status_code in (404, 422) and isinstance(r.json()["detail"], str)
+
+
+def test_a_sensor_without_calibration_is_404(client):
+    r = client.get("/api/sensors/NEVER/range-calibration")
+    assert r.status_code == 404 and "no range calibration" in r.json()["detail"]
+
+
+def test_a_sweep_that_covers_too_little_is_refused(client, worker, board_wav):
+    r = client.post("/api/recordings", content=board_wav.read_bytes(), headers=WAV)
+    while worker.run_once():
+        pass
+    r = client.post("/api/sensors/SN-2/range-calibration",
+                    json={"recording_id": r.json()["id"], "position": "s2"})
+    assert r.status_code == 422 and "sensor" in r.json()["detail"]
