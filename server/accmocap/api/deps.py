@@ -31,5 +31,7 @@ def get_blobs(request: Request) -> LocalBlobStore:
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 SessionsDep = Annotated[sessionmaker[Session], Depends(get_sessions)]
-DbDep = Annotated[Session, Depends(get_db)]
+# scope="function": the session (and on SQLite its write lock) ends when the route returns,
+# before a file or a stream is sent.
+DbDep = Annotated[Session, Depends(get_db, scope="function")]
 BlobsDep = Annotated[LocalBlobStore, Depends(get_blobs)]

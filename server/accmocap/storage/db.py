@@ -12,13 +12,15 @@ def is_sqlite(engine: Engine) -> bool:
     return engine.dialect.name == "sqlite"
 
 
-def make_engine(url: str, *, immediate: bool = False) -> Engine:
+def make_engine(url: str, *, immediate: bool = True) -> Engine:
     """An engine for ``url``.
 
-    SQLite: WAL (readers never wait for the writer), foreign keys on, a long busy timeout, and
-    transactions begun by us (pysqlite's own BEGIN handling is unreliable); ``immediate=True``
-    begins them with ``BEGIN IMMEDIATE`` so that a read-then-write transaction (a migration)
-    takes the write lock first and cannot deadlock against another process.
+    SQLite: WAL, foreign keys on, a long busy timeout, and transactions begun by us (pysqlite's
+    own BEGIN handling is unreliable) with ``BEGIN IMMEDIATE``: a transaction that reads and
+    then writes (a session PUT, a job claim, a migration) takes the write lock first, so two of
+    them queue behind each other instead of one failing at once with "database is locked"
+    (SQLite cannot upgrade a read snapshot that another writer has moved past). Sessions are
+    short (the API closes them before a response streams), so the queue stays short.
     """
     if url.startswith("sqlite"):
         engine = create_engine(

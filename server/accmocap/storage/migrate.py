@@ -25,7 +25,7 @@ def alembic_config() -> Config:
 
 
 def upgrade(url: str, revision: str = "head") -> None:
-    engine = make_engine(url, immediate=True)
+    engine = make_engine(url)
     try:
         with engine.connect() as conn:
             if conn.dialect.name == "postgresql":
