@@ -48,7 +48,9 @@ def run(args: argparse.Namespace) -> int:
     if sys.stderr.isatty():
         from tqdm import tqdm
 
-        bar = tqdm(total=sim.n_samples, unit="sample", unit_scale=True, desc="simulate", leave=False)
+        bar = tqdm(
+            total=sim.n_samples, unit="sample", unit_scale=True, desc="simulate", leave=False
+        )
 
         def progress(done: int, total: int) -> None:
             bar.update(done - bar.n)

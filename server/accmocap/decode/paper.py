@@ -33,7 +33,9 @@ def falling_edges(sync: np.ndarray) -> np.ndarray:
     """Sub-sample positions (in samples) where sync falls through its mid level."""
     lo, hi = np.percentile(sync, [5.0, 95.0])
     if hi - lo < 1e-4:
-        raise DecodeError("no sync signal on the right channel: is the right-channel cable connected?")
+        raise DecodeError(
+            "no sync signal on the right channel: is the right-channel cable connected?"
+        )
     thr = 0.5 * (lo + hi)
     above = sync >= thr
     i = np.nonzero(above[:-1] & ~above[1:])[0]
@@ -83,7 +85,7 @@ def decode_paper(audio: np.ndarray, sample_rate_hz: float) -> DecodeResult:
             "method": "paper",
             "sample_rate_hz": float(sample_rate_hz),
             "cycle_hz": float(sample_rate_hz / median),
-            "frames": int(len(start)),
+            "frames": len(start),
         },
     )
 

@@ -85,7 +85,11 @@ class Board:
 
     def _rate_slots(self, t_s: np.ndarray) -> np.ndarray:
         t = np.asarray(t_s, dtype=float)
-        drift = np.sum(self.drift_amp[None] * np.sin(self.drift_w[None] * t[..., None] + self.drift_phase[None]), -1)
+        drift = np.sum(
+            self.drift_amp[None]
+            * np.sin(self.drift_w[None] * t[..., None] + self.drift_phase[None]),
+            -1,
+        )
         return _SLOTS * self.cycle_hz * (1.0 + drift)
 
     def edge_times(self, n: np.ndarray) -> np.ndarray:

@@ -124,7 +124,9 @@ def parse_bvh(path: str | Path) -> Bvh:
         frame_time = float(lines[1].split(":")[1])
         frames = np.array([[float(x) for x in ln.split()] for ln in lines[2 : 2 + n_frames]])
     except (IndexError, ValueError, StopIteration):
-        raise UserError(f"{path}: cannot parse this BVH file (malformed HIERARCHY or MOTION)") from None
+        raise UserError(
+            f"{path}: cannot parse this BVH file (malformed HIERARCHY or MOTION)"
+        ) from None
     if frames.ndim != 2 or frames.shape[1] != n_channels or len(frames) < 2:
         raise UserError(f"{path}: the MOTION rows do not match the {n_channels} channels declared")
     if len(frames) > 2 and not frames[0].any() and frames[1].any():
@@ -204,7 +206,9 @@ def choose_bones(bvh: Bvh, spec: str) -> list[int]:
     if spec:
         wanted = [s.strip() for s in spec.split(",") if s.strip()]
         if len(wanted) != N_SENSORS:
-            raise UserError(f"bones= needs {N_SENSORS} names separated by commas, got {len(wanted)}")
+            raise UserError(
+                f"bones= needs {N_SENSORS} names separated by commas, got {len(wanted)}"
+            )
         out = []
         for w in wanted:
             if w.lower() not in lower:
@@ -274,7 +278,7 @@ class BvhMotion(KinematicMotion):
                 {"kind": "still", "t0_s": round(self.stop_s, 6), "t1_s": round(duration_s, 6)}
             )
         self.info = {
-            "bvh": str(path),
+            "bvh": Path(path).name,  # the name only: sidecars must not depend on the machine
             "bones": [bvh.joints[j].name for j in bones],
             "scale_m_per_unit": scale,
             "speed": speed,

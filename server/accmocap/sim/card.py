@@ -50,7 +50,9 @@ class DigitalHighPass(AnalogHighPass):
 class FirDecimator:
     """Linear-phase low-pass at ``fs_in``, keep every ``factor``-th sample (global phase 0)."""
 
-    def __init__(self, cutoff_hz: float, width_hz: float, atten_db: float, fs_in: float, factor: int):
+    def __init__(
+        self, cutoff_hz: float, width_hz: float, atten_db: float, fs_in: float, factor: int
+    ):
         numtaps, beta = signal.kaiserord(atten_db, width_hz / (0.5 * fs_in))
         numtaps |= 1  # odd: an integer delay
         self.h = signal.firwin(numtaps, cutoff_hz, window=("kaiser", beta), fs=fs_in)
@@ -156,8 +158,13 @@ def draw_run_events(
     for kind, rate in (("drop", drop_per_min), ("repeat", repeat_per_min)):
         count = int(rng.poisson(rate * minutes)) if rate > 0 else 0
         for _ in range(count):
-            raw.append((int(rng.integers(run_max + 1, max(n_samples - 2 * run_max, run_max + 2))), kind,
-                        int(rng.integers(run_min, run_max + 1))))
+            raw.append(
+                (
+                    int(rng.integers(run_max + 1, max(n_samples - 2 * run_max, run_max + 2))),
+                    kind,
+                    int(rng.integers(run_min, run_max + 1)),
+                )
+            )
     raw.sort()
     events = []
     last_end = -1

@@ -91,7 +91,9 @@ def still_frame_mask(
     return mask
 
 
-def file_to_true_time(t_file_s: np.ndarray, events: list[dict[str, Any]], sample_rate_hz: float) -> np.ndarray:
+def file_to_true_time(
+    t_file_s: np.ndarray, events: list[dict[str, Any]], sample_rate_hz: float
+) -> np.ndarray:
     """Map file times to true (board) times across the sidecar's drops and repeats.
 
     Samples inside a repeated run map to the time of their first appearance.

@@ -235,7 +235,9 @@ class SweepMotion(Motion):
         while len(knocks) < n_knocks and tries < 1000:
             tries += 1
             t0 = rng.uniform(0.5, max(duration_s - 0.5, 0.6))
-            in_pause = any(p0 - ramp - 0.2 < t0 < p0 + self.PAUSE_S + ramp + 0.2 for p0 in pause_starts)
+            in_pause = any(
+                p0 - ramp - 0.2 < t0 < p0 + self.PAUSE_S + ramp + 0.2 for p0 in pause_starts
+            )
             if in_pause or any(abs(t0 - k["t0_s"]) < 0.5 for k in knocks):
                 continue
             knocks.append(
@@ -253,7 +255,11 @@ class SweepMotion(Motion):
         segs: list[dict[str, Any]] = []
         for p0 in pause_starts:
             segs.append(
-                {"kind": "still", "t0_s": round(float(p0), 6), "t1_s": round(float(p0 + self.PAUSE_S), 6)}
+                {
+                    "kind": "still",
+                    "t0_s": round(float(p0), 6),
+                    "t1_s": round(float(p0 + self.PAUSE_S), 6),
+                }
             )
         self.segments = sorted(segs + knocks, key=lambda s: s["t0_s"])
         self.info = {"pole_to_pole_s": self.POLE_TO_POLE_S, "turn_s": self.TURN_S}
@@ -264,7 +270,10 @@ class SweepMotion(Motion):
         theta = np.pi * (0.5 - 0.5 * np.cos(np.pi * u / self.POLE_TO_POLE_S))
         phi = 2 * np.pi * u[:, None] / self.TURN_S + self.phase[None, :]
         st = np.sin(theta)[:, None]
-        d = np.stack([st * np.cos(phi), st * np.sin(phi), np.repeat(np.cos(theta)[:, None], N_SENSORS, 1)], -1)
+        d = np.stack(
+            [st * np.cos(phi), st * np.sin(phi), np.repeat(np.cos(theta)[:, None], N_SENSORS, 1)],
+            -1,
+        )
         out = np.einsum("sij,nsj->nsi", self.Q, d)
         for k in self.knocks:
             inside = (t_s >= k["t0_s"]) & (t_s < k["t1_s"])
@@ -314,7 +323,9 @@ class WaveMotion(KinematicMotion):
             for a, b, kind in ((0.0, 1.5, "still"), (1.5, 7.5, "moving"), (7.5, 8.0, "still")):
                 t0, t1 = c0 + a, min(c0 + b, duration_s)
                 if t1 > t0:
-                    segs.append({"kind": kind, "t0_s": round(float(t0), 6), "t1_s": round(float(t1), 6)})
+                    segs.append(
+                        {"kind": kind, "t0_s": round(float(t0), 6), "t1_s": round(float(t1), 6)}
+                    )
         # the torso sways and the left arm swings all the time: only the right arm is still
         for s in segs:
             if s["kind"] == "still":

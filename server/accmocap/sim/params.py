@@ -37,9 +37,7 @@ PARAMS: tuple[Param, ...] = (
     Param("hp2_hz", 0.0, "Hz", "float", "codec's digital 1st-order DC blocker (0: none)"),
     Param("gain", 1.0, "x", "float", "input gain; 1 maps the board to ~50 % of full scale"),
     Param("noise_dbfs", None, "dBFS rms", "float_or_off", "white noise floor (off: none)"),
-    Param(
-        "encoding", "FLOAT", "", "choice", "WAV sample format", ("PCM_16", "PCM_24", "FLOAT")
-    ),
+    Param("encoding", "FLOAT", "", "choice", "WAV sample format", ("PCM_16", "PCM_24", "FLOAT")),
     Param("invert_left", False, "", "bool", "left channel polarity inverted"),
     Param("invert_right", False, "", "bool", "right channel polarity inverted"),
     Param("swap", False, "", "bool", "left and right channels swapped"),
@@ -51,9 +49,7 @@ PARAMS: tuple[Param, ...] = (
     Param("silence_s", 0.0, "s", "float", "length of the silence (0: none)"),
     Param("preroll_s", 1.0, "s", "float", "card runs this long before the file starts"),
     # --- the board ---
-    Param(
-        "clock_offset", None, "fraction", "float_or_random", "555 offset from 60 Hz (random)"
-    ),
+    Param("clock_offset", None, "fraction", "float_or_random", "555 offset from 60 Hz (random)"),
     Param("clock_offset_max", 0.05, "fraction", "float", "range of the random clock offset"),
     Param("drift", 0.01, "fraction", "float", "peak slow wander of the cycle rate"),
     Param("drift_period_s", 40.0, "s", "float", "typical period of the wander"),
@@ -70,7 +66,9 @@ PARAMS: tuple[Param, ...] = (
     Param("bones", "", "", "str", "BVH bones for the 5 sensors, A,B,C,D,E (default: guessed)"),
     Param("bvh_scale", 0.0, "m/unit", "float", "BVH length unit (0: standing height 1.7 m)"),
     Param("speed", 1.0, "x", "float", "BVH playback speed (0.25: four times slower)"),
-    Param("bvh_smooth_hz", 8.0, "Hz", "float", "low-pass of BVH positions before p'' (motion time)"),
+    Param(
+        "bvh_smooth_hz", 8.0, "Hz", "float", "low-pass of BVH positions before p'' (motion time)"
+    ),
 )
 
 PARAMS_BY_NAME: dict[str, Param] = {p.name: p for p in PARAMS}
@@ -249,9 +247,7 @@ def _check(p: dict[str, Any]) -> None:
     need(p["hp_order"] in (1, 2), "hp_order must be 1 or 2")
     need(p["hp_q"] > 0, "hp_q must be > 0 (0.7071 is Butterworth)")
     need(p["gain"] > 0, "gain must be > 0")
-    need(
-        p["noise_dbfs"] is None or p["noise_dbfs"] < 0, "noise_dbfs must be negative (or off)"
-    )
+    need(p["noise_dbfs"] is None or p["noise_dbfs"] < 0, "noise_dbfs must be negative (or off)")
     need(
         p["drop_rate_per_min"] >= 0 and p["repeat_rate_per_min"] >= 0,
         "drop_rate_per_min and repeat_rate_per_min must be >= 0",

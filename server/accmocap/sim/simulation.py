@@ -64,7 +64,7 @@ class Simulation:
         self.card_rate = int(p["src_from_hz"] or p["sample_rate"])
         self.oversample = int(p["oversample"])
         self.hi_rate = self.card_rate * self.oversample
-        self.n_nominal = int(round(self.duration_s * self.sample_rate))
+        self.n_nominal = round(self.duration_s * self.sample_rate)
         rng = randomness.generator(self.seed, randomness.STREAM_EVENTS)
         self.run_events = draw_run_events(
             rng,
@@ -81,8 +81,8 @@ class Simulation:
         )
         self.events = list(self.run_events)
         if p["silence_s"] > 0:
-            s0 = int(round(p["silence_at_s"] * self.sample_rate))
-            n = int(round(p["silence_s"] * self.sample_rate))
+            s0 = round(p["silence_at_s"] * self.sample_rate)
+            n = round(p["silence_s"] * self.sample_rate)
             self.events.append(
                 {
                     "kind": "silence",
@@ -111,7 +111,11 @@ class Simulation:
         """Card-rate blocks (after the codec), from card sample -preroll on, in order."""
         p = self.params
         os_ = self.oversample
-        hp = AnalogHighPass(p["hp_hz"], p["hp_order"], p["hp_q"], self.hi_rate) if p["hp_hz"] > 0 else None
+        hp = (
+            AnalogHighPass(p["hp_hz"], p["hp_order"], p["hp_q"], self.hi_rate)
+            if p["hp_hz"] > 0
+            else None
+        )
         fir = None
         if p["aa_cutoff"] > 0 and os_ > 1:
             fir = FirDecimator(
@@ -125,7 +129,7 @@ class Simulation:
         hp2 = DigitalHighPass(p["hp2_hz"], self.card_rate) if p["hp2_hz"] > 0 else None
         sigma = 0.0 if p["noise_dbfs"] is None else 10.0 ** (p["noise_dbfs"] / 20.0)
         sil0, sil1 = p["silence_at_s"], p["silence_at_s"] + p["silence_s"]
-        block = max(int(round(BLOCK_S * self.card_rate)) // self._card_multiple, 1) * self._card_multiple
+        block = max(round(BLOCK_S * self.card_rate) // self._card_multiple, 1) * self._card_multiple
         c = -self.preroll_card
         dt = 1.0 / self.hi_rate
         while True:
@@ -157,7 +161,7 @@ class Simulation:
     @property
     def preroll_card(self) -> int:
         m = self._card_multiple
-        return -(-int(round(self.params["preroll_s"] * self.card_rate)) // m) * m
+        return -(-round(self.params["preroll_s"] * self.card_rate) // m) * m
 
     def _nominal_blocks(self) -> Iterator[np.ndarray]:
         """Output-rate blocks, true sample 0 .. n_nominal - 1, before the recorder's faults."""
@@ -222,11 +226,17 @@ class Simulation:
 
     # --- outputs -----------------------------------------------------------------------------
 
-    def write_wav(self, out_wav: str | Path, progress: Callable[[int, int], None] | None = None) -> None:
+    def write_wav(
+        self, out_wav: str | Path, progress: Callable[[int, int], None] | None = None
+    ) -> None:
         done = 0
         with sf.SoundFile(
-            str(out_wav), "w", samplerate=self.sample_rate, channels=2,
-            subtype=self.params["encoding"], format="WAV",
+            str(out_wav),
+            "w",
+            samplerate=self.sample_rate,
+            channels=2,
+            subtype=self.params["encoding"],
+            format="WAV",
         ) as f:
             try:  # the PEAK chunk of float WAVs holds a timestamp: same seed must give same bytes
                 sf._snd.sf_command(f._file, _SFC_SET_ADD_PEAK_CHUNK, sf._ffi.NULL, 0)
@@ -276,7 +286,7 @@ class Simulation:
         return _jsonable(
             {
                 "format": SIDECAR_FORMAT,
-                "motion": self.motion_spec,
+                "motion": _portable_motion(self.motion_spec),
                 "profile": self.profile,
                 "seed": self.seed,
                 "duration_s": self.duration_s,
@@ -303,6 +313,11 @@ class Simulation:
                 "drop or repeat; each event shifts later samples by its length",
             }
         )
+
+
+def _portable_motion(spec: str) -> str:
+    """``bvh:/some/where/walk.bvh`` -> ``bvh:walk.bvh``: a sidecar must not depend on the machine."""
+    return f"bvh:{Path(spec[4:]).name}" if spec.startswith("bvh:") else spec
 
 
 def _jsonable(x: Any) -> Any:
@@ -348,4 +363,6 @@ def simulate_to_wav(
 
     Returns the metadata (the sidecar's content).
     """
-    return simulate(motion, profile, duration_s, seed, overrides).write(out_wav, truth_csv, progress)
+    return simulate(motion, profile, duration_s, seed, overrides).write(
+        out_wav, truth_csv, progress
+    )

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import soundfile as sf
-
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.paper import decode_paper, decode_paper_file
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, SIGNAL
@@ -30,7 +29,11 @@ def _staircase(levels: np.ndarray, slot_samples: int, start: int = 37) -> np.nda
 
 
 def _column_slot(col: int) -> int:
-    return next(k for k in range(SIGNAL.data_slots) if 3 * SIGNAL.slot_sensor[k] + SIGNAL.slot_axis[k] == col)
+    return next(
+        k
+        for k in range(SIGNAL.data_slots)
+        if 3 * SIGNAL.slot_sensor[k] + SIGNAL.slot_axis[k] == col
+    )
 
 
 def test_clean_staircase_decodes_exactly():

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from accmocap.decode.paper import decode_paper, falling_edges
 from accmocap.signal import SIGNAL
 from accmocap.sim import metrics, simulate

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from accmocap.errors import UserError
 from accmocap.signal import SIGNAL
 from accmocap.sim import simulate
@@ -109,7 +108,9 @@ def test_a_rising_body_feels_its_acceleration_with_the_design_sign(tmp_path):
 
 
 def test_real_walk_slowed_down_reads_about_one_g_and_holds_after_the_end():
-    sim = simulate(f"bvh:{MOTIONS / 'cmu-07_01-walk.bvh'}", "ideal", 14.0, seed=2, overrides={"speed": 0.25})
+    sim = simulate(
+        f"bvh:{MOTIONS / 'cmu-07_01-walk.bvh'}", "ideal", 14.0, seed=2, overrides={"speed": 0.25}
+    )
     info = sim.motion.info
     assert info["bones"] == ["Spine", "RightArm", "RightForeArm", "LeftArm", "LeftForeArm"]
     assert info["scale_m_per_unit"] > 0.03  # cgspeed units are not metres

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import soundfile as sf
-
 from accmocap.decode.paper import falling_edges
 from accmocap.signal import SIGNAL
 from accmocap.sim import simulate
@@ -45,7 +44,7 @@ def test_overdriven_gain_clips_at_full_scale():
 
 
 def test_drops_and_repeats_change_the_length_by_what_the_sidecar_says():
-    sim_base, base = _audio(duration_s=8.0)
+    _sim_base, base = _audio(duration_s=8.0)
     sim, faulty = _audio(duration_s=8.0, drop_rate_per_min=25, repeat_rate_per_min=25)
     meta = sim.metadata()
     runs = [e for e in meta["events"] if e["kind"] in ("drop", "repeat")]
@@ -107,7 +106,7 @@ def test_dc_coupled_sync_is_flat():
 
 
 def test_anti_aliasing_filter_rings_at_transitions_and_keeps_timing():
-    sim, usb = _audio("usb", duration_s=2.0, hp_hz=0.0, noise_dbfs="off")
+    _sim, usb = _audio("usb", duration_s=2.0, hp_hz=0.0, noise_dbfs="off")
     _, ideal = _audio("ideal", duration_s=2.0)
     step = np.ptp(ideal[:, R])
     overshoot = usb[:, R].max() - ideal[:, R].max()

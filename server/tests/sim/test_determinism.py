@@ -5,7 +5,6 @@ from __future__ import annotations
 import hashlib
 
 import numpy as np
-
 from accmocap.sim import simulate, simulate_to_wav
 from accmocap.sim import simulation as simulation_module
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from accmocap.signal import SIGNAL
 from accmocap.sim import metrics
 
@@ -38,7 +37,9 @@ def test_truth_at_frames_samples_each_column_at_its_own_slot():
     got = metrics.truth_at_frames(t, truth, frames, cycle_hz)
     for c in cols:
         slot = next(
-            k for k in range(SIGNAL.data_slots) if 3 * SIGNAL.slot_sensor[k] + SIGNAL.slot_axis[k] == c
+            k
+            for k in range(SIGNAL.data_slots)
+            if 3 * SIGNAL.slot_sensor[k] + SIGNAL.slot_axis[k] == c
         )
         want = (frames + (slot + 0.5) / SIGNAL.slots_per_cycle / cycle_hz) * (c + 1)
         np.testing.assert_allclose(got[:, c], want, atol=1e-12)

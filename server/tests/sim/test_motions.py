@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
-
 from accmocap.signal import SIGNAL
 from accmocap.sim import simulate
 from accmocap.sim.motions import CalibrationMotion, SweepMotion
@@ -25,7 +26,7 @@ def test_static_truth_is_unit_gravity_everywhere_and_segments_alternate():
     segs = sim.motion.segments
     kinds = [s["kind"] for s in segs]
     assert kinds[0] == "still" and set(kinds) == {"still", "moving"}
-    assert all(a != b for a, b in zip(kinds, kinds[1:]))
+    assert all(a != b for a, b in itertools.pairwise(kinds))
     holds = [s["t1_s"] - s["t0_s"] for s in segs[1:-1] if s["kind"] == "still"]
     assert min(holds) >= 1.0 and max(holds) <= 3.0
     # held means held: the truth does not move inside a still segment
@@ -68,10 +69,14 @@ def test_calibration_poses_read_gravity_through_the_mounting_rotation():
     for pose, g_limb in (("H", CalibrationMotion.G_LIMB_H), ("V", CalibrationMotion.G_LIMB_V)):
         s = next(x for x in segs if x["pose"] == pose and x["t1_s"] - x["t0_s"] >= 3.9)
         i = np.searchsorted(t, 0.5 * (s["t0_s"] + s["t1_s"]))
-        np.testing.assert_allclose(np.einsum("sij,sj->si", R, a[i]), np.tile(g_limb, (N, 1)), atol=1e-9)
+        np.testing.assert_allclose(
+            np.einsum("sij,sj->si", R, a[i]), np.tile(g_limb, (N, 1)), atol=1e-9
+        )
     # DESIGN.md section 2: R_limb<-sensor = [b, -a x b, -a]^T recovers the mounting exactly
     iH = np.searchsorted(t, next(0.5 * (x["t0_s"] + x["t1_s"]) for x in segs if x["pose"] == "H"))
-    iV = np.searchsorted(t, next(0.5 * (x["t0_s"] + x["t1_s"]) for x in segs[1:] if x["pose"] == "V"))
+    iV = np.searchsorted(
+        t, next(0.5 * (x["t0_s"] + x["t1_s"]) for x in segs[1:] if x["pose"] == "V")
+    )
     for s in range(N):
         aH, bV = a[iH, s], a[iV, s]
         est = np.array([bV, -np.cross(aH, bV), -aH])
@@ -92,7 +97,9 @@ def test_wave_has_real_kinematics():
     R = np.asarray(sim.motion.info["R_limb_from_sensor"])
     i = np.searchsorted(t, 0.75)
     g_limb = np.einsum("sij,sj->si", R, a[i])
-    tilt_deg = np.degrees(np.arccos(np.clip(g_limb[1:4, 0] / np.linalg.norm(g_limb[1:4], axis=1), -1, 1)))
+    tilt_deg = np.degrees(
+        np.arccos(np.clip(g_limb[1:4, 0] / np.linalg.norm(g_limb[1:4], axis=1), -1, 1))
+    )
     assert tilt_deg.max() < 6.0  # sway tilt plus its small linear acceleration
     # the truth's p'' is continuous (no finite-difference spikes): small steps between rows
     assert np.abs(np.diff(a, axis=0)).max() < 0.1
