@@ -21,6 +21,7 @@ SETTLED_FROM = 0.25  # average slot fraction [0.25, 0.75): away from the AA filt
 SETTLED_TO = 0.75
 CLIP_LEVEL_FS = 0.999
 GAP_TOLERANCE = 0.1  # a cycle this much longer/shorter than its neighbours' median: a gap
+OVERLAP_S = 0.5  # decode_paper_file's blocks overlap by this: many cycles at any 555 rate
 
 _SLOTS = SIGNAL.slots_per_cycle
 # value column (sensor * 3 + axis) -> slot
@@ -90,9 +91,53 @@ def decode_paper(audio: np.ndarray, sample_rate_hz: float) -> DecodeResult:
     )
 
 
-def decode_paper_file(path: str | Path) -> DecodeResult:
+def decode_paper_file(path: str | Path, block_s: float = 60.0) -> DecodeResult:
+    """Decode a WAV in blocks of block_s seconds (an hour-long file never sits in memory).
+
+    Blocks overlap by OVERLAP_S; each keeps the frames whose falling edge lies in its own span.
+    """
     try:
-        audio, rate = sf.read(str(path), dtype="float32", always_2d=True)
+        f = sf.SoundFile(str(path))
     except (RuntimeError, sf.LibsndfileError) as exc:
         raise DecodeError(f"cannot read {path} as audio: {exc}") from None
-    return decode_paper(audio, rate)
+    with f:
+        rate = f.samplerate
+        if f.channels < 2:
+            raise DecodeError("the recording must be stereo: data on the left, sync on the right")
+        span = int(block_s * rate)
+        overlap = int(OVERLAP_S * rate)
+        parts: list[DecodeResult] = []
+        for start in range(0, max(f.frames, 1), span):
+            f.seek(start)
+            audio = f.read(span + overlap, dtype="float32", always_2d=True)
+            if start > 0 and len(audio) <= overlap:
+                break
+            try:
+                r = decode_paper(audio, rate)
+            except DecodeError:
+                if f.frames <= span + overlap:
+                    raise
+                continue  # a silent block (cable out): no frames there
+            keep = r.t_s * rate < span
+            parts.append(
+                DecodeResult(r.t_s[keep] + start / rate, r.values[keep], r.flags[keep], r.report)
+            )
+    if not parts:
+        raise DecodeError(
+            "no sync signal on the right channel: is the right-channel cable connected?"
+        )
+    t_s = np.concatenate([p.t_s for p in parts])
+    period = np.diff(t_s)
+    return DecodeResult(
+        t_s=t_s,
+        values=np.concatenate([p.values for p in parts]),
+        flags=np.concatenate([p.flags for p in parts]),
+        report={
+            "method": "paper",
+            "sample_rate_hz": float(rate),
+            "cycle_hz": float(1.0 / np.median(period))
+            if len(period)
+            else parts[0].report["cycle_hz"],
+            "frames": int(len(t_s)),
+        },
+    )

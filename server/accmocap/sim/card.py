@@ -178,6 +178,7 @@ def draw_run_events(
             "t_s": s / fs_hz,
             "length_samples": L,
             "file_sample": s + shift,
+            "t_file_s": (s + shift) / fs_hz,
         }
         shift += -L if kind == "drop" else L
         last_end = s + L

@@ -38,9 +38,11 @@ PARAMS: tuple[Param, ...] = (
     Param("gain", 1.0, "x", "float", "input gain; 1 maps the board to ~50 % of full scale"),
     Param("noise_dbfs", None, "dBFS rms", "float_or_off", "white noise floor (off: none)"),
     Param("encoding", "FLOAT", "", "choice", "WAV sample format", ("PCM_16", "PCM_24", "FLOAT")),
-    Param("invert_left", False, "", "bool", "left channel polarity inverted"),
-    Param("invert_right", False, "", "bool", "right channel polarity inverted"),
-    Param("swap", False, "", "bool", "left and right channels swapped"),
+    Param("invert_left", False, "", "bool", "board's left (data) output inverted, before any swap"),
+    Param(
+        "invert_right", False, "", "bool", "board's right (sync) output inverted, before any swap"
+    ),
+    Param("swap", False, "", "bool", "left and right channels swapped in the file"),
     Param("drop_rate_per_min", 0.0, "1/min", "float", "dropped runs of samples per minute"),
     Param("repeat_rate_per_min", 0.0, "1/min", "float", "repeated runs of samples per minute"),
     Param("run_min_samples", 20, "samples", "int", "shortest dropped/repeated run"),

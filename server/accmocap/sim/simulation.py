@@ -91,6 +91,7 @@ class Simulation:
                     "t1_s": p["silence_at_s"] + p["silence_s"],
                     "length_samples": n,
                     "file_sample": self.true_to_file_sample(s0),
+                    "t_file_s": self.true_to_file_sample(s0) / self.sample_rate,
                 }
             )
             self.events.sort(key=lambda e: e["true_sample"])

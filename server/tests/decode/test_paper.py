@@ -105,3 +105,23 @@ def test_decode_paper_file_reads_a_wav(tmp_path):
     sf.write(tmp_path / "mono.wav", np.zeros(1000), 8000)
     with pytest.raises(DecodeError, match="stereo"):
         decode_paper_file(tmp_path / "mono.wav")
+
+
+def test_decode_paper_file_in_blocks_matches_one_pass(tmp_path):
+    sim = simulate(
+        "static",
+        "laptop",
+        duration_s=7.0,
+        seed=5,
+        overrides={"silence_at_s": 2.5, "silence_s": 1.0},
+    )
+    sim.write(tmp_path / "rec.wav")
+    whole = decode_paper_file(tmp_path / "rec.wav", block_s=100.0)
+    blocks = decode_paper_file(tmp_path / "rec.wav", block_s=2.0)
+    # every frame outside the silence comes out once, at the same time, with the same values
+    ok = (whole.t_s < 2.4) | (whole.t_s > 3.6)
+    for t, v in zip(whole.t_s[ok], whole.values[ok]):
+        i = np.argmin(np.abs(blocks.t_s - t))
+        assert abs(blocks.t_s[i] - t) < 2e-5
+        np.testing.assert_allclose(blocks.values[i], v, atol=2e-3)
+    assert np.all(np.diff(blocks.t_s) > 0)
