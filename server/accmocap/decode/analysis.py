@@ -17,7 +17,14 @@ from scipy import ndimage
 
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, fold_sync, identify_coupling
 from accmocap.decode.errors import DecodeError
-from accmocap.decode.slots import reanchor, slot_levels
+from accmocap.decode.ringing import (
+    MAX_SAMPLES_PER_SLOT,
+    MIN_LEAK,
+    StepResponse,
+    measure_step_response,
+    worst_leak,
+)
+from accmocap.decode.slots import reanchor, slot_levels, slot_windows
 from accmocap.decode.sync import (
     MIN_SWING_FS,
     assemble_cycles,
@@ -46,6 +53,7 @@ class Analysis:
     coupling: Coupling
     cycle_hz: float  # Hz, median over the analysed stretch
     sync_swing_fs: float  # full scale, size of one sync edge
+    step: StepResponse | None = None  # the path's ringing, when it reaches the slot windows
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -65,6 +73,7 @@ class Analysis:
             "data_polarity": "normal" if self.data_sign > 0 else "inverted",
             "coupling": self.coupling.to_dict(),
             "sync_swing_fs": self.sync_swing_fs,
+            "ringing_corrected": self.step is not None,
             "notes": list(self.notes),
         }
 
@@ -176,6 +185,18 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
     if data_sign < 0:
         notes.append("the multiplexer channel arrived inverted; decoded as inverted")
     notes.append(f"|a| misfit on the board's scale: {misfit[ranked[0]]:.3f} g")
+    # The anti-aliasing filter's ringing, from the restored sync (needed at low rates only).
+    step = None
+    if period / SIGNAL.slots_per_cycle < MAX_SAMPLES_PER_SLOT:
+        restored_sync = InverseCoupling(coupling, fs).process(sync)
+        cycles = assemble_cycles(find_edges(sync, swing, max(2, int(period / 10))))
+        half_width = int(min(48, 0.35 * period / 2))
+        step = measure_step_response(restored_sync, cycles, half_width)
+    if step is not None:
+        bounds = slot_bounds(cycles)
+        wa, wb = slot_windows(bounds)
+        if worst_leak(step, bounds, wa, wb) < MIN_LEAK:
+            step = None
     return Analysis(
         sample_rate_hz=fs,
         sync_channel=sync_ch,
@@ -185,6 +206,7 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
         coupling=coupling,
         cycle_hz=cycle_hz,
         sync_swing_fs=swing,
+        step=step,
         notes=notes,
     )
 

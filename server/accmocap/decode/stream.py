@@ -20,8 +20,16 @@ from accmocap.decode.analysis import Analysis, analyse, analyse_file
 from accmocap.decode.dc_restore import InverseCoupling
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.result import DecodeResult
-from accmocap.decode.slots import reanchor, slot_levels
-from accmocap.decode.sync import EDGE_SPAN, WEAK_SWING_FS, assemble_cycles, find_edges, slot_bounds
+from accmocap.decode.ringing import leak_weights, unmix
+from accmocap.decode.slots import reanchor, slot_levels, slot_windows
+from accmocap.decode.sync import (
+    EDGE_SPAN,
+    WEAK_SWING_FS,
+    Cycles,
+    assemble_cycles,
+    find_edges,
+    slot_bounds,
+)
 from accmocap.decode.wav import open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
@@ -75,7 +83,7 @@ class CycleCutter:
         idx = np.flatnonzero(take)
         if idx.size:
             sel_fall, sel_rise, sel_next = cycles.fall[idx], cycles.rise[idx], cycles.next_fall[idx]
-            sub = type(cycles)(sel_fall, sel_rise, sel_next, cycles.swing[idx])
+            sub = Cycles(sel_fall, sel_rise, sel_next, cycles.swing[idx])
             bounds = slot_bounds(sub)
             levels, centers = slot_levels(self.x, bounds)
             # clipped anywhere in the cycle
@@ -116,6 +124,27 @@ class CycleCutter:
         return np.concatenate(self.rows, axis=0)
 
 
+UNRING_CHUNK = 8192  # cycles per chunk of the ringing correction (bounded memory)
+
+
+def _unring(levels: np.ndarray, table: np.ndarray, contiguous: np.ndarray, analysis: Analysis):
+    """Take the anti-aliasing filter's ringing out of the slot levels, chunk by chunk with one
+    cycle of overlap on each side (the correction reaches a few slots only)."""
+    n = levels.shape[0]
+    out = np.empty_like(levels)
+    for start in range(0, n, UNRING_CHUNK):
+        stop = min(n, start + UNRING_CHUNK)
+        lo, hi = max(0, start - 1), min(n, stop + 1)
+        sub = Cycles(table[lo:hi, 0], table[lo:hi, 1], table[lo:hi, 2], table[lo:hi, 0])
+        bounds = slot_bounds(sub)
+        wa, wb = slot_windows(bounds)
+        e, ds = leak_weights(analysis.step, bounds, wa, wb)
+        cont = contiguous[lo:hi].copy()
+        fixed = unmix(levels[lo:hi], e, ds, cont)
+        out[start:stop] = fixed[start - lo : start - lo + (stop - start)]
+    return out
+
+
 def frames_from_cycles(table: np.ndarray, analysis: Analysis) -> DecodeResult:
     """Re-anchor, flag, and time-stamp the collected cycles."""
     fs = analysis.sample_rate_hz
@@ -129,6 +158,8 @@ def frames_from_cycles(table: np.ndarray, analysis: Analysis) -> DecodeResult:
     contiguous = np.zeros(n, dtype=bool)
     if n > 1:
         contiguous[1:] = np.abs(fall[1:] - next_fall[:-1]) < 1.0
+    if analysis.step is not None:
+        levels = _unring(levels, table, contiguous, analysis)
     values, isolated = reanchor(levels, centers, contiguous, analysis.coupling.order)
     flags = np.zeros(n, dtype=np.int64)
     gap = np.zeros(n, dtype=bool)
