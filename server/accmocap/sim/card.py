@@ -35,8 +35,8 @@ class AnalogHighPass:
     def process(self, x: np.ndarray) -> np.ndarray:
         """x: (n, channels)."""
         if self.zi is None:
-            # start in the steady state of the first level: the card was on before the take
-            self.zi = signal.sosfilt_zi(self.sos)[:, :, None] * x[0][None, None, :]
+            # start settled on the first block's mean level: the card was on before the take
+            self.zi = signal.sosfilt_zi(self.sos)[:, :, None] * x.mean(axis=0)[None, None, :]
         y, self.zi = signal.sosfilt(self.sos, x, axis=0, zi=self.zi)
         return y
 
