@@ -1,0 +1,67 @@
+"""A decode worker killed mid-job: the job is taken again when its lease runs out and
+completes; a restarted server still has everything."""
+
+from __future__ import annotations
+
+import signal
+import time
+
+import httpx
+import pytest
+
+from accmocap.decode import decode_file
+from tests.conftest import simulate_wav
+
+FAST_LEASE = {"ACCMOCAP_JOB_LEASE_S": "2", "ACCMOCAP_JOB_HEARTBEAT_S": "0.2",
+              "ACCMOCAP_WORKER_POLL_S": "0.1"}
+
+
+@pytest.fixture(scope="module")
+def long_wav(tmp_path_factory):
+    # long enough that the decode takes a few seconds: there is a "mid-job" to kill it in
+    path = tmp_path_factory.mktemp("long") / "long.wav"
+    return simulate_wav(path, motion="static", profile="laptop", duration_s=120.0, seed=5)
+
+
+def wait_for(http, rec_id, predicate, timeout_s=90.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        rec = http.get(f"/api/recordings/{rec_id}").json()
+        if predicate(rec):
+            return rec
+        time.sleep(0.02)
+    raise AssertionError(f"timed out; last state {rec}")
+
+
+def test_killed_worker_job_completes_after_restart(
+    db_url, tmp_path, long_wav, start_server, start_worker
+):
+    data = tmp_path / "data"
+    server = start_server(data, db_url, worker=False, env=FAST_LEASE)
+    with httpx.Client(base_url=server.url, timeout=30) as http, open(long_wav, "rb") as fh:
+        r = http.post("/api/recordings", content=fh, headers={"Content-Type": "audio/wav"})
+        assert r.status_code == 201, r.text
+        rec_id = r.json()["id"]
+
+        first = start_worker(data, db_url, env=FAST_LEASE)
+        rec = wait_for(http, rec_id, lambda r: r["status"] == "decoding" and r["progress"] > 0)
+        first.proc.send_signal(signal.SIGKILL)
+        first.proc.wait(10)
+        assert rec["attempts"] == 1
+        assert http.get(f"/api/recordings/{rec_id}").json()["status"] == "decoding"
+
+        start_worker(data, db_url, env=FAST_LEASE)
+        done = wait_for(http, rec_id, lambda r: r["status"] in ("done", "failed"))
+        assert done["status"] == "done", done["error"]
+        assert done["attempts"] == 2 and done["progress"] == 1.0
+
+        cli_csv = tmp_path / "cli.csv"
+        decode_file(long_wav).to_csv(cli_csv)
+        assert http.get(f"/api/recordings/{rec_id}/frames.csv").content == cli_csv.read_bytes()
+
+    # a restart of the API loses nothing
+    server.stop()
+    again = start_server(data, db_url, worker=False, env=FAST_LEASE)
+    with httpx.Client(base_url=again.url, timeout=30) as http:
+        rec = http.get(f"/api/recordings/{rec_id}").json()
+        assert rec["status"] == "done" and rec["frame_count"] == done["frame_count"]
