@@ -148,3 +148,46 @@ def test_encoding_sets_the_wav_format_and_quantises(tmp_path):
     sim = simulate("static", "ideal", 1.0, 1)
     sim.write(tmp_path / "f.wav")
     assert sf.info(str(tmp_path / "f.wav")).subtype == "FLOAT"
+
+
+def test_coupling_filters_have_the_configured_corner_order_and_q():
+    from scipy import signal
+
+    from accmocap.sim.card import AnalogHighPass, DigitalHighPass
+
+    fs = 192000.0
+
+    def gain_db(sos, f_hz):
+        _, h = signal.sosfreqz(sos, worN=[f_hz], fs=fs)
+        return 20 * np.log10(np.abs(h[0]))
+
+    first = AnalogHighPass(5.0, 1, 0.7071, fs).sos
+    assert gain_db(first, 5.0) == pytest.approx(-3.01, abs=0.02)
+    assert gain_db(first, 0.5) == pytest.approx(-20.04, abs=0.1)  # 20 dB per decade
+    butter = AnalogHighPass(12.0, 2, 0.7071, fs).sos
+    assert gain_db(butter, 12.0) == pytest.approx(-3.01, abs=0.02)
+    assert gain_db(butter, 1.2) == pytest.approx(-40.0, abs=0.1)  # 40 dB per decade
+    peaky = AnalogHighPass(12.0, 2, 2.0, fs).sos
+    assert gain_db(peaky, 12.0) == pytest.approx(20 * np.log10(2.0), abs=0.05)  # |H| = Q there
+    dc_blocker = DigitalHighPass(2.0, 44100.0).sos
+    _, h = signal.sosfreqz(dc_blocker, worN=[2.0], fs=44100.0)
+    assert 20 * np.log10(abs(h[0])) == pytest.approx(-3.01, abs=0.05)
+
+
+def test_second_order_coupling_bends_the_sync_tops_more_than_first_order():
+    # same corner: after each edge the 2nd order starts higher (the step passes at once) and
+    # falls faster by the end of the half cycle: the curvature that tells the order apart
+    _, first = _audio("ideal", duration_s=2.0, hp_hz=20.0, hp_order=1)
+    _, second = _audio("ideal", duration_s=2.0, hp_hz=20.0, hp_order=2)
+    edges = falling_edges(first[:, R])
+    half = np.diff(edges) / 2
+
+    def level(a, f):
+        return np.median(a[np.round(edges[:-1] + half + f * half).astype(int), R])
+
+    assert level(second, 0.05) > level(first, 0.05) + 0.05
+    assert level(second, 0.95) < level(first, 0.95) - 0.05
+    # 1st order at 20 Hz: over 0.9 of a half cycle the top decays by exp(-0.9 T/2 / tau)
+    tau_s = 1 / (2 * np.pi * 20.0)
+    want = np.exp(-0.9 * np.median(half) / 48000 / tau_s)
+    assert level(first, 0.95) / level(first, 0.05) == pytest.approx(want, rel=0.02)
