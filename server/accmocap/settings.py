@@ -37,6 +37,7 @@ class Settings(BaseSettings):
     job_heartbeat_s: float = 2.0  # seconds between a worker's heartbeats (progress + lease)
     job_max_attempts: int = 3  # claims of one job before it is failed for good
     worker_poll_s: float = 0.5  # seconds an idle worker waits before looking for a job again
+    worker_alive_file: Path | None = None  # touched by every worker loop (container health)
     in_process_worker: bool = True  # `accmocap serve` runs a decode worker thread itself
     events_poll_s: float = 0.5  # seconds between database reads of a server-sent event stream
     events_keepalive_s: float = 15.0  # seconds between SSE comments that keep proxies open

@@ -54,6 +54,8 @@ class Worker:
     def run_forever(self) -> None:
         log.info("decode worker %s started", self.worker_id)
         while not self.stop_event.is_set():
+            if self.settings.worker_alive_file is not None:
+                self.settings.worker_alive_file.touch()
             try:
                 worked = self.run_once()
             except Exception:  # the database went away for a moment: log, wait, go on
@@ -98,6 +100,8 @@ class Worker:
 
         def beat() -> None:
             while not done.wait(s.job_heartbeat_s):
+                if s.worker_alive_file is not None:
+                    s.worker_alive_file.touch()
                 try:
                     if not queue.heartbeat(self.sessions, claim, s.job_lease_s, latest["progress"]):
                         lost.set()
