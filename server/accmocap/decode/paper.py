@@ -138,6 +138,6 @@ def decode_paper_file(path: str | Path, block_s: float = 60.0) -> DecodeResult:
             "cycle_hz": float(1.0 / np.median(period))
             if len(period)
             else parts[0].report["cycle_hz"],
-            "frames": int(len(t_s)),
+            "frames": len(t_s),
         },
     )

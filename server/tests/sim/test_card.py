@@ -151,9 +151,8 @@ def test_encoding_sets_the_wav_format_and_quantises(tmp_path):
 
 
 def test_coupling_filters_have_the_configured_corner_order_and_q():
-    from scipy import signal
-
     from accmocap.sim.card import AnalogHighPass, DigitalHighPass
+    from scipy import signal
 
     fs = 192000.0
 
