@@ -6,6 +6,14 @@ order) or call ``write(...)``; ``simulate_to_wav(...)`` does both and writes the
 Time base: file sample m is at board time m / sample_rate, except that every dropped
 (repeated) run shifts later samples earlier (later) by its length; the sidecar's ``events``
 list each one with its true and file sample index.
+
+The sidecar JSON (``metadata()``; written beside truth.csv with suffix .json) holds:
+``params`` (every parameter as used), ``cycle_hz`` and ``board`` (clock offset, drift terms,
+start phase, volts, ``offset_err_g`` and ``range_err`` (5, 3), ``sensor_matrix``),
+``segments`` (``kind`` still / moving / knock / right_arm_still, ``t0_s``, ``t1_s``; pose H/V
+for calibration), ``motion_info`` (bones, ``R_limb_from_sensor`` where there are limbs),
+``events`` (drop / repeat / silence: ``true_sample``, ``file_sample``, ``t_s``, ``t_file_s``,
+``length_samples``), ``n_samples``, ``sample_rate_hz`` and ``truth`` (columns, rate, units).
 """
 
 from __future__ import annotations

@@ -119,6 +119,11 @@ def test_real_walk_slowed_down_reads_about_one_g_and_holds_after_the_end():
     moving = t < info["plays_s"]
     assert np.abs(np.median(norm[moving], axis=0) - 1).max() < 0.02
     assert norm[moving].max() < 2.5  # slowed 4x: no spikes
+    # z-up after conversion: the spine points up (gravity along limb -x), the arms hang
+    R = np.asarray(info["R_limb_from_sensor"])
+    g_limb_x = np.einsum("sij,nsj->nsi", R, v.reshape(len(t), N, 3))[..., 0]
+    assert np.median(g_limb_x[:, 0]) < -0.95
+    assert np.median(g_limb_x[:, [1, 3]], axis=0).min() > 0.85
     held = t > info["plays_s"] + 0.01
     assert held.any() and np.abs(norm[held] - 1).max() < 1e-6
     assert sim.motion.segments[-1]["kind"] == "still"
