@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, fold_sync, identify_coupling
 from accmocap.decode.errors import DecodeError
@@ -24,7 +23,7 @@ from accmocap.decode.ringing import (
     measure_step_response,
     worst_leak,
 )
-from accmocap.decode.slots import reanchor, slot_levels, slot_windows
+from accmocap.decode.slots import slot_levels, slot_windows
 from accmocap.decode.sync import (
     MIN_SWING_FS,
     assemble_cycles,
@@ -36,7 +35,8 @@ from accmocap.decode.sync import (
 )
 from accmocap.signal import SIGNAL
 
-ANALYSIS_S = 20.0  # seconds of audio the analysis looks at
+ANALYSIS_S = 12.0  # seconds of audio the analysis looks at
+CHANNELS_S = 3.0  # of which this much tells which channel is the sync
 MIN_CYCLES = 20  # complete cycles the analysis needs
 SILENT_RMS_FS = 1e-4  # both channels quieter than this (-80 dBFS): nothing is plugged in
 SYNC_ANTISYMMETRY = -0.7  # a sync channel correlates with itself half a cycle later below this
@@ -89,8 +89,9 @@ def _levels(sync: np.ndarray, data: np.ndarray, swing: float, coupling: Coupling
     return cycles, levels, centers, contiguous
 
 
-def _sphere_misfit(levels: np.ndarray, centers: np.ndarray, ref_slot: int, sign: float,
-                   sync_half_swing_fs: float) -> float:
+def _sphere_misfit(
+    levels: np.ndarray, centers: np.ndarray, ref_slot: int, sign: float, sync_half_swing_fs: float
+) -> float:
     """How far the readings are from |a| = 1 g if ``ref_slot`` is the reference and the data
     channel has polarity ``sign``.
 
@@ -121,15 +122,14 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
             "into the line-in (not the microphone input)?"
         )
     score = np.zeros(2)
+    head = audio[: int(CHANNELS_S * fs)]
     for ch in range(2):
-        f0 = fundamental_hz(audio[:, ch], fs)
+        f0 = fundamental_hz(head[:, ch], fs)
         if f0 is not None and rms[ch] >= SILENT_RMS_FS:
-            score[ch] = half_wave_antisymmetry(audio[:, ch], fs / f0 / 2)
+            score[ch] = half_wave_antisymmetry(head[:, ch], fs / f0 / 2)
     sync_ch = int(np.argmin(score))
     if score[sync_ch] > SYNC_ANTISYMMETRY:
-        raise DecodeError(
-            "no sync signal on either channel: is the right-channel cable connected?"
-        )
+        raise DecodeError("no sync signal on either channel: is the right-channel cable connected?")
     data_ch = 1 - sync_ch
     sync = audio[:, sync_ch].copy()
     data = audio[:, data_ch]
@@ -163,13 +163,14 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
     # Which edge starts the cycle, and the data channel's polarity: of the four readings (sync
     # as it came or inverted, data as it came or inverted) the right one makes every sensor read
     # |a| = 1 g on the board's own scale.
-    _, levels, centers, contiguous = _levels(sync, data, swing, coupling, fs)
+    _, levels, centers, _contiguous = _levels(sync, data, swing, coupling, fs)
     ref = SIGNAL.reference_slot
     other = (ref + SIGNAL.slots_per_cycle // 2) % SIGNAL.slots_per_cycle
     half_swing = coupling.sync_amplitude_fs
     misfit = {
-        (s_sync, s_data): _sphere_misfit(levels, centers, ref if s_sync > 0 else other, s_data,
-                                         half_swing)
+        (s_sync, s_data): _sphere_misfit(
+            levels, centers, ref if s_sync > 0 else other, s_data, half_swing
+        )
         for s_sync in (1.0, -1.0)
         for s_data in (1.0, -1.0)
     }

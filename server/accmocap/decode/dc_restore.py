@@ -56,7 +56,9 @@ def digital_highpass(coupling: Coupling, fs_hz: float) -> tuple[np.ndarray, np.n
     return np.asarray(bz, float), np.asarray(az, float)
 
 
-def square_response(order: int, corner_hz: float, q: float, cycle_hz: float, points: int) -> np.ndarray:
+def square_response(
+    order: int, corner_hz: float, q: float, cycle_hz: float, points: int
+) -> np.ndarray:
     """Periodic steady-state response of the high-pass to a square wave that is -1 in the first
     half cycle and +1 in the second, on a grid of ``points`` per cycle (exact for the bilinear
     filter on that grid: the spectrum of a periodic signal times the frequency response)."""
@@ -126,12 +128,16 @@ def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
         _, fc0, q0 = best
 
         if order == 1:
+
             def res1(th: np.ndarray) -> np.ndarray:
                 return project(1, float(np.exp(th[0])), 0.7071)[1]
 
-            sol = optimize.least_squares(res1, [np.log(fc0)], bounds=([np.log(0.01)], [np.log(200)]))
+            sol = optimize.least_squares(
+                res1, [np.log(fc0)], bounds=([np.log(0.01)], [np.log(200)])
+            )
             fc, q = float(np.exp(sol.x[0])), 0.7071
         else:
+
             def res2(th: np.ndarray) -> np.ndarray:
                 return project(2, float(np.exp(th[0])), float(np.exp(th[1])))[1]
 
@@ -156,9 +162,10 @@ def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
 class InverseCoupling:
     """The exact inverse of the identified coupling, applied block by block.
 
-    H(z) = g (1 - z^-1)^n / A(z), so H^-1 = A(z)/g followed by n running sums. The running sums
-    are integrators: their constants (and, for n = 2, a slope) are arbitrary, which is why every
-    cycle is re-anchored on the reference slot afterwards.
+    H(z) = g (1 - z^-1)^n / A(z), so H^-1 = (A(z) / g) / (1 - z^-1)^n: an FIR followed by n
+    running sums, run as one recursive filter. The running sums are integrators: their constants
+    (and, for n = 2, a slope) are arbitrary, which is why every cycle is re-anchored on the
+    reference slot afterwards (slots.reanchor).
     """
 
     def __init__(self, coupling: Coupling, fs_hz: float) -> None:
@@ -166,29 +173,13 @@ class InverseCoupling:
         if self.order == 0:
             return
         b, a = digital_highpass(coupling, fs_hz)
-        gain = b[0]
-        self._fir = a / gain
-        self._hist = np.zeros(self._fir.size - 1)  # last input samples
-        self._sums = np.zeros(self.order)  # running sum states
+        self._b = a / b[0]
+        self._a = np.array([1.0, -1.0]) if self.order == 1 else np.array([1.0, -2.0, 1.0])
+        self._zi = np.zeros(max(self._a.size, self._b.size) - 1)
 
     def process(self, y: np.ndarray) -> np.ndarray:
-        """Restore one block; blocks must be consecutive."""
+        """Restore one block (float64 out); blocks must be consecutive."""
         if self.order == 0:
             return np.asarray(y, dtype=np.float64)
-        y = np.asarray(y, dtype=np.float64)
-        taps = self._fir.size
-        ext = np.concatenate([self._hist, y])
-        w = self._fir[0] * ext[taps - 1 :]
-        for j in range(1, taps):
-            w += self._fir[j] * ext[taps - 1 - j : ext.size - j]
-        if y.size >= taps - 1:
-            self._hist = y[y.size - (taps - 1) :].copy()
-        else:
-            self._hist = ext[ext.size - (taps - 1) :].copy()
-        x = w
-        for j in range(self.order):
-            x = np.cumsum(x)
-            x += self._sums[j]
-            if x.size:
-                self._sums[j] = x[-1]
+        x, self._zi = signal.lfilter(self._b, self._a, np.asarray(y, dtype=np.float64), zi=self._zi)
         return x

@@ -25,7 +25,9 @@ class DecodeResult:
         write_frames_csv(path, self.t_s, self.values, self.flags)
 
 
-def write_frames_csv(path: str | Path, t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> None:
+def write_frames_csv(
+    path: str | Path, t_s: np.ndarray, values: np.ndarray, flags: np.ndarray
+) -> None:
     """frames.csv: header ``t,s1x,...,s5z,flags``; t to the microsecond, values to 1e-6."""
     header = ",".join(SIGNAL.frame_columns)
     with open(path, "w", newline="") as fh:

@@ -144,7 +144,9 @@ def leak_weights(step: StepResponse, bounds: np.ndarray, win_a: np.ndarray, win_
     return out.reshape(c, slots, ds.size), ds
 
 
-def worst_leak(step: StepResponse, bounds: np.ndarray, win_a: np.ndarray, win_b: np.ndarray) -> float:
+def worst_leak(
+    step: StepResponse, bounds: np.ndarray, win_a: np.ndarray, win_b: np.ndarray
+) -> float:
     e, _ = leak_weights(step, bounds[:50], win_a[:50], win_b[:50])
     return float(np.abs(e).max()) if e.size else 0.0
 

@@ -41,12 +41,16 @@ def slot_levels(x: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarr
     idx = np.empty(a.size * 2, dtype=np.int64)
     idx[0::2] = first.ravel()
     idx[1::2] = (last + 1).ravel()
-    padded = np.append(x, 0.0)  # a window may end exactly at the buffer's end
-    inner = np.add.reduceat(padded, idx)[0::2].reshape(a.shape)
+    n = x.size
+    # reduceat needs every index inside the array; a window ending at the buffer's end has its
+    # end index moved back onto the start of a later (discarded) gap segment
+    inner = np.add.reduceat(x, np.minimum(idx, n - 1))[0::2].reshape(a.shape)
+    at_end = (last + 1) >= n
+    if at_end.any():
+        inner[at_end] = [x[f : l + 1].sum() for f, l in zip(first[at_end], last[at_end])]
     inner = np.where(last >= first, inner, 0.0)
     w_left = np.clip((first - 0.5) - a, 0.0, 1.0)
     w_right = np.clip(b - (last + 0.5), 0.0, 1.0)
-    n = x.size
     left = x[np.clip(first - 1, 0, n - 1)]
     right = x[np.clip(last + 1, 0, n - 1)]
     total = inner + w_left * left + w_right * right

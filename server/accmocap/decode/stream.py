@@ -5,7 +5,8 @@
 2. Streaming (this file): every block is DC-restored, its sync edges found and its cycles cut into
    slot levels; a tail of samples carries a cycle across block boundaries. Memory is bounded by
    the block size plus the frames themselves.
-3. Re-anchoring on the reference slot and the quality flags, over all cycles at the end.
+3. Re-anchoring on the reference slot, the ringing correction and the quality flags
+   (FrameAssembler), block by block with one cycle of context either side.
 """
 
 from __future__ import annotations
@@ -49,28 +50,35 @@ class CycleCutter:
         self.min_sep = max(2, int(0.25 * self.period / 2))
         self.margin = 4 * EDGE_SPAN + 4
         self.offset = 0  # global sample index of the buffer's first sample
-        self.sync = np.zeros(0)
+        self.sync = np.zeros(0, dtype=np.float32)
         self.x = np.zeros(0)
-        self.clip = np.zeros(0, dtype=bool)
+        self.clip: np.ndarray | None = None  # per-sample clipped mask, once anything clipped
         self.last_fall = -np.inf  # global position of the last cycle taken
-        self.rows: list[np.ndarray] = []  # per block: (c, 3 + 16 + 16 + 2)
+        self.frames = FrameAssembler(analysis)
         self.samples = 0
 
     def feed(self, block: np.ndarray) -> None:
         a = self.a
         raw_data = block[:, a.data_channel]
         raw_sync = block[:, a.sync_channel]
-        clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
-        x_new = self.inverse.process(raw_data) * a.data_sign
-        sync_new = raw_sync.astype(np.float64) * a.sync_sign
+        x_new = self.inverse.process(raw_data)
+        if a.data_sign < 0:
+            np.negative(x_new, out=x_new)
+        sync_new = raw_sync if a.sync_sign > 0 else -raw_sync
         self.sync = np.concatenate([self.sync, sync_new])
         self.x = np.concatenate([self.x, x_new])
-        self.clip = np.concatenate([self.clip, clip])
+        # clipping is rare: keep a per-sample mask only from the first block that clips
+        if self.clip is not None or (block.size and np.abs(block).max() >= CLIP_FS):
+            clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
+            if self.clip is None:
+                self.clip = np.zeros(self.x.size - clip.size, dtype=bool)
+            self.clip = np.concatenate([self.clip, clip])
         self.samples += block.shape[0]
         self._cut(final=False)
 
-    def finish(self) -> None:
+    def finish(self) -> DecodeResult:
         self._cut(final=True)
+        return self.frames.finish()
 
     def _cut(self, final: bool) -> None:
         n = self.sync.size
@@ -85,24 +93,26 @@ class CycleCutter:
             sel_fall, sel_rise, sel_next = cycles.fall[idx], cycles.rise[idx], cycles.next_fall[idx]
             sub = Cycles(sel_fall, sel_rise, sel_next, cycles.swing[idx])
             bounds = slot_bounds(sub)
-            levels, centers = slot_levels(self.x, bounds)
+            levels, _ = slot_levels(self.x, bounds)
             # clipped anywhere in the cycle
-            cs = np.concatenate([[0], np.cumsum(self.clip)])
-            lo = np.floor(sel_fall).astype(np.int64)
-            hi = np.minimum(np.ceil(sel_next).astype(np.int64), n)
-            clipped = (cs[hi] - cs[lo]) > 0
+            if self.clip is not None:
+                cs = np.concatenate([[0], np.cumsum(self.clip)])
+                lo = np.floor(sel_fall).astype(np.int64)
+                hi = np.minimum(np.ceil(sel_next).astype(np.int64), n)
+                clipped = (cs[hi] - cs[lo]) > 0
+            else:
+                clipped = np.zeros(idx.size, dtype=bool)
             rows = np.column_stack(
                 [
                     sel_fall + self.offset,
                     sel_rise + self.offset,
                     sel_next + self.offset,
                     levels,
-                    centers + self.offset,
                     cycles.swing[idx],
                     clipped.astype(np.float64),
                 ]
             )
-            self.rows.append(rows)
+            self.frames.push(rows)
             self.last_fall = float(rows[-1, 0])
             self.period = float(np.median(sel_next - sel_fall))
             keep_from = int(np.floor(sel_next[-1])) - self.margin
@@ -114,86 +124,118 @@ class CycleCutter:
         keep_from = max(0, min(keep_from, n - self.margin))
         self.sync = self.sync[keep_from:]
         self.x = self.x[keep_from:]
-        self.clip = self.clip[keep_from:]
+        if self.clip is not None:
+            self.clip = self.clip[keep_from:]
         self.offset += keep_from
 
-    def table(self) -> np.ndarray:
-        width = 3 + 2 * SIGNAL.slots_per_cycle + 2
-        if not self.rows:
-            return np.zeros((0, width))
-        return np.concatenate(self.rows, axis=0)
+
+# Columns of a cycle row (CycleCutter -> FrameAssembler).
+_FALL, _RISE, _NEXT = 0, 1, 2
+_LEVELS = slice(3, 3 + SIGNAL.slots_per_cycle)
+_SWING = 3 + SIGNAL.slots_per_cycle
+_CLIPPED = _SWING + 1
 
 
-UNRING_CHUNK = 8192  # cycles per chunk of the ringing correction (bounded memory)
+CONTEXT = 2  # cycles of context either side: re-anchoring needs one, the ringing correction two
 
 
-def _unring(levels: np.ndarray, table: np.ndarray, contiguous: np.ndarray, analysis: Analysis):
-    """Take the anti-aliasing filter's ringing out of the slot levels, chunk by chunk with one
-    cycle of overlap on each side (the correction reaches a few slots only)."""
-    n = levels.shape[0]
-    out = np.empty_like(levels)
-    for start in range(0, n, UNRING_CHUNK):
-        stop = min(n, start + UNRING_CHUNK)
-        lo, hi = max(0, start - 1), min(n, stop + 1)
-        sub = Cycles(table[lo:hi, 0], table[lo:hi, 1], table[lo:hi, 2], table[lo:hi, 0])
-        bounds = slot_bounds(sub)
-        wa, wb = slot_windows(bounds)
-        e, ds = leak_weights(analysis.step, bounds, wa, wb)
-        cont = contiguous[lo:hi].copy()
-        fixed = unmix(levels[lo:hi], e, ds, cont)
-        out[start:stop] = fixed[start - lo : start - lo + (stop - start)]
-    return out
+class FrameAssembler:
+    """Cycle rows in, frames out, block by block: re-anchoring and the ringing correction need
+    cycles either side, so the last rows of each push wait for the next (bounded memory)."""
 
+    def __init__(self, analysis: Analysis) -> None:
+        self.a = analysis
+        self.pending = np.zeros((0, _CLIPPED + 1))
+        self.context = 0  # leading rows of pending already emitted, kept as context only
+        self.t: list[np.ndarray] = []
+        self.values: list[np.ndarray] = []
+        self.flags: list[np.ndarray] = []
+        self.gaps: list[dict[str, float | int]] = []
+        self.periods: list[np.ndarray] = []
+        self.clipped = 0
+        self.weak = 0
 
-def frames_from_cycles(table: np.ndarray, analysis: Analysis) -> DecodeResult:
-    """Re-anchor, flag, and time-stamp the collected cycles."""
-    fs = analysis.sample_rate_hz
-    s = SIGNAL.slots_per_cycle
-    fall, _, next_fall = table[:, 0], table[:, 1], table[:, 2]
-    levels = table[:, 3 : 3 + s]
-    centers = table[:, 3 + s : 3 + 2 * s]
-    swing = table[:, 3 + 2 * s]
-    clipped = table[:, 4 + 2 * s] > 0
-    n = fall.size
-    contiguous = np.zeros(n, dtype=bool)
-    if n > 1:
-        contiguous[1:] = np.abs(fall[1:] - next_fall[:-1]) < 1.0
-    if analysis.step is not None:
-        levels = _unring(levels, table, contiguous, analysis)
-    values, isolated = reanchor(levels, centers, contiguous, analysis.coupling.order)
-    flags = np.zeros(n, dtype=np.int64)
-    gap = np.zeros(n, dtype=bool)
-    gap[1:] = ~contiguous[1:]
-    flags[gap] |= FLAG_GAP_BEFORE
-    flags[clipped] |= FLAG_CLIPPED
-    weak = swing < max(WEAK_SWING_FS, 0.5 * analysis.sync_swing_fs)
-    flags[weak] |= FLAG_WEAK
-    flags[isolated] |= FLAG_NOT_LOCKED
-    gaps = []
-    for i in np.flatnonzero(gap):
-        missing = (fall[i] - next_fall[i - 1]) / fs
-        gaps.append(
+    def push(self, rows: np.ndarray) -> None:
+        buf = np.concatenate([self.pending, rows]) if self.pending.size else rows
+        start = self.context
+        stop = buf.shape[0] - CONTEXT
+        if stop <= start:
+            self.pending = buf
+            return
+        self._emit(buf, start, stop)
+        keep = min(buf.shape[0], 2 * CONTEXT)
+        self.pending = buf[-keep:]
+        self.context = keep - CONTEXT
+
+    def finish(self) -> DecodeResult:
+        buf = self.pending
+        start = self.context
+        if buf.shape[0] > start:
+            self._emit(buf, start, buf.shape[0])
+        a = self.a
+        fs = a.sample_rate_hz
+        t = np.concatenate(self.t) if self.t else np.zeros(0)
+        values = np.concatenate(self.values) if self.values else np.zeros((0, SIGNAL.data_slots))
+        flags = np.concatenate(self.flags) if self.flags else np.zeros(0, dtype=np.int64)
+        periods = np.concatenate(self.periods) / fs if self.periods else np.zeros(0)
+        n = t.size
+        report: dict[str, Any] = a.to_report()
+        report.update(
             {
-                "t_s": round(float(fall[i] / fs), 6),
-                "missing_s": round(float(missing), 6),
-                "missing_cycles": int(round(missing * analysis.cycle_hz)),
+                "frames": int(n),
+                "cycle_hz": float(1.0 / np.median(periods)) if n else a.cycle_hz,
+                "cycle_hz_min": float(1.0 / periods.max()) if n else None,
+                "cycle_hz_max": float(1.0 / periods.min()) if n else None,
+                "gaps": self.gaps,
+                "clipped_frames": self.clipped,
+                "weak_frames": self.weak,
+                "first_frame_s": float(t[0]) if n else None,
             }
         )
-    periods = (next_fall - fall) / fs
-    report: dict[str, Any] = analysis.to_report()
-    report.update(
-        {
-            "frames": int(n),
-            "cycle_hz": float(1.0 / np.median(periods)) if n else analysis.cycle_hz,
-            "cycle_hz_min": float(1.0 / periods.max()) if n else None,
-            "cycle_hz_max": float(1.0 / periods.min()) if n else None,
-            "gaps": gaps,
-            "clipped_frames": int(clipped.sum()),
-            "weak_frames": int(weak.sum()),
-            "first_frame_s": float(fall[0] / fs) if n else None,
-        }
-    )
-    return DecodeResult(t_s=fall / fs, values=values, flags=flags, report=report)
+        return DecodeResult(t_s=t, values=values.astype(np.float64), flags=flags, report=report)
+
+    def _emit(self, buf: np.ndarray, start: int, stop: int) -> None:
+        """Frames for buf[start:stop], using the rows around them as context."""
+        a = self.a
+        fs = a.sample_rate_hz
+        fall, next_fall = buf[:, _FALL], buf[:, _NEXT]
+        n = buf.shape[0]
+        contiguous = np.zeros(n, dtype=bool)
+        contiguous[1:] = np.abs(fall[1:] - next_fall[:-1]) < 1.0
+        bounds = slot_bounds(Cycles(fall, buf[:, _RISE], next_fall, buf[:, _SWING]))
+        wa, wb = slot_windows(bounds)
+        centers = 0.5 * (wa + wb)
+        levels = buf[:, _LEVELS]
+        if a.step is not None:
+            e, ds = leak_weights(a.step, bounds, wa, wb)
+            levels = unmix(levels, e, ds, contiguous)
+        values, isolated = reanchor(levels, centers, contiguous, a.coupling.order)
+        sel = slice(start, stop)
+        flags = np.zeros(stop - start, dtype=np.int64)
+        gap = ~contiguous[sel]
+        if start == 0 and not self.t:
+            gap[0] = False  # the first frame of the recording has nothing before it
+        flags[gap] |= FLAG_GAP_BEFORE
+        clipped = buf[sel, _CLIPPED] > 0
+        flags[clipped] |= FLAG_CLIPPED
+        weak = buf[sel, _SWING] < max(WEAK_SWING_FS, 0.5 * a.sync_swing_fs)
+        flags[weak] |= FLAG_WEAK
+        flags[isolated[sel]] |= FLAG_NOT_LOCKED
+        for i in np.flatnonzero(gap) + start:
+            missing = (fall[i] - next_fall[i - 1]) / fs
+            self.gaps.append(
+                {
+                    "t_s": round(float(fall[i] / fs), 6),
+                    "missing_s": round(float(missing), 6),
+                    "missing_cycles": round(missing * a.cycle_hz),
+                }
+            )
+        self.t.append(fall[sel] / fs)
+        self.values.append(values[sel].astype(np.float32))
+        self.flags.append(flags)
+        self.periods.append((next_fall - fall)[sel])
+        self.clipped += int(clipped.sum())
+        self.weak += int(weak.sum())
 
 
 def decode_array(
@@ -202,7 +244,9 @@ def decode_array(
     """Decode a whole (n, 2) recording held in memory (tests, vectors, the live path's twin)."""
     audio = np.asarray(audio)
     if audio.ndim != 2 or audio.shape[1] != 2:
-        raise DecodeError("the recording must have two channels: left the multiplexer, right the sync")
+        raise DecodeError(
+            "the recording must have two channels: left the multiplexer, right the sync"
+        )
     analysis = analyse(audio, sample_rate_hz)
     cutter = CycleCutter(analysis)
     block = int(BLOCK_S * sample_rate_hz)
@@ -210,8 +254,7 @@ def decode_array(
         cutter.feed(audio[start : start + block])
         if progress:
             progress(min(1.0, (start + block) / audio.shape[0]))
-    cutter.finish()
-    result = frames_from_cycles(cutter.table(), analysis)
+    result = cutter.finish()
     result.report["duration_s"] = audio.shape[0] / sample_rate_hz
     result.report["sample_rate_hz"] = sample_rate_hz
     return result
@@ -232,8 +275,7 @@ def decode_file(path: str | Path, progress: Progress | None = None) -> DecodeRes
             done += chunk.shape[0]
             if progress:
                 progress(min(1.0, done / total))
-        cutter.finish()
-        result = frames_from_cycles(cutter.table(), analysis)
+        result = cutter.finish()
         result.report["duration_s"] = done / fs
         result.report["sample_rate_hz"] = fs
         result.report["truncated"] = bool(wav.truncated or done < wav.frames)

@@ -52,27 +52,31 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     n = sync.size
     if n < 8 * s + 2 or swing_fs <= 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
-    d = np.empty(n)
-    d[:s] = 0.0
-    d[n - s :] = 0.0
-    d[s : n - s] = sync[2 * s :] - sync[: -2 * s]
-    ad = np.abs(d)
     thr = EDGE_FRACTION * swing_fs
-    above = ad > thr
-    if not above.any():
+    # A step stays above threshold in the 2s-wide difference for several samples, so a scan of
+    # every other sample finds every edge; the full-rate difference is then taken only there.
+    coarse = np.abs(sync[2 * s :: 2] - sync[: n - 2 * s : 2])
+    hits = np.flatnonzero(coarse > 0.8 * thr) * 2 + s
+    if hits.size == 0:
+        return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
+    near = np.unique((hits[:, None] + np.arange(-2, 3)[None, :]).ravel())
+    near = near[(near >= s) & (near < n - s)]
+    d_near = np.abs(sync[near + s].astype(np.float64) - sync[near - s])
+    above = d_near > thr
+    idx = near[above]
+    ad_idx = d_near[above]
+    if idx.size == 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
     # One peak per run of samples above threshold.
-    idx = np.flatnonzero(above)
     breaks = np.flatnonzero(np.diff(idx) > 1) + 1
     starts = np.concatenate(([0], breaks))
-    run_max = np.maximum.reduceat(ad[idx], starts)
-    # Position of each run's maximum.
+    run_max = np.maximum.reduceat(ad_idx, starts)
     run_id = np.repeat(np.arange(starts.size), np.diff(np.append(starts, idx.size)))
-    is_max = ad[idx] == run_max[run_id]
-    cand = np.flatnonzero(is_max)
+    cand = np.flatnonzero(ad_idx == run_max[run_id])
     # the first maximum of each run
     _, first = np.unique(run_id[cand], return_index=True)
     peaks = idx[cand[first]]
+    peak_ad = ad_idx[cand[first]]
     # Enforce a minimum separation (ringing or a glitch can split an edge).
     if peaks.size > 1:
         keep = np.ones(peaks.size, dtype=bool)
@@ -80,7 +84,7 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
         close = np.flatnonzero(gaps < min_sep)
         for i in close:  # rare: only on glitches
             if keep[i] and keep[i + 1]:
-                if ad[peaks[i + 1]] > ad[peaks[i]]:
+                if peak_ad[i + 1] > peak_ad[i]:
                     keep[i] = False
                 else:
                     keep[i + 1] = False
@@ -90,13 +94,13 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     peaks = peaks[(peaks >= w) & (peaks < n - w - 1)]
     if peaks.size == 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
-    lo = sync[peaks - w]
-    hi = sync[peaks + w]
+    lo = sync[peaks - w].astype(np.float64)
+    hi = sync[peaks + w].astype(np.float64)
     mid = 0.5 * (lo + hi)
     rising = hi > lo
     # Sub-sample 50 % crossing inside the window around the peak.
     off = np.arange(-2 * s, 2 * s + 1)
-    win = sync[peaks[:, None] + off[None, :]] - mid[:, None]
+    win = sync[peaks[:, None] + off[None, :]].astype(np.float64) - mid[:, None]
     sgn = np.where(rising, 1.0, -1.0)[:, None]
     below = (win * sgn) < 0
     # last sample below mid followed by one at/above it

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import struct
 from pathlib import Path
+from typing import Self
 
 import soundfile as sf
 
@@ -91,7 +92,7 @@ class Recording:
     def seek(self, frame: int) -> None:
         self._sf.seek(frame)
 
-    def read(self, frames: int) -> "object":
+    def read(self, frames: int) -> object:
         return self._sf.read(frames, dtype="float32", always_2d=True)
 
     def blocks(self, **kwargs):
@@ -100,7 +101,7 @@ class Recording:
     def close(self) -> None:
         self._sf.close()
 
-    def __enter__(self) -> "Recording":
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -109,8 +110,13 @@ class Recording:
 
 def _sample_bytes(subtype: str) -> int:
     return {
-        "PCM_U8": 1, "PCM_S8": 1, "PCM_16": 2, "PCM_24": 3, "PCM_32": 4,
-        "FLOAT": 4, "DOUBLE": 8,
+        "PCM_U8": 1,
+        "PCM_S8": 1,
+        "PCM_16": 2,
+        "PCM_24": 3,
+        "PCM_32": 4,
+        "FLOAT": 4,
+        "DOUBLE": 8,
     }.get(subtype, 2)
 
 
