@@ -131,9 +131,8 @@ def settings(tmp_path, db_url):
 
 @pytest.fixture
 def client(settings):
-    from fastapi.testclient import TestClient
-
     from accmocap.api.app import create_app
+    from fastapi.testclient import TestClient
 
     with TestClient(create_app(settings)) as c:
         yield c
@@ -182,17 +181,30 @@ def start_server(tmp_path):
     """start_server(data_dir, db_url=None, worker=True, env={}) -> LiveProcess (stopped after)."""
     started: list[LiveProcess] = []
 
-    def _start(data_dir: Path, db_url: str | None = None, worker: bool = True,
-               env: dict[str, str] | None = None) -> LiveProcess:
+    def _start(
+        data_dir: Path,
+        db_url: str | None = None,
+        worker: bool = True,
+        env: dict[str, str] | None = None,
+    ) -> LiveProcess:
         port = free_port()
         log_path = tmp_path / f"server-{port}.log"
-        cmd = [*ACCMOCAP, "serve", "--host", "127.0.0.1", "--port", str(port), "--data",
-               str(data_dir)]
+        cmd = [
+            *ACCMOCAP,
+            "serve",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--data",
+            str(data_dir),
+        ]
         if not worker:
             cmd.append("--no-worker")
         with open(log_path, "wb") as log:
-            proc = subprocess.Popen(cmd, env=_env(data_dir, db_url, env), stdout=log,
-                                    stderr=subprocess.STDOUT)
+            proc = subprocess.Popen(
+                cmd, env=_env(data_dir, db_url, env), stdout=log, stderr=subprocess.STDOUT
+            )
         live = LiveProcess(proc, log_path, f"http://127.0.0.1:{port}")
         started.append(live)
         deadline = time.monotonic() + 30
@@ -217,13 +229,17 @@ def start_worker(tmp_path):
     """start_worker(data_dir, db_url=None, env={}) -> LiveProcess (`accmocap worker`)."""
     started: list[LiveProcess] = []
 
-    def _start(data_dir: Path, db_url: str | None = None,
-               env: dict[str, str] | None = None) -> LiveProcess:
+    def _start(
+        data_dir: Path, db_url: str | None = None, env: dict[str, str] | None = None
+    ) -> LiveProcess:
         log_path = tmp_path / f"worker-{len(started)}.log"
         with open(log_path, "wb") as log:
-            proc = subprocess.Popen([*ACCMOCAP, "worker", "--data", str(data_dir)],
-                                    env=_env(data_dir, db_url, env), stdout=log,
-                                    stderr=subprocess.STDOUT)
+            proc = subprocess.Popen(
+                [*ACCMOCAP, "worker", "--data", str(data_dir)],
+                env=_env(data_dir, db_url, env),
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
         live = LiveProcess(proc, log_path)
         started.append(live)
         return live
@@ -234,8 +250,14 @@ def start_worker(tmp_path):
 
 
 # -- recordings ------------------------------------------------------------------------------
-def write_stereo_wav(path: Path, seconds: float = 1.0, rate: int = 48000,
-                     subtype: str = "PCM_16", channels: int = 2, seed: int = 0) -> Path:
+def write_stereo_wav(
+    path: Path,
+    seconds: float = 1.0,
+    rate: int = 48000,
+    subtype: str = "PCM_16",
+    channels: int = 2,
+    seed: int = 0,
+) -> Path:
     """A valid WAV of noise (headers right, no board signal in it)."""
     rng = np.random.default_rng(seed)
     data = (rng.standard_normal((int(seconds * rate), channels)) * 0.1).astype(np.float32)

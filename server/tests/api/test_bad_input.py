@@ -10,7 +10,6 @@ import struct
 import numpy as np
 import pytest
 import soundfile as sf
-
 from tests.conftest import write_stereo_wav
 
 WAV = {"Content-Type": "audio/wav"}

@@ -6,7 +6,6 @@ import struct
 
 import numpy as np
 import pytest
-
 from accmocap.api.frames_binary import decode_frames, encode_frames
 
 
@@ -24,8 +23,9 @@ def test_layout_matches_the_spec(n):
     np.testing.assert_array_equal(np.frombuffer(body, "<f8", n, 32), t)
     col3 = np.frombuffer(body, "<f4", n, 32 + 8 * n + 4 * n * 3)
     np.testing.assert_array_equal(col3, values[:, 3].astype(np.float32))
-    np.testing.assert_array_equal(np.frombuffer(body, np.uint8, n, 32 + 8 * n + 60 * n + pad),
-                                  flags)
-    t2, v2, f2, calibrated = decode_frames(body)
+    np.testing.assert_array_equal(
+        np.frombuffer(body, np.uint8, n, 32 + 8 * n + 60 * n + pad), flags
+    )
+    _t2, v2, _f2, calibrated = decode_frames(body)
     assert calibrated and v2.shape == (n, 15)
     np.testing.assert_allclose(v2, values, rtol=1e-6, atol=1e-7)

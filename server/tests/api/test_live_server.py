@@ -20,17 +20,28 @@ def tus_upload(base_url: str, body: bytes, name: str) -> str:
     with httpx.Client(base_url=base_url, timeout=60) as http:
         import base64
 
-        r = http.post("/api/uploads", headers={
-            **TUS, "Upload-Length": str(len(body)),
-            "Upload-Metadata": f"filename {base64.b64encode(name.encode()).decode()}"})
+        r = http.post(
+            "/api/uploads",
+            headers={
+                **TUS,
+                "Upload-Length": str(len(body)),
+                "Upload-Metadata": f"filename {base64.b64encode(name.encode()).decode()}",
+            },
+        )
         assert r.status_code == 201, r.text
         loc = r.headers["Location"]
         offset = 0
         while offset < len(body):
             piece = body[offset : offset + CHUNK_BYTES]
-            r = http.patch(loc, content=piece, headers={
-                **TUS, "Upload-Offset": str(offset),
-                "Content-Type": "application/offset+octet-stream"})
+            r = http.patch(
+                loc,
+                content=piece,
+                headers={
+                    **TUS,
+                    "Upload-Offset": str(offset),
+                    "Content-Type": "application/offset+octet-stream",
+                },
+            )
             assert r.status_code == 204, r.text
             offset = int(r.headers["Upload-Offset"])
         return r.headers["Accmocap-Recording-Id"]

@@ -8,12 +8,11 @@ import json
 
 import pytest
 import schemathesis
+from accmocap.api.app import create_app
+from accmocap.commands.openapi import REGENERATE, spec_json
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given
 from hypothesis import settings as hyp_settings
-
-from accmocap.api.app import create_app
-from accmocap.commands.openapi import REGENERATE, spec_json
 from tests.conftest import REPO
 
 COMMITTED = REPO / "shared" / "openapi.json"
@@ -58,12 +57,16 @@ def _operations():
 @pytest.mark.parametrize("method, path", _operations())
 def test_no_request_from_the_spec_gets_a_500(api_schema, method, path):
     """Property-based requests (schemathesis strategies, run by hypothesis) per operation."""
-    operation = api_schema[path][method].ok() if hasattr(api_schema[path][method], "ok") else (
-        api_schema[path][method])
+    operation = (
+        api_schema[path][method].ok()
+        if hasattr(api_schema[path][method], "ok")
+        else (api_schema[path][method])
+    )
 
     @given(case=operation.as_strategy())
-    @hyp_settings(max_examples=15, deadline=None, database=None,
-                  suppress_health_check=list(HealthCheck))
+    @hyp_settings(
+        max_examples=15, deadline=None, database=None, suppress_health_check=list(HealthCheck)
+    )
     def check(case):
         response = case.call()
         where = f"{case.method} {case.formatted_path}"

@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 import pytest
-
 from accmocap.api.frames_binary import decode_frames
 from accmocap.decode import decode_file
 from accmocap.decode.result import read_frames_csv

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from accmocap.api.frames_binary import decode_frames
 from accmocap.decode.result import read_frames_csv
 from tests.conftest import simulate_wav
@@ -22,8 +21,12 @@ def sweep_wav(tmp_path_factory):
 
 @pytest.fixture
 def sweep(client, worker, sweep_wav):
-    r = client.post("/api/recordings", content=sweep_wav.read_bytes(), headers=WAV,
-                    params={"sensors": ",".join(SERIALS)})
+    r = client.post(
+        "/api/recordings",
+        content=sweep_wav.read_bytes(),
+        headers=WAV,
+        params={"sensors": ",".join(SERIALS)},
+    )
     assert r.status_code == 201
     while worker.run_once():
         pass
@@ -38,8 +41,9 @@ def sweep(client, worker, sweep_wav):
 )
 def test_computed_from_a_sweep(client, sweep):
     for serial in SERIALS:
-        r = client.post(f"/api/sensors/{serial}/range-calibration",
-                        json={"recording_id": sweep["id"]})
+        r = client.post(
+            f"/api/sensors/{serial}/range-calibration", json={"recording_id": sweep["id"]}
+        )
         assert r.status_code == 201, r.text
         cal = r.json()
         assert cal["serial"] == serial and cal["method"] == "ellipsoid"
@@ -52,10 +56,11 @@ def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tm
     expected_cal = {}
     for serial in SERIALS:
         for _ in range(2):  # the second one is the newest and must win
-            cal = {"offset_fs": rng.normal(0, 0.05, 3).tolist(),
-                   "matrix_g_per_fs": (np.eye(3) * 3 + rng.normal(0, 0.1, (3, 3))).tolist()}
-            r = client.post(f"/api/sensors/{serial}/range-calibration",
-                            json={"calibration": cal})
+            cal = {
+                "offset_fs": rng.normal(0, 0.05, 3).tolist(),
+                "matrix_g_per_fs": (np.eye(3) * 3 + rng.normal(0, 0.1, (3, 3))).tolist(),
+            }
+            r = client.post(f"/api/sensors/{serial}/range-calibration", json={"calibration": cal})
             assert r.status_code == 201, r.text
         expected_cal[serial] = cal
     raw = tmp_path / "raw.csv"
@@ -71,7 +76,8 @@ def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tm
     for k, serial in enumerate(SERIALS):
         cal = expected_cal[serial]
         want = (values[:, 3 * k : 3 * k + 3] - cal["offset_fs"]) @ np.array(
-            cal["matrix_g_per_fs"]).T
+            cal["matrix_g_per_fs"]
+        ).T
         np.testing.assert_allclose(values_g[:, 3 * k : 3 * k + 3], want, atol=2e-5)
     b = client.get(f"/api/recordings/{sweep['id']}/frames.bin", params={"calibrated": "true"})
     _t2, values_b, _f, calibrated = decode_frames(b.content)
@@ -91,8 +97,9 @@ POSTED = {"offset_fs": [0.01, -0.02, 0.0], "matrix_g_per_fs": [[3, 0, 0], [0, 3,
 
 
 def test_posted_calibrations_keep_their_history(client):
-    first = client.post("/api/sensors/SN-9/range-calibration",
-                        json={"calibration": POSTED, "method": "minmax"})
+    first = client.post(
+        "/api/sensors/SN-9/range-calibration", json={"calibration": POSTED, "method": "minmax"}
+    )
     assert first.status_code == 201, first.text
     second_cal = {**POSTED, "offset_fs": [0.0, 0.0, 0.0]}
     second = client.post("/api/sensors/SN-9/range-calibration", json={"calibration": second_cal})
@@ -129,6 +136,8 @@ def test_a_sweep_that_covers_too_little_is_refused(client, worker, board_wav):
     r = client.post("/api/recordings", content=board_wav.read_bytes(), headers=WAV)
     while worker.run_once():
         pass
-    r = client.post("/api/sensors/SN-2/range-calibration",
-                    json={"recording_id": r.json()["id"], "position": "s2"})
+    r = client.post(
+        "/api/sensors/SN-2/range-calibration",
+        json={"recording_id": r.json()["id"], "position": "s2"},
+    )
     assert r.status_code == 422 and "sensor" in r.json()["detail"]

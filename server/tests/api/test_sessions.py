@@ -5,12 +5,16 @@ from __future__ import annotations
 import threading
 
 import pytest
-
 from accmocap.api.tokens import hash_token
 from accmocap.storage.models import SessionLink
 
-DOC = {"name": "dance take", "rig": {"bones": ["upper_arm_l"]}, "twist_keys": [],
-       "recordings": ["r1"], "future_field": {"kept": True}}
+DOC = {
+    "name": "dance take",
+    "rig": {"bones": ["upper_arm_l"]},
+    "twist_keys": [],
+    "recordings": ["r1"],
+    "future_field": {"kept": True},
+}
 
 
 @pytest.fixture
@@ -112,8 +116,10 @@ def test_mint_and_revoke_links(client, session):
 def test_an_edit_link_can_revoke_another_edit_link(client, session):
     tok = session["edit_token"]
     second = client.post(f"/api/s/{tok}/links", json={"access": "edit"}).json()
-    assert client.delete(f"/api/s/{second['token']}/links/{session['edit_link_id']}"
-                         ).status_code == 204
+    assert (
+        client.delete(f"/api/s/{second['token']}/links/{session['edit_link_id']}").status_code
+        == 204
+    )
     assert client.get(f"/api/s/{tok}").status_code == 404
 
 
@@ -125,8 +131,15 @@ def test_unknown_tokens_are_404(client, token):
 
 def test_bad_documents_are_422(client, session):
     assert client.post("/api/sessions", json={"document": {"recordings": "r1"}}).status_code == 422
-    assert client.post("/api/sessions", content=b"{not json",
-                       headers={"Content-Type": "application/json"}).status_code == 422
-    r = client.put(f"/api/s/{session['edit_token']}", content=b'{"document": {"x": [NaN]}}',
-                   headers={"If-Match": '"1"', "Content-Type": "application/json"})
+    assert (
+        client.post(
+            "/api/sessions", content=b"{not json", headers={"Content-Type": "application/json"}
+        ).status_code
+        == 422
+    )
+    r = client.put(
+        f"/api/s/{session['edit_token']}",
+        content=b'{"document": {"x": [NaN]}}',
+        headers={"If-Match": '"1"', "Content-Type": "application/json"},
+    )
     assert r.status_code == 200 and r.json()["document"]["x"] == [None]  # NaN is not JSON

@@ -42,8 +42,11 @@ def test_options_advertises_the_protocol(client):
 
 def test_upload_in_chunks_becomes_a_recording(client, board_wav):
     body = board_wav.read_bytes()
-    loc = create(client, len(body), **{"Upload-Metadata": meta(filename="field.wav",
-                                                               sensors="S1,S2,S3,S4,S5")})
+    loc = create(
+        client,
+        len(body),
+        **{"Upload-Metadata": meta(filename="field.wav", sensors="S1,S2,S3,S4,S5")},
+    )
     head = client.head(loc, headers=TUS)
     assert head.status_code == 200 and head.headers["Upload-Offset"] == "0"
     assert head.headers["Upload-Length"] == str(len(body))
@@ -71,13 +74,21 @@ def test_wrong_offset_is_409_and_wrong_version_412(client):
     assert r.status_code == 409 and r.headers["Upload-Offset"] == "0"
     assert "HEAD" in r.json()["detail"]
     for bad in ({"Tus-Resumable": "0.2.2"}, {}):
-        r = client.patch(loc, content=b"x", headers={
-            **bad, "Content-Type": "application/offset+octet-stream", "Upload-Offset": "0"})
+        r = client.patch(
+            loc,
+            content=b"x",
+            headers={
+                **bad,
+                "Content-Type": "application/offset+octet-stream",
+                "Upload-Offset": "0",
+            },
+        )
         assert r.status_code == 412 and r.headers["Tus-Version"] == "1.0.0"
     r = client.post("/api/uploads", headers={"Tus-Resumable": "2.0", "Upload-Length": "1"})
     assert r.status_code == 412
-    r = client.patch(loc, content=b"x", headers={**TUS, "Upload-Offset": "0",
-                                                 "Content-Type": "audio/wav"})
+    r = client.patch(
+        loc, content=b"x", headers={**TUS, "Upload-Offset": "0", "Content-Type": "audio/wav"}
+    )
     assert r.status_code == 415
 
 
@@ -111,15 +122,19 @@ def test_deferred_length_for_live_capture(client, board_wav):
     half = len(body) // 2
     r = client.patch(loc, content=body[:half], headers={**CHUNK, "Upload-Offset": "0"})
     assert r.status_code == 204 and "Accmocap-Recording-Id" not in r.headers
-    r = client.patch(loc, content=body[half:], headers={
-        **CHUNK, "Upload-Offset": str(half), "Upload-Length": str(len(body))})
+    r = client.patch(
+        loc,
+        content=body[half:],
+        headers={**CHUNK, "Upload-Offset": str(half), "Upload-Length": str(len(body))},
+    )
     assert r.status_code == 204 and r.headers["Accmocap-Recording-Id"]
 
 
 def test_creation_with_upload(client, board_wav):
     body = board_wav.read_bytes()
-    r = client.post("/api/uploads", content=body, headers={
-        **CHUNK, "Upload-Length": str(len(body))})
+    r = client.post(
+        "/api/uploads", content=body, headers={**CHUNK, "Upload-Length": str(len(body))}
+    )
     assert r.status_code == 201 and r.headers["Upload-Offset"] == str(len(body))
     assert client.get(f"/api/recordings/{r.headers['Accmocap-Recording-Id']}").status_code == 200
 
@@ -158,8 +173,9 @@ def test_resume_after_a_dropped_connection(start_server, tmp_path, board_wav):
     server = start_server(tmp_path / "data", worker=False)
     body = board_wav.read_bytes()
     with httpx.Client(base_url=server.url, timeout=10) as http:
-        loc = http.post("/api/uploads", headers={**TUS, "Upload-Length": str(len(body))}
-                        ).headers["Location"]
+        loc = http.post("/api/uploads", headers={**TUS, "Upload-Length": str(len(body))}).headers[
+            "Location"
+        ]
         cut = len(body) // 3
         _send_partial_patch(server.url, loc, 0, len(body), body[:cut])
         deadline = time.monotonic() + 10

@@ -4,9 +4,8 @@ keeps JSON 404s, and without a build a plain page says how to make one."""
 from __future__ import annotations
 
 import pytest
-from fastapi.testclient import TestClient
-
 from accmocap.api.app import create_app
+from fastapi.testclient import TestClient
 
 
 @pytest.fixture

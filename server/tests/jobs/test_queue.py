@@ -7,7 +7,6 @@ import threading
 import time
 
 import pytest
-
 from accmocap.jobs import queue
 from accmocap.storage.db import make_engine, make_sessionmaker
 from accmocap.storage.migrate import upgrade
@@ -27,8 +26,14 @@ def _recordings(sessions, n: int) -> list[str]:
     with sessions() as db:
         for i in range(n):
             rec = Recording(
-                name=f"r{i}", size_bytes=1, sample_rate_hz=48000, channels=2, audio_frames=1,
-                audio_format="WAV", audio_subtype="PCM_16", duration_s=1.0,
+                name=f"r{i}",
+                size_bytes=1,
+                sample_rate_hz=48000,
+                channels=2,
+                audio_frames=1,
+                audio_format="WAV",
+                audio_subtype="PCM_16",
+                duration_s=1.0,
             )
             db.add(rec)
             db.flush()
@@ -71,6 +76,8 @@ def test_lapsed_lease_is_taken_again_and_the_old_worker_is_locked_out(sessions):
     assert not queue.heartbeat(sessions, first, 60, 0.5)
     assert not queue.finish(sessions, first)
     assert queue.heartbeat(sessions, second, 60, 0.25)
+    with sessions() as db:  # progress is readable from any other connection (any API process)
+        assert db.get(Job, second.job_id).progress == 0.25
     assert queue.finish(sessions, second)
     with sessions() as db:
         job = db.get(Job, first.job_id)

@@ -8,12 +8,14 @@ import time
 
 import httpx
 import pytest
-
 from accmocap.decode import decode_file
 from tests.conftest import simulate_wav
 
-FAST_LEASE = {"ACCMOCAP_JOB_LEASE_S": "2", "ACCMOCAP_JOB_HEARTBEAT_S": "0.2",
-              "ACCMOCAP_WORKER_POLL_S": "0.1"}
+FAST_LEASE = {
+    "ACCMOCAP_JOB_LEASE_S": "2",
+    "ACCMOCAP_JOB_HEARTBEAT_S": "0.2",
+    "ACCMOCAP_WORKER_POLL_S": "0.1",
+}
 
 
 @pytest.fixture(scope="module")
@@ -44,10 +46,10 @@ def test_killed_worker_job_completes_after_restart(
         rec_id = r.json()["id"]
 
         first = start_worker(data, db_url, env=FAST_LEASE)
-        rec = wait_for(http, rec_id, lambda r: r["status"] == "decoding" and r["progress"] > 0)
-        first.proc.send_signal(signal.SIGKILL)
+        rec = wait_for(http, rec_id, lambda r: r["status"] != "queued")
+        first.proc.send_signal(signal.SIGKILL)  # mid-decode: claimed, nothing stored yet
         first.proc.wait(10)
-        assert rec["attempts"] == 1
+        assert rec["status"] == "decoding" and rec["attempts"] == 1
         assert http.get(f"/api/recordings/{rec_id}").json()["status"] == "decoding"
 
         start_worker(data, db_url, env=FAST_LEASE)

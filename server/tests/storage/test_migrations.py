@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import threading
 
-from sqlalchemy import inspect, text
-
 from accmocap.storage.db import make_engine
 from accmocap.storage.migrate import current_revision, upgrade
 from accmocap.storage.models import Base
+from sqlalchemy import inspect, text
 
 TABLES = {"recordings", "jobs", "uploads", "range_calibrations", "sessions", "session_links"}
 

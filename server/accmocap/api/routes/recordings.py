@@ -64,6 +64,14 @@ def latest_job(db: Session, recording_id: str) -> Job | None:
     ).first()
 
 
+def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
+    """The recording as of its job's state: under PostgreSQL's READ COMMITTED the two rows may
+    have been read on either side of the worker's commit (job done, results not yet seen)."""
+    if job is not None and job.status == DONE and rec.frame_count is None:
+        db.refresh(rec)
+    return rec
+
+
 def to_public(rec: Recording, job: Job | None) -> RecordingPublic:
     return RecordingPublic(
         id=rec.id,
@@ -188,14 +196,16 @@ def list_recordings(
         ):
             jobs[job.recording_id] = job
     count = db.scalar(select(func.count()).select_from(Recording)) or 0
-    return RecordingList(items=[to_public(r, jobs.get(r.id)) for r in recs], count=count)
+    items = [to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id)) for r in recs]
+    return RecordingList(items=items, count=count)
 
 
 @router.get("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
 def read_recording(recording_id: str, db: DbDep) -> RecordingPublic:
     """A recording: its audio format, decode status, progress, error and the decoder's report."""
     rec = get_recording(db, recording_id)
-    return to_public(rec, latest_job(db, rec.id))
+    job = latest_job(db, rec.id)
+    return to_public(consistent(db, rec, job), job)
 
 
 @router.patch("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
