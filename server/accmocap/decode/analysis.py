@@ -81,7 +81,7 @@ class Analysis:
 def _levels(sync: np.ndarray, data: np.ndarray, swing: float, coupling: Coupling, fs: float):
     fs_per_cycle_guess = fs / SIGNAL.nominal_cycle_hz
     edges = find_edges(sync, swing, max(2, int(0.25 * fs_per_cycle_guess / 2 * 0.8)))
-    cycles = assemble_cycles(edges)
+    cycles, _, _ = assemble_cycles(edges)
     x = InverseCoupling(coupling, fs).process(data)
     levels, centers = slot_levels(x, slot_bounds(cycles))
     contiguous = np.zeros(cycles.fall.size, dtype=bool)
@@ -143,7 +143,7 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
         notes.append("the channels arrived swapped (sync on the left); decoded as swapped")
 
     edges = find_edges(sync, swing, max(2, int(fs / SIGNAL.nominal_cycle_hz / 8 * 0.8)))
-    cycles = assemble_cycles(edges)
+    cycles, _, _ = assemble_cycles(edges)
     if cycles.fall.size < MIN_CYCLES:
         raise DecodeError(
             f"found only {cycles.fall.size} regular sync cycles in the first "
@@ -190,7 +190,7 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
     step = None
     if period / SIGNAL.slots_per_cycle < MAX_SAMPLES_PER_SLOT:
         restored_sync = InverseCoupling(coupling, fs).process(sync)
-        cycles = assemble_cycles(find_edges(sync, swing, max(2, int(period / 10))))
+        cycles, _, _ = assemble_cycles(find_edges(sync, swing, max(2, int(period / 10))))
         half_width = int(min(48, 0.35 * period / 2))
         step = measure_step_response(restored_sync, cycles, half_width)
     if step is not None:

@@ -59,61 +59,49 @@ def slot_levels(x: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def reanchor(
     levels: np.ndarray, centers: np.ndarray, contiguous: np.ndarray, order: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Data slots minus the reference baseline, and which cycles had no neighbour to anchor on.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Data slots minus the reference baseline; which cycles could be anchored; and which were
+    anchored on a line where the coupling wanted a parabola (re-locking after a gap).
 
-    ``contiguous[i]`` says cycle i directly follows cycle i - 1. The baseline under cycle i's data
-    slots is the reference of cycle i - 1 and i (a line), and of i + 1 too (a parabola) for a
-    second-order coupling, whose inverse leaves a slope and a curvature; at a gap it falls back
-    to the neighbours there are.
+    ``contiguous[i]`` says cycle i directly follows cycle i - 1. Cycle i's data slots lie between
+    the reference of cycle i - 1 and its own, so a line through those two anchors it, exactly
+    for a first-order coupling whose inverse leaves a constant and a slope-free drift; a
+    second-order inverse also leaves a slope and a curvature, so then the parabola through the
+    references of cycles i - 2, i - 1 and i. Causal, so the live decoder can do the same. A
+    cycle with no neighbour before it cannot be anchored at all (the caller drops it).
     """
     n = levels.shape[0]
     ref = SIGNAL.reference_slot
     data = [k for k in range(SIGNAL.slots_per_cycle) if k != ref]
+    if n == 0:
+        empty = np.zeros(0, dtype=bool)
+        return np.zeros((0, len(data))), empty, empty
     r = levels[:, ref]
     tr = centers[:, ref]
     t = centers[:, data]
-    if n == 0:
-        return np.zeros((0, len(data))), np.zeros(0, dtype=bool)
     has_prev = np.zeros(n, dtype=bool)
     has_prev[1:] = contiguous[1:]
-    has_next = np.zeros(n, dtype=bool)
-    has_next[:-1] = contiguous[1:]
+    has_prev2 = np.zeros(n, dtype=bool)
+    has_prev2[2:] = contiguous[2:] & contiguous[1:-1]
 
-    def shift(a: np.ndarray, k: int) -> np.ndarray:
-        out = np.empty_like(a)
-        if k > 0:
-            out[k:] = a[:-k]
-            out[:k] = a[:k]
-        else:
-            out[:k] = a[-k:]
-            out[k:] = a[k:]
+    def back(a: np.ndarray, k: int) -> np.ndarray:
+        out = a.copy()
+        out[k:] = a[:-k]
         return out
 
-    r_prev, t_prev = shift(r, 1), shift(tr, 1)
-    r_next, t_next = shift(r, -1), shift(tr, -1)
     rc, tc = r[:, None], tr[:, None]
-    rp, tp = r_prev[:, None], t_prev[:, None]
-    rn, tn = r_next[:, None], t_next[:, None]
-
-    def line(ra, ta, rb, tb):
-        den = np.where(tb != ta, tb - ta, 1.0)
-        return ra + (rb - ra) * (t - ta) / den
-
-    base = np.broadcast_to(rc, t.shape).copy()
-    use = has_prev
-    base[use] = line(rp, tp, rc, tc)[use]
-    use = ~has_prev & has_next
-    base[use] = line(rc, tc, rn, tn)[use]
-    if order == 2:
-        use = has_prev & has_next
-        # Lagrange parabola through the three references (rows without both neighbours divide
-        # by zero here and are not used).
-        with np.errstate(invalid="ignore", divide="ignore"):
-            l0 = (t - tc) * (t - tn) / ((tp - tc) * (tp - tn))
-            l1 = (t - tp) * (t - tn) / ((tc - tp) * (tc - tn))
-            l2 = (t - tp) * (t - tc) / ((tn - tp) * (tn - tc))
-            par = rp * l0 + rc * l1 + rn * l2
-        base[use] = par[use]
-    isolated = ~has_prev & ~has_next
-    return levels[:, data] - base, isolated
+    rp, tp = back(r, 1)[:, None], back(tr, 1)[:, None]
+    rq, tq = back(r, 2)[:, None], back(tr, 2)[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        base = rp + (rc - rp) * (t - tp) / (tc - tp)
+        if order == 2:
+            # Lagrange parabola through the three references
+            lq = (t - tp) * (t - tc) / ((tq - tp) * (tq - tc))
+            lp = (t - tq) * (t - tc) / ((tp - tq) * (tp - tc))
+            lc = (t - tq) * (t - tp) / ((tc - tq) * (tc - tp))
+            par = rq * lq + rp * lp + rc * lc
+            base = np.where(has_prev2[:, None], par, base)
+    values = levels[:, data] - base
+    values[~has_prev] = np.nan
+    relocking = has_prev & ~has_prev2 if order == 2 else np.zeros(n, dtype=bool)
+    return values, has_prev, relocking

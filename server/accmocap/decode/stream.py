@@ -25,6 +25,7 @@ from accmocap.decode.ringing import leak_weights, unmix
 from accmocap.decode.slots import reanchor, slot_levels, slot_windows
 from accmocap.decode.sync import (
     EDGE_SPAN,
+    PERIOD_HISTORY,
     WEAK_SWING_FS,
     Cycles,
     assemble_cycles,
@@ -54,6 +55,7 @@ class CycleCutter:
         self.x = np.zeros(0)
         self.clip: np.ndarray | None = None  # per-sample clipped mask, once anything clipped
         self.last_fall = -np.inf  # global position of the last cycle taken
+        self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
         self.frames = FrameAssembler(analysis)
         self.samples = 0
 
@@ -83,7 +85,9 @@ class CycleCutter:
     def _cut(self, final: bool) -> None:
         n = self.sync.size
         edges = find_edges(self.sync, self.a.sync_swing_fs, self.min_sep)
-        cycles = assemble_cycles(edges, period_hint=self.period)
+        cycles, cand_fall, cand_period = assemble_cycles(
+            edges, period_hint=self.period, history=self.history
+        )
         limit = n - (0 if final else self.margin)
         glob_fall = cycles.fall + self.offset
         take = (cycles.next_fall < limit) & (glob_fall > self.last_fall + 0.5 * self.period)
@@ -122,6 +126,10 @@ class CycleCutter:
         if final:
             return
         keep_from = max(0, min(keep_from, n - self.margin))
+        # candidates before the next buffer's start will not be seen again: they are history
+        seen = cand_period[cand_fall < keep_from]
+        if seen.size:
+            self.history = np.concatenate([self.history, seen])[-PERIOD_HISTORY:]
         self.sync = self.sync[keep_from:]
         self.x = self.x[keep_from:]
         if self.clip is not None:
@@ -209,31 +217,42 @@ class FrameAssembler:
         if a.step is not None:
             e, ds = leak_weights(a.step, bounds, wa, wb)
             levels = unmix(levels, e, ds, contiguous)
-        values, isolated = reanchor(levels, centers, contiguous, a.coupling.order)
-        sel = slice(start, stop)
-        flags = np.zeros(stop - start, dtype=np.int64)
-        gap = ~contiguous[sel]
-        if start == 0 and not self.t:
-            gap[0] = False  # the first frame of the recording has nothing before it
+        values, anchored, relocking = reanchor(levels, centers, contiguous, a.coupling.order)
+        # a cycle with nothing before it cannot be anchored: it is dropped, and the frame after
+        # it says there was a gap
+        gap_all = ~contiguous.copy()
+        gap_all[1:] |= ~anchored[:-1]
+        rows = np.arange(start, stop)
+        rows = rows[anchored[start:stop]]
+        flags = np.zeros(rows.size, dtype=np.int64)
+        gap = gap_all[rows]
+        if not self.t and rows.size:
+            gap[0] = False  # the recording's first frame has nothing before it
         flags[gap] |= FLAG_GAP_BEFORE
-        clipped = buf[sel, _CLIPPED] > 0
+        clipped = buf[rows, _CLIPPED] > 0
         flags[clipped] |= FLAG_CLIPPED
-        weak = buf[sel, _SWING] < max(WEAK_SWING_FS, 0.5 * a.sync_swing_fs)
+        weak = buf[rows, _SWING] < max(WEAK_SWING_FS, 0.5 * a.sync_swing_fs)
         flags[weak] |= FLAG_WEAK
-        flags[isolated[sel]] |= FLAG_NOT_LOCKED
-        for i in np.flatnonzero(gap) + start:
-            missing = (fall[i] - next_fall[i - 1]) / fs
+        flags[relocking[rows]] |= FLAG_NOT_LOCKED
+        for i in rows[gap]:
+            j = i - 1
+            while j >= 0 and not anchored[j]:
+                j -= 1
+            prev_end = next_fall[j] if j >= 0 else fall[i]
+            missing = (fall[i] - prev_end) / fs
             self.gaps.append(
                 {
                     "t_s": round(float(fall[i] / fs), 6),
                     "missing_s": round(float(missing), 6),
-                    "missing_cycles": round(missing * a.cycle_hz),
+                    "missing_cycles": int(round(missing * a.cycle_hz)),
                 }
             )
-        self.t.append(fall[sel] / fs)
-        self.values.append(values[sel].astype(np.float32))
+        if not rows.size:
+            return
+        self.t.append(fall[rows] / fs)
+        self.values.append(values[rows].astype(np.float32))
         self.flags.append(flags)
-        self.periods.append((next_fall - fall)[sel])
+        self.periods.append((next_fall - fall)[rows])
         self.clipped += int(clipped.sum())
         self.weak += int(weak.sum())
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from accmocap.signal import SIGNAL
 
@@ -123,30 +122,42 @@ class Cycles:
     swing: np.ndarray  # (c,) mean |step| of the three edges, full scale
 
 
-def assemble_cycles(edges: Edges, period_hint: float | None = None) -> Cycles:
+PERIOD_HISTORY = 9  # earlier candidate cycles whose median period a new cycle is held to
+
+
+def assemble_cycles(
+    edges: Edges, period_hint: float | None = None, history: np.ndarray | None = None
+) -> tuple[Cycles, np.ndarray, np.ndarray]:
     """Falling-rising-falling triples that look like one whole cycle, no more, no less.
 
-    A cycle whose halves disagree with the running period (a dropped or repeated run of samples,
-    a glitch) is left out, so no frame is ever made of shifted slots.
+    Each candidate is held to the median period of the PERIOD_HISTORY candidates before it
+    (``history`` carries those from earlier buffers; ``period_hint`` stands in while there are
+    none): causal, so the live decoder can do the same. A cycle whose halves disagree with it (a
+    dropped or repeated run of samples, a glitch) is left out, so no frame is ever made of
+    shifted slots. Returns the cycles and every candidate's falling edge and period (the caller
+    carries the history on).
     """
     pos, rising = edges.pos, edges.rising
-    m = pos.size
     empty = Cycles(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0))
-    if m < 3:
-        return empty
+    if pos.size < 3:
+        return empty, np.zeros(0), np.zeros(0)
     i = np.flatnonzero(~rising[:-2] & rising[1:-1] & ~rising[2:])
     if i.size == 0:
-        return empty
+        return empty, np.zeros(0), np.zeros(0)
     f, r, f2 = pos[i], pos[i + 1], pos[i + 2]
     h1 = r - f
     h2 = f2 - r
     period = f2 - f
-    # Running median period: robust to the odd bad cycle, follows the 555's slow drift.
-    size = min(31, period.size if period.size % 2 else period.size - 1)
-    size = max(size, 1)
-    ref = ndimage.median_filter(period, size=size, mode="nearest")
-    if period_hint is not None and period.size < 5:
-        ref = np.full_like(period, period_hint)
+    hist = np.zeros(0) if history is None else np.asarray(history, float)[-PERIOD_HISTORY:]
+    k = PERIOD_HISTORY
+    padded = np.concatenate([np.full(k - hist.size, np.nan), hist, period])
+    windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
+    have = np.isfinite(windows).any(axis=1)
+    ref = np.full(period.size, np.nan)
+    if have.any():
+        ref[have] = np.nanmedian(windows[have], axis=1)
+    hint = period_hint if period_hint is not None else float(np.median(period))
+    ref[~have] = hint
     tol = np.maximum(1.0, 0.006 * ref)
     ok = (
         (np.abs(period - ref) < tol)
@@ -154,7 +165,7 @@ def assemble_cycles(edges: Edges, period_hint: float | None = None) -> Cycles:
         & (np.abs(h2 - 0.5 * ref) < tol)
     )
     sw = (np.abs(edges.step[i]) + np.abs(edges.step[i + 1]) + np.abs(edges.step[i + 2])) / 3.0
-    return Cycles(f[ok], r[ok], f2[ok], sw[ok])
+    return Cycles(f[ok], r[ok], f2[ok], sw[ok]), f, period
 
 
 def slot_bounds(cycles: Cycles) -> np.ndarray:
