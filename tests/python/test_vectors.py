@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import pytest
 import soundfile as sf
+from accmocap.decode import decode_file
 from accmocap.mocap.inclination import inclination_deg
 
 VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
@@ -38,10 +39,28 @@ def _wav_read(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
     }
 
 
+def _demux_decode(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
+    result = decode_file(vectors_dir / inp["file"])
+    r = result.report
+    return {
+        "frames": len(result),
+        "t_s": result.t_s,
+        "values": result.values,
+        "flags": result.flags.tolist(),
+        "swapped_channels": r["swapped_channels"],
+        "sync_polarity": r["sync_polarity"],
+        "data_polarity": r["data_polarity"],
+        "coupling_order": r["coupling"]["order"],
+        "ringing_corrected": r["ringing_corrected"],
+        "gaps": len(r["gaps"]),
+    }
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
     "wav.read": _wav_read,
+    "demux.decode": _demux_decode,
 }
 
 
