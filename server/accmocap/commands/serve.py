@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
+import sys
 from pathlib import Path
 
 HELP = "run the server: the API under /api, the web app at /, and a decode worker"
@@ -29,7 +31,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _lean_reexec() -> None:
+    """Start again in a fresh interpreter when the command line has already loaded the decoder
+    (numpy, scipy: ~70 MB resident) that the API process itself does not need; the in-process
+    worker imports it on its first job. Same PID, same stdio: signals and logs are unchanged."""
+    if "accmocap.decode" in sys.modules and os.environ.get("ACCMOCAP_SERVE_REEXEC") != "1":
+        os.environ["ACCMOCAP_SERVE_REEXEC"] = "1"
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.execv(
+            sys.executable,
+            [
+                sys.executable,
+                "-m",
+                "accmocap.commands.serve",
+                *sys.argv[sys.argv.index("serve") + 1 :],
+            ],
+        )
+
+
 def run(args: argparse.Namespace) -> int:
+    if "serve" in sys.argv:
+        _lean_reexec()
     import uvicorn
 
     from accmocap.api.app import create_app
@@ -57,3 +80,20 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise UserError(f"cannot listen on {args.host}:{args.port}: {exc.strerror}") from exc
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    from accmocap.errors import UserError
+
+    parser = argparse.ArgumentParser(prog="accmocap serve", description=HELP)
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except UserError as exc:
+        print(f"accmocap serve: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
