@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 from typing import BinaryIO
 
 from fastapi import Request
@@ -41,10 +42,16 @@ async def stream_body_to(request: Request, fh: BinaryIO, max_bytes: int) -> tupl
                 raise BodyTooLarge(max_bytes)
             fh.write(chunk)
             written += len(chunk)
+        fh.flush()
     except ClientDisconnect:
         fh.flush()
         return written, True
-    fh.flush()
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise ApiError(
+                507, "the server's disk is full: ask its operator to free space, then resume"
+            ) from exc
+        raise
     return written, False
 
 
