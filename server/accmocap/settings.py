@@ -37,6 +37,9 @@ class Settings(BaseSettings):
     job_heartbeat_s: float = 2.0  # seconds between a worker's heartbeats (progress + lease)
     job_max_attempts: int = 3  # claims of one job before it is failed for good
     worker_poll_s: float = 0.5  # seconds an idle worker waits before looking for a job again
+    upload_expire_s: float = 7 * 24 * 3600.0  # seconds an unfinished tus upload is kept
+    failed_upload_expire_s: float = 24 * 3600.0  # seconds a failed upload's record is kept
+    cleanup_every_s: float = 600.0  # seconds between a worker's clean-ups
     worker_alive_file: Path | None = None  # touched by every worker loop (container health)
     in_process_worker: bool = True  # `accmocap serve` runs a decode worker thread itself
     events_poll_s: float = 0.5  # seconds between database reads of a server-sent event stream

@@ -19,6 +19,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from accmocap.errors import UserError
 from accmocap.jobs import queue
+from accmocap.jobs.cleanup import expire_uploads
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore, audio_key, frames_csv_key, frames_npz_key
 from accmocap.storage.frames import save_frames_npz
@@ -49,6 +50,7 @@ class Worker:
         self.worker_id = worker_id or default_worker_id()
         self.stop_event = threading.Event()
         self._thread: threading.Thread | None = None
+        self._next_cleanup = 0.0  # monotonic s
 
     # -- the loop -------------------------------------------------------------------------
     def run_forever(self) -> None:
@@ -68,6 +70,9 @@ class Worker:
     def run_once(self) -> bool:
         """Take and run one job; False when there was none."""
         s = self.settings
+        if time.monotonic() >= self._next_cleanup:
+            self._next_cleanup = time.monotonic() + s.cleanup_every_s
+            expire_uploads(self.sessions, self.blobs, s.upload_expire_s, s.failed_upload_expire_s)
         queue.fail_exhausted(self.sessions, s.job_max_attempts)
         claim = queue.claim(self.sessions, self.worker_id, s.job_lease_s, s.job_max_attempts)
         if claim is None:

@@ -55,3 +55,22 @@ def test_a_worker_that_lost_its_lease_drops_its_result(client, worker, board_wav
     worker.process(stale)  # decodes, then finds the job is no longer its own
     job = _job(client, rec_id)
     assert (job.status, job.worker_id, job.lease_token) == ("decoding", "other", fresh.lease_token)
+
+
+def test_abandoned_uploads_are_forgotten(client, worker):
+    tus = {"Tus-Resumable": "1.0.0"}
+    loc = client.post("/api/uploads", headers={**tus, "Upload-Length": "100"}).headers["Location"]
+    client.patch(
+        loc,
+        content=b"x" * 10,
+        headers={**tus, "Upload-Offset": "0", "Content-Type": "application/offset+octet-stream"},
+    )
+    worker.settings.upload_expire_s = 3600
+    worker.run_once()
+    assert client.head(loc, headers=tus).status_code == 200  # an hour is not abandoned
+    worker.settings.upload_expire_s = 0
+    worker._next_cleanup = 0.0
+    worker.run_once()
+    assert client.head(loc, headers=tus).status_code == 404
+    upload_id = loc.rsplit("/", 1)[1]
+    assert client.app.state.blobs.size(f"uploads/{upload_id}") is None
