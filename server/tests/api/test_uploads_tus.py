@@ -189,3 +189,18 @@ def test_resume_after_a_dropped_connection(start_server, tmp_path, board_wav):
         assert r.status_code == 204
         rec_id = r.headers["Accmocap-Recording-Id"]
         assert http.get(f"/api/recordings/{rec_id}/audio").content == body
+
+
+def test_bytes_lost_on_disk_are_asked_for_again(client):
+    loc = create(client, 100)
+    client.patch(loc, content=b"x" * 40, headers={**CHUNK, "Upload-Offset": "0"})
+    upload_id = loc.rsplit("/", 1)[1]
+    path = client.app.state.blobs.local_path(f"uploads/{upload_id}")
+    with open(path, "r+b") as fh:  # a power cut took the last 15 acknowledged bytes
+        fh.truncate(25)
+    r = client.patch(loc, content=b"y" * 60, headers={**CHUNK, "Upload-Offset": "40"})
+    assert r.status_code == 409 and r.headers["Upload-Offset"] == "25"
+    assert client.head(loc, headers=TUS).headers["Upload-Offset"] == "25"
+    r = client.patch(loc, content=b"z" * 75, headers={**CHUNK, "Upload-Offset": "25"})
+    assert r.status_code == 422  # complete now; it is not audio, but every byte arrived
+    assert client.get(loc).json()["offset"] == 100

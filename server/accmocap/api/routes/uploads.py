@@ -149,14 +149,20 @@ async def _write_body(
         if size > offset:  # bytes of an interrupted write we never acknowledged
             fh.truncate(offset)
         elif size < offset:
-            raise ApiError(409, "the upload's file is shorter than its offset: start it again")
+            # acknowledged bytes lost in a power cut (writes are not fsynced, for speed):
+            # the file is the truth; the client asks HEAD and resends from there
+            raise _ShorterOnDisk(size)
         try:
             written, cut = await stream_body_to(request, fh, limit - offset)
         except BodyTooLarge:
             fh.truncate(offset)
             raise
-        os.fsync(fh.fileno())
         return offset + written, cut
+
+
+class _ShorterOnDisk(Exception):
+    def __init__(self, size: int) -> None:
+        self.size = size
 
 
 def _finish(sessions, blobs: LocalBlobStore, up_id: str, new_offset: int) -> Upload:
@@ -350,7 +356,15 @@ async def append_upload(
     if up.status == "complete":
         return _patch_response(settings, up)
     limit = up.length if up.length is not None else settings.max_upload_bytes
-    new_offset, cut = await _write_body(request, blobs, up.id, offset, limit)
+    try:
+        new_offset, cut = await _write_body(request, blobs, up.id, offset, limit)
+    except _ShorterOnDisk as short:
+        await run_in_threadpool(_finish, sessions, blobs, up.id, short.size)
+        raise ApiError(
+            409,
+            f"the server kept only {short.size} bytes of this upload: resume from there",
+            {"Tus-Resumable": TUS_VERSION, "Upload-Offset": str(short.size)},
+        ) from None
     up = await run_in_threadpool(_finish, sessions, blobs, up.id, new_offset)
     if cut:
         log.info("upload %s: connection dropped at %d bytes", up.id, new_offset)
