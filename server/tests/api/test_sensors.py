@@ -35,10 +35,6 @@ def sweep(client, worker, sweep_wav):
     return rec
 
 
-@pytest.mark.xfail(
-    reason="accmocap.mocap.range_cal (in progress elsewhere) refuses the simulator's sweep",
-    strict=False,
-)
 def test_computed_from_a_sweep(client, sweep):
     for serial in SERIALS:
         r = client.post(
