@@ -13,6 +13,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from accmocap.api.log_redact import redact
 from accmocap.errors import UserError
 
 log = logging.getLogger("accmocap.api")
@@ -61,5 +62,5 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def _unexpected(req: Request, exc: Exception):
-        log.exception("unexpected error on %s %s", req.method, req.url.path)
+        log.exception("unexpected error on %s %s", req.method, redact(req.url.path))
         return _json(500, {"detail": "the server failed unexpectedly: please report it"})

@@ -22,7 +22,8 @@ class RedactTokens(logging.Filter):
 
 
 def install() -> None:
-    for name in ("uvicorn.access", "uvicorn.error", "accmocap"):
+    # a logger's filters do not see its children's records: name each one that logs paths
+    for name in ("uvicorn.access", "uvicorn.error", "accmocap", "accmocap.api"):
         logger = logging.getLogger(name)
         if not any(isinstance(f, RedactTokens) for f in logger.filters):
             logger.addFilter(RedactTokens())

@@ -77,6 +77,9 @@ def test_audio_answers_range_requests(client, board_wav):
     assert part.headers["content-range"] == f"bytes 100-199/{board_wav.stat().st_size}"
     bad = client.get(f"/api/recordings/{rec['id']}/audio", headers={"Range": "bytes=999999999-"})
     assert bad.status_code == 416
+    head = client.head(f"/api/recordings/{rec['id']}/audio")
+    assert head.status_code == 200 and head.content == b""
+    assert int(head.headers["content-length"]) == board_wav.stat().st_size
 
 
 def test_frames_before_decoding_is_409_with_a_reason(client, board_wav):

@@ -287,8 +287,9 @@ def read_frames_binary(
     return Response(body, media_type=FRAMES_BINARY_TYPE)
 
 
-@router.get(
+@router.api_route(
     "/{recording_id}/audio",
+    methods=["GET", "HEAD"],
     response_class=FileResponse,
     responses={
         **ERRORS,

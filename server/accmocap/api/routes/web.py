@@ -20,7 +20,7 @@ Run <code>make web-build</code> (or <code>make run</code>) and reload.</p></body
 """
 
 
-@router.get("/{path:path}")
+@router.api_route("/{path:path}", methods=["GET", "HEAD"])
 def web_app(path: str, request: Request):
     if path == "api" or path.startswith("api/"):
         raise ApiError(404, f"no API route /{path[:200]}")
