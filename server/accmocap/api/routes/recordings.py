@@ -287,9 +287,9 @@ def read_frames_binary(
     return Response(body, media_type=FRAMES_BINARY_TYPE)
 
 
-@router.api_route(
+@router.head("/{recording_id}/audio", include_in_schema=False)
+@router.get(
     "/{recording_id}/audio",
-    methods=["GET", "HEAD"],
     response_class=FileResponse,
     responses={
         **ERRORS,
