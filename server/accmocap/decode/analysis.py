@@ -144,6 +144,8 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
 
     edges = find_edges(sync, swing, max(2, int(fs / SIGNAL.nominal_cycle_hz / 8 * 0.8)))
     cycles, _, _ = assemble_cycles(edges)
+    if cycles.fall.size == 0:
+        raise DecodeError("no sync signal on either channel: is the right-channel cable connected?")
     if cycles.fall.size < MIN_CYCLES:
         raise DecodeError(
             f"found only {cycles.fall.size} regular sync cycles in the first "

@@ -64,10 +64,17 @@ def measure_step_response(xs: np.ndarray, cycles: Cycles, half_width: int) -> St
     v_mid = np.concatenate([lo + 0.5 * swing, hi - 0.5 * swing])
     order = np.argsort(t_mid)
     t_mid, v_mid = t_mid[order], v_mid[order]
-    edges = np.concatenate([cycles.fall, cycles.rise])
-    sign = np.concatenate([-np.ones(n_cyc), np.ones(n_cyc)])
+    # only cycles inside a run of whole cycles: across a dropped or repeated run the restored
+    # sync jumps, and the midline between plateaus would be wrong there
+    joined = np.abs(cycles.fall[1:] - cycles.next_fall[:-1]) < 1.0
+    inner = np.zeros(n_cyc, dtype=bool)
+    inner[1:-1] = joined[:-1] & joined[1:]
+    edges = np.concatenate([cycles.fall[inner], cycles.rise[inner]])
+    sign = np.concatenate([-np.ones(inner.sum()), np.ones(inner.sum())])
     ok = (edges - k - 1 >= 0) & (edges + k + 2 < xs.size)
     edges, sign = edges[ok], sign[ok]
+    if edges.size < 50:
+        return None
     base = np.floor(edges).astype(np.int64)
     off = np.arange(-k, k + 2)
     pos = base[:, None] + off[None, :]

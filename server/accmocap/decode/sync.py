@@ -196,7 +196,9 @@ def half_wave_antisymmetry(x: np.ndarray, half_period: float) -> float:
 
 
 def fundamental_hz(x: np.ndarray, fs: float) -> float | None:
-    """The cycle rate from the strongest spectral line near the nominal rate."""
+    """The cycle rate from the strongest spectral line within a factor of four of the nominal
+    rate (wide, so that a file whose header has the wrong sample rate is still recognised and
+    can be told so)."""
     nominal = SIGNAL.nominal_cycle_hz
     n = x.size
     if n < fs / nominal * 8:
@@ -204,7 +206,7 @@ def fundamental_hz(x: np.ndarray, fs: float) -> float | None:
     win = np.hanning(n)
     spec = np.abs(np.fft.rfft((x - x.mean()) * win))
     freqs = np.fft.rfftfreq(n, 1.0 / fs)
-    band = (freqs > nominal * 0.8) & (freqs < nominal * 1.2)
+    band = (freqs > nominal / 4) & (freqs < nominal * 4)
     if not band.any():
         return None
     k = np.flatnonzero(band)[np.argmax(spec[band])]

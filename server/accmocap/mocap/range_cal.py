@@ -19,8 +19,9 @@ from scipy import linalg, ndimage, optimize
 from accmocap.errors import UserError
 from accmocap.signal import SIGNAL
 
-STILL_WINDOW_S = 0.25  # s, window over which a still sample's readings barely change
-STILL_STD_G = 0.02  # g (estimated), the most a still sample's readings may wander in the window
+SMOOTH_WINDOW_S = 0.3  # s, median window that a usable sample's readings must agree with
+SMOOTH_TOL_G = 0.015  # g (estimated), the most a usable sample may stray from that median
+SHOCK_GUARD_S = 0.15  # s, also left out either side of a knock
 PEAK_SUPPRESS_S = 0.2  # s, median filter that removes knocks before min..max
 # Coverage: directions of the still samples, counted on a set of evenly spread directions.
 COVERAGE_DIRECTIONS = 32
@@ -53,7 +54,7 @@ class SensorRange:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "SensorRange":
+    def from_dict(cls, d: dict[str, Any]) -> SensorRange:
         try:
             offset = np.asarray(d["offset_fs"], float).reshape(3)
             matrix = np.asarray(d["matrix_g_per_fs"], float).reshape(3, 3)
@@ -94,7 +95,7 @@ class RangeCalibration:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "RangeCalibration":
+    def from_dict(cls, d: dict[str, Any]) -> RangeCalibration:
         if not isinstance(d, dict) or "sensors" not in d:
             raise UserError("not a range calibration: expected a JSON object with 'sensors'")
         sensors = [SensorRange.from_dict(s) for s in d["sensors"]]
@@ -106,12 +107,20 @@ class RangeCalibration:
 
 
 def still_mask(v: np.ndarray, frame_hz: float, scale_fs: float) -> np.ndarray:
-    """Frames whose readings hardly change over STILL_WINDOW_S (no turning, no knocks)."""
-    win = max(3, int(round(STILL_WINDOW_S * frame_hz)) | 1)
-    mean = ndimage.uniform_filter1d(v, win, axis=0, mode="nearest")
-    mean_sq = ndimage.uniform_filter1d(v * v, win, axis=0, mode="nearest")
-    std = np.sqrt(np.maximum(mean_sq - mean * mean, 0.0)).max(axis=1)
-    return std < STILL_STD_G * scale_fs
+    """Frames free of shocks: each reading agrees with the median of its SMOOTH_WINDOW_S
+    neighbourhood, and no knock is near.
+
+    Turning a sensor by hand adds little linear acceleration (at 90 degrees per second and
+    5 cm from the wrist, about 0.01 g), so a slow tumble is as good as holding still; what
+    the ellipsoid must not see are the short peaks of knocks and jerks (the paper suppresses
+    them too), which stand out from a running median.
+    """
+    win = max(3, int(round(SMOOTH_WINDOW_S * frame_hz)) | 1)
+    med = ndimage.median_filter(v, size=(win, 1), mode="nearest")
+    bad = np.abs(v - med).max(axis=1) > SMOOTH_TOL_G * scale_fs
+    guard = max(1, int(round(SHOCK_GUARD_S * frame_hz)))
+    bad = ndimage.binary_dilation(bad, iterations=guard)
+    return ~bad
 
 
 def _directions(n: int) -> np.ndarray:
@@ -144,12 +153,14 @@ def _fit_ellipsoid(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     a, b, c, d, e, f, g, h, i = coef
     quad = np.array([[a, d, e], [d, b, f], [e, f, c]])
     lin = np.array([g, h, i])
-    evals = np.linalg.eigvalsh(quad)
-    if np.any(evals <= 0):
-        raise np.linalg.LinAlgError("not an ellipsoid")
     o = -0.5 * np.linalg.solve(quad, lin)
+    # (v - o)^T quad (v - o) = 1 + o^T quad o; with the board's offsets (the zero-g level sits
+    # well away from the reference) that constant may be negative, and quad with it
     k = 1.0 + o @ quad @ o
-    m = np.real(linalg.sqrtm(quad / k))
+    shape = quad / k
+    if np.any(np.linalg.eigvalsh(shape) <= 0):
+        raise np.linalg.LinAlgError("not an ellipsoid")
+    m = np.real(linalg.sqrtm(shape))
     m = 0.5 * (m + m.T)
 
     def pack(o_: np.ndarray, m_: np.ndarray) -> np.ndarray:
@@ -170,7 +181,7 @@ def _fit_ellipsoid(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _fit_minmax(v: np.ndarray, frame_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    win = max(3, int(round(PEAK_SUPPRESS_S * frame_hz)) | 1)
+    win = max(3, round(PEAK_SUPPRESS_S * frame_hz) | 1)
     smooth = ndimage.median_filter(v, size=(win, 1), mode="nearest")
     lo, hi = smooth.min(axis=0), smooth.max(axis=0)
     o = 0.5 * (hi + lo)
@@ -188,7 +199,9 @@ def calibrate_range_values(
 ) -> RangeCalibration:
     """Range-calibrate all five sensors from (n, 15) decoded values of a sweep recording."""
     if method not in METHODS:
-        raise UserError(f"unknown range-calibration method {method!r}: use one of {', '.join(METHODS)}")
+        raise UserError(
+            f"unknown range-calibration method {method!r}: use one of {', '.join(METHODS)}"
+        )
     values = np.asarray(values, float)
     if usable is None:
         usable = np.ones(values.shape[0], dtype=bool)

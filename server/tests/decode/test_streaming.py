@@ -1,0 +1,51 @@
+"""Streaming in blocks: the frames do not depend on the block size, progress is reported, and
+memory does not grow with the recording (issue 3 item 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import soundfile as sf
+
+from accmocap.decode import decode_array, decode_file, stream
+
+from .helpers import fixture
+
+
+def test_block_size_does_not_change_the_frames(monkeypatch):
+    wav, _, _ = fixture("faults_laptop_44k")
+    audio, fs = sf.read(wav, dtype="float32")
+    ref = decode_array(audio, fs)
+    for block_s in (0.37, 1.3, 100.0):
+        monkeypatch.setattr(stream, "BLOCK_S", block_s)
+        other = decode_array(audio, fs)
+        assert len(other) == len(ref)
+        assert np.array_equal(other.flags, ref.flags)
+        assert np.abs(other.t_s - ref.t_s).max() < 1e-9
+        assert np.abs(other.values - ref.values).max() < 1e-6
+
+
+def test_file_and_array_decoding_agree():
+    wav, _, _ = fixture("static_mp3_22k")
+    audio, fs = sf.read(wav, dtype="float32")
+    a, b = decode_file(wav), decode_array(audio, fs)
+    assert len(a) == len(b) and np.abs(a.values - b.values).max() < 1e-9
+
+
+def test_progress_rises_to_one(monkeypatch):
+    monkeypatch.setattr(stream, "BLOCK_S", 0.5)
+    seen: list[float] = []
+    wav, _, _ = fixture("static_usb_48k")
+    decode_file(wav, progress=seen.append)
+    assert len(seen) >= 6
+    assert all(b >= a for a, b in zip(seen, seen[1:]))
+    assert seen[-1] == 1.0
+
+
+def test_frame_times_are_the_cycles_falling_edges():
+    wav, _, meta = fixture("static_ideal_48k")
+    result = decode_file(wav)
+    period = np.diff(result.t_s)
+    # one frame per cycle, at the measured (not the nominal) rate
+    assert np.median(1.0 / period) == pytest.approx(result.report["cycle_hz"], rel=1e-4)
+    assert abs(result.report["cycle_hz"] - meta["cycle_hz"]) < 0.01 * meta["cycle_hz"]
