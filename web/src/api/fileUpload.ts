@@ -1,0 +1,117 @@
+/**
+ * A recorder's WAV to the server, resumably (issue 5, item 5): tus with the file's fingerprint
+ * kept in localStorage, so a reload or a new drop of the same file resumes where the server
+ * stopped (HEAD) instead of starting again; retries on a dropped connection, and keeps trying
+ * every few seconds while the server is away.
+ */
+import { Upload, type DetailedError } from 'tus-js-client';
+import { serverDetail, UPLOADS_ENDPOINT } from '../capture/liveUpload';
+
+const CHUNK_BYTES = 8 * 1024 * 1024; // per PATCH: a lost connection costs at most this much
+const RETRY_DELAYS_MS = [0, 1000, 3000, 5000, 10000];
+const RESUME_EVERY_MS = 5000;
+const RECORDING_ID_HEADER = 'Accmocap-Recording-Id';
+
+export type FileUploadPhase = 'uploading' | 'retrying' | 'done' | 'failed';
+
+export interface FileUploadState {
+  phase: FileUploadPhase;
+  sentBytes: number;
+  totalBytes: number;
+  message: string;
+  recordingId: string | null;
+}
+
+export class FileUpload {
+  private readonly upload: Upload;
+  private timer: ReturnType<typeof setTimeout> | null = null;
+  private cancelled = false;
+  state: FileUploadState;
+
+  constructor(
+    file: File,
+    private readonly onState: (state: FileUploadState) => void,
+  ) {
+    this.state = {
+      phase: 'uploading',
+      sentBytes: 0,
+      totalBytes: file.size,
+      message: 'starting',
+      recordingId: null,
+    };
+    this.upload = new Upload(file, {
+      endpoint: UPLOADS_ENDPOINT,
+      chunkSize: CHUNK_BYTES,
+      retryDelays: RETRY_DELAYS_MS,
+      removeFingerprintOnSuccess: true,
+      metadata: { filename: file.name, filetype: file.type || 'audio/wav' },
+      onProgress: (sent, total) =>
+        this.update({
+          sentBytes: sent,
+          totalBytes: total,
+          phase: 'uploading',
+          message: 'uploading',
+        }),
+      onSuccess: ({ lastResponse }) => {
+        const id = lastResponse.getHeader(RECORDING_ID_HEADER) ?? null;
+        if (id) this.update({ phase: 'done', recordingId: id, message: 'uploaded' });
+        else
+          this.update({
+            phase: 'failed',
+            message: 'the server took the file but named no recording',
+          });
+      },
+      onError: (error) => this.onError(error),
+    });
+  }
+
+  async start(): Promise<void> {
+    try {
+      const previous = await this.upload.findPreviousUploads();
+      const last = previous[0];
+      if (last) {
+        this.upload.resumeFromPreviousUpload(last);
+        this.update({ message: 'resuming an earlier upload of this file' });
+      }
+    } catch {
+      /* no storage: start afresh */
+    }
+    this.upload.start();
+  }
+
+  async cancel(): Promise<void> {
+    this.cancelled = true;
+    if (this.timer) clearTimeout(this.timer);
+    await this.upload.abort(true).catch(() => undefined);
+    this.update({ phase: 'failed', message: 'cancelled' });
+  }
+
+  private onError(error: Error | DetailedError): void {
+    if (this.cancelled) return;
+    const response = 'originalResponse' in error ? error.originalResponse : null;
+    const status = response?.getStatus();
+    if (status !== undefined && status >= 400 && status < 500 && status !== 409 && status !== 423) {
+      const detail = serverDetail(response?.getBody());
+      this.update({
+        phase: 'failed',
+        message: detail ?? `the server refused the file (HTTP ${status})`,
+      });
+      return;
+    }
+    this.update({
+      phase: 'retrying',
+      message:
+        `upload interrupted (${status ? `HTTP ${status}` : 'server unreachable'}): ` +
+        'it will resume from where the server stopped',
+    });
+    this.timer = setTimeout(() => {
+      this.timer = null;
+      this.upload.start();
+    }, RESUME_EVERY_MS);
+  }
+
+  private update(patch: Partial<FileUploadState>): void {
+    this.state = { ...this.state, ...patch };
+    this.onState(this.state);
+  }
+}
