@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import pytest
 import soundfile as sf
+from accmocap import mocap
 from accmocap.decode import decode_file
 from accmocap.mocap.inclination import inclination_deg
 
@@ -56,11 +57,74 @@ def _demux_decode(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
     }
 
 
+def _limb_from_sensor(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    rows = zip(inp["a"], inp["b"], inp["expect_a"], inp["expect_b"], strict=True)
+    a_b = zip(inp["a"], inp["b"], strict=True)
+    return {
+        "R": [mocap.limb_from_sensor(*r).reshape(9) for r in rows],
+        "angle_ab_deg": [mocap.mounting.angle_deg(a, b) for a, b in a_b],
+    }
+
+
+def _mounting_calibration(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    c = mocap.mounting_calibration(
+        inp["samples_a"], inp["samples_b"], inp["expect_a"], inp["expect_b"]
+    )
+    return {
+        "R": c.R_limb_from_sensor.reshape(9),
+        "angle_ab_deg": c.angle_ab_deg,
+        "angle_error_deg": c.angle_error_deg,
+        "std_a_g": c.pose_a.std_g,
+        "std_b_g": c.pose_b.std_g,
+        "magnitude_error_a_g": c.pose_a.magnitude_error_g,
+        "problems": len(c.problems),
+    }
+
+
+def _chain_positions(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    B = len(inp["parents"])
+    R = np.asarray(inp["R"], float).reshape(-1, B, 3, 3)
+    start, end = mocap.chain_positions(
+        R, inp["parents"], inp["length_m"], inp["offset_m"], inp["root_m"]
+    )
+    return {"start": start.reshape(-1, 3 * B), "end": end.reshape(-1, 3 * B)}
+
+
+def _lowpass(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    x, fc, fs = inp["x"], inp["cutoff_hz"], inp["frame_hz"]
+    return {
+        "causal": mocap.lowpass_causal(x, fc, fs),
+        "zero_phase": mocap.lowpass_zero_phase(x, fc, fs),
+    }
+
+
+def _range_apply(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.range_cal import RangeCalibration
+
+    cal = RangeCalibration.from_dict(inp["calibration"])
+    return {"values_g": cal.apply(np.asarray(inp["values"], float))}
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
     "wav.read": _wav_read,
     "demux.decode": _demux_decode,
+    "mocap.limb_from_sensor": _limb_from_sensor,
+    "mocap.mounting_calibration": _mounting_calibration,
+    "mocap.global_from_limb": lambda inp, _: {
+        "R": mocap.global_from_limb(inp["a_limb"], inp["twist_rad"]).reshape(-1, 9)
+    },
+    "mocap.twist_at": lambda inp, _: {
+        "twist_rad": mocap.twist_at(inp["key_t_s"], inp["key_rad"], inp["t_s"])
+    },
+    "mocap.chain_positions": _chain_positions,
+    "mocap.lowpass": _lowpass,
+    "mocap.reliability": lambda inp, _: {
+        "reliability": mocap.reliability(inp["a"]),
+        "accel_error_g": mocap.accel_error_g(inp["a"]),
+    },
+    "mocap.range_apply": _range_apply,
 }
 
 

@@ -8,6 +8,7 @@
  */
 import { readWav } from './dsp/wav';
 import { inclinationDegBatch } from './mocap/inclination';
+import { MOCAP_VECTOR_KINDS } from './mocap/vectorAdapters';
 
 /** What an adapter may ask of the runner; keeps adapters free of node:fs. */
 export interface VectorContext {
@@ -57,4 +58,5 @@ const wavReadVector: VectorAdapter = (input, context) => {
 export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
   'mocap.inclination_deg': inclinationVector,
   'wav.read': wavReadVector,
+  ...MOCAP_VECTOR_KINDS,
 };

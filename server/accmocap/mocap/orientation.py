@@ -46,8 +46,11 @@ def global_from_limb(a_limb: ArrayLike, twist_rad: ArrayLike = 0.0) -> NDArray[n
     a = np.asarray(a_limb, dtype=np.float64)
     if a.shape[-1:] != (3,):
         raise ValueError(f"global_from_limb needs xyz triples, shape (..., 3); got {a.shape}")
+    # scale by the largest component first: |a| of a tiny vector would underflow
+    big = np.max(np.abs(a), axis=-1)
+    zero = big == 0.0
+    a = a / np.where(zero, 1.0, big)[..., None]
     norm = np.linalg.norm(a, axis=-1)
-    zero = norm == 0.0
     u = a / np.where(zero, 1.0, norm)[..., None]
     ux, uy, uz = u[..., 0], u[..., 1], u[..., 2]
     s = np.hypot(ux, uy)  # sin of the angle to g

@@ -1,0 +1,109 @@
+import { describe, expect, it } from 'vitest';
+import { limbFromSensor } from './mounting';
+import { globalFromLimb, globalFromLimbQuaternion } from './orientation';
+import { LowpassLive, lowpassCausal } from './smoothing';
+import { solveFrames } from './solve';
+import { TwistTrack, setKey, wrapRad } from './twist';
+
+/** Rotation matrix (row-major) of a unit quaternion (x, y, z, w). */
+function quatToMat(q: ArrayLike<number>, o = 0): number[] {
+  const x = q[o] as number;
+  const y = q[o + 1] as number;
+  const z = q[o + 2] as number;
+  const w = q[o + 3] as number;
+  return [
+    1 - 2 * (y * y + z * z),
+    2 * (x * y - z * w),
+    2 * (x * z + y * w),
+    2 * (x * y + z * w),
+    1 - 2 * (x * x + z * z),
+    2 * (y * z - x * w),
+    2 * (x * z - y * w),
+    2 * (y * z + x * w),
+    1 - 2 * (x * x + y * y),
+  ];
+}
+
+function rng(seed: number) {
+  let s = seed >>> 0;
+  return () => {
+    s = (s * 1664525 + 1013904223) >>> 0;
+    return s / 2 ** 32 - 0.5;
+  };
+}
+
+describe('orientation', () => {
+  it('the quaternion form is the matrix form, twist included', () => {
+    const r = rng(1);
+    const R = new Float64Array(9);
+    const q = new Float64Array(4);
+    for (let k = 0; k < 200; k++) {
+      const [x, y, z, t] = [r(), r(), r(), 6 * r()];
+      globalFromLimb(x, y, z, t, R);
+      globalFromLimbQuaternion(x, y, z, t, q);
+      quatToMat(q).forEach((v, i) => expect(v).toBeCloseTo(R[i] as number, 12));
+    }
+  });
+
+  it('no flip and no NaN at and near the antipode', () => {
+    const R = new Float64Array(9);
+    for (const eps of [1e-6, 1e-12, 1e-300, 0]) {
+      globalFromLimb(eps, 0, 1, 0, R);
+      expect(Array.from(R).every(Number.isFinite)).toBe(true);
+      expect(R[8]).toBeCloseTo(-1, 10); // limb z now points down: the reading went to ĝ
+    }
+  });
+});
+
+describe('solveFrames', () => {
+  it('agrees with the per-frame functions and marks the unreliable frames', () => {
+    const n = 500;
+    const r = rng(2);
+    const cols = Array.from({ length: 15 }, () => new Float64Array(n));
+    for (let i = 0; i < n; i++) for (let c = 0; c < 15; c++) (cols[c] as Float64Array)[i] = r();
+    const M = limbFromSensor([0.1, 0.2, -0.9], [0.95, 0.05, 0.1]);
+    const solved = solveFrames(cols, n, [
+      { sensor: 2, R_limb_from_sensor: M },
+      { sensor: 4, R_limb_from_sensor: [1, 0, 0, 0, 1, 0, 0, 0, 1] },
+    ]);
+    const R = new Float64Array(9);
+    const aLimb = new Float64Array(3);
+    for (const i of [0, 17, 499]) {
+      const s = [6, 7, 8].map((c) => (cols[c] as Float64Array)[i] as number);
+      aLimb[0] = (M[0] as number) * s[0]! + (M[1] as number) * s[1]! + (M[2] as number) * s[2]!;
+      aLimb[1] = (M[3] as number) * s[0]! + (M[4] as number) * s[1]! + (M[5] as number) * s[2]!;
+      aLimb[2] = (M[6] as number) * s[0]! + (M[7] as number) * s[1]! + (M[8] as number) * s[2]!;
+      globalFromLimb(aLimb[0], aLimb[1], aLimb[2], 0, R);
+      quatToMat(solved.quat, 4 * (i * 2)).forEach((v, k) =>
+        expect(v).toBeCloseTo(R[k] as number, 5),
+      );
+    }
+    // random values are nowhere near 1 g: every frame is unreliable
+    expect(Math.max(...solved.reliability)).toBeLessThan(0.5);
+  });
+});
+
+describe('smoothing', () => {
+  it('the live filter is the causal batch filter', () => {
+    const x = Float64Array.from({ length: 100 }, (_, i) => Math.sin(i / 5) + (i === 40 ? 2 : 0));
+    const live = new LowpassLive(6, 60);
+    const y = lowpassCausal(Float64Array.from(x), 6, 60);
+    x.forEach((v, i) => expect(live.push(v)).toBeCloseTo(y[i] as number, 14));
+  });
+});
+
+describe('twist keys', () => {
+  it('cross ±180 degrees the short way and keys replace keys at the same time', () => {
+    let keys = setKey([], { t_s: 0, twist_rad: (179 * Math.PI) / 180 });
+    keys = setKey(keys, { t_s: 1, twist_rad: (-179 * Math.PI) / 180 });
+    keys = setKey(keys, { t_s: 1.001, twist_rad: (-178 * Math.PI) / 180 });
+    expect(keys).toHaveLength(2);
+    const track = new TwistTrack(keys);
+    let prev = track.at(0);
+    for (let t = 0.01; t <= 1.001; t += 0.01) {
+      const v = track.at(t);
+      expect(Math.abs(wrapRad(v - prev))).toBeLessThan(0.01);
+      prev = v;
+    }
+  });
+});

@@ -1,0 +1,96 @@
+/**
+ * The batch solver: a recording's frames (in g) to every bone's orientation, as fast as the
+ * browser allows (one hour, 216 000 frames, in well under a second; web/bench/solve-speed.ts).
+ * Per bone: its sensor's three columns, optionally low-pass filtered (zero-phase: a recording),
+ * turned into the limb frame by the bone's R_limb_from_sensor, then the shortest rotation to
+ * gravity as a quaternion (DESIGN.md section 2, items 3 and 5). The twist is not in the result:
+ * it is keyed while playing, and applied per displayed frame (orientation.ts).
+ */
+import { globalFromLimbQuaternion } from './orientation';
+import { reliability } from './reliability';
+import { lowpassZeroPhase } from './smoothing';
+
+export interface SolveBone {
+  sensor: number; // 0..4: which sensor's columns
+  R_limb_from_sensor: ArrayLike<number>; // 9, row-major
+}
+
+export interface SolveOptions {
+  cutoffHz?: number | null; // Hz; null: no smoothing
+  frameHz?: number; // Hz, for the filter
+}
+
+export interface Solved {
+  n: number;
+  bones: number;
+  /** (x, y, z, w) per frame per bone: frame i, bone b at 4·(i·bones + b). */
+  quat: Float32Array;
+  /** Per frame: the least reliable of the bones' sensors, 0..1. */
+  reliability: Float32Array;
+}
+
+/**
+ * columns[3·s + k]: sensor s, axis k, n values in g. Allocates the result and, when smoothing,
+ * three Float64Arrays of n per bone; nothing per frame.
+ */
+export function solveFrames(
+  columns: readonly ArrayLike<number>[],
+  n: number,
+  bones: readonly SolveBone[],
+  options: SolveOptions = {},
+): Solved {
+  const B = bones.length;
+  const quat = new Float32Array(n * B * 4);
+  const rel = new Float32Array(n).fill(1);
+  const cutoff = options.cutoffHz ?? null;
+  const frameHz = options.frameHz ?? 60;
+  const x = new Float64Array(n);
+  const y = new Float64Array(n);
+  const z = new Float64Array(n);
+  for (let b = 0; b < B; b++) {
+    const bone = bones[b] as SolveBone;
+    const cx = columns[3 * bone.sensor];
+    const cy = columns[3 * bone.sensor + 1];
+    const cz = columns[3 * bone.sensor + 2];
+    if (!cx || !cy || !cz) throw new RangeError(`bone ${b}: no columns for sensor ${bone.sensor}`);
+    for (let i = 0; i < n; i++) {
+      const vx = cx[i] as number;
+      const vy = cy[i] as number;
+      const vz = cz[i] as number;
+      const r = reliability(vx, vy, vz);
+      if (r < (rel[i] as number)) rel[i] = r;
+      x[i] = vx;
+      y[i] = vy;
+      z[i] = vz;
+    }
+    if (cutoff !== null && n > 0) {
+      lowpassZeroPhase(x, cutoff, frameHz, n);
+      lowpassZeroPhase(y, cutoff, frameHz, n);
+      lowpassZeroPhase(z, cutoff, frameHz, n);
+    }
+    const R = bone.R_limb_from_sensor;
+    const r0 = R[0] as number;
+    const r1 = R[1] as number;
+    const r2 = R[2] as number;
+    const r3 = R[3] as number;
+    const r4 = R[4] as number;
+    const r5 = R[5] as number;
+    const r6 = R[6] as number;
+    const r7 = R[7] as number;
+    const r8 = R[8] as number;
+    for (let i = 0; i < n; i++) {
+      const sx = x[i] as number;
+      const sy = y[i] as number;
+      const sz = z[i] as number;
+      globalFromLimbQuaternion(
+        r0 * sx + r1 * sy + r2 * sz,
+        r3 * sx + r4 * sy + r5 * sz,
+        r6 * sx + r7 * sy + r8 * sz,
+        0,
+        quat,
+        4 * (i * B + b),
+      );
+    }
+  }
+  return { n, bones: B, quat, reliability: rel };
+}

@@ -1,0 +1,145 @@
+/**
+ * The TypeScript side of the mocap.* vectors (shared/vectors/README.md), spread into VECTOR_KINDS
+ * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
+ */
+import { chainPositions } from './chain';
+import { globalFromLimb } from './orientation';
+import { angleDeg, limbFromSensor, mountingCalibration, type Vec3 } from './mounting';
+import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
+import { accelErrorG, reliability } from './reliability';
+import { lowpassCausal, lowpassZeroPhase } from './smoothing';
+import { TwistTrack } from './twist';
+
+type Input = Readonly<Record<string, unknown>>;
+type Adapter = (input: Input) => Record<string, unknown>;
+
+function numbers(input: Input, key: string): number[] {
+  const v = input[key];
+  if (!Array.isArray(v) || !v.every((x) => typeof x === 'number')) {
+    throw new Error(`vector input "${key}" is not a list of numbers`);
+  }
+  return v as number[];
+}
+
+function rows(input: Input, key: string): number[][] {
+  const v = input[key];
+  if (
+    !Array.isArray(v) ||
+    !v.every((r) => Array.isArray(r) && r.every((x) => typeof x === 'number'))
+  ) {
+    throw new Error(`vector input "${key}" is not a list of rows of numbers`);
+  }
+  return v as number[][];
+}
+
+function num(input: Input, key: string): number {
+  const v = input[key];
+  if (typeof v !== 'number') throw new Error(`vector input "${key}" is not a number`);
+  return v;
+}
+
+const vec3 = (r: number[] | undefined): Vec3 => [r?.[0] ?? NaN, r?.[1] ?? NaN, r?.[2] ?? NaN];
+
+const limbFromSensorVector: Adapter = (input) => {
+  const a = rows(input, 'a');
+  const b = rows(input, 'b');
+  const ea = rows(input, 'expect_a');
+  const eb = rows(input, 'expect_b');
+  return {
+    R: a.map((ai, i) => limbFromSensor(ai, b[i] ?? [], ea[i], eb[i])),
+    angle_ab_deg: a.map((ai, i) => angleDeg(ai, b[i] ?? [])),
+  };
+};
+
+const mountingCalibrationVector: Adapter = (input) => {
+  const c = mountingCalibration(
+    rows(input, 'samples_a').flat(),
+    rows(input, 'samples_b').flat(),
+    vec3(numbers(input, 'expect_a')),
+    vec3(numbers(input, 'expect_b')),
+  );
+  return {
+    R: c.R_limb_from_sensor,
+    angle_ab_deg: c.angle_ab_deg,
+    angle_error_deg: c.angle_error_deg,
+    std_a_g: c.pose_a.stdG,
+    std_b_g: c.pose_b.stdG,
+    magnitude_error_a_g: c.pose_a.magnitudeErrorG,
+    problems: c.problems.length,
+  };
+};
+
+const globalFromLimbVector: Adapter = (input) => {
+  const a = rows(input, 'a_limb');
+  const twist = numbers(input, 'twist_rad');
+  return {
+    R: a.map((r, i) =>
+      globalFromLimb(r[0] ?? NaN, r[1] ?? NaN, r[2] ?? NaN, twist[i] ?? 0, new Float64Array(9)),
+    ),
+  };
+};
+
+const twistAtVector: Adapter = (input) => {
+  const kt = numbers(input, 'key_t_s');
+  const kv = numbers(input, 'key_rad');
+  const track = new TwistTrack(kt.map((t_s, i) => ({ t_s, twist_rad: kv[i] ?? NaN })));
+  return { twist_rad: numbers(input, 't_s').map((t) => track.at(t)) };
+};
+
+const chainPositionsVector: Adapter = (input) => {
+  const parents = numbers(input, 'parents');
+  const shape = {
+    parents,
+    lengthM: numbers(input, 'length_m'),
+    offsetM: rows(input, 'offset_m').flat(),
+    rootM: numbers(input, 'root_m'),
+  };
+  const B = parents.length;
+  const start: Float64Array[] = [];
+  const end: Float64Array[] = [];
+  for (const R of rows(input, 'R')) {
+    const s = new Float64Array(3 * B);
+    const e = new Float64Array(3 * B);
+    chainPositions(R, shape, s, e);
+    start.push(s);
+    end.push(e);
+  }
+  return { start, end };
+};
+
+const lowpassVector: Adapter = (input) => {
+  const x = numbers(input, 'x');
+  const fc = num(input, 'cutoff_hz');
+  const fs = num(input, 'frame_hz');
+  return {
+    causal: lowpassCausal(Float64Array.from(x), fc, fs),
+    zero_phase: lowpassZeroPhase(Float64Array.from(x), fc, fs),
+  };
+};
+
+const reliabilityVector: Adapter = (input) => {
+  const a = rows(input, 'a');
+  return {
+    reliability: a.map((r) => reliability(r[0] ?? NaN, r[1] ?? NaN, r[2] ?? NaN)),
+    accel_error_g: a.map((r) => accelErrorG(r[0] ?? NaN, r[1] ?? NaN, r[2] ?? NaN)),
+  };
+};
+
+const rangeApplyVector: Adapter = (input) => {
+  const values = rows(input, 'values');
+  const flat = Float64Array.from(values.flat());
+  applyRangeCalibration(input.calibration as RangeCalibrationJson, flat, 15);
+  return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
+};
+
+/** kind -> adapter, one line per kind. */
+export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
+  'mocap.limb_from_sensor': limbFromSensorVector,
+  'mocap.mounting_calibration': mountingCalibrationVector,
+  'mocap.global_from_limb': globalFromLimbVector,
+  'mocap.twist_at': twistAtVector,
+  'mocap.chain_positions': chainPositionsVector,
+  'mocap.lowpass': lowpassVector,
+  'mocap.reliability': reliabilityVector,
+  'mocap.range_apply': rangeApplyVector,
+};
