@@ -278,3 +278,20 @@ def board_wav(tmp_path_factory) -> Path:
     """A short simulated recording (ideal card, static pose) that decodes."""
     path = tmp_path_factory.mktemp("wavs") / "board.wav"
     return simulate_wav(path, motion="static", profile="ideal", duration_s=3.0, seed=1)
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def stereo_wav():
+    """stereo_wav(path, seconds=1.0, rate=48000, subtype="PCM_16", channels=2) -> path."""
+    return write_stereo_wav
+
+
+@pytest.fixture(scope="session")
+def simulated_wav():
+    """simulated_wav(path, motion=..., profile=..., duration_s=..., seed=...) -> path."""
+    return simulate_wav

@@ -10,7 +10,6 @@ import struct
 import numpy as np
 import pytest
 import soundfile as sf
-from tests.conftest import write_stereo_wav
 
 WAV = {"Content-Type": "audio/wav"}
 
@@ -115,8 +114,8 @@ def test_silence_fails_with_a_message(client, worker):
     assert "silent" in rec["error"] and "\n" not in rec["error"]
 
 
-def test_no_sync_fails_with_a_message(client, worker, tmp_path):
-    rec = decoded(client, worker, write_stereo_wav(tmp_path / "noise.wav", 2.0).read_bytes())
+def test_no_sync_fails_with_a_message(client, worker, tmp_path, stereo_wav):
+    rec = decoded(client, worker, stereo_wav(tmp_path / "noise.wav", 2.0).read_bytes())
     assert rec["status"] == "failed" and "sync" in rec["error"]
 
 

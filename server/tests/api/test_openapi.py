@@ -5,6 +5,7 @@ from the spec never get a 500."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 import schemathesis
@@ -13,9 +14,8 @@ from accmocap.commands.openapi import REGENERATE, spec_json
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given
 from hypothesis import settings as hyp_settings
-from tests.conftest import REPO
 
-COMMITTED = REPO / "shared" / "openapi.json"
+COMMITTED = Path(__file__).resolve().parents[3] / "shared" / "openapi.json"
 
 
 @schemathesis.serializer("application/offset+octet-stream")

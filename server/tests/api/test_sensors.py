@@ -7,16 +7,15 @@ import numpy as np
 import pytest
 from accmocap.api.frames_binary import decode_frames
 from accmocap.decode.result import read_frames_csv
-from tests.conftest import simulate_wav
 
 WAV = {"Content-Type": "audio/wav"}
 SERIALS = ["ACC-01", "ACC-02", "ACC-03", "ACC-04", "ACC-05"]
 
 
 @pytest.fixture(scope="module")
-def sweep_wav(tmp_path_factory):
+def sweep_wav(tmp_path_factory, simulated_wav):
     path = tmp_path_factory.mktemp("sweep") / "sweep.wav"
-    return simulate_wav(path, motion="sweep", profile="ideal", duration_s=40.0, seed=3)
+    return simulated_wav(path, motion="sweep", profile="ideal", duration_s=40.0, seed=3)
 
 
 @pytest.fixture

@@ -8,10 +8,12 @@ from __future__ import annotations
 import hashlib
 import shutil
 import subprocess
+from pathlib import Path
 
 import httpx
 import pytest
-from tests.conftest import REPO
+
+REPO = Path(__file__).resolve().parents[3]
 
 SCRIPT = r"""
 const tus = require("tus-js-client");
@@ -49,7 +51,6 @@ function start(url) {
 
 def _tus_js_client() -> str | None:
     import os
-    from pathlib import Path
 
     extra = [Path(p) for p in os.environ.get("NODE_PATH", "").split(os.pathsep) if p]
     for base in (*extra, REPO / "web" / "node_modules", REPO / "node_modules"):

@@ -9,7 +9,6 @@ import time
 import httpx
 import pytest
 from accmocap.decode import decode_file
-from tests.conftest import simulate_wav
 
 FAST_LEASE = {
     "ACCMOCAP_JOB_LEASE_S": "2",
@@ -19,10 +18,10 @@ FAST_LEASE = {
 
 
 @pytest.fixture(scope="module")
-def long_wav(tmp_path_factory):
+def long_wav(tmp_path_factory, simulated_wav):
     # long enough that the decode takes a few seconds: there is a "mid-job" to kill it in
     path = tmp_path_factory.mktemp("long") / "long.wav"
-    return simulate_wav(path, motion="static", profile="laptop", duration_s=120.0, seed=5)
+    return simulated_wav(path, motion="static", profile="laptop", duration_s=120.0, seed=5)
 
 
 def wait_for(http, rec_id, predicate, timeout_s=90.0):
