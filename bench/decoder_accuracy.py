@@ -17,8 +17,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import soundfile as sf
-
 from accmocap.decode import DecodeError, decode_file
 from accmocap.decode.paper import decode_paper_file
 from accmocap.sim import simulate_to_wav
@@ -69,7 +67,12 @@ def run_case(profile: str, overrides: dict, seed: int, duration_s: float, tmp: P
     wav = tmp / "case.wav"
     truth_csv = tmp / "truth.csv"
     meta = simulate_to_wav(
-        wav, truth_csv, motion="static", profile=profile, duration_s=duration_s, seed=seed,
+        wav,
+        truth_csv,
+        motion="static",
+        profile=profile,
+        duration_s=duration_s,
+        seed=seed,
         overrides=overrides,
     )
     tv = np.loadtxt(truth_csv, delimiter=",", skiprows=1)
@@ -135,13 +138,18 @@ def main() -> int:
         "| --- | --- | --- |",
     ]
     for r in rows:
+
         def fmt(x):
             return "failed" if x["mean"] is None else f"{x['mean']:.2f} / {x['max']:.2f}"
+
         lines.append(f"| {r['case']} | {fmt(r['paper'])} | {fmt(r['ours'])} |")
     worst_mean = max((r["ours"]["mean"] or 99) for r in rows)
     worst_max = max((r["ours"]["max"] or 99) for r in rows)
-    lines += ["", f"ours, worst case: mean {worst_mean:.3f}, max {worst_max:.3f} degrees",
-              f"({time.time() - t0:.0f} s)"]
+    lines += [
+        "",
+        f"ours, worst case: mean {worst_mean:.3f}, max {worst_max:.3f} degrees",
+        f"({time.time() - t0:.0f} s)",
+    ]
     (out / "decoder_accuracy.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[-2:]))
     return 0

@@ -18,7 +18,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from accmocap.decode import decode_file
 from accmocap.errors import UserError
 from accmocap.mocap.range_cal import calibrate_range

@@ -12,6 +12,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Self
 
 import httpx
 
@@ -56,20 +57,32 @@ class RssSampler(threading.Thread):
 class Server:
     """`accmocap serve` with its own data folder; ``cpus`` pins it (taskset)."""
 
-    def __init__(self, worker: bool = True, cpus: str | None = None,
-                 env: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, worker: bool = True, cpus: str | None = None, env: dict[str, str] | None = None
+    ) -> None:
         self.data = Path(tempfile.mkdtemp(prefix="accmocap-bench-"))
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
-        cmd = [sys.executable, "-m", "accmocap.cli", "serve", "--port", str(self.port),
-               "--data", str(self.data), "--log-level", "warning"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "accmocap.cli",
+            "serve",
+            "--port",
+            str(self.port),
+            "--data",
+            str(self.data),
+            "--log-level",
+            "warning",
+        ]
         if not worker:
             cmd.append("--no-worker")
         if cpus:
             cmd = ["taskset", "-c", cpus, *cmd]
-        self.log = open(self.data / "server.log", "wb")
-        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT,
-                                     env={**os.environ, **(env or {})})
+        self.log = open(self.data / "server.log", "wb")  # noqa: SIM115 - lives with the server
+        self.proc = subprocess.Popen(
+            cmd, stdout=self.log, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})}
+        )
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             try:
@@ -90,7 +103,7 @@ class Server:
         self.log.close()
         shutil.rmtree(self.data, ignore_errors=True)
 
-    def __enter__(self) -> Server:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -106,8 +119,7 @@ def hour_wav(minutes: float = 60.0, profile: str = "laptop") -> Path:
     if not path.exists():
         print(f"simulating {minutes:g} min ({profile}) -> {path} ...", flush=True)
         tmp = path.with_suffix(".tmp.wav")
-        simulate_to_wav(tmp, motion="wave", profile=profile,
-                        duration_s=minutes * 60.0, seed=7)
+        simulate_to_wav(tmp, motion="wave", profile=profile, duration_s=minutes * 60.0, seed=7)
         tmp.rename(path)
     return path
 

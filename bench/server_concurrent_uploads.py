@@ -38,13 +38,20 @@ def make_wavs(folder: Path, n: int, mb: float) -> list[Path]:
 
 def upload(url: str, path: Path) -> str:
     with httpx.Client(base_url=url, timeout=300) as http:
-        loc = http.post("/api/uploads", headers={
-            **TUS, "Upload-Length": str(path.stat().st_size)}).headers["Location"]
+        loc = http.post(
+            "/api/uploads", headers={**TUS, "Upload-Length": str(path.stat().st_size)}
+        ).headers["Location"]
         offset = 0
         for chunk in file_chunks(path, 1 << 20):
-            r = http.patch(loc, content=chunk, headers={
-                **TUS, "Upload-Offset": str(offset),
-                "Content-Type": "application/offset+octet-stream"})
+            r = http.patch(
+                loc,
+                content=chunk,
+                headers={
+                    **TUS,
+                    "Upload-Offset": str(offset),
+                    "Content-Type": "application/offset+octet-stream",
+                },
+            )
             assert r.status_code == 204, r.text
             offset = int(r.headers["Upload-Offset"])
         return r.headers["Accmocap-Recording-Id"]
@@ -81,18 +88,29 @@ def main() -> None:
             with httpx.Client(base_url=server.url, timeout=300) as http:
                 for i, rec_id in ids.items():
                     body = http.get(f"/api/recordings/{rec_id}/audio").content
-                    intact += hashlib.sha256(body).digest() == hashlib.sha256(
-                        paths[i].read_bytes()).digest()
+                    intact += (
+                        hashlib.sha256(body).digest()
+                        == hashlib.sha256(paths[i].read_bytes()).digest()
+                    )
     total_mb = sum(p for p in [args.mb * args.uploads])
-    row = {"uploads": args.uploads, "MB_each": args.mb, "completed": len(ids),
-           "intact": intact, "errors": errors, "seconds": round(seconds, 2),
-           "MB_per_s": round(total_mb / seconds, 1), "rss_peak_MB": round(peak, 1)}
+    row = {
+        "uploads": args.uploads,
+        "MB_each": args.mb,
+        "completed": len(ids),
+        "intact": intact,
+        "errors": errors,
+        "seconds": round(seconds, 2),
+        "MB_per_s": round(total_mb / seconds, 1),
+        "rss_peak_MB": round(peak, 1),
+    }
     OUT.mkdir(exist_ok=True)
     (OUT / "server_concurrent_uploads.json").write_text(json.dumps(row, indent=1))
     print("| uploads | MB each | completed | intact | s | MB/s | RSS peak |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
-    print(f"| {row['uploads']} | {row['MB_each']:g} | {row['completed']} | {row['intact']} | "
-          f"{row['seconds']} | {row['MB_per_s']} | {row['rss_peak_MB']} MB |")
+    print(
+        f"| {row['uploads']} | {row['MB_each']:g} | {row['completed']} | {row['intact']} | "
+        f"{row['seconds']} | {row['MB_per_s']} | {row['rss_peak_MB']} MB |"
+    )
     for e in errors:
         print("error:", e)
 

@@ -30,12 +30,14 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=60.0)
     args = ap.parse_args()
     wav = hour_wav(args.minutes)
-    env = {"ACCMOCAP_WORKER_POLL_S": "0.05", "OMP_NUM_THREADS": "1",
-           "OPENBLAS_NUM_THREADS": "1"}
-    with Server(worker=True, cpus="0", env=env) as server, \
-            httpx.Client(base_url=server.url, timeout=600) as http:
-        r = http.post("/api/recordings", content=file_chunks(wav),
-                      headers={"Content-Type": "audio/wav"})
+    env = {"ACCMOCAP_WORKER_POLL_S": "0.05", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    with (
+        Server(worker=True, cpus="0", env=env) as server,
+        httpx.Client(base_url=server.url, timeout=600) as http,
+    ):
+        r = http.post(
+            "/api/recordings", content=file_chunks(wav), headers={"Content-Type": "audio/wav"}
+        )
         rec_id = r.json()["id"]
         t0 = time.perf_counter()
         sampler = RssSampler(server.proc.pid)
@@ -47,22 +49,33 @@ def main() -> None:
             time.sleep(0.05)
         api_s = time.perf_counter() - t0
         peak = sampler.stop()
-    out = subprocess.run(["taskset", "-c", "0", sys.executable, "-c", ALONE, str(wav)],
-                         capture_output=True, text=True, check=True,
-                         env={"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                              "PATH": "/usr/bin:/bin"})
-    alone_s, frames = out.stdout.split()
-    row = {"recording_min": args.minutes, "bytes": wav.stat().st_size,
-           "status": rec["status"], "error": rec["error"], "frames": rec["frame_count"],
-           "api_seconds": round(api_s, 2), "decoder_alone_seconds": round(float(alone_s), 2),
-           "rss_peak_MB_while_decoding": round(peak, 1)}
+    out = subprocess.run(
+        ["taskset", "-c", "0", sys.executable, "-c", ALONE, str(wav)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"},
+    )
+    alone_s, _frames = out.stdout.split()
+    row = {
+        "recording_min": args.minutes,
+        "bytes": wav.stat().st_size,
+        "status": rec["status"],
+        "error": rec["error"],
+        "frames": rec["frame_count"],
+        "api_seconds": round(api_s, 2),
+        "decoder_alone_seconds": round(float(alone_s), 2),
+        "rss_peak_MB_while_decoding": round(peak, 1),
+    }
     OUT.mkdir(exist_ok=True)
     (OUT / "server_decode_hour.json").write_text(json.dumps(row, indent=1))
     print("| recording | status | frames | queued -> done via API | decoder alone | RSS peak |")
     print("| --- | --- | --- | --- | --- | --- |")
-    print(f"| {args.minutes:g} min, {row['bytes'] / 1e6:.0f} MB | {row['status']} | "
-          f"{row['frames']} | {row['api_seconds']} s | {row['decoder_alone_seconds']} s | "
-          f"{row['rss_peak_MB_while_decoding']} MB |")
+    print(
+        f"| {args.minutes:g} min, {row['bytes'] / 1e6:.0f} MB | {row['status']} | "
+        f"{row['frames']} | {row['api_seconds']} s | {row['decoder_alone_seconds']} s | "
+        f"{row['rss_peak_MB_while_decoding']} MB |"
+    )
 
 
 if __name__ == "__main__":

@@ -33,17 +33,27 @@ def main() -> None:
             sampler.start()
             t0 = time.perf_counter()
             if how.startswith("POST"):
-                r = http.post("/api/recordings", content=file_chunks(wav),
-                              headers={"Content-Type": "audio/wav"})
+                r = http.post(
+                    "/api/recordings",
+                    content=file_chunks(wav),
+                    headers={"Content-Type": "audio/wav"},
+                )
                 rec_id = r.json()["id"]
             else:
-                loc = http.post("/api/uploads", headers={**TUS, "Upload-Length": str(size)}
-                                ).headers["Location"]
+                loc = http.post(
+                    "/api/uploads", headers={**TUS, "Upload-Length": str(size)}
+                ).headers["Location"]
                 offset = 0
                 for chunk in file_chunks(wav, 64 << 20):
-                    r = http.patch(loc, content=chunk, headers={
-                        **TUS, "Upload-Offset": str(offset),
-                        "Content-Type": "application/offset+octet-stream"})
+                    r = http.patch(
+                        loc,
+                        content=chunk,
+                        headers={
+                            **TUS,
+                            "Upload-Offset": str(offset),
+                            "Content-Type": "application/offset+octet-stream",
+                        },
+                    )
                     offset = int(r.headers["Upload-Offset"])
                 rec_id = r.headers["Accmocap-Recording-Id"]
             seconds = time.perf_counter() - t0
@@ -52,17 +62,26 @@ def main() -> None:
             with http.stream("GET", f"/api/recordings/{rec_id}/audio") as resp:
                 for part in resp.iter_bytes(1 << 20):
                     got.update(part)
-            rows.append({"upload": how, "bytes": size, "seconds": round(seconds, 2),
-                         "MB_per_s": round(size / 1e6 / seconds, 1),
-                         "rss_before_MB": round(sampler.start_mb, 1),
-                         "rss_peak_MB": round(peak, 1), "intact": got.hexdigest() == sha})
+            rows.append(
+                {
+                    "upload": how,
+                    "bytes": size,
+                    "seconds": round(seconds, 2),
+                    "MB_per_s": round(size / 1e6 / seconds, 1),
+                    "rss_before_MB": round(sampler.start_mb, 1),
+                    "rss_peak_MB": round(peak, 1),
+                    "intact": got.hexdigest() == sha,
+                }
+            )
     OUT.mkdir(exist_ok=True)
     (OUT / "server_upload_memory.json").write_text(json.dumps(rows, indent=1))
     print("| upload | MB | s | MB/s | RSS before | RSS peak | intact |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for r in rows:
-        print(f"| {r['upload']} | {r['bytes'] / 1e6:.0f} | {r['seconds']} | {r['MB_per_s']} | "
-              f"{r['rss_before_MB']} MB | {r['rss_peak_MB']} MB | {r['intact']} |")
+        print(
+            f"| {r['upload']} | {r['bytes'] / 1e6:.0f} | {r['seconds']} | {r['MB_per_s']} | "
+            f"{r['rss_before_MB']} MB | {r['rss_peak_MB']} MB | {r['intact']} |"
+        )
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-
 from accmocap.decode import DecodeResult
 from accmocap.sim import simulate_to_wav
 from accmocap.sim.metrics import (

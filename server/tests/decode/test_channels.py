@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-
 from accmocap.decode import decode_file
 
 from .helpers import simulate, still_errors_deg

@@ -4,7 +4,6 @@ paper's method is off by degrees (issue 3's targets; the full matrix is bench/de
 from __future__ import annotations
 
 import pytest
-
 from accmocap.decode import decode_file
 from accmocap.decode.paper import decode_paper_file
 

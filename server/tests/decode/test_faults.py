@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import soundfile as sf
-
 from accmocap.decode import decode_file
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE
 
@@ -38,7 +37,12 @@ def test_every_fault_of_the_fixture_is_a_gap_and_no_frame_is_shifted():
 @pytest.mark.parametrize("profile", ["usb", "lowrate"])
 def test_drops_and_repeats_never_shift_slots(tmp_path, profile):
     wav, truth, meta = simulate(
-        tmp_path, "d", motion="static", profile=profile, duration_s=10, seed=8,
+        tmp_path,
+        "d",
+        motion="static",
+        profile=profile,
+        duration_s=10,
+        seed=8,
         overrides={"drop_rate_per_min": 40, "repeat_rate_per_min": 40},
     )
     result = decode_file(wav)
@@ -52,7 +56,12 @@ def test_drops_and_repeats_never_shift_slots(tmp_path, profile):
 
 def test_pulled_cable_relocks_within_two_cycles(tmp_path):
     wav, _, meta = simulate(
-        tmp_path, "s", motion="static", profile="laptop", duration_s=6, seed=2,
+        tmp_path,
+        "s",
+        motion="static",
+        profile="laptop",
+        duration_s=6,
+        seed=2,
         overrides={"silence_at_s": 2.0, "silence_s": 1.5},
     )
     result = decode_file(wav)
@@ -67,7 +76,12 @@ def test_pulled_cable_relocks_within_two_cycles(tmp_path):
 
 def test_clipped_cycles_are_flagged(tmp_path):
     wav, _, _ = simulate(
-        tmp_path, "k", motion="static", profile="laptop", duration_s=4, seed=4,
+        tmp_path,
+        "k",
+        motion="static",
+        profile="laptop",
+        duration_s=4,
+        seed=4,
         overrides={"gain": 2.5},
     )
     result = decode_file(wav)
@@ -91,7 +105,12 @@ def test_a_cut_file_decodes_what_it_holds_and_says_so(tmp_path):
 
 def test_sixteen_bit_and_float_files_agree(tmp_path):
     wav, _, _ = simulate(
-        tmp_path, "f", motion="static", profile="usb", duration_s=3, seed=6,
+        tmp_path,
+        "f",
+        motion="static",
+        profile="usb",
+        duration_s=3,
+        seed=6,
         overrides={"encoding": "FLOAT"},
     )
     data, fs = sf.read(wav, dtype="float64")

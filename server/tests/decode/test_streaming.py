@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import soundfile as sf
-
 from accmocap.decode import decode_array, decode_file, stream
 
 from .helpers import fixture
