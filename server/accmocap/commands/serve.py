@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -50,13 +51,29 @@ def _lean_reexec() -> None:
         )
 
 
+def _check_port(host: str, port: int) -> None:
+    from accmocap.errors import UserError
+
+    if not 0 < port < 65536:
+        raise UserError(f"--port {port} is not a TCP port (1..65535)")
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            probe.bind((host, port))
+    except OSError as exc:
+        raise UserError(
+            f"cannot listen on {host}:{port} ({exc.strerror}): stop the other server there, "
+            "or choose another --port / --host"
+        ) from exc
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_port(args.host, args.port)
     if "serve" in sys.argv:
         _lean_reexec()
     import uvicorn
 
     from accmocap.api.app import create_app
-    from accmocap.errors import UserError
     from accmocap.settings import Settings
 
     overrides: dict = {}
@@ -65,20 +82,15 @@ def run(args: argparse.Namespace) -> int:
     if args.no_worker:
         overrides["in_process_worker"] = False
     settings = Settings(**overrides)
-    if not 0 < args.port < 65536:
-        raise UserError(f"--port {args.port} is not a TCP port (1..65535)")
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     app = create_app(settings)
-    try:
-        uvicorn.run(
-            app,
-            host=args.host,
-            port=args.port,
-            log_level=args.log_level,
-            timeout_graceful_shutdown=10,
-        )
-    except OSError as exc:
-        raise UserError(f"cannot listen on {args.host}:{args.port}: {exc.strerror}") from exc
+    uvicorn.run(
+        app,
+        host=args.host,
+        port=args.port,
+        log_level=args.log_level,
+        timeout_graceful_shutdown=10,
+    )
     return 0
 
 
