@@ -46,7 +46,7 @@ test-e2e: setup web-build
 	@if [ -d tests/e2e ] && ls tests/e2e/*.spec.* >/dev/null 2>&1; then npx playwright test -c tests/e2e/playwright.config.ts; else echo "no browser tests yet"; fi
 
 bench: setup
-	$(PY) bench/run.py
+	$(PY) bench/run.py $(BENCH_ARGS)
 
 lint: setup
 	$(VENV)/bin/ruff check server tests bench
