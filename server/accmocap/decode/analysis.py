@@ -35,8 +35,8 @@ from accmocap.decode.sync import (
 )
 from accmocap.signal import SIGNAL
 
-ANALYSIS_S = 12.0  # seconds of audio the analysis looks at
-CHANNELS_S = 3.0  # of which this much tells which channel is the sync
+ANALYSIS_S = 6.0  # seconds of audio the analysis looks at (some 360 cycles)
+CHANNELS_S = 1.5  # of which this much tells which channel is the sync
 MIN_CYCLES = 20  # complete cycles the analysis needs
 SILENT_RMS_FS = 1e-4  # both channels quieter than this (-80 dBFS): nothing is plugged in
 SYNC_ANTISYMMETRY = -0.7  # a sync channel correlates with itself half a cycle later below this
