@@ -6,6 +6,8 @@
  * To add a kind, add one line to VECTOR_KINDS (and, if the input needs unpacking, a small adapter
  * above it). Vectors of a kind that is not here are reported as skipped by src/vectors.test.ts.
  */
+import { Demultiplexer, FRAME_FLAGS, FRAME_STRIDE, FRAME_T, FRAME_VALUES } from './dsp/demux';
+import { DATA_SLOTS } from './dsp/signal';
 import { readWav } from './dsp/wav';
 import { inclinationDegBatch } from './mocap/inclination';
 import { MOCAP_VECTOR_KINDS } from './mocap/vectorAdapters';
@@ -54,9 +56,49 @@ const wavReadVector: VectorAdapter = (input, context) => {
   };
 };
 
+/** Samples per process() call when a vector's recording is fed to the demultiplexer. */
+const DEMUX_CHUNK = 1000;
+
+/** The whole recording through a Demultiplexer in chunks, then flush (like decode_file). */
+const demuxDecodeVector: VectorAdapter = (input, context) => {
+  const wav = readWav(context.readFile(inputString(input, 'file')));
+  const [left, right] = wav.data;
+  if (!left || !right) throw new Error('demux.decode needs a stereo recording');
+  const demux = new Demultiplexer(wav.sampleRateHz);
+  for (let i = 0; i < wav.frames; i += DEMUX_CHUNK) {
+    demux.process(left.subarray(i, i + DEMUX_CHUNK), right.subarray(i, i + DEMUX_CHUNK));
+  }
+  demux.flush();
+  const status = demux.status;
+  const buffer = new Float64Array(status.frames * FRAME_STRIDE);
+  const n = demux.readFrames(buffer, status.frames);
+  const t_s: number[] = [];
+  const flags: number[] = [];
+  const values: number[][] = [];
+  for (let f = 0; f < n; f++) {
+    const frame = buffer.subarray(f * FRAME_STRIDE, (f + 1) * FRAME_STRIDE);
+    t_s.push(frame[FRAME_T] as number);
+    flags.push(frame[FRAME_FLAGS] as number);
+    values.push(Array.from(frame.subarray(FRAME_VALUES, FRAME_VALUES + DATA_SLOTS)));
+  }
+  return {
+    frames: n,
+    t_s,
+    values,
+    flags,
+    swapped_channels: status.swappedChannels,
+    sync_polarity: status.syncPolarity,
+    data_polarity: status.dataPolarity,
+    coupling_order: status.coupling?.order ?? null,
+    ringing_corrected: status.ringingCorrected,
+    gaps: status.gaps,
+  };
+};
+
 /** kind -> adapter. One line per kind. */
 export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
   'mocap.inclination_deg': inclinationVector,
   'wav.read': wavReadVector,
+  'demux.decode': demuxDecodeVector,
   ...MOCAP_VECTOR_KINDS,
 };

@@ -1,0 +1,38 @@
+/**
+ * Errors of the decoder, worded for the person holding the cable: the same sentences as the
+ * Python DecodeError messages (server/accmocap/decode/analysis.py), so the live page and the
+ * batch report say the same thing about the same recording.
+ */
+
+/** What kind of trouble, for the status line's state. */
+export type DecodeTrouble = 'no-signal' | 'no-sync' | 'weak';
+
+export class DecodeError extends Error {
+  constructor(
+    message: string,
+    readonly trouble: DecodeTrouble,
+  ) {
+    super(message);
+    this.name = 'DecodeError';
+  }
+}
+
+export const MESSAGES = Object.freeze({
+  silent:
+    'the recording is silent on both channels: is the board switched on and plugged ' +
+    'into the line-in (not the microphone input)?',
+  noSync: 'no sync signal on either channel: is the right-channel cable connected?',
+  weakSync: 'the sync signal is too weak to lock on: turn the line-in gain up or check the cable',
+  irregular: (cycles: number, seconds: number): string =>
+    `found only ${cycles} regular sync cycles in the first ${seconds.toFixed(0)} s: the sync ` +
+    'is too irregular to lock on (a noisy cable, or a recorder that drops samples?)',
+  wrongRate: (cycleHz: number, nominalHz: number): string =>
+    `the sync runs at ${cycleHz.toFixed(1)} Hz, far from the board's ${nominalHz.toFixed(0)} Hz: ` +
+    "is the file's sample rate right?",
+  tooShort: (seconds: number): string =>
+    `the recording is only ${seconds.toFixed(2)} s long: too short to decode ` +
+    '(record at least a second)',
+  noCycle:
+    'found the sync signal but no complete cycle: is the recording long enough ' +
+    '(at least a second)?',
+});
