@@ -11,6 +11,7 @@ import logging
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from sqlalchemy.exc import DataError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from accmocap.api.log_redact import redact
@@ -59,6 +60,20 @@ def install(app: FastAPI) -> None:
     async def _validation_error(_req: Request, exc: RequestValidationError):
         errors = [{k: v for k, v in e.items() if k in ("loc", "msg", "type")} for e in exc.errors()]
         return _json(422, {"detail": _validation_line(errors), "errors": errors})
+
+    @app.exception_handler(DataError)
+    async def _data_error(req: Request, exc: DataError):
+        # the last line of defence (inputs are validated first): a value the database refuses
+        log.warning(
+            "database refused a value on %s %s: %s", req.method, redact(req.url.path), exc.orig
+        )
+        return _json(
+            422,
+            {
+                "detail": "the request holds a value the database cannot store "
+                "(a NUL character, or a number out of range)"
+            },
+        )
 
     @app.exception_handler(Exception)
     async def _unexpected(req: Request, exc: Exception):

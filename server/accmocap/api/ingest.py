@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 
+from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
 from accmocap.api.audio_check import check_audio
@@ -27,7 +28,10 @@ def parse_sensor_list(text: str | None) -> SensorMap:
             "sensors: give at most five serials separated by commas, in the order s1..s5 "
             '(blank for an empty position), e.g. "A17,B03,,C11,D02"',
         )
-    return SensorMap(**{pos: (p or None) for pos, p in zip(SENSOR_POSITIONS, parts)})
+    try:
+        return SensorMap(**{pos: (p or None) for pos, p in zip(SENSOR_POSITIONS, parts)})
+    except ValidationError as exc:
+        raise ApiError(422, f"sensors: {exc.errors()[0]['msg']}") from None
 
 
 def ingest(

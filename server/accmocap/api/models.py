@@ -4,12 +4,29 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 SENSOR_POSITIONS = ("s1", "s2", "s3", "s4", "s5")
-SerialStr = str  # a physical sensor's serial, as printed on it
+
+
+def no_control_chars(text: str) -> str:
+    """Refuse control characters (NUL above all: PostgreSQL cannot store it in text)."""
+    if any(ord(c) < 32 and c != "\t" or ord(c) == 127 for c in text):
+        raise ValueError("control characters (such as NUL) are not allowed here")
+    return text
+
+
+def check_serial(text: str) -> str:
+    text = no_control_chars(text)
+    if not text.strip():
+        raise ValueError("a sensor serial cannot be blank")
+    return text
+
+
+SerialStr = Annotated[str, Field(max_length=64), AfterValidator(check_serial)]
+CleanStr = Annotated[str, AfterValidator(no_control_chars)]
 JobStatus = Literal["queued", "decoding", "done", "failed"]
 Access = Literal["edit", "view"]
 
@@ -30,21 +47,21 @@ class SensorMap(BaseModel):
     """Which physical sensor (by serial) sits at each of the five positions s1..s5."""
 
     model_config = ConfigDict(extra="forbid")
-    s1: SerialStr | None = Field(default=None, max_length=64)
-    s2: SerialStr | None = Field(default=None, max_length=64)
-    s3: SerialStr | None = Field(default=None, max_length=64)
-    s4: SerialStr | None = Field(default=None, max_length=64)
-    s5: SerialStr | None = Field(default=None, max_length=64)
+    s1: SerialStr | None = None
+    s2: SerialStr | None = None
+    s3: SerialStr | None = None
+    s4: SerialStr | None = None
+    s5: SerialStr | None = None
 
 
 class RecordingBase(BaseModel):
-    name: str = Field(default="", max_length=255)
+    name: CleanStr = Field(default="", max_length=255)
     sensors: SensorMap = Field(default_factory=SensorMap)
 
 
 class RecordingUpdate(BaseModel):
     model_config = ConfigDict(extra="forbid")
-    name: str | None = Field(default=None, max_length=255)
+    name: CleanStr | None = Field(default=None, max_length=255)
     sensors: SensorMap | None = None
 
 
@@ -92,9 +109,9 @@ class RangeCalibrationCreate(BaseModel):
     """Either compute from a decoded sweep recording, or post a calibration as it is."""
 
     model_config = ConfigDict(extra="forbid")
-    recording_id: str | None = Field(default=None, max_length=64)
+    recording_id: CleanStr | None = Field(default=None, max_length=64)
     position: Literal["s1", "s2", "s3", "s4", "s5"] | None = None  # default: from the map
-    method: str = Field(default="ellipsoid", max_length=32)
+    method: CleanStr = Field(default="ellipsoid", max_length=32)
     calibration: dict[str, Any] | None = None  # RangeCalibration.to_dict()
 
 
@@ -145,7 +162,7 @@ class SessionUpdate(BaseModel):
 class LinkCreate(BaseModel):
     model_config = ConfigDict(extra="forbid")
     access: Access = "view"
-    label: str = Field(default="", max_length=255)
+    label: CleanStr = Field(default="", max_length=255)
 
 
 class LinkPublic(BaseModel):

@@ -7,6 +7,7 @@ in SQLite and PostgreSQL and needs no time-zone handling).
 
 from __future__ import annotations
 
+import re
 import secrets
 from datetime import UTC, datetime
 from typing import Any, ClassVar
@@ -23,6 +24,14 @@ def utcnow() -> datetime:
 def new_id() -> str:
     """A public identifier: 128 random bits, 32 hex digits (unguessable, URL-safe)."""
     return secrets.token_hex(16)
+
+
+_ID = re.compile(r"[0-9a-f]{32}")
+
+
+def looks_like_id(text: str) -> bool:
+    """True for what new_id() makes; anything else cannot name a row (404 without a query)."""
+    return _ID.fullmatch(text) is not None
 
 
 class UTCDateTime(TypeDecorator):

@@ -39,14 +39,29 @@ def test_served_spec_is_the_generated_one(client):
     )
 
 
-@pytest.fixture(scope="module")
-def api_schema(tmp_path_factory):
+@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
+def api_schema(request, tmp_path_factory):
+    import uuid
+
     from accmocap.settings import Settings
 
     data = tmp_path_factory.mktemp("fuzz")
-    app = create_app(Settings(data_dir=data, in_process_worker=False, max_upload_bytes=1 << 20))
+    url, pg, name = None, None, None
+    if request.param == "postgresql":
+        pg = request.getfixturevalue("postgres_server")
+        name = f"fuzz_{uuid.uuid4().hex[:12]}"
+        with pg.admin() as conn:
+            conn.execute(f'CREATE DATABASE "{name}"')
+        url = pg.url(name)
+    settings = Settings(
+        data_dir=data, database_url=url, in_process_worker=False, max_upload_bytes=1 << 20
+    )
+    app = create_app(settings)
     with TestClient(app):  # runs the lifespan: database, blobs
         yield schemathesis.openapi.from_asgi("/api/openapi.json", app)
+    if pg is not None:
+        with pg.admin() as conn:
+            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 
 
 def _operations():

@@ -29,6 +29,7 @@ from accmocap.api.models import (
     RecordingPublic,
     RecordingUpdate,
     SensorMap,
+    no_control_chars,
 )
 from accmocap.jobs.queue import DONE, FAILED
 from accmocap.storage.blobs import (
@@ -38,7 +39,7 @@ from accmocap.storage.blobs import (
     upload_key,
 )
 from accmocap.storage.frames import load_frames_npz
-from accmocap.storage.models import Job, Recording, new_id
+from accmocap.storage.models import Job, Recording, looks_like_id, new_id
 
 router = APIRouter(prefix="/recordings", tags=["recordings"])
 
@@ -95,7 +96,7 @@ def to_public(rec: Recording, job: Job | None) -> RecordingPublic:
 
 
 def get_recording(db: Session, recording_id: str) -> Recording:
-    rec = db.get(Recording, recording_id) if len(recording_id) <= 64 else None
+    rec = db.get(Recording, recording_id) if looks_like_id(recording_id) else None
     if rec is None:
         raise ApiError(404, f"no recording {recording_id[:64]!r}: it may have been deleted")
     return rec
@@ -154,6 +155,10 @@ async def upload_recording(
             "with Content-Type: audio/wav (or use the resumable /api/uploads)",
         )
     sensor_map = parse_sensor_list(sensors)
+    try:
+        no_control_chars(name)
+    except ValueError as exc:
+        raise ApiError(422, f"name: {exc}") from None
     length = declared_length(request)
     if length is not None and length > settings.max_upload_bytes:
         raise BodyTooLarge(settings.max_upload_bytes)
@@ -337,7 +342,7 @@ async def recording_events(
                 return None
             return JobEvent(status=job.status, progress=job.progress, error=job.error)
 
-    first = await run_in_threadpool(_read) if len(recording_id) <= 64 else None
+    first = await run_in_threadpool(_read) if looks_like_id(recording_id) else None
     if first is None:
         raise ApiError(404, f"no recording {recording_id[:64]!r}: it may have been deleted")
 

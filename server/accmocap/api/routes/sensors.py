@@ -15,6 +15,7 @@ from accmocap.api.models import (
     RangeCalibrationHistory,
     RangeCalibrationPublic,
     SensorPublic,
+    check_serial,
 )
 from accmocap.api.routes.recordings import get_recording, require_done
 from accmocap.storage.blobs import frames_npz_key
@@ -31,9 +32,12 @@ ERRORS = {
 
 
 def _check_serial(serial: str) -> str:
-    if not serial.strip() or len(serial) > MAX_SERIAL_CHARS:
+    if len(serial) > MAX_SERIAL_CHARS:
         raise ApiError(422, f"a sensor serial has 1 to {MAX_SERIAL_CHARS} characters")
-    return serial
+    try:
+        return check_serial(serial)
+    except ValueError as exc:
+        raise ApiError(422, f"serial: {exc}") from None
 
 
 def _public(row: RangeCalibration) -> RangeCalibrationPublic:

@@ -31,7 +31,7 @@ from accmocap.api.models import (
     SessionUpdate,
 )
 from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
-from accmocap.storage.models import SessionLink, SessionRow, utcnow
+from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
 router = APIRouter(tags=["sessions"])
 MAX_DOCUMENT_BYTES = 4 * 1024 * 1024  # bytes of a session document's JSON
@@ -259,7 +259,7 @@ def revoke_link(token: str, link_id: str, db: DbDep) -> Response:
     """Revoke a link: its token answers 404 from now on."""
     link, s = _by_token(db, token)
     _require_edit(link)
-    target = db.get(SessionLink, link_id) if len(link_id) <= 64 else None
+    target = db.get(SessionLink, link_id) if looks_like_id(link_id) else None
     if target is None or target.session_id != s.id or target.revoked_at is not None:
         raise ApiError(404, f"this session has no live link {link_id[:64]!r}", SHARED_HEADERS)
     if target.access == "edit":

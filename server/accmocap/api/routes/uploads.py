@@ -31,7 +31,7 @@ from accmocap.api.ingest import ingest, parse_sensor_list
 from accmocap.api.models import ErrorBody, UploadPublic
 from accmocap.errors import UserError
 from accmocap.storage.blobs import LocalBlobStore, upload_key
-from accmocap.storage.models import Upload
+from accmocap.storage.models import Upload, looks_like_id
 
 log = logging.getLogger("accmocap.api")
 router = APIRouter(prefix="/uploads", tags=["uploads"])
@@ -101,12 +101,14 @@ def parse_metadata(raw: str | None) -> dict[str, str]:
                 raise ApiError(
                     400, f"Upload-Metadata: the value of {bits[0][:40]!r} is not base64 UTF-8"
                 ) from None
+        if any(ord(c) < 32 or ord(c) == 127 for c in bits[0] + value):
+            raise ApiError(400, "Upload-Metadata: control characters (such as NUL) are not allowed")
         out[bits[0]] = value
     return out
 
 
 def _get_upload(db: Session, upload_id: str) -> Upload:
-    up = db.get(Upload, upload_id) if len(upload_id) <= 64 else None
+    up = db.get(Upload, upload_id) if looks_like_id(upload_id) else None
     if up is None:
         raise ApiError(
             404,
