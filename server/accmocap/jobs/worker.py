@@ -157,8 +157,6 @@ class Worker:
 
         rec_id = claim.recording_id
         result = decode_file(self.blobs.local_path(audio_key(rec_id)), progress=progress)
-        with self.blobs.writing(frames_csv_key(rec_id)) as tmp:
-            result.to_csv(tmp)
         with self.blobs.writing(frames_npz_key(rec_id)) as tmp:
             save_frames_npz(tmp, result.t_s, result.values, result.flags)
         report = _jsonable(result.report)
@@ -171,6 +169,14 @@ class Worker:
 
         if not queue.finish(self.sessions, claim, on_done=store):
             log.warning("job %s: finished after its lease was lost; result dropped", claim.job_id)
+            return
+        # frames.csv after `done` (it is ~2 s of text formatting an hour): the API writes it
+        # itself from the .npz if a request comes first or this worker dies here
+        try:
+            with self.blobs.writing(frames_csv_key(rec_id)) as tmp:
+                result.to_csv(tmp)
+        except OSError:
+            log.exception("job %s: frames.csv not written (made on first request)", claim.job_id)
 
 
 def _one_line(message: str) -> str:

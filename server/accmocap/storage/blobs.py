@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -52,11 +53,8 @@ class LocalBlobStore:
             return None
 
     def put_file(self, key: str, source: Path) -> None:
-        path = self._path(key)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        shutil.copyfile(source, tmp)
-        os.replace(tmp, path)
+        with self.writing(key) as tmp:
+            shutil.copyfile(source, tmp)
 
     def move(self, src_key: str, dst_key: str) -> None:
         dst = self._path(dst_key)
@@ -74,7 +72,10 @@ class LocalBlobStore:
         """A temporary path to write; it becomes ``key`` atomically when the block succeeds."""
         path = self._path(key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
+        # a name of its own: two writers of one key never share a half-written file
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        tmp = Path(name)
         try:
             yield tmp
             os.replace(tmp, path)

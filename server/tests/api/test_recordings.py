@@ -44,6 +44,10 @@ def test_upload_decode_and_read_back(client, worker, board_wav, tmp_path):
     r = client.get(f"/api/recordings/{rec['id']}/frames.csv")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
     assert r.content == cli_csv.read_bytes()
+    # a worker that died between `done` and writing frames.csv: the API makes the same file
+    client.app.state.blobs.delete(f"recordings/{rec['id']}/frames.csv")
+    again = client.get(f"/api/recordings/{rec['id']}/frames.csv")
+    assert again.content == cli_csv.read_bytes()
 
     # the binary form carries the same frames
     b = client.get(f"/api/recordings/{rec['id']}/frames.bin")

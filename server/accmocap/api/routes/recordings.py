@@ -249,12 +249,15 @@ def read_frames_csv(
     """The decoded frames exactly as `accmocap decode` writes frames.csv."""
     rec = get_recording(db, recording_id)
     require_done(db, rec)
-    filename = f"{rec.id}-frames{'-g' if calibrated else ''}.csv"
-    if not calibrated:
-        path = blobs.local_path(frames_csv_key(rec.id))
-        return FileResponse(path, media_type="text/csv", filename=filename)
     from accmocap.decode.result import write_frames_csv
 
+    filename = f"{rec.id}-frames{'-g' if calibrated else ''}.csv"
+    if not calibrated:
+        key = frames_csv_key(rec.id)
+        if blobs.size(key) is None:  # the worker writes it just after `done`; not yet
+            with blobs.writing(key) as tmp:
+                write_frames_csv(tmp, *load_frames_npz(blobs.local_path(frames_npz_key(rec.id))))
+        return FileResponse(blobs.local_path(key), media_type="text/csv", filename=filename)
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     values_g = calibrate_values(db, rec, values)
     fd, tmp = tempfile.mkstemp(suffix=".csv")
