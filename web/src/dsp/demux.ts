@@ -16,7 +16,7 @@
  * Every buffer is allocated in the constructor or once after the analysis: process() allocates
  * nothing, so it can run on the audio thread.
  */
-import { analyse, ANALYSIS_S, MIN_CYCLES, SILENT_RMS_FS, type Analysis } from './analysis';
+import { analyse, ANALYSIS_S, MIN_CYCLES, type Analysis } from './analysis';
 import { InverseCoupling } from './coupling';
 import { CycleAssembler, slotBounds, type CycleSink } from './cycles';
 import { EdgeDetector, WEAK_SWING_FS, type EdgeSink } from './edges';
@@ -53,8 +53,8 @@ const CLIP_FS = 0.999;
 const DEFAULT_FRAMES_BUFFERED = 4096;
 /** Without a frame for this long the status says the sync was lost (seconds). */
 const LOST_AFTER_S = 0.25;
-/** Time constant of the input level meter that tells silence from a lost sync (seconds). */
-const LEVEL_TAU_S = 0.05;
+/** No sample above this for LOST_AFTER_S is silence (-60 dBFS), not a lost sync. */
+const SILENT_PEAK_FS = 1e-3;
 /** Cycle rows kept: the one being finished, two before it (anchors) and one after (ringing). */
 const ROWS = 4;
 
@@ -269,14 +269,13 @@ export class Demultiplexer {
   private readonly winR: Float32Array;
   private readonly minWindow: number; // samples the analysis needs at the least
   private readonly out: FrameRing;
-  private readonly levelAlpha: number;
   private winCount = 0;
   private fed = 0; // samples fed so far
   private stream: Stream | null = null;
   private analysis: Analysis | null = null;
   private trouble: DecodeError | null = null;
   private finished = false;
-  private level = 0; // mean square of the input, both channels, full scale
+  private lastLoud = -Infinity; // the last sample fed above SILENT_PEAK_FS
   private readonly state: DemuxStatus;
 
   constructor(
@@ -290,7 +289,6 @@ export class Demultiplexer {
     this.winR = new Float32Array(win);
     this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
     this.out = new FrameRing(Math.max(1, options.maxFramesBuffered ?? DEFAULT_FRAMES_BUFFERED));
-    this.levelAlpha = Math.exp(-1 / (LEVEL_TAU_S * sampleRateHz));
     this.state = {
       state: 'waiting',
       message: 'waiting for audio',
@@ -310,8 +308,7 @@ export class Demultiplexer {
   process(left: Float32Array, right: Float32Array): void {
     if (this.finished) return;
     const n = Math.min(left.length, right.length);
-    const alpha = this.levelAlpha;
-    let level = this.level;
+    let lastLoud = this.lastLoud;
     let i = 0;
     while (i < n) {
       const stream = this.stream;
@@ -319,7 +316,7 @@ export class Demultiplexer {
         for (; i < n; i++) {
           const l = left[i] as number;
           const r = right[i] as number;
-          level = alpha * level + (1 - alpha) * 0.5 * (l * l + r * r);
+          if (Math.abs(l) > SILENT_PEAK_FS || Math.abs(r) > SILENT_PEAK_FS) lastLoud = this.fed + i;
           stream.push(l, r);
         }
         break;
@@ -329,7 +326,7 @@ export class Demultiplexer {
       for (let k = 0; k < take; k++, i++) {
         const l = left[i] as number;
         const r = right[i] as number;
-        level = alpha * level + (1 - alpha) * 0.5 * (l * l + r * r);
+        if (Math.abs(l) > SILENT_PEAK_FS || Math.abs(r) > SILENT_PEAK_FS) lastLoud = this.fed + i;
         this.winL[this.winCount + k] = l;
         this.winR[this.winCount + k] = r;
       }
@@ -337,7 +334,7 @@ export class Demultiplexer {
       if (this.winCount === this.winL.length) this.analyseWindow();
     }
     this.fed += n;
-    this.level = level;
+    this.lastLoud = lastLoud;
   }
 
   /** Copy up to maxFrames decoded frames out (FRAME_STRIDE numbers each); returns how many. */
@@ -379,7 +376,7 @@ export class Demultiplexer {
         s.state = this.trouble.trouble;
         s.message = this.trouble.message;
       } else if (sinceFrame > LOST_AFTER_S && !this.finished) {
-        if (Math.sqrt(this.level) < SILENT_RMS_FS) {
+        if ((this.fed - this.lastLoud) / this.fs > LOST_AFTER_S) {
           s.state = 'no-signal';
           s.message = 'the signal stopped: is the cable still plugged into the line-in?';
         } else {
