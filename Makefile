@@ -11,7 +11,7 @@ DATA ?= ./data
 
 setup: $(VENV)/.stamp web/node_modules/.stamp node_modules/.stamp
 
-$(VENV)/.stamp: pyproject.toml
+$(VENV)/.stamp: pyproject.toml setup.py server/accmocap/decode/_kernels.c
 	@test "$(PY_VERSION_OK)" = "1" || { echo "accmocap needs Python >= 3.11 as python3"; exit 1; }
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip

@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from accmocap.decode.analysis import Analysis, analyse, analyse_file
-from accmocap.decode.dc_restore import InverseCoupling
 from accmocap.decode.errors import DecodeError
+from accmocap.decode.restore import BlockRestorer
 from accmocap.decode.result import DecodeResult
 from accmocap.decode.ringing import leak_weights, unmix
 from accmocap.decode.slots import reanchor, slot_levels, slot_windows
@@ -46,7 +46,7 @@ class CycleCutter:
 
     def __init__(self, analysis: Analysis) -> None:
         self.a = analysis
-        self.inverse = InverseCoupling(analysis.coupling, analysis.sample_rate_hz)
+        self.restore = BlockRestorer(analysis.coupling, analysis.sample_rate_hz, analysis.data_sign)
         self.period = analysis.fs_per_cycle  # samples
         self.min_sep = max(2, int(0.25 * self.period / 2))
         self.margin = 4 * EDGE_SPAN + 4
@@ -63,9 +63,7 @@ class CycleCutter:
         a = self.a
         raw_data = block[:, a.data_channel]
         raw_sync = block[:, a.sync_channel]
-        x_new = self.inverse.process(raw_data)
-        if a.data_sign < 0:
-            np.negative(x_new, out=x_new)
+        x_new = self.restore.process(block, a.data_channel)
         sync_new = raw_sync if a.sync_sign > 0 else -raw_sync
         self.sync = np.concatenate([self.sync, sync_new])
         self.x = np.concatenate([self.x, x_new])
@@ -244,7 +242,7 @@ class FrameAssembler:
                 {
                     "t_s": round(float(fall[i] / fs), 6),
                     "missing_s": round(float(missing), 6),
-                    "missing_cycles": int(round(missing * a.cycle_hz)),
+                    "missing_cycles": round(missing * a.cycle_hz),
                 }
             )
         if not rows.size:

@@ -58,7 +58,7 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     hits = np.flatnonzero(coarse > 0.8 * thr) * 2 + s
     if hits.size == 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
-    near = np.unique((hits[:, None] + np.arange(-2, 3)[None, :]).ravel())
+    near = _ranges_around(hits, 2)
     near = near[(near >= s) & (near < n - s)]
     d_near = np.abs(sync[near + s].astype(np.float64) - sync[near - s])
     above = d_near > thr
@@ -112,6 +112,18 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     pos = peaks - 2 * s + j + frac
     pos = np.where(has, pos, peaks.astype(float))
     return Edges(pos.astype(float), rising, (hi - lo).astype(float))
+
+
+def _ranges_around(hits: np.ndarray, r: int) -> np.ndarray:
+    """The sorted union of [h - r, h + r] over the ascending hits (without a sort)."""
+    breaks = np.flatnonzero(np.diff(hits) > 2 * r) + 1
+    lo = hits[np.concatenate(([0], breaks))] - r
+    hi = hits[np.concatenate((breaks - 1, [hits.size - 1]))] + r
+    lengths = hi - lo + 1
+    step = np.ones(int(lengths.sum()), dtype=np.int64)
+    step[0] = lo[0]
+    step[np.cumsum(lengths)[:-1]] = lo[1:] - hi[:-1]
+    return np.cumsum(step)
 
 
 @dataclass

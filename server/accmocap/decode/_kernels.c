@@ -1,0 +1,82 @@
+/* The decoder's one per-sample loop, fused: read one channel of an interleaved float32 block,
+ * filter it with the inverse coupling's FIR part and run the n running sums (DESIGN.md section 1;
+ * accmocap/decode/dc_restore.py has the maths and the numpy fallback). One pass in double
+ * precision instead of a strided copy, a conversion and a general recursive filter.
+ *
+ * inverse_coupling(block, channel, channels, out, taps, state, order)
+ *   block:    C-contiguous float32 buffer of frames x channels
+ *   out:      writable float64 buffer of frames
+ *   taps:     float64 FIR taps (1 to 3), already scaled by the channel's polarity
+ *   state:    writable float64 buffer: [last inputs (ntaps - 1)..., running sums (order)...]
+ *   order:    0, 1 or 2 running sums
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+static PyObject *inverse_coupling(PyObject *self, PyObject *args) {
+    Py_buffer block, out, taps, state;
+    int channel, channels, order;
+    if (!PyArg_ParseTuple(args, "y*iiw*y*w*i", &block, &channel, &channels, &out, &taps, &state,
+                          &order))
+        return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t ntaps = taps.len / (Py_ssize_t)sizeof(double);
+    Py_ssize_t frames = out.len / (Py_ssize_t)sizeof(double);
+    if (channels < 1 || channel < 0 || channel >= channels || ntaps < 1 || ntaps > 3 ||
+        order < 0 || order > 2 || block.len < frames * channels * (Py_ssize_t)sizeof(float) ||
+        state.len < (ntaps - 1 + order) * (Py_ssize_t)sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "inverse_coupling: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *y = (const float *)block.buf;
+        double *x = (double *)out.buf;
+        const double *b = (const double *)taps.buf;
+        double *st = (double *)state.buf;
+        double b0 = b[0], b1 = ntaps > 1 ? b[1] : 0.0, b2 = ntaps > 2 ? b[2] : 0.0;
+        double h1 = ntaps > 1 ? st[0] : 0.0, h2 = ntaps > 2 ? st[1] : 0.0;
+        double *sums = st + (ntaps - 1);
+        double s1 = order > 0 ? sums[0] : 0.0, s2 = order > 1 ? sums[1] : 0.0;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t i = 0; i < frames; i++) {
+            double v = (double)y[i * channels + channel];
+            double w = b0 * v + b1 * h1 + b2 * h2;
+            h2 = h1;
+            h1 = v;
+            if (order == 0) {
+                x[i] = w;
+            } else {
+                s1 += w;
+                if (order == 1) {
+                    x[i] = s1;
+                } else {
+                    s2 += s1;
+                    x[i] = s2;
+                }
+            }
+        }
+        Py_END_ALLOW_THREADS
+        if (ntaps > 1) st[0] = h1;
+        if (ntaps > 2) st[1] = h2;
+        if (order > 0) sums[0] = s1;
+        if (order > 1) sums[1] = s2;
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    PyBuffer_Release(&block);
+    PyBuffer_Release(&out);
+    PyBuffer_Release(&taps);
+    PyBuffer_Release(&state);
+    return result;
+}
+
+static PyMethodDef methods[] = {
+    {"inverse_coupling", inverse_coupling, METH_VARARGS,
+     "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
+    {NULL, NULL, 0, NULL}};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_kernels",
+                                    "The decoder's fused per-sample loop.", -1, methods};
+
+PyMODINIT_FUNC PyInit__kernels(void) { return PyModule_Create(&module); }

@@ -1,0 +1,18 @@
+"""Only for the decoder's optional C kernel; everything else is in pyproject.toml.
+
+The kernel is optional: without a C compiler the install still succeeds and the decoder uses
+its numpy/scipy path (the same numbers, about twice as slow).
+"""
+
+from setuptools import Extension, setup
+
+setup(
+    ext_modules=[
+        Extension(
+            "accmocap.decode._kernels",
+            sources=["server/accmocap/decode/_kernels.c"],
+            extra_compile_args=["-O3"],
+            optional=True,
+        )
+    ]
+)
