@@ -107,11 +107,11 @@ def main() -> int:
             errs = []
             for seed in range(seeds):
                 r = run_case(profile, overrides, seed, duration, Path(d))
-                for k in agg:
+                for k, found in agg.items():
                     if "error" in r[k]:
                         errs.append(f"{k}: {r[k]['error']}")
                     else:
-                        agg[k].append(r[k])
+                        found.append(r[k])
             row = {"case": label, "profile": profile, "overrides": overrides}
             for k, lst in agg.items():
                 row[k] = {

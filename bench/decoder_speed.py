@@ -85,15 +85,15 @@ def main() -> int:
     }
     (OUT / "decoder_speed.json").write_text(json.dumps(rows, indent=2))
     md = [
-        f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core, "
-        f"best of {args.repeats}:",
+        (f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core, "
+        f"best of {args.repeats}:"),
         "",
         "| what | time | real-time factor | peak memory (RSS) |",
         "| --- | --- | --- | --- |",
-        f"| streaming read (soundfile) | {read_s:.2f} s | {duration / read_s:.0f}x | "
-        f"{rows['read_peak_mb']:.0f} MB |",
-        f"| decode | {dec_s:.2f} s | {rows['real_time_factor']:.0f}x | "
-        f"{rows['decode_peak_mb']:.0f} MB |",
+        (f"| streaming read (soundfile) | {read_s:.2f} s | {duration / read_s:.0f}x | "
+        f"{rows['read_peak_mb']:.0f} MB |"),
+        (f"| decode | {dec_s:.2f} s | {rows['real_time_factor']:.0f}x | "
+        f"{rows['decode_peak_mb']:.0f} MB |"),
         "",
         f"decode / read = {rows['decode_over_read']:.2f}; {rows['frames']} frames",
     ]

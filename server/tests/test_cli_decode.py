@@ -18,7 +18,11 @@ FIX = REPO / "fixtures"
 
 def run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "accmocap.cli", *args], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "accmocap.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
     )
 
 

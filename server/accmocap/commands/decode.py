@@ -46,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         r = result.report
         c = r["coupling"]
-        coupling = "DC coupled" if c["order"] == 0 else f"{c['corner_hz']:.1f} Hz, order {c['order']}"
+        coupling = (
+            "DC coupled" if c["order"] == 0 else f"{c['corner_hz']:.1f} Hz, order {c['order']}"
+        )
         print(
             f"{len(result)} frames from {r['duration_s']:.1f} s at {r['sample_rate_hz'] / 1000:g} kHz; "
             f"cycle {r['cycle_hz']:.2f} Hz; coupling {coupling}; "

@@ -11,9 +11,13 @@ from accmocap.mocap.range_cal import RangeCalibration
 
 def load_ranges(path: Path) -> RangeCalibration:
     if not path.exists():
-        raise UserError(f"no such range calibration: {path} (make one with `accmocap calibrate-range`)")
+        raise UserError(
+            f"no such range calibration: {path} (make one with `accmocap calibrate-range`)"
+        )
     try:
         data = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path} is not JSON ({exc}): give the ranges.json from calibrate-range") from None
+        raise UserError(
+            f"{path} is not JSON ({exc}): give the ranges.json from calibrate-range"
+        ) from None
     return RangeCalibration.from_dict(data)

@@ -115,10 +115,10 @@ def still_mask(v: np.ndarray, frame_hz: float, scale_fs: float) -> np.ndarray:
     the ellipsoid must not see are the short peaks of knocks and jerks (the paper suppresses
     them too), which stand out from a running median.
     """
-    win = max(3, int(round(SMOOTH_WINDOW_S * frame_hz)) | 1)
+    win = max(3, round(SMOOTH_WINDOW_S * frame_hz) | 1)
     med = ndimage.median_filter(v, size=(win, 1), mode="nearest")
     bad = np.abs(v - med).max(axis=1) > SMOOTH_TOL_G * scale_fs
-    guard = max(1, int(round(SHOCK_GUARD_S * frame_hz)))
+    guard = max(1, round(SHOCK_GUARD_S * frame_hz))
     bad = ndimage.binary_dilation(bad, iterations=guard)
     return ~bad
 

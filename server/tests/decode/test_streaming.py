@@ -3,6 +3,8 @@ memory does not grow with the recording (issue 3 item 4)."""
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 import soundfile as sf
@@ -37,7 +39,7 @@ def test_progress_rises_to_one(monkeypatch):
     wav, _, _ = fixture("static_usb_48k")
     decode_file(wav, progress=seen.append)
     assert len(seen) >= 6
-    assert all(b >= a for a, b in zip(seen, seen[1:]))
+    assert all(b >= a for a, b in itertools.pairwise(seen))
     assert seen[-1] == 1.0
 
 
