@@ -11,7 +11,7 @@ import { reliability } from './reliability';
 import { lowpassZeroPhase } from './smoothing';
 
 export interface SolveBone {
-  sensor: number; // 0..4: which sensor's columns
+  sensor: number; // 0..4: which sensor's columns; −1: none (the bone stays at rest)
   R_limb_from_sensor: ArrayLike<number>; // 9, row-major
 }
 
@@ -49,6 +49,10 @@ export function solveFrames(
   const z = new Float64Array(n);
   for (let b = 0; b < B; b++) {
     const bone = bones[b] as SolveBone;
+    if (bone.sensor < 0) {
+      for (let i = 0; i < n; i++) quat[4 * (i * B + b) + 3] = 1;
+      continue;
+    }
     const cx = columns[3 * bone.sensor];
     const cy = columns[3 * bone.sensor + 1];
     const cz = columns[3 * bone.sensor + 2];

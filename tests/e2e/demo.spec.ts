@@ -1,0 +1,113 @@
+/**
+ * The demo session end to end (issue 6), in a real Chromium against `accmocap serve`: open the
+ * demo, play it, drag a twist handle, reload and find the key kept; a view link cannot edit.
+ */
+import { expect, test, type Page } from '@playwright/test';
+
+test.describe.configure({ timeout: 90_000 });
+
+async function openDemo(page: Page): Promise<string> {
+  await page.goto('/demo');
+  await page.getByRole('button', { name: 'Open the demo' }).click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  return new URL(page.url()).pathname;
+}
+
+async function ready(page: Page): Promise<void> {
+  // the worker decodes the two recordings on first use: allow it time
+  await expect(page.locator('[data-state="ready"]')).toBeVisible({
+    timeout: 60_000,
+  });
+  await page.waitForFunction(() => Boolean(window.__accmocap?.viewport));
+}
+
+async function dragRing(page: Page, bone: string, fromRad: number, toRad: number): Promise<void> {
+  const point = (a: number) =>
+    page.evaluate(
+      ([b, ang]) => window.__accmocap?.handlePoint(b as string, ang as number) ?? null,
+      [bone, a] as const,
+    );
+  const start = await point(fromRad);
+  expect(start).not.toBeNull();
+  await page.mouse.move(start!.x, start!.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 6; k++) {
+    const p = await point(fromRad + ((toRad - fromRad) * k) / 6);
+    await page.mouse.move(p!.x, p!.y);
+  }
+  await page.mouse.up();
+}
+
+test('the demo plays, a dragged twist handle keys the twist, and the key survives a reload', async ({
+  page,
+}) => {
+  await page.goto('/');
+  await openDemo(page);
+  await ready(page);
+  await expect(page.locator('[data-access="edit"]')).toBeVisible();
+
+  // play for a moment: the clock moves; pause
+  await page.getByRole('button', { name: 'Play' }).click();
+  await expect
+    .poll(() => page.evaluate(() => window.__accmocap?.playback.time ?? 0), {
+      timeout: 10_000,
+    })
+    .toBeGreaterThan(0.5);
+  await page.getByRole('button', { name: 'Pause' }).click();
+  const pausedAt = await page.evaluate(() => window.__accmocap?.playback.time ?? 0);
+
+  // the torso hangs still at rest: drag the right upper arm's ring a quarter turn
+  await expect(page.getByTestId('keys-right_upper_arm')).toHaveText('0 keys');
+  await dragRing(page, 'right_upper_arm', 0.3, 0.3 + Math.PI / 2);
+  await expect(page.getByTestId('keys-right_upper_arm')).toHaveText('1 key');
+  await expect(page.locator('[data-save-state="saved"]')).toBeVisible({
+    timeout: 10_000,
+  });
+  const twist = await page
+    .getByRole('spinbutton', { name: 'twist of right_upper_arm in degrees' })
+    .inputValue();
+  expect(Math.abs(Number(twist) - 90)).toBeLessThan(15);
+
+  await page.reload();
+  await ready(page);
+  await expect(page.getByTestId('keys-right_upper_arm')).toHaveText('1 key');
+  // one key holds everywhere: the same twist at any time
+  const after = await page
+    .getByRole('spinbutton', { name: 'twist of right_upper_arm in degrees' })
+    .inputValue();
+  expect(Number(after)).toBe(Number(twist));
+  expect(pausedAt).toBeGreaterThan(0);
+});
+
+test('a view link opens read-only: no handles, no edits, and the server refuses a write', async ({
+  page,
+  request,
+}) => {
+  const made = await (await request.post('/api/demo')).json();
+  await page.goto(`/s/${made.view_token}`);
+  await ready(page);
+  await expect(page.getByText('View only')).toBeVisible();
+  await expect(page.locator('[data-access="view"]')).toBeVisible();
+  expect(await page.evaluate(() => window.__accmocap?.viewport?.handles.length)).toBe(0);
+  expect(await page.evaluate(() => window.__accmocap?.handlePoint('right_upper_arm'))).toBeNull();
+  await expect(page.getByRole('spinbutton')).toHaveCount(0);
+  await expect(page.getByRole('button', { name: 'Clear keys' })).toHaveCount(0);
+  await expect(page.getByText('Assign sensors and calibrate…')).toHaveCount(0);
+  // playing is still allowed
+  await page.getByRole('button', { name: 'Play' }).click();
+  await expect
+    .poll(() => page.evaluate(() => window.__accmocap?.playback.time ?? 0))
+    .toBeGreaterThan(0.2);
+  // and the server holds the line even if a page tried
+  const session = await (await request.get(`/api/s/${made.view_token}`)).json();
+  const put = await request.put(`/api/s/${made.view_token}`, {
+    headers: { 'If-Match': `"${session.version}"` },
+    data: {
+      document: {
+        ...session.document,
+        twist_keys: [{ bone: 'torso', t_s: 0, twist_rad: 1 }],
+      },
+    },
+  });
+  expect(put.status()).toBe(403);
+});

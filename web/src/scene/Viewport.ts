@@ -1,0 +1,216 @@
+/**
+ * The 3D view: renderer, a z-up camera with OrbitControls (mouse and touch), a floor grid,
+ * lights, the rig and its twist handles. Picking a handle takes the pointer from the orbit
+ * controls; dragging turns the joint about the vertical and reports the new twist.
+ */
+import {
+  AmbientLight,
+  Color,
+  DirectionalLight,
+  GridHelper,
+  PerspectiveCamera,
+  Plane,
+  Raycaster,
+  Scene,
+  Vector2,
+  Vector3,
+  WebGLRenderer,
+  type Object3D,
+} from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import type { Rig } from './Rig';
+import { TwistHandle } from './TwistHandle';
+
+const _ndc = new Vector2();
+const _hit = new Vector3();
+const _v = new Vector3();
+const _plane = new Plane();
+const _up = new Vector3(0, 0, 1);
+
+export interface TwistDrag {
+  bone: number;
+  startAngleRad: number;
+  startTwistRad: number;
+}
+
+export class Viewport {
+  readonly renderer: WebGLRenderer;
+  readonly scene = new Scene();
+  readonly camera = new PerspectiveCamera(40, 1, 0.05, 100);
+  readonly controls: OrbitControls;
+  readonly handles: TwistHandle[] = [];
+  private readonly grid = new GridHelper(4, 16, 0x556070, 0x30363f);
+  private readonly raycaster = new Raycaster();
+  private rig: Rig | null = null;
+  private drag: TwistDrag | null = null;
+  private readonly resizeObserver: ResizeObserver;
+  /** Called while a handle is dragged: the joint's new twist. */
+  onTwist: ((bone: number, twistRad: number) => void) | null = null;
+  /** The twist of a joint now (for starting a drag). */
+  twistOf: (bone: number) => number = () => 0;
+
+  private readonly onPointerDown = (e: PointerEvent) => this.pointerDown(e);
+  private readonly onPointerMove = (e: PointerEvent) => this.pointerMove(e);
+  private readonly onPointerUp = (e: PointerEvent) => this.pointerUp(e);
+
+  constructor(
+    readonly container: HTMLElement,
+    readonly editable: boolean,
+  ) {
+    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: false });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.domElement.classList.add('viewport__canvas');
+    container.appendChild(this.renderer.domElement);
+    this.scene.background = new Color(0x1b1f27);
+    this.camera.up.set(0, 0, 1); // the method's global frame: z up
+    this.camera.position.set(2.2, -2.6, 1.7);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0, 0, 1.1);
+    this.controls.enableDamping = true;
+    this.controls.update();
+    this.grid.rotation.x = Math.PI / 2; // GridHelper lies in xz; the floor is xy
+    this.scene.add(this.grid);
+    this.scene.add(new AmbientLight(0xffffff, 0.7));
+    const sun = new DirectionalLight(0xffffff, 1.6);
+    sun.position.set(2, -3, 4);
+    this.scene.add(sun);
+    const el = this.renderer.domElement;
+    el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
+    el.addEventListener('pointermove', this.onPointerMove);
+    el.addEventListener('pointerup', this.onPointerUp);
+    el.addEventListener('pointercancel', this.onPointerUp);
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+  }
+
+  setRig(rig: Rig): void {
+    this.rig?.removeFromParent();
+    for (const h of this.handles) h.dispose();
+    this.handles.length = 0;
+    this.rig = rig;
+    this.scene.add(rig);
+    if (this.editable) {
+      for (let b = 0; b < rig.bones.length; b++) {
+        const h = new TwistHandle(b);
+        this.handles.push(h);
+        this.scene.add(h);
+      }
+    }
+  }
+
+  /** Place the handles at the rig's joints, showing each joint's twist. */
+  updateHandles(twistRad: ArrayLike<number>): void {
+    if (!this.rig) return;
+    for (const h of this.handles) {
+      this.rig.jointPosition(h.bone, _v);
+      h.update(_v, twistRad[h.bone] as number);
+    }
+  }
+
+  render(): void {
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  /** Client (CSS pixel) coordinates of a world point. */
+  toClient(world: Vector3): { x: number; y: number } {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    _v.copy(world).project(this.camera);
+    return {
+      x: rect.left + ((_v.x + 1) / 2) * rect.width,
+      y: rect.top + ((1 - _v.y) / 2) * rect.height,
+    };
+  }
+
+  /** Where to grab a joint's ring, in client coordinates (for tests and hints). */
+  handleClientPoint(bone: number, angleRad = 0): { x: number; y: number } | null {
+    const h = this.handles.find((x) => x.bone === bone);
+    if (!h) return null;
+    return this.toClient(h.ringPoint(angleRad, new Vector3()));
+  }
+
+  private resize(): void {
+    const w = this.container.clientWidth || 1;
+    const h = this.container.clientHeight || 1;
+    this.renderer.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  private setRay(e: PointerEvent): void {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    _ndc.set(
+      ((e.clientX - rect.left) / rect.width) * 2 - 1,
+      -((e.clientY - rect.top) / rect.height) * 2 + 1,
+    );
+    this.raycaster.setFromCamera(_ndc, this.camera);
+  }
+
+  /** The pointer's angle about the vertical through a handle's joint, or null. */
+  private angleAt(h: TwistHandle): number | null {
+    _plane.setFromNormalAndCoplanarPoint(_up, h.position);
+    if (!this.raycaster.ray.intersectPlane(_plane, _hit)) return null;
+    return Math.atan2(_hit.y - h.position.y, _hit.x - h.position.x);
+  }
+
+  private pointerDown(e: PointerEvent): void {
+    if (!this.editable || this.handles.length === 0) return;
+    this.setRay(e);
+    const targets: Object3D[] = [];
+    for (const h of this.handles) targets.push(h.ring, ...h.children);
+    this.raycaster.params.Line = { threshold: 0.02 };
+    const hits = this.raycaster.intersectObjects(targets, false);
+    const first = hits[0];
+    if (!first) return;
+    const handle = first.object.userData.twistHandle as TwistHandle | undefined;
+    if (!handle) return;
+    const angle = this.angleAt(handle);
+    if (angle === null) return;
+    e.stopImmediatePropagation(); // not an orbit
+    this.controls.enabled = false;
+    this.renderer.domElement.setPointerCapture(e.pointerId);
+    this.drag = {
+      bone: handle.bone,
+      startAngleRad: angle,
+      startTwistRad: this.twistOf(handle.bone),
+    };
+    handle.setActive(true);
+  }
+
+  private pointerMove(e: PointerEvent): void {
+    if (!this.drag) return;
+    const h = this.handles.find((x) => x.bone === this.drag?.bone);
+    if (!h) return;
+    this.setRay(e);
+    const angle = this.angleAt(h);
+    if (angle === null) return;
+    const twist = this.drag.startTwistRad + (angle - this.drag.startAngleRad);
+    this.onTwist?.(this.drag.bone, twist);
+  }
+
+  private pointerUp(e: PointerEvent): void {
+    if (!this.drag) return;
+    for (const h of this.handles) h.setActive(false);
+    this.drag = null;
+    this.controls.enabled = true;
+    if (this.renderer.domElement.hasPointerCapture(e.pointerId)) {
+      this.renderer.domElement.releasePointerCapture(e.pointerId);
+    }
+  }
+
+  dispose(): void {
+    const el = this.renderer.domElement;
+    el.removeEventListener('pointerdown', this.onPointerDown, { capture: true });
+    el.removeEventListener('pointermove', this.onPointerMove);
+    el.removeEventListener('pointerup', this.onPointerUp);
+    el.removeEventListener('pointercancel', this.onPointerUp);
+    this.resizeObserver.disconnect();
+    for (const h of this.handles) h.dispose();
+    this.rig?.dispose();
+    this.grid.dispose();
+    this.controls.dispose();
+    this.renderer.dispose();
+    el.remove();
+  }
+}

@@ -1,0 +1,62 @@
+/**
+ * The demo offer: a ready session made from simulator recordings (the mounting calibration,
+ * then a slow arm wave), so a new user sees the method work without the board.
+ */
+import { useEffect, useState } from 'react';
+import { useNavigate } from 'react-router-dom';
+import { createDemo, demoInfo, type DemoInfo } from '../session/api';
+import './session.css';
+
+export function DemoPage() {
+  const [info, setInfo] = useState<DemoInfo | null>(null);
+  const [error, setError] = useState<string | null>(null);
+  const [busy, setBusy] = useState(false);
+  const [links, setLinks] = useState<{ edit: string; view: string } | null>(null);
+  const navigate = useNavigate();
+
+  useEffect(() => {
+    demoInfo().then(setInfo, (e: unknown) => setError(e instanceof Error ? e.message : String(e)));
+  }, []);
+
+  const open = async () => {
+    setBusy(true);
+    setError(null);
+    try {
+      const made = await createDemo();
+      setLinks({ edit: `/s/${made.edit_token}`, view: `/s/${made.view_token}` });
+      navigate(`/s/${made.edit_token}`);
+    } catch (e) {
+      setError(e instanceof Error ? e.message : String(e));
+    } finally {
+      setBusy(false);
+    }
+  };
+
+  return (
+    <section className="demo-offer">
+      <h2>{info?.first_start ? 'New here? Try the demo' : 'The demo session'}</h2>
+      <p>
+        {info?.description ??
+          'Simulated recordings: the mounting calibration, then a slow arm wave.'}{' '}
+        Every click makes your own copy: play it, drag the green twist rings, share it.
+      </p>
+      {info && !info.available && (
+        <p className="session__error">The demo is not installed on this server.</p>
+      )}
+      <button type="button" disabled={busy || !info?.available} onClick={() => void open()}>
+        {busy ? 'Making the demo session…' : 'Open the demo'}
+      </button>
+      {links && (
+        <p>
+          Edit link: <a href={links.edit}>{links.edit}</a> · View link:{' '}
+          <a href={links.view}>{links.view}</a>
+        </p>
+      )}
+      {error && (
+        <p className="session__error" role="alert">
+          {error}
+        </p>
+      )}
+    </section>
+  );
+}

@@ -1,0 +1,401 @@
+/**
+ * A session at /s/:token: the rig driven by the take's frames, played back with a timeline, the
+ * twist handles (edit links only) and autosave with If-Match (a conflict is shown, never
+ * overwritten). A view link opens the same page read-only: no handles, no edits.
+ */
+import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
+import { Link, useParams } from 'react-router-dom';
+import { RELIABLE_THRESHOLD } from '../mocap/reliability';
+import { frameRateHz, DEFAULT_CUTOFF_HZ } from '../mocap/smoothing';
+import { solveFrames, type Solved, type SolveBone } from '../mocap/solve';
+import { TwistTrack, setKey, wrapRad } from '../mocap/twist';
+import { Playback } from '../scene/Playback';
+import { Rig, type RigSpec } from '../scene/Rig';
+import { Timeline } from '../scene/Timeline';
+import { Viewport } from '../scene/Viewport';
+import { loadFrames, loadSession, waitDecoded, type LoadedSession } from '../session/api';
+import { Autosaver, type SaveState } from '../session/Autosaver';
+import { POSITIONS, keysOf, mountingMatrix, type SessionDoc } from '../session/document';
+import type { Frames } from '../session/framesBinary';
+import { CalibrationPanel } from './CalibrationPanel';
+import './session.css';
+
+const DEG = 180 / Math.PI;
+const SPEEDS = [0.25, 0.5, 1, 2, 4];
+
+interface Loaded {
+  session: LoadedSession;
+  frames: Frames;
+  solved: Solved;
+  spec: RigSpec;
+}
+
+declare global {
+  interface Window {
+    /** For browser tests: the live scene objects of the open session. */
+    __accmocap?: {
+      viewport: Viewport | null;
+      playback: Playback;
+      handlePoint(bone: string, angleRad?: number): { x: number; y: number } | null;
+    };
+  }
+}
+
+export function rigSpec(doc: SessionDoc): RigSpec {
+  const bones = doc.rig?.bones ?? [];
+  const names = bones.map((b) => b.name);
+  return {
+    names,
+    parents: bones.map((b) => (b.parent ? names.indexOf(b.parent) : -1)),
+    lengthM: bones.map((b) => b.length_m),
+    offsetM: bones.flatMap((b) => b.offset_m),
+    rootM: doc.rig?.root_m ?? [0, 0, 1],
+  };
+}
+
+export function solveBones(doc: SessionDoc): SolveBone[] {
+  return (doc.rig?.bones ?? []).map((b) => {
+    const pos = doc.sensor_assignment[b.name]?.position;
+    const sensor = pos ? POSITIONS.indexOf(pos) : -1;
+    const cal = doc.mounting_calibrations[b.name];
+    return { sensor: cal ? sensor : -1, R_limb_from_sensor: mountingMatrix(cal) };
+  });
+}
+
+function formatTime(s: number): string {
+  const m = Math.floor(s / 60);
+  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
+}
+
+export function SessionPage() {
+  const { token = '' } = useParams();
+  const [loaded, setLoaded] = useState<Loaded | null>(null);
+  const [status, setStatus] = useState('Opening the session…');
+  const [error, setError] = useState<string | null>(null);
+  const [doc, setDoc] = useState<SessionDoc | null>(null);
+  const [save, setSave] = useState<{ state: SaveState; message: string }>({
+    state: 'saved',
+    message: '',
+  });
+  const [clock, setClock] = useState({ time: 0, playing: false, speed: 1, twist: [] as number[] });
+  const [glError, setGlError] = useState<string | null>(null);
+
+  const viewportHost = useRef<HTMLDivElement>(null);
+  const timelineCanvas = useRef<HTMLCanvasElement>(null);
+  const viewportRef = useRef<Viewport | null>(null);
+  const playbackRef = useRef<Playback>(new Playback(new Float64Array(0)));
+  const tracksRef = useRef<TwistTrack[]>([]);
+  const docRef = useRef<SessionDoc | null>(null);
+  const autosaverRef = useRef<Autosaver | null>(null);
+  const timelineRef = useRef<Timeline | null>(null);
+
+  const editable = loaded?.session.access === 'edit';
+
+  // 1. load the session, wait for its take to be decoded, solve it
+  useEffect(() => {
+    const abort = new AbortController();
+    (async () => {
+      try {
+        const session = await loadSession(token);
+        const d = session.document;
+        const take = d.take_recording_id ?? d.recordings[d.recordings.length - 1];
+        if (!take) throw new Error('this session has no recording yet: capture or upload one');
+        await waitDecoded(
+          take,
+          (s) => setStatus(`Decoding the recording “${s.name}”: ${Math.round(100 * s.progress)} %`),
+          abort.signal,
+        );
+        setStatus('Loading frames…');
+        const frames = await loadFrames(take, true);
+        const spec = rigSpec(d);
+        const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
+        const cutoff = typeof d.smoothing_hz === 'number' ? d.smoothing_hz : DEFAULT_CUTOFF_HZ;
+        const solved = solveFrames(frames.columns, frames.n, solveBones(d), {
+          cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
+          frameHz,
+        });
+        if (abort.signal.aborted) return;
+        docRef.current = d;
+        setDoc(d);
+        setLoaded({ session, frames, solved, spec });
+      } catch (e) {
+        if (abort.signal.aborted) return;
+        setError(e instanceof Error ? e.message : String(e));
+      }
+    })();
+    return () => abort.abort();
+  }, [token]);
+
+  // twist tracks follow the document
+  useEffect(() => {
+    if (!doc || !loaded) return;
+    tracksRef.current = loaded.spec.names.map((name) => new TwistTrack(keysOf(doc, name)));
+    timelineRef.current?.setKeys(doc.twist_keys.map((k) => k.t_s - playbackRef.current.start));
+  }, [doc, loaded]);
+
+  const changeDoc = useCallback((next: SessionDoc) => {
+    docRef.current = next;
+    setDoc(next);
+    autosaverRef.current?.change(next);
+  }, []);
+
+  // 2. the scene, the timeline and the loop
+  useEffect(() => {
+    if (!loaded || !viewportHost.current || !timelineCanvas.current) return;
+    const { frames, solved, spec, session } = loaded;
+    const playback = new Playback(frames.t);
+    playbackRef.current = playback;
+    const B = spec.names.length;
+    const twist = new Float64Array(B);
+    let viewport: Viewport | null = null;
+    let rig: Rig | null = null;
+    try {
+      viewport = new Viewport(viewportHost.current, session.access === 'edit');
+      rig = new Rig(spec);
+      viewport.setRig(rig);
+      viewport.twistOf = (b) => twist[b] as number;
+      viewport.onTwist = (b, theta) => {
+        const d = docRef.current;
+        if (!d) return;
+        const name = spec.names[b] as string;
+        const tS = playback.start + playback.time;
+        const mine = setKey(keysOf(d, name), { t_s: tS, twist_rad: wrapRad(theta) });
+        const others = d.twist_keys.filter((k) => k.bone !== name);
+        changeDoc({ ...d, twist_keys: [...others, ...mine.map((k) => ({ bone: name, ...k }))] });
+      };
+    } catch (e) {
+      setGlError(
+        `The 3D view needs WebGL, which this browser did not give (${e instanceof Error ? e.message : String(e)}).`,
+      );
+    }
+    viewportRef.current = viewport;
+    const timeline = new Timeline(timelineCanvas.current, frames.t, solved.reliability, (t) => {
+      playback.seek(t);
+    });
+    timelineRef.current = timeline;
+    timeline.setKeys((docRef.current?.twist_keys ?? []).map((k) => k.t_s - playback.start));
+    window.__accmocap = {
+      viewport,
+      playback,
+      handlePoint: (bone, angle = 0) => {
+        const b = spec.names.indexOf(bone);
+        return b < 0 || !viewport ? null : viewport.handleClientPoint(b, angle);
+      },
+    };
+    let raf = 0;
+    let last = performance.now();
+    let lastUi = 0;
+    const loop = (now: number) => {
+      raf = requestAnimationFrame(loop);
+      playback.tick(Math.min((now - last) / 1000, 0.25));
+      last = now;
+      const frame = playback.frame();
+      const tAbs = playback.start + playback.time;
+      const tracks = tracksRef.current;
+      for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
+      if (rig && viewport && frames.n > 0) {
+        rig.setPose(
+          solved.quat,
+          frame,
+          twist,
+          (solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD,
+        );
+        viewport.updateHandles(twist);
+        viewport.render();
+      }
+      timeline.setTime(playback.time);
+      timeline.draw();
+      if (now - lastUi > 100) {
+        lastUi = now;
+        setClock({
+          time: playback.time,
+          playing: playback.playing,
+          speed: playback.speed,
+          twist: Array.from(twist),
+        });
+      }
+    };
+    raf = requestAnimationFrame(loop);
+    return () => {
+      cancelAnimationFrame(raf);
+      timeline.dispose();
+      viewport?.dispose();
+      viewportRef.current = null;
+      timelineRef.current = null;
+      delete window.__accmocap;
+    };
+  }, [loaded, changeDoc]);
+
+  // 3. autosave (edit links only)
+  useEffect(() => {
+    if (!loaded || loaded.session.access !== 'edit') return;
+    const saver = new Autosaver(token, loaded.session.etag, (state, message) =>
+      setSave({ state, message }),
+    );
+    autosaverRef.current = saver;
+    const flush = () => void saver.flush();
+    window.addEventListener('pagehide', flush);
+    return () => {
+      window.removeEventListener('pagehide', flush);
+      void saver.flush();
+      saver.dispose();
+      autosaverRef.current = null;
+    };
+  }, [loaded, token]);
+
+  const playback = playbackRef.current;
+  const reliableShare = useMemo(
+    () => (loaded ? 1 - Timeline.unreliableFraction(loaded.solved.reliability) : 1),
+    [loaded],
+  );
+
+  if (error) {
+    return (
+      <section className="session">
+        <p className="session__error" role="alert">
+          {error}
+        </p>
+        <p>
+          <Link to="/">Back to the start</Link>
+        </p>
+      </section>
+    );
+  }
+  if (!loaded || !doc) {
+    return (
+      <section className="session" data-state="loading">
+        <p role="status">{status}</p>
+      </section>
+    );
+  }
+
+  const names = loaded.spec.names;
+  const saveText: Record<SaveState, string> = {
+    saved: 'All changes saved',
+    pending: 'Unsaved changes…',
+    saving: 'Saving…',
+    conflict: `Not saved: ${save.message}`,
+    error: `Not saved yet (will retry): ${save.message}`,
+  };
+
+  return (
+    <section className="session" data-state="ready" data-access={loaded.session.access}>
+      <div className="session__bar">
+        <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
+        {!editable && <span className="session__badge">View only</span>}
+        {editable && (
+          <span
+            className={`session__save${save.state === 'conflict' ? ' session__save--conflict' : ''}`}
+            data-save-state={save.state}
+            role="status"
+          >
+            {saveText[save.state]}
+          </span>
+        )}
+        {save.state === 'conflict' && (
+          <button type="button" onClick={() => window.location.reload()}>
+            Reload the latest version
+          </button>
+        )}
+      </div>
+      <div className="session__body">
+        <div>
+          <div className="viewport" ref={viewportHost}>
+            {glError && <p className="viewport__message">{glError}</p>}
+          </div>
+          <div className="transport">
+            <button
+              type="button"
+              onClick={() => {
+                playback.playing = !playback.playing;
+                setClock((c) => ({ ...c, playing: playback.playing }));
+              }}
+            >
+              {clock.playing ? 'Pause' : 'Play'}
+            </button>
+            <label>
+              Speed{' '}
+              <select
+                value={clock.speed}
+                onChange={(e) => {
+                  playback.speed = Number(e.target.value);
+                  setClock((c) => ({ ...c, speed: playback.speed }));
+                }}
+              >
+                {SPEEDS.map((s) => (
+                  <option key={s} value={s}>
+                    {s}×
+                  </option>
+                ))}
+              </select>
+            </label>
+            <span className="transport__time" data-testid="time">
+              {formatTime(clock.time)} / {formatTime(playback.duration)}
+            </span>
+            <span title="frames whose |a| is within 0.15 g of 1 g">
+              {Math.round(100 * reliableShare)} % of frames reliable
+            </span>
+          </div>
+          <canvas
+            className="timeline"
+            ref={timelineCanvas}
+            aria-label="Timeline: drag to scrub; red marks unreliable frames, green ticks twist keys"
+          />
+        </div>
+        <aside className="panel">
+          <h3>Twist about the vertical</h3>
+          <p>
+            {editable
+              ? 'Drag a green ring in the view (or type an angle) to key the twist at the current time.'
+              : 'Twist keys of this session.'}
+          </p>
+          {names.map((name, b) => {
+            const keys = doc.twist_keys.filter((k) => k.bone === name).length;
+            const deg = Math.round((clock.twist[b] ?? 0) * DEG);
+            return (
+              <div className="joint" key={name} data-joint={name}>
+                <span className="joint__name">{name.replaceAll('_', ' ')}</span>
+                <span data-testid={`keys-${name}`}>
+                  {keys} {keys === 1 ? 'key' : 'keys'}
+                </span>
+                {editable ? (
+                  <label>
+                    <input
+                      type="number"
+                      step={5}
+                      value={deg}
+                      aria-label={`twist of ${name} in degrees`}
+                      onChange={(e) => {
+                        const v = Number(e.target.value);
+                        if (Number.isFinite(v)) viewportRef.current?.onTwist?.(b, v / DEG);
+                      }}
+                    />
+                    °
+                  </label>
+                ) : (
+                  <span data-testid={`twist-${name}`}>{deg}°</span>
+                )}
+                {editable && keys > 0 && (
+                  <button
+                    type="button"
+                    onClick={() => {
+                      const d = docRef.current;
+                      if (d)
+                        changeDoc({
+                          ...d,
+                          twist_keys: d.twist_keys.filter((k) => k.bone !== name),
+                        });
+                    }}
+                  >
+                    Clear keys
+                  </button>
+                )}
+              </div>
+            );
+          })}
+          <CalibrationPanel doc={doc} editable={editable} onChange={changeDoc} />
+        </aside>
+      </div>
+    </section>
+  );
+}
