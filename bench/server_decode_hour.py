@@ -16,7 +16,7 @@ import sys
 import time
 
 import httpx
-from server_common import OUT, RssSampler, Server, file_chunks, hour_wav
+from server_common import OUT, RssSampler, Server, cpu_s, file_chunks, hour_wav
 
 ALONE = """
 import sys, time
@@ -40,6 +40,7 @@ def main() -> None:
         )
         rec_id = r.json()["id"]
         t0 = time.perf_counter()
+        cpu0 = cpu_s(server.proc.pid)
         sampler = RssSampler(server.proc.pid)
         sampler.start()
         while True:
@@ -48,6 +49,7 @@ def main() -> None:
                 break
             time.sleep(0.05)
         api_s = time.perf_counter() - t0
+        api_cpu_s = cpu_s(server.proc.pid) - cpu0
         peak = sampler.stop()
     out = subprocess.run(
         ["taskset", "-c", "0", sys.executable, "-c", ALONE, str(wav)],
@@ -64,17 +66,21 @@ def main() -> None:
         "error": rec["error"],
         "frames": rec["frame_count"],
         "api_seconds": round(api_s, 2),
+        "api_cpu_seconds": round(api_cpu_s, 2),
         "decoder_alone_seconds": round(float(alone_s), 2),
         "rss_peak_MB_while_decoding": round(peak, 1),
     }
     OUT.mkdir(exist_ok=True)
     (OUT / "server_decode_hour.json").write_text(json.dumps(row, indent=1))
-    print("| recording | status | frames | queued -> done via API | decoder alone | RSS peak |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print(
+        "| recording | status | frames | queued -> done (wall) | server CPU | decoder alone |"
+        " RSS peak |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     print(
         f"| {args.minutes:g} min, {row['bytes'] / 1e6:.0f} MB | {row['status']} | "
-        f"{row['frames']} | {row['api_seconds']} s | {row['decoder_alone_seconds']} s | "
-        f"{row['rss_peak_MB_while_decoding']} MB |"
+        f"{row['frames']} | {row['api_seconds']} s | {row['api_cpu_seconds']} s | "
+        f"{row['decoder_alone_seconds']} s | {row['rss_peak_MB_while_decoding']} MB |"
     )
 
 

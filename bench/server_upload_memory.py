@@ -22,12 +22,20 @@ TUS = {"Tus-Resumable": "1.0.0"}
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--minutes", type=float, default=60.0)
+    ap.add_argument(
+        "--with-worker",
+        action="store_true",
+        help="the default `serve` (in-process decode worker), not --no-worker",
+    )
     args = ap.parse_args()
     wav = hour_wav(args.minutes)
     size = wav.stat().st_size
     sha = hashlib.sha256(wav.read_bytes()).hexdigest()
     rows = []
-    with Server(worker=False) as server, httpx.Client(base_url=server.url, timeout=600) as http:
+    with (
+        Server(worker=args.with_worker) as server,
+        httpx.Client(base_url=server.url, timeout=600) as http,
+    ):
         for how in ("POST /api/recordings", "tus PATCH 64 MB chunks"):
             sampler = RssSampler(server.proc.pid)
             sampler.start()
