@@ -14,7 +14,13 @@ def progress_bar(label: str, quiet: bool = False) -> Iterator[Callable[[float], 
     if quiet or not sys.stderr.isatty():
         yield lambda fraction: None
         return
-    bar = tqdm(total=1000, desc=label, unit="‰", leave=False, file=sys.stderr)
+    bar = tqdm(
+        total=1000,
+        desc=label,
+        leave=False,
+        file=sys.stderr,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed} elapsed, {remaining} to go",
+    )
 
     def update(fraction: float) -> None:
         bar.update(max(0, int(fraction * 1000) - bar.n))
