@@ -78,12 +78,15 @@ export function globalFromLimbQuaternion(
   out: Float32Array | Float64Array,
   offset = 0,
 ): void {
-  const norm = Math.hypot(ax, ay, az);
+  // Math.sqrt, not Math.hypot (several times slower in V8): this is the solver's inner loop;
+  // hypot only where the squares could underflow
+  const hh = ax * ax + ay * ay;
+  const nonzero = hh + az * az > 1e-280 || Math.hypot(ax, ay, az) > 0;
   let half = 0; // half the angle to ĝ
   let nx = 1;
   let ny = 0;
-  if (norm > 0) {
-    const h = Math.hypot(ax, ay);
+  if (nonzero) {
+    const h = hh > 1e-280 ? Math.sqrt(hh) : Math.hypot(ax, ay);
     half = 0.5 * Math.atan2(h, -az);
     if (h > 0) {
       nx = -ay / h;

@@ -10,7 +10,7 @@ export const UNRELIABLE_ERROR_G = 0.3; // g
 export const RELIABLE_THRESHOLD = 0.5;
 
 export function accelErrorG(x: number, y: number, z: number): number {
-  return Math.abs(Math.hypot(x, y, z) - 1);
+  return Math.abs(Math.sqrt(x * x + y * y + z * z) - 1); // g-sized values: no underflow
 }
 
 export function reliability(x: number, y: number, z: number): number {
