@@ -31,12 +31,12 @@ import {
 } from './signal';
 import { slotLevels, slotWindows } from './slots';
 import { interp, medianInPlace } from './stats';
-import { findCycles, fundamentalHz, halfWaveAntisymmetry, syncSwing } from './sync';
+import { findCycles, fundamentalHz2, halfWaveAntisymmetry, syncSwing } from './sync';
 
 /** Seconds of audio the analysis looks at. */
-export const ANALYSIS_S = 12.0;
+export const ANALYSIS_S = 6.0;
 /** Of which this much tells which channel is the sync. */
-const CHANNELS_S = 3.0;
+const CHANNELS_S = 1.5;
 /** Complete cycles the analysis needs. */
 export const MIN_CYCLES = 20;
 /** Both channels quieter than this (-80 dBFS rms): nothing is plugged in. */
@@ -153,9 +153,10 @@ export function analyse(left: Float32Array, right: Float32Array, n: number, fs: 
   if (level.every((r) => r < SILENT_RMS_FS)) throw new DecodeError(MESSAGES.silent, 'no-signal');
   const score = [0, 0];
   const head = Math.min(n, Math.trunc(CHANNELS_S * fs));
+  const f0s = fundamentalHz2(left, right, head, fs);
   for (let ch = 0; ch < 2; ch++) {
     const x = channels[ch] as Float32Array;
-    const f0 = fundamentalHz(x, head, fs);
+    const f0 = f0s[ch] ?? null;
     if (f0 !== null && (level[ch] as number) >= SILENT_RMS_FS) {
       score[ch] = halfWaveAntisymmetry(x, head, fs / f0 / 2);
     }

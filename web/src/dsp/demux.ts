@@ -22,7 +22,7 @@ import { CycleAssembler, slotBounds, type CycleSink } from './cycles';
 import { EdgeDetector, WEAK_SWING_FS, type EdgeSink } from './edges';
 import { DecodeError, MESSAGES } from './errors';
 import { reanchor } from './reanchor';
-import { RingingCorrector, type RingingRow } from './ringing';
+import { REACH, RingingCorrector, type RingingRow } from './ringing';
 import { CYCLE_HZ_TOLERANCE, DATA_SLOTS, FLAGS, NOMINAL_CYCLE_HZ, SLOTS_PER_CYCLE } from './signal';
 import { slotLevels, slotWindows } from './slots';
 
@@ -72,6 +72,8 @@ class Row implements RingingRow {
   readonly levels = new Float64Array(SLOTS_PER_CYCLE); // window averages, full scale
   readonly centers = new Float64Array(SLOTS_PER_CYCLE); // samples
   readonly unmixed = new Float64Array(SLOTS_PER_CYCLE); // full scale
+  readonly leak = new Float64Array(SLOTS_PER_CYCLE * 2 * REACH); // ringing leak weights
+  leakFinal = 0; // slots of `leak` that are final
 }
 
 /** The streaming half, built once the analysis is known. */
@@ -180,6 +182,7 @@ class Stream implements EdgeSink, CycleSink {
       }
     }
     row.clipped = clipped;
+    row.leakFinal = 0;
     this.seq++;
     if (this.ringing) {
       if (this.pending >= 0) this.finish(this.pending, row);

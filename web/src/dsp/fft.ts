@@ -4,6 +4,24 @@
  * any number of samples is the exact DFT numpy's rfft gives.
  */
 
+const twiddles = new Map<number, { cos: Float64Array; sin: Float64Array }>();
+
+/** cos and sin of 2 pi k / n for k < n / 2, once per size. */
+function twiddleTable(n: number): { cos: Float64Array; sin: Float64Array } {
+  let t = twiddles.get(n);
+  if (!t) {
+    const cos = new Float64Array(n / 2);
+    const sin = new Float64Array(n / 2);
+    for (let k = 0; k < n / 2; k++) {
+      cos[k] = Math.cos((2 * Math.PI * k) / n);
+      sin[k] = Math.sin((2 * Math.PI * k) / n);
+    }
+    t = { cos, sin };
+    twiddles.set(n, t);
+  }
+  return t;
+}
+
 /** In-place complex FFT; length a power of two. inverse: e^{+i...}, unscaled. */
 export function fftInPlace(re: Float64Array, im: Float64Array, inverse: boolean): void {
   const n = re.length;
@@ -21,23 +39,18 @@ export function fftInPlace(re: Float64Array, im: Float64Array, inverse: boolean)
       im[j] = ti;
     }
   }
+  if (n < 2) return;
+  const { cos, sin } = twiddleTable(n);
   const sign = inverse ? 1 : -1;
   for (let len = 2; len <= n; len <<= 1) {
     const half = len >> 1;
-    // twiddles of this stage, computed directly (no accumulated rounding)
-    const wr = new Float64Array(half);
-    const wi = new Float64Array(half);
-    for (let k = 0; k < half; k++) {
-      const ang = (sign * 2 * Math.PI * k) / len;
-      wr[k] = Math.cos(ang);
-      wi[k] = Math.sin(ang);
-    }
+    const stride = n / len;
     for (let i = 0; i < n; i += len) {
       for (let k = 0; k < half; k++) {
         const a = i + k;
         const b = a + half;
-        const cr = wr[k] as number;
-        const ci = wi[k] as number;
+        const cr = cos[k * stride] as number;
+        const ci = sign * (sin[k * stride] as number);
         const br = re[b] as number;
         const bi = im[b] as number;
         const xr = br * cr - bi * ci;
@@ -53,27 +66,28 @@ export function fftInPlace(re: Float64Array, im: Float64Array, inverse: boolean)
   }
 }
 
-/** |DFT| of the real signal x (length n) at bins 0 .. n/2 (numpy: np.abs(np.fft.rfft(x))). */
-export function rfftMagnitude(x: Float64Array): Float64Array {
-  const n = x.length;
-  const bins = Math.floor(n / 2) + 1;
-  const out = new Float64Array(bins);
-  if (n === 0) return out;
+/** The DFT of the complex signal (re, im) of any length into (outRe, outIm): radix-2 when the
+ * length is a power of two, else Bluestein's chirp-z form. */
+export function dft(
+  re: Float64Array,
+  im: Float64Array,
+  outRe: Float64Array,
+  outIm: Float64Array,
+): void {
+  const n = re.length;
   if ((n & (n - 1)) === 0) {
-    const re = Float64Array.from(x);
-    const im = new Float64Array(n);
-    fftInPlace(re, im, false);
-    for (let k = 0; k < bins; k++) out[k] = Math.hypot(re[k] as number, im[k] as number);
-    return out;
+    outRe.set(re);
+    outIm.set(im);
+    fftInPlace(outRe, outIm, false);
+    return;
   }
-  // Bluestein: X_k = conj(w_k) sum_j (x_j conj(w_j)) w_{k-j}, w_j = e^{i pi j^2 / n}
+  // X_k = conj(w_k) sum_j (x_j conj(w_j)) w_{k-j}, w_j = e^{i pi j^2 / n}
   let size = 1;
   while (size < 2 * n - 1) size *= 2;
   const cr = new Float64Array(n);
   const ci = new Float64Array(n);
   for (let j = 0; j < n; j++) {
-    // j^2 mod 2n keeps the angle small and exact
-    const jj = (j * j) % (2 * n);
+    const jj = (j * j) % (2 * n); // keeps the angle small and exact
     const ang = (Math.PI * jj) / n;
     cr[j] = Math.cos(ang);
     ci[j] = Math.sin(ang);
@@ -81,8 +95,12 @@ export function rfftMagnitude(x: Float64Array): Float64Array {
   const ar = new Float64Array(size);
   const ai = new Float64Array(size);
   for (let j = 0; j < n; j++) {
-    ar[j] = (x[j] as number) * (cr[j] as number);
-    ai[j] = -(x[j] as number) * (ci[j] as number);
+    const xr = re[j] as number;
+    const xi = im[j] as number;
+    const wr = cr[j] as number;
+    const wi = ci[j] as number;
+    ar[j] = xr * wr + xi * wi;
+    ai[j] = xi * wr - xr * wi;
   }
   const br = new Float64Array(size);
   const bi = new Float64Array(size);
@@ -103,11 +121,34 @@ export function rfftMagnitude(x: Float64Array): Float64Array {
     ai[k] = i;
   }
   fftInPlace(ar, ai, true);
-  for (let k = 0; k < bins; k++) {
+  for (let k = 0; k < n; k++) {
     const yr = (ar[k] as number) / size;
     const yi = (ai[k] as number) / size;
-    // times conj(w_k): the magnitude is |y_k|
-    out[k] = Math.hypot(yr, yi);
+    const wr = cr[k] as number;
+    const wi = ci[k] as number;
+    outRe[k] = yr * wr + yi * wi;
+    outIm[k] = yi * wr - yr * wi;
   }
-  return out;
+}
+
+/** |rfft| of two real signals of one length at once (one complex DFT of a + i b), bins 0..n/2. */
+export function rfftMagnitudes2(a: Float64Array, b: Float64Array): [Float64Array, Float64Array] {
+  const n = a.length;
+  const zr = new Float64Array(n);
+  const zi = new Float64Array(n);
+  dft(a, b, zr, zi);
+  const bins = Math.floor(n / 2) + 1;
+  const ma = new Float64Array(bins);
+  const mb = new Float64Array(bins);
+  for (let k = 0; k < bins; k++) {
+    const m = (n - k) % n;
+    const pr = zr[k] as number;
+    const pi = zi[k] as number;
+    const qr = zr[m] as number;
+    const qi = -(zi[m] as number); // conj(Z[n - k])
+    // A_k = (Z_k + conj Z_{n-k}) / 2, B_k = (Z_k - conj Z_{n-k}) / 2i
+    ma[k] = Math.hypot((pr + qr) / 2, (pi + qi) / 2);
+    mb[k] = Math.hypot((pi - qi) / 2, (pr - qr) / 2);
+  }
+  return [ma, mb];
 }

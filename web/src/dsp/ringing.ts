@@ -184,6 +184,24 @@ function tabulate(tau: Float64Array, s: Float64Array, k: number): StepResponse {
   return { halfWidth: k, tau, s, u, q };
 }
 
+/** Q at x on the phase's row (offset `row`), continued with slope 1 beyond the grid. */
+function qAt(
+  q: Float64Array,
+  row: number,
+  u0: number,
+  umax: number,
+  nu: number,
+  x: number,
+): number {
+  const xc = Math.min(Math.max(x, u0), umax);
+  const pos = (xc - u0) / U_STEP;
+  const i = Math.min(Math.max(Math.floor(pos), 0), nu - 2);
+  const frac = pos - i;
+  const qa = q[row + i] as number;
+  const qb = q[row + i + 1] as number;
+  return qa + (qb - qa) * frac + Math.max(x - umax, 0.0);
+}
+
 /** Mean over the window [a, b) of the zero-order-held response to a unit step at beta. */
 function windowMean(step: StepResponse, a: number, b: number, beta: number): number {
   const phase = Math.min(Math.max(Math.floor((beta % 1.0) * PHASES), 0), PHASES - 1);
@@ -192,17 +210,9 @@ function windowMean(step: StepResponse, a: number, b: number, beta: number): num
   const u0 = u[0] as number;
   const umax = u[nu - 1] as number;
   const row = phase * nu;
-  const q = step.q;
-  const qAt = (x: number): number => {
-    const xc = Math.min(Math.max(x, u0), umax);
-    const pos = (xc - u0) / U_STEP;
-    const i = Math.min(Math.max(Math.floor(pos), 0), nu - 2);
-    const frac = pos - i;
-    const qa = q[row + i] as number;
-    const qb = q[row + i + 1] as number;
-    return qa + (qb - qa) * frac + Math.max(x - umax, 0.0);
-  };
-  return (qAt(b - beta) - qAt(a - beta)) / (b - a);
+  return (
+    (qAt(step.q, row, u0, umax, nu, b - beta) - qAt(step.q, row, u0, umax, nu, a - beta)) / (b - a)
+  );
 }
 
 /**
@@ -267,18 +277,53 @@ export interface RingingRow {
   wb: Float64Array; // 16 window ends, samples
   levels: Float64Array; // 16 window averages, full scale
   contiguous: boolean; // directly follows the row before it
+  /** Leak weights of the row's slots (16 x DS), and how many slots of them are final. */
+  leak: Float64Array;
+  leakFinal: number;
+}
+
+/** Slots whose leak weights reach no boundary of the next row (k + REACH <= 15). */
+const OWN_SLOTS = SLOTS_PER_CYCLE - REACH;
+
+/**
+ * Leak weights of slots [from, to) of `row` into row.leak. Boundary k + d of the row continues
+ * into the neighbours as in the batch decoder's flat sequence: before 0 the previous row's last
+ * boundaries, 16 the next row's start (or, with no next row, this row's end), beyond it the next
+ * row's boundaries (or none).
+ */
+function rowLeak(
+  step: StepResponse,
+  prev: RingingRow | null,
+  row: RingingRow,
+  next: RingingRow | null,
+  from: number,
+  to: number,
+): void {
+  const S = SLOTS_PER_CYCLE;
+  for (let k = from; k < to; k++) {
+    for (let i = 0; i < DS; i++) {
+      const d = i - REACH + 1;
+      const j = k + d;
+      let beta = NaN;
+      if (j < 0) beta = prev ? (prev.bounds[S + j] as number) : NaN;
+      else if (j < S) beta = row.bounds[j] as number;
+      else if (j === S) beta = next ? (next.bounds[0] as number) : (row.bounds[S] as number);
+      else beta = next ? (next.bounds[j - S] as number) : NaN;
+      row.leak[k * DS + i] = Number.isNaN(beta)
+        ? 0
+        : windowMean(step, row.wa[k] as number, row.wb[k] as number, beta) - (d <= 0 ? 1.0 : 0.0);
+    }
+  }
 }
 
 /**
  * Unmixes one cycle's window averages m = L + sum_d E_d (L_{k+d} - L_{k+d-1}), with the cycle
  * before and after it as context (what the three fixed-point steps can reach: the result is the
- * same as over the whole recording). Across a gap the neighbour's steps count as zero. All
- * scratch is allocated once.
+ * same as over the whole recording). Across a gap the neighbour's steps count as zero. Each
+ * row's leak weights are computed once (the last REACH slots again when the next row is known).
+ * All scratch is allocated once.
  */
 export class RingingCorrector {
-  private readonly flat = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE + 1);
-  private readonly wa = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE);
-  private readonly wb = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE);
   private readonly m = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE);
   private readonly est = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE);
   private readonly delta = new Float64Array(LOCAL_ROWS * SLOTS_PER_CYCLE);
@@ -287,7 +332,23 @@ export class RingingCorrector {
 
   constructor(private readonly step: StepResponse) {}
 
-  /** The unmixed levels of `cur` into out (16). */
+  /** A new row's own leak weights (it has no next row yet). */
+  private begin(prev: RingingRow | null, row: RingingRow): void {
+    rowLeak(this.step, prev, row, null, 0, SLOTS_PER_CYCLE);
+    row.leakFinal = OWN_SLOTS;
+  }
+
+  /** Row `row` of the local sequence. */
+  private place(index: number, row: RingingRow, first: boolean): void {
+    const S = SLOTS_PER_CYCLE;
+    const o = index * S;
+    this.m.set(row.levels, o);
+    this.e.set(row.leak, o * DS);
+    this.stepOk.fill(1, o, o + S);
+    this.stepOk[o] = !first && row.contiguous ? 1 : 0;
+  }
+
+  /** The unmixed levels of `cur` into out (16). `prev` must be the row made just before. */
   unmix(
     prev: RingingRow | null,
     cur: RingingRow,
@@ -295,37 +356,29 @@ export class RingingCorrector {
     out: Float64Array,
   ): void {
     const S = SLOTS_PER_CYCLE;
+    if (cur.leakFinal < OWN_SLOTS) this.begin(prev, cur);
+    if (next) {
+      rowLeak(this.step, prev, cur, next, OWN_SLOTS, S);
+      cur.leakFinal = S;
+      this.begin(cur, next);
+    }
     let rows = 0;
-    const place = (row: RingingRow, first: boolean): void => {
-      const o = rows * S;
-      for (let k = 0; k < S; k++) {
-        this.flat[o + k] = row.bounds[k] as number;
-        this.wa[o + k] = row.wa[k] as number;
-        this.wb[o + k] = row.wb[k] as number;
-        this.m[o + k] = row.levels[k] as number;
-        this.stepOk[o + k] = 1;
-      }
-      this.stepOk[o] = !first && row.contiguous ? 1 : 0;
-      this.flat[o + S] = row.bounds[S] as number; // overwritten by the next row, if any
-      rows++;
-    };
-    if (prev) place(prev, true);
+    if (prev) this.place(rows++, prev, true);
     const curRow = rows;
-    place(cur, prev === null);
-    if (next) place(next, false);
+    this.place(rows++, cur, prev === null);
+    if (next) this.place(rows++, next, false);
     const slots = rows * S;
-    leakWeights(this.step, this.flat, slots + 1, this.wa, this.wb, slots, this.e);
     const m = this.m;
     const est = this.est;
     const delta = this.delta;
     const e = this.e;
-    est.set(m.subarray(0, slots));
+    const stepOk = this.stepOk;
+    for (let q = 0; q < slots; q++) est[q] = m[q] as number;
     for (let it = 0; it < ITERATIONS; it++) {
       delta[0] = 0;
       for (let q = 1; q < slots; q++) {
-        delta[q] = this.stepOk[q] ? (est[q] as number) - (est[q - 1] as number) : 0;
+        delta[q] = stepOk[q] ? (est[q] as number) - (est[q - 1] as number) : 0;
       }
-      if (!this.stepOk[0]) delta[0] = 0;
       for (let q = 0; q < slots; q++) {
         let corr = 0;
         for (let i = 0; i < DS; i++) {

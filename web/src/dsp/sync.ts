@@ -9,7 +9,7 @@
 import { assembleCycles, type CycleTable, type EdgeTable } from './cycles';
 import { EDGE_SPAN, EdgeDetector } from './edges';
 import { NOMINAL_CYCLE_HZ } from './signal';
-import { rfftMagnitude } from './fft';
+import { rfftMagnitudes2 } from './fft';
 import { percentileSorted } from './stats';
 
 /** Robust peak-to-peak of a short difference: the size of one sync edge (full scale). */
@@ -92,22 +92,23 @@ export function halfWaveAntisymmetry(x: ArrayLike<number>, n: number, halfPeriod
   return den > 0 ? ab / den : 0.0;
 }
 
-/** The cycle rate (Hz) from the strongest spectral line within a factor of four of the nominal
- * rate (wide, so that a file whose header has the wrong sample rate is still recognised and can
- * be told so), or null. */
-export function fundamentalHz(x: ArrayLike<number>, n: number, fs: number): number | null {
-  const nominal = NOMINAL_CYCLE_HZ;
-  if (n < (fs / nominal) * 8) return null;
+/** The Hann-windowed, mean-free first n samples (np.hanning(n) * (x - x.mean())). */
+function windowed(x: ArrayLike<number>, n: number): Float64Array {
   let mean = 0;
   for (let i = 0; i < n; i++) mean += x[i] as number;
   mean /= n;
   const w = new Float64Array(n);
   for (let i = 0; i < n; i++) {
-    // np.hanning(n)
-    const hann = 0.5 - 0.5 * Math.cos((2 * Math.PI * i) / (n - 1));
-    w[i] = ((x[i] as number) - mean) * hann;
+    w[i] = ((x[i] as number) - mean) * (0.5 - 0.5 * Math.cos((2 * Math.PI * i) / (n - 1)));
   }
-  const spec = rfftMagnitude(w);
+  return w;
+}
+
+/** The cycle rate from a spectrum: its strongest line within a factor of four of the nominal
+ * rate (wide, so that a file whose header has the wrong sample rate is still recognised and can
+ * be told so), refined by a parabola through the log magnitudes. */
+function peakHz(spec: Float64Array, n: number, fs: number): number | null {
+  const nominal = NOMINAL_CYCLE_HZ;
   let best = -1;
   let bestMag = -Infinity;
   for (let k = 0; k < spec.length; k++) {
@@ -128,4 +129,17 @@ export function fundamentalHz(x: ArrayLike<number>, n: number, fs: number): numb
     delta = den !== 0 ? (0.5 * (a - c)) / den : 0.0;
   }
   return ((best + delta) * fs) / n;
+}
+
+/** The cycle rate (Hz) of each of two channels (their first n samples), or null where there are
+ * too few samples (Python: fundamental_hz, once per channel; here one transform for both). */
+export function fundamentalHz2(
+  a: ArrayLike<number>,
+  b: ArrayLike<number>,
+  n: number,
+  fs: number,
+): [number | null, number | null] {
+  if (n < (fs / NOMINAL_CYCLE_HZ) * 8) return [null, null];
+  const [sa, sb] = rfftMagnitudes2(windowed(a, n), windowed(b, n));
+  return [peakHz(sa, n, fs), peakHz(sb, n, fs)];
 }

@@ -1,0 +1,100 @@
+/**
+ * How much of the audio thread the live demultiplexer takes (not a timed test; run with
+ * `npm run bench` from web/). A generated board recording (src/dsp/boardModel.ts: second-order
+ * 10 Hz coupling, a little noise) is fed in 128-sample render quanta, as an AudioWorklet would:
+ *
+ * - the real-time factor of the streaming path (target >= 300x in Node: under 0.4 % of the
+ *   audio thread's budget) and the time per 128-sample quantum;
+ * - the analysis, once, at the end of its window (it runs inside one process() call);
+ * - the latency from a cycle's end (its closing falling edge) to its frame being readable.
+ */
+import { boardSignal } from '../src/dsp/boardModel';
+import { Demultiplexer, FRAME_STRIDE, FRAME_T } from '../src/dsp/demux';
+
+const QUANTUM = 128; // samples per AudioWorklet render quantum
+const DURATION_S = 60;
+const ANALYSIS_S = 3; // what the live capture page asks for
+
+interface Run {
+  fs: number;
+  rtf: number;
+  quantumMeanUs: number;
+  quantumP99Us: number;
+  quantumMaxUs: number;
+  analysisMs: number;
+  latencyMaxSamples: number;
+  latencyMedianSamples: number;
+  frames: number;
+  ringing: boolean;
+}
+
+function run(fs: number): Run {
+  const board = boardSignal({ sampleRateHz: fs, durationS: DURATION_S, cornerHz: 10, seed: 7 });
+  const { left, right } = board;
+  const demux = new Demultiplexer(fs, { analysisSeconds: ANALYSIS_S, maxFramesBuffered: 256 });
+  const out = new Float64Array(64 * FRAME_STRIDE);
+  const times = new Float64Array(Math.ceil(left.length / QUANTUM));
+  let quanta = 0;
+  const latencies: number[] = [];
+  let analysisMs = 0;
+  let streamMs = 0;
+  let streamSamples = 0;
+  const analysisEnd = Math.trunc(ANALYSIS_S * fs);
+  const period = fs / board.cycleHz; // samples
+  let frames = 0;
+  for (let i = 0; i < left.length; i += QUANTUM) {
+    const l = left.subarray(i, i + QUANTUM);
+    const r = right.subarray(i, i + QUANTUM);
+    const t0 = performance.now();
+    demux.process(l, r);
+    const dt = performance.now() - t0;
+    const fed = i + l.length;
+    if (i < analysisEnd && fed >= analysisEnd) analysisMs = dt;
+    else if (i >= analysisEnd) {
+      times[quanta++] = dt;
+      streamMs += dt;
+      streamSamples += l.length;
+    }
+    // the capture shell drains every frame after each quantum
+    for (let n = demux.readFrames(out, 64); n > 0; n = demux.readFrames(out, 64)) {
+      for (let f = 0; f < n; f++) {
+        const end = (out[f * FRAME_STRIDE + FRAME_T] as number) * fs + period;
+        if (i >= analysisEnd) latencies.push(fed - end);
+      }
+      frames += n;
+    }
+  }
+  demux.flush();
+  const sorted = Array.from(times.subarray(0, quanta)).sort((a, b) => a - b);
+  latencies.sort((a, b) => a - b);
+  const pick = (v: number[], q: number): number =>
+    v[Math.min(v.length - 1, Math.floor(q * v.length))] as number;
+  return {
+    fs,
+    rtf: streamSamples / fs / (streamMs / 1000),
+    quantumMeanUs: (streamMs / quanta) * 1000,
+    quantumP99Us: pick(sorted, 0.99) * 1000,
+    quantumMaxUs: pick(sorted, 1) * 1000,
+    analysisMs,
+    latencyMaxSamples: pick(latencies, 1),
+    latencyMedianSamples: pick(latencies, 0.5),
+    frames,
+    ringing: demux.status.ringingCorrected,
+  };
+}
+
+// warm the JIT up on a short run first, so the figures are the steady state
+run(48000);
+for (const fs of [48000, 44100, 96000, 8000]) {
+  const r = run(fs);
+  const budgetUs = (QUANTUM / fs) * 1e6;
+  console.log(
+    `${(fs / 1000).toString().padStart(5)} kHz${r.ringing ? ' (ringing corrected)' : ''}: ` +
+      `real-time factor ${r.rtf.toFixed(0)}x; per 128-sample quantum ${r.quantumMeanUs.toFixed(1)} us mean, ` +
+      `${r.quantumP99Us.toFixed(1)} us p99, ${r.quantumMaxUs.toFixed(0)} us max ` +
+      `(budget ${budgetUs.toFixed(0)} us: ${((100 * r.quantumMeanUs) / budgetUs).toFixed(2)} %); ` +
+      `analysis of ${ANALYSIS_S} s once: ${r.analysisMs.toFixed(0)} ms; ` +
+      `latency cycle end -> frame readable: median ${r.latencyMedianSamples.toFixed(0)}, max ${r.latencyMaxSamples.toFixed(0)} samples ` +
+      `(${((1000 * r.latencyMaxSamples) / fs).toFixed(2)} ms, ${(r.latencyMaxSamples / QUANTUM).toFixed(2)} quanta); ${r.frames} frames`,
+  );
+}
