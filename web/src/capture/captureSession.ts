@@ -1,0 +1,325 @@
+/**
+ * One live take in the browser (issue 5, items 2 and 4): the line-in through getUserMedia with
+ * every voice processing off and two channels asked for, an AudioContext at whatever rate the
+ * device really runs (often 44.1 kHz), the capture worklet (processor.ts) on the audio thread,
+ * the demultiplexer in its worker (demuxWorker.ts), and the progressive upload
+ * (liveUpload.ts). The page only renders what this reports.
+ */
+import { FRAME_STRIDE, type DemuxStatus } from '../dsp/demux';
+import { captureUnsupported, describeInputError } from './inputErrors';
+import { LiveUpload, type LiveUploadState } from './liveUpload';
+import {
+  PROCESSOR_NAME,
+  type ConnectDemux,
+  type DemuxInit,
+  type FramesMessage,
+  type FromDemux,
+  type FromProcessor,
+  type ClockPing,
+  type Levels,
+  type StopRequest,
+} from './messages';
+import type { ChannelVerdict } from './monoCheck';
+// Bundled by Vite as a script of its own (its imports inlined), in dev and in `npm run build`.
+import processorUrl from './processor.ts?worker&url';
+
+const STATUS_INTERVAL_S = 0.1; // display rate
+const STOP_TIMEOUT_MS = 10_000; // the worker may still be analysing a short take
+const CLOCK_PINGS = 20; // page <-> worker round trips to learn their clock offset
+
+const wallMs = () => performance.timeOrigin + performance.now();
+
+export interface InputDevice {
+  deviceId: string;
+  label: string;
+}
+
+export interface LiveStatus {
+  status: DemuxStatus;
+  verdict: ChannelVerdict;
+  channels: number; // channels the worklet really receives
+  trackChannels: number | null; // what the browser says the track has, if it says
+  levels: Levels;
+  capturedSeconds: number; // s of audio captured so far
+}
+
+/**
+ * How late a frame reaches the page after its cycle ended (the issue's target: one render
+ * quantum plus one message); the newest frame of each message.
+ */
+export interface FrameLatency {
+  quantumMs: number; // cycle end -> end of the quantum that finished it (audio clock, exact)
+  queueMs: number; // that quantum -> the worker, beyond the fastest hop seen (wall clock)
+  deliveryMs: number; // the worker's post -> the page's handler (wall clock, exact)
+  totalMs: number;
+}
+
+export interface CaptureCallbacks {
+  onFrames?: (frames: Float64Array, count: number, latency: FrameLatency | null) => void;
+  onStatus?: (live: LiveStatus) => void;
+  onUpload?: (state: LiveUploadState) => void;
+}
+
+export interface CaptureStartOptions {
+  deviceId?: string | null;
+  name: string;
+  analysisSeconds?: number; // default 3: the lock shows quickly
+}
+
+/** The constraints that keep the board's two signals raw (DESIGN.md section 4). */
+export function captureConstraints(deviceId?: string | null): MediaStreamConstraints {
+  const audio: MediaTrackConstraints & { voiceIsolation?: boolean } = {
+    channelCount: { ideal: 2 },
+    echoCancellation: false,
+    noiseSuppression: false,
+    autoGainControl: false,
+    voiceIsolation: false,
+  };
+  if (deviceId) audio.deviceId = { exact: deviceId };
+  return { audio, video: false };
+}
+
+/** The audio inputs; their labels appear once the page has permission. */
+export async function listInputDevices(): Promise<InputDevice[]> {
+  if (!navigator.mediaDevices?.enumerateDevices) return [];
+  const devices = await navigator.mediaDevices.enumerateDevices();
+  return devices
+    .filter((d) => d.kind === 'audioinput')
+    .map((d, i) => ({ deviceId: d.deviceId, label: d.label || `audio input ${i + 1}` }));
+}
+
+export function whyCaptureUnsupported(): string | null {
+  return captureUnsupported({
+    isSecureContext: window.isSecureContext,
+    hasMediaDevices: Boolean(navigator.mediaDevices?.getUserMedia),
+    hasAudioWorklet: typeof AudioWorkletNode !== 'undefined',
+  });
+}
+
+/** The demultiplexer's status before its worker has said anything. */
+function waitingStatus(sampleRateHz: number): DemuxStatus {
+  return {
+    state: 'waiting',
+    message: 'waiting for audio',
+    sampleRateHz,
+    cycleHz: null,
+    swappedChannels: null,
+    syncPolarity: null,
+    dataPolarity: null,
+    coupling: null,
+    ringingCorrected: false,
+    frames: 0,
+    gaps: 0,
+  };
+}
+
+export class CaptureSession {
+  readonly sampleRateHz: number;
+  readonly upload: LiveUpload;
+  private readonly context: AudioContext;
+  private readonly stream: MediaStream;
+  private readonly node: AudioWorkletNode;
+  private readonly worker: Worker;
+  private readonly callbacks: CaptureCallbacks;
+  private readonly trackChannels: number | null;
+  private demuxStatus: DemuxStatus;
+  private cycleHz: number | null = null;
+  private readonly pcmFlushed: Promise<void>;
+  private resolvePcmFlushed!: () => void;
+  private readonly demuxDone: Promise<void>;
+  private resolveDemuxDone!: () => void;
+  private stopping = false;
+  private clockOffsetMs = 0; // worker clock - page clock, from the fastest round trip
+  private bestRoundTripMs = Infinity;
+  private pingsLeft = CLOCK_PINGS;
+
+  /** Opens the input and starts capturing and uploading; throws an Error a person can read. */
+  static async start(
+    options: CaptureStartOptions,
+    callbacks: CaptureCallbacks,
+  ): Promise<CaptureSession> {
+    const unsupported = whyCaptureUnsupported();
+    if (unsupported) throw new Error(unsupported);
+    let stream: MediaStream;
+    try {
+      stream = await navigator.mediaDevices.getUserMedia(captureConstraints(options.deviceId));
+    } catch (error) {
+      throw new Error(describeInputError(error));
+    }
+    let context: AudioContext | null = null;
+    try {
+      context = new AudioContext({ latencyHint: 'interactive' });
+      await context.audioWorklet.addModule(processorUrl);
+      if (context.state === 'suspended') await context.resume();
+      const node = new AudioWorkletNode(context, PROCESSOR_NAME, {
+        numberOfInputs: 1,
+        numberOfOutputs: 1,
+        outputChannelCount: [1],
+        channelCount: 2,
+        channelCountMode: 'explicit',
+        // A mono track is copied to both channels, which the mono check then reports.
+        channelInterpretation: 'speakers',
+        processorOptions: { statusIntervalSeconds: STATUS_INTERVAL_S },
+      });
+      const worker = new Worker(new URL('./demuxWorker.ts', import.meta.url), { type: 'module' });
+      return new CaptureSession(context, stream, node, worker, options, callbacks);
+    } catch (error) {
+      stream.getTracks().forEach((t) => t.stop());
+      await context?.close().catch(() => undefined);
+      throw new Error(`the audio engine could not start: ${(error as Error).message ?? error}`);
+    }
+  }
+
+  private constructor(
+    context: AudioContext,
+    stream: MediaStream,
+    node: AudioWorkletNode,
+    worker: Worker,
+    options: CaptureStartOptions,
+    callbacks: CaptureCallbacks,
+  ) {
+    this.context = context;
+    this.stream = stream;
+    this.node = node;
+    this.worker = worker;
+    this.callbacks = callbacks;
+    this.sampleRateHz = context.sampleRate; // the real rate, whatever the device claims
+    this.demuxStatus = waitingStatus(this.sampleRateHz);
+    const settings = stream.getAudioTracks()[0]?.getSettings();
+    this.trackChannels = typeof settings?.channelCount === 'number' ? settings.channelCount : null;
+    this.pcmFlushed = new Promise((resolve) => (this.resolvePcmFlushed = resolve));
+    this.demuxDone = new Promise((resolve) => (this.resolveDemuxDone = resolve));
+    this.upload = new LiveUpload({
+      sampleRateHz: this.sampleRateHz,
+      name: options.name,
+      onState: (state) => this.callbacks.onUpload?.(state),
+    });
+
+    // The audio thread talks to the worker directly: quanta never wait for this thread.
+    const channel = new MessageChannel();
+    const init: DemuxInit = {
+      type: 'init',
+      port: channel.port2,
+      sampleRateHz: this.sampleRateHz,
+      analysisSeconds: options.analysisSeconds ?? 3,
+      statusIntervalSeconds: STATUS_INTERVAL_S,
+    };
+    worker.postMessage(init, [channel.port2]);
+    worker.onmessage = (event: MessageEvent<FromDemux>) => this.onDemux(event.data);
+    this.ping();
+    worker.onerror = (event) => {
+      this.demuxStatus = {
+        ...this.demuxStatus,
+        state: 'no-sync',
+        message: `the live decoder stopped (${event.message}); the take is still being saved`,
+      };
+      this.resolveDemuxDone();
+    };
+    const connect: ConnectDemux = { type: 'connect', port: channel.port1 };
+    node.port.postMessage(connect, [channel.port1]);
+    node.port.onmessage = (event: MessageEvent<FromProcessor>) => this.onProcessor(event.data);
+
+    const source = context.createMediaStreamSource(stream);
+    // The worklet outputs nothing; a muted gain keeps it in the rendered graph.
+    const mute = context.createGain();
+    mute.gain.value = 0;
+    source.connect(node);
+    node.connect(mute).connect(context.destination);
+  }
+
+  get deviceId(): string | null {
+    return this.stream.getAudioTracks()[0]?.getSettings().deviceId ?? null;
+  }
+
+  private onDemux(message: FromDemux): void {
+    switch (message.type) {
+      case 'frames':
+        this.callbacks.onFrames?.(message.frames, message.count, this.latency(message));
+        break;
+      case 'demux-status':
+        this.demuxStatus = message.status;
+        this.cycleHz = message.status.cycleHz;
+        break;
+      case 'demux-done':
+        this.demuxStatus = message.status;
+        this.resolveDemuxDone();
+        break;
+      case 'pong': {
+        const now = wallMs();
+        const roundTripMs = now - message.sentAtMs;
+        if (roundTripMs < this.bestRoundTripMs) {
+          this.bestRoundTripMs = roundTripMs;
+          this.clockOffsetMs = message.workerAtMs - (message.sentAtMs + now) / 2;
+        }
+        if (--this.pingsLeft > 0) setTimeout(() => this.ping(), 50);
+        break;
+      }
+    }
+  }
+
+  private ping(): void {
+    const ping: ClockPing = { type: 'ping', sentAtMs: wallMs() };
+    this.worker.postMessage(ping);
+  }
+
+  private onProcessor(message: FromProcessor): void {
+    if (message.type === 'pcm') {
+      this.upload.push(message.pcm);
+      if (message.final) this.resolvePcmFlushed();
+      return;
+    }
+    this.callbacks.onStatus?.({
+      status: this.demuxStatus,
+      verdict: message.verdict,
+      channels: this.trackChannels === 1 ? 1 : message.channels,
+      trackChannels: this.trackChannels,
+      levels: message.levels,
+      capturedSeconds: message.capturedFrames / this.sampleRateHz,
+    });
+  }
+
+  private latency(message: FramesMessage): FrameLatency | null {
+    if (this.cycleHz === null || !Number.isFinite(message.quantumEndFrame)) return null;
+    const newestT = message.frames[(message.count - 1) * FRAME_STRIDE] ?? 0; // t_s: cycle start
+    const cycleEndS = newestT + 1 / this.cycleHz;
+    const quantumMs = (message.quantumEndFrame / this.sampleRateHz - cycleEndS) * 1000;
+    const deliveryMs = wallMs() - (message.postedAtMs - this.clockOffsetMs);
+    return {
+      quantumMs,
+      queueMs: message.queueMs,
+      deliveryMs,
+      totalMs: quantumMs + message.queueMs + deliveryMs,
+    };
+  }
+
+  /** Stop capturing, send what is left and finish the upload; resolves to the recording id. */
+  async stop(): Promise<string> {
+    if (!this.stopping) {
+      this.stopping = true;
+      const stop: StopRequest = { type: 'stop' };
+      this.node.port.postMessage(stop);
+      // The worklet answers with its last PCM, the worker with its last frames; if either
+      // died, do not wait forever.
+      const timeout = new Promise((r) => setTimeout(r, STOP_TIMEOUT_MS));
+      await Promise.race([this.pcmFlushed, timeout]);
+      this.releaseInput();
+      void Promise.race([this.demuxDone, timeout]).then(() => this.worker.terminate());
+    }
+    return this.upload.finish();
+  }
+
+  /** Stop and throw the take away (nothing is kept on the server). */
+  async discard(): Promise<void> {
+    this.stopping = true;
+    this.releaseInput();
+    this.worker.terminate();
+    await this.upload.abort();
+  }
+
+  private releaseInput(): void {
+    this.stream.getTracks().forEach((t) => t.stop());
+    this.node.port.onmessage = null;
+    this.node.disconnect();
+    void this.context.close().catch(() => undefined);
+  }
+}
