@@ -4,6 +4,30 @@
  */
 
 export interface paths {
+  '/api/demo': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Demo
+     * @description Whether the demo can be made, and whether this server has no session yet.
+     */
+    get: operations['read_demo_api_demo_get'];
+    put?: never;
+    /**
+     * Create Demo
+     * @description A new demo session (edit and view links); its recordings decode in the background.
+     */
+    post: operations['create_demo_api_demo_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/health': {
     parameters: {
       query?: never;
@@ -366,6 +390,28 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /** DemoCreated */
+    DemoCreated: {
+      /** Edit Token */
+      edit_token: string;
+      /** Recording Ids */
+      recording_ids: string[];
+      /** Session Id */
+      session_id: string;
+      /** View Token */
+      view_token: string;
+    };
+    /** DemoInfo */
+    DemoInfo: {
+      /** Available */
+      available: boolean;
+      /** Description */
+      description: string;
+      /** First Start */
+      first_start: boolean;
+      /** Name */
+      name: string;
+    };
     /** ErrorBody */
     ErrorBody: {
       /** Detail */
@@ -702,6 +748,55 @@ export interface components {
 }
 export type $defs = Record<string, never>;
 export interface operations {
+  read_demo_api_demo_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['DemoInfo'];
+        };
+      };
+    };
+  };
+  create_demo_api_demo_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['DemoCreated'];
+        };
+      };
+      /** @description the demo is not installed */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
   health_api_health_get: {
     parameters: {
       query?: never;

@@ -1,0 +1,257 @@
+/**
+ * Live capture end to end (issue 5, item 6): Chromium's fake audio device plays a simulator
+ * WAV into getUserMedia (DESIGN.md section 4); the page locks on it, streams the take to the
+ * server while it records, and the server decodes it to the frames of the file itself.
+ *
+ * Not bit-equal: the browser resamples the file to the context's rate and the take is 16-bit,
+ * and it starts wherever the fake device was when capture began. So the test compares what a
+ * static pose means: the mean level of every still stretch of the take against the mean level
+ * of the still segment of the original (decoded by `accmocap decode`) it belongs to.
+ */
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { expect, test } from '@playwright/test';
+import { CHROMIUM_ARGS } from './playwright.config';
+
+const repoRoot = resolve(__dirname, '..', '..');
+const accmocap = join(repoRoot, '.venv/bin/accmocap');
+// Made once by the runner (which loads this file first), inherited by the worker.
+process.env.ACCMOCAP_E2E_CAPTURE ??= mkdtempSync(join(tmpdir(), 'accmocap-e2e-capture-'));
+const workDir = process.env.ACCMOCAP_E2E_CAPTURE;
+const wavPath = join(workDir, 'static_laptop_44k.wav');
+
+const FILE_SECONDS = 12; // the fake device loops the file
+const CAPTURE_SECONDS = 6; // well inside the file, so the take holds no loop seam
+// Full-scale units: the board's 0.66 V/g at the simulator's 0.3 FS/V is ~0.2 FS per g, so
+// 0.002 FS is ~0.01 g, about 0.6 degrees of inclination; resampling and 16 bits stay well
+// inside it, while the closest other pose of the file is more than 0.05 FS away.
+const STILL_LEVEL_TOLERANCE_FS = 0.002;
+
+test.use({
+  launchOptions: {
+    executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
+    args: [
+      ...CHROMIUM_ARGS,
+      '--use-fake-ui-for-media-stream',
+      '--use-fake-device-for-media-stream',
+      `--use-file-for-fake-audio-capture=${wavPath}`,
+      '--autoplay-policy=no-user-gesture-required',
+    ],
+  },
+});
+
+interface Report {
+  cycle_hz: number;
+  duration_s: number;
+  gaps: { t_s: number; missing_s: number; missing_cycles: number }[];
+}
+
+interface Frames {
+  t: number[];
+  values: number[][]; // per frame, the 15 values
+  flags: number[];
+}
+
+function parseFramesCsv(text: string): Frames {
+  const [head, ...lines] = text.trim().split('\n');
+  const cols = (head ?? '').split(',');
+  const ti = cols.indexOf('t');
+  const fi = cols.indexOf('flags');
+  const vi = cols.map((c, i) => (/^s\d[xyz]$/.test(c) ? i : -1)).filter((i) => i >= 0);
+  expect(vi).toHaveLength(15);
+  const out: Frames = { t: [], values: [], flags: [] };
+  for (const line of lines) {
+    const cells = line.split(',').map(Number);
+    out.t.push(cells[ti] ?? NaN);
+    out.flags.push(cells[fi] ?? NaN);
+    out.values.push(vi.map((i) => cells[i] ?? NaN));
+  }
+  return out;
+}
+
+const mean = (rows: number[][]) =>
+  (rows[0] ?? []).map((_, c) => rows.reduce((s, r) => s + (r[c] ?? 0), 0) / rows.length);
+const distance = (a: number[], b: number[]) =>
+  Math.max(...a.map((x, i) => Math.abs(x - (b[i] ?? NaN))));
+
+/** Runs of frames where no value moves more than `stepFs` from one frame to the next. */
+function stillRuns(frames: Frames, minFrames: number, stepFs = 0.003): number[][][] {
+  const runs: number[][][] = [];
+  let run: number[][] = [];
+  for (let i = 0; i < frames.values.length; i++) {
+    const v = frames.values[i] as number[];
+    const prev = frames.values[i - 1];
+    const still = frames.flags[i] === 0 && prev !== undefined && distance(v, prev) < stepFs;
+    if (still) run.push(v);
+    else {
+      if (run.length >= minFrames) runs.push(run);
+      run = [];
+    }
+  }
+  if (run.length >= minFrames) runs.push(run);
+  // Leave the edges of each run out: the decoder's anti-aliasing and coupling settle there.
+  return runs.map((r) => r.slice(5, -5));
+}
+
+test.beforeAll(() => {
+  execFileSync(accmocap, [
+    'simulate',
+    '--motion',
+    'static',
+    '--profile',
+    'laptop',
+    '--duration',
+    String(FILE_SECONDS),
+    '-o',
+    wavPath,
+    '--truth',
+    join(workDir, 'truth.csv'),
+  ]);
+  execFileSync(accmocap, [
+    'decode',
+    wavPath,
+    '-o',
+    join(workDir, 'frames.csv'),
+    '--report',
+    join(workDir, 'report.json'),
+    '--quiet',
+  ]);
+});
+
+test.afterAll(() => rmSync(workDir, { recursive: true, force: true }));
+
+test('a live take locks, uploads as it records, and decodes to the frames of the file', async ({
+  page,
+  request,
+}) => {
+  test.setTimeout(120_000);
+  const original = parseFramesCsv(readFileSync(join(workDir, 'frames.csv'), 'utf8'));
+  const report = JSON.parse(readFileSync(join(workDir, 'report.json'), 'utf8')) as Report;
+  const truth = JSON.parse(readFileSync(join(workDir, 'truth.json'), 'utf8')) as {
+    segments: { kind: string; t0_s: number; t1_s: number }[];
+  };
+
+  await page.goto('/capture');
+  await page.getByRole('button', { name: 'Start capture' }).click();
+  const status = page.getByRole('status');
+  await expect(status).toHaveText(/^Locked · /, { timeout: 20_000 });
+  const locked = (await status.textContent()) ?? '';
+  expect(locked).toMatch(/^Locked · \d+\.\d Hz · \d+(\.\d+)? kHz · 2 channels/);
+  const shownHz = Number(/Locked · ([\d.]+) Hz/.exec(locked)?.[1]);
+  expect(Math.abs(shownHz - report.cycle_hz)).toBeLessThan(0.5);
+
+  // Frames keep arriving while capturing; the page measures how late.
+  await expect
+    .poll(
+      async () =>
+        Number(
+          await page
+            .getByTestId('captured-seconds')
+            .textContent()
+            .then((s) => parseFloat(s ?? '0')),
+        ),
+      {
+        timeout: 30_000,
+      },
+    )
+    .toBeGreaterThanOrEqual(CAPTURE_SECONDS);
+  expect(Number(await page.getByTestId('frame-count').textContent())).toBeGreaterThan(60);
+  const latency = page.getByTestId('frame-latency');
+  const ms = async (what: string) => Number(await latency.getAttribute(`data-${what}-ms`));
+  const lat: Record<string, number> = {};
+  for (const part of ['quantum', 'queue', 'delivery', 'total']) {
+    for (const stat of ['median', 'p95', 'max'])
+      lat[`${part}-${stat}`] = await ms(`${part}-${stat}`);
+  }
+  test.info().annotations.push({ type: 'frame latency (ms)', description: JSON.stringify(lat) });
+  // Already on the server while still recording: the upload is progressive.
+  await expect(page.getByTestId('capture-upload')).toContainText(/Upload: [1-9][\d.]* s of/);
+
+  await page.getByRole('button', { name: 'Stop capture' }).click();
+  await expect(page.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
+  const recordingId =
+    (await page.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
+  expect(recordingId).not.toBe('');
+
+  // The recordings list shows it, decoded, with its frames.
+  await page
+    .getByRole('navigation', { name: 'Main' })
+    .getByRole('link', { name: 'Recordings' })
+    .click();
+  const row = page.locator(`tr[data-recording-id="${recordingId}"]`);
+  await expect(row.getByTestId('recording-status')).toHaveText('decoded');
+  await expect(row.getByRole('link', { name: 'frames.csv' })).toBeVisible();
+
+  // The audio the server holds is the streaming WAV: stereo 16-bit at the context's rate.
+  const audio = await request.get(`/api/recordings/${recordingId}/audio`);
+  expect(audio.ok()).toBe(true);
+  const wav = await audio.body();
+  expect(wav.subarray(0, 4).toString('latin1')).toBe('RIFF');
+  const channels = wav.readUInt16LE(22);
+  const rateHz = wav.readUInt32LE(24);
+  const bits = wav.readUInt16LE(34);
+  expect([channels, bits]).toEqual([2, 16]);
+  const durationS = (wav.length - 44) / 4 / rateHz;
+  expect(durationS).toBeGreaterThanOrEqual(CAPTURE_SECONDS - 0.5);
+  const info = (await (await request.get(`/api/recordings/${recordingId}`)).json()) as {
+    sample_rate_hz: number;
+    duration_s: number;
+    frame_count: number;
+    report: Record<string, unknown>;
+  };
+  expect(info.sample_rate_hz).toBe(rateHz);
+  expect(Math.abs(info.duration_s - durationS)).toBeLessThan(0.01);
+
+  const csv = await request.get(`/api/recordings/${recordingId}/frames.csv`);
+  expect(csv.ok()).toBe(true);
+  const live = parseFramesCsv(await csv.text());
+  // One frame per board cycle of the captured audio, from the first frame on: a lost or
+  // doubled upload chunk (0.5 s of PCM) would be ~29 frames off. The decoder starts a take
+  // that begins mid-cycle a few cycles late (coupling and references settle, DESIGN.md
+  // section 1), and makes no frame of the cycles a glitch broke: on this shared 2-core machine
+  // Chromium's capture now and then repeats or drops one 10 ms buffer, and the report says so.
+  const liveReport = info.report as unknown as Report & { first_frame_s: number };
+  expect(liveReport.first_frame_s).toBeLessThan(0.2);
+  const brokenCycles = liveReport.gaps.reduce((n, g) => n + g.missing_cycles, 0);
+  expect(liveReport.gaps.length).toBeLessThanOrEqual(3);
+  const expectedFrames = (durationS - liveReport.first_frame_s) * report.cycle_hz - brokenCycles;
+  test.info().annotations.push({
+    type: 'frames',
+    description:
+      `${live.t.length} decoded, ${expectedFrames.toFixed(1)} expected for ${durationS.toFixed(3)} s ` +
+      `(${liveReport.gaps.length} capture glitches, ${brokenCycles} cycles)`,
+  });
+  expect(Math.abs(live.t.length - expectedFrames)).toBeLessThanOrEqual(2);
+  expect(info.frame_count).toBe(live.t.length);
+
+  // Still segments of the original, from the simulator's truth: their mean levels.
+  const cycleS = 1 / report.cycle_hz;
+  const poses = truth.segments
+    .filter((s) => s.kind === 'still' && s.t1_s - s.t0_s > 0.5)
+    .map((s) => {
+      const rows = original.values.filter(
+        (_, i) =>
+          (original.t[i] ?? 0) > s.t0_s + 0.1 && (original.t[i] ?? 0) + cycleS < s.t1_s - 0.1,
+      );
+      return mean(rows);
+    });
+  expect(poses.length).toBeGreaterThanOrEqual(3);
+
+  // Every still stretch of the take is one of those poses, to the tolerance.
+  const runs = stillRuns(live, 30);
+  expect(runs.length).toBeGreaterThanOrEqual(2);
+  const errors: number[] = [];
+  for (const run of runs) {
+    const level = mean(run);
+    const d = poses.map((p) => distance(level, p)).sort((a, b) => a - b);
+    errors.push(d[0] ?? Infinity);
+    expect(d[1] ?? Infinity).toBeGreaterThan(10 * STILL_LEVEL_TOLERANCE_FS); // the match is unambiguous
+  }
+  test.info().annotations.push({
+    type: 'still level error',
+    description: `${errors.map((e) => e.toFixed(5)).join(', ')} FS (tolerance ${STILL_LEVEL_TOLERANCE_FS})`,
+  });
+  expect(Math.max(...errors)).toBeLessThan(STILL_LEVEL_TOLERANCE_FS);
+});

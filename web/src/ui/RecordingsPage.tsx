@@ -1,0 +1,146 @@
+/**
+ * /recordings: every recording, newest first, with its decode status; those still decoding
+ * follow their server-sent events, the rest of the list refreshes while anything is pending.
+ */
+import { useCallback, useEffect, useState } from 'react';
+import { api, apiErrorText, recordingUrl, type RecordingPublic } from '../api/client';
+import { describeProgress, watchRecording } from '../api/recordingEvents';
+import { formatBytes, formatDuration } from '../capture/fileCheck';
+import { ProgressBar } from './ProgressBar';
+import './pages.css';
+
+const MAX_EVENT_STREAMS = 3; // each holds a connection; browsers allow ~6 per host
+const REFRESH_MS = 5000;
+
+export function RecordingsPage() {
+  const [items, setItems] = useState<RecordingPublic[] | null>(null);
+  const [count, setCount] = useState(0);
+  const [error, setError] = useState<string | null>(null);
+
+  const load = useCallback(async () => {
+    try {
+      const {
+        data,
+        error: apiError,
+        response,
+      } = await api.GET('/api/recordings', {
+        params: { query: { limit: 200 } },
+      });
+      if (!data) {
+        setError(apiErrorText(apiError, response));
+        return;
+      }
+      setItems(data.items);
+      setCount(data.count);
+      setError(null);
+    } catch (e) {
+      setError(apiErrorText(e));
+    }
+  }, []);
+
+  useEffect(() => {
+    void load();
+  }, [load]);
+
+  const pending = (items ?? []).filter((r) => r.status === 'queued' || r.status === 'decoding');
+  const pendingKey = pending.map((r) => r.id).join(',');
+
+  // Live progress for the first few pending recordings; a refresh when one ends.
+  useEffect(() => {
+    const ids = pendingKey ? pendingKey.split(',').slice(0, MAX_EVENT_STREAMS) : [];
+    const stops = ids.map((id) =>
+      watchRecording(id, (event) => {
+        setItems((list) =>
+          (list ?? []).map((r) =>
+            r.id === id
+              ? { ...r, status: event.status, progress: event.progress, error: event.error }
+              : r,
+          ),
+        );
+        if (event.status === 'done' || event.status === 'failed') void load();
+      }),
+    );
+    const timer = ids.length ? setInterval(() => void load(), REFRESH_MS) : null;
+    return () => {
+      stops.forEach((stop) => stop());
+      if (timer) clearInterval(timer);
+    };
+  }, [pendingKey, load]);
+
+  return (
+    <section className="page recordings">
+      <div className="page__title-row">
+        <h1>Recordings</h1>
+        <button type="button" className="button" onClick={() => void load()}>
+          Refresh
+        </button>
+      </div>
+      {error ? (
+        <p className="notice notice--problem" role="alert">
+          {error}
+        </p>
+      ) : null}
+      {items === null && !error ? <p className="muted">Loading…</p> : null}
+      {items?.length === 0 ? (
+        <p className="muted">No recordings yet: capture one live or upload a WAV.</p>
+      ) : null}
+      {items && items.length > 0 ? (
+        <table className="table" data-testid="recordings">
+          <thead>
+            <tr>
+              <th>name</th>
+              <th>recorded</th>
+              <th>audio</th>
+              <th>status</th>
+              <th>frames</th>
+            </tr>
+          </thead>
+          <tbody>
+            {items.map((r) => (
+              <tr key={r.id} data-recording-id={r.id} data-status={r.status}>
+                <td>
+                  <strong>{r.name || r.id}</strong>
+                  <div className="muted small">{r.id}</div>
+                </td>
+                <td>{new Date(r.created_at).toLocaleString()}</td>
+                <td>
+                  {formatDuration(r.duration_s)} ·{' '}
+                  {(r.sample_rate_hz / 1000).toFixed(r.sample_rate_hz % 1000 ? 2 : 0)} kHz
+                  <div className="muted small">
+                    {formatBytes(r.size_bytes)} ·{' '}
+                    <a href={recordingUrl(r.id, 'audio')} download>
+                      audio
+                    </a>
+                  </div>
+                </td>
+                <td className="recordings__status">
+                  <span data-testid="recording-status">{describeProgress(r)}</span>
+                  {r.status === 'queued' || r.status === 'decoding' ? (
+                    <ProgressBar label={`decoding of ${r.name || r.id}`} value={r.progress} />
+                  ) : null}
+                </td>
+                <td>
+                  {r.status === 'done' ? (
+                    <>
+                      {r.frame_count ?? '?'}{' '}
+                      <a href={recordingUrl(r.id, 'frames.csv')} download>
+                        frames.csv
+                      </a>
+                    </>
+                  ) : (
+                    '–'
+                  )}
+                </td>
+              </tr>
+            ))}
+          </tbody>
+        </table>
+      ) : null}
+      {items && count > items.length ? (
+        <p className="muted">
+          Showing the newest {items.length} of {count}.
+        </p>
+      ) : null}
+    </section>
+  );
+}

@@ -1,0 +1,205 @@
+/**
+ * /upload (issue 5, item 5): drop any number of recorder WAVs; each is checked locally, sent
+ * resumably (api/fileUpload.ts), then decoded on the server, with a bar for each step.
+ */
+import { useCallback, useEffect, useRef, useState, type DragEvent } from 'react';
+import { Link } from 'react-router-dom';
+import { FileUpload, type FileUploadState } from '../api/fileUpload';
+import { describeProgress, watchRecording, type Unwatch } from '../api/recordingEvents';
+import type { JobEvent } from '../api/client';
+import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
+import { ProgressBar } from './ProgressBar';
+import './pages.css';
+
+interface Row {
+  key: number;
+  name: string;
+  bytes: number;
+  summary: string; // from the local header check
+  refused: string | null; // the local check's reason, when the file is not sent
+  upload: FileUploadState | null;
+  decode: JobEvent | null;
+}
+
+export function UploadPage() {
+  const [rows, setRows] = useState<Row[]>([]);
+  const [dragging, setDragging] = useState(false);
+  const nextKey = useRef(1);
+  const uploads = useRef(new Map<number, FileUpload>());
+  const watchers = useRef(new Map<number, Unwatch>());
+  const input = useRef<HTMLInputElement | null>(null);
+
+  const patch = useCallback((key: number, change: Partial<Row>) => {
+    setRows((rs) => rs.map((r) => (r.key === key ? { ...r, ...change } : r)));
+  }, []);
+
+  useEffect(
+    () => () => {
+      watchers.current.forEach((stop) => stop());
+    },
+    [],
+  );
+
+  const addFiles = async (files: FileList | File[]) => {
+    for (const file of Array.from(files)) {
+      const key = nextKey.current++;
+      const row: Row = {
+        key,
+        name: file.name,
+        bytes: file.size,
+        summary: 'checking…',
+        refused: null,
+        upload: null,
+        decode: null,
+      };
+      setRows((rs) => [...rs, row]);
+      const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
+      const verdict = checkRecordingHeader(head, file.size, file.name);
+      if (!verdict.ok) {
+        patch(key, { summary: '', refused: verdict.message });
+        continue;
+      }
+      patch(key, { summary: verdict.message });
+      const upload = new FileUpload(file, (state) => {
+        patch(key, { upload: state });
+        if (state.phase === 'done' && state.recordingId && !watchers.current.has(key)) {
+          watchers.current.set(
+            key,
+            watchRecording(state.recordingId, (event) => patch(key, { decode: event })),
+          );
+        }
+      });
+      uploads.current.set(key, upload);
+      void upload.start();
+    }
+  };
+
+  const onDrop = (event: DragEvent) => {
+    event.preventDefault();
+    setDragging(false);
+    if (event.dataTransfer.files.length) void addFiles(event.dataTransfer.files);
+  };
+
+  return (
+    <section className="page upload">
+      <h1>Upload recordings</h1>
+      <p className="page__lede">
+        WAV files from an MP3 player or any recorder, as many as you like. Uploads resume after a
+        lost connection or a reload (drop the same file again).
+      </p>
+      <div
+        className={`dropzone${dragging ? ' dropzone--over' : ''}`}
+        onDragOver={(e) => {
+          e.preventDefault();
+          setDragging(true);
+        }}
+        onDragLeave={() => setDragging(false)}
+        onDrop={onDrop}
+        data-testid="dropzone"
+      >
+        <p>Drop WAV files here, or</p>
+        <button
+          type="button"
+          className="button button--primary"
+          onClick={() => input.current?.click()}
+        >
+          Choose files…
+        </button>
+        <input
+          ref={input}
+          type="file"
+          accept=".wav,audio/wav,audio/x-wav,audio/*"
+          multiple
+          hidden
+          aria-label="WAV files to upload"
+          onChange={(e) => {
+            if (e.target.files?.length) void addFiles(e.target.files);
+            e.target.value = '';
+          }}
+        />
+      </div>
+
+      {rows.length > 0 ? (
+        <ul className="upload__list">
+          {rows.map((row) => (
+            <UploadRow
+              key={row.key}
+              row={row}
+              onCancel={() => void uploads.current.get(row.key)?.cancel()}
+            />
+          ))}
+        </ul>
+      ) : null}
+    </section>
+  );
+}
+
+function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
+  const up = row.upload;
+  const uploadText = row.refused
+    ? row.refused
+    : !up
+      ? row.summary
+      : up.phase === 'done'
+        ? 'uploaded'
+        : up.phase === 'failed'
+          ? up.message
+          : `${up.message} · ${formatBytes(up.sentBytes)} of ${formatBytes(up.totalBytes)}`;
+  const failed = Boolean(row.refused) || up?.phase === 'failed';
+  return (
+    <li
+      className={`upload__item${failed ? ' upload__item--failed' : ''}`}
+      data-testid="upload-item"
+    >
+      <div className="upload__head">
+        <strong>{row.name}</strong> <span className="muted">{formatBytes(row.bytes)}</span>
+        {row.summary && !row.refused ? <span className="muted"> · {row.summary}</span> : null}
+        {up && (up.phase === 'uploading' || up.phase === 'retrying') ? (
+          <button type="button" className="button button--quiet" onClick={onCancel}>
+            Cancel
+          </button>
+        ) : null}
+      </div>
+      <div className="upload__step">
+        <span className="upload__step-label">upload</span>
+        <ProgressBar
+          label={`upload of ${row.name}`}
+          value={row.refused ? 0 : up ? up.sentBytes / Math.max(1, up.totalBytes) : 0}
+          tone={failed ? 'problem' : up?.phase === 'done' ? 'ok' : 'normal'}
+        />
+        <span
+          className="upload__step-text"
+          role={failed ? 'alert' : undefined}
+          data-testid="upload-text"
+        >
+          {uploadText}
+        </span>
+      </div>
+      {up?.recordingId ? (
+        <div className="upload__step">
+          <span className="upload__step-label">decode</span>
+          <ProgressBar
+            label={`decoding of ${row.name}`}
+            value={row.decode?.status === 'done' ? 1 : (row.decode?.progress ?? 0)}
+            tone={
+              row.decode?.status === 'failed'
+                ? 'problem'
+                : row.decode?.status === 'done'
+                  ? 'ok'
+                  : 'normal'
+            }
+          />
+          <span className="upload__step-text" data-testid="decode-text">
+            {row.decode ? describeProgress(row.decode) : 'queued for decoding'}
+            {row.decode?.status === 'done' ? (
+              <>
+                {' · '}
+                <Link to="/recordings">recordings</Link>
+              </>
+            ) : null}
+          </span>
+        </div>
+      ) : null}
+    </li>
+  );
+}
