@@ -266,6 +266,14 @@ function kHz(fs: number): string {
   return String(Number((fs / 1000).toFixed(2)));
 }
 
+/**
+ * The live demultiplexer. Feed it both channels as they come (process), read the frames out
+ * (readFrames: FRAME_STRIDE numbers each, t_s from the first sample fed, the flags of
+ * shared/signal.json, the 15 slot values in full scale), and show `status` to the person.
+ * Until the first analysis window is full nothing is decoded; then that window is decoded at
+ * once and every later sample as it comes. flush() ends the recording: a window that never
+ * filled is analysed as it is, and the last cycles are decided.
+ */
 export class Demultiplexer {
   private readonly fs: number; // Hz
   private readonly winL: Float32Array; // the analysis window
@@ -287,10 +295,11 @@ export class Demultiplexer {
   ) {
     this.fs = sampleRateHz;
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
-    const win = Math.max(1, Math.trunc(seconds * sampleRateHz));
+    // the analysis needs MIN_CYCLES whole cycles and a little more (Python: analyse_file)
+    this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
+    const win = Math.max(Math.ceil(this.minWindow), Math.trunc(seconds * sampleRateHz));
     this.winL = new Float32Array(win);
     this.winR = new Float32Array(win);
-    this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
     this.out = new FrameRing(Math.max(1, options.maxFramesBuffered ?? DEFAULT_FRAMES_BUFFERED));
     this.state = {
       state: 'waiting',
@@ -345,7 +354,7 @@ export class Demultiplexer {
     return this.out.read(out, maxFrames);
   }
 
-  /** The recording ended: decode what is buffered. */
+  /** The recording ended: decode what is buffered (later process() calls are ignored). */
   flush(): void {
     if (this.finished) return;
     this.finished = true;
