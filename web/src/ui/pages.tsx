@@ -3,9 +3,12 @@
  * null to keep it out of the nav, e.g. a page reached by a link) and its element.
  */
 import type { ReactElement } from 'react';
+import { CapturePage } from './CapturePage';
 import { DemoPage } from './DemoPage';
 import { HomePage } from './HomePage';
+import { RecordingsPage } from './RecordingsPage';
 import { SessionPage } from './SessionPage';
+import { UploadPage } from './UploadPage';
 
 export interface Page {
   path: string;
@@ -15,6 +18,9 @@ export interface Page {
 
 export const PAGES: readonly Page[] = [
   { path: '/', label: 'Home', element: <HomePage /> },
+  { path: '/capture', label: 'Capture', element: <CapturePage /> },
+  { path: '/upload', label: 'Upload', element: <UploadPage /> },
+  { path: '/recordings', label: 'Recordings', element: <RecordingsPage /> },
   { path: '/demo', label: 'Demo', element: <DemoPage /> },
   { path: '/s/:token', label: null, element: <SessionPage /> },
 ];
