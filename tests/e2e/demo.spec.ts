@@ -111,3 +111,20 @@ test('a view link opens read-only: no handles, no edits, and the server refuses 
   });
   expect(put.status()).toBe(403);
 });
+
+test('the wizard calibrates the demo right arm from its calibration take, pose by pose', async ({
+  page,
+}) => {
+  await openDemo(page);
+  await ready(page);
+  await page.getByRole('link', { name: 'Assign sensors and calibrate…' }).click();
+  await expect(page.getByTestId('calibrate')).toBeVisible();
+  await expect(page.getByRole('combobox', { name: 'frame source' })).toHaveValue(/.+/);
+  const arm = page.locator('[data-chain="1"]');
+  await expect(arm).toContainText('right upper arm + right forearm + right hand');
+  await arm.getByRole('button', { name: 'Calibrate' }).click();
+  await expect(arm.getByTestId('pose-prompt')).toContainText('Pose 2', { timeout: 15_000 });
+  await expect(arm).toContainText('Calibrated and saved.', { timeout: 20_000 });
+  await expect(arm).toContainText(/right forearm: poses 9\d\.\d° apart/);
+  await expect(page.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+});
