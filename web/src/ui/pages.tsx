@@ -4,6 +4,7 @@
  */
 import type { ReactElement } from 'react';
 import { CapturePage } from './CapturePage';
+import { CalibratePage } from './CalibratePage';
 import { DemoPage } from './DemoPage';
 import { HomePage } from './HomePage';
 import { RecordingsPage } from './RecordingsPage';
@@ -23,4 +24,5 @@ export const PAGES: readonly Page[] = [
   { path: '/recordings', label: 'Recordings', element: <RecordingsPage /> },
   { path: '/demo', label: 'Demo', element: <DemoPage /> },
   { path: '/s/:token', label: null, element: <SessionPage /> },
+  { path: '/s/:token/calibrate', label: null, element: <CalibratePage /> },
 ];
