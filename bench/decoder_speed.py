@@ -18,22 +18,23 @@ from pathlib import Path
 
 OUT = Path(__file__).parent / "out"
 
+# CPU time of the process (one core; what other processes on the machine do costs it little)
 READ = """
 import sys, time, resource, soundfile as sf
-t = time.perf_counter()
+t = time.process_time()
 n = 0
 for b in sf.blocks(sys.argv[1], blocksize=384000, dtype='float32', always_2d=True):
     n += b.shape[0]
-dt = time.perf_counter() - t
+dt = time.process_time() - t
 print(dt, n, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 DECODE = """
 import sys, time, resource
 from accmocap.decode import decode_file
-t = time.perf_counter()
+t = time.process_time()
 r = decode_file(sys.argv[1])
-dt = time.perf_counter() - t
+dt = time.process_time() - t
 print(dt, len(r), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
@@ -85,15 +86,21 @@ def main() -> int:
     }
     (OUT / "decoder_speed.json").write_text(json.dumps(rows, indent=2))
     md = [
-        (f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core, "
-        f"best of {args.repeats}:"),
+        (
+            f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core, "
+            f"best of {args.repeats}:"
+        ),
         "",
         "| what | time | real-time factor | peak memory (RSS) |",
         "| --- | --- | --- | --- |",
-        (f"| streaming read (soundfile) | {read_s:.2f} s | {duration / read_s:.0f}x | "
-        f"{rows['read_peak_mb']:.0f} MB |"),
-        (f"| decode | {dec_s:.2f} s | {rows['real_time_factor']:.0f}x | "
-        f"{rows['decode_peak_mb']:.0f} MB |"),
+        (
+            f"| streaming read (soundfile) | {read_s:.2f} s | {duration / read_s:.0f}x | "
+            f"{rows['read_peak_mb']:.0f} MB |"
+        ),
+        (
+            f"| decode | {dec_s:.2f} s | {rows['real_time_factor']:.0f}x | "
+            f"{rows['decode_peak_mb']:.0f} MB |"
+        ),
         "",
         f"decode / read = {rows['decode_over_read']:.2f}; {rows['frames']} frames",
     ]

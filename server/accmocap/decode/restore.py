@@ -33,13 +33,21 @@ class BlockRestorer:
         self.kernel = _kernels is not None and use_kernel
         self._fallback = None if self.kernel else InverseCoupling(coupling, fs_hz)
 
-    def process(self, block: np.ndarray, channel: int) -> np.ndarray:
+    def process(
+        self, block: np.ndarray, channel: int, head: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The restored channel of ``block``, after ``head`` (earlier restored samples that the
+        caller keeps; joined here so the block is written once, in place)."""
+        lead = 0 if head is None else head.size
+        out = np.empty(lead + block.shape[0])
+        if lead:
+            out[:lead] = head
         if not self.kernel:
             x = self._fallback.process(block[:, channel])
-            return -x if self.sign < 0 else x
+            out[lead:] = -x if self.sign < 0 else x
+            return out
         block = np.ascontiguousarray(block, dtype=np.float32)
-        out = np.empty(block.shape[0])
         _kernels.inverse_coupling(
-            block, channel, block.shape[1], out, self.taps, self.state, self.order
+            block, channel, block.shape[1], out[lead:], self.taps, self.state, self.order
         )
         return out

@@ -63,12 +63,11 @@ class CycleCutter:
         a = self.a
         raw_data = block[:, a.data_channel]
         raw_sync = block[:, a.sync_channel]
-        x_new = self.restore.process(block, a.data_channel)
         sync_new = raw_sync if a.sync_sign > 0 else -raw_sync
         self.sync = np.concatenate([self.sync, sync_new])
-        self.x = np.concatenate([self.x, x_new])
+        self.x = self.restore.process(block, a.data_channel, head=self.x)
         # clipping is rare: keep a per-sample mask only from the first block that clips
-        if self.clip is not None or (block.size and np.abs(block).max() >= CLIP_FS):
+        if self.clip is not None or (block.size and max(block.max(), -block.min()) >= CLIP_FS):
             clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
             if self.clip is None:
                 self.clip = np.zeros(self.x.size - clip.size, dtype=bool)

@@ -164,10 +164,15 @@ def assemble_cycles(
     k = PERIOD_HISTORY
     padded = np.concatenate([np.full(k - hist.size, np.nan), hist, period])
     windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
-    have = np.isfinite(windows).any(axis=1)
     ref = np.full(period.size, np.nan)
-    if have.any():
-        ref[have] = np.nanmedian(windows[have], axis=1)
+    full = min(period.size, max(0, k - hist.size))  # rows from here on have a whole window
+    ref[full:] = np.median(windows[full:], axis=1)
+    if full:
+        head = windows[:full]
+        have_head = np.isfinite(head).any(axis=1)
+        if have_head.any():
+            ref[:full][have_head] = np.nanmedian(head[have_head], axis=1)
+    have = np.isfinite(ref)
     hint = period_hint if period_hint is not None else float(np.median(period))
     ref[~have] = hint
     tol = np.maximum(1.0, 0.006 * ref)
