@@ -3,8 +3,8 @@
  * null to keep it out of the nav, e.g. a page reached by a link) and its element.
  */
 import type { ReactElement } from 'react';
-import { CapturePage } from './CapturePage';
 import { CalibratePage } from './CalibratePage';
+import { CapturePage } from './CapturePage';
 import { DemoPage } from './DemoPage';
 import { HomePage } from './HomePage';
 import { RecordingsPage } from './RecordingsPage';
