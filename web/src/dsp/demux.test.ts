@@ -32,7 +32,7 @@ function decode(
   right: Float32Array,
   fs: number,
   block: number,
-  options: { analysisSeconds?: number } = {},
+  options: { analysisSeconds?: number; lowLatency?: boolean } = {},
   flush = true,
 ): Decoded {
   const demux = new Demultiplexer(fs, { ...options, maxFramesBuffered: 1 << 16 });
@@ -62,6 +62,13 @@ function decode(
 
 function fixture(name: string): { left: Float32Array; right: Float32Array; fs: number } {
   const wav = readWav(new Uint8Array(readFileSync(new URL(`${name}/recording.wav`, FIXTURES))));
+  const [left, right] = wav.data as [Float32Array, Float32Array];
+  return { left, right, fs: wav.sampleRateHz };
+}
+
+function vectorRecording(name: string): { left: Float32Array; right: Float32Array; fs: number } {
+  const url = new URL(`../../../shared/vectors/${name}.wav`, import.meta.url);
+  const wav = readWav(new Uint8Array(readFileSync(url)));
   const [left, right] = wav.data as [Float32Array, Float32Array];
   return { left, right, fs: wav.sampleRateHz };
 }
@@ -101,6 +108,20 @@ describe('Demultiplexer', () => {
       expect(Array.from(large.frames)).toEqual(Array.from(small.frames));
     },
   );
+
+  it.each([
+    'demux.decode/drop_and_silence_22k',
+    'demux.decode/lowrate_8k_ringing',
+    'demux.decode/swapped_inverted_32k',
+    'faults_laptop_44k',
+    'sweep_laptop_16k',
+  ])('decides edges early (lowLatency) with the same frames as the batch rule: %s', (name) => {
+    const { left, right, fs } = name.startsWith('demux.') ? vectorRecording(name) : fixture(name);
+    const early = decode(left, right, fs, 128, { lowLatency: true });
+    const batch = decode(left, right, fs, 128, { lowLatency: false });
+    expect(early.count).toBeGreaterThan(80);
+    expect(Array.from(early.frames)).toEqual(Array.from(batch.frames));
+  });
 
   it.each([8000, 22050, 44100, 48000, 96000])(
     'decodes a board at %i Hz to its levels within 5e-4 full scale',
@@ -180,26 +201,34 @@ describe('Demultiplexer', () => {
     expect(flushed.status.message).toMatch(/^Locked · 59\.3 Hz · 48 kHz · 2 channels$/);
   });
 
-  it('has every frame readable within one render quantum of the end of its cycle at 48 kHz', () => {
-    const fs = 48000;
-    const board = boardSignal({ sampleRateHz: fs, durationS: 3 });
-    const demux = new Demultiplexer(fs, { analysisSeconds: 1 });
-    const out = new Float64Array(16 * FRAME_STRIDE);
-    let worstLatency = 0;
-    let seen = 0;
-    for (let i = 0; i < board.left.length; i += 128) {
-      demux.process(board.left.subarray(i, i + 128), board.right.subarray(i, i + 128));
-      const fed = Math.min(i + 128, board.left.length);
-      const n = demux.readFrames(out, 16);
-      for (let f = 0; f < n; f++) {
-        const fall = (out[f * FRAME_STRIDE + FRAME_T] as number) * fs;
-        const end = fall + fs / board.cycleHz;
-        if (fed > 1.1 * fs) worstLatency = Math.max(worstLatency, fed - end); // after the analysis
-        seen++;
+  it.each([
+    [true, 'within one render quantum'],
+    [false, 'within 1/8 cycle and a quantum (the batch rule)'],
+  ])(
+    'at 48 kHz, lowLatency %s, has every frame readable %s of the end of its cycle',
+    (lowLatency) => {
+      const fs = 48000;
+      const board = boardSignal({ sampleRateHz: fs, durationS: 3 });
+      const demux = new Demultiplexer(fs, { analysisSeconds: 1, lowLatency });
+      const out = new Float64Array(16 * FRAME_STRIDE);
+      let worstLatency = 0;
+      let seen = 0;
+      for (let i = 0; i < board.left.length; i += 128) {
+        demux.process(board.left.subarray(i, i + 128), board.right.subarray(i, i + 128));
+        const fed = Math.min(i + 128, board.left.length);
+        const n = demux.readFrames(out, 16);
+        for (let f = 0; f < n; f++) {
+          const fall = (out[f * FRAME_STRIDE + FRAME_T] as number) * fs;
+          const end = fall + fs / board.cycleHz;
+          if (fed > 1.1 * fs) worstLatency = Math.max(worstLatency, fed - end); // after the analysis
+          seen++;
+        }
       }
-    }
-    expect(seen).toBeGreaterThan(150);
-    // the edge ending the cycle is certain minSep samples later (1/8 cycle); then at most a quantum
-    expect(worstLatency).toBeLessThan(fs / board.cycleHz / 8 + 128 + 16);
-  });
+      expect(seen).toBeGreaterThan(150);
+      // the edge ending the cycle is measured 9 samples after it (lowLatency), or certain 1/8 cycle
+      // after it (the batch rule: no rival within minSep); then the frame waits for the quantum's end
+      const decided = lowLatency ? 12 : fs / board.cycleHz / 8 + 2;
+      expect(worstLatency).toBeLessThan(decided + 128);
+    },
+  );
 });

@@ -102,6 +102,7 @@ class Stream implements EdgeSink, CycleSink {
     private readonly a: Analysis,
     readonly startSample: number, // the decode's first sample, counted from the first sample fed
     private readonly out: FrameRing,
+    lowLatency: boolean,
   ) {
     const fs = a.sampleRateHz;
     this.inverse = new InverseCoupling(a.coupling, fs);
@@ -113,7 +114,7 @@ class Stream implements EdgeSink, CycleSink {
     this.mask = size - 1;
     const period = a.periodSamples;
     const minSep = Math.max(2, Math.trunc((0.25 * period) / 2));
-    this.edges = new EdgeDetector(a.syncSwingFs, minSep, this);
+    this.edges = new EdgeDetector(a.syncSwingFs, minSep, this, lowLatency);
     this.cycles = new CycleAssembler(period, this);
     this.ringing = a.step ? new RingingCorrector(a.step) : null;
     for (let i = 0; i < ROWS; i++) this.rows.push(new Row());
@@ -273,6 +274,13 @@ function kHz(fs: number): string {
  * Until the first analysis window is full nothing is decoded; then that window is decoded at
  * once and every later sample as it comes. flush() ends the recording: a window that never
  * filled is analysed as it is, and the last cycles are decided.
+ *
+ * Options: analysisSeconds (default ANALYSIS_S, as the batch decoder); maxFramesBuffered (the
+ * frame ring; when full the oldest frame goes); lowLatency (default true): a sync edge is decided
+ * as soon as it is measured, so a frame is readable within a render quantum of its cycle's end;
+ * false waits 1/8 cycle more, as the batch decoder's rule "of two edges closer than that the
+ * larger wins" needs. The two give the same frames on every vector and fixture (tested); they
+ * differ only where a glitch of the sync's size falls within 1/8 cycle of an edge.
  */
 export class Demultiplexer {
   private readonly fs: number; // Hz
@@ -280,6 +288,7 @@ export class Demultiplexer {
   private readonly winR: Float32Array;
   private readonly minWindow: number; // samples the analysis needs at the least
   private readonly out: FrameRing;
+  private readonly lowLatency: boolean;
   private winCount = 0;
   private fed = 0; // samples fed so far
   private stream: Stream | null = null;
@@ -291,7 +300,7 @@ export class Demultiplexer {
 
   constructor(
     sampleRateHz: number,
-    options: { analysisSeconds?: number; maxFramesBuffered?: number } = {},
+    options: { analysisSeconds?: number; maxFramesBuffered?: number; lowLatency?: boolean } = {},
   ) {
     this.fs = sampleRateHz;
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
@@ -300,6 +309,7 @@ export class Demultiplexer {
     const win = Math.max(Math.ceil(this.minWindow), Math.trunc(seconds * sampleRateHz));
     this.winL = new Float32Array(win);
     this.winR = new Float32Array(win);
+    this.lowLatency = options.lowLatency ?? true;
     this.out = new FrameRing(Math.max(1, options.maxFramesBuffered ?? DEFAULT_FRAMES_BUFFERED));
     this.state = {
       state: 'waiting',
@@ -423,7 +433,7 @@ export class Demultiplexer {
       this.analysis = a;
       this.trouble = null;
       const windowStart = this.windowStartSample();
-      const stream = new Stream(a, windowStart, this.out);
+      const stream = new Stream(a, windowStart, this.out, this.lowLatency);
       for (let i = 0; i < n; i++) stream.push(this.winL[i] as number, this.winR[i] as number);
       this.stream = stream;
     } catch (err) {

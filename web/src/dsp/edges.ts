@@ -49,10 +49,22 @@ export class EdgeDetector {
   private pendingHead = 0;
   private pendingCount = 0;
 
+  // the last settled peak (lowLatency: a later peak within minSep of it loses)
+  private settled = -Infinity;
+  private settledKept = false;
+
+  /**
+   * lowLatency: decide an edge as soon as its plateau samples are in (W + 1 samples after it)
+   * instead of once no rival can come (minSep samples after it); a rival within minSep of a
+   * decided edge is then dropped whatever its size. The batch decoder lets the larger of two
+   * such peaks win, so the two differ only where two steps of the sync's size come closer than
+   * 1/8 cycle (a glitch right at an edge).
+   */
   constructor(
     swingFs: number,
     private readonly minSep: number, // samples
     private readonly sink: EdgeSink,
+    private readonly lowLatency = false,
   ) {
     this.threshold = EDGE_FRACTION * swingFs;
     let size = 64;
@@ -88,9 +100,13 @@ export class EdgeDetector {
         this.inRun = false;
         this.onPeak(this.runPeak, this.runMax);
       }
-      if (this.havePeak && m >= this.peak + this.minSep) {
-        // no later peak can come within minSep of it
-        if (!this.inRun || this.runStart >= this.peak + this.minSep) this.settlePeak();
+      if (this.havePeak) {
+        if (this.lowLatency) {
+          if (this.n - 1 >= this.peak + W + 1) this.settlePeak();
+        } else if (m >= this.peak + this.minSep) {
+          // no later peak can come within minSep of it
+          if (!this.inRun || this.runStart >= this.peak + this.minSep) this.settlePeak();
+        }
       }
     }
     if (this.pendingCount > 0) this.emitReady(false);
@@ -108,6 +124,9 @@ export class EdgeDetector {
 
   private onPeak(idx: number, ad: number): void {
     let kept = true;
+    if (!this.havePeak && this.settledKept && idx - this.settled < this.minSep) {
+      kept = false; // lowLatency: its rival was decided already
+    }
     if (this.havePeak) {
       if (idx - this.peak < this.minSep && this.peakKept) {
         if (ad > this.peakAd) this.peakKept = false;
@@ -123,6 +142,8 @@ export class EdgeDetector {
 
   private settlePeak(): void {
     this.havePeak = false;
+    this.settled = this.peak;
+    this.settledKept = this.peakKept;
     if (!this.peakKept || this.peak < W) return;
     if (this.pendingCount === PENDING) return; // cannot happen with edges minSep apart
     this.pending[(this.pendingHead + this.pendingCount) % PENDING] = this.peak;
