@@ -131,6 +131,11 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
     if score[sync_ch] > SYNC_ANTISYMMETRY:
         raise DecodeError("no sync signal on either channel: is the right-channel cable connected?")
     data_ch = 1 - sync_ch
+    if rms[data_ch] < SILENT_RMS_FS:
+        raise DecodeError(
+            "the sync is there but the multiplexer's channel is silent: is the left-channel "
+            "cable connected?"
+        )
     sync = audio[:, sync_ch].copy()
     data = audio[:, data_ch]
     swing = sync_swing(sync)

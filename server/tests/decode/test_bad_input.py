@@ -75,3 +75,15 @@ def test_wrong_sample_rate_header(tmp_path):
     p = write(tmp_path / "mislabelled.wav", data, fs=16000)
     with pytest.raises(DecodeError, match="sample rate"):
         decode_file(p)
+
+
+def test_sync_without_the_multiplexer(tmp_path):
+    from accmocap.sim import simulate_to_wav
+
+    src = tmp_path / "src.wav"
+    simulate_to_wav(src, None, motion="static", profile="laptop", duration_s=3, seed=1)
+    data, fs = sf.read(src)
+    data[:, 0] = 0.0  # the left cable pulled out
+    p = write(tmp_path / "no_left.wav", data, fs=fs)
+    with pytest.raises(DecodeError, match="left-channel cable"):
+        decode_file(p)
