@@ -2,70 +2,22 @@
  * Benchmark (issue 6 targets): solving one hour of frames (216 000 at 60 Hz) and the per-frame
  * cost of playback, in the same JavaScript engine as Chromium (V8).
  *
- * Run from web/: `npx vite-node bench/solve-speed.ts`. Prints one line per figure.
+ * Run from web/: `npx vite-node bench/solve-speed.ts`. Prints one line per figure. The same
+ * solve in a real Chromium, with rendering: `npx vite-node bench/solve-browser.ts`.
  * Playback here is everything but the GPU: the playback clock, five twist tracks, the rig's pose
  * (quaternions, chain, three.js matrices); drawing is the GPU's and the browser's.
  */
 import { Scene } from 'three';
-import { limbFromSensor } from '../src/mocap/mounting';
-import { solveFrames, type SolveBone } from '../src/mocap/solve';
 import { TwistTrack } from '../src/mocap/twist';
 import { Playback } from '../src/scene/Playback';
 import { Rig } from '../src/scene/Rig';
+import { benchSolve, hourOfFrames, median } from './solve-core';
 
-const N = 216_000; // one hour at 60 Hz
-const HZ = 60;
-
-function frames(): { t: Float64Array; columns: Float32Array[] } {
-  const t = new Float64Array(N);
-  const columns = Array.from({ length: 15 }, () => new Float32Array(N));
-  for (let i = 0; i < N; i++) {
-    t[i] = i / HZ;
-    for (let s = 0; s < 5; s++) {
-      const a = 0.7 * Math.sin((2 * Math.PI * i) / (HZ * (3 + s))) + 0.05 * Math.sin(i * 0.37);
-      const b = 0.5 * Math.cos((2 * Math.PI * i) / (HZ * (5 + s)));
-      const x = Math.sin(a) * Math.cos(b);
-      const y = Math.sin(b);
-      const z = -Math.cos(a) * Math.cos(b);
-      (columns[3 * s] as Float32Array)[i] = x;
-      (columns[3 * s + 1] as Float32Array)[i] = y;
-      (columns[3 * s + 2] as Float32Array)[i] = z;
-    }
-  }
-  return { t, columns };
-}
-
-function median(xs: number[]): number {
-  const s = [...xs].sort((a, b) => a - b);
-  return s[Math.floor(s.length / 2)] as number;
-}
-
-const { t, columns } = frames();
-const bones: SolveBone[] = Array.from({ length: 5 }, (_, s) => ({
-  sensor: s,
-  R_limb_from_sensor: limbFromSensor([0.1 * s, 0.2, -0.95], [0.97, 0.1, 0.05 * s]),
-}));
-
-for (const [label, cutoffHz] of [
-  ['no smoothing', null],
-  ['zero-phase 6 Hz low-pass', 6],
-] as const) {
-  const runs: number[] = [];
-  let solved = solveFrames(columns, N, bones, { cutoffHz, frameHz: HZ }); // warm-up
-  for (let k = 0; k < 5; k++) {
-    const t0 = performance.now();
-    solved = solveFrames(columns, N, bones, { cutoffHz, frameHz: HZ });
-    runs.push(performance.now() - t0);
-  }
-  console.log(
-    `solve ${N} frames x 5 bones, ${label}: median ${median(runs).toFixed(0)} ms ` +
-      `(min ${Math.min(...runs).toFixed(0)}, max ${Math.max(...runs).toFixed(0)}), ` +
-      `check ${solved.quat[4 * (N - 1) * 5 + 3]?.toFixed(3)}`,
-  );
-}
+const { t, columns } = hourOfFrames();
+const { lines, solved } = benchSolve(columns);
+for (const line of lines) console.log(line);
 
 // playback of the hour: 10 000 displayed frames spread over it, at 1x with a random seek now and then
-const solved = solveFrames(columns, N, bones, { cutoffHz: 6, frameHz: HZ });
 const rig = new Rig({
   names: ['torso', 'right_upper_arm', 'right_forearm', 'right_hand', 'left_upper_arm'],
   parents: [-1, 0, 1, 2, 0],
