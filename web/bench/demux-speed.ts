@@ -7,6 +7,9 @@
  *   audio thread's budget) and the time per 128-sample quantum;
  * - the analysis, once, at the end of its window (it runs inside one process() call);
  * - the latency from a cycle's end (its closing falling edge) to its frame being readable.
+ *
+ * The real-time factor is given on the wall clock (the time inside process() calls; the best of
+ * three runs) and on the process's CPU time (which a busy shared machine does not inflate).
  */
 import { boardSignal } from '../src/dsp/boardModel';
 import { Demultiplexer, FRAME_STRIDE, FRAME_T } from '../src/dsp/demux';
@@ -17,7 +20,8 @@ const ANALYSIS_S = 3; // what the live capture page asks for
 
 interface Run {
   fs: number;
-  rtf: number;
+  rtf: number; // audio seconds per wall-clock second of process() calls
+  cpuRtf: number; // audio seconds per CPU second of the whole streaming loop (the bench's own reading included)
   quantumMeanUs: number;
   quantumP99Us: number;
   quantumMaxUs: number;
@@ -46,7 +50,9 @@ function run(fs: number, lowLatency = true): Run {
   const analysisEnd = Math.trunc(ANALYSIS_S * fs);
   const period = fs / board.cycleHz; // samples
   let frames = 0;
+  let cpuStart: NodeJS.CpuUsage | null = null;
   for (let i = 0; i < left.length; i += QUANTUM) {
+    if (i >= analysisEnd && cpuStart === null) cpuStart = process.cpuUsage();
     const l = left.subarray(i, i + QUANTUM);
     const r = right.subarray(i, i + QUANTUM);
     const t0 = performance.now();
@@ -68,6 +74,8 @@ function run(fs: number, lowLatency = true): Run {
       frames += n;
     }
   }
+  const cpu = process.cpuUsage(cpuStart ?? undefined);
+  const cpuMs = (cpu.user + cpu.system) / 1000;
   demux.flush();
   const sorted = Array.from(times.subarray(0, quanta)).sort((a, b) => a - b);
   latencies.sort((a, b) => a - b);
@@ -76,6 +84,7 @@ function run(fs: number, lowLatency = true): Run {
   return {
     fs,
     rtf: streamSamples / fs / (streamMs / 1000),
+    cpuRtf: streamSamples / fs / (cpuMs / 1000),
     quantumMeanUs: (streamMs / quanta) * 1000,
     quantumP99Us: pick(sorted, 0.99) * 1000,
     quantumMaxUs: pick(sorted, 1) * 1000,
@@ -103,7 +112,8 @@ for (const [fs, lowLatency] of [
   console.log(
     `${(fs / 1000).toString().padStart(5)} kHz${r.ringing ? ' (ringing corrected)' : ''}` +
       `${lowLatency ? '' : ' (lowLatency off: the batch edge rule)'}: ` +
-      `real-time factor ${r.rtf.toFixed(0)}x (${runs.map((x) => x.rtf.toFixed(0)).join(', ')}); ` +
+      `real-time factor ${r.rtf.toFixed(0)}x wall (runs ${runs.map((x) => x.rtf.toFixed(0)).join(', ')}), ` +
+      `${r.cpuRtf.toFixed(0)}x CPU time; ` +
       `per 128-sample quantum ${r.quantumMeanUs.toFixed(1)} us mean, ` +
       `${r.quantumP99Us.toFixed(1)} us p99, ${r.quantumMaxUs.toFixed(0)} us max ` +
       `(budget ${budgetUs.toFixed(0)} us: ${((100 * r.quantumMeanUs) / budgetUs).toFixed(2)} %); ` +

@@ -93,6 +93,7 @@ class Stream implements EdgeSink, CycleSink {
   private t = 0; // samples decoded
   private seq = 0; // rows made
   private pending = -1; // row waiting for its successor (ringing only)
+  private pendingDeadline = 0; // samples: by then no successor can come
   lastFrameAt = -Infinity; // samples
   lastFlags = 0;
   frames = 0;
@@ -142,10 +143,7 @@ class Stream implements EdgeSink, CycleSink {
     this.clip[i] = Math.abs(y) >= CLIP_FS || Math.abs(s) >= CLIP_FS ? 1 : 0;
     this.t++;
     this.edges.push(a.syncSign > 0 ? s : -s);
-    if (
-      this.pending >= 0 &&
-      this.t > (this.row(this.pending).nextFall as number) + this.pendingSlack
-    ) {
+    if (this.pending >= 0 && this.t > this.pendingDeadline) {
       this.finish(this.pending, null);
     }
   }
@@ -188,6 +186,7 @@ class Stream implements EdgeSink, CycleSink {
     if (this.ringing) {
       if (this.pending >= 0) this.finish(this.pending, row);
       this.pending = seq;
+      this.pendingDeadline = nextFall + this.pendingSlack;
     } else {
       this.finish(seq, null);
     }
