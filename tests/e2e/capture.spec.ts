@@ -12,7 +12,7 @@ import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
-import { expect, test } from '@playwright/test';
+import { expect, test, type APIRequestContext, type Page } from '@playwright/test';
 import { CHROMIUM_ARGS } from './playwright.config';
 
 const repoRoot = resolve(__dirname, '..', '..');
@@ -22,7 +22,7 @@ process.env.ACCMOCAP_E2E_CAPTURE ??= mkdtempSync(join(tmpdir(), 'accmocap-e2e-ca
 const workDir = process.env.ACCMOCAP_E2E_CAPTURE;
 const wavPath = join(workDir, 'static_laptop_44k.wav');
 
-const FILE_SECONDS = 12; // the fake device loops the file
+const FILE_SECONDS = 20; // the fake device loops the file; no take here reaches its end
 const CAPTURE_SECONDS = 6; // well inside the file, so the take holds no loop seam
 // Full-scale units: the board's 0.66 V/g at the simulator's 0.3 FS/V is ~0.2 FS per g, so
 // 0.002 FS is ~0.01 g, about 0.6 degrees of inclination; resampling and 16 bits stay well
@@ -95,6 +95,87 @@ function stillRuns(frames: Frames, minFrames: number, stepFs = 0.003): number[][
   return runs.map((r) => r.slice(5, -5));
 }
 
+// One worker runs this file in order: the takes share the fake device's file, and two live
+// takes at once on 2 cores would measure the machine, not the app.
+test.describe.configure({ mode: 'default' });
+
+async function capturedSeconds(page: Page): Promise<number> {
+  return parseFloat((await page.getByTestId('captured-seconds').textContent()) ?? '0');
+}
+
+async function captureUntil(page: Page, seconds: number): Promise<void> {
+  await expect
+    .poll(() => capturedSeconds(page), { timeout: 60_000 })
+    .toBeGreaterThanOrEqual(seconds);
+}
+
+async function startAndLock(page: Page): Promise<string> {
+  await page.goto('/capture');
+  await page.getByRole('button', { name: 'Start capture' }).click();
+  const status = page.getByRole('status');
+  await expect(status).toHaveText(/^Locked · /, { timeout: 30_000 });
+  return (await status.textContent()) ?? '';
+}
+
+async function stopAndDecode(page: Page): Promise<string> {
+  await page.getByRole('button', { name: 'Stop capture' }).click();
+  await expect(page.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
+  const id = (await page.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
+  expect(id).not.toBe('');
+  return id;
+}
+
+interface Recording {
+  sample_rate_hz: number;
+  duration_s: number;
+  frame_count: number;
+  report: Record<string, unknown>;
+}
+
+/** The take's audio on the server: the streaming WAV, stereo 16-bit at the context's rate. */
+async function takeAudio(request: APIRequestContext, id: string) {
+  const audio = await request.get(`/api/recordings/${id}/audio`);
+  expect(audio.ok()).toBe(true);
+  const wav = await audio.body();
+  expect(wav.subarray(0, 4).toString('latin1')).toBe('RIFF');
+  expect([wav.readUInt16LE(22), wav.readUInt16LE(34)]).toEqual([2, 16]);
+  const rateHz = wav.readUInt32LE(24);
+  const info = (await (await request.get(`/api/recordings/${id}`)).json()) as Recording;
+  expect(info.sample_rate_hz).toBe(rateHz);
+  const durationS = (wav.length - 44) / 4 / rateHz;
+  expect(Math.abs(info.duration_s - durationS)).toBeLessThan(0.01);
+  return { durationS, info };
+}
+
+/**
+ * One frame per board cycle of the captured audio, from the first frame on: a lost or
+ * doubled upload chunk (0.5 s of PCM) would be ~29 frames off. The decoder starts a take that
+ * begins mid-cycle a few cycles late (coupling and references settle, DESIGN.md section 1),
+ * and makes no frame of the cycles a glitch broke: on this shared 2-core machine Chromium's
+ * capture may repeat or drop a 10 ms buffer now and then, and the report says so.
+ */
+function expectFrameCount(live: Frames, durationS: number, info: Recording, cycleHz: number) {
+  const report = info.report as unknown as Report & { first_frame_s: number };
+  expect(report.first_frame_s).toBeLessThan(0.2);
+  const brokenCycles = report.gaps.reduce((n, g) => n + g.missing_cycles, 0);
+  expect(report.gaps.length).toBeLessThanOrEqual(3);
+  const expected = (durationS - report.first_frame_s) * cycleHz - brokenCycles;
+  test.info().annotations.push({
+    type: 'frames',
+    description:
+      `${live.t.length} decoded, ${expected.toFixed(1)} expected for ${durationS.toFixed(3)} s ` +
+      `(${report.gaps.length} capture glitches, ${brokenCycles} cycles)`,
+  });
+  expect(Math.abs(live.t.length - expected)).toBeLessThanOrEqual(2);
+  expect(info.frame_count).toBe(live.t.length);
+}
+
+async function takeFrames(request: APIRequestContext, id: string): Promise<Frames> {
+  const csv = await request.get(`/api/recordings/${id}/frames.csv`);
+  expect(csv.ok()).toBe(true);
+  return parseFramesCsv(await csv.text());
+}
+
 test.beforeAll(() => {
   execFileSync(accmocap, [
     'simulate',
@@ -122,109 +203,62 @@ test.beforeAll(() => {
 
 test.afterAll(() => rmSync(workDir, { recursive: true, force: true }));
 
+const readOriginal = () => ({
+  frames: parseFramesCsv(readFileSync(join(workDir, 'frames.csv'), 'utf8')),
+  report: JSON.parse(readFileSync(join(workDir, 'report.json'), 'utf8')) as Report,
+  truth: JSON.parse(readFileSync(join(workDir, 'truth.json'), 'utf8')) as {
+    segments: { kind: string; t0_s: number; t1_s: number }[];
+  },
+});
+
 test('a live take locks, uploads as it records, and decodes to the frames of the file', async ({
   page,
   request,
 }) => {
   test.setTimeout(120_000);
-  const original = parseFramesCsv(readFileSync(join(workDir, 'frames.csv'), 'utf8'));
-  const report = JSON.parse(readFileSync(join(workDir, 'report.json'), 'utf8')) as Report;
-  const truth = JSON.parse(readFileSync(join(workDir, 'truth.json'), 'utf8')) as {
-    segments: { kind: string; t0_s: number; t1_s: number }[];
-  };
+  const { frames: original, report, truth } = readOriginal();
 
-  await page.goto('/capture');
-  await page.getByRole('button', { name: 'Start capture' }).click();
-  const status = page.getByRole('status');
-  await expect(status).toHaveText(/^Locked · /, { timeout: 20_000 });
-  const locked = (await status.textContent()) ?? '';
-  expect(locked).toMatch(/^Locked · \d+\.\d Hz · \d+(\.\d+)? kHz · 2 channels/);
+  const locked = await startAndLock(page);
+  expect(locked).toMatch(/^Locked · \d+\.\d Hz · \d+(\.\d+)? kHz · 2 channels$/);
   const shownHz = Number(/Locked · ([\d.]+) Hz/.exec(locked)?.[1]);
   expect(Math.abs(shownHz - report.cycle_hz)).toBeLessThan(0.5);
 
   // Frames keep arriving while capturing; the page measures how late.
-  await expect
-    .poll(
-      async () =>
-        Number(
-          await page
-            .getByTestId('captured-seconds')
-            .textContent()
-            .then((s) => parseFloat(s ?? '0')),
-        ),
-      {
-        timeout: 30_000,
-      },
-    )
-    .toBeGreaterThanOrEqual(CAPTURE_SECONDS);
+  await captureUntil(page, CAPTURE_SECONDS);
   expect(Number(await page.getByTestId('frame-count').textContent())).toBeGreaterThan(60);
+  await expect(page.getByRole('meter', { name: 'L (data) peak level' })).toHaveAttribute(
+    'aria-valuetext',
+    /^-?\d+\.\d dBFS$/,
+  );
   const latency = page.getByTestId('frame-latency');
-  const ms = async (what: string) => Number(await latency.getAttribute(`data-${what}-ms`));
   const lat: Record<string, number> = {};
   for (const part of ['quantum', 'queue', 'delivery', 'total']) {
-    for (const stat of ['median', 'p95', 'max'])
-      lat[`${part}-${stat}`] = await ms(`${part}-${stat}`);
+    for (const stat of ['median', 'p95', 'max']) {
+      lat[`${part}-${stat}`] = Number(await latency.getAttribute(`data-${part}-${stat}-ms`));
+    }
   }
   test.info().annotations.push({ type: 'frame latency (ms)', description: JSON.stringify(lat) });
+  // The decoder's own share, exact on the audio clock: a frame leaves within about one render
+  // quantum (2.9 ms at 44.1 kHz) of its cycle's end, plus the settled part of the next slot.
+  expect(lat['quantum-median']).toBeLessThan(8);
   // Already on the server while still recording: the upload is progressive.
   await expect(page.getByTestId('capture-upload')).toContainText(/Upload: [1-9][\d.]* s of/);
 
-  await page.getByRole('button', { name: 'Stop capture' }).click();
-  await expect(page.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
-  const recordingId =
-    (await page.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
-  expect(recordingId).not.toBe('');
+  const id = await stopAndDecode(page);
 
   // The recordings list shows it, decoded, with its frames.
   await page
     .getByRole('navigation', { name: 'Main' })
     .getByRole('link', { name: 'Recordings' })
     .click();
-  const row = page.locator(`tr[data-recording-id="${recordingId}"]`);
+  const row = page.locator(`tr[data-recording-id="${id}"]`);
   await expect(row.getByTestId('recording-status')).toHaveText('decoded');
   await expect(row.getByRole('link', { name: 'frames.csv' })).toBeVisible();
 
-  // The audio the server holds is the streaming WAV: stereo 16-bit at the context's rate.
-  const audio = await request.get(`/api/recordings/${recordingId}/audio`);
-  expect(audio.ok()).toBe(true);
-  const wav = await audio.body();
-  expect(wav.subarray(0, 4).toString('latin1')).toBe('RIFF');
-  const channels = wav.readUInt16LE(22);
-  const rateHz = wav.readUInt32LE(24);
-  const bits = wav.readUInt16LE(34);
-  expect([channels, bits]).toEqual([2, 16]);
-  const durationS = (wav.length - 44) / 4 / rateHz;
+  const { durationS, info } = await takeAudio(request, id);
   expect(durationS).toBeGreaterThanOrEqual(CAPTURE_SECONDS - 0.5);
-  const info = (await (await request.get(`/api/recordings/${recordingId}`)).json()) as {
-    sample_rate_hz: number;
-    duration_s: number;
-    frame_count: number;
-    report: Record<string, unknown>;
-  };
-  expect(info.sample_rate_hz).toBe(rateHz);
-  expect(Math.abs(info.duration_s - durationS)).toBeLessThan(0.01);
-
-  const csv = await request.get(`/api/recordings/${recordingId}/frames.csv`);
-  expect(csv.ok()).toBe(true);
-  const live = parseFramesCsv(await csv.text());
-  // One frame per board cycle of the captured audio, from the first frame on: a lost or
-  // doubled upload chunk (0.5 s of PCM) would be ~29 frames off. The decoder starts a take
-  // that begins mid-cycle a few cycles late (coupling and references settle, DESIGN.md
-  // section 1), and makes no frame of the cycles a glitch broke: on this shared 2-core machine
-  // Chromium's capture now and then repeats or drops one 10 ms buffer, and the report says so.
-  const liveReport = info.report as unknown as Report & { first_frame_s: number };
-  expect(liveReport.first_frame_s).toBeLessThan(0.2);
-  const brokenCycles = liveReport.gaps.reduce((n, g) => n + g.missing_cycles, 0);
-  expect(liveReport.gaps.length).toBeLessThanOrEqual(3);
-  const expectedFrames = (durationS - liveReport.first_frame_s) * report.cycle_hz - brokenCycles;
-  test.info().annotations.push({
-    type: 'frames',
-    description:
-      `${live.t.length} decoded, ${expectedFrames.toFixed(1)} expected for ${durationS.toFixed(3)} s ` +
-      `(${liveReport.gaps.length} capture glitches, ${brokenCycles} cycles)`,
-  });
-  expect(Math.abs(live.t.length - expectedFrames)).toBeLessThanOrEqual(2);
-  expect(info.frame_count).toBe(live.t.length);
+  const live = await takeFrames(request, id);
+  expectFrameCount(live, durationS, info, report.cycle_hz);
 
   // Still segments of the original, from the simulator's truth: their mean levels.
   const cycleS = 1 / report.cycle_hz;
@@ -247,11 +281,66 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
     const level = mean(run);
     const d = poses.map((p) => distance(level, p)).sort((a, b) => a - b);
     errors.push(d[0] ?? Infinity);
-    expect(d[1] ?? Infinity).toBeGreaterThan(10 * STILL_LEVEL_TOLERANCE_FS); // the match is unambiguous
+    expect(d[1] ?? Infinity).toBeGreaterThan(10 * STILL_LEVEL_TOLERANCE_FS); // unambiguous
   }
   test.info().annotations.push({
     type: 'still level error',
     description: `${errors.map((e) => e.toFixed(5)).join(', ')} FS (tolerance ${STILL_LEVEL_TOLERANCE_FS})`,
   });
   expect(Math.max(...errors)).toBeLessThan(STILL_LEVEL_TOLERANCE_FS);
+});
+
+test('the server out of reach for seconds mid-take loses no audio', async ({ page, request }) => {
+  test.setTimeout(120_000);
+  const { report } = readOriginal();
+  await startAndLock(page);
+  await captureUntil(page, 4);
+  // Lost Wi-Fi: every upload request fails for a while.
+  const outage = async (route: import('@playwright/test').Route) =>
+    route.abort('internetdisconnected');
+  await page.route('**/api/uploads/**', outage);
+  await expect(page.getByTestId('capture-upload')).toContainText('upload interrupted', {
+    timeout: 30_000,
+  });
+  const cutAt = await capturedSeconds(page);
+  await captureUntil(page, cutAt + 3);
+  await page.unroute('**/api/uploads/**', outage);
+  await expect(page.getByTestId('capture-upload')).not.toContainText('interrupted', {
+    timeout: 30_000,
+  });
+  const stoppedAt = await capturedSeconds(page);
+  const id = await stopAndDecode(page);
+
+  const { durationS, info } = await takeAudio(request, id);
+  // All of it: the take is as long as the page captured (its counter lags by <= 0.1 s).
+  expect(durationS).toBeGreaterThanOrEqual(stoppedAt - 0.05);
+  expect(durationS).toBeLessThan(stoppedAt + 1);
+  expectFrameCount(await takeFrames(request, id), durationS, info, report.cycle_hz);
+});
+
+test('a tab closed mid-take leaves what it sent on the server, and the next visit finishes it', async ({
+  context,
+  request,
+}) => {
+  test.setTimeout(120_000);
+  const first = await context.newPage();
+  await startAndLock(first);
+  await captureUntil(first, 6);
+  // Wait until some seconds are safely on the server, then close the tab without stopping.
+  await expect(first.getByTestId('capture-upload')).toContainText(/Upload: [2-9][\d.]* s of/);
+  const sentText = (await first.getByTestId('capture-upload').textContent()) ?? '';
+  const sentS = Number(/Upload: ([\d.]+) s of/.exec(sentText)?.[1]);
+  await first.close();
+
+  const next = await context.newPage();
+  await next.goto('/capture');
+  await expect(next.getByText('Takes a closed tab left unfinished')).toBeVisible();
+  await next.getByRole('button', { name: 'Finish it' }).click();
+  await expect(next.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
+  const id = (await next.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
+  const { durationS } = await takeAudio(request, id);
+  // At least what the page had seen acknowledged; at most one more chunk (2 s) got through.
+  expect(durationS).toBeGreaterThanOrEqual(sentS - 0.01);
+  expect(durationS).toBeLessThan(sentS + 2.6);
+  await expect(next.getByText('Takes a closed tab left unfinished')).toHaveCount(0);
 });

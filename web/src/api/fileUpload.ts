@@ -5,7 +5,7 @@
  * every few seconds while the server is away.
  */
 import { Upload, type DetailedError } from 'tus-js-client';
-import { serverDetail, UPLOADS_ENDPOINT } from '../capture/liveUpload';
+import { isRetryable, serverDetail, UPLOADS_ENDPOINT } from '../capture/liveUpload';
 
 const CHUNK_BYTES = 8 * 1024 * 1024; // per PATCH: a lost connection costs at most this much
 const RETRY_DELAYS_MS = [0, 1000, 3000, 5000, 10000];
@@ -61,6 +61,14 @@ export class FileUpload {
             message: 'the server took the file but named no recording',
           });
       },
+      onShouldRetry: (error, attempt) => {
+        if (!isRetryable(error)) return false;
+        this.update({
+          phase: 'retrying',
+          message: `connection lost; retrying (attempt ${attempt + 1}) from where the server stopped`,
+        });
+        return true;
+      },
       onError: (error) => this.onError(error),
     });
   }
@@ -90,7 +98,7 @@ export class FileUpload {
     if (this.cancelled) return;
     const response = 'originalResponse' in error ? error.originalResponse : null;
     const status = response?.getStatus();
-    if (status !== undefined && status >= 400 && status < 500 && status !== 409 && status !== 423) {
+    if (!isRetryable(error)) {
       const detail = serverDetail(response?.getBody());
       this.update({
         phase: 'failed',

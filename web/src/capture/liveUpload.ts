@@ -105,6 +105,14 @@ export class LiveUpload {
           this.fail('the server took the upload but named no recording');
         }
       },
+      onShouldRetry: (error, attempt) => {
+        if (!isRetryable(error)) return false;
+        this.update({
+          phase: 'retrying',
+          message: `upload interrupted (${describeFailure(error)}); retrying (attempt ${attempt + 1}), the audio is kept here meanwhile`,
+        });
+        return true;
+      },
       onError: (error) => this.onError(error),
     });
     this.push(wavHeader(this.options.sampleRateHz));
@@ -141,10 +149,9 @@ export class LiveUpload {
   }
 
   private onError(error: Error | DetailedError): void {
-    const status = 'originalResponse' in error ? error.originalResponse?.getStatus() : undefined;
-    if (status !== undefined && status >= 400 && status < 500 && status !== 409 && status !== 423) {
+    if (!isRetryable(error)) {
       const body = 'originalResponse' in error ? error.originalResponse?.getBody() : undefined;
-      this.fail(`the server refused the upload: ${serverDetail(body) ?? `HTTP ${status}`}`);
+      this.fail(`the server refused the upload: ${serverDetail(body) ?? describeFailure(error)}`);
       return;
     }
     // The network or the server is away: keep the audio and try again until it answers.
@@ -152,7 +159,7 @@ export class LiveUpload {
     this.update({
       phase: 'retrying',
       message:
-        `upload interrupted (${status ? `HTTP ${status}` : 'server unreachable'}); ` +
+        `upload interrupted (${describeFailure(error)}); ` +
         `${seconds.toFixed(1)} s are safe on the server, the rest is kept here and will ` +
         `resume automatically`,
     });
@@ -184,6 +191,22 @@ export class LiveUpload {
     this.state = { ...this.state, ...patch };
     this.options.onState?.(this.state);
   }
+}
+
+function responseStatus(error: Error | DetailedError): number | undefined {
+  return 'originalResponse' in error ? error.originalResponse?.getStatus() : undefined;
+}
+
+/** Worth trying again: the network or the server is away, or busy (tus's own rule). */
+export function isRetryable(error: Error | DetailedError): boolean {
+  const status = responseStatus(error);
+  if (status === undefined || status === 0) return true;
+  return !(status >= 400 && status < 500) || status === 409 || status === 423;
+}
+
+function describeFailure(error: Error | DetailedError): string {
+  const status = responseStatus(error);
+  return status ? `HTTP ${status}` : 'server unreachable';
 }
 
 /** The server's `{"detail": "..."}`, if the body is one. */

@@ -68,6 +68,15 @@ describe('the live monitor line', () => {
     });
   });
 
+  it('does not say the same thing twice', () => {
+    const line = formatStatus(
+      status({ state: 'waiting', cycleHz: null, message: 'waiting for audio' }),
+      2,
+      'unknown',
+    );
+    expect(line).toEqual({ tone: 'waiting', text: 'Waiting for audio · 44.1 kHz · 2 channels' });
+  });
+
   it('puts a mono input before anything the demultiplexer says', () => {
     const line = formatStatus(status({}), 2, 'mono');
     expect(line.tone).toBe('problem');

@@ -50,5 +50,6 @@ export function formatStatus(
   const tone: StatusTone =
     status.state === 'waiting' || status.state === 'analysing' ? 'waiting' : 'problem';
   const detail = status.message.trim();
-  return { tone, text: [label, rate, channelText, ...(detail ? [detail] : [])].join(' · ') };
+  const says = detail && detail.toLowerCase() !== label.toLowerCase() ? [detail] : [];
+  return { tone, text: [label, rate, channelText, ...says].join(' · ') };
 }
