@@ -5,18 +5,27 @@
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
+import { globalFromLimbQuaternion } from '../mocap/orientation';
+import type { SensorRangeJson } from '../mocap/rangeCal';
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
-import { frameRateHz, DEFAULT_CUTOFF_HZ } from '../mocap/smoothing';
+import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing';
 import { solveFrames, type Solved, type SolveBone } from '../mocap/solve';
 import { TwistTrack, setKey, wrapRad } from '../mocap/twist';
 import { Playback } from '../scene/Playback';
 import { Rig, type RigSpec } from '../scene/Rig';
 import { Timeline } from '../scene/Timeline';
 import { Viewport } from '../scene/Viewport';
-import { loadFrames, loadSession, waitDecoded, type LoadedSession } from '../session/api';
+import {
+  loadFrames,
+  loadSession,
+  rangeCalibration,
+  waitDecoded,
+  type LoadedSession,
+} from '../session/api';
 import { Autosaver, type SaveState } from '../session/Autosaver';
 import { POSITIONS, keysOf, mountingMatrix, type SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
+import { liveFeed, type FrameFeed } from '../session/frameFeed';
 import { CalibrationPanel } from './CalibrationPanel';
 import './session.css';
 
@@ -88,6 +97,9 @@ export function SessionPage() {
   const docRef = useRef<SessionDoc | null>(null);
   const autosaverRef = useRef<Autosaver | null>(null);
   const timelineRef = useRef<Timeline | null>(null);
+  const liveRef = useRef<{ feed: FrameFeed | null; quat: Float32Array } | null>(null);
+  const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
+  const [share, setShare] = useState<string | null>(null);
 
   const editable = loaded?.session.access === 'edit';
 
@@ -99,14 +111,23 @@ export function SessionPage() {
         const session = await loadSession(token);
         const d = session.document;
         const take = d.take_recording_id ?? d.recordings[d.recordings.length - 1];
-        if (!take) throw new Error('this session has no recording yet: capture or upload one');
-        await waitDecoded(
-          take,
-          (s) => setStatus(`Decoding the recording “${s.name}”: ${Math.round(100 * s.progress)} %`),
-          abort.signal,
-        );
-        setStatus('Loading frames…');
-        const frames = await loadFrames(take, true);
+        let frames: Frames = {
+          n: 0,
+          t: new Float64Array(0),
+          columns: Array.from({ length: 15 }, () => new Float32Array(0)),
+          flags: new Uint8Array(0),
+          calibrated: true,
+        };
+        if (take) {
+          await waitDecoded(
+            take,
+            (s) =>
+              setStatus(`Decoding the recording “${s.name}”: ${Math.round(100 * s.progress)} %`),
+            abort.signal,
+          );
+          setStatus('Loading frames…');
+          frames = await loadFrames(take, true);
+        }
         const spec = rigSpec(d);
         const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
         const cutoff = typeof d.smoothing_hz === 'number' ? d.smoothing_hz : DEFAULT_CUTOFF_HZ;
@@ -193,16 +214,19 @@ export function SessionPage() {
       const tAbs = playback.start + playback.time;
       const tracks = tracksRef.current;
       for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
-      if (rig && viewport && frames.n > 0) {
-        rig.setPose(
-          solved.quat,
-          frame,
-          twist,
-          (solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD,
-        );
+      const liveNow = liveRef.current;
+      if (rig && viewport && (liveNow || frames.n > 0)) {
+        if (liveNow) rig.setPose(liveNow.quat, 0, twist);
+        else
+          rig.setPose(
+            solved.quat,
+            frame,
+            twist,
+            (solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD,
+          );
         viewport.updateHandles(twist);
         viewport.render();
-      }
+      } else viewport?.render();
       timeline.setTime(playback.time);
       timeline.draw();
       if (now - lastUi > 100) {
@@ -226,6 +250,15 @@ export function SessionPage() {
     };
   }, [loaded, changeDoc]);
 
+  // a live capture ends with the page
+  useEffect(
+    () => () => {
+      void liveRef.current?.feed?.stop();
+      liveRef.current = null;
+    },
+    [],
+  );
+
   // 3. autosave (edit links only)
   useEffect(() => {
     if (!loaded || loaded.session.access !== 'edit') return;
@@ -242,6 +275,71 @@ export function SessionPage() {
       autosaverRef.current = null;
     };
   }, [loaded, token]);
+
+  const startLive = async () => {
+    const d = docRef.current;
+    if (!d || !loaded) return;
+    setLive('starting');
+    try {
+      const serials = (d.sensor_serials ?? {}) as Record<string, string>;
+      const ranges = await Promise.all(
+        POSITIONS.map((p) =>
+          serials[p] ? (rangeCalibration(serials[p]) as Promise<SensorRangeJson | null>) : null,
+        ),
+      );
+      const bones = solveBones(d);
+      const quat = new Float32Array(4 * bones.length);
+      for (let b = 0; b < bones.length; b++) quat[4 * b + 3] = 1;
+      // causal smoothing live (DESIGN.md section 2, item 5): no look-ahead
+      const filters = Array.from({ length: 15 }, () => new LowpassLive(DEFAULT_CUTOFF_HZ, 60));
+      const state: { feed: FrameFeed | null; quat: Float32Array } = { feed: null, quat };
+      state.feed = await liveFeed(`live ${d.name || 'take'}`, ranges, (_t, v) => {
+        for (let c = 0; c < 15; c++) v[c] = (filters[c] as LowpassLive).push(v[c] as number);
+        bones.forEach((bone, b) => {
+          if (bone.sensor < 0) return;
+          const R = bone.R_limb_from_sensor;
+          const x = v[3 * bone.sensor] as number;
+          const y = v[3 * bone.sensor + 1] as number;
+          const z = v[3 * bone.sensor + 2] as number;
+          globalFromLimbQuaternion(
+            (R[0] as number) * x + (R[1] as number) * y + (R[2] as number) * z,
+            (R[3] as number) * x + (R[4] as number) * y + (R[5] as number) * z,
+            (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z,
+            0,
+            quat,
+            4 * b,
+          );
+        });
+      });
+      liveRef.current = state;
+      setLive('on');
+    } catch (e) {
+      setLive('off');
+      setShare(`Live capture did not start: ${e instanceof Error ? e.message : String(e)}`);
+    }
+  };
+
+  const stopLive = async () => {
+    const state = liveRef.current;
+    liveRef.current = null;
+    setLive('off');
+    const ref = await state?.feed?.stop();
+    if (ref) setShare(`The live take was uploaded (${ref}); add it from Recordings.`);
+  };
+
+  const makeViewLink = async () => {
+    const r = await fetch(`/api/s/${encodeURIComponent(token)}/links`, {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify({ access: 'view', label: 'shared from the session page' }),
+    });
+    const body = (await r.json()) as { token?: string; detail?: string };
+    setShare(
+      r.ok && body.token
+        ? `${window.location.origin}/s/${body.token}`
+        : (body.detail ?? `could not make a link (${r.status})`),
+    );
+  };
 
   const playback = playbackRef.current;
   const reliableShare = useMemo(
@@ -292,6 +390,21 @@ export function SessionPage() {
             {saveText[save.state]}
           </span>
         )}
+        {editable && (
+          <button type="button" onClick={() => void makeViewLink()}>
+            Make a view link
+          </button>
+        )}
+        {editable && (
+          <button
+            type="button"
+            disabled={live === 'starting'}
+            onClick={() => void (live === 'on' ? stopLive() : startLive())}
+          >
+            {live === 'on' ? 'Stop live' : 'Live from the line-in'}
+          </button>
+        )}
+        {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
           <button type="button" onClick={() => window.location.reload()}>
             Reload the latest version

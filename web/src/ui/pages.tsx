@@ -9,6 +9,7 @@ import { DemoPage } from './DemoPage';
 import { HomePage } from './HomePage';
 import { RecordingsPage } from './RecordingsPage';
 import { SessionPage } from './SessionPage';
+import { SessionsPage } from './SessionsPage';
 import { UploadPage } from './UploadPage';
 
 export interface Page {
@@ -22,6 +23,7 @@ export const PAGES: readonly Page[] = [
   { path: '/capture', label: 'Capture', element: <CapturePage /> },
   { path: '/upload', label: 'Upload', element: <UploadPage /> },
   { path: '/recordings', label: 'Recordings', element: <RecordingsPage /> },
+  { path: '/sessions', label: 'Sessions', element: <SessionsPage /> },
   { path: '/demo', label: 'Demo', element: <DemoPage /> },
   { path: '/s/:token', label: null, element: <SessionPage /> },
   { path: '/s/:token/calibrate', label: null, element: <CalibratePage /> },

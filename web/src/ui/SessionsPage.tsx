@@ -1,0 +1,107 @@
+/**
+ * Sessions: make a new one from recordings on this server (the take to animate, and the
+ * mounting-calibration take if there is one), or open the demo. A session is reached by its
+ * link afterwards (/s/{token}); the edit link is shown once, so keep it.
+ */
+import { useEffect, useState } from 'react';
+import { Link, useNavigate } from 'react-router-dom';
+import { createSession, demoInfo, type DemoInfo } from '../session/api';
+import { TEMPLATES, emptyDocument } from '../session/document';
+import './session.css';
+
+interface RecordingRow {
+  id: string;
+  name: string;
+  status: string;
+  duration_s: number;
+}
+
+export function SessionsPage() {
+  const [recordings, setRecordings] = useState<RecordingRow[]>([]);
+  const [demo, setDemo] = useState<DemoInfo | null>(null);
+  const [name, setName] = useState('');
+  const [take, setTake] = useState('');
+  const [calibration, setCalibration] = useState('');
+  const [template, setTemplate] = useState('upper_body');
+  const [error, setError] = useState<string | null>(null);
+  const navigate = useNavigate();
+
+  useEffect(() => {
+    fetch('/api/recordings')
+      .then((r) => (r.ok ? r.json() : { items: [] }))
+      .then((b: { items: RecordingRow[] }) => setRecordings(b.items ?? []))
+      .catch(() => setRecordings([]));
+    demoInfo().then(setDemo, () => setDemo(null));
+  }, []);
+
+  const create = async () => {
+    setError(null);
+    try {
+      const doc = emptyDocument(name);
+      doc.rig = structuredClone(TEMPLATES[template]?.rig ?? doc.rig);
+      doc.recordings = [calibration, take].filter(Boolean);
+      if (take) doc.take_recording_id = take;
+      if (calibration) doc.calibration_recording_id = calibration;
+      const made = await createSession(doc);
+      navigate(`/s/${made.edit_token}/calibrate`);
+    } catch (e) {
+      setError(e instanceof Error ? e.message : String(e));
+    }
+  };
+
+  return (
+    <section className="session">
+      {demo?.available && (
+        <div className="demo-offer">
+          <strong>
+            {demo.first_start ? 'New here? ' : ''}See the whole method work without the board:
+          </strong>
+          <Link to="/demo">open the demo session</Link>
+        </div>
+      )}
+      <div className="panel demo-offer">
+        <h2>New session</h2>
+        <label>
+          Name{' '}
+          <input value={name} onChange={(e) => setName(e.target.value)} aria-label="session name" />
+        </label>
+        <label>
+          Skeleton{' '}
+          <select value={template} onChange={(e) => setTemplate(e.target.value)}>
+            {Object.entries(TEMPLATES).map(([k, t]) => (
+              <option key={k} value={k}>
+                {t.label}
+              </option>
+            ))}
+          </select>
+        </label>
+        {(
+          [
+            ['Take to animate', take, setTake],
+            ['Mounting-calibration take', calibration, setCalibration],
+          ] as const
+        ).map(([label, value, set]) => (
+          <label key={label}>
+            {label}{' '}
+            <select value={value} onChange={(e) => set(e.target.value)}>
+              <option value="">none</option>
+              {recordings.map((r) => (
+                <option key={r.id} value={r.id}>
+                  {r.name || r.id} ({r.duration_s.toFixed(0)} s, {r.status})
+                </option>
+              ))}
+            </select>
+          </label>
+        ))}
+        <button type="button" onClick={() => void create()}>
+          Create and calibrate
+        </button>
+        {error && (
+          <p className="session__error" role="alert">
+            {error}
+          </p>
+        )}
+      </div>
+    </section>
+  );
+}
