@@ -10,10 +10,12 @@ from accmocap.mocap.mounting import MountingCalibration, limb_from_sensor, mount
 from accmocap.mocap.orientation import global_from_limb, limb_reading
 from accmocap.mocap.reliability import accel_error_g, frame_reliability, reliability
 from accmocap.mocap.smoothing import lowpass_causal, lowpass_zero_phase
+from accmocap.mocap.solve import SolveBone, solve_frames
 from accmocap.mocap.twist import twist_at
 
 __all__ = [
     "MountingCalibration",
+    "SolveBone",
     "accel_error_g",
     "chain_positions",
     "frame_reliability",
@@ -25,5 +27,6 @@ __all__ = [
     "lowpass_zero_phase",
     "mounting_calibration",
     "reliability",
+    "solve_frames",
     "twist_at",
 ]
