@@ -9,7 +9,7 @@
  * of the still segment of the original (decoded by `accmocap decode`) it belongs to.
  */
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, rmdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { expect, test, type APIRequestContext, type Page } from '@playwright/test';
@@ -17,10 +17,16 @@ import { CHROMIUM_ARGS } from './playwright.config';
 
 const repoRoot = resolve(__dirname, '..', '..');
 const accmocap = join(repoRoot, '.venv/bin/accmocap');
-// Made once by the runner (which loads this file first), inherited by the worker.
+// Made once by the runner (which loads this file first) and inherited by the workers; each
+// worker makes its files in a folder of its own (a worker starts Chromium with their paths).
 process.env.ACCMOCAP_E2E_CAPTURE ??= mkdtempSync(join(tmpdir(), 'accmocap-e2e-capture-'));
-const workDir = process.env.ACCMOCAP_E2E_CAPTURE;
+const workDir = join(
+  process.env.ACCMOCAP_E2E_CAPTURE,
+  `worker-${process.env.TEST_WORKER_INDEX ?? 'runner'}`,
+);
+mkdirSync(workDir, { recursive: true });
 const wavPath = join(workDir, 'static_laptop_44k.wav');
+const monoPath = join(workDir, 'mono.wav');
 
 const FILE_SECONDS = 20; // the fake device loops the file; no take here reaches its end
 const CAPTURE_SECONDS = 6; // well inside the file, so the take holds no loop seam
@@ -29,18 +35,23 @@ const CAPTURE_SECONDS = 6; // well inside the file, so the take holds no loop se
 // inside it, while the closest other pose of the file is more than 0.05 FS away.
 const STILL_LEVEL_TOLERANCE_FS = 0.002;
 
-test.use({
-  launchOptions: {
-    executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
-    args: [
-      ...CHROMIUM_ARGS,
-      '--use-fake-ui-for-media-stream',
-      '--use-fake-device-for-media-stream',
-      `--use-file-for-fake-audio-capture=${wavPath}`,
-      '--autoplay-policy=no-user-gesture-required',
-    ],
-  },
-});
+/** Chromium whose fake audio input plays `wav` (DESIGN.md section 4). */
+function fakeAudioInput(wav: string) {
+  return {
+    launchOptions: {
+      executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
+      args: [
+        ...CHROMIUM_ARGS,
+        '--use-fake-ui-for-media-stream',
+        '--use-fake-device-for-media-stream',
+        `--use-file-for-fake-audio-capture=${wav}`,
+        '--autoplay-policy=no-user-gesture-required',
+      ],
+    },
+  };
+}
+
+test.use(fakeAudioInput(wavPath));
 
 interface Report {
   cycle_hz: number;
@@ -201,7 +212,14 @@ test.beforeAll(() => {
   ]);
 });
 
-test.afterAll(() => rmSync(workDir, { recursive: true, force: true }));
+test.afterAll(() => {
+  rmSync(workDir, { recursive: true, force: true });
+  try {
+    rmdirSync(join(workDir, '..')); // the last worker out removes the folder
+  } catch {
+    /* another worker still has files there */
+  }
+});
 
 const readOriginal = () => ({
   frames: parseFramesCsv(readFileSync(join(workDir, 'frames.csv'), 'utf8')),
@@ -344,3 +362,38 @@ test('a tab closed mid-take leaves what it sent on the server, and the next visi
   expect(durationS).toBeLessThan(sentS + 2.6);
   await expect(next.getByText('Takes a closed tab left unfinished')).toHaveCount(0);
 });
+
+test('a mono input is named as such, with what to do', async ({ playwright, baseURL }) => {
+  test.setTimeout(60_000);
+  // One channel of the board signal: what a browser that opens the line-in in mono delivers.
+  // Its own Chromium: the fake device's file is fixed when the browser starts.
+  writeFileSync(monoPath, monoWav(readFileSync(wavPath)));
+  const browser = await playwright.chromium.launch(fakeAudioInput(monoPath).launchOptions);
+  try {
+    const page = await browser.newPage({ baseURL });
+    await page.goto('/capture');
+    await page.getByRole('button', { name: 'Start capture' }).click();
+    await expect(page.getByRole('status')).toHaveText(
+      /^Mono input · \d+(\.\d+)? kHz · this browser gave a mono input: pick the line-in and make sure it is set to stereo$/,
+      { timeout: 20_000 },
+    );
+    await page.getByRole('button', { name: 'Stop capture' }).click();
+  } finally {
+    await browser.close();
+  }
+});
+
+/** The left channel of a 16-bit stereo WAV (canonical 44-byte header) as a mono WAV. */
+function monoWav(stereo: Buffer): Buffer {
+  const rate = stereo.readUInt32LE(24);
+  const frames = (stereo.length - 44) / 4;
+  const out = Buffer.alloc(44 + frames * 2);
+  stereo.copy(out, 0, 0, 44);
+  out.writeUInt32LE(36 + frames * 2, 4);
+  out.writeUInt16LE(1, 22);
+  out.writeUInt32LE(rate * 2, 28);
+  out.writeUInt16LE(2, 32);
+  out.writeUInt32LE(frames * 2, 40);
+  for (let i = 0; i < frames; i++) out.writeInt16LE(stereo.readInt16LE(44 + 4 * i), 44 + 2 * i);
+  return out;
+}

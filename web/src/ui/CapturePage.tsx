@@ -58,6 +58,7 @@ function latencyAttributes(latency: Record<LatencyPart, LatencySummary>): Record
 }
 
 const PLOT_SECONDS = 10;
+const CAUGHT_UP_MS = 10; // a quantum this little behind means the backlog of the lock is gone
 const PLOT_CAPACITY = PLOT_SECONDS * 66; // frames: a 60 Hz board at +10 %
 
 function defaultName(): string {
@@ -83,6 +84,7 @@ export function CapturePage() {
   const session = useRef<CaptureSession | null>(null);
   const frames = useMemo(() => new FrameWindow(PLOT_CAPACITY), []);
   const unsupported = useMemo(() => whyCaptureUnsupported(), []);
+  const caughtUp = useRef(false); // the decoder has caught up with the audio since the lock
   const latencyStats = useMemo(
     () => ({
       quantum: new LatencyStats(),
@@ -126,6 +128,7 @@ export function CapturePage() {
     setDecode(null);
     setLatency(null);
     Object.values(latencyStats).forEach((st) => st.clear());
+    caughtUp.current = false;
     frames.clear();
     setFrameCount(0);
     try {
@@ -134,7 +137,10 @@ export function CapturePage() {
         {
           onFrames: (f, count, lat) => {
             frames.push(f, count);
-            if (lat) {
+            // Steady state only: the frames of the analysis window, and those that queued
+            // behind it, all come out at the lock, seconds after their cycles.
+            if (lat && !caughtUp.current && lat.queueMs < CAUGHT_UP_MS) caughtUp.current = true;
+            if (lat && caughtUp.current) {
               latencyStats.quantum.add(lat.quantumMs);
               latencyStats.queue.add(lat.queueMs);
               latencyStats.delivery.add(lat.deliveryMs);
@@ -187,13 +193,16 @@ export function CapturePage() {
     setLeftovers(unfinishedCaptures());
   };
 
-  const line: StatusLine = live
-    ? formatStatus(live.status, live.channels, live.verdict)
-    : phase === 'starting'
-      ? { tone: 'waiting', text: 'Opening the audio input…' }
-      : phase === 'capturing'
-        ? { tone: 'waiting', text: 'Waiting for audio' }
-        : { tone: 'waiting', text: 'Not capturing' };
+  const line: StatusLine =
+    (phase === 'stopping' || phase === 'stopped') && live
+      ? { tone: 'waiting', text: `Stopped · ${live.capturedSeconds.toFixed(1)} s captured` }
+      : live
+        ? formatStatus(live.status, live.channels, live.verdict)
+        : phase === 'starting'
+          ? { tone: 'waiting', text: 'Opening the audio input…' }
+          : phase === 'capturing'
+            ? { tone: 'waiting', text: 'Waiting for audio' }
+            : { tone: 'waiting', text: 'Not capturing' };
   const capturing = phase === 'capturing';
   const busy = phase === 'starting' || phase === 'stopping';
 
@@ -291,7 +300,7 @@ export function CapturePage() {
             <dd>{sampleRateHz ? `${sampleRateHz} Hz` : '–'}</dd>
           </div>
           <div>
-            <dt>frame latency after the cycle (median / 95 %)</dt>
+            <dt>frame latency after its cycle (median / 95 %)</dt>
             <dd
               data-testid="frame-latency"
               {...(latency ? latencyAttributes(latency) : {})}

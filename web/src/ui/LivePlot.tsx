@@ -80,9 +80,10 @@ export function LivePlot({ frames, height = 260 }: { frames: FrameWindow; height
         {[0, 1, 2, 3, 4].map((s) => (
           <span key={s} className="live-plot__key">
             <span className="live-plot__swatch" style={{ background: seriesColor(s * 3) }} />
-            sensor {s + 1} (x, y, z darker to lighter)
+            sensor {s + 1}
           </span>
         ))}
+        <span>x, y, z: darker to lighter</span>
       </figcaption>
     </figure>
   );

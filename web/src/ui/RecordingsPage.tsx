@@ -6,6 +6,7 @@ import { useCallback, useEffect, useState } from 'react';
 import { api, apiErrorText, recordingUrl, type RecordingPublic } from '../api/client';
 import { describeProgress, watchRecording } from '../api/recordingEvents';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
+import { formatRate } from '../capture/statusText';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -104,8 +105,7 @@ export function RecordingsPage() {
                 </td>
                 <td>{new Date(r.created_at).toLocaleString()}</td>
                 <td>
-                  {formatDuration(r.duration_s)} ·{' '}
-                  {(r.sample_rate_hz / 1000).toFixed(r.sample_rate_hz % 1000 ? 2 : 0)} kHz
+                  {formatDuration(r.duration_s)} · {formatRate(r.sample_rate_hz)}
                   <div className="muted small">
                     {formatBytes(r.size_bytes)} ·{' '}
                     <a href={recordingUrl(r.id, 'audio')} download>
