@@ -180,6 +180,31 @@ describe('Demultiplexer', () => {
     expect(worst).toBeLessThan(1e-3);
   });
 
+  it('streams without allocating per block: under 256 bytes of heap per 128-sample quantum', () => {
+    const fs = 48000;
+    const board = boardSignal({ sampleRateHz: fs, durationS: 24 });
+    const demux = new Demultiplexer(fs, { analysisSeconds: 2, maxFramesBuffered: 64 });
+    const blocks: [Float32Array, Float32Array][] = [];
+    for (let i = 0; i < board.left.length; i += 128) {
+      blocks.push([board.left.subarray(i, i + 128), board.right.subarray(i, i + 128)]);
+    }
+    const out = new Float64Array(64 * FRAME_STRIDE);
+    const feed = (from: number, to: number): void => {
+      for (let k = from; k < to; k++) {
+        const [l, r] = blocks[k] as [Float32Array, Float32Array];
+        demux.process(l, r);
+        demux.readFrames(out, 64);
+      }
+    };
+    const half = blocks.length >> 1;
+    feed(0, half); // the analysis and the JIT's warm-up allocate
+    const before = process.memoryUsage().heapUsed;
+    feed(half, blocks.length);
+    const perQuantum = (process.memoryUsage().heapUsed - before) / (blocks.length - half);
+    expect(demux.status.frames).toBeGreaterThan(20 * board.cycleHz);
+    expect(perQuantum).toBeLessThan(256);
+  });
+
   it("says no-sync, in the batch decoder's words, when both channels carry the same signal", () => {
     const fs = 44100;
     const board = boardSignal({ sampleRateHz: fs, durationS: 3 });

@@ -300,7 +300,15 @@ function rowLeak(
   to: number,
 ): void {
   const S = SLOTS_PER_CYCLE;
+  // windowMean and qAt written out here: no call returns a boxed number per weight
+  const u = step.u;
+  const nu = u.length;
+  const u0 = u[0] as number;
+  const umax = u[nu - 1] as number;
+  const q = step.q;
   for (let k = from; k < to; k++) {
+    const a = row.wa[k] as number;
+    const b = row.wb[k] as number;
     for (let i = 0; i < DS; i++) {
       const d = i - REACH + 1;
       const j = k + d;
@@ -309,9 +317,24 @@ function rowLeak(
       else if (j < S) beta = row.bounds[j] as number;
       else if (j === S) beta = next ? (next.bounds[0] as number) : (row.bounds[S] as number);
       else beta = next ? (next.bounds[j - S] as number) : NaN;
-      row.leak[k * DS + i] = Number.isNaN(beta)
-        ? 0
-        : windowMean(step, row.wa[k] as number, row.wb[k] as number, beta) - (d <= 0 ? 1.0 : 0.0);
+      if (beta !== beta) {
+        row.leak[k * DS + i] = 0; // no such boundary
+        continue;
+      }
+      const phase = Math.min(Math.max(Math.floor((beta % 1.0) * PHASES), 0), PHASES - 1);
+      const base = phase * nu;
+      // Q at b - beta and at a - beta
+      const xb = b - beta;
+      const pb = (Math.min(Math.max(xb, u0), umax) - u0) / U_STEP;
+      const ib = Math.min(Math.max(Math.floor(pb), 0), nu - 2);
+      const qb0 = q[base + ib] as number;
+      const qB = qb0 + ((q[base + ib + 1] as number) - qb0) * (pb - ib) + Math.max(xb - umax, 0.0);
+      const xa = a - beta;
+      const pa = (Math.min(Math.max(xa, u0), umax) - u0) / U_STEP;
+      const ia = Math.min(Math.max(Math.floor(pa), 0), nu - 2);
+      const qa0 = q[base + ia] as number;
+      const qA = qa0 + ((q[base + ia + 1] as number) - qa0) * (pa - ia) + Math.max(xa - umax, 0.0);
+      row.leak[k * DS + i] = (qB - qA) / (b - a) - (d <= 0 ? 1.0 : 0.0);
     }
   }
 }
