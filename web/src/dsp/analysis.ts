@@ -165,6 +165,8 @@ export function analyse(left: Float32Array, right: Float32Array, n: number, fs: 
   if ((score[syncCh] as number) > SYNC_ANTISYMMETRY)
     throw new DecodeError(MESSAGES.noSync, 'no-sync');
   const dataCh = 1 - syncCh;
+  if ((level[dataCh] as number) < SILENT_RMS_FS)
+    throw new DecodeError(MESSAGES.noData, 'no-signal');
   const sync = channels[syncCh] as Float32Array;
   const data = channels[dataCh] as Float32Array;
   const swing = syncSwing(sync, n);

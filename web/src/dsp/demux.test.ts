@@ -214,6 +214,17 @@ describe('Demultiplexer', () => {
     expect(d.status.message).toBe(MESSAGES.noSync);
   });
 
+  it('says the left cable is out when only the sync arrives', () => {
+    const fs = 22050;
+    const board = boardSignal({ sampleRateHz: fs, durationS: 2 });
+    const d = decode(new Float32Array(board.left.length), board.right, fs, 128, {
+      analysisSeconds: 1,
+    });
+    expect(d.count).toBe(0);
+    expect(d.status.state).toBe('no-signal');
+    expect(d.status.message).toBe(MESSAGES.noData);
+  });
+
   it('decodes a recording shorter than its analysis window on flush', () => {
     const fs = 48000;
     const board = boardSignal({ sampleRateHz: fs, durationS: 1.5 });

@@ -22,6 +22,9 @@ export const MESSAGES = Object.freeze({
     'the recording is silent on both channels: is the board switched on and plugged ' +
     'into the line-in (not the microphone input)?',
   noSync: 'no sync signal on either channel: is the right-channel cable connected?',
+  noData:
+    "the sync is there but the multiplexer's channel is silent: is the left-channel " +
+    'cable connected?',
   weakSync: 'the sync signal is too weak to lock on: turn the line-in gain up or check the cable',
   irregular: (cycles: number, seconds: number): string =>
     `found only ${cycles} regular sync cycles in the first ${seconds.toFixed(0)} s: the sync ` +
