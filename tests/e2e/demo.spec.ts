@@ -128,3 +128,29 @@ test('the wizard calibrates the demo right arm from its calibration take, pose b
   await expect(arm).toContainText(/right forearm: poses 9\d\.\d° apart/);
   await expect(page.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
 });
+
+test('two editors on one session: the second save is shown as a conflict, not overwritten', async ({
+  browser,
+  request,
+}) => {
+  const made = await (await request.post('/api/demo')).json();
+  const a = await browser.newPage();
+  const b = await browser.newPage();
+  for (const p of [a, b]) {
+    await p.goto(`/s/${made.edit_token}`);
+    await ready(p);
+  }
+  const twistInput = (p: Page) =>
+    p.getByRole('spinbutton', { name: 'twist of left_upper_arm in degrees' });
+  await twistInput(a).fill('30');
+  await expect(a.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+  await twistInput(b).fill('-45');
+  await expect(b.locator('[data-save-state="conflict"]')).toBeVisible({ timeout: 10_000 });
+  await expect(b.getByRole('button', { name: 'Reload the latest version' })).toBeVisible();
+  // the first editor's key is what the server kept
+  const doc = (await (await request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.twist_keys).toHaveLength(1);
+  expect(Math.round((doc.twist_keys[0].twist_rad * 180) / Math.PI)).toBe(30);
+  await a.close();
+  await b.close();
+});
