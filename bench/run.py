@@ -22,6 +22,12 @@ OUT = HERE / "out"
 # name, command, the Markdown it writes (relative to bench/out), what it measures
 BENCHES = [
     (
+        "simulator speed",
+        [sys.executable, "bench/sim_speed.py"],
+        "sim_speed.md",
+        "60 s of audio at 48 kHz generated, and written with its truth (issue 2)",
+    ),
+    (
         "decoder accuracy",
         [sys.executable, "bench/decoder_accuracy.py"],
         "decoder_accuracy.md",

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import soundfile as sf
@@ -84,10 +83,9 @@ def test_parameters_and_profiles_are_listed():
         assert set(profile) <= names
 
 
-def test_a_minute_at_48k_takes_under_ten_seconds():
+def test_a_minute_at_48k_comes_out_whole_in_blocks():
+    # its speed (issue 2: under 10 s) is measured by bench/sim_speed.py, not timed here
     sim = simulate("static", "usb", duration_s=60.0, seed=1)
-    start = time.perf_counter()
-    n = sum(len(b) for b in sim.blocks())
-    elapsed = time.perf_counter() - start
-    assert n == 60 * 48000
-    assert elapsed < 10.0
+    sizes = [len(b) for b in sim.blocks()]
+    assert sum(sizes) == 60 * 48000
+    assert len(sizes) > 1  # written in blocks, never held whole

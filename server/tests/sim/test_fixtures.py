@@ -28,7 +28,8 @@ def test_make_fixtures_reproduces_a_committed_fixture_byte_for_byte(tmp_path):
 
 def test_every_fixture_is_committed_small_and_consistent():
     maker = _load_maker()
-    total = sum(f.stat().st_size for f in FIXTURES.rglob("*") if f.is_file())
+    # the simulator's own fixtures (the demo keeps its own folder, fixtures/demo)
+    total = sum(f.stat().st_size for name in maker.FIXTURES for f in (FIXTURES / name).rglob("*"))
     assert total < 15e6
     for name, (_, profile, duration_s, _, _) in maker.FIXTURES.items():
         meta = json.loads((FIXTURES / name / "truth.json").read_text())
