@@ -211,7 +211,9 @@ export function CapturePage() {
       <h1>Live capture</h1>
       <p className="page__lede">
         Plug the board into the line-in, pick it below and press Start capture. The take is uploaded
-        while it records, so a closed tab or a lost connection loses at most the last seconds.
+        while it records, so a closed tab or a lost connection loses at most the last seconds. To
+        see the skeleton move live, open a calibrated session and press “Live from the line-in”
+        there.
       </p>
       {unsupported ? <p className="notice notice--problem">{unsupported}</p> : null}
 
