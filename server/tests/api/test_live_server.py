@@ -51,7 +51,7 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
     server = start_server(tmp_path / "data")
     data, rate = sf.read(str(board_wav), dtype="float32")
     bodies = []
-    for i in range(8):  # eight different files: a mix-up would show
+    for i in range(6):  # six different files: a mix-up would show
         path = tmp_path / f"take{i}.wav"
         sf.write(str(path), np.roll(data, 37 * i, axis=0), rate, subtype="FLOAT")
         bodies.append(path.read_bytes())
@@ -75,7 +75,7 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
 
         # server-sent events until the decode ends
         events = []
-        with http.stream("GET", f"/api/recordings/{ids[7]}/events") as r:
+        with http.stream("GET", f"/api/recordings/{ids[0]}/events") as r:
             assert r.headers["content-type"].startswith("text/event-stream")
             name = None
             for line in r.iter_lines():

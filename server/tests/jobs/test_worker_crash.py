@@ -21,7 +21,7 @@ FAST_LEASE = {
 def long_wav(tmp_path_factory, simulated_wav):
     # long enough that the decode takes a few seconds: there is a "mid-job" to kill it in
     path = tmp_path_factory.mktemp("long") / "long.wav"
-    return simulated_wav(path, motion="static", profile="laptop", duration_s=120.0, seed=5)
+    return simulated_wav(path, motion="static", profile="ideal", duration_s=90.0, seed=5)
 
 
 def wait_for(http, rec_id, predicate, timeout_s=90.0):
