@@ -2,7 +2,9 @@
  * The demo session end to end (issue 6), in a real Chromium against `accmocap serve`: open the
  * demo, play it, drag a twist handle, reload and find the key kept; a view link cannot edit.
  */
+import { resolve } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
+import { CHROMIUM_ARGS } from './playwright.config';
 
 test.describe.configure({ timeout: 90_000 });
 
@@ -153,4 +155,52 @@ test('two editors on one session: the second save is shown as a conflict, not ov
   expect(Math.round((doc.twist_keys[0].twist_rad * 180) / Math.PI)).toBe(30);
   await a.close();
   await b.close();
+});
+
+test('live from the line-in: the rig follows the frames, torso up and right arm hanging at rest', async ({
+  playwright,
+  baseURL,
+}) => {
+  // Chromium's fake audio input plays the demo's wave take, as the board would (DESIGN.md 4);
+  // its own browser, since the flags are per launch
+  const wav = resolve(__dirname, '..', '..', 'fixtures', 'demo', 'wave.wav');
+  const browser = await playwright.chromium.launch({
+    executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
+    args: [
+      ...CHROMIUM_ARGS,
+      '--use-fake-ui-for-media-stream',
+      '--use-fake-device-for-media-stream',
+      `--use-file-for-fake-audio-capture=${wav}`,
+      '--autoplay-policy=no-user-gesture-required',
+    ],
+  });
+  try {
+    const page = await browser.newPage({ baseURL });
+    await openDemo(page);
+    await ready(page);
+    await page.getByRole('button', { name: 'Live from the line-in' }).click();
+    await expect(page.getByRole('button', { name: 'Stop live' })).toBeVisible({ timeout: 15_000 });
+    // bone direction (limb x in the global frame) from each live quaternion: its z component
+    const boneZ = () =>
+      page.evaluate(() => {
+        const q = window.__accmocap?.liveQuat();
+        if (!q) return null;
+        const out: number[] = [];
+        for (let b = 0; b < q.length / 4; b++) {
+          const [x, y, z, w] = q.slice(4 * b, 4 * b + 4) as [number, number, number, number];
+          out.push(2 * (x * z - y * w));
+        }
+        return out;
+      });
+    // the take opens with six seconds of rest; wait for the demultiplexer to lock
+    await expect
+      .poll(async () => (await boneZ())?.[0] ?? 0, { timeout: 15_000 })
+      .toBeGreaterThan(0.95);
+    const z = (await boneZ()) ?? [];
+    expect(z[1]).toBeLessThan(-0.95); // right upper arm hangs
+    expect(z[4]).toBeLessThan(-0.9); // left upper arm hangs (swinging gently)
+    await page.getByRole('button', { name: 'Stop live' }).click();
+  } finally {
+    await browser.close();
+  }
 });

@@ -46,6 +46,8 @@ declare global {
       viewport: Viewport | null;
       playback: Playback;
       handlePoint(bone: string, angleRad?: number): { x: number; y: number } | null;
+      /** The live pose (x, y, z, w per bone), or null when not live. */
+      liveQuat(): number[] | null;
     };
   }
 }
@@ -202,6 +204,7 @@ export function SessionPage() {
         const b = spec.names.indexOf(bone);
         return b < 0 || !viewport ? null : viewport.handleClientPoint(b, angle);
       },
+      liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
     };
     let raf = 0;
     let last = performance.now();
