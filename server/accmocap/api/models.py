@@ -115,6 +115,15 @@ class RangeCalibrationCreate(BaseModel):
     calibration: dict[str, Any] | None = None  # RangeCalibration.to_dict()
 
 
+class RangeCalibrationsFromRecording(BaseModel):
+    """Calibrate every sensor of a decoded sweep at once: each position with a serial in the
+    recording's sensor map gets a new range calibration."""
+
+    model_config = ConfigDict(extra="forbid")
+    recording_id: CleanStr = Field(max_length=64)
+    method: CleanStr = Field(default="ellipsoid", max_length=32)
+
+
 class RangeCalibrationPublic(BaseModel):
     id: int
     serial: str
@@ -122,6 +131,10 @@ class RangeCalibrationPublic(BaseModel):
     method: str
     calibration: dict[str, Any]
     source_recording_id: str | None
+
+
+class RangeCalibrationList(BaseModel):
+    items: list[RangeCalibrationPublic]
 
 
 class RangeCalibrationHistory(BaseModel):

@@ -46,6 +46,22 @@ def test_computed_from_a_sweep(client, sweep):
         assert cal["calibration"]["residual_mean_g"] < 0.05
 
 
+def test_one_sweep_calibrates_every_serial_at_once(client, sweep):
+    client.patch(
+        f"/api/recordings/{sweep['id']}",
+        json={"sensors": {"s1": "ACC-01", "s2": "ACC-02", "s4": "ACC-04"}},
+    )
+    r = client.post("/api/sensors/range-calibrations", json={"recording_id": sweep["id"]})
+    assert r.status_code == 201, r.text
+    assert [c["serial"] for c in r.json()["items"]] == ["ACC-01", "ACC-02", "ACC-04"]
+    assert client.get("/api/sensors/ACC-03/range-calibration").status_code == 404
+    latest = client.get("/api/sensors/ACC-04/range-calibration").json()
+    assert latest["calibration"]["source"]["position"] == "s4"
+    client.patch(f"/api/recordings/{sweep['id']}", json={"sensors": {}})
+    r = client.post("/api/sensors/range-calibrations", json={"recording_id": sweep["id"]})
+    assert r.status_code == 422 and "no sensor serials" in r.json()["detail"]
+
+
 def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tmp_path):
     rng = np.random.default_rng(0)
     expected_cal = {}

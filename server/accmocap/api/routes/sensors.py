@@ -13,7 +13,9 @@ from accmocap.api.models import (
     ErrorBody,
     RangeCalibrationCreate,
     RangeCalibrationHistory,
+    RangeCalibrationList,
     RangeCalibrationPublic,
+    RangeCalibrationsFromRecording,
     SensorPublic,
     check_serial,
 )
@@ -70,6 +72,43 @@ def list_sensors(db: DbDep) -> list[SensorPublic]:
         SensorPublic(serial=s, calibrations=n, latest_at=fix(t, db.get_bind().dialect))
         for s, n, t in rows
     ]
+
+
+@router.post(
+    "/range-calibrations",
+    status_code=201,
+    response_model=RangeCalibrationList,
+    responses=ERRORS,
+)
+def create_range_calibrations_from_recording(
+    body: RangeCalibrationsFromRecording, db: DbDep, blobs: BlobsDep
+) -> RangeCalibrationList:
+    """One sweep, every sensor: a new range calibration for each serial in the recording's
+    sensor map (positions without a serial are left out)."""
+    rec = get_recording(db, body.recording_id)
+    require_done(db, rec)
+    held = [(k, p, (rec.sensors or {}).get(p)) for k, p in enumerate(SENSOR_POSITIONS)]
+    held = [(k, p, serial) for k, p, serial in held if serial]
+    if not held:
+        raise ApiError(
+            422,
+            f"recording {rec.id} has no sensor serials: set them with PATCH "
+            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+        )
+    t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    rows = []
+    for k, _position, serial in held:
+        data, method = compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
+        row = RangeCalibration(
+            serial=serial,
+            method=method,
+            calibration=finite_json(data),
+            source_recording_id=rec.id,
+        )
+        db.add(row)
+        rows.append(row)
+    db.commit()  # all or none: a sweep that fails one sensor stores nothing
+    return RangeCalibrationList(items=[_public(r) for r in rows])
 
 
 @router.get("/{serial}/range-calibration", response_model=RangeCalibrationPublic, responses=ERRORS)
