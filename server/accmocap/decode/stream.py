@@ -159,6 +159,7 @@ class FrameAssembler:
         self.periods: list[np.ndarray] = []
         self.clipped = 0
         self.weak = 0
+        self.last_end: float | None = None  # where the last emitted frame's cycle ended
 
     def push(self, rows: np.ndarray) -> None:
         buf = np.concatenate([self.pending, rows]) if self.pending.size else rows
@@ -231,11 +232,12 @@ class FrameAssembler:
         weak = buf[rows, _SWING] < max(WEAK_SWING_FS, 0.5 * a.sync_swing_fs)
         flags[weak] |= FLAG_WEAK
         flags[relocking[rows]] |= FLAG_NOT_LOCKED
-        for i in rows[gap]:
-            j = i - 1
-            while j >= 0 and not anchored[j]:
-                j -= 1
-            prev_end = next_fall[j] if j >= 0 else fall[i]
+        for k in np.flatnonzero(gap):
+            i = rows[k]
+            # the gap runs from the end of the last frame emitted (in this call or before)
+            prev_end = next_fall[rows[k - 1]] if k > 0 else self.last_end
+            if prev_end is None:
+                prev_end = fall[i]
             missing = (fall[i] - prev_end) / fs
             self.gaps.append(
                 {
@@ -246,6 +248,7 @@ class FrameAssembler:
             )
         if not rows.size:
             return
+        self.last_end = float(next_fall[rows[-1]])
         self.t.append(fall[rows] / fs)
         self.values.append(values[rows].astype(np.float32))
         self.flags.append(flags)

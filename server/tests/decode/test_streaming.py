@@ -50,3 +50,15 @@ def test_frame_times_are_the_cycles_falling_edges():
     # one frame per cycle, at the measured (not the nominal) rate
     assert np.median(1.0 / period) == pytest.approx(result.report["cycle_hz"], rel=1e-4)
     assert abs(result.report["cycle_hz"] - meta["cycle_hz"]) < 0.01 * meta["cycle_hz"]
+
+
+def test_a_gap_just_after_a_block_boundary_keeps_its_length(monkeypatch):
+    # blocks so short that gaps fall at their edges: the reported gaps do not change
+    wav, _, _ = fixture("faults_laptop_44k")
+    audio, fs = sf.read(wav, dtype="float32")
+    ref = [(g["t_s"], g["missing_s"]) for g in decode_array(audio, fs).report["gaps"]]
+    for block_s in (0.05, 0.11, 0.29):
+        monkeypatch.setattr(stream, "BLOCK_S", block_s)
+        got = [(g["t_s"], g["missing_s"]) for g in decode_array(audio, fs).report["gaps"]]
+        assert got == ref
+        assert all(m > 0 for _, m in got)
