@@ -13,6 +13,7 @@ from fastapi import APIRouter, FastAPI
 
 from accmocap import __version__
 from accmocap.api import errors, log_redact
+from accmocap.api.method_override import TusMethodOverride
 from accmocap.api.routes import demo, health, recordings, sensors, sessions, uploads, web
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore
@@ -94,6 +95,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
 
     app.add_middleware(SecurityHeaders)
+    app.add_middleware(TusMethodOverride)
     app.include_router(api_router)
     app.include_router(web.router)
     return app

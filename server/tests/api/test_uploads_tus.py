@@ -204,3 +204,11 @@ def test_bytes_lost_on_disk_are_asked_for_again(client):
     r = client.patch(loc, content=b"z" * 75, headers={**CHUNK, "Upload-Offset": "25"})
     assert r.status_code == 422  # complete now; it is not audio, but every byte arrived
     assert client.get(loc).json()["offset"] == 100
+
+
+def test_x_http_method_override(client):
+    loc = create(client, 4)
+    r = client.post(loc, content=b"abcd", headers={
+        **CHUNK, "Upload-Offset": "0", "X-HTTP-Method-Override": "PATCH"})
+    assert r.status_code == 422  # it arrived (and is not a WAV): the POST was taken as PATCH
+    assert client.get(loc).json()["offset"] == 4

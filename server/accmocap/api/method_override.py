@@ -1,0 +1,23 @@
+"""tus 1.0.0: "The X-HTTP-Method-Override request header MUST be ... interpreted as the
+request's method". Clients behind proxies that drop PATCH (tus-js-client's
+overridePatchMethod) send POST with this header; only the uploads paths honour it."""
+
+from __future__ import annotations
+
+ALLOWED = {"PATCH", "DELETE", "HEAD", "POST", "OPTIONS", "GET"}
+
+
+class TusMethodOverride:
+    def __init__(self, app, prefix: str = "/api/uploads") -> None:
+        self.app = app
+        self.prefix = prefix
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] == "http" and scope["path"].startswith(self.prefix):
+            for name, value in scope.get("headers", []):
+                if name == b"x-http-method-override":
+                    method = value.decode("latin-1").strip().upper()
+                    if method in ALLOWED:
+                        scope = {**scope, "method": method}
+                    break
+        await self.app(scope, receive, send)
