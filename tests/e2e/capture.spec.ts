@@ -34,6 +34,10 @@ const CAPTURE_SECONDS = 6; // well inside the file, so the take holds no loop se
 // 0.002 FS is ~0.01 g, about 0.6 degrees of inclination; resampling and 16 bits stay well
 // inside it, while the closest other pose of the file is more than 0.05 FS away.
 const STILL_LEVEL_TOLERANCE_FS = 0.002;
+// The live frames against the server's frames of the same take: the server reads the 16-bit
+// file, the page decoded the float samples, so they differ by a fraction of one 16-bit step
+// (3.1e-5 FS; measured 8e-6). 1e-4 FS is ~0.0005 g, 0.03 degrees.
+const LIVE_VS_SERVER_TOLERANCE_FS = 1e-4;
 
 /** Chromium whose fake audio input plays `wav` (DESIGN.md section 4). */
 function fakeAudioInput(wav: string) {
@@ -263,6 +267,15 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
   await expect(page.getByTestId('capture-upload')).toContainText(/Upload: [1-9][\d.]* s of/);
 
   const id = await stopAndDecode(page);
+  const liveFrames = await page.evaluate(() =>
+    (
+      window as unknown as {
+        __accmocapCapture?: {
+          liveFrames(): { t: number[]; values: number[][]; capacity: number };
+        };
+      }
+    ).__accmocapCapture?.liveFrames(),
+  );
 
   // The recordings list shows it, decoded, with its frames.
   await page
@@ -277,6 +290,33 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
   expect(durationS).toBeGreaterThanOrEqual(CAPTURE_SECONDS - 0.5);
   const live = await takeFrames(request, id);
   expectFrameCount(live, durationS, info, report.cycle_hz);
+
+  // The frames the page had live are the server's frames of the take: the same decoder in
+  // TypeScript (the shared vectors hold the twins together), here on the float samples with a
+  // 3 s analysis window, there on the uploaded 16-bit file.
+  expect(liveFrames?.t.length).toBeGreaterThan(200);
+  let matched = 0;
+  let worstFs = 0;
+  let j = 0;
+  for (let i = 0; i < (liveFrames?.t.length ?? 0); i++) {
+    const t = liveFrames?.t[i] ?? NaN;
+    while (j < live.t.length - 1 && (live.t[j] ?? 0) < t - 0.25 / report.cycle_hz) j++;
+    if (Math.abs((live.t[j] ?? NaN) - t) > 0.25 / report.cycle_hz) continue;
+    matched++;
+    const row = live.values[j] ?? [];
+    for (let c = 0; c < 15; c++) {
+      worstFs = Math.max(worstFs, Math.abs((liveFrames?.values[c]?.[i] ?? NaN) - (row[c] ?? NaN)));
+    }
+  }
+  test.info().annotations.push({
+    type: 'live vs server frames',
+    description: `${matched} of ${liveFrames?.t.length} matched by time, worst value difference ${worstFs.toExponential(2)} FS`,
+  });
+  expect(matched).toBe(liveFrames?.t.length);
+  // The page saw every frame the server made (the newest of them, if the take outgrew its window).
+  expect(liveFrames?.t.length).toBe(Math.min(live.t.length, liveFrames?.capacity ?? 0));
+  expect(liveFrames?.t.at(-1)).toBeCloseTo(live.t.at(-1) ?? NaN, 4);
+  expect(worstFs).toBeLessThan(LIVE_VS_SERVER_TOLERANCE_FS);
 
   // Still segments of the original, from the simulator's truth: their mean levels.
   const cycleS = 1 / report.cycle_hz;

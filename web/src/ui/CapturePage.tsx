@@ -30,6 +30,15 @@ import { LivePlot } from './LivePlot';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
+declare global {
+  interface Window {
+    /** For browser tests: the frames the page received live (the plot's last seconds). */
+    __accmocapCapture?: {
+      liveFrames(): { t: number[]; values: number[][]; capacity: number };
+    };
+  }
+}
+
 type Phase = 'idle' | 'starting' | 'capturing' | 'stopping' | 'stopped';
 type LatencyPart = 'quantum' | 'queue' | 'delivery' | 'total';
 
@@ -113,6 +122,22 @@ export function CapturePage() {
   // Leaving the page mid-take stops it and saves what was captured. (Closing the tab cannot
   // wait for that: what was sent stays on the server, offered for finishing on the next visit.)
   useEffect(() => () => void session.current?.stop().catch(() => undefined), []);
+
+  useEffect(() => {
+    window.__accmocapCapture = {
+      liveFrames: () => {
+        const [t, ...values] = frames.columns();
+        return {
+          t: Array.from(t ?? []),
+          values: values.map((c) => Array.from(c)),
+          capacity: frames.capacity,
+        };
+      },
+    };
+    return () => {
+      delete window.__accmocapCapture;
+    };
+  }, [frames]);
 
   useEffect(() => {
     if (!recordingId) return;
