@@ -2,6 +2,7 @@
  * The demo session end to end (issue 6), in a real Chromium against `accmocap serve`: open the
  * demo, play it, drag a twist handle, reload and find the key kept; a view link cannot edit.
  */
+import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
 import { CHROMIUM_ARGS } from './playwright.config';
@@ -203,4 +204,36 @@ test('live from the line-in: the rig follows the frames, torso up and right arm 
   } finally {
     await browser.close();
   }
+});
+
+test('the wizard range-calibrates a sensor from an uploaded sweep and the server keeps it by serial', async ({
+  page,
+  request,
+}) => {
+  const sweep = readFileSync(
+    resolve(__dirname, '..', '..', 'fixtures', 'sweep_laptop_16k', 'recording.wav'),
+  );
+  const rec = await (
+    await request.post('/api/recordings?name=sweep', {
+      headers: { 'Content-Type': 'audio/wav' },
+      data: sweep,
+    })
+  ).json();
+  const serial = `e2e-${Date.now()}`;
+  const made = await (
+    await request.post('/api/sessions', {
+      data: {
+        document: { name: 'sweep session', recordings: [rec.id], sensor_serials: { s1: serial } },
+      },
+    })
+  ).json();
+  await page.goto(`/s/${made.edit_token}/calibrate`);
+  await expect(page.getByTestId('calibrate')).toBeVisible();
+  const row = page.getByRole('textbox', { name: 'serial of s1' }).locator('..');
+  await expect(row).toContainText('no range calibration');
+  await row.getByRole('button', { name: 'Compute from the selected sweep' }).click();
+  await expect(row).toContainText('range calibrated', { timeout: 60_000 });
+  const stored = await request.get(`/api/sensors/${serial}/range-calibration`);
+  expect(stored.status()).toBe(200);
+  expect((await stored.json()).source_recording_id).toBe(rec.id);
 });

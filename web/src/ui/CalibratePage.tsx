@@ -99,8 +99,12 @@ export function CalibratePage() {
           setError('This is a view link: it cannot calibrate the session.');
           return;
         }
-        docRef.current = s.document;
-        setDoc(s.document);
+        // a session made without a skeleton starts with the upper body
+        const d: SessionDoc = s.document.rig
+          ? s.document
+          : { ...s.document, rig: structuredClone((TEMPLATES.upper_body as { rig: Rig }).rig) };
+        docRef.current = d;
+        setDoc(d);
         saver.current = new Autosaver(token, s.etag, (st) => setSave(st));
         const named = await Promise.all(
           s.document.recordings.map((id) =>
@@ -238,7 +242,35 @@ export function CalibratePage() {
   const stopFeed = async () => {
     const f = feed;
     setFeed(null);
-    await f?.stop();
+    const id = await f?.stop();
+    // a live take was uploaded as a recording: it joins the session and can be a sweep
+    const d = docRef.current;
+    if (id && d && source === 'live') {
+      setRecordings((r) => [...r, { id, name: `live take ${new Date().toLocaleTimeString()}` }]);
+      change({ ...d, recordings: [...d.recordings, id] });
+      setSource(id);
+    }
+  };
+  const [computing, setComputing] = useState<string | null>(null);
+  const computeRange = async (p: Position) => {
+    const serial = serials[p] ?? '';
+    setComputing(p);
+    setError(null);
+    try {
+      await waitDecoded(source, () => undefined);
+      const res = await fetch(`/api/sensors/${encodeURIComponent(serial)}/range-calibration`, {
+        method: 'POST',
+        headers: { 'Content-Type': 'application/json' },
+        body: JSON.stringify({ recording_id: source, position: p }),
+      });
+      const body = (await res.json()) as { detail?: string; calibration?: SensorRangeJson };
+      if (!res.ok) setError(body.detail ?? `range calibration failed (${res.status})`);
+      else setRanges((x) => ({ ...x, [p]: body.calibration ?? null }));
+    } catch (e) {
+      setError(e instanceof Error ? e.message : String(e));
+    } finally {
+      setComputing(null);
+    }
   };
 
   useEffect(() => {
@@ -462,25 +494,10 @@ export function CalibratePage() {
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
               <button
                 type="button"
-                disabled={!serials[p] || source === 'live'}
-                onClick={async () => {
-                  const res = await fetch(
-                    `/api/sensors/${encodeURIComponent(serials[p] ?? '')}/range-calibration`,
-                    {
-                      method: 'POST',
-                      headers: { 'Content-Type': 'application/json' },
-                      body: JSON.stringify({ recording_id: source, position: p }),
-                    },
-                  );
-                  const body = (await res.json()) as {
-                    detail?: string;
-                    calibration?: SensorRangeJson;
-                  };
-                  if (!res.ok) setError(body.detail ?? `range calibration failed (${res.status})`);
-                  else setRanges((x) => ({ ...x, [p]: body.calibration ?? null }));
-                }}
+                disabled={!serials[p] || source === 'live' || Boolean(feed) || computing !== null}
+                onClick={() => void computeRange(p)}
               >
-                Compute from the selected sweep
+                {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
               </button>
             </div>
           );

@@ -327,7 +327,12 @@ export function SessionPage() {
     liveRef.current = null;
     setLive('off');
     const ref = await state?.feed?.stop();
-    if (ref) setShare(`The live take was uploaded (${ref}); add it from Recordings.`);
+    const d = docRef.current;
+    if (ref && d) {
+      // the take joins the session; make it the one to animate from the session's settings
+      changeDoc({ ...d, recordings: [...d.recordings, ref] });
+      setShare(`The live take was uploaded and added to this session (recording ${ref}).`);
+    }
   };
 
   const makeViewLink = async () => {
