@@ -4,7 +4,7 @@
  * for files the board's decoder cannot use, whether the page or the server finds out.
  */
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
@@ -159,4 +159,58 @@ test('files the decoder cannot use are refused with a reason, dropped or chosen'
     /^the sample rate is 4000 Hz, the board's signal needs at least 8000 Hz/,
     { timeout: 20_000 },
   );
+});
+
+test('a reload mid-upload resumes where the server stopped, not from the start', async ({
+  page,
+  request,
+}) => {
+  test.setTimeout(120_000);
+  // A long take (2 min, 21 MB: three 8 MB chunks) of silence: it uploads fine and the decoder
+  // then says there is no signal, which the page must show as plainly as an upload error.
+  const dir = mkdtempSync(join(tmpdir(), 'accmocap-e2e-upload-'));
+  const file = join(dir, 'long-take.wav');
+  writeFileSync(file, pcmWav(2, 44100, 120));
+  try {
+    const offsets: string[] = [];
+    page.on('request', (r) => {
+      if (r.method() === 'PATCH') offsets.push(r.headers()['upload-offset'] ?? '?');
+    });
+    // The second chunk never arrives: the connection dies and the person reloads the page.
+    let patches = 0;
+    await page.route('**/api/uploads/*', async (route) => {
+      if (route.request().method() === 'PATCH' && ++patches === 2) {
+        await route.abort('connectionreset');
+        await page.reload().catch(() => undefined);
+        return;
+      }
+      await route.continue();
+    });
+    await page.goto('/upload');
+    await page.getByLabel('WAV files to upload').setInputFiles(file);
+    await expect.poll(() => patches, { timeout: 30_000 }).toBeGreaterThanOrEqual(2);
+    await page.waitForLoadState('domcontentloaded');
+    await expect(page.getByTestId('upload-item')).toHaveCount(0); // a fresh page
+
+    // The same file again: the browser remembered the upload, the server has its first chunk.
+    await page.getByLabel('WAV files to upload').setInputFiles(file);
+    const row = page.getByTestId('upload-item');
+    await expect(row.getByTestId('upload-text')).toHaveText('uploaded', { timeout: 60_000 });
+    const chunk = String(8 * 1024 * 1024);
+    expect(offsets.slice(0, 2)).toEqual(['0', chunk]); // before the reload
+    expect(offsets[2]).toBe(chunk); // after it: resumed, not restarted
+    await expect(row.getByTestId('decode-text')).toHaveText(/^decoding failed: .+/, {
+      timeout: 60_000,
+    });
+    const list = (await (await request.get('/api/recordings')).json()) as {
+      items: { id: string; size_bytes: number }[];
+    };
+    const size = readFileSync(file).length;
+    const rec = list.items.find((r) => r.size_bytes === size);
+    expect(rec).toBeDefined();
+    const audio = await request.get(`/api/recordings/${rec?.id}/audio`);
+    expect(Buffer.compare(await audio.body(), readFileSync(file))).toBe(0);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
 });
