@@ -62,9 +62,7 @@ describe('Rig', () => {
       expect(v.y).toBeCloseTo(start[3 * b + 1] as number, 6);
       expect(v.z).toBeCloseTo(start[3 * b + 2] as number, 6);
       // the mesh's x axis is the bone direction, the first column of R
-      const x = new Vector3(1, 0, 0).applyQuaternion(
-        (rig.bones[b] as { quaternion: never }).quaternion,
-      );
+      const x = new Vector3(1, 0, 0).applyQuaternion(rig.bones[b]!.quaternion);
       expect(x.x).toBeCloseTo(R[9 * b] as number, 6);
       expect(x.z).toBeCloseTo(R[9 * b + 6] as number, 6);
     }
