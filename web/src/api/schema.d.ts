@@ -262,6 +262,27 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
+  '/api/sensors/range-calibrations': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    /**
+     * Create Range Calibrations From Recording
+     * @description One sweep, every sensor: a new range calibration for each serial in the recording's
+     *     sensor map (positions without a serial are left out).
+     */
+    post: operations['create_range_calibrations_from_recording_api_sensors_range_calibrations_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/sensors/{serial}/range-calibration': {
     parameters: {
       query?: never;
@@ -521,6 +542,11 @@ export interface components {
       /** Serial */
       serial: string;
     };
+    /** RangeCalibrationList */
+    RangeCalibrationList: {
+      /** Items */
+      items: components['schemas']['RangeCalibrationPublic'][];
+    };
     /** RangeCalibrationPublic */
     RangeCalibrationPublic: {
       /** Calibration */
@@ -540,6 +566,20 @@ export interface components {
       serial: string;
       /** Source Recording Id */
       source_recording_id: string | null;
+    };
+    /**
+     * RangeCalibrationsFromRecording
+     * @description Calibrate every sensor of a decoded sweep at once: each position with a serial in the
+     *     recording's sensor map gets a new range calibration.
+     */
+    RangeCalibrationsFromRecording: {
+      /**
+       * Method
+       * @default ellipsoid
+       */
+      method: string;
+      /** Recording Id */
+      recording_id: string;
     };
     /** RecordingList */
     RecordingList: {
@@ -1572,6 +1612,57 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['SensorPublic'][];
+        };
+      };
+    };
+  };
+  create_range_calibrations_from_recording_api_sensors_range_calibrations_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['RangeCalibrationsFromRecording'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RangeCalibrationList'];
+        };
+      };
+      /** @description no calibration for this sensor */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the recording is not decoded */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input, or the sweep covers too little */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
         };
       };
     };

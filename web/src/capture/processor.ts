@@ -85,6 +85,8 @@ class CaptureProcessor extends AudioWorkletProcessor {
     const right = input[1] ?? left; // a mono input: the check below reports it
     this.channels = input.length;
     if (right.length !== left.length || left.length > QUANTUM_FRAMES) return true;
+    // The take starts once the decoder listens, so its frames and the upload share sample 0.
+    if (!this.demux) return true;
     // Before the device's first buffer arrives the browser feeds exact digital zeros; a line-in
     // never gives those (it has noise), so the take starts with the first real sample.
     if (!this.started) {

@@ -121,7 +121,14 @@ export function CapturePage() {
 
   // Leaving the page mid-take stops it and saves what was captured. (Closing the tab cannot
   // wait for that: what was sent stays on the server, offered for finishing on the next visit.)
-  useEffect(() => () => void session.current?.stop().catch(() => undefined), []);
+  const mounted = useRef(true);
+  useEffect(() => {
+    mounted.current = true;
+    return () => {
+      mounted.current = false;
+      void session.current?.stop().catch(() => undefined);
+    };
+  }, []);
 
   useEffect(() => {
     window.__accmocapCapture = {
@@ -180,6 +187,10 @@ export function CapturePage() {
           onUpload: setUpload,
         },
       );
+      if (!mounted.current) {
+        void s.stop().catch(() => undefined); // the page was left while the input opened
+        return;
+      }
       session.current = s;
       setSampleRateHz(s.sampleRateHz);
       setPhase('capturing');
