@@ -60,3 +60,21 @@ export function DemoPage() {
     </section>
   );
 }
+
+/**
+ * A one-line offer for other pages (e.g. the home page): on a first start (no session yet),
+ * "New here? Open the demo session". Renders nothing otherwise.
+ */
+export function DemoOffer() {
+  const [info, setInfo] = useState<DemoInfo | null>(null);
+  useEffect(() => {
+    demoInfo().then(setInfo, () => setInfo(null));
+  }, []);
+  if (!info?.available || !info.first_start) return null;
+  return (
+    <p className="demo-offer" data-testid="demo-offer">
+      New here? <a href="/demo">Open the demo session</a>: the whole method on simulated recordings,
+      no board needed.
+    </p>
+  );
+}
