@@ -9,7 +9,7 @@
  * of the still segment of the original (decoded by `accmocap decode`) it belongs to.
  */
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, rmdirSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, rmSync, rmdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { expect, test, type APIRequestContext, type Page } from '@playwright/test';
@@ -19,12 +19,16 @@ const repoRoot = resolve(__dirname, '..', '..');
 const accmocap = join(repoRoot, '.venv/bin/accmocap');
 // Made once by the runner (which loads this file first) and inherited by the workers; each
 // worker makes its files in a folder of its own (a worker starts Chromium with their paths).
-process.env.ACCMOCAP_E2E_CAPTURE ??= mkdtempSync(join(tmpdir(), 'accmocap-e2e-capture-'));
+// Only a name here: the folders are made by the workers that use them.
+process.env.ACCMOCAP_E2E_CAPTURE ??= join(
+  tmpdir(),
+  `accmocap-e2e-capture-${process.pid}-${Date.now().toString(36)}`,
+);
 const workDir = join(
   process.env.ACCMOCAP_E2E_CAPTURE,
   `worker-${process.env.TEST_WORKER_INDEX ?? 'runner'}`,
 );
-mkdirSync(workDir, { recursive: true });
+if (process.env.TEST_WORKER_INDEX !== undefined) mkdirSync(workDir, { recursive: true });
 const wavPath = join(workDir, 'static_laptop_44k.wav');
 const monoPath = join(workDir, 'mono.wav');
 
