@@ -82,6 +82,22 @@ test('the demo plays, a dragged twist handle keys the twist, and the key survive
   expect(pausedAt).toBeGreaterThan(0);
 });
 
+test('the session plays either of its takes, and the choice of an editor is kept', async ({
+  page,
+}) => {
+  await openDemo(page);
+  await ready(page);
+  await expect(page.getByTestId('time')).toContainText('/ 0:31.');
+  await page
+    .getByRole('combobox', { name: 'take to play' })
+    .selectOption({ label: 'Demo: mounting calibration (poses H and V)' });
+  await ready(page);
+  await expect(page.getByTestId('time')).toContainText('/ 0:13.');
+  await page.reload();
+  await ready(page);
+  await expect(page.getByTestId('time')).toContainText('/ 0:13.');
+});
+
 test('a view link opens read-only: no handles, no edits, and the server refuses a write', async ({
   page,
   request,

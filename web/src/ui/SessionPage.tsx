@@ -19,6 +19,7 @@ import {
   loadFrames,
   loadSession,
   rangeCalibration,
+  recordingStatus,
   waitDecoded,
   type LoadedSession,
 } from '../session/api';
@@ -90,6 +91,9 @@ export function SessionPage() {
   });
   const [clock, setClock] = useState({ time: 0, playing: false, speed: 1, twist: [] as number[] });
   const [glError, setGlError] = useState<string | null>(null);
+  /** The recording played back: the session's take unless the viewer picked another. */
+  const [takeId, setTakeId] = useState<string | null>(null);
+  const [takeNames, setTakeNames] = useState<Record<string, string>>({});
 
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
@@ -112,7 +116,15 @@ export function SessionPage() {
       try {
         const session = await loadSession(token);
         const d = session.document;
-        const take = d.take_recording_id ?? d.recordings[d.recordings.length - 1];
+        const take = takeId ?? d.take_recording_id ?? d.recordings[d.recordings.length - 1];
+        void Promise.all(
+          d.recordings.map((id) =>
+            recordingStatus(id).then(
+              (r) => [id, r.name || id] as const,
+              () => [id, id] as const,
+            ),
+          ),
+        ).then((pairs) => setTakeNames(Object.fromEntries(pairs)));
         let frames: Frames = {
           n: 0,
           t: new Float64Array(0),
@@ -147,7 +159,7 @@ export function SessionPage() {
       }
     })();
     return () => abort.abort();
-  }, [token]);
+  }, [token, takeId]);
 
   // twist tracks follow the document
   useEffect(() => {
@@ -411,6 +423,34 @@ export function SessionPage() {
           >
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
           </button>
+        )}
+        {doc.recordings.length > 1 && (
+          <label>
+            Take{' '}
+            <select
+              aria-label="take to play"
+              value={takeId ?? doc.take_recording_id ?? doc.recordings[doc.recordings.length - 1]}
+              onChange={(e) => {
+                const id = e.target.value;
+                // an editor keeps the choice in the session; a viewer only looks
+                if (editable) changeDoc({ ...doc, take_recording_id: id });
+                void autosaverRef.current?.flush().then(() => {
+                  setLoaded(null);
+                  setTakeId(id);
+                });
+                if (!editable) {
+                  setLoaded(null);
+                  setTakeId(id);
+                }
+              }}
+            >
+              {doc.recordings.map((id) => (
+                <option key={id} value={id}>
+                  {takeNames[id] ?? id}
+                </option>
+              ))}
+            </select>
+          </label>
         )}
         {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
