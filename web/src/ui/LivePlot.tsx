@@ -1,6 +1,6 @@
 /**
- * The 15 channels, live (issue 5, item 3): uPlot over the last seconds of frames, redrawn at
- * most once per animation frame and only when frames came in.
+ * The 15 channels, live (issue 5, item 3): uPlot over the last seconds of frames, redrawn on
+ * an animation frame when frames came in, at most 25 times a second.
  */
 import { useEffect, useRef } from 'react';
 import uPlot from 'uplot';
@@ -10,6 +10,10 @@ import { FrameWindow, VALUES_PER_FRAME } from '../capture/frameWindow';
 const SENSOR_HUES = [210, 25, 130, 280, 350]; // one hue per sensor
 const AXIS_LIGHTNESS = [38, 52, 66]; // x darker, z lighter
 const AXES = ['x', 'y', 'z'];
+// A redraw of 15 curves costs the page's thread more than anything else it does (measured: at
+// every animation frame it was busy 81 % of the time, without a GPU), and the frames that
+// thread also has to receive wait behind it. 25 redraws a second still look live.
+const REDRAW_EVERY_MS = 40;
 
 export function seriesColor(valueIndex: number): string {
   const hue = SENSOR_HUES[Math.floor(valueIndex / 3)] ?? 0;
@@ -53,10 +57,12 @@ export function LivePlot({ frames, height = 260 }: { frames: FrameWindow; height
       el,
     );
     let drawn = -1;
+    let drawnAt = 0;
     let raf = 0;
-    const tick = () => {
-      if (frames.total !== drawn) {
+    const tick = (now: number) => {
+      if (frames.total !== drawn && now - drawnAt >= REDRAW_EVERY_MS) {
         drawn = frames.total;
+        drawnAt = now;
         plot.setData(frames.columns() as unknown as uPlot.AlignedData);
       }
       raf = requestAnimationFrame(tick);
