@@ -49,7 +49,9 @@ export interface LiveStatus {
  */
 export interface FrameLatency {
   quantumMs: number; // cycle end -> end of the quantum that finished it (audio clock, exact)
-  queueMs: number; // that quantum -> the worker, beyond the fastest hop seen (wall clock)
+  // that quantum -> the worker, beyond the fastest seen (wall clock against audio clock): the
+  // hop, and Chromium rendering quanta in bursts of one device buffer (~10 ms)
+  queueMs: number;
   deliveryMs: number; // the worker's post -> the page's handler (wall clock, exact)
   totalMs: number;
 }
