@@ -1,8 +1,9 @@
 """`accmocap` command line: one module per subcommand in accmocap/commands/.
 
 Each command module has ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
-Errors a person can act on are raised as ``UserError`` (or ``DecodeError``) and printed as one
-line on stderr with exit status 2; never a traceback.
+Errors a person can act on are raised as ``UserError`` (``DecodeError`` is one) and printed as
+one line on stderr with exit status 2; never a traceback. Nothing heavy is imported here: a
+command imports what it needs when it runs.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from accmocap import __version__
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
-COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range"]
+COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "openapi"]
 
 
 def _load(name: str):
@@ -46,8 +47,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from accmocap.decode.errors import DecodeError
-
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
@@ -55,7 +54,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args._run(args) or 0)
-    except (UserError, DecodeError) as exc:
+    except UserError as exc:  # DecodeError is one
         print(f"accmocap {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

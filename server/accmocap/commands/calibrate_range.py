@@ -8,8 +8,6 @@ import sys
 from pathlib import Path
 
 from accmocap.commands.progress import progress_bar
-from accmocap.decode import decode_file
-from accmocap.mocap.range_cal import METHODS, calibrate_range
 
 HELP = "range-calibrate the five sensors from a sweep recording (turned through all orientations)"
 
@@ -17,11 +15,22 @@ HELP = "range-calibrate the five sensors from a sweep recording (turned through 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("input", type=Path, help="the sweep recording (stereo WAV)")
     p.add_argument("-o", "--output", type=Path, required=True, help="ranges.json to write")
-    p.add_argument("--method", choices=METHODS, default="ellipsoid", help="default: ellipsoid")
+    p.add_argument(
+        "--method",
+        default="ellipsoid",
+        help="ellipsoid (offset, scale and cross-axis terms; the default) or minmax (the paper's)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
 def run(args: argparse.Namespace) -> int:
+    from accmocap.decode import decode_file
+    from accmocap.mocap.range_cal import METHODS, calibrate_range
+
+    if args.method not in METHODS:
+        from accmocap.errors import UserError
+
+        raise UserError(f"unknown --method {args.method!r}: use one of {', '.join(METHODS)}")
     with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
         result = decode_file(args.input, progress=progress)
     cal = calibrate_range(result, method=args.method)

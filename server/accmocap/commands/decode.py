@@ -8,8 +8,6 @@ import sys
 from pathlib import Path
 
 from accmocap.commands.progress import progress_bar
-from accmocap.commands.ranges import load_ranges
-from accmocap.decode import decode_file
 from accmocap.errors import UserError
 
 HELP = "decode a stereo WAV from the board into frames.csv (one frame per cycle)"
@@ -29,6 +27,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # the decoder pulls in numpy and scipy: imported here, not when `accmocap --help` runs
+    from accmocap.commands.ranges import load_ranges
+    from accmocap.decode import decode_file
+
     ranges = load_ranges(args.range_file) if args.range_file else None
     if args.output.is_dir():
         raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")

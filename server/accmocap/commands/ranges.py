@@ -6,10 +6,12 @@ import json
 from pathlib import Path
 
 from accmocap.errors import UserError
-from accmocap.mocap.range_cal import RangeCalibration
 
 
-def load_ranges(path: Path) -> RangeCalibration:
+def load_ranges(path: Path):
+    """The RangeCalibration in a ranges.json, or a UserError saying what is wrong with it."""
+    from accmocap.mocap.range_cal import RangeCalibration
+
     if not path.exists():
         raise UserError(
             f"no such range calibration: {path} (make one with `accmocap calibrate-range`)"

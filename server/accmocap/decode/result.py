@@ -28,23 +28,16 @@ class DecodeResult:
 def write_frames_csv(
     path: str | Path, t_s: np.ndarray, values: np.ndarray, flags: np.ndarray
 ) -> None:
-    """frames.csv: header ``t,s1x,...,s5z,flags``; t to the microsecond, values to 1e-6."""
+    """frames.csv: header ``t,s1x,...,s5z,flags``; t and values to 1e-6, flags as an integer."""
     header = ",".join(SIGNAL.frame_columns)
+    row = ",".join(["%.6f"] * (1 + values.shape[1])) + ",%d\n"
     with open(path, "w", newline="") as fh:
         fh.write(header + "\n")
-        if len(t_s) == 0:
-            return
-        table = np.column_stack([t_s, values])
-        fmt = ["%.6f"] + ["%.6f"] * values.shape[1]
+        table = np.column_stack([t_s, values]) if len(t_s) else np.zeros((0, 16))
         for start in range(0, len(t_s), 65536):
-            stop = start + 65536
-            rows = table[start:stop]
-            fl = flags[start:stop]
-            lines = [
-                ",".join(f % v for f, v in zip(fmt, row)) + f",{int(f_)}"
-                for row, f_ in zip(rows, fl)
-            ]
-            fh.write("\n".join(lines) + "\n")
+            rows = table[start : start + 65536].tolist()
+            fl = np.asarray(flags[start : start + 65536]).astype(int).tolist()
+            fh.write("".join([row % (*r, f) for r, f in zip(rows, fl)]))
 
 
 def read_frames_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

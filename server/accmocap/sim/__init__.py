@@ -8,13 +8,18 @@
 """
 
 from accmocap.sim.params import PROFILES, describe_parameters, parameter_table
-from accmocap.sim.simulation import (
-    TRUTH_COLUMNS,
-    Simulation,
-    sidecar_path,
-    simulate,
-    simulate_to_wav,
-)
+
+_SIMULATION = {"TRUTH_COLUMNS", "Simulation", "sidecar_path", "simulate", "simulate_to_wav"}
+
+
+def __getattr__(name: str):
+    # the simulation pulls in scipy.signal; `accmocap --help` only needs the parameters
+    if name in _SIMULATION:
+        from accmocap.sim import simulation
+
+        return getattr(simulation, name)
+    raise AttributeError(f"module 'accmocap.sim' has no attribute {name!r}")
+
 
 __all__ = [
     "PROFILES",
