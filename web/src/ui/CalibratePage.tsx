@@ -9,8 +9,9 @@
  */
 import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
+import { calibrateChain } from '../mocap/chainCalibration';
 import { Coverage } from '../mocap/coverage';
-import { mountingCalibration, type MountingCalibration, type Vec3 } from '../mocap/mounting';
+import type { MountingCalibration } from '../mocap/mounting';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import { StillDetector, type StillPose } from '../mocap/stillness';
 import { WiggleDetector } from '../mocap/wiggle';
@@ -26,9 +27,6 @@ import {
 } from '../session/document';
 import { liveFeed, recordingFeed, type FrameFeed } from '../session/frameFeed';
 import './session.css';
-
-const POSE_H: Vec3 = [0, 0, -1];
-const POSE_V: Vec3 = [1, 0, 0];
 
 /** Chains: runs of bones where each has exactly one child (an arm, a leg), roots alone. */
 export function chainsOf(rig: Rig): RigBone[][] {
@@ -169,31 +167,12 @@ export function CalibratePage() {
         return;
       }
       if (st.stage !== 'h' || !st.vPose) return;
-      // de-interleave each sensor's frames and calibrate every bone of the chain
-      const S = detector.sensors.length;
-      const out: Record<string, MountingCalibration> = {};
-      const problems: string[] = [];
-      chain.forEach((bone, k) => {
-        const pick = (p: StillPose) => {
-          const n = p.samples.length / (3 * S);
-          const xyz = new Float64Array(3 * n);
-          for (let i = 0; i < n; i++)
-            xyz.set(p.samples.subarray(3 * (i * S + k), 3 * (i * S + k) + 3), 3 * i);
-          return xyz;
-        };
-        try {
-          const c = mountingCalibration(
-            pick(pose),
-            pick(st.vPose as StillPose),
-            bone.expect_a ?? POSE_H,
-            bone.expect_b ?? POSE_V,
-          );
-          out[bone.name] = c;
-          problems.push(...c.problems.map((p) => `${bone.name.replaceAll('_', ' ')}: ${p}`));
-        } catch (e) {
-          problems.push(`${bone.name}: ${e instanceof Error ? e.message : String(e)}`);
-        }
-      });
+      // every bone of the chain at once (several sensors per pose)
+      const { calibrations: out, problems } = calibrateChain(
+        chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
+        pose.samples,
+        (st.vPose as StillPose).samples,
+      );
       setResults((r) => ({ ...r, ...out }));
       if (problems.length) {
         detector.setPrevious(null);
