@@ -19,3 +19,17 @@ test('an unknown address shows a page that leads back home', async ({ page }) =>
   await expect(page).toHaveURL('/');
   await expect(page.getByTestId('server-status')).toContainText('server: ok');
 });
+
+test('on first start the home page offers the demo, and only then', async ({ page, request }) => {
+  const info = await (await request.get('/api/demo')).json();
+  await page.goto('/');
+  await expect(page.getByTestId('server-status')).toContainText('server: ok');
+  const offer = page.getByTestId('demo-offer');
+  if (info.available && info.first_start) {
+    await expect(offer).toContainText('Open the demo session');
+    await offer.getByRole('link', { name: 'Open the demo session' }).click();
+    await expect(page).toHaveURL(/\/demo$/);
+  } else {
+    await expect(offer).toHaveCount(0);
+  }
+});

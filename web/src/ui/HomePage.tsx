@@ -1,3 +1,4 @@
+import { DemoOffer } from './DemoPage';
 import { PRODUCT_NAME } from './product';
 import { ServerStatusLine } from './ServerStatusLine';
 
@@ -10,6 +11,7 @@ export function HomePage() {
         recorded through any sound card, turned into animation.
       </p>
       <ServerStatusLine />
+      <DemoOffer />
     </section>
   );
 }
