@@ -19,12 +19,14 @@ x-accmocap: &accmocap
       RUN apt-get update && apt-get install -y --no-install-recommends libsndfile1 \
           && rm -rf /var/lib/apt/lists/*
       WORKDIR /app
-      COPY pyproject.toml ./
+      COPY pyproject.toml setup.py ./
       COPY server server
       COPY shared shared
+      COPY fixtures/demo fixtures/demo
+      # no compiler in this image: the decoder's optional C kernel is skipped (scipy fallback)
       RUN pip install --no-cache-dir -e .
       COPY --from=web /src/web/dist web/dist
-      ENV ACCMOCAP_DATA_DIR=/data ACCMOCAP_WEB_DIST=/app/web/dist
+      ENV ACCMOCAP_DATA_DIR=/data ACCMOCAP_WEB_DIST=/app/web/dist ACCMOCAP_DEMO_DIR=/app/fixtures/demo
   environment:
     DATABASE_URL: postgresql://accmocap:accmocap@db:5432/accmocap
     ACCMOCAP_DATA_DIR: /data
