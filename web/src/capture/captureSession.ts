@@ -5,7 +5,7 @@
  * the demultiplexer in its worker (demuxWorker.ts), and the progressive upload
  * (liveUpload.ts). The page only renders what this reports.
  */
-import { FRAME_STRIDE, type DemuxStatus } from '../dsp/demux';
+import { FRAME_STRIDE, type DemuxStatus, waitingStatus } from '../dsp/demux';
 import { captureUnsupported, describeInputError } from './inputErrors';
 import { LiveUpload, type LiveUploadState } from './liveUpload';
 import {
@@ -98,22 +98,6 @@ export function whyCaptureUnsupported(): string | null {
   });
 }
 
-/** The demultiplexer's status before its worker has said anything. */
-function waitingStatus(sampleRateHz: number): DemuxStatus {
-  return {
-    state: 'waiting',
-    message: 'waiting for audio',
-    sampleRateHz,
-    cycleHz: null,
-    swappedChannels: null,
-    syncPolarity: null,
-    dataPolarity: null,
-    coupling: null,
-    ringingCorrected: false,
-    frames: 0,
-    gaps: 0,
-  };
-}
 
 export class CaptureSession {
   readonly sampleRateHz: number;

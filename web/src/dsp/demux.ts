@@ -40,6 +40,23 @@ export interface DemuxStatus {
   gaps: number;
 }
 
+/** The status before any audio has been analysed. */
+export function waitingStatus(sampleRateHz: number): DemuxStatus {
+  return {
+    state: 'waiting',
+    message: 'waiting for audio',
+    sampleRateHz,
+    cycleHz: null,
+    swappedChannels: null,
+    syncPolarity: null,
+    dataPolarity: null,
+    coupling: null,
+    ringingCorrected: false,
+    frames: 0,
+    gaps: 0,
+  };
+}
+
 /** Numbers per frame in the output: t_s, flags, then the 15 slot values (full scale). */
 export const FRAME_STRIDE: number = 2 + DATA_SLOTS;
 /** Offsets within a frame. */
@@ -310,19 +327,7 @@ export class Demultiplexer {
     this.winR = new Float32Array(win);
     this.lowLatency = options.lowLatency ?? true;
     this.out = new FrameRing(Math.max(1, options.maxFramesBuffered ?? DEFAULT_FRAMES_BUFFERED));
-    this.state = {
-      state: 'waiting',
-      message: 'waiting for audio',
-      sampleRateHz,
-      cycleHz: null,
-      swappedChannels: null,
-      syncPolarity: null,
-      dataPolarity: null,
-      coupling: null,
-      ringingCorrected: false,
-      frames: 0,
-      gaps: 0,
-    };
+    this.state = waitingStatus(sampleRateHz);
   }
 
   /** Feed consecutive samples of the two input channels (any length, e.g. 128 per quantum). */

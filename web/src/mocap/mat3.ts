@@ -33,7 +33,7 @@ export function multiply(a: Mat3, b: Mat3, out: Mat3): Mat3 {
 
 /** out = R · (x, y, z); out is 3 numbers at `offset`. */
 export function applyTo(
-  R: Mat3,
+  R: Mat3 | ArrayLike<number>,
   x: number,
   y: number,
   z: number,

@@ -9,7 +9,7 @@
  *
  * Python twin: server/accmocap/mocap/orientation.py (shared/vectors/mocap.global_from_limb).
  */
-import type { Mat3 } from './mat3';
+import { applyTo, type Mat3 } from './mat3';
 
 /** R_global_from_limb (row-major, into out at offset) from a_limb (any unit) and twist θ. */
 export function globalFromLimb(
@@ -116,8 +116,5 @@ export function limbReading(
   out: Float64Array,
   offset = 0,
 ): Float64Array {
-  out[offset] = (R[0] as number) * x + (R[1] as number) * y + (R[2] as number) * z;
-  out[offset + 1] = (R[3] as number) * x + (R[4] as number) * y + (R[5] as number) * z;
-  out[offset + 2] = (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z;
-  return out;
+  return applyTo(R, x, y, z, out, offset);
 }
