@@ -98,7 +98,6 @@ export function whyCaptureUnsupported(): string | null {
   });
 }
 
-
 export class CaptureSession {
   readonly sampleRateHz: number;
   readonly upload: LiveUpload;
