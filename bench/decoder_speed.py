@@ -87,7 +87,7 @@ def main() -> int:
     (OUT / "decoder_speed.json").write_text(json.dumps(rows, indent=2))
     md = [
         (
-            f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core, "
+            f"{args.minutes:g}-minute 48 kHz 16-bit stereo WAV ({rows['file_mb']:.0f} MB), one core (process CPU time), "
             f"best of {args.repeats}:"
         ),
         "",
