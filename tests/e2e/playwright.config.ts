@@ -39,7 +39,9 @@ export default defineConfig({
   fullyParallel: true,
   forbidOnly: Boolean(process.env.CI),
   retries: 0,
-  workers: 2, // the machine has 2 cores, shared with the server under test
+  // one browser at a time: the capture tests play real-time audio through Chromium's fake
+  // device, which repeats or drops buffers when two browsers and the server share 2 cores
+  workers: 1,
   timeout: 30_000,
   reporter: 'list',
   use: {
