@@ -177,11 +177,10 @@ function expectFrameCount(live: Frames, durationS: number, info: Recording, cycl
   const report = info.report as unknown as Report & { first_frame_s: number };
   expect(report.first_frame_s).toBeLessThan(0.2);
   const brokenCycles = report.gaps.reduce((n, g) => n + g.missing_cycles, 0);
-  // a glitch of Chromium's fake capture on a busy machine breaks a few cycles (up to ~0.1 s
-  // seen); the smallest unit the upload could lose or double is a 0.5 s PCM chunk, one gap of
-  // ~29 cycles, so bound each gap well below that, not how many a busy machine makes
-  for (const g of report.gaps) expect(g.missing_cycles).toBeLessThanOrEqual(12);
-  expect(report.gaps.length).toBeLessThanOrEqual(10);
+  expect(report.gaps.length).toBeLessThanOrEqual(3);
+  // a glitch of Chromium's fake capture breaks a cycle or two; the smallest unit the upload could
+  // lose or double is a 0.5 s PCM chunk, one gap of ~29 cycles, which the count alone would let by
+  for (const g of report.gaps) expect(g.missing_cycles).toBeLessThanOrEqual(3);
   const expected = (durationS - report.first_frame_s) * cycleHz - brokenCycles;
   test.info().annotations.push({
     type: 'frames',
