@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
 import socket
 import sys
 from pathlib import Path
@@ -32,25 +31,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _lean_reexec() -> None:
-    """Start again in a fresh interpreter when the command line has already loaded the decoder
-    (numpy, scipy: ~70 MB resident) that the API process itself does not need; the in-process
-    worker imports it on its first job. Same PID, same stdio: signals and logs are unchanged."""
-    if "accmocap.decode" in sys.modules and os.environ.get("ACCMOCAP_SERVE_REEXEC") != "1":
-        os.environ["ACCMOCAP_SERVE_REEXEC"] = "1"
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.execv(
-            sys.executable,
-            [
-                sys.executable,
-                "-m",
-                "accmocap.commands.serve",
-                *sys.argv[sys.argv.index("serve") + 1 :],
-            ],
-        )
-
-
 def _check_port(host: str, port: int) -> None:
     from accmocap.errors import UserError
 
@@ -68,9 +48,9 @@ def _check_port(host: str, port: int) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # the command line imports no numpy or scipy before this (cli.py): the API process stays
+    # lean, and the in-process worker loads the decoder on its first job
     _check_port(args.host, args.port)
-    if "serve" in sys.argv:
-        _lean_reexec()
     import uvicorn
 
     from accmocap.api.app import create_app

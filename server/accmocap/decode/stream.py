@@ -57,7 +57,6 @@ class CycleCutter:
         self.last_fall = -np.inf  # global position of the last cycle taken
         self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
         self.frames = FrameAssembler(analysis)
-        self.samples = 0
 
     def feed(self, block: np.ndarray) -> None:
         a = self.a
@@ -72,7 +71,6 @@ class CycleCutter:
             if self.clip is None:
                 self.clip = np.zeros(self.x.size - clip.size, dtype=bool)
             self.clip = np.concatenate([self.clip, clip])
-        self.samples += block.shape[0]
         self._cut(final=False)
 
     def finish(self) -> DecodeResult:
@@ -88,7 +86,6 @@ class CycleCutter:
         limit = n - (0 if final else self.margin)
         glob_fall = cycles.fall + self.offset
         take = (cycles.next_fall < limit) & (glob_fall > self.last_fall + 0.5 * self.period)
-        take &= cycles.fall >= 0
         idx = np.flatnonzero(take)
         if idx.size:
             sel_fall, sel_rise, sel_next = cycles.fall[idx], cycles.rise[idx], cycles.next_fall[idx]
