@@ -48,12 +48,14 @@ def _plain(x: Any) -> Any:
     return x
 
 
-def write(kind: str, name: str, description: str, inp: dict, expected: dict) -> None:
+def write(
+    kind: str, name: str, description: str, inp: dict, expected: dict, generator: str = GENERATOR
+) -> None:
     vector = {
         "kind": kind,
         "name": name,
         "description": description,
-        "generator": GENERATOR,
+        "generator": generator,
         "input": _plain(inp),
         "expected": _plain(expected),
         "tolerance": TOLERANCE,
@@ -91,7 +93,7 @@ def mounting(rng: np.random.Generator) -> None:
         b.append(scale[1] * (R.T @ exp_b) + noise[1])
         ea.append(exp_a)
         eb.append(exp_b)
-    R_out = [limb_from_sensor(*args).reshape(9) for args in zip(a, b, ea, eb, strict=True)]
+    R_out = [limb_from_sensor(*args) for args in zip(a, b, ea, eb, strict=True)]
     write(
         "mocap.limb_from_sensor",
         "random",
@@ -99,7 +101,10 @@ def mounting(rng: np.random.Generator) -> None:
         "expected pairs), readings of length 0.8-1.2, half with 0.03 g of noise (not "
         "perpendicular).",
         {"a": a, "b": b, "expect_a": ea, "expect_b": eb},
-        {"R": R_out, "angle_ab_deg": [angle_deg(x, y) for x, y in zip(a, b, strict=True)]},
+        {
+            "R_limb_from_sensor": R_out,
+            "angle_ab_deg": [angle_deg(x, y) for x, y in zip(a, b, strict=True)],
+        },
     )
     # the design's own formula, exactly perpendicular readings
     a2 = unit_rows(rng, 8)
@@ -111,8 +116,8 @@ def mounting(rng: np.random.Generator) -> None:
         "Perpendicular unit readings with the default poses: R = [b, -a x b, -a]^T exactly.",
         {"a": a2, "b": b2, "expect_a": [[0, 0, -1.0]] * 8, "expect_b": [[1.0, 0, 0]] * 8},
         {
-            "R": [
-                np.array([y, -np.cross(x, y), -x]).reshape(9) for x, y in zip(a2, b2, strict=True)
+            "R_limb_from_sensor": [
+                np.array([y, -np.cross(x, y), -x]) for x, y in zip(a2, b2, strict=True)
             ],
             "angle_ab_deg": [90.0] * 8,
         },
@@ -129,17 +134,11 @@ def mounting(rng: np.random.Generator) -> None:
         write(
             "mocap.mounting_calibration",
             ["good", "shaky_second_pose", "poses_17_deg_off"][i],
-            "Mounting calibration from 40 frames per pose: the rotation and its quality figures.",
+            "Mounting calibration from 40 frames per pose: the rotation and its quality figures, "
+            "in the shape the session document stores (and its problems, word for word).",
             {"samples_a": sa, "samples_b": sb, "expect_a": [0, 0, -1.0], "expect_b": [1.0, 0, 0]},
-            {
-                "R": cal.R_limb_from_sensor.reshape(9),
-                "angle_ab_deg": cal.angle_ab_deg,
-                "angle_error_deg": cal.angle_error_deg,
-                "std_a_g": cal.pose_a.std_g,
-                "std_b_g": cal.pose_b.std_g,
-                "magnitude_error_a_g": cal.pose_a.magnitude_error_g,
-                "problems": len(cal.problems),
-            },
+            # the calibration as the session document stores it (accmocap.session.document)
+            cal.to_dict(),
         )
 
 

@@ -22,6 +22,8 @@ import soundfile as sf
 from accmocap import mocap
 from accmocap.decode import decode_file
 from accmocap.mocap.inclination import inclination_deg
+from accmocap.session.document import SessionDocument
+from session_twin import build_document, read_document
 
 VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
 SCHEMA_PATH = VECTORS_DIR / "vector.schema.json"
@@ -61,7 +63,7 @@ def _limb_from_sensor(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     rows = zip(inp["a"], inp["b"], inp["expect_a"], inp["expect_b"], strict=True)
     a_b = zip(inp["a"], inp["b"], strict=True)
     return {
-        "R": [mocap.limb_from_sensor(*r).reshape(9) for r in rows],
+        "R_limb_from_sensor": [mocap.limb_from_sensor(*r) for r in rows],
         "angle_ab_deg": [mocap.mounting.angle_deg(a, b) for a, b in a_b],
     }
 
@@ -70,15 +72,7 @@ def _mounting_calibration(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     c = mocap.mounting_calibration(
         inp["samples_a"], inp["samples_b"], inp["expect_a"], inp["expect_b"]
     )
-    return {
-        "R": c.R_limb_from_sensor.reshape(9),
-        "angle_ab_deg": c.angle_ab_deg,
-        "angle_error_deg": c.angle_error_deg,
-        "std_a_g": c.pose_a.std_g,
-        "std_b_g": c.pose_b.std_g,
-        "magnitude_error_a_g": c.pose_a.magnitude_error_g,
-        "problems": len(c.problems),
-    }
+    return c.to_dict()  # exactly as the session document stores it (accmocap.session.document)
 
 
 def _chain_positions(inp: dict[str, Any], _: Path) -> dict[str, Any]:
@@ -125,6 +119,8 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
+    "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
+    "session.write": lambda inp, _: {"document": build_document(inp)},
 }
 
 
@@ -253,3 +249,13 @@ def test_schema_check_catches_a_bad_vector() -> None:
     assert "does not match" in errors  # kind
     assert "shorter than 1" in errors  # description
     assert "at least 1 keys" in errors  # expected
+
+
+@pytest.mark.parametrize(
+    "path", sorted((VECTORS_DIR / "session.write").glob("*.json")), ids=lambda p: p.name
+)
+def test_the_server_reads_what_the_web_writes_unchanged(path: Path) -> None:
+    # web/src/vectors.test.ts holds the web's document to this expected value; here the server's
+    # model reads it back key for key (no default added, nothing dropped or renamed)
+    written = json.loads(path.read_text())["expected"]["document"]
+    assert SessionDocument.model_validate(written).model_dump(mode="json") == written

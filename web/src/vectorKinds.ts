@@ -11,6 +11,7 @@ import { DATA_SLOTS } from './dsp/signal';
 import { readWav } from './dsp/wav';
 import { inclinationDegBatch } from './mocap/inclination';
 import { MOCAP_VECTOR_KINDS } from './mocap/vectorAdapters';
+import { SESSION_VECTOR_KINDS } from './session/vectorAdapters';
 
 /** What an adapter may ask of the runner; keeps adapters free of node:fs. */
 export interface VectorContext {
@@ -101,4 +102,5 @@ export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
   'wav.read': wavReadVector,
   'demux.decode': demuxDecodeVector,
   ...MOCAP_VECTOR_KINDS,
+  ...SESSION_VECTOR_KINDS,
 };

@@ -59,7 +59,8 @@ function isNumericLike(value: unknown): value is ArrayLike<number> {
 /**
  * Throws an Error naming the first place where `actual` differs from `expected`:
  * objects key by key (keys of `expected` only), lists element by element, numbers within
- * |a - e| <= abs + rel * |e|, null in `expected` stands for NaN, anything else must be equal.
+ * |a - e| <= abs + rel * |e|, null in `expected` stands for NaN (or is null), anything else
+ * must be equal.
  */
 export function assertMatches(
   actual: unknown,
@@ -67,6 +68,7 @@ export function assertMatches(
   tol: Tolerance,
   where = '',
 ): void {
+  if (expected === null && actual === null) return; // a JSON null (a document's "none")
   if (expected === null || typeof expected === 'number') {
     if (typeof actual !== 'number')
       throw new Error(`${where}: got ${String(actual)}, expected a number`);

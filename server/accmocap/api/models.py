@@ -4,29 +4,20 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field
 
-SENSOR_POSITIONS = ("s1", "s2", "s3", "s4", "s5")
+from accmocap.fields import (  # noqa: F401  (re-exported: routers import them from here)
+    SENSOR_POSITIONS,
+    CleanStr,
+    SensorMap,
+    SerialStr,
+    check_serial,
+    no_control_chars,
+)
+from accmocap.session.document import SessionDocument
 
-
-def no_control_chars(text: str) -> str:
-    """Refuse control characters (NUL above all: PostgreSQL cannot store it in text)."""
-    if any(ord(c) < 32 and c != "\t" or ord(c) == 127 for c in text):
-        raise ValueError("control characters (such as NUL) are not allowed here")
-    return text
-
-
-def check_serial(text: str) -> str:
-    text = no_control_chars(text)
-    if not text.strip():
-        raise ValueError("a sensor serial cannot be blank")
-    return text
-
-
-SerialStr = Annotated[str, Field(max_length=64), AfterValidator(check_serial)]
-CleanStr = Annotated[str, AfterValidator(no_control_chars)]
 JobStatus = Literal["queued", "decoding", "done", "failed"]
 Access = Literal["edit", "view"]
 
@@ -43,17 +34,6 @@ class Health(BaseModel):
 
 
 # -- recordings ---------------------------------------------------------------------------
-class SensorMap(BaseModel):
-    """Which physical sensor (by serial) sits at each of the five positions s1..s5."""
-
-    model_config = ConfigDict(extra="forbid")
-    s1: SerialStr | None = None
-    s2: SerialStr | None = None
-    s3: SerialStr | None = None
-    s4: SerialStr | None = None
-    s5: SerialStr | None = None
-
-
 class RecordingBase(BaseModel):
     name: CleanStr = Field(default="", max_length=255)
     sensors: SensorMap = Field(default_factory=SensorMap)
@@ -149,19 +129,6 @@ class SensorPublic(BaseModel):
 
 
 # -- sessions -----------------------------------------------------------------------------
-class SessionDocument(BaseModel):
-    """The session: what the web edits. Unknown keys are kept, so the web can grow it."""
-
-    model_config = ConfigDict(extra="allow")
-    name: str = Field(default="", max_length=255)
-    rig: dict[str, Any] | None = None
-    sensor_assignment: dict[str, Any] = Field(default_factory=dict)  # bone -> position/serial
-    mounting_calibrations: dict[str, Any] = Field(default_factory=dict)  # per bone
-    twist_keys: list[Any] = Field(default_factory=list)
-    peak_markers: list[Any] = Field(default_factory=list)
-    recordings: list[str] = Field(default_factory=list)  # recording ids
-
-
 class SessionCreate(BaseModel):
     model_config = ConfigDict(extra="forbid")
     document: SessionDocument = Field(default_factory=SessionDocument)

@@ -9,11 +9,11 @@ from accmocap.api.tokens import hash_token
 from accmocap.storage.models import SessionLink
 
 DOC = {
+    "version": 1,
     "name": "dance take",
-    "rig": {"bones": ["upper_arm_l"]},
+    "rig": {"bones": [{"name": "upper_arm_l", "length_m": 0.3}]},
     "twist_keys": [],
-    "recordings": ["r1"],
-    "future_field": {"kept": True},
+    "takes": [{"recording_id": "r1", "role": "motion"}],
 }
 
 
@@ -30,7 +30,7 @@ def test_create_and_read_with_either_token(client, session):
     view = client.get(f"/api/s/{session['view_token']}")
     assert edit.status_code == view.status_code == 200
     assert edit.json()["access"] == "edit" and view.json()["access"] == "view"
-    assert edit.json()["document"]["future_field"] == {"kept": True}
+    assert edit.json()["document"]["takes"] == [{"recording_id": "r1", "role": "motion"}]
     assert edit.headers["ETag"] == view.headers["ETag"] == '"1"'
     assert edit.headers["Referrer-Policy"] == "no-referrer"
     assert edit.headers["Cache-Control"] == "no-store"
@@ -137,9 +137,15 @@ def test_bad_documents_are_422(client, session):
         ).status_code
         == 422
     )
+    put = {"If-Match": '"1"', "Content-Type": "application/json"}
     r = client.put(
         f"/api/s/{session['edit_token']}",
-        content=b'{"document": {"x": [NaN]}}',
-        headers={"If-Match": '"1"', "Content-Type": "application/json"},
+        content=b'{"document": {"twist_keys": [{"bone": "a", "t_s": NaN, "twist_rad": 0}]}}',
+        headers=put,
     )
-    assert r.status_code == 200 and r.json()["document"]["x"] == [None]  # NaN is not JSON
+    assert r.status_code == 422 and "twist_keys.0.t_s" in r.json()["detail"]  # NaN is not JSON
+    # a typed document: an unknown key or a misspelt field is refused by name, never dropped
+    r = client.put(
+        f"/api/s/{session['edit_token']}", json={"document": {"twist_kyes": []}}, headers=put
+    )
+    assert r.status_code == 422 and "twist_kyes" in r.json()["detail"]

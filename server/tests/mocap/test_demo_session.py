@@ -28,7 +28,9 @@ def test_first_start_offers_the_demo_and_a_session_is_made(client, worker):
     session = client.get(f"/api/s/{made['edit_token']}").json()
     doc = session["document"]
     assert session["access"] == "edit" and doc["demo"] is True
-    assert doc["recordings"] == made["recording_ids"] and len(doc["recordings"]) == 2
+    assert doc["version"] == 1
+    assert [t["recording_id"] for t in doc["takes"]] == made["recording_ids"]
+    assert [t["role"] for t in doc["takes"]] == ["mounting_calibration", "motion"]
     assert set(doc["mounting_calibrations"]) == {b["name"] for b in doc["rig"]["bones"]}
     assert client.get(f"/api/s/{made['view_token']}").json()["access"] == "view"
 
@@ -40,7 +42,8 @@ def test_first_start_offers_the_demo_and_a_session_is_made(client, worker):
     # decode both and solve the wave from the session's own calibrations
     while worker.run_once():
         pass
-    wave_id = doc["take_recording_id"]
+    wave_id = doc["active_take"]
+    assert wave_id == made["recording_ids"][1]
     assert client.get(f"/api/recordings/{wave_id}").json()["status"] == "done"
     csv = client.get(f"/api/recordings/{wave_id}/frames.csv", params={"calibrated": 1}).text
     rows = np.loadtxt([ln for ln in csv.splitlines() if ln and ln[0] not in "t#"], delimiter=",")

@@ -411,6 +411,100 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /**
+     * Clip
+     * @description An imported animation (BVH or glTF) and how its joints map onto the session's bones.
+     */
+    'Clip-Input': {
+      /** Bone Map */
+      bone_map?: {
+        [key: string]: string;
+      };
+      /** Duration S */
+      duration_s: number;
+      /**
+       * Format
+       * @enum {string}
+       */
+      format: 'bvh' | 'gltf';
+      /** Fps */
+      fps: number;
+      /** Frames */
+      frames: number;
+      /** Id */
+      id: string;
+      /** Joints */
+      joints?: string[];
+      /**
+       * Name
+       * @default
+       */
+      name: string;
+      time_map?: components['schemas']['TimeMap'] | null;
+    };
+    /**
+     * Clip
+     * @description An imported animation (BVH or glTF) and how its joints map onto the session's bones.
+     */
+    'Clip-Output': {
+      /** Bone Map */
+      bone_map: {
+        [key: string]: string;
+      };
+      /** Duration S */
+      duration_s: number;
+      /**
+       * Format
+       * @enum {string}
+       */
+      format: 'bvh' | 'gltf';
+      /** Fps */
+      fps: number;
+      /** Frames */
+      frames: number;
+      /** Id */
+      id: string;
+      /** Joints */
+      joints: string[];
+      /**
+       * Name
+       * @default
+       */
+      name: string;
+      time_map: components['schemas']['TimeMap'] | null;
+    };
+    /** Comment */
+    'Comment-Input': {
+      /** Author */
+      author?: string | null;
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Id */
+      id: string;
+      /** T S */
+      t_s: number;
+      /** Text */
+      text: string;
+    };
+    /** Comment */
+    'Comment-Output': {
+      /** Author */
+      author: string | null;
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Id */
+      id: string;
+      /** T S */
+      t_s: number;
+      /** Text */
+      text: string;
+    };
     /** DemoCreated */
     DemoCreated: {
       /** Edit Token */
@@ -515,6 +609,110 @@ export interface components {
       label: string;
       /** Revoked At */
       revoked_at: string | null;
+    };
+    /**
+     * MountingCalibration
+     * @description R_limb_from_sensor of one bone's sensor and its quality figures: exactly what
+     *     accmocap.mocap.MountingCalibration.to_dict() and web/src/mocap/mounting.ts give.
+     */
+    'MountingCalibration-Input': {
+      /** R Limb From Sensor */
+      R_limb_from_sensor: [
+        [number, number, number],
+        [number, number, number],
+        [number, number, number],
+      ];
+      /** Angle Ab Deg */
+      angle_ab_deg: number;
+      /** Angle Error Deg */
+      angle_error_deg: number;
+      /**
+       * Expect A
+       * @default [
+       *       0,
+       *       0,
+       *       -1
+       *     ]
+       */
+      expect_a: [number, number, number];
+      /**
+       * Expect B
+       * @default [
+       *       1,
+       *       0,
+       *       0
+       *     ]
+       */
+      expect_b: [number, number, number];
+      pose_a: components['schemas']['PoseStats'];
+      /** Pose A Span S */
+      pose_a_span_s?: [number, number] | null;
+      pose_b: components['schemas']['PoseStats'];
+      /** Pose B Span S */
+      pose_b_span_s?: [number, number] | null;
+      /** Position */
+      position?: ('s1' | 's2' | 's3' | 's4' | 's5') | null;
+      /** Problems */
+      problems?: string[];
+    };
+    /**
+     * MountingCalibration
+     * @description R_limb_from_sensor of one bone's sensor and its quality figures: exactly what
+     *     accmocap.mocap.MountingCalibration.to_dict() and web/src/mocap/mounting.ts give.
+     */
+    'MountingCalibration-Output': {
+      /** R Limb From Sensor */
+      R_limb_from_sensor: [
+        [number, number, number],
+        [number, number, number],
+        [number, number, number],
+      ];
+      /** Angle Ab Deg */
+      angle_ab_deg: number;
+      /** Angle Error Deg */
+      angle_error_deg: number;
+      /**
+       * Expect A
+       * @default [
+       *       0,
+       *       0,
+       *       -1
+       *     ]
+       */
+      expect_a: [number, number, number];
+      /**
+       * Expect B
+       * @default [
+       *       1,
+       *       0,
+       *       0
+       *     ]
+       */
+      expect_b: [number, number, number];
+      pose_a: components['schemas']['PoseStats'];
+      /** Pose A Span S */
+      pose_a_span_s: [number, number] | null;
+      pose_b: components['schemas']['PoseStats'];
+      /** Pose B Span S */
+      pose_b_span_s: [number, number] | null;
+      /** Position */
+      position: ('s1' | 's2' | 's3' | 's4' | 's5') | null;
+      /** Problems */
+      problems: string[];
+    };
+    /**
+     * PoseStats
+     * @description One held pose of a mounting calibration (accmocap.mocap.mounting.PoseStats).
+     */
+    PoseStats: {
+      /** Magnitude Error G */
+      magnitude_error_g: number;
+      /** Mean */
+      mean: [number, number, number];
+      /** Samples */
+      samples: number;
+      /** Std G */
+      std_g: number;
     };
     /**
      * RangeCalibrationCreate
@@ -642,6 +840,164 @@ export interface components {
       sensors?: components['schemas']['SensorMap'] | null;
     };
     /**
+     * Retiming
+     * @description The pairs of peaks (take, clip) a warp goes through, and how it is drawn between them.
+     */
+    'Retiming-Input': {
+      /** Clip */
+      clip: string;
+      /**
+       * Method
+       * @default linear
+       * @enum {string}
+       */
+      method: 'linear' | 'smooth' | 'dtw';
+      /** Pairs */
+      pairs?: components['schemas']['TimePair-Input'][];
+      /** Sensor Pairs */
+      sensor_pairs?: components['schemas']['SensorPair'][];
+      /** Take */
+      take: string;
+    };
+    /**
+     * Retiming
+     * @description The pairs of peaks (take, clip) a warp goes through, and how it is drawn between them.
+     */
+    'Retiming-Output': {
+      /** Clip */
+      clip: string;
+      /**
+       * Method
+       * @default linear
+       * @enum {string}
+       */
+      method: 'linear' | 'smooth' | 'dtw';
+      /** Pairs */
+      pairs: components['schemas']['TimePair-Output'][];
+      /** Sensor Pairs */
+      sensor_pairs: components['schemas']['SensorPair'][];
+      /** Take */
+      take: string;
+    };
+    /** Rig */
+    'Rig-Input': {
+      /** Bones */
+      bones?: components['schemas']['RigBone-Input'][];
+      /**
+       * Root M
+       * @default [
+       *       0,
+       *       0,
+       *       1
+       *     ]
+       */
+      root_m: [number, number, number];
+      /**
+       * Template
+       * @default
+       */
+      template: string;
+    };
+    /** Rig */
+    'Rig-Output': {
+      /** Bones */
+      bones: components['schemas']['RigBone-Output'][];
+      /**
+       * Root M
+       * @default [
+       *       0,
+       *       0,
+       *       1
+       *     ]
+       */
+      root_m: [number, number, number];
+      /**
+       * Template
+       * @default
+       */
+      template: string;
+    };
+    /** RigBone */
+    'RigBone-Input': {
+      /**
+       * Expect A
+       * @default [
+       *       0,
+       *       0,
+       *       -1
+       *     ]
+       */
+      expect_a: [number, number, number];
+      /**
+       * Expect B
+       * @default [
+       *       1,
+       *       0,
+       *       0
+       *     ]
+       */
+      expect_b: [number, number, number];
+      /** Length M */
+      length_m: number;
+      /** Name */
+      name: string;
+      /**
+       * Offset M
+       * @default [
+       *       0,
+       *       0,
+       *       0
+       *     ]
+       */
+      offset_m: [number, number, number];
+      /** Parent */
+      parent?: string | null;
+    };
+    /** RigBone */
+    'RigBone-Output': {
+      /**
+       * Expect A
+       * @default [
+       *       0,
+       *       0,
+       *       -1
+       *     ]
+       */
+      expect_a: [number, number, number];
+      /**
+       * Expect B
+       * @default [
+       *       1,
+       *       0,
+       *       0
+       *     ]
+       */
+      expect_b: [number, number, number];
+      /** Length M */
+      length_m: number;
+      /** Name */
+      name: string;
+      /**
+       * Offset M
+       * @default [
+       *       0,
+       *       0,
+       *       0
+       *     ]
+       */
+      offset_m: [number, number, number];
+      /** Parent */
+      parent: string | null;
+    };
+    /** SensorAssignment */
+    SensorAssignment: {
+      /**
+       * Position
+       * @enum {string}
+       */
+      position: 's1' | 's2' | 's3' | 's4' | 's5';
+    };
+    /**
      * SensorMap
      * @description Which physical sensor (by serial) sits at each of the five positions s1..s5.
      */
@@ -657,6 +1013,16 @@ export interface components {
       /** S5 */
       s5?: string | null;
     };
+    /** SensorPair */
+    SensorPair: {
+      /** Bone */
+      bone: string;
+      /**
+       * Position
+       * @enum {string}
+       */
+      position: 's1' | 's2' | 's3' | 's4' | 's5';
+    };
     /** SensorPublic */
     SensorPublic: {
       /** Calibrations */
@@ -669,9 +1035,41 @@ export interface components {
       /** Serial */
       serial: string;
     };
+    /**
+     * SensorSerials
+     * @description Which physical sensor (by serial: its range calibration) sits at each position.
+     */
+    'SensorSerials-Input': {
+      /** S1 */
+      s1?: string | null;
+      /** S2 */
+      s2?: string | null;
+      /** S3 */
+      s3?: string | null;
+      /** S4 */
+      s4?: string | null;
+      /** S5 */
+      s5?: string | null;
+    };
+    /**
+     * SensorSerials
+     * @description Which physical sensor (by serial: its range calibration) sits at each position.
+     */
+    'SensorSerials-Output': {
+      /** S1 */
+      s1: string | null;
+      /** S2 */
+      s2: string | null;
+      /** S3 */
+      s3: string | null;
+      /** S4 */
+      s4: string | null;
+      /** S5 */
+      s5: string | null;
+    };
     /** SessionCreate */
     SessionCreate: {
-      document?: components['schemas']['SessionDocument'];
+      document?: components['schemas']['SessionDocument-Input'];
     };
     /** SessionCreated */
     SessionCreated: {
@@ -690,34 +1088,95 @@ export interface components {
     };
     /**
      * SessionDocument
-     * @description The session: what the web edits. Unknown keys are kept, so the web can grow it.
+     * @description The session: what the web edits. A stored document of an older version is upgraded
+     *     (accmocap.session.migrate) before it is validated.
      */
-    SessionDocument: {
+    'SessionDocument-Input': {
+      /** Active Take */
+      active_take?: string | null;
+      /** Clips */
+      clips?: components['schemas']['Clip-Input'][];
+      /** Comments */
+      comments?: components['schemas']['Comment-Input'][];
+      /**
+       * Demo
+       * @default false
+       */
+      demo: boolean;
       /** Mounting Calibrations */
       mounting_calibrations?: {
-        [key: string]: unknown;
+        [key: string]: components['schemas']['MountingCalibration-Input'];
       };
       /**
        * Name
        * @default
        */
       name: string;
-      /** Peak Markers */
-      peak_markers?: unknown[];
-      /** Recordings */
-      recordings?: string[];
-      /** Rig */
-      rig?: {
-        [key: string]: unknown;
-      } | null;
+      /** Retiming */
+      retiming?: components['schemas']['Retiming-Input'][];
+      rig?: components['schemas']['Rig-Input'] | null;
       /** Sensor Assignment */
       sensor_assignment?: {
-        [key: string]: unknown;
+        [key: string]: components['schemas']['SensorAssignment'];
       };
+      sensor_serials?: components['schemas']['SensorSerials-Input'];
+      /** Smoothing Hz */
+      smoothing_hz?: number | null;
+      /** Takes */
+      takes?: components['schemas']['Take-Input'][];
       /** Twist Keys */
-      twist_keys?: unknown[];
-    } & {
-      [key: string]: unknown;
+      twist_keys?: components['schemas']['TwistKey'][];
+      /**
+       * Version
+       * @default 1
+       */
+      version: number;
+    };
+    /**
+     * SessionDocument
+     * @description The session: what the web edits. A stored document of an older version is upgraded
+     *     (accmocap.session.migrate) before it is validated.
+     */
+    'SessionDocument-Output': {
+      /** Active Take */
+      active_take: string | null;
+      /** Clips */
+      clips: components['schemas']['Clip-Output'][];
+      /** Comments */
+      comments: components['schemas']['Comment-Output'][];
+      /**
+       * Demo
+       * @default false
+       */
+      demo: boolean;
+      /** Mounting Calibrations */
+      mounting_calibrations: {
+        [key: string]: components['schemas']['MountingCalibration-Output'];
+      };
+      /**
+       * Name
+       * @default
+       */
+      name: string;
+      /** Retiming */
+      retiming: components['schemas']['Retiming-Output'][];
+      rig: components['schemas']['Rig-Output'] | null;
+      /** Sensor Assignment */
+      sensor_assignment: {
+        [key: string]: components['schemas']['SensorAssignment'];
+      };
+      sensor_serials: components['schemas']['SensorSerials-Output'];
+      /** Smoothing Hz */
+      smoothing_hz: number | null;
+      /** Takes */
+      takes: components['schemas']['Take-Output'][];
+      /** Twist Keys */
+      twist_keys: components['schemas']['TwistKey'][];
+      /**
+       * Version
+       * @default 1
+       */
+      version: number;
     };
     /** SessionPublic */
     SessionPublic: {
@@ -731,7 +1190,7 @@ export interface components {
        * Format: date-time
        */
       created_at: string;
-      document: components['schemas']['SessionDocument'];
+      document: components['schemas']['SessionDocument-Output'];
       /** Id */
       id: string;
       /** Links */
@@ -746,7 +1205,88 @@ export interface components {
     };
     /** SessionUpdate */
     SessionUpdate: {
-      document: components['schemas']['SessionDocument'];
+      document: components['schemas']['SessionDocument-Input'];
+    };
+    /**
+     * Take
+     * @description A recording the session uses, and what for.
+     */
+    'Take-Input': {
+      /** Recording Id */
+      recording_id: string;
+      /**
+       * Role
+       * @default motion
+       * @enum {string}
+       */
+      role: 'range_sweep' | 'mounting_calibration' | 'motion';
+    };
+    /**
+     * Take
+     * @description A recording the session uses, and what for.
+     */
+    'Take-Output': {
+      /** Recording Id */
+      recording_id: string;
+      /**
+       * Role
+       * @default motion
+       * @enum {string}
+       */
+      role: 'range_sweep' | 'mounting_calibration' | 'motion';
+    };
+    /**
+     * TimeMap
+     * @description A monotone map from take time to clip time, sampled: take_t[i] -> source_t[i].
+     */
+    TimeMap: {
+      /**
+       * Method
+       * @enum {string}
+       */
+      method: 'uniform' | 'linear' | 'smooth' | 'dtw';
+      /** Source T */
+      source_t: number[];
+      /** Take */
+      take: string;
+      /** Take T */
+      take_t: number[];
+    };
+    /** TimePair */
+    'TimePair-Input': {
+      /**
+       * Pinned
+       * @default false
+       */
+      pinned: boolean;
+      /** Source T */
+      source_t: number;
+      /** Take T */
+      take_t: number;
+    };
+    /** TimePair */
+    'TimePair-Output': {
+      /**
+       * Pinned
+       * @default false
+       */
+      pinned: boolean;
+      /** Source T */
+      source_t: number;
+      /** Take T */
+      take_t: number;
+    };
+    /**
+     * TwistKey
+     * @description The rotation about the vertical keyed for one joint at one time (DESIGN.md 2, item 3).
+     */
+    TwistKey: {
+      /** Bone */
+      bone: string;
+      /** T S */
+      t_s: number;
+      /** Twist Rad */
+      twist_rad: number;
     };
     /** UploadPublic */
     UploadPublic: {

@@ -29,12 +29,12 @@ describe('calibrateChain', () => {
     const v = pose([reading(R1, [1, 0, 0]), reading(R2, [1, 0, 0])], 60, 0.002, 2);
     const out = calibrateChain(bones, h, v);
     expect(out.problems).toEqual([]);
-    out.calibrations.forearm!.R_limb_from_sensor.forEach((x, i) =>
-      expect(x).toBeCloseTo(R2[i] as number, 2),
-    );
-    out.calibrations.upper_arm!.R_limb_from_sensor.forEach((x, i) =>
-      expect(x).toBeCloseTo(R1[i] as number, 2),
-    );
+    out.calibrations
+      .forearm!.R_limb_from_sensor.flat()
+      .forEach((x, i) => expect(x).toBeCloseTo(R2[i] as number, 2));
+    out.calibrations
+      .upper_arm!.R_limb_from_sensor.flat()
+      .forEach((x, i) => expect(x).toBeCloseTo(R1[i] as number, 2));
   });
 
   it('names the bone and the pose to hold again when a pose was not still', () => {

@@ -119,10 +119,11 @@ export function angleDeg(u: ArrayLike<number>, v: ArrayLike<number>): number {
   return Math.atan2(cross, ux * vx + uy * vy + uz * vz) * DEG_PER_RAD;
 }
 
+/** One held pose; the field names are the stored document's (accmocap.session.document). */
 export interface PoseStats {
   mean: [number, number, number]; // g
-  stdG: number; // g, largest per-axis standard deviation over the pose
-  magnitudeErrorG: number; // g, | |mean| − 1 |
+  std_g: number; // g, largest per-axis standard deviation over the pose
+  magnitude_error_g: number; // g, | |mean| − 1 |
   samples: number;
 }
 
@@ -137,21 +138,28 @@ export function poseStats(xyz: ArrayLike<number>): PoseStats {
     sum[k] = acc / n;
   }
   const mean: [number, number, number] = [sum[0] as number, sum[1] as number, sum[2] as number];
-  let stdG = 0;
+  let std_g = 0;
   for (let k = 0; k < 3; k++) {
     let ss = 0;
     for (let i = 0; i < n; i++) {
       const d = (xyz[3 * i + k] as number) - (sum[k] as number);
       ss += d * d;
     }
-    stdG = Math.max(stdG, Math.sqrt(ss / n));
+    std_g = Math.max(std_g, Math.sqrt(ss / n));
   }
-  const magnitudeErrorG = Math.abs(Math.hypot(mean[0], mean[1], mean[2]) - 1);
-  return { mean, stdG, magnitudeErrorG, samples: n };
+  const magnitude_error_g = Math.abs(Math.hypot(mean[0], mean[1], mean[2]) - 1);
+  return { mean, std_g, magnitude_error_g, samples: n };
 }
 
+export type Rows3 = [Vec3Mut, Vec3Mut, Vec3Mut];
+type Vec3Mut = [number, number, number];
+
+/**
+ * One sensor's mounting calibration, in the one shape both twins and the stored session
+ * document use (Python: MountingCalibration.to_dict(); accmocap.session.document).
+ */
 export interface MountingCalibration {
-  R_limb_from_sensor: number[]; // 9, row-major
+  R_limb_from_sensor: Rows3; // three rows
   angle_ab_deg: number;
   angle_error_deg: number;
   pose_a: PoseStats;
@@ -159,6 +167,30 @@ export interface MountingCalibration {
   expect_a: [number, number, number];
   expect_b: [number, number, number];
   problems: string[];
+}
+
+/** A row-major 3×3 as three rows (the stored form). */
+export function toRows(R: ArrayLike<number>): Rows3 {
+  const r = (i: number): Vec3Mut => [
+    R[3 * i] as number,
+    R[3 * i + 1] as number,
+    R[3 * i + 2] as number,
+  ];
+  return [r(0), r(1), r(2)];
+}
+
+/** Three rows as a row-major 3×3 (the solver's form). */
+export function fromRows(
+  rows: readonly (readonly number[])[],
+  out: Mat3 = new Float64Array(9),
+): Mat3 {
+  for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) out[3 * i + j] = rows[i]?.[j] ?? NaN;
+  return out;
+}
+
+/** How still the actor held the two poses: the larger pose spread, g (the wizard shows it). */
+export function stillnessG(c: Pick<MountingCalibration, 'pose_a' | 'pose_b'>): number {
+  return Math.max(c.pose_a.std_g, c.pose_b.std_g);
 }
 
 /** What is wrong with a calibration, for a person; empty when it is good. */
@@ -174,11 +206,11 @@ export function mountingProblems(c: Omit<MountingCalibration, 'problems'>): stri
     ['first', c.pose_a],
     ['second', c.pose_b],
   ] as const) {
-    if (p.stdG > MAX_POSE_STD_G)
-      out.push(`the ${name} pose was not still (${p.stdG.toFixed(3)} g): hold it again`);
-    if (p.magnitudeErrorG > MAX_MAGNITUDE_ERROR_G)
+    if (p.std_g > MAX_POSE_STD_G)
+      out.push(`the ${name} pose was not still (${p.std_g.toFixed(3)} g): hold it again`);
+    if (p.magnitude_error_g > MAX_MAGNITUDE_ERROR_G)
       out.push(
-        `the ${name} pose reads ${p.magnitudeErrorG.toFixed(2)} g off 1 g: is the sensor range-calibrated?`,
+        `the ${name} pose reads ${p.magnitude_error_g.toFixed(2)} g off 1 g: is the sensor range-calibrated?`,
       );
   }
   return out;
@@ -196,7 +228,7 @@ export function mountingCalibration(
   const R = limbFromSensor(pa.mean, pb.mean, expectA, expectB);
   const ab = angleDeg(pa.mean, pb.mean);
   const c = {
-    R_limb_from_sensor: Array.from(R),
+    R_limb_from_sensor: toRows(R),
     angle_ab_deg: ab,
     angle_error_deg: Math.abs(ab - angleDeg(expectA, expectB)),
     pose_a: pa,

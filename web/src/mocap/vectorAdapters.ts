@@ -4,7 +4,7 @@
  */
 import { chainPositions } from './chain';
 import { globalFromLimb } from './orientation';
-import { angleDeg, limbFromSensor, mountingCalibration, type Vec3 } from './mounting';
+import { angleDeg, limbFromSensor, mountingCalibration, toRows, type Vec3 } from './mounting';
 import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
 import { accelErrorG, reliability } from './reliability';
 import { lowpassCausal, lowpassZeroPhase } from './smoothing';
@@ -46,7 +46,7 @@ const limbFromSensorVector: Adapter = (input) => {
   const ea = rows(input, 'expect_a');
   const eb = rows(input, 'expect_b');
   return {
-    R: a.map((ai, i) => limbFromSensor(ai, b[i] ?? [], ea[i], eb[i])),
+    R_limb_from_sensor: a.map((ai, i) => toRows(limbFromSensor(ai, b[i] ?? [], ea[i], eb[i]))),
     angle_ab_deg: a.map((ai, i) => angleDeg(ai, b[i] ?? [])),
   };
 };
@@ -58,15 +58,8 @@ const mountingCalibrationVector: Adapter = (input) => {
     vec3(numbers(input, 'expect_a')),
     vec3(numbers(input, 'expect_b')),
   );
-  return {
-    R: c.R_limb_from_sensor,
-    angle_ab_deg: c.angle_ab_deg,
-    angle_error_deg: c.angle_error_deg,
-    std_a_g: c.pose_a.stdG,
-    std_b_g: c.pose_b.stdG,
-    magnitude_error_a_g: c.pose_a.magnitudeErrorG,
-    problems: c.problems.length,
-  };
+  // the calibration exactly as the session document stores it (accmocap.session.document)
+  return { ...c };
 };
 
 const globalFromLimbVector: Adapter = (input) => {

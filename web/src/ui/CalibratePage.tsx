@@ -11,7 +11,7 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
 import { calibrateChain } from '../mocap/chainCalibration';
 import { Coverage } from '../mocap/coverage';
-import type { MountingCalibration } from '../mocap/mounting';
+import { POSE_V_GRAVITY_LIMB, type MountingCalibration } from '../mocap/mounting';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import { StillDetector, type StillPose } from '../mocap/stillness';
 import { WiggleDetector } from '../mocap/wiggle';
@@ -20,13 +20,25 @@ import { Autosaver, type SaveState } from '../session/Autosaver';
 import {
   POSITIONS,
   TEMPLATES,
+  mountingQualityText,
+  takeWithRole,
+  templateRig,
+  withMountings,
+  withSerial,
+  withTake,
   type Position,
   type Rig,
   type RigBone,
+  type SensorSerials,
   type SessionDoc,
 } from '../session/document';
 import { liveFeed, recordingFeed, type FrameFeed } from '../session/frameFeed';
 import './session.css';
+
+/** A bone whose pose V is not "bone down" (a torso, a pelvis: up). */
+function heldUpright(b: RigBone): boolean {
+  return b.expect_b.some((x, i) => x !== POSE_V_GRAVITY_LIMB[i]);
+}
 
 /** Chains: runs of bones where each has exactly one child (an arm, a leg), roots alone. */
 export function chainsOf(rig: Rig): RigBone[][] {
@@ -37,9 +49,7 @@ export function chainsOf(rig: Rig): RigBone[][] {
   const starts = rig.bones.filter((b) => {
     if (b.parent === null) return true;
     const parent = byName(b.parent);
-    return (
-      children(b.parent).length !== 1 || (parent?.parent === null && parent.expect_b !== undefined)
-    );
+    return children(b.parent).length !== 1 || (parent?.parent === null && heldUpright(parent));
   });
   for (const s of starts) {
     const chain = [s];
@@ -100,12 +110,12 @@ export function CalibratePage() {
         // a session made without a skeleton starts with the upper body
         const d: SessionDoc = s.document.rig
           ? s.document
-          : { ...s.document, rig: structuredClone((TEMPLATES.upper_body as { rig: Rig }).rig) };
+          : { ...s.document, rig: templateRig('upper_body') };
         docRef.current = d;
         setDoc(d);
         saver.current = new Autosaver(token, s.etag, (st) => setSave(st));
         const named = await Promise.all(
-          s.document.recordings.map((id) =>
+          s.document.takes.map(({ recording_id: id }) =>
             recordingStatus(id).then(
               (r) => ({ id, name: r.name || id }),
               () => ({ id, name: id }),
@@ -113,7 +123,7 @@ export function CalibratePage() {
           ),
         );
         setRecordings(named);
-        setSource(s.document.calibration_recording_id ?? named[0]?.id ?? 'live');
+        setSource(takeWithRole(s.document, 'mounting_calibration') ?? named[0]?.id ?? 'live');
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
     );
@@ -130,10 +140,10 @@ export function CalibratePage() {
   }, []);
 
   // the sensors' serials and their range calibrations
-  const serials = (doc?.sensor_serials ?? {}) as Record<string, string>;
+  const serials: Partial<SensorSerials> = doc?.sensor_serials ?? {};
   const serialKey = JSON.stringify(serials);
   useEffect(() => {
-    const s = JSON.parse(serialKey) as Record<string, string>;
+    const s = JSON.parse(serialKey) as SensorSerials;
     void Promise.all(
       POSITIONS.map(
         async (p) => [p, s[p] ? await rangeCalibration(s[p]).catch(() => null) : null] as const,
@@ -179,11 +189,7 @@ export function CalibratePage() {
         setStep({ stage: 'v', vPose: null, message: `Once more, please: ${problems.join('; ')}` });
         return;
       }
-      const cals = { ...d.mounting_calibrations };
-      for (const [name, c] of Object.entries(out)) {
-        cals[name] = { ...c, position: d.sensor_assignment[name]?.position } as typeof c;
-      }
-      change({ ...d, mounting_calibrations: cals });
+      change(withMountings(d, out));
       still.current = null;
       setStep({ stage: 'done', vPose: null, message: 'Calibrated and saved.' });
     },
@@ -226,7 +232,7 @@ export function CalibratePage() {
     const d = docRef.current;
     if (id && d && source === 'live') {
       setRecordings((r) => [...r, { id, name: `live take ${new Date().toLocaleTimeString()}` }]);
-      change({ ...d, recordings: [...d.recordings, id] });
+      change(withTake(d, id, 'range_sweep'));
       setSource(id);
     }
   };
@@ -461,9 +467,7 @@ export function CalibratePage() {
                 aria-label={`serial of ${p}`}
                 placeholder="serial"
                 value={serials[p] ?? ''}
-                onChange={(e) =>
-                  change({ ...doc, sensor_serials: { ...serials, [p]: e.target.value } })
-                }
+                onChange={(e) => change(withSerial(doc, p, e.target.value))}
               />
               <span className={r ? 'quality--good' : 'quality--bad'}>
                 {r
@@ -504,16 +508,14 @@ export function CalibratePage() {
               )}
               {active && step.message && <span>{step.message}</span>}
               {chain.map((b) => {
-                const c =
-                  results[b.name] ??
-                  (doc.mounting_calibrations[b.name] as MountingCalibration | undefined);
-                if (!c || c.angle_ab_deg === undefined) return null;
-                const ok = (c.problems ?? []).length === 0;
+                const c = results[b.name] ?? doc.mounting_calibrations[b.name];
+                if (!c) return null;
                 return (
-                  <span key={b.name} className={ok ? 'quality--good' : 'quality--bad'}>
-                    {b.name.replaceAll('_', ' ')}: poses {c.angle_ab_deg.toFixed(1)}° apart (off by{' '}
-                    {c.angle_error_deg.toFixed(1)}°), still to{' '}
-                    {Math.max(c.pose_a.stdG ?? 0, c.pose_b.stdG ?? 0).toFixed(3)} g
+                  <span
+                    key={b.name}
+                    className={c.problems.length === 0 ? 'quality--good' : 'quality--bad'}
+                  >
+                    {mountingQualityText(b.name, c)}
                   </span>
                 );
               })}

@@ -22,17 +22,13 @@ export function CalibrationPanel({
       {bones.map((b) => {
         const pos = doc.sensor_assignment[b.name]?.position;
         const cal = doc.mounting_calibrations[b.name];
-        const err = cal?.angle_error_deg;
-        const good =
-          err !== undefined && err <= MAX_ANGLE_ERROR_DEG && (cal?.problems?.length ?? 0) === 0;
+        const good = cal && cal.angle_error_deg <= MAX_ANGLE_ERROR_DEG && cal.problems.length === 0;
         return (
           <div className="joint" key={b.name}>
             <span className="joint__name">{b.name.replaceAll('_', ' ')}</span>
             <span>{pos ?? 'no sensor'}</span>
             <span className={cal ? (good ? 'quality--good' : 'quality--bad') : ''}>
-              {cal
-                ? `calibrated, poses ${cal.angle_ab_deg?.toFixed(1) ?? '?'}° apart`
-                : 'not calibrated'}
+              {cal ? `calibrated, poses ${cal.angle_ab_deg.toFixed(1)}° apart` : 'not calibrated'}
             </span>
           </div>
         );

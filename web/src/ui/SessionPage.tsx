@@ -9,8 +9,8 @@ import { globalFromLimbQuaternion } from '../mocap/orientation';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing';
-import { solveFrames, type Solved, type SolveBone } from '../mocap/solve';
-import { TwistTrack, setKey, wrapRad } from '../mocap/twist';
+import { solveFrames, type Solved } from '../mocap/solve';
+import { TwistTrack } from '../mocap/twist';
 import { Playback } from '../scene/Playback';
 import { Rig, type RigSpec } from '../scene/Rig';
 import { Timeline } from '../scene/Timeline';
@@ -24,7 +24,17 @@ import {
   type LoadedSession,
 } from '../session/api';
 import { Autosaver, type SaveState } from '../session/Autosaver';
-import { POSITIONS, keysOf, mountingMatrix, type SessionDoc } from '../session/document';
+import {
+  POSITIONS,
+  keysOf,
+  playedTake,
+  rigSpec,
+  solveBones,
+  withTake,
+  withTwistKey,
+  withoutTwistKeys,
+  type SessionDoc,
+} from '../session/document';
 import type { Frames } from '../session/framesBinary';
 import { liveFeed, type FrameFeed } from '../session/frameFeed';
 import { CalibrationPanel } from './CalibrationPanel';
@@ -51,27 +61,6 @@ declare global {
       liveQuat(): number[] | null;
     };
   }
-}
-
-export function rigSpec(doc: SessionDoc): RigSpec {
-  const bones = doc.rig?.bones ?? [];
-  const names = bones.map((b) => b.name);
-  return {
-    names,
-    parents: bones.map((b) => (b.parent ? names.indexOf(b.parent) : -1)),
-    lengthM: bones.map((b) => b.length_m),
-    offsetM: bones.flatMap((b) => b.offset_m),
-    rootM: doc.rig?.root_m ?? [0, 0, 1],
-  };
-}
-
-export function solveBones(doc: SessionDoc): SolveBone[] {
-  return (doc.rig?.bones ?? []).map((b) => {
-    const pos = doc.sensor_assignment[b.name]?.position;
-    const sensor = pos ? POSITIONS.indexOf(pos) : -1;
-    const cal = doc.mounting_calibrations[b.name];
-    return { sensor: cal ? sensor : -1, R_limb_from_sensor: mountingMatrix(cal) };
-  });
 }
 
 function formatTime(s: number): string {
@@ -116,9 +105,9 @@ export function SessionPage() {
       try {
         const session = await loadSession(token);
         const d = session.document;
-        const take = takeId ?? d.take_recording_id ?? d.recordings[d.recordings.length - 1];
+        const take = takeId ?? playedTake(d);
         void Promise.all(
-          d.recordings.map((id) =>
+          d.takes.map(({ recording_id: id }) =>
             recordingStatus(id).then(
               (r) => [id, r.name || id] as const,
               () => [id, id] as const,
@@ -144,7 +133,7 @@ export function SessionPage() {
         }
         const spec = rigSpec(d);
         const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
-        const cutoff = typeof d.smoothing_hz === 'number' ? d.smoothing_hz : DEFAULT_CUTOFF_HZ;
+        const cutoff = d.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
         const solved = solveFrames(frames.columns, frames.n, solveBones(d), {
           cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
           frameHz,
@@ -192,11 +181,7 @@ export function SessionPage() {
       viewport.onTwist = (b, theta) => {
         const d = docRef.current;
         if (!d) return;
-        const name = spec.names[b] as string;
-        const tS = playback.start + playback.time;
-        const mine = setKey(keysOf(d, name), { t_s: tS, twist_rad: wrapRad(theta) });
-        const others = d.twist_keys.filter((k) => k.bone !== name);
-        changeDoc({ ...d, twist_keys: [...others, ...mine.map((k) => ({ bone: name, ...k }))] });
+        changeDoc(withTwistKey(d, spec.names[b] as string, playback.start + playback.time, theta));
       };
     } catch (e) {
       setGlError(
@@ -296,7 +281,7 @@ export function SessionPage() {
     if (!d || !loaded) return;
     setLive('starting');
     try {
-      const serials = (d.sensor_serials ?? {}) as Record<string, string>;
+      const serials = d.sensor_serials;
       const ranges = await Promise.all(
         POSITIONS.map((p) =>
           serials[p] ? (rangeCalibration(serials[p]) as Promise<SensorRangeJson | null>) : null,
@@ -342,7 +327,7 @@ export function SessionPage() {
     const d = docRef.current;
     if (ref && d) {
       // the take joins the session; make it the one to animate from the session's settings
-      changeDoc({ ...d, recordings: [...d.recordings, ref] });
+      changeDoc(withTake(d, ref, 'motion'));
       setShare(`The live take was uploaded and added to this session (recording ${ref}).`);
     }
   };
@@ -424,16 +409,16 @@ export function SessionPage() {
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
           </button>
         )}
-        {doc.recordings.length > 1 && (
+        {doc.takes.length > 1 && (
           <label>
             Take{' '}
             <select
               aria-label="take to play"
-              value={takeId ?? doc.take_recording_id ?? doc.recordings[doc.recordings.length - 1]}
+              value={takeId ?? playedTake(doc) ?? ''}
               onChange={(e) => {
                 const id = e.target.value;
                 // an editor keeps the choice in the session; a viewer only looks
-                if (editable) changeDoc({ ...doc, take_recording_id: id });
+                if (editable) changeDoc({ ...doc, active_take: id });
                 void autosaverRef.current?.flush().then(() => {
                   setLoaded(null);
                   setTakeId(id);
@@ -444,7 +429,7 @@ export function SessionPage() {
                 }
               }}
             >
-              {doc.recordings.map((id) => (
+              {doc.takes.map(({ recording_id: id }) => (
                 <option key={id} value={id}>
                   {takeNames[id] ?? id}
                 </option>
@@ -541,11 +526,7 @@ export function SessionPage() {
                     type="button"
                     onClick={() => {
                       const d = docRef.current;
-                      if (d)
-                        changeDoc({
-                          ...d,
-                          twist_keys: d.twist_keys.filter((k) => k.bone !== name),
-                        });
+                      if (d) changeDoc(withoutTwistKeys(d, name));
                     }}
                   >
                     Clear keys

@@ -6,7 +6,13 @@
 import { useEffect, useState } from 'react';
 import { Link, useNavigate } from 'react-router-dom';
 import { createSession, demoInfo, type DemoInfo } from '../session/api';
-import { TEMPLATES, emptyDocument } from '../session/document';
+import {
+  TEMPLATES,
+  emptyDocument,
+  templateRig,
+  withTake,
+  type SessionDoc,
+} from '../session/document';
 import './session.css';
 
 interface RecordingRow {
@@ -37,11 +43,9 @@ export function SessionsPage() {
   const create = async () => {
     setError(null);
     try {
-      const doc = emptyDocument(name);
-      doc.rig = structuredClone(TEMPLATES[template]?.rig ?? doc.rig);
-      doc.recordings = [calibration, take].filter(Boolean);
-      if (take) doc.take_recording_id = take;
-      if (calibration) doc.calibration_recording_id = calibration;
+      let doc: SessionDoc = { ...emptyDocument(name), rig: templateRig(template) };
+      if (calibration) doc = withTake(doc, calibration, 'mounting_calibration');
+      if (take) doc = { ...withTake(doc, take, 'motion'), active_take: take };
       const made = await createSession(doc);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {

@@ -27,10 +27,13 @@ from accmocap.api.errors import ApiError
 from accmocap.api.ingest import ingest
 from accmocap.api.models import SENSOR_POSITIONS, ErrorBody, SensorMap, SessionDocument
 from accmocap.api.routes.sessions import SHARED_HEADERS, _add_link
+from accmocap.session.document import Take
 from accmocap.storage.models import RangeCalibration, Recording, SessionRow, new_id
 
 router = APIRouter(prefix="/demo", tags=["demo"])
 # server/accmocap/api/routes/demo.py -> the repository's fixtures/demo; ACCMOCAP_DEMO_DIR overrides
+# a demo.json written before the document was typed named the roles so
+LEGACY_ROLES = {"calibration": "mounting_calibration", "take": "motion"}
 DEFAULT_DEMO_DIR = Path(__file__).resolve().parents[4] / "fixtures" / "demo"
 
 
@@ -45,7 +48,7 @@ class DemoCreated(BaseModel):
     session_id: str
     edit_token: str
     view_token: str
-    recording_ids: list[str]  # the mounting-calibration take, then the wave
+    recording_ids: list[str]  # the mounting-calibration take, then the wave (the motion take)
 
 
 def demo_dir() -> Path:
@@ -125,13 +128,13 @@ def create_demo(db: DbDep, blobs: BlobsDep, response: Response) -> DemoCreated:
     db.commit()
     sensors = SensorMap(**dict(zip(SENSOR_POSITIONS, serials, strict=True)))
     recs = [_recording(db, blobs, folder, spec, sensors) for spec in data["recordings"]]
-    document = dict(data["document"])
-    document["recordings"] = [r.id for r in recs]
-    for spec, rec in zip(data["recordings"], recs, strict=True):
-        document[f"{spec['role']}_recording_id"] = rec.id
-    row = SessionRow(
-        document=SessionDocument.model_validate(document).model_dump(mode="json"), version=1
-    )
+    document = SessionDocument.model_validate(data["document"])  # demo.json may be older
+    document.takes = [
+        Take(recording_id=rec.id, role=LEGACY_ROLES.get(spec["role"], spec["role"]))
+        for spec, rec in zip(data["recordings"], recs, strict=True)
+    ]
+    document.active_take = document.take_with_role("motion")
+    row = SessionRow(document=document.model_dump(mode="json"), version=1)
     db.add(row)
     db.flush()
     _, edit_token = _add_link(db, row.id, "edit", "demo")

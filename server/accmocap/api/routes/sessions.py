@@ -31,6 +31,7 @@ from accmocap.api.models import (
     SessionUpdate,
 )
 from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
+from accmocap.session.migrate import read_stored
 from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
 router = APIRouter(tags=["sessions"])
@@ -115,7 +116,7 @@ def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPub
         version=s.version,
         created_at=s.created_at,
         updated_at=s.updated_at,
-        document=SessionDocument.model_validate(s.document),
+        document=read_stored(s.document),  # older versions are upgraded on read
         links=_links(db, s.id) if link.access == "edit" else None,
     )
 
