@@ -21,6 +21,7 @@ import pytest
 import soundfile as sf
 from accmocap import mocap
 from accmocap.decode import decode_file
+from accmocap.mocap.ground import ground_lift_m
 from accmocap.mocap.inclination import inclination_deg
 from accmocap.session.document import SessionDocument
 from session_twin import build_document, read_document
@@ -99,6 +100,18 @@ def _range_apply(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"values_g": cal.apply(np.asarray(inp["values"], float))}
 
 
+def _hanging_problem(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.mounting import hanging_fraction, hanging_problem
+
+    cases = zip(inp["bone"], inp["R_limb_from_sensor"], inp["expect_b"], strict=True)
+    out: dict[str, list[Any]] = {"hanging_fraction": [], "problem": []}
+    for bone, R, expect_b in cases:
+        f = hanging_fraction(R, inp["a"])
+        out["hanging_fraction"].append(f)
+        out["problem"].append(hanging_problem(bone, expect_b, f))
+    return out
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -119,6 +132,13 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
+    "mocap.hanging_problem": _hanging_problem,
+    "mocap.ground_lift": lambda inp, _: {
+        "lift_m": ground_lift_m(
+            np.asarray(inp["start"], float).reshape(len(inp["start"]), inp["bones"], 3),
+            np.asarray(inp["end"], float).reshape(len(inp["end"]), inp["bones"], 3),
+        )
+    },
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -21,6 +21,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="static | sweep | calibration | wave | bvh:FILE.bvh (default static)",
     )
     parser.add_argument(
+        "--template",
+        choices=("upper_body", "one_arm", "legs"),
+        help="the wizard's skeleton template the sensors sit on, s1 on its first bone: "
+        "calibration then performs the wizard's poses for it, wave and bvh: move its bones",
+    )
+    parser.add_argument(
         "--profile", default="ideal", help=f"sound card: {' | '.join(PROFILES)} (default ideal)"
     )
     parser.add_argument("--duration", type=float, default=10.0, help="seconds (default 10)")
@@ -42,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from accmocap.sim.params import parse_set_options
 
     overrides = parse_set_options(args.overrides)
-    sim = simulate(args.motion, args.profile, args.duration, args.seed, overrides)
+    sim = simulate(args.motion, args.profile, args.duration, args.seed, overrides, args.template)
     bar = None
     progress = None
     if sys.stderr.isatty():
@@ -68,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"{args.output}: {sim.n_samples / sim.sample_rate:.2f} s at {sim.sample_rate} Hz, "
         f"cycle {sim.board.cycle_hz:.3f} Hz, profile {args.profile}, motion {args.motion}"
+        + (f", template {args.template}" if args.template else "")
         + (f", truth {args.truth}" if args.truth else "")
     )
     return 0

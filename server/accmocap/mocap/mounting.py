@@ -164,3 +164,41 @@ def mounting_calibration(
     R = limb_from_sensor(pa.mean, pb.mean, ea, eb)
     ab = angle_deg(pa.mean, pb.mean)
     return MountingCalibration(R, ab, abs(ab - angle_deg(ea, eb)), pa, pb, ea, eb)  # type: ignore[arg-type]
+
+
+# -- a calibration against its prompt -------------------------------------------------------
+# Two still poses fix R_limb_from_sensor whatever the actor really did: a torso held like a
+# hanging arm for "Stand upright" calibrates green and comes out upside down (issue 12). What
+# gives it away is the take: a torso or pelvis stands upright in almost every frame an actor
+# records, so a calibration under which it points downward in most frames is refused.
+HANGING_BELOW_DEG = 30.0  # degrees below the horizontal: the bone reads as hanging
+MAX_HANGING_FRACTION = 0.5  # of the frames, for a bone whose pose V is upright
+
+
+def prompted_upright(expect_b: ArrayLike) -> bool:
+    """Whether pose V stands the bone upright (gravity along -x in the limb frame)."""
+    return float(np.asarray(expect_b, dtype=np.float64).reshape(3)[0]) < -0.5
+
+
+def hanging_fraction(R_limb_from_sensor: ArrayLike, a_g: ArrayLike) -> float:
+    """The fraction of frames (n, 3), in g, in which the bone under this calibration points
+    more than HANGING_BELOW_DEG below the horizontal (gravity along +x in the limb frame)."""
+    R = np.asarray(R_limb_from_sensor, dtype=np.float64).reshape(3, 3)
+    a = np.asarray(a_g, dtype=np.float64).reshape(-1, 3)
+    n = np.linalg.norm(a, axis=1)
+    ok = n > 0
+    if not ok.any():
+        return 0.0
+    x = (a[ok] @ R[0]) / n[ok]  # the limb-x component of gravity's direction
+    return float(np.mean(x > np.sin(np.radians(HANGING_BELOW_DEG))))
+
+
+def hanging_problem(bone: str, expect_b: ArrayLike, fraction: float) -> str | None:
+    """The sentence refusing a calibration whose upright bone reads as hanging, or None."""
+    if not prompted_upright(expect_b) or fraction <= MAX_HANGING_FRACTION:
+        return None
+    label = bone.replace("_", " ")
+    return (
+        f"the {label} reads as hanging in {fraction * 100:.0f} % of the take: stand upright "
+        "for this pose and calibrate it again"
+    )

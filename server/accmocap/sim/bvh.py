@@ -200,7 +200,9 @@ def _limb_frame(bone: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
-def choose_bones(bvh: Bvh, spec: str) -> list[int]:
+def choose_bones(
+    bvh: Bvh, spec: str, candidates: tuple[tuple[str, ...], ...] = DEFAULT_BONE_CANDIDATES
+) -> list[int]:
     names = [j.name for j in bvh.joints]
     lower = {n.lower(): i for i, n in enumerate(names)}
     if spec:
@@ -216,11 +218,11 @@ def choose_bones(bvh: Bvh, spec: str) -> list[int]:
             out.append(lower[w.lower()])
         return out
     out = []
-    for candidates in DEFAULT_BONE_CANDIDATES:
-        found = next((lower[c] for c in candidates if c in lower), None)
+    for names_of_role in candidates:
+        found = next((lower[c] for c in names_of_role if c in lower), None)
         if found is None:
             raise UserError(
-                "cannot guess the torso and arm bones of this BVH; name five with "
+                "cannot guess the bones of this BVH for the sensors; name five with "
                 f"--set bones=A,B,C,D,E; its bones are: {', '.join(names)}"
             )
         out.append(found)
@@ -230,10 +232,17 @@ def choose_bones(bvh: Bvh, spec: str) -> list[int]:
 class BvhMotion(KinematicMotion):
     name = "bvh"
 
-    def __init__(self, path: str, duration_s: float, seed: int, params: dict[str, Any]):
+    def __init__(
+        self,
+        path: str,
+        duration_s: float,
+        seed: int,
+        params: dict[str, Any],
+        candidates: tuple[tuple[str, ...], ...] = DEFAULT_BONE_CANDIDATES,
+    ):
         super().__init__()
         bvh = parse_bvh(path)
-        bones = choose_bones(bvh, str(params.get("bones") or ""))
+        bones = choose_bones(bvh, str(params.get("bones") or ""), candidates)
         scale = float(params.get("bvh_scale") or 0.0)
         if scale <= 0:
             height = standing_height(bvh)

@@ -55,6 +55,7 @@ class Simulation:
         duration_s: float = 10.0,
         seed: int = 0,
         overrides: dict[str, Any] | None = None,
+        template: str | None = None,
     ):
         from accmocap.errors import UserError
 
@@ -66,7 +67,15 @@ class Simulation:
         self.seed = int(seed)
         self.params = resolve(profile, overrides)
         p = self.params
-        self.motion: Motion = make_motion(motion, self.duration_s, self.seed, p)
+        self.template = template  # a skeleton template the sensors sit on (sim/templates.py)
+        if template:
+            from accmocap.sim.templates import make_template_motion
+
+            self.motion: Motion = make_template_motion(
+                motion, template, self.duration_s, self.seed, p
+            )
+        else:
+            self.motion = make_motion(motion, self.duration_s, self.seed, p)
         self.board = Board(p, self.motion, self.seed)
         self.sample_rate = int(p["sample_rate"])
         self.card_rate = int(p["src_from_hz"] or p["sample_rate"])
@@ -296,6 +305,7 @@ class Simulation:
             {
                 "format": SIDECAR_FORMAT,
                 "motion": _portable_motion(self.motion_spec),
+                **({"template": self.template} if self.template else {}),
                 "profile": self.profile,
                 "seed": self.seed,
                 "duration_s": self.duration_s,
@@ -349,9 +359,10 @@ def simulate(
     duration_s: float = 10.0,
     seed: int = 0,
     overrides: dict[str, str | float | int] | None = None,
+    template: str | None = None,
 ) -> Simulation:
     """A lazy simulated recording (nothing is generated until its blocks are read)."""
-    return Simulation(motion, profile, duration_s, seed, overrides)
+    return Simulation(motion, profile, duration_s, seed, overrides, template)
 
 
 def sidecar_path(truth_csv: str | Path) -> Path:
@@ -367,11 +378,12 @@ def simulate_to_wav(
     seed: int = 0,
     overrides: dict[str, str | float | int] | None = None,
     progress: Callable[[int, int], None] | None = None,
+    template: str | None = None,
 ) -> dict[str, Any]:
     """Write the WAV (in blocks) and, if truth_csv is given, truth.csv and its sidecar JSON.
 
     Returns the metadata (the sidecar's content).
     """
-    return simulate(motion, profile, duration_s, seed, overrides).write(
+    return simulate(motion, profile, duration_s, seed, overrides, template).write(
         out_wav, truth_csv, progress
     )

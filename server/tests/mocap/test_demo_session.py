@@ -66,4 +66,16 @@ def test_demo_accuracy_recorded_by_make_demo():
     acc = DEMO["accuracy"]
     assert max(acc["mounting_error_deg"].values()) < 0.5
     assert acc["wave_inclination_error"]["right_upper_arm"]["mean_deg"] < 1.0
-    assert acc["wave_inclination_error"]["right_hand"]["mean_deg"] < 5.0
+    assert acc["wave_inclination_error"]["right_forearm"]["mean_deg"] < 5.0
+
+
+def test_demo_is_the_upper_body_template_and_its_torso_stands():
+    """Issue 12: the demo's sensors sit on the wizard's template, and the torso calibrated from
+    "Stand upright" stands in the wave (it came out upside down before)."""
+    from accmocap.sim.templates import TEMPLATES
+
+    doc = DEMO["document"]
+    assert doc["rig"] == TEMPLATES["upper_body"].rig()
+    torso = doc["mounting_calibrations"]["torso"]
+    assert torso["expect_b"] == [-1.0, 0.0, 0.0]
+    assert DEMO["accuracy"]["wave_inclination_error"]["torso"]["mean_deg"] < 1.0

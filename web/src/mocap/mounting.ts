@@ -238,3 +238,55 @@ export function mountingCalibration(
   };
   return { ...c, problems: mountingProblems(c) };
 }
+
+// -- a calibration against its prompt -------------------------------------------------------
+// Two still poses fix R_limb_from_sensor whatever the actor really did: a torso held like a
+// hanging arm for "Stand upright" calibrates green and comes out upside down (issue 12). What
+// gives it away is the take: a torso or pelvis stands upright in almost every frame an actor
+// records, so a calibration under which it points downward in most frames is refused.
+export const HANGING_BELOW_DEG = 30; // degrees below the horizontal: the bone reads as hanging
+export const MAX_HANGING_FRACTION = 0.5; // of the frames, for a bone whose pose V is upright
+
+/** Whether pose V stands the bone upright (gravity along −x in the limb frame). */
+export function promptedUpright(expectB: Vec3): boolean {
+  return expectB[0] < -0.5;
+}
+
+/**
+ * The fraction of frames in which the bone under this calibration (R: 9, row-major) points
+ * more than HANGING_BELOW_DEG below the horizontal; x, y, z: the sensor's n frames in g.
+ */
+export function hangingFraction(
+  R: ArrayLike<number>,
+  x: ArrayLike<number>,
+  y: ArrayLike<number>,
+  z: ArrayLike<number>,
+  n: number,
+): number {
+  const limit = Math.sin(HANGING_BELOW_DEG / DEG_PER_RAD);
+  const r0 = R[0] as number;
+  const r1 = R[1] as number;
+  const r2 = R[2] as number;
+  let counted = 0;
+  let hanging = 0;
+  for (let i = 0; i < n; i++) {
+    const vx = x[i] as number;
+    const vy = y[i] as number;
+    const vz = z[i] as number;
+    const norm = Math.hypot(vx, vy, vz);
+    if (!(norm > 0)) continue;
+    counted++;
+    if ((r0 * vx + r1 * vy + r2 * vz) / norm > limit) hanging++;
+  }
+  return counted ? hanging / counted : 0;
+}
+
+/** The sentence refusing a calibration whose upright bone reads as hanging, or null. */
+export function hangingProblem(bone: string, expectB: Vec3, fraction: number): string | null {
+  if (!promptedUpright(expectB) || fraction <= MAX_HANGING_FRACTION) return null;
+  const label = bone.replaceAll('_', ' ');
+  return (
+    `the ${label} reads as hanging in ${(fraction * 100).toFixed(0)} % of the take: stand ` +
+    'upright for this pose and calibrate it again'
+  );
+}

@@ -3,8 +3,17 @@
  * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
  */
 import { chainPositions } from './chain';
+import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
-import { angleDeg, limbFromSensor, mountingCalibration, toRows, type Vec3 } from './mounting';
+import {
+  angleDeg,
+  hangingFraction,
+  hangingProblem,
+  limbFromSensor,
+  mountingCalibration,
+  toRows,
+  type Vec3,
+} from './mounting';
 import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
 import { accelErrorG, reliability } from './reliability';
 import { lowpassCausal, lowpassZeroPhase } from './smoothing';
@@ -125,6 +134,25 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
+const hangingProblemVector: Adapter = (input) => {
+  const bones = input.bone as string[];
+  const Rs = rows(input, 'R_limb_from_sensor');
+  const eb = rows(input, 'expect_b');
+  const a = rows(input, 'a');
+  const axis = (k: number) => a.map((r) => r[k] ?? NaN);
+  const fractions = Rs.map((R) => hangingFraction(R, axis(0), axis(1), axis(2), a.length));
+  return {
+    hanging_fraction: fractions,
+    problem: fractions.map((f, i) => hangingProblem(bones[i] ?? '', vec3(eb[i]), f)),
+  };
+};
+
+const groundLiftVector: Adapter = (input) => {
+  const end = rows(input, 'end');
+  const B = num(input, 'bones');
+  return { lift_m: rows(input, 'start').map((s, i) => groundLiftM(s, end[i] ?? [], B)) };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -135,4 +163,6 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
+  'mocap.hanging_problem': hangingProblemVector,
+  'mocap.ground_lift': groundLiftVector,
 };
