@@ -1,5 +1,52 @@
-import { describe, expect, it } from 'vitest';
-import { apiErrorText, recordingUrl } from './client';
+import { afterEach, describe, expect, it, vi } from 'vitest';
+import { emptyDocument } from '../session/document';
+import {
+  ApiError,
+  apiErrorText,
+  loadSession,
+  recordingUrl,
+  saveSession,
+  sensorRange,
+} from './client';
+
+afterEach(() => vi.unstubAllGlobals());
+
+function answer(status: number, body: unknown, headers: Record<string, string> = {}): Response {
+  return new Response(JSON.stringify(body), {
+    status,
+    headers: { 'Content-Type': 'application/json', ...headers },
+  });
+}
+
+describe('the one client, on the generated types', () => {
+  it('reads a session with its ETag and saves with If-Match', async () => {
+    const seen: string[] = [];
+    vi.stubGlobal('fetch', async (request: Request) => {
+      seen.push(
+        `${request.method} ${new URL(request.url).pathname} ${request.headers.get('If-Match') ?? ''}`,
+      );
+      const document = emptyDocument('x');
+      return answer(200, { id: 's', access: 'edit', version: 3, document }, { ETag: '"3"' });
+    });
+    const s = await loadSession('tok/1');
+    expect(s.etag).toBe('"3"');
+    expect(s.document.name).toBe('x');
+    await saveSession('tok/1', s.document, s.etag);
+    expect(seen).toEqual(['GET /api/s/tok%2F1 ', 'PUT /api/s/tok%2F1 "3"']);
+  });
+
+  it("throws the server's sentence, its status and ETag; a missing calibration is null", async () => {
+    vi.stubGlobal('fetch', async (request: Request) =>
+      request.method === 'PUT'
+        ? answer(412, { detail: 'another editor saved first' }, { ETag: '"9"' })
+        : answer(404, { detail: 'no range calibration' }),
+    );
+    const e = await saveSession('t', emptyDocument(), '"1"').catch((x: unknown) => x);
+    expect(e).toBeInstanceOf(ApiError);
+    expect(e).toMatchObject({ status: 412, message: 'another editor saved first', etag: '"9"' });
+    expect(await sensorRange('A-1')).toBeNull();
+  });
+});
 import { describeProgress } from './recordingEvents';
 
 describe('API errors and progress, in words', () => {

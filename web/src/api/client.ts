@@ -1,8 +1,13 @@
 /**
- * Typed access to the server's API: paths and bodies come from shared/openapi.json through the
- * generated schema.d.ts, so a renamed field fails `npm run typecheck`, not a page at runtime.
+ * Typed access to the server's API, the web's only client: paths and bodies come from
+ * shared/openapi.json through the generated schema.d.ts, so a renamed field fails
+ * `npm run typecheck`, not a page at runtime. Pages call the functions below (or `api`), never
+ * `fetch`; a failure is thrown as ApiError with the server's one-sentence `detail`.
  */
 import createClient from 'openapi-fetch';
+import type { SensorRangeJson } from '../mocap/rangeCal';
+import type { SessionDoc } from '../session/document';
+import { parseFrames, type Frames } from '../session/framesBinary';
 import type { components, paths } from './schema';
 
 export type RecordingPublic = components['schemas']['RecordingPublic'];
@@ -14,7 +19,12 @@ export interface JobEvent {
   error: string | null;
 }
 
-export const api = createClient<paths>({ baseUrl: '' });
+export const api = createClient<paths>({
+  // the page's own server (an absolute base, so it also works outside a browser, in tests)
+  baseUrl: globalThis.location?.origin ?? 'http://localhost',
+  // looked up per call, not once: tests (and a service worker) may replace fetch
+  fetch: (request: Request) => globalThis.fetch(request),
+});
 
 /** An API failure as one sentence: the server's `detail`, or why the server did not answer. */
 export function apiErrorText(error: unknown, response?: Response): string {
@@ -29,4 +39,183 @@ export function apiErrorText(error: unknown, response?: Response): string {
 
 export function recordingUrl(id: string, what: 'audio' | 'frames.csv' | 'frames.bin' | 'events') {
   return `/api/recordings/${encodeURIComponent(id)}/${what}`;
+}
+
+type Schemas = components['schemas'];
+export type SessionPublic = Schemas['SessionPublic'];
+export type SessionCreated = Schemas['SessionCreated'];
+export type DemoInfo = Schemas['DemoInfo'];
+export type DemoCreated = Schemas['DemoCreated'];
+export type LinkCreated = Schemas['LinkCreated'];
+export type RangeCalibrationPublic = Schemas['RangeCalibrationPublic'];
+export type Position = NonNullable<Schemas['RangeCalibrationCreate']['position']>;
+
+/** An API call that failed: HTTP status (0: no answer), the server's sentence, its ETag. */
+export class ApiError extends Error {
+  constructor(
+    readonly status: number,
+    message: string,
+    readonly etag: string | null = null,
+  ) {
+    super(message);
+  }
+}
+
+interface Answer<T> {
+  data?: T;
+  error?: unknown;
+  response: Response;
+}
+
+/** The answer's data, or an ApiError saying why there is none. */
+async function ok<T>(call: Promise<Answer<T>>): Promise<{ data: T; response: Response }> {
+  let answer: Answer<T>;
+  try {
+    answer = await call;
+  } catch (e) {
+    throw new ApiError(0, apiErrorText(e));
+  }
+  const { data, error, response } = answer;
+  if (!response.ok || data === undefined) {
+    throw new ApiError(
+      response.status,
+      apiErrorText(error, response),
+      response.headers.get('ETag'),
+    );
+  }
+  return { data, response };
+}
+
+// -- sessions -----------------------------------------------------------------------------
+/** A session as read (or saved), with the ETag a save must send as If-Match. */
+export interface LoadedSession extends Omit<SessionPublic, 'document'> {
+  document: SessionDoc;
+  etag: string;
+}
+
+function loaded(
+  data: Omit<SessionPublic, 'document'> & { document: unknown },
+  response: Response,
+): LoadedSession {
+  // openapi-fetch widens the schema's tuples ([x, y, z]) to arrays in `data`: the same JSON
+  const document = data.document as SessionDoc;
+  return { ...data, document, etag: response.headers.get('ETag') ?? `"${data.version}"` };
+}
+
+export async function loadSession(token: string): Promise<LoadedSession> {
+  const { data, response } = await ok(api.GET('/api/s/{token}', { params: { path: { token } } }));
+  return loaded(data, response);
+}
+
+/** PUT with If-Match; another editor's save first is an ApiError with status 412. */
+export async function saveSession(
+  token: string,
+  document: SessionDoc,
+  etag: string,
+): Promise<LoadedSession> {
+  const { data, response } = await ok(
+    api.PUT('/api/s/{token}', {
+      params: { path: { token }, header: { 'If-Match': etag } },
+      body: { document },
+    }),
+  );
+  return loaded(data, response);
+}
+
+export async function createSession(document: SessionDoc): Promise<SessionCreated> {
+  return (await ok(api.POST('/api/sessions', { body: { document } }))).data;
+}
+
+/** A new view link of the session; its token is in this answer only. */
+export async function createViewLink(token: string, label: string): Promise<LinkCreated> {
+  const body = { access: 'view' as const, label };
+  return (await ok(api.POST('/api/s/{token}/links', { params: { path: { token } }, body }))).data;
+}
+
+// -- the demo -----------------------------------------------------------------------------
+export async function demoInfo(): Promise<DemoInfo> {
+  return (await ok(api.GET('/api/demo'))).data;
+}
+
+export async function createDemo(): Promise<DemoCreated> {
+  return (await ok(api.POST('/api/demo'))).data;
+}
+
+// -- recordings ---------------------------------------------------------------------------
+export async function listRecordings(limit = 200): Promise<RecordingPublic[]> {
+  return (await ok(api.GET('/api/recordings', { params: { query: { limit } } }))).data.items;
+}
+
+export async function recordingStatus(id: string): Promise<RecordingPublic> {
+  const params = { path: { recording_id: id } };
+  return (await ok(api.GET('/api/recordings/{recording_id}', { params }))).data;
+}
+
+/** Polls until the recording is decoded (or failed), reporting progress. */
+export async function waitDecoded(
+  id: string,
+  onProgress: (r: RecordingPublic) => void,
+  signal?: AbortSignal,
+): Promise<RecordingPublic> {
+  for (;;) {
+    const r = await recordingStatus(id);
+    onProgress(r);
+    if (r.status === 'done') return r;
+    if (r.status === 'failed') throw new ApiError(422, r.error ?? 'decoding failed');
+    await new Promise((res) => setTimeout(res, 400));
+    if (signal?.aborted) throw new ApiError(0, 'cancelled');
+  }
+}
+
+/** A decoded recording's frames (shared/frames-binary.md); in g when `calibrated`. */
+export async function loadFrames(id: string, calibrated = true): Promise<Frames> {
+  const params = { path: { recording_id: id }, query: calibrated ? { calibrated } : {} };
+  const { data } = await ok(
+    api.GET('/api/recordings/{recording_id}/frames.bin', { params, parseAs: 'arrayBuffer' }),
+  );
+  return parseFrames(data);
+}
+
+// -- range calibrations -------------------------------------------------------------------
+/** A sensor's newest range calibration, or null if it has none. */
+export async function rangeCalibration(serial: string): Promise<RangeCalibrationPublic | null> {
+  try {
+    const params = { path: { serial } };
+    return (await ok(api.GET('/api/sensors/{serial}/range-calibration', { params }))).data;
+  } catch (e) {
+    if (e instanceof ApiError && e.status === 404) return null;
+    throw e;
+  }
+}
+
+/**
+ * A stored range calibration as src/mocap/rangeCal.ts applies it (the server keeps one
+ * sensor's entry of RangeCalibration.to_dict(); its schema is open, so it is named here).
+ */
+function sensorRangeOf(r: RangeCalibrationPublic): SensorRangeJson {
+  return r.calibration as unknown as SensorRangeJson;
+}
+
+/** A sensor's newest range calibration as the maths applies it, or null if it has none. */
+export async function sensorRange(serial: string): Promise<SensorRangeJson | null> {
+  const r = await rangeCalibration(serial);
+  return r ? sensorRangeOf(r) : null;
+}
+
+/** Fits a sensor's range calibration from a decoded sweep (its frames at `position`). */
+export async function computeSensorRange(
+  serial: string,
+  recordingId: string,
+  position: Position,
+): Promise<SensorRangeJson> {
+  return sensorRangeOf(
+    (
+      await ok(
+        api.POST('/api/sensors/{serial}/range-calibration', {
+          params: { path: { serial } },
+          body: { recording_id: recordingId, position, method: 'ellipsoid' },
+        }),
+      )
+    ).data,
+  );
 }

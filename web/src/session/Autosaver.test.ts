@@ -15,8 +15,8 @@ describe('Autosaver', () => {
   it('saves with If-Match on the last ETag and moves on to the new one', async () => {
     const calls: { ifMatch: string | null }[] = [];
     let version = 1;
-    vi.stubGlobal('fetch', async (_url: string, init: RequestInit) => {
-      calls.push({ ifMatch: new Headers(init.headers).get('If-Match') });
+    vi.stubGlobal('fetch', async (request: Request) => {
+      calls.push({ ifMatch: request.headers.get('If-Match') });
       version++;
       return reply(200, { id: 'x', access: 'edit', version, document: {} }, `"${version}"`);
     });

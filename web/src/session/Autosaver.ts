@@ -3,7 +3,7 @@
  * ETag it was based on. A 412 (another editor saved first) stops saving and reports a conflict;
  * nothing is ever overwritten silently. The user reloads (or keeps their copy open).
  */
-import { ApiError, saveSession } from './api';
+import { ApiError, saveSession } from '../api/client';
 import type { SessionDoc } from './document';
 
 export type SaveState = 'saved' | 'pending' | 'saving' | 'conflict' | 'error';

@@ -8,7 +8,7 @@ import { CaptureSession } from '../capture/captureSession';
 import { FRAME_STRIDE, FRAME_T, FRAME_VALUES } from '../dsp/demux';
 import { applySensorRange, type SensorRangeJson } from '../mocap/rangeCal';
 import { frameRateHz } from '../mocap/smoothing';
-import { loadFrames } from './api';
+import { loadFrames } from '../api/client';
 
 export type FrameConsumer = (tS: number, valuesG: Float64Array) => void;
 

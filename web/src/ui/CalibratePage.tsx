@@ -15,7 +15,13 @@ import { POSE_V_GRAVITY_LIMB, type MountingCalibration } from '../mocap/mounting
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import { StillDetector, type StillPose } from '../mocap/stillness';
 import { WiggleDetector } from '../mocap/wiggle';
-import { loadSession, rangeCalibration, recordingStatus, waitDecoded } from '../session/api';
+import {
+  computeSensorRange,
+  loadSession,
+  recordingStatus,
+  sensorRange,
+  waitDecoded,
+} from '../api/client';
 import { Autosaver, type SaveState } from '../session/Autosaver';
 import {
   POSITIONS,
@@ -146,7 +152,7 @@ export function CalibratePage() {
     const s = JSON.parse(serialKey) as SensorSerials;
     void Promise.all(
       POSITIONS.map(
-        async (p) => [p, s[p] ? await rangeCalibration(s[p]).catch(() => null) : null] as const,
+        async (p) => [p, s[p] ? await sensorRange(s[p]).catch(() => null) : null] as const,
       ),
     ).then((pairs) =>
       setRanges(Object.fromEntries(pairs) as Record<string, SensorRangeJson | null>),
@@ -243,14 +249,8 @@ export function CalibratePage() {
     setError(null);
     try {
       await waitDecoded(source, () => undefined);
-      const res = await fetch(`/api/sensors/${encodeURIComponent(serial)}/range-calibration`, {
-        method: 'POST',
-        headers: { 'Content-Type': 'application/json' },
-        body: JSON.stringify({ recording_id: source, position: p }),
-      });
-      const body = (await res.json()) as { detail?: string; calibration?: SensorRangeJson };
-      if (!res.ok) setError(body.detail ?? `range calibration failed (${res.status})`);
-      else setRanges((x) => ({ ...x, [p]: body.calibration ?? null }));
+      const made = await computeSensorRange(serial, source, p);
+      setRanges((x) => ({ ...x, [p]: made }));
     } catch (e) {
       setError(e instanceof Error ? e.message : String(e));
     } finally {

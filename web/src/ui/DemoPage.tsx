@@ -4,7 +4,7 @@
  */
 import { useEffect, useState } from 'react';
 import { useNavigate } from 'react-router-dom';
-import { createDemo, demoInfo, type DemoInfo } from '../session/api';
+import { createDemo, demoInfo, type DemoInfo } from '../api/client';
 import './session.css';
 
 export function DemoPage() {

@@ -6,7 +6,6 @@
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
 import { globalFromLimbQuaternion } from '../mocap/orientation';
-import type { SensorRangeJson } from '../mocap/rangeCal';
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing';
 import { solveFrames, type Solved } from '../mocap/solve';
@@ -16,13 +15,14 @@ import { Rig, type RigSpec } from '../scene/Rig';
 import { Timeline } from '../scene/Timeline';
 import { Viewport } from '../scene/Viewport';
 import {
+  createViewLink,
   loadFrames,
   loadSession,
-  rangeCalibration,
   recordingStatus,
+  sensorRange,
   waitDecoded,
   type LoadedSession,
-} from '../session/api';
+} from '../api/client';
 import { Autosaver, type SaveState } from '../session/Autosaver';
 import {
   POSITIONS,
@@ -283,9 +283,7 @@ export function SessionPage() {
     try {
       const serials = d.sensor_serials;
       const ranges = await Promise.all(
-        POSITIONS.map((p) =>
-          serials[p] ? (rangeCalibration(serials[p]) as Promise<SensorRangeJson | null>) : null,
-        ),
+        POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
       );
       const bones = solveBones(d);
       const quat = new Float32Array(4 * bones.length);
@@ -333,17 +331,12 @@ export function SessionPage() {
   };
 
   const makeViewLink = async () => {
-    const r = await fetch(`/api/s/${encodeURIComponent(token)}/links`, {
-      method: 'POST',
-      headers: { 'Content-Type': 'application/json' },
-      body: JSON.stringify({ access: 'view', label: 'shared from the session page' }),
-    });
-    const body = (await r.json()) as { token?: string; detail?: string };
-    setShare(
-      r.ok && body.token
-        ? `${window.location.origin}/s/${body.token}`
-        : (body.detail ?? `could not make a link (${r.status})`),
-    );
+    try {
+      const link = await createViewLink(token, 'shared from the session page');
+      setShare(`${window.location.origin}/s/${link.token}`);
+    } catch (e) {
+      setShare(e instanceof Error ? e.message : String(e));
+    }
   };
 
   const playback = playbackRef.current;

@@ -5,7 +5,13 @@
  */
 import { useEffect, useState } from 'react';
 import { Link, useNavigate } from 'react-router-dom';
-import { createSession, demoInfo, type DemoInfo } from '../session/api';
+import {
+  createSession,
+  demoInfo,
+  listRecordings,
+  type DemoInfo,
+  type RecordingPublic,
+} from '../api/client';
 import {
   TEMPLATES,
   emptyDocument,
@@ -15,15 +21,8 @@ import {
 } from '../session/document';
 import './session.css';
 
-interface RecordingRow {
-  id: string;
-  name: string;
-  status: string;
-  duration_s: number;
-}
-
 export function SessionsPage() {
-  const [recordings, setRecordings] = useState<RecordingRow[]>([]);
+  const [recordings, setRecordings] = useState<RecordingPublic[]>([]);
   const [demo, setDemo] = useState<DemoInfo | null>(null);
   const [name, setName] = useState('');
   const [take, setTake] = useState('');
@@ -33,10 +32,7 @@ export function SessionsPage() {
   const navigate = useNavigate();
 
   useEffect(() => {
-    fetch('/api/recordings')
-      .then((r) => (r.ok ? r.json() : { items: [] }))
-      .then((b: { items: RecordingRow[] }) => setRecordings(b.items ?? []))
-      .catch(() => setRecordings([]));
+    listRecordings().then(setRecordings, () => setRecordings([]));
     demoInfo().then(setDemo, () => setDemo(null));
   }, []);
 
