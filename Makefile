@@ -7,7 +7,7 @@ HOST ?= 127.0.0.1
 PORT ?= 8000
 DATA ?= ./data
 
-.PHONY: setup run test test-py test-web test-e2e bench lint fixtures clean web-build
+.PHONY: setup system-deps run test test-py test-web test-e2e bench lint fixtures clean web-build
 
 setup: $(VENV)/.stamp web/node_modules/.stamp node_modules/.stamp
 
@@ -34,7 +34,11 @@ web-build: web/dist/index.html
 run: setup web-build
 	$(VENV)/bin/accmocap serve --host $(HOST) --port $(PORT) --data $(DATA)
 
-test: setup web-build test-py test-web test-e2e
+# Chromium and PostgreSQL: installed with apt when missing and run as root, else named in one line
+system-deps:
+	@.ci/system-deps
+
+test: system-deps setup web-build test-py test-web test-e2e
 
 test-py: $(VENV)/.stamp
 	$(PY) -m pytest -n 2
@@ -42,7 +46,7 @@ test-py: $(VENV)/.stamp
 test-web: web/node_modules/.stamp
 	cd web && npm test
 
-test-e2e: setup web-build
+test-e2e: system-deps setup web-build
 	@if [ -d tests/e2e ] && ls tests/e2e/*.spec.* >/dev/null 2>&1; then npx playwright test -c tests/e2e/playwright.config.ts; else echo "no browser tests yet"; fi
 
 bench: setup

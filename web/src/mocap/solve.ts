@@ -15,6 +15,29 @@ export interface SolveBone {
   R_limb_from_sensor: ArrayLike<number>; // 9, row-major
 }
 
+/**
+ * The per-frame step, shared by the batch solver and the live one (liveSolver.ts): one bone's
+ * sensor reading (g) into the limb frame by R_limb_from_sensor (9, row-major), then the
+ * shortest rotation to gravity as a quaternion (x, y, z, w) into out at offset, no twist.
+ */
+export function boneQuaternion(
+  R: ArrayLike<number>,
+  sx: number,
+  sy: number,
+  sz: number,
+  out: Float32Array | Float64Array,
+  offset: number,
+): void {
+  globalFromLimbQuaternion(
+    (R[0] as number) * sx + (R[1] as number) * sy + (R[2] as number) * sz,
+    (R[3] as number) * sx + (R[4] as number) * sy + (R[5] as number) * sz,
+    (R[6] as number) * sx + (R[7] as number) * sy + (R[8] as number) * sz,
+    0,
+    out,
+    offset,
+  );
+}
+
 export interface SolveOptions {
   cutoffHz?: number | null; // Hz; null: no smoothing
   frameHz?: number; // Hz, for the filter
@@ -73,27 +96,8 @@ export function solveFrames(
       lowpassZeroPhase(z, cutoff, frameHz, n);
     }
     const R = bone.R_limb_from_sensor;
-    const r0 = R[0] as number;
-    const r1 = R[1] as number;
-    const r2 = R[2] as number;
-    const r3 = R[3] as number;
-    const r4 = R[4] as number;
-    const r5 = R[5] as number;
-    const r6 = R[6] as number;
-    const r7 = R[7] as number;
-    const r8 = R[8] as number;
     for (let i = 0; i < n; i++) {
-      const sx = x[i] as number;
-      const sy = y[i] as number;
-      const sz = z[i] as number;
-      globalFromLimbQuaternion(
-        r0 * sx + r1 * sy + r2 * sz,
-        r3 * sx + r4 * sy + r5 * sz,
-        r6 * sx + r7 * sy + r8 * sz,
-        0,
-        quat,
-        4 * (i * B + b),
-      );
+      boneQuaternion(R, x[i] as number, y[i] as number, z[i] as number, quat, 4 * (i * B + b));
     }
   }
   return { n, bones: B, quat, reliability: rel };
