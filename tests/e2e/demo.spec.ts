@@ -253,3 +253,28 @@ test('the wizard range-calibrates a sensor from an uploaded sweep and the server
   expect(stored.status()).toBe(200);
   expect((await stored.json()).source_recording_id).toBe(rec.id);
 });
+
+test('without WebGL the view says why, and a typed twist angle still keys the twist', async ({
+  playwright,
+  baseURL,
+}) => {
+  // its own browser: WebGL is off for this launch only
+  const browser = await playwright.chromium.launch({
+    executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
+    args: [...CHROMIUM_ARGS, '--disable-webgl', '--disable-3d-apis'],
+  });
+  try {
+    const page = await browser.newPage({ baseURL });
+    await openDemo(page);
+    await expect(page.locator('[data-state="ready"]')).toBeVisible({ timeout: 60_000 });
+    await expect(page.getByText('The 3D view needs WebGL')).toBeVisible();
+    await page.getByRole('spinbutton', { name: 'twist of torso in degrees' }).fill('40');
+    await expect(page.getByTestId('keys-torso')).toHaveText('1 key');
+    await expect(page.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    const token = new URL(page.url()).pathname.split('/').at(-1) as string;
+    const doc = (await (await page.request.get(`/api/s/${token}`)).json()).document;
+    expect(Math.round((doc.twist_keys[0].twist_rad * 180) / Math.PI)).toBe(40);
+  } finally {
+    await browser.close();
+  }
+});

@@ -6,14 +6,7 @@ import { Link, useParams } from 'react-router-dom';
 import { MAX_ANGLE_ERROR_DEG } from '../mocap/mounting';
 import type { SessionDoc } from '../session/document';
 
-export function CalibrationPanel({
-  doc,
-  editable,
-}: {
-  doc: SessionDoc;
-  editable: boolean;
-  onChange: (doc: SessionDoc) => void;
-}) {
+export function CalibrationPanel({ doc, editable }: { doc: SessionDoc; editable: boolean }) {
   const { token = '' } = useParams();
   const bones = doc.rig?.bones ?? [];
   return (

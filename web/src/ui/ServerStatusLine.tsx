@@ -1,12 +1,12 @@
 import { useEffect, useState } from 'react';
-import { CHECKING, fetchServerStatus, type ServerStatus } from './serverStatus';
+import { CHECKING, fetchServerStatus, type ServerStatus } from '../api/serverStatus';
 
 /** One line saying whether the server answers; checked once when shown. */
 export function ServerStatusLine() {
   const [status, setStatus] = useState<ServerStatus>(CHECKING);
   useEffect(() => {
     const abort = new AbortController();
-    fetchServerStatus(fetch, abort.signal).then(setStatus, () => {
+    fetchServerStatus(abort.signal).then(setStatus, () => {
       /* aborted: the component is gone */
     });
     return () => abort.abort();

@@ -1,54 +1,28 @@
 /**
  * A session at /s/:token: the rig driven by the take's frames, played back with a timeline, the
  * twist handles (edit links only) and autosave with If-Match (a conflict is shown, never
- * overwritten). A view link opens the same page read-only: no handles, no edits.
+ * overwritten). A view link opens the same page read-only: no handles, no edits. The page only
+ * wires: the player (scene/SessionPlayer.ts) plays, session/ opens, solves and edits.
  */
-import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
+import { useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { globalFromLimbQuaternion } from '../mocap/orientation';
-import { RELIABLE_THRESHOLD } from '../mocap/reliability';
-import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing';
-import { solveFrames, type Solved } from '../mocap/solve';
+import { createViewLink } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
-import { Playback } from '../scene/Playback';
-import { Rig, type RigSpec } from '../scene/Rig';
+import type { Playback } from '../scene/Playback';
+import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
 import { Timeline } from '../scene/Timeline';
-import { Viewport } from '../scene/Viewport';
-import {
-  createViewLink,
-  loadFrames,
-  loadSession,
-  recordingStatus,
-  sensorRange,
-  waitDecoded,
-  type LoadedSession,
-} from '../api/client';
-import { Autosaver, type SaveState } from '../session/Autosaver';
-import {
-  POSITIONS,
-  keysOf,
-  playedTake,
-  rigSpec,
-  solveBones,
-  withTake,
-  withTwistKey,
-  withoutTwistKeys,
-  type SessionDoc,
-} from '../session/document';
-import type { Frames } from '../session/framesBinary';
-import { liveFeed, type FrameFeed } from '../session/frameFeed';
+import type { Viewport } from '../scene/Viewport';
+import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
+import { startLiveTake, type LiveTake } from '../session/liveTake';
+import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
+import { SaveStatus } from './SaveStatus';
+import { useSessionDocument } from './useSessionDocument';
 import './session.css';
 
 const DEG = 180 / Math.PI;
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
-
-interface Loaded {
-  session: LoadedSession;
-  frames: Frames;
-  solved: Solved;
-  spec: RigSpec;
-}
+const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [] };
 
 declare global {
   interface Window {
@@ -70,246 +44,94 @@ function formatTime(s: number): string {
 
 export function SessionPage() {
   const { token = '' } = useParams();
-  const [loaded, setLoaded] = useState<Loaded | null>(null);
+  const [opened, setOpened] = useState<OpenedTake | null>(null);
   const [status, setStatus] = useState('Opening the session…');
   const [error, setError] = useState<string | null>(null);
-  const [doc, setDoc] = useState<SessionDoc | null>(null);
-  const [save, setSave] = useState<{ state: SaveState; message: string }>({
-    state: 'saved',
-    message: '',
-  });
-  const [clock, setClock] = useState({ time: 0, playing: false, speed: 1, twist: [] as number[] });
-  const [glError, setGlError] = useState<string | null>(null);
+  const [clock, setClock] = useState<PlayerClock>(STOPPED);
+  const [player, setPlayer] = useState<SessionPlayer | null>(null);
   /** The recording played back: the session's take unless the viewer picked another. */
   const [takeId, setTakeId] = useState<string | null>(null);
-  const [takeNames, setTakeNames] = useState<Record<string, string>>({});
-
+  const [names, setNames] = useState<Record<string, string>>({});
+  const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
+  const liveRef = useRef<LiveTake | null>(null);
+  const [share, setShare] = useState<string | null>(null);
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
-  const viewportRef = useRef<Viewport | null>(null);
-  const playbackRef = useRef<Playback>(new Playback(new Float64Array(0)));
-  const tracksRef = useRef<TwistTrack[]>([]);
-  const docRef = useRef<SessionDoc | null>(null);
-  const autosaverRef = useRef<Autosaver | null>(null);
-  const timelineRef = useRef<Timeline | null>(null);
-  const liveRef = useRef<{ feed: FrameFeed | null; quat: Float32Array } | null>(null);
-  const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
-  const [share, setShare] = useState<string | null>(null);
+  const { doc, docRef, save, change, flush } = useSessionDocument(token, opened?.session ?? null);
+  const editable = opened?.session.access === 'edit';
 
-  const editable = loaded?.session.access === 'edit';
-
-  // 1. load the session, wait for its take to be decoded, solve it
+  // 1. open the session and its take (decoded, solved)
   useEffect(() => {
     const abort = new AbortController();
-    (async () => {
-      try {
-        const session = await loadSession(token);
-        const d = session.document;
-        const take = takeId ?? playedTake(d);
-        void Promise.all(
-          d.takes.map(({ recording_id: id }) =>
-            recordingStatus(id).then(
-              (r) => [id, r.name || id] as const,
-              () => [id, id] as const,
-            ),
-          ),
-        ).then((pairs) => setTakeNames(Object.fromEntries(pairs)));
-        let frames: Frames = {
-          n: 0,
-          t: new Float64Array(0),
-          columns: Array.from({ length: 15 }, () => new Float32Array(0)),
-          flags: new Uint8Array(0),
-          calibrated: true,
-        };
-        if (take) {
-          await waitDecoded(
-            take,
-            (s) =>
-              setStatus(`Decoding the recording “${s.name}”: ${Math.round(100 * s.progress)} %`),
-            abort.signal,
-          );
-          setStatus('Loading frames…');
-          frames = await loadFrames(take, true);
-        }
-        const spec = rigSpec(d);
-        const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
-        const cutoff = d.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
-        const solved = solveFrames(frames.columns, frames.n, solveBones(d), {
-          cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
-          frameHz,
-        });
+    openTake(token, takeId, setStatus, abort.signal).then(
+      (o) => {
         if (abort.signal.aborted) return;
-        docRef.current = d;
-        setDoc(d);
-        setLoaded({ session, frames, solved, spec });
-      } catch (e) {
-        if (abort.signal.aborted) return;
-        setError(e instanceof Error ? e.message : String(e));
-      }
-    })();
+        setOpened(o);
+        void readTakeNames(o.session.document.takes.map((t) => t.recording_id)).then(setNames);
+      },
+      (e: unknown) => {
+        if (!abort.signal.aborted) setError(e instanceof Error ? e.message : String(e));
+      },
+    );
     return () => abort.abort();
   }, [token, takeId]);
 
-  // twist tracks follow the document
+  // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
-    if (!doc || !loaded) return;
-    tracksRef.current = loaded.spec.names.map((name) => new TwistTrack(keysOf(doc, name)));
-    timelineRef.current?.setKeys(doc.twist_keys.map((k) => k.t_s - playbackRef.current.start));
-  }, [doc, loaded]);
-
-  const changeDoc = useCallback((next: SessionDoc) => {
-    docRef.current = next;
-    setDoc(next);
-    autosaverRef.current?.change(next);
-  }, []);
-
-  // 2. the scene, the timeline and the loop
-  useEffect(() => {
-    if (!loaded || !viewportHost.current || !timelineCanvas.current) return;
-    const { frames, solved, spec, session } = loaded;
-    const playback = new Playback(frames.t);
-    playbackRef.current = playback;
-    const B = spec.names.length;
-    const twist = new Float64Array(B);
-    let viewport: Viewport | null = null;
-    let rig: Rig | null = null;
-    try {
-      viewport = new Viewport(viewportHost.current, session.access === 'edit');
-      rig = new Rig(spec);
-      viewport.setRig(rig);
-      viewport.twistOf = (b) => twist[b] as number;
-      viewport.onTwist = (b, theta) => {
-        const d = docRef.current;
-        if (!d) return;
-        changeDoc(withTwistKey(d, spec.names[b] as string, playback.start + playback.time, theta));
-      };
-    } catch (e) {
-      setGlError(
-        `The 3D view needs WebGL, which this browser did not give (${e instanceof Error ? e.message : String(e)}).`,
-      );
-    }
-    viewportRef.current = viewport;
-    const timeline = new Timeline(timelineCanvas.current, frames.t, solved.reliability, (t) => {
-      playback.seek(t);
-    });
-    timelineRef.current = timeline;
-    timeline.setKeys((docRef.current?.twist_keys ?? []).map((k) => k.t_s - playback.start));
+    if (!opened || !viewportHost.current || !timelineCanvas.current) return;
+    const p = new SessionPlayer(
+      viewportHost.current,
+      timelineCanvas.current,
+      { t: opened.frames.t, solved: opened.solved, spec: opened.spec },
+      opened.session.access === 'edit',
+    );
+    p.onClock = setClock;
+    p.onTwist = (b, theta) => {
+      const d = docRef.current;
+      if (d) change(withTwistKey(d, opened.spec.names[b] as string, p.timeS, theta));
+    };
+    p.livePose = liveRef.current?.quat ?? null;
+    p.start();
+    setPlayer(p);
     window.__accmocap = {
-      viewport,
-      playback,
-      handlePoint: (bone, angle = 0) => {
-        const b = spec.names.indexOf(bone);
-        return b < 0 || !viewport ? null : viewport.handleClientPoint(b, angle);
-      },
+      viewport: p.viewport,
+      playback: p.playback,
+      handlePoint: (bone, angle) => p.handlePoint(bone, angle),
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
     };
-    let raf = 0;
-    let last = performance.now();
-    let lastUi = 0;
-    const loop = (now: number) => {
-      raf = requestAnimationFrame(loop);
-      playback.tick(Math.min((now - last) / 1000, 0.25));
-      last = now;
-      const frame = playback.frame();
-      const tAbs = playback.start + playback.time;
-      const tracks = tracksRef.current;
-      for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
-      const liveNow = liveRef.current;
-      if (rig && viewport && (liveNow || frames.n > 0)) {
-        if (liveNow) rig.setPose(liveNow.quat, 0, twist);
-        else
-          rig.setPose(
-            solved.quat,
-            frame,
-            twist,
-            (solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD,
-          );
-        viewport.updateHandles(twist);
-        viewport.render();
-      } else viewport?.render();
-      timeline.setTime(playback.time);
-      timeline.draw();
-      if (now - lastUi > 100) {
-        lastUi = now;
-        setClock({
-          time: playback.time,
-          playing: playback.playing,
-          speed: playback.speed,
-          twist: Array.from(twist),
-        });
-      }
-    };
-    raf = requestAnimationFrame(loop);
     return () => {
-      cancelAnimationFrame(raf);
-      timeline.dispose();
-      viewport?.dispose();
-      viewportRef.current = null;
-      timelineRef.current = null;
+      p.dispose();
+      setPlayer(null);
       delete window.__accmocap;
     };
-  }, [loaded, changeDoc]);
+  }, [opened, change, docRef]);
+
+  // twist tracks follow the document
+  useEffect(() => {
+    if (!doc || !player || !opened) return;
+    player.setTwist(
+      opened.spec.names.map((name) => new TwistTrack(keysOf(doc, name))),
+      doc.twist_keys.map((k) => k.t_s),
+    );
+  }, [doc, player, opened]);
 
   // a live capture ends with the page
   useEffect(
     () => () => {
-      void liveRef.current?.feed?.stop();
+      void liveRef.current?.feed.stop();
       liveRef.current = null;
     },
     [],
   );
 
-  // 3. autosave (edit links only)
-  useEffect(() => {
-    if (!loaded || loaded.session.access !== 'edit') return;
-    const saver = new Autosaver(token, loaded.session.etag, (state, message) =>
-      setSave({ state, message }),
-    );
-    autosaverRef.current = saver;
-    const flush = () => void saver.flush();
-    window.addEventListener('pagehide', flush);
-    return () => {
-      window.removeEventListener('pagehide', flush);
-      void saver.flush();
-      saver.dispose();
-      autosaverRef.current = null;
-    };
-  }, [loaded, token]);
-
   const startLive = async () => {
     const d = docRef.current;
-    if (!d || !loaded) return;
+    if (!d) return;
     setLive('starting');
     try {
-      const serials = d.sensor_serials;
-      const ranges = await Promise.all(
-        POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
-      );
-      const bones = solveBones(d);
-      const quat = new Float32Array(4 * bones.length);
-      for (let b = 0; b < bones.length; b++) quat[4 * b + 3] = 1;
-      // causal smoothing live (DESIGN.md section 2, item 5): no look-ahead
-      const filters = Array.from({ length: 15 }, () => new LowpassLive(DEFAULT_CUTOFF_HZ, 60));
-      const state: { feed: FrameFeed | null; quat: Float32Array } = { feed: null, quat };
-      state.feed = await liveFeed(`live ${d.name || 'take'}`, ranges, (_t, v) => {
-        for (let c = 0; c < 15; c++) v[c] = (filters[c] as LowpassLive).push(v[c] as number);
-        bones.forEach((bone, b) => {
-          if (bone.sensor < 0) return;
-          const R = bone.R_limb_from_sensor;
-          const x = v[3 * bone.sensor] as number;
-          const y = v[3 * bone.sensor + 1] as number;
-          const z = v[3 * bone.sensor + 2] as number;
-          globalFromLimbQuaternion(
-            (R[0] as number) * x + (R[1] as number) * y + (R[2] as number) * z,
-            (R[3] as number) * x + (R[4] as number) * y + (R[5] as number) * z,
-            (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z,
-            0,
-            quat,
-            4 * b,
-          );
-        });
-      });
-      liveRef.current = state;
+      const take = await startLiveTake(d);
+      liveRef.current = take;
+      if (player) player.livePose = take.quat;
       setLive('on');
     } catch (e) {
       setLive('off');
@@ -318,14 +140,14 @@ export function SessionPage() {
   };
 
   const stopLive = async () => {
-    const state = liveRef.current;
+    const take = liveRef.current;
     liveRef.current = null;
+    if (player) player.livePose = null;
     setLive('off');
-    const ref = await state?.feed?.stop();
+    const ref = await take?.feed.stop();
     const d = docRef.current;
     if (ref && d) {
-      // the take joins the session; make it the one to animate from the session's settings
-      changeDoc(withTake(d, ref, 'motion'));
+      change(withTake(d, ref, 'motion'));
       setShare(`The live take was uploaded and added to this session (recording ${ref}).`);
     }
   };
@@ -339,10 +161,18 @@ export function SessionPage() {
     }
   };
 
-  const playback = playbackRef.current;
+  const playTake = (id: string) => {
+    // an editor keeps the choice in the session; a viewer only looks
+    if (editable && doc) change({ ...doc, active_take: id });
+    void flush().then(() => {
+      setOpened(null);
+      setTakeId(id);
+    });
+  };
+
   const reliableShare = useMemo(
-    () => (loaded ? 1 - Timeline.unreliableFraction(loaded.solved.reliability) : 1),
-    [loaded],
+    () => (opened ? 1 - Timeline.unreliableFraction(opened.solved.reliability) : 1),
+    [opened],
   );
 
   if (error) {
@@ -357,7 +187,7 @@ export function SessionPage() {
       </section>
     );
   }
-  if (!loaded || !doc) {
+  if (!opened || !doc) {
     return (
       <section className="session" data-state="loading">
         <p role="status">{status}</p>
@@ -365,29 +195,18 @@ export function SessionPage() {
     );
   }
 
-  const names = loaded.spec.names;
-  const saveText: Record<SaveState, string> = {
-    saved: 'All changes saved',
-    pending: 'Unsaved changes…',
-    saving: 'Saving…',
-    conflict: `Not saved: ${save.message}`,
-    error: `Not saved yet (will retry): ${save.message}`,
+  const playback = player?.playback;
+  const setTwistDeg = (name: string, deg: number) => {
+    const d = docRef.current;
+    if (d && player && Number.isFinite(deg)) change(withTwistKey(d, name, player.timeS, deg / DEG));
   };
 
   return (
-    <section className="session" data-state="ready" data-access={loaded.session.access}>
+    <section className="session" data-state="ready" data-access={opened.session.access}>
       <div className="session__bar">
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
-        {editable && (
-          <span
-            className={`session__save${save.state === 'conflict' ? ' session__save--conflict' : ''}`}
-            data-save-state={save.state}
-            role="status"
-          >
-            {saveText[save.state]}
-          </span>
-        )}
+        {editable && <SaveStatus state={save.state} message={save.message} />}
         {editable && (
           <button type="button" onClick={() => void makeViewLink()}>
             Make a view link
@@ -408,23 +227,11 @@ export function SessionPage() {
             <select
               aria-label="take to play"
               value={takeId ?? playedTake(doc) ?? ''}
-              onChange={(e) => {
-                const id = e.target.value;
-                // an editor keeps the choice in the session; a viewer only looks
-                if (editable) changeDoc({ ...doc, active_take: id });
-                void autosaverRef.current?.flush().then(() => {
-                  setLoaded(null);
-                  setTakeId(id);
-                });
-                if (!editable) {
-                  setLoaded(null);
-                  setTakeId(id);
-                }
-              }}
+              onChange={(e) => playTake(e.target.value)}
             >
               {doc.takes.map(({ recording_id: id }) => (
                 <option key={id} value={id}>
-                  {takeNames[id] ?? id}
+                  {names[id] ?? id}
                 </option>
               ))}
             </select>
@@ -440,12 +247,13 @@ export function SessionPage() {
       <div className="session__body">
         <div>
           <div className="viewport" ref={viewportHost}>
-            {glError && <p className="viewport__message">{glError}</p>}
+            {player?.glError && <p className="viewport__message">{player.glError}</p>}
           </div>
           <div className="transport">
             <button
               type="button"
               onClick={() => {
+                if (!playback) return;
                 playback.playing = !playback.playing;
                 setClock((c) => ({ ...c, playing: playback.playing }));
               }}
@@ -457,6 +265,7 @@ export function SessionPage() {
               <select
                 value={clock.speed}
                 onChange={(e) => {
+                  if (!playback) return;
                   playback.speed = Number(e.target.value);
                   setClock((c) => ({ ...c, speed: playback.speed }));
                 }}
@@ -469,7 +278,7 @@ export function SessionPage() {
               </select>
             </label>
             <span className="transport__time" data-testid="time">
-              {formatTime(clock.time)} / {formatTime(playback.duration)}
+              {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
             <span title="frames whose |a| is within 0.15 g of 1 g">
               {Math.round(100 * reliableShare)} % of frames reliable
@@ -488,7 +297,7 @@ export function SessionPage() {
               ? 'Drag a green ring in the view (or type an angle) to key the twist at the current time.'
               : 'Twist keys of this session.'}
           </p>
-          {names.map((name, b) => {
+          {opened.spec.names.map((name, b) => {
             const keys = doc.twist_keys.filter((k) => k.bone === name).length;
             const deg = Math.round((clock.twist[b] ?? 0) * DEG);
             return (
@@ -504,10 +313,7 @@ export function SessionPage() {
                       step={5}
                       value={deg}
                       aria-label={`twist of ${name} in degrees`}
-                      onChange={(e) => {
-                        const v = Number(e.target.value);
-                        if (Number.isFinite(v)) viewportRef.current?.onTwist?.(b, v / DEG);
-                      }}
+                      onChange={(e) => setTwistDeg(name, Number(e.target.value))}
                     />
                     °
                   </label>
@@ -519,7 +325,7 @@ export function SessionPage() {
                     type="button"
                     onClick={() => {
                       const d = docRef.current;
-                      if (d) changeDoc(withoutTwistKeys(d, name));
+                      if (d) change(withoutTwistKeys(d, name));
                     }}
                   >
                     Clear keys
@@ -528,7 +334,7 @@ export function SessionPage() {
               </div>
             );
           })}
-          <CalibrationPanel doc={doc} editable={editable} onChange={changeDoc} />
+          <CalibrationPanel doc={doc} editable={editable} />
         </aside>
       </div>
     </section>

@@ -10,27 +10,30 @@ function answering(status: number, body: string): typeof fetch {
 
 describe('fetchServerStatus', () => {
   it('says "server: ok" and keeps the version when the server is healthy', async () => {
-    const status = await fetchServerStatus(answering(200, '{"status": "ok", "version": "0.1.0"}'));
+    const status = await fetchServerStatus(
+      undefined,
+      answering(200, '{"status": "ok", "version": "0.1.0"}'),
+    );
     expect(status).toEqual({ state: 'ok', text: 'server: ok', version: '0.1.0' });
   });
 
   it('says the server is unreachable when the request fails', async () => {
     const failing: typeof fetch = () => Promise.reject(new TypeError('Failed to fetch'));
-    const status = await fetchServerStatus(failing);
+    const status = await fetchServerStatus(undefined, failing);
     expect(status.state).toBe('problem');
     expect(status.text).toBe('server: unreachable (is `accmocap serve` running?)');
   });
 
   it('names the HTTP status of a failed answer', async () => {
-    const status = await fetchServerStatus(answering(503, '{}'));
+    const status = await fetchServerStatus(undefined, answering(503, '{}'));
     expect(status.text).toBe('server: answered HTTP 503 to /api/health');
   });
 
   it('reports a degraded status and a non-JSON answer plainly', async () => {
-    expect((await fetchServerStatus(answering(200, '{"status": "degraded"}'))).text).toBe(
-      'server: degraded',
-    );
-    expect((await fetchServerStatus(answering(200, '<html>'))).text).toBe(
+    expect(
+      (await fetchServerStatus(undefined, answering(200, '{"status": "degraded"}'))).text,
+    ).toBe('server: degraded');
+    expect((await fetchServerStatus(undefined, answering(200, '<html>'))).text).toBe(
       'server: /api/health did not answer JSON',
     );
   });

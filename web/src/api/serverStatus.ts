@@ -1,6 +1,7 @@
 /**
  * The server's health, as one line for a person: GET /api/health (served by `accmocap serve`).
- * Takes the fetch function as an argument so it is testable without a server.
+ * Its own plain request, not the typed client: it must say something useful about any answer
+ * (a proxy's HTML page, no JSON); the fetch function is an argument so it is testable.
  */
 
 export type ServerStatus =
@@ -18,8 +19,8 @@ interface HealthBody {
 }
 
 export async function fetchServerStatus(
-  fetchFn: typeof fetch,
   signal?: AbortSignal,
+  fetchFn: typeof fetch = (input, init) => globalThis.fetch(input, init),
 ): Promise<ServerStatus> {
   let response: Response;
   try {

@@ -1,0 +1,27 @@
+/**
+ * A live take for the session page: the line-in through the capture path, range-calibrated per
+ * sensor serial on the way and solved frame by frame (mocap/liveSolver.ts), so the rig follows
+ * the actor; the take is uploaded as it is recorded and stop() answers its recording id.
+ */
+import { sensorRange } from '../api/client';
+import { LiveSolver } from '../mocap/liveSolver';
+import { POSITIONS, solveBones, type SessionDoc } from './document';
+import { liveFeed, type FrameFeed } from './frameFeed';
+
+export interface LiveTake {
+  feed: FrameFeed;
+  /** (x, y, z, w) per bone, the latest frame's */
+  quat: Float32Array;
+}
+
+const LIVE_FRAME_HZ = 60; // Hz: the filters are set up before the first frame arrives
+
+export async function startLiveTake(doc: SessionDoc): Promise<LiveTake> {
+  const serials = doc.sensor_serials;
+  const ranges = await Promise.all(
+    POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
+  );
+  const solver = new LiveSolver(solveBones(doc), LIVE_FRAME_HZ);
+  const feed = await liveFeed(`live ${doc.name || 'take'}`, ranges, (_t, v) => solver.push(v));
+  return { feed, quat: solver.quat };
+}

@@ -1,0 +1,75 @@
+/**
+ * Opening a session for playback: read it, wait until the take it plays is decoded, load its
+ * frames (in g) and solve them (zero-phase smoothing at the document's cut-off, DESIGN.md
+ * section 2 item 5). The session page shows the progress sentences it reports.
+ */
+import {
+  loadFrames,
+  loadSession,
+  recordingStatus,
+  waitDecoded,
+  type LoadedSession,
+} from '../api/client';
+import { DEFAULT_CUTOFF_HZ, frameRateHz } from '../mocap/smoothing';
+import { solveFrames, type Solved } from '../mocap/solve';
+import type { RigSpec } from '../scene/Rig';
+import { playedTake, rigSpec, solveBones } from './document';
+import type { Frames } from './framesBinary';
+
+export interface OpenedTake {
+  session: LoadedSession;
+  takeId: string | null; // the recording played
+  frames: Frames;
+  solved: Solved;
+  spec: RigSpec;
+}
+
+const NO_FRAMES: Frames = {
+  n: 0,
+  t: new Float64Array(0),
+  columns: Array.from({ length: 15 }, () => new Float32Array(0)),
+  flags: new Uint8Array(0),
+  calibrated: true,
+};
+
+/** The session at `token`, playing `takeId` (default: the document's own choice). */
+export async function openTake(
+  token: string,
+  takeId: string | null,
+  onStatus: (sentence: string) => void,
+  signal?: AbortSignal,
+): Promise<OpenedTake> {
+  const session = await loadSession(token);
+  const doc = session.document;
+  const take = takeId ?? playedTake(doc);
+  let frames = NO_FRAMES;
+  if (take) {
+    await waitDecoded(
+      take,
+      (r) => onStatus(`Decoding the recording “${r.name}”: ${Math.round(100 * r.progress)} %`),
+      signal,
+    );
+    onStatus('Loading frames…');
+    frames = await loadFrames(take, true);
+  }
+  const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
+  const cutoff = doc.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
+  const solved = solveFrames(frames.columns, frames.n, solveBones(doc), {
+    cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
+    frameHz,
+  });
+  return { session, takeId: take, frames, solved, spec: rigSpec(doc) };
+}
+
+/** The session's takes with the recordings' names (the id where a name cannot be read). */
+export async function takeNames(ids: readonly string[]): Promise<Record<string, string>> {
+  const pairs = await Promise.all(
+    ids.map((id) =>
+      recordingStatus(id).then(
+        (r) => [id, r.name || id] as const,
+        () => [id, id] as const,
+      ),
+    ),
+  );
+  return Object.fromEntries(pairs);
+}
