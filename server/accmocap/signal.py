@@ -1,6 +1,7 @@
 """The board's signal contract, read from shared/signal.json (DESIGN.md section 1).
 
-Every module takes its constants from here; none repeats them.
+Every module takes its constants from here; none repeats them. A build's voltages are not part
+of the contract: they are an optional board profile (accmocap.board_profile, shared/boards).
 """
 
 from __future__ import annotations
@@ -36,12 +37,8 @@ class SignalContract:
     sync_low_slots: tuple[int, int]  # inclusive
     nominal_cycle_hz: float  # Hz
     cycle_hz_tolerance: float  # fraction of nominal
-    sensor_volts_per_g: float  # V/g
     frame_columns: tuple[str, ...]
     flags: dict[str, int]
-    supply_volts: float  # V
-    zero_g_volts: float  # V, a sensor axis at 0 g
-    reference_volts: float  # V, slot 15; below zero_g_volts by design
 
     @property
     def data_slots(self) -> int:
@@ -66,12 +63,8 @@ def load_contract(path: Path | None = None) -> SignalContract:
         sync_low_slots=(int(raw["sync"]["low_slots"][0]), int(raw["sync"]["low_slots"][1])),
         nominal_cycle_hz=float(raw["nominal_cycle_hz"]),
         cycle_hz_tolerance=float(raw["cycle_hz_tolerance"]),
-        sensor_volts_per_g=float(raw["sensor_volts_per_g"]),
         frame_columns=tuple(raw["frame_columns"]),
         flags={k: int(v) for k, v in raw["flags"].items() if not k.startswith("$")},
-        supply_volts=float(raw["board"]["supply_volts"]),
-        zero_g_volts=float(raw["board"]["zero_g_volts"]),
-        reference_volts=float(raw["board"]["reference_volts"]),
     )
 
 

@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 import soundfile as sf
 from accmocap import mocap
-from accmocap.decode import decode_file
+from accmocap.board_profile import board_from_dict
+from accmocap.decode import DecodeError, decode_file
 from accmocap.mocap.inclination import inclination_deg
 
 VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
@@ -41,10 +42,19 @@ def _wav_read(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
 
 
 def _demux_decode(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
-    result = decode_file(vectors_dir / inp["file"])
+    board = board_from_dict(inp["board"]) if "board" in inp else None
+    try:
+        result = decode_file(vectors_dir / inp["file"], board=board)
+    except DecodeError as exc:
+        if "which sync edge starts the cycle" not in str(exc):
+            raise
+        return {"frames": 0, "refused": True}
     r = result.report
     return {
         "frames": len(result),
+        "refused": False,
+        "start_edge": r["start_edge"]["decided_by"],
+        "data_polarity_from": r["data_polarity_from"],
         "t_s": result.t_s,
         "values": result.values,
         "flags": result.flags.tolist(),

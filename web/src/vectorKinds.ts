@@ -6,6 +6,7 @@
  * To add a kind, add one line to VECTOR_KINDS (and, if the input needs unpacking, a small adapter
  * above it). Vectors of a kind that is not here are reported as skipped by src/vectors.test.ts.
  */
+import type { BoardProfile } from './dsp/boardProfile';
 import { Demultiplexer, FRAME_FLAGS, FRAME_STRIDE, FRAME_T, FRAME_VALUES } from './dsp/demux';
 import { DATA_SLOTS } from './dsp/signal';
 import { readWav } from './dsp/wav';
@@ -64,12 +65,14 @@ const demuxDecodeVector: VectorAdapter = (input, context) => {
   const wav = readWav(context.readFile(inputString(input, 'file')));
   const [left, right] = wav.data;
   if (!left || !right) throw new Error('demux.decode needs a stereo recording');
-  const demux = new Demultiplexer(wav.sampleRateHz);
+  const board = input['board'] ? (input['board'] as BoardProfile) : null;
+  const demux = new Demultiplexer(wav.sampleRateHz, { board });
   for (let i = 0; i < wav.frames; i += DEMUX_CHUNK) {
     demux.process(left.subarray(i, i + DEMUX_CHUNK), right.subarray(i, i + DEMUX_CHUNK));
   }
   demux.flush();
   const status = demux.status;
+  if (status.state === 'uncertain') return { frames: 0, refused: true };
   const buffer = new Float64Array(status.frames * FRAME_STRIDE);
   const n = demux.readFrames(buffer, status.frames);
   const t_s: number[] = [];
@@ -83,6 +86,9 @@ const demuxDecodeVector: VectorAdapter = (input, context) => {
   }
   return {
     frames: n,
+    refused: false,
+    start_edge: status.startEdge,
+    data_polarity_from: status.dataPolarityFrom,
     t_s,
     values,
     flags,

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from accmocap.decode.analysis import Analysis, analyse, analyse_file
+from accmocap.board_profile import BoardProfile
+from accmocap.decode.analysis import ANALYSIS_S, Analysis, analyse, analyse_file
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.restore import BlockRestorer
 from accmocap.decode.result import DecodeResult
@@ -255,7 +256,10 @@ class FrameAssembler:
 
 
 def decode_array(
-    audio: np.ndarray, sample_rate_hz: float, progress: Progress | None = None
+    audio: np.ndarray,
+    sample_rate_hz: float,
+    progress: Progress | None = None,
+    board: BoardProfile | None = None,
 ) -> DecodeResult:
     """Decode a whole (n, 2) recording held in memory (tests, vectors, the live path's twin)."""
     audio = np.asarray(audio)
@@ -263,7 +267,9 @@ def decode_array(
         raise DecodeError(
             "the recording must have two channels: left the multiplexer, right the sync"
         )
-    analysis = analyse(audio, sample_rate_hz)
+    win = int(ANALYSIS_S * sample_rate_hz)
+    later = (audio[s : s + win] for s in range(win, audio.shape[0], win))
+    analysis = analyse(audio[:win], sample_rate_hz, board, later)
     cutter = CycleCutter(analysis)
     block = int(BLOCK_S * sample_rate_hz)
     for start in range(0, audio.shape[0], block):
@@ -276,11 +282,13 @@ def decode_array(
     return result
 
 
-def decode_file(path: str | Path, progress: Progress | None = None) -> DecodeResult:
+def decode_file(
+    path: str | Path, progress: Progress | None = None, board: BoardProfile | None = None
+) -> DecodeResult:
     """Decode a stereo WAV file in blocks (bounded memory, any length)."""
     with open_wav(path) as wav:
         fs = float(wav.samplerate)
-        analysis = analyse_file(wav)
+        analysis = analyse_file(wav, board)
         cutter = CycleCutter(analysis)
         wav.seek(0)
         total = max(1, wav.frames)

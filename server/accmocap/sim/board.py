@@ -3,13 +3,15 @@
 - Clock: cycle rate = 60 Hz x (1 + clock_offset) x (1 + drift(t)), drift a sum of three slow
   sinusoids (periods around ``drift_period_s``) peaking at ``drift``; every slot edge jitters by
   ``jitter`` x a slot (rms). The recording starts at a random phase of the cycle.
-- Slot k = 0..14: sensor k // 3, axis k % 3 (from shared/signal.json); slot 15: ``v_ref``.
+- Slot k = 0..14: sensor k // 3, axis k % 3 (from shared/signal.json); slot 15: ``reference_volts``.
   The multiplexer shows the sensor value sampled at the middle of the slot.
-- Sensor (ratiometric): V = v_supply/2 + 0.66 V/g . ((I + diag(range_err) + cross) a + offset_g),
+- Sensor: V = zero_g + volts_per_g . ((I + diag(range_err) + cross) a + offset_g), zero_g
+  half the supply unless ``zero_g_volts`` is set; volts per g ``sensor_volts_per_g``;
   plus noise, after a one-pole low-pass at ``sensor_bw_hz``, clipped at the rails.
-- Right channel: the counter's MSB, 0 V in slots 0-7, v_supply in 8-15.
+- Right channel: the counter's MSB, 0 V in slots 0-7, ``supply_volts`` in 8-15.
+  The defaults are the project's own board (shared/boards/accmocap-v1.json).
 
-Voltages go to line level as (V - v_supply/2) x LINE_FS_PER_V x gain (full-scale units), so
+Voltages go to line level as (V - supply/2) x LINE_FS_PER_V x gain (full-scale units), so
 the board's swing fills about half of full scale at gain 1.
 """
 
@@ -58,8 +60,10 @@ class Board:
         self.drift_w = 2 * np.pi / (params["drift_period_s"] * clk.uniform(0.5, 2.0, N_DRIFT_TERMS))
         self.drift_phase = clk.uniform(0, 2 * np.pi, N_DRIFT_TERMS)
         self.phase0_slots = float(clk.uniform(0, _SLOTS))
-        self.v_mid = params["v_supply"] / 2.0
-        self.vpg = SIGNAL.sensor_volts_per_g
+        self.v_mid = params["supply_volts"] / 2.0
+        zero_g = params["zero_g_volts"]
+        self.zero_g = self.v_mid if zero_g is None else float(zero_g)
+        self.vpg = params["sensor_volts_per_g"]
         # sensor low-pass state on SENSOR_GRID_HZ
         bw = params["sensor_bw_hz"]
         if bw > 0:
@@ -135,7 +139,7 @@ class Board:
         """(n, 15) specific force (g) -> (n, 15) sensor output volts, errors included."""
         a = accel_g.reshape(-1, N_SENSORS, 3)
         measured = np.einsum("sij,nsj->nsi", self.M, a) + self.offset_g[None]
-        volts = self.v_mid + self.vpg * measured.reshape(len(a), -1)
+        volts = self.zero_g + self.vpg * measured.reshape(len(a), -1)
         return volts
 
     # --- the multiplexer output ------------------------------------------------------------
@@ -153,7 +157,7 @@ class Board:
         truth = self._filtered_truth(mid)  # (N, 15)
         col = SLOT_COLUMN[slots]
         is_data = col >= 0
-        v = np.full(len(slots), self.p["v_ref"])
+        v = np.full(len(slots), self.p["reference_volts"])
         data_idx = np.nonzero(is_data)[0]
         volts = self.sensor_volts(truth[data_idx])
         noise = randomness.indexed_normal(
@@ -161,8 +165,8 @@ class Board:
         )[:, 0]
         v_data = volts[np.arange(len(data_idx)), col[data_idx]]
         v_data = v_data + self.vpg * self.p["sensor_noise_g"] * noise[data_idx]
-        v[data_idx] = np.clip(v_data, 0.0, self.p["v_supply"])
-        sync = np.where(SYNC_HIGH[slots], self.p["v_supply"], 0.0)
+        v[data_idx] = np.clip(v_data, 0.0, self.p["supply_volts"])
+        sync = np.where(SYNC_HIGH[slots], self.p["supply_volts"], 0.0)
         ia = np.searchsorted(edges, a_t, side="right") - 1
         ib = np.searchsorted(edges, b_t, side="right") - 1
         frac = np.where(ib > ia, (edges[np.minimum(ia + 1, len(edges) - 1)] - a_t) / dt_s, 1.0)
@@ -184,12 +188,13 @@ class Board:
             ],
             "start_phase_slots": self.phase0_slots,
             "v_mid": self.v_mid,
-            "v_ref": self.p["v_ref"],
-            "v_supply": self.p["v_supply"],
+            "v_ref": self.p["reference_volts"],
+            "v_supply": self.p["supply_volts"],
+            "zero_g_volts": self.zero_g,
             "volts_per_g": self.vpg,
             "line_fs_per_v": LINE_FS_PER_V * self.p["gain"],
             "offset_err_g": np.round(self.offset_g, 12).tolist(),
             "range_err": np.round(self.range_err, 12).tolist(),
             "sensor_matrix": np.round(self.M, 12).tolist(),
-            "sensor_model": "V = v_mid + volts_per_g * (sensor_matrix @ a + offset_err_g)",
+            "sensor_model": "V = zero_g_volts + volts_per_g * (sensor_matrix @ a + offset_err_g)",
         }

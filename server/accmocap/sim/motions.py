@@ -142,6 +142,23 @@ class StaticMotion(Motion):
         return self.schedule.evaluate(t_s)
 
 
+class StillMotion(Motion):
+    """One random held pose for the whole take: nothing moves (the hardest case for finding the
+    cycle's start edge, DESIGN.md section 1, since the reference is then not the only constant)."""
+
+    name = "still"
+
+    def __init__(self, duration_s: float, seed: int):
+        super().__init__()
+        rng = randomness.generator(seed, randomness.STREAM_MOTION)
+        poses = random_unit_vectors(rng, (1, N_SENSORS))
+        self.schedule = PoseSchedule(np.array([-1e9]), np.array([1e9]), poses)
+        self.segments = self.schedule.segments(duration_s)
+
+    def specific_force_g(self, t_s: np.ndarray) -> np.ndarray:
+        return self.schedule.evaluate(t_s)
+
+
 class CalibrationMotion(Motion):
     """The mounting-calibration session of DESIGN.md section 2 on two arms.
 
@@ -373,9 +390,11 @@ class WaveMotion(KinematicMotion):
 
 
 def make_motion(spec: str, duration_s: float, seed: int, params: dict[str, Any]) -> Motion:
-    """``static | sweep | calibration | wave | bvh:PATH`` -> a Motion."""
+    """``static | still | sweep | calibration | wave | bvh:PATH`` -> a Motion."""
     if spec == "static":
         return StaticMotion(duration_s, seed)
+    if spec == "still":
+        return StillMotion(duration_s, seed)
     if spec == "sweep":
         return SweepMotion(duration_s, seed)
     if spec == "calibration":
@@ -387,5 +406,5 @@ def make_motion(spec: str, duration_s: float, seed: int, params: dict[str, Any])
 
         return BvhMotion(spec[4:], duration_s, seed, params)
     raise UserError(
-        f"unknown motion {spec!r}; choose static, sweep, calibration, wave or bvh:PATH.bvh"
+        f"unknown motion {spec!r}; choose static, still, sweep, calibration, wave or bvh:PATH.bvh"
     )

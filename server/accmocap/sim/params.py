@@ -10,7 +10,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from accmocap.board_profile import default_board
 from accmocap.errors import UserError
+
+_BOARD = default_board()
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,13 @@ PARAMS: tuple[Param, ...] = (
     Param("gain", 1.0, "x", "float", "input gain; 1 maps the board to ~50 % of full scale"),
     Param("noise_dbfs", None, "dBFS rms", "float_or_off", "white noise floor (off: none)"),
     Param("encoding", "FLOAT", "", "choice", "WAV sample format", ("PCM_16", "PCM_24", "FLOAT")),
+    Param(
+        "imbalance_db",
+        0.0,
+        "dB",
+        "float",
+        "left channel's gain over the right's (a balance control, mismatched codec inputs)",
+    ),
     Param("invert_left", False, "", "bool", "board's left (data) output inverted, before any swap"),
     Param(
         "invert_right", False, "", "bool", "board's right (sync) output inverted, before any swap"
@@ -56,8 +66,13 @@ PARAMS: tuple[Param, ...] = (
     Param("drift", 0.01, "fraction", "float", "peak slow wander of the cycle rate"),
     Param("drift_period_s", 40.0, "s", "float", "typical period of the wander"),
     Param("jitter", 0.001, "x slot", "float", "rms jitter of every slot edge"),
-    Param("v_supply", 3.3, "V", "float", "board supply; sensors' zero g at half of it"),
-    Param("v_ref", 1.2, "V", "float", "the stabilised reference voltage in slot 15"),
+    # the board's voltages default to the project's own board (shared/boards/accmocap-v1.json)
+    Param("supply_volts", _BOARD.supply_volts, "V", "float", "board supply; the sync swings 0 V..this"),
+    Param(
+        "zero_g_volts", None, "V", "float_or_off", "sensors' zero g (off: half the supply, ratiometric)"
+    ),
+    Param("reference_volts", _BOARD.reference_volts, "V", "float", "the stabilised level in slot 15"),
+    Param("sensor_volts_per_g", _BOARD.sensor_volts_per_g, "V/g", "float", "sensor sensitivity"),
     Param("offset_err_g", 0.1, "g", "float", "per-axis offset errors drawn within +-this"),
     Param("range_err", 0.1, "fraction", "float", "per-axis range errors drawn within +-this"),
     Param("cross_axis", 0.0, "fraction", "float", "cross-axis terms drawn within +-this"),
@@ -266,7 +281,16 @@ def _check(p: dict[str, Any]) -> None:
     )
     need(0 <= p["drift"] < 0.2 and p["drift_period_s"] > 0, "drift must be in [0, 0.2)")
     need(0 <= p["jitter"] < 0.05, "jitter is a fraction of a slot, e.g. 0.001")
-    need(0 < p["v_ref"] < p["v_supply"], "v_ref must lie between 0 and v_supply")
+    need(
+        0 < p["reference_volts"] < p["supply_volts"],
+        "reference_volts must lie between 0 and supply_volts",
+    )
+    need(
+        p["zero_g_volts"] is None or 0 < p["zero_g_volts"] < p["supply_volts"],
+        "zero_g_volts must lie between 0 and supply_volts (or off)",
+    )
+    need(0 < p["sensor_volts_per_g"] <= 10, "sensor_volts_per_g must be in (0, 10] V/g")
+    need(abs(p["imbalance_db"]) <= 20, "imbalance_db must be within +-20 dB")
     need(p["sensor_bw_hz"] >= 0, "sensor_bw_hz must be >= 0 (0: unlimited)")
     need(60 <= p["truth_hz"] <= 4000, "truth_hz must be between 60 and 4000")
     need(p["speed"] > 0, "speed must be > 0")

@@ -138,6 +138,7 @@ class Simulation:
         hp2 = DigitalHighPass(p["hp2_hz"], self.card_rate) if p["hp2_hz"] > 0 else None
         sigma = 0.0 if p["noise_dbfs"] is None else 10.0 ** (p["noise_dbfs"] / 20.0)
         sil0, sil1 = p["silence_at_s"], p["silence_at_s"] + p["silence_s"]
+        left_gain = 10.0 ** (p["imbalance_db"] / 20.0)
         block = max(round(BLOCK_S * self.card_rate) // self._card_multiple, 1) * self._card_multiple
         c = -self.preroll_card
         dt = 1.0 / self.hi_rate
@@ -145,7 +146,9 @@ class Simulation:
             i = np.arange(c * os_, (c + block) * os_)
             t = (i + lead_hi) * dt
             left_v, right_v = self.board.render(t, dt)
-            x = np.column_stack([self.board.to_line_fs(left_v), self.board.to_line_fs(right_v)])
+            x = np.column_stack(
+                [self.board.to_line_fs(left_v) * left_gain, self.board.to_line_fs(right_v)]
+            )
             if p["silence_s"] > 0:
                 x[(t >= sil0) & (t < sil1)] = 0.0  # the cable is out: the input sees nothing
             if hp is not None:

@@ -69,7 +69,7 @@ def test_driving_one_sensor_axis_moves_exactly_its_slot():
         before = r.values[(r.t_s > 0.2) & (r.t_s < 0.9)].mean(axis=0)
         after = r.values[(r.t_s > 1.1) & (r.t_s < 1.9)].mean(axis=0)
         moved = np.abs(after - before)
-        expected = 0.5 * SIGNAL.sensor_volts_per_g * LINE_FS_PER_V  # FS, before range error
+        expected = 0.5 * sim.params["sensor_volts_per_g"] * LINE_FS_PER_V  # FS, before range error
         assert np.argmax(moved) == column
         assert moved[column] == pytest.approx(expected, rel=0.12)
         assert np.delete(moved, column).max() < 1e-3
@@ -81,7 +81,7 @@ def test_reference_slot_is_one_constant_level(ideal_static):
     slot = np.diff(edges) / SIGNAL.slots_per_cycle
     mid_ref = np.round(edges[:-1] + (SIGNAL.reference_slot + 0.5) * slot).astype(int)
     level = audio[mid_ref, SIGNAL.data_channel]
-    expected = (sim.params["v_ref"] - sim.params["v_supply"] / 2) * LINE_FS_PER_V
+    expected = (sim.params["reference_volts"] - sim.params["supply_volts"] / 2) * LINE_FS_PER_V
     assert np.ptp(level) < 1e-6
     assert level.mean() == pytest.approx(expected, abs=1e-6)
     # and it is distinct from every sensor's zero-g level
@@ -100,7 +100,7 @@ def test_slot_levels_follow_the_sensor_model_in_the_sidecar(ideal_static):
     a = truth[still].reshape(-1, SIGNAL.sensors, 3)
     M = np.asarray(board["sensor_matrix"])
     measured = np.einsum("sij,nsj->nsi", M, a) + np.asarray(board["offset_err_g"])[None]
-    v = board["v_mid"] + board["volts_per_g"] * measured.reshape(len(a), -1)
+    v = board["zero_g_volts"] + board["volts_per_g"] * measured.reshape(len(a), -1)
     predicted = (v - board["v_ref"]) * board["line_fs_per_v"]
     noise_fs = sim.params["sensor_noise_g"] * board["volts_per_g"] * board["line_fs_per_v"]
     err = r.values[still] - predicted

@@ -108,5 +108,5 @@ def test_wave_has_real_kinematics():
 def test_unknown_motion_names_the_valid_ones():
     from accmocap.errors import UserError
 
-    with pytest.raises(UserError, match="static, sweep, calibration, wave or bvh"):
+    with pytest.raises(UserError, match="static, still, sweep, calibration, wave or bvh"):
         simulate("jump", "ideal", 1.0)

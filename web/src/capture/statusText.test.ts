@@ -11,6 +11,8 @@ function status(patch: Partial<DemuxStatus>): DemuxStatus {
     swappedChannels: false,
     syncPolarity: 'normal',
     dataPolarity: 'normal',
+    dataPolarityFrom: 'sync polarity',
+    startEdge: 'motion',
     coupling: null,
     ringingCorrected: false,
     frames: 120,
@@ -91,5 +93,17 @@ describe('the live monitor line', () => {
     expect(formatRate(48000)).toBe('48 kHz');
     expect(formatRate(22050)).toBe('22.05 kHz');
     expect(formatRate(8000)).toBe('8 kHz');
+  });
+
+  it('says to move a limb while the start edge is still uncertain, as a wait, not a fault', () => {
+    const line = formatStatus(
+      status({ state: 'uncertain', message: 'could not tell which sync edge starts the cycle' }),
+      2,
+      'stereo',
+    );
+    expect(line.tone).toBe('waiting');
+    expect(line.text).toBe(
+      'Move a limb to lock · 44.1 kHz · 2 channels · the start edge is still uncertain',
+    );
   });
 });

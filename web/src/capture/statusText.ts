@@ -15,6 +15,7 @@ export interface StatusLine {
 const STATE_LABELS: Record<DemuxStatus['state'], string> = {
   waiting: 'Waiting for audio',
   analysing: 'Analysing',
+  uncertain: 'Move a limb to lock',
   locked: 'Locked',
   'no-signal': 'No signal',
   'no-sync': 'No sync',
@@ -46,6 +47,13 @@ export function formatStatus(
     parts.push(rate, channelText);
     if (status.swappedChannels) parts.push('channels swapped (corrected)');
     return { tone: 'ok', text: parts.join(' · ') };
+  }
+  if (status.state === 'uncertain') {
+    // not a fault: the start edge is told once something moves (DESIGN.md section 1)
+    return {
+      tone: 'waiting',
+      text: [label, rate, channelText, 'the start edge is still uncertain'].join(' · '),
+    };
   }
   const tone: StatusTone =
     status.state === 'waiting' || status.state === 'analysing' ? 'waiting' : 'problem';

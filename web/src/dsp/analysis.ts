@@ -5,9 +5,12 @@
  *
  * DESIGN.md section 1: channels may be swapped or inverted. The sync is the channel with
  * half-wave antisymmetry. Its own shape cannot say which edge starts slot 0 once it may be
- * inverted; the reference slot can, being the one level that never moves. The data channel's
- * polarity follows from the board: its reference sits below the sensors' zero-g level.
+ * inverted; the reference slot can, being the one level that never moves (startEdge.ts). The
+ * data channel's polarity cannot be told from the signal alone: it follows a board profile where
+ * one is given and can tell (the reference above or below zero g), else the sync's polarity (one
+ * codec path inverts both channels or neither). No voltage of any board is assumed.
  */
+import { referenceOffsetG, tellsPolarity, type BoardProfile } from './boardProfile';
 import { InverseCoupling, foldSync, identifyCoupling, type Coupling } from './coupling';
 import { slotBounds, type CycleTable } from './cycles';
 import { MIN_SWING_FS } from './edges';
@@ -15,21 +18,28 @@ import { DecodeError, MESSAGES } from './errors';
 import {
   MAX_SAMPLES_PER_SLOT,
   MIN_LEAK,
+  RingingCorrector,
   measureStepResponse,
   worstLeak,
+  type RingingRow,
   type StepResponse,
 } from './ringing';
 import {
-  BOARD,
   CYCLE_HZ_TOLERANCE,
   NOMINAL_CYCLE_HZ,
   REFERENCE_SLOT,
   SENSORS,
-  SENSOR_VOLTS_PER_G,
   SLOTS_PER_CYCLE,
   SYNC_CHANNEL,
 } from './signal';
 import { slotLevels, slotWindows } from './slots';
+import {
+  decideStartEdge,
+  measureEvidence,
+  mergeEvidence,
+  type EdgeEvidence,
+  type StartEdge,
+} from './startEdge';
 import { interp, medianInPlace } from './stats';
 import { findCycles, fundamentalHz2, halfWaveAntisymmetry, syncSwing } from './sync';
 
@@ -43,8 +53,10 @@ export const MIN_CYCLES = 20;
 export const SILENT_RMS_FS = 1e-4;
 /** A sync channel correlates with itself half a cycle later below this. */
 const SYNC_ANTISYMMETRY = -0.7;
-/** How much better the chosen polarity must fit |a| = 1 than the next. */
-const REFERENCE_CONTRAST = 2.0;
+/** With a board profile: how much better the chosen reading must fit |a| = 1 than the next. */
+const PROFILE_CONTRAST = 2.0;
+/** The profile's scale is searched within a factor of four either way of the sync's suggestion. */
+const PROFILE_SCALES = Float64Array.from({ length: 97 }, (_, i) => 0.25 * Math.pow(16, i / 96));
 
 export interface Analysis {
   sampleRateHz: number; // Hz
@@ -59,6 +71,21 @@ export interface Analysis {
   step: StepResponse | null; // the path's ringing, when it reaches the slot windows
   swapped: boolean;
   notes: string[];
+  startEdge: StartEdge; // how the start edge was told, and how surely
+  dataPolarityFrom: 'sync polarity' | 'board profile';
+}
+
+/**
+ * The start edge could not be told from this window (nothing moved, the noise did not tell, no
+ * board profile decided it): the evidence so far, for the next window to add to.
+ */
+export class UncertainStartEdge extends DecodeError {
+  constructor(
+    message: string,
+    readonly evidence: EdgeEvidence,
+  ) {
+    super(message, 'uncertain');
+  }
 }
 
 function rms(x: Float32Array, n: number): number {
@@ -67,24 +94,30 @@ function rms(x: Float32Array, n: number): number {
   return n > 0 ? Math.sqrt(s / n) : 0;
 }
 
-/** Restored data levels of every cycle: (c x 16) levels and window centres. */
+/** Restored data levels of every cycle: (c x 16) levels and window centres, which cycles follow
+ * the one before, ringing undone where measured (a property of the transitions, whatever the
+ * slots mean). */
 function cycleLevels(
   data: Float32Array,
   n: number,
   cycles: CycleTable,
   coupling: Coupling,
   fs: number,
-): { levels: Float64Array; centers: Float64Array } {
+  step: StepResponse | null,
+): { levels: Float64Array; centers: Float64Array; contiguous: Uint8Array } {
   const inverse = new InverseCoupling(coupling, fs);
   const x = new Float64Array(n);
   for (let i = 0; i < n; i++) x[i] = inverse.step(data[i] as number);
   const S = SLOTS_PER_CYCLE;
-  const levels = new Float64Array(cycles.count * S);
-  const centers = new Float64Array(cycles.count * S);
-  const bounds = new Float64Array(S + 1);
-  const wa = new Float64Array(S);
-  const wb = new Float64Array(S);
-  for (let i = 0; i < cycles.count; i++) {
+  const c = cycles.count;
+  const levels = new Float64Array(c * S);
+  const centers = new Float64Array(c * S);
+  const contiguous = new Uint8Array(c);
+  const rows: RingingRow[] = [];
+  for (let i = 0; i < c; i++) {
+    const bounds = new Float64Array(S + 1);
+    const wa = new Float64Array(S);
+    const wb = new Float64Array(S);
     slotBounds(
       cycles.fall[i] as number,
       cycles.rise[i] as number,
@@ -92,35 +125,56 @@ function cycleLevels(
       bounds,
     );
     slotWindows(bounds, wa, wb);
-    slotLevels(
-      x,
-      -1,
-      wa,
-      wb,
-      levels.subarray(i * S, (i + 1) * S),
-      centers.subarray(i * S, (i + 1) * S),
-    );
+    const lv = levels.subarray(i * S, (i + 1) * S);
+    slotLevels(x, -1, wa, wb, lv, centers.subarray(i * S, (i + 1) * S));
+    contiguous[i] =
+      i > 0 && Math.abs((cycles.fall[i] as number) - (cycles.nextFall[i - 1] as number)) < 1.0
+        ? 1
+        : 0;
+    if (step !== null) {
+      rows.push({
+        bounds,
+        wa,
+        wb,
+        levels: Float64Array.from(lv),
+        contiguous: contiguous[i] === 1,
+        leak: new Float64Array(S * 2 * 3),
+        leakFinal: 0,
+      });
+    }
   }
-  return { levels, centers };
+  if (step !== null) {
+    const corrector = new RingingCorrector(step);
+    for (let i = 0; i < c; i++) {
+      corrector.unmix(
+        i > 0 ? (rows[i - 1] as RingingRow) : null,
+        rows[i] as RingingRow,
+        i + 1 < c ? (rows[i + 1] as RingingRow) : null,
+        levels.subarray(i * S, (i + 1) * S),
+      );
+    }
+  }
+  return { levels, centers, contiguous };
 }
 
 /**
  * How far the readings are from |a| = 1 g if `refSlot` is the reference and the data channel has
- * polarity `sign`. The board fixes the scales (shared/signal.json): the MSB swings from 0 V to
- * the supply, a sensor gives SENSOR_VOLTS_PER_G, and zero g sits (zero_g - reference) above the
- * reference; so with the sync's swing as the ruler every sensor's triple has a length near 1 g.
+ * polarity `sign`, on the board profile's own scale: zero g sits referenceOffsetG above the
+ * reference; the scale is left free within a factor of four of what the sync's swing suggests
+ * (sound cards put different gains on the two channels).
  */
-function sphereMisfit(
+function profileMisfit(
   levels: Float64Array,
   centers: Float64Array,
   c: number,
   refSlot: number,
   sign: number,
+  board: BoardProfile,
   syncHalfSwingFs: number,
 ): number {
   const S = SLOTS_PER_CYCLE;
-  const gFs = (SENSOR_VOLTS_PER_G / (BOARD.supplyVolts / 2)) * syncHalfSwingFs;
-  const zeroG = (BOARD.zeroGVolts - BOARD.referenceVolts) / SENSOR_VOLTS_PER_G;
+  const gFs = (board.sensor_volts_per_g / (board.supply_volts / 2)) * syncHalfSwingFs;
+  const zeroG = referenceOffsetG(board);
   const pairs: [number, number][] = [];
   for (let i = 0; i < c; i++)
     pairs.push([centers[i * S + refSlot] as number, levels[i * S + refSlot] as number]);
@@ -129,25 +183,44 @@ function sphereMisfit(
   const rRef = Float64Array.from(pairs, (p) => p[1]);
   const dataSlots: number[] = [];
   for (let k = 0; k < S; k++) if (k !== refSlot) dataSlots.push(k);
-  const misfit = new Float64Array(c * SENSORS);
-  const v = new Float64Array(dataSlots.length);
+  const v = new Float64Array(c * dataSlots.length);
   for (let i = 0; i < c; i++) {
     dataSlots.forEach((k, j) => {
       const base = interp(centers[i * S + k] as number, tRef, rRef);
-      v[j] = (sign * ((levels[i * S + k] as number) - base)) / gFs;
+      v[i * dataSlots.length + j] = sign * ((levels[i * S + k] as number) - base);
     });
-    for (let s = 0; s < SENSORS; s++) {
-      const ax = (v[3 * s] as number) - zeroG;
-      const ay = (v[3 * s + 1] as number) - zeroG;
-      const az = (v[3 * s + 2] as number) - zeroG;
-      misfit[i * SENSORS + s] = Math.abs(Math.sqrt(ax * ax + ay * ay + az * az) - 1.0);
-    }
   }
-  return medianInPlace(misfit);
+  const misfit = new Float64Array(c * SENSORS);
+  let best = Infinity;
+  for (const f of PROFILE_SCALES) {
+    const scale = gFs * f;
+    for (let i = 0; i < c; i++) {
+      for (let s = 0; s < SENSORS; s++) {
+        const o = i * dataSlots.length + 3 * s;
+        const ax = (v[o] as number) / scale - zeroG;
+        const ay = (v[o + 1] as number) / scale - zeroG;
+        const az = (v[o + 2] as number) / scale - zeroG;
+        misfit[i * SENSORS + s] = Math.abs(Math.sqrt(ax * ax + ay * ay + az * az) - 1.0);
+      }
+    }
+    best = Math.min(best, medianInPlace(misfit));
+  }
+  return best;
 }
 
-/** Learn the recording from `n` samples of its two channels (full scale). */
-export function analyse(left: Float32Array, right: Float32Array, n: number, fs: number): Analysis {
+/**
+ * Learn the recording from `n` samples of its two channels (full scale). `board`: an optional
+ * board profile; `prior`: the start-edge evidence of earlier windows that could not tell (the
+ * live decoder's "move a limb to lock"). Throws UncertainStartEdge when still too still to tell.
+ */
+export function analyse(
+  left: Float32Array,
+  right: Float32Array,
+  n: number,
+  fs: number,
+  board: BoardProfile | null = null,
+  prior: EdgeEvidence | null = null,
+): Analysis {
   const channels = [left, right] as const;
   const level = [rms(left, n), rms(right, n)];
   if (level.every((r) => r < SILENT_RMS_FS)) throw new DecodeError(MESSAGES.silent, 'no-signal');
@@ -198,9 +271,19 @@ export function analyse(left: Float32Array, right: Float32Array, n: number, fs: 
   }
   const coupling = identifyCoupling(foldSync(sync, n, cycles), cycleHz);
 
-  // Which edge starts the cycle, and the data channel's polarity: of the four readings (sync as
-  // it came or inverted, data as it came or inverted) the right one makes every sensor read
-  // |a| = 1 g on the board's own scale.
+  // The anti-aliasing filter's ringing, from the restored sync (needed at low rates only).
+  let step: StepResponse | null = null;
+  if (period / SLOTS_PER_CYCLE < MAX_SAMPLES_PER_SLOT) {
+    const inverse = new InverseCoupling(coupling, fs);
+    const restored = new Float64Array(n);
+    for (let i = 0; i < n; i++) restored[i] = inverse.step(sync[i] as number);
+    const ringCycles = findCycles(sync, swing, Math.max(2, Math.trunc(period / 10)), n);
+    const halfWidth = Math.trunc(Math.min(48, (0.35 * period) / 2));
+    step = measureStepResponse(restored, n, ringCycles, halfWidth);
+    if (step !== null && worstLeak(step, ringCycles) < MIN_LEAK) step = null;
+  }
+
+  // Which edge starts the cycle: the reference is the level that never moves (startEdge.ts).
   const guess = fs / NOMINAL_CYCLE_HZ;
   const levelCycles = findCycles(
     sync,
@@ -208,57 +291,79 @@ export function analyse(left: Float32Array, right: Float32Array, n: number, fs: 
     Math.max(2, Math.trunc(((0.25 * guess) / 2) * 0.8)),
     n,
   );
-  const { levels, centers } = cycleLevels(data, n, levelCycles, coupling, fs);
+  const c = levelCycles.count;
+  const { levels, centers, contiguous } = cycleLevels(data, n, levelCycles, coupling, fs, step);
+  let evidence = measureEvidence(levels, centers, contiguous, c, period / SLOTS_PER_CYCLE);
+  if (prior !== null) evidence = mergeEvidence(prior, evidence);
+  let edge = decideStartEdge(evidence);
+  const halfSwing = coupling.syncAmplitudeFs;
   const ref = REFERENCE_SLOT;
   const other = (ref + SLOTS_PER_CYCLE / 2) % SLOTS_PER_CYCLE;
-  const candidates: { syncSign: number; dataSign: number; misfit: number }[] = [];
-  for (const sSync of [1.0, -1.0]) {
-    for (const sData of [1.0, -1.0]) {
-      candidates.push({
-        syncSign: sSync,
-        dataSign: sData,
-        misfit: sphereMisfit(
-          levels,
-          centers,
-          levelCycles.count,
-          sSync > 0 ? ref : other,
-          sData,
-          coupling.syncAmplitudeFs,
-        ),
-      });
+  if (edge.syncSign === null && board !== null) {
+    const fits: { syncSign: number; misfit: number }[] = [];
+    for (const sSync of [1.0, -1.0]) {
+      for (const sData of [1.0, -1.0]) {
+        const refSlot = sSync > 0 ? ref : other;
+        const misfit = profileMisfit(levels, centers, c, refSlot, sData, board, halfSwing);
+        fits.push({ syncSign: sSync, misfit });
+      }
+    }
+    const best = fits.reduce((a, b) => (b.misfit < a.misfit ? b : a));
+    const rival = Math.min(
+      ...fits.filter((f) => f.syncSign !== best.syncSign).map((f) => f.misfit),
+    );
+    if (rival >= PROFILE_CONTRAST * best.misfit) {
+      edge = { ...edge, syncSign: best.syncSign, decidedBy: 'board profile' };
     }
   }
-  const ranked = candidates.slice().sort((a, b) => a.misfit - b.misfit);
-  const best = ranked[0] as (typeof ranked)[number];
-  const second = ranked[1] as (typeof ranked)[number];
-  if (second.misfit < REFERENCE_CONTRAST * best.misfit) {
-    notes.push(
-      "the channels' polarity was hard to tell (readings far from 1 g either way: is the " +
-        'line-in gain the same on both channels?)',
+  if (edge.syncSign === null) {
+    throw new UncertainStartEdge(
+      board === null ? MESSAGES.stillStart : MESSAGES.stillStartWithBoard,
+      evidence,
     );
   }
-  if (best.syncSign < 0) notes.push('the sync arrived inverted; cycles start on its rising edges');
-  if (best.dataSign < 0)
-    notes.push('the multiplexer channel arrived inverted; decoded as inverted');
-  notes.push(`|a| misfit on the board's scale: ${best.misfit.toFixed(3)} g`);
+  const syncSign = edge.syncSign;
 
-  // The anti-aliasing filter's ringing, from the restored sync (needed at low rates only).
-  let step: StepResponse | null = null;
-  if (period / SLOTS_PER_CYCLE < MAX_SAMPLES_PER_SLOT) {
-    const inverse = new InverseCoupling(coupling, fs);
-    const restored = new Float64Array(n);
-    for (let i = 0; i < n; i++) restored[i] = inverse.step(sync[i] as number);
-    cycles = findCycles(sync, swing, Math.max(2, Math.trunc(period / 10)), n);
-    const halfWidth = Math.trunc(Math.min(48, (0.35 * period) / 2));
-    step = measureStepResponse(restored, n, cycles, halfWidth);
-    if (step !== null && worstLeak(step, cycles) < MIN_LEAK) step = null;
+  // The data polarity: from the board where it can tell, else the sync's.
+  let dataSign = syncSign;
+  let dataPolarityFrom: Analysis['dataPolarityFrom'] = 'sync polarity';
+  if (board !== null && tellsPolarity(board)) {
+    const refSlot = syncSign > 0 ? ref : other;
+    const plus = profileMisfit(levels, centers, c, refSlot, 1, board, halfSwing);
+    const minus = profileMisfit(levels, centers, c, refSlot, -1, board, halfSwing);
+    const bestSign = minus < plus ? -1 : 1;
+    const [fit, rival] = bestSign > 0 ? [plus, minus] : [minus, plus];
+    if (rival >= PROFILE_CONTRAST * fit) {
+      dataSign = bestSign;
+      dataPolarityFrom = 'board profile';
+      notes.push(`|a| misfit on the board profile's scale: ${fit.toFixed(3)} g`);
+    } else {
+      notes.push(
+        'the board profile did not tell the data polarity (readings far from 1 g either ' +
+          "way: is it the profile of this board?); took the sync's",
+      );
+    }
+  }
+  if (syncSign < 0) notes.push('the sync arrived inverted; cycles start on its rising edges');
+  if (dataSign < 0) notes.push('the multiplexer channel arrived inverted; decoded as inverted');
+  if (dataPolarityFrom === 'sync polarity') {
+    notes.push(
+      "data polarity taken as the sync's (give the board profile with --board to decide " +
+        'it from the board)',
+    );
+  }
+  if (edge.decidedBy === 'noise') {
+    notes.push(
+      "the start edge was told from the sensors' noise alone (nothing moved): move a limb " +
+        'for a second at the start of the take to be sure',
+    );
   }
   return {
     sampleRateHz: fs,
     syncChannel: syncCh,
     dataChannel: dataCh,
-    syncSign: best.syncSign,
-    dataSign: best.dataSign,
+    syncSign,
+    dataSign,
     coupling,
     cycleHz,
     periodSamples: fs / cycleHz,
@@ -266,5 +371,7 @@ export function analyse(left: Float32Array, right: Float32Array, n: number, fs: 
     step,
     swapped: syncCh !== SYNC_CHANNEL,
     notes,
+    startEdge: edge,
+    dataPolarityFrom,
   };
 }

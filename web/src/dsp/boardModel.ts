@@ -2,19 +2,13 @@
  * A small model of the board and a sound card, for the tests and the benchmark (the real
  * simulator is server/accmocap/sim; this one only has to be honest about what the decoder must
  * undo). The board (DESIGN.md section 1): a 16-slot staircase on the left, the counter's MSB on
- * the right, from the voltages in shared/signal.json. The card: each sample is the mean of the
+ * the right, from a board profile's voltages (default: shared/boards/accmocap-v1.json), with an
+ * optional gain imbalance between the channels. The card: each sample is the mean of the
  * signal over its own interval (a gentle anti-aliasing), a second-order high-pass, a little
  * noise, and optional silence (a pulled cable).
  */
-import {
-  BOARD,
-  REFERENCE_SLOT,
-  SENSOR_VOLTS_PER_G,
-  SLOT_AXIS,
-  SLOT_SENSOR,
-  SLOTS_PER_CYCLE,
-  SYNC_LOW_SLOTS,
-} from './signal';
+import { DEFAULT_BOARD, zeroGVolts, type BoardProfile } from './boardProfile';
+import { REFERENCE_SLOT, SLOT_AXIS, SLOT_SENSOR, SLOTS_PER_CYCLE, SYNC_LOW_SLOTS } from './signal';
 
 export interface BoardOptions {
   sampleRateHz: number; // Hz
@@ -26,6 +20,8 @@ export interface BoardOptions {
   q?: number; // the high-pass Q (default 0.7071)
   noiseFs?: number; // rms noise, full scale (default 3e-5)
   silence?: { fromS: number; toS: number }; // both channels zero (a pulled cable)
+  board?: BoardProfile; // the board's voltages (default: the project's own board)
+  imbalanceDb?: number; // dB, the left channel's gain over the right's (default 0)
   seed?: number;
 }
 
@@ -48,7 +44,6 @@ const DEFAULT_GRAVITY: readonly (readonly [number, number, number])[] = [
 ];
 
 const SUB = 16; // sub-samples per sample of the anti-aliasing mean
-const FS_PER_VOLT = 0.5 / (BOARD.supplyVolts / 2); // the sync swings 0 V .. supply as -0.5 .. 0.5 FS
 const PHASE_CYCLES = 0.37; // where in its cycle the board is at the first sample
 
 export function boardSignal(o: BoardOptions): BoardSignal {
@@ -56,13 +51,17 @@ export function boardSignal(o: BoardOptions): BoardSignal {
   const cycleHz = o.cycleHz ?? 59.3;
   const gravity = o.gravity ?? DEFAULT_GRAVITY;
   const n = Math.round(o.durationS * fs);
+  const board = o.board ?? DEFAULT_BOARD;
+  const fsPerVolt = 0.5 / (board.supply_volts / 2); // the sync swings 0 V .. supply as -0.5 .. 0.5 FS
+  const leftGain = Math.pow(10, (o.imbalanceDb ?? 0) / 20);
   // slot voltages: a sensor axis reads zero_g + volts_per_g * (its gravity component)
   const slotVolts = new Float64Array(SLOTS_PER_CYCLE);
   for (let k = 0; k < SLOTS_PER_CYCLE; k++) {
-    if (k === REFERENCE_SLOT) slotVolts[k] = BOARD.referenceVolts;
+    if (k === REFERENCE_SLOT) slotVolts[k] = board.reference_volts;
     else {
       const g = gravity[SLOT_SENSOR[k] as number] as readonly number[];
-      slotVolts[k] = BOARD.zeroGVolts + SENSOR_VOLTS_PER_G * (g[SLOT_AXIS[k] as number] as number);
+      slotVolts[k] =
+        zeroGVolts(board) + board.sensor_volts_per_g * (g[SLOT_AXIS[k] as number] as number);
     }
   }
   let mean = 0;
@@ -71,7 +70,7 @@ export function boardSignal(o: BoardOptions): BoardSignal {
   for (let k = 0, j = 0; k < SLOTS_PER_CYCLE; k++) {
     if (k !== REFERENCE_SLOT) {
       expected[j++] =
-        ((slotVolts[k] as number) - (slotVolts[REFERENCE_SLOT] as number)) * FS_PER_VOLT;
+        ((slotVolts[k] as number) - (slotVolts[REFERENCE_SLOT] as number)) * fsPerVolt * leftGain;
     }
   }
   const left = new Float32Array(n);
@@ -95,7 +94,7 @@ export function boardSignal(o: BoardOptions): BoardSignal {
       const t = (i - 0.5 + (s + 0.5) / SUB) / fs;
       const phase = t * cycleHz + PHASE_CYCLES;
       const slot = Math.floor((phase - Math.floor(phase)) * SLOTS_PER_CYCLE);
-      dl += ((slotVolts[slot] as number) - mean) * FS_PER_VOLT;
+      dl += ((slotVolts[slot] as number) - mean) * fsPerVolt * leftGain;
       sr += slot <= SYNC_LOW_SLOTS[1] ? -0.5 : 0.5;
     }
     let l = hpL.step(dl / SUB) + noiseFs * noise();

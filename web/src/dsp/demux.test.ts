@@ -4,6 +4,7 @@
  * (frames equal to the Python decoder's) are in demux.vectors.test.ts.
  */
 import { readFileSync } from 'node:fs';
+import { DEFAULT_BOARD, type BoardProfile } from './boardProfile';
 import { describe, expect, it } from 'vitest';
 import { boardSignal, type BoardSignal } from './boardModel';
 import {
@@ -32,10 +33,16 @@ function decode(
   right: Float32Array,
   fs: number,
   block: number,
-  options: { analysisSeconds?: number; lowLatency?: boolean } = {},
+  options: { analysisSeconds?: number; lowLatency?: boolean; board?: BoardProfile | null } = {},
   flush = true,
 ): Decoded {
-  const demux = new Demultiplexer(fs, { ...options, maxFramesBuffered: 1 << 16 });
+  // the model's poses are held still and its sensors have no noise of their own: only the
+  // board's profile can tell its start edge (as for a still recording), so it is given
+  const demux = new Demultiplexer(fs, {
+    board: DEFAULT_BOARD,
+    ...options,
+    maxFramesBuffered: 1 << 16,
+  });
   const states: DemuxStatus['state'][] = [];
   const frames: number[] = [];
   const out = new Float64Array(64 * FRAME_STRIDE);
@@ -183,7 +190,11 @@ describe('Demultiplexer', () => {
   it('streams without allocating per block: under 256 bytes of heap per 128-sample quantum', () => {
     const fs = 48000;
     const board = boardSignal({ sampleRateHz: fs, durationS: 24 });
-    const demux = new Demultiplexer(fs, { analysisSeconds: 2, maxFramesBuffered: 64 });
+    const demux = new Demultiplexer(fs, {
+      analysisSeconds: 2,
+      maxFramesBuffered: 64,
+      board: DEFAULT_BOARD,
+    });
     const blocks: [Float32Array, Float32Array][] = [];
     for (let i = 0; i < board.left.length; i += 128) {
       blocks.push([board.left.subarray(i, i + 128), board.right.subarray(i, i + 128)]);
@@ -225,6 +236,28 @@ describe('Demultiplexer', () => {
     expect(d.status.message).toBe(MESSAGES.noData);
   });
 
+  it('says "move a limb to lock" for a still recording without a board profile, and keeps asking', () => {
+    const fs = 48000;
+    const board = boardSignal({ sampleRateHz: fs, durationS: 3 });
+    const d = decode(board.left, board.right, fs, 128, { analysisSeconds: 1, board: null });
+    expect(d.count).toBe(0);
+    expect(d.status.state).toBe('uncertain');
+    expect(d.status.message).toBe(MESSAGES.stillStart);
+  });
+
+  it("decodes a still board with its reference at the sensors' zero g and 3 dB more on the left, given its profile", () => {
+    const fs = 44100;
+    const profile: BoardProfile = { ...DEFAULT_BOARD, name: 'mid', reference_volts: 1.65 };
+    const board = boardSignal({ sampleRateHz: fs, durationS: 3, board: profile, imbalanceDb: 3 });
+    const d = decode(board.left, board.right, fs, 128, { analysisSeconds: 2, board: profile });
+    expect(d.status.startEdge).toBe('board profile');
+    // the reference at zero g cannot tell the data polarity: the sync's is taken
+    expect(d.status.dataPolarityFrom).toBe('sync polarity');
+    expect(d.count).toBeGreaterThan(2 * board.cycleHz);
+    const { worst } = worstError(d, board);
+    expect(worst).toBeLessThan(5e-4);
+  });
+
   it('decodes a recording shorter than its analysis window on flush', () => {
     const fs = 48000;
     const board = boardSignal({ sampleRateHz: fs, durationS: 1.5 });
@@ -245,7 +278,7 @@ describe('Demultiplexer', () => {
     (lowLatency) => {
       const fs = 48000;
       const board = boardSignal({ sampleRateHz: fs, durationS: 3 });
-      const demux = new Demultiplexer(fs, { analysisSeconds: 1, lowLatency });
+      const demux = new Demultiplexer(fs, { analysisSeconds: 1, lowLatency, board: DEFAULT_BOARD });
       const out = new Float64Array(16 * FRAME_STRIDE);
       let worstLatency = 0;
       let seen = 0;

@@ -16,7 +16,8 @@
  * Every buffer is allocated in the constructor or once after the analysis: process() allocates
  * nothing, so it can run on the audio thread.
  */
-import { analyse, ANALYSIS_S, MIN_CYCLES, type Analysis } from './analysis';
+import { analyse, ANALYSIS_S, MIN_CYCLES, UncertainStartEdge, type Analysis } from './analysis';
+import type { BoardProfile } from './boardProfile';
 import { InverseCoupling } from './coupling';
 import { CycleAssembler, slotBounds, type CycleSink } from './cycles';
 import { EdgeDetector, WEAK_SWING_FS, type EdgeSink } from './edges';
@@ -25,15 +26,26 @@ import { reanchor } from './reanchor';
 import { REACH, RingingCorrector, type RingingRow } from './ringing';
 import { CYCLE_HZ_TOLERANCE, DATA_SLOTS, FLAGS, NOMINAL_CYCLE_HZ, SLOTS_PER_CYCLE } from './signal';
 import { slotLevels, slotWindows } from './slots';
+import type { EdgeEvidence, StartEdgeEvidence } from './startEdge';
 
 export interface DemuxStatus {
-  state: 'waiting' | 'analysing' | 'locked' | 'no-signal' | 'no-sync' | 'weak' | 'clipping';
+  state:
+    | 'waiting'
+    | 'analysing'
+    | 'uncertain' // the start edge cannot be told yet: nothing moved (move a limb to lock)
+    | 'locked'
+    | 'no-signal'
+    | 'no-sync'
+    | 'weak'
+    | 'clipping';
   message: string; // one plain line for the person
   sampleRateHz: number;
   cycleHz: number | null;
   swappedChannels: boolean | null;
   syncPolarity: 'normal' | 'inverted' | null;
   dataPolarity: 'normal' | 'inverted' | null;
+  dataPolarityFrom: 'sync polarity' | 'board profile' | null;
+  startEdge: StartEdgeEvidence | null; // what told the start edge
   coupling: { order: number; cornerHz: number; q: number } | null;
   ringingCorrected: boolean;
   frames: number; // emitted so far
@@ -50,6 +62,8 @@ export function waitingStatus(sampleRateHz: number): DemuxStatus {
     swappedChannels: null,
     syncPolarity: null,
     dataPolarity: null,
+    dataPolarityFrom: null,
+    startEdge: null,
     coupling: null,
     ringingCorrected: false,
     frames: 0,
@@ -291,7 +305,11 @@ function kHz(fs: number): string {
  * once and every later sample as it comes. flush() ends the recording: a window that never
  * filled is analysed as it is, and the last cycles are decided.
  *
- * Options: analysisSeconds (default ANALYSIS_S, as the batch decoder); maxFramesBuffered (the
+ * A window too still to tell which sync edge starts the cycle leaves the status 'uncertain' (move
+ * a limb to lock), and its evidence is pooled with the next window's.
+ *
+ * Options: board (an optional board profile, shared/boards); analysisSeconds (default
+ * ANALYSIS_S, as the batch decoder); maxFramesBuffered (the
  * frame ring; when full the oldest frame goes); lowLatency (default true): a sync edge is decided
  * as soon as it is measured, so a frame is readable within a render quantum of its cycle's end;
  * false waits 1/8 cycle more, as the batch decoder's rule "of two edges closer than that the
@@ -310,15 +328,23 @@ export class Demultiplexer {
   private stream: Stream | null = null;
   private analysis: Analysis | null = null;
   private trouble: DecodeError | null = null;
+  private readonly board: BoardProfile | null;
+  private evidence: EdgeEvidence | null = null; // of the windows too still to tell the start edge
   private finished = false;
   private lastLoud = -Infinity; // the last sample fed above SILENT_PEAK_FS
   private readonly state: DemuxStatus;
 
   constructor(
     sampleRateHz: number,
-    options: { analysisSeconds?: number; maxFramesBuffered?: number; lowLatency?: boolean } = {},
+    options: {
+      analysisSeconds?: number;
+      maxFramesBuffered?: number;
+      lowLatency?: boolean;
+      board?: BoardProfile | null;
+    } = {},
   ) {
     this.fs = sampleRateHz;
+    this.board = options.board ?? null;
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
     // the analysis needs MIN_CYCLES whole cycles and a little more (Python: analyse_file)
     this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
@@ -395,6 +421,8 @@ export class Demultiplexer {
       s.swappedChannels = a.swapped;
       s.syncPolarity = a.syncSign > 0 ? 'normal' : 'inverted';
       s.dataPolarity = a.dataSign > 0 ? 'normal' : 'inverted';
+      s.dataPolarityFrom = a.dataPolarityFrom;
+      s.startEdge = a.startEdge.decidedBy;
       s.coupling = { order: a.coupling.order, cornerHz: a.coupling.cornerHz, q: a.coupling.q };
       s.ringingCorrected = a.step !== null;
       const sinceFrame = (stream.samples - stream.lastFrameAt) / this.fs;
@@ -433,7 +461,7 @@ export class Demultiplexer {
   private analyseWindow(): void {
     const n = this.winCount;
     try {
-      const a = analyse(this.winL, this.winR, n, this.fs);
+      const a = analyse(this.winL, this.winR, n, this.fs, this.board, this.evidence);
       this.analysis = a;
       this.trouble = null;
       const windowStart = this.windowStartSample();
@@ -443,6 +471,7 @@ export class Demultiplexer {
     } catch (err) {
       if (!(err instanceof DecodeError)) throw err;
       this.trouble = err;
+      if (err instanceof UncertainStartEdge) this.evidence = err.evidence;
     }
     this.windowsDone++;
     this.winCount = 0;

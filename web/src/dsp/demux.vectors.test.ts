@@ -12,6 +12,9 @@ const KIND = 'demux.decode';
 
 interface Expected {
   frames: number;
+  refused: boolean;
+  start_edge: string;
+  data_polarity_from: string;
   t_s: number[];
   values: number[][];
   flags: number[];
@@ -29,7 +32,7 @@ const files = readdirSync(new URL(`${KIND}/`, DIR))
 
 describe('demux.decode vectors', () => {
   it('are all here', () => {
-    expect(files.length).toBe(7);
+    expect(files.length).toBe(12);
   });
 
   it.each(files)('%s: the same frames as the Python decoder', (file) => {
@@ -44,7 +47,11 @@ describe('demux.decode vectors', () => {
       readFile: (p) => new Uint8Array(readFileSync(new URL(p, DIR))),
     }) as unknown as Expected;
     const e = vector.expected;
+    expect(got.refused).toBe(e.refused);
     expect(got.frames).toBe(e.frames);
+    if (e.refused) return; // too still to tell the start edge, on both sides
+    expect(got.start_edge).toBe(e.start_edge);
+    expect(got.data_polarity_from).toBe(e.data_polarity_from);
     expect(got.flags).toEqual(e.flags);
     expect(got.gaps).toBe(e.gaps);
     expect(got.swapped_channels).toBe(e.swapped_channels);

@@ -5,7 +5,7 @@
  */
 
 /** What kind of trouble, for the status line's state. */
-export type DecodeTrouble = 'no-signal' | 'no-sync' | 'weak';
+export type DecodeTrouble = 'no-signal' | 'no-sync' | 'weak' | 'uncertain';
 
 export class DecodeError extends Error {
   constructor(
@@ -35,6 +35,14 @@ export const MESSAGES = Object.freeze({
   tooShort: (seconds: number): string =>
     `the recording is only ${seconds.toFixed(2)} s long: too short to decode ` +
     '(record at least a second)',
+  stillStart:
+    "could not tell which sync edge starts the cycle (nothing moved and the sensors' noise does " +
+    "not stand out): move a limb for a second at the start of the take, or give the board's " +
+    'profile with --board',
+  stillStartWithBoard:
+    'could not tell which sync edge starts the cycle, not even with the board profile (nothing ' +
+    'moved): move a limb for a second at the start of the take, and check the profile is this ' +
+    "board's",
   noCycle:
     'found the sync signal but no complete cycle: is the recording long enough ' +
     '(at least a second)?',

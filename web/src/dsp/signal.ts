@@ -1,7 +1,8 @@
 /**
  * The board's signal contract (DESIGN.md section 1), read from shared/signal.json.
  *
- * Every module takes its constants from here; none repeats the numbers. The Python twin is
+ * Every module takes its constants from here; none repeats the numbers. A build's voltages are
+ * not part of the contract: they are an optional board profile (boardProfile.ts, shared/boards). The Python twin is
  * server/accmocap/signal.py. The JSON is checked once, at import, so a broken contract fails
  * loudly instead of shifting slots.
  */
@@ -55,8 +56,6 @@ export const CYCLE_START_EDGE: string = contract.sync.cycle_start_edge;
 export const NOMINAL_CYCLE_HZ: number = contract.nominal_cycle_hz;
 /** Expected offset of the real cycle rate from nominal, as a fraction of nominal. */
 export const CYCLE_HZ_TOLERANCE: number = contract.cycle_hz_tolerance;
-/** Sensor sensitivity, volts per g. */
-export const SENSOR_VOLTS_PER_G: number = contract.sensor_volts_per_g;
 /** Lowest and highest sample rate a recording may have, Hz. */
 export const SAMPLE_RATE_RANGE_HZ: readonly [number, number] = Object.freeze([
   contract.sample_rates_hz[0] ?? fail('sample_rates_hz is empty'),
@@ -77,14 +76,6 @@ export const FRAME_T_COLUMN: number = columnIndex('t');
 export const FRAME_FLAGS_COLUMN: number = columnIndex('flags');
 /** Index in a frame of the first data slot's value; slot k is at FRAME_FIRST_SLOT_COLUMN + k. */
 export const FRAME_FIRST_SLOT_COLUMN: number = FRAME_T_COLUMN + 1;
-
-/** Our board's voltages (volts). The reference sits below the sensors' zero-g level, so the
- * data slots minus the reference are positive on average on a correctly wired channel. */
-export const BOARD = Object.freeze({
-  supplyVolts: contract.board.supply_volts, // V
-  zeroGVolts: contract.board.zero_g_volts, // V
-  referenceVolts: contract.board.reference_volts, // V
-} as const satisfies Record<string, number>);
 
 /** Per-frame quality bits, OR-ed into the flags column. */
 export const FLAGS = Object.freeze({
