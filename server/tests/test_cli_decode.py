@@ -63,6 +63,66 @@ def test_calibrate_range_then_decode_in_g(tmp_path):
     assert p.returncode == 0, p.stderr
     g = np.loadtxt(out, delimiter=",", skiprows=1)[:, 1:-1].reshape(-1, 5, 3)
     assert np.median(np.abs(np.linalg.norm(g, axis=2) - 1)) < 0.01
+    # the calibration keeps the polarity it was made with, and refuses a recording decoded with
+    # the other (it would mirror every sensor)
+    cal = json.loads(ranges.read_text())
+    assert cal["data_polarity"] == "normal"
+    cal["data_polarity"] = "inverted"
+    ranges.write_text(json.dumps(cal))
+    p = run(
+        "decode",
+        str(FIX / "sweep_laptop_16k" / "recording.wav"),
+        "-o",
+        str(out),
+        "--range",
+        str(ranges),
+    )
+    lines = [line for line in p.stderr.splitlines() if line.strip()]
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert "decoded as inverted, this recording's as normal" in lines[0]
+
+
+BOARD = REPO / "shared" / "boards" / "accmocap-v1.json"
+
+
+def test_decode_with_a_board_profile_tells_the_data_polarity_from_the_board(tmp_path):
+    rep = tmp_path / "report.json"
+    p = run(
+        "decode",
+        str(FIX / "faults_laptop_44k" / "recording.wav"),
+        "-o",
+        str(tmp_path / "f.csv"),
+        "--board",
+        str(BOARD),
+        "--report",
+        str(rep),
+    )
+    assert p.returncode == 0, p.stderr
+    report = json.loads(rep.read_text())
+    assert report["board"] == "accmocap-v1"
+    assert report["data_polarity_from"] == "board profile"
+    # the fixture's left channel is inverted (fixtures/make_fixtures.py)
+    assert report["data_polarity"] == "inverted"
+
+
+def test_a_bad_board_profile_is_one_clear_line(tmp_path):
+    bad = tmp_path / "board.json"
+    bad.write_text(
+        json.dumps(
+            {"name": "mine", "supply_volts": 3.3, "reference_volts": 5.0, "sensor_volts_per_g": 0.3}
+        )
+    )
+    p = run(
+        "decode",
+        str(FIX / "static_usb_48k" / "recording.wav"),
+        "-o",
+        str(tmp_path / "f.csv"),
+        "--board",
+        str(bad),
+    )
+    lines = [line for line in p.stderr.splitlines() if line.strip()]
+    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert "not a valid board profile" in lines[0] and "reference_volts" in lines[0]
 
 
 def bad_inputs(tmp: Path) -> dict[str, tuple[Path, str]]:

@@ -1,4 +1,4 @@
-"""`accmocap calibrate-range SWEEP.wav -o ranges.json [--method ellipsoid|minmax]`."""
+"""`accmocap calibrate-range SWEEP.wav -o ranges.json [--method ellipsoid|minmax] [--board b.json]`."""
 
 from __future__ import annotations
 
@@ -20,19 +20,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default="ellipsoid",
         help="ellipsoid (offset, scale and cross-axis terms; the default) or minmax (the paper's)",
     )
+    p.add_argument(
+        "--board",
+        type=Path,
+        help="the board's profile (shared/boards/*.json): tells the data polarity, and the start "
+        "edge of a take too still to tell it",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
 def run(args: argparse.Namespace) -> int:
+    from accmocap.board_profile import load_board
     from accmocap.decode import decode_file
     from accmocap.mocap.range_cal import METHODS, calibrate_range
 
+    board = load_board(args.board) if args.board else None
     if args.method not in METHODS:
         from accmocap.errors import UserError
 
         raise UserError(f"unknown --method {args.method!r}: use one of {', '.join(METHODS)}")
     with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
-        result = decode_file(args.input, progress=progress)
+        result = decode_file(args.input, progress=progress, board=board)
     cal = calibrate_range(result, method=args.method)
     cal.source["recording"] = args.input.name
     args.output.write_text(json.dumps(cal.to_dict(), indent=2) + "\n")

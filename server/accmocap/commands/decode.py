@@ -1,4 +1,5 @@
-"""`accmocap decode IN.wav -o frames.csv [--range ranges.json] [--report report.json]`."""
+"""`accmocap decode IN.wav -o frames.csv [--range ranges.json] [--board board.json]
+[--report report.json]`."""
 
 from __future__ import annotations
 
@@ -23,20 +24,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="ranges.json from `accmocap calibrate-range`: values in g instead of full scale",
     )
     p.add_argument("--report", type=Path, help="write what the decoder found as JSON")
+    p.add_argument(
+        "--board",
+        type=Path,
+        help="the board's profile (shared/boards/*.json): tells the data polarity, and the start "
+        "edge of a take too still to tell it",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
 def run(args: argparse.Namespace) -> int:
     # the decoder pulls in numpy and scipy: imported here, not when `accmocap --help` runs
+    from accmocap.board_profile import load_board
     from accmocap.commands.ranges import load_ranges
     from accmocap.decode import decode_file
 
     ranges = load_ranges(args.range_file) if args.range_file else None
+    board = load_board(args.board) if args.board else None
     if args.output.is_dir():
         raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
     with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
-        result = decode_file(args.input, progress=progress)
+        result = decode_file(args.input, progress=progress, board=board)
     if ranges is not None:
+        ranges.check_polarity(result.report["data_polarity"], str(args.range_file))
         result.values = ranges.apply(result.values)
         result.report["units"] = "g"
         result.report["range_calibration"] = str(args.range_file)

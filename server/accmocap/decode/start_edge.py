@@ -18,6 +18,7 @@ shared/vectors/demux.decode hold the two to the same answer).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Any
 
@@ -134,7 +135,7 @@ def measure(
     starts = np.flatnonzero(~contiguous)
     bounds = np.append(starts if starts.size and starts[0] == 0 else np.r_[0, starts], c)
     resid = []
-    for lo, hi in zip(bounds[:-1], bounds[1:]):
+    for lo, hi in itertools.pairwise(bounds):
         if hi - lo < MIN_RUN_CYCLES:
             continue
         t = centers[lo:hi] - centers[lo, 0]

@@ -77,6 +77,19 @@ class RangeCalibration:
     method: str
     sensors: list[SensorRange]
     source: dict[str, Any] = field(default_factory=dict)
+    # the data channel's polarity of the sweep it was made from ("normal" or "inverted"): a
+    # recording decoded with the other would come out mirrored (None: made before it was kept)
+    data_polarity: str | None = None
+
+    def check_polarity(self, data_polarity: str, where: str = "the range calibration") -> None:
+        """A UserError when a recording's data polarity disagrees with the sweep's."""
+        if self.data_polarity is not None and data_polarity != self.data_polarity:
+            raise UserError(
+                f"{where} was made from a sweep whose data channel was decoded as "
+                f"{self.data_polarity}, this recording's as {data_polarity}: applying it would "
+                "mirror every sensor; decode both with the same --board profile (or redo the "
+                "range calibration on this setup)"
+            )
 
     def apply(self, values: np.ndarray) -> np.ndarray:
         """(n, 15) full-scale values to g in the DESIGN.md convention."""
@@ -92,7 +105,7 @@ class RangeCalibration:
             "method": self.method,
             "sensors": [dict(index=i, **s.to_dict()) for i, s in enumerate(self.sensors)],
             "source": self.source,
-        }
+        } | ({"data_polarity": self.data_polarity} if self.data_polarity else {})
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RangeCalibration:
@@ -103,7 +116,10 @@ class RangeCalibration:
             raise UserError(
                 f"the range calibration has {len(sensors)} sensors; the board has {SIGNAL.sensors}"
             )
-        return cls(str(d.get("method", "ellipsoid")), sensors, dict(d.get("source", {})))
+        polarity = d.get("data_polarity")
+        if polarity not in (None, "normal", "inverted"):
+            raise UserError("a range calibration's data_polarity must be 'normal' or 'inverted'")
+        return cls(str(d.get("method", "ellipsoid")), sensors, dict(d.get("source", {})), polarity)
 
 
 def still_mask(v: np.ndarray, frame_hz: float, scale_fs: float) -> np.ndarray:
@@ -258,6 +274,7 @@ def calibrate_range(result: Any, method: str = "ellipsoid") -> RangeCalibration:
     bad = FLAG_CLIPPED | FLAG_NOT_LOCKED
     usable = (np.asarray(result.flags) & bad) == 0
     cal = calibrate_range_values(result.values, frame_hz, method, usable)
+    cal.data_polarity = result.report.get("data_polarity")
     cal.source = {
         "frames": int(t.size),
         "duration_s": float(result.report.get("duration_s", 0.0)),

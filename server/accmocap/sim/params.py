@@ -67,11 +67,19 @@ PARAMS: tuple[Param, ...] = (
     Param("drift_period_s", 40.0, "s", "float", "typical period of the wander"),
     Param("jitter", 0.001, "x slot", "float", "rms jitter of every slot edge"),
     # the board's voltages default to the project's own board (shared/boards/accmocap-v1.json)
-    Param("supply_volts", _BOARD.supply_volts, "V", "float", "board supply; the sync swings 0 V..this"),
     Param(
-        "zero_g_volts", None, "V", "float_or_off", "sensors' zero g (off: half the supply, ratiometric)"
+        "supply_volts", _BOARD.supply_volts, "V", "float", "board supply; the sync swings 0 V..this"
     ),
-    Param("reference_volts", _BOARD.reference_volts, "V", "float", "the stabilised level in slot 15"),
+    Param(
+        "zero_g_volts",
+        None,
+        "V",
+        "float_or_off",
+        "sensors' zero g (off: half the supply, ratiometric)",
+    ),
+    Param(
+        "reference_volts", _BOARD.reference_volts, "V", "float", "the stabilised level in slot 15"
+    ),
     Param("sensor_volts_per_g", _BOARD.sensor_volts_per_g, "V/g", "float", "sensor sensitivity"),
     Param("offset_err_g", 0.1, "g", "float", "per-axis offset errors drawn within +-this"),
     Param("range_err", 0.1, "fraction", "float", "per-axis range errors drawn within +-this"),
