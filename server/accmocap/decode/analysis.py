@@ -153,12 +153,18 @@ def _profile_misfit(
     order = np.argsort(t_ref)
     base = np.interp(centers, t_ref[order], r[order])
     v = sign * (levels - base)
-    data = [k for k in range(levels.shape[1]) if k != ref_slot]
+    # slot 0 follows the reference: with the reference at position 7 (the sync inverted) the
+    # slots run 8..15 then 0..6 of the rows cut on the received falling edges
+    data = [(ref_slot + 1 + j) % SIGNAL.slots_per_cycle for j in range(SIGNAL.data_slots)]
     a = v[:, data].reshape(levels.shape[0], SIGNAL.sensors, 3)
     best = np.inf
     for scale in g_fs * PROFILE_SCALES:
-        misfit = float(np.median(np.abs(np.linalg.norm(a / scale - zero_g, axis=2) - 1.0)))
-        best = min(best, misfit)
+        # each sensor's median over the cycles, averaged over the sensors: one still pose gives
+        # five triples, and a wrong start edge may fit three of them by chance (measured on the
+        # simulator's still takes: with the median of all five the wrong edge fitted up to 2.5
+        # times better than the right one, with this mean never more than 1.2 times)
+        per_sensor = np.median(np.abs(np.linalg.norm(a / scale - zero_g, axis=2) - 1.0), axis=0)
+        best = min(best, float(per_sensor.mean()))
     return best
 
 

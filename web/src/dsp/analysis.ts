@@ -181,8 +181,10 @@ function profileMisfit(
   pairs.sort((a, b) => a[0] - b[0]);
   const tRef = Float64Array.from(pairs, (p) => p[0]);
   const rRef = Float64Array.from(pairs, (p) => p[1]);
+  // slot 0 follows the reference: with the reference at position 7 (the sync inverted) the
+  // slots run 8..15 then 0..6 of the rows cut on the received falling edges
   const dataSlots: number[] = [];
-  for (let k = 0; k < S; k++) if (k !== refSlot) dataSlots.push(k);
+  for (let j = 0; j < S - 1; j++) dataSlots.push((refSlot + 1 + j) % S);
   const v = new Float64Array(c * dataSlots.length);
   for (let i = 0; i < c; i++) {
     dataSlots.forEach((k, j) => {
@@ -190,20 +192,24 @@ function profileMisfit(
       v[i * dataSlots.length + j] = sign * ((levels[i * S + k] as number) - base);
     });
   }
-  const misfit = new Float64Array(c * SENSORS);
+  // each sensor's median over the cycles, averaged over the sensors (a wrong start edge may fit
+  // three of a still pose's five triples by chance; see the Python twin)
+  const misfit = new Float64Array(c);
   let best = Infinity;
   for (const f of PROFILE_SCALES) {
     const scale = gFs * f;
-    for (let i = 0; i < c; i++) {
-      for (let s = 0; s < SENSORS; s++) {
+    let sum = 0;
+    for (let s = 0; s < SENSORS; s++) {
+      for (let i = 0; i < c; i++) {
         const o = i * dataSlots.length + 3 * s;
         const ax = (v[o] as number) / scale - zeroG;
         const ay = (v[o + 1] as number) / scale - zeroG;
         const az = (v[o + 2] as number) / scale - zeroG;
-        misfit[i * SENSORS + s] = Math.abs(Math.sqrt(ax * ax + ay * ay + az * az) - 1.0);
+        misfit[i] = Math.abs(Math.sqrt(ax * ax + ay * ay + az * az) - 1.0);
       }
+      sum += medianInPlace(misfit);
     }
-    best = Math.min(best, medianInPlace(misfit));
+    best = Math.min(best, sum / SENSORS);
   }
   return best;
 }
