@@ -8,6 +8,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
+from accmocap.board_profile import BoardProfile
+
 SENSOR_POSITIONS = ("s1", "s2", "s3", "s4", "s5")
 
 
@@ -105,6 +107,19 @@ class UploadPublic(BaseModel):
 
 
 # -- range calibrations -------------------------------------------------------------------
+# -- board profiles -----------------------------------------------------------------------
+class BoardProfilePublic(BaseModel):
+    """A stored board profile (shared/boards/board.schema.json) and where it is."""
+
+    id: str
+    created_at: datetime
+    profile: BoardProfile
+
+
+class BoardProfileList(BaseModel):
+    items: list[BoardProfilePublic]
+
+
 class RangeCalibrationCreate(BaseModel):
     """Either compute from a decoded sweep recording, or post a calibration as it is."""
 

@@ -129,6 +129,19 @@ class RangeCalibration(Base):
     )
 
 
+class BoardProfileRow(Base):
+    """A board profile (accmocap.board_profile, shared/boards): the voltages of one build, kept
+    beside the range calibrations of its sensors. Stored as the profile's JSON; never changed
+    (a new profile is a new row)."""
+
+    __tablename__ = "board_profiles"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    name: Mapped[str] = mapped_column(String(80))
+    profile: Mapped[dict[str, Any]] = mapped_column()  # BoardProfile.to_dict()
+
+
 class SessionRow(Base):
     """A capture session: one JSON document with a version for optimistic concurrency."""
 

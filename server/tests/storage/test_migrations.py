@@ -10,7 +10,15 @@ from accmocap.storage.migrate import current_revision, upgrade
 from accmocap.storage.models import Base
 from sqlalchemy import inspect, text
 
-TABLES = {"recordings", "jobs", "uploads", "range_calibrations", "sessions", "session_links"}
+TABLES = {
+    "recordings",
+    "jobs",
+    "uploads",
+    "range_calibrations",
+    "board_profiles",
+    "sessions",
+    "session_links",
+}
 
 
 def test_upgrade_creates_every_table_and_is_idempotent(db_url):
@@ -23,7 +31,7 @@ def test_upgrade_creates_every_table_and_is_idempotent(db_url):
         engine.dispose()
     assert TABLES <= names
     assert TABLES == set(Base.metadata.tables)
-    assert current_revision(db_url) == "0001"
+    assert current_revision(db_url) == "0002"
 
 
 def test_concurrent_starters_migrate_once(db_url):
@@ -41,7 +49,7 @@ def test_concurrent_starters_migrate_once(db_url):
     for t in threads:
         t.join()
     assert errors == []
-    assert current_revision(db_url) == "0001"
+    assert current_revision(db_url) == "0002"
 
 
 def test_sqlite_runs_in_wal_mode(tmp_path):

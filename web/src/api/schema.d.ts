@@ -4,6 +4,50 @@
  */
 
 export interface paths {
+  '/api/boards': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * List Boards
+     * @description Every stored board profile, newest first.
+     */
+    get: operations['list_boards_api_boards_get'];
+    put?: never;
+    /**
+     * Create Board
+     * @description Store a board profile (the JSON of shared/boards/board.schema.json).
+     */
+    post: operations['create_board_api_boards_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/boards/{board_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Board
+     * @description One stored board profile.
+     */
+    get: operations['read_board_api_boards__board_id__get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/demo': {
     parameters: {
       query?: never;
@@ -411,6 +455,63 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /** BoardProfile */
+    'BoardProfile-Input': {
+      /** $Schema */
+      $schema?: string | null;
+      /**
+       * Description
+       * @default
+       */
+      description: string;
+      /** Name */
+      name: string;
+      /** Reference Volts */
+      reference_volts: number;
+      /** Sensor Volts Per G */
+      sensor_volts_per_g: number;
+      /** Supply Volts */
+      supply_volts: number;
+      /** Zero G Volts */
+      zero_g_volts?: number | null;
+    };
+    /** BoardProfile */
+    'BoardProfile-Output': {
+      /**
+       * Description
+       * @default
+       */
+      description: string;
+      /** Name */
+      name: string;
+      /** Reference Volts */
+      reference_volts: number;
+      /** Sensor Volts Per G */
+      sensor_volts_per_g: number;
+      /** Supply Volts */
+      supply_volts: number;
+      /** Zero G Volts */
+      zero_g_volts?: number | null;
+    };
+    /** BoardProfileList */
+    BoardProfileList: {
+      /** Items */
+      items: components['schemas']['BoardProfilePublic'][];
+    };
+    /**
+     * BoardProfilePublic
+     * @description A stored board profile (shared/boards/board.schema.json) and where it is.
+     */
+    BoardProfilePublic: {
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Id */
+      id: string;
+      profile: components['schemas']['BoardProfile-Output'];
+    };
     /** DemoCreated */
     DemoCreated: {
       /** Edit Token */
@@ -788,6 +889,108 @@ export interface components {
 }
 export type $defs = Record<string, never>;
 export interface operations {
+  list_boards_api_boards_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardProfileList'];
+        };
+      };
+    };
+  };
+  create_board_api_boards_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardProfile-Input'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardProfilePublic'];
+        };
+      };
+      /** @description no such board profile */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not a valid board profile */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_board_api_boards__board_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        board_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardProfilePublic'];
+        };
+      };
+      /** @description no such board profile */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not a valid board profile */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
   read_demo_api_demo_get: {
     parameters: {
       query?: never;
