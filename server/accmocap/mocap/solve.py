@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from accmocap.mocap.chain import chain_positions
+from accmocap.mocap.ground import ground_lift_m
 from accmocap.mocap.orientation import global_from_limb, limb_reading
 from accmocap.mocap.reliability import reliability
 from accmocap.mocap.smoothing import lowpass_zero_phase
@@ -49,3 +51,24 @@ def solve_frames(
             a = lowpass_zero_phase(a, cutoff_hz, frame_hz)
         R[:, b] = global_from_limb(limb_reading(bone.R_limb_from_sensor, a), twist[:, b])
     return R, rel
+
+
+def solve_root_m(
+    R_global_from_limb: ArrayLike,
+    parents: Sequence[int],
+    length_m: ArrayLike,
+    offset_m: ArrayLike,
+    root_m: ArrayLike,
+    ground_contact: bool,
+) -> NDArray[np.float64]:
+    """The root's position per frame (n, 3), m: the rig's root or, with ground contact
+    (accmocap.mocap.ground), raised or lowered so the lowest joint touches z = 0; what an export
+    writes and the viewport shows (web/src/mocap/solve.ts: solveRootM). Twist turns bones about
+    the vertical and never changes a height, so the untwisted R is enough."""
+    R = np.asarray(R_global_from_limb, dtype=np.float64)
+    root = np.asarray(root_m, dtype=np.float64).reshape(3)
+    out = np.broadcast_to(root, (R.shape[0], 3)).copy()
+    if ground_contact and R.shape[0] and len(parents):
+        start, end = chain_positions(R, parents, length_m, offset_m, root)
+        out[:, 2] += ground_lift_m(start, end)
+    return out

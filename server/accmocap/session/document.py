@@ -237,6 +237,8 @@ class SessionDocument(DocModel):
     mounting_calibrations: dict[Name, MountingCalibration] = Field(default_factory=dict)
     twist_keys: list[TwistKey] = Field(default_factory=list)
     smoothing_hz: float | None = Field(default=None, ge=0.0)  # playback low-pass; None: default
+    # the lowest joint touches the ground (accmocap.mocap.ground); None: where the rig has legs
+    ground_contact: bool | None = None
     takes: list[Take] = Field(default_factory=list)
     active_take: CleanStr | None = Field(default=None, max_length=64)  # the recording played
     clips: list[Clip] = Field(default_factory=list)

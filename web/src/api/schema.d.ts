@@ -1204,6 +1204,8 @@ export interface components {
        * @default false
        */
       demo: boolean;
+      /** Ground Contact */
+      ground_contact?: boolean | null;
       /** Mounting Calibrations */
       mounting_calibrations?: {
         [key: string]: components['schemas']['MountingCalibration-Input'];
@@ -1250,6 +1252,8 @@ export interface components {
        * @default false
        */
       demo: boolean;
+      /** Ground Contact */
+      ground_contact: boolean | null;
       /** Mounting Calibrations */
       mounting_calibrations: {
         [key: string]: components['schemas']['MountingCalibration-Output'];

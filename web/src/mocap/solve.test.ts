@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { limbFromSensor } from './mounting';
 import { globalFromLimb, globalFromLimbQuaternion } from './orientation';
 import { LowpassLive, lowpassCausal } from './smoothing';
-import { solveFrames } from './solve';
+import { solveFrames, solveRootM } from './solve';
 import { TwistTrack, setKey, wrapRad } from './twist';
 
 /** Rotation matrix (row-major) of a unit quaternion (x, y, z, w). */
@@ -105,5 +105,37 @@ describe('twist keys', () => {
       expect(Math.abs(wrapRad(v - prev))).toBeLessThan(0.01);
       prev = v;
     }
+  });
+});
+
+describe('solveRootM (ground contact, issue 12 item 6)', () => {
+  // the legs template: pelvis up, thighs and shins; every sensor mounted as the limb
+  const I = [1, 0, 0, 0, 1, 0, 0, 0, 1];
+  const shape = {
+    parents: [-1, 0, 1, 0, 3],
+    lengthM: [0.1, 0.45, 0.43, 0.45, 0.43],
+    offsetM: [0, 0, 0, -0.1, -0.1, 0, 0, 0, 0, -0.1, 0.1, 0, 0, 0, 0],
+    rootM: [0, 0, 1],
+  };
+  const bones = [0, 1, 2, 3, 4].map((sensor) => ({ sensor, R_limb_from_sensor: I }));
+  // frame 0: standing (pelvis up: gravity −x; legs hang: +x); frame 1: kneeling, both shins flat
+  const frames = [
+    [-1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0],
+    [-1, 0, 0, 1, 0, 0, 0, 0, -1, 1, 0, 0, 0, 0, -1],
+  ];
+  const columns = Array.from({ length: 15 }, (_, c) => frames.map((f) => f[c] as number));
+  const solved = solveFrames(columns, 2, bones);
+
+  it('puts the lowest foot on the ground: the root at the legs’ standing height', () => {
+    const root = solveRootM(solved, shape, true);
+    // the pelvis rises 0.1 from the root and the thighs start 0.1 back down (their offset in
+    // the pelvis's frame): the hips at the root, the feet a thigh and a shin below
+    expect(root[2]).toBeCloseTo(0.45 + 0.43, 6);
+    // kneeling: the knees (the shins' starts) touch the ground, the root a thigh above them
+    expect(root[5]).toBeCloseTo(0.45, 6);
+  });
+
+  it('leaves the root where the rig puts it when switched off', () => {
+    expect(Array.from(solveRootM(solved, shape, false))).toEqual([0, 0, 1, 0, 0, 1]);
   });
 });

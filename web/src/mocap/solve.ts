@@ -6,6 +6,8 @@
  * gravity as a quaternion (DESIGN.md section 2, items 3 and 5). The twist is not in the result:
  * it is keyed while playing, and applied per displayed frame (orientation.ts).
  */
+import { chainPositions, type ChainShape } from './chain';
+import { ground } from './ground';
 import { globalFromLimbQuaternion } from './orientation';
 import { reliability } from './reliability';
 import { lowpassZeroPhase } from './smoothing';
@@ -101,4 +103,54 @@ export function solveFrames(
     }
   }
   return { n, bones: B, quat, reliability: rel };
+}
+
+/**
+ * The root's position per frame (3 per frame, m): the rig's root, or, with ground contact
+ * (mocap/ground.ts), raised or lowered so the lowest joint touches z = 0; what the viewport
+ * shows and an export writes. Twist turns bones about the vertical, so it never moves a
+ * joint's height: the untwisted solve is enough. Allocates the result and three small arrays.
+ */
+export function solveRootM(
+  solved: Solved,
+  shape: ChainShape,
+  groundContact: boolean,
+): Float32Array {
+  const { n, bones: B, quat } = solved;
+  const out = new Float32Array(3 * n);
+  const R = new Float64Array(9 * B);
+  const start = new Float64Array(3 * B);
+  const end = new Float64Array(3 * B);
+  const rx = shape.rootM[0] as number;
+  const ry = shape.rootM[1] as number;
+  const rz = shape.rootM[2] as number;
+  for (let i = 0; i < n; i++) {
+    let lift = 0;
+    if (groundContact && B > 0) {
+      for (let b = 0; b < B; b++) {
+        const o = 4 * (i * B + b);
+        const x = quat[o] as number;
+        const y = quat[o + 1] as number;
+        const z = quat[o + 2] as number;
+        const w = quat[o + 3] as number;
+        // only the third row (z) of R matters for heights, but chainPositions reads all
+        const r = 9 * b;
+        R[r] = 1 - 2 * (y * y + z * z);
+        R[r + 1] = 2 * (x * y - z * w);
+        R[r + 2] = 2 * (x * z + y * w);
+        R[r + 3] = 2 * (x * y + z * w);
+        R[r + 4] = 1 - 2 * (x * x + z * z);
+        R[r + 5] = 2 * (y * z - x * w);
+        R[r + 6] = 2 * (x * z - y * w);
+        R[r + 7] = 2 * (y * z + x * w);
+        R[r + 8] = 1 - 2 * (x * x + y * y);
+      }
+      chainPositions(R, shape, start, end);
+      lift = ground(start, end, B);
+    }
+    out[3 * i] = rx;
+    out[3 * i + 1] = ry;
+    out[3 * i + 2] = rz + lift;
+  }
+  return out;
 }

@@ -14,9 +14,12 @@ import {
   Vector3,
 } from 'three';
 import { chainPositions, type ChainShape } from '../mocap/chain';
+import { ground } from '../mocap/ground';
 
 export interface RigSpec extends ChainShape {
   names: readonly string[];
+  /** The lowest joint touches the ground, z = 0 (mocap/ground.ts); false: the root stays. */
+  ground?: boolean;
 }
 
 const _q = new Quaternion();
@@ -97,6 +100,7 @@ export class Rig extends Group {
       this.R[r + 8] = 1 - 2 * (x * x + y * y);
     }
     chainPositions(this.R, this.spec, this.start, this.end);
+    if (this.spec.ground) ground(this.start, this.end, B);
     for (let b = 0; b < B; b++) {
       const s = 3 * b;
       (this.bones[b] as Mesh).position.set(

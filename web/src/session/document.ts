@@ -6,6 +6,7 @@
  * pure reads and edits the pages share.
  */
 import type { components } from '../api/schema';
+import { groundContactOn } from '../mocap/ground';
 import { fromRows, stillnessG, type MountingCalibration as Computed } from '../mocap/mounting';
 import type { SolveBone } from '../mocap/solve';
 import { setKey, wrapRad, type TwistKey as Key } from '../mocap/twist';
@@ -110,6 +111,7 @@ export function emptyDocument(name = ''): SessionDoc {
     mounting_calibrations: {},
     twist_keys: [],
     smoothing_hz: null,
+    ground_contact: null,
     takes: [],
     active_take: null,
     clips: [],
@@ -149,6 +151,7 @@ export function rigSpec(doc: SessionDoc): RigSpec {
     lengthM: bones.map((b) => b.length_m),
     offsetM: bones.flatMap((b) => b.offset_m),
     rootM: doc.rig?.root_m ?? [0, 0, 1],
+    ground: groundContactOn(doc.ground_contact, names),
   };
 }
 

@@ -2,6 +2,7 @@
  * The calibration wizard's skeleton: the template, the root, each bone's length and its sensor
  * (wiggle a limb: the sensor that moves is offered). Edits go to the document through onChange.
  */
+import { groundContactOn, hasLegs } from '../mocap/ground';
 import {
   POSITIONS,
   TEMPLATES,
@@ -61,6 +62,21 @@ export function SkeletonPanel({
             }}
           />
         ))}
+      </label>
+      <label title="Accelerometers measure each bone's direction, not where the body is: with this on, the root's height is whatever puts the lowest foot (or hand) on the ground in every frame">
+        <input
+          type="checkbox"
+          checked={groundContactOn(
+            doc.ground_contact,
+            rig.bones.map((b) => b.name),
+          )}
+          onChange={(e) => change({ ...doc, ground_contact: e.target.checked })}
+        />{' '}
+        Feet on the ground (the lowest joint touches it
+        {hasLegs(rig.bones.map((b) => b.name))
+          ? '; on by default with legs'
+          : '; off by default without legs'}
+        )
       </label>
       {rig.bones.map((b, i) => {
         const pos = doc.sensor_assignment[b.name]?.position;
