@@ -15,6 +15,7 @@ import { solveFrames, type Solved } from '../mocap/solve';
 import type { RigSpec } from '../scene/Rig';
 import { playedTake, rigSpec, solveBones } from './document';
 import type { Frames } from './framesBinary';
+import { takeReport, type TakeReport } from './takeReport';
 
 export interface OpenedTake {
   session: LoadedSession;
@@ -22,6 +23,7 @@ export interface OpenedTake {
   frames: Frames;
   solved: Solved;
   spec: RigSpec;
+  report: TakeReport; // upside-down calibrations, unreliable limbs
 }
 
 const NO_FRAMES: Frames = {
@@ -58,7 +60,8 @@ export async function openTake(
     cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
     frameHz,
   });
-  return { session, takeId: take, frames, solved, spec: rigSpec(doc) };
+  const report = takeReport(doc, frames.columns, frames.n);
+  return { session, takeId: take, frames, solved, spec: rigSpec(doc), report };
 }
 
 /** The session's takes with the recordings' names (the id where a name cannot be read). */

@@ -14,6 +14,7 @@ import { Timeline } from '../scene/Timeline';
 import type { Viewport } from '../scene/Viewport';
 import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
+import { reliabilityText } from '../session/takeReport';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
 import { SaveStatus } from './SaveStatus';
@@ -280,15 +281,21 @@ export function SessionPage() {
             <span className="transport__time" data-testid="time">
               {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
-            <span title="frames whose |a| is within 0.15 g of 1 g">
-              {Math.round(100 * reliableShare)} % of frames reliable
-            </span>
           </div>
           <canvas
             className="timeline"
             ref={timelineCanvas}
             aria-label="Timeline: drag to scrub; red marks unreliable frames, green ticks twist keys"
           />
+          <p className="session__hint" data-testid="reliability">
+            {reliabilityText(opened.report, reliableShare)}
+          </p>
+          {opened.report.posture.map(({ bone, problem }) => (
+            <p className="session__error" role="alert" key={bone} data-testid={`posture-${bone}`}>
+              Calibration refused: {problem}.{' '}
+              {editable && <Link to={`/s/${token}/calibrate`}>Calibrate it again</Link>}
+            </p>
+          ))}
         </div>
         <aside className="panel">
           <h3>Twist about the vertical</h3>
