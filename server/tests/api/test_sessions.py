@@ -149,3 +149,21 @@ def test_bad_documents_are_422(client, session):
         f"/api/s/{session['edit_token']}", json={"document": {"twist_kyes": []}}, headers=put
     )
     assert r.status_code == 422 and "twist_kyes" in r.json()["detail"]
+
+
+def test_an_edit_link_deletes_the_session_and_every_link_then_answers_404(client, session):
+    """Issue 12 item 3: a session listed on /sessions can be deleted from the list."""
+    view, edit = session["view_token"], session["edit_token"]
+    assert client.delete(f"/api/s/{view}").status_code == 403  # a view link cannot
+    assert client.get(f"/api/s/{edit}").status_code == 200
+    r = client.delete(f"/api/s/{edit}")
+    assert r.status_code == 204
+    for tok in (edit, view):
+        gone = client.get(f"/api/s/{tok}")
+        assert gone.status_code == 404 and "unknown or was revoked" in gone.json()["detail"]
+    with client.app.state.sessions() as db:
+        from accmocap.storage.models import SessionLink, SessionRow
+        from sqlalchemy import func, select
+
+        assert db.scalar(select(func.count()).select_from(SessionRow)) == 0
+        assert db.scalar(select(func.count()).select_from(SessionLink)) == 0

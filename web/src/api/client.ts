@@ -126,6 +126,12 @@ export async function createSession(document: SessionDoc): Promise<SessionCreate
   return (await ok(api.POST('/api/sessions', { body: { document } }))).data;
 }
 
+/** Delete the session and all its links (an edit link's right). */
+export async function deleteSession(token: string): Promise<void> {
+  const { error, response } = await api.DELETE('/api/s/{token}', { params: { path: { token } } });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
+}
+
 /** A new view link of the session; its token is in this answer only. */
 export async function createViewLink(token: string, label: string): Promise<LinkCreated> {
   const body = { access: 'view' as const, label };
@@ -149,6 +155,17 @@ export async function listRecordings(limit = 200): Promise<RecordingPublic[]> {
 export async function recordingStatus(id: string): Promise<RecordingPublic> {
   const params = { path: { recording_id: id } };
   return (await ok(api.GET('/api/recordings/{recording_id}', { params }))).data;
+}
+
+export async function renameRecording(id: string, name: string): Promise<RecordingPublic> {
+  const params = { path: { recording_id: id } };
+  return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { name } }))).data;
+}
+
+export async function deleteRecording(id: string): Promise<void> {
+  const params = { path: { recording_id: id } };
+  const { error, response } = await api.DELETE('/api/recordings/{recording_id}', { params });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 
 /** Polls until the recording is decoded (or failed), reporting progress. */

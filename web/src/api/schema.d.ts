@@ -236,7 +236,12 @@ export interface paths {
      */
     put: operations['replace_session_api_s__token__put'];
     post?: never;
-    delete?: never;
+    /**
+     * Delete Session
+     * @description Delete the session and every link to it (an edit link's right): its links answer 404
+     *     from now on. Its recordings stay (other sessions may use them).
+     */
+    delete: operations['delete_session_api_s__token__delete'];
     options?: never;
     head?: never;
     patch?: never;
@@ -2180,6 +2185,53 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  delete_session_api_s__token__delete: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      204: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content?: never;
+      };
+      /** @description a view link cannot change the session */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description unknown or revoked link */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
         };
       };
     };

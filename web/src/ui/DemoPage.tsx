@@ -4,7 +4,8 @@
  */
 import { useEffect, useState } from 'react';
 import { useNavigate } from 'react-router-dom';
-import { createDemo, demoInfo, type DemoInfo } from '../api/client';
+import { createDemo, demoInfo, loadSession, type DemoInfo } from '../api/client';
+import { forgetSession, rememberSession, visitorDemo } from '../session/visitorSessions';
 import './session.css';
 
 export function DemoPage() {
@@ -18,11 +19,27 @@ export function DemoPage() {
     demoInfo().then(setInfo, (e: unknown) => setError(e instanceof Error ? e.message : String(e)));
   }, []);
 
-  const open = async () => {
+  const [mine, setMine] = useState<string | null>(null);
+  useEffect(() => {
+    // one demo per visitor: theirs, if the server still has it
+    const token = visitorDemo();
+    if (!token) return;
+    loadSession(token).then(
+      () => setMine(token),
+      () => forgetSession(token),
+    );
+  }, []);
+
+  const open = async (another = false) => {
     setBusy(true);
     setError(null);
+    if (mine && !another) {
+      navigate(`/s/${mine}`);
+      return;
+    }
     try {
       const made = await createDemo();
+      rememberSession(made.edit_token, true);
       setLinks({ edit: `/s/${made.edit_token}`, view: `/s/${made.view_token}` });
       navigate(`/s/${made.edit_token}`);
     } catch (e) {
@@ -38,14 +55,19 @@ export function DemoPage() {
       <p>
         {info?.description ??
           'Simulated recordings: the mounting calibration, then a slow arm wave.'}{' '}
-        Every click makes your own copy: play it, drag the green twist rings, share it.
+        It is your own copy: play it, drag the green twist rings, share it.
       </p>
       {info && !info.available && (
         <p className="session__error">The demo is not installed on this server.</p>
       )}
       <button type="button" disabled={busy || !info?.available} onClick={() => void open()}>
-        {busy ? 'Making the demo session…' : 'Open the demo'}
+        {busy ? 'Making the demo session…' : mine ? 'Open your demo session' : 'Open the demo'}
       </button>
+      {mine && (
+        <button type="button" disabled={busy} onClick={() => void open(true)}>
+          Make another copy
+        </button>
+      )}
       {links && (
         <p>
           Edit link: <a href={links.edit}>{links.edit}</a> · View link:{' '}

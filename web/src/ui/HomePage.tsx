@@ -1,4 +1,6 @@
+import { Link } from 'react-router-dom';
 import { DemoOffer } from './DemoPage';
+import { SessionList } from './SessionList';
 import { PRODUCT_NAME } from './product';
 import { ServerStatusLine } from './ServerStatusLine';
 
@@ -12,6 +14,11 @@ export function HomePage() {
       </p>
       <ServerStatusLine />
       <DemoOffer />
+      <h2>Your sessions</h2>
+      <SessionList limit={5} />
+      <p>
+        <Link to="/sessions">All sessions, or a new one</Link>
+      </p>
     </section>
   );
 }

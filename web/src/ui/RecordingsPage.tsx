@@ -1,9 +1,21 @@
 /**
  * /recordings: every recording, newest first, with its decode status; those still decoding
  * follow their server-sent events, the rest of the list refreshes while anything is pending.
+ * Each opens in a new session (as its motion take), is renamed in place or deleted.
  */
 import { useCallback, useEffect, useState } from 'react';
-import { api, apiErrorText, recordingUrl, type RecordingPublic } from '../api/client';
+import { useNavigate } from 'react-router-dom';
+import {
+  api,
+  apiErrorText,
+  createSession,
+  deleteRecording,
+  recordingUrl,
+  renameRecording,
+  type RecordingPublic,
+} from '../api/client';
+import { emptyDocument, withTake } from '../session/document';
+import { rememberSession } from '../session/visitorSessions';
 import { describeProgress, watchRecording } from '../api/recordingEvents';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
 import { formatRate } from '../capture/statusText';
@@ -17,6 +29,10 @@ export function RecordingsPage() {
   const [items, setItems] = useState<RecordingPublic[] | null>(null);
   const [count, setCount] = useState(0);
   const [error, setError] = useState<string | null>(null);
+  const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
+  const [confirming, setConfirming] = useState<string | null>(null);
+  const [rowError, setRowError] = useState<{ id: string; text: string } | null>(null);
+  const navigate = useNavigate();
 
   const load = useCallback(async () => {
     try {
@@ -68,6 +84,34 @@ export function RecordingsPage() {
     };
   }, [pendingKey, load]);
 
+  const act = async (id: string, what: () => Promise<void>) => {
+    setRowError(null);
+    try {
+      await what();
+    } catch (e) {
+      setRowError({ id, text: e instanceof Error ? e.message : String(e) });
+    }
+  };
+  const openInSession = (r: RecordingPublic) =>
+    act(r.id, async () => {
+      const doc = withTake(emptyDocument(r.name || 'New session'), r.id, 'motion');
+      const made = await createSession({ ...doc, active_take: r.id });
+      rememberSession(made.edit_token);
+      navigate(`/s/${made.edit_token}`);
+    });
+  const rename = (id: string, name: string) =>
+    act(id, async () => {
+      await renameRecording(id, name);
+      setRenaming(null);
+      await load();
+    });
+  const remove = (id: string) =>
+    act(id, async () => {
+      await deleteRecording(id);
+      setConfirming(null);
+      await load();
+    });
+
   return (
     <section className="page recordings">
       <div className="page__title-row">
@@ -94,14 +138,39 @@ export function RecordingsPage() {
               <th>audio</th>
               <th>status</th>
               <th>frames</th>
+              <th />
             </tr>
           </thead>
           <tbody>
             {items.map((r) => (
               <tr key={r.id} data-recording-id={r.id} data-status={r.status}>
                 <td>
-                  <strong>{r.name || r.id}</strong>
-                  <div className="muted small">{r.id}</div>
+                  {renaming?.id === r.id ? (
+                    <form
+                      onSubmit={(e) => {
+                        e.preventDefault();
+                        void rename(r.id, renaming.name);
+                      }}
+                    >
+                      <input
+                        aria-label={`new name of ${r.name || r.id}`}
+                        value={renaming.name}
+                        autoFocus
+                        onChange={(e) => setRenaming({ id: r.id, name: e.target.value })}
+                      />{' '}
+                      <button type="submit">Save</button>{' '}
+                      <button type="button" onClick={() => setRenaming(null)}>
+                        Cancel
+                      </button>
+                    </form>
+                  ) : (
+                    <strong>{r.name || 'Untitled recording'}</strong>
+                  )}
+                  {rowError?.id === r.id && (
+                    <p className="notice notice--problem" role="alert">
+                      {rowError.text}
+                    </p>
+                  )}
                 </td>
                 <td>{new Date(r.created_at).toLocaleString()}</td>
                 <td>
@@ -129,6 +198,28 @@ export function RecordingsPage() {
                     </>
                   ) : (
                     '–'
+                  )}
+                </td>
+                <td>
+                  <button type="button" onClick={() => void openInSession(r)}>
+                    Open in a new session
+                  </button>{' '}
+                  <button type="button" onClick={() => setRenaming({ id: r.id, name: r.name })}>
+                    Rename
+                  </button>{' '}
+                  {confirming === r.id ? (
+                    <>
+                      <button type="button" onClick={() => void remove(r.id)}>
+                        Delete for good
+                      </button>{' '}
+                      <button type="button" onClick={() => setConfirming(null)}>
+                        Keep it
+                      </button>
+                    </>
+                  ) : (
+                    <button type="button" onClick={() => setConfirming(r.id)}>
+                      Delete
+                    </button>
                   )}
                 </td>
               </tr>

@@ -15,6 +15,7 @@ import type { Viewport } from '../scene/Viewport';
 import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
+import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
 import { SaveStatus } from './SaveStatus';
@@ -67,6 +68,7 @@ export function SessionPage() {
     openTake(token, takeId, setStatus, abort.signal).then(
       (o) => {
         if (abort.signal.aborted) return;
+        if (o.session.access === 'edit') rememberSession(token, o.session.document.demo);
         setOpened(o);
         void readTakeNames(o.session.document.takes.map((t) => t.recording_id)).then(setNames);
       },

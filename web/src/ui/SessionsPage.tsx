@@ -1,7 +1,8 @@
 /**
- * Sessions: make a new one from recordings on this server (the take to animate, and the
- * mounting-calibration take if there is one), or open the demo. A session is reached by its
- * link afterwards (/s/{token}); the edit link is shown once, so keep it.
+ * Sessions: the visitor's sessions (most recent first: open, rename, delete), a new one from
+ * recordings on this server (the take to animate, and the mounting-calibration take if there
+ * is one), or the demo. A session is reached by its link (/s/{token}); this browser keeps the
+ * edit links of the sessions it made or opened.
  */
 import { useEffect, useState } from 'react';
 import { Link, useNavigate } from 'react-router-dom';
@@ -19,6 +20,8 @@ import {
   withTake,
   type SessionDoc,
 } from '../session/document';
+import { rememberSession } from '../session/visitorSessions';
+import { SessionList } from './SessionList';
 import './session.css';
 
 export function SessionsPage() {
@@ -43,6 +46,7 @@ export function SessionsPage() {
       if (calibration) doc = withTake(doc, calibration, 'mounting_calibration');
       if (take) doc = { ...withTake(doc, take, 'motion'), active_take: take };
       const made = await createSession(doc);
+      rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {
       setError(e instanceof Error ? e.message : String(e));
@@ -51,6 +55,10 @@ export function SessionsPage() {
 
   return (
     <section className="session">
+      <div className="panel">
+        <h2>Your sessions</h2>
+        <SessionList />
+      </div>
       {demo?.available && (
         <div className="demo-offer">
           <strong>

@@ -156,6 +156,19 @@ def read_session(token: str, db: DbDep, response: Response) -> SessionPublic:
     return _session_public(db, link, s)
 
 
+@router.delete("/s/{token}", status_code=204, responses={403: FORBIDDEN, 404: NOT_FOUND})
+def delete_session(token: str, db: DbDep) -> Response:
+    """Delete the session and every link to it (an edit link's right): its links answer 404
+    from now on. Its recordings stay (other sessions may use them)."""
+    link, s = _by_token(db, token)
+    _require_edit(link)
+    for row in db.scalars(select(SessionLink).where(SessionLink.session_id == s.id)).all():
+        db.delete(row)
+    db.delete(s)
+    db.commit()
+    return Response(status_code=204, headers=SHARED_HEADERS)
+
+
 def _if_match_versions(if_match: str) -> list[str]:
     return [tag.strip() for tag in if_match.split(",") if tag.strip()]
 
