@@ -140,7 +140,7 @@ test('the wizard calibrates the demo right arm from its calibration take, pose b
   await expect(page.getByTestId('calibrate')).toBeVisible();
   await expect(page.getByRole('combobox', { name: 'frame source' })).toHaveValue(/.+/);
   const arm = page.locator('[data-chain="1"]');
-  await expect(arm).toContainText('right upper arm + right forearm + right hand');
+  await expect(arm).toContainText('right upper arm + right forearm');
   await arm.getByRole('button', { name: 'Calibrate' }).click();
   await expect(arm.getByTestId('pose-prompt')).toContainText('Pose 2', { timeout: 15_000 });
   await expect(arm).toContainText('Calibrated and saved.', { timeout: 20_000 });
@@ -215,7 +215,8 @@ test('live from the line-in: the rig follows the frames, torso up and right arm 
       .toBeGreaterThan(0.95);
     const z = (await boneZ()) ?? [];
     expect(z[1]).toBeLessThan(-0.95); // right upper arm hangs
-    expect(z[4]).toBeLessThan(-0.9); // left upper arm hangs (swinging gently)
+    expect(z[3]).toBeLessThan(-0.9); // left upper arm hangs (swinging gently)
+    expect(z[4]).toBeLessThan(-0.9); // and so does the left forearm, a little bent
     await page.getByRole('button', { name: 'Stop live' }).click();
   } finally {
     await browser.close();

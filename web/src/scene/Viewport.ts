@@ -154,16 +154,18 @@ export class Viewport {
     return Math.atan2(_hit.y - h.position.y, _hit.x - h.position.x);
   }
 
-  private pointerDown(e: PointerEvent): void {
-    if (!this.editable || this.handles.length === 0) return;
+  /** The handle under the pointer (anywhere along its ring), or null. */
+  private handleAt(e: PointerEvent): TwistHandle | null {
+    if (!this.editable || this.handles.length === 0) return null;
     this.setRay(e);
     const targets: Object3D[] = [];
-    for (const h of this.handles) targets.push(h.ring, ...h.children);
-    this.raycaster.params.Line = { threshold: 0.02 };
-    const hits = this.raycaster.intersectObjects(targets, false);
-    const first = hits[0];
-    if (!first) return;
-    const handle = first.object.userData.twistHandle as TwistHandle | undefined;
+    for (const h of this.handles) targets.push(...h.children);
+    const first = this.raycaster.intersectObjects(targets, false)[0];
+    return (first?.object.userData.twistHandle as TwistHandle | undefined) ?? null;
+  }
+
+  private pointerDown(e: PointerEvent): void {
+    const handle = this.handleAt(e);
     if (!handle) return;
     const angle = this.angleAt(handle);
     if (angle === null) return;
@@ -176,10 +178,15 @@ export class Viewport {
       startTwistRad: this.twistOf(handle.bone),
     };
     handle.setActive(true);
+    this.renderer.domElement.style.cursor = 'grabbing';
   }
 
   private pointerMove(e: PointerEvent): void {
-    if (!this.drag) return;
+    if (!this.drag) {
+      // hovering: say the ring can be grabbed
+      this.renderer.domElement.style.cursor = this.handleAt(e) ? 'grab' : '';
+      return;
+    }
     const h = this.handles.find((x) => x.bone === this.drag?.bone);
     if (!h) return;
     this.setRay(e);
@@ -194,6 +201,7 @@ export class Viewport {
     for (const h of this.handles) h.setActive(false);
     this.drag = null;
     this.controls.enabled = true;
+    this.renderer.domElement.style.cursor = this.handleAt(e) ? 'grab' : '';
     if (this.renderer.domElement.hasPointerCapture(e.pointerId)) {
       this.renderer.domElement.releasePointerCapture(e.pointerId);
     }

@@ -1,9 +1,10 @@
-import { Vector3 } from 'three';
+import { Raycaster, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { globalFromLimb, globalFromLimbQuaternion } from '../mocap/orientation';
 import { chainPositions } from '../mocap/chain';
 import { Playback } from './Playback';
 import { Rig } from './Rig';
+import { TwistHandle } from './TwistHandle';
 
 describe('Playback', () => {
   it('finds the frame at a time on an uneven clock, playing, seeking back and looping', () => {
@@ -67,5 +68,29 @@ describe('Rig', () => {
       expect(x.z).toBeCloseTo(R[9 * b + 6] as number, 6);
     }
     rig.dispose();
+  });
+});
+
+describe('TwistHandle: the whole ring grabs (issue 12, item 5)', () => {
+  const hitAt = (x: number, y: number): boolean => {
+    const h = new TwistHandle(0);
+    h.update(new Vector3(0, 0, 1), 0); // knob at angle 0, on +x
+    h.updateMatrixWorld(true);
+    const ray = new Raycaster(new Vector3(x, y, 2), new Vector3(0, 0, -1));
+    const hit = ray.intersectObjects(h.children, false)[0];
+    const ok = hit?.object.userData.twistHandle === h;
+    h.dispose();
+    return ok;
+  };
+
+  it('a press anywhere on the ring, even opposite the knob and 2 cm off its line, grabs', () => {
+    expect(hitAt(-0.11, 0)).toBe(true); // opposite the knob
+    expect(hitAt(0, 0.13)).toBe(true); // 2 cm outside the drawn ring
+    expect(hitAt(0, -0.09)).toBe(true); // 2 cm inside
+  });
+
+  it('a press in the ring’s middle or well outside it does not (it orbits the camera)', () => {
+    expect(hitAt(0, 0)).toBe(false);
+    expect(hitAt(0.2, 0.2)).toBe(false);
   });
 });
