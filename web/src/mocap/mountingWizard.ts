@@ -7,7 +7,7 @@
  */
 import { calibrateChain, type ChainBone } from './chainCalibration';
 import type { MountingCalibration } from './mounting';
-import { StillDetector, type StillPose } from './stillness';
+import { StillDetector, type StillPose, type StillState } from './stillness';
 
 export type WizardStage = 'v' | 'h' | 'done';
 
@@ -33,6 +33,11 @@ export class MountingWizard {
   /** 0..1: how far through the still second the current pose is. */
   get progress(): number {
     return this.detector.progress;
+  }
+
+  /** Why the progress is where it is (stillness.ts: StillState). */
+  get stillState(): StillState {
+    return this.detector.state;
   }
 
   /** One frame (15 values, g). Answers true when the stage or message changed. */

@@ -14,7 +14,16 @@ export interface StillPose {
   samples: Float64Array; // the window's frames, 3 per watched sensor per frame (g), oldest first
 }
 
+/**
+ * Why the progress is where it is, so a page never shows it falling back unexplained:
+ * filling (holding still, counting up), moved (the count started again: a sensor wandered),
+ * same_as_before (still for the full second, but in the pose already taken).
+ */
+export type StillState = 'filling' | 'moved' | 'same_as_before';
+
 export class StillDetector {
+  /** What the last frame did to the progress. */
+  state: StillState = 'filling';
   private readonly ring: Float64Array;
   private count = 0;
   private head = 0;
@@ -42,6 +51,7 @@ export class StillDetector {
   reset(): void {
     this.count = 0;
     this.head = 0;
+    this.state = 'filling';
   }
 
   /** How still the watched sensors are now: the largest std (g) over the window so far. */
@@ -89,19 +99,25 @@ export class StillDetector {
     }
     if (!still) {
       // start the second again from this frame: the pose must be held, not passed through
+      if (n > 0.25 * this.windowFrames) this.state = 'moved';
       this.ring.copyWithin(0, row, row + S * 3);
       this.head = 1 % this.windowFrames;
       this.count = 1;
       return null;
     }
+    if (n > 0.25 * this.windowFrames && this.state === 'moved') this.state = 'filling';
     if (n < this.windowFrames) return null;
     if (this.previous) {
       for (let k = 0; k < S; k++) {
         const p = this.previous.subarray(3 * k, 3 * k + 3);
         const m = this.means.subarray(3 * k, 3 * k + 3);
-        if (angleDeg(p, m) < this.minChangeDeg) return null;
+        if (angleDeg(p, m) < this.minChangeDeg) {
+          this.state = 'same_as_before';
+          return null;
+        }
       }
     }
+    this.state = 'filling';
     const samples = new Float64Array(n * S * 3);
     for (let i = 0; i < n; i++) {
       const src = ((this.head + i) % this.windowFrames) * S * 3;

@@ -20,6 +20,7 @@ import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
 import { MountingWizard, posePrompts } from '../mocap/mountingWizard';
 import type { SensorRangeJson } from '../mocap/rangeCal';
+import type { StillState } from '../mocap/stillness';
 import { chainsOf } from '../mocap/rigChains';
 import { WiggleDetector } from '../mocap/wiggle';
 import {
@@ -39,6 +40,7 @@ import { liveFeed, recordingFeed, type FrameFeed } from '../session/frameFeed';
 import { takeNames } from '../session/openTake';
 import { CoverageDots } from './CoverageDots';
 import { SaveStatus } from './SaveStatus';
+import { significant } from './numbers';
 import { SkeletonPanel } from './SkeletonPanel';
 import { useSessionDocument } from './useSessionDocument';
 import './session.css';
@@ -59,6 +61,16 @@ export function CalibratePage() {
   /** The active chain's wizard and what it last said (re-rendered on each change). */
   const [step, setStep] = useState({ stage: 'v', message: '' });
   const [stillProgress, setStillProgress] = useState(0);
+  const [stillState, setStillState] = useState<StillState>('filling');
+  /** Errors shown beside the control that caused them: 'source', 'range:s1', 'chain:0'. */
+  const [errorAt, setErrorAt] = useState<{ where: string; text: string } | null>(null);
+  const errorText = (e: unknown) => (e instanceof Error ? e.message : String(e));
+  const errorFor = (where: string) =>
+    errorAt?.where === where ? (
+      <p className="session__error" role="alert" data-error-for={where}>
+        {errorAt.text}
+      </p>
+    ) : null;
   const [results, setResults] = useState<Record<string, MountingCalibration>>({});
   const [ranges, setRanges] = useState<Record<string, SensorRangeJson | null>>({});
   const [coverage, setCoverage] = useState<number[]>([0, 0, 0, 0, 0]);
@@ -112,6 +124,7 @@ export function CalibratePage() {
       if (!w) return;
       const changed = w.push(v);
       setStillProgress(w.progress);
+      setStillState(w.stillState);
       if (!changed) return;
       setResults((r) => ({ ...r, ...w.results }));
       setStep({ stage: w.stage, message: w.message });
@@ -128,7 +141,7 @@ export function CalibratePage() {
   onFrameRef.current = onFrame;
 
   const startFeed = async () => {
-    setError(null);
+    setErrorAt(null);
     wiggle.current = new WiggleDetector(60);
     try {
       let f: FrameFeed;
@@ -148,7 +161,7 @@ export function CalibratePage() {
       }
       setFeed(f);
     } catch (e) {
-      setError(e instanceof Error ? e.message : String(e));
+      setErrorAt({ where: 'source', text: errorText(e) });
     }
   };
 
@@ -168,13 +181,13 @@ export function CalibratePage() {
   const computeRange = async (p: Position) => {
     const serial = serials[p] ?? '';
     setComputing(p);
-    setError(null);
+    setErrorAt(null);
     try {
       await waitDecoded(source, () => undefined);
       const made = await computeSensorRange(serial, source, p);
       setRanges((x) => ({ ...x, [p]: made }));
     } catch (e) {
-      setError(e instanceof Error ? e.message : String(e));
+      setErrorAt({ where: `range:${p}`, text: errorText(e) });
     } finally {
       setComputing(null);
     }
@@ -194,9 +207,14 @@ export function CalibratePage() {
       POSITIONS.indexOf(d.sensor_assignment[b.name]?.position as Position),
     );
     if (sensors.some((s) => s < 0)) {
-      setError('Assign a sensor to every bone of this chain first.');
+      const missing = chain.filter((_, k) => (sensors[k] as number) < 0);
+      setErrorAt({
+        where: `chain:${i}`,
+        text: `Assign a sensor to ${missing.map((b) => b.name.replaceAll('_', ' ')).join(', ')} first (under 2. Skeleton).`,
+      });
       return;
     }
+    setErrorAt(null);
     wizard.current = new MountingWizard(
       chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
       sensors,
@@ -271,6 +289,7 @@ export function CalibratePage() {
             {moving >= 0 ? ` · moving now: ${POSITIONS[moving]}` : ''}
           </span>
         </div>
+        {errorFor('source')}
       </div>
 
       <SkeletonPanel doc={{ ...doc, rig }} moving={moving} onChange={change} />
@@ -295,7 +314,7 @@ export function CalibratePage() {
               />
               <span className={r ? 'quality--good' : 'quality--bad'}>
                 {r
-                  ? `range calibrated${r.residual_mean_g !== undefined ? `, ±${r.residual_mean_g.toFixed(3)} g` : ''}`
+                  ? `range calibrated${r.residual_mean_g !== undefined ? `, ±${significant(r.residual_mean_g)} g` : ''}`
                   : 'no range calibration'}
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
@@ -306,6 +325,7 @@ export function CalibratePage() {
               >
                 {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
               </button>
+              {errorFor(`range:${p}`)}
             </div>
           );
         })}
@@ -326,10 +346,15 @@ export function CalibratePage() {
               </button>
               {active && step.stage !== 'done' && (
                 <span role="status" data-testid="pose-prompt">
-                  {step.stage === 'v' ? `Pose 1: ${pr.v}` : `Pose 2: ${pr.h}`} — hold still (
-                  {Math.round(stillProgress * 100)} %)
+                  {step.stage === 'v' ? `Pose 1: ${pr.v}` : `Pose 2: ${pr.h}`} —{' '}
+                  {stillState === 'moved'
+                    ? 'you moved, so the count starts again: hold still'
+                    : stillState === 'same_as_before'
+                      ? 'still, but in pose 1: change to pose 2 and hold it'
+                      : `hold still (${Math.round(stillProgress * 100)} %)`}
                 </span>
               )}
+              {errorFor(`chain:${i}`)}
               {active && step.message && <span>{step.message}</span>}
               {chain.map((b) => {
                 const c = results[b.name] ?? doc.mounting_calibrations[b.name];

@@ -1,0 +1,12 @@
+/**
+ * Numbers with the precision they have (issue 12, item 5): a fixed number of decimals shows
+ * 0.00043 g as "0.000 g", which reads as zero; two significant digits keep what is known.
+ */
+
+/** x with `digits` significant digits, without exponent notation or trailing zeros. */
+export function significant(x: number, digits = 2): string {
+  if (!Number.isFinite(x)) return String(x);
+  if (x === 0) return '0';
+  const decimals = Math.max(0, digits - 1 - Math.floor(Math.log10(Math.abs(x))));
+  return String(Number(x.toFixed(Math.min(decimals, 20))));
+}
