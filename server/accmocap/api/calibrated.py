@@ -53,8 +53,9 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
     if missing:
         raise ApiError(
             409,
-            f"no sensor serial for position(s) {', '.join(missing)}: set them with PATCH "
-            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+            f"this recording does not say which sensors made it (no serial for "
+            f"{', '.join(missing)}): give it its board's serials, on the session page "
+            "(“Use the session's sensors”) or with the recording's sensors field",
         )
     out = np.empty_like(values, dtype=np.float64)
     for k, pos in enumerate(SENSOR_POSITIONS):
@@ -63,8 +64,8 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
         if row is None:
             raise ApiError(
                 409,
-                f"sensor {serial} (position {pos}) has no range calibration: record a sweep "
-                f"and POST it to /api/sensors/{serial}/range-calibration",
+                f"sensor {serial} (position {pos}) has no range calibration yet: compute it "
+                "from a sweep in the calibration wizard (3. Range calibration)",
             )
         cal = load_range_calibration(row.calibration)
         out[:, 3 * k : 3 * k + 3] = np.asarray(cal.apply(values[:, 3 * k : 3 * k + 3]))

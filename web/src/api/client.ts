@@ -162,6 +162,16 @@ export async function renameRecording(id: string, name: string): Promise<Recordi
   return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { name } }))).data;
 }
 
+/** Which physical sensor (serial) sat at each of the board's positions for this recording. */
+export async function setRecordingSensors(
+  id: string,
+  sensors: Partial<Record<Position, string>>,
+): Promise<RecordingPublic> {
+  const params = { path: { recording_id: id } };
+  return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { sensors } })))
+    .data;
+}
+
 export async function deleteRecording(id: string): Promise<void> {
   const params = { path: { recording_id: id } };
   const { error, response } = await api.DELETE('/api/recordings/{recording_id}', { params });

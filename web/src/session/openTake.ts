@@ -4,6 +4,7 @@
  * section 2 item 5). The session page shows the progress sentences it reports.
  */
 import {
+  ApiError,
   loadFrames,
   loadSession,
   recordingStatus,
@@ -24,6 +25,8 @@ export interface OpenedTake {
   solved: Solved;
   spec: RigSpec;
   report: TakeReport; // upside-down calibrations, unreliable limbs
+  /** Why the take's frames cannot be shown in g (no serials, no range calibration), or null. */
+  blocked: string | null;
 }
 
 const NO_FRAMES: Frames = {
@@ -45,6 +48,7 @@ export async function openTake(
   const doc = session.document;
   const take = takeId ?? playedTake(doc);
   let frames = NO_FRAMES;
+  let blocked: string | null = null;
   if (take) {
     await waitDecoded(
       take,
@@ -52,7 +56,13 @@ export async function openTake(
       signal,
     );
     onStatus('Loading frames…');
-    frames = await loadFrames(take, true);
+    try {
+      frames = await loadFrames(take, true);
+    } catch (e) {
+      // the take cannot be put in g yet: the page offers the fix instead of an error
+      if (!(e instanceof ApiError && e.status === 409)) throw e;
+      blocked = e.message;
+    }
   }
   const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
   const cutoff = doc.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
@@ -61,7 +71,7 @@ export async function openTake(
     frameHz,
   });
   const report = takeReport(doc, frames.columns, frames.n);
-  return { session, takeId: take, frames, solved, spec: rigSpec(doc), report };
+  return { session, takeId: take, frames, solved, spec: rigSpec(doc), report, blocked };
 }
 
 /** The session's takes with the recordings' names (the id where a name cannot be read). */

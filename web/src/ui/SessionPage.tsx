@@ -6,7 +6,7 @@
  */
 import { useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { createViewLink } from '../api/client';
+import { createViewLink, setRecordingSensors } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
 import type { Playback } from '../scene/Playback';
 import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
@@ -53,6 +53,8 @@ export function SessionPage() {
   const [player, setPlayer] = useState<SessionPlayer | null>(null);
   /** The recording played back: the session's take unless the viewer picked another. */
   const [takeId, setTakeId] = useState<string | null>(null);
+  const [reopen, setReopen] = useState(0); // bumped to open the take again after a fix
+  const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
@@ -77,7 +79,7 @@ export function SessionPage() {
       },
     );
     return () => abort.abort();
-  }, [token, takeId]);
+  }, [token, takeId, reopen]);
 
   // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
@@ -173,6 +175,24 @@ export function SessionPage() {
     });
   };
 
+  /** The one-click fix for a take without serials: the session's own sensors. */
+  const applySessionSensors = async () => {
+    const id = opened?.takeId;
+    const serials = doc?.sensor_serials;
+    if (!id || !serials) return;
+    setFixError(null);
+    try {
+      const sensors = Object.fromEntries(
+        Object.entries(serials).filter((e): e is [string, string] => Boolean(e[1])),
+      );
+      await setRecordingSensors(id, sensors);
+      setOpened(null);
+      setReopen((k) => k + 1);
+    } catch (e) {
+      setFixError(e instanceof Error ? e.message : String(e));
+    }
+  };
+
   const reliableShare = useMemo(
     () => (opened ? 1 - Timeline.unreliableFraction(opened.solved.reliability) : 1),
     [opened],
@@ -247,6 +267,32 @@ export function SessionPage() {
           </button>
         )}
       </div>
+      {opened.blocked && (
+        <div className="panel" data-testid="take-blocked">
+          <p className="session__error" role="alert">
+            This take cannot be shown yet: {opened.blocked}.
+          </p>
+          {editable &&
+          /no serial/.test(opened.blocked) &&
+          Object.values(doc.sensor_serials).every(Boolean) ? (
+            <button type="button" onClick={() => void applySessionSensors()}>
+              Use the session's sensors ({Object.values(doc.sensor_serials).join(', ')}) for this
+              take
+            </button>
+          ) : (
+            editable && (
+              <Link to={`/s/${token}/calibrate`}>
+                Set the sensors' serials and ranges in the wizard
+              </Link>
+            )
+          )}
+          {fixError && (
+            <p className="session__error" role="alert">
+              {fixError}
+            </p>
+          )}
+        </div>
+      )}
       <div className="session__body">
         <div>
           <div className="viewport" ref={viewportHost}>

@@ -92,8 +92,8 @@ def create_range_calibrations_from_recording(
     if not held:
         raise ApiError(
             422,
-            f"recording {rec.id} has no sensor serials: set them with PATCH "
-            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+            "this sweep has no sensor serials, so its calibrations would belong to no sensor: "
+            "give it its board's serials first (the recording's sensors field)",
         )
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     rows = []
