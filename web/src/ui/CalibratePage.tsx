@@ -15,6 +15,7 @@ import {
   sensorRange,
   waitDecoded,
   type LoadedSession,
+  setRecordingSensors,
 } from '../api/client';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
@@ -68,9 +69,32 @@ export function CalibratePage() {
   const errorFor = (where: string) =>
     errorAt?.where === where ? (
       <p className="session__error" role="alert" data-error-for={where}>
-        {errorAt.text}
+        {errorAt.text}{' '}
+        {/no serial/.test(errorAt.text) && source !== 'live' && sessionSerials() && (
+          <button type="button" onClick={() => void giveSourceSerials()}>
+            Use the session's sensors for this recording
+          </button>
+        )}
       </p>
     ) : null;
+  /** The session's five serials, when all are set (what a take without serials is given). */
+  const sessionSerials = () => {
+    const s = docRef.current?.sensor_serials;
+    return s && POSITIONS.every((p) => s[p]) ? s : null;
+  };
+  const giveSourceSerials = async () => {
+    const s = sessionSerials();
+    if (!s) return;
+    try {
+      await setRecordingSensors(
+        source,
+        Object.fromEntries(POSITIONS.map((p) => [p, s[p] as string])),
+      );
+      setErrorAt(null);
+    } catch (e) {
+      setErrorAt({ where: 'source', text: errorText(e) });
+    }
+  };
   const [results, setResults] = useState<Record<string, MountingCalibration>>({});
   const [ranges, setRanges] = useState<Record<string, SensorRangeJson | null>>({});
   const [coverage, setCoverage] = useState<number[]>([0, 0, 0, 0, 0]);
