@@ -19,6 +19,7 @@ import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
 import { SaveStatus } from './SaveStatus';
+import { TakesPanel } from './TakesPanel';
 import { useSessionDocument } from './useSessionDocument';
 import './session.css';
 
@@ -389,6 +390,15 @@ export function SessionPage() {
               </div>
             );
           })}
+          {editable && (
+            <TakesPanel
+              doc={doc}
+              names={names}
+              playing={opened.takeId}
+              onChange={change}
+              onPlay={playTake}
+            />
+          )}
           <CalibrationPanel doc={doc} editable={editable} />
         </aside>
       </div>
