@@ -151,8 +151,10 @@ def main() -> int:
         f"Range calibration from a {args.sweep:.0f} s sweep, judged on {args.static:.0f} s of static",
         f"poses of the same board, still frames, {seeds} seed(s) per profile; no fit to truth.",
         "",
-        ("| profile | ellipsoid: inclination mean / max | less a fixed rotation | "
-        "ellipsoid: abs(abs(a) - 1) mean / max | min/max (paper): inclination mean / max |"),
+        (
+            "| profile | ellipsoid: inclination mean / max | less a fixed rotation | "
+            "ellipsoid: abs(abs(a) - 1) mean / max | min/max (paper): inclination mean / max |"
+        ),
         "| --- | --- | --- | --- | --- |",
     ]
     for r in rows:

@@ -37,7 +37,7 @@ class Settings(BaseSettings):
     job_heartbeat_s: float = 2.0  # seconds between a worker's heartbeats (progress + lease)
     job_max_attempts: int = 3  # claims of one job before it is failed for good
     worker_poll_s: float = 0.5  # seconds an idle worker waits before looking for a job again
-    upload_expire_s: float = 7 * 24 * 3600.0  # seconds an unfinished tus upload is kept
+    upload_expire_s: float = 7 * 24 * 3600.0  # seconds an unfinished upload is kept idle
     failed_upload_expire_s: float = 24 * 3600.0  # seconds a failed upload's record is kept
     cleanup_every_s: float = 600.0  # seconds between a worker's clean-ups
     worker_alive_file: Path | None = None  # touched by every worker loop (container health)
@@ -46,6 +46,23 @@ class Settings(BaseSettings):
     events_keepalive_s: float = 15.0  # seconds between SSE comments that keep proxies open
     migrate_on_start: bool = True  # apply Alembic migrations when the app or a worker starts
     web_dist: Path = Field(default_factory=_default_web_dist)  # the built web app (Vite)
+    upload_commit_bytes: int = 4 * 1024 * 1024  # bytes between a tus PATCH's fsync + commit
+    max_json_bytes: int = 5 * 1024 * 1024  # bytes of any request body that is not an upload
+    max_event_streams: int = 256  # progress streams one API process serves at once
+    # Host names the server answers to (a DNS-rebinding page uses another): loopback by
+    # default; add the LAN name or address (ACCMOCAP_ALLOWED_HOSTS='["studio.lan"]'), or "*"
+    allowed_hosts: list[str] = ["127.0.0.1", "localhost", "::1", "[::1]"]
+    header_timeout_s: float = 10.0  # seconds a client has to send a request's headers
+    body_timeout_s: float = 60.0  # seconds a request body may pause before it is cut
+    keepalive_timeout_s: float = 5.0  # seconds an idle keep-alive connection stays open
+    limit_concurrency: int = 1000  # connections + tasks before new ones are answered 503
+    max_workspaces: int = 10_000
+    workspace_max_recordings: int = 10_000  # recordings + unfinished uploads
+    workspace_max_bytes: int = 200 * GIB  # bytes of audio
+    workspace_max_sessions: int = 10_000
+    workspace_max_open_uploads: int = 32  # unfinished tus uploads at once
+    min_free_disk_bytes: int = 256 * 1024 * 1024  # new data is refused below this much free
+    orphan_blob_age_s: float = 3600.0  # seconds before a blob no row names is swept
 
     @property
     def sqlalchemy_url(self) -> str:

@@ -126,6 +126,7 @@ def settings(tmp_path, db_url):
         worker_poll_s=0.05,
         events_poll_s=0.05,
         job_heartbeat_s=0.2,
+        allowed_hosts=["testserver", "127.0.0.1", "localhost"],
     )
 
 
@@ -136,6 +137,59 @@ def client(settings):
 
     with TestClient(create_app(settings)) as c:
         yield c
+
+
+class WorkspaceClient:
+    """Requests into one workspace: a path such as ``/recordings`` goes to
+    ``/api/w/<token>/recordings``; a full ``/api/...`` path (a Location header) goes as it is."""
+
+    def __init__(self, http, token: str) -> None:
+        self.http = http
+        self.token = token
+        self.prefix = f"/api/w/{token}"
+
+    def url(self, path: str) -> str:
+        return path if path.startswith(("/api/", "http")) else self.prefix + path
+
+    def request(self, method: str, path: str, **kwargs):
+        return self.http.request(method, self.url(path), **kwargs)
+
+    def get(self, path: str, **kw):
+        return self.request("GET", path, **kw)
+
+    def post(self, path: str, **kw):
+        return self.request("POST", path, **kw)
+
+    def put(self, path: str, **kw):
+        return self.request("PUT", path, **kw)
+
+    def patch(self, path: str, **kw):
+        return self.request("PATCH", path, **kw)
+
+    def delete(self, path: str, **kw):
+        return self.request("DELETE", path, **kw)
+
+    def head(self, path: str, **kw):
+        return self.request("HEAD", path, **kw)
+
+    def options(self, path: str, **kw):
+        return self.request("OPTIONS", path, **kw)
+
+    def stream(self, method: str, path: str, **kw):
+        return self.http.stream(method, self.url(path), **kw)
+
+
+def new_workspace(http, name: str = "") -> WorkspaceClient:
+    """A fresh workspace on ``http`` (a TestClient or an httpx.Client of a live server)."""
+    r = http.post("/api/workspaces", json={"name": name})
+    assert r.status_code == 201, r.text
+    return WorkspaceClient(http, r.json()["token"])
+
+
+@pytest.fixture
+def ws(client) -> WorkspaceClient:
+    """A workspace of the test app, as a client of its routes."""
+    return new_workspace(client)
 
 
 @pytest.fixture

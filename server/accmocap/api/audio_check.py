@@ -17,6 +17,9 @@ from accmocap.errors import UserError
 from accmocap.signal import SIGNAL
 
 MIN_SAMPLE_RATE_HZ = 8000  # DESIGN.md section 1: the lowest rate met; a slot is ~8 samples
+# The highest rate a sound card records. A header claiming more is refused before a decode job
+# is made: the decoder's buffers grow with the rate, so a 20 MHz header would cost gigabytes.
+MAX_SAMPLE_RATE_HZ = 384_000
 
 
 @dataclass(frozen=True)
@@ -97,6 +100,12 @@ def check_audio(path: Path) -> AudioInfo:
         raise UserError(
             f"the sample rate is {info.samplerate} Hz, the board's signal needs at least "
             f"{MIN_SAMPLE_RATE_HZ} Hz: record at 44.1 or 48 kHz"
+        )
+    if info.samplerate > MAX_SAMPLE_RATE_HZ:
+        raise UserError(
+            f"the header says {info.samplerate} Hz, more than any sound card records "
+            f"({MAX_SAMPLE_RATE_HZ} Hz at most): the header is damaged, or the file is not a "
+            "recording; record at 44.1 or 48 kHz"
         )
     if info.frames <= 0:
         raise UserError(

@@ -3,25 +3,18 @@ calibration (DESIGN.md section 2.1) -> applied to that position's three columns.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.models import SENSOR_POSITIONS
-from accmocap.storage.models import RangeCalibration, Recording
+from accmocap.api.queries import latest_calibration
+from accmocap.storage.models import Recording
 
 
-def latest_calibration(db: Session, serial: str) -> RangeCalibration | None:
-    return db.scalars(
-        select(RangeCalibration)
-        .where(RangeCalibration.serial == serial)
-        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
-        .limit(1)
-    ).first()
-
-
-def load_range_calibration(data: dict):
+def load_range_calibration(data: dict) -> Any:
     """One sensor's range (accmocap.mocap.range_cal.SensorRange) from its stored dict;
     UserError (422) when the dict is not one."""
     from accmocap.mocap.range_cal import SensorRange
@@ -34,37 +27,24 @@ def load_range_calibration(data: dict):
     return cal
 
 
-def finite_json(value):
-    """JSON without NaN or infinity (PostgreSQL's json type refuses them): those become null."""
-    import math
-
-    if isinstance(value, dict):
-        return {str(k): finite_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_json(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndarray:
     sensors = rec.sensors or {}
     missing = [pos for pos in SENSOR_POSITIONS if not sensors.get(pos)]
     if missing:
         raise ApiError(
             409,
-            f"no sensor serial for position(s) {', '.join(missing)}: set them with PATCH "
-            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+            f"no sensor serial for position(s) {', '.join(missing)}: set them in the "
+            "recording's sensor map (PATCH the recording in its workspace)",
         )
     out = np.empty_like(values, dtype=np.float64)
     for k, pos in enumerate(SENSOR_POSITIONS):
         serial = sensors[pos]
-        row = latest_calibration(db, serial)
+        row = latest_calibration(db, rec.workspace_id, serial)
         if row is None:
             raise ApiError(
                 409,
                 f"sensor {serial} (position {pos}) has no range calibration: record a sweep "
-                f"and POST it to /api/sensors/{serial}/range-calibration",
+                "and calibrate it in the recording's workspace",
             )
         cal = load_range_calibration(row.calibration)
         out[:, 3 * k : 3 * k + 3] = np.asarray(cal.apply(values[:, 3 * k : 3 * k + 3]))

@@ -1,15 +1,30 @@
-"""Dependencies as Annotated aliases (the template's deps.py)."""
+"""Dependencies as Annotated aliases (the template's deps.py): settings, database sessions,
+the blob store, and the three capabilities a route can ask for.
+
+- ``Workspace``: ``/api/w/{workspace_token}/...``, everything of one workspace.
+- ``ViewLink`` / ``EditLink``: ``/api/s/{token}/...``, one session (an edit link is also a
+  view link; a view link on an ``EditLink`` route answers 403).
+
+An unknown or revoked token is 404 (never 403: a stranger learns nothing about which tokens
+exist), answered with ``Cache-Control: no-store``.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass
 from typing import Annotated
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session, sessionmaker
 
+from accmocap.api import queries
+from accmocap.api.errors import ApiError
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore
+from accmocap.storage.models import SessionLink, SessionRow
+
+SHARED_HEADERS = {"Cache-Control": "no-store", "Referrer-Policy": "no-referrer"}
 
 
 def get_settings(request: Request) -> Settings:
@@ -25,6 +40,12 @@ def get_db(request: Request) -> Iterator[Session]:
         yield db
 
 
+def get_read_db(request: Request) -> Iterator[Session]:
+    """A session whose transactions take no write lock (SQLite: a deferred BEGIN)."""
+    with request.app.state.read_sessions() as db:
+        yield db
+
+
 def get_blobs(request: Request) -> LocalBlobStore:
     return request.app.state.blobs
 
@@ -34,4 +55,72 @@ SessionsDep = Annotated[sessionmaker[Session], Depends(get_sessions)]
 # scope="function": the session (and on SQLite its write lock) ends when the route returns,
 # before a file or a stream is sent.
 DbDep = Annotated[Session, Depends(get_db, scope="function")]
+ReadDbDep = Annotated[Session, Depends(get_read_db, scope="function")]
 BlobsDep = Annotated[LocalBlobStore, Depends(get_blobs)]
+
+
+# -- capabilities ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class WorkspaceRef:
+    """The workspace a request may act on (detached from any database session)."""
+
+    id: str
+    name: str
+    kind: str
+
+
+def get_workspace(workspace_token: str, request: Request) -> WorkspaceRef:
+    with request.app.state.read_sessions() as db:
+        ws = queries.workspace_by_token(db, workspace_token)
+        if ws is None:
+            raise ApiError(
+                404,
+                "this workspace link is unknown: open the workspace link your team shares, "
+                "or start a new workspace from the app's home page",
+                SHARED_HEADERS,
+            )
+        return WorkspaceRef(id=ws.id, name=ws.name, kind=ws.kind)
+
+
+@dataclass
+class Linked:
+    """A session reached through one of its links (rows of the route's database session)."""
+
+    link: SessionLink
+    session: SessionRow
+
+    @property
+    def can_edit(self) -> bool:
+        return self.link.access == "edit"
+
+
+def _linked(db: Session, token: str) -> Linked:
+    found = queries.link_by_token(db, token)
+    if found is None:
+        raise ApiError(
+            404,
+            "this link is unknown or was revoked: ask the session's owner for a new one",
+            SHARED_HEADERS,
+        )
+    return Linked(*found)
+
+
+def view_link(token: str, db: DbDep) -> Linked:
+    return _linked(db, token)
+
+
+def read_view_link(token: str, db: ReadDbDep) -> Linked:
+    return _linked(db, token)
+
+
+def edit_link(token: str, db: DbDep) -> Linked:
+    linked = _linked(db, token)
+    if not linked.can_edit:
+        raise ApiError(403, "this is a view link: it cannot change the session", SHARED_HEADERS)
+    return linked
+
+
+Workspace = Annotated[WorkspaceRef, Depends(get_workspace)]
+ViewLink = Annotated[Linked, Depends(view_link)]
+ReadViewLink = Annotated[Linked, Depends(read_view_link)]  # for routes that only read
+EditLink = Annotated[Linked, Depends(edit_link)]

@@ -35,7 +35,14 @@ def parse_sensor_list(text: str | None) -> SensorMap:
 
 
 def ingest(
-    db: Session, blobs: LocalBlobStore, src_key: str, *, name: str, sensors: SensorMap
+    db: Session,
+    blobs: LocalBlobStore,
+    src_key: str,
+    *,
+    workspace_id: str,
+    name: str,
+    sensors: SensorMap,
+    content_sha256: str | None = None,
 ) -> Recording:
     """Check the file's header, move it under a new recording, queue its decode; commits.
 
@@ -47,6 +54,8 @@ def ingest(
     blobs.move(src_key, audio_key(rec_id))
     rec = Recording(
         id=rec_id,
+        workspace_id=workspace_id,
+        content_sha256=content_sha256,
         name=name[:255],
         size_bytes=blobs.size(audio_key(rec_id)) or 0,
         sample_rate_hz=info.sample_rate_hz,

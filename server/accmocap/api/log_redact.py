@@ -1,11 +1,11 @@
-"""Keep share tokens out of the logs: access-log lines show /s/<redacted>."""
+"""Keep capabilities out of the logs: access-log lines show /s/<redacted> and /w/<redacted>."""
 
 from __future__ import annotations
 
 import logging
 import re
 
-_TOKEN_IN_PATH = re.compile(r"(/s/)[^/?#\s\"]+")
+_TOKEN_IN_PATH = re.compile(r"(/[sw]/)[^/?#\s\"]+")
 
 
 def redact(text: str) -> str:

@@ -4,16 +4,19 @@ overridePatchMethod) send POST with this header; only the uploads paths honour i
 
 from __future__ import annotations
 
+import re
+from typing import Any
+
 ALLOWED = {"PATCH", "DELETE", "HEAD", "POST", "OPTIONS", "GET"}
+UPLOADS = re.compile(r"^/api/w/[^/]+/uploads(/|$)")
 
 
 class TusMethodOverride:
-    def __init__(self, app, prefix: str = "/api/uploads") -> None:
+    def __init__(self, app: Any) -> None:
         self.app = app
-        self.prefix = prefix
 
-    async def __call__(self, scope, receive, send) -> None:
-        if scope["type"] == "http" and scope["path"].startswith(self.prefix):
+    async def __call__(self, scope: Any, receive: Any, send: Any) -> None:
+        if scope["type"] == "http" and UPLOADS.match(scope["path"]):
             for name, value in scope.get("headers", []):
                 if name == b"x-http-method-override":
                     method = value.decode("latin-1").strip().upper()

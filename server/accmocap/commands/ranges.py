@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from accmocap.errors import UserError
 
+if TYPE_CHECKING:
+    from accmocap.mocap.range_cal import RangeCalibration
 
-def load_ranges(path: Path):
+
+def load_ranges(path: Path) -> RangeCalibration:
     """The RangeCalibration in a ranges.json, or a UserError saying what is wrong with it."""
     from accmocap.mocap.range_cal import RangeCalibration
 

@@ -219,7 +219,7 @@ def analyse(audio: np.ndarray, fs: float) -> Analysis:
     )
 
 
-def analyse_file(wav) -> Analysis:
+def analyse_file(wav: Any) -> Analysis:
     """Analyse the first stretch of a recording that holds a sync (the cable may be plugged in
     late, so later stretches are tried in turn)."""
     fs = float(wav.samplerate)

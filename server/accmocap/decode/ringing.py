@@ -127,7 +127,9 @@ def _window_mean(step: StepResponse, a: np.ndarray, b: np.ndarray, beta: np.ndar
     return (q_at(b - beta) - q_at(a - beta)) / (b - a)
 
 
-def leak_weights(step: StepResponse, bounds: np.ndarray, win_a: np.ndarray, win_b: np.ndarray):
+def leak_weights(
+    step: StepResponse, bounds: np.ndarray, win_a: np.ndarray, win_b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """E[c, k, d]: how much the step at boundary (k + d) leaks into slot k's window average,
     beyond the ideal (1 for boundaries before the window, 0 after), d = -REACH+1 .. REACH.
 

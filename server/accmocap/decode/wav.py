@@ -95,7 +95,7 @@ class Recording:
     def read(self, frames: int) -> object:
         return self._sf.read(frames, dtype="float32", always_2d=True)
 
-    def blocks(self, **kwargs):
+    def blocks(self, **kwargs: object) -> object:
         return self._sf.blocks(**kwargs)
 
     def close(self) -> None:

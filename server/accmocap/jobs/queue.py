@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import secrets
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from sqlalchemy import Engine, or_, select, text, update
@@ -107,7 +108,11 @@ def heartbeat(
 
 
 def finish(
-    sessions: sessionmaker[Session], claim: Claim, *, error: str | None = None, on_done=None
+    sessions: sessionmaker[Session],
+    claim: Claim,
+    *,
+    error: str | None = None,
+    on_done: Callable[[Session], None] | None = None,
 ) -> bool:
     """End a claimed job: done, or failed with ``error``. ``on_done(db)`` runs in the same
     transaction (it stores the results) and only while the job is still ours."""

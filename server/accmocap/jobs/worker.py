@@ -14,12 +14,14 @@ import socket
 import threading
 import time
 import traceback
+from collections.abc import Callable
 
 from sqlalchemy.orm import Session, sessionmaker
 
 from accmocap.errors import UserError
 from accmocap.jobs import queue
-from accmocap.jobs.cleanup import expire_uploads
+from accmocap.jobs.cleanup import expire_uploads, sweep_orphans
+from accmocap.jsonsafe import to_json
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore, audio_key, frames_csv_key, frames_npz_key
 from accmocap.storage.frames import save_frames_npz
@@ -73,6 +75,7 @@ class Worker:
         if time.monotonic() >= self._next_cleanup:
             self._next_cleanup = time.monotonic() + s.cleanup_every_s
             expire_uploads(self.sessions, self.blobs, s.upload_expire_s, s.failed_upload_expire_s)
+            sweep_orphans(self.sessions, self.blobs, s.orphan_blob_age_s)
         queue.fail_exhausted(self.sessions, s.job_max_attempts)
         claim = queue.claim(self.sessions, self.worker_id, s.job_lease_s, s.job_max_attempts)
         if claim is None:
@@ -152,14 +155,14 @@ class Worker:
             done.set()
             beater.join(5.0)
 
-    def _decode(self, claim: queue.Claim, progress) -> None:
+    def _decode(self, claim: queue.Claim, progress: Callable[[float], None]) -> None:
         from accmocap.decode import decode_file  # imported late: the heavy numpy layer
 
         rec_id = claim.recording_id
         result = decode_file(self.blobs.local_path(audio_key(rec_id)), progress=progress)
         with self.blobs.writing(frames_npz_key(rec_id)) as tmp:
             save_frames_npz(tmp, result.t_s, result.values, result.flags)
-        report = _jsonable(result.report)
+        report = to_json(result.report)
 
         def store(db: Session) -> None:
             rec = db.get(Recording, rec_id)
@@ -181,25 +184,6 @@ class Worker:
 
 def _one_line(message: str) -> str:
     return " ".join(message.split()) or "the recording could not be decoded"
-
-
-def _jsonable(value):
-    """The report as plain JSON types (numpy scalars and arrays become numbers and lists)."""
-    import math
-
-    import numpy as np
-
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def wait_for_database(settings: Settings, timeout_s: float = 60.0) -> None:

@@ -13,6 +13,7 @@ from datetime import UTC, datetime
 from typing import Any, ClassVar
 
 from sqlalchemy import JSON, BigInteger, DateTime, Float, ForeignKey, Index, Integer, String, Text
+from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 from sqlalchemy.types import TypeDecorator
 
@@ -40,7 +41,7 @@ class UTCDateTime(TypeDecorator):
     impl = DateTime(timezone=True)
     cache_ok = True
 
-    def process_bind_param(self, value: datetime | None, dialect) -> datetime | None:
+    def process_bind_param(self, value: datetime | None, dialect: Dialect) -> datetime | None:
         if value is None:
             return None
         if value.tzinfo is None:
@@ -48,7 +49,7 @@ class UTCDateTime(TypeDecorator):
         value = value.astimezone(UTC)
         return value.replace(tzinfo=None) if dialect.name == "sqlite" else value
 
-    def process_result_value(self, value: datetime | None, dialect) -> datetime | None:
+    def process_result_value(self, value: datetime | None, dialect: Dialect) -> datetime | None:
         if value is None:
             return None
         return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
@@ -58,10 +59,31 @@ class Base(DeclarativeBase):
     type_annotation_map: ClassVar[dict] = {datetime: UTCDateTime, dict[str, Any]: JSON}
 
 
+class Workspace(Base):
+    """Who may reach a set of recordings, uploads, range calibrations and sessions: whoever
+    holds the workspace's token (only its SHA-256 is stored). ``kind`` is "user" (made by a
+    browser or the CLI), "legacy" (the rows from before workspaces; its token is minted on the
+    first start after the migration) or "demo" (the server's own: no token at all)."""
+
+    __tablename__ = "workspaces"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    name: Mapped[str] = mapped_column(String(255), default="")
+    kind: Mapped[str] = mapped_column(String(16), default="user")
+    token_hash: Mapped[str | None] = mapped_column(String(64), unique=True, default=None)
+
+
+def _workspace_fk() -> Mapped[str]:
+    return mapped_column(String(32), ForeignKey("workspaces.id", ondelete="CASCADE"), index=True)
+
+
 class Recording(Base):
     __tablename__ = "recordings"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    workspace_id: Mapped[str] = _workspace_fk()
+    content_sha256: Mapped[str | None] = mapped_column(String(64), default=None)
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
     name: Mapped[str] = mapped_column(String(255), default="")
     size_bytes: Mapped[int] = mapped_column(BigInteger)  # bytes of the audio file
@@ -105,7 +127,10 @@ class Upload(Base):
     __tablename__ = "uploads"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    workspace_id: Mapped[str] = _workspace_fk()
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    # the last PATCH that moved the offset: expiry counts from here, not from creation
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow)
     length: Mapped[int | None] = mapped_column(BigInteger, default=None)  # None: deferred
     offset: Mapped[int] = mapped_column(BigInteger, default=0)
     upload_metadata: Mapped[dict[str, Any]] = mapped_column(default=dict)
@@ -115,11 +140,14 @@ class Upload(Base):
 
 
 class RangeCalibration(Base):
-    """One range calibration of one physical sensor (DESIGN.md section 2.1); the newest wins."""
+    """One range calibration of one physical sensor (DESIGN.md section 2.1); the newest wins.
+    A serial is a name within a workspace: two workspaces' "A17" are different sensors."""
 
     __tablename__ = "range_calibrations"
+    __table_args__ = (Index("ix_range_calibrations_ws_serial", "workspace_id", "serial"),)
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    workspace_id: Mapped[str] = _workspace_fk()
     serial: Mapped[str] = mapped_column(String(64), index=True)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     method: Mapped[str] = mapped_column(String(32))
@@ -135,6 +163,7 @@ class SessionRow(Base):
     __tablename__ = "sessions"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    workspace_id: Mapped[str] = _workspace_fk()
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(default=utcnow)
     version: Mapped[int] = mapped_column(Integer, default=1)

@@ -11,17 +11,20 @@ import threading
 import httpx
 import numpy as np
 import soundfile as sf
+from tests.conftest import WorkspaceClient, new_workspace
 
 TUS = {"Tus-Resumable": "1.0.0"}
 CHUNK_BYTES = 256 * 1024
 
 
-def tus_upload(base_url: str, body: bytes, name: str) -> str:
+def tus_upload(base_url: str, token: str, body: bytes, name: str) -> str:
     with httpx.Client(base_url=base_url, timeout=60) as http:
         import base64
 
-        r = http.post(
-            "/api/uploads",
+        ws = WorkspaceClient(http, token)
+
+        r = ws.post(
+            "/uploads",
             headers={
                 **TUS,
                 "Upload-Length": str(len(body)),
@@ -56,9 +59,11 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
         sf.write(str(path), np.roll(data, 37 * i, axis=0), rate, subtype="FLOAT")
         bodies.append(path.read_bytes())
     ids: dict[int, str] = {}
+    with httpx.Client(base_url=server.url, timeout=60) as http:
+        token = new_workspace(http).token
 
     def up(i: int) -> None:
-        ids[i] = tus_upload(server.url, bodies[i], f"take{i}.wav")
+        ids[i] = tus_upload(server.url, token, bodies[i], f"take{i}.wav")
 
     threads = [threading.Thread(target=up, args=(i,)) for i in range(len(bodies))]
     for t in threads:
@@ -68,14 +73,15 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
     assert len(ids) == len(bodies)
 
     with httpx.Client(base_url=server.url, timeout=60) as http:
+        ws = WorkspaceClient(http, token)
         for i, rec_id in ids.items():
-            audio = http.get(f"/api/recordings/{rec_id}/audio").content
+            audio = ws.get(f"/recordings/{rec_id}/audio").content
             assert hashlib.sha256(audio).digest() == hashlib.sha256(bodies[i]).digest()
-            assert http.get(f"/api/recordings/{rec_id}").json()["name"] == f"take{i}.wav"
+            assert ws.get(f"/recordings/{rec_id}").json()["name"] == f"take{i}.wav"
 
         # server-sent events until the decode ends
         events = []
-        with http.stream("GET", f"/api/recordings/{ids[0]}/events") as r:
+        with ws.stream("GET", f"/recordings/{ids[0]}/events") as r:
             assert r.headers["content-type"].startswith("text/event-stream")
             name = None
             for line in r.iter_lines():
@@ -88,11 +94,11 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
         assert progress == sorted(progress)
 
         # a share token used in a URL shows up nowhere in the server's log
-        s = http.post("/api/sessions", json={}).json()
+        s = ws.post("/sessions", json={}).json()
         for token in (s["edit_token"], s["view_token"]):
             assert http.get(f"/api/s/{token}").status_code == 200
         http.get(f"/s/{s['view_token']}")  # the web app's share page
     server.stop()
     log = server.log()
-    assert "/api/s/<redacted>" in log
-    assert s["edit_token"] not in log and s["view_token"] not in log
+    assert "/api/s/<redacted>" in log and "/api/w/<redacted>/uploads" in log
+    assert s["edit_token"] not in log and s["view_token"] not in log and token not in log

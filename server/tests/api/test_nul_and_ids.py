@@ -14,17 +14,17 @@ TUS = {"Tus-Resumable": "1.0.0"}
 @pytest.mark.parametrize(
     "method, path, kwargs",
     [
-        ("get", "/api/recordings/a%00b", {}),
-        ("get", "/api/recordings/a%00b/events", {}),
-        ("get", "/api/sensors/a%00b/range-calibration", {}),
-        ("get", "/api/sensors/a%00b/range-calibration/history", {}),
-        ("head", "/api/uploads/a%00b", {"headers": TUS}),
-        ("get", "/api/uploads/" + "f" * 32, {}),
-        ("post", "/api/sensors/ok/range-calibration", {"json": {"recording_id": "a\x00"}}),
-        ("post", "/api/sessions", {"json": {"document": {"name": "x\x00", "extra": "y\x00"}}}),
+        ("get", "/recordings/a%00b", {}),
+        ("get", "/recordings/a%00b/events", {}),
+        ("get", "/sensors/a%00b/range-calibration", {}),
+        ("get", "/sensors/a%00b/range-calibration/history", {}),
+        ("head", "/uploads/a%00b", {"headers": TUS}),
+        ("get", "/uploads/" + "f" * 32, {}),
+        ("post", "/sensors/ok/range-calibration", {"json": {"recording_id": "a\x00"}}),
+        ("post", "/sessions", {"json": {"document": {"name": "x\x00", "extra": "y\x00"}}}),
         (
             "post",
-            "/api/uploads",
+            "/uploads",
             {
                 "headers": {
                     **TUS,
@@ -42,15 +42,15 @@ def test_never_500(client, method, path, kwargs):
         assert isinstance(r.json()["detail"], str)
 
 
-def test_nul_in_names_serials_and_labels_is_422(client, board_wav):
+def test_nul_in_names_serials_and_labels_is_422(client, ws, board_wav):
     body = board_wav.read_bytes()
     for params in ({"name": "take\x00"}, {"sensors": "A\x00,B"}):
-        r = client.post("/api/recordings", content=body, headers=WAV, params=params)
+        r = ws.post("/recordings", content=body, headers=WAV, params=params)
         assert r.status_code == 422, params
-    rec = client.post("/api/recordings", content=body, headers=WAV).json()
-    r = client.patch(f"/api/recordings/{rec['id']}", json={"sensors": {"s1": "A\x00"}})
+    rec = ws.post("/recordings", content=body, headers=WAV).json()
+    r = ws.patch(f"/recordings/{rec['id']}", json={"sensors": {"s1": "A\x00"}})
     assert r.status_code == 422
-    s = client.post("/api/sessions", json={}).json()
+    s = ws.post("/sessions", json={}).json()
     r = client.post(f"/api/s/{s['edit_token']}/links", json={"label": "a\x00"})
     assert r.status_code == 422
     assert client.delete(f"/api/s/{s['edit_token']}/links/a%00").status_code == 404

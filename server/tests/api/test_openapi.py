@@ -34,9 +34,12 @@ def test_committed_spec_is_current():
 def test_served_spec_is_the_generated_one(client):
     served = client.get("/api/openapi.json").json()
     assert served == json.loads(spec_json())
-    assert {"/api/health", "/api/recordings", "/api/uploads", "/api/s/{token}"} <= set(
-        served["paths"]
-    )
+    assert {
+        "/api/health",
+        "/api/w/{workspace_token}/recordings",
+        "/api/w/{workspace_token}/uploads",
+        "/api/s/{token}",
+    } <= set(served["paths"])
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
@@ -54,7 +57,11 @@ def api_schema(request, tmp_path_factory):
             conn.execute(f'CREATE DATABASE "{name}"')
         url = pg.url(name)
     settings = Settings(
-        data_dir=data, database_url=url, in_process_worker=False, max_upload_bytes=1 << 20
+        data_dir=data,
+        database_url=url,
+        in_process_worker=False,
+        max_upload_bytes=1 << 20,
+        allowed_hosts=["testserver", "localhost", "127.0.0.1"],
     )
     app = create_app(settings)
     with TestClient(app):  # runs the lifespan: database, blobs

@@ -13,8 +13,8 @@ from accmocap.decode.result import read_frames_csv
 WAV = {"Content-Type": "audio/wav"}
 
 
-def upload(client, path, **params):
-    r = client.post("/api/recordings", content=path.read_bytes(), headers=WAV, params=params)
+def upload(ws, path, **params):
+    r = ws.post("/recordings", content=path.read_bytes(), headers=WAV, params=params)
     assert r.status_code == 201, r.text
     return r.json()
 
@@ -24,16 +24,16 @@ def run_jobs(worker) -> None:
         pass
 
 
-def test_upload_decode_and_read_back(client, worker, board_wav, tmp_path):
-    rec = upload(client, board_wav, name="take 1", sensors="A1,B2,,D4,E5")
+def test_upload_decode_and_read_back(client, ws, worker, board_wav, tmp_path):
+    rec = upload(ws, board_wav, name="take 1", sensors="A1,B2,,D4,E5")
     assert rec["status"] == "queued" and rec["progress"] == 0.0
     assert rec["sample_rate_hz"] > 0 and rec["channels"] == 2
     assert rec["duration_s"] == pytest.approx(3.0, abs=0.01)
     assert rec["sensors"] == {"s1": "A1", "s2": "B2", "s3": None, "s4": "D4", "s5": "E5"}
-    assert client.get(f"/api/recordings/{rec['id']}").json()["name"] == "take 1"
+    assert ws.get(f"/recordings/{rec['id']}").json()["name"] == "take 1"
 
     run_jobs(worker)
-    done = client.get(f"/api/recordings/{rec['id']}").json()
+    done = ws.get(f"/recordings/{rec['id']}").json()
     assert done["status"] == "done" and done["progress"] == 1.0 and done["error"] is None
     assert done["report"]["sample_rate_hz"] == rec["sample_rate_hz"]
     assert done["frame_count"] > 100
@@ -41,16 +41,16 @@ def test_upload_decode_and_read_back(client, worker, board_wav, tmp_path):
     # frames.csv is byte for byte what the command line writes
     cli_csv = tmp_path / "cli.csv"
     decode_file(board_wav).to_csv(cli_csv)
-    r = client.get(f"/api/recordings/{rec['id']}/frames.csv")
+    r = ws.get(f"/recordings/{rec['id']}/frames.csv")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
     assert r.content == cli_csv.read_bytes()
     # a worker that died between `done` and writing frames.csv: the API makes the same file
     client.app.state.blobs.delete(f"recordings/{rec['id']}/frames.csv")
-    again = client.get(f"/api/recordings/{rec['id']}/frames.csv")
+    again = ws.get(f"/recordings/{rec['id']}/frames.csv")
     assert again.content == cli_csv.read_bytes()
 
     # the binary form carries the same frames
-    b = client.get(f"/api/recordings/{rec['id']}/frames.bin")
+    b = ws.get(f"/recordings/{rec['id']}/frames.bin")
     assert b.headers["content-type"] == "application/vnd.accmocap.frames"
     t_s, values, flags, calibrated = decode_frames(b.content)
     t_ref, v_ref, f_ref = read_frames_csv(cli_csv)
@@ -60,42 +60,42 @@ def test_upload_decode_and_read_back(client, worker, board_wav, tmp_path):
     np.testing.assert_array_equal(flags, f_ref)
 
 
-def test_list_is_newest_first_and_patch_sets_the_sensor_map(client, board_wav):
-    ids = [upload(client, board_wav, name=f"take {i}")["id"] for i in range(3)]
-    listed = client.get("/api/recordings").json()
+def test_list_is_newest_first_and_patch_sets_the_sensor_map(client, ws, board_wav):
+    ids = [upload(ws, board_wav, name=f"take {i}")["id"] for i in range(3)]
+    listed = ws.get("/recordings").json()
     assert [r["id"] for r in listed["items"]] == ids[::-1] and listed["count"] == 3
-    r = client.patch(f"/api/recordings/{ids[0]}", json={"sensors": {"s1": "SN-7"}})
+    r = ws.patch(f"/recordings/{ids[0]}", json={"sensors": {"s1": "SN-7"}})
     assert r.status_code == 200 and r.json()["sensors"]["s1"] == "SN-7"
-    bad = client.patch(f"/api/recordings/{ids[0]}", json={"sensors": {"s9": "x"}})
+    bad = ws.patch(f"/recordings/{ids[0]}", json={"sensors": {"s9": "x"}})
     assert bad.status_code == 422 and isinstance(bad.json()["detail"], str)
 
 
-def test_audio_answers_range_requests(client, board_wav):
-    rec = upload(client, board_wav)
-    full = client.get(f"/api/recordings/{rec['id']}/audio")
+def test_audio_answers_range_requests(client, ws, board_wav):
+    rec = upload(ws, board_wav)
+    full = ws.get(f"/recordings/{rec['id']}/audio")
     assert full.status_code == 200 and full.content == board_wav.read_bytes()
     assert full.headers["accept-ranges"] == "bytes"
-    part = client.get(f"/api/recordings/{rec['id']}/audio", headers={"Range": "bytes=100-199"})
+    part = ws.get(f"/recordings/{rec['id']}/audio", headers={"Range": "bytes=100-199"})
     assert part.status_code == 206
     assert part.content == board_wav.read_bytes()[100:200]
     assert part.headers["content-range"] == f"bytes 100-199/{board_wav.stat().st_size}"
-    bad = client.get(f"/api/recordings/{rec['id']}/audio", headers={"Range": "bytes=999999999-"})
+    bad = ws.get(f"/recordings/{rec['id']}/audio", headers={"Range": "bytes=999999999-"})
     assert bad.status_code == 416
-    head = client.head(f"/api/recordings/{rec['id']}/audio")
+    head = ws.head(f"/recordings/{rec['id']}/audio")
     assert head.status_code == 200 and head.content == b""
     assert int(head.headers["content-length"]) == board_wav.stat().st_size
 
 
-def test_frames_before_decoding_is_409_with_a_reason(client, board_wav):
-    rec = upload(client, board_wav)
-    r = client.get(f"/api/recordings/{rec['id']}/frames.csv")
+def test_frames_before_decoding_is_409_with_a_reason(client, ws, board_wav):
+    rec = upload(ws, board_wav)
+    r = ws.get(f"/recordings/{rec['id']}/frames.csv")
     assert r.status_code == 409 and "still queued" in r.json()["detail"]
 
 
-def test_events_stream_progress_until_done(client, worker, board_wav):
-    rec = upload(client, board_wav)
+def test_events_stream_progress_until_done(client, ws, worker, board_wav):
+    rec = upload(ws, board_wav)
     run_jobs(worker)
-    with client.stream("GET", f"/api/recordings/{rec['id']}/events") as r:
+    with ws.stream("GET", f"/recordings/{rec['id']}/events") as r:
         assert r.headers["content-type"].startswith("text/event-stream")
         text = "".join(r.iter_text())
     events = [block for block in text.split("\n\n") if block.startswith("id:")]
@@ -104,13 +104,13 @@ def test_events_stream_progress_until_done(client, worker, board_wav):
     assert json.loads(last["data"]) == {"status": "done", "progress": 1.0, "error": None}
 
 
-def test_unknown_recording_is_a_json_404(client):
+def test_unknown_recording_is_a_json_404(client, ws):
     for path in ("", "/frames.csv", "/frames.bin", "/audio", "/events"):
-        r = client.get(f"/api/recordings/nope{path}")
+        r = ws.get(f"/recordings/nope{path}")
         assert r.status_code == 404 and "no recording" in r.json()["detail"]
 
 
-def test_delete_removes_the_recording(client, board_wav):
-    rec = upload(client, board_wav)
-    assert client.delete(f"/api/recordings/{rec['id']}").status_code == 204
-    assert client.get(f"/api/recordings/{rec['id']}").status_code == 404
+def test_delete_removes_the_recording(client, ws, board_wav):
+    rec = upload(ws, board_wav)
+    assert ws.delete(f"/recordings/{rec['id']}").status_code == 204
+    assert ws.get(f"/recordings/{rec['id']}").status_code == 404

@@ -19,9 +19,9 @@ def sweep_wav(tmp_path_factory, simulated_wav):
 
 
 @pytest.fixture
-def sweep(client, worker, sweep_wav):
-    r = client.post(
-        "/api/recordings",
+def sweep(ws, worker, sweep_wav):
+    r = ws.post(
+        "/recordings",
         content=sweep_wav.read_bytes(),
         headers=WAV,
         params={"sensors": ",".join(SERIALS)},
@@ -29,16 +29,14 @@ def sweep(client, worker, sweep_wav):
     assert r.status_code == 201
     while worker.run_once():
         pass
-    rec = client.get(f"/api/recordings/{r.json()['id']}").json()
+    rec = ws.get(f"/recordings/{r.json()['id']}").json()
     assert rec["status"] == "done", rec["error"]
     return rec
 
 
-def test_computed_from_a_sweep(client, sweep):
+def test_computed_from_a_sweep(client, ws, sweep):
     for serial in SERIALS:
-        r = client.post(
-            f"/api/sensors/{serial}/range-calibration", json={"recording_id": sweep["id"]}
-        )
+        r = ws.post(f"/sensors/{serial}/range-calibration", json={"recording_id": sweep["id"]})
         assert r.status_code == 201, r.text
         cal = r.json()
         assert cal["serial"] == serial and cal["method"] == "ellipsoid"
@@ -46,23 +44,23 @@ def test_computed_from_a_sweep(client, sweep):
         assert cal["calibration"]["residual_mean_g"] < 0.05
 
 
-def test_one_sweep_calibrates_every_serial_at_once(client, sweep):
-    client.patch(
-        f"/api/recordings/{sweep['id']}",
+def test_one_sweep_calibrates_every_serial_at_once(client, ws, sweep):
+    ws.patch(
+        f"/recordings/{sweep['id']}",
         json={"sensors": {"s1": "ACC-01", "s2": "ACC-02", "s4": "ACC-04"}},
     )
-    r = client.post("/api/sensors/range-calibrations", json={"recording_id": sweep["id"]})
+    r = ws.post("/sensors/range-calibrations", json={"recording_id": sweep["id"]})
     assert r.status_code == 201, r.text
     assert [c["serial"] for c in r.json()["items"]] == ["ACC-01", "ACC-02", "ACC-04"]
-    assert client.get("/api/sensors/ACC-03/range-calibration").status_code == 404
-    latest = client.get("/api/sensors/ACC-04/range-calibration").json()
+    assert ws.get("/sensors/ACC-03/range-calibration").status_code == 404
+    latest = ws.get("/sensors/ACC-04/range-calibration").json()
     assert latest["calibration"]["source"]["position"] == "s4"
-    client.patch(f"/api/recordings/{sweep['id']}", json={"sensors": {}})
-    r = client.post("/api/sensors/range-calibrations", json={"recording_id": sweep["id"]})
+    ws.patch(f"/recordings/{sweep['id']}", json={"sensors": {}})
+    r = ws.post("/sensors/range-calibrations", json={"recording_id": sweep["id"]})
     assert r.status_code == 422 and "no sensor serials" in r.json()["detail"]
 
 
-def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tmp_path):
+def test_calibrated_frames_use_each_serials_newest_calibration(client, ws, sweep, tmp_path):
     rng = np.random.default_rng(0)
     expected_cal = {}
     for serial in SERIALS:
@@ -71,13 +69,13 @@ def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tm
                 "offset_fs": rng.normal(0, 0.05, 3).tolist(),
                 "matrix_g_per_fs": (np.eye(3) * 3 + rng.normal(0, 0.1, (3, 3))).tolist(),
             }
-            r = client.post(f"/api/sensors/{serial}/range-calibration", json={"calibration": cal})
+            r = ws.post(f"/sensors/{serial}/range-calibration", json={"calibration": cal})
             assert r.status_code == 201, r.text
         expected_cal[serial] = cal
     raw = tmp_path / "raw.csv"
-    raw.write_bytes(client.get(f"/api/recordings/{sweep['id']}/frames.csv").content)
+    raw.write_bytes(ws.get(f"/recordings/{sweep['id']}/frames.csv").content)
     t_raw, values, flags_raw = read_frames_csv(raw)
-    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    r = ws.get(f"/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
     assert r.status_code == 200
     path = tmp_path / "g.csv"
     path.write_bytes(r.content)
@@ -90,36 +88,36 @@ def test_calibrated_frames_use_each_serials_newest_calibration(client, sweep, tm
             cal["matrix_g_per_fs"]
         ).T
         np.testing.assert_allclose(values_g[:, 3 * k : 3 * k + 3], want, atol=2e-5)
-    b = client.get(f"/api/recordings/{sweep['id']}/frames.bin", params={"calibrated": "true"})
+    b = ws.get(f"/recordings/{sweep['id']}/frames.bin", params={"calibrated": "true"})
     _t2, values_b, _f, calibrated = decode_frames(b.content)
     assert calibrated
     np.testing.assert_allclose(values_b, values_g, atol=1e-5)
 
 
-def test_calibrated_frames_need_every_serial_and_calibration(client, sweep):
-    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+def test_calibrated_frames_need_every_serial_and_calibration(client, ws, sweep):
+    r = ws.get(f"/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
     assert r.status_code == 409 and "ACC-01" in r.json()["detail"]
-    client.patch(f"/api/recordings/{sweep['id']}", json={"sensors": {"s1": "ACC-01"}})
-    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    ws.patch(f"/recordings/{sweep['id']}", json={"sensors": {"s1": "ACC-01"}})
+    r = ws.get(f"/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
     assert r.status_code == 409 and "s2, s3, s4, s5" in r.json()["detail"]
 
 
 POSTED = {"offset_fs": [0.01, -0.02, 0.0], "matrix_g_per_fs": [[3, 0, 0], [0, 3, 0], [0, 0, 3]]}
 
 
-def test_posted_calibrations_keep_their_history(client):
-    first = client.post(
-        "/api/sensors/SN-9/range-calibration", json={"calibration": POSTED, "method": "minmax"}
+def test_posted_calibrations_keep_their_history(client, ws):
+    first = ws.post(
+        "/sensors/SN-9/range-calibration", json={"calibration": POSTED, "method": "minmax"}
     )
     assert first.status_code == 201, first.text
     second_cal = {**POSTED, "offset_fs": [0.0, 0.0, 0.0]}
-    second = client.post("/api/sensors/SN-9/range-calibration", json={"calibration": second_cal})
-    latest = client.get("/api/sensors/SN-9/range-calibration").json()
+    second = ws.post("/sensors/SN-9/range-calibration", json={"calibration": second_cal})
+    latest = ws.get("/sensors/SN-9/range-calibration").json()
     assert latest["id"] == second.json()["id"]
     assert latest["calibration"]["offset_fs"] == [0.0, 0.0, 0.0]
-    history = client.get("/api/sensors/SN-9/range-calibration/history").json()
+    history = ws.get("/sensors/SN-9/range-calibration/history").json()
     assert [c["id"] for c in history["items"]] == [second.json()["id"], first.json()["id"]]
-    sensors = client.get("/api/sensors").json()
+    sensors = ws.get("/sensors").json()
     assert sensors[0]["serial"] == "SN-9" and sensors[0]["calibrations"] == 2
 
 
@@ -133,22 +131,22 @@ def test_posted_calibrations_keep_their_history(client):
         {"recording_id": "no-such-recording"},
     ],
 )
-def test_bad_calibrations_are_refused(client, body):
-    r = client.post("/api/sensors/SN-1/range-calibration", json=body)
+def test_bad_calibrations_are_refused(client, ws, body):
+    r = ws.post("/sensors/SN-1/range-calibration", json=body)
     assert r.status_code in (404, 422) and isinstance(r.json()["detail"], str)
 
 
-def test_a_sensor_without_calibration_is_404(client):
-    r = client.get("/api/sensors/NEVER/range-calibration")
+def test_a_sensor_without_calibration_is_404(client, ws):
+    r = ws.get("/sensors/NEVER/range-calibration")
     assert r.status_code == 404 and "no range calibration" in r.json()["detail"]
 
 
-def test_a_sweep_that_covers_too_little_is_refused(client, worker, board_wav):
-    r = client.post("/api/recordings", content=board_wav.read_bytes(), headers=WAV)
+def test_a_sweep_that_covers_too_little_is_refused(client, ws, worker, board_wav):
+    r = ws.post("/recordings", content=board_wav.read_bytes(), headers=WAV)
     while worker.run_once():
         pass
-    r = client.post(
-        "/api/sensors/SN-2/range-calibration",
+    r = ws.post(
+        "/sensors/SN-2/range-calibration",
         json={"recording_id": r.json()["id"], "position": "s2"},
     )
     assert r.status_code == 422 and "sensor" in r.json()["detail"]

@@ -18,8 +18,8 @@ DOC = {
 
 
 @pytest.fixture
-def session(client):
-    r = client.post("/api/sessions", json={"document": DOC})
+def session(ws):
+    r = ws.post("/sessions", json={"document": DOC})
     assert r.status_code == 201
     return r.json()
 
@@ -129,11 +129,11 @@ def test_unknown_tokens_are_404(client, token):
     assert r.status_code == 404 and isinstance(r.json()["detail"], str)
 
 
-def test_bad_documents_are_422(client, session):
-    assert client.post("/api/sessions", json={"document": {"recordings": "r1"}}).status_code == 422
+def test_bad_documents_are_422(client, ws, session):
+    assert ws.post("/sessions", json={"document": {"recordings": "r1"}}).status_code == 422
     assert (
-        client.post(
-            "/api/sessions", content=b"{not json", headers={"Content-Type": "application/json"}
+        ws.post(
+            "/sessions", content=b"{not json", headers={"Content-Type": "application/json"}
         ).status_code
         == 422
     )

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import httpx
 import pytest
+from tests.conftest import new_workspace
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -68,10 +69,12 @@ def test_tus_js_client_resumes(start_server, tmp_path, board_wav):
     import os
 
     server = start_server(tmp_path / "data", worker=False)
+    with httpx.Client(base_url=server.url) as http:
+        ws = new_workspace(http)
     script = tmp_path / "upload.js"
     script.write_text(SCRIPT)
     out = subprocess.run(
-        ["node", str(script), server.url + "/api/uploads", str(board_wav)],
+        ["node", str(script), server.url + ws.url("/uploads"), str(board_wav)],
         check=False,
         capture_output=True,
         text=True,
@@ -81,7 +84,9 @@ def test_tus_js_client_resumes(start_server, tmp_path, board_wav):
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout.strip().splitlines()[-1])
     assert result["recording"]
-    audio = httpx.get(f"{server.url}/api/recordings/{result['recording']}/audio").content
+    audio = httpx.get(server.url + ws.url(f"/recordings/{result['recording']}/audio")).content
     assert hashlib.sha256(audio).digest() == hashlib.sha256(board_wav.read_bytes()).digest()
     log = server.log()
-    assert log.count("HEAD /api/uploads/") >= 1  # the second start asked for the offset
+    assert (
+        log.count("HEAD /api/w/<redacted>/uploads/") >= 1
+    )  # the second start asked for the offset

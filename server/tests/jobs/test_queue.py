@@ -10,7 +10,7 @@ import pytest
 from accmocap.jobs import queue
 from accmocap.storage.db import make_engine, make_sessionmaker
 from accmocap.storage.migrate import upgrade
-from accmocap.storage.models import Job, Recording
+from accmocap.storage.models import Job, Recording, Workspace
 
 
 @pytest.fixture
@@ -24,8 +24,12 @@ def sessions(db_url):
 def _recordings(sessions, n: int) -> list[str]:
     ids = []
     with sessions() as db:
+        ws = Workspace(name="queue test")
+        db.add(ws)
+        db.flush()
         for i in range(n):
             rec = Recording(
+                workspace_id=ws.id,
                 name=f"r{i}",
                 size_bytes=1,
                 sample_rate_hz=48000,

@@ -12,8 +12,8 @@ from accmocap.storage.models import Job, Recording
 WAV = {"Content-Type": "audio/wav"}
 
 
-def _upload(client, path) -> str:
-    r = client.post("/api/recordings", content=path.read_bytes(), headers=WAV)
+def _upload(ws, path) -> str:
+    r = ws.post("/recordings", content=path.read_bytes(), headers=WAV)
     assert r.status_code == 201
     return r.json()["id"]
 
@@ -23,8 +23,8 @@ def _job(client, rec_id) -> Job:
         return db.query(Job).filter(Job.recording_id == rec_id).one()
 
 
-def test_a_job_stores_frames_report_and_progress(client, worker, board_wav):
-    rec_id = _upload(client, board_wav)
+def test_a_job_stores_frames_report_and_progress(client, ws, worker, board_wav):
+    rec_id = _upload(ws, board_wav)
     assert worker.run_once() is True
     assert worker.run_once() is False  # nothing left
     job = _job(client, rec_id)
@@ -37,8 +37,8 @@ def test_a_job_stores_frames_report_and_progress(client, worker, board_wav):
         assert rec.frame_count > 100 and rec.report["frames"] == rec.frame_count
 
 
-def test_shutting_down_gives_the_job_back(client, worker, board_wav):
-    rec_id = _upload(client, board_wav)
+def test_shutting_down_gives_the_job_back(client, ws, worker, board_wav):
+    rec_id = _upload(ws, board_wav)
     claim = queue.claim(worker.sessions, "w", 60)
     worker.stop_event.set()  # the decoder's first progress callback sees it
     worker.process(claim)
@@ -46,8 +46,8 @@ def test_shutting_down_gives_the_job_back(client, worker, board_wav):
     assert (job.status, job.attempts, job.lease_token) == ("queued", 0, None)
 
 
-def test_a_worker_that_lost_its_lease_drops_its_result(client, worker, board_wav):
-    rec_id = _upload(client, board_wav)
+def test_a_worker_that_lost_its_lease_drops_its_result(client, ws, worker, board_wav):
+    rec_id = _upload(ws, board_wav)
     stale = queue.claim(worker.sessions, "slow", lease_s=0.05)
     time.sleep(0.1)
     fresh = queue.claim(worker.sessions, "other", lease_s=60)
@@ -57,9 +57,9 @@ def test_a_worker_that_lost_its_lease_drops_its_result(client, worker, board_wav
     assert (job.status, job.worker_id, job.lease_token) == ("decoding", "other", fresh.lease_token)
 
 
-def test_abandoned_uploads_are_forgotten(client, worker):
+def test_abandoned_uploads_are_forgotten(client, ws, worker):
     tus = {"Tus-Resumable": "1.0.0"}
-    loc = client.post("/api/uploads", headers={**tus, "Upload-Length": "100"}).headers["Location"]
+    loc = ws.post("/uploads", headers={**tus, "Upload-Length": "100"}).headers["Location"]
     client.patch(
         loc,
         content=b"x" * 10,

@@ -9,6 +9,7 @@ import time
 import httpx
 import pytest
 from accmocap.decode import decode_file
+from tests.conftest import WorkspaceClient, new_workspace
 
 FAST_LEASE = {
     "ACCMOCAP_JOB_LEASE_S": "2",
@@ -24,10 +25,10 @@ def long_wav(tmp_path_factory, simulated_wav):
     return simulated_wav(path, motion="static", profile="ideal", duration_s=90.0, seed=5)
 
 
-def wait_for(http, rec_id, predicate, timeout_s=90.0):
+def wait_for(ws, rec_id, predicate, timeout_s=90.0):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        rec = http.get(f"/api/recordings/{rec_id}").json()
+        rec = ws.get(f"/recordings/{rec_id}").json()
         if predicate(rec):
             return rec
         time.sleep(0.02)
@@ -40,29 +41,31 @@ def test_killed_worker_job_completes_after_restart(
     data = tmp_path / "data"
     server = start_server(data, db_url, worker=False, env=FAST_LEASE)
     with httpx.Client(base_url=server.url, timeout=30) as http, open(long_wav, "rb") as fh:
-        r = http.post("/api/recordings", content=fh, headers={"Content-Type": "audio/wav"})
+        ws = new_workspace(http)
+        r = ws.post("/recordings", content=fh, headers={"Content-Type": "audio/wav"})
         assert r.status_code == 201, r.text
         rec_id = r.json()["id"]
 
         first = start_worker(data, db_url, env=FAST_LEASE)
-        rec = wait_for(http, rec_id, lambda r: r["status"] != "queued")
+        rec = wait_for(ws, rec_id, lambda r: r["status"] != "queued")
         first.proc.send_signal(signal.SIGKILL)  # mid-decode: claimed, nothing stored yet
         first.proc.wait(10)
         assert rec["status"] == "decoding" and rec["attempts"] == 1
-        assert http.get(f"/api/recordings/{rec_id}").json()["status"] == "decoding"
+        assert ws.get(f"/recordings/{rec_id}").json()["status"] == "decoding"
 
         start_worker(data, db_url, env=FAST_LEASE)
-        done = wait_for(http, rec_id, lambda r: r["status"] in ("done", "failed"))
+        done = wait_for(ws, rec_id, lambda r: r["status"] in ("done", "failed"))
         assert done["status"] == "done", done["error"]
         assert done["attempts"] == 2 and done["progress"] == 1.0
 
         cli_csv = tmp_path / "cli.csv"
         decode_file(long_wav).to_csv(cli_csv)
-        assert http.get(f"/api/recordings/{rec_id}/frames.csv").content == cli_csv.read_bytes()
+        assert ws.get(f"/recordings/{rec_id}/frames.csv").content == cli_csv.read_bytes()
 
     # a restart of the API loses nothing
     server.stop()
     again = start_server(data, db_url, worker=False, env=FAST_LEASE)
     with httpx.Client(base_url=again.url, timeout=30) as http:
-        rec = http.get(f"/api/recordings/{rec_id}").json()
+        ws = WorkspaceClient(http, ws.token)
+        rec = ws.get(f"/recordings/{rec_id}").json()
         assert rec["status"] == "done" and rec["frame_count"] == done["frame_count"]

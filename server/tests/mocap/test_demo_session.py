@@ -18,13 +18,13 @@ def db_url(request, tmp_path):  # the demo route is storage-agnostic: SQLite is 
     return None
 
 
-def test_first_start_offers_the_demo_and_a_session_is_made(client, worker):
-    info = client.get("/api/demo").json()
+def test_first_start_offers_the_demo_and_a_session_is_made(client, ws, worker):
+    info = ws.get("/demo").json()
     assert info["available"] and info["first_start"]
-    r = client.post("/api/demo")
+    r = ws.post("/demo", json={})
     assert r.status_code == 201, r.text
     made = r.json()
-    assert client.get("/api/demo").json()["first_start"] is False
+    assert ws.get("/demo").json()["first_start"] is False
     session = client.get(f"/api/s/{made['edit_token']}").json()
     doc = session["document"]
     assert session["access"] == "edit" and doc["demo"] is True
@@ -33,7 +33,7 @@ def test_first_start_offers_the_demo_and_a_session_is_made(client, worker):
     assert client.get(f"/api/s/{made['view_token']}").json()["access"] == "view"
 
     # a second demo session reuses the recordings (decoded once)
-    again = client.post("/api/demo").json()
+    again = ws.post("/demo", json={}).json()
     assert again["recording_ids"] == made["recording_ids"]
     assert again["edit_token"] != made["edit_token"]
 
@@ -41,8 +41,12 @@ def test_first_start_offers_the_demo_and_a_session_is_made(client, worker):
     while worker.run_once():
         pass
     wave_id = doc["take_recording_id"]
-    assert client.get(f"/api/recordings/{wave_id}").json()["status"] == "done"
-    csv = client.get(f"/api/recordings/{wave_id}/frames.csv", params={"calibrated": 1}).text
+    # the demo's recordings are the server's: the session's links reach them, read only;
+    # the workspace's own list does not hold them
+    assert ws.get(f"/recordings/{wave_id}").status_code == 404
+    view = f"/api/s/{made['view_token']}/recordings"
+    assert client.get(f"{view}/{wave_id}").json()["status"] == "done"
+    csv = client.get(f"{view}/{wave_id}/frames.csv", params={"calibrated": 1}).text
     rows = np.loadtxt([ln for ln in csv.splitlines() if ln and ln[0] not in "t#"], delimiter=",")
     a_g = rows[:, 1:16].reshape(-1, 5, 3)
     assert np.median(np.abs(np.linalg.norm(a_g, axis=-1) - 1)) < 0.05  # range-calibrated, in g

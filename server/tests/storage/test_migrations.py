@@ -10,7 +10,15 @@ from accmocap.storage.migrate import current_revision, upgrade
 from accmocap.storage.models import Base
 from sqlalchemy import inspect, text
 
-TABLES = {"recordings", "jobs", "uploads", "range_calibrations", "sessions", "session_links"}
+TABLES = {
+    "workspaces",
+    "recordings",
+    "jobs",
+    "uploads",
+    "range_calibrations",
+    "sessions",
+    "session_links",
+}
 
 
 def test_upgrade_creates_every_table_and_is_idempotent(db_url):
@@ -23,7 +31,7 @@ def test_upgrade_creates_every_table_and_is_idempotent(db_url):
         engine.dispose()
     assert TABLES <= names
     assert TABLES == set(Base.metadata.tables)
-    assert current_revision(db_url) == "0001"
+    assert current_revision(db_url) == "0002"
 
 
 def test_concurrent_starters_migrate_once(db_url):
@@ -41,7 +49,7 @@ def test_concurrent_starters_migrate_once(db_url):
     for t in threads:
         t.join()
     assert errors == []
-    assert current_revision(db_url) == "0001"
+    assert current_revision(db_url) == "0002"
 
 
 def test_sqlite_runs_in_wal_mode(tmp_path):
@@ -54,3 +62,63 @@ def test_sqlite_runs_in_wal_mode(tmp_path):
             assert conn.execute(text("PRAGMA foreign_keys")).scalar() == 1
     finally:
         engine.dispose()
+
+
+def test_migrations_match_the_models(db_url):
+    """Alembic's autogenerate finds nothing to add: the migrations make what models.py says."""
+    from alembic.autogenerate import compare_metadata
+    from alembic.runtime.migration import MigrationContext
+
+    upgrade(db_url)
+    engine = make_engine(db_url)
+    try:
+        with engine.connect() as conn:
+            diff = compare_metadata(MigrationContext.configure(conn), Base.metadata)
+    finally:
+        engine.dispose()
+    assert diff == []
+
+
+def test_rows_from_before_workspaces_go_into_one_workspace_whose_link_is_minted_once(
+    db_url, tmp_path
+):
+    from accmocap.api.app import create_app
+    from accmocap.settings import Settings
+    from fastapi.testclient import TestClient
+
+    upgrade(db_url, "0001")
+    engine = make_engine(db_url)
+    try:
+        with engine.begin() as conn:
+            conn.execute(
+                text(
+                    "INSERT INTO recordings (id, created_at, name, size_bytes, sample_rate_hz, "
+                    "channels, audio_frames, audio_format, audio_subtype, duration_s, sensors) "
+                    "VALUES ('" + "a" * 32 + "', CURRENT_TIMESTAMP, 'old take', 10, 48000, 2, 1, "
+                    "'WAV', 'PCM_16', 1.0, '{}')"
+                )
+            )
+            conn.execute(
+                text(
+                    "INSERT INTO sessions (id, created_at, updated_at, version, document) "
+                    "VALUES ('" + "b" * 32 + "', CURRENT_TIMESTAMP, CURRENT_TIMESTAMP, 1, '{}')"
+                )
+            )
+    finally:
+        engine.dispose()
+    settings = Settings(
+        data_dir=tmp_path / "data",
+        database_url=db_url,
+        in_process_worker=False,
+        allowed_hosts=["testserver"],
+    )
+    with TestClient(create_app(settings)) as client:
+        link_file = settings.data_dir / "legacy-workspace-link.txt"
+        assert oct(link_file.stat().st_mode & 0o777) == "0o600"
+        token = link_file.read_text().split("/w/")[-1].strip()
+        listed = client.get(f"/api/w/{token}/recordings").json()
+        assert [r["name"] for r in listed["items"]] == ["old take"]
+        assert client.get(f"/api/w/{token}").json()["usage"]["sessions"] == 1
+        link_file.unlink()
+    with TestClient(create_app(settings)):  # a second start mints nothing new
+        assert not link_file.exists()

@@ -6,7 +6,7 @@ from fastapi import APIRouter
 from sqlalchemy import func, select
 
 from accmocap import __version__
-from accmocap.api.deps import DbDep
+from accmocap.api.deps import ReadDbDep
 from accmocap.api.models import Health
 from accmocap.storage.models import Job
 
@@ -14,7 +14,7 @@ router = APIRouter(tags=["health"])
 
 
 @router.get("/health", response_model=Health)
-def health(db: DbDep) -> Health:
+def health(db: ReadDbDep) -> Health:
     queued = db.scalar(select(func.count()).select_from(Job).where(Job.status == "queued"))
     return Health(
         status="ok",

@@ -1,12 +1,11 @@
-"""Recordings: the raw-body upload, the list, one recording, its frames, audio and events."""
+"""Recordings of a workspace (``/api/w/{workspace_token}/recordings``: the raw-body upload,
+the list, one recording, its frames, audio and events), and the read-only view a session's
+links have of the recordings that session uses (``/api/s/{token}/recordings``)."""
 
 from __future__ import annotations
 
-import asyncio
-import json
 import os
 import tempfile
-import time
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request, Response
@@ -16,10 +15,21 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 from starlette.background import BackgroundTask
 
+from accmocap.api import queries
 from accmocap.api.body_stream import BodyTooLarge, declared_length, stream_body_to
 from accmocap.api.calibrated import calibrate_values
-from accmocap.api.deps import BlobsDep, DbDep, SessionsDep, SettingsDep
+from accmocap.api.deps import (
+    SHARED_HEADERS,
+    BlobsDep,
+    DbDep,
+    ReadDbDep,
+    ReadViewLink,
+    SessionsDep,
+    SettingsDep,
+    Workspace,
+)
 from accmocap.api.errors import ApiError
+from accmocap.api.events import EventHub, stream_events
 from accmocap.api.frames_binary import encode_frames
 from accmocap.api.ingest import ingest, parse_sensor_list
 from accmocap.api.models import (
@@ -31,17 +41,20 @@ from accmocap.api.models import (
     SensorMap,
     no_control_chars,
 )
+from accmocap.api.tus import media_type
 from accmocap.jobs.queue import DONE, FAILED
 from accmocap.storage.blobs import (
+    LocalBlobStore,
     audio_key,
     frames_csv_key,
     frames_npz_key,
     upload_key,
 )
 from accmocap.storage.frames import load_frames_npz
-from accmocap.storage.models import Job, Recording, looks_like_id, new_id
+from accmocap.storage.models import Job, Recording, new_id
 
-router = APIRouter(prefix="/recordings", tags=["recordings"])
+router = APIRouter(prefix="/w/{workspace_token}/recordings", tags=["recordings"])
+session_router = APIRouter(prefix="/s/{token}/recordings", tags=["sessions"])
 
 WAV_TYPES = {
     "audio/wav",
@@ -53,16 +66,31 @@ WAV_TYPES = {
 }
 FRAMES_BINARY_TYPE = "application/vnd.accmocap.frames"
 ERRORS = {
-    404: {"model": ErrorBody, "description": "no such recording"},
+    404: {"model": ErrorBody, "description": "no such recording here"},
     409: {"model": ErrorBody, "description": "not decoded (yet), or calibration missing"},
     422: {"model": ErrorBody, "description": "bad input"},
 }
-
-
-def latest_job(db: Session, recording_id: str) -> Job | None:
-    return db.scalars(
-        select(Job).where(Job.recording_id == recording_id).order_by(Job.id.desc()).limit(1)
-    ).first()
+CSV_ANSWER = {200: {"content": {"text/csv": {}}, "description": "frames.csv"}}
+BIN_ANSWER = {
+    200: {
+        "content": {FRAMES_BINARY_TYPE: {"schema": {"type": "string", "format": "binary"}}},
+        "description": "the frames in the binary form of shared/frames-binary.md",
+    }
+}
+AUDIO_ANSWER = {
+    200: {"content": {"audio/wav": {}}, "description": "the audio as uploaded"},
+    206: {"content": {"audio/wav": {}}, "description": "the requested byte range"},
+    416: {"model": ErrorBody, "description": "the range is outside the file"},
+}
+EVENTS_ANSWER = {
+    200: {
+        "content": {"text/event-stream": {}},
+        "description": "server-sent events `progress`, then `done` or `failed`; "
+        "data: JobEvent JSON",
+    },
+    503: {"model": ErrorBody, "description": "too many progress streams open"},
+}
+Calibrated = Annotated[bool, Query(description="values in g (range calibrated)")]
 
 
 def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
@@ -95,160 +123,26 @@ def to_public(rec: Recording, job: Job | None) -> RecordingPublic:
     )
 
 
-def get_recording(db: Session, recording_id: str) -> Recording:
-    rec = db.get(Recording, recording_id) if looks_like_id(recording_id) else None
-    if rec is None:
-        raise ApiError(404, f"no recording {recording_id[:64]!r}: it may have been deleted")
-    return rec
-
-
-def require_done(db: Session, rec: Recording) -> None:
-    job = latest_job(db, rec.id)
-    if job is None or job.status == FAILED:
-        why = job.error if job else "it has no decode job"
-        raise ApiError(409, f"the recording could not be decoded: {why}")
-    if job.status != DONE:
-        raise ApiError(
-            409,
-            f"the recording is still {job.status} ({job.progress:.0%}): "
-            f"follow /api/recordings/{rec.id}/events and try again when it is done",
-        )
-
-
-@router.post(
-    "",
-    status_code=201,
-    response_model=RecordingPublic,
-    responses={
-        413: {"model": ErrorBody, "description": "larger than the upload limit"},
-        415: {"model": ErrorBody, "description": "the body is not audio/wav"},
-        422: {"model": ErrorBody, "description": "not a stereo sound file"},
-    },
-    openapi_extra={
-        "requestBody": {
-            "required": True,
-            "description": "The WAV file itself, as recorded.",
-            "content": {
-                "audio/wav": {"schema": {"type": "string", "format": "binary"}},
-                "application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
-            },
-        }
-    },
-)
-async def upload_recording(
-    request: Request,
-    response: Response,
-    settings: SettingsDep,
-    sessions: SessionsDep,
-    blobs: BlobsDep,
-    name: Annotated[str, Query(max_length=255)] = "",
-    sensors: Annotated[
-        str | None, Query(max_length=400, description="serials at s1..s5, comma-separated")
-    ] = None,
-) -> RecordingPublic:
-    """Upload a recording as the raw request body; it is checked, stored and queued."""
-    ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
-    if ctype not in WAV_TYPES:
-        raise ApiError(
-            415,
-            f"the body's Content-Type is {ctype or 'missing'!r}: send the WAV file itself "
-            "with Content-Type: audio/wav (or use the resumable /api/uploads)",
-        )
-    sensor_map = parse_sensor_list(sensors)
-    try:
-        no_control_chars(name)
-    except ValueError as exc:
-        raise ApiError(422, f"name: {exc}") from None
-    length = declared_length(request)
-    if length is not None and length > settings.max_upload_bytes:
-        raise BodyTooLarge(settings.max_upload_bytes)
-    key = upload_key(new_id())
-    try:
-        with blobs.open_append(key) as fh:
-            _written, disconnected = await stream_body_to(request, fh, settings.max_upload_bytes)
-        if disconnected:
-            raise ApiError(400, "the connection closed before the whole file arrived")
-
-        def _ingest() -> RecordingPublic:
-            with sessions() as db:
-                rec = ingest(db, blobs, key, name=name, sensors=sensor_map)
-                return to_public(rec, latest_job(db, rec.id))
-
-        public = await run_in_threadpool(_ingest)
-    finally:
-        blobs.delete(key)
-    response.headers["Location"] = f"/api/recordings/{public.id}"
-    return public
-
-
-@router.get("", response_model=RecordingList)
-def list_recordings(
-    db: DbDep,
-    limit: Annotated[int, Query(ge=1, le=500)] = 100,
-    offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
-) -> RecordingList:
-    """Recordings, newest first."""
-    recs = db.scalars(
-        select(Recording)
-        .order_by(Recording.created_at.desc(), Recording.id.desc())
-        .limit(limit)
-        .offset(offset)
-    ).all()
+def _publics(db: Session, recs: list[Recording]) -> list[RecordingPublic]:
     jobs: dict[str, Job] = {}
     if recs:
         for job in db.scalars(
             select(Job).where(Job.recording_id.in_([r.id for r in recs])).order_by(Job.id)
         ):
             jobs[job.recording_id] = job
-    count = db.scalar(select(func.count()).select_from(Recording)) or 0
-    items = [to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id)) for r in recs]
-    return RecordingList(items=items, count=count)
+    return [to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id)) for r in recs]
 
 
-@router.get("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
-def read_recording(recording_id: str, db: DbDep) -> RecordingPublic:
-    """A recording: its audio format, decode status, progress, error and the decoder's report."""
-    rec = get_recording(db, recording_id)
-    job = latest_job(db, rec.id)
+def _one(db: Session, rec: Recording) -> RecordingPublic:
+    job = queries.latest_job(db, rec.id)
     return to_public(consistent(db, rec, job), job)
 
 
-@router.patch("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
-def update_recording(recording_id: str, body: RecordingUpdate, db: DbDep) -> RecordingPublic:
-    """Rename a recording or set which sensor serial sits at each position."""
-    rec = get_recording(db, recording_id)
-    if body.name is not None:
-        rec.name = body.name
-    if body.sensors is not None:
-        rec.sensors = body.sensors.model_dump()
-    db.commit()
-    return to_public(rec, latest_job(db, rec.id))
-
-
-@router.delete("/{recording_id}", status_code=204, responses=ERRORS)
-def delete_recording(recording_id: str, db: DbDep, blobs: BlobsDep) -> Response:
-    rec = get_recording(db, recording_id)
-    db.delete(rec)
-    db.commit()
-    for key in (audio_key(rec.id), frames_csv_key(rec.id), frames_npz_key(rec.id)):
-        blobs.delete(key)
-    return Response(status_code=204)
-
-
-@router.get(
-    "/{recording_id}/frames.csv",
-    response_class=FileResponse,
-    responses={**ERRORS, 200: {"content": {"text/csv": {}}, "description": "frames.csv"}},
-)
-def read_frames_csv(
-    recording_id: str,
-    db: DbDep,
-    blobs: BlobsDep,
-    calibrated: Annotated[bool, Query(description="values in g (range calibrated)")] = False,
-):
-    """The decoded frames exactly as `accmocap decode` writes frames.csv."""
-    rec = get_recording(db, recording_id)
-    require_done(db, rec)
+# -- answers both views share ---------------------------------------------------------------
+def _frames_csv(
+    db: Session, blobs: LocalBlobStore, rec: Recording, calibrated: bool, events: str
+) -> FileResponse:
+    queries.require_done(db, rec, events)
     from accmocap.decode.result import write_frames_csv
 
     filename = f"{rec.id}-frames{'-g' if calibrated else ''}.csv"
@@ -268,26 +162,10 @@ def read_frames_csv(
     )
 
 
-@router.get(
-    "/{recording_id}/frames.bin",
-    response_class=Response,
-    responses={
-        **ERRORS,
-        200: {
-            "content": {FRAMES_BINARY_TYPE: {"schema": {"type": "string", "format": "binary"}}},
-            "description": "the frames in the binary form of shared/frames-binary.md",
-        },
-    },
-)
-def read_frames_binary(
-    recording_id: str,
-    db: DbDep,
-    blobs: BlobsDep,
-    calibrated: Annotated[bool, Query(description="values in g (range calibrated)")] = False,
+def _frames_bin(
+    db: Session, blobs: LocalBlobStore, rec: Recording, calibrated: bool, events: str
 ) -> Response:
-    """The decoded frames, compact and columnar, for the web (shared/frames-binary.md)."""
-    rec = get_recording(db, recording_id)
-    require_done(db, rec)
+    queries.require_done(db, rec, events)
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     if calibrated:
         values = calibrate_values(db, rec, values)
@@ -295,91 +173,353 @@ def read_frames_binary(
     return Response(body, media_type=FRAMES_BINARY_TYPE)
 
 
-@router.head("/{recording_id}/audio", include_in_schema=False)
-@router.get(
-    "/{recording_id}/audio",
-    response_class=FileResponse,
-    responses={
-        **ERRORS,
-        200: {"content": {"audio/wav": {}}, "description": "the audio as uploaded"},
-        206: {"content": {"audio/wav": {}}, "description": "the requested byte range"},
-        416: {"model": ErrorBody, "description": "the range is outside the file"},
-    },
-)
-def read_audio(recording_id: str, db: DbDep, blobs: BlobsDep):
-    """The audio as uploaded; Range requests are answered 206 (seeking in a player)."""
-    rec = get_recording(db, recording_id)
+def _audio(blobs: LocalBlobStore, rec: Recording, headers: dict[str, str]) -> FileResponse:
     media = (
         "audio/wav" if rec.audio_format.upper().startswith("WAV") else "application/octet-stream"
     )
     return FileResponse(
-        blobs.local_path(audio_key(rec.id)), media_type=media, filename=f"{rec.id}.wav"
+        blobs.local_path(audio_key(rec.id)),
+        media_type=media,
+        filename=f"{rec.id}.wav",
+        headers=headers,
     )
 
 
-def _event(name: str, data: dict, event_id: int) -> str:
-    return f"id: {event_id}\nevent: {name}\ndata: {json.dumps(data)}\n\n"
+def _job_event(db: Session, recording_id: str) -> JobEvent | None:
+    job = queries.latest_job(db, recording_id)
+    if job is None:
+        return None
+    return JobEvent(status=job.status, progress=job.progress, error=job.error)
+
+
+def _events(request: Request, recording_id: str, first: JobEvent | None) -> StreamingResponse:
+    if first is None:
+        raise queries.no_recording(recording_id)
+    hub: EventHub = request.app.state.events
+    hub.check_capacity()
+    keepalive = request.app.state.settings.events_keepalive_s
+    return StreamingResponse(
+        stream_events(hub, recording_id, first, keepalive),
+        media_type="text/event-stream",
+        headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"},
+    )
+
+
+# -- the workspace's view ------------------------------------------------------------------
+def _events_url(token: str, rec_id: str) -> str:
+    return f"/api/w/{token}/recordings/{rec_id}/events"
+
+
+@router.post(
+    "",
+    status_code=201,
+    response_model=RecordingPublic,
+    responses={
+        413: {"model": ErrorBody, "description": "larger than the upload limit"},
+        415: {"model": ErrorBody, "description": "the body is not audio/wav"},
+        422: {"model": ErrorBody, "description": "not a stereo sound file"},
+        507: {"model": ErrorBody, "description": "a quota or the server's disk is full"},
+    },
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "description": "The WAV file itself, as recorded.",
+            "content": {
+                "audio/wav": {"schema": {"type": "string", "format": "binary"}},
+                "application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
+            },
+        }
+    },
+)
+async def upload_recording(
+    workspace_token: str,
+    workspace: Workspace,
+    request: Request,
+    response: Response,
+    settings: SettingsDep,
+    sessions: SessionsDep,
+    blobs: BlobsDep,
+    name: Annotated[str, Query(max_length=255)] = "",
+    sensors: Annotated[
+        str | None, Query(max_length=400, description="serials at s1..s5, comma-separated")
+    ] = None,
+) -> RecordingPublic:
+    """Upload a recording as the raw request body; it is checked, stored and queued."""
+    ctype = media_type(request)
+    if ctype not in WAV_TYPES:
+        raise ApiError(
+            415,
+            f"the body's Content-Type is {ctype[:60] or 'missing'!r}: send the WAV file itself "
+            "with Content-Type: audio/wav (or use the resumable uploads)",
+        )
+    sensor_map = parse_sensor_list(sensors)
+    try:
+        no_control_chars(name)
+    except ValueError as exc:
+        raise ApiError(422, f"name: {exc}") from None
+    length = declared_length(request)
+    if length is not None and length > settings.max_upload_bytes:
+        raise BodyTooLarge(settings.max_upload_bytes)
+    queries.check_disk(settings)
+
+    def _quota() -> None:
+        with sessions() as db:
+            queries.check_upload_quota(db, settings, workspace.id, length or 0)
+
+    await run_in_threadpool(_quota)
+    key = upload_key(new_id())
+    try:
+        with blobs.open_append(key) as fh:
+            _written, disconnected = await stream_body_to(request, fh, settings.max_upload_bytes)
+        if disconnected:
+            raise ApiError(400, "the connection closed before the whole file arrived")
+
+        def _ingest() -> RecordingPublic:
+            with sessions() as db:
+                rec = ingest(
+                    db, blobs, key, workspace_id=workspace.id, name=name, sensors=sensor_map
+                )
+                return to_public(rec, queries.latest_job(db, rec.id))
+
+        public = await run_in_threadpool(_ingest)
+    finally:
+        blobs.delete(key)
+    response.headers["Location"] = f"/api/w/{workspace_token}/recordings/{public.id}"
+    return public
+
+
+@router.get("", response_model=RecordingList)
+def list_recordings(
+    workspace: Workspace,
+    db: ReadDbDep,
+    limit: Annotated[int, Query(ge=1, le=500)] = 100,
+    offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
+) -> RecordingList:
+    """The workspace's recordings, newest first."""
+    recs = list(
+        db.scalars(
+            select(Recording)
+            .where(Recording.workspace_id == workspace.id)
+            .order_by(Recording.created_at.desc(), Recording.id.desc())
+            .limit(limit)
+            .offset(offset)
+        ).all()
+    )
+    count = db.scalar(
+        select(func.count()).select_from(Recording).where(Recording.workspace_id == workspace.id)
+    )
+    return RecordingList(items=_publics(db, recs), count=count or 0)
+
+
+@router.get("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
+def read_recording(recording_id: str, workspace: Workspace, db: ReadDbDep) -> RecordingPublic:
+    """A recording: its audio format, decode status, progress, error and the decoder's report."""
+    return _one(db, queries.recording_in(db, [workspace.id], recording_id))
+
+
+@router.patch("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
+def update_recording(
+    recording_id: str, body: RecordingUpdate, workspace: Workspace, db: DbDep
+) -> RecordingPublic:
+    """Rename a recording or set which sensor serial sits at each position."""
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    if body.name is not None:
+        rec.name = body.name
+    if body.sensors is not None:
+        rec.sensors = body.sensors.model_dump()
+    db.commit()
+    return to_public(rec, queries.latest_job(db, rec.id))
+
+
+@router.delete("/{recording_id}", status_code=204, responses=ERRORS)
+def delete_recording(
+    recording_id: str, workspace: Workspace, db: DbDep, blobs: BlobsDep
+) -> Response:
+    """Delete a recording, its audio and its frames."""
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    db.delete(rec)
+    db.commit()
+    for key in (audio_key(rec.id), frames_csv_key(rec.id), frames_npz_key(rec.id)):
+        blobs.delete(key)
+    return Response(status_code=204)
+
+
+@router.get(
+    "/{recording_id}/frames.csv",
+    response_class=FileResponse,
+    responses={**ERRORS, **CSV_ANSWER},
+)
+def read_frames_csv(
+    workspace_token: str,
+    recording_id: str,
+    workspace: Workspace,
+    db: ReadDbDep,
+    blobs: BlobsDep,
+    calibrated: Calibrated = False,
+) -> FileResponse:
+    """The decoded frames exactly as `accmocap decode` writes frames.csv."""
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    return _frames_csv(db, blobs, rec, calibrated, _events_url(workspace_token, rec.id))
+
+
+@router.get(
+    "/{recording_id}/frames.bin",
+    response_class=Response,
+    responses={**ERRORS, **BIN_ANSWER},
+)
+def read_frames_binary(
+    workspace_token: str,
+    recording_id: str,
+    workspace: Workspace,
+    db: ReadDbDep,
+    blobs: BlobsDep,
+    calibrated: Calibrated = False,
+) -> Response:
+    """The decoded frames, compact and columnar, for the web (shared/frames-binary.md)."""
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    return _frames_bin(db, blobs, rec, calibrated, _events_url(workspace_token, rec.id))
+
+
+@router.head("/{recording_id}/audio", include_in_schema=False)
+@router.get(
+    "/{recording_id}/audio", response_class=FileResponse, responses={**ERRORS, **AUDIO_ANSWER}
+)
+def read_audio(
+    recording_id: str, workspace: Workspace, db: ReadDbDep, blobs: BlobsDep
+) -> FileResponse:
+    """The audio as uploaded; Range requests are answered 206 (seeking in a player)."""
+    return _audio(blobs, queries.recording_in(db, [workspace.id], recording_id), {})
 
 
 @router.get(
     "/{recording_id}/events",
     response_class=StreamingResponse,
-    responses={
-        **ERRORS,
-        200: {
-            "content": {"text/event-stream": {}},
-            "description": "server-sent events `progress`, then `done` or `failed`; "
-            "data: JobEvent JSON",
-        },
-    },
+    responses={**ERRORS, **EVENTS_ANSWER},
 )
 async def recording_events(
-    recording_id: str, request: Request, sessions: SessionsDep, settings: SettingsDep
-):
+    recording_id: str, workspace: Workspace, request: Request
+) -> StreamingResponse:
     """Decode progress as server-sent events, read from the database (any API process)."""
 
-    def _read() -> JobEvent | None:
-        with sessions() as db:
-            job = latest_job(db, recording_id)
-            if job is None:
-                return None
-            return JobEvent(status=job.status, progress=job.progress, error=job.error)
+    def _first() -> JobEvent | None:
+        with request.app.state.read_sessions() as db:
+            queries.recording_in(db, [workspace.id], recording_id)
+            return _job_event(db, recording_id)
 
-    first = await run_in_threadpool(_read) if looks_like_id(recording_id) else None
-    if first is None:
-        raise ApiError(404, f"no recording {recording_id[:64]!r}: it may have been deleted")
+    return _events(request, recording_id, await run_in_threadpool(_first))
 
-    async def stream():
-        yield "retry: 2000\n\n"
-        event_id = 0
-        last: JobEvent | None = None
-        last_sent = time.monotonic()
-        current: JobEvent | None = first
-        while True:
-            if current is None:
-                yield _event(
-                    "failed",
-                    {"status": "failed", "progress": 0.0, "error": "the recording was deleted"},
-                    event_id,
-                )
-                return
-            if current != last:
-                event_id += 1
-                name = current.status if current.status in (DONE, FAILED) else "progress"
-                yield _event(name, current.model_dump(), event_id)
-                last, last_sent = current, time.monotonic()
-                if current.status in (DONE, FAILED):
-                    return
-            elif time.monotonic() - last_sent > settings.events_keepalive_s:
-                yield ": keepalive\n\n"
-                last_sent = time.monotonic()
-            if await request.is_disconnected():
-                return
-            await asyncio.sleep(settings.events_poll_s)
-            current = await run_in_threadpool(_read)
 
-    return StreamingResponse(
-        stream(),
-        media_type="text/event-stream",
-        headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"},
+# -- a session's view: the recordings it uses, read only ------------------------------------
+def _s_events_url(token: str, rec_id: str) -> str:
+    return f"/api/s/{token}/recordings/{rec_id}/events"
+
+
+@session_router.get("", response_model=RecordingList, responses={404: ERRORS[404]})
+def list_session_recordings(
+    linked: ReadViewLink, db: ReadDbDep, response: Response
+) -> RecordingList:
+    """The recordings this session uses (in the order its document names them)."""
+    response.headers.update(SHARED_HEADERS)
+    ids = queries.session_recording_ids(linked.session.document)
+    spaces = queries.session_workspaces(db, linked.session)
+    recs = (
+        list(
+            db.scalars(
+                select(Recording)
+                .where(Recording.id.in_(ids), Recording.workspace_id.in_(spaces))
+                .order_by(Recording.created_at, Recording.id)
+            )
+        )
+        if ids
+        else []
     )
+    return RecordingList(items=_publics(db, recs), count=len(recs))
+
+
+@session_router.get("/{recording_id}", response_model=RecordingPublic, responses=ERRORS)
+def read_session_recording(
+    recording_id: str, linked: ReadViewLink, db: ReadDbDep, response: Response
+) -> RecordingPublic:
+    """One of the session's recordings."""
+    response.headers.update(SHARED_HEADERS)
+    return _one(db, queries.session_recording(db, linked.session, recording_id))
+
+
+@session_router.get(
+    "/{recording_id}/frames.csv",
+    response_class=FileResponse,
+    responses={**ERRORS, **CSV_ANSWER},
+)
+def read_session_frames_csv(
+    token: str,
+    recording_id: str,
+    linked: ReadViewLink,
+    db: ReadDbDep,
+    blobs: BlobsDep,
+    calibrated: Calibrated = False,
+) -> FileResponse:
+    """frames.csv of one of the session's recordings."""
+    rec = queries.session_recording(db, linked.session, recording_id)
+    answer = _frames_csv(db, blobs, rec, calibrated, _s_events_url(token, rec.id))
+    answer.headers.update(SHARED_HEADERS)
+    return answer
+
+
+@session_router.get(
+    "/{recording_id}/frames.bin",
+    response_class=Response,
+    responses={**ERRORS, **BIN_ANSWER},
+)
+def read_session_frames_binary(
+    token: str,
+    recording_id: str,
+    linked: ReadViewLink,
+    db: ReadDbDep,
+    blobs: BlobsDep,
+    calibrated: Calibrated = False,
+) -> Response:
+    """The binary frames of one of the session's recordings."""
+    rec = queries.session_recording(db, linked.session, recording_id)
+    answer = _frames_bin(db, blobs, rec, calibrated, _s_events_url(token, rec.id))
+    answer.headers.update(SHARED_HEADERS)
+    return answer
+
+
+@session_router.head("/{recording_id}/audio", include_in_schema=False)
+@session_router.get(
+    "/{recording_id}/audio", response_class=FileResponse, responses={**ERRORS, **AUDIO_ANSWER}
+)
+def read_session_audio(
+    recording_id: str, linked: ReadViewLink, db: ReadDbDep, blobs: BlobsDep
+) -> FileResponse:
+    """The audio of one of the session's recordings."""
+    return _audio(
+        blobs, queries.session_recording(db, linked.session, recording_id), SHARED_HEADERS
+    )
+
+
+@session_router.get(
+    "/{recording_id}/events",
+    response_class=StreamingResponse,
+    responses={**ERRORS, **EVENTS_ANSWER},
+)
+async def session_recording_events(
+    token: str, recording_id: str, request: Request
+) -> StreamingResponse:
+    """Decode progress of one of the session's recordings, as server-sent events."""
+
+    def _first() -> JobEvent | None:
+        with request.app.state.read_sessions() as db:
+            found = queries.link_by_token(db, token)
+            if found is None:
+                raise ApiError(404, "this link is unknown or was revoked", SHARED_HEADERS)
+            queries.session_recording(db, found[1], recording_id)
+            return _job_event(db, recording_id)
+
+    return _events(request, recording_id, await run_in_threadpool(_first))
+
+
+def read_job_event(read_sessions: object, recording_id: str) -> JobEvent | None:
+    """The hub's poll: the job's state now (None once the recording is gone)."""
+    with read_sessions() as db:  # type: ignore[operator]
+        return _job_event(db, recording_id)

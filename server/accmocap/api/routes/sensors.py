@@ -1,12 +1,30 @@
-"""Range calibrations per physical sensor (DESIGN.md section 2.1), kept with their history."""
+"""Range calibrations per physical sensor (DESIGN.md section 2.1), kept with their history.
+
+They belong to a workspace (``/api/w/{workspace_token}/sensors``): a serial is a name within
+it. A session's links read them (``/api/s/{token}/sensors/{serial}/range-calibration``: the
+session's workspace, then the demo's), and an edit link may add one computed from a recording
+the session uses (the calibration wizard).
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import APIRouter, Response
 from sqlalchemy import func, select
+from sqlalchemy.orm import Session
 
-from accmocap.api.calibrated import finite_json, latest_calibration, load_range_calibration
-from accmocap.api.deps import BlobsDep, DbDep
+from accmocap.api import queries
+from accmocap.api.calibrated import load_range_calibration
+from accmocap.api.deps import (
+    SHARED_HEADERS,
+    BlobsDep,
+    DbDep,
+    EditLink,
+    ReadDbDep,
+    ReadViewLink,
+    Workspace,
+)
 from accmocap.api.errors import ApiError
 from accmocap.api.models import (
     SENSOR_POSITIONS,
@@ -19,12 +37,13 @@ from accmocap.api.models import (
     SensorPublic,
     check_serial,
 )
-from accmocap.api.routes.recordings import get_recording, require_done
-from accmocap.storage.blobs import frames_npz_key
+from accmocap.jsonsafe import to_json
+from accmocap.storage.blobs import LocalBlobStore, frames_npz_key
 from accmocap.storage.frames import load_frames_npz
-from accmocap.storage.models import RangeCalibration
+from accmocap.storage.models import RangeCalibration, Recording, UTCDateTime
 
-router = APIRouter(prefix="/sensors", tags=["sensors"])
+router = APIRouter(prefix="/w/{workspace_token}/sensors", tags=["sensors"])
+session_router = APIRouter(prefix="/s/{token}/sensors", tags=["sessions"])
 MAX_SERIAL_CHARS = 64
 ERRORS = {
     404: {"model": ErrorBody, "description": "no calibration for this sensor"},
@@ -54,19 +73,18 @@ def _public(row: RangeCalibration) -> RangeCalibrationPublic:
 
 
 @router.get("", response_model=list[SensorPublic])
-def list_sensors(db: DbDep) -> list[SensorPublic]:
-    """Every sensor that has a range calibration."""
+def list_sensors(workspace: Workspace, db: ReadDbDep) -> list[SensorPublic]:
+    """Every sensor of the workspace that has a range calibration."""
     rows = db.execute(
         select(
             RangeCalibration.serial,
             func.count(RangeCalibration.id),
             func.max(RangeCalibration.created_at),
         )
+        .where(RangeCalibration.workspace_id == workspace.id)
         .group_by(RangeCalibration.serial)
         .order_by(RangeCalibration.serial)
     ).all()
-    from accmocap.storage.models import UTCDateTime
-
     fix = UTCDateTime().process_result_value
     return [
         SensorPublic(serial=s, calibrations=n, latest_at=fix(t, db.get_bind().dialect))
@@ -81,28 +99,29 @@ def list_sensors(db: DbDep) -> list[SensorPublic]:
     responses=ERRORS,
 )
 def create_range_calibrations_from_recording(
-    body: RangeCalibrationsFromRecording, db: DbDep, blobs: BlobsDep
+    body: RangeCalibrationsFromRecording, workspace: Workspace, db: DbDep, blobs: BlobsDep
 ) -> RangeCalibrationList:
     """One sweep, every sensor: a new range calibration for each serial in the recording's
     sensor map (positions without a serial are left out)."""
-    rec = get_recording(db, body.recording_id)
-    require_done(db, rec)
+    rec = queries.recording_in(db, [workspace.id], body.recording_id)
+    queries.require_done(db, rec, "the recording's events")
     held = [(k, p, (rec.sensors or {}).get(p)) for k, p in enumerate(SENSOR_POSITIONS)]
     held = [(k, p, serial) for k, p, serial in held if serial]
     if not held:
         raise ApiError(
             422,
-            f"recording {rec.id} has no sensor serials: set them with PATCH "
-            f'/api/recordings/{rec.id} {{"sensors": {{"s1": "<serial>", ...}}}}',
+            f"recording {rec.id} has no sensor serials: set them in its sensor map "
+            '(PATCH the recording with {"sensors": {"s1": "<serial>", ...}})',
         )
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     rows = []
     for k, _position, serial in held:
         data, method = compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
         row = RangeCalibration(
+            workspace_id=workspace.id,
             serial=serial,
             method=method,
-            calibration=finite_json(data),
+            calibration=to_json(data),
             source_recording_id=rec.id,
         )
         db.add(row)
@@ -112,9 +131,11 @@ def create_range_calibrations_from_recording(
 
 
 @router.get("/{serial}/range-calibration", response_model=RangeCalibrationPublic, responses=ERRORS)
-def read_range_calibration(serial: str, db: DbDep) -> RangeCalibrationPublic:
+def read_range_calibration(
+    serial: str, workspace: Workspace, db: ReadDbDep
+) -> RangeCalibrationPublic:
     """The sensor's newest range calibration (the one calibrated frames use)."""
-    row = latest_calibration(db, _check_serial(serial))
+    row = queries.latest_calibration(db, workspace.id, _check_serial(serial))
     if row is None:
         raise ApiError(
             404,
@@ -129,11 +150,16 @@ def read_range_calibration(serial: str, db: DbDep) -> RangeCalibrationPublic:
     response_model=RangeCalibrationHistory,
     responses=ERRORS,
 )
-def range_calibration_history(serial: str, db: DbDep) -> RangeCalibrationHistory:
+def range_calibration_history(
+    serial: str, workspace: Workspace, db: ReadDbDep
+) -> RangeCalibrationHistory:
     """All of the sensor's range calibrations, newest first."""
     rows = db.scalars(
         select(RangeCalibration)
-        .where(RangeCalibration.serial == _check_serial(serial))
+        .where(
+            RangeCalibration.workspace_id == workspace.id,
+            RangeCalibration.serial == _check_serial(serial),
+        )
         .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
     ).all()
     return RangeCalibrationHistory(serial=serial, items=[_public(r) for r in rows])
@@ -146,7 +172,13 @@ def range_calibration_history(serial: str, db: DbDep) -> RangeCalibrationHistory
     responses=ERRORS,
 )
 def create_range_calibration(
-    serial: str, body: RangeCalibrationCreate, db: DbDep, blobs: BlobsDep, response: Response
+    workspace_token: str,
+    serial: str,
+    body: RangeCalibrationCreate,
+    workspace: Workspace,
+    db: DbDep,
+    blobs: BlobsDep,
+    response: Response,
 ) -> RangeCalibrationPublic:
     """A new range calibration: computed from a decoded sweep recording (``recording_id``,
     the sensor's ``position`` in it, ``method``) or posted as it is (``calibration``)."""
@@ -157,32 +189,103 @@ def create_range_calibration(
         cal = load_range_calibration(body.calibration)  # refuses a malformed one
         data, method, source = cal.to_dict(), body.method, None
     else:
-        rec = get_recording(db, body.recording_id)
-        require_done(db, rec)
-        position = body.position
-        if position is None:
-            held = [p for p in SENSOR_POSITIONS if (rec.sensors or {}).get(p) == serial]
-            if len(held) != 1:
-                raise ApiError(
-                    422,
-                    f"say which position sensor {serial} had in recording {rec.id} "
-                    '("position": "s1".."s5"), or set it in the recording\'s sensor map',
-                )
-            position = held[0]
-        k = SENSOR_POSITIONS.index(position)
-        t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
-        data, method = compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
+        rec = queries.recording_in(db, [workspace.id], body.recording_id)
+        data, method = _from_recording(db, blobs, rec, serial, body)
         source = rec.id
-    row = RangeCalibration(
-        serial=serial, method=method, calibration=finite_json(data), source_recording_id=source
-    )
-    db.add(row)
-    db.commit()
-    response.headers["Location"] = f"/api/sensors/{serial}/range-calibration"
+    row = _store(db, workspace.id, serial, method, data, source)
+    response.headers["Location"] = f"/api/w/{workspace_token}/sensors/{serial}/range-calibration"
     return _public(row)
 
 
-def compute_range_calibration(t_s, values, flags, report, sensor_index: int, method: str):
+def _store(
+    db: Session, workspace_id: str, serial: str, method: str, data: dict, source: str | None
+) -> RangeCalibration:
+    row = RangeCalibration(
+        workspace_id=workspace_id,
+        serial=serial,
+        method=method,
+        calibration=to_json(data),
+        source_recording_id=source,
+    )
+    db.add(row)
+    db.commit()
+    return row
+
+
+def _from_recording(
+    db: Session,
+    blobs: LocalBlobStore,
+    rec: Recording,
+    serial: str,
+    body: RangeCalibrationCreate,
+) -> tuple[dict, str]:
+    queries.require_done(db, rec, "the recording's events")
+    position = body.position
+    if position is None:
+        held = [p for p in SENSOR_POSITIONS if (rec.sensors or {}).get(p) == serial]
+        if len(held) != 1:
+            raise ApiError(
+                422,
+                f"say which position sensor {serial} had in recording {rec.id} "
+                '("position": "s1".."s5"), or set it in the recording\'s sensor map',
+            )
+        position = held[0]
+    k = SENSOR_POSITIONS.index(position)
+    t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    return compute_range_calibration(t_s, values, flags, rec.report, k, body.method)
+
+
+# -- a session's view ---------------------------------------------------------------------
+@session_router.get(
+    "/{serial}/range-calibration", response_model=RangeCalibrationPublic, responses=ERRORS
+)
+def read_session_range_calibration(
+    serial: str, linked: ReadViewLink, db: ReadDbDep, response: Response
+) -> RangeCalibrationPublic:
+    """The sensor's newest range calibration in the session's workspace (or the demo's)."""
+    response.headers.update(SHARED_HEADERS)
+    serial = _check_serial(serial)
+    for workspace_id in queries.session_workspaces(db, linked.session):
+        row = queries.latest_calibration(db, workspace_id, serial)
+        if row is not None:
+            return _public(row)
+    raise ApiError(404, f"sensor {serial} has no range calibration yet", SHARED_HEADERS)
+
+
+@session_router.post(
+    "/{serial}/range-calibration",
+    status_code=201,
+    response_model=RangeCalibrationPublic,
+    responses={**ERRORS, 403: {"model": ErrorBody, "description": "a view link"}},
+)
+def create_session_range_calibration(
+    serial: str,
+    body: RangeCalibrationCreate,
+    linked: EditLink,
+    db: DbDep,
+    blobs: BlobsDep,
+    response: Response,
+) -> RangeCalibrationPublic:
+    """The calibration wizard: a range calibration computed from a sweep the session uses,
+    stored in the session's workspace (an edit link cannot post one as it is)."""
+    response.headers.update(SHARED_HEADERS)
+    _check_serial(serial)
+    if body.recording_id is None or body.calibration is not None:
+        raise ApiError(422, "send recording_id: a session's link computes from its own sweep")
+    rec = queries.session_recording(db, linked.session, body.recording_id)
+    data, method = _from_recording(db, blobs, rec, serial, body)
+    row = _store(db, linked.session.workspace_id, serial, method, data, rec.id)
+    return _public(row)
+
+
+def compute_range_calibration(
+    t_s: Any,
+    values: Any,
+    flags: Any,
+    report: dict | None,
+    sensor_index: int,
+    method: str,
+) -> tuple[dict, str]:
     """Fit one sensor's range from a decoded sweep (DESIGN.md section 2.1).
 
     accmocap.mocap.range_cal calibrates the board's five positions at once and refuses a sweep

@@ -1,6 +1,7 @@
 """Sessions and their share links.
 
-``POST /api/sessions`` makes a session and two links (edit, view). Everything else goes
+``POST /api/w/{workspace_token}/sessions`` makes a session in that workspace and two links
+(edit, view). Everything else goes
 through a link's token: ``/api/s/{token}``. Writes need ``If-Match`` with the ETag of the
 version they were based on (428 without, 412 when another editor got there first), so two
 editors never overwrite each other unknowingly. Tokens are stored as SHA-256 only; a revoked
@@ -16,7 +17,16 @@ from fastapi import APIRouter, Header, Response
 from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
-from accmocap.api.deps import DbDep
+from accmocap.api import queries
+from accmocap.api.deps import (
+    SHARED_HEADERS,
+    DbDep,
+    EditLink,
+    ReadDbDep,
+    ReadViewLink,
+    SettingsDep,
+    Workspace,
+)
 from accmocap.api.errors import ApiError
 from accmocap.api.models import (
     ErrorBody,
@@ -30,12 +40,10 @@ from accmocap.api.models import (
     SessionPublic,
     SessionUpdate,
 )
-from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
 from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
 router = APIRouter(tags=["sessions"])
 MAX_DOCUMENT_BYTES = 4 * 1024 * 1024  # bytes of a session document's JSON
-SHARED_HEADERS = {"Cache-Control": "no-store", "Referrer-Policy": "no-referrer"}
 NOT_FOUND = {"model": ErrorBody, "description": "unknown or revoked link"}
 FORBIDDEN = {"model": ErrorBody, "description": "a view link cannot change the session"}
 
@@ -45,6 +53,7 @@ def _etag(version: int) -> str:
 
 
 def _check_size(document: SessionDocument) -> dict:
+    """The document as stored JSON; 422 for NaN, 413 past the size limit."""
     data = document.model_dump(mode="json")
     try:
         text = json.dumps(data, allow_nan=False)
@@ -53,40 +62,6 @@ def _check_size(document: SessionDocument) -> dict:
     if len(text) > MAX_DOCUMENT_BYTES:
         raise ApiError(413, f"the session document is over {MAX_DOCUMENT_BYTES} bytes")
     return data
-
-
-def _add_link(
-    db: Session, session_id: str, access: str, label: str = ""
-) -> tuple[SessionLink, str]:
-    token = new_token()
-    link = SessionLink(
-        session_id=session_id, token_hash=hash_token(token), access=access, label=label
-    )
-    db.add(link)
-    return link, token
-
-
-def _by_token(db: Session, token: str) -> tuple[SessionLink, SessionRow]:
-    link = None
-    if 0 < len(token) <= MAX_TOKEN_CHARS:
-        link = db.scalars(
-            select(SessionLink).where(
-                SessionLink.token_hash == hash_token(token), SessionLink.revoked_at.is_(None)
-            )
-        ).first()
-    session = db.get(SessionRow, link.session_id) if link else None
-    if link is None or session is None:
-        raise ApiError(
-            404,
-            "this link is unknown or was revoked: ask the session's owner for a new one",
-            SHARED_HEADERS,
-        )
-    return link, session
-
-
-def _require_edit(link: SessionLink) -> None:
-    if link.access != "edit":
-        raise ApiError(403, "this is a view link: it cannot change the session", SHARED_HEADERS)
 
 
 def _link_public(link: SessionLink) -> LinkPublic:
@@ -121,18 +96,28 @@ def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPub
 
 
 @router.post(
-    "/sessions",
+    "/w/{workspace_token}/sessions",
     status_code=201,
     response_model=SessionCreated,
-    responses={413: {"model": ErrorBody, "description": "document too large"}},
+    responses={
+        404: {"model": ErrorBody, "description": "unknown workspace"},
+        413: {"model": ErrorBody, "description": "document too large"},
+        507: {"model": ErrorBody, "description": "the workspace's session quota is full"},
+    },
 )
-def create_session(body: SessionCreate, db: DbDep, response: Response) -> SessionCreated:
-    """A new session, with one edit link and one view link (their tokens are shown once)."""
-    row = SessionRow(document=_check_size(body.document), version=1)
-    db.add(row)
-    db.flush()
-    edit, edit_token = _add_link(db, row.id, "edit", "owner")
-    view, view_token = _add_link(db, row.id, "view", "")
+def create_session(
+    body: SessionCreate,
+    workspace: Workspace,
+    settings: SettingsDep,
+    db: DbDep,
+    response: Response,
+) -> SessionCreated:
+    """A new session in the workspace, with one edit link and one view link (their tokens
+    are shown once)."""
+    queries.check_session_quota(db, settings, workspace.id)
+    row, (edit, edit_token), (view, view_token) = queries.new_session(
+        db, workspace.id, _check_size(body.document)
+    )
     db.commit()
     response.headers.update(SHARED_HEADERS)
     response.headers["ETag"] = _etag(row.version)
@@ -147,9 +132,9 @@ def create_session(body: SessionCreate, db: DbDep, response: Response) -> Sessio
 
 
 @router.get("/s/{token}", response_model=SessionPublic, responses={404: NOT_FOUND})
-def read_session(token: str, db: DbDep, response: Response) -> SessionPublic:
+def read_session(linked: ReadViewLink, db: ReadDbDep, response: Response) -> SessionPublic:
     """The session document, the link's access (edit or view) and its ETag."""
-    link, s = _by_token(db, token)
+    link, s = linked.link, linked.session
     response.headers.update(SHARED_HEADERS)
     response.headers["ETag"] = _etag(s.version)
     return _session_public(db, link, s)
@@ -171,15 +156,14 @@ def _if_match_versions(if_match: str) -> list[str]:
     },
 )
 def replace_session(
-    token: str,
     body: SessionUpdate,
+    linked: EditLink,
     db: DbDep,
     response: Response,
     if_match: Annotated[str | None, Header(alias="If-Match")] = None,
 ) -> SessionPublic:
     """Replace the document. Send ``If-Match`` with the ETag you read."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
+    link, s = linked.link, linked.session
     if not if_match:
         raise ApiError(
             428, "send If-Match with the ETag of the version you edited (from GET)", SHARED_HEADERS
@@ -222,12 +206,10 @@ def replace_session(
 
 
 @router.get("/s/{token}/links", response_model=LinkList, responses={403: FORBIDDEN, 404: NOT_FOUND})
-def list_links(token: str, db: DbDep, response: Response) -> LinkList:
+def list_links(linked: EditLink, db: DbDep, response: Response) -> LinkList:
     """The session's links (edit links only); tokens are never shown again."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
     response.headers.update(SHARED_HEADERS)
-    return LinkList(items=_links(db, s.id))
+    return LinkList(items=_links(db, linked.session.id))
 
 
 @router.post(
@@ -236,11 +218,9 @@ def list_links(token: str, db: DbDep, response: Response) -> LinkList:
     response_model=LinkCreated,
     responses={403: FORBIDDEN, 404: NOT_FOUND},
 )
-def create_link(token: str, body: LinkCreate, db: DbDep, response: Response) -> LinkCreated:
+def create_link(body: LinkCreate, linked: EditLink, db: DbDep, response: Response) -> LinkCreated:
     """Mint another link (view by default); its token is in this answer only."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
-    new, new_tok = _add_link(db, s.id, body.access, body.label)
+    new, new_tok = queries.add_link(db, linked.session.id, body.access, body.label)
     db.commit()
     response.headers.update(SHARED_HEADERS)
     return LinkCreated(**_link_public(new).model_dump(), token=new_tok)
@@ -255,10 +235,9 @@ def create_link(token: str, body: LinkCreate, db: DbDep, response: Response) -> 
         409: {"model": ErrorBody, "description": "the last edit link"},
     },
 )
-def revoke_link(token: str, link_id: str, db: DbDep) -> Response:
+def revoke_link(link_id: str, linked: EditLink, db: DbDep) -> Response:
     """Revoke a link: its token answers 404 from now on."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
+    s = linked.session
     target = db.get(SessionLink, link_id) if looks_like_id(link_id) else None
     if target is None or target.session_id != s.id or target.revoked_at is not None:
         raise ApiError(404, f"this session has no live link {link_id[:64]!r}", SHARED_HEADERS)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from fastapi import APIRouter, Request
-from fastapi.responses import FileResponse, HTMLResponse
+from fastapi.responses import FileResponse, HTMLResponse, Response
 
 from accmocap.api.errors import ApiError
 
@@ -20,17 +20,26 @@ Run <code>make web-build</code> (or <code>make run</code>) and reload.</p></body
 """
 
 
+MAX_PATH_CHARS = 255  # longer paths name no file of the build (and no client route)
+
+
 @router.api_route("/{path:path}", methods=["GET", "HEAD"])
-def web_app(path: str, request: Request):
+def web_app(path: str, request: Request) -> Response:
     if path == "api" or path.startswith("api/"):
         raise ApiError(404, f"no API route /{path[:200]}")
     dist: Path = request.app.state.settings.web_dist.resolve()
     index = dist / "index.html"
     if not index.is_file():
         return HTMLResponse(NO_BUILD_PAGE)
+    if "\x00" in path or len(path) > MAX_PATH_CHARS or any(len(p) > 200 for p in path.split("/")):
+        raise ApiError(404, "no such page: the address holds a NUL character or is too long")
     if path:
-        candidate = (dist / path).resolve()
-        if dist in candidate.parents and candidate.is_file():
+        try:
+            candidate = (dist / path).resolve()
+            found = dist in candidate.parents and candidate.is_file()
+        except (OSError, ValueError):  # a name the file system refuses
+            found = False
+        if found:
             cache = (
                 "public, max-age=31536000, immutable"
                 if path.startswith("assets/")
