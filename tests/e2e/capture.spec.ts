@@ -13,6 +13,7 @@ import { mkdirSync, readFileSync, rmSync, rmdirSync, writeFileSync } from 'node:
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { expect, test, type APIRequestContext, type Page } from '@playwright/test';
+import { workspaceOf } from './workspace';
 import { CHROMIUM_ARGS } from './playwright.config';
 
 const repoRoot = resolve(__dirname, '..', '..');
@@ -138,7 +139,9 @@ async function startAndLock(page: Page): Promise<string> {
 
 async function stopAndDecode(page: Page): Promise<string> {
   await page.getByRole('button', { name: 'Stop capture' }).click();
-  await expect(page.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
+  await expect(page.getByTestId('capture-decode')).toHaveText('decoded', {
+    timeout: 60_000,
+  });
   const id = (await page.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
   expect(id).not.toBe('');
   return id;
@@ -152,14 +155,14 @@ interface Recording {
 }
 
 /** The take's audio on the server: the streaming WAV, stereo 16-bit at the context's rate. */
-async function takeAudio(request: APIRequestContext, id: string) {
-  const audio = await request.get(`/api/recordings/${id}/audio`);
+async function takeAudio(request: APIRequestContext, ws: string, id: string) {
+  const audio = await request.get(`${ws}/recordings/${id}/audio`);
   expect(audio.ok()).toBe(true);
   const wav = await audio.body();
   expect(wav.subarray(0, 4).toString('latin1')).toBe('RIFF');
   expect([wav.readUInt16LE(22), wav.readUInt16LE(34)]).toEqual([2, 16]);
   const rateHz = wav.readUInt32LE(24);
-  const info = (await (await request.get(`/api/recordings/${id}`)).json()) as Recording;
+  const info = (await (await request.get(`${ws}/recordings/${id}`)).json()) as Recording;
   expect(info.sample_rate_hz).toBe(rateHz);
   const durationS = (wav.length - 44) / 4 / rateHz;
   expect(Math.abs(info.duration_s - durationS)).toBeLessThan(0.01);
@@ -192,8 +195,8 @@ function expectFrameCount(live: Frames, durationS: number, info: Recording, cycl
   expect(info.frame_count).toBe(live.t.length);
 }
 
-async function takeFrames(request: APIRequestContext, id: string): Promise<Frames> {
-  const csv = await request.get(`/api/recordings/${id}/frames.csv`);
+async function takeFrames(request: APIRequestContext, ws: string, id: string): Promise<Frames> {
+  const csv = await request.get(`${ws}/recordings/${id}/frames.csv`);
   expect(csv.ok()).toBe(true);
   return parseFramesCsv(await csv.text());
 }
@@ -266,7 +269,10 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
       lat[`${part}-${stat}`] = Number(await latency.getAttribute(`data-${part}-${stat}-ms`));
     }
   }
-  test.info().annotations.push({ type: 'frame latency (ms)', description: JSON.stringify(lat) });
+  test.info().annotations.push({
+    type: 'frame latency (ms)',
+    description: JSON.stringify(lat),
+  });
   // The decoder's own share, exact on the audio clock: a frame leaves within about one render
   // quantum (2.9 ms at 44.1 kHz) of its cycle's end, plus the settled part of the next slot.
   expect(lat['quantum-median']).toBeLessThan(8);
@@ -293,9 +299,9 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
   await expect(row.getByTestId('recording-status')).toHaveText('decoded');
   await expect(row.getByRole('link', { name: 'frames.csv' })).toBeVisible();
 
-  const { durationS, info } = await takeAudio(request, id);
+  const { durationS, info } = await takeAudio(request, await workspaceOf(page), id);
   expect(durationS).toBeGreaterThanOrEqual(CAPTURE_SECONDS - 0.5);
-  const live = await takeFrames(request, id);
+  const live = await takeFrames(request, await workspaceOf(page), id);
   expectFrameCount(live, durationS, info, report.cycle_hz);
 
   // The frames the page had live are the server's frames of the take: the same decoder in
@@ -363,24 +369,29 @@ test('the server out of reach for seconds mid-take loses no audio', async ({ pag
   // Lost Wi-Fi: every upload request fails for a while.
   const outage = async (route: import('@playwright/test').Route) =>
     route.abort('internetdisconnected');
-  await page.route('**/api/uploads/**', outage);
+  await page.route('**/uploads/**', outage);
   await expect(page.getByTestId('capture-upload')).toContainText('upload interrupted', {
     timeout: 30_000,
   });
   const cutAt = await capturedSeconds(page);
   await captureUntil(page, cutAt + 3);
-  await page.unroute('**/api/uploads/**', outage);
+  await page.unroute('**/uploads/**', outage);
   await expect(page.getByTestId('capture-upload')).not.toContainText('interrupted', {
     timeout: 30_000,
   });
   const stoppedAt = await capturedSeconds(page);
   const id = await stopAndDecode(page);
 
-  const { durationS, info } = await takeAudio(request, id);
+  const { durationS, info } = await takeAudio(request, await workspaceOf(page), id);
   // All of it: the take is as long as the page captured (its counter lags by <= 0.1 s).
   expect(durationS).toBeGreaterThanOrEqual(stoppedAt - 0.05);
   expect(durationS).toBeLessThan(stoppedAt + 1);
-  expectFrameCount(await takeFrames(request, id), durationS, info, report.cycle_hz);
+  expectFrameCount(
+    await takeFrames(request, await workspaceOf(page), id),
+    durationS,
+    info,
+    report.cycle_hz,
+  );
 });
 
 test('a tab closed mid-take leaves what it sent on the server, and the next visit finishes it', async ({
@@ -401,9 +412,11 @@ test('a tab closed mid-take leaves what it sent on the server, and the next visi
   await next.goto('/capture');
   await expect(next.getByText('Takes a closed tab left unfinished')).toBeVisible();
   await next.getByRole('button', { name: 'Finish it' }).click();
-  await expect(next.getByTestId('capture-decode')).toHaveText('decoded', { timeout: 60_000 });
+  await expect(next.getByTestId('capture-decode')).toHaveText('decoded', {
+    timeout: 60_000,
+  });
   const id = (await next.getByTestId('capture-result').getByRole('link').textContent()) ?? '';
-  const { durationS } = await takeAudio(request, id);
+  const { durationS } = await takeAudio(request, await workspaceOf(next), id);
   // At least what the page had seen acknowledged; at most one more chunk (2 s) got through.
   expect(durationS).toBeGreaterThanOrEqual(sentS - 0.01);
   expect(durationS).toBeLessThan(sentS + 2.6);

@@ -5,6 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
+import { newWorkspace } from './workspace';
 import { CHROMIUM_ARGS } from './playwright.config';
 
 test.describe.configure({ timeout: 90_000 });
@@ -102,7 +103,9 @@ test('a view link opens read-only: no handles, no edits, and the server refuses 
   page,
   request,
 }) => {
-  const made = await (await request.post('/api/demo')).json();
+  const made = await (
+    await request.post(`${await newWorkspace(request)}/demo`, { data: {} })
+  ).json();
   await page.goto(`/s/${made.view_token}`);
   await ready(page);
   await expect(page.getByText('View only')).toBeVisible();
@@ -142,17 +145,23 @@ test('the wizard calibrates the demo right arm from its calibration take, pose b
   const arm = page.locator('[data-chain="1"]');
   await expect(arm).toContainText('right upper arm + right forearm + right hand');
   await arm.getByRole('button', { name: 'Calibrate' }).click();
-  await expect(arm.getByTestId('pose-prompt')).toContainText('Pose 2', { timeout: 15_000 });
+  await expect(arm.getByTestId('pose-prompt')).toContainText('Pose 2', {
+    timeout: 15_000,
+  });
   await expect(arm).toContainText('Calibrated and saved.', { timeout: 20_000 });
   await expect(arm).toContainText(/right forearm: poses 9\d\.\d° apart/);
-  await expect(page.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+  await expect(page.locator('[data-save-state="saved"]')).toBeVisible({
+    timeout: 10_000,
+  });
 });
 
 test('two editors on one session: the second save is shown as a conflict, not overwritten', async ({
   browser,
   request,
 }) => {
-  const made = await (await request.post('/api/demo')).json();
+  const made = await (
+    await request.post(`${await newWorkspace(request)}/demo`, { data: {} })
+  ).json();
   const a = await browser.newPage();
   const b = await browser.newPage();
   for (const p of [a, b]) {
@@ -162,9 +171,13 @@ test('two editors on one session: the second save is shown as a conflict, not ov
   const twistInput = (p: Page) =>
     p.getByRole('spinbutton', { name: 'twist of left_upper_arm in degrees' });
   await twistInput(a).fill('30');
-  await expect(a.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+  await expect(a.locator('[data-save-state="saved"]')).toBeVisible({
+    timeout: 10_000,
+  });
   await twistInput(b).fill('-45');
-  await expect(b.locator('[data-save-state="conflict"]')).toBeVisible({ timeout: 10_000 });
+  await expect(b.locator('[data-save-state="conflict"]')).toBeVisible({
+    timeout: 10_000,
+  });
   await expect(b.getByRole('button', { name: 'Reload the latest version' })).toBeVisible();
   // the first editor's key is what the server kept
   const doc = (await (await request.get(`/api/s/${made.view_token}`)).json()).document;
@@ -196,7 +209,9 @@ test('live from the line-in: the rig follows the frames, torso up and right arm 
     await openDemo(page);
     await ready(page);
     await page.getByRole('button', { name: 'Live from the line-in' }).click();
-    await expect(page.getByRole('button', { name: 'Stop live' })).toBeVisible({ timeout: 15_000 });
+    await expect(page.getByRole('button', { name: 'Stop live' })).toBeVisible({
+      timeout: 15_000,
+    });
     // bone direction (limb x in the global frame) from each live quaternion: its z component
     const boneZ = () =>
       page.evaluate(() => {
@@ -229,17 +244,22 @@ test('the wizard range-calibrates a sensor from an uploaded sweep and the server
   const sweep = readFileSync(
     resolve(__dirname, '..', '..', 'fixtures', 'sweep_laptop_16k', 'recording.wav'),
   );
+  const ws = await newWorkspace(request);
   const rec = await (
-    await request.post('/api/recordings?name=sweep', {
+    await request.post(`${ws}/recordings?name=sweep`, {
       headers: { 'Content-Type': 'audio/wav' },
       data: sweep,
     })
   ).json();
   const serial = `e2e-${Date.now()}`;
   const made = await (
-    await request.post('/api/sessions', {
+    await request.post(`${ws}/sessions`, {
       data: {
-        document: { name: 'sweep session', recordings: [rec.id], sensor_serials: { s1: serial } },
+        document: {
+          name: 'sweep session',
+          recordings: [rec.id],
+          sensor_serials: { s1: serial },
+        },
       },
     })
   ).json();
@@ -249,7 +269,7 @@ test('the wizard range-calibrates a sensor from an uploaded sweep and the server
   await expect(row).toContainText('no range calibration');
   await row.getByRole('button', { name: 'Compute from the selected sweep' }).click();
   await expect(row).toContainText('range calibrated', { timeout: 60_000 });
-  const stored = await request.get(`/api/sensors/${serial}/range-calibration`);
+  const stored = await request.get(`${ws}/sensors/${serial}/range-calibration`);
   expect(stored.status()).toBe(200);
   expect((await stored.json()).source_recording_id).toBe(rec.id);
 });

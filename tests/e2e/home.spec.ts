@@ -1,4 +1,5 @@
 import { expect, test } from '@playwright/test';
+import { newWorkspace } from './workspace';
 
 test('the home page names the product and says the server is ok', async ({ page }) => {
   await page.goto('/');
@@ -21,7 +22,8 @@ test('an unknown address shows a page that leads back home', async ({ page }) =>
 });
 
 test('on first start the home page offers the demo, and only then', async ({ page, request }) => {
-  const info = await (await request.get('/api/demo')).json();
+  // a new browser makes its own workspace: it has no session yet
+  const info = await (await request.get(`${await newWorkspace(request)}/demo`)).json();
   await page.goto('/');
   await expect(page.getByTestId('server-status')).toContainText('server: ok');
   const offer = page.getByTestId('demo-offer');

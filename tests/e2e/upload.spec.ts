@@ -8,6 +8,7 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { expect, test, type Page } from '@playwright/test';
+import { workspaceOf } from './workspace';
 
 const repoRoot = resolve(__dirname, '..', '..');
 const fixture = (name: string) => join(repoRoot, 'fixtures', name, 'recording.wav');
@@ -61,7 +62,7 @@ test('several WAVs upload at once, each decodes, and a dropped connection resume
   // The first PATCH of every upload dies mid-way, as on flaky Wi-Fi; tus asks the server
   // where it got to (HEAD) and carries on.
   const broken = new Set<string>();
-  await page.route('**/api/uploads/*', async (route) => {
+  await page.route('**/uploads/*', async (route) => {
     const url = route.request().url();
     if (route.request().method() === 'PATCH' && !broken.has(url)) {
       broken.add(url);
@@ -95,7 +96,7 @@ test('several WAVs upload at once, each decodes, and a dropped connection resume
   expect(broken.size).toBe(2); // each upload really lost a PATCH
 
   // The recordings list has both, decoded, newest first; the server's frames are the CLI's.
-  const list = (await (await request.get('/api/recordings')).json()) as {
+  const list = (await (await request.get(`${await workspaceOf(page)}/recordings`)).json()) as {
     items: {
       id: string;
       name: string;
@@ -112,7 +113,7 @@ test('several WAVs upload at once, each decodes, and a dropped connection resume
   expect(mp3?.frame_count).toBe(cliFrameCount(fixture('static_mp3_22k')));
   expect(low?.frame_count).toBe(cliFrameCount(fixture('static_lowrate_8k')));
   // The uploaded bytes are the file's bytes, dropped connection or not.
-  const audio = await request.get(`/api/recordings/${mp3?.id}/audio`);
+  const audio = await request.get(`${await workspaceOf(page)}/recordings/${mp3?.id}/audio`);
   expect(Buffer.compare(await audio.body(), readFileSync(fixture('static_mp3_22k')))).toBe(0);
 
   await page.getByRole('link', { name: 'recordings' }).first().click();
@@ -178,7 +179,7 @@ test('a reload mid-upload resumes where the server stopped, not from the start',
     });
     // The second chunk never arrives: the connection dies and the person reloads the page.
     let patches = 0;
-    await page.route('**/api/uploads/*', async (route) => {
+    await page.route('**/uploads/*', async (route) => {
       if (route.request().method() === 'PATCH' && ++patches === 2) {
         await route.abort('connectionreset');
         await page.reload().catch(() => undefined);
@@ -195,20 +196,22 @@ test('a reload mid-upload resumes where the server stopped, not from the start',
     // The same file again: the browser remembered the upload, the server has its first chunk.
     await page.getByLabel('WAV files to upload').setInputFiles(file);
     const row = page.getByTestId('upload-item');
-    await expect(row.getByTestId('upload-text')).toHaveText('uploaded', { timeout: 60_000 });
+    await expect(row.getByTestId('upload-text')).toHaveText('uploaded', {
+      timeout: 60_000,
+    });
     const chunk = String(8 * 1024 * 1024);
     expect(offsets.slice(0, 2)).toEqual(['0', chunk]); // before the reload
     expect(offsets[2]).toBe(chunk); // after it: resumed, not restarted
     await expect(row.getByTestId('decode-text')).toHaveText(/^decoding failed: .+/, {
       timeout: 60_000,
     });
-    const list = (await (await request.get('/api/recordings')).json()) as {
+    const list = (await (await request.get(`${await workspaceOf(page)}/recordings`)).json()) as {
       items: { id: string; size_bytes: number }[];
     };
     const size = readFileSync(file).length;
     const rec = list.items.find((r) => r.size_bytes === size);
     expect(rec).toBeDefined();
-    const audio = await request.get(`/api/recordings/${rec?.id}/audio`);
+    const audio = await request.get(`${await workspaceOf(page)}/recordings/${rec?.id}/audio`);
     expect(Buffer.compare(await audio.body(), readFileSync(file))).toBe(0);
   } finally {
     rmSync(dir, { recursive: true, force: true });

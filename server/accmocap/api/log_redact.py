@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import re
 
-_TOKEN_IN_PATH = re.compile(r"(/[sw]/)[^/?#\s\"]+")
+_TOKEN_IN_PATH = re.compile(r"(/[sw]/)(?!%[sdr])[^/?#\s\"]+")  # not a %s of a format
 
 
 def redact(text: str) -> str:

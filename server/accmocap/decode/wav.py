@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import os
 import struct
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Self
 
+import numpy as np
 import soundfile as sf
 
 from accmocap.decode.errors import DecodeError
@@ -80,6 +82,21 @@ class Recording:
             and present + frame_bytes <= declared
         )
         self.name = path.name
+        # only float files can hold NaN or infinity (PCM cannot): check just those
+        self._float = self._sf.subtype in ("FLOAT", "DOUBLE")
+
+    def _check_finite(self, chunk: np.ndarray, start_frame: int) -> np.ndarray:
+        """A NaN or an infinity would spread through every filter of the decoder: refuse the
+        file at the first one, saying where it is."""
+        if self._float:
+            bad = ~np.isfinite(chunk).all(axis=1)
+            if bad.any():
+                t_s = (start_frame + int(np.argmax(bad))) / self._sf.samplerate
+                raise DecodeError(
+                    f"{self.name} holds a NaN or infinite sample at {t_s:.3f} s (a float WAV "
+                    "written wrongly by some tool): export it again as a 16- or 24-bit PCM WAV"
+                )
+        return chunk
 
     @property
     def samplerate(self) -> int:
@@ -92,11 +109,15 @@ class Recording:
     def seek(self, frame: int) -> None:
         self._sf.seek(frame)
 
-    def read(self, frames: int) -> object:
-        return self._sf.read(frames, dtype="float32", always_2d=True)
+    def read(self, frames: int) -> np.ndarray:
+        start = self._sf.tell()
+        return self._check_finite(self._sf.read(frames, dtype="float32", always_2d=True), start)
 
-    def blocks(self, **kwargs: object) -> object:
-        return self._sf.blocks(**kwargs)
+    def blocks(self, **kwargs: object) -> Iterator[np.ndarray]:
+        start = self._sf.tell()
+        for chunk in self._sf.blocks(**kwargs):
+            yield self._check_finite(chunk, start)
+            start += len(chunk)
 
     def close(self) -> None:
         self._sf.close()

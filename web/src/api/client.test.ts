@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { apiErrorText, recordingUrl } from './client';
 import { describeProgress } from './recordingEvents';
+import { setWorkspace } from './workspace';
 
 describe('API errors and progress, in words', () => {
   it("gives the server's own detail, or why there was no answer", () => {
@@ -32,7 +33,8 @@ describe('API errors and progress, in words', () => {
     ).toBe('decoding failed: no sync signal on either channel');
   });
 
-  it('names recording resources safely', () => {
-    expect(recordingUrl('ab/c', 'frames.csv')).toBe('/api/recordings/ab%2Fc/frames.csv');
+  it('names recording resources safely, in the current workspace', () => {
+    setWorkspace('tok_en-1');
+    expect(recordingUrl('ab/c', 'frames.csv')).toBe('/api/w/tok_en-1/recordings/ab%2Fc/frames.csv');
   });
 });

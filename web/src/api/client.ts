@@ -4,6 +4,7 @@
  */
 import createClient from 'openapi-fetch';
 import type { components, paths } from './schema';
+import { workspacePath } from './workspace';
 
 export type RecordingPublic = components['schemas']['RecordingPublic'];
 export type RecordingStatus = RecordingPublic['status'];
@@ -27,6 +28,7 @@ export function apiErrorText(error: unknown, response?: Response): string {
   return 'the server is unreachable: is `accmocap serve` running?';
 }
 
+/** A recording's file or event stream in the current workspace. */
 export function recordingUrl(id: string, what: 'audio' | 'frames.csv' | 'frames.bin' | 'events') {
-  return `/api/recordings/${encodeURIComponent(id)}/${what}`;
+  return workspacePath(`/recordings/${encodeURIComponent(id)}/${what}`);
 }

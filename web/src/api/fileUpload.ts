@@ -5,7 +5,7 @@
  * every few seconds while the server is away.
  */
 import { Upload, type DetailedError } from 'tus-js-client';
-import { isRetryable, serverDetail, UPLOADS_ENDPOINT } from '../capture/liveUpload';
+import { isRetryable, serverDetail, uploadsEndpoint } from '../capture/liveUpload';
 
 const CHUNK_BYTES = 8 * 1024 * 1024; // per PATCH: a lost connection costs at most this much
 const RETRY_DELAYS_MS = [0, 1000, 3000, 5000, 10000];
@@ -40,7 +40,7 @@ export class FileUpload {
       recordingId: null,
     };
     this.upload = new Upload(file, {
-      endpoint: UPLOADS_ENDPOINT,
+      endpoint: uploadsEndpoint(),
       chunkSize: CHUNK_BYTES,
       retryDelays: RETRY_DELAYS_MS,
       removeFingerprintOnSuccess: true,

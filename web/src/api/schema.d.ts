@@ -4,30 +4,6 @@
  */
 
 export interface paths {
-  '/api/demo': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Read Demo
-     * @description Whether the demo can be made, and whether this server has no session yet.
-     */
-    get: operations['read_demo_api_demo_get'];
-    put?: never;
-    /**
-     * Create Demo
-     * @description A new demo session (edit and view links); its recordings decode in the background.
-     */
-    post: operations['create_demo_api_demo_post'];
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
   '/api/health': {
     parameters: {
       query?: never;
@@ -37,135 +13,6 @@ export interface paths {
     };
     /** Health */
     get: operations['health_api_health_get'];
-    put?: never;
-    post?: never;
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
-  '/api/recordings': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * List Recordings
-     * @description Recordings, newest first.
-     */
-    get: operations['list_recordings_api_recordings_get'];
-    put?: never;
-    /**
-     * Upload Recording
-     * @description Upload a recording as the raw request body; it is checked, stored and queued.
-     */
-    post: operations['upload_recording_api_recordings_post'];
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
-  '/api/recordings/{recording_id}': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Read Recording
-     * @description A recording: its audio format, decode status, progress, error and the decoder's report.
-     */
-    get: operations['read_recording_api_recordings__recording_id__get'];
-    put?: never;
-    post?: never;
-    /** Delete Recording */
-    delete: operations['delete_recording_api_recordings__recording_id__delete'];
-    options?: never;
-    head?: never;
-    /**
-     * Update Recording
-     * @description Rename a recording or set which sensor serial sits at each position.
-     */
-    patch: operations['update_recording_api_recordings__recording_id__patch'];
-    trace?: never;
-  };
-  '/api/recordings/{recording_id}/audio': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Read Audio
-     * @description The audio as uploaded; Range requests are answered 206 (seeking in a player).
-     */
-    get: operations['read_audio_api_recordings__recording_id__audio_get'];
-    put?: never;
-    post?: never;
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
-  '/api/recordings/{recording_id}/events': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Recording Events
-     * @description Decode progress as server-sent events, read from the database (any API process).
-     */
-    get: operations['recording_events_api_recordings__recording_id__events_get'];
-    put?: never;
-    post?: never;
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
-  '/api/recordings/{recording_id}/frames.bin': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Read Frames Binary
-     * @description The decoded frames, compact and columnar, for the web (shared/frames-binary.md).
-     */
-    get: operations['read_frames_binary_api_recordings__recording_id__frames_bin_get'];
-    put?: never;
-    post?: never;
-    delete?: never;
-    options?: never;
-    head?: never;
-    patch?: never;
-    trace?: never;
-  };
-  '/api/recordings/{recording_id}/frames.csv': {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /**
-     * Read Frames Csv
-     * @description The decoded frames exactly as `accmocap decode` writes frames.csv.
-     */
-    get: operations['read_frames_csv_api_recordings__recording_id__frames_csv_get'];
     put?: never;
     post?: never;
     delete?: never;
@@ -242,7 +89,7 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
-  '/api/sensors': {
+  '/api/s/{token}/recordings': {
     parameters: {
       query?: never;
       header?: never;
@@ -250,10 +97,10 @@ export interface paths {
       cookie?: never;
     };
     /**
-     * List Sensors
-     * @description Every sensor that has a range calibration.
+     * List Session Recordings
+     * @description The recordings this session uses (in the order its document names them).
      */
-    get: operations['list_sensors_api_sensors_get'];
+    get: operations['list_session_recordings_api_s__token__recordings_get'];
     put?: never;
     post?: never;
     delete?: never;
@@ -262,7 +109,329 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
-  '/api/sensors/range-calibrations': {
+  '/api/s/{token}/recordings/{recording_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Session Recording
+     * @description One of the session's recordings.
+     */
+    get: operations['read_session_recording_api_s__token__recordings__recording_id__get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/recordings/{recording_id}/audio': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Session Audio
+     * @description The audio of one of the session's recordings.
+     */
+    get: operations['read_session_audio_api_s__token__recordings__recording_id__audio_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/recordings/{recording_id}/events': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Session Recording Events
+     * @description Decode progress of one of the session's recordings, as server-sent events.
+     */
+    get: operations['session_recording_events_api_s__token__recordings__recording_id__events_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/recordings/{recording_id}/frames.bin': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Session Frames Binary
+     * @description The binary frames of one of the session's recordings.
+     */
+    get: operations['read_session_frames_binary_api_s__token__recordings__recording_id__frames_bin_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/recordings/{recording_id}/frames.csv': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Session Frames Csv
+     * @description frames.csv of one of the session's recordings.
+     */
+    get: operations['read_session_frames_csv_api_s__token__recordings__recording_id__frames_csv_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/sensors/{serial}/range-calibration': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Session Range Calibration
+     * @description The sensor's newest range calibration in the session's workspace (or the demo's).
+     */
+    get: operations['read_session_range_calibration_api_s__token__sensors__serial__range_calibration_get'];
+    put?: never;
+    /**
+     * Create Session Range Calibration
+     * @description The calibration wizard: a range calibration computed from a sweep the session uses,
+     *     stored in the session's workspace (an edit link cannot post one as it is).
+     */
+    post: operations['create_session_range_calibration_api_s__token__sensors__serial__range_calibration_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Workspace
+     * @description The workspace: its name and what it holds against its quotas.
+     */
+    get: operations['read_workspace_api_w__workspace_token__get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/demo': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Demo
+     * @description Whether the demo can be made, and whether this workspace has no session yet.
+     */
+    get: operations['read_demo_api_w__workspace_token__demo_get'];
+    put?: never;
+    /**
+     * Create Demo
+     * @description A new demo session in the workspace (edit and view links); its recordings decode in
+     *     the background. Send ``{}`` as JSON.
+     */
+    post: operations['create_demo_api_w__workspace_token__demo_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * List Recordings
+     * @description The workspace's recordings, newest first.
+     */
+    get: operations['list_recordings_api_w__workspace_token__recordings_get'];
+    put?: never;
+    /**
+     * Upload Recording
+     * @description Upload a recording as the raw request body; it is checked, stored and queued.
+     */
+    post: operations['upload_recording_api_w__workspace_token__recordings_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings/{recording_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Recording
+     * @description A recording: its audio format, decode status, progress, error and the decoder's report.
+     */
+    get: operations['read_recording_api_w__workspace_token__recordings__recording_id__get'];
+    put?: never;
+    post?: never;
+    /**
+     * Delete Recording
+     * @description Delete a recording, its audio and its frames.
+     */
+    delete: operations['delete_recording_api_w__workspace_token__recordings__recording_id__delete'];
+    options?: never;
+    head?: never;
+    /**
+     * Update Recording
+     * @description Rename a recording or set which sensor serial sits at each position.
+     */
+    patch: operations['update_recording_api_w__workspace_token__recordings__recording_id__patch'];
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings/{recording_id}/audio': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Audio
+     * @description The audio as uploaded; Range requests are answered 206 (seeking in a player).
+     */
+    get: operations['read_audio_api_w__workspace_token__recordings__recording_id__audio_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings/{recording_id}/events': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Recording Events
+     * @description Decode progress as server-sent events, read from the database (any API process).
+     */
+    get: operations['recording_events_api_w__workspace_token__recordings__recording_id__events_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings/{recording_id}/frames.bin': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Frames Binary
+     * @description The decoded frames, compact and columnar, for the web (shared/frames-binary.md).
+     */
+    get: operations['read_frames_binary_api_w__workspace_token__recordings__recording_id__frames_bin_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/recordings/{recording_id}/frames.csv': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Frames Csv
+     * @description The decoded frames exactly as `accmocap decode` writes frames.csv.
+     */
+    get: operations['read_frames_csv_api_w__workspace_token__recordings__recording_id__frames_csv_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/sensors': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * List Sensors
+     * @description Every sensor of the workspace that has a range calibration.
+     */
+    get: operations['list_sensors_api_w__workspace_token__sensors_get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/sensors/range-calibrations': {
     parameters: {
       query?: never;
       header?: never;
@@ -276,14 +445,14 @@ export interface paths {
      * @description One sweep, every sensor: a new range calibration for each serial in the recording's
      *     sensor map (positions without a serial are left out).
      */
-    post: operations['create_range_calibrations_from_recording_api_sensors_range_calibrations_post'];
+    post: operations['create_range_calibrations_from_recording_api_w__workspace_token__sensors_range_calibrations_post'];
     delete?: never;
     options?: never;
     head?: never;
     patch?: never;
     trace?: never;
   };
-  '/api/sensors/{serial}/range-calibration': {
+  '/api/w/{workspace_token}/sensors/{serial}/range-calibration': {
     parameters: {
       query?: never;
       header?: never;
@@ -294,21 +463,21 @@ export interface paths {
      * Read Range Calibration
      * @description The sensor's newest range calibration (the one calibrated frames use).
      */
-    get: operations['read_range_calibration_api_sensors__serial__range_calibration_get'];
+    get: operations['read_range_calibration_api_w__workspace_token__sensors__serial__range_calibration_get'];
     put?: never;
     /**
      * Create Range Calibration
      * @description A new range calibration: computed from a decoded sweep recording (``recording_id``,
      *     the sensor's ``position`` in it, ``method``) or posted as it is (``calibration``).
      */
-    post: operations['create_range_calibration_api_sensors__serial__range_calibration_post'];
+    post: operations['create_range_calibration_api_w__workspace_token__sensors__serial__range_calibration_post'];
     delete?: never;
     options?: never;
     head?: never;
     patch?: never;
     trace?: never;
   };
-  '/api/sensors/{serial}/range-calibration/history': {
+  '/api/w/{workspace_token}/sensors/{serial}/range-calibration/history': {
     parameters: {
       query?: never;
       header?: never;
@@ -319,7 +488,7 @@ export interface paths {
      * Range Calibration History
      * @description All of the sensor's range calibrations, newest first.
      */
-    get: operations['range_calibration_history_api_sensors__serial__range_calibration_history_get'];
+    get: operations['range_calibration_history_api_w__workspace_token__sensors__serial__range_calibration_history_get'];
     put?: never;
     post?: never;
     delete?: never;
@@ -328,7 +497,7 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
-  '/api/sessions': {
+  '/api/w/{workspace_token}/sessions': {
     parameters: {
       query?: never;
       header?: never;
@@ -339,16 +508,17 @@ export interface paths {
     put?: never;
     /**
      * Create Session
-     * @description A new session, with one edit link and one view link (their tokens are shown once).
+     * @description A new session in the workspace, with one edit link and one view link (their tokens
+     *     are shown once).
      */
-    post: operations['create_session_api_sessions_post'];
+    post: operations['create_session_api_w__workspace_token__sessions_post'];
     delete?: never;
     options?: never;
     head?: never;
     patch?: never;
     trace?: never;
   };
-  '/api/uploads': {
+  '/api/w/{workspace_token}/uploads': {
     parameters: {
       query?: never;
       header?: never;
@@ -364,18 +534,18 @@ export interface paths {
      *     Metadata keys read: ``filename`` or ``name``, and ``sensors`` (serials at s1..s5,
      *     comma-separated).
      */
-    post: operations['create_upload_api_uploads_post'];
+    post: operations['create_upload_api_w__workspace_token__uploads_post'];
     delete?: never;
     /**
      * Tus Options
      * @description tus discovery: versions, extensions and the largest upload this server takes.
      */
-    options: operations['tus_options_api_uploads_options'];
+    options: operations['tus_options_api_w__workspace_token__uploads_options'];
     head?: never;
     patch?: never;
     trace?: never;
   };
-  '/api/uploads/{upload_id}': {
+  '/api/w/{workspace_token}/uploads/{upload_id}': {
     parameters: {
       query?: never;
       header?: never;
@@ -386,31 +556,56 @@ export interface paths {
      * Read Upload
      * @description Not tus: an upload's state, and the recording it became once complete.
      */
-    get: operations['read_upload_api_uploads__upload_id__get'];
+    get: operations['read_upload_api_w__workspace_token__uploads__upload_id__get'];
     put?: never;
     post?: never;
     /**
      * Terminate Upload
      * @description tus termination: forget an unfinished upload and its bytes.
      */
-    delete: operations['terminate_upload_api_uploads__upload_id__delete'];
+    delete: operations['terminate_upload_api_w__workspace_token__uploads__upload_id__delete'];
     options?: never;
     /**
      * Upload Offset
      * @description tus: how many bytes the server has (resume from Upload-Offset).
      */
-    head: operations['upload_offset_api_uploads__upload_id__head'];
+    head: operations['upload_offset_api_w__workspace_token__uploads__upload_id__head'];
     /**
      * Append Upload
      * @description tus: append the body at Upload-Offset (409 when it is not the server's offset).
      */
-    patch: operations['append_upload_api_uploads__upload_id__patch'];
+    patch: operations['append_upload_api_w__workspace_token__uploads__upload_id__patch'];
+    trace?: never;
+  };
+  '/api/workspaces': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    /**
+     * Create Workspace
+     * @description A new, empty workspace; keep its token (the link ``/w/<token>`` shares it).
+     */
+    post: operations['create_workspace_api_workspaces_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
     trace?: never;
   };
 }
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /**
+     * DemoCreate
+     * @description The body of POST (``{}``): being JSON, it cannot come from a cross-site form.
+     */
+    DemoCreate: Record<string, never>;
     /** DemoCreated */
     DemoCreated: {
       /** Edit Token */
@@ -779,6 +974,59 @@ export interface components {
       /** Error Type */
       type: string;
     };
+    /** WorkspaceCreate */
+    WorkspaceCreate: {
+      /**
+       * Name
+       * @default
+       */
+      name: string;
+    };
+    /** WorkspaceCreated */
+    WorkspaceCreated: {
+      /** Id */
+      id: string;
+      /** Name */
+      name: string;
+      /** Token */
+      token: string;
+    };
+    /** WorkspacePublic */
+    WorkspacePublic: {
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Id */
+      id: string;
+      /** Name */
+      name: string;
+      quotas: components['schemas']['WorkspaceQuotas'];
+      usage: components['schemas']['WorkspaceUsage'];
+    };
+    /** WorkspaceQuotas */
+    WorkspaceQuotas: {
+      /** Bytes */
+      bytes: number;
+      /** Open Uploads */
+      open_uploads: number;
+      /** Recordings */
+      recordings: number;
+      /** Sessions */
+      sessions: number;
+    };
+    /** WorkspaceUsage */
+    WorkspaceUsage: {
+      /** Bytes */
+      bytes: number;
+      /** Open Uploads */
+      open_uploads: number;
+      /** Recordings */
+      recordings: number;
+      /** Sessions */
+      sessions: number;
+    };
   };
   responses: never;
   parameters: never;
@@ -788,55 +1036,6 @@ export interface components {
 }
 export type $defs = Record<string, never>;
 export interface operations {
-  read_demo_api_demo_get: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description Successful Response */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['DemoInfo'];
-        };
-      };
-    };
-  };
-  create_demo_api_demo_post: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description Successful Response */
-      201: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['DemoCreated'];
-        };
-      };
-      /** @description the demo is not installed */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
   health_api_health_get: {
     parameters: {
       query?: never;
@@ -853,464 +1052,6 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['Health'];
-        };
-      };
-    };
-  };
-  list_recordings_api_recordings_get: {
-    parameters: {
-      query?: {
-        limit?: number;
-        offset?: number;
-      };
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description Successful Response */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['RecordingList'];
-        };
-      };
-      /** @description Validation Error */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['HTTPValidationError'];
-        };
-      };
-    };
-  };
-  upload_recording_api_recordings_post: {
-    parameters: {
-      query?: {
-        name?: string;
-        /** @description serials at s1..s5, comma-separated */
-        sensors?: string | null;
-      };
-      header?: never;
-      path?: never;
-      cookie?: never;
-    };
-    /** @description The WAV file itself, as recorded. */
-    requestBody: {
-      content: {
-        'application/octet-stream': string;
-        'audio/wav': string;
-      };
-    };
-    responses: {
-      /** @description Successful Response */
-      201: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['RecordingPublic'];
-        };
-      };
-      /** @description larger than the upload limit */
-      413: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description the body is not audio/wav */
-      415: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not a stereo sound file */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  read_recording_api_recordings__recording_id__get: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description Successful Response */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['RecordingPublic'];
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  delete_recording_api_recordings__recording_id__delete: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description Successful Response */
-      204: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content?: never;
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  update_recording_api_recordings__recording_id__patch: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody: {
-      content: {
-        'application/json': components['schemas']['RecordingUpdate'];
-      };
-    };
-    responses: {
-      /** @description Successful Response */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['RecordingPublic'];
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  read_audio_api_recordings__recording_id__audio_get: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description the audio as uploaded */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'audio/wav': unknown;
-        };
-      };
-      /** @description the requested byte range */
-      206: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'audio/wav': unknown;
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description the range is outside the file */
-      416: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  recording_events_api_recordings__recording_id__events_get: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description server-sent events `progress`, then `done` or `failed`; data: JobEvent JSON */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'text/event-stream': unknown;
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  read_frames_binary_api_recordings__recording_id__frames_bin_get: {
-    parameters: {
-      query?: {
-        /** @description values in g (range calibrated) */
-        calibrated?: boolean;
-      };
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description the frames in the binary form of shared/frames-binary.md */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/vnd.accmocap.frames': string;
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
-  read_frames_csv_api_recordings__recording_id__frames_csv_get: {
-    parameters: {
-      query?: {
-        /** @description values in g (range calibrated) */
-        calibrated?: boolean;
-      };
-      header?: never;
-      path: {
-        recording_id: string;
-      };
-      cookie?: never;
-    };
-    requestBody?: never;
-    responses: {
-      /** @description frames.csv */
-      200: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'text/csv': unknown;
-        };
-      };
-      /** @description no such recording */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description not decoded (yet), or calibration missing */
-      409: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
         };
       };
     };
@@ -1544,8 +1285,8 @@ export interface operations {
       query?: never;
       header?: never;
       path: {
-        token: string;
         link_id: string;
+        token: string;
       };
       cookie?: never;
     };
@@ -1596,11 +1337,1060 @@ export interface operations {
       };
     };
   };
-  list_sensors_api_sensors_get: {
+  list_session_recordings_api_s__token__recordings_get: {
     parameters: {
       query?: never;
       header?: never;
-      path?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingList'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  read_session_recording_api_s__token__recordings__recording_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_session_audio_api_s__token__recordings__recording_id__audio_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description the audio as uploaded */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'audio/wav': unknown;
+        };
+      };
+      /** @description the requested byte range */
+      206: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'audio/wav': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the range is outside the file */
+      416: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  session_recording_events_api_s__token__recordings__recording_id__events_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+        recording_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description server-sent events `progress`, then `done` or `failed`; data: JobEvent JSON */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'text/event-stream': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description too many progress streams open */
+      503: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_session_frames_binary_api_s__token__recordings__recording_id__frames_bin_get: {
+    parameters: {
+      query?: {
+        /** @description values in g (range calibrated) */
+        calibrated?: boolean;
+      };
+      header?: never;
+      path: {
+        token: string;
+        recording_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description the frames in the binary form of shared/frames-binary.md */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/vnd.accmocap.frames': string;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_session_frames_csv_api_s__token__recordings__recording_id__frames_csv_get: {
+    parameters: {
+      query?: {
+        /** @description values in g (range calibrated) */
+        calibrated?: boolean;
+      };
+      header?: never;
+      path: {
+        token: string;
+        recording_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description frames.csv */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'text/csv': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_session_range_calibration_api_s__token__sensors__serial__range_calibration_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        serial: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RangeCalibrationPublic'];
+        };
+      };
+      /** @description no calibration for this sensor */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the recording is not decoded */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input, or the sweep covers too little */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  create_session_range_calibration_api_s__token__sensors__serial__range_calibration_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        serial: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['RangeCalibrationCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RangeCalibrationPublic'];
+        };
+      };
+      /** @description a view link */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description no calibration for this sensor */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the recording is not decoded */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input, or the sweep covers too little */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_workspace_api_w__workspace_token__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['WorkspacePublic'];
+        };
+      };
+      /** @description unknown workspace */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  read_demo_api_w__workspace_token__demo_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['DemoInfo'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  create_demo_api_w__workspace_token__demo_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['DemoCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['DemoCreated'];
+        };
+      };
+      /** @description the demo is not installed */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not a JSON request */
+      415: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  list_recordings_api_w__workspace_token__recordings_get: {
+    parameters: {
+      query?: {
+        limit?: number;
+        offset?: number;
+      };
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingList'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  upload_recording_api_w__workspace_token__recordings_post: {
+    parameters: {
+      query?: {
+        name?: string;
+        /** @description serials at s1..s5, comma-separated */
+        sensors?: string | null;
+      };
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    /** @description The WAV file itself, as recorded. */
+    requestBody: {
+      content: {
+        'application/octet-stream': string;
+        'audio/wav': string;
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description larger than the upload limit */
+      413: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the body is not audio/wav */
+      415: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not a stereo sound file */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description a quota or the server's disk is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_recording_api_w__workspace_token__recordings__recording_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  delete_recording_api_w__workspace_token__recordings__recording_id__delete: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      204: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content?: never;
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  update_recording_api_w__workspace_token__recordings__recording_id__patch: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['RecordingUpdate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_audio_api_w__workspace_token__recordings__recording_id__audio_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description the audio as uploaded */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'audio/wav': unknown;
+        };
+      };
+      /** @description the requested byte range */
+      206: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'audio/wav': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the range is outside the file */
+      416: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  recording_events_api_w__workspace_token__recordings__recording_id__events_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description server-sent events `progress`, then `done` or `failed`; data: JobEvent JSON */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'text/event-stream': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description too many progress streams open */
+      503: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_frames_binary_api_w__workspace_token__recordings__recording_id__frames_bin_get: {
+    parameters: {
+      query?: {
+        /** @description values in g (range calibrated) */
+        calibrated?: boolean;
+      };
+      header?: never;
+      path: {
+        workspace_token: string;
+        recording_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description the frames in the binary form of shared/frames-binary.md */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/vnd.accmocap.frames': string;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_frames_csv_api_w__workspace_token__recordings__recording_id__frames_csv_get: {
+    parameters: {
+      query?: {
+        /** @description values in g (range calibrated) */
+        calibrated?: boolean;
+      };
+      header?: never;
+      path: {
+        workspace_token: string;
+        recording_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description frames.csv */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'text/csv': unknown;
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not decoded (yet), or calibration missing */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  list_sensors_api_w__workspace_token__sensors_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
       cookie?: never;
     };
     requestBody?: never;
@@ -1614,13 +2404,24 @@ export interface operations {
           'application/json': components['schemas']['SensorPublic'][];
         };
       };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
     };
   };
-  create_range_calibrations_from_recording_api_sensors_range_calibrations_post: {
+  create_range_calibrations_from_recording_api_w__workspace_token__sensors_range_calibrations_post: {
     parameters: {
       query?: never;
       header?: never;
-      path?: never;
+      path: {
+        workspace_token: string;
+      };
       cookie?: never;
     };
     requestBody: {
@@ -1667,12 +2468,13 @@ export interface operations {
       };
     };
   };
-  read_range_calibration_api_sensors__serial__range_calibration_get: {
+  read_range_calibration_api_w__workspace_token__sensors__serial__range_calibration_get: {
     parameters: {
       query?: never;
       header?: never;
       path: {
         serial: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -1716,11 +2518,12 @@ export interface operations {
       };
     };
   };
-  create_range_calibration_api_sensors__serial__range_calibration_post: {
+  create_range_calibration_api_w__workspace_token__sensors__serial__range_calibration_post: {
     parameters: {
       query?: never;
       header?: never;
       path: {
+        workspace_token: string;
         serial: string;
       };
       cookie?: never;
@@ -1769,12 +2572,13 @@ export interface operations {
       };
     };
   };
-  range_calibration_history_api_sensors__serial__range_calibration_history_get: {
+  range_calibration_history_api_w__workspace_token__sensors__serial__range_calibration_history_get: {
     parameters: {
       query?: never;
       header?: never;
       path: {
         serial: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -1818,11 +2622,13 @@ export interface operations {
       };
     };
   };
-  create_session_api_sessions_post: {
+  create_session_api_w__workspace_token__sessions_post: {
     parameters: {
       query?: never;
       header?: never;
-      path?: never;
+      path: {
+        workspace_token: string;
+      };
       cookie?: never;
     };
     requestBody: {
@@ -1838,6 +2644,15 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['SessionCreated'];
+        };
+      };
+      /** @description unknown workspace */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
         };
       };
       /** @description document too large */
@@ -1858,9 +2673,18 @@ export interface operations {
           'application/json': components['schemas']['HTTPValidationError'];
         };
       };
+      /** @description the workspace's session quota is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
     };
   };
-  create_upload_api_uploads_post: {
+  create_upload_api_w__workspace_token__uploads_post: {
     parameters: {
       query?: never;
       header?: {
@@ -1869,7 +2693,9 @@ export interface operations {
         'Upload-Defer-Length'?: string | null;
         'Upload-Metadata'?: string | null;
       };
-      path?: never;
+      path: {
+        workspace_token: string;
+      };
       cookie?: never;
     };
     requestBody?: {
@@ -1896,7 +2722,7 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
-      /** @description no such upload */
+      /** @description no such upload in this workspace */
       404: {
         headers: {
           [name: string]: unknown;
@@ -1959,9 +2785,27 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
+      /** @description too many unfinished uploads in this workspace */
+      429: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description a quota or the server's disk is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
     };
   };
-  tus_options_api_uploads_options: {
+  tus_options_api_w__workspace_token__uploads_options: {
     parameters: {
       query?: {
         upload_id?: string | null;
@@ -1990,12 +2834,13 @@ export interface operations {
       };
     };
   };
-  read_upload_api_uploads__upload_id__get: {
+  read_upload_api_w__workspace_token__uploads__upload_id__get: {
     parameters: {
       query?: never;
       header?: never;
       path: {
         upload_id: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -2019,7 +2864,7 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
-      /** @description no such upload */
+      /** @description no such upload in this workspace */
       404: {
         headers: {
           [name: string]: unknown;
@@ -2082,9 +2927,27 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
+      /** @description too many unfinished uploads in this workspace */
+      429: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description a quota or the server's disk is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
     };
   };
-  terminate_upload_api_uploads__upload_id__delete: {
+  terminate_upload_api_w__workspace_token__uploads__upload_id__delete: {
     parameters: {
       query?: never;
       header?: {
@@ -2092,6 +2955,7 @@ export interface operations {
       };
       path: {
         upload_id: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -2113,7 +2977,7 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
-      /** @description no such upload */
+      /** @description no such upload in this workspace */
       404: {
         headers: {
           [name: string]: unknown;
@@ -2176,9 +3040,27 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
+      /** @description too many unfinished uploads in this workspace */
+      429: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description a quota or the server's disk is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
     };
   };
-  upload_offset_api_uploads__upload_id__head: {
+  upload_offset_api_w__workspace_token__uploads__upload_id__head: {
     parameters: {
       query?: never;
       header?: {
@@ -2186,6 +3068,7 @@ export interface operations {
       };
       path: {
         upload_id: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -2211,7 +3094,7 @@ export interface operations {
       };
     };
   };
-  append_upload_api_uploads__upload_id__patch: {
+  append_upload_api_w__workspace_token__uploads__upload_id__patch: {
     parameters: {
       query?: never;
       header?: {
@@ -2221,6 +3104,7 @@ export interface operations {
       };
       path: {
         upload_id: string;
+        workspace_token: string;
       };
       cookie?: never;
     };
@@ -2246,7 +3130,7 @@ export interface operations {
           'application/json': components['schemas']['ErrorBody'];
         };
       };
-      /** @description no such upload */
+      /** @description no such upload in this workspace */
       404: {
         headers: {
           [name: string]: unknown;
@@ -2302,6 +3186,66 @@ export interface operations {
       };
       /** @description another request is writing this upload */
       423: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description too many unfinished uploads in this workspace */
+      429: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description a quota or the server's disk is full */
+      507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  create_workspace_api_workspaces_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['WorkspaceCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['WorkspaceCreated'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+      /** @description the server holds its most workspaces */
+      507: {
         headers: {
           [name: string]: unknown;
         };

@@ -10,9 +10,13 @@
  * waits in the stream and the upload resumes from the server's offset (HEAD) when it answers.
  */
 import { Upload, type DetailedError } from 'tus-js-client';
+import { workspacePath } from '../api/workspace';
 import { wavHeader, chunkBytesFor, secondsInWav } from './wavStream';
 
-export const UPLOADS_ENDPOINT = '/api/uploads';
+/** The current workspace's tus endpoint (its token is in the path). */
+export function uploadsEndpoint(): string {
+  return workspacePath('/uploads');
+}
 const RECORDING_ID_HEADER = 'Accmocap-Recording-Id';
 const STORAGE_KEY = 'accmocap.unfinishedCaptures';
 // tus-js-client's own retries, then ours: every RESUME_EVERY_MS for as long as the tab is open.
@@ -65,7 +69,7 @@ export class LiveUpload {
   };
 
   constructor(options: LiveUploadOptions) {
-    this.options = { chunkSeconds: 2, endpoint: UPLOADS_ENDPOINT, ...options };
+    this.options = { chunkSeconds: 2, endpoint: uploadsEndpoint(), ...options };
     let controller: ReadableStreamDefaultController<Blob> | null = null;
     // Blobs, not typed arrays: tus-js-client measures a chunk by its `size`.
     const stream = new ReadableStream<Blob>({ start: (c) => void (controller = c) });

@@ -3,8 +3,31 @@
  * recordings and their binary frames). The typed client from shared/openapi.json (web/src/api)
  * was not there when this was written; these calls follow the same spec.
  */
+import { workspacePath, workspaceToken } from '../api/workspace';
 import { parseFrames, type Frames } from './framesBinary';
 import type { SessionDoc } from './document';
+
+/**
+ * The link the session page was opened with: its recordings, frames and range calibrations
+ * are read through it (`/api/s/<token>/...`, exactly the recordings the session uses), so a
+ * view link works in a browser that holds no workspace. A recording the page has just added
+ * (a live take) is not in the saved document yet: it is read from the workspace instead.
+ */
+let sessionLink: string | null = null;
+
+function sessionPath(path: string): string | null {
+  return sessionLink ? `/api/s/${encodeURIComponent(sessionLink)}${path}` : null;
+}
+
+/** GET through the session's link, then (404: not in the saved document yet) the workspace. */
+async function scopedGet(path: string): Promise<Response> {
+  const viaLink = sessionPath(path);
+  if (viaLink) {
+    const r = await fetch(viaLink);
+    if (r.status !== 404 || !workspaceToken()) return r;
+  }
+  return fetch(workspacePath(path));
+}
 
 export class ApiError extends Error {
   constructor(
@@ -36,6 +59,7 @@ export interface LoadedSession {
 }
 
 export async function loadSession(token: string): Promise<LoadedSession> {
+  sessionLink = token;
   const r = await fetch(`/api/s/${encodeURIComponent(token)}`);
   if (!r.ok) return fail(r);
   const body = (await r.json()) as Omit<LoadedSession, 'etag'>;
@@ -65,7 +89,7 @@ export interface SessionCreated {
 }
 
 export async function createSession(document: SessionDoc): Promise<SessionCreated> {
-  const r = await fetch('/api/sessions', {
+  const r = await fetch(workspacePath('/sessions'), {
     method: 'POST',
     headers: { 'Content-Type': 'application/json' },
     body: JSON.stringify({ document }),
@@ -82,16 +106,43 @@ export interface DemoInfo {
 }
 
 export async function demoInfo(): Promise<DemoInfo> {
-  const r = await fetch('/api/demo');
+  const r = await fetch(workspacePath('/demo'));
   if (!r.ok) return fail(r);
   return (await r.json()) as DemoInfo;
 }
 
 export async function createDemo(): Promise<SessionCreated & { session_id: string }> {
-  const r = await fetch('/api/demo', { method: 'POST' });
+  // JSON, as a cross-site form cannot send it: the server refuses anything else
+  const r = await fetch(workspacePath('/demo'), {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json' },
+    body: '{}',
+  });
   if (!r.ok) return fail(r);
   const body = (await r.json()) as { session_id: string; edit_token: string; view_token: string };
   return { ...body, id: body.session_id };
+}
+
+/**
+ * The calibration wizard: compute a sensor's range calibration from a sweep. Through the
+ * session's edit link when the sweep is in the session, else in the workspace.
+ */
+export async function computeRangeCalibration(
+  serial: string,
+  recordingId: string,
+  position: string,
+): Promise<unknown> {
+  const path = `/sensors/${encodeURIComponent(serial)}/range-calibration`;
+  const init = {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ recording_id: recordingId, position }),
+  };
+  const viaLink = sessionPath(path);
+  let r = viaLink ? await fetch(viaLink, init) : null;
+  if ((!r || r.status === 404) && workspaceToken()) r = await fetch(workspacePath(path), init);
+  if (!r || !r.ok) return fail(r ?? new Response(null, { status: 404 }));
+  return ((await r.json()) as { calibration: unknown }).calibration;
 }
 
 export interface RecordingStatus {
@@ -105,7 +156,7 @@ export interface RecordingStatus {
 }
 
 export async function recordingStatus(id: string): Promise<RecordingStatus> {
-  const r = await fetch(`/api/recordings/${encodeURIComponent(id)}`);
+  const r = await scopedGet(`/recordings/${encodeURIComponent(id)}`);
   if (!r.ok) return fail(r);
   return (await r.json()) as RecordingStatus;
 }
@@ -128,14 +179,14 @@ export async function waitDecoded(
 
 export async function loadFrames(id: string, calibrated = true): Promise<Frames> {
   const q = calibrated ? '?calibrated=1' : '';
-  const r = await fetch(`/api/recordings/${encodeURIComponent(id)}/frames.bin${q}`);
+  const r = await scopedGet(`/recordings/${encodeURIComponent(id)}/frames.bin${q}`);
   if (!r.ok) return fail(r);
   return parseFrames(await r.arrayBuffer());
 }
 
 /** A sensor's newest range calibration, or null if it has none. */
 export async function rangeCalibration(serial: string): Promise<unknown | null> {
-  const r = await fetch(`/api/sensors/${encodeURIComponent(serial)}/range-calibration`);
+  const r = await scopedGet(`/sensors/${encodeURIComponent(serial)}/range-calibration`);
   if (r.status === 404) return null;
   if (!r.ok) return fail(r);
   return ((await r.json()) as { calibration: unknown }).calibration;

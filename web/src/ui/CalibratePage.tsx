@@ -15,7 +15,13 @@ import type { MountingCalibration } from '../mocap/mounting';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import { StillDetector, type StillPose } from '../mocap/stillness';
 import { WiggleDetector } from '../mocap/wiggle';
-import { loadSession, rangeCalibration, recordingStatus, waitDecoded } from '../session/api';
+import {
+  computeRangeCalibration,
+  loadSession,
+  rangeCalibration,
+  recordingStatus,
+  waitDecoded,
+} from '../session/api';
 import { Autosaver, type SaveState } from '../session/Autosaver';
 import {
   POSITIONS,
@@ -237,14 +243,8 @@ export function CalibratePage() {
     setError(null);
     try {
       await waitDecoded(source, () => undefined);
-      const res = await fetch(`/api/sensors/${encodeURIComponent(serial)}/range-calibration`, {
-        method: 'POST',
-        headers: { 'Content-Type': 'application/json' },
-        body: JSON.stringify({ recording_id: source, position: p }),
-      });
-      const body = (await res.json()) as { detail?: string; calibration?: SensorRangeJson };
-      if (!res.ok) setError(body.detail ?? `range calibration failed (${res.status})`);
-      else setRanges((x) => ({ ...x, [p]: body.calibration ?? null }));
+      const calibration = (await computeRangeCalibration(serial, source, p)) as SensorRangeJson;
+      setRanges((x) => ({ ...x, [p]: calibration ?? null }));
     } catch (e) {
       setError(e instanceof Error ? e.message : String(e));
     } finally {

@@ -5,6 +5,7 @@
 import { useCallback, useEffect, useState } from 'react';
 import { api, apiErrorText, recordingUrl, type RecordingPublic } from '../api/client';
 import { describeProgress, watchRecording } from '../api/recordingEvents';
+import { workspaceLink, workspaceToken } from '../api/workspace';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
 import { formatRate } from '../capture/statusText';
 import { ProgressBar } from './ProgressBar';
@@ -24,8 +25,8 @@ export function RecordingsPage() {
         data,
         error: apiError,
         response,
-      } = await api.GET('/api/recordings', {
-        params: { query: { limit: 200 } },
+      } = await api.GET('/api/w/{workspace_token}/recordings', {
+        params: { path: { workspace_token: workspaceToken() }, query: { limit: 200 } },
       });
       if (!data) {
         setError(apiErrorText(apiError, response));
@@ -76,6 +77,17 @@ export function RecordingsPage() {
           Refresh
         </button>
       </div>
+      <p className="muted" data-testid="workspace-link">
+        These are this workspace&apos;s recordings. Whoever opens its link has them all (and can add
+        and delete): <code>{workspaceLink()}</code>{' '}
+        <button
+          type="button"
+          className="button"
+          onClick={() => void navigator.clipboard?.writeText(workspaceLink())}
+        >
+          Copy the workspace link
+        </button>
+      </p>
       {error ? (
         <p className="notice notice--problem" role="alert">
           {error}

@@ -5,6 +5,7 @@
  */
 import { useEffect, useState } from 'react';
 import { Link, useNavigate } from 'react-router-dom';
+import { workspacePath } from '../api/workspace';
 import { createSession, demoInfo, type DemoInfo } from '../session/api';
 import { TEMPLATES, emptyDocument } from '../session/document';
 import './session.css';
@@ -27,7 +28,7 @@ export function SessionsPage() {
   const navigate = useNavigate();
 
   useEffect(() => {
-    fetch('/api/recordings')
+    fetch(workspacePath('/recordings'))
       .then((r) => (r.ok ? r.json() : { items: [] }))
       .then((b: { items: RecordingRow[] }) => setRecordings(b.items ?? []))
       .catch(() => setRecordings([]));
