@@ -17,6 +17,7 @@ import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
 import { SaveStatus } from './SaveStatus';
+import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import './session.css';
 
@@ -59,6 +60,7 @@ export function SessionPage() {
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
   const { doc, docRef, save, change, flush } = useSessionDocument(token, opened?.session ?? null);
   const editable = opened?.session.access === 'edit';
+  const shown = Boolean(opened && doc);
 
   // 1. open the session and its take (decoded, solved)
   useEffect(() => {
@@ -78,7 +80,8 @@ export function SessionPage() {
 
   // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
-    if (!opened || !viewportHost.current || !timelineCanvas.current) return;
+    // the view's elements exist once the document is there too (the page renders them then)
+    if (!opened || !shown || !viewportHost.current || !timelineCanvas.current) return;
     const p = new SessionPlayer(
       viewportHost.current,
       timelineCanvas.current,
@@ -104,7 +107,7 @@ export function SessionPage() {
       setPlayer(null);
       delete window.__accmocap;
     };
-  }, [opened, change, docRef]);
+  }, [opened, shown, change, docRef]);
 
   // twist tracks follow the document
   useEffect(() => {
@@ -291,49 +294,17 @@ export function SessionPage() {
           />
         </div>
         <aside className="panel">
-          <h3>Twist about the vertical</h3>
-          <p>
-            {editable
-              ? 'Drag a green ring in the view (or type an angle) to key the twist at the current time.'
-              : 'Twist keys of this session.'}
-          </p>
-          {opened.spec.names.map((name, b) => {
-            const keys = doc.twist_keys.filter((k) => k.bone === name).length;
-            const deg = Math.round((clock.twist[b] ?? 0) * DEG);
-            return (
-              <div className="joint" key={name} data-joint={name}>
-                <span className="joint__name">{name.replaceAll('_', ' ')}</span>
-                <span data-testid={`keys-${name}`}>
-                  {keys} {keys === 1 ? 'key' : 'keys'}
-                </span>
-                {editable ? (
-                  <label>
-                    <input
-                      type="number"
-                      step={5}
-                      value={deg}
-                      aria-label={`twist of ${name} in degrees`}
-                      onChange={(e) => setTwistDeg(name, Number(e.target.value))}
-                    />
-                    °
-                  </label>
-                ) : (
-                  <span data-testid={`twist-${name}`}>{deg}°</span>
-                )}
-                {editable && keys > 0 && (
-                  <button
-                    type="button"
-                    onClick={() => {
-                      const d = docRef.current;
-                      if (d) change(withoutTwistKeys(d, name));
-                    }}
-                  >
-                    Clear keys
-                  </button>
-                )}
-              </div>
-            );
-          })}
+          <TwistPanel
+            names={opened.spec.names}
+            doc={doc}
+            twistRad={clock.twist}
+            editable={editable}
+            onTwistDeg={setTwistDeg}
+            onClear={(name) => {
+              const d = docRef.current;
+              if (d) change(withoutTwistKeys(d, name));
+            }}
+          />
           <CalibrationPanel doc={doc} editable={editable} />
         </aside>
       </div>
