@@ -66,6 +66,15 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
                 f"sensor {serial} (position {pos}) has no range calibration: record a sweep "
                 f"and POST it to /api/sensors/{serial}/range-calibration",
             )
+        made_with = row.calibration.get("data_polarity")
+        decoded = (rec.report or {}).get("data_polarity")
+        if made_with and decoded and made_with != decoded:
+            raise ApiError(
+                409,
+                f"sensor {serial}'s range calibration was made from a sweep whose data channel "
+                f"was decoded as {made_with}, this recording's as {decoded}: applying it would "
+                "mirror the sensor; decode both with the same board profile, or calibrate again",
+            )
         cal = load_range_calibration(row.calibration)
         out[:, 3 * k : 3 * k + 3] = np.asarray(cal.apply(values[:, 3 * k : 3 * k + 3]))
     return out

@@ -156,6 +156,8 @@ def create_range_calibration(
     if body.calibration is not None:
         cal = load_range_calibration(body.calibration)  # refuses a malformed one
         data, method, source = cal.to_dict(), body.method, None
+        if body.calibration.get("data_polarity") in ("normal", "inverted"):
+            data["data_polarity"] = body.calibration["data_polarity"]
     else:
         rec = get_recording(db, body.recording_id)
         require_done(db, rec)
@@ -200,4 +202,6 @@ def compute_range_calibration(t_s, values, flags, report, sensor_index: int, met
     cal = calibrate_range(result, method=method)
     data = cal.sensors[0].to_dict()
     data["source"] = {**cal.source, "position": f"s{sensor_index + 1}"}
+    if cal.data_polarity:  # the polarity the sweep was decoded with (issue 9)
+        data["data_polarity"] = cal.data_polarity
     return data, cal.method
