@@ -26,7 +26,7 @@ node_modules/.stamp: package-lock.json package.json
 	npm ci --no-audit --no-fund
 	@touch $@
 
-web/dist/index.html: web/node_modules/.stamp $(shell find web/src web/index.html web/vite.config.ts -type f 2>/dev/null) shared/signal.json
+web/dist/index.html: web/node_modules/.stamp $(shell find web/src web/index.html web/vite.config.ts -type f 2>/dev/null) shared/signal.json shared/decoder.json $(wildcard shared/boards/*.json)
 	cd web && npm run build
 
 web-build: web/dist/index.html

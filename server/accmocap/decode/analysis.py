@@ -40,18 +40,30 @@ from accmocap.decode.sync import (
     slot_bounds,
     sync_swing,
 )
+from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
 
-ANALYSIS_S = 6.0  # seconds of audio the analysis looks at (some 360 cycles)
-CHANNELS_S = 1.5  # of which this much tells which channel is the sync
-MIN_CYCLES = 20  # complete cycles the analysis needs
-SILENT_RMS_FS = 1e-4  # both channels quieter than this (-80 dBFS): nothing is plugged in
-SYNC_ANTISYMMETRY = -0.7  # a sync channel correlates with itself half a cycle later below this
+ANALYSIS_S = tuning(
+    "analysis", "analysis_s"
+)  # seconds of audio the analysis looks at (some 360 cycles)
+CHANNELS_S = tuning("analysis", "channels_s")  # of which this much tells which channel is the sync
+MIN_CYCLES = int(tuning("analysis", "min_cycles"))  # complete cycles the analysis needs
+SILENT_RMS_FS = tuning(
+    "analysis", "silent_rms_fs"
+)  # both channels quieter than this (-80 dBFS): nothing is plugged in
+SYNC_ANTISYMMETRY = tuning(
+    "analysis", "sync_antisymmetry"
+)  # a sync channel correlates with itself half a cycle later below this
 # With a board profile: how much better the chosen reading must fit |a| = 1 than the next
-PROFILE_CONTRAST = 2.0
+PROFILE_CONTRAST = tuning("analysis", "profile_contrast")
 # The profile's scale is searched within a factor of four either way of the sync's suggestion.
-PROFILE_SCALES = np.geomspace(0.25, 4.0, 97)
-LATER_WINDOWS = 20  # stretches of a still take asked about its start edge, spread over it
+_SCALE_RANGE = tuning("analysis", "profile_scale_range")
+PROFILE_SCALES = np.geomspace(
+    1 / _SCALE_RANGE, _SCALE_RANGE, int(tuning("analysis", "profile_scale_steps"))
+)
+LATER_WINDOWS = int(
+    tuning("analysis", "later_windows")
+)  # stretches of a still take asked about its start edge, spread over it
 STILL_MESSAGE = (
     "could not tell which sync edge starts the cycle (nothing moved and the sensors' noise does "
     "not stand out): move a limb for a second at the start of the take, or give the board's "

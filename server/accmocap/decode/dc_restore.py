@@ -16,15 +16,23 @@ import numpy as np
 from scipy import optimize, signal
 
 from accmocap.decode.sync import Cycles
+from accmocap.decode.tuning import tuning
 
-FOLD_POINTS = 512  # grid points per cycle of the folded sync profile
+FOLD_POINTS = int(
+    tuning("coupling", "fold_points")
+)  # grid points per cycle of the folded sync profile
 # Part of each half cycle the fit uses: away from the edges, where the anti-aliasing filter
 # rings and the 555 jitters.
-FIT_FROM, FIT_TO = 0.15, 0.85
+FIT_FROM, FIT_TO = tuning("coupling", "fit_from"), tuning("coupling", "fit_to")
 # Below this corner the path counts as DC coupled: nothing to undo.
-DC_COUPLED_BELOW_HZ = 0.1
+DC_COUPLED_BELOW_HZ = tuning("coupling", "dc_coupled_below_hz")
 # A second-order model must explain the droop this much better to be kept.
-SECOND_ORDER_GAIN = 0.8
+SECOND_ORDER_GAIN = tuning("coupling", "second_order_gain")
+# The coarse grid the fit starts from (shared/decoder.json).
+GRID_CORNERS = int(tuning("coupling", "grid_corners"))
+GRID_LOW_HZ, GRID_HIGH_HZ = tuning("coupling", "grid_low_hz"), tuning("coupling", "grid_high_hz")
+Q_FIRST_ORDER = tuning("coupling", "q_first_order")
+GRID_QS = [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, Q_FIRST_ORDER, 0.9, 1.2, 2.0]
 
 
 @dataclass(frozen=True)
@@ -115,8 +123,8 @@ def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
         return amp, p - amp * g
 
     def fit(order: int) -> tuple[float, float, float, float]:
-        corners = np.geomspace(0.05, 60.0, 40)
-        qs = [0.7071] if order == 1 else [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, 0.7071, 0.9, 1.2, 2.0]
+        corners = np.geomspace(GRID_LOW_HZ, GRID_HIGH_HZ, GRID_CORNERS)
+        qs = [Q_FIRST_ORDER] if order == 1 else GRID_QS
         best = None
         for fc in corners:
             for q in qs:

@@ -17,18 +17,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from accmocap.decode.sync import Cycles
+from accmocap.decode.tuning import tuning
 
-PHASES = 32  # fractional phases of a boundary relative to the sample grid
-U_STEP = 1.0 / 16  # grid step (samples) of the tabulated window integral
-REACH = 3  # boundaries on each side of a slot whose ringing is taken into account
-MIN_LEAK = 2e-4  # below this worst-case leak the correction is skipped (fast path)
+PHASES = int(
+    tuning("ringing", "phases")
+)  # fractional phases of a boundary relative to the sample grid
+U_STEP = tuning("ringing", "u_step")  # grid step (samples) of the tabulated window integral
+REACH = int(
+    tuning("ringing", "reach")
+)  # boundaries on each side of a slot whose ringing is taken into account
+MIN_LEAK = tuning(
+    "ringing", "min_leak"
+)  # below this worst-case leak the correction is skipped (fast path)
 # Only slots shorter than this (samples) are corrected: from ~15 kHz up the settled middle of a
 # slot is clean, and there the measurement's own small bias (the restored sync's residual droop,
 # ~1e-3 of the swing near an edge) would cost more than the ringing (measured over the matrix:
 # at 22 and 48 kHz with 25 Hz coupling the correction made the max error worse, at 8 kHz it cut
 # the mean error from 0.27 to 0.06 degrees).
-MAX_SAMPLES_PER_SLOT = 16.0
-ITERATIONS = 3
+MAX_SAMPLES_PER_SLOT = tuning("ringing", "max_samples_per_slot")
+ITERATIONS = int(tuning("ringing", "iterations"))
 
 
 @dataclass

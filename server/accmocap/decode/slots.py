@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
 
 # The part of a slot that is averaged (fractions of the slot's length): the anti-aliasing
 # filter is linear phase, so its ringing is symmetric about each transition.
-SETTLE_FROM, SETTLE_TO = 0.22, 0.78
+SETTLE_FROM, SETTLE_TO = tuning("slots", "settle_from"), tuning("slots", "settle_to")
 
 
 def slot_windows(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
 
 POSITION_A = SIGNAL.reference_slot  # the reference's position when the sync came as it left
@@ -31,28 +32,33 @@ POSITION_B = (SIGNAL.reference_slot + SIGNAL.slots_per_cycle // 2) % SIGNAL.slot
 # The moving candidate's slow spread must be this many times the still one's. The common drift
 # of the DC restoration (an integrator's random walk) is the same on both, so a still sensor and
 # the reference give a ratio near 1; a sensor axis that turns by 10 degrees gives some 30.
-MOTION_RATIO = 4.0
+MOTION_RATIO = tuning("start_edge", "motion_ratio")
 # ... and at least this share of the largest slot's spread: whatever of the other slots leaks
 # into a position (ringing, a residual of the coupling's inverse; a few per cent at 8 kHz) must
 # not pass for motion of its own.
-MOTION_SHARE = 0.05
+MOTION_SHARE = tuning("start_edge", "motion_share")
 # ... and stand out of that position's own noise (a spread within SPREAD_FROM..SPREAD_TO of white
 # noise is 3.3 sigma): below this, a difference of spreads is a difference of noise, and counts
 # as that.
-MOTION_OVER_NOISE = 10.0
+MOTION_OVER_NOISE = tuning("start_edge", "motion_over_noise")
 # Motion against noise: the noise may veto motion only when it is this decided the other way.
 # The noise ratio of two equally quiet constants scatters as about 1/sqrt(cycles) (in log); six
 # of those, or NOISE_MIN_LOG, whichever is larger, count as evidence.
-NOISE_SIGMAS = 6.0
+NOISE_SIGMAS = tuning("start_edge", "noise_sigmas")
 # A level beside big steps (the reference far from the sensors' levels) picks up some of them as
 # the slot boundaries slide past the sample grid and the anti-aliasing filter rings: measured on
 # the simulator, noise ratios up to 1.15 the wrong way at 22 kHz and 1.5 at 8 kHz. So the noise
 # counts only from this ratio up, and only where a slot has NOISE_MIN_SAMPLES_PER_SLOT samples.
-NOISE_MIN_LOG = float(np.log(1.5))
-NOISE_MIN_SAMPLES_PER_SLOT = 16.0
-SPREAD_FROM, SPREAD_TO = 5.0, 95.0  # percentiles of the detrended level that make the spread
-MIN_RUN_CYCLES = 8  # shorter runs of contiguous cycles are left out of the spread
-TINY = 1e-15  # full scale; keeps the ratios finite on noiseless simulated recordings
+NOISE_MIN_LOG = float(np.log(tuning("start_edge", "noise_min_ratio")))
+NOISE_MIN_SAMPLES_PER_SLOT = tuning("start_edge", "noise_min_samples_per_slot")
+# percentiles of the detrended level that make the spread
+SPREAD_FROM, SPREAD_TO = tuning("start_edge", "spread_from"), tuning("start_edge", "spread_to")
+MIN_RUN_CYCLES = int(
+    tuning("start_edge", "min_run_cycles")
+)  # shorter runs of contiguous cycles are left out of the spread
+TINY = tuning(
+    "start_edge", "tiny_fs"
+)  # full scale; keeps the ratios finite on noiseless simulated recordings
 
 
 @dataclass

@@ -33,11 +33,14 @@ from accmocap.decode.sync import (
     find_edges,
     slot_bounds,
 )
+from accmocap.decode.tuning import tuning
 from accmocap.decode.wav import open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 BLOCK_S = 8.0  # seconds of audio per block
-CLIP_FS = 0.999  # |sample| at or above this counts as clipped (full scale 1.0)
+CLIP_FS = tuning(
+    "frames", "clip_fs"
+)  # |sample| at or above this counts as clipped (full scale 1.0)
 
 Progress = Callable[[float], None]
 

@@ -11,17 +11,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
 
 # Half-width (samples) of the difference that sees an edge: the anti-aliasing filter spreads a
 # step over 2-4 samples at any rate, since its cutoff follows the rate.
-EDGE_SPAN = 2
+EDGE_SPAN = int(tuning("edges", "edge_span"))
 # A step must be at least this fraction of the sync's full swing to count as an edge.
-EDGE_FRACTION = 0.5
+EDGE_FRACTION = tuning("edges", "edge_fraction")
 # Sync swing below which the signal counts as absent (full-scale units, about -46 dBFS).
-MIN_SWING_FS = 0.005
+MIN_SWING_FS = tuning("edges", "min_swing_fs")
 # Swing below which frames are flagged weak (about -30 dBFS).
-WEAK_SWING_FS = 0.03
+WEAK_SWING_FS = tuning("edges", "weak_swing_fs")
 
 
 @dataclass
@@ -134,7 +135,11 @@ class Cycles:
     swing: np.ndarray  # (c,) mean |step| of the three edges, full scale
 
 
-PERIOD_HISTORY = 9  # earlier candidate cycles whose median period a new cycle is held to
+PERIOD_HISTORY = int(
+    tuning("edges", "period_history")
+)  # earlier candidate cycles whose median period a new cycle is held to
+
+PERIOD_TOLERANCE = tuning("edges", "period_tolerance")  # of the period (or one sample)
 
 
 def assemble_cycles(
@@ -175,7 +180,7 @@ def assemble_cycles(
     have = np.isfinite(ref)
     hint = period_hint if period_hint is not None else float(np.median(period))
     ref[~have] = hint
-    tol = np.maximum(1.0, 0.006 * ref)
+    tol = np.maximum(1.0, PERIOD_TOLERANCE * ref)
     ok = (
         (np.abs(period - ref) < tol)
         & (np.abs(h1 - 0.5 * ref) < tol)

@@ -42,21 +42,26 @@ import {
 } from './startEdge';
 import { interp, medianInPlace } from './stats';
 import { findCycles, fundamentalHz2, halfWaveAntisymmetry, syncSwing } from './sync';
+import { tuning } from './tuning';
 
 /** Seconds of audio the analysis looks at. */
-export const ANALYSIS_S = 6.0;
+export const ANALYSIS_S = tuning('analysis', 'analysis_s');
 /** Of which this much tells which channel is the sync. */
-const CHANNELS_S = 1.5;
+const CHANNELS_S = tuning('analysis', 'channels_s');
 /** Complete cycles the analysis needs. */
-export const MIN_CYCLES = 20;
+export const MIN_CYCLES = tuning('analysis', 'min_cycles');
 /** Both channels quieter than this (-80 dBFS rms): nothing is plugged in. */
-export const SILENT_RMS_FS = 1e-4;
+export const SILENT_RMS_FS = tuning('analysis', 'silent_rms_fs');
 /** A sync channel correlates with itself half a cycle later below this. */
-const SYNC_ANTISYMMETRY = -0.7;
+const SYNC_ANTISYMMETRY = tuning('analysis', 'sync_antisymmetry');
 /** With a board profile: how much better the chosen reading must fit |a| = 1 than the next. */
-const PROFILE_CONTRAST = 2.0;
+const PROFILE_CONTRAST = tuning('analysis', 'profile_contrast');
 /** The profile's scale is searched within a factor of four either way of the sync's suggestion. */
-const PROFILE_SCALES = Float64Array.from({ length: 97 }, (_, i) => 0.25 * Math.pow(16, i / 96));
+const SCALE_RANGE = tuning('analysis', 'profile_scale_range');
+const SCALE_STEPS = tuning('analysis', 'profile_scale_steps');
+const PROFILE_SCALES = Float64Array.from({ length: SCALE_STEPS }, (_, i) =>
+  Math.pow(SCALE_RANGE, (2 * i) / (SCALE_STEPS - 1) - 1),
+);
 
 export interface Analysis {
   sampleRateHz: number; // Hz

@@ -12,23 +12,24 @@
 import type { CycleTable } from './cycles';
 import { fftInPlace } from './fft';
 import { medianInPlace } from './stats';
+import { tuning } from './tuning';
 
 /** Grid points per cycle of the folded sync profile. */
-export const FOLD_POINTS = 512;
+export const FOLD_POINTS = tuning('coupling', 'fold_points');
 /** Part of each half cycle the fit uses: away from the edges (ringing, 555 jitter). */
-const FIT_FROM = 0.15;
-const FIT_TO = 0.85;
+const FIT_FROM = tuning('coupling', 'fit_from');
+const FIT_TO = tuning('coupling', 'fit_to');
 /** Below this corner (Hz) the path counts as DC coupled: nothing to undo. */
-const DC_COUPLED_BELOW_HZ = 0.1;
+const DC_COUPLED_BELOW_HZ = tuning('coupling', 'dc_coupled_below_hz');
 /** A second-order model must explain the droop this much better to be kept. */
-const SECOND_ORDER_GAIN = 0.8;
+const SECOND_ORDER_GAIN = tuning('coupling', 'second_order_gain');
 /** The first-order model's Q, by convention (Python: 0.7071). */
-const Q_FIRST_ORDER = 0.7071;
+const Q_FIRST_ORDER = tuning('coupling', 'q_first_order');
 /** The coarse grid the fit starts from (Python: np.geomspace(0.05, 60, 40) and these Qs). */
-const GRID_CORNERS = 40;
-const GRID_LOW_HZ = 0.05;
-const GRID_HIGH_HZ = 60.0;
-const GRID_QS = [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, 0.7071, 0.9, 1.2, 2.0];
+const GRID_CORNERS = tuning('coupling', 'grid_corners');
+const GRID_LOW_HZ = tuning('coupling', 'grid_low_hz');
+const GRID_HIGH_HZ = tuning('coupling', 'grid_high_hz');
+const GRID_QS = [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, Q_FIRST_ORDER, 0.9, 1.2, 2.0];
 /** Bounds of the fit (Python's least_squares bounds). */
 const CORNER_BOUNDS_HZ = [0.01, 200] as const;
 const Q_BOUNDS = [0.02, 10] as const;

@@ -9,11 +9,12 @@
  */
 import { SLOTS_PER_CYCLE } from './signal';
 import { smallMedian } from './stats';
+import { tuning } from './tuning';
 
 /** Earlier candidate cycles whose median period a new cycle is held to. */
-export const PERIOD_HISTORY = 9;
+export const PERIOD_HISTORY = tuning('edges', 'period_history');
 /** A cycle's period and halves may differ from the median by this fraction (or one sample). */
-const PERIOD_TOLERANCE = 0.006;
+const PERIOD_TOLERANCE = tuning('edges', 'period_tolerance');
 
 export interface CycleSink {
   /** Sample positions of the cycle's edges; swing: mean |step| of its three edges, full scale. */

@@ -27,6 +27,7 @@ import { REACH, RingingCorrector, type RingingRow } from './ringing';
 import { CYCLE_HZ_TOLERANCE, DATA_SLOTS, FLAGS, NOMINAL_CYCLE_HZ, SLOTS_PER_CYCLE } from './signal';
 import { slotLevels, slotWindows } from './slots';
 import type { EdgeEvidence, StartEdgeEvidence } from './startEdge';
+import { tuning } from './tuning';
 
 export interface DemuxStatus {
   state:
@@ -79,7 +80,7 @@ export const FRAME_FLAGS = 1;
 export const FRAME_VALUES = 2;
 
 /** |sample| at or above this counts as clipped (full scale 1.0). */
-const CLIP_FS = 0.999;
+const CLIP_FS = tuning('frames', 'clip_fs');
 /** Frames the output ring holds by default (about a minute at 60 Hz). */
 const DEFAULT_FRAMES_BUFFERED = 4096;
 /** Without a frame for this long the status says the sync was lost (seconds). */

@@ -10,15 +10,16 @@
  * The batch twin decides the same over a whole buffer; here every decision waits only until no
  * later sample can change it, so the edges come out the same whatever the block sizes.
  */
+import { tuning } from './tuning';
 
 /** Half-width (samples) of the difference that sees an edge. */
-export const EDGE_SPAN = 2;
+export const EDGE_SPAN = tuning('edges', 'edge_span');
 /** A step must be at least this fraction of the sync's full swing to count as an edge. */
-export const EDGE_FRACTION = 0.5;
+export const EDGE_FRACTION = tuning('edges', 'edge_fraction');
 /** Sync swing below which the signal counts as absent (full scale, about -46 dBFS). */
-export const MIN_SWING_FS = 0.005;
+export const MIN_SWING_FS = tuning('edges', 'min_swing_fs');
 /** Swing below which frames are flagged weak (full scale, about -30 dBFS). */
-export const WEAK_SWING_FS = 0.03;
+export const WEAK_SWING_FS = tuning('edges', 'weak_swing_fs');
 
 const S = EDGE_SPAN;
 const W = 3 * S + 2; // samples from the edge to the plateaus either side

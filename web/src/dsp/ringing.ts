@@ -14,18 +14,19 @@ import { slotBounds, type CycleTable } from './cycles';
 import { SLOTS_PER_CYCLE } from './signal';
 import { slotLevels, slotWindows } from './slots';
 import { interp, medianInPlace, roundHalfEven } from './stats';
+import { tuning } from './tuning';
 
 /** Fractional phases of a boundary relative to the sample grid. */
-const PHASES = 32;
+const PHASES = tuning('ringing', 'phases');
 /** Grid step (samples) of the tabulated window integral. */
-const U_STEP = 1.0 / 16;
+const U_STEP = tuning('ringing', 'u_step');
 /** Boundaries on each side of a slot whose ringing is taken into account. */
-export const REACH = 3;
+export const REACH = tuning('ringing', 'reach');
 /** Below this worst-case leak the correction is skipped. */
-export const MIN_LEAK = 2e-4;
+export const MIN_LEAK = tuning('ringing', 'min_leak');
 /** Only slots shorter than this (samples) are corrected (see ringing.py for the measurements). */
-export const MAX_SAMPLES_PER_SLOT = 16.0;
-const ITERATIONS = 3;
+export const MAX_SAMPLES_PER_SLOT = tuning('ringing', 'max_samples_per_slot');
+const ITERATIONS = tuning('ringing', 'iterations');
 /** Offsets d of the boundaries k + d that leak into slot k: -REACH + 1 .. REACH. */
 const DS = 2 * REACH;
 /** Cycles of context the unmixing of one cycle takes: the one before and the one after. */

@@ -8,11 +8,12 @@
  * average does not jump by a sample as the 555's timing slides past the sample grid.
  */
 import { SLOTS_PER_CYCLE } from './signal';
+import { tuning } from './tuning';
 
 /** The part of a slot that is averaged (fractions of its length): the anti-aliasing filter is
  * linear phase, so its ringing is symmetric about each transition. */
-export const SETTLE_FROM = 0.22;
-export const SETTLE_TO = 0.78;
+export const SETTLE_FROM = tuning('slots', 'settle_from');
+export const SETTLE_TO = tuning('slots', 'settle_to');
 
 /** Windows [a, b) (samples) of the settled part of each of a cycle's 16 slots. */
 export function slotWindows(bounds: Float64Array, a: Float64Array, b: Float64Array): void {

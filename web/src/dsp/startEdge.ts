@@ -11,25 +11,26 @@
  */
 import { REFERENCE_SLOT, SLOTS_PER_CYCLE } from './signal';
 import { percentileSorted } from './stats';
+import { tuning } from './tuning';
 
 /** The reference's position when the sync came as it left the board, and when inverted. */
 export const POSITION_A = REFERENCE_SLOT;
 export const POSITION_B = (REFERENCE_SLOT + SLOTS_PER_CYCLE / 2) % SLOTS_PER_CYCLE;
 /** The moving candidate's slow spread must be this many times the still one's. */
-const MOTION_RATIO = 4.0;
+const MOTION_RATIO = tuning('start_edge', 'motion_ratio');
 /** ... and this share of the largest slot's spread (leaks must not pass for motion). */
-const MOTION_SHARE = 0.05;
+const MOTION_SHARE = tuning('start_edge', 'motion_share');
 /** ... and this many times its own rms noise (else it is noise, and counts as that). */
-const MOTION_OVER_NOISE = 10.0;
+const MOTION_OVER_NOISE = tuning('start_edge', 'motion_over_noise');
 /** Noise ratio needed: six times its scatter (about 1/sqrt(cycles) in log), at least 1.5. */
-const NOISE_SIGMAS = 6.0;
-const NOISE_MIN_LOG = Math.log(1.5);
+const NOISE_SIGMAS = tuning('start_edge', 'noise_sigmas');
+const NOISE_MIN_LOG = Math.log(tuning('start_edge', 'noise_min_ratio'));
 /** Below this slot length (samples) the noise is not asked (ringing beside big steps). */
-const NOISE_MIN_SAMPLES_PER_SLOT = 16.0;
-const SPREAD_FROM = 5.0;
-const SPREAD_TO = 95.0;
-const MIN_RUN_CYCLES = 8;
-const TINY = 1e-15;
+const NOISE_MIN_SAMPLES_PER_SLOT = tuning('start_edge', 'noise_min_samples_per_slot');
+const SPREAD_FROM = tuning('start_edge', 'spread_from');
+const SPREAD_TO = tuning('start_edge', 'spread_to');
+const MIN_RUN_CYCLES = tuning('start_edge', 'min_run_cycles');
+const TINY = tuning('start_edge', 'tiny_fs');
 
 /** What the recording says about the reference's position, pooled over windows. */
 export interface EdgeEvidence {
