@@ -31,7 +31,7 @@ BENCHES = [
         "decoder accuracy",
         [sys.executable, "bench/decoder_accuracy.py"],
         "decoder_accuracy.md",
-        "static poses over the sound-card matrix, paper's method vs ours (issue 3)",
+        "static poses over boards x sound cards, paper's method vs ours; still takes (issues 3, 9)",
     ),
     (
         "range calibration",
