@@ -333,7 +333,7 @@ def analyse(
     )
 
 
-def _later_windows(wav, start: int, win: int) -> Iterator[np.ndarray]:
+def _later_windows(wav: Any, start: int, win: int) -> Iterator[np.ndarray]:
     """A decimated pass over the rest of the take: up to LATER_WINDOWS windows spread evenly."""
     rest = wav.frames - start - win
     if rest <= 0:
@@ -344,7 +344,7 @@ def _later_windows(wav, start: int, win: int) -> Iterator[np.ndarray]:
         yield wav.read(win)
 
 
-def analyse_file(wav, board: BoardProfile | None = None) -> Analysis:
+def analyse_file(wav: Any, board: BoardProfile | None = None) -> Analysis:
     """Analyse the first stretch of a recording that holds a sync (the cable may be plugged in
     late, so later stretches are tried in turn)."""
     fs = float(wav.samplerate)
