@@ -152,15 +152,13 @@ def test_a_sweep_that_covers_too_little_is_refused(client, ws, worker, board_wav
     assert r.status_code == 422 and "sensor" in r.json()["detail"]
 
 
-def test_a_calibration_is_not_applied_to_frames_decoded_with_the_other_polarity(client, sweep):
+def test_a_calibration_is_not_applied_to_frames_decoded_with_the_other_polarity(ws, sweep):
     """It keeps the polarity its sweep was decoded with; the other would mirror the sensor."""
     for serial in SERIALS:
-        r = client.post(
-            f"/api/sensors/{serial}/range-calibration", json={"recording_id": sweep["id"]}
-        )
+        r = ws.post(f"/sensors/{serial}/range-calibration", json={"recording_id": sweep["id"]})
         assert r.json()["calibration"]["data_polarity"] == sweep["report"]["data_polarity"]
     flipped = dict(r.json()["calibration"], data_polarity="inverted")
-    client.post(f"/api/sensors/{SERIALS[-1]}/range-calibration", json={"calibration": flipped})
-    r = client.get(f"/api/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
+    ws.post(f"/sensors/{SERIALS[-1]}/range-calibration", json={"calibration": flipped})
+    r = ws.get(f"/recordings/{sweep['id']}/frames.csv", params={"calibrated": 1})
     assert r.status_code == 409
     assert "decoded as inverted, this recording's as normal" in r.json()["detail"]

@@ -6,10 +6,13 @@ from __future__ import annotations
 import threading
 
 from accmocap.storage.db import make_engine
-from accmocap.storage.migrate import current_revision, upgrade
+from accmocap.storage.migrate import alembic_config, current_revision, upgrade
 from accmocap.storage.models import Base
+from alembic.script import ScriptDirectory
 from sqlalchemy import inspect, text
 
+# the newest migration (every branch that adds one moves it)
+HEAD = ScriptDirectory.from_config(alembic_config()).get_current_head()
 TABLES = {
     "workspaces",
     "recordings",
@@ -32,7 +35,7 @@ def test_upgrade_creates_every_table_and_is_idempotent(db_url):
         engine.dispose()
     assert TABLES <= names
     assert TABLES == set(Base.metadata.tables)
-    assert current_revision(db_url) == "0002"
+    assert current_revision(db_url) == HEAD
 
 
 def test_concurrent_starters_migrate_once(db_url):
@@ -50,7 +53,7 @@ def test_concurrent_starters_migrate_once(db_url):
     for t in threads:
         t.join()
     assert errors == []
-    assert current_revision(db_url) == "0002"
+    assert current_revision(db_url) == HEAD
 
 
 def test_sqlite_runs_in_wal_mode(tmp_path):
