@@ -105,6 +105,57 @@ def _range_apply(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"values_g": cal.apply(np.asarray(inp["values"], float))}
 
 
+def _accel_curves(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap import peaks
+
+    p, fs = inp["p_m"], inp["frame_hz"]
+    return {
+        "sensor_g": peaks.sensor_curve_g(inp["a_g"]),
+        "accel_mps2": peaks.point_accel_magnitude_mps2(p, fs),
+        "specific_force_g": peaks.point_specific_force_g(p, fs),
+    }
+
+
+def _peaks(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.peaks import PeakSettings, find_curve_peaks
+
+    keys = ("smooth_hz", "min_spacing_s", "noise_factor", "relative_prominence", "min_prominence")
+    pk = find_curve_peaks(
+        inp["x"], inp["frame_hz"], settings=PeakSettings(**{k: inp[k] for k in keys})
+    )
+    return {
+        "index": pk.index,
+        "t_s": pk.t_s,
+        "height": pk.height,
+        "prominence": pk.prominence,
+        "noise_floor": pk.noise_floor,
+        "threshold": pk.threshold,
+    }
+
+
+def _warp(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.warp import linear_warp, smooth_warp
+
+    kt, ks, t = inp["take_t"], inp["source_t"], inp["t"]
+    return {"linear": linear_warp(kt, ks, t), "smooth": smooth_warp(kt, ks, t)}
+
+
+def _propose_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.pairs import merge_pins, propose_pairs
+
+    ta, tb = inp["take_t"], inp["anim_t"]
+    pr = propose_pairs(ta, inp["take_prominence"], tb, inp["anim_prominence"], inp["tolerance_s"])
+    proposed = [(ta[i], tb[j]) for i, j in pr]
+    merged = merge_pins(proposed, [tuple(p) for p in inp["pins"]], inp["min_gap_s"])
+    return {
+        "take_index": [i for i, _ in pr],
+        "anim_index": [j for _, j in pr],
+        "merged_take_t": [m[0] for m in merged],
+        "merged_source_t": [m[1] for m in merged],
+        "merged_pinned": [m[2] for m in merged],
+    }
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -125,6 +176,10 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
+    "mocap.accel_curves": _accel_curves,
+    "mocap.peaks": _peaks,
+    "mocap.warp": _warp,
+    "mocap.propose_pairs": _propose_pairs,
 }
 
 

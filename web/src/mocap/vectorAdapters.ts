@@ -8,6 +8,14 @@ import { angleDeg, limbFromSensor, mountingCalibration, type Vec3 } from './moun
 import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
 import { accelErrorG, reliability } from './reliability';
 import { lowpassCausal, lowpassZeroPhase } from './smoothing';
+import { mergePins, proposePairs } from './pairs';
+import {
+  findCurvePeaks,
+  pointAccelMagnitudeMps2,
+  pointSpecificForceG,
+  sensorCurveG,
+} from './peaks';
+import { linearWarp, SmoothWarp } from './warp';
 import { TwistTrack } from './twist';
 
 type Input = Readonly<Record<string, unknown>>;
@@ -132,6 +140,64 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
+const accelCurvesVector: Adapter = (input) => {
+  const p = rows(input, 'p_m').flat();
+  const fs = num(input, 'frame_hz');
+  return {
+    sensor_g: sensorCurveG(rows(input, 'a_g').flat()),
+    accel_mps2: pointAccelMagnitudeMps2(p, fs),
+    specific_force_g: pointSpecificForceG(p, fs),
+  };
+};
+
+const peaksVector: Adapter = (input) => {
+  const pk = findCurvePeaks(numbers(input, 'x'), num(input, 'frame_hz'), undefined, {
+    smoothHz: num(input, 'smooth_hz'),
+    minSpacingS: num(input, 'min_spacing_s'),
+    noiseFactor: num(input, 'noise_factor'),
+    relativeProminence: num(input, 'relative_prominence'),
+    minProminence: num(input, 'min_prominence'),
+  });
+  return {
+    index: pk.index,
+    t_s: pk.tS,
+    height: pk.height,
+    prominence: pk.prominence,
+    noise_floor: pk.noiseFloor,
+    threshold: pk.threshold,
+  };
+};
+
+const warpVector: Adapter = (input) => {
+  const kt = numbers(input, 'take_t');
+  const ks = numbers(input, 'source_t');
+  const smooth = new SmoothWarp(kt, ks);
+  const t = numbers(input, 't');
+  return { linear: t.map((x) => linearWarp(kt, ks, x)), smooth: t.map((x) => smooth.at(x)) };
+};
+
+const proposePairsVector: Adapter = (input) => {
+  const ta = numbers(input, 'take_t');
+  const tb = numbers(input, 'anim_t');
+  const pr = proposePairs(
+    ta,
+    numbers(input, 'take_prominence'),
+    tb,
+    numbers(input, 'anim_prominence'),
+    num(input, 'tolerance_s'),
+  );
+  const proposed = pr.map(([i, j]): [number, number] => [ta[i] ?? NaN, tb[j] ?? NaN]);
+  const pins = rows(input, 'pins').map((r): [number, number] => [r[0] ?? NaN, r[1] ?? NaN]);
+  const merged = mergePins(proposed, pins, num(input, 'min_gap_s'));
+  return {
+    take_index: pr.map(([i]) => i),
+    anim_index: pr.map(([, j]) => j),
+    merged_take_t: merged.map((m) => m.take_t),
+    merged_source_t: merged.map((m) => m.source_t),
+    merged_pinned: merged.map((m) => m.pinned),
+  };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -142,4 +208,8 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
+  'mocap.accel_curves': accelCurvesVector,
+  'mocap.peaks': peaksVector,
+  'mocap.warp': warpVector,
+  'mocap.propose_pairs': proposePairsVector,
 };

@@ -1,0 +1,215 @@
+"""Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs.
+
+Expected values from accmocap.mocap.peaks / warp / pairs (DESIGN.md section 2 item 6).
+Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
+Deterministic (seeded), so re-running it changes nothing unless the maths changed.
+"""
+
+from __future__ import annotations
+
+import generate_mocap
+import numpy as np
+from accmocap.mocap.pairs import merge_pins, propose_pairs
+from accmocap.mocap.peaks import (
+    PeakSettings,
+    find_curve_peaks,
+    point_accel_magnitude_mps2,
+    point_specific_force_g,
+    sensor_curve_g,
+)
+from accmocap.mocap.warp import linear_warp, smooth_warp
+
+GENERATOR = "shared/vectors/generate_retime.py"
+
+
+def write(kind: str, name: str, description: str, inp: dict, expected: dict) -> None:
+    """generate_mocap's writer (same format), naming this script as the generator."""
+    generate_mocap.GENERATOR = GENERATOR
+    generate_mocap.write(kind, name, description, inp, expected)
+
+
+def bumps(
+    t: np.ndarray, centres: list[float], widths: list[float], heights: list[float]
+) -> np.ndarray:
+    out = np.zeros_like(t)
+    for c, w, h in zip(centres, widths, heights, strict=True):
+        out += h * np.exp(-0.5 * ((t - c) / w) ** 2)
+    return out
+
+
+def accel_curves(rng: np.random.Generator) -> None:
+    fs = 30.0
+    t = np.arange(40) / fs
+    # a point swinging on a 0.4 m arc and rising: centripetal and tangential acceleration
+    ang = 0.8 * np.sin(2 * np.pi * 0.9 * t)
+    p = np.column_stack([0.4 * np.sin(ang), 0.1 * t, 1.2 - 0.4 * np.cos(ang) + 0.05 * t**2])
+    a = rng.normal(size=(40, 3)) * 0.3 + [0.0, 0.0, -1.0]
+    write(
+        "mocap.accel_curves",
+        "swing",
+        "A sensor's |a| - 1 from readings in g; a swinging point's |d2x/dt2| (m/s2) and specific "
+        "force |d2x/dt2 - g| / g at 30 fps (central differences, ends repeated).",
+        {"a_g": a, "p_m": p, "frame_hz": fs},
+        {
+            "sensor_g": sensor_curve_g(a),
+            "accel_mps2": point_accel_magnitude_mps2(p, fs),
+            "specific_force_g": point_specific_force_g(p, fs),
+        },
+    )
+
+
+def _peaks_case(name: str, description: str, x: np.ndarray, fs: float, s: PeakSettings) -> None:
+    pk = find_curve_peaks(x, fs, settings=s)
+    write(
+        "mocap.peaks",
+        name,
+        description,
+        {
+            "x": x,
+            "frame_hz": fs,
+            "smooth_hz": s.smooth_hz,
+            "min_spacing_s": s.min_spacing_s,
+            "noise_factor": s.noise_factor,
+            "relative_prominence": s.relative_prominence,
+            "min_prominence": s.min_prominence,
+        },
+        {
+            "index": pk.index,
+            "t_s": pk.t_s,
+            "height": pk.height,
+            "prominence": pk.prominence,
+            "noise_floor": pk.noise_floor,
+            "threshold": pk.threshold,
+        },
+    )
+
+
+def peaks(rng: np.random.Generator) -> None:
+    fs = 59.7
+    t = np.arange(360) / fs
+    x = bumps(
+        t,
+        [0.7, 1.1, 1.25, 2.3, 3.0, 3.6, 4.4, 5.2],
+        [0.05, 0.04, 0.03, 0.08, 0.05, 0.2, 0.04, 0.06],
+        [0.6, 0.3, 0.5, 0.9, 0.08, 0.4, -0.5, 0.7],
+    )
+    x += 0.01 * rng.normal(size=t.size)
+    _peaks_case(
+        "sensor_take",
+        "A take's |a| - 1 at 59.7 Hz: eight bumps (two 0.15 s apart: the higher wins at 0.2 s "
+        "spacing; one too small for 8 % of the range; a dip), 0.01 g of noise.",
+        x,
+        fs,
+        PeakSettings(),
+    )
+    _peaks_case(
+        "close_peaks_kept",
+        "The same take with 0.1 s spacing and no smoothing: both close peaks are kept.",
+        x,
+        fs,
+        PeakSettings(smooth_hz=0.0, min_spacing_s=0.1),
+    )
+    noise = 0.02 * rng.normal(size=300)
+    _peaks_case(
+        "noise_only",
+        "Noise alone (0.02 g): the noise floor keeps every wiggle out (no peaks).",
+        noise,
+        60.0,
+        PeakSettings(),
+    )
+    plateau = np.concatenate(
+        [
+            np.zeros(10),
+            np.linspace(0, 1, 6),
+            np.ones(5),
+            np.linspace(1, 0, 6),
+            np.zeros(8),
+            [0.4, 0.4],
+            np.zeros(10),
+        ]
+    )
+    _peaks_case(
+        "plateaus",
+        "Flat tops at 30 Hz without smoothing: a peak sits at the middle of its plateau "
+        "(rounded down), as scipy.signal.find_peaks does.",
+        plateau,
+        30.0,
+        PeakSettings(smooth_hz=0.0, min_spacing_s=0.1, relative_prominence=0.0),
+    )
+
+
+def warp(rng: np.random.Generator) -> None:
+    kt = [0.3, 1.0, 1.4, 2.9, 3.1, 5.0]
+    ks = [0.0, 2.5, 2.7, 6.0, 7.9, 12.0]
+    t = np.concatenate([[0.0, 0.3, 1.0, 5.0, 6.0], np.sort(rng.uniform(0.3, 5.0, size=30))])
+    write(
+        "mocap.warp",
+        "six_knots",
+        "Take -> source time through six knots (pinned ends 0.3 s and 5 s) with uneven speeds: "
+        "piecewise linear and monotone cubic (PCHIP), ends held outside.",
+        {"take_t": kt, "source_t": ks, "t": t},
+        {"linear": linear_warp(kt, ks, t), "smooth": smooth_warp(kt, ks, t)},
+    )
+    write(
+        "mocap.warp",
+        "two_knots",
+        "Only the pinned ends: both warps are the uniform stretch.",
+        {"take_t": [1.0, 3.0], "source_t": [0.0, 6.0], "t": [0.5, 1.0, 1.7, 3.0, 4.0]},
+        {
+            "linear": linear_warp([1.0, 3.0], [0.0, 6.0], [0.5, 1.0, 1.7, 3.0, 4.0]),
+            "smooth": smooth_warp([1.0, 3.0], [0.0, 6.0], [0.5, 1.0, 1.7, 3.0, 4.0]),
+        },
+    )
+
+
+def pairs(rng: np.random.Generator) -> None:
+    take_t = np.sort(rng.uniform(0, 10, size=18))
+    take_p = rng.uniform(0.1, 1.0, size=18)
+    # the animation's peaks: most of the take's, shifted a little, some missing, some extra
+    keep = rng.uniform(size=18) > 0.2
+    anim_t = np.sort(
+        np.concatenate(
+            [take_t[keep] + rng.normal(scale=0.08, size=keep.sum()), rng.uniform(0, 10, size=4)]
+        )
+    )
+    anim_p = rng.uniform(0.1, 1.0, size=anim_t.size)
+    tol = 0.25
+    pr = propose_pairs(take_t, take_p, anim_t, anim_p, tol)
+    pins = [(float(take_t[5]), float(anim_t[7])), (8.0, 8.3)]
+    proposed = [(float(take_t[i]), float(anim_t[j])) for i, j in pr]
+    merged = merge_pins(proposed, pins, 0.1)
+    write(
+        "mocap.propose_pairs",
+        "shifted_missing_extra",
+        "18 take peaks, the animation's near most of them (0.08 s jitter) plus 4 strays: the "
+        "non-crossing pairing with the best score at 0.25 s tolerance; then two pins (one "
+        "crossing proposals) override it with a 0.1 s gap.",
+        {
+            "take_t": take_t,
+            "take_prominence": take_p,
+            "anim_t": anim_t,
+            "anim_prominence": anim_p,
+            "tolerance_s": tol,
+            "pins": pins,
+            "min_gap_s": 0.1,
+        },
+        {
+            "take_index": [i for i, _ in pr],
+            "anim_index": [j for _, j in pr],
+            "merged_take_t": [m[0] for m in merged],
+            "merged_source_t": [m[1] for m in merged],
+            "merged_pinned": [m[2] for m in merged],
+        },
+    )
+
+
+def main() -> None:
+    rng = np.random.default_rng(1406)
+    accel_curves(rng)
+    peaks(rng)
+    warp(rng)
+    pairs(rng)
+
+
+if __name__ == "__main__":
+    main()
