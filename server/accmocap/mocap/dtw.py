@@ -1,0 +1,117 @@
+"""Constrained dynamic time warping of two curves on one clock (DESIGN.md section 5, retiming).
+
+``banded_dtw(measured, synthesised, band, anchors)`` aligns two multichannel curves sampled on
+the same grid (the take's clock): row i of the measured curve is matched to column
+k(i) = i + offset(i) of the synthesised one. Every row advances by one and the column by 0, 1
+or 2 (a local speed between 0 and 2 times the current warp's; a step other than 1 costs
+``step_penalty``), so the path is a function of the row, found in one vectorised pass per row
+over the band |offset| <= band. Anchors (row, offset) are hard: the path must pass there (the
+user's pins, the pinned ends). The cost of a cell is the sum over channels of |m − c|.
+
+``monotone_warp`` turns the matched source times into a strictly increasing warp: the
+increments are low-passed, kept above a small positive speed, and rescaled between
+consecutive anchors so every anchor holds exactly.
+
+Python only for now: the browser proposes pairs (pairs.ts) and draws linear/smooth warps.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from numpy.typing import NDArray
+
+from accmocap.mocap.smoothing import lowpass_zero_phase
+
+MIN_SPEED = 0.05  # the warp's slowest speed, as a fraction of its mean speed between anchors
+
+
+def banded_dtw(
+    measured: NDArray[np.float64],
+    synthesised: NDArray[np.float64],
+    band: int,
+    anchors: list[tuple[int, int]],
+    step_penalty: float = 0.0,
+) -> NDArray[np.int64]:
+    """offset (N,) of the best path; measured, synthesised: (N, P). Rows before the first and
+    after the last anchor are not aligned (offset 0)."""
+    m = np.asarray(measured, dtype=np.float64)
+    c = np.asarray(synthesised, dtype=np.float64)
+    if m.ndim == 1:
+        m, c = m[:, None], c[:, None]
+    n = m.shape[0]
+    anchors = sorted(anchors)
+    if len(anchors) < 2:
+        raise ValueError("constrained DTW needs at least its two ends as anchors")
+    first, last = anchors[0][0], anchors[-1][0]
+    width = 2 * band + 1
+    offsets = np.arange(-band, band + 1)
+    rows = np.arange(first, last + 1)
+    cols = rows[:, None] + offsets[None, :]
+    inside = (cols >= 0) & (cols < n)
+    cols_c = np.clip(cols, 0, n - 1)
+    cost = np.abs(m[rows][:, None, :] - c[cols_c]).sum(axis=2)
+    cost[~inside] = np.inf
+    forced = {r: o for r, o in anchors}
+    inf = np.full(1, np.inf)
+    D = np.full(width, np.inf)
+    o0 = forced[first]
+    D[o0 + band] = cost[0, o0 + band]
+    choice = np.zeros((len(rows), width), dtype=np.int8)  # 0 same, 1 from o+1, 2 from o-1
+    pen = step_penalty
+    for r in range(1, len(rows)):
+        from_up = np.concatenate([D[1:], inf]) + pen  # D[o + 1]: the column stood still
+        from_down = np.concatenate([inf, D[:-1]]) + pen  # D[o - 1]: the column jumped two
+        stack = np.stack([D, from_up, from_down])
+        ch = np.argmin(stack, axis=0)
+        D = stack[ch, np.arange(width)] + cost[r]
+        choice[r] = ch
+        o = forced.get(int(rows[r]))
+        if o is not None:
+            keep = D[o + band]
+            D[:] = np.inf
+            D[o + band] = keep
+    out = np.zeros(n, dtype=np.int64)
+    o = forced[last]
+    if not np.isfinite(D[o + band]):
+        raise ValueError("the anchors cannot be joined within the band")
+    for r in range(len(rows) - 1, -1, -1):
+        out[rows[r]] = o
+        ch = choice[r, o + band]
+        o = o + 1 if ch == 1 else o - 1 if ch == 2 else o
+    return out
+
+
+def monotone_warp(
+    t_s: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    anchors: list[tuple[int, float]],
+    smooth_hz: float,
+) -> NDArray[np.float64]:
+    """A strictly increasing warp through the anchors (row, source time), close to source_t.
+
+    Rows before the first and after the last anchor hold the anchor's source time.
+    """
+    t = np.asarray(t_s, dtype=np.float64)
+    s = np.asarray(source_t, dtype=np.float64).copy()
+    anchors = sorted(anchors)
+    frame_hz = 1.0 / float(np.median(np.diff(t)))
+    first, last = anchors[0][0], anchors[-1][0]
+    seg = slice(first, last + 1)
+    if smooth_hz > 0 and last - first > 12:
+        s[seg] = lowpass_zero_phase(s[seg], min(smooth_hz, 0.45 * frame_hz), frame_hz)
+    out = np.empty_like(s)
+    out[: first + 1] = anchors[0][1]
+    out[last:] = anchors[-1][1]
+    for (a, sa), (b, sb) in itertools.pairwise(anchors):
+        if b <= a:
+            continue
+        steps = np.diff(s[a : b + 1])
+        mean = (sb - sa) / (b - a)
+        steps = np.maximum(steps, MIN_SPEED * mean)
+        steps *= (sb - sa) / steps.sum()
+        out[a] = sa
+        out[a + 1 : b + 1] = sa + np.cumsum(steps)
+        out[b] = sb
+    return out

@@ -1,0 +1,271 @@
+"""Retiming a slow (or keyframed) animation to a take acted at real speed (DESIGN.md section 5).
+
+All comparisons happen on the take's clock: a slowed animation's accelerations shrink with
+the square of the slow-down, so the animation's specific force at each sensor's place,
+|d²x/dt² − g| / g, is resynthesised under the current warp and compared with the sensors'
+|a| (both as |·| − 1, both lightly low-passed). Steps:
+
+1. the span: the uniform stretch that maps the animation onto the part of the take it was acted
+   in, found by a pattern search on (start, end) from the curves' active parts;
+2. the pairs: peaks of both curves (summed over the sensor pairs) on the take's clock, paired
+   automatically (pairs.py), twice (the second time under the first warp, closer);
+3. ``linear`` / ``smooth``: the warp through the ends and the pairs (warp.py);
+4. ``dtw``: from the smooth warp, resynthesise, align by constrained DTW (dtw.py: a band, the
+   pins and ends as hard anchors, all pairs at once), smooth to a monotone warp; repeat until it
+   moves less than SETTLED_S.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from accmocap.errors import UserError
+from accmocap.mocap.dtw import banded_dtw, monotone_warp
+from accmocap.mocap.pairs import merge_pins, propose_pairs
+from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
+from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
+from accmocap.mocap.warp import evaluate_warp
+from accmocap.retime.animation import Animation
+from accmocap.retime.take import Take
+from accmocap.signal import SIGNAL
+
+COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what peaks use too)
+ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
+ACTIVE_FRACTION = 0.15  # of the envelope's maximum: where a curve is active
+PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
+PIN_GAP_S = 0.1
+DTW_BAND_S = (0.35, 0.15)  # first pass, later passes
+DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
+DTW_MAX_PASSES = 6
+SETTLED_S = 0.002  # s on the take's clock
+
+
+@dataclass
+class Retiming:
+    method: str
+    start_s: float  # take time of the animation's first frame
+    end_s: float  # take time of its last frame
+    knot_t_s: np.ndarray  # the warp's knots, take clock
+    knot_source_s: np.ndarray  # source clock
+    pairs: list[tuple[float, float, bool]] = field(default_factory=list)  # (take, source, pinned)
+    passes: int = 0  # DTW passes run
+    uniform_start_s: float = 0.0
+    uniform_end_s: float = 0.0
+
+    def source_at(self, t_s: np.ndarray) -> np.ndarray:
+        return evaluate_warp(
+            "smooth" if self.method == "smooth" else "linear",
+            self.knot_t_s,
+            self.knot_source_s,
+            t_s,
+        )
+
+
+class _Problem:
+    """The take's curves on a uniform grid and the animation to resynthesise on it."""
+
+    def __init__(self, anim: Animation, take: Take, sensors: list[int]):
+        self.anim = anim
+        self.rate_hz = frame_rate_hz(take.t_s)
+        t0, t1 = float(take.t_s[0]), float(take.t_s[-1])
+        self.t = t0 + np.arange(int(np.floor((t1 - t0) * self.rate_hz)) + 1) / self.rate_hz
+        raw = take.curves(sensors)
+        good = (take.flags & 1) == 0 if take.flags.size else np.ones(len(take.t_s), bool)
+        good[0] = True
+        # a frame's t is its cycle's first edge; sensor s (1..5) is read in slots 3(s-1)..3s-1
+        # of 16, so its readings are from later in the cycle (up to 15 ms at 60 Hz)
+        slots = SIGNAL.slots_per_cycle
+        late_s = [(3 * (s - 1) + 1.5) / slots / self.rate_hz for s in sensors]
+        m = np.column_stack(
+            [
+                np.interp(self.t, take.t_s[good] + late_s[j], raw[good, j])
+                for j in range(raw.shape[1])
+            ]
+        )
+        self.raw_measured = m
+        self.measured = self._smooth(m)
+
+    def _smooth(self, x: np.ndarray) -> np.ndarray:
+        return lowpass_zero_phase(x, min(COMPARE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+    def synthesise(self, source_t: np.ndarray) -> np.ndarray:
+        """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
+
+        The points are low-passed before they are differentiated, as the simulator does with
+        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
+        p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        out = np.column_stack(
+            [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
+        )
+        return self._smooth(out)
+
+    def uniform(self, start_s: float, end_s: float) -> np.ndarray:
+        return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
+
+    def cost(self, source_t: np.ndarray) -> float:
+        return float(np.mean(np.abs(self.measured - self.synthesise(source_t))))
+
+
+def _active_span(x: np.ndarray, t: np.ndarray, rate_hz: float) -> tuple[float, float]:
+    env = lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * rate_hz), rate_hz)
+    on = np.flatnonzero(env > ACTIVE_FRACTION * np.percentile(env, 95))
+    if on.size == 0:
+        return float(t[0]), float(t[-1])
+    return float(t[on[0]]), float(t[on[-1]])
+
+
+def find_span(prob: _Problem) -> tuple[float, float]:
+    """(start, end) on the take's clock of the uniform stretch that best fits the take."""
+    anim = prob.anim
+    S = anim.duration_s
+    # the animation's own activity, on its own clock (scale-free: |d²x/dt²| of its keys)
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    acc = np.zeros(len(anim.key_t_s))
+    for j in range(anim.points_m.shape[1]):
+        acc += point_specific_force_g(anim.points_m[:, j], key_hz) - 1.0
+    sa0, sa1 = _active_span(acc, anim.key_t_s, key_hz)
+    ta0, ta1 = _active_span(prob.measured.sum(axis=1), prob.t, prob.rate_hz)
+    if sa1 - sa0 < 0.1 * S or ta1 <= ta0:  # no telling activity: the whole take
+        start, end = float(prob.t[0]), float(prob.t[-1])
+    else:
+        rate = (sa1 - sa0) / (ta1 - ta0)  # source s per take s
+        start, end = ta0 - sa0 / rate, ta1 + (S - sa1) / rate
+    best = prob.cost(prob.uniform(start, end))
+    step = max(0.1 * (end - start), 0.05)
+    while step > 0.004:
+        moved = False
+        for ds, de in ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)):
+            s2, e2 = start + ds * step, end + de * step
+            if e2 - s2 < 0.2:
+                continue
+            c = prob.cost(prob.uniform(s2, e2))
+            if c < best:
+                best, start, end, moved = c, s2, e2, True
+                break
+        if not moved:
+            step /= 2
+    return start, end
+
+
+def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):
+    return find_curve_peaks(x.sum(axis=1), rate_hz, t, PeakSettings(smooth_hz=0.0))
+
+
+def check_peaks(prob: _Problem, start: float, end: float, take_name: str, anim_name: str) -> None:
+    """UserError when either side has no peaks to retime from (issue 14 item 6); the
+    animation's are looked for on the take's clock, under the uniform stretch."""
+    if _combined_peaks(prob.measured, prob.t, prob.rate_hz).index.size == 0:
+        raise UserError(
+            f"no acceleration peaks in {take_name} at the paired sensors: the take hardly moves "
+            "there; is it the take acted for this animation, and are the pairs right?"
+        )
+    synth = prob.synthesise(prob.uniform(start, end))
+    if _combined_peaks(synth, prob.t, prob.rate_hz).index.size == 0:
+        raise UserError(
+            f"no acceleration peaks in {anim_name} at the paired joints: the animation hardly "
+            "moves there; pair joints that move"
+        )
+
+
+def _knots(start, end, S, pairs):
+    kt = [start] + [p[0] for p in pairs] + [end]
+    ks = [0.0] + [p[1] for p in pairs] + [S]
+    return np.array(kt), np.array(ks)
+
+
+def auto_pairs(
+    prob: _Problem, start: float, end: float, pins: list[tuple[float, float]]
+) -> list[tuple[float, float, bool]]:
+    S = prob.anim.duration_s
+    take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz)
+    inside = (take_pk.t_s > start) & (take_pk.t_s < end)
+    pairs: list[tuple[float, float, bool]] = [(t, s, True) for t, s in pins]
+    for tol in PAIR_TOLERANCE_S:
+        kt, ks = _knots(start, end, S, pairs)
+        src = evaluate_warp("linear", kt, ks, prob.t)
+        anim_pk = _combined_peaks(prob.synthesise(src), prob.t, prob.rate_hz)
+        a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
+        idx = propose_pairs(
+            take_pk.t_s[inside],
+            take_pk.prominence[inside],
+            anim_pk.t_s[a_in],
+            anim_pk.prominence[a_in],
+            tol,
+        )
+        a_src = np.interp(anim_pk.t_s[a_in], prob.t, src)
+        proposed = [(float(take_pk.t_s[inside][i]), float(a_src[j])) for i, j in idx]
+        pairs = merge_pins(proposed, pins, PIN_GAP_S)
+    return pairs
+
+
+def _row(prob: _Problem, t_s: float) -> int:
+    return int(np.clip(round((t_s - prob.t[0]) * prob.rate_hz), 0, len(prob.t) - 1))
+
+
+def dtw_refine(
+    prob: _Problem,
+    start: float,
+    end: float,
+    initial: np.ndarray,
+    pins: list[tuple[float, float]],
+) -> tuple[np.ndarray, int]:
+    """The dense warp (source time per grid row) after DTW passes, and how many ran."""
+    S = prob.anim.duration_s
+    src = initial.copy()
+    r0, r1 = _row(prob, start), _row(prob, end)
+    anchor_src = [(r0, 0.0), (r1, S)] + [(_row(prob, t), s) for t, s in pins]
+    anchor_src = sorted({r: s for r, s in anchor_src}.items())
+    passes = 0
+    for k in range(DTW_MAX_PASSES):
+        band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
+        synth = prob.synthesise(src)
+        anchors = []
+        for r, s in anchor_src:  # the column whose current source time is the anchor's
+            col = int(np.clip(np.searchsorted(src, s), 0, len(src) - 1))
+            if r in (r0, r1):
+                col = r
+            anchors.append((r, int(np.clip(col - r, -band, band))))
+        scale = float(np.mean(np.abs(prob.measured[r0 : r1 + 1]))) + 1e-9
+        offset = banded_dtw(prob.measured, synth, band, anchors, step_penalty=0.05 * scale)
+        cols = np.clip(np.arange(len(src)) + offset, 0, len(src) - 1)
+        matched = src[cols]
+        new = monotone_warp(prob.t, matched, anchor_src, DTW_SMOOTH_HZ)
+        slope = np.maximum(np.gradient(new, prob.t), 1e-6)
+        moved = float(np.max(np.abs(new - src)[r0 : r1 + 1] / slope[r0 : r1 + 1]))
+        src = new
+        passes += 1
+        if moved < SETTLED_S:
+            break
+    return src, passes
+
+
+def retime(
+    anim: Animation,
+    take: Take,
+    sensors: list[int],
+    method: str = "dtw",
+    pins: list[tuple[float, float]] | None = None,
+    take_name: str = "the take",
+) -> Retiming:
+    pins = sorted(pins or [])
+    prob = _Problem(anim, take, sensors)
+    start, end = find_span(prob)
+    check_peaks(prob, start, end, take_name, anim.path.name)
+    S = anim.duration_s
+    pairs = auto_pairs(prob, start, end, pins)
+    kt, ks = _knots(start, end, S, pairs)
+    if method == "linear":
+        return Retiming("linear", start, end, kt, ks, pairs, 0, start, end)
+    if method == "smooth":
+        return Retiming("smooth", start, end, kt, ks, pairs, 0, start, end)
+    if method != "dtw":
+        raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
+    initial = evaluate_warp("smooth", kt, ks, prob.t)
+    dense, passes = dtw_refine(prob, start, end, initial, pins)
+    r0, r1 = _row(prob, start), _row(prob, end)
+    kt_d = np.concatenate([[start], prob.t[r0 + 1 : r1], [end]])
+    ks_d = np.concatenate([[0.0], dense[r0 + 1 : r1], [S]])
+    keep = np.concatenate([[True], np.diff(ks_d) > 0])  # strictly increasing knots
+    return Retiming("dtw", start, end, kt_d[keep], ks_d[keep], pairs, passes, start, end)
