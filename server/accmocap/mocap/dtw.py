@@ -6,7 +6,7 @@ k(i) = i + offset(i) of the synthesised one. Every row advances by one and the c
 or 2 (a local speed between 0 and 2 times the current warp's; a step other than 1 costs
 ``step_penalty``), so the path is a function of the row, found in one vectorised pass per row
 over the band |offset| <= band. Anchors (row, offset) are hard: the path must pass there (the
-user's pins, the pinned ends). The cost of a cell is the sum over channels of |m − c|.
+user's pins); without one at either end, that end is free within the band. The cost of a cell is the sum over channels of |m − c|.
 
 ``monotone_warp`` turns the matched source times into a strictly increasing warp: the
 increments are low-passed, kept above a small positive speed, and rescaled between
@@ -34,50 +34,54 @@ def banded_dtw(
     anchors: list[tuple[int, int]],
     step_penalty: float = 0.0,
 ) -> NDArray[np.int64]:
-    """offset (N,) of the best path; measured, synthesised: (N, P). Rows before the first and
-    after the last anchor are not aligned (offset 0)."""
+    """offset (N,) of the best path over all N rows; measured, synthesised: (N, P).
+
+    The path passes through every anchor (row, offset); where the first row (or the last) is
+    not an anchor, the path may start (end) at any offset in the band."""
     m = np.asarray(measured, dtype=np.float64)
     c = np.asarray(synthesised, dtype=np.float64)
     if m.ndim == 1:
         m, c = m[:, None], c[:, None]
     n = m.shape[0]
-    anchors = sorted(anchors)
-    if len(anchors) < 2:
-        raise ValueError("constrained DTW needs at least its two ends as anchors")
-    first, last = anchors[0][0], anchors[-1][0]
     width = 2 * band + 1
     offsets = np.arange(-band, band + 1)
-    rows = np.arange(first, last + 1)
-    cols = rows[:, None] + offsets[None, :]
+    cols = np.arange(n)[:, None] + offsets[None, :]
     inside = (cols >= 0) & (cols < n)
-    cols_c = np.clip(cols, 0, n - 1)
-    cost = np.abs(m[rows][:, None, :] - c[cols_c]).sum(axis=2)
+    cost = np.zeros((n, width))
+    for j in range(m.shape[1]):
+        cost += np.abs(m[:, j, None] - c[np.clip(cols, 0, n - 1), j])
     cost[~inside] = np.inf
-    forced = {r: o for r, o in anchors}
+    forced = {int(r): int(o) for r, o in anchors}
+    if any(abs(o) > band for o in forced.values()):
+        raise ValueError("an anchor lies outside the band")
     inf = np.full(1, np.inf)
-    D = np.full(width, np.inf)
-    o0 = forced[first]
-    D[o0 + band] = cost[0, o0 + band]
-    choice = np.zeros((len(rows), width), dtype=np.int8)  # 0 same, 1 from o+1, 2 from o-1
-    pen = step_penalty
-    for r in range(1, len(rows)):
-        from_up = np.concatenate([D[1:], inf]) + pen  # D[o + 1]: the column stood still
-        from_down = np.concatenate([inf, D[:-1]]) + pen  # D[o - 1]: the column jumped two
-        stack = np.stack([D, from_up, from_down])
+    idx = np.arange(width)
+    D = cost[0].copy()
+    if 0 in forced:
+        D[np.arange(width) != forced[0] + band] = np.inf
+    choice = np.zeros((n, width), dtype=np.int8)  # 0: diagonal, 1: from o + 1, 2: from o - 1
+    for r in range(1, n):
+        stack = np.stack(
+            [
+                D,
+                np.concatenate([D[1:], inf]) + step_penalty,  # the column stood still
+                np.concatenate([inf, D[:-1]]) + step_penalty,  # the column jumped two
+            ]
+        )
         ch = np.argmin(stack, axis=0)
-        D = stack[ch, np.arange(width)] + cost[r]
+        D = stack[ch, idx] + cost[r]
         choice[r] = ch
-        o = forced.get(int(rows[r]))
+        o = forced.get(r)
         if o is not None:
             keep = D[o + band]
             D[:] = np.inf
             D[o + band] = keep
-    out = np.zeros(n, dtype=np.int64)
-    o = forced[last]
-    if not np.isfinite(D[o + band]):
+    if not np.isfinite(D).any():
         raise ValueError("the anchors cannot be joined within the band")
-    for r in range(len(rows) - 1, -1, -1):
-        out[rows[r]] = o
+    o = int(np.argmin(D)) - band
+    out = np.empty(n, dtype=np.int64)
+    for r in range(n - 1, -1, -1):
+        out[r] = o
         ch = choice[r, o + band]
         o = o + 1 if ch == 1 else o - 1 if ch == 2 else o
     return out

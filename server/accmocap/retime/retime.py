@@ -40,6 +40,14 @@ DTW_BAND_S = (0.35, 0.15)  # first pass, later passes
 DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
 DTW_MAX_PASSES = 6
 SETTLED_S = 0.002  # s on the take's clock
+# refine_shifts: (s between knots, the shifts tried in s), coarse to fine
+REFINE_LEVELS = (
+    (0.4, (0.128, 0.064, 0.032)),
+    (0.2, (0.032, 0.016, 0.008)),
+    (0.1, (0.008, 0.004)),
+)
+REFINE_ROUNDS = 3
+DTW_PENALTY = 0.05  # a step off the diagonal costs this fraction of the mean |measured|
 
 
 @dataclass
@@ -205,40 +213,101 @@ def _row(prob: _Problem, t_s: float) -> int:
 
 
 def dtw_refine(
-    prob: _Problem,
-    start: float,
-    end: float,
-    initial: np.ndarray,
-    pins: list[tuple[float, float]],
-) -> tuple[np.ndarray, int]:
-    """The dense warp (source time per grid row) after DTW passes, and how many ran."""
+    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
+) -> tuple[np.ndarray, int, int, int]:
+    """The dense warp (source time per grid row) after DTW passes, how many ran, and the rows
+    where it leaves the first frame and reaches the last (the ends move with each pass: the
+    first guess of the span is only a uniform stretch's)."""
     S = prob.anim.duration_s
+    n = len(prob.t)
     src = initial.copy()
-    r0, r1 = _row(prob, start), _row(prob, end)
-    anchor_src = [(r0, 0.0), (r1, S)] + [(_row(prob, t), s) for t, s in pins]
-    anchor_src = sorted({r: s for r, s in anchor_src}.items())
-    passes = 0
+    pin_rows = [(_row(prob, t), s) for t, s in pins]
+    scale = float(np.mean(np.abs(prob.measured))) + 1e-9
+    passes, r0, r1 = 0, 0, n - 1
     for k in range(DTW_MAX_PASSES):
         band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
         synth = prob.synthesise(src)
         anchors = []
-        for r, s in anchor_src:  # the column whose current source time is the anchor's
-            col = int(np.clip(np.searchsorted(src, s), 0, len(src) - 1))
-            if r in (r0, r1):
-                col = r
+        for r, s in pin_rows:  # the column whose current source time is the pin's
+            col = int(np.clip(np.searchsorted(src, s), 0, n - 1))
             anchors.append((r, int(np.clip(col - r, -band, band))))
-        scale = float(np.mean(np.abs(prob.measured[r0 : r1 + 1]))) + 1e-9
-        offset = banded_dtw(prob.measured, synth, band, anchors, step_penalty=0.05 * scale)
-        cols = np.clip(np.arange(len(src)) + offset, 0, len(src) - 1)
-        matched = src[cols]
+        offset = banded_dtw(prob.measured, synth, band, anchors, step_penalty=DTW_PENALTY * scale)
+        matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]  # non-decreasing
+        r0 = max(int(np.searchsorted(matched, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(matched, S, "left")), n - 1)
+        if r1 - r0 < 2:
+            r0, r1 = 0, n - 1
+        anchor_src = [(r0, 0.0), (r1, S)] + [(r, s) for r, s in pin_rows if r0 < r < r1]
         new = monotone_warp(prob.t, matched, anchor_src, DTW_SMOOTH_HZ)
-        slope = np.maximum(np.gradient(new, prob.t), 1e-6)
-        moved = float(np.max(np.abs(new - src)[r0 : r1 + 1] / slope[r0 : r1 + 1]))
+        slope = np.maximum(np.gradient(new, prob.t), 1e-3)
+        moved = float(np.max(np.abs(new - src) / slope))
         src = new
         passes += 1
         if moved < SETTLED_S:
             break
-    return src, passes
+    return src, passes, r0, r1
+
+
+def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
+    """refine_shifts_at on every level of REFINE_LEVELS, coarse to fine."""
+    for knot_s, steps in REFINE_LEVELS:
+        src = refine_shifts_at(prob, src, knot_s, steps)
+    return src
+
+
+def refine_shifts_at(
+    prob: _Problem, src: np.ndarray, knot_s: float, steps: tuple[float, ...]
+) -> np.ndarray:
+    """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
+    (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
+    warp stays increasing), every other knot at once, kept where the knot's own frames then
+    match better; delta runs through steps. DTW's matches are frame-steps
+    (1/60 s) and blind to the speed-squared change of amplitude that a shift brings; this sees
+    both."""
+    t = prob.t
+    h = knot_s
+    knots = np.arange(t[0] - h, t[-1] + 2 * h, h)
+    shift = np.zeros(len(knots))
+
+    def warp_of(sh: np.ndarray) -> np.ndarray:
+        disp = np.interp(t, knots, sh)
+        return np.interp(t - disp, t, src)
+
+    def row_cost(w: np.ndarray) -> np.ndarray:
+        return np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
+
+    owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
+    cur = row_cost(warp_of(shift))
+    for delta in steps:
+        for _ in range(REFINE_ROUNDS):
+            changed = 0
+            for parity in (0, 1):
+                mask = (np.arange(len(knots)) % 2) == parity
+                base = np.bincount(owner, cur, len(knots))
+                best = base.copy()
+                best_d = np.zeros(len(knots))
+                for d in (-delta, delta):
+                    trial = shift + np.where(mask, d, 0.0)
+                    c = row_cost(warp_of(trial))
+                    k_cost = np.bincount(owner, c, len(knots))
+                    better = mask & (k_cost < best - 1e-12)
+                    best = np.where(better, k_cost, best)
+                    best_d = np.where(better, d, best_d)
+                # a knot may not shift more than half a knot spacing past its neighbours
+                # (they hold still in this step), so the warp never runs backwards
+                trial = shift + best_d
+                gap = np.maximum(
+                    np.abs(trial - np.concatenate([[trial[0]], shift[:-1]])),
+                    np.abs(trial - np.concatenate([shift[1:], [trial[-1]]])),
+                )
+                best_d = np.where(gap <= 0.5 * h, best_d, 0.0)
+                if np.any(best_d != 0):
+                    shift = shift + best_d
+                    changed += int(np.count_nonzero(best_d))
+                    cur = row_cost(warp_of(shift))
+            if changed == 0:
+                break
+    return warp_of(shift)
 
 
 def retime(
@@ -252,6 +321,7 @@ def retime(
     pins = sorted(pins or [])
     prob = _Problem(anim, take, sensors)
     start, end = find_span(prob)
+    start, end = max(start, float(prob.t[0])), min(end, float(prob.t[-1]))
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     pairs = auto_pairs(prob, start, end, pins)
@@ -263,9 +333,14 @@ def retime(
     if method != "dtw":
         raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
     initial = evaluate_warp("smooth", kt, ks, prob.t)
-    dense, passes = dtw_refine(prob, start, end, initial, pins)
-    r0, r1 = _row(prob, start), _row(prob, end)
-    kt_d = np.concatenate([[start], prob.t[r0 + 1 : r1], [end]])
-    ks_d = np.concatenate([[0.0], dense[r0 + 1 : r1], [S]])
-    keep = np.concatenate([[True], np.diff(ks_d) > 0])  # strictly increasing knots
-    return Retiming("dtw", start, end, kt_d[keep], ks_d[keep], pairs, passes, start, end)
+    dense, passes, r0, r1 = dtw_refine(prob, initial, pins)
+    if not pins:
+        dense = refine_shifts(prob, dense)
+        r0 = max(int(np.searchsorted(dense, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(dense, S - 1e-9, "left")), len(dense) - 1)
+    kt_d, ks_d = prob.t[r0 : r1 + 1], dense[r0 : r1 + 1]
+    # strictly increasing knots: each one above every knot before it
+    keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
+    return Retiming(
+        "dtw", float(kt_d[0]), float(kt_d[-1]), kt_d[keep], ks_d[keep], pairs, passes, start, end
+    )

@@ -208,7 +208,10 @@ def test_bytes_lost_on_disk_are_asked_for_again(client):
 
 def test_x_http_method_override(client):
     loc = create(client, 4)
-    r = client.post(loc, content=b"abcd", headers={
-        **CHUNK, "Upload-Offset": "0", "X-HTTP-Method-Override": "PATCH"})
+    r = client.post(
+        loc,
+        content=b"abcd",
+        headers={**CHUNK, "Upload-Offset": "0", "X-HTTP-Method-Override": "PATCH"},
+    )
     assert r.status_code == 422  # it arrived (and is not a WAV): the POST was taken as PATCH
     assert client.get(loc).json()["offset"] == 4

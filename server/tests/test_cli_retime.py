@@ -1,0 +1,152 @@
+"""`accmocap retime` as an animator runs it (issue 14): a walk keyed 2.5x slower, retimed to a
+take acted at real speed; and every bad input refused with one sentence, exit status 2, and
+nothing written (item 6)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from accmocap.decode.result import write_frames_csv
+from accmocap.retime.bvh_resample import resample_channels
+from accmocap.sim.bvh import BvhMotion, parse_bvh
+
+REPO = Path(__file__).resolve().parents[2]
+WALK = REPO / "fixtures" / "motions" / "cmu-07_01-walk.bvh"
+BONES = "Spine,RightUpLeg,RightLeg,LeftUpLeg,LeftLeg"  # sensors 1..5 of the take
+SLOW = 2.5
+
+
+def run(*args) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "accmocap.cli", "retime", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def write_bvh(bvh, frames: np.ndarray, frame_time_s: float, out: Path) -> Path:
+    head = WALK.read_text().partition("MOTION")[0]
+    rows = "".join(" ".join(f"{v:.5f}" for v in r) + "\n" for r in frames)
+    out.write_text(f"{head}MOTION\nFrames: {len(frames)}\nFrame Time: {frame_time_s:.7f}\n{rows}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory) -> dict:
+    d = tmp_path_factory.mktemp("retime")
+    bvh = parse_bvh(WALK)
+    real = write_bvh(bvh, bvh.frames[1:], bvh.frame_time_s, d / "walk.bvh")  # no rest frame
+    walk = parse_bvh(real)
+    # the animation: the walk keyed at 30 fps, 2.5x slower
+    duration = (len(walk.frames) - 1) * walk.frame_time_s
+    s = np.arange(0.0, duration * SLOW, 1 / 30)
+    slow = write_bvh(walk, resample_channels(walk, s / SLOW), 1 / 30, d / "slow.bvh")
+    # the take: what the five sensors read at real speed, in g, 59.7 frames per second
+    motion = BvhMotion(str(real), 6.0, 1, {"bones": BONES})
+    t = np.arange(0.0, motion.stop_s + 1.0, 1 / 59.7)
+    a = motion.specific_force_g(t).reshape(len(t), 15)
+    a += np.random.default_rng(0).normal(scale=0.003, size=a.shape)
+    take = d / "take.csv"
+    write_frames_csv(take, t, a, np.zeros(len(t), dtype=int))
+    still = d / "still.csv"
+    write_frames_csv(still, t, np.tile(a[:1], (len(t), 1)), np.zeros(len(t), dtype=int))
+    no_s4 = d / "no_sensor4.csv"
+    b = a.copy()
+    b[:, 9:12] = 0.002
+    write_frames_csv(no_s4, t, b, np.zeros(len(t), dtype=int))
+    full_scale = d / "full_scale.csv"
+    write_frames_csv(full_scale, t, 0.3 * a, np.zeros(len(t), dtype=int))
+    short = write_bvh(walk, walk.frames[:60], walk.frame_time_s, d / "short.bvh")  # 0.49 s
+    return {
+        "real": real,
+        "slow": slow,
+        "take": take,
+        "still": still,
+        "no_s4": no_s4,
+        "short": short,
+        "full_scale": full_scale,
+        "truth": {"motion": motion, "S": float(s[-1])},
+    }
+
+
+@pytest.mark.parametrize("method", ["dtw", "smooth", "linear"])
+def test_retime_writes_a_bvh_and_a_map_on_the_takes_clock(files, method, tmp_path):
+    out, mp = tmp_path / "out.bvh", tmp_path / "map.csv"
+    p = run(
+        files["slow"], files["take"], "--pair", "RightLeg=3", "--pair", "LeftLeg=5",
+        "--method", method, "--fps", "30", "-o", out, "--map", mp,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    lines = mp.read_text().splitlines()
+    assert lines[0] == "t,source_t"
+    m = np.loadtxt(mp, delimiter=",", skiprows=1)
+    S = files["truth"]["S"]
+    assert np.all(np.diff(m[:, 0]) == pytest.approx(1 / 30, abs=2e-6))
+    assert np.all(np.diff(m[:, 1]) > 0)  # strictly increasing
+    assert m[0, 1] == pytest.approx(0.0, abs=1e-6) and m[-1, 1] == pytest.approx(S, abs=0.04)
+    # against the truth: the simulator's take shows motion time motion_time(t), i.e. source
+    # time SLOW * motion_time(t); median timing error on the take's clock
+    motion = files["truth"]["motion"]
+    t_fine = np.arange(0.0, motion.stop_s + 1.0, 0.0005)
+    s_fine = SLOW * motion.motion_time(t_fine)
+    t_true = np.interp(m[:, 1], s_fine, t_fine)
+    err_ms = 1000 * np.abs(m[:, 0] - t_true)
+    assert np.median(err_ms) < (20 if method == "dtw" else 60), method
+    # the BVH: the same hierarchy, one frame per map row, the channels of the input there
+    bvh_out, slow = parse_bvh(out), parse_bvh(files["slow"])
+    assert [j.name for j in bvh_out.joints] == [j.name for j in slow.joints]
+    assert len(bvh_out.frames) == len(m)
+    assert bvh_out.frame_time_s == pytest.approx(1 / 30, abs=1e-6)
+    want = resample_channels(slow, m[:, 1])
+    assert np.allclose(bvh_out.frames[:, :3], want[:, :3], atol=1e-4)  # root position
+
+
+def bad(files, tmp_path, *args) -> str:
+    out, mp = tmp_path / "out.bvh", tmp_path / "map.csv"
+    p = run(*args, "-o", out, "--map", mp)
+    assert p.returncode == 2, p.stderr
+    assert not out.exists() and not mp.exists()
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr
+    return lines[0]
+
+
+def test_a_take_that_does_not_move_has_no_peaks(files, tmp_path):
+    msg = bad(files, tmp_path, files["slow"], files["still"], "--pair", "RightLeg=3")
+    assert "no acceleration peaks in still.csv" in msg
+
+
+def test_an_animation_shorter_than_a_second_is_refused(files, tmp_path):
+    msg = bad(files, tmp_path, files["short"], files["take"], "--pair", "RightLeg=3")
+    assert "short.bvh lasts only 0.49 s" in msg and "at least 1 s" in msg
+
+
+def test_a_pair_naming_a_missing_joint_lists_the_joints(files, tmp_path):
+    msg = bad(files, tmp_path, files["slow"], files["take"], "--pair", "RightKnee=3")
+    assert "no joint 'RightKnee' in slow.bvh" in msg and "RightLeg" in msg
+
+
+def test_a_sensor_not_in_the_take_is_refused(files, tmp_path):
+    msg = bad(files, tmp_path, files["slow"], files["no_s4"], "--pair", "LeftUpLeg=4")
+    assert "sensor 4 is not in no_sensor4.csv" in msg
+    msg = bad(files, tmp_path, files["slow"], files["take"], "--pair", "LeftUpLeg=7")
+    assert "sensor 7 is not on the board" in msg
+
+
+def test_a_take_without_range_calibration_is_refused(files, tmp_path):
+    wav = REPO / "fixtures" / "walk_slow_mp3_22k" / "recording.wav"
+    msg = bad(files, tmp_path, files["slow"], wav, "--pair", "RightLeg=3")
+    assert "recording.wav has no range calibration: add --range ranges.json" in msg
+    msg = bad(files, tmp_path, files["slow"], files["full_scale"], "--pair", "RightLeg=3")
+    assert "full_scale.csv is not range-calibrated" in msg and "--range" in msg
+
+
+def test_a_malformed_pair_says_how_to_write_it(files, tmp_path):
+    msg = bad(files, tmp_path, files["slow"], files["take"], "--pair", "RightLeg:3")
+    assert "write it JOINT=SENSOR" in msg
