@@ -32,6 +32,8 @@ from accmocap.retime.take import Take
 from accmocap.signal import SIGNAL
 
 COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what peaks use too)
+SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
+SATURATION_SPAN_G = 0.5  # ... to at most KNEE + SPAN, g
 ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
 ACTIVE_FRACTION = 0.15  # of the envelope's maximum: where a curve is active
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
@@ -39,9 +41,14 @@ PIN_GAP_S = 0.1
 DTW_BAND_S = (0.35, 0.15)  # first pass, later passes
 DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
 DTW_MAX_PASSES = 6
+MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
+DTW_STARTS = 3  # spans tried, the best kept
 SETTLED_S = 0.002  # s on the take's clock
+# the same on the activity envelopes, before DTW
+COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
 # refine_shifts: (s between knots, the shifts tried in s), coarse to fine
 REFINE_LEVELS = (
+    (0.8, (0.256, 0.128)),
     (0.4, (0.128, 0.064, 0.032)),
     (0.2, (0.032, 0.016, 0.008)),
     (0.1, (0.008, 0.004)),
@@ -93,10 +100,19 @@ class _Problem:
             ]
         )
         self.raw_measured = m
-        self.measured = self._smooth(m)
+        self.measured = self._compress(self._smooth(m))
 
     def _smooth(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(x, min(COMPARE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+    @staticmethod
+    def _compress(x: np.ndarray) -> np.ndarray:
+        """Soft clip above SATURATION_KNEE_G towards KNEE + SPAN: a sensor clips near 2.5 g per
+        axis (3.3 V supply, 0.66 V/g), where an animation's hand may reach 13 g (the pirouette);
+        compared unclipped, those frames outweighed the rest and the true warp cost more than a
+        wrong one."""
+        k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
+        return np.where(x > k, k + w * np.tanh((x - k) / w), x)
 
     def synthesise(self, source_t: np.ndarray) -> np.ndarray:
         """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
@@ -107,13 +123,24 @@ class _Problem:
         out = np.column_stack(
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
-        return self._smooth(out)
+        return self._compress(self._smooth(out))
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:
         return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
 
     def cost(self, source_t: np.ndarray) -> float:
         return float(np.mean(np.abs(self.measured - self.synthesise(source_t))))
+
+    def envelope(self, x: np.ndarray) -> np.ndarray:
+        return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+    def span_cost(self, source_t: np.ndarray) -> float:
+        """How well the activity envelopes agree: blind to peaks a little apart (a uniform
+        stretch cannot place them), not to the level of activity, which goes with the speed
+        squared. (The plain cost rewards a too-slow stretch, whose weaker peaks miss less.)"""
+        if not hasattr(self, "_env"):
+            self._env = self.envelope(self.measured)
+        return float(np.mean(np.abs(self._env - self.envelope(self.synthesise(source_t)))))
 
 
 def _active_span(x: np.ndarray, t: np.ndarray, rate_hz: float) -> tuple[float, float]:
@@ -124,8 +151,9 @@ def _active_span(x: np.ndarray, t: np.ndarray, rate_hz: float) -> tuple[float, f
     return float(t[on[0]]), float(t[on[-1]])
 
 
-def find_span(prob: _Problem) -> tuple[float, float]:
-    """(start, end) on the take's clock of the uniform stretch that best fits the take."""
+def find_span(prob: _Problem) -> list[tuple[float, float]]:
+    """(start, end) on the take's clock of the uniform stretches that best fit the take, from
+    several first guesses, best first."""
     anim = prob.anim
     S = anim.duration_s
     # the animation's own activity, on its own clock (scale-free: |d²x/dt²| of its keys)
@@ -135,12 +163,24 @@ def find_span(prob: _Problem) -> tuple[float, float]:
         acc += point_specific_force_g(anim.points_m[:, j], key_hz) - 1.0
     sa0, sa1 = _active_span(acc, anim.key_t_s, key_hz)
     ta0, ta1 = _active_span(prob.measured.sum(axis=1), prob.t, prob.rate_hz)
-    if sa1 - sa0 < 0.1 * S or ta1 <= ta0:  # no telling activity: the whole take
-        start, end = float(prob.t[0]), float(prob.t[-1])
-    else:
+    first, last = float(prob.t[0]), float(prob.t[-1])
+    guesses = [(first, last), (ta0, ta1), (first, ta1), (ta0, last)]
+    if sa1 - sa0 > 0.1 * S and ta1 > ta0:
         rate = (sa1 - sa0) / (ta1 - ta0)  # source s per take s
-        start, end = ta0 - sa0 / rate, ta1 + (S - sa1) / rate
-    best = prob.cost(prob.uniform(start, end))
+        guesses.insert(0, (ta0 - sa0 / rate, ta1 + (S - sa1) / rate))
+    found = sorted(_pattern_search(prob, a, b) for a, b in guesses if b - a >= 0.2)
+    if not found:
+        return [(first, last)]
+    spans: list[tuple[float, float]] = []
+    for _, a, b in found:  # several starts, best first: the cost has local minima
+        if all(abs(a - a2) + abs(b - b2) > 0.1 for a2, b2 in spans):
+            spans.append((max(a, first), min(b, last)))
+    return spans
+
+
+def _pattern_search(prob: _Problem, start: float, end: float) -> tuple[float, float, float]:
+    """(cost, start, end) of the best uniform stretch near (start, end), steps halving."""
+    best = prob.span_cost(prob.uniform(start, end))
     step = max(0.1 * (end - start), 0.05)
     while step > 0.004:
         moved = False
@@ -148,13 +188,13 @@ def find_span(prob: _Problem) -> tuple[float, float]:
             s2, e2 = start + ds * step, end + de * step
             if e2 - s2 < 0.2:
                 continue
-            c = prob.cost(prob.uniform(s2, e2))
+            c = prob.span_cost(prob.uniform(s2, e2))
             if c < best:
                 best, start, end, moved = c, s2, e2, True
                 break
         if not moved:
             step /= 2
-    return start, end
+    return best, start, end
 
 
 def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):
@@ -224,6 +264,8 @@ def dtw_refine(
     pin_rows = [(_row(prob, t), s) for t, s in pins]
     scale = float(np.mean(np.abs(prob.measured))) + 1e-9
     passes, r0, r1 = 0, 0, n - 1
+    best_cost = prob.cost(src)
+    best = (src, r0, r1)
     for k in range(DTW_MAX_PASSES):
         band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
         synth = prob.synthesise(src)
@@ -241,10 +283,17 @@ def dtw_refine(
         new = monotone_warp(prob.t, matched, anchor_src, DTW_SMOOTH_HZ)
         slope = np.maximum(np.gradient(new, prob.t), 1e-3)
         moved = float(np.max(np.abs(new - src) / slope))
-        src = new
         passes += 1
+        cost = prob.cost(new)
+        if cost >= best_cost:  # a pass that does not match better ends the iteration
+            break
+        src, best_cost, best = new, cost, (new, r0, r1)
         if moved < SETTLED_S:
             break
+    src, r0, r1 = best
+    if r1 == n - 1 and r0 == 0:  # no pass improved on the start: its own ends
+        r0 = max(int(np.searchsorted(src, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(src, S - 1e-9, "left")), n - 1)
     return src, passes, r0, r1
 
 
@@ -256,7 +305,11 @@ def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
 
 
 def refine_shifts_at(
-    prob: _Problem, src: np.ndarray, knot_s: float, steps: tuple[float, ...]
+    prob: _Problem,
+    src: np.ndarray,
+    knot_s: float,
+    steps: tuple[float, ...],
+    envelope: bool = False,
 ) -> np.ndarray:
     """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
     (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
@@ -273,10 +326,17 @@ def refine_shifts_at(
         disp = np.interp(t, knots, sh)
         return np.interp(t - disp, t, src)
 
+    env_m = prob.envelope(prob.measured) if envelope else None
+
     def row_cost(w: np.ndarray) -> np.ndarray:
+        if env_m is not None:
+            return np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
         return np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
 
     owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
+    moving = (src > 0) & (src < prob.anim.duration_s)
+    span_s = max(float(np.count_nonzero(moving)) / prob.rate_hz, 1e-3)
+    top_speed = MAX_SPEED * prob.anim.duration_s / span_s
     cur = row_cost(warp_of(shift))
     for delta in steps:
         for _ in range(REFINE_ROUNDS):
@@ -288,9 +348,12 @@ def refine_shifts_at(
                 best_d = np.zeros(len(knots))
                 for d in (-delta, delta):
                     trial = shift + np.where(mask, d, 0.0)
-                    c = row_cost(warp_of(trial))
+                    w = warp_of(trial)
+                    c = row_cost(w)
                     k_cost = np.bincount(owner, c, len(knots))
-                    better = mask & (k_cost < best - 1e-12)
+                    fast = np.zeros(len(knots))  # the warp's top speed on each knot's frames
+                    np.maximum.at(fast, owner, np.gradient(w, t))
+                    better = mask & (k_cost < best - 1e-12) & (fast <= top_speed)
                     best = np.where(better, k_cost, best)
                     best_d = np.where(better, d, best_d)
                 # a knot may not shift more than half a knot spacing past its neighbours
@@ -302,9 +365,11 @@ def refine_shifts_at(
                 )
                 best_d = np.where(gap <= 0.5 * h, best_d, 0.0)
                 if np.any(best_d != 0):
-                    shift = shift + best_d
-                    changed += int(np.count_nonzero(best_d))
-                    cur = row_cost(warp_of(shift))
+                    c = row_cost(warp_of(shift + best_d))
+                    if c.sum() < cur.sum():  # the knots' own frames judge; the whole take keeps it
+                        shift = shift + best_d
+                        changed += int(np.count_nonzero(best_d))
+                        cur = c
             if changed == 0:
                 break
     return warp_of(shift)
@@ -320,8 +385,8 @@ def retime(
 ) -> Retiming:
     pins = sorted(pins or [])
     prob = _Problem(anim, take, sensors)
-    start, end = find_span(prob)
-    start, end = max(start, float(prob.t[0])), min(end, float(prob.t[-1]))
+    spans = find_span(prob)
+    start, end = spans[0]
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     pairs = auto_pairs(prob, start, end, pins)
@@ -332,15 +397,40 @@ def retime(
         return Retiming("smooth", start, end, kt, ks, pairs, 0, start, end)
     if method != "dtw":
         raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
-    initial = evaluate_warp("smooth", kt, ks, prob.t)
-    dense, passes, r0, r1 = dtw_refine(prob, initial, pins)
-    if not pins:
-        dense = refine_shifts(prob, dense)
+    # start from the better of the uniform stretch and the smooth warp through the proposed
+    # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
+    best: tuple[float, Retiming] | None = None
+    for k, (a, b) in enumerate(spans[:DTW_STARTS]):
+        initial = evaluate_warp("linear", [a, b], [0.0, S], prob.t)
+        if k == 0:
+            through_pairs = evaluate_warp("smooth", kt, ks, prob.t)
+            if prob.cost(through_pairs) < prob.cost(initial):
+                initial = through_pairs
+        dense, passes = _dtw_warp(prob, initial, pins)
         r0 = max(int(np.searchsorted(dense, 0.0, "right")) - 1, 0)
         r1 = min(int(np.searchsorted(dense, S - 1e-9, "left")), len(dense) - 1)
-    kt_d, ks_d = prob.t[r0 : r1 + 1], dense[r0 : r1 + 1]
-    # strictly increasing knots: each one above every knot before it
-    keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
-    return Retiming(
-        "dtw", float(kt_d[0]), float(kt_d[-1]), kt_d[keep], ks_d[keep], pairs, passes, start, end
-    )
+        kt_d, ks_d = prob.t[r0 : r1 + 1], dense[r0 : r1 + 1]
+        # strictly increasing knots: each one above every knot before it
+        keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
+        result = Retiming(
+            "dtw", float(kt_d[0]), float(kt_d[-1]), kt_d[keep], ks_d[keep], pairs, passes, a, b
+        )
+        cost = prob.cost(result.source_at(prob.t))
+        if best is None or cost < best[0]:
+            best = (cost, result)
+    assert best is not None
+    return best[1]
+
+
+def _dtw_warp(
+    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
+) -> tuple[np.ndarray, int]:
+    """A coarse warp of the activity (the ease in and out, the drift), DTW passes, then the
+    polish; the polishes only without pins (they would move them)."""
+    if not pins:
+        for knot_s, steps in COARSE_LEVELS:
+            initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
+    dense, passes, _, _ = dtw_refine(prob, initial, pins)
+    if not pins:
+        dense = refine_shifts(prob, dense)
+    return dense, passes
