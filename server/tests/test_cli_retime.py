@@ -89,7 +89,7 @@ def test_retime_writes_a_bvh_and_a_map_on_the_takes_clock(files, method, tmp_pat
     S = files["truth"]["S"]
     assert np.all(np.diff(m[:, 0]) == pytest.approx(1 / 30, abs=2e-6))
     assert np.all(np.diff(m[:, 1]) > 0)  # strictly increasing
-    assert m[0, 1] == pytest.approx(0.0, abs=1e-6) and m[-1, 1] == pytest.approx(S, abs=0.04)
+    assert m[0, 1] == pytest.approx(0.0, abs=1e-6) and m[-1, 1] == pytest.approx(S, abs=1e-5)
     # against the truth: the simulator's take shows motion time motion_time(t), i.e. source
     # time SLOW * motion_time(t); median timing error on the take's clock
     motion = files["truth"]["motion"]

@@ -75,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
     anim = load_animation(args.animation, pairs)  # quick: joint errors before decoding a take
     take = load_take(args.take, args.range_file, sensors)
     result = retime(anim, take, sensors, args.method, take_name=args.take.name)
-    n = int(np.floor((result.end_s - result.start_s) * args.fps + 1e-9)) + 1
+    # frames from the first matched instant until one at or after the last, so the output
+    # both starts on the animation's first frame and reaches its last
+    n = int(np.ceil((result.end_s - result.start_s) * args.fps - 1e-6)) + 1
     t = result.start_s + np.arange(n) / args.fps
     source_t = result.source_at(t)
     write_retimed_bvh(args.animation, anim.bvh, source_t, args.fps, args.output)
