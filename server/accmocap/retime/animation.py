@@ -8,7 +8,7 @@ towards its child (0.5: mid-bone, where the simulator mounts its sensors).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -61,6 +61,23 @@ def _bone(bvh: bvh_io.Bvh, j: int, name: str, path: Path) -> np.ndarray:
         ) from None
 
 
+def _chains(bvh: bvh_io.Bvh, joints: list[int]) -> tuple[bvh_io.Bvh, dict[int, int]]:
+    """The skeleton cut down to the paired joints and their ancestors (forward kinematics of a
+    31-joint clip for two legs: a fifth of the work), and old index -> new index."""
+    keep: set[int] = set()
+    for j in joints:
+        while j >= 0 and j not in keep:
+            keep.add(j)
+            j = bvh.joints[j].parent
+    order = sorted(keep)  # parents come before their children in a BVH
+    index = {old: new for new, old in enumerate(order)}
+    cut = [
+        replace(bvh.joints[j], parent=index.get(bvh.joints[j].parent, -1), children=[])
+        for j in order
+    ]
+    return bvh_io.Bvh(cut, bvh.frames, bvh.frame_time_s), index
+
+
 def load_animation(path: Path, pairs: list[SensorPair]) -> Animation:
     bvh = bvh_io.parse_bvh(path)
     frames = len(bvh.frames)
@@ -75,13 +92,15 @@ def load_animation(path: Path, pairs: list[SensorPair]) -> Animation:
     if height <= 0:
         raise UserError(f"{path.name}: the rest pose has no height, so its scale is unknown")
     scale = bvh_io.STANDING_HEIGHT_M / height
-    R, p = bvh_io.forward_kinematics(bvh)
+    chain, index = _chains(bvh, joints)
+    R, p = bvh_io.forward_kinematics(chain)
     C = bvh_io.R_GLOBAL_FROM_BVH
     points = np.empty((frames, len(pairs), 3))
     for k, (pair, j) in enumerate(zip(pairs, joints, strict=True)):
         bone = _bone(bvh, j, pair.joint, path)
         local = pair.position * bone
-        points[:, k] = scale * (p[:, j] + np.einsum("fij,j->fi", R[:, j], local)) @ C.T
+        jj = index[j]
+        points[:, k] = scale * (p[:, jj] + np.einsum("fij,j->fi", R[:, jj], local)) @ C.T
     key_t = np.arange(frames) * bvh.frame_time_s
     spline = CubicSpline(key_t, points, axis=0)
     return Animation(path, bvh, duration_s, key_t, points, spline)

@@ -46,6 +46,10 @@ PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 DTW_STARTS = 3  # spans tried, the best kept
+# Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
+# only): every search step synthesises the whole take, and 10 minutes must retime in seconds.
+LONG_TAKE_S = 90.0
+QUICK_REFINE_LEVELS = ((0.2, (0.016, 0.008)),)
 SETTLED_S = 0.002  # s on the take's clock
 # the same on the activity envelopes, before DTW
 COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
@@ -102,6 +106,7 @@ class _Problem:
                 for j in range(raw.shape[1])
             ]
         )
+        self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
         self.raw_measured = m
         self.measured = self._compress(self._smooth(m))
 
@@ -168,9 +173,13 @@ def find_span(prob: _Problem) -> list[tuple[float, float]]:
     ta0, ta1 = _active_span(prob.measured.sum(axis=1), prob.t, prob.rate_hz)
     first, last = float(prob.t[0]), float(prob.t[-1])
     guesses = [(first, last), (ta0, ta1), (first, ta1), (ta0, last)]
+    if prob.long:
+        guesses = guesses[:1]
     if sa1 - sa0 > 0.1 * S and ta1 > ta0:
         rate = (sa1 - sa0) / (ta1 - ta0)  # source s per take s
         guesses.insert(0, (ta0 - sa0 / rate, ta1 + (S - sa1) / rate))
+        if prob.long:
+            guesses = guesses[:1]
     found = sorted(_pattern_search(prob, a, b) for a, b in guesses if b - a >= 0.2)
     if not found:
         return [(first, last)]
@@ -185,7 +194,7 @@ def _pattern_search(prob: _Problem, start: float, end: float) -> tuple[float, fl
     """(cost, start, end) of the best uniform stretch near (start, end), steps halving."""
     best = prob.span_cost(prob.uniform(start, end))
     step = max(0.1 * (end - start), 0.05)
-    while step > 0.004:
+    while step > (0.02 if prob.long else 0.004):
         moved = False
         for ds, de in ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)):
             s2, e2 = start + ds * step, end + de * step
@@ -269,7 +278,7 @@ def dtw_refine(
     passes, r0, r1 = 0, 0, n - 1
     best_cost = prob.cost(src)
     best = (src, r0, r1)
-    for k in range(DTW_MAX_PASSES):
+    for k in range(3 if prob.long else DTW_MAX_PASSES):
         band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
         synth = prob.synthesise(src)
         anchors = []
@@ -302,7 +311,7 @@ def dtw_refine(
 
 def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
     """refine_shifts_at on every level of REFINE_LEVELS, coarse to fine."""
-    for knot_s, steps in REFINE_LEVELS:
+    for knot_s, steps in QUICK_REFINE_LEVELS if prob.long else REFINE_LEVELS:
         src = refine_shifts_at(prob, src, knot_s, steps)
     return src
 
@@ -403,7 +412,7 @@ def retime(
     # start from the better of the uniform stretch and the smooth warp through the proposed
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
-    for k, (a, b) in enumerate(spans[:DTW_STARTS]):
+    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS]):
         initial = evaluate_warp("linear", [a, b], [0.0, S], prob.t)
         if k == 0:
             through_pairs = evaluate_warp("smooth", kt, ks, prob.t)
@@ -430,7 +439,7 @@ def _dtw_warp(
 ) -> tuple[np.ndarray, int]:
     """A coarse warp of the activity (the ease in and out, the drift), DTW passes, then the
     polish; the polishes only without pins (they would move them)."""
-    if not pins:
+    if not pins and not prob.long:
         for knot_s, steps in COARSE_LEVELS:
             initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
     dense, passes, _, _ = dtw_refine(prob, initial, pins)

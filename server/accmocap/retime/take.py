@@ -19,7 +19,7 @@ from accmocap.signal import SIGNAL
 
 # median |a| of a sensor in g must lie in this range (a range-calibrated sensor reads ~1 g;
 # full-scale levels read a fraction of it; an unplugged one reads about nothing)
-G_RANGE = (0.8, 1.25)
+G_RANGE = (0.7, 1.6)  # (a shin's median is ~1.3 g when walking at real speed)
 ABSENT_G = 0.5  # a sensor whose median |a| stays below this is not in the take
 
 
