@@ -178,8 +178,9 @@ def one_case(work: Path, case, seed: int) -> dict[str, np.ndarray]:
     src = clean_copy(work, file)
     params = {"bones": bones} if bones else {}
     motion = BvhMotion(str(src), 60.0, seed, params)
-    pace = Pace(k, motion.end_s, periods, phase)
-    anim = work / f"{name.replace(' ', '_')}.bvh"
+    # each seed: another board and another drift of the pace
+    pace = Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
+    anim = work / f"{name.replace(' ', '_')}_{seed}.bvh"
     S = slowed_animation(src, pace, anim)
     duration = motion.stop_s + 1.5
     take = work / f"{name.replace(' ', '_')}.wav"

@@ -38,12 +38,13 @@ ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
 ACTIVE_FRACTION = 0.15  # of the envelope's maximum: where a curve is active
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
-DTW_BAND_S = (0.35, 0.15)  # first pass, later passes
+DTW_BAND_S = (0.5, 0.35)  # s, first pass, later passes
 DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
 DTW_MAX_PASSES = 6
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 DTW_STARTS = 3  # spans tried, the best kept
 # Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
@@ -340,15 +341,24 @@ def refine_shifts_at(
 
     env_m = prob.envelope(prob.measured) if envelope else None
 
-    def row_cost(w: np.ndarray) -> np.ndarray:
-        if env_m is not None:
-            return np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
-        return np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
-
     owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
     moving = (src > 0) & (src < prob.anim.duration_s)
     span_s = max(float(np.count_nonzero(moving)) / prob.rate_hz, 1e-3)
-    top_speed = MAX_SPEED * prob.anim.duration_s / span_s
+    mean_speed = prob.anim.duration_s / span_s
+    top_speed = MAX_SPEED * mean_speed
+    weight = SLOW_PENALTY * float(np.mean(np.abs(prob.measured)))
+
+    def row_cost(w: np.ndarray) -> np.ndarray:
+        if env_m is not None:
+            c = np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
+        else:
+            c = np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
+        # crawling through the animation makes its accelerations vanish (speed squared), which
+        # matches a still take cheaply: a warp pays for running far below its mean speed
+        inside = (w > 0) & (w < prob.anim.duration_s)
+        speed = np.maximum(np.gradient(w, t), 1e-3 * mean_speed)
+        return c + np.where(inside, weight * np.maximum(0.0, -np.log(speed / mean_speed)), 0.0)
+
     cur = row_cost(warp_of(shift))
     for delta in steps:
         for _ in range(REFINE_ROUNDS):
