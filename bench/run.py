@@ -64,6 +64,12 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "retiming",
+        [sys.executable, "bench/retiming.py"],
+        "retiming.md",
+        "timing error of `accmocap retime` against a known warp, and a 10-minute take's speed (issue 14)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -75,6 +81,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "retiming": ["--quick"],
 }
 
 
