@@ -7,12 +7,15 @@ the square of the slow-down, so the animation's specific force at each sensor's 
 
 1. the span: the uniform stretch that maps the animation onto the part of the take it was acted
    in, found by a pattern search on (start, end) from the curves' active parts;
-2. the pairs: peaks of both curves (summed over the sensor pairs) on the take's clock, paired
+2. first pairs: peaks of both curves (summed over the sensor pairs) on the take's clock, paired
    automatically (pairs.py), twice (the second time under the first warp, closer);
-3. ``linear`` / ``smooth``: the warp through the ends and the pairs (warp.py);
-4. ``dtw``: from the smooth warp, resynthesise, align by constrained DTW (dtw.py: a band, the
-   pins and ends as hard anchors, all pairs at once), smooth to a monotone warp; repeat until it
-   moves less than SETTLED_S.
+3. ``dtw``: from the better of the stretch and the smooth warp through those pairs, a coarse
+   warp of the activity envelopes, then resynthesise, align by constrained DTW (dtw.py: a band,
+   the pins as hard anchors, free ends, all sensor pairs at once), smooth to a monotone warp;
+   repeat while it matches better; then polish by local shifts on the curves and keep the pace
+   at the ends; the best of several starts;
+4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
+   and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
 
 from __future__ import annotations
@@ -237,15 +240,23 @@ def _knots(start, end, S, pairs):
 
 
 def auto_pairs(
-    prob: _Problem, start: float, end: float, pins: list[tuple[float, float]]
+    prob: _Problem,
+    start: float,
+    end: float,
+    pins: list[tuple[float, float]],
+    placed_by: np.ndarray | None = None,
 ) -> list[tuple[float, float, bool]]:
+    """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
+    by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
+    with the closer tolerance."""
     S = prob.anim.duration_s
     take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz)
     inside = (take_pk.t_s > start) & (take_pk.t_s < end)
     pairs: list[tuple[float, float, bool]] = [(t, s, True) for t, s in pins]
-    for tol in PAIR_TOLERANCE_S:
+    rounds = PAIR_TOLERANCE_S if placed_by is None else PAIR_TOLERANCE_S[-1:]
+    for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
-        src = evaluate_warp("linear", kt, ks, prob.t)
+        src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
         anim_pk = _combined_peaks(prob.synthesise(src), prob.t, prob.rate_hz)
         a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
         idx = propose_pairs(
@@ -411,14 +422,10 @@ def retime(
     start, end = spans[0]
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
+    if method not in ("linear", "smooth", "dtw"):
+        raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
     pairs = auto_pairs(prob, start, end, pins)
     kt, ks = _knots(start, end, S, pairs)
-    if method == "linear":
-        return Retiming("linear", start, end, kt, ks, pairs, 0, start, end)
-    if method == "smooth":
-        return Retiming("smooth", start, end, kt, ks, pairs, 0, start, end)
-    if method != "dtw":
-        raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
     # start from the better of the uniform stretch and the smooth warp through the proposed
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
@@ -441,7 +448,13 @@ def retime(
         if best is None or cost < best[0]:
             best = (cost, result)
     assert best is not None
-    return best[1]
+    dtw = best[1]
+    # the pairs a user sees (and linear / smooth go through): peaks paired under the dtw warp
+    dtw.pairs = auto_pairs(prob, dtw.start_s, dtw.end_s, pins, dtw.source_at(prob.t))
+    if method == "dtw":
+        return dtw
+    kt, ks = _knots(dtw.start_s, dtw.end_s, S, dtw.pairs)
+    return Retiming(method, dtw.start_s, dtw.end_s, kt, ks, dtw.pairs, 0, start, end)
 
 
 def _dtw_warp(
