@@ -150,3 +150,19 @@ def test_a_take_without_range_calibration_is_refused(files, tmp_path):
 def test_a_malformed_pair_says_how_to_write_it(files, tmp_path):
     msg = bad(files, tmp_path, files["slow"], files["take"], "--pair", "RightLeg:3")
     assert "write it JOINT=SENSOR" in msg
+
+
+@pytest.mark.parametrize("method", ["dtw", "smooth", "linear"])
+def test_a_users_pin_is_kept_exactly(files, method):
+    from accmocap.retime.animation import SensorPair, load_animation
+    from accmocap.retime.retime import retime
+    from accmocap.retime.take import load_take
+
+    anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
+    take = load_take(files["take"], None, [3, 5])
+    pin = (1.7, 3.0)  # 1.7 s into the take shows 3.0 s of the animation, whatever the curves say
+    result = retime(anim, take, [3, 5], method, pins=[pin])
+    assert result.source_at(np.array([pin[0]]))[0] == pytest.approx(pin[1], abs=1e-9)
+    assert (pin[0], pin[1], True) in result.pairs
+    t = np.linspace(result.start_s, result.end_s, 500)
+    assert np.all(np.diff(result.source_at(t)) >= 0)

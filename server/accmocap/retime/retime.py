@@ -430,7 +430,9 @@ def retime(
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
     for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS]):
-        initial = evaluate_warp("linear", [a, b], [0.0, S], prob.t)
+        # the stretch over the span (through the pins, if any: they are hard)
+        pa, pb = _knots(a, b, S, [(t, s_, True) for t, s_ in pins if a < t < b])
+        initial = evaluate_warp("smooth" if pins else "linear", pa, pb, prob.t)
         if k == 0:
             through_pairs = evaluate_warp("smooth", kt, ks, prob.t)
             if prob.cost(through_pairs) < prob.cost(initial):
@@ -438,7 +440,11 @@ def retime(
         dense, passes = _dtw_warp(prob, initial, pins)
         r0 = max(int(np.searchsorted(dense, 0.0, "right")) - 1, 0)
         r1 = min(int(np.searchsorted(dense, S - 1e-9, "left")), len(dense) - 1)
-        kt_d, ks_d = prob.t[r0 : r1 + 1], dense[r0 : r1 + 1]
+        kt_d, ks_d = prob.t[r0 : r1 + 1].copy(), dense[r0 : r1 + 1].copy()
+        for pt, ps in pins:  # the pin's own row becomes the pin, exactly
+            r = _row(prob, pt) - r0
+            if 0 < r < len(kt_d) - 1:
+                kt_d[r], ks_d[r] = pt, ps
         # strictly increasing knots: each one above every knot before it
         keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
         result = Retiming(
