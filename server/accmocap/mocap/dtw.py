@@ -54,36 +54,43 @@ def banded_dtw(
     forced = {int(r): int(o) for r, o in anchors}
     if any(abs(o) > band for o in forced.values()):
         raise ValueError("an anchor lies outside the band")
-    inf = np.full(1, np.inf)
-    idx = np.arange(width)
-    D = cost[0].copy()
+    # D[r, o]: the cheapest path to row r, offset o; kept whole, so the backtrack recomputes
+    # each choice instead of storing it (a few cheap ufuncs per row: 10 minutes in ~0.5 s)
+    D = np.empty((n, width))
+    D[0] = cost[0]
     if 0 in forced:
-        D[np.arange(width) != forced[0] + band] = np.inf
-    choice = np.zeros((n, width), dtype=np.int8)  # 0: diagonal, 1: from o + 1, 2: from o - 1
+        D[0, np.arange(width) != forced[0] + band] = np.inf
+    up = np.full(width, np.inf)  # D[r - 1, o + 1] + penalty: the column stood still
+    down = np.full(width, np.inf)  # D[r - 1, o - 1] + penalty: the column jumped two
     for r in range(1, n):
-        stack = np.stack(
-            [
-                D,
-                np.concatenate([D[1:], inf]) + step_penalty,  # the column stood still
-                np.concatenate([inf, D[:-1]]) + step_penalty,  # the column jumped two
-            ]
-        )
-        ch = np.argmin(stack, axis=0)
-        D = stack[ch, idx] + cost[r]
-        choice[r] = ch
+        prev = D[r - 1]
+        np.add(prev[1:], step_penalty, out=up[:-1])
+        np.add(prev[:-1], step_penalty, out=down[1:])
+        row = D[r]
+        np.minimum(prev, up, out=row)
+        np.minimum(row, down, out=row)
+        row += cost[r]
         o = forced.get(r)
         if o is not None:
-            keep = D[o + band]
-            D[:] = np.inf
-            D[o + band] = keep
-    if not np.isfinite(D).any():
+            keep = row[o + band]
+            row[:] = np.inf
+            row[o + band] = keep
+    if not np.isfinite(D[-1]).any():
         raise ValueError("the anchors cannot be joined within the band")
-    o = int(np.argmin(D)) - band
+    o = int(np.argmin(D[-1])) - band
     out = np.empty(n, dtype=np.int64)
-    for r in range(n - 1, -1, -1):
+    for r in range(n - 1, 0, -1):
         out[r] = o
-        ch = choice[r, o + band]
-        o = o + 1 if ch == 1 else o - 1 if ch == 2 else o
+        prev = D[r - 1]
+        k = o + band
+        same = prev[k]
+        stood = prev[k + 1] + step_penalty if k + 1 < width else np.inf
+        jumped = prev[k - 1] + step_penalty if k > 0 else np.inf
+        if stood < same and stood <= jumped:
+            o += 1
+        elif jumped < same and jumped < stood:
+            o -= 1
+    out[0] = o
     return out
 
 

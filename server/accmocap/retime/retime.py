@@ -53,7 +53,7 @@ DTW_STARTS = 3  # spans tried, the best kept
 # Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
 # only): every search step synthesises the whole take, and 10 minutes must retime in seconds.
 LONG_TAKE_S = 90.0
-QUICK_REFINE_LEVELS = ((0.2, (0.016, 0.008)),)
+QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
 SETTLED_S = 0.002  # s on the take's clock
 # the same on the activity envelopes, before DTW
 COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
@@ -184,6 +184,11 @@ def find_span(prob: _Problem) -> list[tuple[float, float]]:
         guesses.insert(0, (ta0 - sa0 / rate, ta1 + (S - sa1) / rate))
         if prob.long:
             guesses = guesses[:1]
+    if prob.long:  # the activity's guess: a long take's ends are a small part of it, and the
+        # dtw passes move them (free ends); each search step costs a whole take's synthesis
+        return [(max(a, first), min(b, last)) for a, b in guesses if b - a >= 0.2] or [
+            (first, last)
+        ]
     found = sorted(_pattern_search(prob, a, b) for a, b in guesses if b - a >= 0.2)
     if not found:
         return [(first, last)]
@@ -290,7 +295,7 @@ def dtw_refine(
     passes, r0, r1 = 0, 0, n - 1
     best_cost = prob.cost(src)
     best = (src, r0, r1)
-    for k in range(3 if prob.long else DTW_MAX_PASSES):
+    for k in range(2 if prob.long else DTW_MAX_PASSES):
         band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
         synth = prob.synthesise(src)
         anchors = []
