@@ -44,6 +44,7 @@ KEY_FPS = 30.0
 DRIFT = 0.3
 PROFILE = "usb"
 METHODS = ("linear", "smooth", "dtw")
+EASED = "dtw, eases excluded"
 
 # name, file, the simulator's five bones, pairs (JOINT=SENSOR), slow-down, drift periods, phase
 CASES = [
@@ -225,6 +226,9 @@ def one_case(work: Path, case, seed: int) -> dict[str, np.ndarray]:
         )
         m = np.loadtxt(mp, delimiter=",", skiprows=1)
         out[method] = timing_errors_ms(m[:, 0], m[:, 1], t_fine, s_fine)
+        if method == "dtw":  # beside it: away from the simulated performer's ease in and out
+            mid = (m[:, 0] >= motion.ramp_s) & (m[:, 0] <= motion.end_s)
+            out[EASED] = out[method][mid]
     return out
 
 
@@ -275,7 +279,7 @@ def main() -> int:
     cases = CASES[:2] if args.quick else CASES
     seeds = [1] if args.quick else list(range(1, args.seeds + 1))
     OUT.mkdir(exist_ok=True)
-    rows, pooled = [], {m: [] for m in ("uniform", *METHODS)}
+    rows, pooled = [], {m: [] for m in ("uniform", *METHODS, EASED)}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for case in cases:
@@ -292,7 +296,7 @@ def main() -> int:
         took = frames = None
         if not args.no_speed:
             took, frames = speed(work, 2.0 if args.quick else 10.0)
-    cols = ("uniform", *METHODS)
+    cols = ("uniform", *METHODS, EASED)
     lines = [
         "# Retiming accuracy (issue 14)",
         "",
@@ -300,7 +304,10 @@ def main() -> int:
             f"Timing error per output frame on the take's clock, ms, median / p95; take simulated "
             f"through the `{PROFILE}` profile and decoded with a range calibration; animation slowed "
             f"2-3x with +-{DRIFT:.0%} pace drift, keyed at {KEY_FPS:g} fps. Target for dtw: "
-            "median <= 17 ms, p95 <= 60 ms, never worse than uniform."
+            "median <= 17 ms, p95 <= 60 ms, never worse than uniform. The last column leaves out "
+            "the frames of the take's first and last second, where the simulator's performer "
+            "eases in and out (speed falling to 0: there a small error of the animation's time "
+            "is a large one on the take's clock)."
         ),
         "",
         "| case | " + " | ".join(cols) + " |",
