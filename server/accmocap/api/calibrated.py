@@ -3,25 +3,18 @@ calibration (DESIGN.md section 2.1) -> applied to that position's three columns.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.models import SENSOR_POSITIONS
-from accmocap.storage.models import RangeCalibration, Recording
+from accmocap.api.queries import latest_calibration
+from accmocap.storage.models import Recording
 
 
-def latest_calibration(db: Session, serial: str) -> RangeCalibration | None:
-    return db.scalars(
-        select(RangeCalibration)
-        .where(RangeCalibration.serial == serial)
-        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
-        .limit(1)
-    ).first()
-
-
-def load_range_calibration(data: dict):
+def load_range_calibration(data: dict) -> Any:
     """One sensor's range (accmocap.mocap.range_cal.SensorRange) from its stored dict;
     UserError (422) when the dict is not one."""
     from accmocap.mocap.range_cal import SensorRange
@@ -32,19 +25,6 @@ def load_range_calibration(data: dict):
     if not (np.all(np.isfinite(cal.offset_fs)) and np.all(np.isfinite(cal.matrix_g_per_fs))):
         raise ApiError(422, "calibration: offset_fs and matrix_g_per_fs must be finite numbers")
     return cal
-
-
-def finite_json(value):
-    """JSON without NaN or infinity (PostgreSQL's json type refuses them): those become null."""
-    import math
-
-    if isinstance(value, dict):
-        return {str(k): finite_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_json(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndarray:
@@ -60,12 +40,21 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
     out = np.empty_like(values, dtype=np.float64)
     for k, pos in enumerate(SENSOR_POSITIONS):
         serial = sensors[pos]
-        row = latest_calibration(db, serial)
+        row = latest_calibration(db, rec.workspace_id, serial)
         if row is None:
             raise ApiError(
                 409,
                 f"sensor {serial} (position {pos}) has no range calibration yet: compute it "
                 "from a sweep in the calibration wizard (3. Range calibration)",
+            )
+        made_with = row.calibration.get("data_polarity")
+        decoded = (rec.report or {}).get("data_polarity")
+        if made_with and decoded and made_with != decoded:
+            raise ApiError(
+                409,
+                f"sensor {serial}'s range calibration was made from a sweep whose data channel "
+                f"was decoded as {made_with}, this recording's as {decoded}: applying it would "
+                "mirror the sensor; decode both with the same board profile, or calibrate again",
             )
         cal = load_range_calibration(row.calibration)
         out[:, 3 * k : 3 * k + 3] = np.asarray(cal.apply(values[:, 3 * k : 3 * k + 3]))

@@ -9,6 +9,7 @@ import type { SensorRangeJson } from '../mocap/rangeCal';
 import type { SessionDoc } from '../session/document';
 import { parseFrames, type Frames } from '../session/framesBinary';
 import type { components, paths } from './schema';
+import { workspacePath, workspaceToken } from './workspace';
 
 export type RecordingPublic = components['schemas']['RecordingPublic'];
 export type RecordingStatus = RecordingPublic['status'];
@@ -37,8 +38,40 @@ export function apiErrorText(error: unknown, response?: Response): string {
   return 'the server is unreachable: is `accmocap serve` running?';
 }
 
+/**
+ * The link the session page was opened with: its recordings, frames and range calibrations
+ * are read through it (`/api/s/<token>/...`, exactly the recordings the session uses), so a
+ * view link works in a browser that holds no workspace. A recording the page has just added
+ * (a live take) is not in the saved document yet: it is read from the workspace instead.
+ */
+let sessionLink: string | null = null;
+
+/** The workspace's path parameter (ensureWorkspace ran at start). */
+function ws(): { workspace_token: string } {
+  return { workspace_token: workspaceToken() };
+}
+
+/**
+ * Through the session's link first; a 404 there (not in the saved document yet) falls back to
+ * the current workspace, when the browser holds one.
+ */
+async function scoped<T>(
+  viaLink: (token: string) => Promise<Answer<T>>,
+  viaWorkspace: () => Promise<Answer<T>>,
+): Promise<{ data: T; response: Response }> {
+  if (sessionLink) {
+    try {
+      return await ok(viaLink(sessionLink));
+    } catch (e) {
+      if (!(e instanceof ApiError && e.status === 404 && workspaceToken())) throw e;
+    }
+  }
+  return ok(viaWorkspace());
+}
+
+/** A recording's file or event stream in the current workspace. */
 export function recordingUrl(id: string, what: 'audio' | 'frames.csv' | 'frames.bin' | 'events') {
-  return `/api/recordings/${encodeURIComponent(id)}/${what}`;
+  return workspacePath(`/recordings/${encodeURIComponent(id)}/${what}`);
 }
 
 type Schemas = components['schemas'];
@@ -103,6 +136,7 @@ function loaded(
 }
 
 export async function loadSession(token: string): Promise<LoadedSession> {
+  sessionLink = token;
   const { data, response } = await ok(api.GET('/api/s/{token}', { params: { path: { token } } }));
   return loaded(data, response);
 }
@@ -123,7 +157,9 @@ export async function saveSession(
 }
 
 export async function createSession(document: SessionDoc): Promise<SessionCreated> {
-  return (await ok(api.POST('/api/sessions', { body: { document } }))).data;
+  const params = { path: ws() };
+  return (await ok(api.POST('/api/w/{workspace_token}/sessions', { params, body: { document } })))
+    .data;
 }
 
 /** Delete the session and all its links (an edit link's right). */
@@ -140,26 +176,42 @@ export async function createViewLink(token: string, label: string): Promise<Link
 
 // -- the demo -----------------------------------------------------------------------------
 export async function demoInfo(): Promise<DemoInfo> {
-  return (await ok(api.GET('/api/demo'))).data;
+  return (await ok(api.GET('/api/w/{workspace_token}/demo', { params: { path: ws() } }))).data;
 }
 
 export async function createDemo(): Promise<DemoCreated> {
-  return (await ok(api.POST('/api/demo'))).data;
+  // JSON, as a cross-site form cannot send it: the server refuses anything else
+  const params = { path: ws() };
+  return (await ok(api.POST('/api/w/{workspace_token}/demo', { params, body: {} }))).data;
 }
 
 // -- recordings ---------------------------------------------------------------------------
 export async function listRecordings(limit = 200): Promise<RecordingPublic[]> {
-  return (await ok(api.GET('/api/recordings', { params: { query: { limit } } }))).data.items;
+  const params = { path: ws(), query: { limit } };
+  return (await ok(api.GET('/api/w/{workspace_token}/recordings', { params }))).data.items;
 }
 
 export async function recordingStatus(id: string): Promise<RecordingPublic> {
-  const params = { path: { recording_id: id } };
-  return (await ok(api.GET('/api/recordings/{recording_id}', { params }))).data;
+  const recording_id = id;
+  return (
+    await scoped(
+      (token) =>
+        api.GET('/api/s/{token}/recordings/{recording_id}', {
+          params: { path: { token, recording_id } },
+        }),
+      () =>
+        api.GET('/api/w/{workspace_token}/recordings/{recording_id}', {
+          params: { path: { ...ws(), recording_id } },
+        }),
+    )
+  ).data;
 }
 
+const RECORDING = '/api/w/{workspace_token}/recordings/{recording_id}' as const;
+
 export async function renameRecording(id: string, name: string): Promise<RecordingPublic> {
-  const params = { path: { recording_id: id } };
-  return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { name } }))).data;
+  const params = { path: { ...ws(), recording_id: id } };
+  return (await ok(api.PATCH(RECORDING, { params, body: { name } }))).data;
 }
 
 /** Which physical sensor (serial) sat at each of the board's positions for this recording. */
@@ -167,14 +219,13 @@ export async function setRecordingSensors(
   id: string,
   sensors: Partial<Record<Position, string>>,
 ): Promise<RecordingPublic> {
-  const params = { path: { recording_id: id } };
-  return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { sensors } })))
-    .data;
+  const params = { path: { ...ws(), recording_id: id } };
+  return (await ok(api.PATCH(RECORDING, { params, body: { sensors } }))).data;
 }
 
 export async function deleteRecording(id: string): Promise<void> {
-  const params = { path: { recording_id: id } };
-  const { error, response } = await api.DELETE('/api/recordings/{recording_id}', { params });
+  const params = { path: { ...ws(), recording_id: id } };
+  const { error, response } = await api.DELETE(RECORDING, { params });
   if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 
@@ -196,9 +247,19 @@ export async function waitDecoded(
 
 /** A decoded recording's frames (shared/frames-binary.md); in g when `calibrated`. */
 export async function loadFrames(id: string, calibrated = true): Promise<Frames> {
-  const params = { path: { recording_id: id }, query: calibrated ? { calibrated } : {} };
-  const { data } = await ok(
-    api.GET('/api/recordings/{recording_id}/frames.bin', { params, parseAs: 'arrayBuffer' }),
+  const recording_id = id;
+  const query = calibrated ? { calibrated } : {};
+  const { data } = await scoped(
+    (token) =>
+      api.GET('/api/s/{token}/recordings/{recording_id}/frames.bin', {
+        params: { path: { token, recording_id }, query },
+        parseAs: 'arrayBuffer',
+      }),
+    () =>
+      api.GET('/api/w/{workspace_token}/recordings/{recording_id}/frames.bin', {
+        params: { path: { ...ws(), recording_id }, query },
+        parseAs: 'arrayBuffer',
+      }),
   );
   return parseFrames(data);
 }
@@ -207,8 +268,18 @@ export async function loadFrames(id: string, calibrated = true): Promise<Frames>
 /** A sensor's newest range calibration, or null if it has none. */
 export async function rangeCalibration(serial: string): Promise<RangeCalibrationPublic | null> {
   try {
-    const params = { path: { serial } };
-    return (await ok(api.GET('/api/sensors/{serial}/range-calibration', { params }))).data;
+    return (
+      await scoped(
+        (token) =>
+          api.GET('/api/s/{token}/sensors/{serial}/range-calibration', {
+            params: { path: { token, serial } },
+          }),
+        () =>
+          api.GET('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
+            params: { path: { ...ws(), serial } },
+          }),
+      )
+    ).data;
   } catch (e) {
     if (e instanceof ApiError && e.status === 404) return null;
     throw e;
@@ -235,13 +306,21 @@ export async function computeSensorRange(
   recordingId: string,
   position: Position,
 ): Promise<SensorRangeJson> {
+  // through the session's edit link when the sweep is in the session, else in the workspace
+  const body = { recording_id: recordingId, position, method: 'ellipsoid' as const };
   return sensorRangeOf(
     (
-      await ok(
-        api.POST('/api/sensors/{serial}/range-calibration', {
-          params: { path: { serial } },
-          body: { recording_id: recordingId, position, method: 'ellipsoid' },
-        }),
+      await scoped(
+        (token) =>
+          api.POST('/api/s/{token}/sensors/{serial}/range-calibration', {
+            params: { path: { token, serial } },
+            body,
+          }),
+        () =>
+          api.POST('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
+            params: { path: { ...ws(), serial } },
+            body,
+          }),
       )
     ).data,
   );
