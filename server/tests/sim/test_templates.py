@@ -111,3 +111,18 @@ def test_shared_templates_json_is_current() -> None:
     """web/src/session/document.ts is tested against this file (document.test.ts)."""
     on_disk = json.loads((ROOT / "shared" / "templates.json").read_text())
     assert on_disk == templates_json()
+
+
+def test_cli_simulates_a_template_and_refuses_a_wave_for_the_legs(tmp_path, capsys) -> None:
+    from accmocap.cli import main
+
+    out, truth = str(tmp_path / "cal.wav"), str(tmp_path / "cal.csv")
+    args = ["simulate", "--motion", "calibration", "--template", "legs", "--duration", "6"]
+    assert main([*args, "--set", "sample_rate=8000", "-o", out, "--truth", truth]) == 0
+    assert "template legs" in capsys.readouterr().out
+    sidecar = json.loads((tmp_path / "cal.json").read_text())
+    assert sidecar["template"] == "legs"
+    assert sidecar["motion_info"]["g_limb_pose_V"][0] == [-1.0, 0.0, 0.0]  # the pelvis stands
+    wave = ["simulate", "--motion", "wave", "--template", "legs", "-o", out]
+    assert main(wave) == 2
+    assert "use --template upper_body or one_arm" in capsys.readouterr().err
