@@ -208,13 +208,20 @@ export async function recordingStatus(id: string): Promise<RecordingPublic> {
 }
 
 export async function renameRecording(id: string, name: string): Promise<RecordingPublic> {
-  const params = { path: { recording_id: id } };
-  return (await ok(api.PATCH('/api/recordings/{recording_id}', { params, body: { name } }))).data;
+  const params = { path: { ...ws(), recording_id: id } };
+  return (
+    await ok(
+      api.PATCH('/api/w/{workspace_token}/recordings/{recording_id}', { params, body: { name } }),
+    )
+  ).data;
 }
 
 export async function deleteRecording(id: string): Promise<void> {
-  const params = { path: { recording_id: id } };
-  const { error, response } = await api.DELETE('/api/recordings/{recording_id}', { params });
+  const params = { path: { ...ws(), recording_id: id } };
+  const { error, response } = await api.DELETE(
+    '/api/w/{workspace_token}/recordings/{recording_id}',
+    { params },
+  );
   if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 

@@ -142,11 +142,10 @@ def read_session(linked: ReadViewLink, db: ReadDbDep, response: Response) -> Ses
 
 
 @router.delete("/s/{token}", status_code=204, responses={403: FORBIDDEN, 404: NOT_FOUND})
-def delete_session(token: str, db: DbDep) -> Response:
+def delete_session(linked: EditLink, db: DbDep) -> Response:
     """Delete the session and every link to it (an edit link's right): its links answer 404
     from now on. Its recordings stay (other sessions may use them)."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
+    s = linked.session
     for row in db.scalars(select(SessionLink).where(SessionLink.session_id == s.id)).all():
         db.delete(row)
     db.delete(s)
