@@ -42,7 +42,7 @@ export interface paths {
     /**
      * Delete Session
      * @description Delete the session and every link to it (an edit link's right): its links answer 404
-     *     from now on. Its recordings stay in the workspace (other sessions may use them).
+     *     from now on. Its recordings stay (other sessions may use them).
      */
     delete: operations['delete_session_api_s__token__delete'];
     options?: never;
