@@ -6,8 +6,15 @@ import { useCallback, useEffect, useRef, useState, type DragEvent } from 'react'
 import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import { describeProgress, watchRecording, type Unwatch } from '../api/recordingEvents';
-import type { JobEvent } from '../api/client';
+import { setRecordingSensors, type JobEvent, type Position } from '../api/client';
 import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
+import {
+  BOARD_POSITIONS,
+  boardSerials,
+  completeBoard,
+  saveBoardSerials,
+  type BoardSerials,
+} from '../session/boardSerials';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -19,6 +26,7 @@ interface Row {
   refused: string | null; // the local check's reason, when the file is not sent
   upload: FileUploadState | null;
   decode: JobEvent | null;
+  sensors?: string; // the serials the take was given, or why not
 }
 
 export function UploadPage() {
@@ -39,6 +47,15 @@ export function UploadPage() {
     },
     [],
   );
+
+  const [board, setBoard] = useState<BoardSerials>(() => boardSerials());
+  const boardRef = useRef(board);
+  boardRef.current = board;
+  const setSerial = (p: Position, value: string) => {
+    const next = { ...board, [p]: value };
+    setBoard(next);
+    saveBoardSerials(next);
+  };
 
   const addFiles = async (files: FileList | File[]) => {
     for (const file of Array.from(files)) {
@@ -63,6 +80,17 @@ export function UploadPage() {
       const upload = new FileUpload(file, (state) => {
         patch(key, { upload: state });
         if (state.phase === 'done' && state.recordingId && !watchers.current.has(key)) {
+          // the take knows its sensors: the board's serials, chosen once above
+          const serials = completeBoard(boardRef.current);
+          if (serials) {
+            setRecordingSensors(state.recordingId, serials).then(
+              () => patch(key, { sensors: Object.values(serials).join(', ') }),
+              (e: unknown) =>
+                patch(key, {
+                  sensors: `not given its sensors: ${e instanceof Error ? e.message : String(e)}`,
+                }),
+            );
+          }
           watchers.current.set(
             key,
             watchRecording(state.recordingId, (event) => patch(key, { decode: event })),
@@ -87,6 +115,26 @@ export function UploadPage() {
         WAV files from an MP3 player or any recorder, as many as you like. Uploads resume after a
         lost connection or a reload (drop the same file again).
       </p>
+      <fieldset className="upload__board" data-testid="board">
+        <legend>Your board's sensors (serials), given to every take you upload</legend>
+        {BOARD_POSITIONS.map((p) => (
+          <label key={p}>
+            {p}{' '}
+            <input
+              aria-label={`serial of ${p}`}
+              value={board[p] ?? ''}
+              size={10}
+              onChange={(e) => setSerial(p, e.target.value)}
+            />
+          </label>
+        ))}
+        {!completeBoard(board) && (
+          <p className="muted small">
+            Without all five, uploaded takes do not know their sensors: a session can give them its
+            own later.
+          </p>
+        )}
+      </fieldset>
       <div
         className={`dropzone${dragging ? ' dropzone--over' : ''}`}
         onDragOver={(e) => {
@@ -175,6 +223,11 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
           {uploadText}
         </span>
       </div>
+      {row.sensors ? (
+        <div className="upload__step muted small" data-testid="upload-sensors">
+          sensors: {row.sensors}
+        </div>
+      ) : null}
       {up?.recordingId ? (
         <div className="upload__step">
           <span className="upload__step-label">decode</span>
