@@ -6,7 +6,8 @@
  * 1. Analysis (analysis.ts) on the first window of audio (ANALYSIS_S, or what the caller asks
  *    for, or the whole input if it ends sooner): which channel is the sync, the polarities, the
  *    cycle rate, the coupling and the ringing. A window that says no (silence, no sync) is
- *    dropped and the next one tried, like the batch decoder's analyse_file.
+ *    dropped and the next one tried, like the batch decoder's analyse_file. On the audio thread
+ *    the window is handed to a worker (analysisHandoff.ts) and the Analysis comes back as data.
  * 2. Streaming, sample by sample: the data channel through the inverse coupling into a ring, the
  *    sync into the edge detector (edges.ts), edges into cycles (cycles.ts), each cycle's settled
  *    slot windows averaged (slots.ts), the ringing unmixed where it matters (ringing.ts, with
@@ -14,9 +15,11 @@
  *    (reanchor.ts), flagged, and written to the frame ring.
  *
  * Every buffer is allocated in the constructor or once after the analysis: process() allocates
- * nothing, so it can run on the audio thread.
+ * nothing and, with the analysis handed out, does a bounded amount of work, so it can run on
+ * the audio thread.
  */
 import { analyse, ANALYSIS_S, MIN_CYCLES, type Analysis } from './analysis';
+import type { AnalysisReply, AnalysisRequest } from './analysisHandoff';
 import { InverseCoupling } from './coupling';
 import { CycleAssembler, slotBounds, type CycleSink } from './cycles';
 import { EdgeDetector, WEAK_SWING_FS, type EdgeSink } from './edges';
@@ -283,48 +286,93 @@ function kHz(fs: number): string {
   return String(Number((fs / 1000).toFixed(2)));
 }
 
+/** What a Demultiplexer is asked to be. */
+export interface DemuxOptions {
+  analysisSeconds?: number; // s of the analysis window (default ANALYSIS_S, as the batch decoder)
+  maxFramesBuffered?: number; // frames the output ring holds; when full the oldest frame goes
+  lowLatency?: boolean; // default true, see the class comment
+  /**
+   * Hand every full analysis window to another thread instead of analysing it here (the audio
+   * thread must not stall for its seconds of CPU); the answer comes back through
+   * acceptAnalysis(). `transfer` lists the request's buffers, to be transferred, not copied.
+   */
+  handOff?: (request: AnalysisRequest, transfer: ArrayBuffer[]) => void;
+  catchUpSamples?: number; // with handOff: samples decoded per process() beyond its own input
+  backlogSeconds?: number; // with handOff: s of input held while the analysis is away
+}
+
+/** With handOff, samples decoded per process() call beyond its own input while behind: 16
+ * render quanta, under 6 % of the audio thread at >= 300x real time, and a 5 s backlog (a 3 s
+ * window and 2 s of analysis) caught up in about 0.3 s. */
+const DEFAULT_CATCH_UP_SAMPLES = 16 * 128;
+/** With handOff, input held while the analysis is away (s): its 0.5-4 s of CPU, twice over. */
+const DEFAULT_BACKLOG_S = 10;
+/** Without handOff, the input ring beyond the window (samples; longer inputs go in pieces). */
+const INLINE_PIECE = 8192;
+
 /**
  * The live demultiplexer. Feed it both channels as they come (process), read the frames out
  * (readFrames: FRAME_STRIDE numbers each, t_s from the first sample fed, the flags of
  * shared/signal.json, the 15 slot values in full scale), and show `status` to the person.
- * Until the first analysis window is full nothing is decoded; then that window is decoded at
- * once and every later sample as it comes. flush() ends the recording: a window that never
- * filled is analysed as it is, and the last cycles are decided.
+ * Until the first analysis window is full nothing is decoded; then that window is decoded and
+ * every later sample as it comes. flush() ends the recording: a window that never filled is
+ * analysed as it is, and the last cycles are decided; `done` says when all of it is decoded.
  *
- * Options: analysisSeconds (default ANALYSIS_S, as the batch decoder); maxFramesBuffered (the
- * frame ring; when full the oldest frame goes); lowLatency (default true): a sync edge is decided
- * as soon as it is measured, so a frame is readable within a render quantum of its cycle's end;
- * false waits 1/8 cycle more, as the batch decoder's rule "of two edges closer than that the
- * larger wins" needs. The two give the same frames on every vector and fixture (tested); they
- * differ only where a glitch of the sync's size falls within 1/8 cycle of an edge.
+ * Input goes into a ring first, and the stream decodes from it. Without `handOff` the window is
+ * analysed in the process() call that fills it and everything is decoded at once. With it the
+ * window goes out as an AnalysisRequest (analysisHandoff.ts), the ring keeps the input meanwhile
+ * (backlogSeconds), and once acceptAnalysis() has the answer the stream catches up by
+ * catchUpSamples per call: no call ever does more than its bounded share, and the frames are the
+ * same as without handOff (tested). Should the answer take longer than the ring holds, the
+ * oldest input goes and the stream starts after it.
+ *
+ * lowLatency (default true): a sync edge is decided as soon as it is measured, so a frame is
+ * readable within a render quantum of its cycle's end; false waits 1/8 cycle more, as the batch
+ * decoder's rule "of two edges closer than that the larger wins" needs. The two give the same
+ * frames on every vector and fixture (tested); they differ only where a glitch of the sync's
+ * size falls within 1/8 cycle of an edge.
  */
 export class Demultiplexer {
   private readonly fs: number; // Hz
-  private readonly winL: Float32Array; // the analysis window
-  private readonly winR: Float32Array;
+  private readonly window: number; // samples per analysis window
   private readonly minWindow: number; // samples the analysis needs at the least
+  private readonly ringL: Float32Array; // input not yet decoded (and the window being analysed)
+  private readonly ringR: Float32Array;
+  private winL: Float32Array | null; // the window, contiguous, for the analysis (away with it)
+  private winR: Float32Array | null;
   private readonly out: FrameRing;
   private readonly lowLatency: boolean;
-  private winCount = 0;
+  private readonly handOff: DemuxOptions['handOff'] | null;
+  private readonly catchUp: number; // samples per process() beyond its input
   private fed = 0; // samples fed so far
+  private windowStart = 0; // first sample of the window being filled or analysed
+  private decoded = 0; // samples the stream has taken
+  private lostUntil = 0; // samples before this were overwritten in the ring before being used
+  private attempt = 0; // windows analysed so far
+  private awaiting = 0; // samples of the window handed out and not answered yet (0: none)
   private stream: Stream | null = null;
   private analysis: Analysis | null = null;
   private trouble: DecodeError | null = null;
-  private finished = false;
+  private finished = false; // flush() was called
+  private ended = false; // and everything is decoded
   private lastLoud = -Infinity; // the last sample fed above SILENT_PEAK_FS
   private readonly state: DemuxStatus;
 
-  constructor(
-    sampleRateHz: number,
-    options: { analysisSeconds?: number; maxFramesBuffered?: number; lowLatency?: boolean } = {},
-  ) {
+  constructor(sampleRateHz: number, options: DemuxOptions = {}) {
     this.fs = sampleRateHz;
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
     // the analysis needs MIN_CYCLES whole cycles and a little more (Python: analyse_file)
     this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
-    const win = Math.max(Math.ceil(this.minWindow), Math.trunc(seconds * sampleRateHz));
-    this.winL = new Float32Array(win);
-    this.winR = new Float32Array(win);
+    this.window = Math.max(Math.ceil(this.minWindow), Math.trunc(seconds * sampleRateHz));
+    this.handOff = options.handOff ?? null;
+    this.catchUp = this.handOff ? (options.catchUpSamples ?? DEFAULT_CATCH_UP_SAMPLES) : Infinity;
+    const backlog = this.handOff
+      ? Math.ceil((options.backlogSeconds ?? DEFAULT_BACKLOG_S) * sampleRateHz)
+      : INLINE_PIECE;
+    this.ringL = new Float32Array(this.window + backlog);
+    this.ringR = new Float32Array(this.window + backlog);
+    this.winL = new Float32Array(this.window);
+    this.winR = new Float32Array(this.window);
     this.lowLatency = options.lowLatency ?? true;
     this.out = new FrameRing(Math.max(1, options.maxFramesBuffered ?? DEFAULT_FRAMES_BUFFERED));
     this.state = waitingStatus(sampleRateHz);
@@ -334,33 +382,44 @@ export class Demultiplexer {
   process(left: Float32Array, right: Float32Array): void {
     if (this.finished) return;
     const n = Math.min(left.length, right.length);
+    const cap = this.ringL.length;
     let lastLoud = this.lastLoud;
     let i = 0;
     while (i < n) {
-      const stream = this.stream;
-      if (stream) {
-        for (; i < n; i++) {
-          const l = left[i] as number;
-          const r = right[i] as number;
-          if (Math.abs(l) > SILENT_PEAK_FS || Math.abs(r) > SILENT_PEAK_FS) lastLoud = this.fed + i;
-          stream.push(l, r);
-        }
-        break;
-      }
-      const room = this.winL.length - this.winCount;
+      let room = cap - (this.fed - this.oldestNeeded());
+      if (room === 0) room = this.overwrite(n - i);
       const take = Math.min(room, n - i);
-      for (let k = 0; k < take; k++, i++) {
+      let pos = this.fed % cap;
+      for (let k = 0; k < take; k++, i++, pos++) {
+        if (pos === cap) pos = 0;
         const l = left[i] as number;
         const r = right[i] as number;
-        if (Math.abs(l) > SILENT_PEAK_FS || Math.abs(r) > SILENT_PEAK_FS) lastLoud = this.fed + i;
-        this.winL[this.winCount + k] = l;
-        this.winR[this.winCount + k] = r;
+        if (Math.abs(l) > SILENT_PEAK_FS || Math.abs(r) > SILENT_PEAK_FS) lastLoud = this.fed + k;
+        this.ringL[pos] = l;
+        this.ringR[pos] = r;
       }
-      this.winCount += take;
-      if (this.winCount === this.winL.length) this.analyseWindow();
+      this.fed += take;
+      if (!this.handOff) this.advance(Infinity);
     }
-    this.fed += n;
     this.lastLoud = lastLoud;
+    if (this.handOff) this.advance(n + this.catchUp);
+  }
+
+  /** The answer to the AnalysisRequest handed out (another thread's answerAnalysis()). */
+  acceptAnalysis(reply: AnalysisReply): void {
+    if (this.awaiting === 0 || reply.attempt !== this.attempt) return; // not ours
+    const n = this.awaiting;
+    this.awaiting = 0;
+    this.winL = reply.left;
+    this.winR = reply.right;
+    this.attempt++;
+    if (reply.analysis) this.startStream(reply.analysis);
+    else {
+      const error = reply.error ?? { message: MESSAGES.noSync, trouble: 'no-sync' as const };
+      this.trouble = new DecodeError(error.message, error.trouble);
+      this.windowStart = Math.max(this.windowStart + n, this.lostUntil);
+    }
+    if (this.finished) this.end();
   }
 
   /** Copy up to maxFrames decoded frames out (FRAME_STRIDE numbers each); returns how many. */
@@ -368,20 +427,26 @@ export class Demultiplexer {
     return this.out.read(out, maxFrames);
   }
 
+  /** Frames decoded and not read yet. */
+  get framesReady(): number {
+    return this.out.count;
+  }
+
+  /** Samples fed and not decoded yet (the backlog of a handed-out analysis, while it lasts). */
+  get behind(): number {
+    return this.fed - (this.stream ? this.decoded : this.windowStart);
+  }
+
+  /** flush() was called and everything fed has been decoded (with handOff: once answered). */
+  get done(): boolean {
+    return this.ended;
+  }
+
   /** The recording ended: decode what is buffered (later process() calls are ignored). */
   flush(): void {
     if (this.finished) return;
     this.finished = true;
-    if (!this.stream && this.winCount > 0) {
-      if (this.winCount >= this.minWindow) this.analyseWindow();
-      else if (!this.trouble) {
-        this.trouble = new DecodeError(MESSAGES.tooShort(this.fed / this.fs), 'no-signal');
-      }
-    }
-    if (this.stream) {
-      this.stream.flush();
-      if (this.stream.frames === 0) this.trouble = new DecodeError(MESSAGES.noCycle, 'no-sync');
-    }
+    this.end();
   }
 
   get status(): DemuxStatus {
@@ -390,7 +455,8 @@ export class Demultiplexer {
     const a = this.analysis;
     s.frames = stream ? stream.frames : 0;
     s.gaps = stream ? stream.gaps : 0;
-    if (a && stream) {
+    // while a stream catches up (handOff) its news is old: it is still listening
+    if (a && stream && (this.behind === 0 || this.finished)) {
       s.cycleHz = stream.cycleHz;
       s.swappedChannels = a.swapped;
       s.syncPolarity = a.syncSign > 0 ? 'normal' : 'inverted';
@@ -429,29 +495,117 @@ export class Demultiplexer {
     return { ...s, coupling: s.coupling ? { ...s.coupling } : null };
   }
 
-  /** Analyse the window; on success decode it and stream on, else try the next window. */
-  private analyseWindow(): void {
-    const n = this.winCount;
+  /** The first sample the ring must still hold. */
+  private oldestNeeded(): number {
+    return Math.max(this.stream ? this.decoded : this.windowStart, this.lostUntil);
+  }
+
+  /**
+   * The ring is full: only with handOff, while the answer takes longer than backlogSeconds (once
+   * the stream runs it takes more than comes in). The oldest input makes room for `want` more.
+   */
+  private overwrite(want: number): number {
+    const room = Math.min(want, this.ringL.length);
+    this.lostUntil = this.fed + room - this.ringL.length;
+    return room;
+  }
+
+  /** Analyse windows and decode, at most `budget` samples of the stream. */
+  private advance(budget: number): void {
+    for (;;) {
+      const stream = this.stream;
+      if (stream) {
+        const m = Math.min(this.fed - this.decoded, budget);
+        if (m > 0) this.decode(stream, m);
+        return;
+      }
+      if (this.awaiting > 0 || this.ended) return;
+      const n = this.windowReady();
+      if (n === 0) return;
+      this.analyseWindow(n);
+    }
+  }
+
+  /** Samples of the next window to analyse now (0: none yet). */
+  private windowReady(): number {
+    const avail = this.fed - this.windowStart;
+    if (avail >= this.window) return this.window;
+    if (this.finished && avail > 0) {
+      if (avail >= this.minWindow) return avail;
+      if (!this.trouble) {
+        this.trouble = new DecodeError(MESSAGES.tooShort(this.fed / this.fs), 'no-signal');
+      }
+      this.windowStart = this.fed;
+    }
+    return 0;
+  }
+
+  /** Analyse samples [windowStart, windowStart + n): here, or handed out. */
+  private analyseWindow(n: number): void {
+    const winL = this.winL as Float32Array;
+    const winR = this.winR as Float32Array;
+    const cap = this.ringL.length;
+    const from = this.windowStart % cap;
+    const first = Math.min(n, cap - from);
+    winL.set(this.ringL.subarray(from, from + first));
+    winR.set(this.ringR.subarray(from, from + first));
+    if (first < n) {
+      winL.set(this.ringL.subarray(0, n - first), first);
+      winR.set(this.ringR.subarray(0, n - first), first);
+    }
+    if (this.handOff) {
+      this.awaiting = n;
+      this.winL = null;
+      this.winR = null;
+      const request: AnalysisRequest = {
+        type: 'analyse',
+        attempt: this.attempt,
+        left: winL,
+        right: winR,
+        n,
+        sampleRateHz: this.fs,
+      };
+      this.handOff(request, [winL.buffer as ArrayBuffer, winR.buffer as ArrayBuffer]);
+      return;
+    }
+    this.attempt++;
     try {
-      const a = analyse(this.winL, this.winR, n, this.fs);
-      this.analysis = a;
-      this.trouble = null;
-      const windowStart = this.windowStartSample();
-      const stream = new Stream(a, windowStart, this.out, this.lowLatency);
-      for (let i = 0; i < n; i++) stream.push(this.winL[i] as number, this.winR[i] as number);
-      this.stream = stream;
+      this.startStream(analyse(winL, winR, n, this.fs));
     } catch (err) {
       if (!(err instanceof DecodeError)) throw err;
       this.trouble = err;
+      this.windowStart += n;
     }
-    this.windowsDone++;
-    this.winCount = 0;
   }
 
-  private windowsDone = 0;
+  /** The window said yes: stream from its first sample (or the first one still held). */
+  private startStream(a: Analysis): void {
+    this.analysis = a;
+    this.trouble = null;
+    const start = Math.max(this.windowStart, this.lostUntil);
+    this.stream = new Stream(a, start, this.out, this.lowLatency);
+    this.decoded = start;
+  }
 
-  /** The first sample of the current analysis window, counted from the first sample fed. */
-  private windowStartSample(): number {
-    return this.windowsDone * this.winL.length;
+  /** Push the next `m` samples of the ring through the stream. */
+  private decode(stream: Stream, m: number): void {
+    const cap = this.ringL.length;
+    let pos = this.decoded % cap;
+    for (let k = 0; k < m; k++, pos++) {
+      if (pos === cap) pos = 0;
+      stream.push(this.ringL[pos] as number, this.ringR[pos] as number);
+    }
+    this.decoded += m;
+  }
+
+  /** After flush(): decode everything left and decide the last cycles, unless still waiting. */
+  private end(): void {
+    this.advance(Infinity);
+    if (this.ended || this.awaiting > 0) return;
+    this.ended = true;
+    if (this.stream) {
+      this.stream.flush();
+      if (this.stream.frames === 0) this.trouble = new DecodeError(MESSAGES.noCycle, 'no-sync');
+    }
   }
 }
