@@ -2,20 +2,18 @@
  * One live take in the browser (issue 5, items 2 and 4): the line-in through getUserMedia with
  * every voice processing off and two channels asked for, an AudioContext at whatever rate the
  * device really runs (often 44.1 kHz), the capture worklet (processor.ts) on the audio thread,
- * the demultiplexer in its worker (demuxWorker.ts), and the progressive upload
- * (liveUpload.ts). The page only renders what this reports.
+ * the demultiplexer in it, its analysis in a worker (analysisWorker.ts), and the progressive
+ * upload (liveUpload.ts). The page only renders what this reports.
  */
 import { FRAME_STRIDE, type DemuxStatus, waitingStatus } from '../dsp/demux';
 import { captureUnsupported, describeInputError } from './inputErrors';
 import { LiveUpload, type LiveUploadState } from './liveUpload';
 import {
   PROCESSOR_NAME,
-  type ConnectDemux,
-  type DemuxInit,
+  type AnalysisWorkerInit,
+  type ConnectAnalysis,
   type FramesMessage,
-  type FromDemux,
   type FromProcessor,
-  type ClockPing,
   type Levels,
   type StopRequest,
 } from './messages';
@@ -25,7 +23,7 @@ import processorUrl from './processor.ts?worker&url';
 
 const STATUS_INTERVAL_S = 0.1; // display rate
 const STOP_TIMEOUT_MS = 10_000; // the worker may still be analysing a short take
-const CLOCK_PINGS = 20; // page <-> worker round trips to learn their clock offset
+const DATE_SAMPLES = 64; // readings of Date.now() against the page's clock (see latency())
 
 const wallMs = () => performance.timeOrigin + performance.now();
 
@@ -44,15 +42,15 @@ export interface LiveStatus {
 }
 
 /**
- * How late a frame reaches the page after its cycle ended (the issue's target: one render
- * quantum plus one message); the newest frame of each message.
+ * How late a frame reaches the page after its cycle ended (issue 9's target: one render quantum
+ * plus one message); the newest frame of each message.
  */
 export interface FrameLatency {
   quantumMs: number; // cycle end -> end of the quantum that finished it (audio clock, exact)
-  // that quantum -> the worker, beyond the fastest seen (wall clock against audio clock): the
-  // hop, and Chromium rendering quanta in bursts of one device buffer (~10 ms)
+  // that quantum's end -> the worklet running it, beyond the fastest seen (Date.now() against
+  // the audio clock, whole ms): Chromium renders quanta in bursts of one device buffer
   queueMs: number;
-  deliveryMs: number; // the worker's post -> the page's handler (wall clock, exact)
+  deliveryMs: number; // the worklet's post -> the page's handler (Date.now(), whole ms, unbiased)
   totalMs: number;
 }
 
@@ -114,9 +112,9 @@ export class CaptureSession {
   private readonly demuxDone: Promise<void>;
   private resolveDemuxDone!: () => void;
   private stopping = false;
-  private clockOffsetMs = 0; // worker clock - page clock, from the fastest round trip
-  private bestRoundTripMs = Infinity;
-  private pingsLeft = CLOCK_PINGS;
+  private bestQueueMs = Infinity; // smallest (worklet's Date.now() - audio time) seen
+  private dateMinusWallMs = 0; // mean of Date.now() - wallMs() here (see latency())
+  private dateReadings = 0;
 
   /** Opens the input and starts capturing and uploading; throws an Error a person can read. */
   static async start(
@@ -133,7 +131,10 @@ export class CaptureSession {
     }
     let context: AudioContext | null = null;
     try {
-      context = new AudioContext({ latencyHint: 'interactive' });
+      // The smallest device buffer: one render quantum per callback (Chromium 156 gives 128
+      // frames for 0, 441 for 'interactive'), so the worklet runs each quantum as it arrives,
+      // not in bursts of ~10 ms that would hold a finished frame back by up to three quanta.
+      context = new AudioContext({ latencyHint: 0 });
       await context.audioWorklet.addModule(processorUrl);
       if (context.state === 'suspended') await context.resume();
       const node = new AudioWorkletNode(context, PROCESSOR_NAME, {
@@ -144,9 +145,14 @@ export class CaptureSession {
         channelCountMode: 'explicit',
         // A mono track is copied to both channels, which the mono check then reports.
         channelInterpretation: 'speakers',
-        processorOptions: { statusIntervalSeconds: STATUS_INTERVAL_S },
+        processorOptions: {
+          statusIntervalSeconds: STATUS_INTERVAL_S,
+          analysisSeconds: options.analysisSeconds ?? 3,
+        },
       });
-      const worker = new Worker(new URL('./demuxWorker.ts', import.meta.url), { type: 'module' });
+      const worker = new Worker(new URL('./analysisWorker.ts', import.meta.url), {
+        type: 'module',
+      });
       return new CaptureSession(context, stream, node, worker, options, callbacks);
     } catch (error) {
       stream.getTracks().forEach((t) => t.stop());
@@ -180,18 +186,10 @@ export class CaptureSession {
       onState: (state) => this.callbacks.onUpload?.(state),
     });
 
-    // The audio thread talks to the worker directly: quanta never wait for this thread.
+    // The audio thread talks to the analysis worker directly, never through this thread.
     const channel = new MessageChannel();
-    const init: DemuxInit = {
-      type: 'init',
-      port: channel.port2,
-      sampleRateHz: this.sampleRateHz,
-      analysisSeconds: options.analysisSeconds ?? 3,
-      statusIntervalSeconds: STATUS_INTERVAL_S,
-    };
+    const init: AnalysisWorkerInit = { type: 'init', port: channel.port2 };
     worker.postMessage(init, [channel.port2]);
-    worker.onmessage = (event: MessageEvent<FromDemux>) => this.onDemux(event.data);
-    this.ping();
     worker.onerror = (event) => {
       this.demuxStatus = {
         ...this.demuxStatus,
@@ -200,7 +198,7 @@ export class CaptureSession {
       };
       this.resolveDemuxDone();
     };
-    const connect: ConnectDemux = { type: 'connect', port: channel.port1 };
+    const connect: ConnectAnalysis = { type: 'connect', port: channel.port1 };
     node.port.postMessage(connect, [channel.port1]);
     node.port.onmessage = (event: MessageEvent<FromProcessor>) => this.onProcessor(event.data);
 
@@ -216,65 +214,56 @@ export class CaptureSession {
     return this.stream.getAudioTracks()[0]?.getSettings().deviceId ?? null;
   }
 
-  private onDemux(message: FromDemux): void {
+  private onProcessor(message: FromProcessor): void {
     switch (message.type) {
       case 'frames':
         this.callbacks.onFrames?.(message.frames, message.count, this.latency(message));
         break;
-      case 'demux-status':
-        this.demuxStatus = message.status;
-        this.cycleHz = message.status.cycleHz;
+      case 'pcm':
+        this.upload.push(message.pcm);
+        if (message.final) this.resolvePcmFlushed();
         break;
       case 'demux-done':
         this.demuxStatus = message.status;
         this.resolveDemuxDone();
         break;
-      case 'pong': {
-        const now = wallMs();
-        const roundTripMs = now - message.sentAtMs;
-        if (roundTripMs < this.bestRoundTripMs) {
-          this.bestRoundTripMs = roundTripMs;
-          this.clockOffsetMs = message.workerAtMs - (message.sentAtMs + now) / 2;
-        }
-        if (--this.pingsLeft > 0) setTimeout(() => this.ping(), 50);
+      case 'levels':
+        this.demuxStatus = message.status;
+        this.cycleHz = message.status.cycleHz;
+        this.callbacks.onStatus?.({
+          status: this.demuxStatus,
+          verdict: message.verdict,
+          channels: this.trackChannels === 1 ? 1 : message.channels,
+          trackChannels: this.trackChannels,
+          levels: message.levels,
+          capturedSeconds: message.capturedFrames / this.sampleRateHz,
+        });
         break;
-      }
     }
   }
 
-  private ping(): void {
-    const ping: ClockPing = { type: 'ping', sentAtMs: wallMs() };
-    this.worker.postMessage(ping);
-  }
-
-  private onProcessor(message: FromProcessor): void {
-    if (message.type === 'pcm') {
-      this.upload.push(message.pcm);
-      if (message.final) this.resolvePcmFlushed();
-      return;
-    }
-    this.callbacks.onStatus?.({
-      status: this.demuxStatus,
-      verdict: message.verdict,
-      channels: this.trackChannels === 1 ? 1 : message.channels,
-      trackChannels: this.trackChannels,
-      levels: message.levels,
-      capturedSeconds: message.capturedFrames / this.sampleRateHz,
-    });
-  }
-
+  /**
+   * The worklet has Date.now() as its only wall clock (whole ms, rounded down), the page the
+   * finer performance clock. Date.now() - wallMs() read here many times averages the offset
+   * between the two clocks minus half a ms; the worklet's reading is also half a ms low on
+   * average, so the two halves cancel and deliveryMs is unbiased (each one +-0.5 ms).
+   */
   private latency(message: FramesMessage): FrameLatency | null {
+    const now = wallMs();
+    if (this.dateReadings < DATE_SAMPLES) {
+      this.dateReadings++;
+      this.dateMinusWallMs += (Date.now() - now - this.dateMinusWallMs) / this.dateReadings;
+    }
     if (this.cycleHz === null || !Number.isFinite(message.quantumEndFrame)) return null;
     const newestT = message.frames[(message.count - 1) * FRAME_STRIDE] ?? 0; // t_s: cycle start
     const cycleEndS = newestT + 1 / this.cycleHz;
     const quantumMs = (message.quantumEndFrame / this.sampleRateHz - cycleEndS) * 1000;
-    const deliveryMs = wallMs() - (message.postedAtMs - this.clockOffsetMs);
-    return {
-      quantumMs,
-      queueMs: message.queueMs,
-      deliveryMs,
-      totalMs: quantumMs + message.queueMs + deliveryMs,
-    };
+    // audio clock and wall clock are compared only through their difference: origins cancel
+    const offsetMs = message.postedAtDateMs - (message.contextEndFrame / this.sampleRateHz) * 1000;
+    if (offsetMs < this.bestQueueMs) this.bestQueueMs = offsetMs;
+    const queueMs = offsetMs - this.bestQueueMs;
+    const deliveryMs = now + this.dateMinusWallMs - message.postedAtDateMs;
+    return { quantumMs, queueMs, deliveryMs, totalMs: quantumMs + queueMs + deliveryMs };
   }
 
   /** Stop capturing, send what is left and finish the upload; resolves to the recording id. */
@@ -283,12 +272,12 @@ export class CaptureSession {
       this.stopping = true;
       const stop: StopRequest = { type: 'stop' };
       this.node.port.postMessage(stop);
-      // The worklet answers with its last PCM, the worker with its last frames; if either
-      // died, do not wait forever.
+      // The worklet answers with its last PCM, and with its last frames once the analysis it
+      // may still wait for is back; if it died, do not wait forever.
       const timeout = new Promise((r) => setTimeout(r, STOP_TIMEOUT_MS));
       await Promise.race([this.pcmFlushed, timeout]);
-      this.releaseInput();
-      void Promise.race([this.demuxDone, timeout]).then(() => this.worker.terminate());
+      this.stream.getTracks().forEach((t) => t.stop());
+      void Promise.race([this.demuxDone, timeout]).then(() => this.releaseInput());
     }
     return this.upload.finish();
   }
@@ -297,14 +286,15 @@ export class CaptureSession {
   async discard(): Promise<void> {
     this.stopping = true;
     this.releaseInput();
-    this.worker.terminate();
     await this.upload.abort();
   }
 
+  /** The demultiplexer lives on the audio thread: the context closes once it is done. */
   private releaseInput(): void {
     this.stream.getTracks().forEach((t) => t.stop());
     this.node.port.onmessage = null;
     this.node.disconnect();
+    this.worker.terminate();
     void this.context.close().catch(() => undefined);
   }
 }

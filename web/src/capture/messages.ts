@@ -2,15 +2,17 @@
  * What the three threads of a live take say to each other. Plain data only: everything here
  * crosses a MessagePort (structured clone, typed arrays transferred).
  *
- *   audio thread (processor.ts)  --quanta-->  demux worker (demuxWorker.ts)  --frames-->  page
- *                                <--buffers--
- *                                --levels, PCM for the upload----------------------------> page
+ *   audio thread (processor.ts)  --analysis window-->  analysis worker (analysisWorker.ts)
+ *                                <--the Analysis-----
+ *                                --frames, status, levels, PCM for the upload-->  page
  *
- * The demultiplexer runs in a worker, not on the audio thread: its analysis of the first
- * seconds takes 0.5-4 s of CPU in one go (measured on this 2-core machine), and an audio
- * thread that stalls that long makes Chromium drop captured input (a take lost 0.85 s at the
- * lock that way). In the worker a stall only delays frames; no sample is lost.
+ * The demultiplexer runs on the audio thread, so a frame reaches the page one message after the
+ * render quantum that finished it. Its analysis of the first seconds does not: it takes 0.5-4 s
+ * of CPU in one go (measured on this 2-core machine), and an audio thread that stalls that long
+ * makes Chromium drop captured input (a take lost 0.85 s at the lock that way). So the window
+ * goes to a worker (dsp/analysisHandoff.ts) and the audio thread keeps buffering meanwhile.
  */
+import type { AnalysisReply, AnalysisRequest } from '../dsp/analysisHandoff';
 import type { DemuxStatus } from '../dsp/demux';
 import type { ChannelVerdict } from './monoCheck';
 
@@ -18,78 +20,34 @@ export const PROCESSOR_NAME = 'accmocap-capture';
 
 export interface ProcessorOptions {
   pcmChunkSeconds: number; // s of raw PCM per message to the page (for the upload)
-  statusIntervalSeconds: number; // s between level messages (display rate, ~10/s)
+  statusIntervalSeconds: number; // s between level and status messages (display rate, ~10/s)
+  analysisSeconds: number; // s of audio the demultiplexer's analysis looks at
 }
 
-// --- audio thread -> demux worker (over the MessageChannel the page hands both) --------------
+// --- audio thread <-> analysis worker (over the MessageChannel the page hands both) -----------
 
-/** One render quantum of both channels: samples [0, n) are left, [n, 2n) right. */
-export interface QuantumMessage {
-  type: 'quantum';
-  samples: Float32Array; // 2 * frames values; sent back as a BufferReturn when used
-  frames: number; // sample frames in this quantum (128)
-  startFrame: number; // index of its first sample frame since the take started
-  contextEndFrame: number; // the AudioContext's frame just after the quantum
-}
+export type ToAnalysis = AnalysisRequest;
+export type FromAnalysis = AnalysisReply;
 
-/** The take ended: nothing follows. */
-export interface EndMessage {
-  type: 'end';
-}
-
-/** demux worker -> audio thread: a quantum buffer to reuse (no allocation in steady state). */
-export interface BufferReturn {
-  type: 'buffer';
-  samples: Float32Array;
-}
-
-// --- page <-> demux worker ---------------------------------------------------------------------
-
-export interface DemuxInit {
+/** Page -> analysis worker: the port to the audio thread. */
+export interface AnalysisWorkerInit {
   type: 'init';
-  port: MessagePort; // to the audio thread
-  sampleRateHz: number;
-  analysisSeconds: number;
-  statusIntervalSeconds: number;
+  port: MessagePort;
 }
 
-/** Frames finished by one quantum, FRAME_STRIDE numbers each (t_s, flags, 15 values). */
+// --- audio thread -> page ----------------------------------------------------------------------
+
+/** Frames readable after one render quantum, FRAME_STRIDE numbers each (t_s, flags, 15 values). */
 export interface FramesMessage {
   type: 'frames';
   frames: Float64Array; // count * FRAME_STRIDE numbers
   count: number;
   quantumEndFrame: number; // sample frame (from take start) just after the quantum that ended them
-  queueMs: number; // how much later than its fastest quantum this one reached the worker
-  postedAtMs: number; // performance.timeOrigin + now() when the worker posted it
+  contextEndFrame: number; // the AudioContext's frame just after that quantum
+  // Date.now() when posted: the worklet's only wall clock (whole ms; the AudioWorkletGlobalScope
+  // has no `performance`)
+  postedAtDateMs: number;
 }
-
-export interface DemuxStatusMessage {
-  type: 'demux-status';
-  status: DemuxStatus;
-}
-
-/** The worker has decoded everything up to the end of the take. */
-export interface DemuxDone {
-  type: 'demux-done';
-  status: DemuxStatus;
-}
-
-/** Page -> worker: what time is it there? (Wall clocks of two threads may disagree by ms.) */
-export interface ClockPing {
-  type: 'ping';
-  sentAtMs: number; // page's performance.timeOrigin + now()
-}
-
-export interface ClockPong {
-  type: 'pong';
-  sentAtMs: number; // echoed
-  workerAtMs: number; // worker's performance.timeOrigin + now() on receipt
-}
-
-export type ToDemux = DemuxInit | ClockPing;
-export type FromDemux = FramesMessage | DemuxStatusMessage | DemuxDone | ClockPong;
-
-// --- audio thread <-> page ---------------------------------------------------------------------
 
 export interface Levels {
   peakFs: [number, number]; // largest |sample| per channel since the last message, full scale
@@ -102,6 +60,7 @@ export interface LevelsMessage {
   channels: number; // channels the worklet's input really had in the last quantum
   levels: Levels;
   capturedFrames: number; // sample frames captured since the take started
+  status: DemuxStatus; // the demultiplexer's
 }
 
 /** Interleaved 16-bit stereo PCM, in capture order, for the streaming WAV upload. */
@@ -111,11 +70,19 @@ export interface PcmMessage {
   final: boolean; // true for the answer to a 'stop' request: nothing follows
 }
 
-export type FromProcessor = LevelsMessage | PcmMessage;
+/** Everything captured is decoded (after a 'stop'; its last frames came before this). */
+export interface DemuxDone {
+  type: 'demux-done';
+  status: DemuxStatus;
+}
 
-export interface ConnectDemux {
+export type FromProcessor = FramesMessage | LevelsMessage | PcmMessage | DemuxDone;
+
+// --- page -> audio thread ----------------------------------------------------------------------
+
+export interface ConnectAnalysis {
   type: 'connect';
-  port: MessagePort; // to the demux worker
+  port: MessagePort; // to the analysis worker
 }
 
 /** Hand over what is buffered and stop. */
@@ -123,4 +90,4 @@ export interface StopRequest {
   type: 'stop';
 }
 
-export type ToProcessor = ConnectDemux | StopRequest;
+export type ToProcessor = ConnectAnalysis | StopRequest;

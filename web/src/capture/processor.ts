@@ -1,30 +1,39 @@
 /**
- * The capture AudioWorklet (issue 5, item 2): a thin shell on the audio thread. Per render
- * quantum it hands both channels to the demultiplexer's worker (messages.ts says why that is
- * not here), checks the two channels really differ (monoCheck.ts), meters them, and collects
- * the raw PCM for the upload, posted every half second. Quantum buffers come back from the
- * worker for reuse, so in steady state process() allocates only the PCM message it posts.
+ * The capture AudioWorklet (issue 5 item 2, issue 9 item 7): a thin shell on the audio thread.
+ * Per render quantum it feeds both channels to the demultiplexer (dsp/demux.ts) and posts the
+ * frames it finished straight to the page, checks the two channels really differ
+ * (monoCheck.ts), meters them, and collects the raw PCM for the upload, posted every half
+ * second. The demultiplexer's analysis window goes to the analysis worker and its Analysis
+ * comes back (messages.ts says why); until then, and while the stream catches up, each quantum
+ * does a bounded share of the work, so process() never stalls. process() allocates only the
+ * messages it posts.
  *
  * Loaded through Vite as a bundled script (`./processor.ts?worker&url`, see captureSession.ts).
  */
-import { ChannelComparer } from './monoCheck';
+import type { AnalysisRequest } from '../dsp/analysisHandoff';
+import { Demultiplexer, FRAME_STRIDE } from '../dsp/demux';
 import {
   PROCESSOR_NAME,
-  type BufferReturn,
-  type EndMessage,
+  type DemuxDone,
+  type FramesMessage,
+  type FromAnalysis,
   type LevelsMessage,
   type PcmMessage,
   type ProcessorOptions,
-  type QuantumMessage,
   type ToProcessor,
 } from './messages';
+import { ChannelComparer } from './monoCheck';
 import { interleaveInt16 } from './wavStream';
 
 const QUANTUM_FRAMES = 128; // Web Audio's render quantum, sample frames
-const POOL_BUFFERS = 64; // quantum buffers made up front (~190 ms at 44.1 kHz in flight)
+// The lock releases the frames of the whole analysis window (~180 at 60 Hz, 3 s), caught up
+// 16 quanta a call: while behind, frames go out every few quanta, never more than this at once.
+const MAX_FRAMES_PER_MESSAGE = 512;
+const CATCH_UP_POST_EVERY = 8; // quanta between frame messages while catching up (~23 ms)
 const DEFAULTS: ProcessorOptions = {
   pcmChunkSeconds: 0.5,
   statusIntervalSeconds: 0.1, // ~10 level messages a second: display rate, no faster
+  analysisSeconds: 3, // the lock shows quickly
 };
 
 // The AudioWorkletGlobalScope, which TypeScript's DOM lib does not describe.
@@ -42,34 +51,41 @@ declare function registerProcessor(
 class CaptureProcessor extends AudioWorkletProcessor {
   private readonly options: ProcessorOptions;
   private readonly comparer: ChannelComparer;
-  private readonly pool: Float32Array[] = []; // free quantum buffers
-  private demux: MessagePort | null = null;
+  private readonly demux: Demultiplexer;
+  private analysis: MessagePort | null = null;
   private readonly pcmCapacity: number; // int16 values per PCM message
   private pcm: Int16Array; // interleaved PCM not yet posted
   private pcmUsed = 0; // int16 values of `pcm` filled
   private readonly statusEverySamples: number;
   private samplesSinceStatus = 0;
+  private quantaSinceFrames = 0;
   private capturedFrames = 0; // sample frames since the take started
   private channels = 2;
   private peak: [number, number] = [0, 0];
   private sumSquares: [number, number] = [0, 0];
   private started = false; // a non-zero sample has arrived
   private stopped = false;
+  private reportedDone = false;
 
   constructor(options?: { processorOptions?: Partial<ProcessorOptions> }) {
     super(options);
     this.options = { ...DEFAULTS, ...(options?.processorOptions ?? {}) };
     this.comparer = new ChannelComparer(sampleRate, 1);
-    for (let i = 0; i < POOL_BUFFERS; i++) this.pool.push(new Float32Array(2 * QUANTUM_FRAMES));
+    this.demux = new Demultiplexer(sampleRate, {
+      analysisSeconds: this.options.analysisSeconds,
+      handOff: (request: AnalysisRequest, transfer: ArrayBuffer[]) =>
+        this.analysis?.postMessage(request, transfer),
+    });
     this.pcmCapacity = Math.max(2, Math.round(sampleRate * this.options.pcmChunkSeconds)) * 2;
     this.pcm = new Int16Array(this.pcmCapacity + QUANTUM_FRAMES * 2);
     this.statusEverySamples = Math.round(sampleRate * this.options.statusIntervalSeconds);
     this.port.onmessage = (event: MessageEvent<ToProcessor>) => {
       const message = event.data;
       if (message.type === 'connect') {
-        this.demux = message.port;
-        this.demux.onmessage = (e: MessageEvent<BufferReturn>) => {
-          if (e.data.samples.length === 2 * QUANTUM_FRAMES) this.pool.push(e.data.samples);
+        this.analysis = message.port;
+        this.analysis.onmessage = (e: MessageEvent<FromAnalysis>) => {
+          this.demux.acceptAnalysis(e.data);
+          if (this.stopped) this.reportDone();
         };
       } else if (message.type === 'stop') {
         this.finish();
@@ -85,8 +101,8 @@ class CaptureProcessor extends AudioWorkletProcessor {
     const right = input[1] ?? left; // a mono input: the check below reports it
     this.channels = input.length;
     if (right.length !== left.length || left.length > QUANTUM_FRAMES) return true;
-    // The take starts once the decoder listens, so its frames and the upload share sample 0.
-    if (!this.demux) return true;
+    // The take starts once the analysis can be handed out, so frames and upload share sample 0.
+    if (!this.analysis) return true;
     // Before the device's first buffer arrives the browser feeds exact digital zeros; a line-in
     // never gives those (it has noise), so the take starts with the first real sample.
     if (!this.started) {
@@ -94,11 +110,12 @@ class CaptureProcessor extends AudioWorkletProcessor {
       this.started = true;
     }
 
-    this.sendQuantum(left, right);
+    this.demux.process(left, right);
     this.comparer.add(left, right);
     this.measure(left, 0);
     this.measure(right, 1);
     this.capturedFrames += left.length;
+    this.postFrames(currentFrame + left.length);
 
     this.pcmUsed = interleaveInt16(left, right, this.pcm, this.pcmUsed);
     if (this.pcmUsed >= this.pcmCapacity) this.postPcm(false);
@@ -108,20 +125,26 @@ class CaptureProcessor extends AudioWorkletProcessor {
     return true;
   }
 
-  private sendQuantum(left: Float32Array, right: Float32Array): void {
-    if (!this.demux) return;
-    // An empty pool means the worker is busy (its analysis): grow it, the worker catches up.
-    const samples = this.pool.pop() ?? new Float32Array(2 * QUANTUM_FRAMES);
-    samples.set(left, 0);
-    samples.set(right, left.length);
-    const message: QuantumMessage = {
-      type: 'quantum',
-      samples,
-      frames: left.length,
-      startFrame: this.capturedFrames,
-      contextEndFrame: currentFrame + left.length,
+  /** The frames finished so far: at once when live, every few quanta while catching up. */
+  private postFrames(contextEndFrame: number): void {
+    this.quantaSinceFrames++;
+    const ready = this.demux.framesReady;
+    if (ready === 0) return;
+    const live = this.demux.behind === 0 || this.stopped;
+    if (!live && this.quantaSinceFrames < CATCH_UP_POST_EVERY) return;
+    this.quantaSinceFrames = 0;
+    const frames = new Float64Array(Math.min(ready, MAX_FRAMES_PER_MESSAGE) * FRAME_STRIDE);
+    const count = this.demux.readFrames(frames, MAX_FRAMES_PER_MESSAGE);
+    const message: FramesMessage = {
+      type: 'frames',
+      frames,
+      count,
+      // NaN for the frames decoded after the take stopped: no quantum finished them
+      quantumEndFrame: Number.isFinite(contextEndFrame) ? this.capturedFrames : Number.NaN,
+      contextEndFrame,
+      postedAtDateMs: Date.now(),
     };
-    this.demux.postMessage(message, [samples.buffer]);
+    this.port.postMessage(message, [frames.buffer]);
   }
 
   private measure(samples: Float32Array, channel: 0 | 1): void {
@@ -148,6 +171,7 @@ class CaptureProcessor extends AudioWorkletProcessor {
         rmsFs: [Math.sqrt(this.sumSquares[0] / n), Math.sqrt(this.sumSquares[1] / n)],
       },
       capturedFrames: this.capturedFrames,
+      status: this.demux.status,
     };
     this.port.postMessage(message);
     this.samplesSinceStatus = 0;
@@ -162,14 +186,24 @@ class CaptureProcessor extends AudioWorkletProcessor {
     this.pcmUsed = 0;
   }
 
-  /** Stop: the last levels and the PCM still buffered (marked final); tell the worker. */
+  /** Stop: the last levels and the PCM still buffered (marked final), then the last frames. */
   private finish(): void {
     if (this.stopped) return;
     this.stopped = true;
     this.postLevels();
     this.postPcm(true);
-    const end: EndMessage = { type: 'end' };
-    this.demux?.postMessage(end);
+    this.demux.flush();
+    this.reportDone();
+  }
+
+  /** Once the demultiplexer has decoded everything (an analysis may still be out): say so. */
+  private reportDone(): void {
+    if (this.reportedDone || !this.demux.done) return;
+    this.reportedDone = true;
+    while (this.demux.framesReady > 0) this.postFrames(Number.NaN);
+    const done: DemuxDone = { type: 'demux-done', status: this.demux.status };
+    this.port.postMessage(done);
+    this.analysis?.close();
   }
 }
 
