@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import queue
 import sys
+import threading
 from pathlib import Path
 
 from accmocap.commands.progress import progress_bar
@@ -27,32 +30,45 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    # the decoder pulls in numpy and scipy: imported here, not when `accmocap --help` runs
+    # the decoder pulls in numpy (and scipy for its analysis): imported here, not when
+    # `accmocap --help` runs
     from accmocap.commands.ranges import load_ranges
-    from accmocap.decode import decode_file
+    from accmocap.decode.result import FramesCsvWriter
+    from accmocap.decode.stream import decode_stream
 
     ranges = load_ranges(args.range_file) if args.range_file else None
     if args.output.is_dir():
         raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
-    with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
-        result = decode_file(args.input, progress=progress)
+    # frames.csv is written as the frames come, by a thread of its own: nothing of the take is
+    # held in memory, and the formatting overlaps the decoding. Into a .part file first, so a
+    # recording that cannot be decoded leaves no half a frames.csv behind.
+    part = args.output.with_name(args.output.name + ".part")
+    try:
+        with open(part, "wb") as fh, _Background(FramesCsvWriter(fh).write) as write:
+
+            def sink(t_s, values, flags) -> None:
+                write(t_s, ranges.apply(values) if ranges is not None else values, flags)
+
+            with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
+                report = decode_stream(args.input, sink, progress=progress)
+        os.replace(part, args.output)
+    finally:
+        part.unlink(missing_ok=True)
     if ranges is not None:
-        result.values = ranges.apply(result.values)
-        result.report["units"] = "g"
-        result.report["range_calibration"] = str(args.range_file)
+        report["units"] = "g"
+        report["range_calibration"] = str(args.range_file)
     else:
-        result.report["units"] = "full scale (DC-restored level minus reference)"
-    result.to_csv(args.output)
+        report["units"] = "full scale (DC-restored level minus reference)"
     if args.report:
-        args.report.write_text(json.dumps(result.report, indent=2) + "\n")
+        args.report.write_text(json.dumps(report, indent=2) + "\n")
     if not args.quiet:
-        r = result.report
+        r = report
         c = r["coupling"]
         coupling = (
             "DC coupled" if c["order"] == 0 else f"{c['corner_hz']:.1f} Hz, order {c['order']}"
         )
         print(
-            f"{len(result)} frames from {r['duration_s']:.1f} s at {r['sample_rate_hz'] / 1000:g} kHz; "
+            f"{r['frames']} frames from {r['duration_s']:.1f} s at {r['sample_rate_hz'] / 1000:g} kHz; "
             f"cycle {r['cycle_hz']:.2f} Hz; coupling {coupling}; "
             f"{len(r['gaps'])} gaps; {r['clipped_frames']} clipped frames"
             + ("; the file was cut short" if r.get("truncated") else ""),
@@ -61,3 +77,37 @@ def run(args: argparse.Namespace) -> int:
         for note in r["notes"]:
             print(f"  note: {note}", file=sys.stderr)
     return 0
+
+
+class _Background:
+    """Calls ``fn`` on a thread of its own, in order, a few calls ahead at most; an error there
+    is raised here (at the next call, or on leaving the ``with``)."""
+
+    def __init__(self, fn, depth: int = 4) -> None:
+        self.fn = fn
+        self.calls: queue.Queue = queue.Queue(maxsize=depth)
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, name="frames-csv", daemon=True)
+
+    def _run(self) -> None:
+        while (call := self.calls.get()) is not None:
+            if self.error is None:
+                try:
+                    self.fn(*call)
+                except BaseException as exc:  # noqa: BLE001 - raised in the caller's thread
+                    self.error = exc
+
+    def __call__(self, *args) -> None:
+        if self.error is not None:
+            raise self.error
+        self.calls.put(args)
+
+    def __enter__(self) -> _Background:
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.calls.put(None)
+        self.thread.join()
+        if self.error is not None and exc[0] is None:
+            raise self.error

@@ -36,6 +36,9 @@ from accmocap.decode.sync import (
 from accmocap.signal import SIGNAL
 
 ANALYSIS_S = 6.0  # seconds of audio the analysis looks at (some 360 cycles)
+# ... in samples at most 6 s at 96 kHz, whatever rate a header claims (issue 11): memory stays
+# bounded, and at 384 kHz that is still 1.5 s, some 90 cycles
+MAX_ANALYSIS_SAMPLES = 576_000
 CHANNELS_S = 1.5  # of which this much tells which channel is the sync
 MIN_CYCLES = 20  # complete cycles the analysis needs
 SILENT_RMS_FS = 1e-4  # both channels quieter than this (-80 dBFS): nothing is plugged in
@@ -223,7 +226,7 @@ def analyse_file(wav) -> Analysis:
     """Analyse the first stretch of a recording that holds a sync (the cable may be plugged in
     late, so later stretches are tried in turn)."""
     fs = float(wav.samplerate)
-    win = int(ANALYSIS_S * fs)
+    win = min(int(ANALYSIS_S * fs), MAX_ANALYSIS_SAMPLES)
     last: DecodeError | None = None
     start = 0
     while start < wav.frames:

@@ -13,9 +13,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import optimize, signal
 
 from accmocap.decode.sync import Cycles
+
+# scipy is imported where it is used, not here: `scipy.signal` alone costs ~0.5 s and ~80 MB of
+# a decode's start (issue 9 item 8), and the decode itself needs only the fit's least_squares.
 
 FOLD_POINTS = 512  # grid points per cycle of the folded sync profile
 # Part of each half cycle the fit uses: away from the edges, where the anti-aliasing filter
@@ -52,8 +54,23 @@ def analog_highpass(order: int, corner_hz: float, q: float) -> tuple[np.ndarray,
 def digital_highpass(coupling: Coupling, fs_hz: float) -> tuple[np.ndarray, np.ndarray]:
     """The coupling as a digital filter at the recording's rate (bilinear transform)."""
     b, a = analog_highpass(coupling.order, coupling.corner_hz, coupling.q)
-    bz, az = signal.bilinear(b, a, fs=fs_hz)
-    return np.asarray(bz, float), np.asarray(az, float)
+    return bilinear(b, a, fs_hz)
+
+
+def bilinear(b: np.ndarray, a: np.ndarray, fs_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """scipy.signal.bilinear (1.17), step for step and so to the bit (test_coupling holds it
+    to scipy's), without importing scipy.signal: (b, a) of an analog filter in s, highest power
+    first, to (bz, az) in z^-1, normalised so that az[0] = 1."""
+    b, a = np.trim_zeros(np.atleast_1d(b), "f"), np.trim_zeros(np.atleast_1d(a), "f")
+    # the factor 2 fs split between numerator and denominator, as scipy does (overflow)
+    fac = np.sqrt(fs_hz * 2)
+    zp1 = np.polynomial.Polynomial((+1, 1)) / fac
+    zm1 = np.polynomial.Polynomial((-1, 1)) * fac
+    n = max(len(a), len(b)) - 1
+    num = sum(b_ * zp1 ** (n - q) * zm1**q for q, b_ in enumerate(b[::-1]))
+    den = sum(a_ * zp1 ** (n - p) * zm1**p for p, a_ in enumerate(a[::-1]))
+    bz, az = num.coef[::-1].copy(), den.coef[::-1].copy()
+    return np.asarray(bz / az[0], float), np.asarray(az / az[0], float)
 
 
 def square_response(
@@ -101,6 +118,8 @@ def _fit_mask(points: int) -> np.ndarray:
 
 def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
     """Fit first- and second-order high-pass models to the folded sync profile."""
+    from scipy import optimize
+
     points = profile.size
     half = points // 2
     # The antisymmetric part: a linear time-invariant path keeps x(t + T/2) = -x(t) of a 50 %
@@ -181,5 +200,7 @@ class InverseCoupling:
         """Restore one block (float64 out); blocks must be consecutive."""
         if self.order == 0:
             return np.asarray(y, dtype=np.float64)
-        x, self._zi = signal.lfilter(self._b, self._a, np.asarray(y, dtype=np.float64), zi=self._zi)
+        from scipy.signal import lfilter  # the fallback of restore.py's kernel only
+
+        x, self._zi = lfilter(self._b, self._a, np.asarray(y, dtype=np.float64), zi=self._zi)
         return x

@@ -3,17 +3,21 @@
 1. Analysis (analysis.py): which channel is the sync, its polarity, the data channel's polarity,
    the cycle rate and the coupling.
 2. Streaming (this file): every block is DC-restored, its sync edges found and its cycles cut into
-   slot levels; a tail of samples carries a cycle across block boundaries. Memory is bounded by
-   the block size plus the frames themselves.
+   slot levels; a tail of samples carries a cycle across block boundaries. Blocks are bounded in
+   samples (a header's claimed rate cannot make them large), a thread reads the next block while
+   this one is decoded, and the frames go to a sink as they are made (decode_stream), so memory
+   is flat in the recording's length; decode_file collects them.
 3. Re-anchoring on the reference slot, the ringing correction and the quality flags
    (FrameAssembler), block by block with one cycle of context either side.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import queue
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -36,15 +40,30 @@ from accmocap.decode.wav import open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 BLOCK_S = 8.0  # seconds of audio per block
+# ... but never more samples than 8 s at 96 kHz (6 MB of float32 stereo), whatever rate the
+# header claims (issue 11): the frames are those of 8 s blocks at every rate the field has
+MAX_BLOCK_SAMPLES = 768_000
+READ_AHEAD_BLOCKS = 2  # blocks the reading thread may be ahead of the decoder
 CLIP_FS = 0.999  # |sample| at or above this counts as clipped (full scale 1.0)
 
 Progress = Callable[[float], None]
 
 
+class FrameSink(Protocol):
+    """Where decode_stream puts the frames, a block at a time, in order."""
+
+    def __call__(self, t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> None: ...
+
+
+def block_samples(sample_rate_hz: float) -> int:
+    """Samples per decode block: BLOCK_S of audio, at most MAX_BLOCK_SAMPLES."""
+    return max(1, min(int(BLOCK_S * sample_rate_hz), MAX_BLOCK_SAMPLES))
+
+
 class CycleCutter:
     """Feeds consecutive blocks; collects one row of slot levels per complete cycle."""
 
-    def __init__(self, analysis: Analysis) -> None:
+    def __init__(self, analysis: Analysis, sink: FrameSink) -> None:
         self.a = analysis
         self.restore = BlockRestorer(analysis.coupling, analysis.sample_rate_hz, analysis.data_sign)
         self.period = analysis.fs_per_cycle  # samples
@@ -56,7 +75,7 @@ class CycleCutter:
         self.clip: np.ndarray | None = None  # per-sample clipped mask, once anything clipped
         self.last_fall = -np.inf  # global position of the last cycle taken
         self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
-        self.frames = FrameAssembler(analysis)
+        self.frames = FrameAssembler(analysis, sink)
 
     def feed(self, block: np.ndarray) -> None:
         a = self.a
@@ -73,7 +92,8 @@ class CycleCutter:
             self.clip = np.concatenate([self.clip, clip])
         self._cut(final=False)
 
-    def finish(self) -> DecodeResult:
+    def finish(self) -> dict[str, Any]:
+        """Decode what is left; the report."""
         self._cut(final=True)
         return self.frames.finish()
 
@@ -145,13 +165,13 @@ class FrameAssembler:
     """Cycle rows in, frames out, block by block: re-anchoring and the ringing correction need
     cycles either side, so the last rows of each push wait for the next (bounded memory)."""
 
-    def __init__(self, analysis: Analysis) -> None:
+    def __init__(self, analysis: Analysis, sink: FrameSink) -> None:
         self.a = analysis
+        self.sink = sink
         self.pending = np.zeros((0, _CLIPPED + 1))
         self.context = 0  # leading rows of pending already emitted, kept as context only
-        self.t: list[np.ndarray] = []
-        self.values: list[np.ndarray] = []
-        self.flags: list[np.ndarray] = []
+        self.count = 0  # frames emitted
+        self.first_t: float | None = None  # s, the first frame's
         self.gaps: list[dict[str, float | int]] = []
         self.periods: list[np.ndarray] = []
         self.clipped = 0
@@ -170,18 +190,16 @@ class FrameAssembler:
         self.pending = buf[-keep:]
         self.context = keep - CONTEXT
 
-    def finish(self) -> DecodeResult:
+    def finish(self) -> dict[str, Any]:
+        """The last frames, and the report."""
         buf = self.pending
         start = self.context
         if buf.shape[0] > start:
             self._emit(buf, start, buf.shape[0])
         a = self.a
         fs = a.sample_rate_hz
-        t = np.concatenate(self.t) if self.t else np.zeros(0)
-        values = np.concatenate(self.values) if self.values else np.zeros((0, SIGNAL.data_slots))
-        flags = np.concatenate(self.flags) if self.flags else np.zeros(0, dtype=np.int64)
         periods = np.concatenate(self.periods) / fs if self.periods else np.zeros(0)
-        n = t.size
+        n = self.count
         report: dict[str, Any] = a.to_report()
         report.update(
             {
@@ -192,10 +210,10 @@ class FrameAssembler:
                 "gaps": self.gaps,
                 "clipped_frames": self.clipped,
                 "weak_frames": self.weak,
-                "first_frame_s": float(t[0]) if n else None,
+                "first_frame_s": self.first_t,
             }
         )
-        return DecodeResult(t_s=t, values=values.astype(np.float64), flags=flags, report=report)
+        return report
 
     def _emit(self, buf: np.ndarray, start: int, stop: int) -> None:
         """Frames for buf[start:stop], using the rows around them as context."""
@@ -221,7 +239,7 @@ class FrameAssembler:
         rows = rows[anchored[start:stop]]
         flags = np.zeros(rows.size, dtype=np.int64)
         gap = gap_all[rows]
-        if not self.t and rows.size:
+        if self.count == 0 and rows.size:
             gap[0] = False  # the recording's first frame has nothing before it
         flags[gap] |= FLAG_GAP_BEFORE
         clipped = buf[rows, _CLIPPED] > 0
@@ -246,12 +264,35 @@ class FrameAssembler:
         if not rows.size:
             return
         self.last_end = float(next_fall[rows[-1]])
-        self.t.append(fall[rows] / fs)
-        self.values.append(values[rows].astype(np.float32))
-        self.flags.append(flags)
+        t = fall[rows] / fs
+        if self.first_t is None:
+            self.first_t = float(t[0])
+        self.count += rows.size
+        # the values as float32, then float64 again: the frames' precision, stated once
+        self.sink(t, values[rows].astype(np.float32).astype(np.float64), flags)
         self.periods.append((next_fall - fall)[rows])
         self.clipped += int(clipped.sum())
         self.weak += int(weak.sum())
+
+
+class _Collect:
+    """A FrameSink that keeps every frame (decode_file, decode_array)."""
+
+    def __init__(self) -> None:
+        self.t: list[np.ndarray] = []
+        self.values: list[np.ndarray] = []
+        self.flags: list[np.ndarray] = []
+
+    def __call__(self, t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> None:
+        self.t.append(t_s)
+        self.values.append(values)
+        self.flags.append(flags)
+
+    def result(self, report: dict[str, Any]) -> DecodeResult:
+        t = np.concatenate(self.t) if self.t else np.zeros(0)
+        values = np.concatenate(self.values) if self.values else np.zeros((0, SIGNAL.data_slots))
+        flags = np.concatenate(self.flags) if self.flags else np.zeros(0, dtype=np.int64)
+        return DecodeResult(t_s=t, values=values, flags=flags, report=report)
 
 
 def decode_array(
@@ -264,40 +305,84 @@ def decode_array(
             "the recording must have two channels: left the multiplexer, right the sync"
         )
     analysis = analyse(audio, sample_rate_hz)
-    cutter = CycleCutter(analysis)
-    block = int(BLOCK_S * sample_rate_hz)
+    frames = _Collect()
+    cutter = CycleCutter(analysis, frames)
+    block = block_samples(sample_rate_hz)
     for start in range(0, audio.shape[0], block):
         cutter.feed(audio[start : start + block])
         if progress:
             progress(min(1.0, (start + block) / audio.shape[0]))
-    result = cutter.finish()
-    result.report["duration_s"] = audio.shape[0] / sample_rate_hz
-    result.report["sample_rate_hz"] = sample_rate_hz
-    return result
+    report = cutter.finish()
+    report["duration_s"] = audio.shape[0] / sample_rate_hz
+    report["sample_rate_hz"] = sample_rate_hz
+    return frames.result(report)
 
 
 def decode_file(path: str | Path, progress: Progress | None = None) -> DecodeResult:
-    """Decode a stereo WAV file in blocks (bounded memory, any length)."""
+    """Decode a stereo WAV file in blocks (bounded memory but for the frames, any length)."""
+    frames = _Collect()
+    report = decode_stream(path, frames, progress)
+    return frames.result(report)
+
+
+def decode_stream(path: str | Path, sink: FrameSink, progress: Progress | None = None) -> dict:
+    """Decode a stereo WAV file in blocks, handing the frames to ``sink`` as they are made;
+    returns the report. Memory is flat in the recording's length."""
     with open_wav(path) as wav:
         fs = float(wav.samplerate)
         analysis = analyse_file(wav)
-        cutter = CycleCutter(analysis)
+        cutter = CycleCutter(analysis, sink)
         wav.seek(0)
         total = max(1, wav.frames)
-        block = int(BLOCK_S * fs)
         done = 0
-        for chunk in wav.blocks(blocksize=block, dtype="float32", always_2d=True):
+        for chunk in _read_ahead(wav, block_samples(fs)):
             cutter.feed(chunk)
             done += chunk.shape[0]
             if progress:
                 progress(min(1.0, done / total))
-        result = cutter.finish()
-        result.report["duration_s"] = done / fs
-        result.report["sample_rate_hz"] = fs
-        result.report["truncated"] = bool(wav.truncated or done < wav.frames)
-    if len(result) == 0:
+        report = cutter.finish()
+        report["duration_s"] = done / fs
+        report["sample_rate_hz"] = fs
+        report["truncated"] = bool(wav.truncated or done < wav.frames)
+    if cutter.frames.count == 0:
         raise DecodeError(
             "found the sync signal but no complete cycle: is the recording long enough "
             "(at least a second)?"
         )
-    return result
+    return report
+
+
+def _read_ahead(wav, block: int) -> Iterator[np.ndarray]:
+    """The file's blocks, read by a thread of their own while the caller decodes the last one
+    (libsndfile lets go of the GIL: the read costs the decode about nothing on a second core)."""
+    blocks: queue.Queue = queue.Queue(maxsize=READ_AHEAD_BLOCKS)
+    stop = threading.Event()
+
+    def put(item: object) -> None:
+        while not stop.is_set():
+            try:
+                blocks.put(item, timeout=0.1)
+                return
+            except queue.Full:
+                continue
+
+    def read() -> None:
+        try:
+            for chunk in wav.blocks(blocksize=block, dtype="float32", always_2d=True):
+                put(chunk)
+                if stop.is_set():
+                    return
+            put(None)
+        except BaseException as exc:  # noqa: BLE001 - handed to the decoding thread
+            put(exc)
+
+    reader = threading.Thread(target=read, name="wav-read-ahead", daemon=True)
+    reader.start()
+    try:
+        while (item := blocks.get()) is not None:
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
+        reader.join()

@@ -31,3 +31,19 @@ def test_coupling_corner_order_and_q_are_recovered(tmp_path, overrides, order, c
         assert c["corner_hz"] == pytest.approx(corner_hz, rel=0.03)
     if q is not None:
         assert c["q"] == pytest.approx(q, rel=0.05)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("fs_hz", [8000, 22050, 44100, 48000, 96000, 384000])
+def test_the_decoder_bilinear_is_scipys_to_the_bit(order, fs_hz):
+    # the decoder does not import scipy.signal (0.5 s and 80 MB of every decode's start); its own
+    # bilinear must give the very coefficients scipy's does, or the frames would change
+    import numpy as np
+    from accmocap.decode.dc_restore import analog_highpass, bilinear
+    from scipy import signal
+
+    for corner_hz in (0.05, 2.0, 9.7, 25.0, 60.0):
+        for q in (0.3, 0.7071, 2.0):
+            b, a = analog_highpass(order, corner_hz, q)
+            ours, theirs = bilinear(b, a, fs_hz), signal.bilinear(b, a, fs=fs_hz)
+            assert np.array_equal(ours[0], theirs[0]) and np.array_equal(ours[1], theirs[1])
