@@ -9,6 +9,7 @@ import queue
 import sys
 import threading
 from pathlib import Path
+from typing import Self
 
 from accmocap.commands.progress import progress_bar
 from accmocap.errors import UserError
@@ -102,7 +103,7 @@ class _Background:
             raise self.error
         self.calls.put(args)
 
-    def __enter__(self) -> _Background:
+    def __enter__(self) -> Self:
         self.thread.start()
         return self
 

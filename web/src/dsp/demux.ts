@@ -307,6 +307,9 @@ export interface DemuxOptions {
 const DEFAULT_CATCH_UP_SAMPLES = 16 * 128;
 /** With handOff, input held while the analysis is away (s): its 0.5-4 s of CPU, twice over. */
 const DEFAULT_BACKLOG_S = 10;
+/** The analysis window's most samples (6 s at 96 kHz), whatever the rate: analysis.py's
+ * MAX_ANALYSIS_SAMPLES. */
+const MAX_ANALYSIS_SAMPLES = 576_000;
 /** Without handOff, the input ring beyond the window (samples; longer inputs go in pieces). */
 const INLINE_PIECE = 8192;
 
@@ -363,7 +366,9 @@ export class Demultiplexer {
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
     // the analysis needs MIN_CYCLES whole cycles and a little more (Python: analyse_file)
     this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
-    this.window = Math.max(Math.ceil(this.minWindow), Math.trunc(seconds * sampleRateHz));
+    // in samples at most MAX_ANALYSIS_SAMPLES, as analyse_file's window (Python twin)
+    const samples = Math.min(Math.trunc(seconds * sampleRateHz), MAX_ANALYSIS_SAMPLES);
+    this.window = Math.max(Math.ceil(this.minWindow), samples);
     this.handOff = options.handOff ?? null;
     this.catchUp = this.handOff ? (options.catchUpSamples ?? DEFAULT_CATCH_UP_SAMPLES) : Infinity;
     const backlog = this.handOff
