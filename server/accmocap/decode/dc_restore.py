@@ -16,6 +16,11 @@ import numpy as np
 
 from accmocap.decode.sync import Cycles
 
+try:  # built by `pip install -e .` where a C compiler exists (setup.py); optional
+    from accmocap.decode import _kernels
+except ImportError:  # pragma: no cover - exercised on machines without a compiler
+    _kernels = None
+
 # scipy is imported where it is used, not here: `scipy.signal` alone costs ~0.5 s and ~80 MB of
 # a decode's start (issue 9 item 8), and the decode itself needs only the fit's least_squares.
 
@@ -187,7 +192,7 @@ class InverseCoupling:
     reference slot afterwards (slots.reanchor).
     """
 
-    def __init__(self, coupling: Coupling, fs_hz: float) -> None:
+    def __init__(self, coupling: Coupling, fs_hz: float, use_kernel: bool = True) -> None:
         self.order = coupling.order
         if self.order == 0:
             return
@@ -195,12 +200,23 @@ class InverseCoupling:
         self._b = a / b[0]
         self._a = np.array([1.0, -1.0]) if self.order == 1 else np.array([1.0, -2.0, 1.0])
         self._zi = np.zeros(max(self._a.size, self._b.size) - 1)
+        # restore.py's C kernel runs the same filter (to 1e-9, test_restore_kernel) and spares
+        # the analysis scipy.signal's import: 0.5 s and 80 MB of every decode (issue 9 item 8)
+        self._kernel = _kernels if use_kernel else None
+        self._state = np.zeros(self._b.size - 1 + self.order)
 
     def process(self, y: np.ndarray) -> np.ndarray:
         """Restore one block (float64 out); blocks must be consecutive."""
         if self.order == 0:
             return np.asarray(y, dtype=np.float64)
-        from scipy.signal import lfilter  # the fallback of restore.py's kernel only
+        if self._kernel is not None:
+            # the kernel reads float32: for samples that are float32 (all a WAV has) exactly
+            block = np.ascontiguousarray(y, dtype=np.float32)
+            if np.array_equal(block, y):
+                out = np.empty(block.size)
+                self._kernel.inverse_coupling(block, 0, 1, out, self._b, self._state, self.order)
+                return out
+        from scipy.signal import lfilter  # without the kernel only
 
         x, self._zi = lfilter(self._b, self._a, np.asarray(y, dtype=np.float64), zi=self._zi)
         return x

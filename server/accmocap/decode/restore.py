@@ -31,7 +31,7 @@ class BlockRestorer:
         self.taps = np.ascontiguousarray(taps * self.sign)
         self.state = np.zeros(self.taps.size - 1 + self.order)
         self.kernel = _kernels is not None and use_kernel
-        self._fallback = None if self.kernel else InverseCoupling(coupling, fs_hz)
+        self._fallback = None if self.kernel else InverseCoupling(coupling, fs_hz, use_kernel=False)
 
     def process(
         self, block: np.ndarray, channel: int, head: np.ndarray | None = None
