@@ -10,7 +10,7 @@ import numpy as np
 
 from accmocap.signal import SIGNAL
 
-CSV_BLOCK_ROWS = 32768  # frames formatted at a time (~9 minutes at 60 Hz; a few MB of text)
+CSV_BLOCK_ROWS = 4096  # frames formatted at a time: ~70 s at 60 Hz, ~10 MB of scratch
 
 
 @dataclass

@@ -22,7 +22,7 @@ from accmocap.jobs import queue
 from accmocap.jobs.cleanup import expire_uploads
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore, audio_key, frames_csv_key, frames_npz_key
-from accmocap.storage.frames import save_frames_npz
+from accmocap.storage.frames import FramesNpzWriter
 from accmocap.storage.models import Recording
 
 log = logging.getLogger("accmocap.worker")
@@ -153,30 +153,42 @@ class Worker:
             beater.join(5.0)
 
     def _decode(self, claim: queue.Claim, progress) -> None:
-        from accmocap.decode import decode_file  # imported late: the heavy numpy layer
+        # imported late: the heavy numpy layer
+        from accmocap.decode.result import FramesCsvWriter
+        from accmocap.decode.stream import decode_stream
 
         rec_id = claim.recording_id
-        result = decode_file(self.blobs.local_path(audio_key(rec_id)), progress=progress)
-        with self.blobs.writing(frames_npz_key(rec_id)) as tmp:
-            save_frames_npz(tmp, result.t_s, result.values, result.flags)
-        report = _jsonable(result.report)
+        # frames.npz and frames.csv written as the frames come: the worker holds none of them,
+        # so its memory is flat in the recording's length (issue 9 item 8)
+        with (
+            self.blobs.writing(frames_npz_key(rec_id)) as npz_tmp,
+            self.blobs.writing(frames_csv_key(rec_id)) as csv_tmp,
+            open(csv_tmp, "wb") as csv_fh,
+        ):
+            npz = FramesNpzWriter(npz_tmp)
+            csv = FramesCsvWriter(csv_fh)
+
+            def sink(t_s, values, flags) -> None:
+                npz(t_s, values, flags)
+                csv.write(t_s, values, flags)
+
+            try:
+                report = _jsonable(
+                    decode_stream(self.blobs.local_path(audio_key(rec_id)), sink, progress)
+                )
+            except BaseException:
+                npz.discard()
+                raise
+            npz.close()
 
         def store(db: Session) -> None:
             rec = db.get(Recording, rec_id)
             if rec is not None:
                 rec.report = report
-                rec.frame_count = len(result.t_s)
+                rec.frame_count = npz.count
 
         if not queue.finish(self.sessions, claim, on_done=store):
             log.warning("job %s: finished after its lease was lost; result dropped", claim.job_id)
-            return
-        # frames.csv after `done` (it is ~2 s of text formatting an hour): the API writes it
-        # itself from the .npz if a request comes first or this worker dies here
-        try:
-            with self.blobs.writing(frames_csv_key(rec_id)) as tmp:
-                result.to_csv(tmp)
-        except OSError:
-            log.exception("job %s: frames.csv not written (made on first request)", claim.job_id)
 
 
 def _one_line(message: str) -> str:
