@@ -6,11 +6,14 @@
  * - the real-time factor of the streaming path (target >= 300x in Node: under 0.4 % of the
  *   audio thread's budget) and the time per 128-sample quantum;
  * - the analysis, once, at the end of its window (it runs inside one process() call);
- * - the latency from a cycle's end (its closing falling edge) to its frame being readable.
+ * - the latency from a cycle's end (its closing falling edge) to its frame being readable;
+ * - as the capture worklet runs it (analysis handed out, answered 2 s later, the backlog caught
+ *   up 16 quanta a call): the slowest process() call of the whole take, analysis included.
  *
  * The real-time factor is given on the wall clock (the time inside process() calls; the best of
  * three runs) and on the process's CPU time (which a busy shared machine does not inflate).
  */
+import { answerAnalysis, type AnalysisRequest } from '../src/dsp/analysisHandoff';
 import { boardSignal } from '../src/dsp/boardModel';
 import { Demultiplexer, FRAME_STRIDE, FRAME_T } from '../src/dsp/demux';
 
@@ -120,5 +123,49 @@ for (const [fs, lowLatency] of [
       `analysis of ${ANALYSIS_S} s once: ${r.analysisMs.toFixed(0)} ms; ` +
       `latency cycle end -> frame readable: median ${r.latencyMedianSamples.toFixed(0)}, max ${r.latencyMaxSamples.toFixed(0)} samples ` +
       `(${((1000 * r.latencyMaxSamples) / fs).toFixed(2)} ms, ${(r.latencyMaxSamples / QUANTUM).toFixed(2)} quanta); ${r.frames} frames`,
+  );
+}
+
+/** The slowest process() calls with the analysis handed out (what the audio thread sees). */
+function runHandOff(fs: number): { maxUs: number; p999Us: number; frames: number } {
+  const board = boardSignal({ sampleRateHz: fs, durationS: 20, cornerHz: 10, seed: 7 });
+  const answerAfter = Math.round((2 * fs) / QUANTUM); // quanta: the worker's 2 s of analysis
+  let pending: { due: number; request: AnalysisRequest } | null = null;
+  let quantum = 0;
+  const demux = new Demultiplexer(fs, {
+    analysisSeconds: ANALYSIS_S,
+    maxFramesBuffered: 4096,
+    handOff: (request) => (pending = { due: quantum + answerAfter, request }),
+  });
+  const out = new Float64Array(512 * FRAME_STRIDE);
+  const times: number[] = [];
+  let frames = 0;
+  for (let i = 0; i < board.left.length; i += QUANTUM, quantum++) {
+    if (pending !== null && (pending as { due: number }).due <= quantum) {
+      const p = pending as { request: AnalysisRequest };
+      pending = null;
+      demux.acceptAnalysis(answerAnalysis(p.request)); // the answer arrives between quanta
+    }
+    const t0 = performance.now();
+    demux.process(board.left.subarray(i, i + QUANTUM), board.right.subarray(i, i + QUANTUM));
+    times.push(performance.now() - t0);
+    frames += demux.readFrames(out, 512);
+  }
+  times.sort((a, b) => a - b);
+  return {
+    maxUs: (times[times.length - 1] as number) * 1000,
+    p999Us: (times[Math.floor(0.999 * times.length)] as number) * 1000,
+    frames,
+  };
+}
+
+for (const fs of [44100, 48000, 96000]) {
+  const runs = Array.from({ length: REPEATS }, () => runHandOff(fs));
+  const r = runs.reduce((a, b) => (b.maxUs < a.maxUs ? b : a));
+  const budgetUs = (QUANTUM / fs) * 1e6;
+  console.log(
+    `${(fs / 1000).toString().padStart(5)} kHz, analysis handed out (as in the worklet): slowest ` +
+      `process() of a 20 s take ${r.maxUs.toFixed(0)} us, p99.9 ${r.p999Us.toFixed(0)} us ` +
+      `(budget ${budgetUs.toFixed(0)} us); ${r.frames} frames`,
   );
 }
