@@ -1,4 +1,5 @@
-"""`accmocap decode IN.wav -o frames.csv [--range ranges.json] [--report report.json]`."""
+"""`accmocap decode IN.wav -o frames.csv [--range ranges.json] [--board board.json]
+[--report report.json]`."""
 
 from __future__ import annotations
 
@@ -8,11 +9,17 @@ import os
 import queue
 import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
-from typing import Self
+from typing import TYPE_CHECKING, Any, Self
 
 from accmocap.commands.progress import progress_bar
 from accmocap.errors import UserError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from accmocap.decode.analysis import Analysis
 
 HELP = "decode a stereo WAV from the board into frames.csv (one frame per cycle)"
 
@@ -27,31 +34,44 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="ranges.json from `accmocap calibrate-range`: values in g instead of full scale",
     )
     p.add_argument("--report", type=Path, help="write what the decoder found as JSON")
+    p.add_argument(
+        "--board",
+        type=Path,
+        help="the board's profile (shared/boards/*.json): tells the data polarity, and the start "
+        "edge of a take too still to tell it",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
 def run(args: argparse.Namespace) -> int:
     # the decoder pulls in numpy (and scipy for its analysis): imported here, not when
     # `accmocap --help` runs
+    from accmocap.board_profile import load_board
     from accmocap.commands.ranges import load_ranges
     from accmocap.decode.result import FramesCsvWriter
     from accmocap.decode.stream import decode_stream
 
     ranges = load_ranges(args.range_file) if args.range_file else None
+    board = load_board(args.board) if args.board else None
     if args.output.is_dir():
         raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
     # frames.csv is written as the frames come, by a thread of its own: nothing of the take is
     # held in memory, and the formatting overlaps the decoding. Into a .part file first, so a
     # recording that cannot be decoded leaves no half a frames.csv behind.
     part = args.output.with_name(args.output.name + ".part")
+
+    def check(analysis: Analysis) -> None:  # before any frame: a calibration of the other polarity
+        if ranges is not None:
+            ranges.check_polarity(analysis.to_report()["data_polarity"], str(args.range_file))
+
     try:
         with open(part, "wb") as fh, _Background(FramesCsvWriter(fh).write) as write:
 
-            def sink(t_s, values, flags) -> None:
+            def sink(t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> None:
                 write(t_s, ranges.apply(values) if ranges is not None else values, flags)
 
             with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
-                report = decode_stream(args.input, sink, progress=progress)
+                report = decode_stream(args.input, sink, progress, board, on_analysis=check)
         os.replace(part, args.output)
     finally:
         part.unlink(missing_ok=True)
@@ -84,7 +104,7 @@ class _Background:
     """Calls ``fn`` on a thread of its own, in order, a few calls ahead at most; an error there
     is raised here (at the next call, or on leaving the ``with``)."""
 
-    def __init__(self, fn, depth: int = 4) -> None:
+    def __init__(self, fn: Callable[..., None], depth: int = 4) -> None:
         self.fn = fn
         self.calls: queue.Queue = queue.Queue(maxsize=depth)
         self.error: BaseException | None = None
@@ -98,7 +118,7 @@ class _Background:
                 except BaseException as exc:  # noqa: BLE001 - raised in the caller's thread
                     self.error = exc
 
-    def __call__(self, *args) -> None:
+    def __call__(self, *args: Any) -> None:
         if self.error is not None:
             raise self.error
         self.calls.put(args)

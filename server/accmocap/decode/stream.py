@@ -21,7 +21,14 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from accmocap.decode.analysis import Analysis, analyse, analyse_file
+from accmocap.board_profile import BoardProfile
+from accmocap.decode.analysis import (
+    ANALYSIS_S,
+    MAX_ANALYSIS_SAMPLES,
+    Analysis,
+    analyse,
+    analyse_file,
+)
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.restore import BlockRestorer
 from accmocap.decode.result import DecodeResult
@@ -36,7 +43,7 @@ from accmocap.decode.sync import (
     find_edges,
     slot_bounds,
 )
-from accmocap.decode.wav import open_wav
+from accmocap.decode.wav import Recording, open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 BLOCK_S = 8.0  # seconds of audio per block
@@ -296,7 +303,10 @@ class _Collect:
 
 
 def decode_array(
-    audio: np.ndarray, sample_rate_hz: float, progress: Progress | None = None
+    audio: np.ndarray,
+    sample_rate_hz: float,
+    progress: Progress | None = None,
+    board: BoardProfile | None = None,
 ) -> DecodeResult:
     """Decode a whole (n, 2) recording held in memory (tests, vectors, the live path's twin)."""
     audio = np.asarray(audio)
@@ -304,7 +314,9 @@ def decode_array(
         raise DecodeError(
             "the recording must have two channels: left the multiplexer, right the sync"
         )
-    analysis = analyse(audio, sample_rate_hz)
+    win = min(int(ANALYSIS_S * sample_rate_hz), MAX_ANALYSIS_SAMPLES)
+    later = (audio[s : s + win] for s in range(win, audio.shape[0], win))
+    analysis = analyse(audio[:win], sample_rate_hz, board, later)
     frames = _Collect()
     cutter = CycleCutter(analysis, frames)
     block = block_samples(sample_rate_hz)
@@ -318,19 +330,30 @@ def decode_array(
     return frames.result(report)
 
 
-def decode_file(path: str | Path, progress: Progress | None = None) -> DecodeResult:
+def decode_file(
+    path: str | Path, progress: Progress | None = None, board: BoardProfile | None = None
+) -> DecodeResult:
     """Decode a stereo WAV file in blocks (bounded memory but for the frames, any length)."""
     frames = _Collect()
-    report = decode_stream(path, frames, progress)
+    report = decode_stream(path, frames, progress, board)
     return frames.result(report)
 
 
-def decode_stream(path: str | Path, sink: FrameSink, progress: Progress | None = None) -> dict:
+def decode_stream(
+    path: str | Path,
+    sink: FrameSink,
+    progress: Progress | None = None,
+    board: BoardProfile | None = None,
+    on_analysis: Callable[[Analysis], None] | None = None,
+) -> dict[str, Any]:
     """Decode a stereo WAV file in blocks, handing the frames to ``sink`` as they are made;
-    returns the report. Memory is flat in the recording's length."""
+    returns the report. Memory is flat in the recording's length. ``on_analysis`` sees what the
+    analysis found before any frame is made (and may raise to stop there)."""
     with open_wav(path) as wav:
         fs = float(wav.samplerate)
-        analysis = analyse_file(wav)
+        analysis = analyse_file(wav, board)
+        if on_analysis is not None:
+            on_analysis(analysis)
         cutter = CycleCutter(analysis, sink)
         wav.seek(0)
         total = max(1, wav.frames)
@@ -352,7 +375,7 @@ def decode_stream(path: str | Path, sink: FrameSink, progress: Progress | None =
     return report
 
 
-def _read_ahead(wav, block: int) -> Iterator[np.ndarray]:
+def _read_ahead(wav: Recording, block: int) -> Iterator[np.ndarray]:
     """The file's blocks, read by a thread of their own while the caller decodes the last one
     (libsndfile lets go of the GIL: the read costs the decode about nothing on a second core)."""
     blocks: queue.Queue = queue.Queue(maxsize=READ_AHEAD_BLOCKS)

@@ -6,8 +6,10 @@
  * the AnalysisReply back. Both are plain data (structured clone; the window's buffers are
  * transferred there and back), so they cross a MessagePort as they are.
  */
-import { analyse, type Analysis } from './analysis';
+import { analyse, UncertainStartEdge, type Analysis } from './analysis';
+import type { BoardProfile } from './boardProfile';
 import { DecodeError, type DecodeTrouble } from './errors';
+import type { EdgeEvidence } from './startEdge';
 
 /** One analysis window: samples [0, n) of `left` and `right` (full scale). */
 export interface AnalysisRequest {
@@ -17,6 +19,8 @@ export interface AnalysisRequest {
   right: Float32Array;
   n: number; // samples of the window
   sampleRateHz: number; // Hz
+  board: BoardProfile | null; // the board profile the person gave, if any
+  evidence: EdgeEvidence | null; // of the earlier windows too still to tell the start edge
 }
 
 /** What the window says: an Analysis, or the one sentence why not. */
@@ -24,20 +28,23 @@ export interface AnalysisReply {
   type: 'analysis';
   attempt: number; // the request's
   analysis: Analysis | null;
-  error: { message: string; trouble: DecodeTrouble } | null;
+  // why not; `evidence` when the window was too still to tell the start edge (pooled with the
+  // next window's)
+  error: { message: string; trouble: DecodeTrouble; evidence: EdgeEvidence | null } | null;
   left: Float32Array; // the request's buffers, handed back for the next window
   right: Float32Array;
 }
 
 /** Answer a request (on whichever thread may take seconds); only a decoder bug throws. */
 export function answerAnalysis(request: AnalysisRequest): AnalysisReply {
-  const { left, right, n, sampleRateHz, attempt } = request;
+  const { left, right, n, sampleRateHz, attempt, board, evidence } = request;
   try {
-    const analysis = analyse(left, right, n, sampleRateHz);
+    const analysis = analyse(left, right, n, sampleRateHz, board, evidence);
     return { type: 'analysis', attempt, analysis, error: null, left, right };
   } catch (err) {
     if (!(err instanceof DecodeError)) throw err;
-    const error = { message: err.message, trouble: err.trouble };
+    const pooled = err instanceof UncertainStartEdge ? err.evidence : null;
+    const error = { message: err.message, trouble: err.trouble, evidence: pooled };
     return { type: 'analysis', attempt, analysis: null, error, left, right };
   }
 }

@@ -9,6 +9,7 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { answerAnalysis, type AnalysisReply, type AnalysisRequest } from './analysisHandoff';
 import { boardSignal } from './boardModel';
+import { DEFAULT_BOARD } from './boardProfile';
 import {
   Demultiplexer,
   FRAME_FLAGS,
@@ -37,6 +38,9 @@ interface Run {
   doneAfterFlush: boolean; // done at once on flush() (before any answer still out)
   gaps: number;
 }
+
+// The model's poses are held still and its sensors have no noise of their own: only the board's
+// profile can tell their start edge (as for a still recording), so it is given (demux.test.ts).
 
 /**
  * Feed 128-sample quanta; with `delayQuanta` the requests are answered that many quanta later
@@ -97,29 +101,32 @@ function run(
 
 describe('Demultiplexer with its analysis handed out', () => {
   it.each([
-    ['faults_laptop_44k', 300],
-    ['static_lowrate_8k', 40],
-    ['static_usb_48k', 300],
+    ['faults_laptop_44k', 300, true],
+    // still: its windows are pooled until the take's end, so the answer comes on flush
+    ['static_lowrate_8k', 40, false],
+    ['static_usb_48k', 300, true],
   ])(
     'gives exactly the frames of the analysis done in place (%s, answered %i quanta later)',
-    (name, delay) => {
+    (name, delay, live) => {
       const { left, right, fs } = fixture(name);
       const options = { analysisSeconds: 2, catchUpSamples: 16 * QUANTUM };
       const inline = run(left, right, fs, options, null);
       const handed = run(left, right, fs, options, delay);
-      expect(handed.requests).toBe(1);
+      // a still window cannot tell the start edge: the next is handed out, its evidence pooled
+      expect(handed.requests).toBeGreaterThanOrEqual(1);
       expect(inline.frames.length / FRAME_STRIDE).toBeGreaterThan(100);
       expect(handed.frames).toEqual(inline.frames);
       // the backlog (2 s of window and the wait) is caught up 16 quanta per call, never more
-      expect(handed.mostPerCall).toBe(16 * QUANTUM);
-      expect(handed.doneAfterFlush).toBe(true);
+      if (live) expect(handed.mostPerCall).toBe(16 * QUANTUM);
+      else expect(handed.mostPerCall).toBeLessThanOrEqual(16 * QUANTUM);
+      expect(handed.doneAfterFlush).toBe(live);
     },
   );
 
   it('hands out the next window when one says no, as the batch decoder tries the next stretch', () => {
     const fs = 22050;
     const board = boardSignal({ sampleRateHz: fs, durationS: 5, silence: { fromS: 0, toS: 1.6 } });
-    const options = { analysisSeconds: 1 };
+    const options = { analysisSeconds: 1, board: DEFAULT_BOARD };
     const inline = run(board.left, board.right, fs, options, null);
     const handed = run(board.left, board.right, fs, options, 200);
     expect(handed.requests).toBe(2);
@@ -131,7 +138,7 @@ describe('Demultiplexer with its analysis handed out', () => {
   it('decodes a take that stops while its only window is out, once the answer comes', () => {
     const fs = 48000;
     const board = boardSignal({ sampleRateHz: fs, durationS: 1.5 });
-    const options = { analysisSeconds: 12 };
+    const options = { analysisSeconds: 12, board: DEFAULT_BOARD };
     const inline = run(board.left, board.right, fs, options, null);
     const handed = run(board.left, board.right, fs, options, Infinity);
     expect(handed.requests).toBe(1);
@@ -143,7 +150,7 @@ describe('Demultiplexer with its analysis handed out', () => {
   it('starts after the lost input, re-locking, when the answer outlasts its backlog', () => {
     const fs = 22050;
     const board = boardSignal({ sampleRateHz: fs, durationS: 8 });
-    const options = { analysisSeconds: 1, backlogSeconds: 2 };
+    const options = { analysisSeconds: 1, backlogSeconds: 2, board: DEFAULT_BOARD };
     const inline = run(board.left, board.right, fs, options, null);
     // answered 4 s after the window filled: the ring holds the 1 s window and 2 s more
     const handed = run(board.left, board.right, fs, options, Math.round((4 * fs) / QUANTUM));

@@ -18,8 +18,9 @@
  * nothing and, with the analysis handed out, does a bounded amount of work, so it can run on
  * the audio thread.
  */
-import { analyse, ANALYSIS_S, MIN_CYCLES, type Analysis } from './analysis';
+import { analyse, ANALYSIS_S, MIN_CYCLES, UncertainStartEdge, type Analysis } from './analysis';
 import type { AnalysisReply, AnalysisRequest } from './analysisHandoff';
+import type { BoardProfile } from './boardProfile';
 import { InverseCoupling } from './coupling';
 import { CycleAssembler, slotBounds, type CycleSink } from './cycles';
 import { EdgeDetector, WEAK_SWING_FS, type EdgeSink } from './edges';
@@ -28,15 +29,26 @@ import { reanchor } from './reanchor';
 import { REACH, RingingCorrector, type RingingRow } from './ringing';
 import { CYCLE_HZ_TOLERANCE, DATA_SLOTS, FLAGS, NOMINAL_CYCLE_HZ, SLOTS_PER_CYCLE } from './signal';
 import { slotLevels, slotWindows } from './slots';
+import type { EdgeEvidence, StartEdgeEvidence } from './startEdge';
 
 export interface DemuxStatus {
-  state: 'waiting' | 'analysing' | 'locked' | 'no-signal' | 'no-sync' | 'weak' | 'clipping';
+  state:
+    | 'waiting'
+    | 'analysing'
+    | 'uncertain' // the start edge cannot be told yet: nothing moved (move a limb to lock)
+    | 'locked'
+    | 'no-signal'
+    | 'no-sync'
+    | 'weak'
+    | 'clipping';
   message: string; // one plain line for the person
   sampleRateHz: number;
   cycleHz: number | null;
   swappedChannels: boolean | null;
   syncPolarity: 'normal' | 'inverted' | null;
   dataPolarity: 'normal' | 'inverted' | null;
+  dataPolarityFrom: 'sync polarity' | 'board profile' | null;
+  startEdge: StartEdgeEvidence | null; // what told the start edge
   coupling: { order: number; cornerHz: number; q: number } | null;
   ringingCorrected: boolean;
   frames: number; // emitted so far
@@ -53,6 +65,8 @@ export function waitingStatus(sampleRateHz: number): DemuxStatus {
     swappedChannels: null,
     syncPolarity: null,
     dataPolarity: null,
+    dataPolarityFrom: null,
+    startEdge: null,
     coupling: null,
     ringingCorrected: false,
     frames: 0,
@@ -291,6 +305,7 @@ export interface DemuxOptions {
   analysisSeconds?: number; // s of the analysis window (default ANALYSIS_S, as the batch decoder)
   maxFramesBuffered?: number; // frames the output ring holds; when full the oldest frame goes
   lowLatency?: boolean; // default true, see the class comment
+  board?: BoardProfile | null; // an optional board profile (shared/boards)
   /**
    * Hand every full analysis window to another thread instead of analysing it here (the audio
    * thread must not stall for its seconds of CPU); the answer comes back through
@@ -320,6 +335,9 @@ const INLINE_PIECE = 8192;
  * Until the first analysis window is full nothing is decoded; then that window is decoded and
  * every later sample as it comes. flush() ends the recording: a window that never filled is
  * analysed as it is, and the last cycles are decided; `done` says when all of it is decoded.
+ *
+ * A window too still to tell which sync edge starts the cycle leaves the status 'uncertain' (move
+ * a limb to lock), and its evidence is pooled with the next window's.
  *
  * Input goes into a ring first, and the stream decodes from it. Without `handOff` the window is
  * analysed in the process() call that fills it and everything is decoded at once. With it the
@@ -356,6 +374,8 @@ export class Demultiplexer {
   private stream: Stream | null = null;
   private analysis: Analysis | null = null;
   private trouble: DecodeError | null = null;
+  private readonly board: BoardProfile | null;
+  private evidence: EdgeEvidence | null = null; // of the windows too still to tell the start edge
   private finished = false; // flush() was called
   private ended = false; // and everything is decoded
   private lastLoud = -Infinity; // the last sample fed above SILENT_PEAK_FS
@@ -363,6 +383,7 @@ export class Demultiplexer {
 
   constructor(sampleRateHz: number, options: DemuxOptions = {}) {
     this.fs = sampleRateHz;
+    this.board = options.board ?? null;
     const seconds = options.analysisSeconds ?? ANALYSIS_S;
     // the analysis needs MIN_CYCLES whole cycles and a little more (Python: analyse_file)
     this.minWindow = (sampleRateHz / NOMINAL_CYCLE_HZ) * (MIN_CYCLES + 2);
@@ -420,8 +441,9 @@ export class Demultiplexer {
     this.attempt++;
     if (reply.analysis) this.startStream(reply.analysis);
     else {
-      const error = reply.error ?? { message: MESSAGES.noSync, trouble: 'no-sync' as const };
+      const error = reply.error ?? { message: MESSAGES.noSync, trouble: 'no-sync', evidence: null };
       this.trouble = new DecodeError(error.message, error.trouble);
+      if (error.evidence) this.evidence = error.evidence;
       this.windowStart = Math.max(this.windowStart + n, this.lostUntil);
     }
     if (this.finished) this.end();
@@ -466,6 +488,8 @@ export class Demultiplexer {
       s.swappedChannels = a.swapped;
       s.syncPolarity = a.syncSign > 0 ? 'normal' : 'inverted';
       s.dataPolarity = a.dataSign > 0 ? 'normal' : 'inverted';
+      s.dataPolarityFrom = a.dataPolarityFrom;
+      s.startEdge = a.startEdge.decidedBy;
       s.coupling = { order: a.coupling.order, cornerHz: a.coupling.cornerHz, q: a.coupling.q };
       s.ringingCorrected = a.step !== null;
       const sinceFrame = (stream.samples - stream.lastFrameAt) / this.fs;
@@ -569,16 +593,19 @@ export class Demultiplexer {
         right: winR,
         n,
         sampleRateHz: this.fs,
+        board: this.board,
+        evidence: this.evidence,
       };
       this.handOff(request, [winL.buffer as ArrayBuffer, winR.buffer as ArrayBuffer]);
       return;
     }
     this.attempt++;
     try {
-      this.startStream(analyse(winL, winR, n, this.fs));
+      this.startStream(analyse(winL, winR, n, this.fs, this.board, this.evidence));
     } catch (err) {
       if (!(err instanceof DecodeError)) throw err;
       this.trouble = err;
+      if (err instanceof UncertainStartEdge) this.evidence = err.evidence;
       this.windowStart += n;
     }
   }

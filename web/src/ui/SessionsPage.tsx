@@ -5,19 +5,24 @@
  */
 import { useEffect, useState } from 'react';
 import { Link, useNavigate } from 'react-router-dom';
-import { createSession, demoInfo, type DemoInfo } from '../session/api';
-import { TEMPLATES, emptyDocument } from '../session/document';
+import {
+  createSession,
+  demoInfo,
+  listRecordings,
+  type DemoInfo,
+  type RecordingPublic,
+} from '../api/client';
+import {
+  TEMPLATES,
+  emptyDocument,
+  templateRig,
+  withTake,
+  type SessionDoc,
+} from '../session/document';
 import './session.css';
 
-interface RecordingRow {
-  id: string;
-  name: string;
-  status: string;
-  duration_s: number;
-}
-
 export function SessionsPage() {
-  const [recordings, setRecordings] = useState<RecordingRow[]>([]);
+  const [recordings, setRecordings] = useState<RecordingPublic[]>([]);
   const [demo, setDemo] = useState<DemoInfo | null>(null);
   const [name, setName] = useState('');
   const [take, setTake] = useState('');
@@ -27,21 +32,16 @@ export function SessionsPage() {
   const navigate = useNavigate();
 
   useEffect(() => {
-    fetch('/api/recordings')
-      .then((r) => (r.ok ? r.json() : { items: [] }))
-      .then((b: { items: RecordingRow[] }) => setRecordings(b.items ?? []))
-      .catch(() => setRecordings([]));
+    listRecordings().then(setRecordings, () => setRecordings([]));
     demoInfo().then(setDemo, () => setDemo(null));
   }, []);
 
   const create = async () => {
     setError(null);
     try {
-      const doc = emptyDocument(name);
-      doc.rig = structuredClone(TEMPLATES[template]?.rig ?? doc.rig);
-      doc.recordings = [calibration, take].filter(Boolean);
-      if (take) doc.take_recording_id = take;
-      if (calibration) doc.calibration_recording_id = calibration;
+      let doc: SessionDoc = { ...emptyDocument(name), rig: templateRig(template) };
+      if (calibration) doc = withTake(doc, calibration, 'mounting_calibration');
+      if (take) doc = { ...withTake(doc, take, 'motion'), active_take: take };
       const made = await createSession(doc);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {
