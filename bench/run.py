@@ -46,6 +46,12 @@ BENCHES = [
         "real-time factor, read-time ratio, peak memory on 20 minutes at 48 kHz (issue 3)",
     ),
     (
+        "decode end to end",
+        [sys.executable, "bench/decode_end_to_end.py"],
+        "decode_end_to_end.md",
+        "`accmocap decode` as a user runs it vs a bare read; CLI and worker memory (issue 9)",
+    ),
+    (
         "server upload memory",
         [sys.executable, "bench/server_upload_memory.py"],
         None,
@@ -75,6 +81,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "decode end to end": ["--minutes", "5", "--repeats", "1"],
 }
 
 
