@@ -85,14 +85,16 @@ def worker_peak(wav: Path) -> tuple[float, float, int]:
         httpx.Client(base_url=server.url, timeout=600) as http,
     ):
         idle = rss_mb(server.proc.pid)
-        r = http.post(
-            "/api/recordings", content=file_chunks(wav), headers={"Content-Type": "audio/wav"}
-        )
+        token = http.post("/api/workspaces", json={"name": "bench"}).json()["token"]
+        base = f"/api/w/{token}/recordings"
+        r = http.post(base, content=file_chunks(wav), headers={"Content-Type": "audio/wav"})
+        if r.status_code != 201:
+            raise RuntimeError(f"the upload was refused: {r.status_code} {r.text}")
         rec_id = r.json()["id"]
         sampler = RssSampler(server.proc.pid)
         sampler.start()
         while True:
-            rec = http.get(f"/api/recordings/{rec_id}").json()
+            rec = http.get(f"{base}/{rec_id}").json()
             if rec["status"] in ("done", "failed"):
                 break
             time.sleep(0.05)
