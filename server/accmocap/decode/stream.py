@@ -43,6 +43,7 @@ from accmocap.decode.sync import (
     find_edges,
     slot_bounds,
 )
+from accmocap.decode.tuning import tuning
 from accmocap.decode.wav import Recording, open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
@@ -51,7 +52,9 @@ BLOCK_S = 8.0  # seconds of audio per block
 # header claims (issue 11): the frames are those of 8 s blocks at every rate the field has
 MAX_BLOCK_SAMPLES = 768_000
 READ_AHEAD_BLOCKS = 2  # blocks the reading thread may be ahead of the decoder
-CLIP_FS = 0.999  # |sample| at or above this counts as clipped (full scale 1.0)
+CLIP_FS = tuning(
+    "frames", "clip_fs"
+)  # |sample| at or above this counts as clipped (full scale 1.0)
 
 Progress = Callable[[float], None]
 

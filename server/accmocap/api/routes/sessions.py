@@ -141,6 +141,18 @@ def read_session(linked: ReadViewLink, db: ReadDbDep, response: Response) -> Ses
     return _session_public(db, link, s)
 
 
+@router.delete("/s/{token}", status_code=204, responses={403: FORBIDDEN, 404: NOT_FOUND})
+def delete_session(linked: EditLink, db: DbDep) -> Response:
+    """Delete the session and every link to it (an edit link's right): its links answer 404
+    from now on. Its recordings stay (other sessions may use them)."""
+    s = linked.session
+    for row in db.scalars(select(SessionLink).where(SessionLink.session_id == s.id)).all():
+        db.delete(row)
+    db.delete(s)
+    db.commit()
+    return Response(status_code=204, headers=SHARED_HEADERS)
+
+
 def _if_match_versions(if_match: str) -> list[str]:
     return [tag.strip() for tag in if_match.split(",") if tag.strip()]
 

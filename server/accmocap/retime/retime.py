@@ -1,0 +1,525 @@
+"""Retiming a slow (or keyframed) animation to a take acted at real speed (DESIGN.md section 5).
+
+All comparisons happen on the take's clock: a slowed animation's accelerations shrink with
+the square of the slow-down, so the animation's specific force at each sensor's place,
+|d²x/dt² − g| / g, is resynthesised under the current warp and compared with the sensors'
+|a| (both as |·| − 1, both lightly low-passed). Steps:
+
+1. the span: the uniform stretch that maps the animation onto the part of the take it was acted
+   in, found by a pattern search on (start, end) from the curves' active parts;
+2. first pairs: peaks of both curves (summed over the sensor pairs) on the take's clock, paired
+   automatically (pairs.py), twice (the second time under the first warp, closer);
+3. ``dtw``: from the better of the stretch and the smooth warp through those pairs, a coarse
+   warp of the activity envelopes, then resynthesise, align by constrained DTW (dtw.py: a band,
+   the pins as hard anchors, free ends, all sensor pairs at once), smooth to a monotone warp;
+   repeat while it matches better; then polish by local shifts on the curves and keep the pace
+   at the ends; the best of several starts;
+4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
+   and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from accmocap.errors import UserError
+from accmocap.mocap.dtw import banded_dtw, monotone_warp
+from accmocap.mocap.pairs import merge_pins, propose_pairs
+from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
+from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
+from accmocap.mocap.warp import evaluate_warp
+from accmocap.retime.animation import Animation
+from accmocap.retime.take import Take
+from accmocap.signal import SIGNAL
+
+COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what peaks use too)
+SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
+SATURATION_SPAN_G = 0.5  # ... to at most KNEE + SPAN, g
+ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
+ACTIVE_FRACTION = 0.15  # of the envelope's maximum: where a curve is active
+PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
+PIN_GAP_S = 0.1
+DTW_BAND_S = (0.6, 0.25)  # s, first pass, later passes
+DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
+DTW_MAX_PASSES = 6
+PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
+PACE_WINDOW_S = 0.5  # the pace next to them, s
+PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
+MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
+DTW_STARTS = 3  # spans tried, the best kept
+# Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
+# only): every search step synthesises the whole take, and 10 minutes must retime in seconds.
+LONG_TAKE_S = 90.0
+QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
+SETTLED_S = 0.002  # s on the take's clock
+# the same on the activity envelopes, before DTW
+COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
+# refine_shifts: (s between knots, the shifts tried in s), coarse to fine
+REFINE_LEVELS = (
+    (0.8, (0.256, 0.128)),
+    (0.4, (0.128, 0.064, 0.032)),
+    (0.2, (0.032, 0.016, 0.008)),
+    (0.1, (0.008, 0.004)),
+)
+REFINE_ROUNDS = 3
+DTW_PENALTY = 0.05  # a step off the diagonal costs this fraction of the mean |measured|
+
+
+@dataclass
+class Retiming:
+    method: str
+    start_s: float  # take time of the animation's first frame
+    end_s: float  # take time of its last frame
+    knot_t_s: np.ndarray  # the warp's knots, take clock
+    knot_source_s: np.ndarray  # source clock
+    pairs: list[tuple[float, float, bool]] = field(default_factory=list)  # (take, source, pinned)
+    passes: int = 0  # DTW passes run
+    uniform_start_s: float = 0.0
+    uniform_end_s: float = 0.0
+
+    def source_at(self, t_s: np.ndarray) -> np.ndarray:
+        return evaluate_warp(
+            "smooth" if self.method == "smooth" else "linear",
+            self.knot_t_s,
+            self.knot_source_s,
+            t_s,
+        )
+
+
+class _Problem:
+    """The take's curves on a uniform grid and the animation to resynthesise on it."""
+
+    def __init__(self, anim: Animation, take: Take, sensors: list[int]):
+        self.anim = anim
+        self.rate_hz = frame_rate_hz(take.t_s)
+        t0, t1 = float(take.t_s[0]), float(take.t_s[-1])
+        self.t = t0 + np.arange(int(np.floor((t1 - t0) * self.rate_hz)) + 1) / self.rate_hz
+        raw = take.curves(sensors)
+        good = (take.flags & 1) == 0 if take.flags.size else np.ones(len(take.t_s), bool)
+        good[0] = True
+        # a frame's t is its cycle's first edge; sensor s (1..5) is read in slots 3(s-1)..3s-1
+        # of 16, so its readings are from later in the cycle (up to 15 ms at 60 Hz)
+        slots = SIGNAL.slots_per_cycle
+        late_s = [(3 * (s - 1) + 1.5) / slots / self.rate_hz for s in sensors]
+        m = np.column_stack(
+            [
+                np.interp(self.t, take.t_s[good] + late_s[j], raw[good, j])
+                for j in range(raw.shape[1])
+            ]
+        )
+        self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
+        self.raw_measured = m
+        self.measured = self._compress(self._smooth(m))
+
+    def _smooth(self, x: np.ndarray) -> np.ndarray:
+        return lowpass_zero_phase(x, min(COMPARE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+    @staticmethod
+    def _compress(x: np.ndarray) -> np.ndarray:
+        """Soft clip above SATURATION_KNEE_G towards KNEE + SPAN: a sensor clips near 2.5 g per
+        axis (3.3 V supply, 0.66 V/g), where an animation's hand may reach 13 g (the pirouette);
+        compared unclipped, those frames outweighed the rest and the true warp cost more than a
+        wrong one."""
+        k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
+        return np.where(x > k, k + w * np.tanh((x - k) / w), x)
+
+    def synthesise(self, source_t: np.ndarray) -> np.ndarray:
+        """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
+
+        The points are low-passed before they are differentiated, as the simulator does with
+        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
+        p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        out = np.column_stack(
+            [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
+        )
+        return self._compress(self._smooth(out))
+
+    def uniform(self, start_s: float, end_s: float) -> np.ndarray:
+        return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
+
+    def cost(self, source_t: np.ndarray) -> float:
+        return float(np.mean(np.abs(self.measured - self.synthesise(source_t))))
+
+    def envelope(self, x: np.ndarray) -> np.ndarray:
+        return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+    def span_cost(self, source_t: np.ndarray) -> float:
+        """How well the activity envelopes agree: blind to peaks a little apart (a uniform
+        stretch cannot place them), not to the level of activity, which goes with the speed
+        squared. (The plain cost rewards a too-slow stretch, whose weaker peaks miss less.)"""
+        if not hasattr(self, "_env"):
+            self._env = self.envelope(self.measured)
+        return float(np.mean(np.abs(self._env - self.envelope(self.synthesise(source_t)))))
+
+
+def _active_span(x: np.ndarray, t: np.ndarray, rate_hz: float) -> tuple[float, float]:
+    env = lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * rate_hz), rate_hz)
+    on = np.flatnonzero(env > ACTIVE_FRACTION * np.percentile(env, 95))
+    if on.size == 0:
+        return float(t[0]), float(t[-1])
+    return float(t[on[0]]), float(t[on[-1]])
+
+
+def find_span(prob: _Problem) -> list[tuple[float, float]]:
+    """(start, end) on the take's clock of the uniform stretches that best fit the take, from
+    several first guesses, best first."""
+    anim = prob.anim
+    S = anim.duration_s
+    # the animation's own activity, on its own clock (scale-free: |d²x/dt²| of its keys)
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    acc = np.zeros(len(anim.key_t_s))
+    for j in range(anim.points_m.shape[1]):
+        acc += point_specific_force_g(anim.points_m[:, j], key_hz) - 1.0
+    sa0, sa1 = _active_span(acc, anim.key_t_s, key_hz)
+    ta0, ta1 = _active_span(prob.measured.sum(axis=1), prob.t, prob.rate_hz)
+    first, last = float(prob.t[0]), float(prob.t[-1])
+    guesses = [(first, last), (ta0, ta1), (first, ta1), (ta0, last)]
+    if prob.long:
+        guesses = guesses[:1]
+    if sa1 - sa0 > 0.1 * S and ta1 > ta0:
+        rate = (sa1 - sa0) / (ta1 - ta0)  # source s per take s
+        guesses.insert(0, (ta0 - sa0 / rate, ta1 + (S - sa1) / rate))
+        if prob.long:
+            guesses = guesses[:1]
+    if prob.long:  # the activity's guess: a long take's ends are a small part of it, and the
+        # dtw passes move them (free ends); each search step costs a whole take's synthesis
+        return [(max(a, first), min(b, last)) for a, b in guesses if b - a >= 0.2] or [
+            (first, last)
+        ]
+    found = sorted(_pattern_search(prob, a, b) for a, b in guesses if b - a >= 0.2)
+    if not found:
+        return [(first, last)]
+    spans: list[tuple[float, float]] = []
+    for _, a, b in found:  # several starts, best first: the cost has local minima
+        if all(abs(a - a2) + abs(b - b2) > 0.1 for a2, b2 in spans):
+            spans.append((max(a, first), min(b, last)))
+    return spans
+
+
+def _pattern_search(prob: _Problem, start: float, end: float) -> tuple[float, float, float]:
+    """(cost, start, end) of the best uniform stretch near (start, end), steps halving."""
+    best = prob.span_cost(prob.uniform(start, end))
+    step = max(0.1 * (end - start), 0.05)
+    while step > (0.02 if prob.long else 0.004):
+        moved = False
+        for ds, de in ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)):
+            s2, e2 = start + ds * step, end + de * step
+            if e2 - s2 < 0.2:
+                continue
+            c = prob.span_cost(prob.uniform(s2, e2))
+            if c < best:
+                best, start, end, moved = c, s2, e2, True
+                break
+        if not moved:
+            step /= 2
+    return best, start, end
+
+
+def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):
+    return find_curve_peaks(x.sum(axis=1), rate_hz, t, PeakSettings(smooth_hz=0.0))
+
+
+def check_peaks(prob: _Problem, start: float, end: float, take_name: str, anim_name: str) -> None:
+    """UserError when either side has no peaks to retime from (issue 14 item 6); the
+    animation's are looked for on the take's clock, under the uniform stretch."""
+    if _combined_peaks(prob.measured, prob.t, prob.rate_hz).index.size == 0:
+        raise UserError(
+            f"no acceleration peaks in {take_name} at the paired sensors: the take hardly moves "
+            "there; is it the take acted for this animation, and are the pairs right?"
+        )
+    synth = prob.synthesise(prob.uniform(start, end))
+    if _combined_peaks(synth, prob.t, prob.rate_hz).index.size == 0:
+        raise UserError(
+            f"no acceleration peaks in {anim_name} at the paired joints: the animation hardly "
+            "moves there; pair joints that move"
+        )
+
+
+def _knots(start, end, S, pairs):
+    kt = [start] + [p[0] for p in pairs] + [end]
+    ks = [0.0] + [p[1] for p in pairs] + [S]
+    return np.array(kt), np.array(ks)
+
+
+def auto_pairs(
+    prob: _Problem,
+    start: float,
+    end: float,
+    pins: list[tuple[float, float]],
+    placed_by: np.ndarray | None = None,
+) -> list[tuple[float, float, bool]]:
+    """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
+    by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
+    with the closer tolerance."""
+    S = prob.anim.duration_s
+    take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz)
+    inside = (take_pk.t_s > start) & (take_pk.t_s < end)
+    pairs: list[tuple[float, float, bool]] = [(t, s, True) for t, s in pins]
+    rounds = PAIR_TOLERANCE_S if placed_by is None else PAIR_TOLERANCE_S[-1:]
+    for tol in rounds:
+        kt, ks = _knots(start, end, S, pairs)
+        src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
+        anim_pk = _combined_peaks(prob.synthesise(src), prob.t, prob.rate_hz)
+        a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
+        idx = propose_pairs(
+            take_pk.t_s[inside],
+            take_pk.prominence[inside],
+            anim_pk.t_s[a_in],
+            anim_pk.prominence[a_in],
+            tol,
+        )
+        a_src = np.interp(anim_pk.t_s[a_in], prob.t, src)
+        proposed = [(float(take_pk.t_s[inside][i]), float(a_src[j])) for i, j in idx]
+        pairs = merge_pins(proposed, pins, PIN_GAP_S)
+    return pairs
+
+
+def _row(prob: _Problem, t_s: float) -> int:
+    return int(np.clip(round((t_s - prob.t[0]) * prob.rate_hz), 0, len(prob.t) - 1))
+
+
+def dtw_refine(
+    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
+) -> tuple[np.ndarray, int, int, int]:
+    """The dense warp (source time per grid row) after DTW passes, how many ran, and the rows
+    where it leaves the first frame and reaches the last (the ends move with each pass: the
+    first guess of the span is only a uniform stretch's)."""
+    S = prob.anim.duration_s
+    n = len(prob.t)
+    src = initial.copy()
+    pin_rows = [(_row(prob, t), s) for t, s in pins]
+    scale = float(np.mean(np.abs(prob.measured))) + 1e-9
+    passes, r0, r1 = 0, 0, n - 1
+    best_cost = prob.cost(src)
+    best = (src, r0, r1)
+    for k in range(2 if prob.long else DTW_MAX_PASSES):
+        band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
+        synth = prob.synthesise(src)
+        anchors = []
+        for r, s in pin_rows:  # the column whose current source time is the pin's
+            col = int(np.clip(np.searchsorted(src, s), 0, n - 1))
+            anchors.append((r, int(np.clip(col - r, -band, band))))
+        offset = banded_dtw(prob.measured, synth, band, anchors, step_penalty=DTW_PENALTY * scale)
+        matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]  # non-decreasing
+        r0 = max(int(np.searchsorted(matched, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(matched, S, "left")), n - 1)
+        if r1 - r0 < 2:
+            r0, r1 = 0, n - 1
+        anchor_src = [(r0, 0.0), (r1, S)] + [(r, s) for r, s in pin_rows if r0 < r < r1]
+        new = monotone_warp(prob.t, matched, anchor_src, DTW_SMOOTH_HZ)
+        slope = np.maximum(np.gradient(new, prob.t), 1e-3)
+        moved = float(np.max(np.abs(new - src) / slope))
+        passes += 1
+        cost = prob.cost(new)
+        if cost >= best_cost:  # a pass that does not match better ends the iteration
+            break
+        src, best_cost, best = new, cost, (new, r0, r1)
+        if moved < SETTLED_S:
+            break
+    src, r0, r1 = best
+    if r1 == n - 1 and r0 == 0:  # no pass improved on the start: its own ends
+        r0 = max(int(np.searchsorted(src, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(src, S - 1e-9, "left")), n - 1)
+    return src, passes, r0, r1
+
+
+def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
+    """refine_shifts_at on every level of REFINE_LEVELS, coarse to fine."""
+    for knot_s, steps in QUICK_REFINE_LEVELS if prob.long else REFINE_LEVELS:
+        src = refine_shifts_at(prob, src, knot_s, steps)
+    return src
+
+
+def refine_shifts_at(
+    prob: _Problem,
+    src: np.ndarray,
+    knot_s: float,
+    steps: tuple[float, ...],
+    envelope: bool = False,
+) -> np.ndarray:
+    """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
+    (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
+    warp stays increasing), every other knot at once, kept where the knot's own frames then
+    match better; delta runs through steps. DTW's matches are frame-steps
+    (1/60 s) and blind to the speed-squared change of amplitude that a shift brings; this sees
+    both."""
+    t = prob.t
+    h = knot_s
+    knots = np.arange(t[0] - h, t[-1] + 2 * h, h)
+    shift = np.zeros(len(knots))
+
+    def warp_of(sh: np.ndarray) -> np.ndarray:
+        disp = np.interp(t, knots, sh)
+        return np.interp(t - disp, t, src)
+
+    env_m = prob.envelope(prob.measured) if envelope else None
+
+    owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
+    moving = (src > 0) & (src < prob.anim.duration_s)
+    span_s = max(float(np.count_nonzero(moving)) / prob.rate_hz, 1e-3)
+    mean_speed = prob.anim.duration_s / span_s
+    top_speed = MAX_SPEED * mean_speed
+    weight = SLOW_PENALTY * float(np.mean(np.abs(prob.measured)))
+
+    def row_cost(w: np.ndarray) -> np.ndarray:
+        if env_m is not None:
+            c = np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
+        else:
+            c = np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
+        # crawling through the animation makes its accelerations vanish (speed squared), which
+        # matches a still take cheaply: a warp pays for running far below its mean speed
+        inside = (w > 0) & (w < prob.anim.duration_s)
+        speed = np.maximum(np.gradient(w, t), 1e-3 * mean_speed)
+        return c + np.where(inside, weight * np.maximum(0.0, -np.log(speed / mean_speed)), 0.0)
+
+    cur = row_cost(warp_of(shift))
+    for delta in steps:
+        for _ in range(REFINE_ROUNDS):
+            changed = 0
+            for parity in (0, 1):
+                mask = (np.arange(len(knots)) % 2) == parity
+                base = np.bincount(owner, cur, len(knots))
+                best = base.copy()
+                best_d = np.zeros(len(knots))
+                for d in (-delta, delta):
+                    trial = shift + np.where(mask, d, 0.0)
+                    w = warp_of(trial)
+                    c = row_cost(w)
+                    k_cost = np.bincount(owner, c, len(knots))
+                    fast = np.zeros(len(knots))  # the warp's top speed on each knot's frames
+                    np.maximum.at(fast, owner, np.gradient(w, t))
+                    better = mask & (k_cost < best - 1e-12) & (fast <= top_speed)
+                    best = np.where(better, k_cost, best)
+                    best_d = np.where(better, d, best_d)
+                # a knot may not shift more than half a knot spacing past its neighbours
+                # (they hold still in this step), so the warp never runs backwards
+                trial = shift + best_d
+                gap = np.maximum(
+                    np.abs(trial - np.concatenate([[trial[0]], shift[:-1]])),
+                    np.abs(trial - np.concatenate([shift[1:], [trial[-1]]])),
+                )
+                best_d = np.where(gap <= 0.5 * h, best_d, 0.0)
+                if np.any(best_d != 0):
+                    c = row_cost(warp_of(shift + best_d))
+                    if c.sum() < cur.sum():  # the knots' own frames judge; the whole take keeps it
+                        shift = shift + best_d
+                        changed += int(np.count_nonzero(best_d))
+                        cur = c
+            if changed == 0:
+                break
+    return warp_of(shift)
+
+
+def retime(
+    anim: Animation,
+    take: Take,
+    sensors: list[int],
+    method: str = "dtw",
+    pins: list[tuple[float, float]] | None = None,
+    take_name: str = "the take",
+) -> Retiming:
+    pins = sorted(pins or [])
+    prob = _Problem(anim, take, sensors)
+    spans = find_span(prob)
+    start, end = spans[0]
+    check_peaks(prob, start, end, take_name, anim.path.name)
+    S = anim.duration_s
+    if method not in ("linear", "smooth", "dtw"):
+        raise UserError(f"unknown --method {method!r}: use dtw, smooth or linear")
+    pairs = auto_pairs(prob, start, end, pins)
+    kt, ks = _knots(start, end, S, pairs)
+    # start from the better of the uniform stretch and the smooth warp through the proposed
+    # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
+    best: tuple[float, Retiming] | None = None
+    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS]):
+        # the stretch over the span (through the pins, if any: they are hard)
+        pa, pb = _knots(a, b, S, [(t, s_, True) for t, s_ in pins if a < t < b])
+        initial = evaluate_warp("smooth" if pins else "linear", pa, pb, prob.t)
+        if k == 0:
+            through_pairs = evaluate_warp("smooth", kt, ks, prob.t)
+            if prob.cost(through_pairs) < prob.cost(initial):
+                initial = through_pairs
+        dense, passes = _dtw_warp(prob, initial, pins)
+        r0 = max(int(np.searchsorted(dense, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(dense, S - 1e-9, "left")), len(dense) - 1)
+        kt_d, ks_d = prob.t[r0 : r1 + 1].copy(), dense[r0 : r1 + 1].copy()
+        for pt, ps in pins:  # the pin's own row becomes the pin, exactly
+            r = _row(prob, pt) - r0
+            if 0 < r < len(kt_d) - 1:
+                kt_d[r], ks_d[r] = pt, ps
+        # strictly increasing knots: each one above every knot before it
+        keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
+        result = Retiming(
+            "dtw", float(kt_d[0]), float(kt_d[-1]), kt_d[keep], ks_d[keep], pairs, passes, a, b
+        )
+        cost = prob.cost(result.source_at(prob.t))
+        if best is None or cost < best[0]:
+            best = (cost, result)
+    assert best is not None
+    dtw = best[1]
+    # the pairs a user sees (and linear / smooth go through): peaks paired under the dtw warp
+    dtw.pairs = auto_pairs(prob, dtw.start_s, dtw.end_s, pins, dtw.source_at(prob.t))
+    if method == "dtw":
+        return dtw
+    kt, ks = _knots(dtw.start_s, dtw.end_s, S, dtw.pairs)
+    return Retiming(method, dtw.start_s, dtw.end_s, kt, ks, dtw.pairs, 0, start, end)
+
+
+def _dtw_warp(
+    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
+) -> tuple[np.ndarray, int]:
+    """A coarse warp of the activity (the ease in and out, the drift), DTW passes, then the
+    polish; the polishes only without pins (they would move them)."""
+    if not pins and not prob.long:
+        for knot_s, steps in COARSE_LEVELS:
+            initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
+    dense, passes, _, _ = dtw_refine(prob, initial, pins)
+    if not pins:
+        dense = refine_shifts(prob, dense)
+        dense = keep_pace_at_ends(prob, dense)
+    return dense, passes
+
+
+def keep_pace_at_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
+    """The first and last stretch of the warp (each length in PACE_EDGES_S tried) follow the pace
+    of the PACE_WINDOW_S next to them, in a straight line, when that costs at most
+    PACE_TOLERANCE more (the cheapest such is kept): where the animation starts and ends the
+    curves say little (an actor eases in and out), and a warp left alone there tends to rush to
+    its end, where an animator expects the pace kept. Measured on the bench's walk at 2.5x: p95
+    from 315 to 91 ms."""
+    S = prob.anim.duration_s
+    t = prob.t
+    n = len(t)
+    window = max(2, round(PACE_WINDOW_S * prob.rate_hz))
+    out = src.copy()
+    for at_end in (True, False):
+        base = prob.cost(out)
+        best: tuple[float, np.ndarray | None] = (base * (1 + PACE_TOLERANCE), None)
+        r0 = max(int(np.searchsorted(out, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(out, S - 1e-9, "left")), n - 1)
+        for edge_s in PACE_EDGES_S:
+            edge = max(2, round(edge_s * prob.rate_hz))
+            if r1 - r0 < 2 * (edge + window):
+                continue
+            trial = out.copy()
+            if at_end:  # from row p = r1 - edge on, at the pace of the window before p
+                p = r1 - edge
+                v = (out[p] - out[p - window]) / (t[p] - t[p - window])
+                if v <= 0:
+                    continue
+                trial[p:] = np.minimum(out[p] + v * (t[p:] - t[p]), S)
+            else:  # up to row p = r0 + edge, at the pace of the window after p
+                p = r0 + edge
+                v = (out[p + window] - out[p]) / (t[p + window] - t[p])
+                if v <= 0:
+                    continue
+                trial[: p + 1] = np.maximum(out[p] - v * (t[p] - t[: p + 1]), 0.0)
+            c = prob.cost(trial)
+            if c <= best[0]:
+                best = (c, trial)
+        if best[1] is not None:
+            out = best[1]
+    return out
