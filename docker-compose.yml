@@ -1,5 +1,8 @@
 # accmocap at scale: the API, decode workers and PostgreSQL (DESIGN.md section 3).
 #   docker compose up --build        -> http://localhost:8000
+# The port is published on the loopback interface only; to serve a LAN, set ACCMOCAP_BIND to
+# the address to listen on and ACCMOCAP_ALLOWED_HOSTS to the names people type, e.g.
+#   ACCMOCAP_BIND=0.0.0.0 ACCMOCAP_ALLOWED_HOSTS='["studio.lan","192.168.1.20"]' docker compose up
 # The API and the workers share the blob folder through the `blobs` volume (the local blob
 # store); the database is the only other thing they share. Scale workers with
 #   docker compose up --scale worker=4
@@ -55,8 +58,13 @@ services:
     <<: *accmocap
     # decoding happens in the worker service, not in the API processes
     command: ["accmocap", "serve", "--host", "0.0.0.0", "--port", "8000", "--no-worker"]
+    environment:
+      DATABASE_URL: postgresql://accmocap:accmocap@db:5432/accmocap
+      ACCMOCAP_DATA_DIR: /data
+      ACCMOCAP_MAX_UPLOAD_BYTES: "2147483648"
+      ACCMOCAP_ALLOWED_HOSTS: ${ACCMOCAP_ALLOWED_HOSTS:-["localhost","127.0.0.1"]}
     ports:
-      - "8000:8000"
+      - "${ACCMOCAP_BIND:-127.0.0.1}:8000:8000"
     depends_on:
       db:
         condition: service_healthy

@@ -109,6 +109,13 @@ class RequestLimits:
         while True:
             message = await timed()
             if message["type"] == "http.disconnect":
+                if message.get("timed_out"):
+                    await _answer(
+                        send,
+                        408,
+                        f"the request body stopped arriving for {self.body_timeout_s:g} s: "
+                        "send it again",
+                    )
                 return
             chunk = message.get("body", b"")
             size += len(chunk)
@@ -157,7 +164,7 @@ class RequestLimits:
                 message = await asyncio.wait_for(receive(), self.body_timeout_s)
             except TimeoutError:
                 done = True
-                return {"type": "http.disconnect"}
+                return {"type": "http.disconnect", "timed_out": True}
             if message["type"] != "http.request" or not message.get("more_body", False):
                 done = True
             return message

@@ -63,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
         overrides["in_process_worker"] = False
     settings = Settings(**overrides)
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
+    from accmocap.api.limits import guarded_h11
+
     app = create_app(settings)
     uvicorn.run(
         app,
@@ -70,6 +72,13 @@ def run(args: argparse.Namespace) -> int:
         port=args.port,
         log_level=args.log_level,
         timeout_graceful_shutdown=10,
+        # bounded by design (issue 11): request headers within header_timeout_s (slowloris),
+        # idle keep-alive connections closed, at most limit_concurrency connections + tasks
+        # (then 503), headers of at most 64 KiB
+        http=guarded_h11(settings.header_timeout_s),
+        timeout_keep_alive=int(settings.keepalive_timeout_s),
+        limit_concurrency=settings.limit_concurrency,
+        h11_max_incomplete_event_size=64 * 1024,
     )
     return 0
 

@@ -102,3 +102,44 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
     log = server.log()
     assert "/api/s/<redacted>" in log and "/api/w/<redacted>/uploads" in log
     assert s["edit_token"] not in log and s["view_token"] not in log and token not in log
+
+
+def test_slow_headers_and_stalled_bodies_are_cut(start_server, tmp_path):
+    """Slowloris: a client that trickles its headers is disconnected after the header
+    deadline; one that stops mid-body is cut after the body timeout. Health answers meanwhile."""
+    import socket
+    import time
+    from urllib.parse import urlsplit
+
+    server = start_server(
+        tmp_path / "data",
+        worker=False,
+        env={"ACCMOCAP_HEADER_TIMEOUT_S": "1", "ACCMOCAP_BODY_TIMEOUT_S": "1"},
+    )
+    url = urlsplit(server.url)
+    slow = []
+    for _ in range(20):
+        s = socket.create_connection((url.hostname, url.port), timeout=5)
+        s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-a: ")
+        slow.append(s)
+    t0 = time.monotonic()
+    assert httpx.get(server.url + "/api/health", timeout=5).status_code == 200
+    assert time.monotonic() - t0 < 1.0
+    time.sleep(1.5)
+    for s in slow:
+        s.settimeout(3)
+        assert s.recv(1024) == b""  # closed by the server
+        s.close()
+    with httpx.Client(base_url=server.url, timeout=10) as http:
+        token = new_workspace(http).token
+    s = socket.create_connection((url.hostname, url.port), timeout=5)
+    s.sendall(
+        f"PUT /api/s/{'q' * 43} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+        "Content-Length: 1000\r\n\r\n{".encode()
+    )
+    s.settimeout(5)
+    t0 = time.monotonic()
+    answer = s.recv(4096)
+    assert time.monotonic() - t0 < 3.0 and (answer == b"" or b" 4" in answer[:12])
+    s.close()
+    assert token not in server.log()

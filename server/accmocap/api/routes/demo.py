@@ -34,6 +34,7 @@ from accmocap.api.deps import SHARED_HEADERS, BlobsDep, DbDep, ReadDbDep, Settin
 from accmocap.api.errors import ApiError
 from accmocap.api.ingest import ingest
 from accmocap.api.models import SENSOR_POSITIONS, ErrorBody, SensorMap, SessionDocument
+from accmocap.api.openapi_links import session_links
 from accmocap.api.tus import media_type
 from accmocap.jsonsafe import to_json
 from accmocap.storage.blobs import LocalBlobStore
@@ -154,6 +155,7 @@ def _recording(
     status_code=201,
     response_model=DemoCreated,
     responses={
+        201: {"links": session_links("edit_token", "view_token")},
         404: {"model": ErrorBody, "description": "the demo is not installed"},
         415: {"model": ErrorBody, "description": "not a JSON request"},
     },

@@ -40,6 +40,7 @@ from accmocap.api.models import (
     SessionPublic,
     SessionUpdate,
 )
+from accmocap.api.openapi_links import MINTED_LINKS, session_links
 from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
 router = APIRouter(tags=["sessions"])
@@ -100,6 +101,7 @@ def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPub
     status_code=201,
     response_model=SessionCreated,
     responses={
+        201: {"links": session_links("edit_token", "view_token")},
         404: {"model": ErrorBody, "description": "unknown workspace"},
         413: {"model": ErrorBody, "description": "document too large"},
         507: {"model": ErrorBody, "description": "the workspace's session quota is full"},
@@ -216,7 +218,7 @@ def list_links(linked: EditLink, db: DbDep, response: Response) -> LinkList:
     "/s/{token}/links",
     status_code=201,
     response_model=LinkCreated,
-    responses={403: FORBIDDEN, 404: NOT_FOUND},
+    responses={201: {"links": MINTED_LINKS}, 403: FORBIDDEN, 404: NOT_FOUND},
 )
 def create_link(body: LinkCreate, linked: EditLink, db: DbDep, response: Response) -> LinkCreated:
     """Mint another link (view by default); its token is in this answer only."""

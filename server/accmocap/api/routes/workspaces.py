@@ -16,6 +16,7 @@ from accmocap.api import queries
 from accmocap.api.deps import SHARED_HEADERS, DbDep, ReadDbDep, SettingsDep, Workspace
 from accmocap.api.errors import ApiError
 from accmocap.api.models import CleanStr, ErrorBody
+from accmocap.api.openapi_links import WORKSPACE_LINKS
 from accmocap.storage.models import Recording, SessionRow, Upload
 from accmocap.storage.models import Workspace as WorkspaceRow
 
@@ -59,7 +60,10 @@ class WorkspacePublic(BaseModel):
     "/workspaces",
     status_code=201,
     response_model=WorkspaceCreated,
-    responses={507: {"model": ErrorBody, "description": "the server holds its most workspaces"}},
+    responses={
+        201: {"links": WORKSPACE_LINKS},
+        507: {"model": ErrorBody, "description": "the server holds its most workspaces"},
+    },
 )
 def create_workspace(
     body: WorkspaceCreate, settings: SettingsDep, db: DbDep, response: Response
