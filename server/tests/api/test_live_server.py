@@ -143,3 +143,41 @@ def test_slow_headers_and_stalled_bodies_are_cut(start_server, tmp_path):
     assert time.monotonic() - t0 < 3.0 and (answer == b"" or b" 4" in answer[:12])
     s.close()
     assert token not in server.log()
+
+
+def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board_wav):
+    import subprocess
+    import sys
+
+    server = start_server(tmp_path / "data", worker=False)
+    env = {**__import__("os").environ, "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    cmd = [sys.executable, "-m", "accmocap.cli", "upload", str(board_wav), "--server", server.url]
+    first = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env, timeout=60)
+    assert first.returncode == 0, first.stderr
+    assert "made a workspace" in first.stderr
+    link = first.stderr.strip().splitlines()[-1].split("workspace: ")[1]
+    token = link.rsplit("/w/", 1)[1]
+    again = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env, timeout=60)
+    assert again.returncode == 0 and "made a workspace" not in again.stderr  # kept
+    listed = httpx.get(f"{server.url}/api/w/{token}/recordings").json()
+    assert listed["count"] == 2
+    config = tmp_path / "config" / "accmocap" / "workspaces.json"
+    assert oct(config.stat().st_mode & 0o777) == "0o600"
+    # a shared link is adopted; a bad one is one sentence and exit status 2
+    with httpx.Client(base_url=server.url) as http:
+        shared = new_workspace(http)
+    third = subprocess.run(
+        [*cmd, "--workspace", f"{server.url}/w/{shared.token}"],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert third.returncode == 0, third.stderr
+    assert httpx.get(f"{server.url}/api/w/{shared.token}/recordings").json()["count"] == 1
+    bad = subprocess.run(
+        [*cmd, "--workspace", "nope"], check=False, capture_output=True, text=True, env=env
+    )
+    assert bad.returncode == 2 and "is not a workspace link" in bad.stderr
+    assert bad.stderr.count("\n") == 1

@@ -1,0 +1,49 @@
+"""`accmocap upload`: send WAVs to a server's workspace to be decoded there."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import urllib.parse
+from pathlib import Path
+
+HELP = "upload WAV recordings to a running server (into your workspace there)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("wavs", nargs="+", type=Path, help="recordings to upload")
+    parser.add_argument(
+        "--server", default="http://127.0.0.1:8000", help="the server (default %(default)s)"
+    )
+    parser.add_argument(
+        "--workspace",
+        default=None,
+        help="a workspace link someone shared (http://host:8000/w/<token>); it is kept, so "
+        "later uploads go there too. Without it: the one kept for --server, or a new one",
+    )
+    parser.add_argument("--sensors", default=None, help="serials at s1..s5, comma-separated")
+
+
+def run(args: argparse.Namespace) -> int:
+    from accmocap.commands.workspace_link import request, resolve
+    from accmocap.errors import UserError
+
+    for wav in args.wavs:
+        if not wav.is_file():
+            raise UserError(f"no such file: {wav}")
+    server, token, made = resolve(args.server, args.workspace)
+    if made:
+        print(
+            f"made a workspace on {server}; open it in the browser (and share it with your "
+            f"team) at {server}/w/{token}",
+            file=sys.stderr,
+        )
+    for wav in args.wavs:
+        query = {"name": wav.name, **({"sensors": args.sensors} if args.sensors else {})}
+        url = f"{server}/api/w/{token}/recordings?{urllib.parse.urlencode(query)}"
+        with open(wav, "rb") as fh:  # streamed: urllib sends the file as it reads it
+            size = str(wav.stat().st_size)
+            rec = request("POST", url, fh, **{"Content-Type": "audio/wav", "Content-Length": size})
+        print(f"{wav.name}: recording {rec['id']}, {rec['status']}")
+    print(f"workspace: {server}/w/{token}", file=sys.stderr)
+    return 0
