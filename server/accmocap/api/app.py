@@ -22,6 +22,7 @@ from accmocap.api.limits import RequestLimits
 from accmocap.api.method_override import TusMethodOverride
 from accmocap.api.models import JobEvent
 from accmocap.api.routes import (
+    boards,
     demo,
     health,
     recordings,
@@ -44,6 +45,7 @@ api_router.include_router(workspaces.router)
 api_router.include_router(recordings.router)
 api_router.include_router(uploads.router)
 api_router.include_router(sensors.router)
+api_router.include_router(boards.router)
 api_router.include_router(sessions.router)
 api_router.include_router(recordings.session_router)
 api_router.include_router(sensors.session_router)

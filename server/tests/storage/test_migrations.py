@@ -16,6 +16,7 @@ TABLES = {
     "jobs",
     "uploads",
     "range_calibrations",
+    "board_profiles",
     "sessions",
     "session_links",
 }

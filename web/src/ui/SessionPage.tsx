@@ -1,44 +1,28 @@
 /**
  * A session at /s/:token: the rig driven by the take's frames, played back with a timeline, the
  * twist handles (edit links only) and autosave with If-Match (a conflict is shown, never
- * overwritten). A view link opens the same page read-only: no handles, no edits.
+ * overwritten). A view link opens the same page read-only: no handles, no edits. The page only
+ * wires: the player (scene/SessionPlayer.ts) plays, session/ opens, solves and edits.
  */
-import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
+import { useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { globalFromLimbQuaternion } from '../mocap/orientation';
-import type { SensorRangeJson } from '../mocap/rangeCal';
-import { RELIABLE_THRESHOLD } from '../mocap/reliability';
-import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing';
-import { solveFrames, type Solved, type SolveBone } from '../mocap/solve';
-import { TwistTrack, setKey, wrapRad } from '../mocap/twist';
-import { Playback } from '../scene/Playback';
-import { Rig, type RigSpec } from '../scene/Rig';
+import { createViewLink } from '../api/client';
+import { TwistTrack } from '../mocap/twist';
+import type { Playback } from '../scene/Playback';
+import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
 import { Timeline } from '../scene/Timeline';
-import { Viewport } from '../scene/Viewport';
-import {
-  loadFrames,
-  loadSession,
-  rangeCalibration,
-  recordingStatus,
-  waitDecoded,
-  type LoadedSession,
-} from '../session/api';
-import { Autosaver, type SaveState } from '../session/Autosaver';
-import { POSITIONS, keysOf, mountingMatrix, type SessionDoc } from '../session/document';
-import type { Frames } from '../session/framesBinary';
-import { liveFeed, type FrameFeed } from '../session/frameFeed';
+import type { Viewport } from '../scene/Viewport';
+import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
+import { startLiveTake, type LiveTake } from '../session/liveTake';
+import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
+import { SaveStatus } from './SaveStatus';
+import { useSessionDocument } from './useSessionDocument';
 import './session.css';
 
 const DEG = 180 / Math.PI;
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
-
-interface Loaded {
-  session: LoadedSession;
-  frames: Frames;
-  solved: Solved;
-  spec: RigSpec;
-}
+const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [] };
 
 declare global {
   interface Window {
@@ -53,27 +37,6 @@ declare global {
   }
 }
 
-export function rigSpec(doc: SessionDoc): RigSpec {
-  const bones = doc.rig?.bones ?? [];
-  const names = bones.map((b) => b.name);
-  return {
-    names,
-    parents: bones.map((b) => (b.parent ? names.indexOf(b.parent) : -1)),
-    lengthM: bones.map((b) => b.length_m),
-    offsetM: bones.flatMap((b) => b.offset_m),
-    rootM: doc.rig?.root_m ?? [0, 0, 1],
-  };
-}
-
-export function solveBones(doc: SessionDoc): SolveBone[] {
-  return (doc.rig?.bones ?? []).map((b) => {
-    const pos = doc.sensor_assignment[b.name]?.position;
-    const sensor = pos ? POSITIONS.indexOf(pos) : -1;
-    const cal = doc.mounting_calibrations[b.name];
-    return { sensor: cal ? sensor : -1, R_limb_from_sensor: mountingMatrix(cal) };
-  });
-}
-
 function formatTime(s: number): string {
   const m = Math.floor(s / 60);
   return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
@@ -81,252 +44,94 @@ function formatTime(s: number): string {
 
 export function SessionPage() {
   const { token = '' } = useParams();
-  const [loaded, setLoaded] = useState<Loaded | null>(null);
+  const [opened, setOpened] = useState<OpenedTake | null>(null);
   const [status, setStatus] = useState('Opening the session…');
   const [error, setError] = useState<string | null>(null);
-  const [doc, setDoc] = useState<SessionDoc | null>(null);
-  const [save, setSave] = useState<{ state: SaveState; message: string }>({
-    state: 'saved',
-    message: '',
-  });
-  const [clock, setClock] = useState({ time: 0, playing: false, speed: 1, twist: [] as number[] });
-  const [glError, setGlError] = useState<string | null>(null);
+  const [clock, setClock] = useState<PlayerClock>(STOPPED);
+  const [player, setPlayer] = useState<SessionPlayer | null>(null);
   /** The recording played back: the session's take unless the viewer picked another. */
   const [takeId, setTakeId] = useState<string | null>(null);
-  const [takeNames, setTakeNames] = useState<Record<string, string>>({});
-
+  const [names, setNames] = useState<Record<string, string>>({});
+  const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
+  const liveRef = useRef<LiveTake | null>(null);
+  const [share, setShare] = useState<string | null>(null);
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
-  const viewportRef = useRef<Viewport | null>(null);
-  const playbackRef = useRef<Playback>(new Playback(new Float64Array(0)));
-  const tracksRef = useRef<TwistTrack[]>([]);
-  const docRef = useRef<SessionDoc | null>(null);
-  const autosaverRef = useRef<Autosaver | null>(null);
-  const timelineRef = useRef<Timeline | null>(null);
-  const liveRef = useRef<{ feed: FrameFeed | null; quat: Float32Array } | null>(null);
-  const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
-  const [share, setShare] = useState<string | null>(null);
+  const { doc, docRef, save, change, flush } = useSessionDocument(token, opened?.session ?? null);
+  const editable = opened?.session.access === 'edit';
 
-  const editable = loaded?.session.access === 'edit';
-
-  // 1. load the session, wait for its take to be decoded, solve it
+  // 1. open the session and its take (decoded, solved)
   useEffect(() => {
     const abort = new AbortController();
-    (async () => {
-      try {
-        const session = await loadSession(token);
-        const d = session.document;
-        const take = takeId ?? d.take_recording_id ?? d.recordings[d.recordings.length - 1];
-        void Promise.all(
-          d.recordings.map((id) =>
-            recordingStatus(id).then(
-              (r) => [id, r.name || id] as const,
-              () => [id, id] as const,
-            ),
-          ),
-        ).then((pairs) => setTakeNames(Object.fromEntries(pairs)));
-        let frames: Frames = {
-          n: 0,
-          t: new Float64Array(0),
-          columns: Array.from({ length: 15 }, () => new Float32Array(0)),
-          flags: new Uint8Array(0),
-          calibrated: true,
-        };
-        if (take) {
-          await waitDecoded(
-            take,
-            (s) =>
-              setStatus(`Decoding the recording “${s.name}”: ${Math.round(100 * s.progress)} %`),
-            abort.signal,
-          );
-          setStatus('Loading frames…');
-          frames = await loadFrames(take, true);
-        }
-        const spec = rigSpec(d);
-        const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
-        const cutoff = typeof d.smoothing_hz === 'number' ? d.smoothing_hz : DEFAULT_CUTOFF_HZ;
-        const solved = solveFrames(frames.columns, frames.n, solveBones(d), {
-          cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
-          frameHz,
-        });
+    openTake(token, takeId, setStatus, abort.signal).then(
+      (o) => {
         if (abort.signal.aborted) return;
-        docRef.current = d;
-        setDoc(d);
-        setLoaded({ session, frames, solved, spec });
-      } catch (e) {
-        if (abort.signal.aborted) return;
-        setError(e instanceof Error ? e.message : String(e));
-      }
-    })();
+        setOpened(o);
+        void readTakeNames(o.session.document.takes.map((t) => t.recording_id)).then(setNames);
+      },
+      (e: unknown) => {
+        if (!abort.signal.aborted) setError(e instanceof Error ? e.message : String(e));
+      },
+    );
     return () => abort.abort();
   }, [token, takeId]);
 
-  // twist tracks follow the document
+  // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
-    if (!doc || !loaded) return;
-    tracksRef.current = loaded.spec.names.map((name) => new TwistTrack(keysOf(doc, name)));
-    timelineRef.current?.setKeys(doc.twist_keys.map((k) => k.t_s - playbackRef.current.start));
-  }, [doc, loaded]);
-
-  const changeDoc = useCallback((next: SessionDoc) => {
-    docRef.current = next;
-    setDoc(next);
-    autosaverRef.current?.change(next);
-  }, []);
-
-  // 2. the scene, the timeline and the loop
-  useEffect(() => {
-    if (!loaded || !viewportHost.current || !timelineCanvas.current) return;
-    const { frames, solved, spec, session } = loaded;
-    const playback = new Playback(frames.t);
-    playbackRef.current = playback;
-    const B = spec.names.length;
-    const twist = new Float64Array(B);
-    let viewport: Viewport | null = null;
-    let rig: Rig | null = null;
-    try {
-      viewport = new Viewport(viewportHost.current, session.access === 'edit');
-      rig = new Rig(spec);
-      viewport.setRig(rig);
-      viewport.twistOf = (b) => twist[b] as number;
-      viewport.onTwist = (b, theta) => {
-        const d = docRef.current;
-        if (!d) return;
-        const name = spec.names[b] as string;
-        const tS = playback.start + playback.time;
-        const mine = setKey(keysOf(d, name), { t_s: tS, twist_rad: wrapRad(theta) });
-        const others = d.twist_keys.filter((k) => k.bone !== name);
-        changeDoc({ ...d, twist_keys: [...others, ...mine.map((k) => ({ bone: name, ...k }))] });
-      };
-    } catch (e) {
-      setGlError(
-        `The 3D view needs WebGL, which this browser did not give (${e instanceof Error ? e.message : String(e)}).`,
-      );
-    }
-    viewportRef.current = viewport;
-    const timeline = new Timeline(timelineCanvas.current, frames.t, solved.reliability, (t) => {
-      playback.seek(t);
-    });
-    timelineRef.current = timeline;
-    timeline.setKeys((docRef.current?.twist_keys ?? []).map((k) => k.t_s - playback.start));
+    if (!opened || !viewportHost.current || !timelineCanvas.current) return;
+    const p = new SessionPlayer(
+      viewportHost.current,
+      timelineCanvas.current,
+      { t: opened.frames.t, solved: opened.solved, spec: opened.spec },
+      opened.session.access === 'edit',
+    );
+    p.onClock = setClock;
+    p.onTwist = (b, theta) => {
+      const d = docRef.current;
+      if (d) change(withTwistKey(d, opened.spec.names[b] as string, p.timeS, theta));
+    };
+    p.livePose = liveRef.current?.quat ?? null;
+    p.start();
+    setPlayer(p);
     window.__accmocap = {
-      viewport,
-      playback,
-      handlePoint: (bone, angle = 0) => {
-        const b = spec.names.indexOf(bone);
-        return b < 0 || !viewport ? null : viewport.handleClientPoint(b, angle);
-      },
+      viewport: p.viewport,
+      playback: p.playback,
+      handlePoint: (bone, angle) => p.handlePoint(bone, angle),
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
     };
-    let raf = 0;
-    let last = performance.now();
-    let lastUi = 0;
-    const loop = (now: number) => {
-      raf = requestAnimationFrame(loop);
-      playback.tick(Math.min((now - last) / 1000, 0.25));
-      last = now;
-      const frame = playback.frame();
-      const tAbs = playback.start + playback.time;
-      const tracks = tracksRef.current;
-      for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
-      const liveNow = liveRef.current;
-      if (rig && viewport && (liveNow || frames.n > 0)) {
-        if (liveNow) rig.setPose(liveNow.quat, 0, twist);
-        else
-          rig.setPose(
-            solved.quat,
-            frame,
-            twist,
-            (solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD,
-          );
-        viewport.updateHandles(twist);
-        viewport.render();
-      } else viewport?.render();
-      timeline.setTime(playback.time);
-      timeline.draw();
-      if (now - lastUi > 100) {
-        lastUi = now;
-        setClock({
-          time: playback.time,
-          playing: playback.playing,
-          speed: playback.speed,
-          twist: Array.from(twist),
-        });
-      }
-    };
-    raf = requestAnimationFrame(loop);
     return () => {
-      cancelAnimationFrame(raf);
-      timeline.dispose();
-      viewport?.dispose();
-      viewportRef.current = null;
-      timelineRef.current = null;
+      p.dispose();
+      setPlayer(null);
       delete window.__accmocap;
     };
-  }, [loaded, changeDoc]);
+  }, [opened, change, docRef]);
+
+  // twist tracks follow the document
+  useEffect(() => {
+    if (!doc || !player || !opened) return;
+    player.setTwist(
+      opened.spec.names.map((name) => new TwistTrack(keysOf(doc, name))),
+      doc.twist_keys.map((k) => k.t_s),
+    );
+  }, [doc, player, opened]);
 
   // a live capture ends with the page
   useEffect(
     () => () => {
-      void liveRef.current?.feed?.stop();
+      void liveRef.current?.feed.stop();
       liveRef.current = null;
     },
     [],
   );
 
-  // 3. autosave (edit links only)
-  useEffect(() => {
-    if (!loaded || loaded.session.access !== 'edit') return;
-    const saver = new Autosaver(token, loaded.session.etag, (state, message) =>
-      setSave({ state, message }),
-    );
-    autosaverRef.current = saver;
-    const flush = () => void saver.flush();
-    window.addEventListener('pagehide', flush);
-    return () => {
-      window.removeEventListener('pagehide', flush);
-      void saver.flush();
-      saver.dispose();
-      autosaverRef.current = null;
-    };
-  }, [loaded, token]);
-
   const startLive = async () => {
     const d = docRef.current;
-    if (!d || !loaded) return;
+    if (!d) return;
     setLive('starting');
     try {
-      const serials = (d.sensor_serials ?? {}) as Record<string, string>;
-      const ranges = await Promise.all(
-        POSITIONS.map((p) =>
-          serials[p] ? (rangeCalibration(serials[p]) as Promise<SensorRangeJson | null>) : null,
-        ),
-      );
-      const bones = solveBones(d);
-      const quat = new Float32Array(4 * bones.length);
-      for (let b = 0; b < bones.length; b++) quat[4 * b + 3] = 1;
-      // causal smoothing live (DESIGN.md section 2, item 5): no look-ahead
-      const filters = Array.from({ length: 15 }, () => new LowpassLive(DEFAULT_CUTOFF_HZ, 60));
-      const state: { feed: FrameFeed | null; quat: Float32Array } = { feed: null, quat };
-      state.feed = await liveFeed(`live ${d.name || 'take'}`, ranges, (_t, v) => {
-        for (let c = 0; c < 15; c++) v[c] = (filters[c] as LowpassLive).push(v[c] as number);
-        bones.forEach((bone, b) => {
-          if (bone.sensor < 0) return;
-          const R = bone.R_limb_from_sensor;
-          const x = v[3 * bone.sensor] as number;
-          const y = v[3 * bone.sensor + 1] as number;
-          const z = v[3 * bone.sensor + 2] as number;
-          globalFromLimbQuaternion(
-            (R[0] as number) * x + (R[1] as number) * y + (R[2] as number) * z,
-            (R[3] as number) * x + (R[4] as number) * y + (R[5] as number) * z,
-            (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z,
-            0,
-            quat,
-            4 * b,
-          );
-        });
-      });
-      liveRef.current = state;
+      const take = await startLiveTake(d);
+      liveRef.current = take;
+      if (player) player.livePose = take.quat;
       setLive('on');
     } catch (e) {
       setLive('off');
@@ -335,36 +140,39 @@ export function SessionPage() {
   };
 
   const stopLive = async () => {
-    const state = liveRef.current;
+    const take = liveRef.current;
     liveRef.current = null;
+    if (player) player.livePose = null;
     setLive('off');
-    const ref = await state?.feed?.stop();
+    const ref = await take?.feed.stop();
     const d = docRef.current;
     if (ref && d) {
-      // the take joins the session; make it the one to animate from the session's settings
-      changeDoc({ ...d, recordings: [...d.recordings, ref] });
+      change(withTake(d, ref, 'motion'));
       setShare(`The live take was uploaded and added to this session (recording ${ref}).`);
     }
   };
 
   const makeViewLink = async () => {
-    const r = await fetch(`/api/s/${encodeURIComponent(token)}/links`, {
-      method: 'POST',
-      headers: { 'Content-Type': 'application/json' },
-      body: JSON.stringify({ access: 'view', label: 'shared from the session page' }),
-    });
-    const body = (await r.json()) as { token?: string; detail?: string };
-    setShare(
-      r.ok && body.token
-        ? `${window.location.origin}/s/${body.token}`
-        : (body.detail ?? `could not make a link (${r.status})`),
-    );
+    try {
+      const link = await createViewLink(token, 'shared from the session page');
+      setShare(`${window.location.origin}/s/${link.token}`);
+    } catch (e) {
+      setShare(e instanceof Error ? e.message : String(e));
+    }
   };
 
-  const playback = playbackRef.current;
+  const playTake = (id: string) => {
+    // an editor keeps the choice in the session; a viewer only looks
+    if (editable && doc) change({ ...doc, active_take: id });
+    void flush().then(() => {
+      setOpened(null);
+      setTakeId(id);
+    });
+  };
+
   const reliableShare = useMemo(
-    () => (loaded ? 1 - Timeline.unreliableFraction(loaded.solved.reliability) : 1),
-    [loaded],
+    () => (opened ? 1 - Timeline.unreliableFraction(opened.solved.reliability) : 1),
+    [opened],
   );
 
   if (error) {
@@ -379,7 +187,7 @@ export function SessionPage() {
       </section>
     );
   }
-  if (!loaded || !doc) {
+  if (!opened || !doc) {
     return (
       <section className="session" data-state="loading">
         <p role="status">{status}</p>
@@ -387,29 +195,18 @@ export function SessionPage() {
     );
   }
 
-  const names = loaded.spec.names;
-  const saveText: Record<SaveState, string> = {
-    saved: 'All changes saved',
-    pending: 'Unsaved changes…',
-    saving: 'Saving…',
-    conflict: `Not saved: ${save.message}`,
-    error: `Not saved yet (will retry): ${save.message}`,
+  const playback = player?.playback;
+  const setTwistDeg = (name: string, deg: number) => {
+    const d = docRef.current;
+    if (d && player && Number.isFinite(deg)) change(withTwistKey(d, name, player.timeS, deg / DEG));
   };
 
   return (
-    <section className="session" data-state="ready" data-access={loaded.session.access}>
+    <section className="session" data-state="ready" data-access={opened.session.access}>
       <div className="session__bar">
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
-        {editable && (
-          <span
-            className={`session__save${save.state === 'conflict' ? ' session__save--conflict' : ''}`}
-            data-save-state={save.state}
-            role="status"
-          >
-            {saveText[save.state]}
-          </span>
-        )}
+        {editable && <SaveStatus state={save.state} message={save.message} />}
         {editable && (
           <button type="button" onClick={() => void makeViewLink()}>
             Make a view link
@@ -424,29 +221,17 @@ export function SessionPage() {
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
           </button>
         )}
-        {doc.recordings.length > 1 && (
+        {doc.takes.length > 1 && (
           <label>
             Take{' '}
             <select
               aria-label="take to play"
-              value={takeId ?? doc.take_recording_id ?? doc.recordings[doc.recordings.length - 1]}
-              onChange={(e) => {
-                const id = e.target.value;
-                // an editor keeps the choice in the session; a viewer only looks
-                if (editable) changeDoc({ ...doc, take_recording_id: id });
-                void autosaverRef.current?.flush().then(() => {
-                  setLoaded(null);
-                  setTakeId(id);
-                });
-                if (!editable) {
-                  setLoaded(null);
-                  setTakeId(id);
-                }
-              }}
+              value={takeId ?? playedTake(doc) ?? ''}
+              onChange={(e) => playTake(e.target.value)}
             >
-              {doc.recordings.map((id) => (
+              {doc.takes.map(({ recording_id: id }) => (
                 <option key={id} value={id}>
-                  {takeNames[id] ?? id}
+                  {names[id] ?? id}
                 </option>
               ))}
             </select>
@@ -462,12 +247,13 @@ export function SessionPage() {
       <div className="session__body">
         <div>
           <div className="viewport" ref={viewportHost}>
-            {glError && <p className="viewport__message">{glError}</p>}
+            {player?.glError && <p className="viewport__message">{player.glError}</p>}
           </div>
           <div className="transport">
             <button
               type="button"
               onClick={() => {
+                if (!playback) return;
                 playback.playing = !playback.playing;
                 setClock((c) => ({ ...c, playing: playback.playing }));
               }}
@@ -479,6 +265,7 @@ export function SessionPage() {
               <select
                 value={clock.speed}
                 onChange={(e) => {
+                  if (!playback) return;
                   playback.speed = Number(e.target.value);
                   setClock((c) => ({ ...c, speed: playback.speed }));
                 }}
@@ -491,7 +278,7 @@ export function SessionPage() {
               </select>
             </label>
             <span className="transport__time" data-testid="time">
-              {formatTime(clock.time)} / {formatTime(playback.duration)}
+              {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
             <span title="frames whose |a| is within 0.15 g of 1 g">
               {Math.round(100 * reliableShare)} % of frames reliable
@@ -510,7 +297,7 @@ export function SessionPage() {
               ? 'Drag a green ring in the view (or type an angle) to key the twist at the current time.'
               : 'Twist keys of this session.'}
           </p>
-          {names.map((name, b) => {
+          {opened.spec.names.map((name, b) => {
             const keys = doc.twist_keys.filter((k) => k.bone === name).length;
             const deg = Math.round((clock.twist[b] ?? 0) * DEG);
             return (
@@ -526,10 +313,7 @@ export function SessionPage() {
                       step={5}
                       value={deg}
                       aria-label={`twist of ${name} in degrees`}
-                      onChange={(e) => {
-                        const v = Number(e.target.value);
-                        if (Number.isFinite(v)) viewportRef.current?.onTwist?.(b, v / DEG);
-                      }}
+                      onChange={(e) => setTwistDeg(name, Number(e.target.value))}
                     />
                     °
                   </label>
@@ -541,11 +325,7 @@ export function SessionPage() {
                     type="button"
                     onClick={() => {
                       const d = docRef.current;
-                      if (d)
-                        changeDoc({
-                          ...d,
-                          twist_keys: d.twist_keys.filter((k) => k.bone !== name),
-                        });
+                      if (d) change(withoutTwistKeys(d, name));
                     }}
                   >
                     Clear keys
@@ -554,7 +334,7 @@ export function SessionPage() {
               </div>
             );
           })}
-          <CalibrationPanel doc={doc} editable={editable} onChange={changeDoc} />
+          <CalibrationPanel doc={doc} editable={editable} />
         </aside>
       </div>
     </section>

@@ -37,11 +37,14 @@ from accmocap.api.models import SENSOR_POSITIONS, ErrorBody, SensorMap, SessionD
 from accmocap.api.openapi_links import session_links
 from accmocap.api.tus import media_type
 from accmocap.jsonsafe import to_json
+from accmocap.session.document import Take
 from accmocap.storage.blobs import LocalBlobStore
 from accmocap.storage.models import RangeCalibration, Recording, SessionRow, new_id
 
 router = APIRouter(prefix="/w/{workspace_token}/demo", tags=["demo"])
 # server/accmocap/api/routes/demo.py -> the repository's fixtures/demo; ACCMOCAP_DEMO_DIR overrides
+# a demo.json written before the document was typed named the roles so
+LEGACY_ROLES = {"calibration": "mounting_calibration", "take": "motion"}
 DEFAULT_DEMO_DIR = Path(__file__).resolve().parents[4] / "fixtures" / "demo"
 
 
@@ -62,7 +65,7 @@ class DemoCreated(BaseModel):
     session_id: str
     edit_token: str
     view_token: str
-    recording_ids: list[str]  # the mounting-calibration take, then the wave
+    recording_ids: list[str]  # the mounting-calibration take, then the wave (the motion take)
 
 
 def demo_dir() -> Path:
@@ -192,15 +195,14 @@ def create_demo(
     db.commit()
     sensors = SensorMap(**dict(zip(SENSOR_POSITIONS, serials, strict=True)))
     recs = [_recording(db, blobs, demo_ws, folder, spec, sensors) for spec in data["recordings"]]
-    document = dict(data["document"])
-    document["recordings"] = [r.id for r in recs]
-    for spec, rec in zip(data["recordings"], recs, strict=True):
-        document[f"{spec['role']}_recording_id"] = rec.id
+    document = SessionDocument.model_validate(data["document"])  # demo.json may be older
+    document.takes = [
+        Take(recording_id=rec.id, role=LEGACY_ROLES.get(spec["role"], spec["role"]))
+        for spec, rec in zip(data["recordings"], recs, strict=True)
+    ]
+    document.active_take = document.take_with_role("motion")
     row, (_, edit_token), (_, view_token) = queries.new_session(
-        db,
-        workspace.id,
-        SessionDocument.model_validate(document).model_dump(mode="json"),
-        edit_label="demo",
+        db, workspace.id, document.model_dump(mode="json"), edit_label="demo"
     )
     db.commit()
     response.headers.update(SHARED_HEADERS)

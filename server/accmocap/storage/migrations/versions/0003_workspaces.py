@@ -4,8 +4,8 @@ Rows from before workspaces go into one workspace of kind "legacy", made here wi
 the first start of the server mints its token and tells the operator where the link is
 (accmocap.api.workspaces.claim_legacy_workspace).
 
-Revision ID: 0002
-Revises: 0001
+Revision ID: 0003
+Revises: 0002
 """
 
 import secrets
@@ -14,12 +14,12 @@ from datetime import UTC, datetime
 import sqlalchemy as sa
 from alembic import op
 
-revision = "0002"
-down_revision = "0001"
+revision = "0003"
+down_revision = "0002"
 branch_labels = None
 depends_on = None
 
-TABLES = ("recordings", "uploads", "range_calibrations", "sessions")
+TABLES = ("recordings", "uploads", "range_calibrations", "board_profiles", "sessions")
 
 
 def upgrade() -> None:
