@@ -32,7 +32,7 @@ def test_upgrade_creates_every_table_and_is_idempotent(db_url):
         engine.dispose()
     assert TABLES <= names
     assert TABLES == set(Base.metadata.tables)
-    assert current_revision(db_url) == "0002"
+    assert current_revision(db_url) == "0003"
 
 
 def test_concurrent_starters_migrate_once(db_url):
@@ -50,7 +50,7 @@ def test_concurrent_starters_migrate_once(db_url):
     for t in threads:
         t.join()
     assert errors == []
-    assert current_revision(db_url) == "0002"
+    assert current_revision(db_url) == "0003"
 
 
 def test_sqlite_runs_in_wal_mode(tmp_path):
