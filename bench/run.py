@@ -64,6 +64,13 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "server abuse",
+        [sys.executable, "bench/abuse.py"],
+        "abuse.md",
+        "a 20 MHz header, 100 MB bodies, 500 streams + 500 slowloris, random requests, "
+        "fuzz and kill -9 (issue 11)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -75,6 +82,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "server abuse": ["--quick"],
 }
 
 

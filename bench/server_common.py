@@ -94,6 +94,8 @@ class Server:
         while time.monotonic() < deadline:
             try:
                 if httpx.get(self.url + "/api/health", timeout=1).status_code == 200:
+                    made = httpx.post(self.url + "/api/workspaces", json={"name": "bench"})
+                    self.ws = f"/api/w/{made.json()['token']}"  # the workspace's API prefix
                     return
             except httpx.HTTPError:
                 time.sleep(0.1)

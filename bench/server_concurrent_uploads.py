@@ -36,10 +36,10 @@ def make_wavs(folder: Path, n: int, mb: float) -> list[Path]:
     return paths
 
 
-def upload(url: str, path: Path) -> str:
+def upload(url: str, ws: str, path: Path) -> str:
     with httpx.Client(base_url=url, timeout=300) as http:
         loc = http.post(
-            "/api/uploads", headers={**TUS, "Upload-Length": str(path.stat().st_size)}
+            f"{ws}/uploads", headers={**TUS, "Upload-Length": str(path.stat().st_size)}
         ).headers["Location"]
         offset = 0
         for chunk in file_chunks(path, 1 << 20):
@@ -70,7 +70,7 @@ def main() -> None:
 
             def run(i: int) -> None:
                 try:
-                    ids[i] = upload(server.url, paths[i])
+                    ids[i] = upload(server.url, server.ws, paths[i])
                 except Exception as exc:  # noqa: BLE001 - counted and reported
                     errors.append(f"{paths[i].name}: {exc!r}")
 
@@ -87,7 +87,7 @@ def main() -> None:
             intact = 0
             with httpx.Client(base_url=server.url, timeout=300) as http:
                 for i, rec_id in ids.items():
-                    body = http.get(f"/api/recordings/{rec_id}/audio").content
+                    body = http.get(f"{server.ws}/recordings/{rec_id}/audio").content
                     intact += (
                         hashlib.sha256(body).digest()
                         == hashlib.sha256(paths[i].read_bytes()).digest()

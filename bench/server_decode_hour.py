@@ -36,7 +36,9 @@ def main() -> None:
         httpx.Client(base_url=server.url, timeout=600) as http,
     ):
         r = http.post(
-            "/api/recordings", content=file_chunks(wav), headers={"Content-Type": "audio/wav"}
+            f"{server.ws}/recordings",
+            content=file_chunks(wav),
+            headers={"Content-Type": "audio/wav"},
         )
         rec_id = r.json()["id"]
         t0 = time.perf_counter()
@@ -44,7 +46,7 @@ def main() -> None:
         sampler = RssSampler(server.proc.pid)
         sampler.start()
         while True:
-            rec = http.get(f"/api/recordings/{rec_id}").json()
+            rec = http.get(f"{server.ws}/recordings/{rec_id}").json()
             if rec["status"] in ("done", "failed"):
                 break
             time.sleep(0.05)

@@ -42,14 +42,14 @@ def main() -> None:
             t0 = time.perf_counter()
             if how.startswith("POST"):
                 r = http.post(
-                    "/api/recordings",
+                    f"{server.ws}/recordings",
                     content=file_chunks(wav),
                     headers={"Content-Type": "audio/wav"},
                 )
                 rec_id = r.json()["id"]
             else:
                 loc = http.post(
-                    "/api/uploads", headers={**TUS, "Upload-Length": str(size)}
+                    f"{server.ws}/uploads", headers={**TUS, "Upload-Length": str(size)}
                 ).headers["Location"]
                 offset = 0
                 for chunk in file_chunks(wav, 64 << 20):
@@ -67,7 +67,7 @@ def main() -> None:
             seconds = time.perf_counter() - t0
             peak = sampler.stop()
             got = hashlib.sha256()
-            with http.stream("GET", f"/api/recordings/{rec_id}/audio") as resp:
+            with http.stream("GET", f"{server.ws}/recordings/{rec_id}/audio") as resp:
                 for part in resp.iter_bytes(1 << 20):
                     got.update(part)
             rows.append(

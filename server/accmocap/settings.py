@@ -55,7 +55,7 @@ class Settings(BaseSettings):
     header_timeout_s: float = 10.0  # seconds a client has to send a request's headers
     body_timeout_s: float = 60.0  # seconds a request body may pause before it is cut
     keepalive_timeout_s: float = 5.0  # seconds an idle keep-alive connection stays open
-    limit_concurrency: int = 1000  # connections + tasks before new ones are answered 503
+    limit_concurrency: int = 2000  # connections + tasks before new ones are answered 503
     max_workspaces: int = 10_000
     workspace_max_recordings: int = 10_000  # recordings + unfinished uploads
     workspace_max_bytes: int = 200 * GIB  # bytes of audio
