@@ -153,3 +153,34 @@ def test_quotas_per_workspace(client, settings, ws):
     settings.min_free_disk_bytes = 1 << 60
     r = other.post("/uploads", headers=tus)
     assert r.status_code == 507 and "free" in r.json()["detail"]
+
+
+def test_the_demo_cannot_be_poisoned_by_look_alikes_or_planted_calibrations(client, two):
+    """Demo recordings are the server's (its demo workspace, no token), found by content hash;
+    a same-named, same-sized upload and a planted calibration for a demo serial change
+    nothing for the next visitor."""
+    from urllib.parse import quote
+
+    from tests.conftest import REPO
+
+    attacker, visitor = two
+    demo_dir = REPO / "fixtures" / "demo"
+    wave = (demo_dir / "wave.wav").read_bytes()
+    fake = bytearray(wave)
+    fake[-1000:] = b"\x7f" * 1000  # same name, same size, other content
+    look = attacker.post(
+        f"/recordings?name={quote('Demo: arm wave (slow motion)')}",
+        content=bytes(fake),
+        headers=WAV,
+    ).json()["id"]
+    attacker.post("/sensors/demo-1/range-calibration", json={"calibration": POSTED})
+    made = visitor.post("/demo", json={}).json()
+    assert look not in made["recording_ids"]
+    view = f"/api/s/{made['view_token']}"
+    assert client.get(f"{view}/recordings/{look}").status_code == 404
+    listed = client.get(f"{view}/recordings").json()["items"]
+    assert len(listed) == 2 and all(r["id"] in made["recording_ids"] for r in listed)
+    cal = client.get(f"{view}/sensors/demo-1/range-calibration").json()
+    assert cal["calibration"]["matrix_g_per_fs"] != POSTED["matrix_g_per_fs"]  # the demo's own
+    again = attacker.post("/demo", json={}).json()
+    assert again["recording_ids"] == made["recording_ids"]  # the same server-owned takes
