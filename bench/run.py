@@ -67,8 +67,7 @@ BENCHES = [
         "server abuse",
         [sys.executable, "bench/abuse.py"],
         "abuse.md",
-        "a 20 MHz header, 100 MB bodies, 500 streams + 500 slowloris, random requests, "
-        "fuzz and kill -9 (issue 11)",
+        "a 20 MHz header, 100 MB bodies, streams + slowloris, random requests (issue 11)",
     ),
     (
         "web demultiplexer speed",
