@@ -188,6 +188,8 @@ def create_range_calibration(
     if body.calibration is not None:
         cal = load_range_calibration(body.calibration)  # refuses a malformed one
         data, method, source = cal.to_dict(), body.method, None
+        if body.calibration.get("data_polarity") in ("normal", "inverted"):
+            data["data_polarity"] = body.calibration["data_polarity"]
     else:
         rec = queries.recording_in(db, [workspace.id], body.recording_id)
         data, method = _from_recording(db, blobs, rec, serial, body)
@@ -303,4 +305,6 @@ def compute_range_calibration(
     cal = calibrate_range(result, method=method)
     data = cal.sensors[0].to_dict()
     data["source"] = {**cal.source, "position": f"s{sensor_index + 1}"}
+    if cal.data_polarity:  # the polarity the sweep was decoded with (issue 9)
+        data["data_polarity"] = cal.data_polarity
     return data, cal.method
