@@ -286,8 +286,11 @@ def pytest_counts() -> dict:
         "server/tests/jobs/test_kill9.py",
     ]
     out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, check=False, timeout=1200)
-    last = (out.stdout.strip().splitlines() or [""])[-1]
-    return {"case": "fuzz suite + kill -9 test (pytest)", "result": last}
+    summary = [ln for ln in out.stdout.splitlines() if " passed" in ln or " failed" in ln]
+    return {
+        "case": "fuzz suite + kill -9 test (pytest)",
+        "result": (summary or ["no summary line"])[-1].strip("= "),
+    }
 
 
 def main() -> None:
