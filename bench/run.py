@@ -70,6 +70,12 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "server abuse",
+        [sys.executable, "bench/abuse.py"],
+        "abuse.md",
+        "a 20 MHz header, 100 MB bodies, streams + slowloris, random requests (issue 11)",
+    ),
+    (
         "retiming",
         [sys.executable, "bench/retiming.py"],
         "retiming.md",
@@ -88,6 +94,7 @@ QUICK = {
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
     "decode end to end": ["--minutes", "5", "--repeats", "1"],
+    "server abuse": ["--quick"],
     "retiming": ["--quick"],
 }
 

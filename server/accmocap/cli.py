@@ -17,7 +17,16 @@ from accmocap import __version__
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
-COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "retime", "openapi"]
+COMMANDS = [
+    "serve",
+    "worker",
+    "upload",
+    "simulate",
+    "decode",
+    "calibrate_range",
+    "retime",
+    "openapi",
+]
 
 
 def _load(name: str):
