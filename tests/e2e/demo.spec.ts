@@ -141,6 +141,8 @@ test('the wizard calibrates the demo right arm from its calibration take, pose b
   await expect(page.getByRole('combobox', { name: 'frame source' })).toHaveValue(/.+/);
   const arm = page.locator('[data-chain="1"]');
   await expect(arm).toContainText('right upper arm + right forearm + right hand');
+  // the demo's own calibrations, written by Python, read with their stillness (not 0.000 g)
+  await expect(arm).toContainText(/right upper arm: poses 9\d\.\d° apart .*still to 0\.00[1-9] g/);
   await arm.getByRole('button', { name: 'Calibrate' }).click();
   await expect(arm.getByTestId('pose-prompt')).toContainText('Pose 2', { timeout: 15_000 });
   await expect(arm).toContainText('Calibrated and saved.', { timeout: 20_000 });
