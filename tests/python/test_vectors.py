@@ -20,7 +20,9 @@ import numpy as np
 import pytest
 import soundfile as sf
 from accmocap import mocap
-from accmocap.decode import decode_file
+from accmocap.board_profile import board_from_dict
+from accmocap.decode import DecodeError, decode_file
+from accmocap.mocap.ground import ground_lift_m
 from accmocap.mocap.inclination import inclination_deg
 from accmocap.session.document import SessionDocument
 from session_twin import build_document, read_document
@@ -43,10 +45,19 @@ def _wav_read(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
 
 
 def _demux_decode(inp: dict[str, Any], vectors_dir: Path) -> dict[str, Any]:
-    result = decode_file(vectors_dir / inp["file"])
+    board = board_from_dict(inp["board"]) if "board" in inp else None
+    try:
+        result = decode_file(vectors_dir / inp["file"], board=board)
+    except DecodeError as exc:
+        if "which sync edge starts the cycle" not in str(exc):
+            raise
+        return {"frames": 0, "refused": True}
     r = result.report
     return {
         "frames": len(result),
+        "refused": False,
+        "start_edge": r["start_edge"]["decided_by"],
+        "data_polarity_from": r["data_polarity_from"],
         "t_s": result.t_s,
         "values": result.values,
         "flags": result.flags.tolist(),
@@ -99,6 +110,18 @@ def _range_apply(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"values_g": cal.apply(np.asarray(inp["values"], float))}
 
 
+<<<<<<< HEAD
+def _hanging_problem(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.mounting import hanging_fraction, hanging_problem
+
+    cases = zip(inp["bone"], inp["R_limb_from_sensor"], inp["expect_b"], strict=True)
+    out: dict[str, list[Any]] = {"hanging_fraction": [], "problem": []}
+    for bone, R, expect_b in cases:
+        f = hanging_fraction(R, inp["a"])
+        out["hanging_fraction"].append(f)
+        out["problem"].append(hanging_problem(bone, expect_b, f))
+    return out
+=======
 def _accel_curves(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap import peaks
 
@@ -148,6 +171,7 @@ def _propose_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         "merged_source_t": [m[1] for m in merged],
         "merged_pinned": [m[2] for m in merged],
     }
+>>>>>>> retime14
 
 
 # kind -> adapter. One line per kind.
@@ -170,10 +194,20 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
+<<<<<<< HEAD
+    "mocap.hanging_problem": _hanging_problem,
+    "mocap.ground_lift": lambda inp, _: {
+        "lift_m": ground_lift_m(
+            np.asarray(inp["start"], float).reshape(len(inp["start"]), inp["bones"], 3),
+            np.asarray(inp["end"], float).reshape(len(inp["end"]), inp["bones"], 3),
+        )
+    },
+=======
     "mocap.accel_curves": _accel_curves,
     "mocap.peaks": _peaks,
     "mocap.warp": _warp,
     "mocap.propose_pairs": _propose_pairs,
+>>>>>>> retime14
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

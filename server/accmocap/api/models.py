@@ -8,6 +8,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from accmocap.board_profile import BoardProfile
 from accmocap.fields import (  # noqa: F401  (re-exported: routers import them from here)
     SENSOR_POSITIONS,
     CleanStr,
@@ -85,6 +86,19 @@ class UploadPublic(BaseModel):
 
 
 # -- range calibrations -------------------------------------------------------------------
+# -- board profiles -----------------------------------------------------------------------
+class BoardProfilePublic(BaseModel):
+    """A stored board profile (shared/boards/board.schema.json) and where it is."""
+
+    id: str
+    created_at: datetime
+    profile: BoardProfile
+
+
+class BoardProfileList(BaseModel):
+    items: list[BoardProfilePublic]
+
+
 class RangeCalibrationCreate(BaseModel):
     """Either compute from a decoded sweep recording, or post a calibration as it is."""
 

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from accmocap.decode.analysis import Analysis, analyse, analyse_file
+from accmocap.board_profile import BoardProfile
+from accmocap.decode.analysis import ANALYSIS_S, Analysis, analyse, analyse_file
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.restore import BlockRestorer
 from accmocap.decode.result import DecodeResult
@@ -32,11 +33,14 @@ from accmocap.decode.sync import (
     find_edges,
     slot_bounds,
 )
+from accmocap.decode.tuning import tuning
 from accmocap.decode.wav import open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 BLOCK_S = 8.0  # seconds of audio per block
-CLIP_FS = 0.999  # |sample| at or above this counts as clipped (full scale 1.0)
+CLIP_FS = tuning(
+    "frames", "clip_fs"
+)  # |sample| at or above this counts as clipped (full scale 1.0)
 
 Progress = Callable[[float], None]
 
@@ -255,7 +259,10 @@ class FrameAssembler:
 
 
 def decode_array(
-    audio: np.ndarray, sample_rate_hz: float, progress: Progress | None = None
+    audio: np.ndarray,
+    sample_rate_hz: float,
+    progress: Progress | None = None,
+    board: BoardProfile | None = None,
 ) -> DecodeResult:
     """Decode a whole (n, 2) recording held in memory (tests, vectors, the live path's twin)."""
     audio = np.asarray(audio)
@@ -263,7 +270,9 @@ def decode_array(
         raise DecodeError(
             "the recording must have two channels: left the multiplexer, right the sync"
         )
-    analysis = analyse(audio, sample_rate_hz)
+    win = int(ANALYSIS_S * sample_rate_hz)
+    later = (audio[s : s + win] for s in range(win, audio.shape[0], win))
+    analysis = analyse(audio[:win], sample_rate_hz, board, later)
     cutter = CycleCutter(analysis)
     block = int(BLOCK_S * sample_rate_hz)
     for start in range(0, audio.shape[0], block):
@@ -276,11 +285,13 @@ def decode_array(
     return result
 
 
-def decode_file(path: str | Path, progress: Progress | None = None) -> DecodeResult:
+def decode_file(
+    path: str | Path, progress: Progress | None = None, board: BoardProfile | None = None
+) -> DecodeResult:
     """Decode a stereo WAV file in blocks (bounded memory, any length)."""
     with open_wav(path) as wav:
         fs = float(wav.samplerate)
-        analysis = analyse_file(wav)
+        analysis = analyse_file(wav, board)
         cutter = CycleCutter(analysis)
         wav.seek(0)
         total = max(1, wav.frames)

@@ -18,8 +18,8 @@ DOC = {
 
 
 @pytest.fixture
-def session(client):
-    r = client.post("/api/sessions", json={"document": DOC})
+def session(ws):
+    r = ws.post("/sessions", json={"document": DOC})
     assert r.status_code == 201
     return r.json()
 
@@ -129,11 +129,11 @@ def test_unknown_tokens_are_404(client, token):
     assert r.status_code == 404 and isinstance(r.json()["detail"], str)
 
 
-def test_bad_documents_are_422(client, session):
-    assert client.post("/api/sessions", json={"document": {"recordings": "r1"}}).status_code == 422
+def test_bad_documents_are_422(client, ws, session):
+    assert ws.post("/sessions", json={"document": {"recordings": "r1"}}).status_code == 422
     assert (
-        client.post(
-            "/api/sessions", content=b"{not json", headers={"Content-Type": "application/json"}
+        ws.post(
+            "/sessions", content=b"{not json", headers={"Content-Type": "application/json"}
         ).status_code
         == 422
     )
@@ -149,3 +149,21 @@ def test_bad_documents_are_422(client, session):
         f"/api/s/{session['edit_token']}", json={"document": {"twist_kyes": []}}, headers=put
     )
     assert r.status_code == 422 and "twist_kyes" in r.json()["detail"]
+
+
+def test_an_edit_link_deletes_the_session_and_every_link_then_answers_404(client, session):
+    """Issue 12 item 3: a session listed on /sessions can be deleted from the list."""
+    view, edit = session["view_token"], session["edit_token"]
+    assert client.delete(f"/api/s/{view}").status_code == 403  # a view link cannot
+    assert client.get(f"/api/s/{edit}").status_code == 200
+    r = client.delete(f"/api/s/{edit}")
+    assert r.status_code == 204
+    for tok in (edit, view):
+        gone = client.get(f"/api/s/{tok}")
+        assert gone.status_code == 404 and "unknown or was revoked" in gone.json()["detail"]
+    with client.app.state.sessions() as db:
+        from accmocap.storage.models import SessionLink, SessionRow
+        from sqlalchemy import func, select
+
+        assert db.scalar(select(func.count()).select_from(SessionRow)) == 0
+        assert db.scalar(select(func.count()).select_from(SessionLink)) == 0

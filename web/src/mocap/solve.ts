@@ -6,6 +6,8 @@
  * gravity as a quaternion (DESIGN.md section 2, items 3 and 5). The twist is not in the result:
  * it is keyed while playing, and applied per displayed frame (orientation.ts).
  */
+import { chainPositions, type ChainShape } from './chain';
+import { ground } from './ground';
 import { globalFromLimbQuaternion } from './orientation';
 import { reliability } from './reliability';
 import { lowpassZeroPhase } from './smoothing';
@@ -13,6 +15,29 @@ import { lowpassZeroPhase } from './smoothing';
 export interface SolveBone {
   sensor: number; // 0..4: which sensor's columns; −1: none (the bone stays at rest)
   R_limb_from_sensor: ArrayLike<number>; // 9, row-major
+}
+
+/**
+ * The per-frame step, shared by the batch solver and the live one (liveSolver.ts): one bone's
+ * sensor reading (g) into the limb frame by R_limb_from_sensor (9, row-major), then the
+ * shortest rotation to gravity as a quaternion (x, y, z, w) into out at offset, no twist.
+ */
+export function boneQuaternion(
+  R: ArrayLike<number>,
+  sx: number,
+  sy: number,
+  sz: number,
+  out: Float32Array | Float64Array,
+  offset: number,
+): void {
+  globalFromLimbQuaternion(
+    (R[0] as number) * sx + (R[1] as number) * sy + (R[2] as number) * sz,
+    (R[3] as number) * sx + (R[4] as number) * sy + (R[5] as number) * sz,
+    (R[6] as number) * sx + (R[7] as number) * sy + (R[8] as number) * sz,
+    0,
+    out,
+    offset,
+  );
 }
 
 export interface SolveOptions {
@@ -73,28 +98,59 @@ export function solveFrames(
       lowpassZeroPhase(z, cutoff, frameHz, n);
     }
     const R = bone.R_limb_from_sensor;
-    const r0 = R[0] as number;
-    const r1 = R[1] as number;
-    const r2 = R[2] as number;
-    const r3 = R[3] as number;
-    const r4 = R[4] as number;
-    const r5 = R[5] as number;
-    const r6 = R[6] as number;
-    const r7 = R[7] as number;
-    const r8 = R[8] as number;
     for (let i = 0; i < n; i++) {
-      const sx = x[i] as number;
-      const sy = y[i] as number;
-      const sz = z[i] as number;
-      globalFromLimbQuaternion(
-        r0 * sx + r1 * sy + r2 * sz,
-        r3 * sx + r4 * sy + r5 * sz,
-        r6 * sx + r7 * sy + r8 * sz,
-        0,
-        quat,
-        4 * (i * B + b),
-      );
+      boneQuaternion(R, x[i] as number, y[i] as number, z[i] as number, quat, 4 * (i * B + b));
     }
   }
   return { n, bones: B, quat, reliability: rel };
+}
+
+/**
+ * The root's position per frame (3 per frame, m): the rig's root, or, with ground contact
+ * (mocap/ground.ts), raised or lowered so the lowest joint touches z = 0; what the viewport
+ * shows and an export writes. Twist turns bones about the vertical, so it never moves a
+ * joint's height: the untwisted solve is enough. Allocates the result and three small arrays.
+ */
+export function solveRootM(
+  solved: Solved,
+  shape: ChainShape,
+  groundContact: boolean,
+): Float32Array {
+  const { n, bones: B, quat } = solved;
+  const out = new Float32Array(3 * n);
+  const R = new Float64Array(9 * B);
+  const start = new Float64Array(3 * B);
+  const end = new Float64Array(3 * B);
+  const rx = shape.rootM[0] as number;
+  const ry = shape.rootM[1] as number;
+  const rz = shape.rootM[2] as number;
+  for (let i = 0; i < n; i++) {
+    let lift = 0;
+    if (groundContact && B > 0) {
+      for (let b = 0; b < B; b++) {
+        const o = 4 * (i * B + b);
+        const x = quat[o] as number;
+        const y = quat[o + 1] as number;
+        const z = quat[o + 2] as number;
+        const w = quat[o + 3] as number;
+        // only the third row (z) of R matters for heights, but chainPositions reads all
+        const r = 9 * b;
+        R[r] = 1 - 2 * (y * y + z * z);
+        R[r + 1] = 2 * (x * y - z * w);
+        R[r + 2] = 2 * (x * z + y * w);
+        R[r + 3] = 2 * (x * y + z * w);
+        R[r + 4] = 1 - 2 * (x * x + z * z);
+        R[r + 5] = 2 * (y * z - x * w);
+        R[r + 6] = 2 * (x * z - y * w);
+        R[r + 7] = 2 * (y * z + x * w);
+        R[r + 8] = 1 - 2 * (x * x + y * y);
+      }
+      chainPositions(R, shape, start, end);
+      lift = ground(start, end, B);
+    }
+    out[3 * i] = rx;
+    out[3 * i + 1] = ry;
+    out[3 * i + 2] = rz + lift;
+  }
+  return out;
 }

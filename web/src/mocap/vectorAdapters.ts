@@ -3,8 +3,17 @@
  * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
  */
 import { chainPositions } from './chain';
+import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
-import { angleDeg, limbFromSensor, mountingCalibration, toRows, type Vec3 } from './mounting';
+import {
+  angleDeg,
+  hangingFraction,
+  hangingProblem,
+  limbFromSensor,
+  mountingCalibration,
+  toRows,
+  type Vec3,
+} from './mounting';
 import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
 import { accelErrorG, reliability } from './reliability';
 import { lowpassCausal, lowpassZeroPhase } from './smoothing';
@@ -133,6 +142,25 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
+<<<<<<< HEAD
+const hangingProblemVector: Adapter = (input) => {
+  const bones = input.bone as string[];
+  const Rs = rows(input, 'R_limb_from_sensor');
+  const eb = rows(input, 'expect_b');
+  const a = rows(input, 'a');
+  const axis = (k: number) => a.map((r) => r[k] ?? NaN);
+  const fractions = Rs.map((R) => hangingFraction(R, axis(0), axis(1), axis(2), a.length));
+  return {
+    hanging_fraction: fractions,
+    problem: fractions.map((f, i) => hangingProblem(bones[i] ?? '', vec3(eb[i]), f)),
+  };
+};
+
+const groundLiftVector: Adapter = (input) => {
+  const end = rows(input, 'end');
+  const B = num(input, 'bones');
+  return { lift_m: rows(input, 'start').map((s, i) => groundLiftM(s, end[i] ?? [], B)) };
+=======
 const accelCurvesVector: Adapter = (input) => {
   const p = rows(input, 'p_m').flat();
   const fs = num(input, 'frame_hz');
@@ -189,6 +217,7 @@ const proposePairsVector: Adapter = (input) => {
     merged_source_t: merged.map((m) => m.source_t),
     merged_pinned: merged.map((m) => m.pinned),
   };
+>>>>>>> retime14
 };
 
 /** kind -> adapter, one line per kind. */
@@ -201,8 +230,13 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
+<<<<<<< HEAD
+  'mocap.hanging_problem': hangingProblemVector,
+  'mocap.ground_lift': groundLiftVector,
+=======
   'mocap.accel_curves': accelCurvesVector,
   'mocap.peaks': peaksVector,
   'mocap.warp': warpVector,
   'mocap.propose_pairs': proposePairsVector,
+>>>>>>> retime14
 };
