@@ -110,7 +110,6 @@ def _range_apply(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"values_g": cal.apply(np.asarray(inp["values"], float))}
 
 
-<<<<<<< HEAD
 def _hanging_problem(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap.mounting import hanging_fraction, hanging_problem
 
@@ -121,7 +120,8 @@ def _hanging_problem(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         out["hanging_fraction"].append(f)
         out["problem"].append(hanging_problem(bone, expect_b, f))
     return out
-=======
+
+
 def _accel_curves(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap import peaks
 
@@ -171,7 +171,6 @@ def _propose_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         "merged_source_t": [m[1] for m in merged],
         "merged_pinned": [m[2] for m in merged],
     }
->>>>>>> retime14
 
 
 # kind -> adapter. One line per kind.
@@ -194,7 +193,6 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
-<<<<<<< HEAD
     "mocap.hanging_problem": _hanging_problem,
     "mocap.ground_lift": lambda inp, _: {
         "lift_m": ground_lift_m(
@@ -202,12 +200,10 @@ KINDS: dict[str, Adapter] = {
             np.asarray(inp["end"], float).reshape(len(inp["end"]), inp["bones"], 3),
         )
     },
-=======
     "mocap.accel_curves": _accel_curves,
     "mocap.peaks": _peaks,
     "mocap.warp": _warp,
     "mocap.propose_pairs": _propose_pairs,
->>>>>>> retime14
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -142,7 +142,6 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
-<<<<<<< HEAD
 const hangingProblemVector: Adapter = (input) => {
   const bones = input.bone as string[];
   const Rs = rows(input, 'R_limb_from_sensor');
@@ -160,7 +159,8 @@ const groundLiftVector: Adapter = (input) => {
   const end = rows(input, 'end');
   const B = num(input, 'bones');
   return { lift_m: rows(input, 'start').map((s, i) => groundLiftM(s, end[i] ?? [], B)) };
-=======
+};
+
 const accelCurvesVector: Adapter = (input) => {
   const p = rows(input, 'p_m').flat();
   const fs = num(input, 'frame_hz');
@@ -217,7 +217,6 @@ const proposePairsVector: Adapter = (input) => {
     merged_source_t: merged.map((m) => m.source_t),
     merged_pinned: merged.map((m) => m.pinned),
   };
->>>>>>> retime14
 };
 
 /** kind -> adapter, one line per kind. */
@@ -230,13 +229,11 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
-<<<<<<< HEAD
   'mocap.hanging_problem': hangingProblemVector,
   'mocap.ground_lift': groundLiftVector,
-=======
+
   'mocap.accel_curves': accelCurvesVector,
   'mocap.peaks': peaksVector,
   'mocap.warp': warpVector,
   'mocap.propose_pairs': proposePairsVector,
->>>>>>> retime14
 };
