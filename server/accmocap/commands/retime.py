@@ -6,8 +6,12 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from accmocap.errors import UserError
+
+if TYPE_CHECKING:
+    from accmocap.retime.animation import SensorPair
 
 HELP = "retime an animation (BVH) to a take acted at real speed, from acceleration peaks"
 
@@ -42,7 +46,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no summary on stderr")
 
 
-def parse_pairs(specs: list[str]):
+def parse_pairs(specs: list[str]) -> list[SensorPair]:
     from accmocap.retime.animation import SensorPair
 
     pairs = []

@@ -238,7 +238,9 @@ def check_peaks(prob: _Problem, start: float, end: float, take_name: str, anim_n
         )
 
 
-def _knots(start, end, S, pairs):
+def _knots(
+    start: float, end: float, S: float, pairs: list[tuple[float, float, bool]]
+) -> tuple[np.ndarray, np.ndarray]:
     kt = [start] + [p[0] for p in pairs] + [end]
     ks = [0.0] + [p[1] for p in pairs] + [S]
     return np.array(kt), np.array(ks)
