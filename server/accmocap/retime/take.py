@@ -67,6 +67,9 @@ def load_take(path: Path, range_file: Path | None, sensors: list[int]) -> Take:
                 "board with `accmocap calibrate-range`), since peaks need readings in g"
             )
         result = decode_file(path)
+        # as `accmocap decode --range` does: a sweep decoded with the other data polarity
+        # would give every axis the wrong sign
+        ranges.check_polarity(result.report["data_polarity"], str(range_file))
         t_s, values, flags = result.t_s, result.values, result.flags
         already_g = False
     if len(t_s) < 10:
