@@ -5,15 +5,17 @@ the square of the slow-down, so the animation's specific force at each sensor's 
 |d²x/dt² − g| / g, is resynthesised under the current warp and compared with the sensors'
 |a| (both as |·| − 1, both lightly low-passed). Steps:
 
-1. the span: the uniform stretch that maps the animation onto the part of the take it was acted
-   in, found by a pattern search on (start, end) from the curves' active parts;
+1. the span: the uniform stretches that map the animation onto the part of the take it was
+   acted in, found by pattern searches on (start, end) from several guesses (the curves' active
+   parts), judged on activity envelopes (the plain cost rewards a too-slow stretch);
 2. first pairs: peaks of both curves (summed over the sensor pairs) on the take's clock, paired
    automatically (pairs.py), twice (the second time under the first warp, closer);
 3. ``dtw``: from the better of the stretch and the smooth warp through those pairs, a coarse
    warp of the activity envelopes, then resynthesise, align by constrained DTW (dtw.py: a band,
    the pins as hard anchors, free ends, all sensor pairs at once), smooth to a monotone warp;
    repeat while it matches better; then polish by local shifts on the curves and keep the pace
-   at the ends; the best of several starts;
+   at the ends; the best of several starts (on the bench: median 6.4 ms, from 219 ms for the
+   uniform stretch over the exact span; bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
@@ -38,7 +40,7 @@ COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what p
 SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
 SATURATION_SPAN_G = 0.5  # ... to at most KNEE + SPAN, g
 ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
-ACTIVE_FRACTION = 0.15  # of the envelope's maximum: where a curve is active
+ACTIVE_FRACTION = 0.15  # of the envelope's 95th percentile: where a curve is active
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
 DTW_BAND_S = (0.6, 0.25)  # s, first pass, later passes
