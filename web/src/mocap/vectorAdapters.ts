@@ -231,7 +231,6 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.range_apply': rangeApplyVector,
   'mocap.hanging_problem': hangingProblemVector,
   'mocap.ground_lift': groundLiftVector,
-
   'mocap.accel_curves': accelCurvesVector,
   'mocap.peaks': peaksVector,
   'mocap.warp': warpVector,
