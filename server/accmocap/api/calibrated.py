@@ -33,8 +33,9 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
     if missing:
         raise ApiError(
             409,
-            f"no sensor serial for position(s) {', '.join(missing)}: set them in the "
-            "recording's sensor map (PATCH the recording in its workspace)",
+            f"this recording does not say which sensors made it (no serial for "
+            f"{', '.join(missing)}): give it its board's serials, on the session page "
+            "(“Use the session's sensors”) or with the recording's sensors field",
         )
     out = np.empty_like(values, dtype=np.float64)
     for k, pos in enumerate(SENSOR_POSITIONS):
@@ -43,8 +44,8 @@ def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndar
         if row is None:
             raise ApiError(
                 409,
-                f"sensor {serial} (position {pos}) has no range calibration: record a sweep "
-                "and calibrate it in the recording's workspace",
+                f"sensor {serial} (position {pos}) has no range calibration yet: compute it "
+                "from a sweep in the calibration wizard (3. Range calibration)",
             )
         made_with = row.calibration.get("data_polarity")
         decoded = (rec.report or {}).get("data_polarity")

@@ -207,21 +207,25 @@ export async function recordingStatus(id: string): Promise<RecordingPublic> {
   ).data;
 }
 
+const RECORDING = '/api/w/{workspace_token}/recordings/{recording_id}' as const;
+
 export async function renameRecording(id: string, name: string): Promise<RecordingPublic> {
   const params = { path: { ...ws(), recording_id: id } };
-  return (
-    await ok(
-      api.PATCH('/api/w/{workspace_token}/recordings/{recording_id}', { params, body: { name } }),
-    )
-  ).data;
+  return (await ok(api.PATCH(RECORDING, { params, body: { name } }))).data;
+}
+
+/** Which physical sensor (serial) sat at each of the board's positions for this recording. */
+export async function setRecordingSensors(
+  id: string,
+  sensors: Partial<Record<Position, string>>,
+): Promise<RecordingPublic> {
+  const params = { path: { ...ws(), recording_id: id } };
+  return (await ok(api.PATCH(RECORDING, { params, body: { sensors } }))).data;
 }
 
 export async function deleteRecording(id: string): Promise<void> {
   const params = { path: { ...ws(), recording_id: id } };
-  const { error, response } = await api.DELETE(
-    '/api/w/{workspace_token}/recordings/{recording_id}',
-    { params },
-  );
+  const { error, response } = await api.DELETE(RECORDING, { params });
   if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 
