@@ -4,9 +4,9 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from accmocap.fields import (  # noqa: F401  (re-exported: routers import them from here)
     SENSOR_POSITIONS,
@@ -15,8 +15,14 @@ from accmocap.fields import (  # noqa: F401  (re-exported: routers import them f
     SerialStr,
     check_serial,
     no_control_chars,
+    no_control_chars_but_lines,
 )
-from accmocap.session.document import SessionDocument
+from accmocap.session.document import (
+    MAX_COMMENT_CHARS,
+    MAX_NAME_CHARS,
+    Comment,
+    SessionDocument,
+)
 
 JobStatus = Literal["queued", "decoding", "done", "failed"]
 Access = Literal["edit", "view"]
@@ -178,3 +184,22 @@ class SessionPublic(BaseModel):
 
 class LinkList(BaseModel):
     items: list[LinkPublic]
+
+
+# -- comments (accmocap.api.routes.comments) ----------------------------------------------
+MAX_COMMENTS = 2000  # per session: a busy review, still a small document
+
+
+class CommentCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    t_s: float = Field(ge=0, le=48 * 3600, allow_inf_nan=False)  # on the take's clock, s
+    text: Annotated[
+        str,
+        Field(min_length=1, max_length=MAX_COMMENT_CHARS),
+        AfterValidator(no_control_chars_but_lines),
+    ]
+    author: CleanStr | None = Field(default=None, max_length=MAX_NAME_CHARS)
+
+
+class CommentList(BaseModel):
+    items: list[Comment]  # by time on the take

@@ -199,7 +199,9 @@ def replace_session(
                 {**SHARED_HEADERS, "ETag": _etag(current)},
             )
         expected = current
-    data = _check_size(body.document)
+    # comments have their own routes (accmocap.api.routes.comments): a PUT keeps the stored ones
+    stored_comments = read_stored(s.document).comments
+    data = _check_size(body.document.model_copy(update={"comments": stored_comments}))
     # The version guard in the UPDATE itself: of two editors racing on one version, exactly
     # one matches a row; the other gets 412 and loses nothing it cannot re-apply.
     result = db.execute(
