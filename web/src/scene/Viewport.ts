@@ -5,9 +5,14 @@
  */
 import {
   AmbientLight,
+  Box3,
+  CircleGeometry,
   Color,
   DirectionalLight,
   GridHelper,
+  HemisphereLight,
+  Mesh,
+  MeshStandardMaterial,
   PerspectiveCamera,
   Plane,
   Raycaster,
@@ -18,6 +23,8 @@ import {
   type Object3D,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { frameBox, followBox, type ViewName } from './CameraFraming';
+import type { Mannequin } from './Mannequin';
 import type { Rig } from './Rig';
 import { TwistHandle } from './TwistHandle';
 
@@ -26,6 +33,10 @@ const _hit = new Vector3();
 const _v = new Vector3();
 const _plane = new Plane();
 const _up = new Vector3(0, 0, 1);
+const _box = new Box3();
+
+/** What the viewport draws: the stick rig or the mannequin (same pose API). */
+export type Figure = Rig | Mannequin;
 
 export interface TwistDrag {
   bone: number;
@@ -41,7 +52,11 @@ export class Viewport {
   readonly handles: TwistHandle[] = [];
   private readonly grid = new GridHelper(4, 16, 0x556070, 0x30363f);
   private readonly raycaster = new Raycaster();
-  private rig: Rig | null = null;
+  private rig: Figure | null = null;
+  private readonly floor: Mesh;
+  /** Keep the figure in view as it moves (the user's orbit is kept). */
+  follow = true;
+  private lastRender = 0;
   private drag: TwistDrag | null = null;
   private readonly resizeObserver: ResizeObserver;
   /** Called while a handle is dragged: the joint's new twist. */
@@ -61,7 +76,7 @@ export class Viewport {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.domElement.classList.add('viewport__canvas');
     container.appendChild(this.renderer.domElement);
-    this.scene.background = new Color(0x1b1f27);
+    this.scene.background = new Color(0x20252e);
     this.camera.up.set(0, 0, 1); // the method's global frame: z up
     this.camera.position.set(2.2, -2.6, 1.7);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
@@ -70,10 +85,22 @@ export class Viewport {
     this.controls.update();
     this.grid.rotation.x = Math.PI / 2; // GridHelper lies in xz; the floor is xy
     this.scene.add(this.grid);
-    this.scene.add(new AmbientLight(0xffffff, 0.7));
-    const sun = new DirectionalLight(0xffffff, 1.6);
-    sun.position.set(2, -3, 4);
+    this.floor = new Mesh(
+      new CircleGeometry(2.2, 64),
+      new MeshStandardMaterial({ color: 0x2c323d, roughness: 0.95 }),
+    );
+    this.floor.position.z = -0.001;
+    this.scene.add(this.floor);
+    const sky = new HemisphereLight(0xdfe8ff, 0x3a3228, 1.1);
+    sky.position.set(0, 0, 1);
+    this.scene.add(sky);
+    this.scene.add(new AmbientLight(0xffffff, 0.25));
+    const sun = new DirectionalLight(0xffffff, 1.9);
+    sun.position.set(2.5, -2, 4);
     this.scene.add(sun);
+    const rim = new DirectionalLight(0x9fb4ff, 0.6);
+    rim.position.set(-3, 2.5, 2);
+    this.scene.add(rim);
     const el = this.renderer.domElement;
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);
@@ -84,7 +111,16 @@ export class Viewport {
     this.resize();
   }
 
-  setRig(rig: Rig): void {
+  /** Frame the figure (as posed now) from a view; the target moves to its centre. */
+  frame(view: ViewName | 'three-quarter' = 'three-quarter'): void {
+    const rig = this.rig;
+    if (rig && 'box' in rig) rig.box(_box);
+    else _box.set(new Vector3(-0.4, -0.4, 0), new Vector3(0.4, 0.4, 1.8));
+    frameBox(this.camera, this.controls.target, _box, view);
+    this.controls.update();
+  }
+
+  setRig(rig: Figure): void {
     this.rig?.removeFromParent();
     for (const h of this.handles) h.dispose();
     this.handles.length = 0;
@@ -109,6 +145,13 @@ export class Viewport {
   }
 
   render(): void {
+    const now = performance.now();
+    const dt = this.lastRender ? (now - this.lastRender) / 1000 : 0;
+    this.lastRender = now;
+    const rig = this.rig;
+    if (this.follow && rig && 'box' in rig && !this.drag) {
+      followBox(this.camera, this.controls.target, rig.box(_box), Math.min(dt, 0.25));
+    }
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
   }
@@ -209,6 +252,8 @@ export class Viewport {
     for (const h of this.handles) h.dispose();
     this.rig?.dispose();
     this.grid.dispose();
+    this.floor.geometry.dispose();
+    (this.floor.material as MeshStandardMaterial).dispose();
     this.controls.dispose();
     this.renderer.dispose();
     el.remove();

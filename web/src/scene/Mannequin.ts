@@ -1,0 +1,549 @@
+/**
+ * The figure people read at a glance: a mannequin built from the rig, posed like Rig (same pose
+ * API: setPose, jointPosition, bones[b] at the joint turned by R_global_from_limb with twist).
+ *
+ * Each bone is a tapered limb with a ball joint; the torso is a flattened capsule with a head on
+ * top; hands and feet are added where the rig ends; what the rig lacks for a whole person (legs,
+ * a forearm below a lone upper arm) is drawn muted in its rest pose, as are rig bones without a
+ * sensor. Left is blue, right is orange, the centre is neutral. A soft contact shadow lies on the
+ * floor under the figure. Each sensor can be shown on its bone, with the measured gravity vector
+ * (the reading in the limb frame: it points down when the estimate is good, and is longer or
+ * shorter than 1 g when the frame is unreliable); a limb whose own reading is unreliable is tinted.
+ */
+import {
+  ArrowHelper,
+  Box3,
+  BoxGeometry,
+  BufferGeometry,
+  CapsuleGeometry,
+  Color,
+  CylinderGeometry,
+  DataTexture,
+  Group,
+  Mesh,
+  MeshBasicMaterial,
+  MeshStandardMaterial,
+  Object3D,
+  PlaneGeometry,
+  Quaternion,
+  SphereGeometry,
+  Vector3,
+} from 'three';
+import { chainPositions } from '../mocap/chain';
+import { RELIABLE_THRESHOLD, reliability } from '../mocap/reliability';
+import type { RigSpec } from './Rig';
+
+const _q = new Quaternion();
+const _qz = new Quaternion();
+const _z = new Vector3(0, 0, 1);
+const _v = new Vector3();
+const _w = new Vector3();
+const _min = new Vector3();
+const _max = new Vector3();
+
+export type Side = 'left' | 'right' | 'centre';
+
+export const SIDE_COLORS: Record<Side, number> = {
+  left: 0x3d8bfd,
+  right: 0xf08c2e,
+  centre: 0xc9ced6,
+};
+const MUTED = new Color(0x7b818c);
+const UNRELIABLE = new Color(0xe5484d);
+const JOINT = 0xe9ecef;
+
+/** Which side a bone is on, from its name (left_upper_arm, upper_arm_l, LeftArm, ...). */
+export function sideOf(name: string): Side {
+  const n = name.toLowerCase();
+  if (/(^|_|\b)l(_|$)|left/.test(n)) return 'left';
+  if (/(^|_|\b)r(_|$)|right/.test(n)) return 'right';
+  return 'centre';
+}
+
+type Kind = 'torso' | 'head' | 'upper' | 'lower' | 'hand' | 'foot' | 'other';
+
+function kindOf(name: string, isRoot: boolean, lengthM: number): Kind {
+  const n = name.toLowerCase();
+  if (/hand|wrist|palm/.test(n)) return 'hand';
+  if (/foot|toe|ankle/.test(n)) return 'foot';
+  if (/head|neck/.test(n)) return 'head';
+  if (/fore|shin|calf|lower/.test(n)) return 'lower';
+  if (/upper|arm|thigh|leg/.test(n)) return 'upper';
+  if (/torso|spine|chest|pelvis|hip|back|body/.test(n) || (isRoot && lengthM > 0.35))
+    return 'torso';
+  return 'other';
+}
+
+/** Radii (m) at the joint and at the end of a limb of this kind. */
+function radii(kind: Kind): [number, number] {
+  switch (kind) {
+    case 'upper':
+      return [0.05, 0.04];
+    case 'lower':
+      return [0.04, 0.03];
+    case 'hand':
+      return [0.03, 0.025];
+    case 'foot':
+      return [0.04, 0.035];
+    default:
+      return [0.045, 0.035];
+  }
+}
+
+/** A soft round shadow, made without a 2D canvas (so it also builds in tests). */
+function shadowTexture(size = 64): DataTexture {
+  const data = new Uint8Array(4 * size * size);
+  for (let y = 0; y < size; y++)
+    for (let x = 0; x < size; x++) {
+      const dx = (x + 0.5) / size - 0.5;
+      const dy = (y + 0.5) / size - 0.5;
+      const r = Math.min(1, Math.sqrt(dx * dx + dy * dy) * 2);
+      const a = Math.pow(1 - r, 1.6);
+      const o = 4 * (y * size + x);
+      data[o] = data[o + 1] = data[o + 2] = 0;
+      data[o + 3] = Math.round(255 * a);
+    }
+  const t = new DataTexture(data, size, size);
+  t.needsUpdate = true;
+  return t;
+}
+
+interface Limb {
+  material: MeshStandardMaterial;
+  base: Color;
+  muted: boolean;
+}
+
+export interface MannequinOptions {
+  /** Per bone: whether it carries a (calibrated) sensor; bones without one are drawn muted. */
+  hasSensor?: readonly boolean[];
+}
+
+export class Mannequin extends Group {
+  readonly spec: RigSpec;
+  /** One per rig bone: at its joint, turned by its R_global_from_limb (as Rig's bones). */
+  readonly bones: Object3D[] = [];
+  readonly joints: Mesh[] = [];
+  readonly sides: Side[];
+  /** Per bone: the reliability of its own reading at the posed frame (1 when unknown). */
+  readonly boneReliability: Float32Array;
+  /** The floor shadow (under the figure, at z = 0). */
+  readonly shadow: Mesh;
+  readonly sensors: (Mesh | null)[] = [];
+  readonly gravity: (ArrowHelper | null)[] = [];
+  private readonly limbs: Limb[] = [];
+  private readonly legs = new Group();
+  private readonly geometries: BufferGeometry[] = [];
+  private readonly materials: (MeshStandardMaterial | MeshBasicMaterial)[] = [];
+  private readonly shadowMap: DataTexture;
+  private readonly R: Float64Array;
+  private readonly torso: number;
+  private readonly hasSensor: readonly boolean[];
+  private legLengthM = 0;
+  readonly start: Float64Array;
+  readonly end: Float64Array;
+
+  constructor(spec: RigSpec, options: MannequinOptions = {}) {
+    super();
+    this.spec = spec;
+    const B = spec.names.length;
+    this.hasSensor = options.hasSensor ?? spec.names.map(() => true);
+    this.R = new Float64Array(9 * B);
+    this.start = new Float64Array(3 * B);
+    this.end = new Float64Array(3 * B);
+    this.boneReliability = new Float32Array(B).fill(1);
+    this.sides = spec.names.map(sideOf);
+    const jointGeometry = this.keep(new SphereGeometry(1, 20, 14));
+    const sensorGeometry = this.keep(new BoxGeometry(0.045, 0.035, 0.018));
+    const sensorMaterial = this.material(0x2b2f36, 0.5);
+    const children = new Array<number>(B).fill(0);
+    for (let b = 0; b < B; b++) {
+      const p = spec.parents[b] as number;
+      if (p >= 0) children[p] = (children[p] as number) + 1;
+    }
+    const kinds = spec.names.map((n, b) =>
+      kindOf(n, spec.parents[b] === -1, spec.lengthM[b] as number),
+    );
+    this.torso = kinds.indexOf('torso');
+    for (let b = 0; b < B; b++) {
+      const name = spec.names[b] as string;
+      const L = spec.lengthM[b] as number;
+      const kind = kinds[b] as Kind;
+      const muted = !this.hasSensor[b];
+      const limb = this.limb(this.sides[b] as Side, muted);
+      const bone = new Group();
+      bone.name = name;
+      this.bones.push(bone);
+      this.add(bone);
+      if (kind === 'torso') this.buildTorso(bone, L, limb.material);
+      else if (kind === 'hand') this.buildHand(bone, L, limb.material);
+      else if (kind === 'foot') this.buildFoot(bone, L, limb.material);
+      else if (kind === 'head') this.buildHead(bone, L, limb.material, 0);
+      else this.buildLimb(bone, L, radii(kind), limb.material);
+      const joint = new Mesh(jointGeometry, this.material(JOINT, 0.35));
+      joint.scale.setScalar(kind === 'torso' ? 0.06 : radii(kind)[0] * 1.05);
+      this.joints.push(joint);
+      this.add(joint);
+      // what the rig lacks: a head on the torso, forearms and hands at the arms' ends
+      if (kind === 'torso' && !kinds.includes('head')) this.buildHead(bone, L, limb.material, L);
+      if (children[b] === 0) {
+        const side = this.sides[b] as Side;
+        if (kind === 'upper' && /arm/.test(name.toLowerCase())) {
+          const rest = this.limb(side, true);
+          const fore = new Group();
+          fore.position.set(L, 0, 0);
+          this.buildLimb(fore, 0.26, radii('lower'), rest.material);
+          const hand = new Group();
+          hand.position.set(0.26, 0, 0);
+          this.buildHand(hand, 0.17, rest.material);
+          fore.add(hand);
+          bone.add(fore);
+        } else if (kind === 'lower' && /arm/.test(name.toLowerCase())) {
+          const rest = this.limb(side, true);
+          const hand = new Group();
+          hand.position.set(L, 0, 0);
+          this.buildHand(hand, 0.17, rest.material);
+          bone.add(hand);
+        }
+      }
+      // the sensor on its bone, and its measured gravity (hidden until asked for)
+      if (this.hasSensor[b] && kind !== 'torso') {
+        const s = new Mesh(sensorGeometry, sensorMaterial);
+        s.position.set(0.55 * L, 0, radii(kind)[0] + 0.01);
+        s.visible = false;
+        bone.add(s);
+        this.sensors.push(s);
+      } else if (this.hasSensor[b]) {
+        const s = new Mesh(sensorGeometry, sensorMaterial);
+        s.position.set(0.5 * L, 0, -0.075);
+        s.visible = false;
+        bone.add(s);
+        this.sensors.push(s);
+      } else this.sensors.push(null);
+      if (this.hasSensor[b]) {
+        const arrow = new ArrowHelper(
+          new Vector3(0, 0, -1),
+          new Vector3(),
+          0.25,
+          0x2ec27e,
+          0.05,
+          0.03,
+        );
+        arrow.visible = false;
+        (this.sensors[b] as Mesh).add(arrow);
+        this.gravity.push(arrow);
+      } else this.gravity.push(null);
+    }
+    // no legs in the rig: muted legs in rest pose from the hips to the floor
+    const hasLegs = kinds.some(
+      (k, b) => (k === 'upper' || k === 'lower') && /leg|thigh|shin/.test(spec.names[b] as string),
+    );
+    if (!hasLegs && this.torso >= 0) this.buildLegs();
+    const tex = shadowTexture();
+    this.shadowMap = tex;
+    const shadowMaterial = new MeshBasicMaterial({
+      map: tex,
+      transparent: true,
+      depthWrite: false,
+      opacity: 0.55,
+    });
+    this.materials.push(shadowMaterial);
+    this.shadow = new Mesh(this.keep(new PlaneGeometry(1, 1)), shadowMaterial);
+    this.shadow.position.z = 0.002;
+    this.shadow.renderOrder = -1;
+    this.add(this.shadow);
+  }
+
+  private keep<T extends BufferGeometry>(g: T): T {
+    this.geometries.push(g);
+    return g;
+  }
+
+  private material(color: number | Color, roughness = 0.55): MeshStandardMaterial {
+    const m = new MeshStandardMaterial({ color, roughness, metalness: 0.05 });
+    this.materials.push(m);
+    return m;
+  }
+
+  private limb(side: Side, muted: boolean): Limb {
+    const base = new Color(SIDE_COLORS[side]);
+    if (muted) base.lerp(MUTED, 0.7);
+    const material = this.material(base);
+    const limb = { material, base, muted };
+    this.limbs.push(limb);
+    return limb;
+  }
+
+  /** A tapered limb from the joint along +x, with a ball at its end. */
+  private buildLimb(
+    parent: Object3D,
+    L: number,
+    [r0, r1]: [number, number],
+    material: MeshStandardMaterial,
+  ): void {
+    if (L <= 0) return;
+    const g = this.keep(new CylinderGeometry(r1, r0, L, 18, 1));
+    g.rotateZ(-Math.PI / 2); // the cylinder's +y to +x: its top (r1) at the limb's end
+    g.translate(L / 2, 0, 0);
+    parent.add(new Mesh(g, material));
+    const cap = this.keep(new SphereGeometry(r1, 14, 10));
+    cap.translate(L, 0, 0);
+    parent.add(new Mesh(cap, material));
+  }
+
+  private buildTorso(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+    const r = 0.14;
+    const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 6, 20));
+    g.rotateZ(-Math.PI / 2);
+    g.scale(1, 1, 0.6); // flatter front to back (limb z)
+    g.translate(L / 2, 0, 0);
+    parent.add(new Mesh(g, material));
+  }
+
+  private buildHead(parent: Object3D, L: number, material: MeshStandardMaterial, at: number): void {
+    const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 14));
+    neck.rotateZ(-Math.PI / 2);
+    neck.translate(at + 0.03, 0, 0);
+    parent.add(new Mesh(neck, material));
+    const head = this.keep(new SphereGeometry(0.105, 24, 18));
+    head.scale(1.15, 0.9, 1);
+    head.translate(at + (at > 0 ? 0.17 : L / 2), 0, 0);
+    parent.add(new Mesh(head, material));
+  }
+
+  private buildHand(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+    const len = Math.max(L, 0.12);
+    const g = this.keep(new SphereGeometry(1, 16, 12));
+    g.scale(len / 2, 0.045, 0.02); // a flat mitt along the bone
+    g.translate(len / 2, 0, 0);
+    parent.add(new Mesh(g, material));
+  }
+
+  private buildFoot(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+    const g = this.keep(new BoxGeometry(Math.max(L, 0.2), 0.09, 0.06));
+    g.translate(Math.max(L, 0.2) / 2, 0, 0);
+    parent.add(new Mesh(g, material));
+  }
+
+  /** Legs hanging from the hips to the floor (rest pose), as children of this.legs. */
+  private buildLegs(): void {
+    const thigh = 0.46;
+    const shin = 0.44;
+    for (const side of ['left', 'right'] as const) {
+      const limb = this.limb(side, true);
+      const hip = new Group();
+      hip.position.set(0, side === 'left' ? 0.095 : -0.095, 0);
+      hip.rotation.y = Math.PI / 2; // +x (the bone) to −z: down
+      this.buildLimb(hip, thigh, [0.07, 0.05], limb.material);
+      const knee = new Group();
+      knee.position.set(thigh, 0, 0);
+      this.buildLimb(knee, shin, [0.05, 0.038], limb.material);
+      hip.add(knee);
+      const foot = new Mesh(this.keep(new BoxGeometry(0.07, 0.09, 0.24)), limb.material);
+      foot.position.set(thigh + shin + 0.02, 0, 0.07); // toes forward: the torso's −z is its front
+      hip.add(foot);
+      this.legs.add(hip);
+    }
+    this.legLengthM = thigh + shin + 0.05;
+    this.add(this.legs);
+  }
+
+  /**
+   * Pose from quaternions (x, y, z, w per bone at 4·(frame·B + b), without twist) and each
+   * joint's twist in radians; `reliable` false tints every limb (no per-bone reading known).
+   * Allocates nothing.
+   */
+  setPose(quat: Float32Array, frame: number, twistRad: ArrayLike<number>, reliable = true): void {
+    const B = this.bones.length;
+    const base = 4 * frame * B;
+    for (let b = 0; b < B; b++) {
+      const o = base + 4 * b;
+      _q.set(
+        quat[o] as number,
+        quat[o + 1] as number,
+        quat[o + 2] as number,
+        quat[o + 3] as number,
+      );
+      const theta = twistRad[b] as number;
+      if (theta !== 0) {
+        _qz.setFromAxisAngle(_z, theta);
+        _q.premultiply(_qz);
+      }
+      (this.bones[b] as Object3D).quaternion.copy(_q);
+      const { x, y, z, w } = _q;
+      const r = 9 * b;
+      this.R[r] = 1 - 2 * (y * y + z * z);
+      this.R[r + 1] = 2 * (x * y - z * w);
+      this.R[r + 2] = 2 * (x * z + y * w);
+      this.R[r + 3] = 2 * (x * y + z * w);
+      this.R[r + 4] = 1 - 2 * (x * x + z * z);
+      this.R[r + 5] = 2 * (y * z - x * w);
+      this.R[r + 6] = 2 * (x * z - y * w);
+      this.R[r + 7] = 2 * (y * z + x * w);
+      this.R[r + 8] = 1 - 2 * (x * x + y * y);
+    }
+    chainPositions(this.R, this.spec, this.start, this.end);
+    for (let b = 0; b < B; b++) {
+      const s = 3 * b;
+      const px = this.start[s] as number;
+      const py = this.start[s + 1] as number;
+      const pz = this.start[s + 2] as number;
+      (this.bones[b] as Object3D).position.set(px, py, pz);
+      (this.joints[b] as Mesh).position.set(px, py, pz);
+    }
+    if (!reliable) this.boneReliability.fill(0);
+    this.placeLegs();
+    this.tint();
+    this.placeShadow();
+  }
+
+  /**
+   * The readings of one frame (columns[3·s + k], g) for the sensor bones: each bone's own
+   * reliability (tints it when unreliable) and, if shown, its gravity arrow. Call after setPose.
+   */
+  setReadings(
+    columns: readonly ArrayLike<number>[],
+    frame: number,
+    bones: readonly { sensor: number; R_limb_from_sensor: ArrayLike<number> }[],
+  ): void {
+    for (let b = 0; b < this.bones.length; b++) {
+      const bone = bones[b];
+      if (!bone || bone.sensor < 0) {
+        this.boneReliability[b] = 1;
+        continue;
+      }
+      const x = columns[3 * bone.sensor]?.[frame] ?? 0;
+      const y = columns[3 * bone.sensor + 1]?.[frame] ?? 0;
+      const z = columns[3 * bone.sensor + 2]?.[frame] ?? 1;
+      this.boneReliability[b] = reliability(x, y, z);
+      const arrow = this.gravity[b];
+      if (arrow?.visible) {
+        const R = bone.R_limb_from_sensor;
+        _v.set(
+          (R[0] as number) * x + (R[1] as number) * y + (R[2] as number) * z,
+          (R[3] as number) * x + (R[4] as number) * y + (R[5] as number) * z,
+          (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z,
+        );
+        const len = _v.length();
+        if (len > 1e-6) {
+          arrow.setDirection(_v.divideScalar(len));
+          arrow.setLength(0.25 * len, 0.05, 0.03);
+        }
+      }
+    }
+    this.tint();
+  }
+
+  /** Show each sensor on its bone, and optionally its measured gravity. */
+  showSensors(sensors: boolean, gravity = false): void {
+    for (const s of this.sensors) if (s) s.visible = sensors || gravity;
+    for (const a of this.gravity) if (a) a.visible = gravity;
+  }
+
+  /** Bones tinted now (their reading unreliable at the posed frame). */
+  tintedBones(): number[] {
+    const out: number[] = [];
+    for (let b = 0; b < this.bones.length; b++)
+      if ((this.boneReliability[b] as number) < RELIABLE_THRESHOLD) out.push(b);
+    return out;
+  }
+
+  private tint(): void {
+    for (let b = 0; b < this.bones.length; b++) {
+      const limb = this.limbs[b] as Limb;
+      const bad = (this.boneReliability[b] as number) < RELIABLE_THRESHOLD;
+      limb.material.color.copy(limb.base);
+      if (bad) limb.material.color.lerp(UNRELIABLE, 0.8);
+    }
+  }
+
+  private placeLegs(): void {
+    if (this.torso < 0 || this.legs.children.length === 0) return;
+    const t = this.torso;
+    const s = 3 * t;
+    // the hips at the torso's start; legs hang straight, turned with the torso's heading
+    this.legs.position.set(
+      this.start[s] as number,
+      this.start[s + 1] as number,
+      this.start[s + 2] as number,
+    );
+    const r = 9 * t;
+    // the torso's left (limb y) on the floor
+    const yaw = Math.atan2(this.R[r + 4] as number, this.R[r + 1] as number) - Math.PI / 2;
+    this.legs.rotation.set(0, 0, Number.isFinite(yaw) ? yaw : 0);
+  }
+
+  private placeShadow(): void {
+    this.bounds(_min, _max);
+    const cx = (_min.x + _max.x) / 2;
+    const cy = (_min.y + _max.y) / 2;
+    const size = Math.max(_max.x - _min.x, _max.y - _min.y, 0.3) + 0.35;
+    const lift = Math.max(_min.z, 0);
+    this.shadow.position.set(cx, cy, 0.002);
+    this.shadow.scale.set(size * (1 + lift), size * (1 + lift), 1);
+    (this.shadow.material as MeshBasicMaterial).opacity = 0.55 / (1 + 3 * lift);
+  }
+
+  /** The figure's joints and ends (legs and head included, roughly), into min and max. */
+  bounds(min: Vector3, max: Vector3): void {
+    min.set(Infinity, Infinity, Infinity);
+    max.set(-Infinity, -Infinity, -Infinity);
+    for (let b = 0; b < this.bones.length; b++) {
+      for (const p of [this.start, this.end]) {
+        _w.set(p[3 * b] as number, p[3 * b + 1] as number, p[3 * b + 2] as number);
+        min.min(_w);
+        max.max(_w);
+      }
+    }
+    if (this.torso >= 0) {
+      const s = 3 * this.torso;
+      // head above the torso's end
+      _w.set(this.end[s] as number, this.end[s + 1] as number, (this.end[s + 2] as number) + 0.28);
+      max.max(_w);
+      if (this.legLengthM > 0) {
+        _w.set(
+          this.start[s] as number,
+          this.start[s + 1] as number,
+          (this.start[s + 2] as number) - this.legLengthM,
+        );
+        min.min(_w);
+      }
+    }
+    if (!Number.isFinite(min.x)) {
+      min.set(-0.3, -0.3, 0);
+      max.set(0.3, 0.3, 1.8);
+    }
+  }
+
+  /** The figure's box (for framing the camera). */
+  box(out: Box3): Box3 {
+    this.bounds(out.min, out.max);
+    return out;
+  }
+
+  /** The joint (start) of bone b, into out. */
+  jointPosition(b: number, out: Vector3): Vector3 {
+    return out.set(
+      this.start[3 * b] as number,
+      this.start[3 * b + 1] as number,
+      this.start[3 * b + 2] as number,
+    );
+  }
+
+  /** Highlight one bone (sensor assignment: the limb being wiggled), or none. */
+  highlight(b: number | null): void {
+    this.bones.forEach((m, i) => {
+      m.scale.setScalar(i === b ? 1.25 : 1);
+      const limb = this.limbs[i];
+      if (limb) limb.material.emissive.setHex(i === b ? 0x333333 : 0x000000);
+    });
+  }
+
+  override dispose(): void {
+    for (const g of this.geometries) g.dispose();
+    for (const m of this.materials) m.dispose();
+    for (const a of this.gravity) a?.dispose();
+    this.shadowMap.dispose();
+    this.removeFromParent();
+  }
+}
