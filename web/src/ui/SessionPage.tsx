@@ -12,7 +12,8 @@ import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing'
 import { solveFrames, type Solved } from '../mocap/solve';
 import { TwistTrack } from '../mocap/twist';
 import { Playback } from '../scene/Playback';
-import { Rig, type RigSpec } from '../scene/Rig';
+import { Mannequin } from '../scene/Mannequin';
+import type { RigSpec } from '../scene/Rig';
 import { Timeline } from '../scene/Timeline';
 import { Viewport } from '../scene/Viewport';
 import {
@@ -38,6 +39,8 @@ import {
 import type { Frames } from '../session/framesBinary';
 import { liveFeed, type FrameFeed } from '../session/frameFeed';
 import { CalibrationPanel } from './CalibrationPanel';
+import { EditorComments } from './EditorComments';
+import { ReviewPage } from './ReviewPage';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -172,10 +175,12 @@ export function SessionPage() {
     const B = spec.names.length;
     const twist = new Float64Array(B);
     let viewport: Viewport | null = null;
-    let rig: Rig | null = null;
+    let rig: Mannequin | null = null;
     try {
       viewport = new Viewport(viewportHost.current, session.access === 'edit');
-      rig = new Rig(spec);
+      rig = new Mannequin(spec, {
+        hasSensor: solveBones(docRef.current ?? session.document).map((b) => b.sensor >= 0),
+      });
       viewport.setRig(rig);
       viewport.twistOf = (b) => twist[b] as number;
       viewport.onTwist = (b, theta) => {
@@ -346,6 +351,7 @@ export function SessionPage() {
     );
   };
 
+  const reviewBones = useMemo(() => (loaded ? solveBones(loaded.session.document) : []), [loaded]);
   const playback = playbackRef.current;
   const reliableShare = useMemo(
     () => (loaded ? 1 - Timeline.unreliableFraction(loaded.solved.reliability) : 1),
@@ -369,6 +375,19 @@ export function SessionPage() {
       <section className="session" data-state="loading">
         <p role="status">{status}</p>
       </section>
+    );
+  }
+
+  if (loaded.session.access === 'view') {
+    return (
+      <ReviewPage
+        token={token}
+        doc={loaded.session.document}
+        frames={loaded.frames}
+        solved={loaded.solved}
+        spec={loaded.spec}
+        bones={reviewBones}
+      />
     );
   }
 
@@ -536,6 +555,12 @@ export function SessionPage() {
             );
           })}
           <CalibrationPanel doc={doc} editable={editable} onChange={changeDoc} />
+          <EditorComments
+            token={token}
+            initial={doc.comments}
+            t0={playback.start}
+            onSeek={(t) => playback.seek(t - playback.start)}
+          />
         </aside>
       </div>
     </section>
