@@ -1,0 +1,112 @@
+/**
+ * In-page part of review-browser.ts (bundled by esbuild, run in Chromium with the CPU throttled):
+ * (1) first view of an hour-long take: the binary frames parsed, solved, the review player built
+ * and its first frame drawn; (2) playback of the hour at 60 Hz with the mannequin, its per-limb
+ * readings, the review timeline and 500 comment pins. Results on window.__bench.
+ */
+import { solveFrames } from '../src/mocap/solve';
+import { ReviewPlayer } from '../src/scene/ReviewPlayer';
+import { parseFrames } from '../src/session/framesBinary';
+import { BONES, HZ, N, hourOfFrames, median } from './solve-core';
+
+declare global {
+  interface Window {
+    __bench?: { lines: string[]; done: boolean; error?: string };
+  }
+}
+
+const SPEC = {
+  names: ['torso', 'right_upper_arm', 'right_forearm', 'right_hand', 'left_upper_arm'],
+  parents: [-1, 0, 1, 2, 0],
+  lengthM: [0.5, 0.3, 0.27, 0.18, 0.3],
+  offsetM: [0, 0, 0, 0, -0.18, 0, 0, 0, 0, 0, 0, 0, 0, 0.18, 0],
+  rootM: [0, 0, 1],
+};
+
+/** The hour in the binary form of shared/frames-binary.md (what the server sends). */
+function hourAsBinary(): ArrayBuffer {
+  const { t, columns } = hourOfFrames();
+  const C = 15;
+  const pad = (8 - ((4 * N * C) % 8)) % 8;
+  const buf = new ArrayBuffer(32 + 8 * N + 4 * N * C + pad + N);
+  const dv = new DataView(buf);
+  [65, 77, 70, 82].forEach((c, i) => dv.setUint8(i, c));
+  dv.setUint16(4, 1, true);
+  dv.setUint16(6, C, true);
+  dv.setUint32(8, N, true);
+  dv.setUint32(12, 32, true);
+  dv.setUint32(16, 1, true);
+  new Float64Array(buf, 32, N).set(t);
+  columns.forEach((col, c) => new Float32Array(buf, 32 + 8 * N + 4 * N * c, N).set(col));
+  return buf;
+}
+
+async function main(): Promise<void> {
+  const out: string[] = [];
+  window.__bench = { lines: out, done: false };
+  const buf = hourAsBinary();
+  const host = document.getElementById('v') as HTMLDivElement;
+  const canvas = document.getElementById('tl') as HTMLCanvasElement;
+  await new Promise((r) => setTimeout(r, 200));
+
+  // (1) first view
+  const a = performance.now();
+  const frames = parseFrames(buf);
+  const b = performance.now();
+  const solved = solveFrames(frames.columns, frames.n, BONES, { cutoffHz: 6, frameHz: HZ });
+  const c = performance.now();
+  const player = new ReviewPlayer(host, canvas, {
+    t: frames.t,
+    columns: frames.columns,
+    solved,
+    spec: SPEC,
+    bones: BONES,
+  });
+  player.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1));
+  player.update(0);
+  await new Promise((r) => requestAnimationFrame(() => r(null)));
+  const d = performance.now();
+  out.push(`| first view: parse the binary frames (${N} frames) | ${(b - a).toFixed(0)} ms |`);
+  out.push(`| first view: solve with the 6 Hz zero-phase low-pass | ${(c - b).toFixed(0)} ms |`);
+  out.push(`| first view: player built, first frame drawn | ${(d - c).toFixed(0)} ms |`);
+  out.push(`| **first view in all (without the download)** | **${(d - a).toFixed(0)} ms** |`);
+
+  // (2) playback
+  player.playback.seek(1800);
+  player.playback.playing = true;
+  const work: number[] = [];
+  const intervals: number[] = [];
+  let last = performance.now();
+  await new Promise<void>((resolve) => {
+    let k = 0;
+    const loop = (now: number) => {
+      intervals.push(now - last);
+      last = now;
+      const t0 = performance.now();
+      player.update(1 / 60, now);
+      work.push(performance.now() - t0);
+      if (++k < 600) requestAnimationFrame(loop);
+      else resolve();
+    };
+    requestAnimationFrame(loop);
+  });
+  const sorted = [...work].sort((x, y) => x - y);
+  const iv = intervals.slice(10);
+  const late = iv.filter((x) => x > 1000 / 60 + 4).length;
+  out.push(
+    `| playback frame (clock, mannequin, readings, timeline with 500 pins, WebGL draw): median | ${median(work).toFixed(2)} ms |`,
+  );
+  out.push(
+    `| playback frame, 95th percentile | ${(sorted[Math.floor(0.95 * sorted.length)] as number).toFixed(2)} ms |`,
+  );
+  out.push(
+    `| requestAnimationFrame interval: median (fps) | ${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps) |`,
+  );
+  out.push(`| frames later than 20.7 ms (of ${iv.length}) | ${late} |`);
+  player.dispose();
+  window.__bench.done = true;
+}
+
+main().catch((e: unknown) => {
+  window.__bench = { lines: [], done: true, error: String(e) };
+});
