@@ -15,8 +15,8 @@ DOC = {
 
 
 @pytest.fixture
-def session(client):
-    r = client.post("/api/sessions", json={"document": DOC})
+def session(ws):
+    r = ws.post("/sessions", json={"document": DOC})
     assert r.status_code == 201
     return r.json()
 

@@ -14,16 +14,10 @@ from fastapi import APIRouter, Response
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from accmocap.api.deps import DbDep
+from accmocap.api.deps import SHARED_HEADERS, DbDep, EditLink, ReadViewLink, ViewLink
 from accmocap.api.errors import ApiError
 from accmocap.api.models import MAX_COMMENTS, CommentCreate, CommentList, ErrorBody
-from accmocap.api.routes.sessions import (
-    FORBIDDEN,
-    NOT_FOUND,
-    SHARED_HEADERS,
-    _by_token,
-    _require_edit,
-)
+from accmocap.api.routes.sessions import FORBIDDEN, NOT_FOUND
 from accmocap.session.document import Comment
 from accmocap.session.migrate import read_stored
 from accmocap.storage.models import SessionRow, new_id, utcnow
@@ -38,11 +32,10 @@ def _locked_row(db: Session, session_id: str) -> SessionRow:
 
 
 @router.get("/s/{token}/comments", response_model=CommentList, responses={404: NOT_FOUND})
-def list_comments(token: str, db: DbDep, response: Response) -> CommentList:
+def list_comments(linked: ReadViewLink, response: Response) -> CommentList:
     """The session's comments, by time on the take."""
-    _, s = _by_token(db, token)
     response.headers.update(SHARED_HEADERS)
-    doc = read_stored(s.document)
+    doc = read_stored(linked.session.document)
     return CommentList(items=sorted(doc.comments, key=lambda c: (c.t_s, c.created_at)))
 
 
@@ -55,10 +48,9 @@ def list_comments(token: str, db: DbDep, response: Response) -> CommentList:
         409: {"model": ErrorBody, "description": "the session has too many comments"},
     },
 )
-def add_comment(token: str, body: CommentCreate, db: DbDep, response: Response) -> Comment:
+def add_comment(body: CommentCreate, linked: ViewLink, db: DbDep, response: Response) -> Comment:
     """Leave a comment at a time on the take (view or edit link; the name is optional)."""
-    _, s = _by_token(db, token)
-    row = _locked_row(db, s.id)
+    row = _locked_row(db, linked.session.id)
     doc = read_stored(row.document)
     if len(doc.comments) >= MAX_COMMENTS:
         raise ApiError(
@@ -86,11 +78,9 @@ def add_comment(token: str, body: CommentCreate, db: DbDep, response: Response) 
     status_code=204,
     responses={403: FORBIDDEN, 404: NOT_FOUND},
 )
-def delete_comment(token: str, comment_id: str, db: DbDep) -> Response:
+def delete_comment(comment_id: str, linked: EditLink, db: DbDep) -> Response:
     """Delete a comment (edit links only)."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
-    row = _locked_row(db, s.id)
+    row = _locked_row(db, linked.session.id)
     doc = read_stored(row.document)
     kept = [c for c in doc.comments if c.id != comment_id]
     if len(kept) == len(doc.comments):
