@@ -4,6 +4,7 @@ import { RouterProvider } from 'react-router-dom';
 import { adoptWorkspaceFromPath, ensureWorkspace } from './api/workspace';
 import { createAppRouter } from './ui/App';
 import './ui/app.css';
+import './ui/kit/kit.css';
 
 const root = document.getElementById('root');
 if (!root) throw new Error('index.html has no #root element');

@@ -41,6 +41,7 @@ import { CoverageDots } from './CoverageDots';
 import { SaveStatus } from './SaveStatus';
 import { SkeletonPanel } from './SkeletonPanel';
 import { useSessionDocument } from './useSessionDocument';
+import { Button } from './kit/kit';
 import './session.css';
 
 /** A session made without a skeleton starts with the upper body. */
@@ -241,6 +242,7 @@ export function CalibratePage() {
         <h3>1. Frames from</h3>
         <div className="transport">
           <select
+            className="kit-input kit-select"
             value={source}
             onChange={(e) => setSource(e.target.value)}
             disabled={Boolean(feed)}
@@ -254,13 +256,9 @@ export function CalibratePage() {
             <option value="live">live: the line-in</option>
           </select>
           {feed ? (
-            <button type="button" onClick={() => void stopFeed()}>
-              Stop
-            </button>
+            <Button onClick={() => void stopFeed()}>Stop</Button>
           ) : (
-            <button type="button" onClick={() => void startFeed()}>
-              Start
-            </button>
+            <Button onClick={() => void startFeed()}>Start</Button>
           )}
           <span role="status">
             {feed
@@ -288,6 +286,7 @@ export function CalibratePage() {
             <div className="joint" key={p}>
               <span className="joint__name">{p}</span>
               <input
+                className="kit-input"
                 aria-label={`serial of ${p}`}
                 placeholder="serial"
                 value={serials[p] ?? ''}
@@ -299,13 +298,12 @@ export function CalibratePage() {
                   : 'no range calibration'}
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
-              <button
-                type="button"
+              <Button
                 disabled={!serials[p] || source === 'live' || Boolean(feed) || computing !== null}
                 onClick={() => void computeRange(p)}
               >
                 {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
-              </button>
+              </Button>
             </div>
           );
         })}
@@ -321,9 +319,9 @@ export function CalibratePage() {
               <span className="joint__name">
                 {chain.map((b) => b.name.replaceAll('_', ' ')).join(' + ')}
               </span>
-              <button type="button" onClick={() => startChain(i)}>
+              <Button onClick={() => startChain(i)}>
                 {active && step.stage !== 'done' ? 'Start again' : 'Calibrate'}
-              </button>
+              </Button>
               {active && step.stage !== 'done' && (
                 <span role="status" data-testid="pose-prompt">
                   {step.stage === 'v' ? `Pose 1: ${pr.v}` : `Pose 2: ${pr.h}`} — hold still (

@@ -5,6 +5,7 @@
 import { useEffect, useState } from 'react';
 import { useNavigate } from 'react-router-dom';
 import { createDemo, demoInfo, type DemoInfo } from '../api/client';
+import { Button } from './kit/kit';
 import './session.css';
 
 export function DemoPage() {
@@ -43,9 +44,9 @@ export function DemoPage() {
       {info && !info.available && (
         <p className="session__error">The demo is not installed on this server.</p>
       )}
-      <button type="button" disabled={busy || !info?.available} onClick={() => void open()}>
+      <Button disabled={busy || !info?.available} onClick={() => void open()}>
         {busy ? 'Making the demo session…' : 'Open the demo'}
-      </button>
+      </Button>
       {links && (
         <p>
           Edit link: <a href={links.edit}>{links.edit}</a> · View link:{' '}

@@ -27,6 +27,7 @@ import { EditorComments } from './EditorComments';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
 import { useSessionDocument } from './useSessionDocument';
+import { Button } from './kit/kit';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -235,24 +236,20 @@ export function SessionPage() {
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
         {editable && <SaveStatus state={save.state} message={save.message} />}
+        {editable && <Button onClick={() => void makeViewLink()}>Make a view link</Button>}
         {editable && (
-          <button type="button" onClick={() => void makeViewLink()}>
-            Make a view link
-          </button>
-        )}
-        {editable && (
-          <button
-            type="button"
+          <Button
             disabled={live === 'starting'}
             onClick={() => void (live === 'on' ? stopLive() : startLive())}
           >
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
-          </button>
+          </Button>
         )}
         {doc.takes.length > 1 && (
           <label>
             Take{' '}
             <select
+              className="kit-input kit-select"
               aria-label="take to play"
               value={takeId ?? playedTake(doc) ?? ''}
               onChange={(e) => playTake(e.target.value)}
@@ -267,9 +264,7 @@ export function SessionPage() {
         )}
         {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
-          <button type="button" onClick={() => window.location.reload()}>
-            Reload the latest version
-          </button>
+          <Button onClick={() => window.location.reload()}>Reload the latest version</Button>
         )}
       </div>
       <div className="session__body">
@@ -278,8 +273,7 @@ export function SessionPage() {
             {player?.glError && <p className="viewport__message">{player.glError}</p>}
           </div>
           <div className="transport">
-            <button
-              type="button"
+            <Button
               onClick={() => {
                 if (!playback) return;
                 playback.playing = !playback.playing;
@@ -287,10 +281,11 @@ export function SessionPage() {
               }}
             >
               {clock.playing ? 'Pause' : 'Play'}
-            </button>
+            </Button>
             <label>
               Speed{' '}
               <select
+                className="kit-input kit-select"
                 value={clock.speed}
                 onChange={(e) => {
                   if (!playback) return;
@@ -337,6 +332,7 @@ export function SessionPage() {
                 {editable ? (
                   <label>
                     <input
+                      className="kit-input"
                       type="number"
                       step={5}
                       value={deg}
@@ -349,15 +345,14 @@ export function SessionPage() {
                   <span data-testid={`twist-${name}`}>{deg}°</span>
                 )}
                 {editable && keys > 0 && (
-                  <button
-                    type="button"
+                  <Button
                     onClick={() => {
                       const d = docRef.current;
                       if (d) change(withoutTwistKeys(d, name));
                     }}
                   >
                     Clear keys
-                  </button>
+                  </Button>
                 )}
               </div>
             );

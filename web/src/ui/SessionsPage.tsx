@@ -19,6 +19,7 @@ import {
   withTake,
   type SessionDoc,
 } from '../session/document';
+import { Button } from './kit/kit';
 import './session.css';
 
 export function SessionsPage() {
@@ -63,11 +64,20 @@ export function SessionsPage() {
         <h2>New session</h2>
         <label>
           Name{' '}
-          <input value={name} onChange={(e) => setName(e.target.value)} aria-label="session name" />
+          <input
+            className="kit-input"
+            value={name}
+            onChange={(e) => setName(e.target.value)}
+            aria-label="session name"
+          />
         </label>
         <label>
           Skeleton{' '}
-          <select value={template} onChange={(e) => setTemplate(e.target.value)}>
+          <select
+            className="kit-input kit-select"
+            value={template}
+            onChange={(e) => setTemplate(e.target.value)}
+          >
             {Object.entries(TEMPLATES).map(([k, t]) => (
               <option key={k} value={k}>
                 {t.label}
@@ -83,7 +93,11 @@ export function SessionsPage() {
         ).map(([label, value, set]) => (
           <label key={label}>
             {label}{' '}
-            <select value={value} onChange={(e) => set(e.target.value)}>
+            <select
+              className="kit-input kit-select"
+              value={value}
+              onChange={(e) => set(e.target.value)}
+            >
               <option value="">none</option>
               {recordings.map((r) => (
                 <option key={r.id} value={r.id}>
@@ -93,9 +107,7 @@ export function SessionsPage() {
             </select>
           </label>
         ))}
-        <button type="button" onClick={() => void create()}>
-          Create and calibrate
-        </button>
+        <Button onClick={() => void create()}>Create and calibrate</Button>
         {error && (
           <p className="session__error" role="alert">
             {error}

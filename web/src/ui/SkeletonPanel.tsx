@@ -10,6 +10,7 @@ import {
   type RigBone,
   type SessionDoc,
 } from '../session/document';
+import { Button } from './kit/kit';
 
 export function SkeletonPanel({
   doc,
@@ -31,6 +32,7 @@ export function SkeletonPanel({
       <label>
         Template{' '}
         <select
+          className="kit-input kit-select"
           value={rig.template in TEMPLATES ? rig.template : ''}
           onChange={(e) => {
             const t = TEMPLATES[e.target.value];
@@ -49,6 +51,7 @@ export function SkeletonPanel({
         Root (m){' '}
         {[0, 1, 2].map((a) => (
           <input
+            className="kit-input"
             key={a}
             type="number"
             step={0.05}
@@ -75,6 +78,7 @@ export function SkeletonPanel({
             <span className="joint__name">{b.name.replaceAll('_', ' ')}</span>
             <label>
               <input
+                className="kit-input"
                 type="number"
                 step={1}
                 aria-label={`length of ${b.name} in cm`}
@@ -84,6 +88,7 @@ export function SkeletonPanel({
               cm
             </label>
             <select
+              className="kit-input kit-select"
               aria-label={`sensor of ${b.name}`}
               value={pos ?? ''}
               onChange={(e) => {
@@ -100,8 +105,7 @@ export function SkeletonPanel({
                 </option>
               ))}
             </select>
-            <button
-              type="button"
+            <Button
               disabled={moving < 0}
               onClick={() =>
                 change({
@@ -114,7 +118,7 @@ export function SkeletonPanel({
               }
             >
               {moving >= 0 ? `Use the moving one (${POSITIONS[moving]})` : 'Wiggle this limb…'}
-            </button>
+            </Button>
           </div>
         );
       })}
