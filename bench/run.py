@@ -64,6 +64,12 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "review page",
+        ["npx", "--prefix", "web", "vite-node", "web/bench/review-browser.ts"],
+        "review_browser.md",
+        "an hour played on the review page, CPU throttled 4x; first view of the hour (issue 15)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
