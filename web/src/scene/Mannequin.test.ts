@@ -113,3 +113,16 @@ describe('Mannequin', () => {
     m.dispose();
   });
 });
+
+describe('Mannequin without per-limb readings', () => {
+  it('tints every limb on an unreliable frame and clears the tint on the next reliable one', () => {
+    const m = new Mannequin(spec);
+    const quat = new Float32Array(20);
+    for (let b = 0; b < 5; b++) quat[4 * b + 3] = 1;
+    m.setPose(quat, 0, [0, 0, 0, 0, 0], false);
+    expect(m.tintedBones()).toEqual([0, 1, 2, 3, 4]);
+    m.setPose(quat, 0, [0, 0, 0, 0, 0], true);
+    expect(m.tintedBones()).toEqual([]);
+    m.dispose();
+  });
+});

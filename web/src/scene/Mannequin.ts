@@ -391,7 +391,7 @@ export class Mannequin extends Group {
       (this.bones[b] as Object3D).position.set(px, py, pz);
       (this.joints[b] as Mesh).position.set(px, py, pz);
     }
-    if (!reliable) this.boneReliability.fill(0);
+    this.boneReliability.fill(reliable ? 1 : 0); // setReadings refines it per limb
     this.placeLegs();
     this.tint();
     this.placeShadow();
