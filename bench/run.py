@@ -31,7 +31,7 @@ BENCHES = [
         "decoder accuracy",
         [sys.executable, "bench/decoder_accuracy.py"],
         "decoder_accuracy.md",
-        "static poses over the sound-card matrix, paper's method vs ours (issue 3)",
+        "static poses over boards x sound cards, paper's method vs ours; still takes (issues 3, 9)",
     ),
     (
         "range calibration",
@@ -70,6 +70,12 @@ BENCHES = [
         "an hour played on the review page, CPU throttled 4x; first view of the hour (issue 15)",
     ),
     (
+        "retiming",
+        [sys.executable, "bench/retiming.py"],
+        "retiming.md",
+        "timing error of `accmocap retime` against a known warp, and a 10-minute take's speed (issue 14)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -81,6 +87,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "retiming": ["--quick"],
 }
 
 

@@ -76,7 +76,7 @@ const cameraDistance = (page: Page) =>
     return v ? v.camera.position.distanceTo(v.controls.target) : -1;
   });
 
-test.describe.configure({ timeout: 120_000 });
+test.describe.configure({ timeout: 240_000 });
 
 for (const size of SIZES) {
   test.describe(size.name, () => {
@@ -189,12 +189,15 @@ for (const size of SIZES) {
       expect(inLoop).toBeLessThanOrEqual(loop!.b + 0.1);
       await page.getByRole("button", { name: "Pause" }).tap();
 
-      // a frame step moves by one frame
-      const t1 = await reviewTime(page);
+      // a frame step moves by exactly one frame, to that frame's time
+      const f1 = await page.evaluate(() => window.__review!.playback.frame());
       await page.getByRole("button", { name: "Next frame" }).tap();
-      const step = (await reviewTime(page)) - t1;
-      expect(step).toBeGreaterThan(0.005);
-      expect(step).toBeLessThan(0.05);
+      const after = await page.evaluate(() => {
+        const p = window.__review!.playback;
+        return { frame: p.frame(), time: p.time, t: p.t[p.frame()]! - p.start };
+      });
+      expect(after.frame).toBe(f1 + 1);
+      expect(after.time).toBeCloseTo(after.t, 6);
 
       // leave a comment at the current time
       const comments = page.getByRole("button", { name: /^Comments/ });

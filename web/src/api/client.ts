@@ -162,6 +162,12 @@ export async function createSession(document: SessionDoc): Promise<SessionCreate
     .data;
 }
 
+/** Delete the session and all its links (an edit link's right). */
+export async function deleteSession(token: string): Promise<void> {
+  const { error, response } = await api.DELETE('/api/s/{token}', { params: { path: { token } } });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
+}
+
 /** A new view link of the session; its token is in this answer only. */
 export async function createViewLink(token: string, label: string): Promise<LinkCreated> {
   const body = { access: 'view' as const, label };
@@ -199,6 +205,24 @@ export async function recordingStatus(id: string): Promise<RecordingPublic> {
         }),
     )
   ).data;
+}
+
+export async function renameRecording(id: string, name: string): Promise<RecordingPublic> {
+  const params = { path: { ...ws(), recording_id: id } };
+  return (
+    await ok(
+      api.PATCH('/api/w/{workspace_token}/recordings/{recording_id}', { params, body: { name } }),
+    )
+  ).data;
+}
+
+export async function deleteRecording(id: string): Promise<void> {
+  const params = { path: { ...ws(), recording_id: id } };
+  const { error, response } = await api.DELETE(
+    '/api/w/{workspace_token}/recordings/{recording_id}',
+    { params },
+  );
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 
 /** Polls until the recording is decoded (or failed), reporting progress. */

@@ -24,7 +24,7 @@ export const VIEW_DIRECTIONS: Record<
 };
 
 /** The distance from the box's centre at which its bounding sphere fits the view, with margin. */
-export function fitDistance(camera: PerspectiveCamera, box: Box3, margin = 1.15): number {
+export function fitDistance(camera: PerspectiveCamera, box: Box3, margin = 1.3): number {
   box.getSize(_size);
   const radius = 0.5 * _size.length();
   const vfov = (camera.fov * Math.PI) / 180;

@@ -21,11 +21,14 @@ import {
   withoutTwistKeys,
 } from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
+import { reliabilityText } from '../session/takeReport';
+import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
 import { EditorComments } from './EditorComments';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
+import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import { Button } from './kit/kit';
 import './session.css';
@@ -69,6 +72,7 @@ export function SessionPage() {
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
   const { doc, docRef, save, change, flush } = useSessionDocument(token, opened?.session ?? null);
   const editable = opened?.session.access === 'edit';
+  const shown = Boolean(opened && doc);
 
   // 1. open the session and its take (decoded, solved)
   useEffect(() => {
@@ -76,6 +80,7 @@ export function SessionPage() {
     openTake(token, takeId, setStatus, abort.signal).then(
       (o) => {
         if (abort.signal.aborted) return;
+        if (o.session.access === 'edit') rememberSession(token, o.session.document.demo);
         setOpened(o);
         void readTakeNames(o.session.document.takes.map((t) => t.recording_id)).then(setNames);
       },
@@ -88,7 +93,8 @@ export function SessionPage() {
 
   // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
-    if (!opened || !viewportHost.current || !timelineCanvas.current) return;
+    // the view's elements exist once the document is there too (the page renders them then)
+    if (!opened || !shown || !viewportHost.current || !timelineCanvas.current) return;
     const p = new SessionPlayer(
       viewportHost.current,
       timelineCanvas.current,
@@ -119,7 +125,7 @@ export function SessionPage() {
       setPlayer(null);
       delete window.__accmocap;
     };
-  }, [opened, change, docRef]);
+  }, [opened, shown, change, docRef]);
 
   // twist tracks follow the document
   useEffect(() => {
@@ -303,60 +309,34 @@ export function SessionPage() {
             <span className="transport__time" data-testid="time">
               {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
-            <span title="frames whose |a| is within 0.15 g of 1 g">
-              {Math.round(100 * reliableShare)} % of frames reliable
-            </span>
           </div>
           <canvas
             className="timeline"
             ref={timelineCanvas}
             aria-label="Timeline: drag to scrub; red marks unreliable frames, green ticks twist keys"
           />
+          <p className="session__hint" data-testid="reliability">
+            {reliabilityText(opened.report, reliableShare)}
+          </p>
+          {opened.report.posture.map(({ bone, problem }) => (
+            <p className="session__error" role="alert" key={bone} data-testid={`posture-${bone}`}>
+              Calibration refused: {problem}.{' '}
+              {editable && <Link to={`/s/${token}/calibrate`}>Calibrate it again</Link>}
+            </p>
+          ))}
         </div>
         <aside className="panel">
-          <h3>Twist about the vertical</h3>
-          <p>
-            {editable
-              ? 'Drag a green ring in the view (or type an angle) to key the twist at the current time.'
-              : 'Twist keys of this session.'}
-          </p>
-          {opened.spec.names.map((name, b) => {
-            const keys = doc.twist_keys.filter((k) => k.bone === name).length;
-            const deg = Math.round((clock.twist[b] ?? 0) * DEG);
-            return (
-              <div className="joint" key={name} data-joint={name}>
-                <span className="joint__name">{name.replaceAll('_', ' ')}</span>
-                <span data-testid={`keys-${name}`}>
-                  {keys} {keys === 1 ? 'key' : 'keys'}
-                </span>
-                {editable ? (
-                  <label>
-                    <input
-                      className="kit-input"
-                      type="number"
-                      step={5}
-                      value={deg}
-                      aria-label={`twist of ${name} in degrees`}
-                      onChange={(e) => setTwistDeg(name, Number(e.target.value))}
-                    />
-                    °
-                  </label>
-                ) : (
-                  <span data-testid={`twist-${name}`}>{deg}°</span>
-                )}
-                {editable && keys > 0 && (
-                  <Button
-                    onClick={() => {
-                      const d = docRef.current;
-                      if (d) change(withoutTwistKeys(d, name));
-                    }}
-                  >
-                    Clear keys
-                  </Button>
-                )}
-              </div>
-            );
-          })}
+          <TwistPanel
+            names={opened.spec.names}
+            doc={doc}
+            twistRad={clock.twist}
+            editable={editable}
+            onTwistDeg={setTwistDeg}
+            onClear={(name) => {
+              const d = docRef.current;
+              if (d) change(withoutTwistKeys(d, name));
+            }}
+          />
           <CalibrationPanel doc={doc} editable={editable} />
           <EditorComments
             token={token}

@@ -149,12 +149,9 @@ export function SegmentedControl<T extends string | number>({
   onChange,
   className,
 }: SegmentedControlProps<T>) {
-  const current = Math.max(
-    0,
-    options.findIndex((o) => o.value === value),
-  );
+  const current = options.findIndex((o) => o.value === value); // −1: none chosen
   const onKeyDown = (e: KeyboardEvent<HTMLDivElement>) => {
-    const i = nextIndex(e.key, current, options.length);
+    const i = nextIndex(e.key, Math.max(current, 0), options.length);
     if (i === null) return;
     e.preventDefault();
     const next = options[i];
@@ -176,7 +173,7 @@ export function SegmentedControl<T extends string | number>({
           type="button"
           role="radio"
           aria-checked={i === current}
-          tabIndex={i === current ? 0 : -1}
+          tabIndex={i === Math.max(current, 0) ? 0 : -1}
           title={o.title}
           className="kit-segmented__option"
           onClick={() => onChange(o.value)}
