@@ -76,6 +76,12 @@ BENCHES = [
         "a 20 MHz header, 100 MB bodies, streams + slowloris, random requests (issue 11)",
     ),
     (
+        "review page",
+        ["npx", "--prefix", "web", "vite-node", "web/bench/review-browser.ts"],
+        "review_browser.md",
+        "an hour played on the review page, CPU throttled 4x; first view of the hour (issue 15)",
+    ),
+    (
         "retiming",
         [sys.executable, "bench/retiming.py"],
         "retiming.md",

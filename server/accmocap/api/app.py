@@ -23,6 +23,7 @@ from accmocap.api.method_override import TusMethodOverride
 from accmocap.api.models import JobEvent
 from accmocap.api.routes import (
     boards,
+    comments,
     demo,
     health,
     recordings,
@@ -47,6 +48,7 @@ api_router.include_router(uploads.router)
 api_router.include_router(sensors.router)
 api_router.include_router(boards.router)
 api_router.include_router(sessions.router)
+api_router.include_router(comments.router)
 api_router.include_router(recordings.session_router)
 api_router.include_router(sensors.session_router)
 api_router.include_router(demo.router)

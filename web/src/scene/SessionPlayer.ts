@@ -9,7 +9,8 @@ import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import type { Solved } from '../mocap/solve';
 import type { TwistTrack } from '../mocap/twist';
 import { Playback } from './Playback';
-import { Rig, type RigSpec } from './Rig';
+import { Mannequin } from './Mannequin';
+import type { RigSpec } from './Rig';
 import { Timeline } from './Timeline';
 import { Viewport } from './Viewport';
 
@@ -25,6 +26,8 @@ export interface PlayerTake {
   t: Float64Array; // s, frame times
   solved: Solved;
   spec: RigSpec;
+  /** Per bone: whether it has a calibrated sensor (the others are drawn muted). */
+  hasSensor?: readonly boolean[];
 }
 
 const UI_INTERVAL_MS = 100;
@@ -45,7 +48,7 @@ export class SessionPlayer {
   /** The clock for the page's controls, throttled to UI_INTERVAL_MS. */
   onClock: ((clock: PlayerClock) => void) | null = null;
 
-  private readonly rig: Rig | null = null;
+  private readonly rig: Mannequin | null = null;
   private readonly timeline: Timeline;
   private tracks: readonly TwistTrack[] = [];
   private raf = 0;
@@ -62,7 +65,7 @@ export class SessionPlayer {
     this.twist = new Float64Array(take.spec.names.length);
     try {
       const viewport = new Viewport(viewportHost, editable);
-      const rig = new Rig(take.spec);
+      const rig = new Mannequin(take.spec, { hasSensor: take.hasSensor });
       viewport.setRig(rig);
       viewport.twistOf = (b) => this.twist[b] as number;
       viewport.onTwist = (b, theta) => this.onTwist?.(b, theta);

@@ -12,16 +12,26 @@ import type { Playback } from '../scene/Playback';
 import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
 import { Timeline } from '../scene/Timeline';
 import type { Viewport } from '../scene/Viewport';
-import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
+import {
+  keysOf,
+  playedTake,
+  solveBones,
+  withTake,
+  withTwistKey,
+  withoutTwistKeys,
+} from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
 import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
+import { EditorComments } from './EditorComments';
+import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
 import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
+import { Button } from './kit/kit';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -91,7 +101,12 @@ export function SessionPage() {
     const p = new SessionPlayer(
       viewportHost.current,
       timelineCanvas.current,
-      { t: opened.frames.t, solved: opened.solved, spec: opened.spec },
+      {
+        t: opened.frames.t,
+        solved: opened.solved,
+        spec: opened.spec,
+        hasSensor: solveBones(opened.session.document).map((b) => b.sensor >= 0),
+      },
       opened.session.access === 'edit',
     );
     p.onClock = setClock;
@@ -197,6 +212,7 @@ export function SessionPage() {
     }
   };
 
+  const reviewBones = useMemo(() => (opened ? solveBones(opened.session.document) : []), [opened]);
   const reliableShare = useMemo(
     () => (opened ? 1 - Timeline.unreliableFraction(opened.solved.reliability) : 1),
     [opened],
@@ -222,6 +238,19 @@ export function SessionPage() {
     );
   }
 
+  if (opened.session.access === 'view') {
+    return (
+      <ReviewPage
+        token={token}
+        doc={opened.session.document}
+        frames={opened.frames}
+        solved={opened.solved}
+        spec={opened.spec}
+        bones={reviewBones}
+      />
+    );
+  }
+
   const playback = player?.playback;
   const setTwistDeg = (name: string, deg: number) => {
     const d = docRef.current;
@@ -234,24 +263,20 @@ export function SessionPage() {
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
         {editable && <SaveStatus state={save.state} message={save.message} />}
+        {editable && <Button onClick={() => void makeViewLink()}>Make a view link</Button>}
         {editable && (
-          <button type="button" onClick={() => void makeViewLink()}>
-            Make a view link
-          </button>
-        )}
-        {editable && (
-          <button
-            type="button"
+          <Button
             disabled={live === 'starting'}
             onClick={() => void (live === 'on' ? stopLive() : startLive())}
           >
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
-          </button>
+          </Button>
         )}
         {doc.takes.length > 1 && (
           <label>
             Take{' '}
             <select
+              className="kit-input kit-select"
               aria-label="take to play"
               value={takeId ?? playedTake(doc) ?? ''}
               onChange={(e) => playTake(e.target.value)}
@@ -266,9 +291,7 @@ export function SessionPage() {
         )}
         {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
-          <button type="button" onClick={() => window.location.reload()}>
-            Reload the latest version
-          </button>
+          <Button onClick={() => window.location.reload()}>Reload the latest version</Button>
         )}
       </div>
       {opened.blocked && (
@@ -279,10 +302,10 @@ export function SessionPage() {
           {editable &&
           /no serial/.test(opened.blocked) &&
           Object.values(doc.sensor_serials).every(Boolean) ? (
-            <button type="button" onClick={() => void applySessionSensors()}>
+            <Button onClick={() => void applySessionSensors()}>
               Use the session's sensors ({Object.values(doc.sensor_serials).join(', ')}) for this
               take
-            </button>
+            </Button>
           ) : (
             editable && (
               <Link to={`/s/${token}/calibrate`}>
@@ -303,8 +326,7 @@ export function SessionPage() {
             {player?.glError && <p className="viewport__message">{player.glError}</p>}
           </div>
           <div className="transport">
-            <button
-              type="button"
+            <Button
               onClick={() => {
                 if (!playback) return;
                 playback.playing = !playback.playing;
@@ -312,10 +334,11 @@ export function SessionPage() {
               }}
             >
               {clock.playing ? 'Pause' : 'Play'}
-            </button>
+            </Button>
             <label>
               Speed{' '}
               <select
+                className="kit-input kit-select"
                 value={clock.speed}
                 onChange={(e) => {
                   if (!playback) return;
@@ -371,6 +394,12 @@ export function SessionPage() {
             />
           )}
           <CalibrationPanel doc={doc} editable={editable} />
+          <EditorComments
+            token={token}
+            initial={doc.comments}
+            t0={playback?.start ?? 0}
+            onSeek={(t) => playback?.seek(t - (playback?.start ?? 0))}
+          />
         </aside>
       </div>
     </section>
