@@ -102,3 +102,82 @@ def test_concurrent_uploads_events_and_quiet_logs(start_server, tmp_path, board_
     log = server.log()
     assert "/api/s/<redacted>" in log and "/api/w/<redacted>/uploads" in log
     assert s["edit_token"] not in log and s["view_token"] not in log and token not in log
+
+
+def test_slow_headers_and_stalled_bodies_are_cut(start_server, tmp_path):
+    """Slowloris: a client that trickles its headers is disconnected after the header
+    deadline; one that stops mid-body is cut after the body timeout. Health answers meanwhile."""
+    import socket
+    import time
+    from urllib.parse import urlsplit
+
+    server = start_server(
+        tmp_path / "data",
+        worker=False,
+        env={"ACCMOCAP_HEADER_TIMEOUT_S": "1", "ACCMOCAP_BODY_TIMEOUT_S": "1"},
+    )
+    url = urlsplit(server.url)
+    slow = []
+    for _ in range(20):
+        s = socket.create_connection((url.hostname, url.port), timeout=5)
+        s.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-a: ")
+        slow.append(s)
+    t0 = time.monotonic()
+    assert httpx.get(server.url + "/api/health", timeout=5).status_code == 200
+    assert time.monotonic() - t0 < 1.0
+    time.sleep(1.5)
+    for s in slow:
+        s.settimeout(3)
+        assert s.recv(1024) == b""  # closed by the server
+        s.close()
+    with httpx.Client(base_url=server.url, timeout=10) as http:
+        token = new_workspace(http).token
+    s = socket.create_connection((url.hostname, url.port), timeout=5)
+    s.sendall(
+        f"PUT /api/s/{'q' * 43} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+        "Content-Length: 1000\r\n\r\n{".encode()
+    )
+    s.settimeout(5)
+    t0 = time.monotonic()
+    answer = s.recv(4096)
+    assert time.monotonic() - t0 < 3.0 and (answer == b"" or b" 4" in answer[:12])
+    s.close()
+    assert token not in server.log()
+
+
+def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board_wav):
+    import subprocess
+    import sys
+
+    server = start_server(tmp_path / "data", worker=False)
+    env = {**__import__("os").environ, "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    cmd = [sys.executable, "-m", "accmocap.cli", "upload", str(board_wav), "--server", server.url]
+    first = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env, timeout=60)
+    assert first.returncode == 0, first.stderr
+    assert "made a workspace" in first.stderr
+    link = first.stderr.strip().splitlines()[-1].split("workspace: ")[1]
+    token = link.rsplit("/w/", 1)[1]
+    again = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env, timeout=60)
+    assert again.returncode == 0 and "made a workspace" not in again.stderr  # kept
+    listed = httpx.get(f"{server.url}/api/w/{token}/recordings").json()
+    assert listed["count"] == 2
+    config = tmp_path / "config" / "accmocap" / "workspaces.json"
+    assert oct(config.stat().st_mode & 0o777) == "0o600"
+    # a shared link is adopted; a bad one is one sentence and exit status 2
+    with httpx.Client(base_url=server.url) as http:
+        shared = new_workspace(http)
+    third = subprocess.run(
+        [*cmd, "--workspace", f"{server.url}/w/{shared.token}"],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert third.returncode == 0, third.stderr
+    assert httpx.get(f"{server.url}/api/w/{shared.token}/recordings").json()["count"] == 1
+    bad = subprocess.run(
+        [*cmd, "--workspace", "nope"], check=False, capture_output=True, text=True, env=env
+    )
+    assert bad.returncode == 2 and "is not a workspace link" in bad.stderr
+    assert bad.stderr.count("\n") == 1

@@ -40,6 +40,7 @@ from accmocap.api.models import (
     SessionPublic,
     SessionUpdate,
 )
+from accmocap.api.openapi_links import MINTED_LINKS, session_links
 from accmocap.session.migrate import read_stored
 from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
@@ -101,6 +102,7 @@ def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPub
     status_code=201,
     response_model=SessionCreated,
     responses={
+        201: {"links": session_links("edit_token", "view_token")},
         404: {"model": ErrorBody, "description": "unknown workspace"},
         413: {"model": ErrorBody, "description": "document too large"},
         507: {"model": ErrorBody, "description": "the workspace's session quota is full"},
@@ -195,7 +197,9 @@ def replace_session(
                 {**SHARED_HEADERS, "ETag": _etag(current)},
             )
         expected = current
-    data = _check_size(body.document)
+    # comments have their own routes (accmocap.api.routes.comments): a PUT keeps the stored ones
+    stored_comments = read_stored(s.document).comments
+    data = _check_size(body.document.model_copy(update={"comments": stored_comments}))
     # The version guard in the UPDATE itself: of two editors racing on one version, exactly
     # one matches a row; the other gets 412 and loses nothing it cannot re-apply.
     result = db.execute(
@@ -229,7 +233,7 @@ def list_links(linked: EditLink, db: DbDep, response: Response) -> LinkList:
     "/s/{token}/links",
     status_code=201,
     response_model=LinkCreated,
-    responses={403: FORBIDDEN, 404: NOT_FOUND},
+    responses={201: {"links": MINTED_LINKS}, 403: FORBIDDEN, 404: NOT_FOUND},
 )
 def create_link(body: LinkCreate, linked: EditLink, db: DbDep, response: Response) -> LinkCreated:
     """Mint another link (view by default); its token is in this answer only."""
