@@ -91,7 +91,7 @@ test('the session plays either of its takes, and the choice of an editor is kept
   await expect(page.getByTestId('time')).toContainText('/ 0:31.');
   await page
     .getByRole('combobox', { name: 'take to play' })
-    .selectOption({ label: 'Demo: mounting calibration (poses H and V)' });
+    .selectOption({ label: 'Demo: mounting calibration (upper body: poses V and H)' });
   await ready(page);
   await expect(page.getByTestId('time')).toContainText('/ 0:13.');
   await page.reload();
@@ -151,7 +151,7 @@ test('the wizard calibrates the demo right arm from its calibration take, pose b
     timeout: 15_000,
   });
   await expect(arm).toContainText('Calibrated and saved.', { timeout: 20_000 });
-  await expect(arm).toContainText(/right forearm: poses 9\d\.\d° apart/);
+  await expect(arm).toContainText(/right forearm: poses \d+\.\d° apart \(off by [0-2]\.\d°\)/);
   await expect(page.locator('[data-save-state="saved"]')).toBeVisible({
     timeout: 10_000,
   });

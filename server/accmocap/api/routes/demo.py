@@ -1,7 +1,7 @@
 """The demo session: on first start the app offers a ready session made from simulator
 recordings (fixtures/demo, built by fixtures/make_demo.py), so a new user sees the whole method
 work without the board: range calibrations for five demo sensors, the mounting-calibration take
-(poses H and V) and a slow arm wave, with the mounting already calibrated.
+(the upper-body template's poses V and H) and a slow arm wave, with the mounting already calibrated.
 
 ``GET /api/w/{workspace_token}/demo`` says whether the demo is there and whether this is the
 workspace's first start (no session yet); ``POST`` there (a JSON body, so only the app's own
@@ -107,8 +107,8 @@ def read_demo(workspace: Workspace, db: ReadDbDep) -> DemoInfo:
         available=data is not None,
         first_start=sessions == 0,
         name=(data or {}).get("document", {}).get("name", ""),
-        description="Simulated recordings: the mounting calibration (poses H and V), then a "
-        "slow arm wave, with five sensors on torso, right arm and left upper arm.",
+        description="Simulated recordings: the mounting calibration (poses V and H), then a "
+        "slow arm wave, with five sensors on the upper-body template: torso and both arms.",
     )
 
 
