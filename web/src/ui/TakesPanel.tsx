@@ -73,7 +73,7 @@ export function TakesPanel({
           </button>
           {playing !== t.recording_id && (
             <button type="button" onClick={() => onPlay(t.recording_id)}>
-              Play this take
+              Switch to this take
             </button>
           )}
           <button type="button" onClick={() => onChange(withoutTake(doc, t.recording_id))}>
