@@ -91,7 +91,7 @@ test('the session plays either of its takes, and the choice of an editor is kept
   await expect(page.getByTestId('time')).toContainText('/ 0:31.');
   await page
     .getByRole('combobox', { name: 'take to play' })
-    .selectOption({ label: 'Demo: mounting calibration (poses H and V)' });
+    .selectOption({ label: 'Demo: mounting calibration (upper body: poses V and H)' });
   await ready(page);
   await expect(page.getByTestId('time')).toContainText('/ 0:13.');
   await page.reload();
