@@ -9,13 +9,20 @@ DATA ?= ./data
 
 .PHONY: setup run test test-py test-web test-e2e bench lint fixtures clean web-build
 
-setup: $(VENV)/.stamp web/node_modules/.stamp node_modules/.stamp
+setup: $(VENV)/.stamp web/node_modules/.stamp node_modules/.stamp .venv-blender/.stamp
 
 $(VENV)/.stamp: pyproject.toml setup.py server/accmocap/decode/_kernels.c
 	@test "$(PY_VERSION_OK)" = "1" || { echo "accmocap needs Python >= 3.11 as python3"; exit 1; }
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev]'
+	@touch $@
+
+# Real Blender (bpy, pinned in requirements-blender.txt) in a venv of its own, for the export
+# tests; bpy 4.5 needs CPython 3.11.
+.venv-blender/.stamp: requirements-blender.txt
+	@test -x .venv-blender/bin/python || python3.11 -m venv .venv-blender || python3 -m venv .venv-blender
+	.venv-blender/bin/python -m pip install -q -r requirements-blender.txt
 	@touch $@
 
 web/node_modules/.stamp: web/package-lock.json web/package.json
