@@ -17,7 +17,7 @@ from accmocap import __version__
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
-COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "openapi"]
+COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "export", "import", "openapi"]
 
 
 def _load(name: str):

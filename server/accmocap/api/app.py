@@ -14,7 +14,17 @@ from fastapi import APIRouter, FastAPI
 from accmocap import __version__
 from accmocap.api import errors, log_redact
 from accmocap.api.method_override import TusMethodOverride
-from accmocap.api.routes import demo, health, recordings, sensors, sessions, uploads, web
+from accmocap.api.routes import (
+    clips,
+    demo,
+    exports,
+    health,
+    recordings,
+    sensors,
+    sessions,
+    uploads,
+    web,
+)
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore
 from accmocap.storage.db import make_engine, make_sessionmaker
@@ -29,6 +39,8 @@ api_router.include_router(uploads.router)
 api_router.include_router(sensors.router)
 api_router.include_router(sessions.router)
 api_router.include_router(demo.router)
+api_router.include_router(exports.router)
+api_router.include_router(clips.router)
 
 
 class SecurityHeaders:

@@ -211,3 +211,44 @@ class SessionPublic(BaseModel):
 
 class LinkList(BaseModel):
     items: list[LinkPublic]
+
+
+# -- imported clips (issue 13) -------------------------------------------------------------
+class TimeMap(BaseModel):
+    """Session time -> clip time, piecewise linear between the samples (made by retiming)."""
+
+    take: str  # the recording id whose clock take_t is on
+    method: Literal["uniform", "linear", "smooth", "dtw"]
+    take_t: list[float]  # s, on the take's clock, increasing
+    source_t: list[float]  # s, on the clip's clock
+
+
+class Clip(BaseModel):
+    """An imported keyframed animation, as the session document keeps it (its keys are a blob
+    beside the session: GET /api/s/{token}/clips/{id})."""
+
+    id: str
+    name: str
+    format: Literal["bvh", "gltf"]
+    fps: float
+    frames: int
+    duration_s: float
+    joints: list[str]
+    bone_map: dict[str, str]  # clip joint -> session bone
+    time_map: TimeMap | None = None
+
+
+class ClipCreated(BaseModel):
+    clip: Clip
+    version: int  # the session's version with the clip in it (also the ETag)
+
+
+class ClipKeysPublic(BaseModel):
+    """A clip's keys for playback: per frame and joint, W_j (the joint's world rotation from its
+    rest pose, global frame, z up) as x, y, z, w; rest_dir_m[j] the joint's bone at rest. A
+    session bone mapped to joint j plays W_j(t) . rest_limb_frame(rest_dir_m[j])."""
+
+    clip: Clip
+    parents: list[int]
+    rest_dir_m: list[list[float]]
+    quat_xyzw: list[float]  # frames * joints * 4

@@ -1,0 +1,106 @@
+"""A session's take (or imported clip) as a file: ``GET /api/s/{token}/export.{bvh|glb|csv}``.
+
+View links may export. The take is one of the session's recordings (default: the session's
+take); its frames are range-calibrated and solved exactly as the session page shows them
+(accmocap.export.pose). The file is written to a temporary file first, so a failure answers an
+error, never half a file.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Query
+from fastapi.responses import FileResponse
+from starlette.background import BackgroundTask
+
+from accmocap.api.calibrated import calibrate_values
+from accmocap.api.deps import BlobsDep, DbDep
+from accmocap.api.errors import ApiError
+from accmocap.api.models import ErrorBody
+from accmocap.api.routes.recordings import get_recording, require_done
+from accmocap.api.routes.sessions import NOT_FOUND, SHARED_HEADERS, _by_token
+from accmocap.storage.blobs import frames_npz_key
+from accmocap.storage.frames import load_frames_npz
+
+router = APIRouter(tags=["export"])
+MEDIA = {"bvh": "text/plain", "glb": "model/gltf-binary", "csv": "text/csv"}
+
+
+def _filename(doc: dict, what: str, fmt: str) -> str:
+    def clean(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-.")[:80]
+
+    return f"{clean(doc.get('name') or '') or 'session'}-{clean(what) or 'take'}.{fmt}"
+
+
+@router.get(
+    "/s/{token}/export.{fmt}",
+    response_class=FileResponse,
+    responses={
+        200: {
+            "content": {m: {"schema": {"type": "string", "format": "binary"}}
+                        for m in MEDIA.values()},
+            "description": "the file (BVH text, glTF binary, or CSV)",
+        },
+        404: NOT_FOUND,
+        409: {"model": ErrorBody, "description": "the take is not decoded or calibrated yet"},
+        422: {"model": ErrorBody, "description": "the range, rate, units or rig cannot be used"},
+    },
+)
+def export_take(
+    token: str,
+    fmt: Literal["bvh", "glb", "csv"],
+    db: DbDep,
+    blobs: BlobsDep,
+    take: Annotated[str | None, Query(description="recording id (default: the session's take)")] = None,
+    clip: Annotated[str | None, Query(description="an imported clip's id, instead of a take")] = None,
+    fps: Annotated[float, Query(ge=1, le=1000, description="frames per second")] = 60.0,
+    units: Annotated[Literal["m", "cm"], Query(description="BVH and CSV positions")] = "m",
+    start: Annotated[float | None, Query(description="s from the take's start")] = None,
+    end: Annotated[float | None, Query(description="s from the take's start")] = None,
+) -> FileResponse:
+    """The solved take at a uniform rate on the humanoid skeleton (Hips, Spine, ... names)."""
+    from accmocap.export import write_export
+    from accmocap.export.pose import export_frames, take_source
+
+    _, s = _by_token(db, token)
+    doc = dict(s.document or {})
+    if clip is not None:
+        from accmocap.api.routes.clips import clip_entry, load_keys
+        from accmocap.clips.mapping import clip_source
+
+        entry = clip_entry(doc, clip)
+        source = clip_source(doc, entry, load_keys(blobs, s.id, clip))
+        what = entry.get("name") or clip
+    else:
+        recordings = list(doc.get("recordings") or [])
+        rec_id = take or doc.get("take_recording_id") or (recordings[-1] if recordings else None)
+        if rec_id is None:
+            raise ApiError(409, "this session has no take yet: add a recording to it first",
+                           SHARED_HEADERS)
+        if rec_id not in recordings:
+            raise ApiError(404, f"recording {rec_id[:64]!r} is not one of this session's takes",
+                           SHARED_HEADERS)
+        rec = get_recording(db, rec_id)
+        require_done(db, rec)
+        t_s, values, _ = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+        source = take_source(doc, t_s, calibrate_values(db, rec, values))
+        what = re.sub(r"\.wav$", "", rec.name or rec.id, flags=re.I)
+    frames = export_frames(source, fps, start, end)
+    fd, tmp = tempfile.mkstemp(suffix=f".{fmt}")
+    os.close(fd)
+    try:
+        write_export(tmp, fmt, source, frames, units)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return FileResponse(
+        tmp, media_type=MEDIA[fmt], filename=_filename(doc, what, fmt),
+        headers=dict(SHARED_HEADERS), background=BackgroundTask(os.unlink, tmp),
+    )
+
+
