@@ -17,7 +17,8 @@ from accmocap import __version__
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
-COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "export", "import", "openapi"]
+COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "export", "import_", "openapi"]
+# a module named after a keyword ends in "_"; the command drops it (import_ -> import)
 
 
 def _load(name: str):
@@ -40,7 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
         module = _load(name)
         if module is None:
             continue
-        p = sub.add_parser(name.replace("_", "-"), help=module.HELP, description=module.HELP)
+        p = sub.add_parser(
+            name.rstrip("_").replace("_", "-"), help=module.HELP, description=module.HELP
+        )
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser
