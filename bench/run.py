@@ -64,6 +64,12 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "export speed",
+        [sys.executable, "bench/export_speed.py"],
+        "export_speed.md",
+        "an hour-long take to BVH on one core, streamed; GLB and CSV (issue 13)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -75,6 +81,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "export speed": ["--quick"],
 }
 
 

@@ -90,6 +90,19 @@ def _chain_positions(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"start": start.reshape(-1, 3 * B), "end": end.reshape(-1, 3 * B)}
 
 
+def _clip_bone_rotation(inp: dict[str, Any]) -> np.ndarray:
+    from accmocap.clips.mapping import rig_rotations
+    from accmocap.clips.keys import ClipKeys
+
+    dirs = np.asarray(inp["rest_dir"], float)
+    J = len(dirs)
+    keys = ClipKeys([f"j{j}" for j in range(J)], [-1] * J, 1.0, np.zeros((J, 3)), dirs,
+                    np.asarray(inp["quat_xyzw"], np.float32)[None], np.zeros((1, 3), np.float32))
+    R, _ = rig_rotations(keys, {f"j{j}": f"b{j}" for j in range(J)}, [f"b{j}" for j in range(J)],
+                         np.zeros(1))
+    return R[0].reshape(J, 9)
+
+
 def _lowpass(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     x, fc, fs = inp["x"], inp["cutoff_hz"], inp["frame_hz"]
     return {
@@ -125,6 +138,7 @@ KINDS: dict[str, Adapter] = {
         "accel_error_g": mocap.accel_error_g(inp["a"]),
     },
     "mocap.range_apply": _range_apply,
+    "mocap.clip_bone_rotation": lambda inp, _: {"R": _clip_bone_rotation(inp)},
 }
 
 

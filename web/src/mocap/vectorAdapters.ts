@@ -3,6 +3,7 @@
  * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
  */
 import { chainPositions } from './chain';
+import { clipBoneQuats } from './clipPose';
 import { globalFromLimb } from './orientation';
 import { angleDeg, limbFromSensor, mountingCalibration, type Vec3 } from './mounting';
 import { applyRangeCalibration, type RangeCalibrationJson } from './rangeCal';
@@ -132,6 +133,36 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
+const clipBoneRotationVector: Adapter = (input) => {
+  const dirs = rows(input, 'rest_dir');
+  const q = rows(input, 'quat_xyzw');
+  const joints = dirs.map((_, j) => `j${j}`);
+  const bones = dirs.map((_, j) => `b${j}`);
+  const { quat } = clipBoneQuats(
+    { fps: 1, joints, restDirM: dirs.flat(), quatXyzw: q.flat() },
+    Object.fromEntries(joints.map((j, k) => [j, bones[k] as string])),
+    bones,
+  );
+  const R = dirs.map((_, b) => {
+    const x = quat[4 * b] as number;
+    const y = quat[4 * b + 1] as number;
+    const z = quat[4 * b + 2] as number;
+    const w = quat[4 * b + 3] as number;
+    return [
+      1 - 2 * (y * y + z * z),
+      2 * (x * y - z * w),
+      2 * (x * z + y * w),
+      2 * (x * y + z * w),
+      1 - 2 * (x * x + z * z),
+      2 * (y * z - x * w),
+      2 * (x * z - y * w),
+      2 * (y * z + x * w),
+      1 - 2 * (x * x + y * y),
+    ];
+  });
+  return { R };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -142,4 +173,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
+  'mocap.clip_bone_rotation': clipBoneRotationVector,
 };
