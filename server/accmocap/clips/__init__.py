@@ -41,14 +41,20 @@ def read_clip(data: bytes, filename: str = "", up: str = "auto") -> tuple[str, C
         raise UserError(f"{filename or 'the file'} is over {MAX_CLIP_BYTES >> 20} MB")
     fmt = detect_format(data, filename)
     name = filename or "the file"
-    if fmt == "bvh":
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError:
-            text = data.decode("latin-1")
-        keys = read_bvh(text, name, up)
-    else:
-        keys = read_gltf(data, name)
+    try:
+        if fmt == "bvh":
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError:
+                text = data.decode("latin-1")
+            keys = read_bvh(text, name, up)
+        else:
+            keys = read_gltf(data, name)
+    except UserError:
+        raise
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError):
+        # a structure the format does not allow (a string where a list belongs, ...)
+        raise UserError(f"{name} is damaged: its {fmt} structure cannot be read") from None
     keys.fps = _round_fps(keys.fps)
     if not math.isfinite(keys.fps):
         raise UserError(f"{name}: its frame rate is not a number")

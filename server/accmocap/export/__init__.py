@@ -34,6 +34,7 @@ def write_export(path: str | Path, fmt: str, source: PoseSource, frames: ExportF
             with os.fdopen(fd, "w", newline="\n", encoding="ascii") as fh:
                 writer = write_bvh if fmt == "bvh" else write_csv
                 count = writer(fh, source, frames, units)
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; an export is a file like any other
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -198,6 +198,70 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
+  '/api/s/{token}/clips': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    /**
+     * Import Clip
+     * @description Import a keyframed animation; its joints are mapped to the session's bones by name.
+     */
+    post: operations['import_clip_api_s__token__clips_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/clips/{clip_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Clip Keys
+     * @description The clip's keys, for playing it in the viewport.
+     */
+    get: operations['read_clip_keys_api_s__token__clips__clip_id__get'];
+    put?: never;
+    post?: never;
+    /**
+     * Delete Clip
+     * @description Remove the clip from the session (and its keys).
+     */
+    delete: operations['delete_clip_api_s__token__clips__clip_id__delete'];
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/export.{fmt}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Export Take
+     * @description The solved take at a uniform rate on the humanoid skeleton (Hips, Spine, ... names).
+     */
+    get: operations['export_take_api_s__token__export__fmt__get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/s/{token}/links': {
     parameters: {
       query?: never;
@@ -411,6 +475,56 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /**
+     * Clip
+     * @description An imported keyframed animation, as the session document keeps it (its keys are a blob
+     *     beside the session: GET /api/s/{token}/clips/{id}).
+     */
+    Clip: {
+      /** Bone Map */
+      bone_map: {
+        [key: string]: string;
+      };
+      /** Duration S */
+      duration_s: number;
+      /**
+       * Format
+       * @enum {string}
+       */
+      format: 'bvh' | 'gltf';
+      /** Fps */
+      fps: number;
+      /** Frames */
+      frames: number;
+      /** Id */
+      id: string;
+      /** Joints */
+      joints: string[];
+      /** Name */
+      name: string;
+      time_map?: components['schemas']['TimeMap'] | null;
+    };
+    /** ClipCreated */
+    ClipCreated: {
+      clip: components['schemas']['Clip'];
+      /** Version */
+      version: number;
+    };
+    /**
+     * ClipKeysPublic
+     * @description A clip's keys for playback: per frame and joint, W_j (the joint's world rotation from its
+     *     rest pose, global frame, z up) as x, y, z, w; rest_dir_m[j] the joint's bone at rest. A
+     *     session bone mapped to joint j plays W_j(t) . rest_limb_frame(rest_dir_m[j]).
+     */
+    ClipKeysPublic: {
+      clip: components['schemas']['Clip'];
+      /** Parents */
+      parents: number[];
+      /** Quat Xyzw */
+      quat_xyzw: number[];
+      /** Rest Dir M */
+      rest_dir_m: number[][];
+    };
     /** DemoCreated */
     DemoCreated: {
       /** Edit Token */
@@ -747,6 +861,23 @@ export interface components {
     /** SessionUpdate */
     SessionUpdate: {
       document: components['schemas']['SessionDocument'];
+    };
+    /**
+     * TimeMap
+     * @description Session time -> clip time, piecewise linear between the samples (made by retiming).
+     */
+    TimeMap: {
+      /**
+       * Method
+       * @enum {string}
+       */
+      method: 'uniform' | 'linear' | 'smooth' | 'dtw';
+      /** Source T */
+      source_t: number[];
+      /** Take */
+      take: string;
+      /** Take T */
+      take_t: number[];
     };
     /** UploadPublic */
     UploadPublic: {
@@ -1428,6 +1559,229 @@ export interface operations {
       };
       /** @description If-Match is required */
       428: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  import_clip_api_s__token__clips_post: {
+    parameters: {
+      query?: {
+        /** @description the file's name */
+        name?: string;
+        /** @description BVH up axis */
+        up?: string;
+      };
+      header?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    /** @description The animation file itself: BVH text, or glTF 2.0 (.glb or .gltf). */
+    requestBody: {
+      content: {
+        'application/octet-stream': string;
+        'model/gltf-binary': string;
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ClipCreated'];
+        };
+      };
+      /** @description a view link cannot change the session */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description unknown or revoked link */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the file is too large */
+      413: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description not a BVH or glTF animation we can use */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_clip_keys_api_s__token__clips__clip_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+        clip_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ClipKeysPublic'];
+        };
+      };
+      /** @description unknown or revoked link */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  delete_clip_api_s__token__clips__clip_id__delete: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+        clip_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      204: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content?: never;
+      };
+      /** @description a view link cannot change the session */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description unknown or revoked link */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  export_take_api_s__token__export__fmt__get: {
+    parameters: {
+      query?: {
+        /** @description recording id (default: the session's take) */
+        take?: string | null;
+        /** @description an imported clip's id, instead of a take */
+        clip?: string | null;
+        /** @description frames per second */
+        fps?: number;
+        /** @description BVH and CSV positions */
+        units?: 'm' | 'cm';
+        /** @description s from the take's start */
+        start?: number | null;
+        /** @description s from the take's start */
+        end?: number | null;
+      };
+      header?: never;
+      path: {
+        token: string;
+        fmt: 'bvh' | 'glb' | 'csv';
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description the file (BVH text, glTF binary, or CSV) */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'model/gltf-binary': string;
+          'text/csv': string;
+          'text/plain': string;
+        };
+      };
+      /** @description unknown or revoked link */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the take is not decoded or calibrated yet */
+      409: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description the range, rate, units or rig cannot be used */
+      422: {
         headers: {
           [name: string]: unknown;
         };

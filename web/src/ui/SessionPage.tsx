@@ -28,6 +28,9 @@ import { POSITIONS, keysOf, mountingMatrix, type SessionDoc } from '../session/d
 import type { Frames } from '../session/framesBinary';
 import { liveFeed, type FrameFeed } from '../session/frameFeed';
 import { CalibrationPanel } from './CalibrationPanel';
+import { ClipPanel, type ClipPlayback } from './ClipPanel';
+import { ExportPanel } from './ExportPanel';
+import { clipTime } from '../mocap/clipPose';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -94,6 +97,13 @@ export function SessionPage() {
   /** The recording played back: the session's take unless the viewer picked another. */
   const [takeId, setTakeId] = useState<string | null>(null);
   const [takeNames, setTakeNames] = useState<Record<string, string>>({});
+  /** Bumped when the server changed the document (a clip imported or deleted): load again. */
+  const [reload, setReload] = useState(0);
+  /** The clip played instead of the take, or null (ClipPanel). */
+  const clipRef = useRef<ClipPlayback | null>(null);
+  const onPlayClip = useCallback((p: ClipPlayback | null) => {
+    clipRef.current = p;
+  }, []);
 
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
@@ -159,7 +169,7 @@ export function SessionPage() {
       }
     })();
     return () => abort.abort();
-  }, [token, takeId]);
+  }, [token, takeId, reload]);
 
   // twist tracks follow the document
   useEffect(() => {
@@ -182,6 +192,7 @@ export function SessionPage() {
     playbackRef.current = playback;
     const B = spec.names.length;
     const twist = new Float64Array(B);
+    const noTwist = new Float64Array(B); // a clip's keys carry their whole rotation
     let viewport: Viewport | null = null;
     let rig: Rig | null = null;
     try {
@@ -230,7 +241,13 @@ export function SessionPage() {
       const tracks = tracksRef.current;
       for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
       const liveNow = liveRef.current;
-      if (rig && viewport && (liveNow || frames.n > 0)) {
+      const clip = clipRef.current;
+      if (rig && viewport && clip && !liveNow && clip.frames > 0) {
+        const f = Math.round(clipTime(clip.timeMap, tAbs, playback.start) * clip.fps);
+        rig.setPose(clip.quat, Math.min(Math.max(f, 0), clip.frames - 1), noTwist);
+        viewport.updateHandles(noTwist);
+        viewport.render();
+      } else if (rig && viewport && (liveNow || frames.n > 0)) {
         if (liveNow) rig.setPose(liveNow.quat, 0, twist);
         else
           rig.setPose(
@@ -555,6 +572,25 @@ export function SessionPage() {
             );
           })}
           <CalibrationPanel doc={doc} editable={editable} onChange={changeDoc} />
+          <ExportPanel
+            token={token}
+            take={
+              takeId ?? doc.take_recording_id ?? doc.recordings[doc.recordings.length - 1] ?? null
+            }
+            durationS={playback.duration}
+          />
+          <ClipPanel
+            token={token}
+            doc={doc}
+            editable={editable}
+            bones={names}
+            onChange={changeDoc}
+            onPlay={onPlayClip}
+            onReload={async () => {
+              await autosaverRef.current?.flush();
+              setReload((r) => r + 1);
+            }}
+          />
         </aside>
       </div>
     </section>

@@ -1,0 +1,219 @@
+/**
+ * Imported clips (keyframed BVH or glTF animation) of a session: import a file (POST
+ * /api/s/{token}/clips; the server keeps its keys), play one in the viewport instead of the take
+ * on the same timeline (through its time map once retiming made one), map its joints to the
+ * session's bones where the names did not match, export it again, delete it.
+ */
+import { useEffect, useState } from 'react';
+import type { components } from '../api/schema';
+import { clipBoneQuats, type TimeMapData } from '../mocap/clipPose';
+import type { SessionDoc } from '../session/document';
+import { exportUrl } from './ExportPanel';
+
+export type Clip = components['schemas']['Clip'];
+type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
+
+/** What the page's loop needs to pose the rig from a clip. */
+export interface ClipPlayback {
+  id: string;
+  fps: number;
+  frames: number;
+  quat: Float32Array; // (x, y, z, w) at 4·(frame·bones + b), as Solved.quat
+  timeMap: TimeMapData | null;
+}
+
+export function clipsOf(doc: SessionDoc): Clip[] {
+  return Array.isArray(doc.clips) ? (doc.clips as Clip[]) : [];
+}
+
+async function detail(r: Response): Promise<string> {
+  try {
+    const body = (await r.json()) as { detail?: unknown };
+    if (typeof body.detail === 'string') return body.detail;
+  } catch {
+    /* not JSON */
+  }
+  return `${r.status} ${r.statusText}`;
+}
+
+export function ClipPanel({
+  token,
+  doc,
+  editable,
+  bones,
+  onChange,
+  onReload,
+  onPlay,
+}: {
+  token: string;
+  doc: SessionDoc;
+  editable: boolean;
+  bones: readonly string[];
+  onChange: (doc: SessionDoc) => void;
+  /** The server changed the document (a clip added or removed): load it again. */
+  onReload: () => Promise<void> | void;
+  onPlay: (playback: ClipPlayback | null) => void;
+}) {
+  const clips = clipsOf(doc);
+  const [message, setMessage] = useState('');
+  const [playing, setPlaying] = useState<string | null>(null);
+  const [keys, setKeys] = useState<ClipKeysPublic | null>(null);
+  const base = `/api/s/${encodeURIComponent(token)}/clips`;
+  const current = clips.find((c) => c.id === playing) ?? null;
+
+  // the playing clip's poses follow its bone map (edited below)
+  useEffect(() => {
+    if (!current || !keys || keys.clip.id !== current.id) {
+      onPlay(null);
+      return;
+    }
+    const { frames, quat } = clipBoneQuats(
+      {
+        fps: current.fps,
+        joints: keys.clip.joints,
+        restDirM: keys.rest_dir_m.flat(),
+        quatXyzw: keys.quat_xyzw,
+      },
+      current.bone_map,
+      bones,
+    );
+    onPlay({ id: current.id, fps: current.fps, frames, quat, timeMap: current.time_map ?? null });
+  }, [current, keys, bones, onPlay]);
+
+  const importFile = async (file: File) => {
+    setMessage(`Importing ${file.name}…`);
+    const r = await fetch(`${base}?name=${encodeURIComponent(file.name)}`, {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/octet-stream' },
+      body: file,
+    });
+    if (!r.ok) {
+      setMessage(`Not imported: ${await detail(r)}`);
+      return;
+    }
+    const { clip } = (await r.json()) as { clip: Clip };
+    const mapped = Object.keys(clip.bone_map).length;
+    setMessage(
+      `Imported ${clip.name}: ${clip.frames} frames at ${clip.fps} fps; ${mapped} of ` +
+        `${bones.length} bones matched by name.`,
+    );
+    await onReload();
+  };
+
+  const play = async (clip: Clip) => {
+    if (playing === clip.id) {
+      setPlaying(null);
+      return;
+    }
+    const r = await fetch(`${base}/${encodeURIComponent(clip.id)}`);
+    if (!r.ok) {
+      setMessage(`Cannot play ${clip.name}: ${await detail(r)}`);
+      return;
+    }
+    setKeys((await r.json()) as ClipKeysPublic);
+    setPlaying(clip.id);
+  };
+
+  const remove = async (clip: Clip) => {
+    const r = await fetch(`${base}/${encodeURIComponent(clip.id)}`, { method: 'DELETE' });
+    if (!r.ok) {
+      setMessage(`Not deleted: ${await detail(r)}`);
+      return;
+    }
+    if (playing === clip.id) setPlaying(null);
+    await onReload();
+  };
+
+  /** bone ← joint (the UI's direction); the document keeps joint → bone. */
+  const setJoint = (clip: Clip, bone: string, joint: string) => {
+    const map: Record<string, string> = {};
+    for (const [j, b] of Object.entries(clip.bone_map)) if (b !== bone && j !== joint) map[j] = b;
+    if (joint) map[joint] = bone;
+    onChange({
+      ...doc,
+      clips: clips.map((c) => (c.id === clip.id ? { ...c, bone_map: map } : c)),
+    });
+  };
+
+  return (
+    <div className="panel" data-testid="clip-panel">
+      <h3>Animation clips</h3>
+      <p>Keyframed animation (BVH, glTF/GLB) to compare with the take, on the same timeline.</p>
+      {editable && (
+        <label>
+          Import a clip{' '}
+          <input
+            type="file"
+            accept=".bvh,.glb,.gltf"
+            aria-label="import a clip"
+            onChange={(e) => {
+              const file = e.target.files?.[0];
+              e.target.value = '';
+              if (file) void importFile(file);
+            }}
+          />
+        </label>
+      )}
+      {message && (
+        <p role="status" data-testid="clip-status">
+          {message}
+        </p>
+      )}
+      {clips.map((clip) => {
+        const boneToJoint = Object.fromEntries(
+          Object.entries(clip.bone_map).map(([j, b]) => [b, j]),
+        );
+        return (
+          <div key={clip.id} data-clip={clip.name}>
+            <div className="joint">
+              <span className="joint__name">{clip.name}</span>
+              <span>
+                {clip.frames} frames, {clip.fps} fps{clip.time_map ? ', retimed' : ''}
+              </span>
+              <button type="button" onClick={() => void play(clip)}>
+                {playing === clip.id ? 'Show the take' : 'Play in the view'}
+              </button>
+              <a
+                href={exportUrl(token, {
+                  format: 'bvh',
+                  fps: clip.fps,
+                  units: 'm',
+                  startS: null,
+                  endS: null,
+                  take: null,
+                  clip: clip.id,
+                })}
+              >
+                BVH
+              </a>
+              {editable && (
+                <button type="button" onClick={() => void remove(clip)}>
+                  Delete
+                </button>
+              )}
+            </div>
+            {playing === clip.id &&
+              bones.map((bone) => (
+                <div className="joint" key={bone}>
+                  <span className="joint__name">{bone.replaceAll('_', ' ')}</span>
+                  <select
+                    aria-label={`clip joint for ${bone}`}
+                    disabled={!editable}
+                    value={boneToJoint[bone] ?? ''}
+                    onChange={(e) => setJoint(clip, bone, e.target.value)}
+                  >
+                    <option value="">— rest pose —</option>
+                    {clip.joints.map((j) => (
+                      <option key={j} value={j}>
+                        {j}
+                      </option>
+                    ))}
+                  </select>
+                </div>
+              ))}
+          </div>
+        );
+      })}
+    </div>
+  );
+}
