@@ -32,6 +32,9 @@ def child(minutes: float, fmt: str, path: str) -> None:
     sys.path.insert(0, str(REPO / "server" / "tests" / "export"))
     from takes import demo_document, synthetic_take
 
+    import accmocap.export.bvh
+    import accmocap.export.csv
+    import accmocap.export.gltf  # noqa: F401  (imported before the baseline: not the export's)
     from accmocap.export import write_export
     from accmocap.export.pose import export_frames, take_source
 

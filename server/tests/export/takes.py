@@ -29,7 +29,9 @@ def synthetic_take(doc: dict, duration_s: float = 8.0, seed: int = 3):
     rng = np.random.default_rng(seed)
     dt = 1 / 59.7
     n = int(duration_s / dt)
-    t = 0.25 + np.arange(n) * dt * (1 + 0.01 * np.sin(np.arange(n) / 300)) + rng.normal(0, 1e-5, n)
+    # the 555's clock drifts by 1 % and jitters by 10 us
+    steps = dt * (1 + 0.01 * np.sin(np.arange(n) / 300))
+    t = 0.25 + np.concatenate([[0.0], np.cumsum(steps[:-1])]) + rng.normal(0, 1e-5, n)
     values = np.zeros((n, 15))
     values[:, 2::3] = -1.0
     positions = ("s1", "s2", "s3", "s4", "s5")

@@ -141,3 +141,19 @@ def test_csv_columns_and_unit_quaternions(take):
     q = data[:, 1:].reshape(61, 19, 7)[..., 3:]
     assert np.allclose(np.linalg.norm(q, axis=-1), 1, atol=1e-5)
     assert data[0, 3] == pytest.approx(0.9)  # the hips' head, z up, metres
+
+
+def test_the_fast_bvh_path_writes_the_general_paths_numbers(take):
+    from accmocap.export.bvh import write_bvh_general
+
+    _, _, _, source = take
+    frames = export_frames(source, 60)
+    fast, general = io.StringIO(), io.StringIO()
+    write_bvh(fast, source, frames, "cm")
+    write_bvh_general(general, source, frames, "cm")
+    a_head, a_motion = fast.getvalue().split("MOTION\n")
+    b_head, b_motion = general.getvalue().split("MOTION\n")
+    assert a_head == b_head
+    A = np.loadtxt(a_motion.splitlines()[2:])
+    B = np.loadtxt(b_motion.splitlines()[2:])
+    np.testing.assert_allclose(A, B, atol=2e-4)  # the last digit written
