@@ -36,7 +36,7 @@ def test_blender_imports_our_export_with_the_same_poses(take, tmp_path, fmt):
     got = blender_pose(path, tmp_path)
 
     assert list(got["names"]) == HUMANOID_NAMES
-    assert int(got["keys"]) == frames.count == 484
+    assert int(got["keys"]) == frames.count == int(source.duration_s * 60) + 1 > 400
     assert float(got["fps"]) == pytest.approx(60.0, abs=1e-6)
     np.testing.assert_allclose(got["key_frames"] - got["key_frames"][0],
                                np.arange(frames.count), atol=1e-3)
