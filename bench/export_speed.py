@@ -28,15 +28,14 @@ def child(minutes: float, fmt: str, path: str) -> None:
     import resource
     import time
 
-    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     sys.path.insert(0, str(REPO / "server" / "tests" / "export"))
-    from takes import demo_document, synthetic_take
-
     import accmocap.export.bvh
     import accmocap.export.csv
     import accmocap.export.gltf  # noqa: F401  (imported before the baseline: not the export's)
     from accmocap.export import write_export
     from accmocap.export.pose import export_frames, take_source
+    from takes import demo_document, synthetic_take
 
     doc = demo_document()
     t, v = synthetic_take(doc, duration_s=60 * minutes)
@@ -47,17 +46,35 @@ def child(minutes: float, fmt: str, path: str) -> None:
     write_export(path, fmt, source, frames)
     wall, cpu = time.perf_counter() - w, time.process_time() - c
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"frames": frames.count, "wall_s": wall, "cpu_s": cpu,
-                      "bytes": os.path.getsize(path), "extra_mb": peak_mb - base_mb,
-                      "take_mb": v.nbytes / 2**20}))
+    print(
+        json.dumps(
+            {
+                "frames": frames.count,
+                "wall_s": wall,
+                "cpu_s": cpu,
+                "bytes": os.path.getsize(path),
+                "extra_mb": peak_mb - base_mb,
+                "take_mb": v.nbytes / 2**20,
+            }
+        )
+    )
 
 
 def run(minutes: float, fmt: str, tmp: Path) -> dict:
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-           "MKL_NUM_THREADS": "1"}
+    env = {
+        **os.environ,
+        "OMP_NUM_THREADS": "1",
+        "OPENBLAS_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+    }
     path = tmp / f"take.{fmt}"
-    out = subprocess.run([sys.executable, __file__, "--child", str(minutes), fmt, str(path)],
-                         capture_output=True, text=True, env=env, check=True)
+    out = subprocess.run(
+        [sys.executable, __file__, "--child", str(minutes), fmt, str(path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
     path.unlink(missing_ok=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -79,23 +96,33 @@ def main() -> int:
         for minutes, fmt in cases:
             r = run(minutes, fmt, Path(d))
             rows.append((minutes, fmt, r))
-            print(f"{minutes:.0f} min -> {fmt}: {r['wall_s']:.2f} s wall, {r['cpu_s']:.2f} s CPU, "
-                  f"{r['bytes'] / 2**20:.0f} MB file, +{r['extra_mb']:.0f} MB", flush=True)
+            print(
+                f"{minutes:.0f} min -> {fmt}: {r['wall_s']:.2f} s wall, {r['cpu_s']:.2f} s CPU, "
+                f"{r['bytes'] / 2**20:.0f} MB file, +{r['extra_mb']:.0f} MB",
+                flush=True,
+            )
     md = [
         "| take | format | frames | wall | CPU | file | peak memory above the take's frames |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for minutes, fmt, r in rows:
-        md.append(f"| {minutes:.0f} min | {fmt} | {r['frames']} | {r['wall_s']:.2f} s | "
-                  f"{r['cpu_s']:.2f} s | {r['bytes'] / 2**20:.0f} MB | {r['extra_mb']:.0f} MB |")
+        md.append(
+            f"| {minutes:.0f} min | {fmt} | {r['frames']} | {r['wall_s']:.2f} s | "
+            f"{r['cpu_s']:.2f} s | {r['bytes'] / 2**20:.0f} MB | {r['extra_mb']:.0f} MB |"
+        )
     hour = next(r for m, f, r in rows if f == "bvh" and m == long_min)
     ten = rows[0][2]
     ok = hour["wall_s"] < TARGET_S * long_min / 60
-    md += ["", f"target: an hour to BVH in under {TARGET_S:.0f} s on one core: "
-           f"{'met' if ok else 'NOT met'} ({hour['wall_s']:.2f} s for {long_min:.0f} min); "
-           f"memory {ten['extra_mb']:.0f} MB for 10 min, {hour['extra_mb']:.0f} MB for "
-           f"{long_min:.0f} min (the BVH is written block by block; GLB keys are held, "
-           "16 bytes per bone and frame)"]
+    md += [
+        "",
+        (
+            f"target: an hour to BVH in under {TARGET_S:.0f} s on one core: "
+            f"{'met' if ok else 'NOT met'} ({hour['wall_s']:.2f} s for {long_min:.0f} min); "
+            f"memory {ten['extra_mb']:.0f} MB for 10 min, {hour['extra_mb']:.0f} MB for "
+            f"{long_min:.0f} min (the BVH is written block by block; GLB keys are held, "
+            "16 bytes per bone and frame)"
+        ),
+    ]
     OUT.mkdir(exist_ok=True)
     (OUT / "export_speed.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))

@@ -17,7 +17,16 @@ from accmocap import __version__
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
-COMMANDS = ["serve", "worker", "simulate", "decode", "calibrate_range", "export", "import_", "openapi"]
+COMMANDS = [
+    "serve",
+    "worker",
+    "simulate",
+    "decode",
+    "calibrate_range",
+    "export",
+    "import_",
+    "openapi",
+]
 # a module named after a keyword ends in "_"; the command drops it (import_ -> import)
 
 

@@ -91,15 +91,23 @@ def _chain_positions(inp: dict[str, Any], _: Path) -> dict[str, Any]:
 
 
 def _clip_bone_rotation(inp: dict[str, Any]) -> np.ndarray:
-    from accmocap.clips.mapping import rig_rotations
     from accmocap.clips.keys import ClipKeys
+    from accmocap.clips.mapping import rig_rotations
 
     dirs = np.asarray(inp["rest_dir"], float)
     J = len(dirs)
-    keys = ClipKeys([f"j{j}" for j in range(J)], [-1] * J, 1.0, np.zeros((J, 3)), dirs,
-                    np.asarray(inp["quat_xyzw"], np.float32)[None], np.zeros((1, 3), np.float32))
-    R, _ = rig_rotations(keys, {f"j{j}": f"b{j}" for j in range(J)}, [f"b{j}" for j in range(J)],
-                         np.zeros(1))
+    keys = ClipKeys(
+        [f"j{j}" for j in range(J)],
+        [-1] * J,
+        1.0,
+        np.zeros((J, 3)),
+        dirs,
+        np.asarray(inp["quat_xyzw"], np.float32)[None],
+        np.zeros((1, 3), np.float32),
+    )
+    R, _ = rig_rotations(
+        keys, {f"j{j}": f"b{j}" for j in range(J)}, [f"b{j}" for j in range(J)], np.zeros(1)
+    )
     return R[0].reshape(J, 9)
 
 

@@ -61,8 +61,7 @@ def read_clip(data: bytes, filename: str = "", up: str = "auto") -> tuple[str, C
     return fmt, keys
 
 
-def clip_description(clip_id: str, name: str, fmt: str, keys: ClipKeys,
-                     bones: list[str]) -> dict:
+def clip_description(clip_id: str, name: str, fmt: str, keys: ClipKeys, bones: list[str]) -> dict:
     """The document's Clip entry for new keys, mapped to `bones` by name."""
     from accmocap.clips.mapping import default_bone_map
 

@@ -119,11 +119,15 @@ def read_bvh(text: str, name: str = "the file", up: str = "auto") -> ClipKeys:
             else:
                 raise UserError(f"{name}: unexpected {tok!r} in the HIERARCHY")
     except (IndexError, ValueError, StopIteration):
-        raise UserError(f"{name}: the HIERARCHY is malformed (an OFFSET, CHANNELS or brace)") from None
+        raise UserError(
+            f"{name}: the HIERARCHY is malformed (an OFFSET, CHANNELS or brace)"
+        ) from None
     if len(roots) != 1:
         raise UserError(
             f"{name} has {len(roots)} skeletons (ROOT {', ROOT '.join(roots)}): keep one and "
-            "import again" if roots else f"{name} has no ROOT joint"
+            "import again"
+            if roots
+            else f"{name} has no ROOT joint"
         )
     if stack:
         raise UserError(f"{name}: the HIERARCHY's braces do not close")
@@ -201,7 +205,11 @@ def _keys(names, parents, offsets, channels, ends, values, fps, up) -> ClipKeys:
     ends_g = {j: G @ e * scale for j, e in ends.items()}
     quat = Rotation.from_matrix(Wg.reshape(-1, 3, 3)).as_quat().reshape(n, J, 4)
     return ClipKeys(
-        joints=list(names), parents=list(parents), fps=float(fps), rest_head_m=heads_g,
+        joints=list(names),
+        parents=list(parents),
+        fps=float(fps),
+        rest_head_m=heads_g,
         rest_dir_m=rest_directions(parents, heads_g, ends_g, names),
-        quat_xyzw=quat.astype(np.float32), root_m=(pos[:, 0] @ G.T * scale).astype(np.float32),
+        quat_xyzw=quat.astype(np.float32),
+        root_m=(pos[:, 0] @ G.T * scale).astype(np.float32),
     )

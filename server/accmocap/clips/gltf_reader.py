@@ -27,8 +27,14 @@ from accmocap.errors import UserError
 from accmocap.export.axes import M_GLOBAL_FROM_YUP
 
 _SIZE = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
-_DTYPE = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32,
-          5126: np.float32}
+_DTYPE = {
+    5120: np.int8,
+    5121: np.uint8,
+    5122: np.int16,
+    5123: np.uint16,
+    5125: np.uint32,
+    5126: np.float32,
+}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
 MAX_FRAMES = 2_000_000
 
@@ -85,8 +91,9 @@ def _accessor(doc: dict, buffers: list[bytes], index: int, name: str) -> NDArray
         buf = buffers[view["buffer"]]
         start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
         stride = view.get("byteStride") or _SIZE[ctype] * width
-        raw = np.frombuffer(buf, dtype=np.uint8, count=stride * (count - 1) + _SIZE[ctype] * width,
-                            offset=start)
+        raw = np.frombuffer(
+            buf, dtype=np.uint8, count=stride * (count - 1) + _SIZE[ctype] * width, offset=start
+        )
     except (KeyError, IndexError, ValueError, TypeError):
         raise UserError(f"{name}: accessor {index} points outside its data") from None
     rows = np.lib.stride_tricks.as_strided(raw, (count, _SIZE[ctype] * width), (stride, 1))
@@ -145,7 +152,7 @@ def read_gltf(data: bytes, name: str = "the file") -> ClipKeys:
     fps = (anim.get("extras") or {}).get("fps")
     if not (isinstance(fps, (int, float)) and 1 <= fps <= 1000):
         fps = min(240.0, float(round(1.0 / min(steps)))) if steps else 30.0
-    n = int(math.floor(t_end * fps + 1e-6)) + 1
+    n = math.floor(t_end * fps + 1e-6) + 1
     if n > MAX_FRAMES:
         raise UserError(f"{name}: {n} frames at {fps:g} fps; a clip has at most {MAX_FRAMES}")
     times = np.arange(n) / fps
@@ -206,9 +213,13 @@ def read_gltf(data: bytes, name: str = "the file") -> ClipKeys:
     names = [nodes[j].get("name") or f"node{j}" for j in joints]
     quat = Rotation.from_matrix(Wg.reshape(-1, 3, 3)).as_quat().reshape(n, len(joints), 4)
     return ClipKeys(
-        joints=names, parents=jparents, fps=float(fps), rest_head_m=heads,
+        joints=names,
+        parents=jparents,
+        fps=float(fps),
+        rest_head_m=heads,
         rest_dir_m=rest_directions(jparents, heads, {}, names),
-        quat_xyzw=quat.astype(np.float32), root_m=(W_t[:, joints[0]] @ G.T).astype(np.float32),
+        quat_xyzw=quat.astype(np.float32),
+        root_m=(W_t[:, joints[0]] @ G.T).astype(np.float32),
     )
 
 

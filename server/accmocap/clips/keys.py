@@ -46,25 +46,37 @@ class ClipKeys:
     def to_bytes(self) -> bytes:
         buf = io.BytesIO()
         np.savez_compressed(
-            buf, joints=np.array(self.joints), parents=np.array(self.parents), fps=self.fps,
-            rest_head_m=self.rest_head_m, rest_dir_m=self.rest_dir_m,
-            quat_xyzw=self.quat_xyzw, root_m=self.root_m,
+            buf,
+            joints=np.array(self.joints),
+            parents=np.array(self.parents),
+            fps=self.fps,
+            rest_head_m=self.rest_head_m,
+            rest_dir_m=self.rest_dir_m,
+            quat_xyzw=self.quat_xyzw,
+            root_m=self.root_m,
         )
         return buf.getvalue()
 
     @classmethod
     def from_bytes(cls, data: bytes) -> ClipKeys:
         with np.load(io.BytesIO(data)) as d:
-            return cls([str(j) for j in d["joints"]], [int(p) for p in d["parents"]],
-                       float(d["fps"]), d["rest_head_m"], d["rest_dir_m"], d["quat_xyzw"],
-                       d["root_m"])
+            return cls(
+                [str(j) for j in d["joints"]],
+                [int(p) for p in d["parents"]],
+                float(d["fps"]),
+                d["rest_head_m"],
+                d["rest_dir_m"],
+                d["quat_xyzw"],
+                d["root_m"],
+            )
 
     def rotations(self, frame_idx: NDArray[np.int64] | None = None) -> NDArray[np.float64]:
         """(n, J, 3, 3) W_j at the given frames (default: all)."""
         q = self.quat_xyzw if frame_idx is None else self.quat_xyzw[frame_idx]
         n, J = q.shape[:2]
-        return Rotation.from_quat(q.reshape(-1, 4).astype(np.float64)).as_matrix().reshape(
-            n, J, 3, 3)
+        return (
+            Rotation.from_quat(q.reshape(-1, 4).astype(np.float64)).as_matrix().reshape(n, J, 3, 3)
+        )
 
 
 def clip_key(session_id: str, clip_id: str) -> str:
@@ -74,9 +86,12 @@ def clip_key(session_id: str, clip_id: str) -> str:
 _UP_CHAIN = ("spine", "back", "chest", "neck", "head", "abdomen")
 
 
-def rest_directions(parents: list[int], heads: NDArray[np.float64],
-                    ends: dict[int, NDArray[np.float64]],
-                    names: list[str] | None = None) -> NDArray[np.float64]:
+def rest_directions(
+    parents: list[int],
+    heads: NDArray[np.float64],
+    ends: dict[int, NDArray[np.float64]],
+    names: list[str] | None = None,
+) -> NDArray[np.float64]:
     """(J, 3) each joint's bone at rest: to its child with a length (of several, the one up the
     spine, else the first), else to its End Site; a joint with neither continues its parent."""
     J = len(parents)

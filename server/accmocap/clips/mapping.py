@@ -22,19 +22,41 @@ from accmocap.export.pose import PoseSource
 from accmocap.export.skeleton import HUMANOID_NAMES, humanoid_name, rest_limb_frame
 
 ALIASES = {
-    "hip": "Hips", "pelvis": "Hips", "root": "Hips",
-    "abdomen": "Spine", "lowerback": "Spine", "spine1": "Chest", "upperchest": "Chest",
-    "chest": "Chest", "neck1": "Neck",
-    "rcollar": "RightShoulder", "rclavicle": "RightShoulder",
-    "lcollar": "LeftShoulder", "lclavicle": "LeftShoulder",
-    "rshldr": "RightArm", "rightupperarm": "RightArm", "rupperarm": "RightArm",
-    "lshldr": "LeftArm", "leftupperarm": "LeftArm", "lupperarm": "LeftArm",
-    "rforearm": "RightForeArm", "rightlowerarm": "RightForeArm",
-    "lforearm": "LeftForeArm", "leftlowerarm": "LeftForeArm",
-    "rhand": "RightHand", "lhand": "LeftHand",
-    "rthigh": "RightUpLeg", "rightupperleg": "RightUpLeg", "lthigh": "LeftUpLeg",
-    "leftupperleg": "LeftUpLeg", "rshin": "RightLeg", "rightlowerleg": "RightLeg",
-    "lshin": "LeftLeg", "leftlowerleg": "LeftLeg", "rfoot": "RightFoot", "lfoot": "LeftFoot",
+    "hip": "Hips",
+    "pelvis": "Hips",
+    "root": "Hips",
+    "abdomen": "Spine",
+    "lowerback": "Spine",
+    "spine1": "Chest",
+    "upperchest": "Chest",
+    "chest": "Chest",
+    "neck1": "Neck",
+    "rcollar": "RightShoulder",
+    "rclavicle": "RightShoulder",
+    "lcollar": "LeftShoulder",
+    "lclavicle": "LeftShoulder",
+    "rshldr": "RightArm",
+    "rightupperarm": "RightArm",
+    "rupperarm": "RightArm",
+    "lshldr": "LeftArm",
+    "leftupperarm": "LeftArm",
+    "lupperarm": "LeftArm",
+    "rforearm": "RightForeArm",
+    "rightlowerarm": "RightForeArm",
+    "lforearm": "LeftForeArm",
+    "leftlowerarm": "LeftForeArm",
+    "rhand": "RightHand",
+    "lhand": "LeftHand",
+    "rthigh": "RightUpLeg",
+    "rightupperleg": "RightUpLeg",
+    "lthigh": "LeftUpLeg",
+    "leftupperleg": "LeftUpLeg",
+    "rshin": "RightLeg",
+    "rightlowerleg": "RightLeg",
+    "lshin": "LeftLeg",
+    "leftlowerleg": "LeftLeg",
+    "rfoot": "RightFoot",
+    "lfoot": "LeftFoot",
 }
 
 
@@ -68,8 +90,9 @@ def default_bone_map(joints: Sequence[str], bones: Sequence[str]) -> dict[str, s
     return out
 
 
-def rig_rotations(keys: ClipKeys, bone_map: Mapping[str, str], bones: Sequence[str],
-                  clip_t_s: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+def rig_rotations(
+    keys: ClipKeys, bone_map: Mapping[str, str], bones: Sequence[str], clip_t_s: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """(R_global_from_limb (n, B, 3, 3) of the session's bones at clip times, driven (B,))."""
     n, B = clip_t_s.size, len(bones)
     R = np.broadcast_to(np.eye(3), (n, B, 3, 3)).copy()

@@ -14,10 +14,16 @@ HELP = "export a session's take (its frames in g) as BVH, glTF binary (GLB) or C
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("session", type=Path, help="the session document (JSON, as GET /api/s/<link>)")
-    p.add_argument("frames", type=Path,
-                   help="the take's frames in g (frames.csv of `accmocap decode --range`)")
-    p.add_argument("-o", "--output", type=Path, required=True,
-                   help="the file to write: .bvh, .glb or .csv (the format follows the suffix)")
+    p.add_argument(
+        "frames", type=Path, help="the take's frames in g (frames.csv of `accmocap decode --range`)"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        required=True,
+        help="the file to write: .bvh, .glb or .csv (the format follows the suffix)",
+    )
     p.add_argument("--fps", type=float, default=60.0, help="frames per second (default 60)")
     p.add_argument("--units", default="m", help="m (default) or cm, for BVH and CSV")
     p.add_argument("--start", type=float, default=None, help="seconds from the take's start")

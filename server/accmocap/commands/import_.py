@@ -16,8 +16,12 @@ HELP = "import a keyframed animation (BVH, glTF/GLB) as a clip of a session, or 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("animation", type=Path, help="the BVH, GLB or glTF file")
     p.add_argument("--session", type=Path, help="the session document its joints map onto")
-    p.add_argument("-o", "--output", type=Path,
-                   help="write the session document with the clip added (may be --session)")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        help="write the session document with the clip added (may be --session)",
+    )
     p.add_argument("--export", type=Path, help="also export the clip: .bvh, .glb or .csv")
     p.add_argument("--fps", type=float, default=None, help="export rate (default: the clip's)")
     p.add_argument("--up", default="auto", help="a BVH's up axis: auto (default), y or z")
@@ -37,8 +41,11 @@ def run(args: argparse.Namespace) -> int:
     doc = load_document(args.session) if args.session else {"rig": {"bones": []}}
     bones = [b["name"] for b in doc["rig"].get("bones") or []]
     clip = clip_description(new_id(), args.animation.name, fmt, keys, bones)
-    print(f"{args.animation}: {fmt}, {keys.frames} frames at {keys.fps:g} fps "
-          f"({keys.duration_s:.2f} s), {len(keys.joints)} joints", file=sys.stderr)
+    print(
+        f"{args.animation}: {fmt}, {keys.frames} frames at {keys.fps:g} fps "
+        f"({keys.duration_s:.2f} s), {len(keys.joints)} joints",
+        file=sys.stderr,
+    )
     if args.session:
         for joint, bone in clip["bone_map"].items():
             print(f"  {joint} -> {bone}", file=sys.stderr)

@@ -14,8 +14,9 @@ from accmocap.export.pose import ExportFrames, PoseSource
 FORMATS = {"bvh": "text/plain", "glb": "model/gltf-binary", "csv": "text/csv"}
 
 
-def write_export(path: str | Path, fmt: str, source: PoseSource, frames: ExportFrames,
-                 units: str = "m") -> int:
+def write_export(
+    path: str | Path, fmt: str, source: PoseSource, frames: ExportFrames, units: str = "m"
+) -> int:
     """Writes `fmt` (bvh, glb, csv) to `path` through a temporary file in the same folder,
     renamed into place only when complete; returns the number of frames."""
     from accmocap.export.bvh import write_bvh

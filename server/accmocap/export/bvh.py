@@ -101,7 +101,6 @@ class EulerUnwrapper:
         self.joints = joints
 
     def __call__(self, local: NDArray[np.float64]) -> NDArray[np.float64]:
-        n, J = local.shape[:2]
         e = euler_zxy_deg(local)
         alt = np.stack([e[..., 0] + 180.0, 180.0 - e[..., 1], e[..., 2] + 180.0], axis=-1)
         # d(canonical_i, chosen_{i-1}) against d(alternative_i, chosen_{i-1}): the two families
@@ -150,7 +149,10 @@ _YUP = [1, 2, 0]  # M_YUP_FROM_GLOBAL as a permutation: (M L M^T)[i, j] = L[_YUP
 
 
 def write_bvh(
-    out: IO[str], source: PoseSource, frames: ExportFrames, units: str = "m",
+    out: IO[str],
+    source: PoseSource,
+    frames: ExportFrames,
+    units: str = "m",
     skel: Skeleton | None = None,
 ) -> int:
     """Writes the BVH to `out` chunk by chunk; returns the number of frames.
@@ -169,7 +171,7 @@ def write_bvh(
     moved, anc = _driven_bones(skel, source)
     root = M_YUP_FROM_GLOBAL @ (skel.root_m + skel.offset_m[0]) * scale
     cells = [(POSITION_FMT % x).replace("%", "%%") for x in root]
-    zero = (ANGLE_FMT % 0.0)
+    zero = ANGLE_FMT % 0.0
     angle_cells = [[zero] * 3 for _ in range(J)]
     for i in moved:
         angle_cells[i] = [ANGLE_FMT] * 3
@@ -195,7 +197,10 @@ def write_bvh(
 
 
 def write_bvh_general(
-    out: IO[str], source: PoseSource, frames: ExportFrames, units: str = "m",
+    out: IO[str],
+    source: PoseSource,
+    frames: ExportFrames,
+    units: str = "m",
     skel: Skeleton | None = None,
 ) -> int:
     """The BVH through the general pose path (every joint computed): write_bvh's reference."""

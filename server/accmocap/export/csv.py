@@ -27,8 +27,13 @@ def csv_header(skel: Skeleton) -> str:
     return ",".join(cols) + "\n"
 
 
-def write_csv(out: IO[str], source: PoseSource, frames: ExportFrames, units: str = "m",
-              skel: Skeleton | None = None) -> int:
+def write_csv(
+    out: IO[str],
+    source: PoseSource,
+    frames: ExportFrames,
+    units: str = "m",
+    skel: Skeleton | None = None,
+) -> int:
     scale = units_scale(units)
     skel = skel or humanoid_skeleton(source.rig)
     B = len(skel.names)
@@ -46,7 +51,8 @@ def write_csv(out: IO[str], source: PoseSource, frames: ExportFrames, units: str
             q = hemisphere_continuous(np.concatenate([prev[None], q]))[1:]
         prev = q[-1]
         t = (chunk.times_s - frames.start_s)[:, None]
-        data = np.concatenate([t, np.concatenate([chunk.heads_m * scale, q], axis=-1)
-                               .reshape(n, 7 * B)], axis=1)
+        data = np.concatenate(
+            [t, np.concatenate([chunk.heads_m * scale, q], axis=-1).reshape(n, 7 * B)], axis=1
+        )
         out.write((row * n) % tuple(data.ravel().tolist()))
     return frames.count

@@ -40,15 +40,26 @@ _BOX = np.array(
 )
 _BOX_TRIANGLES = np.array(
     [
-        [0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5],  # x = 0, x = 1
-        [0, 4, 5], [0, 5, 1], [2, 3, 7], [2, 7, 6],  # y = -1/2, y = 1/2
-        [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3],  # z = -1/2, z = 1/2
+        [0, 1, 3],
+        [0, 3, 2],
+        [4, 6, 7],
+        [4, 7, 5],  # x = 0, x = 1
+        [0, 4, 5],
+        [0, 5, 1],
+        [2, 3, 7],
+        [2, 7, 6],  # y = -1/2, y = 1/2
+        [0, 2, 6],
+        [0, 6, 4],
+        [1, 5, 7],
+        [1, 7, 3],  # z = -1/2, z = 1/2
     ],
     dtype=np.uint16,
 )
 
 
-def puppet_mesh(skel: Skeleton) -> tuple[NDArray[np.float32], NDArray[np.uint8], NDArray[np.uint16]]:
+def puppet_mesh(
+    skel: Skeleton,
+) -> tuple[NDArray[np.float32], NDArray[np.uint8], NDArray[np.uint16]]:
     """Positions (V, 3) at rest (Y up), the joint of each vertex (V,), triangle indices."""
     heads = skel.rest_heads()
     pos, joint, tri = [], [], []
@@ -96,8 +107,9 @@ class _Bin:
         return len(self.views) - 1
 
 
-def write_glb(out: IO[bytes], source: PoseSource, frames: ExportFrames,
-              skel: Skeleton | None = None) -> int:
+def write_glb(
+    out: IO[bytes], source: PoseSource, frames: ExportFrames, skel: Skeleton | None = None
+) -> int:
     """Writes the GLB; returns the number of frames (keys per channel)."""
     skel = skel or humanoid_skeleton(source.rig)
     B, n = len(skel.names), frames.count
@@ -119,11 +131,16 @@ def write_glb(out: IO[bytes], source: PoseSource, frames: ExportFrames,
     binary = _Bin()
     accessors: list[dict] = []
 
-    def accessor(data: NDArray, kind: str, ctype: int, target: int | None = None,
-                 minmax: bool = False) -> int:
+    def accessor(
+        data: NDArray, kind: str, ctype: int, target: int | None = None, minmax: bool = False
+    ) -> int:
         view = binary.add(np.ascontiguousarray(data).tobytes(), target)
-        acc = {"bufferView": view, "componentType": ctype, "count": int(data.shape[0]),
-               "type": kind}
+        acc = {
+            "bufferView": view,
+            "componentType": ctype,
+            "count": int(data.shape[0]),
+            "type": kind,
+        }
         if minmax:
             flat = data.reshape(data.shape[0], -1)
             acc["min"] = [float(v) for v in flat.min(axis=0)]
@@ -176,14 +193,33 @@ def write_glb(out: IO[bytes], source: PoseSource, frames: ExportFrames,
         "scene": 0,
         "scenes": [{"name": "accmocap", "nodes": [0, mesh_node]}],
         "nodes": nodes,
-        "meshes": [{"name": "Body", "primitives": [{
-            "attributes": {"POSITION": a_pos, "JOINTS_0": a_joints, "WEIGHTS_0": a_weights},
-            "indices": a_index, "mode": 4,
-        }]}],
-        "skins": [{"name": "Armature", "joints": list(range(B)), "inverseBindMatrices": a_ibm,
-                   "skeleton": 0}],
-        "animations": [{"name": "take", "samplers": samplers, "channels": channels,
-                        "extras": extras}],
+        "meshes": [
+            {
+                "name": "Body",
+                "primitives": [
+                    {
+                        "attributes": {
+                            "POSITION": a_pos,
+                            "JOINTS_0": a_joints,
+                            "WEIGHTS_0": a_weights,
+                        },
+                        "indices": a_index,
+                        "mode": 4,
+                    }
+                ],
+            }
+        ],
+        "skins": [
+            {
+                "name": "Armature",
+                "joints": list(range(B)),
+                "inverseBindMatrices": a_ibm,
+                "skeleton": 0,
+            }
+        ],
+        "animations": [
+            {"name": "take", "samplers": samplers, "channels": channels, "extras": extras}
+        ],
         "accessors": accessors,
         "bufferViews": binary.views,
         "buffers": [{"byteLength": binary.size}],

@@ -57,7 +57,9 @@ class ExportFrames:
 
 
 def export_frames(
-    source: PoseSource, fps: float = DEFAULT_FPS, start_s: float | None = None,
+    source: PoseSource,
+    fps: float = DEFAULT_FPS,
+    start_s: float | None = None,
     end_s: float | None = None,
 ) -> ExportFrames:
     """The frames of [start_s, end_s] (seconds from the source's first frame; default: all)."""
@@ -72,7 +74,7 @@ def export_frames(
         raise UserError(
             f"the range {start:g} s to {end:g} s is empty: the take is {source.duration_s:.3f} s long"
         )
-    count = int(math.floor((end - start) * fps + 1e-6)) + 1
+    count = math.floor((end - start) * fps + 1e-6) + 1
     return ExportFrames(source.t0_s + start, float(fps), count)
 
 
@@ -181,7 +183,9 @@ class PoseChunk:
 
 
 def iter_poses(
-    source: PoseSource, frames: ExportFrames, chunk: int = CHUNK_FRAMES,
+    source: PoseSource,
+    frames: ExportFrames,
+    chunk: int = CHUNK_FRAMES,
     skel: Skeleton | None = None,
 ) -> Iterator[PoseChunk]:
     from accmocap.mocap.chain import chain_positions

@@ -173,7 +173,9 @@ def humanoid_skeleton(rig: dict | None) -> Skeleton:
         assert h is not None
         i = index[h]
         if source[i] != -1:
-            raise UserError(f"rig bones {rig_names[source[i]]!r} and {bone['name']!r} both map to {h}")
+            raise UserError(
+                f"rig bones {rig_names[source[i]]!r} and {bone['name']!r} both map to {h}"
+            )
         source[i] = r
         L = float(bone.get("length_m", length[i]))
         if h in _SPLIT:

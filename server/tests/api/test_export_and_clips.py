@@ -9,7 +9,6 @@ import io
 
 import numpy as np
 import pytest
-
 from accmocap.clips import read_clip
 from accmocap.clips.mapping import rig_rotations
 from accmocap.export.pose import export_frames, iter_poses, take_source
@@ -67,9 +66,13 @@ def test_view_link_exports_the_solved_take_and_it_comes_back_as_a_clip(client, d
     assert r.status_code == 201, r.text
     clip = r.json()["clip"]
     assert clip["format"] == "bvh" and clip["frames"] == n and clip["fps"] == 30
-    assert clip["bone_map"] == {"Spine": "torso", "RightArm": "right_upper_arm",
-                                "RightForeArm": "right_forearm", "RightHand": "right_hand",
-                                "LeftArm": "left_upper_arm"}
+    assert clip["bone_map"] == {
+        "Spine": "torso",
+        "RightArm": "right_upper_arm",
+        "RightForeArm": "right_forearm",
+        "RightHand": "right_hand",
+        "LeftArm": "left_upper_arm",
+    }
     assert r.headers["ETag"] == f'"{r.json()["version"]}"'
     session = client.get(f"/api/s/{view}").json()
     assert [c["id"] for c in session["document"]["clips"]] == [clip["id"]]
@@ -79,8 +82,11 @@ def test_view_link_exports_the_solved_take_and_it_comes_back_as_a_clip(client, d
     Rc, driven = rig_rotations(keys, clip["bone_map"], bones, np.arange(n) / 30)
     rig_R = source.rig_pose(frames.times(0, frames.count))
     assert driven.all()
-    err = np.degrees(np.arccos(np.clip(
-        (np.trace(np.swapaxes(Rc, -1, -2) @ rig_R, axis1=-2, axis2=-1) - 1) / 2, -1, 1)))
+    err = np.degrees(
+        np.arccos(
+            np.clip((np.trace(np.swapaxes(Rc, -1, -2) @ rig_R, axis1=-2, axis2=-1) - 1) / 2, -1, 1)
+        )
+    )
     assert err.max() < 0.05
     # the keys for the viewport, and the clip exported again
     k = client.get(f"/api/s/{view}/clips/{clip['id']}").json()
@@ -129,10 +135,16 @@ Frame Time: 0.0333333
         (b"RIFF....WAVEfmt ", "neither BVH nor glTF"),
         (GOOD.replace("0 90 0 0 0 0 20 0 0\n", "").encode(), "truncated: 1 of its 2 frames"),
         (GOOD.replace("10 0 0\n", "nan 0 0\n").encode(), "NaN"),
-        (GOOD.replace("0 90 0 0 0 0 20 0 0", "0 90 0 0 0 0 20 0").encode(),
-         "frame 2 has 8 numbers where the joints declare 9 channels"),
-        (GOOD.replace("}\nMOTION", "}\nROOT Prop\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION")
-         .encode(), "2 skeletons"),
+        (
+            GOOD.replace("0 90 0 0 0 0 20 0 0", "0 90 0 0 0 0 20 0").encode(),
+            "frame 2 has 8 numbers where the joints declare 9 channels",
+        ),
+        (
+            GOOD.replace(
+                "}\nMOTION", "}\nROOT Prop\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION"
+            ).encode(),
+            "2 skeletons",
+        ),
         (b'{"asset": {"version": "2.0"}, "nodes": [{"name": "a"}]}', "no animation"),
     ],
 )
@@ -146,7 +158,9 @@ def test_files_that_cannot_be_used_are_refused_and_change_nothing(client, body, 
 
 def test_a_good_file_imports_and_a_view_link_cannot_import(client):
     made = client.post("/api/sessions", json={"document": {"name": "s"}}).json()
-    assert client.post(f"/api/s/{made['view_token']}/clips", content=GOOD.encode()).status_code == 403
+    assert (
+        client.post(f"/api/s/{made['view_token']}/clips", content=GOOD.encode()).status_code == 403
+    )
     r = client.post(f"/api/s/{made['edit_token']}/clips", content=GOOD.encode())
     assert r.status_code == 201, r.text
     clip = r.json()["clip"]

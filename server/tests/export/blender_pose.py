@@ -19,16 +19,14 @@ def main(path: str, out: str) -> None:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     if path.endswith(".bvh"):
-        bpy.ops.import_anim.bvh(
-            filepath=path, update_scene_fps=True, update_scene_duration=True
-        )
+        bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True)
         first = scene.frame_start
     else:
         with open(path, "rb") as fh:
             fh.read(12)
             length, _ = struct.unpack("<I4s", fh.read(8))
             doc = json.loads(fh.read(length))
-        scene.render.fps = int(round(doc["animations"][0]["extras"]["fps"]))
+        scene.render.fps = round(doc["animations"][0]["extras"]["fps"])
         scene.render.fps_base = 1.0
         bpy.ops.import_scene.gltf(filepath=path)
         first = 0

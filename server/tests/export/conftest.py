@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from takes import REPO, demo_document, synthetic_take  # noqa: E402
+from takes import REPO, demo_document, synthetic_take
 
 BLENDER_PY = REPO / ".venv-blender" / "bin" / "python"
 
@@ -27,7 +27,10 @@ def validate_gltf(path: Path) -> dict:
     """The Khronos glTF validator's report on a file (web/scripts/validate-gltf.mjs)."""
     out = subprocess.run(
         ["node", str(REPO / "web" / "scripts" / "validate-gltf.mjs"), str(path)],
-        capture_output=True, text=True, check=True, cwd=REPO / "web",
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=REPO / "web",
     )
     return json.loads(out.stdout)
 
@@ -38,7 +41,9 @@ def blender_pose(path: Path, tmp_path: Path) -> dict:
     out = tmp_path / f"{path.name}.blender.npz"
     subprocess.run(
         [str(BLENDER_PY), str(Path(__file__).parent / "blender_pose.py"), str(path), str(out)],
-        check=True, capture_output=True, timeout=300,
+        check=True,
+        capture_output=True,
+        timeout=300,
     )
     with np.load(out) as d:
         return {k: d[k] for k in d.files}

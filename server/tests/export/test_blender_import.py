@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import blender_pose, validate_gltf
-
 from accmocap.export import write_export
 from accmocap.export.axes import M_YUP_FROM_GLOBAL
 from accmocap.export.pose import export_frames, iter_poses
 from accmocap.export.skeleton import HUMANOID_NAMES, humanoid_skeleton
+from conftest import blender_pose, validate_gltf
 
 # Blender's importers turn Y-up (X, Y, Z) into Blender's (X, -Z, Y)
 B_FROM_YUP = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
@@ -38,8 +37,9 @@ def test_blender_imports_our_export_with_the_same_poses(take, tmp_path, fmt):
     assert list(got["names"]) == HUMANOID_NAMES
     assert int(got["keys"]) == frames.count == int(source.duration_s * 60) + 1 > 400
     assert float(got["fps"]) == pytest.approx(60.0, abs=1e-6)
-    np.testing.assert_allclose(got["key_frames"] - got["key_frames"][0],
-                               np.arange(frames.count), atol=1e-3)
+    np.testing.assert_allclose(
+        got["key_frames"] - got["key_frames"][0], np.arange(frames.count), atol=1e-3
+    )
 
     skel = humanoid_skeleton(doc["rig"])
     R = np.concatenate([c.R for c in iter_poses(source, frames)])

@@ -9,9 +9,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import validate_gltf
-
 from accmocap.cli import main
+from conftest import validate_gltf
 
 
 @pytest.fixture
@@ -21,8 +20,14 @@ def files(take, tmp_path):
     session.write_text(json.dumps({"document": doc}))  # as GET /api/s/<link> answers
     frames = tmp_path / "frames_g.csv"
     cols = ",".join(["t"] + [f"s{k}{a}" for k in range(1, 6) for a in "xyz"] + ["flags"])
-    np.savetxt(frames, np.column_stack([t, v, np.zeros(len(t))]), delimiter=",",
-               header=cols, comments="", fmt="%.9f")
+    np.savetxt(
+        frames,
+        np.column_stack([t, v, np.zeros(len(t))]),
+        delimiter=",",
+        header=cols,
+        comments="",
+        fmt="%.9f",
+    )
     return session, frames
 
 
@@ -30,8 +35,26 @@ def test_export_writes_each_format(files, tmp_path, capsys):
     session, frames = files
     for suffix in ("bvh", "glb", "csv"):
         out = tmp_path / f"take.{suffix}"
-        assert main(["export", str(session), str(frames), "-o", str(out), "--fps", "30",
-                     "--units", "cm", "--start", "2", "--end", "4"]) == 0
+        assert (
+            main(
+                [
+                    "export",
+                    str(session),
+                    str(frames),
+                    "-o",
+                    str(out),
+                    "--fps",
+                    "30",
+                    "--units",
+                    "cm",
+                    "--start",
+                    "2",
+                    "--end",
+                    "4",
+                ]
+            )
+            == 0
+        )
         assert "61 frames at 30 fps" in capsys.readouterr().err
     text = (tmp_path / "take.bvh").read_text()
     assert "Frames: 61\n" in text
@@ -48,8 +71,12 @@ def test_import_maps_joints_and_exports_the_clip_again(files, tmp_path, capsys):
     assert main(["export", str(session), str(frames), "-o", str(bvh)]) == 0
     out = tmp_path / "with_clip.json"
     again = tmp_path / "again.bvh"
-    assert main(["import", str(bvh), "--session", str(session), "-o", str(out),
-                 "--export", str(again)]) == 0
+    assert (
+        main(
+            ["import", str(bvh), "--session", str(session), "-o", str(out), "--export", str(again)]
+        )
+        == 0
+    )
     err = capsys.readouterr().err
     assert "RightArm -> right_upper_arm" in err and "60 fps" in err
     clip = json.loads(out.read_text())["clips"][0]
@@ -66,16 +93,25 @@ def test_import_maps_joints_and_exports_the_clip_again(files, tmp_path, capsys):
 @pytest.mark.parametrize(
     "content, says",
     [
-        ("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n}\n"
-         "MOTION\nFrames: 3\nFrame Time: 0.1\n0 0 0\n", "truncated"),
+        (
+            (
+                "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation"
+                "\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n0 0 0\n"
+            ),
+            "truncated",
+        ),
         ("hello", "neither BVH nor glTF"),
     ],
 )
 def test_unusable_files_exit_2_with_one_sentence(tmp_path, content, says):
     bad = tmp_path / "bad.bvh"
     bad.write_text(content)
-    r = subprocess.run([sys.executable, "-m", "accmocap.cli", "import", str(bad)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "accmocap.cli", "import", str(bad)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert r.returncode == 2
     assert says in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "Traceback" not in r.stderr
@@ -87,7 +123,11 @@ def test_a_failed_export_leaves_no_file(files, tmp_path):
     doc["document"]["rig"]["bones"][0]["name"] = "tentacle"
     session.write_text(json.dumps(doc))
     out = tmp_path / "take.bvh"
-    r = subprocess.run([sys.executable, "-m", "accmocap.cli", "export", str(session),
-                        str(frames), "-o", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "accmocap.cli", "export", str(session), str(frames), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert r.returncode == 2 and "'tentacle'" in r.stderr and "humanoid name" in r.stderr
     assert list(tmp_path.glob("take.bvh*")) == [] and list(tmp_path.glob(".take*")) == []

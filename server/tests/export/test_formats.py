@@ -10,7 +10,6 @@ import struct
 
 import numpy as np
 import pytest
-
 from accmocap.export.bvh import EulerUnwrapper, write_bvh
 from accmocap.export.csv import write_csv
 from accmocap.export.gltf import write_glb
@@ -30,24 +29,34 @@ def test_the_pose_pipeline_is_the_solver_with_the_pages_smoothing_and_twist(take
     vs = lowpass_zero_phase(v, 6.0, frame_rate_hz(t))
     vi = np.stack([np.interp(times, t, vs[:, c]) for c in range(15)], axis=1)
     names = [b["name"] for b in doc["rig"]["bones"]]
-    bones = [SolveBone(["s1", "s2", "s3", "s4", "s5"].index(
-        doc["sensor_assignment"][n]["position"]),
-        np.asarray(doc["mounting_calibrations"][n]["R_limb_from_sensor"])) for n in names]
+    bones = [
+        SolveBone(
+            ["s1", "s2", "s3", "s4", "s5"].index(doc["sensor_assignment"][n]["position"]),
+            np.asarray(doc["mounting_calibrations"][n]["R_limb_from_sensor"]),
+        )
+        for n in names
+    ]
     twist = np.zeros((times.size, len(names)))
     for b, n in enumerate(names):
         keys = sorted((k["t_s"], k["twist_rad"]) for k in doc["twist_keys"] if k["bone"] == n)
         if keys:
             twist[:, b] = twist_at([k[0] for k in keys], [k[1] for k in keys], times)
     ref, _ = solve_frames(vi, bones, twist)
-    mapping = {"torso": "Spine", "right_upper_arm": "RightArm", "right_forearm": "RightForeArm",
-               "right_hand": "RightHand", "left_upper_arm": "LeftArm"}
+    mapping = {
+        "torso": "Spine",
+        "right_upper_arm": "RightArm",
+        "right_forearm": "RightForeArm",
+        "right_hand": "RightHand",
+        "left_upper_arm": "LeftArm",
+    }
     for b, n in enumerate(names):
         np.testing.assert_allclose(R[:, HUMANOID_NAMES.index(mapping[n])], ref[:, b], atol=1e-9)
     # bones without a sensor keep their rest pose relative to their parent
     skel = humanoid_skeleton(doc["rig"])
     chest, spine = HUMANOID_NAMES.index("Chest"), HUMANOID_NAMES.index("Spine")
-    np.testing.assert_allclose(R[:, chest], R[:, spine] @ skel.R_rest[spine].T @ skel.R_rest[chest],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        R[:, chest], R[:, spine] @ skel.R_rest[spine].T @ skel.R_rest[chest], atol=1e-12
+    )
     np.testing.assert_allclose(R[:, 0], np.broadcast_to(skel.R_rest[0], R[:, 0].shape))
 
 
@@ -58,12 +67,18 @@ def test_the_humanoid_takes_the_rigs_lengths_and_places(take):
     skel = humanoid_skeleton(doc["rig"])
     heads = skel.rest_heads()
     rig = doc["rig"]["bones"]
-    R_rest = {n: skel.R_rest[HUMANOID_NAMES.index(n)] for n in ("Spine", "RightArm",
-              "RightForeArm", "RightHand", "LeftArm")}
+    R_rest = {
+        n: skel.R_rest[HUMANOID_NAMES.index(n)]
+        for n in ("Spine", "RightArm", "RightForeArm", "RightHand", "LeftArm")
+    }
     order = ["Spine", "RightArm", "RightForeArm", "RightHand", "LeftArm"]
-    start, end = chain_positions(np.stack([R_rest[n] for n in order]), [-1, 0, 1, 2, 0],
-                                 [b["length_m"] for b in rig], [b["offset_m"] for b in rig],
-                                 doc["rig"]["root_m"])
+    start, _ = chain_positions(
+        np.stack([R_rest[n] for n in order]),
+        [-1, 0, 1, 2, 0],
+        [b["length_m"] for b in rig],
+        [b["offset_m"] for b in rig],
+        doc["rig"]["root_m"],
+    )
     for k, n in enumerate(order):
         np.testing.assert_allclose(heads[HUMANOID_NAMES.index(n)], start[k], atol=1e-12)
 
@@ -93,7 +108,10 @@ def test_euler_angles_are_unwrapped_through_a_full_spin_and_gimbal():
 
     # a joint spinning 3 turns about Y while tipping through 90 degrees about X
     s = np.linspace(0, 1, 2000)
-    R = (Rotation.from_euler("Y", 6 * np.pi * s[:, None]) * Rotation.from_euler("X", np.pi * s[:, None])).as_matrix()
+    R = (
+        Rotation.from_euler("Y", 6 * np.pi * s[:, None])
+        * Rotation.from_euler("X", np.pi * s[:, None])
+    ).as_matrix()
     unwrap = EulerUnwrapper(1)
     e = np.concatenate([unwrap(R[k : k + 300, None]) for k in range(0, 2000, 300)])[:, 0]
     assert np.abs(np.diff(e, axis=0)).max() < 5  # degrees per frame: no 360 or 180 jumps
@@ -133,8 +151,16 @@ def test_csv_columns_and_unit_quaternions(take):
     write_csv(out, source, export_frames(source, 60, 0, 1))
     header, *rows = out.getvalue().splitlines()
     cols = header.split(",")
-    assert cols[:8] == ["t", "Hips.px", "Hips.py", "Hips.pz", "Hips.qw", "Hips.qx", "Hips.qy",
-                        "Hips.qz"]
+    assert cols[:8] == [
+        "t",
+        "Hips.px",
+        "Hips.py",
+        "Hips.pz",
+        "Hips.qw",
+        "Hips.qx",
+        "Hips.qy",
+        "Hips.qz",
+    ]
     assert len(cols) == 1 + 7 * 19 and len(rows) == 61
     data = np.loadtxt(rows, delimiter=",")
     assert data[0, 0] == 0 and data[-1, 0] == pytest.approx(1.0)

@@ -52,6 +52,8 @@ declare global {
       handlePoint(bone: string, angleRad?: number): { x: number; y: number } | null;
       /** The live pose (x, y, z, w per bone), or null when not live. */
       liveQuat(): number[] | null;
+      /** Every bone's end (x, y, z, metres) as the view shows it now. */
+      boneEnds(): number[] | null;
     };
   }
 }
@@ -228,6 +230,7 @@ export function SessionPage() {
         return b < 0 || !viewport ? null : viewport.handleClientPoint(b, angle);
       },
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
+      boneEnds: () => (rig ? Array.from(rig.end) : null),
     };
     let raf = 0;
     let last = performance.now();

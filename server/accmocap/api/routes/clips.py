@@ -41,8 +41,9 @@ def clip_entry(doc: dict, clip_id: str) -> dict:
 def load_keys(blobs, session_id: str, clip_id: str) -> ClipKeys:
     path = blobs.local_path(clip_key(session_id, clip_id))
     if not path.is_file():
-        raise ApiError(404, f"the keys of clip {clip_id[:64]!r} are gone: import it again",
-                       SHARED_HEADERS)
+        raise ApiError(
+            404, f"the keys of clip {clip_id[:64]!r} are gone: import it again", SHARED_HEADERS
+        )
     return ClipKeys.from_bytes(path.read_bytes())
 
 
@@ -122,10 +123,10 @@ async def import_clip(
     return ClipCreated(clip=Clip.model_validate(entry), version=version)
 
 
-@router.get("/s/{token}/clips/{clip_id}", response_model=ClipKeysPublic,
-            responses={404: NOT_FOUND})
-def read_clip_keys(token: str, clip_id: str, db: DbDep, blobs: BlobsDep,
-                   response: Response) -> ClipKeysPublic:
+@router.get("/s/{token}/clips/{clip_id}", response_model=ClipKeysPublic, responses={404: NOT_FOUND})
+def read_clip_keys(
+    token: str, clip_id: str, db: DbDep, blobs: BlobsDep, response: Response
+) -> ClipKeysPublic:
     """The clip's keys, for playing it in the viewport."""
     _, s = _by_token(db, token)
     entry = clip_entry(dict(s.document or {}), clip_id)
@@ -139,8 +140,9 @@ def read_clip_keys(token: str, clip_id: str, db: DbDep, blobs: BlobsDep,
     )
 
 
-@router.delete("/s/{token}/clips/{clip_id}", status_code=204,
-               responses={403: FORBIDDEN, 404: NOT_FOUND})
+@router.delete(
+    "/s/{token}/clips/{clip_id}", status_code=204, responses={403: FORBIDDEN, 404: NOT_FOUND}
+)
 def delete_clip(token: str, clip_id: str, db: DbDep, blobs: BlobsDep) -> Response:
     """Remove the clip from the session (and its keys)."""
     link, s = _by_token(db, token)

@@ -42,8 +42,9 @@ def _filename(doc: dict, what: str, fmt: str) -> str:
     response_class=FileResponse,
     responses={
         200: {
-            "content": {m: {"schema": {"type": "string", "format": "binary"}}
-                        for m in MEDIA.values()},
+            "content": {
+                m: {"schema": {"type": "string", "format": "binary"}} for m in MEDIA.values()
+            },
             "description": "the file (BVH text, glTF binary, or CSV)",
         },
         404: NOT_FOUND,
@@ -56,8 +57,12 @@ def export_take(
     fmt: Literal["bvh", "glb", "csv"],
     db: DbDep,
     blobs: BlobsDep,
-    take: Annotated[str | None, Query(description="recording id (default: the session's take)")] = None,
-    clip: Annotated[str | None, Query(description="an imported clip's id, instead of a take")] = None,
+    take: Annotated[
+        str | None, Query(description="recording id (default: the session's take)")
+    ] = None,
+    clip: Annotated[
+        str | None, Query(description="an imported clip's id, instead of a take")
+    ] = None,
     fps: Annotated[float, Query(ge=1, le=1000, description="frames per second")] = 60.0,
     units: Annotated[Literal["m", "cm"], Query(description="BVH and CSV positions")] = "m",
     start: Annotated[float | None, Query(description="s from the take's start")] = None,
@@ -80,16 +85,18 @@ def export_take(
         recordings = list(doc.get("recordings") or [])
         rec_id = take or doc.get("take_recording_id") or (recordings[-1] if recordings else None)
         if rec_id is None:
-            raise ApiError(409, "this session has no take yet: add a recording to it first",
-                           SHARED_HEADERS)
+            raise ApiError(
+                409, "this session has no take yet: add a recording to it first", SHARED_HEADERS
+            )
         if rec_id not in recordings:
-            raise ApiError(404, f"recording {rec_id[:64]!r} is not one of this session's takes",
-                           SHARED_HEADERS)
+            raise ApiError(
+                404, f"recording {rec_id[:64]!r} is not one of this session's takes", SHARED_HEADERS
+            )
         rec = get_recording(db, rec_id)
         require_done(db, rec)
         t_s, values, _ = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
         source = take_source(doc, t_s, calibrate_values(db, rec, values))
-        what = re.sub(r"\.wav$", "", rec.name or rec.id, flags=re.I)
+        what = re.sub(r"\.wav$", "", rec.name or rec.id, flags=re.IGNORECASE)
     frames = export_frames(source, fps, start, end)
     fd, tmp = tempfile.mkstemp(suffix=f".{fmt}")
     os.close(fd)
@@ -99,8 +106,9 @@ def export_take(
         os.unlink(tmp)
         raise
     return FileResponse(
-        tmp, media_type=MEDIA[fmt], filename=_filename(doc, what, fmt),
-        headers=dict(SHARED_HEADERS), background=BackgroundTask(os.unlink, tmp),
+        tmp,
+        media_type=MEDIA[fmt],
+        filename=_filename(doc, what, fmt),
+        headers=dict(SHARED_HEADERS),
+        background=BackgroundTask(os.unlink, tmp),
     )
-
-
