@@ -43,7 +43,16 @@ def load_document(path: Path) -> dict:
         data = data["document"]  # the API's answer, not just the document
     if not isinstance(data, dict) or not isinstance(data.get("rig"), dict):
         raise UserError(f"{path} has no rig: it is not a session document")
-    return data
+    from pydantic import ValidationError
+
+    from accmocap.session.document import SessionDocument
+
+    try:  # an older document is upgraded, as the server does
+        return SessionDocument.model_validate(data).model_dump(mode="json")
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise UserError(f"{path}: {where}: {first['msg']}") from None
 
 
 def load_frames(path: Path):

@@ -42,7 +42,7 @@ def test_view_link_exports_the_solved_take_and_it_comes_back_as_a_clip(client, d
     assert r.headers["content-disposition"].endswith('.bvh"')
     text = r.text
     # the same poses as the pipeline run on the take's calibrated frames
-    t, v = _calibrated_frames(client, doc["take_recording_id"])
+    t, v = _calibrated_frames(client, doc["active_take"])
     source = take_source(doc, t, v)
     frames = export_frames(source, 30, 1.5)
     n = frames.count
@@ -153,7 +153,7 @@ def test_files_that_cannot_be_used_are_refused_and_change_nothing(client, body, 
     r = client.post(f"/api/s/{made['edit_token']}/clips", content=body)
     assert r.status_code == 422 and says in r.json()["detail"], r.text
     session = client.get(f"/api/s/{made['edit_token']}").json()
-    assert session["version"] == 1 and "clips" not in session["document"]
+    assert session["version"] == 1 and session["document"]["clips"] == []
 
 
 def test_a_good_file_imports_and_a_view_link_cannot_import(client):

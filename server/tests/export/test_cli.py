@@ -120,7 +120,7 @@ def test_unusable_files_exit_2_with_one_sentence(tmp_path, content, says):
 def test_a_failed_export_leaves_no_file(files, tmp_path):
     session, frames = files
     doc = json.loads(session.read_text())
-    doc["document"]["rig"]["bones"][0]["name"] = "tentacle"
+    doc["document"]["rig"]["bones"][3]["name"] = "tentacle"  # the hand, a leaf
     session.write_text(json.dumps(doc))
     out = tmp_path / "take.bvh"
     r = subprocess.run(

@@ -7,10 +7,10 @@
 import { useEffect, useState } from 'react';
 import type { components } from '../api/schema';
 import { clipBoneQuats, type TimeMapData } from '../mocap/clipPose';
-import type { SessionDoc } from '../session/document';
+import type { Clip, SessionDoc } from '../session/document';
 import { exportUrl } from './ExportPanel';
 
-export type Clip = components['schemas']['Clip'];
+export type { Clip };
 type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
 
 /** What the page's loop needs to pose the rig from a clip. */
@@ -23,7 +23,7 @@ export interface ClipPlayback {
 }
 
 export function clipsOf(doc: SessionDoc): Clip[] {
-  return Array.isArray(doc.clips) ? (doc.clips as Clip[]) : [];
+  return doc.clips;
 }
 
 async function detail(r: Response): Promise<string> {

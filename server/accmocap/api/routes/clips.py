@@ -15,7 +15,7 @@ from sqlalchemy import update
 
 from accmocap.api.deps import BlobsDep, DbDep
 from accmocap.api.errors import ApiError
-from accmocap.api.models import Clip, ClipCreated, ClipKeysPublic, ErrorBody
+from accmocap.api.models import Clip, ClipCreated, ClipKeysPublic, ErrorBody, SessionDocument
 from accmocap.api.routes.sessions import (
     FORBIDDEN,
     NOT_FOUND,
@@ -24,30 +24,16 @@ from accmocap.api.routes.sessions import (
     _etag,
     _require_edit,
 )
+from accmocap.api.session_data import clip_entry, load_keys, stored_document
 from accmocap.clips import MAX_CLIP_BYTES
-from accmocap.clips.keys import ClipKeys, clip_key
+from accmocap.clips.keys import clip_key
 from accmocap.storage.models import SessionRow, new_id, utcnow
 
 router = APIRouter(tags=["clips"])
 
 
-def clip_entry(doc: dict, clip_id: str) -> dict:
-    for c in doc.get("clips") or []:
-        if isinstance(c, dict) and c.get("id") == clip_id:
-            return c
-    raise ApiError(404, f"this session has no clip {clip_id[:64]!r}", SHARED_HEADERS)
-
-
-def load_keys(blobs, session_id: str, clip_id: str) -> ClipKeys:
-    path = blobs.local_path(clip_key(session_id, clip_id))
-    if not path.is_file():
-        raise ApiError(
-            404, f"the keys of clip {clip_id[:64]!r} are gone: import it again", SHARED_HEADERS
-        )
-    return ClipKeys.from_bytes(path.read_bytes())
-
-
 def _save(db, s: SessionRow, document: dict) -> int:
+    document = SessionDocument.model_validate(document).model_dump(mode="json")
     result = db.execute(
         update(SessionRow)
         .where(SessionRow.id == s.id, SessionRow.version == s.version)
@@ -106,7 +92,7 @@ async def import_clip(
     if not data:
         raise ApiError(422, "the request has no file: send the BVH or GLB as the body")
     fmt, keys = await run_in_threadpool(read_clip, bytes(data), name, up)
-    doc = dict(s.document or {})
+    doc = stored_document(s)
     bones = [b.get("name", "") for b in (doc.get("rig") or {}).get("bones") or []]
     clip_id = new_id()
     entry = clip_description(clip_id, name or f"clip {clip_id[:8]}", fmt, keys, bones)
@@ -129,7 +115,7 @@ def read_clip_keys(
 ) -> ClipKeysPublic:
     """The clip's keys, for playing it in the viewport."""
     _, s = _by_token(db, token)
-    entry = clip_entry(dict(s.document or {}), clip_id)
+    entry = clip_entry(stored_document(s), clip_id)
     keys = load_keys(blobs, s.id, clip_id)
     response.headers.update(SHARED_HEADERS)
     return ClipKeysPublic(
@@ -147,7 +133,7 @@ def delete_clip(token: str, clip_id: str, db: DbDep, blobs: BlobsDep) -> Respons
     """Remove the clip from the session (and its keys)."""
     link, s = _by_token(db, token)
     _require_edit(link)
-    doc = dict(s.document or {})
+    doc = stored_document(s)
     clip_entry(doc, clip_id)
     doc["clips"] = [c for c in doc.get("clips") or [] if c.get("id") != clip_id]
     version = _save(db, s, doc)

@@ -23,6 +23,7 @@ from accmocap.api.errors import ApiError
 from accmocap.api.models import ErrorBody
 from accmocap.api.routes.recordings import get_recording, require_done
 from accmocap.api.routes.sessions import NOT_FOUND, SHARED_HEADERS, _by_token
+from accmocap.api.session_data import clip_entry, load_keys, played_take, stored_document
 from accmocap.storage.blobs import frames_npz_key
 from accmocap.storage.frames import load_frames_npz
 
@@ -73,17 +74,16 @@ def export_take(
     from accmocap.export.pose import export_frames, take_source
 
     _, s = _by_token(db, token)
-    doc = dict(s.document or {})
+    doc = stored_document(s)
     if clip is not None:
-        from accmocap.api.routes.clips import clip_entry, load_keys
         from accmocap.clips.mapping import clip_source
 
         entry = clip_entry(doc, clip)
         source = clip_source(doc, entry, load_keys(blobs, s.id, clip))
         what = entry.get("name") or clip
     else:
-        recordings = list(doc.get("recordings") or [])
-        rec_id = take or doc.get("take_recording_id") or (recordings[-1] if recordings else None)
+        recordings = [t["recording_id"] for t in doc["takes"]]
+        rec_id = take or played_take(doc)
         if rec_id is None:
             raise ApiError(
                 409, "this session has no take yet: add a recording to it first", SHARED_HEADERS
