@@ -61,6 +61,7 @@ lint: setup
 
 fixtures: $(VENV)/.stamp
 	$(PY) fixtures/make_fixtures.py
+	$(PY) fixtures/make_export.py
 
 clean:
 	rm -rf web/dist

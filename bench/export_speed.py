@@ -2,11 +2,11 @@
 
 A synthetic take on the demo session's rig (five sensors swinging, twist keys; see
 server/tests/export/takes.py) of 10 and 60 minutes at 59.7 Hz, exported at 60 fps, each in a
-process of its own pinned to one core with one BLAS thread. Reported: wall and CPU time of the
-export (solve, smoothing, writing), the file's size, and the process's peak memory above what
-the take's frames themselves take: flat (streamed) when the hour needs no more than the
-10 minutes. Also the GLB and CSV of the hour. `.venv/bin/python bench/export_speed.py [--quick]`;
-writes bench/out/export_speed.md.
+process of its own pinned to one core with one BLAS thread. Reported: CPU time (the target:
+one core's work) and wall time of the export (solve, smoothing, writing), the file's size, and
+the process's peak memory above its baseline: the output is written block by block, so memory
+follows the take's input frames, not the file. Also the GLB and CSV of the hour.
+`.venv/bin/python bench/export_speed.py [--quick]`; writes bench/out/export_speed.md.
 """
 
 from __future__ import annotations
@@ -112,12 +112,17 @@ def main() -> int:
         )
     hour = next(r for m, f, r in rows if f == "bvh" and m == long_min)
     ten = rows[0][2]
-    ok = hour["wall_s"] < TARGET_S * long_min / 60
+    # one core's work is the process's CPU time (pinned to one core, one BLAS thread); wall time
+    # also counts waiting for that core while other jobs share the machine (load below)
+    ok = hour["cpu_s"] < TARGET_S * long_min / 60
+    load = os.getloadavg()[0]
     md += [
         "",
         (
             f"target: an hour to BVH in under {TARGET_S:.0f} s on one core: "
-            f"{'met' if ok else 'NOT met'} ({hour['wall_s']:.2f} s for {long_min:.0f} min); "
+            f"{'met' if ok else 'NOT met'} ({hour['cpu_s']:.2f} s of CPU for {long_min:.0f} min, "
+            f"{hour['wall_s']:.2f} s wall at a load average of {load:.1f} on "
+            f"{os.cpu_count()} cores); "
             f"memory {ten['extra_mb']:.0f} MB for 10 min, {hour['extra_mb']:.0f} MB for "
             f"{long_min:.0f} min (the BVH is written block by block; GLB keys are held, "
             "16 bytes per bone and frame)"
