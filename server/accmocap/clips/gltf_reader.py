@@ -152,7 +152,9 @@ def read_gltf(data: bytes, name: str = "the file") -> ClipKeys:
     fps = (anim.get("extras") or {}).get("fps")
     if not (isinstance(fps, (int, float)) and 1 <= fps <= 1000):
         fps = min(240.0, float(round(1.0 / min(steps)))) if steps else 30.0
-    n = math.floor(t_end * fps + 1e-6) + 1
+    # key times are float32: 481 / 60 reads back as 8.0166664, a hair short of frame 481
+    last = t_end * fps
+    n = (round(last) if abs(last - round(last)) < 1e-3 else math.floor(last)) + 1
     if n > MAX_FRAMES:
         raise UserError(f"{name}: {n} frames at {fps:g} fps; a clip has at most {MAX_FRAMES}")
     times = np.arange(n) / fps
@@ -173,7 +175,9 @@ def read_gltf(data: bytes, name: str = "the file") -> ClipKeys:
         while p >= 0:
             d, p = d + 1, parent[p]
         depth[j] = d
-    joints.sort(key=lambda j: depth[j])
+    pos = {j: k for k, j in enumerate(joints)}
+    if any(_joint_parent(parent, set(joints), j) not in (-1, *joints[: pos[j]]) for j in joints):
+        joints.sort(key=lambda j: depth[j])  # parents first (a skin may list them in any order)
     # world transforms of every node at rest and per frame (nodes in topological order)
     order = sorted(range(N), key=lambda i: _depth(parent, i))
     rest_R = np.empty((N, 3, 3))
@@ -221,6 +225,13 @@ def read_gltf(data: bytes, name: str = "the file") -> ClipKeys:
         quat_xyzw=quat.astype(np.float32),
         root_m=(W_t[:, joints[0]] @ G.T).astype(np.float32),
     )
+
+
+def _joint_parent(parent: list[int], joints: set[int], j: int) -> int:
+    p = parent[j]
+    while p >= 0 and p not in joints:
+        p = parent[p]
+    return p
 
 
 def _depth(parent: list[int], i: int) -> int:
