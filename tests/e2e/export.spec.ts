@@ -70,6 +70,13 @@ test("the take exports as BVH, comes back as a clip and plays the same poses", a
     );
     expect(worst).toBeLessThan(0.01); // metres, every bone's end
   }
+  // beside the take: the take's rig shows the take again (the clip plays on a second rig)
+  await page.getByLabel("beside the take (green), not instead of it").check();
+  const besideEnds = await endsAt(page, 6);
+  expect(
+    Math.max(...besideEnds.map((v, i) => Math.abs(v - (take[1]?.[i] ?? NaN)))),
+  ).toBeLessThan(1e-6);
+  await page.getByLabel("beside the take (green), not instead of it").uncheck();
   // and a bone mapped away from its joint stays at rest
   await page.getByLabel("clip joint for right_forearm").selectOption("");
   const moved = await endsAt(page, 6);

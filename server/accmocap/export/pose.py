@@ -29,7 +29,7 @@ POSITIONS = ("s1", "s2", "s3", "s4", "s5")
 DEFAULT_FPS = 60.0
 CHUNK_FRAMES = 4096  # frames solved and written at a time: memory stays flat
 
-# times (n,) -> (R_global_from_limb (n, rig bones, 3, 3), driven (rig bones,) bool)
+# times (n,) on the source's clock -> R_global_from_limb (n, rig bones, 3, 3)
 RigPoseFn = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
 

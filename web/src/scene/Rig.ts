@@ -24,6 +24,8 @@ const _qz = new Quaternion();
 const _z = new Vector3(0, 0, 1);
 
 const BONE_COLOR = new Color(0x4f7cff);
+/** An imported clip's rig, shown beside the take's. */
+export const CLIP_BONE_COLOR = new Color(0x3fbf7f);
 const BONE_UNRELIABLE = new Color(0xff8a3d);
 
 export class Rig extends Group {
@@ -31,14 +33,17 @@ export class Rig extends Group {
   readonly bones: Mesh[] = [];
   readonly joints: Mesh[] = [];
   private readonly geometries: (BoxGeometry | SphereGeometry)[] = [];
-  private readonly boneMaterial = new MeshStandardMaterial({ color: BONE_COLOR, roughness: 0.6 });
+  private readonly boneMaterial: MeshStandardMaterial;
+  private readonly boneColor: Color;
   private readonly jointMaterial = new MeshStandardMaterial({ color: 0xdddddd, roughness: 0.4 });
   private readonly R: Float64Array;
   readonly start: Float64Array;
   readonly end: Float64Array;
 
-  constructor(spec: RigSpec) {
+  constructor(spec: RigSpec, color: Color = BONE_COLOR) {
     super();
+    this.boneColor = color;
+    this.boneMaterial = new MeshStandardMaterial({ color, roughness: 0.6 });
     this.spec = spec;
     const B = spec.names.length;
     this.R = new Float64Array(9 * B);
@@ -110,7 +115,7 @@ export class Rig extends Group {
         this.start[s + 2] as number,
       );
     }
-    this.boneMaterial.color.copy(reliable ? BONE_COLOR : BONE_UNRELIABLE);
+    this.boneMaterial.color.copy(reliable ? this.boneColor : BONE_UNRELIABLE);
   }
 
   /** The joint (start) of bone b, into out. */

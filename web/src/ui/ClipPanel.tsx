@@ -20,6 +20,7 @@ export interface ClipPlayback {
   frames: number;
   quat: Float32Array; // (x, y, z, w) at 4·(frame·bones + b), as Solved.quat
   timeMap: TimeMapData | null;
+  beside: boolean; // beside the take (a second rig), or instead of it
 }
 
 export function clipsOf(doc: SessionDoc): Clip[] {
@@ -57,6 +58,7 @@ export function ClipPanel({
   const clips = clipsOf(doc);
   const [message, setMessage] = useState('');
   const [playing, setPlaying] = useState<string | null>(null);
+  const [beside, setBeside] = useState(false);
   const [keys, setKeys] = useState<ClipKeysPublic | null>(null);
   const base = `/api/s/${encodeURIComponent(token)}/clips`;
   const current = clips.find((c) => c.id === playing) ?? null;
@@ -77,8 +79,15 @@ export function ClipPanel({
       current.bone_map,
       bones,
     );
-    onPlay({ id: current.id, fps: current.fps, frames, quat, timeMap: current.time_map ?? null });
-  }, [current, keys, bones, onPlay]);
+    onPlay({
+      id: current.id,
+      fps: current.fps,
+      frames,
+      quat,
+      timeMap: current.time_map ?? null,
+      beside,
+    });
+  }, [current, keys, bones, onPlay, beside]);
 
   const importFile = async (file: File) => {
     setMessage(`Importing ${file.name}…`);
@@ -192,6 +201,16 @@ export function ClipPanel({
                 </button>
               )}
             </div>
+            {playing === clip.id && (
+              <label className="joint">
+                <input
+                  type="checkbox"
+                  checked={beside}
+                  onChange={(e) => setBeside(e.target.checked)}
+                />{' '}
+                beside the take (green), not instead of it
+              </label>
+            )}
             {playing === clip.id &&
               bones.map((bone) => (
                 <div className="joint" key={bone}>

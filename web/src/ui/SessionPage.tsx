@@ -12,7 +12,7 @@ import { DEFAULT_CUTOFF_HZ, LowpassLive, frameRateHz } from '../mocap/smoothing'
 import { solveFrames, type Solved } from '../mocap/solve';
 import { TwistTrack } from '../mocap/twist';
 import { Playback } from '../scene/Playback';
-import { Rig, type RigSpec } from '../scene/Rig';
+import { CLIP_BONE_COLOR, Rig, type RigSpec } from '../scene/Rig';
 import { Timeline } from '../scene/Timeline';
 import { Viewport } from '../scene/Viewport';
 import {
@@ -45,6 +45,7 @@ import './session.css';
 
 const DEG = 180 / Math.PI;
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
+const CLIP_BESIDE_M = 0.9; // m along +y (the actor's left): where a clip plays beside the take
 
 interface Loaded {
   session: LoadedSession;
@@ -184,6 +185,7 @@ export function SessionPage() {
     const B = spec.names.length;
     const twist = new Float64Array(B);
     const noTwist = new Float64Array(B); // a clip's keys carry their whole rotation
+    let clipRig: Rig | null = null; // a clip shown beside the take
     let viewport: Viewport | null = null;
     let rig: Rig | null = null;
     try {
@@ -230,9 +232,23 @@ export function SessionPage() {
       for (let b = 0; b < B; b++) twist[b] = tracks[b]?.at(tAbs) ?? 0;
       const liveNow = liveRef.current;
       const clip = clipRef.current;
-      if (rig && viewport && clip && !liveNow && clip.frames > 0) {
-        const f = Math.round(clipTime(clip.timeMap, tAbs, playback.start) * clip.fps);
-        rig.setPose(clip.quat, Math.min(Math.max(f, 0), clip.frames - 1), noTwist);
+      const clipFrame = clip
+        ? Math.min(
+            Math.max(Math.round(clipTime(clip.timeMap, tAbs, playback.start) * clip.fps), 0),
+            clip.frames - 1,
+          )
+        : 0;
+      if (clipRig) clipRig.visible = Boolean(clip?.beside);
+      if (clip?.beside && viewport && clip.frames > 0) {
+        if (!clipRig) {
+          clipRig = new Rig(spec, CLIP_BONE_COLOR);
+          clipRig.position.set(0, CLIP_BESIDE_M, 0); // to the actor's left
+          viewport.scene.add(clipRig);
+        }
+        clipRig.setPose(clip.quat, clipFrame, noTwist);
+      }
+      if (rig && viewport && clip && !clip.beside && !liveNow && clip.frames > 0) {
+        rig.setPose(clip.quat, clipFrame, noTwist);
         viewport.updateHandles(noTwist);
         viewport.render();
       } else if (rig && viewport && (liveNow || frames.n > 0)) {
@@ -262,6 +278,7 @@ export function SessionPage() {
     raf = requestAnimationFrame(loop);
     return () => {
       cancelAnimationFrame(raf);
+      clipRig?.dispose();
       timeline.dispose();
       viewport?.dispose();
       viewportRef.current = null;

@@ -24,11 +24,12 @@ from accmocap.api.models import ErrorBody
 from accmocap.api.routes.recordings import get_recording, require_done
 from accmocap.api.routes.sessions import NOT_FOUND, SHARED_HEADERS, _by_token
 from accmocap.api.session_data import clip_entry, load_keys, played_take, stored_document
+from accmocap.export import FORMATS
 from accmocap.storage.blobs import frames_npz_key
 from accmocap.storage.frames import load_frames_npz
 
 router = APIRouter(tags=["export"])
-MEDIA = {"bvh": "text/plain", "glb": "model/gltf-binary", "csv": "text/csv"}
+MEDIA = FORMATS  # format -> media type
 
 
 def _filename(doc: dict, what: str, fmt: str) -> str:
