@@ -109,7 +109,8 @@ test('a view link opens read-only: no handles, no edits, and the server refuses 
   await expect(page.locator('[data-access="view"]')).toBeVisible();
   expect(await page.evaluate(() => window.__accmocap?.viewport?.handles.length)).toBe(0);
   expect(await page.evaluate(() => window.__accmocap?.handlePoint('right_upper_arm'))).toBeNull();
-  await expect(page.getByRole('spinbutton')).toHaveCount(0);
+  // no twist inputs (the Export panel's range fields are for view links too)
+  await expect(page.getByRole('spinbutton', { name: /^twist of/ })).toHaveCount(0);
   await expect(page.getByRole('button', { name: 'Clear keys' })).toHaveCount(0);
   await expect(page.getByText('Assign sensors and calibrate…')).toHaveCount(0);
   // playing is still allowed
