@@ -25,6 +25,7 @@ COMMANDS = [
     "calibrate_range",
     "export",
     "import_",
+    "retime",
     "openapi",
 ]
 # a module named after a keyword ends in "_"; the command drops it (import_ -> import)

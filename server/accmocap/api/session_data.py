@@ -3,12 +3,14 @@ the take it plays, its clips and their keys (shared here, so routers never impor
 
 from __future__ import annotations
 
+from accmocap.api.deps import SHARED_HEADERS
 from accmocap.api.errors import ApiError
-from accmocap.api.routes.sessions import SHARED_HEADERS
 from accmocap.clips.keys import ClipKeys, clip_key
+from accmocap.storage.blobs import LocalBlobStore
+from accmocap.storage.models import SessionRow
 
 
-def stored_document(s) -> dict:
+def stored_document(s: SessionRow) -> dict:
     """The session's document in the current form (an older stored one upgraded), as JSON."""
     from accmocap.session.migrate import read_stored
 
@@ -29,7 +31,7 @@ def clip_entry(doc: dict, clip_id: str) -> dict:
     raise ApiError(404, f"this session has no clip {clip_id[:64]!r}", SHARED_HEADERS)
 
 
-def load_keys(blobs, session_id: str, clip_id: str) -> ClipKeys:
+def load_keys(blobs: LocalBlobStore, session_id: str, clip_id: str) -> ClipKeys:
     path = blobs.local_path(clip_key(session_id, clip_id))
     if not path.is_file():
         raise ApiError(

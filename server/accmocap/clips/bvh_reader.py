@@ -166,7 +166,16 @@ def read_bvh(text: str, name: str = "the file", up: str = "auto") -> ClipKeys:
     return _keys(names, parents, offsets, channels, ends, values, 1.0 / dt, up)
 
 
-def _keys(names, parents, offsets, channels, ends, values, fps, up) -> ClipKeys:
+def _keys(
+    names: list[str],
+    parents: list[int],
+    offsets: list[NDArray[np.float64]],
+    channels: list[list[str]],
+    ends: dict[int, NDArray[np.float64]],
+    values: NDArray[np.float64],
+    fps: float,
+    up: str,
+) -> ClipKeys:
     J, n = len(names), values.shape[0]
     off = np.array(offsets)
     heads = np.zeros((J, 3))

@@ -241,14 +241,14 @@ def _depth(parent: list[int], i: int) -> int:
     return d
 
 
-def _sample(kt, kv, interp, times):
+def _sample(kt: NDArray, kv: NDArray, interp: str, times: NDArray) -> NDArray:
     if interp == "STEP":
         idx = np.clip(np.searchsorted(kt, times, side="right") - 1, 0, kt.size - 1)
         return kv[idx]
     return np.interp(times, kt, kv)
 
 
-def _sample_rotation(kt, kv, interp, times) -> NDArray[np.float64]:
+def _sample_rotation(kt: NDArray, kv: NDArray, interp: str, times: NDArray) -> NDArray[np.float64]:
     q = kv / np.linalg.norm(kv, axis=1, keepdims=True)
     if kt.size == 1 or interp == "STEP":
         idx = np.clip(np.searchsorted(kt, times, side="right") - 1, 0, kt.size - 1)

@@ -8,6 +8,10 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 HELP = "export a session's take (its frames in g) as BVH, glTF binary (GLB) or CSV"
 
@@ -55,7 +59,7 @@ def load_document(path: Path) -> dict:
         raise UserError(f"{path}: {where}: {first['msg']}") from None
 
 
-def load_frames(path: Path):
+def load_frames(path: Path) -> tuple[np.ndarray, np.ndarray]:
     import numpy as np
 
     from accmocap.errors import UserError

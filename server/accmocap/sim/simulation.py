@@ -55,6 +55,7 @@ class Simulation:
         duration_s: float = 10.0,
         seed: int = 0,
         overrides: dict[str, Any] | None = None,
+        template: str | None = None,
     ):
         from accmocap.errors import UserError
 
@@ -66,7 +67,15 @@ class Simulation:
         self.seed = int(seed)
         self.params = resolve(profile, overrides)
         p = self.params
-        self.motion: Motion = make_motion(motion, self.duration_s, self.seed, p)
+        self.template = template  # a skeleton template the sensors sit on (sim/templates.py)
+        if template:
+            from accmocap.sim.templates import make_template_motion
+
+            self.motion: Motion = make_template_motion(
+                motion, template, self.duration_s, self.seed, p
+            )
+        else:
+            self.motion = make_motion(motion, self.duration_s, self.seed, p)
         self.board = Board(p, self.motion, self.seed)
         self.sample_rate = int(p["sample_rate"])
         self.card_rate = int(p["src_from_hz"] or p["sample_rate"])
@@ -138,6 +147,7 @@ class Simulation:
         hp2 = DigitalHighPass(p["hp2_hz"], self.card_rate) if p["hp2_hz"] > 0 else None
         sigma = 0.0 if p["noise_dbfs"] is None else 10.0 ** (p["noise_dbfs"] / 20.0)
         sil0, sil1 = p["silence_at_s"], p["silence_at_s"] + p["silence_s"]
+        left_gain = 10.0 ** (p["imbalance_db"] / 20.0)
         block = max(round(BLOCK_S * self.card_rate) // self._card_multiple, 1) * self._card_multiple
         c = -self.preroll_card
         dt = 1.0 / self.hi_rate
@@ -145,7 +155,9 @@ class Simulation:
             i = np.arange(c * os_, (c + block) * os_)
             t = (i + lead_hi) * dt
             left_v, right_v = self.board.render(t, dt)
-            x = np.column_stack([self.board.to_line_fs(left_v), self.board.to_line_fs(right_v)])
+            x = np.column_stack(
+                [self.board.to_line_fs(left_v) * left_gain, self.board.to_line_fs(right_v)]
+            )
             if p["silence_s"] > 0:
                 x[(t >= sil0) & (t < sil1)] = 0.0  # the cable is out: the input sees nothing
             if hp is not None:
@@ -296,6 +308,7 @@ class Simulation:
             {
                 "format": SIDECAR_FORMAT,
                 "motion": _portable_motion(self.motion_spec),
+                **({"template": self.template} if self.template else {}),
                 "profile": self.profile,
                 "seed": self.seed,
                 "duration_s": self.duration_s,
@@ -349,9 +362,10 @@ def simulate(
     duration_s: float = 10.0,
     seed: int = 0,
     overrides: dict[str, str | float | int] | None = None,
+    template: str | None = None,
 ) -> Simulation:
     """A lazy simulated recording (nothing is generated until its blocks are read)."""
-    return Simulation(motion, profile, duration_s, seed, overrides)
+    return Simulation(motion, profile, duration_s, seed, overrides, template)
 
 
 def sidecar_path(truth_csv: str | Path) -> Path:
@@ -367,11 +381,12 @@ def simulate_to_wav(
     seed: int = 0,
     overrides: dict[str, str | float | int] | None = None,
     progress: Callable[[int, int], None] | None = None,
+    template: str | None = None,
 ) -> dict[str, Any]:
     """Write the WAV (in blocks) and, if truth_csv is given, truth.csv and its sidecar JSON.
 
     Returns the metadata (the sidecar's content).
     """
-    return simulate(motion, profile, duration_s, seed, overrides).write(
+    return simulate(motion, profile, duration_s, seed, overrides, template).write(
         out_wav, truth_csv, progress
     )

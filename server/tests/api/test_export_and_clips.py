@@ -12,6 +12,7 @@ import pytest
 from accmocap.clips import read_clip
 from accmocap.clips.mapping import rig_rotations
 from accmocap.export.pose import export_frames, iter_poses, take_source
+from accmocap.export.skeleton import humanoid_name
 
 
 @pytest.fixture(params=["sqlite"])
@@ -20,15 +21,16 @@ def db_url(request, tmp_path):  # storage is covered elsewhere; the maths is wha
 
 
 @pytest.fixture
-def demo(client, worker):
-    made = client.post("/api/demo").json()
+def demo(ws, worker):
+    made = ws.post("/demo", json={}).json()
     while worker.run_once():
         pass
     return made
 
 
-def _calibrated_frames(client, rec_id):
-    csv = client.get(f"/api/recordings/{rec_id}/frames.csv", params={"calibrated": 1}).text
+def _calibrated_frames(client, token, rec_id):
+    url = f"/api/s/{token}/recordings/{rec_id}/frames.csv"
+    csv = client.get(url, params={"calibrated": 1}).text
     rows = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)
     return rows[:, 0], rows[:, 1:16]
 
@@ -42,7 +44,7 @@ def test_view_link_exports_the_solved_take_and_it_comes_back_as_a_clip(client, d
     assert r.headers["content-disposition"].endswith('.bvh"')
     text = r.text
     # the same poses as the pipeline run on the take's calibrated frames
-    t, v = _calibrated_frames(client, doc["active_take"])
+    t, v = _calibrated_frames(client, view, doc["active_take"])
     source = take_source(doc, t, v)
     frames = export_frames(source, 30, 1.5)
     n = frames.count
@@ -66,13 +68,8 @@ def test_view_link_exports_the_solved_take_and_it_comes_back_as_a_clip(client, d
     assert r.status_code == 201, r.text
     clip = r.json()["clip"]
     assert clip["format"] == "bvh" and clip["frames"] == n and clip["fps"] == 30
-    assert clip["bone_map"] == {
-        "Spine": "torso",
-        "RightArm": "right_upper_arm",
-        "RightForeArm": "right_forearm",
-        "RightHand": "right_hand",
-        "LeftArm": "left_upper_arm",
-    }
+    bones = [b["name"] for b in doc["rig"]["bones"]]
+    assert clip["bone_map"] == {humanoid_name(b): b for b in bones}  # torso <-> Spine, ...
     assert r.headers["ETag"] == f'"{r.json()["version"]}"'
     session = client.get(f"/api/s/{view}").json()
     assert [c["id"] for c in session["document"]["clips"]] == [clip["id"]]
@@ -148,16 +145,16 @@ Frame Time: 0.0333333
         (b'{"asset": {"version": "2.0"}, "nodes": [{"name": "a"}]}', "no animation"),
     ],
 )
-def test_files_that_cannot_be_used_are_refused_and_change_nothing(client, body, says):
-    made = client.post("/api/sessions", json={"document": {"name": "s"}}).json()
+def test_files_that_cannot_be_used_are_refused_and_change_nothing(client, ws, body, says):
+    made = ws.post("/sessions", json={"document": {"name": "s"}}).json()
     r = client.post(f"/api/s/{made['edit_token']}/clips", content=body)
     assert r.status_code == 422 and says in r.json()["detail"], r.text
     session = client.get(f"/api/s/{made['edit_token']}").json()
     assert session["version"] == 1 and session["document"]["clips"] == []
 
 
-def test_a_good_file_imports_and_a_view_link_cannot_import(client):
-    made = client.post("/api/sessions", json={"document": {"name": "s"}}).json()
+def test_a_good_file_imports_and_a_view_link_cannot_import(client, ws):
+    made = ws.post("/sessions", json={"document": {"name": "s"}}).json()
     assert (
         client.post(f"/api/s/{made['view_token']}/clips", content=GOOD.encode()).status_code == 403
     )

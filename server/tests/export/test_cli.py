@@ -120,7 +120,9 @@ def test_unusable_files_exit_2_with_one_sentence(tmp_path, content, says):
 def test_a_failed_export_leaves_no_file(files, tmp_path):
     session, frames = files
     doc = json.loads(session.read_text())
-    doc["document"]["rig"]["bones"][3]["name"] = "tentacle"  # the hand, a leaf
+    bones = doc["document"]["rig"]["bones"]
+    parents = {b.get("parent") for b in bones}
+    next(b for b in bones if b["name"] not in parents)["name"] = "tentacle"  # a leaf
     session.write_text(json.dumps(doc))
     out = tmp_path / "take.bvh"
     r = subprocess.run(

@@ -14,7 +14,7 @@ from accmocap.export.bvh import EulerUnwrapper, write_bvh
 from accmocap.export.csv import write_csv
 from accmocap.export.gltf import write_glb
 from accmocap.export.pose import export_frames, iter_poses
-from accmocap.export.skeleton import HUMANOID_NAMES, humanoid_skeleton
+from accmocap.export.skeleton import HUMANOID_NAMES, humanoid_name, humanoid_skeleton
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
 from accmocap.mocap.solve import SolveBone, solve_frames
 from accmocap.mocap.twist import twist_at
@@ -42,15 +42,9 @@ def test_the_pose_pipeline_is_the_solver_with_the_pages_smoothing_and_twist(take
         if keys:
             twist[:, b] = twist_at([k[0] for k in keys], [k[1] for k in keys], times)
     ref, _ = solve_frames(vi, bones, twist)
-    mapping = {
-        "torso": "Spine",
-        "right_upper_arm": "RightArm",
-        "right_forearm": "RightForeArm",
-        "right_hand": "RightHand",
-        "left_upper_arm": "LeftArm",
-    }
-    for b, n in enumerate(names):
-        np.testing.assert_allclose(R[:, HUMANOID_NAMES.index(mapping[n])], ref[:, b], atol=1e-9)
+    for b, n in enumerate(names):  # torso -> Spine, right_upper_arm -> RightArm, ...
+        h = HUMANOID_NAMES.index(humanoid_name(n))
+        np.testing.assert_allclose(R[:, h], ref[:, b], atol=1e-9)
     # bones without a sensor keep their rest pose relative to their parent
     skel = humanoid_skeleton(doc["rig"])
     chest, spine = HUMANOID_NAMES.index("Chest"), HUMANOID_NAMES.index("Spine")
@@ -67,14 +61,12 @@ def test_the_humanoid_takes_the_rigs_lengths_and_places(take):
     skel = humanoid_skeleton(doc["rig"])
     heads = skel.rest_heads()
     rig = doc["rig"]["bones"]
-    R_rest = {
-        n: skel.R_rest[HUMANOID_NAMES.index(n)]
-        for n in ("Spine", "RightArm", "RightForeArm", "RightHand", "LeftArm")
-    }
-    order = ["Spine", "RightArm", "RightForeArm", "RightHand", "LeftArm"]
+    rig_names = [b["name"] for b in rig]
+    order = [humanoid_name(n) for n in rig_names]
+    assert len(order) >= 5
     start, _ = chain_positions(
-        np.stack([R_rest[n] for n in order]),
-        [-1, 0, 1, 2, 0],
+        np.stack([skel.R_rest[HUMANOID_NAMES.index(h)] for h in order]),
+        [rig_names.index(b["parent"]) if b.get("parent") else -1 for b in rig],
         [b["length_m"] for b in rig],
         [b["offset_m"] for b in rig],
         doc["rig"]["root_m"],

@@ -14,6 +14,15 @@ export interface ClipKeysData {
   quatXyzw: ArrayLike<number>; // 4 per joint per frame
 }
 
+/** A clip's session-bone poses, as SessionPlayer plays them. */
+export interface ClipPose {
+  fps: number; // frames per second of the clip
+  frames: number;
+  quat: Float32Array; // (x, y, z, w) at 4·(frame·bones + b), as Solved.quat
+  timeMap: TimeMapData | null;
+  beside: boolean; // on a second rig beside the take, or instead of it
+}
+
 export interface TimeMapData {
   take_t: readonly number[]; // s, on the take's clock
   source_t: readonly number[]; // s, on the clip's clock

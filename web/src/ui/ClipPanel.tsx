@@ -6,21 +6,16 @@
  */
 import { useEffect, useState } from 'react';
 import type { components } from '../api/schema';
-import { clipBoneQuats, type TimeMapData } from '../mocap/clipPose';
+import { clipBoneQuats, type ClipPose } from '../mocap/clipPose';
 import type { Clip, SessionDoc } from '../session/document';
 import { exportUrl } from './ExportPanel';
 
 export type { Clip };
 type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
 
-/** What the page's loop needs to pose the rig from a clip. */
-export interface ClipPlayback {
+/** What the player needs to pose the rig from a clip (SessionPlayer.clip). */
+export interface ClipPlayback extends ClipPose {
   id: string;
-  fps: number;
-  frames: number;
-  quat: Float32Array; // (x, y, z, w) at 4·(frame·bones + b), as Solved.quat
-  timeMap: TimeMapData | null;
-  beside: boolean; // beside the take (a second rig), or instead of it
 }
 
 export function clipsOf(doc: SessionDoc): Clip[] {

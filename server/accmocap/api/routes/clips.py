@@ -12,18 +12,12 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy import update
+from sqlalchemy.orm import Session
 
-from accmocap.api.deps import BlobsDep, DbDep
+from accmocap.api.deps import SHARED_HEADERS, BlobsDep, DbDep, EditLink, ReadViewLink
 from accmocap.api.errors import ApiError
 from accmocap.api.models import Clip, ClipCreated, ClipKeysPublic, ErrorBody, SessionDocument
-from accmocap.api.routes.sessions import (
-    FORBIDDEN,
-    NOT_FOUND,
-    SHARED_HEADERS,
-    _by_token,
-    _etag,
-    _require_edit,
-)
+from accmocap.api.routes.sessions import FORBIDDEN, NOT_FOUND, _etag
 from accmocap.api.session_data import clip_entry, load_keys, stored_document
 from accmocap.clips import MAX_CLIP_BYTES
 from accmocap.clips.keys import clip_key
@@ -32,7 +26,7 @@ from accmocap.storage.models import SessionRow, new_id, utcnow
 router = APIRouter(tags=["clips"])
 
 
-def _save(db, s: SessionRow, document: dict) -> int:
+def _save(db: Session, s: SessionRow, document: dict) -> int:
     document = SessionDocument.model_validate(document).model_dump(mode="json")
     result = db.execute(
         update(SessionRow)
@@ -69,9 +63,9 @@ def _save(db, s: SessionRow, document: dict) -> int:
     },
 )
 async def import_clip(
-    token: str,
     request: Request,
     response: Response,
+    linked: EditLink,
     db: DbDep,
     blobs: BlobsDep,
     name: Annotated[str, Query(max_length=255, description="the file's name")] = "",
@@ -82,8 +76,7 @@ async def import_clip(
 
     from accmocap.clips import clip_description, read_clip
 
-    link, s = _by_token(db, token)
-    _require_edit(link)
+    s = linked.session
     data = bytearray()
     async for part in request.stream():
         data += part
@@ -111,10 +104,10 @@ async def import_clip(
 
 @router.get("/s/{token}/clips/{clip_id}", response_model=ClipKeysPublic, responses={404: NOT_FOUND})
 def read_clip_keys(
-    token: str, clip_id: str, db: DbDep, blobs: BlobsDep, response: Response
+    clip_id: str, linked: ReadViewLink, blobs: BlobsDep, response: Response
 ) -> ClipKeysPublic:
     """The clip's keys, for playing it in the viewport."""
-    _, s = _by_token(db, token)
+    s = linked.session
     entry = clip_entry(stored_document(s), clip_id)
     keys = load_keys(blobs, s.id, clip_id)
     response.headers.update(SHARED_HEADERS)
@@ -129,10 +122,9 @@ def read_clip_keys(
 @router.delete(
     "/s/{token}/clips/{clip_id}", status_code=204, responses={403: FORBIDDEN, 404: NOT_FOUND}
 )
-def delete_clip(token: str, clip_id: str, db: DbDep, blobs: BlobsDep) -> Response:
+def delete_clip(clip_id: str, linked: EditLink, db: DbDep, blobs: BlobsDep) -> Response:
     """Remove the clip from the session (and its keys)."""
-    link, s = _by_token(db, token)
-    _require_edit(link)
+    s = linked.session
     doc = stored_document(s)
     clip_entry(doc, clip_id)
     doc["clips"] = [c for c in doc.get("clips") or [] if c.get("id") != clip_id]

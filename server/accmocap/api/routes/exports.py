@@ -17,12 +17,12 @@ from fastapi import APIRouter, Query
 from fastapi.responses import FileResponse
 from starlette.background import BackgroundTask
 
+from accmocap.api import queries
 from accmocap.api.calibrated import calibrate_values
-from accmocap.api.deps import BlobsDep, DbDep
+from accmocap.api.deps import SHARED_HEADERS, BlobsDep, ReadDbDep, ReadViewLink
 from accmocap.api.errors import ApiError
 from accmocap.api.models import ErrorBody
-from accmocap.api.routes.recordings import get_recording, require_done
-from accmocap.api.routes.sessions import NOT_FOUND, SHARED_HEADERS, _by_token
+from accmocap.api.routes.sessions import NOT_FOUND
 from accmocap.api.session_data import clip_entry, load_keys, played_take, stored_document
 from accmocap.export import FORMATS
 from accmocap.storage.blobs import frames_npz_key
@@ -57,7 +57,8 @@ def _filename(doc: dict, what: str, fmt: str) -> str:
 def export_take(
     token: str,
     fmt: Literal["bvh", "glb", "csv"],
-    db: DbDep,
+    linked: ReadViewLink,
+    db: ReadDbDep,
     blobs: BlobsDep,
     take: Annotated[
         str | None, Query(description="recording id (default: the session's take)")
@@ -74,7 +75,7 @@ def export_take(
     from accmocap.export import write_export
     from accmocap.export.pose import export_frames, take_source
 
-    _, s = _by_token(db, token)
+    s = linked.session
     doc = stored_document(s)
     if clip is not None:
         from accmocap.clips.mapping import clip_source
@@ -93,8 +94,8 @@ def export_take(
             raise ApiError(
                 404, f"recording {rec_id[:64]!r} is not one of this session's takes", SHARED_HEADERS
             )
-        rec = get_recording(db, rec_id)
-        require_done(db, rec)
+        rec = queries.session_recording(db, s, rec_id)
+        queries.require_done(db, rec, f"/api/s/{token}/recordings/{rec.id}/events")
         t_s, values, _ = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
         source = take_source(doc, t_s, calibrate_values(db, rec, values))
         what = re.sub(r"\.wav$", "", rec.name or rec.id, flags=re.IGNORECASE)
