@@ -46,6 +46,12 @@ BENCHES = [
         "real-time factor, read-time ratio, peak memory on 20 minutes at 48 kHz (issue 3)",
     ),
     (
+        "decode end to end",
+        [sys.executable, "bench/decode_end_to_end.py"],
+        "decode_end_to_end.md",
+        "`accmocap decode` as a user runs it vs a bare read; CLI and worker memory (issue 9)",
+    ),
+    (
         "server upload memory",
         [sys.executable, "bench/server_upload_memory.py"],
         None,
@@ -70,6 +76,18 @@ BENCHES = [
         "an hour-long take to BVH on one core, streamed; GLB and CSV (issue 13)",
     ),
     (
+        "server abuse",
+        [sys.executable, "bench/abuse.py"],
+        "abuse.md",
+        "a 20 MHz header, 100 MB bodies, streams + slowloris, random requests (issue 11)",
+    ),
+    (
+        "review page",
+        ["npx", "--prefix", "web", "vite-node", "web/bench/review-browser.ts"],
+        "review_browser.md",
+        "an hour played on the review page, CPU throttled 4x; first view of the hour (issue 15)",
+    ),
+    (
         "retiming",
         [sys.executable, "bench/retiming.py"],
         "retiming.md",
@@ -88,6 +106,8 @@ QUICK = {
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
     "export speed": ["--quick"],
+    "decode end to end": ["--minutes", "5", "--repeats", "1"],
+    "server abuse": ["--quick"],
     "retiming": ["--quick"],
 }
 

@@ -20,6 +20,7 @@ from accmocap.errors import UserError
 COMMANDS = [
     "serve",
     "worker",
+    "upload",
     "simulate",
     "decode",
     "calibrate_range",

@@ -46,6 +46,9 @@ from accmocap.signal import SIGNAL
 ANALYSIS_S = tuning(
     "analysis", "analysis_s"
 )  # seconds of audio the analysis looks at (some 360 cycles)
+# ... in samples at most 6 s at 96 kHz, whatever rate a header claims (issue 11): memory stays
+# bounded, and at 384 kHz that is still 1.5 s, some 90 cycles
+MAX_ANALYSIS_SAMPLES = 576_000
 CHANNELS_S = tuning("analysis", "channels_s")  # of which this much tells which channel is the sync
 MIN_CYCLES = int(tuning("analysis", "min_cycles"))  # complete cycles the analysis needs
 SILENT_RMS_FS = tuning(
@@ -348,7 +351,7 @@ def analyse_file(wav: Any, board: BoardProfile | None = None) -> Analysis:
     """Analyse the first stretch of a recording that holds a sync (the cable may be plugged in
     late, so later stretches are tried in turn)."""
     fs = float(wav.samplerate)
-    win = int(ANALYSIS_S * fs)
+    win = min(int(ANALYSIS_S * fs), MAX_ANALYSIS_SAMPLES)
     last: DecodeError | None = None
     start = 0
     while start < wav.frames:

@@ -10,7 +10,9 @@ import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import type { Solved } from '../mocap/solve';
 import type { TwistTrack } from '../mocap/twist';
 import { Playback } from './Playback';
-import { CLIP_BONE_COLOR, Rig, type RigSpec } from './Rig';
+import { CLIP_BONE_COLOR, Rig } from './Rig';
+import { Mannequin } from './Mannequin';
+import type { RigSpec } from './Rig';
 import { Timeline } from './Timeline';
 import { Viewport } from './Viewport';
 
@@ -26,6 +28,8 @@ export interface PlayerTake {
   t: Float64Array; // s, frame times
   solved: Solved;
   spec: RigSpec;
+  /** Per bone: whether it has a calibrated sensor (the others are drawn muted). */
+  hasSensor?: readonly boolean[];
 }
 
 const UI_INTERVAL_MS = 100;
@@ -49,7 +53,7 @@ export class SessionPlayer {
   /** The clock for the page's controls, throttled to UI_INTERVAL_MS. */
   onClock: ((clock: PlayerClock) => void) | null = null;
 
-  private readonly rig: Rig | null = null;
+  private readonly rig: Mannequin | null = null;
   private clipRig: Rig | null = null; // made the first time a clip plays beside the take
   private readonly noTwist: Float64Array; // a clip's keys carry their whole rotation
   private readonly timeline: Timeline;
@@ -69,7 +73,7 @@ export class SessionPlayer {
     this.noTwist = new Float64Array(take.spec.names.length);
     try {
       const viewport = new Viewport(viewportHost, editable);
-      const rig = new Rig(take.spec);
+      const rig = new Mannequin(take.spec, { hasSensor: take.hasSensor });
       viewport.setRig(rig);
       viewport.twistOf = (b) => this.twist[b] as number;
       viewport.onTwist = (b, theta) => this.onTwist?.(b, theta);

@@ -6,6 +6,7 @@ import { useEffect, useState } from 'react';
 import { useNavigate } from 'react-router-dom';
 import { createDemo, demoInfo, loadSession, type DemoInfo } from '../api/client';
 import { forgetSession, rememberSession, visitorDemo } from '../session/visitorSessions';
+import { Button } from './kit/kit';
 import './session.css';
 
 export function DemoPage() {
@@ -60,13 +61,13 @@ export function DemoPage() {
       {info && !info.available && (
         <p className="session__error">The demo is not installed on this server.</p>
       )}
-      <button type="button" disabled={busy || !info?.available} onClick={() => void open()}>
+      <Button disabled={busy || !info?.available} onClick={() => void open()}>
         {busy ? 'Making the demo session…' : mine ? 'Open your demo session' : 'Open the demo'}
-      </button>
+      </Button>
       {mine && (
-        <button type="button" disabled={busy} onClick={() => void open(true)}>
+        <Button disabled={busy} onClick={() => void open(true)}>
           Make another copy
-        </button>
+        </Button>
       )}
       {links && (
         <p>

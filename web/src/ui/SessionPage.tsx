@@ -6,13 +6,20 @@
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { createViewLink } from '../api/client';
+import { createViewLink, setRecordingSensors } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
 import type { Playback } from '../scene/Playback';
 import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
 import { Timeline } from '../scene/Timeline';
 import type { Viewport } from '../scene/Viewport';
-import { keysOf, playedTake, withTake, withTwistKey, withoutTwistKeys } from '../session/document';
+import {
+  keysOf,
+  playedTake,
+  solveBones,
+  withTake,
+  withTwistKey,
+  withoutTwistKeys,
+} from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
 import { rememberSession } from '../session/visitorSessions';
@@ -20,9 +27,13 @@ import { openTake, takeNames as readTakeNames, type OpenedTake } from '../sessio
 import { CalibrationPanel } from './CalibrationPanel';
 import { ClipPanel, type ClipPlayback } from './ClipPanel';
 import { ExportPanel } from './ExportPanel';
+import { EditorComments } from './EditorComments';
+import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
+import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
+import { Button } from './kit/kit';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -58,12 +69,12 @@ export function SessionPage() {
   const [player, setPlayer] = useState<SessionPlayer | null>(null);
   /** The recording played back: the session's take unless the viewer picked another. */
   const [takeId, setTakeId] = useState<string | null>(null);
+  const [reopen, setReopen] = useState(0); // bumped to open the take again after a fix
+  const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
-  /** Bumped when the server changed the document (a clip imported or deleted): open it again. */
-  const [reload, setReload] = useState(0);
   /** The clip played instead of (or beside) the take, or null (ClipPanel). */
   const clipRef = useRef<ClipPlayback | null>(null);
   const playerRef = useRef<SessionPlayer | null>(null);
@@ -92,7 +103,7 @@ export function SessionPage() {
       },
     );
     return () => abort.abort();
-  }, [token, takeId, reload]);
+  }, [token, takeId, reopen]);
 
   // 2. the player: viewport, timeline, playback, the loop
   useEffect(() => {
@@ -101,7 +112,12 @@ export function SessionPage() {
     const p = new SessionPlayer(
       viewportHost.current,
       timelineCanvas.current,
-      { t: opened.frames.t, solved: opened.solved, spec: opened.spec },
+      {
+        t: opened.frames.t,
+        solved: opened.solved,
+        spec: opened.spec,
+        hasSensor: solveBones(opened.session.document).map((b) => b.sensor >= 0),
+      },
       opened.session.access === 'edit',
     );
     p.onClock = setClock;
@@ -193,6 +209,25 @@ export function SessionPage() {
     });
   };
 
+  /** The one-click fix for a take without serials: the session's own sensors. */
+  const applySessionSensors = async () => {
+    const id = opened?.takeId;
+    const serials = doc?.sensor_serials;
+    if (!id || !serials) return;
+    setFixError(null);
+    try {
+      const sensors = Object.fromEntries(
+        Object.entries(serials).filter((e): e is [string, string] => Boolean(e[1])),
+      );
+      await setRecordingSensors(id, sensors);
+      setOpened(null);
+      setReopen((k) => k + 1);
+    } catch (e) {
+      setFixError(e instanceof Error ? e.message : String(e));
+    }
+  };
+
+  const reviewBones = useMemo(() => (opened ? solveBones(opened.session.document) : []), [opened]);
   const reliableShare = useMemo(
     () => (opened ? 1 - Timeline.unreliableFraction(opened.solved.reliability) : 1),
     [opened],
@@ -218,6 +253,19 @@ export function SessionPage() {
     );
   }
 
+  if (opened.session.access === 'view') {
+    return (
+      <ReviewPage
+        token={token}
+        doc={opened.session.document}
+        frames={opened.frames}
+        solved={opened.solved}
+        spec={opened.spec}
+        bones={reviewBones}
+      />
+    );
+  }
+
   const playback = player?.playback;
   const setTwistDeg = (name: string, deg: number) => {
     const d = docRef.current;
@@ -230,24 +278,20 @@ export function SessionPage() {
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
         {editable && <SaveStatus state={save.state} message={save.message} />}
+        {editable && <Button onClick={() => void makeViewLink()}>Make a view link</Button>}
         {editable && (
-          <button type="button" onClick={() => void makeViewLink()}>
-            Make a view link
-          </button>
-        )}
-        {editable && (
-          <button
-            type="button"
+          <Button
             disabled={live === 'starting'}
             onClick={() => void (live === 'on' ? stopLive() : startLive())}
           >
             {live === 'on' ? 'Stop live' : 'Live from the line-in'}
-          </button>
+          </Button>
         )}
         {doc.takes.length > 1 && (
           <label>
             Take{' '}
             <select
+              className="kit-input kit-select"
               aria-label="take to play"
               value={takeId ?? playedTake(doc) ?? ''}
               onChange={(e) => playTake(e.target.value)}
@@ -262,19 +306,42 @@ export function SessionPage() {
         )}
         {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
-          <button type="button" onClick={() => window.location.reload()}>
-            Reload the latest version
-          </button>
+          <Button onClick={() => window.location.reload()}>Reload the latest version</Button>
         )}
       </div>
+      {opened.blocked && (
+        <div className="panel" data-testid="take-blocked">
+          <p className="session__error" role="alert">
+            This take cannot be shown yet: {opened.blocked}.
+          </p>
+          {editable &&
+          /no serial/.test(opened.blocked) &&
+          Object.values(doc.sensor_serials).every(Boolean) ? (
+            <Button onClick={() => void applySessionSensors()}>
+              Use the session's sensors ({Object.values(doc.sensor_serials).join(', ')}) for this
+              take
+            </Button>
+          ) : (
+            editable && (
+              <Link to={`/s/${token}/calibrate`}>
+                Set the sensors' serials and ranges in the wizard
+              </Link>
+            )
+          )}
+          {fixError && (
+            <p className="session__error" role="alert">
+              {fixError}
+            </p>
+          )}
+        </div>
+      )}
       <div className="session__body">
         <div>
           <div className="viewport" ref={viewportHost}>
             {player?.glError && <p className="viewport__message">{player.glError}</p>}
           </div>
           <div className="transport">
-            <button
-              type="button"
+            <Button
               onClick={() => {
                 if (!playback) return;
                 playback.playing = !playback.playing;
@@ -282,10 +349,11 @@ export function SessionPage() {
               }}
             >
               {clock.playing ? 'Pause' : 'Play'}
-            </button>
+            </Button>
             <label>
               Speed{' '}
               <select
+                className="kit-input kit-select"
                 value={clock.speed}
                 onChange={(e) => {
                   if (!playback) return;
@@ -331,6 +399,15 @@ export function SessionPage() {
               if (d) change(withoutTwistKeys(d, name));
             }}
           />
+          {editable && (
+            <TakesPanel
+              doc={doc}
+              names={names}
+              playing={opened.takeId}
+              onChange={change}
+              onPlay={playTake}
+            />
+          )}
           <CalibrationPanel doc={doc} editable={editable} />
           <ExportPanel
             token={token}
@@ -346,8 +423,14 @@ export function SessionPage() {
             onPlay={onPlayClip}
             onReload={async () => {
               await flush();
-              setReload((r) => r + 1);
+              setReopen((r) => r + 1); // the server changed the document
             }}
+          />
+          <EditorComments
+            token={token}
+            initial={doc.comments}
+            t0={playback?.start ?? 0}
+            onSeek={(t) => playback?.seek(t - (playback?.start ?? 0))}
           />
         </aside>
       </div>

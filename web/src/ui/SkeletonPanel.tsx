@@ -11,6 +11,7 @@ import {
   type RigBone,
   type SessionDoc,
 } from '../session/document';
+import { Button } from './kit/kit';
 
 export function SkeletonPanel({
   doc,
@@ -32,6 +33,7 @@ export function SkeletonPanel({
       <label>
         Template{' '}
         <select
+          className="kit-input kit-select"
           value={rig.template in TEMPLATES ? rig.template : ''}
           onChange={(e) => {
             const t = TEMPLATES[e.target.value];
@@ -50,6 +52,7 @@ export function SkeletonPanel({
         Root (m){' '}
         {[0, 1, 2].map((a) => (
           <input
+            className="kit-input"
             key={a}
             type="number"
             step={0.05}
@@ -91,6 +94,7 @@ export function SkeletonPanel({
             <span className="joint__name">{b.name.replaceAll('_', ' ')}</span>
             <label>
               <input
+                className="kit-input"
                 type="number"
                 step={1}
                 aria-label={`length of ${b.name} in cm`}
@@ -100,6 +104,7 @@ export function SkeletonPanel({
               cm
             </label>
             <select
+              className="kit-input kit-select"
               aria-label={`sensor of ${b.name}`}
               value={pos ?? ''}
               onChange={(e) => {
@@ -116,8 +121,7 @@ export function SkeletonPanel({
                 </option>
               ))}
             </select>
-            <button
-              type="button"
+            <Button
               disabled={moving < 0}
               onClick={() =>
                 change({
@@ -130,7 +134,7 @@ export function SkeletonPanel({
               }
             >
               {moving >= 0 ? `Use the moving one (${POSITIONS[moving]})` : 'Wiggle this limb…'}
-            </button>
+            </Button>
           </div>
         );
       })}
