@@ -70,6 +70,12 @@ BENCHES = [
         "an hour-long recording decoded through the API (issue 4)",
     ),
     (
+        "export speed",
+        [sys.executable, "bench/export_speed.py"],
+        "export_speed.md",
+        "an hour-long take to BVH on one core, streamed; GLB and CSV (issue 13)",
+    ),
+    (
         "server abuse",
         [sys.executable, "bench/abuse.py"],
         "abuse.md",
@@ -99,6 +105,7 @@ QUICK = {
     "decoder accuracy": ["--quick"],
     "range calibration": ["--quick"],
     "decoder speed": ["--minutes", "5", "--repeats", "1"],
+    "export speed": ["--quick"],
     "decode end to end": ["--minutes", "5", "--repeats", "1"],
     "server abuse": ["--quick"],
     "retiming": ["--quick"],

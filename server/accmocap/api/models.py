@@ -21,6 +21,7 @@ from accmocap.fields import (  # noqa: F401  (re-exported: routers import them f
 from accmocap.session.document import (
     MAX_COMMENT_CHARS,
     MAX_NAME_CHARS,
+    Clip,
     Comment,
     SessionDocument,
 )
@@ -198,6 +199,23 @@ class SessionPublic(BaseModel):
 
 class LinkList(BaseModel):
     items: list[LinkPublic]
+
+
+# -- imported clips (issue 13) -------------------------------------------------------------
+class ClipCreated(BaseModel):
+    clip: Clip
+    version: int  # the session's version with the clip in it (also the ETag)
+
+
+class ClipKeysPublic(BaseModel):
+    """A clip's keys for playback: per frame and joint, W_j (the joint's world rotation from its
+    rest pose, global frame, z up) as x, y, z, w; rest_dir_m[j] the joint's bone at rest. A
+    session bone mapped to joint j plays W_j(t) . rest_limb_frame(rest_dir_m[j])."""
+
+    clip: Clip
+    parents: list[int]
+    rest_dir_m: list[list[float]]
+    quat_xyzw: list[float]  # frames * joints * 4
 
 
 # -- comments (accmocap.api.routes.comments) ----------------------------------------------

@@ -3,6 +3,7 @@
  * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
  */
 import { chainPositions } from './chain';
+import { clipBoneQuats } from './clipPose';
 import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
 import {
@@ -142,6 +143,36 @@ const rangeApplyVector: Adapter = (input) => {
   return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
 };
 
+const clipBoneRotationVector: Adapter = (input) => {
+  const dirs = rows(input, 'rest_dir');
+  const q = rows(input, 'quat_xyzw');
+  const joints = dirs.map((_, j) => `j${j}`);
+  const bones = dirs.map((_, j) => `b${j}`);
+  const { quat } = clipBoneQuats(
+    { fps: 1, joints, restDirM: dirs.flat(), quatXyzw: q.flat() },
+    Object.fromEntries(joints.map((j, k) => [j, bones[k] as string])),
+    bones,
+  );
+  const R = dirs.map((_, b) => {
+    const x = quat[4 * b] as number;
+    const y = quat[4 * b + 1] as number;
+    const z = quat[4 * b + 2] as number;
+    const w = quat[4 * b + 3] as number;
+    return [
+      1 - 2 * (y * y + z * z),
+      2 * (x * y - z * w),
+      2 * (x * z + y * w),
+      2 * (x * y + z * w),
+      1 - 2 * (x * x + z * z),
+      2 * (y * z - x * w),
+      2 * (x * z - y * w),
+      2 * (y * z + x * w),
+      1 - 2 * (x * x + y * y),
+    ];
+  });
+  return { R };
+};
+
 const hangingProblemVector: Adapter = (input) => {
   const bones = input.bone as string[];
   const Rs = rows(input, 'R_limb_from_sensor');
@@ -229,6 +260,7 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.lowpass': lowpassVector,
   'mocap.reliability': reliabilityVector,
   'mocap.range_apply': rangeApplyVector,
+  'mocap.clip_bone_rotation': clipBoneRotationVector,
   'mocap.hanging_problem': hangingProblemVector,
   'mocap.ground_lift': groundLiftVector,
   'mocap.accel_curves': accelCurvesVector,

@@ -5,10 +5,12 @@
  * disposes it; `update(dtS)` is one step of the loop (tests may call it without the loop).
  * Nothing is allocated per frame.
  */
+import { clipTime, type ClipPose } from '../mocap/clipPose';
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import type { Solved } from '../mocap/solve';
 import type { TwistTrack } from '../mocap/twist';
 import { Playback } from './Playback';
+import { CLIP_BONE_COLOR, Rig } from './Rig';
 import { Mannequin } from './Mannequin';
 import type { RigSpec } from './Rig';
 import { Timeline } from './Timeline';
@@ -32,6 +34,7 @@ export interface PlayerTake {
 
 const UI_INTERVAL_MS = 100;
 const MAX_STEP_S = 0.25; // a backgrounded tab does not jump the clock further
+const CLIP_BESIDE_M = 0.9; // m along +y (the actor's left): where a clip plays beside the take
 
 export class SessionPlayer {
   readonly playback: Playback;
@@ -43,12 +46,16 @@ export class SessionPlayer {
   readonly twist: Float64Array;
   /** A live pose (x, y, z, w per bone) shown instead of the take while set. */
   livePose: Float32Array | null = null;
+  /** An imported clip, played through its time map instead of the take or beside it. */
+  clip: ClipPose | null = null;
   /** A twist ring was dragged (edit links): bone index, twist in rad. */
   onTwist: ((bone: number, twistRad: number) => void) | null = null;
   /** The clock for the page's controls, throttled to UI_INTERVAL_MS. */
   onClock: ((clock: PlayerClock) => void) | null = null;
 
   private readonly rig: Mannequin | null = null;
+  private clipRig: Rig | null = null; // made the first time a clip plays beside the take
+  private readonly noTwist: Float64Array; // a clip's keys carry their whole rotation
   private readonly timeline: Timeline;
   private tracks: readonly TwistTrack[] = [];
   private raf = 0;
@@ -63,6 +70,7 @@ export class SessionPlayer {
   ) {
     this.playback = new Playback(take.t);
     this.twist = new Float64Array(take.spec.names.length);
+    this.noTwist = new Float64Array(take.spec.names.length);
     try {
       const viewport = new Viewport(viewportHost, editable);
       const rig = new Mannequin(take.spec, { hasSensor: take.hasSensor });
@@ -111,9 +119,27 @@ export class SessionPlayer {
     const frame = playback.frame();
     const tAbs = this.timeS;
     for (let b = 0; b < twist.length; b++) twist[b] = this.tracks[b]?.at(tAbs) ?? 0;
-    const { rig, viewport } = this;
+    const { rig, viewport, clip } = this;
+    const clipFrame =
+      clip && clip.frames > 0
+        ? Math.min(
+            Math.max(Math.round(clipTime(clip.timeMap, tAbs, playback.start) * clip.fps), 0),
+            clip.frames - 1,
+          )
+        : -1;
+    if (this.clipRig) this.clipRig.visible = Boolean(clip?.beside);
+    if (viewport && clip?.beside && clipFrame >= 0) {
+      if (!this.clipRig) {
+        this.clipRig = new Rig(take.spec, CLIP_BONE_COLOR);
+        this.clipRig.position.set(0, CLIP_BESIDE_M, 0);
+        viewport.scene.add(this.clipRig);
+      }
+      this.clipRig.setPose(clip.quat, clipFrame, this.noTwist);
+    }
     if (rig && viewport) {
       if (this.livePose) rig.setPose(this.livePose, 0, twist);
+      else if (clip && !clip.beside && clipFrame >= 0)
+        rig.setPose(clip.quat, clipFrame, this.noTwist);
       else if (take.solved.n > 0) {
         const reliable = (take.solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD;
         rig.setPose(take.solved.quat, frame, twist, reliable);
@@ -140,8 +166,14 @@ export class SessionPlayer {
     return b < 0 || !this.viewport ? null : this.viewport.handleClientPoint(b, angleRad);
   }
 
+  /** Every bone's end (x, y, z, metres) as the view shows it now, or null without a view. */
+  boneEnds(): number[] | null {
+    return this.rig ? Array.from(this.rig.end) : null;
+  }
+
   dispose(): void {
     cancelAnimationFrame(this.raf);
+    this.clipRig?.dispose();
     this.raf = 0;
     this.timeline.dispose();
     this.viewport?.dispose();

@@ -4,7 +4,7 @@
  * overwritten). A view link opens the same page read-only: no handles, no edits. The page only
  * wires: the player (scene/SessionPlayer.ts) plays, session/ opens, solves and edits.
  */
-import { useEffect, useMemo, useRef, useState } from 'react';
+import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
 import { createViewLink, setRecordingSensors } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
@@ -25,6 +25,8 @@ import { reliabilityText } from '../session/takeReport';
 import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { CalibrationPanel } from './CalibrationPanel';
+import { ClipPanel, type ClipPlayback } from './ClipPanel';
+import { ExportPanel } from './ExportPanel';
 import { EditorComments } from './EditorComments';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
@@ -47,6 +49,8 @@ declare global {
       handlePoint(bone: string, angleRad?: number): { x: number; y: number } | null;
       /** The live pose (x, y, z, w per bone), or null when not live. */
       liveQuat(): number[] | null;
+      /** Every bone's end (x, y, z, metres) as the view shows it now. */
+      boneEnds(): number[] | null;
     };
   }
 }
@@ -71,6 +75,13 @@ export function SessionPage() {
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
+  /** The clip played instead of (or beside) the take, or null (ClipPanel). */
+  const clipRef = useRef<ClipPlayback | null>(null);
+  const playerRef = useRef<SessionPlayer | null>(null);
+  const onPlayClip = useCallback((c: ClipPlayback | null) => {
+    clipRef.current = c;
+    if (playerRef.current) playerRef.current.clip = c;
+  }, []);
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
   const { doc, docRef, save, change, flush } = useSessionDocument(token, opened?.session ?? null);
@@ -115,15 +126,19 @@ export function SessionPage() {
       if (d) change(withTwistKey(d, opened.spec.names[b] as string, p.timeS, theta));
     };
     p.livePose = liveRef.current?.quat ?? null;
+    p.clip = clipRef.current;
     p.start();
+    playerRef.current = p;
     setPlayer(p);
     window.__accmocap = {
       viewport: p.viewport,
       playback: p.playback,
       handlePoint: (bone, angle) => p.handlePoint(bone, angle),
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
+      boneEnds: () => p.boneEnds(),
     };
     return () => {
+      playerRef.current = null;
       p.dispose();
       setPlayer(null);
       delete window.__accmocap;
@@ -394,6 +409,23 @@ export function SessionPage() {
             />
           )}
           <CalibrationPanel doc={doc} editable={editable} />
+          <ExportPanel
+            token={token}
+            take={takeId ?? playedTake(doc)}
+            durationS={player?.playback.duration ?? 0}
+          />
+          <ClipPanel
+            token={token}
+            doc={doc}
+            editable={editable}
+            bones={opened.spec.names}
+            onChange={change}
+            onPlay={onPlayClip}
+            onReload={async () => {
+              await flush();
+              setReopen((r) => r + 1); // the server changed the document
+            }}
+          />
           <EditorComments
             token={token}
             initial={doc.comments}
