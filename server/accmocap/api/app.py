@@ -23,8 +23,10 @@ from accmocap.api.method_override import TusMethodOverride
 from accmocap.api.models import JobEvent
 from accmocap.api.routes import (
     boards,
+    clips,
     comments,
     demo,
+    exports,
     health,
     recordings,
     sensors,
@@ -52,6 +54,8 @@ api_router.include_router(comments.router)
 api_router.include_router(recordings.session_router)
 api_router.include_router(sensors.session_router)
 api_router.include_router(demo.router)
+api_router.include_router(exports.router)
+api_router.include_router(clips.router)
 
 # The app's own pages: scripts, styles and connections from this origin only (the viewport's
 # textures and workers may be blob: URLs), never framed (clickjacking), no plugins. The API's

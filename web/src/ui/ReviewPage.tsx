@@ -89,6 +89,7 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
       playback: player.playback,
       handlePoint: () => null, // no twist handles on a review page
       liveQuat: () => null,
+      boneEnds: () => null,
     };
     player.start();
     return () => {
