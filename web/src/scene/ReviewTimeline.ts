@@ -7,6 +7,7 @@
  * with hundreds of comments draws at display rate.
  */
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
+import { worstPerColumn } from './Timeline';
 
 /** Height of the loop band at the top, as a fraction of the canvas height. */
 export const LOOP_BAND = 0.36;
@@ -61,14 +62,7 @@ export class ReviewTimeline {
     this.reliabilityStrip.height = 1;
     const ctx = this.reliabilityStrip.getContext('2d');
     if (!ctx) return;
-    const n = reliability.length;
-    const worst = new Float32Array(STRIP).fill(1);
-    const t0 = n ? (this.t[0] as number) : 0;
-    const d = this.duration || 1;
-    for (let i = 0; i < n; i++) {
-      const x = Math.min(STRIP - 1, Math.floor((((this.t[i] as number) - t0) / d) * STRIP));
-      if ((reliability[i] as number) < (worst[x] as number)) worst[x] = reliability[i] as number;
-    }
+    const worst = worstPerColumn(this.t, reliability, STRIP);
     const img = ctx.createImageData(STRIP, 1);
     for (let x = 0; x < STRIP; x++) {
       const bad = (worst[x] as number) < RELIABLE_THRESHOLD;

@@ -59,14 +59,7 @@ export class Timeline {
     this.marks.height = 1;
     const ctx = this.marks.getContext('2d');
     if (!ctx) return;
-    const n = reliability.length;
-    const worst = new Float32Array(width).fill(1);
-    const t0 = n ? (this.t[0] as number) : 0;
-    const d = this.duration || 1;
-    for (let i = 0; i < n; i++) {
-      const x = Math.min(width - 1, Math.floor((((this.t[i] as number) - t0) / d) * width));
-      if ((reliability[i] as number) < (worst[x] as number)) worst[x] = reliability[i] as number;
-    }
+    const worst = worstPerColumn(this.t, reliability, width);
     const img = ctx.createImageData(width, 1);
     for (let x = 0; x < width; x++) {
       const bad = (worst[x] as number) < RELIABLE_THRESHOLD;
@@ -113,4 +106,25 @@ export class Timeline {
     this.canvas.removeEventListener('pointerup', this.onUp);
     this.canvas.removeEventListener('pointercancel', this.onUp);
   }
+}
+
+/**
+ * The least reliable frame in each of `width` columns spanning the take's clock `t` (1 where a
+ * column has no frame): what a reliability strip draws, shared by Timeline and ReviewTimeline.
+ */
+export function worstPerColumn(
+  t: ArrayLike<number>,
+  reliability: ArrayLike<number>,
+  width: number,
+): Float32Array {
+  const n = reliability.length;
+  const worst = new Float32Array(width).fill(1);
+  const t0 = n ? (t[0] as number) : 0;
+  const m = t.length;
+  const d = (m > 1 ? (t[m - 1] as number) - (t[0] as number) : 0) || 1;
+  for (let i = 0; i < n; i++) {
+    const x = Math.min(width - 1, Math.floor((((t[i] as number) - t0) / d) * width));
+    if ((reliability[i] as number) < (worst[x] as number)) worst[x] = reliability[i] as number;
+  }
+  return worst;
 }
