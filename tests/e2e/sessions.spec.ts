@@ -62,21 +62,26 @@ test('a recording opens in a new session, is renamed and deleted from /recording
   // a recording of its own (the demo's are shared by every demo session)
   const wav = join(__dirname, '..', '..', 'fixtures', 'static_lowrate_8k', 'recording.wav');
   await page.goto('/upload');
-  // the board, chosen once: every take uploaded here is given its serials
+  // the board, chosen once (a new one, kept on the server): every take uploaded here knows
+  // its serials from it
+  const board = page.getByRole('combobox', { name: 'Board' });
+  await board.selectOption({ label: 'New board…' });
+  await page.getByRole('textbox', { name: 'Board name' }).fill('lists board');
   for (const p of ['s1', 's2', 's3', 's4', 's5']) {
-    await page.getByRole('textbox', { name: `serial of ${p}` }).fill(`lists-${p}`);
+    await page.getByRole('textbox', { name: `Serial of ${p}` }).fill(`lists-${p}`);
   }
+  await page.getByRole('button', { name: 'Save board' }).click();
+  await expect(board.locator('option:checked')).toHaveText('lists board');
   await page.getByLabel('WAV files to upload').setInputFiles({
     name: 'lists-test.wav',
     mimeType: 'audio/wav',
     buffer: readFileSync(wav),
   });
   await expect(page.getByTestId('upload-text').first()).toHaveText('uploaded', { timeout: 30_000 });
-  await expect(page.getByTestId('upload-sensors')).toHaveText(
-    'sensors: lists-s1, lists-s2, lists-s3, lists-s4, lists-s5',
-  );
+  await expect(page.getByTestId('upload-board')).toHaveText('board: lists board');
   await page.reload(); // remembered for the next upload
-  await expect(page.getByRole('textbox', { name: 'serial of s5' })).toHaveValue('lists-s5');
+  await expect(board.locator('option:checked')).toHaveText('lists board');
+  await expect(page.getByTestId('board-summary')).toContainText('s5 lists-s5');
 
   await page.goto('/recordings');
   const row = page.locator('tbody tr', { hasText: 'lists-test' });

@@ -10,7 +10,7 @@ from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.models import SENSOR_POSITIONS
-from accmocap.api.queries import latest_calibration
+from accmocap.api.queries import latest_calibration, recording_sensors
 from accmocap.storage.models import Recording
 
 
@@ -28,18 +28,18 @@ def load_range_calibration(data: dict) -> Any:
 
 
 def calibrate_values(db: Session, rec: Recording, values: np.ndarray) -> np.ndarray:
-    sensors = rec.sensors or {}
+    sensors = recording_sensors(db, rec)
     missing = [pos for pos in SENSOR_POSITIONS if not sensors.get(pos)]
     if missing:
         raise ApiError(
             409,
             f"this recording does not say which sensors made it (no serial for "
-            f"{', '.join(missing)}): give it its board's serials, on the session page "
-            "(“Use the session's sensors”) or with the recording's sensors field",
+            f"{', '.join(missing)}): choose its board on the session page "
+            "(“Use board …”), or give the board its five serials",
         )
     out = np.empty_like(values, dtype=np.float64)
     for k, pos in enumerate(SENSOR_POSITIONS):
-        serial = sensors[pos]
+        serial = sensors[pos] or ""
         row = latest_calibration(db, rec.workspace_id, serial)
         if row is None:
             raise ApiError(

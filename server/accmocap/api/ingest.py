@@ -12,7 +12,7 @@ from accmocap.api.errors import ApiError
 from accmocap.api.models import SENSOR_POSITIONS, SensorMap
 from accmocap.jobs import queue
 from accmocap.storage.blobs import LocalBlobStore, audio_key
-from accmocap.storage.models import Recording, new_id
+from accmocap.storage.models import Board, Recording, looks_like_id, new_id
 
 log = logging.getLogger("accmocap.api")
 
@@ -34,6 +34,20 @@ def parse_sensor_list(text: str | None) -> SensorMap:
         raise ApiError(422, f"sensors: {exc.errors()[0]['msg']}") from None
 
 
+def check_board(db: Session, workspace_id: str, board_id: str | None) -> str | None:
+    """The board an upload names, checked to be the workspace's (422 otherwise)."""
+    if not board_id:
+        return None
+    board = db.get(Board, board_id) if looks_like_id(board_id) else None
+    if board is None or board.workspace_id != workspace_id:
+        raise ApiError(
+            422,
+            f"board: {board_id[:64]!r} is not a board of this workspace: choose one of its "
+            "boards (GET its boards) or make a new one",
+        )
+    return board.id
+
+
 def ingest(
     db: Session,
     blobs: LocalBlobStore,
@@ -43,6 +57,7 @@ def ingest(
     name: str,
     sensors: SensorMap,
     content_sha256: str | None = None,
+    board_id: str | None = None,
 ) -> Recording:
     """Check the file's header, move it under a new recording, queue its decode; commits.
 
@@ -65,6 +80,7 @@ def ingest(
         audio_subtype=info.subtype,
         duration_s=info.duration_s,
         sensors=sensors.model_dump(),
+        board_id=board_id,
     )
     db.add(rec)
     db.flush()

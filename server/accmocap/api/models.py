@@ -44,13 +44,19 @@ class Health(BaseModel):
 # -- recordings ---------------------------------------------------------------------------
 class RecordingBase(BaseModel):
     name: CleanStr = Field(default="", max_length=255)
+    # the serial at each position: the recording's own where it names one, else its board's
     sensors: SensorMap = Field(default_factory=SensorMap)
+    board_id: str | None = None  # the board it was recorded with
 
 
 class RecordingUpdate(BaseModel):
+    """Rename, set the board (``board_id``; null: none) or the recording's own serials (they
+    override the board's at the positions they name)."""
+
     model_config = ConfigDict(extra="forbid")
     name: CleanStr | None = Field(default=None, max_length=255)
     sensors: SensorMap | None = None
+    board_id: CleanStr | None = Field(default=None, max_length=64)
 
 
 class RecordingPublic(RecordingBase):
@@ -104,6 +110,57 @@ class BoardProfilePublic(BaseModel):
 
 class BoardProfileList(BaseModel):
     items: list[BoardProfilePublic]
+
+
+# -- boards -------------------------------------------------------------------------------
+BoardName = Annotated[CleanStr, Field(min_length=1, max_length=80)]
+
+
+class BoardCreate(BaseModel):
+    """A board: its name, its five sensors' serials and (optionally) its build's profile,
+    given inline (stored as a new board profile) or as the id of a stored one."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: BoardName
+    sensors: SensorMap = Field(default_factory=SensorMap)
+    profile: BoardProfile | None = None
+    profile_id: CleanStr | None = Field(default=None, max_length=64)
+
+
+class BoardUpdate(BaseModel):
+    """What to change; a field left out stays. ``profile: null`` (or ``profile_id: null``)
+    takes the profile off the board."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: BoardName | None = None
+    sensors: SensorMap | None = None
+    profile: BoardProfile | None = None
+    profile_id: CleanStr | None = Field(default=None, max_length=64)
+
+
+class BoardSensor(BaseModel):
+    """One position of a board: its serial and that sensor's newest range calibration."""
+
+    position: Literal["s1", "s2", "s3", "s4", "s5"]
+    serial: str | None
+    range_calibration_id: int | None
+    calibrated_at: datetime | None
+
+
+class BoardPublic(BaseModel):
+    id: str
+    name: str
+    created_at: datetime
+    updated_at: datetime
+    sensors: SensorMap
+    profile_id: str | None
+    profile: BoardProfile | None
+    positions: list[BoardSensor]  # s1..s5
+    recordings: int  # recordings made with it
+
+
+class BoardList(BaseModel):
+    items: list[BoardPublic]  # by name
 
 
 class RangeCalibrationCreate(BaseModel):
@@ -185,6 +242,28 @@ class SessionCreated(BaseModel):
     view_token: str
     edit_link_id: str
     view_link_id: str
+
+
+class SessionSummary(BaseModel):
+    """A session in its workspace's list: enough to find it again and open it."""
+
+    id: str
+    name: str
+    takes: int
+    demo: bool
+    board: str | None
+    created_at: datetime
+    updated_at: datetime  # the last change
+    edit_token: str  # the workspace's own edit link to it (the workspace holder owns it)
+
+
+class SessionSummaryList(BaseModel):
+    items: list[SessionSummary]  # the last changed first
+
+
+class SessionRename(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: CleanStr = Field(max_length=MAX_NAME_CHARS)
 
 
 class SessionPublic(BaseModel):

@@ -17,6 +17,7 @@ from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
 from accmocap.jobs.queue import DONE, FAILED
 from accmocap.settings import Settings
 from accmocap.storage.models import (
+    Board,
     Job,
     RangeCalibration,
     Recording,
@@ -154,6 +155,54 @@ def require_done(db: Session, rec: Recording, events_url: str) -> None:
             f"the recording is still {job.status} ({job.progress:.0%}): "
             f"follow {events_url} and try again when it is done",
         )
+
+
+# -- boards ------------------------------------------------------------------------------
+SENSOR_POSITIONS = ("s1", "s2", "s3", "s4", "s5")
+
+
+def board_in(db: Session, workspace_id: str, board_id: str) -> Board:
+    """A board of the workspace, or 404 saying what to do."""
+    board = db.get(Board, board_id) if looks_like_id(board_id) else None
+    if board is None or board.workspace_id != workspace_id:
+        raise ApiError(
+            404,
+            f"no board {board_id[:64]!r} in this workspace: it may have been deleted; "
+            "choose another board or make a new one",
+        )
+    return board
+
+
+def merged_sensors(own: dict[str, Any] | None, board: Board | None) -> dict[str, str | None]:
+    """The serial at each position: the recording's own where it names one, else its board's."""
+    mine, theirs = own or {}, (board.sensors if board is not None else None) or {}
+    return {p: mine.get(p) or theirs.get(p) or None for p in SENSOR_POSITIONS}
+
+
+def recording_sensors(db: Session, rec: Recording) -> dict[str, str | None]:
+    board = db.get(Board, rec.board_id) if rec.board_id else None
+    return merged_sensors(rec.sensors, board)
+
+
+def give_board(db: Session, workspace_id: str, board_id: str | None, rec_ids: set[str]) -> int:
+    """Recordings of the workspace that have no board get this one (a session's takes inherit
+    the session's board); a board id that is not the workspace's changes nothing. Not
+    committed; the number of recordings changed."""
+    if not board_id or not rec_ids:
+        return 0
+    board = db.get(Board, board_id) if looks_like_id(board_id) else None
+    if board is None or board.workspace_id != workspace_id:
+        return 0
+    recs = db.scalars(
+        select(Recording).where(
+            Recording.id.in_(rec_ids),
+            Recording.workspace_id == workspace_id,
+            Recording.board_id.is_(None),
+        )
+    ).all()
+    for rec in recs:
+        rec.board_id = board.id
+    return len(recs)
 
 
 # -- range calibrations -------------------------------------------------------------------

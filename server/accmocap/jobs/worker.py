@@ -26,10 +26,12 @@ from accmocap.jsonsafe import to_json
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore, audio_key, frames_csv_key, frames_npz_key
 from accmocap.storage.frames import FramesNpzWriter
-from accmocap.storage.models import Recording
+from accmocap.storage.models import Board, BoardProfileRow, Recording
 
 if TYPE_CHECKING:
     import numpy as np
+
+    from accmocap.board_profile import BoardProfile
 
 log = logging.getLogger("accmocap.worker")
 
@@ -165,6 +167,7 @@ class Worker:
         from accmocap.decode.stream import decode_stream
 
         rec_id = claim.recording_id
+        board = self._board_profile(rec_id)
         # frames.npz and frames.csv written as the frames come: the worker holds none of them,
         # so its memory is flat in the recording's length (issue 9 item 8)
         with (
@@ -181,7 +184,7 @@ class Worker:
 
             try:
                 report = to_json(
-                    decode_stream(self.blobs.local_path(audio_key(rec_id)), sink, progress)
+                    decode_stream(self.blobs.local_path(audio_key(rec_id)), sink, progress, board)
                 )
             except BaseException:
                 npz.discard()
@@ -196,6 +199,20 @@ class Worker:
 
         if not queue.finish(self.sessions, claim, on_done=store):
             log.warning("job %s: finished after its lease was lost; result dropped", claim.job_id)
+
+    def _board_profile(self, rec_id: str) -> BoardProfile | None:
+        """The profile of the recording's board (issue 9 item 3), as ``decode --board`` takes
+        it: the data polarity and the start edge of a still take follow from it. None when
+        the recording has no board or its board no profile (the decoder then decides from the
+        signal alone)."""
+        from accmocap.board_profile import board_from_dict
+
+        with self.sessions() as db:
+            rec = db.get(Recording, rec_id)
+            board = db.get(Board, rec.board_id) if rec is not None and rec.board_id else None
+            row = db.get(BoardProfileRow, board.profile_id) if board and board.profile_id else None
+            data = row.profile if row is not None else None
+        return board_from_dict(data, "the board's stored profile") if data else None
 
 
 def _one_line(message: str) -> str:

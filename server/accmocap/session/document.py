@@ -234,6 +234,9 @@ class SessionDocument(DocModel):
     rig: Rig | None = None  # None: no skeleton chosen yet (the wizard starts with the upper body)
     sensor_assignment: dict[Name, SensorAssignment] = Field(default_factory=dict)  # per bone
     sensor_serials: SensorSerials = Field(default_factory=SensorSerials)
+    # the board the session records with (a board id of its workspace): takes added to the
+    # session are given it, so they know their serials and the decoder its profile
+    board: CleanStr | None = Field(default=None, max_length=64)
     mounting_calibrations: dict[Name, MountingCalibration] = Field(default_factory=dict)
     twist_keys: list[TwistKey] = Field(default_factory=list)
     smoothing_hz: float | None = Field(default=None, ge=0.0)  # playback low-pass; None: default

@@ -97,6 +97,11 @@ class Recording(Base):
     sensors: Mapped[dict[str, Any]] = mapped_column(default=dict)
     report: Mapped[dict[str, Any] | None] = mapped_column(default=None)  # the decoder's report
     frame_count: Mapped[int | None] = mapped_column(Integer, default=None)
+    # the board it was recorded with: its serials where ``sensors`` names none, its profile for
+    # the decoder (issue 12 item 1, issue 9 item 3)
+    board_id: Mapped[str | None] = mapped_column(
+        String(32), ForeignKey("boards.id", ondelete="SET NULL"), index=True, default=None
+    )
 
 
 class Job(Base):
@@ -169,6 +174,24 @@ class BoardProfileRow(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     name: Mapped[str] = mapped_column(String(80))
     profile: Mapped[dict[str, Any]] = mapped_column()  # BoardProfile.to_dict()
+
+
+class Board(Base):
+    """A board as its owner knows it: a name, the serials of its five sensors (positions s1..s5;
+    their range calibrations are found through the serials) and optionally the profile of its
+    build (a BoardProfileRow). Recordings made with it know their serials from it."""
+
+    __tablename__ = "boards"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
+    workspace_id: Mapped[str] = _workspace_fk()
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow)
+    name: Mapped[str] = mapped_column(String(80))
+    sensors: Mapped[dict[str, Any]] = mapped_column(default=dict)  # "s1".."s5" -> serial
+    profile_id: Mapped[str | None] = mapped_column(
+        String(32), ForeignKey("board_profiles.id", ondelete="SET NULL"), default=None
+    )
 
 
 class SessionRow(Base):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import threading
 
+import sqlalchemy as sa
 from accmocap.storage.db import make_engine
 from accmocap.storage.migrate import alembic_config, current_revision, upgrade
 from accmocap.storage.models import Base
@@ -20,6 +21,7 @@ TABLES = {
     "uploads",
     "range_calibrations",
     "board_profiles",
+    "boards",
     "sessions",
     "session_links",
 }
@@ -126,3 +128,41 @@ def test_rows_from_before_workspaces_go_into_one_workspace_whose_link_is_minted_
         link_file.unlink()
     with TestClient(create_app(settings)):  # a second start mints nothing new
         assert not link_file.exists()
+
+
+def test_stored_board_profiles_become_boards_of_the_same_id(db_url):
+    """0004: a profile stored before boards existed is a board (same id, name, its profile)."""
+    upgrade(db_url, "0003")
+    engine = make_engine(db_url)
+    ws, prof = "c" * 32, "d" * 32
+    try:
+        with engine.begin() as conn:
+            conn.execute(
+                text(
+                    "INSERT INTO workspaces (id, created_at, name, kind) "
+                    f"VALUES ('{ws}', CURRENT_TIMESTAMP, 'w', 'user')"
+                )
+            )
+            profile = {
+                "name": "mid",
+                "supply_volts": 3.3,
+                "reference_volts": 1.65,
+                "sensor_volts_per_g": 0.3,
+            }
+            conn.execute(
+                text(
+                    "INSERT INTO board_profiles (id, workspace_id, created_at, name, profile) "
+                    f"VALUES ('{prof}', '{ws}', CURRENT_TIMESTAMP, 'mid', :profile)"
+                ).bindparams(sa.bindparam("profile", type_=sa.JSON)),
+                {"profile": profile},
+            )
+        upgrade(db_url)
+        with engine.connect() as conn:
+            rows = conn.execute(text("SELECT id, workspace_id, name, profile_id FROM boards")).all()
+            cols = {c["name"] for c in inspect(conn).get_columns("recordings")}
+            sensors = conn.execute(text("SELECT sensors FROM boards")).scalar_one()
+    finally:
+        engine.dispose()
+    assert [tuple(r) for r in rows] == [(prof, ws, "mid", prof)]
+    assert sensors in ({}, "{}")
+    assert "board_id" in cols

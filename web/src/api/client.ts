@@ -325,3 +325,76 @@ export async function computeSensorRange(
     ).data,
   );
 }
+
+// -- boards (issue 12 item 1) -------------------------------------------------------------
+export type BoardPublic = Schemas['BoardPublic'];
+export type BoardCreate = Schemas['BoardCreate'];
+export type BoardUpdate = Schemas['BoardUpdate'];
+export type SessionSummary = Schemas['SessionSummary'];
+
+/** The boards the page may choose from: the session's workspace's (through its link), else
+ *  the current workspace's. */
+export async function listBoards(): Promise<BoardPublic[]> {
+  return (
+    await scoped(
+      (token) => api.GET('/api/s/{token}/boards', { params: { path: { token } } }),
+      () => api.GET('/api/w/{workspace_token}/boards', { params: { path: ws() } }),
+    )
+  ).data.items;
+}
+
+/** A new board (in the session's workspace on a session page, else the current one). */
+export async function createBoard(body: BoardCreate): Promise<BoardPublic> {
+  if (sessionLink) {
+    const token = sessionLink;
+    return (await ok(api.POST('/api/s/{token}/boards', { params: { path: { token } }, body })))
+      .data;
+  }
+  return (await ok(api.POST('/api/w/{workspace_token}/boards', { params: { path: ws() }, body })))
+    .data;
+}
+
+export async function updateBoard(id: string, body: BoardUpdate): Promise<BoardPublic> {
+  const params = { path: { ...ws(), board_id: id } };
+  return (await ok(api.PATCH('/api/w/{workspace_token}/boards/{board_id}', { params, body }))).data;
+}
+
+export async function deleteBoard(id: string): Promise<void> {
+  const params = { path: { ...ws(), board_id: id } };
+  const { error, response } = await api.DELETE('/api/w/{workspace_token}/boards/{board_id}', {
+    params,
+  });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
+}
+
+/** The board a recording was made with (null: none); it then knows its serials from it. */
+export async function setRecordingBoard(
+  id: string,
+  boardId: string | null,
+): Promise<RecordingPublic> {
+  const params = { path: { ...ws(), recording_id: id } };
+  return (await ok(api.PATCH(RECORDING, { params, body: { board_id: boardId } }))).data;
+}
+
+// -- the workspace's sessions (issue 12 item 3) --------------------------------------------
+export async function listWorkspaceSessions(): Promise<SessionSummary[]> {
+  const params = { path: ws() };
+  return (await ok(api.GET('/api/w/{workspace_token}/sessions', { params }))).data.items;
+}
+
+export async function renameWorkspaceSession(id: string, name: string): Promise<SessionSummary> {
+  const params = { path: { ...ws(), session_id: id } };
+  return (
+    await ok(
+      api.PATCH('/api/w/{workspace_token}/sessions/{session_id}', { params, body: { name } }),
+    )
+  ).data;
+}
+
+export async function deleteWorkspaceSession(id: string): Promise<void> {
+  const params = { path: { ...ws(), session_id: id } };
+  const { error, response } = await api.DELETE('/api/w/{workspace_token}/sessions/{session_id}', {
+    params,
+  });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
+}

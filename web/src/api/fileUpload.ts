@@ -28,9 +28,12 @@ export class FileUpload {
   private cancelled = false;
   state: FileUploadState;
 
+  /** `extraMetadata`: more tus metadata, e.g. `{ board: <id> }` (the board it was recorded
+   *  with: the recording then knows its serials and the decoder the board's profile). */
   constructor(
     file: File,
     private readonly onState: (state: FileUploadState) => void,
+    extraMetadata: Record<string, string> = {},
   ) {
     this.state = {
       phase: 'uploading',
@@ -44,7 +47,7 @@ export class FileUpload {
       chunkSize: CHUNK_BYTES,
       retryDelays: RETRY_DELAYS_MS,
       removeFingerprintOnSuccess: true,
-      metadata: { filename: file.name, filetype: file.type || 'audio/wav' },
+      metadata: { ...extraMetadata, filename: file.name, filetype: file.type || 'audio/wav' },
       onProgress: (sent, total) =>
         this.update({
           sentBytes: sent,

@@ -50,6 +50,30 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
+  '/api/s/{token}/boards': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * List Session Boards
+     * @description The boards of the session's workspace (to choose the session's board).
+     */
+    get: operations['list_session_boards_api_s__token__boards_get'];
+    put?: never;
+    /**
+     * Create Session Board
+     * @description A new board in the session's workspace (an edit link's right).
+     */
+    post: operations['create_session_board_api_s__token__boards_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/s/{token}/clips': {
     parameters: {
       query?: never;
@@ -367,6 +391,50 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
+  '/api/w/{workspace_token}/board-profiles': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * List Board Profiles
+     * @description The workspace's board profiles, newest first.
+     */
+    get: operations['list_board_profiles_api_w__workspace_token__board_profiles_get'];
+    put?: never;
+    /**
+     * Create Board Profile
+     * @description Store a board profile (the JSON of shared/boards/board.schema.json).
+     */
+    post: operations['create_board_profile_api_w__workspace_token__board_profiles_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/board-profiles/{profile_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    /**
+     * Read Board Profile
+     * @description One stored board profile of the workspace.
+     */
+    get: operations['read_board_profile_api_w__workspace_token__board_profiles__profile_id__get'];
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
   '/api/w/{workspace_token}/boards': {
     parameters: {
       query?: never;
@@ -376,13 +444,13 @@ export interface paths {
     };
     /**
      * List Boards
-     * @description The workspace's board profiles, newest first.
+     * @description The workspace's boards, by name, each with its serials, profile and range calibrations.
      */
     get: operations['list_boards_api_w__workspace_token__boards_get'];
     put?: never;
     /**
      * Create Board
-     * @description Store a board profile (the JSON of shared/boards/board.schema.json).
+     * @description A new board: its name, its sensors' serials and optionally its profile.
      */
     post: operations['create_board_api_w__workspace_token__boards_post'];
     delete?: never;
@@ -400,15 +468,24 @@ export interface paths {
     };
     /**
      * Read Board
-     * @description One stored board profile of the workspace.
+     * @description One board of the workspace.
      */
     get: operations['read_board_api_w__workspace_token__boards__board_id__get'];
     put?: never;
     post?: never;
-    delete?: never;
+    /**
+     * Delete Board
+     * @description Delete a board. Its recordings keep the serials they had from it (written into their
+     *     own sensor maps) and its profile stays stored; they just no longer name a board.
+     */
+    delete: operations['delete_board_api_w__workspace_token__boards__board_id__delete'];
     options?: never;
     head?: never;
-    patch?: never;
+    /**
+     * Update Board
+     * @description Rename a board, change its serials or its profile (the fields given).
+     */
+    patch: operations['update_board_api_w__workspace_token__boards__board_id__patch'];
     trace?: never;
   };
   '/api/w/{workspace_token}/demo': {
@@ -451,7 +528,8 @@ export interface paths {
     put?: never;
     /**
      * Upload Recording
-     * @description Upload a recording as the raw request body; it is checked, stored and queued.
+     * @description Upload a recording as the raw request body; it is checked, stored and queued. With a
+     *     ``board`` it knows its serials from the board and is decoded with the board's profile.
      */
     post: operations['upload_recording_api_w__workspace_token__recordings_post'];
     delete?: never;
@@ -483,7 +561,8 @@ export interface paths {
     head?: never;
     /**
      * Update Recording
-     * @description Rename a recording or set which sensor serial sits at each position.
+     * @description Rename a recording, set the board it was made with (``board_id``, null for none) or
+     *     its own serials (they override the board's at the positions they name).
      */
     patch: operations['update_recording_api_w__workspace_token__recordings__recording_id__patch'];
     trace?: never;
@@ -661,7 +740,12 @@ export interface paths {
       path?: never;
       cookie?: never;
     };
-    get?: never;
+    /**
+     * List Sessions
+     * @description The workspace's sessions, the last changed first: name, takes, last change and the
+     *     workspace's own edit link to each (``/s/<edit_token>`` opens it).
+     */
+    get: operations['list_sessions_api_w__workspace_token__sessions_get'];
     put?: never;
     /**
      * Create Session
@@ -673,6 +757,30 @@ export interface paths {
     options?: never;
     head?: never;
     patch?: never;
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/sessions/{session_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    post?: never;
+    /**
+     * Delete Workspace Session
+     * @description Delete one of the workspace's sessions and all its links (its recordings stay).
+     */
+    delete: operations['delete_workspace_session_api_w__workspace_token__sessions__session_id__delete'];
+    options?: never;
+    head?: never;
+    /**
+     * Rename Session
+     * @description Rename one of the workspace's sessions (a new version of its document).
+     */
+    patch: operations['rename_session_api_w__workspace_token__sessions__session_id__patch'];
     trace?: never;
   };
   '/api/w/{workspace_token}/uploads': {
@@ -688,8 +796,9 @@ export interface paths {
      * Create Upload
      * @description tus creation (with upload): Upload-Length, or Upload-Defer-Length: 1 for live capture.
      *
-     *     Metadata keys read: ``filename`` or ``name``, and ``sensors`` (serials at s1..s5,
-     *     comma-separated).
+     *     Metadata keys read: ``filename`` or ``name``, ``board`` (the id of the board it is recorded
+     *     with: the recording knows its serials from it) and ``sensors`` (serials at s1..s5,
+     *     comma-separated, overriding the board's).
      */
     post: operations['create_upload_api_w__workspace_token__uploads_post'];
     delete?: never;
@@ -758,6 +867,24 @@ export interface paths {
 export type webhooks = Record<string, never>;
 export interface components {
   schemas: {
+    /**
+     * BoardCreate
+     * @description A board: its name, its five sensors' serials and (optionally) its build's profile,
+     *     given inline (stored as a new board profile) or as the id of a stored one.
+     */
+    BoardCreate: {
+      /** Name */
+      name: string;
+      profile?: components['schemas']['BoardProfile-Input'] | null;
+      /** Profile Id */
+      profile_id?: string | null;
+      sensors?: components['schemas']['SensorMap'];
+    };
+    /** BoardList */
+    BoardList: {
+      /** Items */
+      items: components['schemas']['BoardPublic'][];
+    };
     /** BoardProfile */
     'BoardProfile-Input': {
       /** $Schema */
@@ -814,6 +941,61 @@ export interface components {
       /** Id */
       id: string;
       profile: components['schemas']['BoardProfile-Output'];
+    };
+    /** BoardPublic */
+    BoardPublic: {
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Id */
+      id: string;
+      /** Name */
+      name: string;
+      /** Positions */
+      positions: components['schemas']['BoardSensor'][];
+      profile: components['schemas']['BoardProfile-Output'] | null;
+      /** Profile Id */
+      profile_id: string | null;
+      /** Recordings */
+      recordings: number;
+      sensors: components['schemas']['SensorMap'];
+      /**
+       * Updated At
+       * Format: date-time
+       */
+      updated_at: string;
+    };
+    /**
+     * BoardSensor
+     * @description One position of a board: its serial and that sensor's newest range calibration.
+     */
+    BoardSensor: {
+      /** Calibrated At */
+      calibrated_at: string | null;
+      /**
+       * Position
+       * @enum {string}
+       */
+      position: 's1' | 's2' | 's3' | 's4' | 's5';
+      /** Range Calibration Id */
+      range_calibration_id: number | null;
+      /** Serial */
+      serial: string | null;
+    };
+    /**
+     * BoardUpdate
+     * @description What to change; a field left out stays. ``profile: null`` (or ``profile_id: null``)
+     *     takes the profile off the board.
+     */
+    BoardUpdate: {
+      /** Name */
+      name?: string | null;
+      profile?: components['schemas']['BoardProfile-Input'] | null;
+      /** Profile Id */
+      profile_id?: string | null;
+      sensors?: components['schemas']['SensorMap'] | null;
     };
     /**
      * Clip
@@ -1240,6 +1422,8 @@ export interface components {
       audio_frames: number;
       /** Audio Subtype */
       audio_subtype: string;
+      /** Board Id */
+      board_id?: string | null;
       /** Channels */
       channels: number;
       /**
@@ -1277,8 +1461,14 @@ export interface components {
        */
       status: 'queued' | 'decoding' | 'done' | 'failed';
     };
-    /** RecordingUpdate */
+    /**
+     * RecordingUpdate
+     * @description Rename, set the board (``board_id``; null: none) or the recording's own serials (they
+     *     override the board's at the positions they name).
+     */
     RecordingUpdate: {
+      /** Board Id */
+      board_id?: string | null;
       /** Name */
       name?: string | null;
       sensors?: components['schemas']['SensorMap'] | null;
@@ -1538,6 +1728,8 @@ export interface components {
     'SessionDocument-Input': {
       /** Active Take */
       active_take?: string | null;
+      /** Board */
+      board?: string | null;
       /** Clips */
       clips?: components['schemas']['Clip-Input'][];
       /** Comments */
@@ -1586,6 +1778,8 @@ export interface components {
     'SessionDocument-Output': {
       /** Active Take */
       active_take: string | null;
+      /** Board */
+      board: string | null;
       /** Clips */
       clips: components['schemas']['Clip-Output'][];
       /** Comments */
@@ -1650,6 +1844,44 @@ export interface components {
       updated_at: string;
       /** Version */
       version: number;
+    };
+    /** SessionRename */
+    SessionRename: {
+      /** Name */
+      name: string;
+    };
+    /**
+     * SessionSummary
+     * @description A session in its workspace's list: enough to find it again and open it.
+     */
+    SessionSummary: {
+      /** Board */
+      board: string | null;
+      /**
+       * Created At
+       * Format: date-time
+       */
+      created_at: string;
+      /** Demo */
+      demo: boolean;
+      /** Edit Token */
+      edit_token: string;
+      /** Id */
+      id: string;
+      /** Name */
+      name: string;
+      /** Takes */
+      takes: number;
+      /**
+       * Updated At
+       * Format: date-time
+       */
+      updated_at: string;
+    };
+    /** SessionSummaryList */
+    SessionSummaryList: {
+      /** Items */
+      items: components['schemas']['SessionSummary'][];
     };
     /** SessionUpdate */
     SessionUpdate: {
@@ -2014,6 +2246,90 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  list_session_boards_api_s__token__boards_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardList'];
+        };
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  create_session_board_api_s__token__boards_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
         };
       };
     };
@@ -3017,7 +3333,7 @@ export interface operations {
       };
     };
   };
-  list_boards_api_w__workspace_token__boards_get: {
+  list_board_profiles_api_w__workspace_token__board_profiles_get: {
     parameters: {
       query?: never;
       header?: never;
@@ -3048,7 +3364,7 @@ export interface operations {
       };
     };
   };
-  create_board_api_w__workspace_token__boards_post: {
+  create_board_profile_api_w__workspace_token__board_profiles_post: {
     parameters: {
       query?: never;
       header?: never;
@@ -3092,12 +3408,12 @@ export interface operations {
       };
     };
   };
-  read_board_api_w__workspace_token__boards__board_id__get: {
+  read_board_profile_api_w__workspace_token__board_profiles__profile_id__get: {
     parameters: {
       query?: never;
       header?: never;
       path: {
-        board_id: string;
+        profile_id: string;
         workspace_token: string;
       };
       cookie?: never;
@@ -3123,6 +3439,206 @@ export interface operations {
         };
       };
       /** @description not a valid board profile */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  list_boards_api_w__workspace_token__boards_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardList'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  create_board_api_w__workspace_token__boards_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  read_board_api_w__workspace_token__boards__board_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        board_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  delete_board_api_w__workspace_token__boards__board_id__delete: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        board_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      204: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content?: never;
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  update_board_api_w__workspace_token__boards__board_id__patch: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        board_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardUpdate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description no such board (or board profile) here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
       422: {
         headers: {
           [name: string]: unknown;
@@ -3257,6 +3773,8 @@ export interface operations {
         name?: string;
         /** @description serials at s1..s5, comma-separated */
         sensors?: string | null;
+        /** @description the board it was recorded with (its id) */
+        board?: string | null;
       };
       header?: never;
       path: {
@@ -3942,6 +4460,46 @@ export interface operations {
       };
     };
   };
+  list_sessions_api_w__workspace_token__sessions_get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['SessionSummaryList'];
+        };
+      };
+      /** @description unknown workspace */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
   create_session_api_w__workspace_token__sessions_post: {
     parameters: {
       query?: never;
@@ -4000,6 +4558,90 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  delete_workspace_session_api_w__workspace_token__sessions__session_id__delete: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        session_id: string;
+        workspace_token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      204: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content?: never;
+      };
+      /** @description no such session here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  rename_session_api_w__workspace_token__sessions__session_id__patch: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+        session_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['SessionRename'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['SessionSummary'];
+        };
+      };
+      /** @description no such session here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
         };
       };
     };

@@ -63,6 +63,7 @@ export interface CaptureCallbacks {
 export interface CaptureStartOptions {
   deviceId?: string | null;
   name: string;
+  board?: string | null; // the board recorded with (its id): the take knows its serials
   analysisSeconds?: number; // default 3: the lock shows quickly
 }
 
@@ -183,6 +184,7 @@ export class CaptureSession {
     this.upload = new LiveUpload({
       sampleRateHz: this.sampleRateHz,
       name: options.name,
+      board: options.board ?? null,
       onState: (state) => this.callbacks.onUpload?.(state),
     });
 

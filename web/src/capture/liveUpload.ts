@@ -36,6 +36,7 @@ export interface LiveUploadState {
 export interface LiveUploadOptions {
   sampleRateHz: number; // the AudioContext's real rate: it goes into the WAV header
   name: string; // the recording's name on the server
+  board?: string | null; // the board it is recorded with (its id): it knows its serials from it
   chunkSeconds?: number; // s of audio per PATCH (default 2)
   endpoint?: string;
   onState?: (state: LiveUploadState) => void;
@@ -50,8 +51,8 @@ export interface UnfinishedCapture {
 }
 
 export class LiveUpload {
-  private readonly options: Required<Omit<LiveUploadOptions, 'onState'>> &
-    Pick<LiveUploadOptions, 'onState'>;
+  private readonly options: Required<Omit<LiveUploadOptions, 'onState' | 'board'>> &
+    Pick<LiveUploadOptions, 'onState' | 'board'>;
   private readonly controller: ReadableStreamDefaultController<Blob>;
   private readonly upload: Upload;
   private readonly startedAt = new Date().toISOString();
@@ -90,6 +91,7 @@ export class LiveUpload {
         filename: `${this.options.name}.wav`,
         filetype: 'audio/wav',
         name: this.options.name,
+        ...(this.options.board ? { board: this.options.board } : {}),
       },
       onUploadUrlAvailable: () => this.remember(),
       onChunkComplete: (_chunk, accepted) => {

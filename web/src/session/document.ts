@@ -108,6 +108,7 @@ export function emptyDocument(name = ''): SessionDoc {
     rig: templateRig('upper_body'),
     sensor_assignment: {},
     sensor_serials: { s1: null, s2: null, s3: null, s4: null, s5: null },
+    board: null,
     mounting_calibrations: {},
     twist_keys: [],
     smoothing_hz: null,

@@ -25,6 +25,8 @@ import {
 } from '../capture/liveUpload';
 import { formatStatus, type StatusLine } from '../capture/statusText';
 import { secondsInWav } from '../capture/wavStream';
+import { currentBoardId, setCurrentBoardId } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { LevelMeter } from './LevelMeter';
 import { LivePlot } from './LivePlot';
 import { ProgressBar } from './ProgressBar';
@@ -81,6 +83,8 @@ export function CapturePage() {
   const [error, setError] = useState<string | null>(null);
   const [devices, setDevices] = useState<InputDevice[]>([]);
   const [deviceId, setDeviceId] = useState<string>('');
+  // the board the take is recorded with: it knows its serials from it (kept in this browser)
+  const [boardId, setBoardId] = useState<string | null>(() => currentBoardId());
   const [name, setName] = useState(defaultName);
   const [live, setLive] = useState<LiveStatus | null>(null);
   const [upload, setUpload] = useState<LiveUploadState | null>(null);
@@ -165,7 +169,7 @@ export function CapturePage() {
     setFrameCount(0);
     try {
       const s = await CaptureSession.start(
-        { deviceId: deviceId || null, name: name.trim() || defaultName() },
+        { deviceId: deviceId || null, name: name.trim() || defaultName(), board: boardId },
         {
           onFrames: (f, count, lat) => {
             frames.push(f, count);
@@ -252,6 +256,22 @@ export function CapturePage() {
         there.
       </p>
       {unsupported ? <p className="notice notice--problem">{unsupported}</p> : null}
+
+      <BoardChooser
+        value={boardId}
+        disabled={capturing || busy}
+        onChange={(id) => {
+          setBoardId(id);
+          setCurrentBoardId(id);
+        }}
+        onBoards={(list) => {
+          if (boardId && !list.some((b) => b.id === boardId)) {
+            setBoardId(null);
+            setCurrentBoardId(null);
+          }
+        }}
+        hint="The take is given this board: it knows its sensors' serials from it."
+      />
 
       <div className="capture__controls">
         <label className="field">

@@ -6,7 +6,7 @@
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { createViewLink, setRecordingSensors } from '../api/client';
+import { createViewLink, setRecordingBoard, type BoardPublic } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
 import type { Playback } from '../scene/Playback';
 import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
@@ -24,6 +24,8 @@ import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
 import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
+import { currentBoardId } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { CalibrationPanel } from './CalibrationPanel';
 import { ClipPanel, type ClipPlayback } from './ClipPanel';
 import { ExportPanel } from './ExportPanel';
@@ -72,6 +74,7 @@ export function SessionPage() {
   const [reopen, setReopen] = useState(0); // bumped to open the take again after a fix
   const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
+  const [boards, setBoards] = useState<BoardPublic[]>([]);
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
@@ -209,22 +212,41 @@ export function SessionPage() {
     });
   };
 
-  /** The one-click fix for a take without serials: the session's own sensors. */
-  const applySessionSensors = async () => {
+  /** The board a take without serials is offered (one click): the session's, else the one
+   *  this browser last chose. */
+  const fixBoard =
+    boards.find((b) => b.id === doc?.board) ??
+    boards.find((b) => b.id === currentBoardId()) ??
+    null;
+  /** The one-click fix for a take without serials: "Use board X" (the session's board, which
+   *  every take added here inherits). */
+  const applyBoard = async (board: BoardPublic) => {
     const id = opened?.takeId;
-    const serials = doc?.sensor_serials;
-    if (!id || !serials) return;
+    const d = docRef.current;
+    if (!id || !d) return;
     setFixError(null);
     try {
-      const sensors = Object.fromEntries(
-        Object.entries(serials).filter((e): e is [string, string] => Boolean(e[1])),
-      );
-      await setRecordingSensors(id, sensors);
+      await setRecordingBoard(id, board.id);
+      if (d.board !== board.id) change({ ...d, board: board.id });
+      await flush();
       setOpened(null);
       setReopen((k) => k + 1);
     } catch (e) {
       setFixError(e instanceof Error ? e.message : String(e));
     }
+  };
+  /** The session's board chosen: saved, so the takes without one get it; a take that could
+   *  not be shown for want of serials is opened again. */
+  const chooseSessionBoard = (id: string | null) => {
+    const d = docRef.current;
+    if (!d) return;
+    change({ ...d, board: id });
+    void flush().then(() => {
+      if (id && opened?.blocked && /no serial/.test(opened.blocked)) {
+        setOpened(null);
+        setReopen((k) => k + 1);
+      }
+    });
   };
 
   const reviewBones = useMemo(() => (opened ? solveBones(opened.session.document) : []), [opened]);
@@ -278,6 +300,14 @@ export function SessionPage() {
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
         {editable && <SaveStatus state={save.state} message={save.message} />}
+        {editable && (
+          <BoardChooser
+            value={doc.board ?? null}
+            onChange={(id) => chooseSessionBoard(id)}
+            onBoards={setBoards}
+            hint="Every take of this session is given this board's sensors."
+          />
+        )}
         {editable && <Button onClick={() => void makeViewLink()}>Make a view link</Button>}
         {editable && (
           <Button
@@ -314,13 +344,12 @@ export function SessionPage() {
           <p className="session__error" role="alert">
             This take cannot be shown yet: {opened.blocked}.
           </p>
-          {editable &&
-          /no serial/.test(opened.blocked) &&
-          Object.values(doc.sensor_serials).every(Boolean) ? (
-            <Button onClick={() => void applySessionSensors()}>
-              Use the session's sensors ({Object.values(doc.sensor_serials).join(', ')}) for this
-              take
+          {editable && /no serial/.test(opened.blocked) && fixBoard ? (
+            <Button variant="primary" onClick={() => void applyBoard(fixBoard)}>
+              Use board {fixBoard.name} for this take
             </Button>
+          ) : editable && /no serial/.test(opened.blocked) ? (
+            <p>Choose the board it was recorded with under “Board” above (or make a new one).</p>
           ) : (
             editable && (
               <Link to={`/s/${token}/calibrate`}>

@@ -6,15 +6,10 @@ import { useCallback, useEffect, useRef, useState, type DragEvent } from 'react'
 import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import { describeProgress, watchRecording, type Unwatch } from '../api/recordingEvents';
-import { setRecordingSensors, type JobEvent, type Position } from '../api/client';
+import type { BoardPublic, JobEvent } from '../api/client';
 import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
-import {
-  BOARD_POSITIONS,
-  boardSerials,
-  completeBoard,
-  saveBoardSerials,
-  type BoardSerials,
-} from '../session/boardSerials';
+import { currentBoardId, setCurrentBoardId } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -26,7 +21,7 @@ interface Row {
   refused: string | null; // the local check's reason, when the file is not sent
   upload: FileUploadState | null;
   decode: JobEvent | null;
-  sensors?: string; // the serials the take was given, or why not
+  board?: string; // the board the take was uploaded with
 }
 
 export function UploadPage() {
@@ -48,13 +43,13 @@ export function UploadPage() {
     [],
   );
 
-  const [board, setBoard] = useState<BoardSerials>(() => boardSerials());
-  const boardRef = useRef(board);
-  boardRef.current = board;
-  const setSerial = (p: Position, value: string) => {
-    const next = { ...board, [p]: value };
-    setBoard(next);
-    saveBoardSerials(next);
+  // the board every take dropped here is recorded with: chosen once, kept in this browser
+  const [boardId, setBoardId] = useState<string | null>(() => currentBoardId());
+  const [board, setBoard] = useState<BoardPublic | null>(null);
+  const chooseBoard = (id: string | null, b: BoardPublic | null) => {
+    setBoardId(id);
+    setBoard(b);
+    setCurrentBoardId(id);
   };
 
   const addFiles = async (files: FileList | File[]) => {
@@ -76,27 +71,22 @@ export function UploadPage() {
         patch(key, { summary: '', refused: verdict.message });
         continue;
       }
-      patch(key, { summary: verdict.message });
-      const upload = new FileUpload(file, (state) => {
-        patch(key, { upload: state });
-        if (state.phase === 'done' && state.recordingId && !watchers.current.has(key)) {
-          // the take knows its sensors: the board's serials, chosen once above
-          const serials = completeBoard(boardRef.current);
-          if (serials) {
-            setRecordingSensors(state.recordingId, serials).then(
-              () => patch(key, { sensors: Object.values(serials).join(', ') }),
-              (e: unknown) =>
-                patch(key, {
-                  sensors: `not given its sensors: ${e instanceof Error ? e.message : String(e)}`,
-                }),
+      patch(key, { summary: verdict.message, board: board?.name });
+      // the take knows its sensors from the board it is uploaded with (the server's board)
+      const meta: Record<string, string> = boardId ? { board: boardId } : {};
+      const upload = new FileUpload(
+        file,
+        (state) => {
+          patch(key, { upload: state });
+          if (state.phase === 'done' && state.recordingId && !watchers.current.has(key)) {
+            watchers.current.set(
+              key,
+              watchRecording(state.recordingId, (event) => patch(key, { decode: event })),
             );
           }
-          watchers.current.set(
-            key,
-            watchRecording(state.recordingId, (event) => patch(key, { decode: event })),
-          );
-        }
-      });
+        },
+        meta,
+      );
       uploads.current.set(key, upload);
       void upload.start();
     }
@@ -115,26 +105,16 @@ export function UploadPage() {
         WAV files from an MP3 player or any recorder, as many as you like. Uploads resume after a
         lost connection or a reload (drop the same file again).
       </p>
-      <fieldset className="upload__board" data-testid="board">
-        <legend>Your board's sensors (serials), given to every take you upload</legend>
-        {BOARD_POSITIONS.map((p) => (
-          <label key={p}>
-            {p}{' '}
-            <input
-              aria-label={`serial of ${p}`}
-              value={board[p] ?? ''}
-              size={10}
-              onChange={(e) => setSerial(p, e.target.value)}
-            />
-          </label>
-        ))}
-        {!completeBoard(board) && (
-          <p className="muted small">
-            Without all five, uploaded takes do not know their sensors: a session can give them its
-            own later.
-          </p>
-        )}
-      </fieldset>
+      <BoardChooser
+        value={boardId}
+        onChange={chooseBoard}
+        onBoards={(list) => {
+          const found = list.find((b) => b.id === boardId) ?? null;
+          setBoard(found);
+          if (!found && boardId) chooseBoard(null, null); // deleted since
+        }}
+        hint="Every take you upload is given this board: it knows its sensors' serials (and so their range calibrations) from it."
+      />
       <div
         className={`dropzone${dragging ? ' dropzone--over' : ''}`}
         onDragOver={(e) => {
@@ -223,9 +203,9 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
           {uploadText}
         </span>
       </div>
-      {row.sensors ? (
-        <div className="upload__step muted small" data-testid="upload-sensors">
-          sensors: {row.sensors}
+      {row.board ? (
+        <div className="upload__step muted small" data-testid="upload-board">
+          board: {row.board}
         </div>
       ) : null}
       {up?.recordingId ? (

@@ -31,7 +31,7 @@ from accmocap.api.deps import (
 from accmocap.api.errors import ApiError
 from accmocap.api.events import EventHub, stream_events
 from accmocap.api.frames_binary import encode_frames
-from accmocap.api.ingest import ingest, parse_sensor_list
+from accmocap.api.ingest import check_board, ingest, parse_sensor_list
 from accmocap.api.models import (
     ErrorBody,
     JobEvent,
@@ -51,7 +51,7 @@ from accmocap.storage.blobs import (
     upload_key,
 )
 from accmocap.storage.frames import load_frames_npz
-from accmocap.storage.models import Job, Recording, new_id
+from accmocap.storage.models import Board, Job, Recording, new_id
 
 router = APIRouter(prefix="/w/{workspace_token}/recordings", tags=["recordings"])
 session_router = APIRouter(prefix="/s/{token}/recordings", tags=["sessions"])
@@ -101,11 +101,14 @@ def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
     return rec
 
 
-def to_public(rec: Recording, job: Job | None) -> RecordingPublic:
+def to_public(rec: Recording, job: Job | None, board: Board | None = None) -> RecordingPublic:
+    """``board``: the recording's board (its serials fill the positions the recording's own
+    sensor map leaves empty)."""
     return RecordingPublic(
         id=rec.id,
         name=rec.name,
-        sensors=SensorMap(**(rec.sensors or {})),
+        sensors=SensorMap(**queries.merged_sensors(rec.sensors, board)),
+        board_id=rec.board_id,
         created_at=rec.created_at,
         size_bytes=rec.size_bytes,
         sample_rate_hz=rec.sample_rate_hz,
@@ -130,12 +133,18 @@ def _publics(db: Session, recs: list[Recording]) -> list[RecordingPublic]:
             select(Job).where(Job.recording_id.in_([r.id for r in recs])).order_by(Job.id)
         ):
             jobs[job.recording_id] = job
-    return [to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id)) for r in recs]
+    ids = {r.board_id for r in recs if r.board_id}
+    boards = {b.id: b for b in db.scalars(select(Board).where(Board.id.in_(ids)))} if ids else {}
+    return [
+        to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id), boards.get(r.board_id or ""))
+        for r in recs
+    ]
 
 
 def _one(db: Session, rec: Recording) -> RecordingPublic:
     job = queries.latest_job(db, rec.id)
-    return to_public(consistent(db, rec, job), job)
+    board = db.get(Board, rec.board_id) if rec.board_id else None
+    return to_public(consistent(db, rec, job), job, board)
 
 
 # -- answers both views share ---------------------------------------------------------------
@@ -243,8 +252,12 @@ async def upload_recording(
     sensors: Annotated[
         str | None, Query(max_length=400, description="serials at s1..s5, comma-separated")
     ] = None,
+    board: Annotated[
+        str | None, Query(max_length=64, description="the board it was recorded with (its id)")
+    ] = None,
 ) -> RecordingPublic:
-    """Upload a recording as the raw request body; it is checked, stored and queued."""
+    """Upload a recording as the raw request body; it is checked, stored and queued. With a
+    ``board`` it knows its serials from the board and is decoded with the board's profile."""
     ctype = media_type(request)
     if ctype not in WAV_TYPES:
         raise ApiError(
@@ -262,11 +275,13 @@ async def upload_recording(
         raise BodyTooLarge(settings.max_upload_bytes)
     queries.check_disk(settings)
 
-    def _quota() -> None:
+    def _quota() -> str | None:
         with sessions() as db:
+            board_id = check_board(db, workspace.id, board)
             queries.check_upload_quota(db, settings, workspace.id, length or 0)
+            return board_id
 
-    await run_in_threadpool(_quota)
+    board_id = await run_in_threadpool(_quota)
     key = upload_key(new_id())
     try:
         with blobs.open_append(key) as fh:
@@ -277,9 +292,15 @@ async def upload_recording(
         def _ingest() -> RecordingPublic:
             with sessions() as db:
                 rec = ingest(
-                    db, blobs, key, workspace_id=workspace.id, name=name, sensors=sensor_map
+                    db,
+                    blobs,
+                    key,
+                    workspace_id=workspace.id,
+                    name=name,
+                    sensors=sensor_map,
+                    board_id=board_id,
                 )
-                return to_public(rec, queries.latest_job(db, rec.id))
+                return _one(db, rec)
 
         public = await run_in_threadpool(_ingest)
     finally:
@@ -321,14 +342,19 @@ def read_recording(recording_id: str, workspace: Workspace, db: ReadDbDep) -> Re
 def update_recording(
     recording_id: str, body: RecordingUpdate, workspace: Workspace, db: DbDep
 ) -> RecordingPublic:
-    """Rename a recording or set which sensor serial sits at each position."""
+    """Rename a recording, set the board it was made with (``board_id``, null for none) or
+    its own serials (they override the board's at the positions they name)."""
     rec = queries.recording_in(db, [workspace.id], recording_id)
     if body.name is not None:
         rec.name = body.name
     if body.sensors is not None:
         rec.sensors = body.sensors.model_dump()
+    if "board_id" in body.model_fields_set:
+        rec.board_id = (
+            queries.board_in(db, workspace.id, body.board_id).id if body.board_id else None
+        )
     db.commit()
-    return to_public(rec, queries.latest_job(db, rec.id))
+    return _one(db, rec)
 
 
 @router.delete("/{recording_id}", status_code=204, responses=ERRORS)

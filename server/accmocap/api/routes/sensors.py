@@ -105,13 +105,14 @@ def create_range_calibrations_from_recording(
     sensor map (positions without a serial are left out)."""
     rec = queries.recording_in(db, [workspace.id], body.recording_id)
     queries.require_done(db, rec, "the recording's events")
-    held = [(k, p, (rec.sensors or {}).get(p)) for k, p in enumerate(SENSOR_POSITIONS)]
+    serials = queries.recording_sensors(db, rec)
+    held = [(k, p, serials.get(p)) for k, p in enumerate(SENSOR_POSITIONS)]
     held = [(k, p, serial) for k, p, serial in held if serial]
     if not held:
         raise ApiError(
             422,
             "this sweep has no sensor serials, so its calibrations would belong to no sensor: "
-            "give it its board's serials first (the recording's sensors field)",
+            "give it its board first (the recording's board_id), with the board's serials",
         )
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     rows = []
@@ -224,7 +225,8 @@ def _from_recording(
     queries.require_done(db, rec, "the recording's events")
     position = body.position
     if position is None:
-        held = [p for p in SENSOR_POSITIONS if (rec.sensors or {}).get(p) == serial]
+        serials = queries.recording_sensors(db, rec)
+        held = [p for p in SENSOR_POSITIONS if serials.get(p) == serial]
         if len(held) != 1:
             raise ApiError(
                 422,

@@ -10,6 +10,8 @@ or unknown token is 404 (not 403: a stranger learns nothing about which tokens e
 
 from __future__ import annotations
 
+import base64
+import hmac
 import json
 from typing import Annotated
 
@@ -38,9 +40,13 @@ from accmocap.api.models import (
     SessionCreated,
     SessionDocument,
     SessionPublic,
+    SessionRename,
+    SessionSummary,
+    SessionSummaryList,
     SessionUpdate,
 )
 from accmocap.api.openapi_links import MINTED_LINKS, session_links
+from accmocap.api.tokens import hash_token
 from accmocap.session.migrate import read_stored
 from accmocap.storage.models import SessionLink, SessionRow, looks_like_id, utcnow
 
@@ -118,9 +124,9 @@ def create_session(
     """A new session in the workspace, with one edit link and one view link (their tokens
     are shown once)."""
     queries.check_session_quota(db, settings, workspace.id)
-    row, (edit, edit_token), (view, view_token) = queries.new_session(
-        db, workspace.id, _check_size(body.document)
-    )
+    data = _check_size(body.document)
+    row, (edit, edit_token), (view, view_token) = queries.new_session(db, workspace.id, data)
+    queries.give_board(db, workspace.id, body.document.board, queries.session_recording_ids(data))
     db.commit()
     response.headers.update(SHARED_HEADERS)
     response.headers["ETag"] = _etag(row.version)
@@ -132,6 +138,129 @@ def create_session(
         edit_link_id=edit.id,
         view_link_id=view.id,
     )
+
+
+# -- the workspace's list -------------------------------------------------------------------
+WORKSPACE_LINK_LABEL = "workspace"
+
+
+def workspace_edit_token(workspace_token: str, session_id: str) -> str:
+    """The workspace's own edit link to one of its sessions, derived from the workspace token
+    (HMAC-SHA256), so it is never stored: only whoever holds the workspace can make it."""
+    mac = hmac.new(workspace_token.encode(), b"session-edit:" + session_id.encode(), "sha256")
+    return base64.urlsafe_b64encode(mac.digest()).rstrip(b"=").decode()
+
+
+def _summary(row: SessionRow, edit_token: str) -> SessionSummary:
+    doc = read_stored(row.document)
+    return SessionSummary(
+        id=row.id,
+        name=doc.name,
+        takes=len(doc.takes),
+        demo=doc.demo,
+        board=doc.board,
+        created_at=row.created_at,
+        updated_at=row.updated_at,
+        edit_token=edit_token,
+    )
+
+
+def _workspace_session(db: Session, workspace_id: str, session_id: str) -> SessionRow:
+    row = db.get(SessionRow, session_id) if looks_like_id(session_id) else None
+    if row is None or row.workspace_id != workspace_id:
+        raise ApiError(404, f"no session {session_id[:64]!r} in this workspace: it may be deleted")
+    return row
+
+
+def _edit_tokens(db: Session, workspace_token: str, rows: list[SessionRow]) -> dict[str, str]:
+    """Each session's workspace edit link, made the first time it is listed (and live again if
+    it was revoked: the workspace holder owns the session). Not committed."""
+    tokens = {r.id: workspace_edit_token(workspace_token, r.id) for r in rows}
+    hashes = {hash_token(t): sid for sid, t in tokens.items()}
+    found = (
+        {
+            link.token_hash: link
+            for link in db.scalars(
+                select(SessionLink).where(SessionLink.token_hash.in_(list(hashes)))
+            )
+        }
+        if hashes
+        else {}
+    )
+    for digest, sid in hashes.items():
+        link = found.get(digest)
+        if link is None:
+            db.add(
+                SessionLink(
+                    session_id=sid, token_hash=digest, access="edit", label=WORKSPACE_LINK_LABEL
+                )
+            )
+        elif link.revoked_at is not None:
+            link.revoked_at = None
+    return tokens
+
+
+@router.get(
+    "/w/{workspace_token}/sessions",
+    response_model=SessionSummaryList,
+    responses={404: {"model": ErrorBody, "description": "unknown workspace"}},
+)
+def list_sessions(
+    workspace_token: str, workspace: Workspace, db: DbDep, response: Response
+) -> SessionSummaryList:
+    """The workspace's sessions, the last changed first: name, takes, last change and the
+    workspace's own edit link to each (``/s/<edit_token>`` opens it)."""
+    rows = list(
+        db.scalars(
+            select(SessionRow)
+            .where(SessionRow.workspace_id == workspace.id)
+            .order_by(SessionRow.updated_at.desc(), SessionRow.id.desc())
+        )
+    )
+    tokens = _edit_tokens(db, workspace_token, rows)
+    db.commit()
+    response.headers.update(SHARED_HEADERS)
+    return SessionSummaryList(items=[_summary(r, tokens[r.id]) for r in rows])
+
+
+@router.patch(
+    "/w/{workspace_token}/sessions/{session_id}",
+    response_model=SessionSummary,
+    responses={404: {"model": ErrorBody, "description": "no such session here"}},
+)
+def rename_session(
+    workspace_token: str,
+    session_id: str,
+    body: SessionRename,
+    workspace: Workspace,
+    db: DbDep,
+    response: Response,
+) -> SessionSummary:
+    """Rename one of the workspace's sessions (a new version of its document)."""
+    row = _workspace_session(db, workspace.id, session_id)
+    doc = read_stored(row.document).model_copy(update={"name": body.name})
+    row.document = _check_size(doc)
+    row.version += 1
+    row.updated_at = utcnow()
+    tokens = _edit_tokens(db, workspace_token, [row])
+    db.commit()
+    response.headers.update(SHARED_HEADERS)
+    return _summary(row, tokens[row.id])
+
+
+@router.delete(
+    "/w/{workspace_token}/sessions/{session_id}",
+    status_code=204,
+    responses={404: {"model": ErrorBody, "description": "no such session here"}},
+)
+def delete_workspace_session(session_id: str, workspace: Workspace, db: DbDep) -> Response:
+    """Delete one of the workspace's sessions and all its links (its recordings stay)."""
+    row = _workspace_session(db, workspace.id, session_id)
+    for link in db.scalars(select(SessionLink).where(SessionLink.session_id == row.id)).all():
+        db.delete(link)
+    db.delete(row)
+    db.commit()
+    return Response(status_code=204, headers=SHARED_HEADERS)
 
 
 @router.get("/s/{token}", response_model=SessionPublic, responses={404: NOT_FOUND})
@@ -215,6 +344,8 @@ def replace_session(
             "another editor saved first: reload the session, merge your change and save again",
             {**SHARED_HEADERS, "ETag": _etag(fresh or current)},
         )
+    # takes added to a session with a board are given it (those that have none yet)
+    queries.give_board(db, s.workspace_id, body.document.board, queries.session_recording_ids(data))
     db.commit()
     db.refresh(s)
     response.headers.update(SHARED_HEADERS)

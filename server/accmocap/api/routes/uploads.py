@@ -30,7 +30,7 @@ from accmocap.api import queries, tus
 from accmocap.api.body_stream import BodyTooLarge, make_durable, stream_body_to
 from accmocap.api.deps import BlobsDep, DbDep, ReadDbDep, SessionsDep, SettingsDep, Workspace
 from accmocap.api.errors import ApiError
-from accmocap.api.ingest import ingest, parse_sensor_list
+from accmocap.api.ingest import check_board, ingest, parse_sensor_list
 from accmocap.api.models import ErrorBody, UploadPublic
 from accmocap.errors import UserError
 from accmocap.settings import Settings
@@ -111,6 +111,7 @@ def _finish(
         meta = up.upload_metadata or {}
         try:
             sensors = parse_sensor_list(meta.get("sensors"))
+            board_id = check_board(db, up.workspace_id, meta.get("board"))
             rec = ingest(
                 db,
                 blobs,
@@ -118,6 +119,7 @@ def _finish(
                 workspace_id=up.workspace_id,
                 name=meta.get("name") or meta.get("filename") or "",
                 sensors=sensors,
+                board_id=board_id,
             )
         except (UserError, ApiError) as exc:
             db.rollback()
@@ -230,8 +232,9 @@ async def create_upload(
 ) -> Response:
     """tus creation (with upload): Upload-Length, or Upload-Defer-Length: 1 for live capture.
 
-    Metadata keys read: ``filename`` or ``name``, and ``sensors`` (serials at s1..s5,
-    comma-separated)."""
+    Metadata keys read: ``filename`` or ``name``, ``board`` (the id of the board it is recorded
+    with: the recording knows its serials from it) and ``sensors`` (serials at s1..s5,
+    comma-separated, overriding the board's)."""
     tus.require_version(tus_resumable)
     length = tus.parse_int("Upload-Length", upload_length, required=False)
     if length is None:
@@ -248,6 +251,7 @@ async def create_upload(
 
     def _create() -> Upload:
         with sessions() as db:
+            check_board(db, workspace.id, meta.get("board"))  # refuse an unknown board now
             queries.check_upload_quota(db, settings, workspace.id, length or 0)
             up = Upload(workspace_id=workspace.id, length=length, offset=0, upload_metadata=meta)
             db.add(up)

@@ -1,0 +1,81 @@
+"""The server decodes a recording with its board's stored profile (issue 9 item 3): a still
+take on the mp3 card from a board whose reference sits at mid-supply (1.65 V) cannot tell its
+start edge from the signal, so without the profile it is refused with the sentence that says
+what to do; uploaded with a board that has the profile, the same file decodes, through the API
+and the worker (in the app's process, and the `accmocap worker` command)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+from accmocap.board_profile import boards_dir
+from accmocap.decode.analysis import STILL_MESSAGE
+
+WAV = {"Content-Type": "audio/wav"}
+
+
+@pytest.fixture(scope="module")
+def still_wav(tmp_path_factory):
+    path = tmp_path_factory.mktemp("still") / "still.wav"
+    cmd = [sys.executable, "-m", "accmocap.cli", "simulate", "--motion", "still"]
+    cmd += ["--profile", "mp3", "--duration", "4", "--seed", "3"]
+    cmd += ["--set", "reference_volts=1.65", "-o", str(path)]
+    p = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    return path
+
+
+def _profile(reference_volts: float) -> dict:
+    base = json.loads((boards_dir() / "accmocap-v1.json").read_text())
+    base.pop("$schema", None)
+    return base | {"name": "mid-supply reference", "reference_volts": reference_volts}
+
+
+def test_a_still_take_is_refused_without_its_boards_profile_and_decodes_with_it(
+    client, ws, worker, still_wav
+):
+    bare = ws.post("/boards", json={"name": "no profile yet"}).json()
+    r = ws.post(
+        "/recordings", params={"board": bare["id"]}, content=still_wav.read_bytes(), headers=WAV
+    )
+    assert r.status_code == 201, r.text
+    refused = r.json()["id"]
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{refused}").json()
+    assert rec["status"] == "failed"
+    assert rec["error"] == STILL_MESSAGE
+
+    board = ws.post("/boards", json={"name": "mine", "profile": _profile(1.65)}).json()
+    r = ws.post(
+        "/recordings", params={"board": board["id"]}, content=still_wav.read_bytes(), headers=WAV
+    )
+    decoded = r.json()["id"]
+    # the command a deployment runs, on the same database and data folder
+    s = client.app.state.settings
+    env = {**os.environ, "ACCMOCAP_DATA_DIR": str(s.data_dir), "DATABASE_URL": s.database_url}
+    p = subprocess.run(
+        [sys.executable, "-m", "accmocap.cli", "worker", "--once", "--log-level", "warning"],
+        env=env,
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr
+    rec = ws.get(f"/recordings/{decoded}").json()
+    assert rec["status"] == "done", rec["error"]
+    assert rec["frame_count"] > 100
+    assert rec["report"]["board"] == "mid-supply reference"
+    assert rec["report"]["start_edge"]["decided_by"] == "board profile"
+
+    # giving the first board the profile and decoding again (a new upload) works the same way
+    ws.patch(f"/boards/{bare['id']}", json={"profile_id": board["profile_id"]})
+    again = ws.post(
+        "/recordings", params={"board": bare["id"]}, content=still_wav.read_bytes(), headers=WAV
+    ).json()["id"]
+    assert worker.run_once() is True
+    assert ws.get(f"/recordings/{again}").json()["status"] == "done"
