@@ -11,12 +11,17 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
+  listRecordings,
   loadSession,
   sensorRange,
+  setRecordingBoard,
   waitDecoded,
+  type BoardPublic,
   type LoadedSession,
-  setRecordingSensors,
+  type RecordingPublic,
 } from '../api/client';
+import { boardSweeps } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
 import { MountingWizard, posePrompts } from '../mocap/mountingWizard';
@@ -71,26 +76,17 @@ export function CalibratePage() {
     errorAt?.where === where ? (
       <p className="session__error" role="alert" data-error-for={where}>
         {errorAt.text}{' '}
-        {/no serial/.test(errorAt.text) && source !== 'live' && sessionSerials() && (
-          <button type="button" onClick={() => void giveSourceSerials()}>
-            Use the session's sensors for this recording
-          </button>
+        {/no serial/.test(errorAt.text) && source !== 'live' && board && (
+          <Button onClick={() => void giveSourceBoard(board)}>
+            Use board {board.name} for this recording
+          </Button>
         )}
       </p>
     ) : null;
-  /** The session's five serials, when all are set (what a take without serials is given). */
-  const sessionSerials = () => {
-    const s = docRef.current?.sensor_serials;
-    return s && POSITIONS.every((p) => s[p]) ? s : null;
-  };
-  const giveSourceSerials = async () => {
-    const s = sessionSerials();
-    if (!s) return;
+  /** The one-click fix for a recording without serials: the session's board. */
+  const giveSourceBoard = async (b: BoardPublic) => {
     try {
-      await setRecordingSensors(
-        source,
-        Object.fromEntries(POSITIONS.map((p) => [p, s[p] as string])),
-      );
+      await setRecordingBoard(source, b.id);
       setErrorAt(null);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });
@@ -121,8 +117,35 @@ export function CalibratePage() {
     );
   }, [token]);
 
+  // the session's board: its serials (else the session's own), its sweeps
+  const [boards, setBoards] = useState<BoardPublic[]>([]);
+  const board = boards.find((b) => b.id === doc?.board) ?? null;
+  const [workspaceRecordings, setWorkspaceRecordings] = useState<RecordingPublic[]>([]);
+  useEffect(() => {
+    listRecordings().then(setWorkspaceRecordings, () => setWorkspaceRecordings([]));
+  }, []);
+  /** Every decoded sweep of the board (the session's own range sweeps first), else the
+   *  session's takes: range calibration may use any of them. */
+  const sweeps: { id: string; name: string }[] = board
+    ? boardSweeps(
+        workspaceRecordings,
+        board,
+        new Set(
+          (doc?.takes ?? []).filter((t) => t.role === 'range_sweep').map((t) => t.recording_id),
+        ),
+      ).map((r) => ({ id: r.id, name: r.name || r.id }))
+    : [];
+  for (const r of recordings) if (!sweeps.some((x) => x.id === r.id)) sweeps.push(r);
+  const [sweep, setSweep] = useState<string>('');
+  const sweepId =
+    (sweeps.some((x) => x.id === sweep) ? sweep : '') ||
+    (doc ? takeWithRole(doc, 'range_sweep') : null) ||
+    sweeps[0]?.id ||
+    '';
   // the sensors' serials and their range calibrations
-  const serials: Partial<SensorSerials> = doc?.sensor_serials ?? {};
+  const serials: Partial<SensorSerials> = board
+    ? (board.sensors as Partial<SensorSerials>)
+    : (doc?.sensor_serials ?? {});
   const serialKey = JSON.stringify(serials);
   useEffect(() => {
     const s = JSON.parse(serialKey) as SensorSerials;
@@ -200,6 +223,7 @@ export function CalibratePage() {
       setRecordings((r) => [...r, { id, name: `live take ${new Date().toLocaleTimeString()}` }]);
       change(withTake(d, id, 'range_sweep'));
       setSource(id);
+      setSweep(id);
     }
   };
   const [computing, setComputing] = useState<string | null>(null);
@@ -208,8 +232,8 @@ export function CalibratePage() {
     setComputing(p);
     setErrorAt(null);
     try {
-      await waitDecoded(source, () => undefined);
-      const made = await computeSensorRange(serial, source, p);
+      await waitDecoded(sweepId, () => undefined);
+      const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
     } catch (e) {
       setErrorAt({ where: `range:${p}`, text: errorText(e) });
@@ -286,7 +310,10 @@ export function CalibratePage() {
           <select
             className="kit-input kit-select"
             value={source}
-            onChange={(e) => setSource(e.target.value)}
+            onChange={(e) => {
+              setSource(e.target.value);
+              if (e.target.value !== 'live') setSweep(e.target.value); // computed from what plays
+            }}
             disabled={Boolean(feed)}
             aria-label="frame source"
           >
@@ -320,8 +347,30 @@ export function CalibratePage() {
         <h3>3. Range calibration, once per sensor</h3>
         <p>
           Turn each sensor slowly through all orientations; the sphere fills in. Then compute its
-          range from the recorded sweep (the server fits it and keeps it under the sensor's serial).
+          range from a recorded sweep (the server fits it and keeps it under the sensor's serial, so
+          the board keeps it for every session).
         </p>
+        <BoardChooser
+          value={doc.board ?? null}
+          onChange={(id) => change({ ...doc, board: id })}
+          onBoards={setBoards}
+          hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
+        />
+        <label className="kit-field">
+          <span className="kit-field__label">Sweep</span>
+          <select
+            className="kit-input kit-select"
+            aria-label="Sweep"
+            value={sweepId}
+            onChange={(e) => setSweep(e.target.value)}
+          >
+            {sweeps.map((r) => (
+              <option key={r.id} value={r.id}>
+                {r.name}
+              </option>
+            ))}
+          </select>
+        </label>
         {POSITIONS.map((p, k) => {
           const r = ranges[p] as
             (SensorRangeJson & { residual_mean_g?: number; coverage?: number }) | null | undefined;
@@ -333,6 +382,10 @@ export function CalibratePage() {
                 aria-label={`serial of ${p}`}
                 placeholder="serial"
                 value={serials[p] ?? ''}
+                readOnly={Boolean(board)}
+                title={
+                  board ? `the serial on board ${board.name} (Edit board to change it)` : undefined
+                }
                 onChange={(e) => change(withSerial(doc, p, e.target.value))}
               />
               <span className={r ? 'quality--good' : 'quality--bad'}>
@@ -342,7 +395,7 @@ export function CalibratePage() {
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
               <Button
-                disabled={!serials[p] || source === 'live' || Boolean(feed) || computing !== null}
+                disabled={!serials[p] || !sweepId || Boolean(feed) || computing !== null}
                 onClick={() => void computeRange(p)}
               >
                 {computing === p ? 'Computing…' : 'Compute from the selected sweep'}

@@ -1,23 +1,17 @@
 /**
- * The visitor's sessions (issue 12, item 3): name, takes, last change, most recent first; open,
- * rename, delete. The links come from this browser's list (session/visitorSessions.ts), the
- * rest from the server; a link the server no longer knows leaves the list.
+ * The workspace's sessions (issue 12, item 3): name, takes, last change, most recent first; open,
+ * rename, delete. The server lists them (GET /api/w/{t}/sessions) with the workspace's own edit
+ * link to each, so a session is never lost with its link: every browser holding the workspace
+ * finds it here.
  */
 import { useCallback, useEffect, useState } from 'react';
 import { Link } from 'react-router-dom';
 import {
-  ApiError,
-  deleteSession,
-  loadSession,
-  saveSession,
-  type LoadedSession,
+  deleteWorkspaceSession,
+  listWorkspaceSessions,
+  renameWorkspaceSession,
+  type SessionSummary,
 } from '../api/client';
-import { forgetSession, visitorSessions } from '../session/visitorSessions';
-
-interface Row {
-  token: string;
-  session: LoadedSession;
-}
 
 function lastChange(iso: string): string {
   const d = new Date(iso);
@@ -25,66 +19,59 @@ function lastChange(iso: string): string {
 }
 
 export function SessionList({ limit }: { limit?: number }) {
-  const [rows, setRows] = useState<Row[] | null>(null);
-  const [renaming, setRenaming] = useState<{ token: string; name: string } | null>(null);
+  const [rows, setRows] = useState<SessionSummary[] | null>(null);
+  const [loadError, setLoadError] = useState<string | null>(null);
+  const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
   const [confirming, setConfirming] = useState<string | null>(null);
   const [errors, setErrors] = useState<Record<string, string>>({});
 
   const load = useCallback(async () => {
-    const found = await Promise.all(
-      visitorSessions().map(async ({ token }) => {
-        try {
-          return { token, session: await loadSession(token) };
-        } catch (e) {
-          if (e instanceof ApiError && e.status === 404) forgetSession(token);
-          return null;
-        }
-      }),
-    );
-    const list = found.filter((r): r is Row => r !== null);
-    list.sort((a, b) => b.session.updated_at.localeCompare(a.session.updated_at));
-    setRows(list);
+    try {
+      setRows(await listWorkspaceSessions()); // the last changed first
+      setLoadError(null);
+    } catch (e) {
+      setLoadError(e instanceof Error ? e.message : String(e));
+    }
   }, []);
 
   useEffect(() => {
     void load();
   }, [load]);
 
-  const fail = (token: string, e: unknown) =>
-    setErrors((x) => ({ ...x, [token]: e instanceof Error ? e.message : String(e) }));
+  const fail = (id: string, e: unknown) =>
+    setErrors((x) => ({ ...x, [id]: e instanceof Error ? e.message : String(e) }));
 
-  const rename = async (row: Row, name: string) => {
+  const rename = async (row: SessionSummary, name: string) => {
     try {
-      const doc = { ...row.session.document, name };
-      await saveSession(row.token, doc, row.session.etag);
+      await renameWorkspaceSession(row.id, name);
       setRenaming(null);
       await load();
     } catch (e) {
-      fail(
-        row.token,
-        e instanceof ApiError && e.status === 412
-          ? 'Someone saved this session meanwhile: reload the list and rename it again.'
-          : e,
-      );
+      fail(row.id, e);
     }
   };
 
-  const remove = async (row: Row) => {
+  const remove = async (row: SessionSummary) => {
     try {
-      await deleteSession(row.token);
-      forgetSession(row.token);
+      await deleteWorkspaceSession(row.id);
       setConfirming(null);
       await load();
     } catch (e) {
-      fail(row.token, e);
+      fail(row.id, e);
     }
   };
 
+  if (loadError)
+    return (
+      <p className="session__error" role="alert">
+        The sessions could not be listed: {loadError}
+      </p>
+    );
   if (rows === null) return <p className="muted">Loading your sessions…</p>;
   if (!rows.length)
     return (
       <p className="muted" data-testid="no-sessions">
-        No sessions in this browser yet: make one below, or open the demo.
+        No sessions in this workspace yet: make one below, or open the demo.
       </p>
     );
   const shown = limit ? rows.slice(0, limit) : rows;
@@ -100,12 +87,12 @@ export function SessionList({ limit }: { limit?: number }) {
       </thead>
       <tbody>
         {shown.map((row) => {
-          const d = row.session.document;
-          const name = d.name || 'Untitled session';
+          const name = row.name || 'Untitled session';
+          const link = `/s/${row.edit_token}`;
           return (
-            <tr key={row.token} data-session-name={name}>
+            <tr key={row.id} data-session-name={name}>
               <td>
-                {renaming?.token === row.token ? (
+                {renaming?.id === row.id ? (
                   <form
                     onSubmit={(e) => {
                       e.preventDefault();
@@ -116,7 +103,7 @@ export function SessionList({ limit }: { limit?: number }) {
                       aria-label={`new name of ${name}`}
                       value={renaming.name}
                       autoFocus
-                      onChange={(e) => setRenaming({ token: row.token, name: e.target.value })}
+                      onChange={(e) => setRenaming({ id: row.id, name: e.target.value })}
                     />{' '}
                     <button type="submit">Save</button>{' '}
                     <button type="button" onClick={() => setRenaming(null)}>
@@ -124,26 +111,23 @@ export function SessionList({ limit }: { limit?: number }) {
                     </button>
                   </form>
                 ) : (
-                  <Link to={`/s/${row.token}`}>{name}</Link>
+                  <Link to={link}>{name}</Link>
                 )}
-                {d.demo && <span className="muted small"> · demo</span>}
-                {errors[row.token] && (
+                {row.demo && <span className="muted small"> · demo</span>}
+                {errors[row.id] && (
                   <p className="session__error" role="alert">
-                    {errors[row.token]}
+                    {errors[row.id]}
                   </p>
                 )}
               </td>
-              <td>{d.takes.length}</td>
-              <td>{lastChange(row.session.updated_at)}</td>
+              <td>{row.takes}</td>
+              <td>{lastChange(row.updated_at)}</td>
               <td>
-                <Link to={`/s/${row.token}`}>Open</Link>{' '}
-                <button
-                  type="button"
-                  onClick={() => setRenaming({ token: row.token, name: d.name })}
-                >
+                <Link to={link}>Open</Link>{' '}
+                <button type="button" onClick={() => setRenaming({ id: row.id, name: row.name })}>
                   Rename
                 </button>{' '}
-                {confirming === row.token ? (
+                {confirming === row.id ? (
                   <>
                     <button type="button" onClick={() => void remove(row)}>
                       Delete “{name}” for good
@@ -153,7 +137,7 @@ export function SessionList({ limit }: { limit?: number }) {
                     </button>
                   </>
                 ) : (
-                  <button type="button" onClick={() => setConfirming(row.token)}>
+                  <button type="button" onClick={() => setConfirming(row.id)}>
                     Delete
                   </button>
                 )}

@@ -1,0 +1,144 @@
+/**
+ * Boards (issue 12, item 1) in a real Chromium against `accmocap serve`: a board made and picked
+ * on /upload once; a take uploaded there knows its serials from it, so its session plays without
+ * any serial prompt. The board is on the server: the session page finds it in its chooser, and
+ * the chooser offers serials typed before boards existed once, as a new board.
+ */
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { expect, test } from "@playwright/test";
+import { workspaceOf } from "./workspace";
+
+test.describe.configure({ timeout: 120_000 });
+
+const IDENTITY = {
+  offset_fs: [0, 0, 0],
+  matrix_g_per_fs: [
+    [1, 0, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+  ],
+};
+
+test("a board picked on /upload gives the take its serials: it plays without a serial prompt", async ({
+  page,
+  request,
+}) => {
+  const tag = `b${Date.now()}`;
+  const serials = ["s1", "s2", "s3", "s4", "s5"].map((p) => `${tag}-${p}`);
+  await page.goto("/upload");
+  const board = page.getByRole("combobox", { name: "Board" });
+  await board.selectOption({ label: "New board…" });
+  await page.getByRole("textbox", { name: "Board name" }).fill(`Board ${tag}`);
+  for (const [k, p] of ["s1", "s2", "s3", "s4", "s5"].entries()) {
+    await page
+      .getByRole("textbox", { name: `Serial of ${p}` })
+      .fill(serials[k] as string);
+  }
+  await page.getByRole("button", { name: "Save board" }).click();
+  await expect(board.locator("option:checked")).toHaveText(`Board ${tag}`);
+  await expect(page.getByTestId("board-summary")).toContainText(
+    "0 of 5 range calibrated",
+  );
+
+  // the sensors were range calibrated before (in another session, say): kept per serial
+  const ws = await workspaceOf(page);
+  for (const serial of serials) {
+    const r = await request.post(`${ws}/sensors/${serial}/range-calibration`, {
+      data: { calibration: IDENTITY },
+    });
+    expect(r.status()).toBe(201);
+  }
+  await page.reload(); // the choice is remembered; the board now knows its ranges
+  await expect(board.locator("option:checked")).toHaveText(`Board ${tag}`);
+  await expect(page.getByTestId("board-summary")).toContainText(
+    "5 of 5 range calibrated",
+  );
+
+  const wav = join(
+    __dirname,
+    "..",
+    "..",
+    "fixtures",
+    "wave_laptop_22k",
+    "recording.wav",
+  );
+  await page.getByLabel("WAV files to upload").setInputFiles({
+    name: `${tag}.wav`,
+    mimeType: "audio/wav",
+    buffer: readFileSync(wav),
+  });
+  await expect(page.getByTestId("upload-text").first()).toHaveText("uploaded", {
+    timeout: 60_000,
+  });
+  await expect(page.getByTestId("upload-board")).toHaveText(
+    `board: Board ${tag}`,
+  );
+  await expect(page.getByTestId("decode-text").first()).toContainText(
+    "recordings",
+    {
+      timeout: 60_000,
+    },
+  );
+
+  await page.goto("/recordings");
+  await page
+    .locator("tbody tr", { hasText: tag })
+    .getByRole("button", { name: "Open in a new session" })
+    .click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  await expect(page.locator('[data-state="ready"]')).toBeVisible({
+    timeout: 60_000,
+  });
+  await expect(page.getByTestId("take-blocked")).toHaveCount(0);
+  await expect(page.getByText(/no serial/)).toHaveCount(0);
+  await page.getByRole("button", { name: "Play" }).click();
+  await expect
+    .poll(() => page.evaluate(() => window.__accmocap?.playback.time ?? 0), {
+      timeout: 10_000,
+    })
+    .toBeGreaterThan(0.5);
+  // the session page's chooser reaches the same board (it is on the server, not in /upload)
+  await expect(
+    page
+      .getByRole("combobox", { name: "Board" })
+      .getByRole("option", { name: `Board ${tag}` }),
+  ).toHaveCount(1);
+});
+
+test("serials typed before boards existed are offered once as a new board", async ({
+  page,
+}) => {
+  await page.goto("/upload");
+  await page.evaluate(() =>
+    localStorage.setItem(
+      "accmocap.board.serials",
+      JSON.stringify({
+        s1: "old-1",
+        s2: "old-2",
+        s3: "old-3",
+        s4: "old-4",
+        s5: "old-5",
+      }),
+    ),
+  );
+  await page.reload();
+  await expect(page.getByTestId("board-legacy")).toContainText(
+    "old-1, old-2, old-3",
+  );
+  await page.getByRole("button", { name: "Make them a board" }).click();
+  await expect(page.getByRole("textbox", { name: "Serial of s4" })).toHaveValue(
+    "old-4",
+  );
+  await page
+    .getByRole("textbox", { name: "Board name" })
+    .fill("From before boards");
+  await page.getByRole("button", { name: "Save board" }).click();
+  const board = page.getByRole("combobox", { name: "Board" });
+  await expect(board.locator("option:checked")).toHaveText(
+    "From before boards",
+  );
+  await page.reload();
+  await expect(page.getByTestId("board-legacy")).toHaveCount(0); // offered once
+  await expect(page.getByTestId("board-summary")).toContainText("s5 old-5");
+});
