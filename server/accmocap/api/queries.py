@@ -14,7 +14,7 @@ from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
-from accmocap.jobs.queue import DONE, FAILED
+from accmocap.jobs.queue import DONE, FAILED, enqueue
 from accmocap.settings import Settings
 from accmocap.storage.models import (
     Board,
@@ -202,7 +202,20 @@ def give_board(db: Session, workspace_id: str, board_id: str | None, rec_ids: se
     ).all()
     for rec in recs:
         rec.board_id = board.id
+        redecode_failed(db, rec, board)
     return len(recs)
+
+
+def redecode_failed(db: Session, rec: Recording, board: Board | None) -> bool:
+    """A recording whose decode failed is decoded again once its board has a profile (a still
+    take refused without one decodes with it, issue 9 item 3). Not committed; True if queued."""
+    if board is None or board.profile_id is None:
+        return False
+    job = latest_job(db, rec.id)
+    if job is None or job.status != FAILED:
+        return False
+    enqueue(db, rec.id)
+    return True
 
 
 # -- range calibrations -------------------------------------------------------------------

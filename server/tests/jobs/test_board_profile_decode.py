@@ -72,10 +72,26 @@ def test_a_still_take_is_refused_without_its_boards_profile_and_decodes_with_it(
     assert rec["report"]["board"] == "mid-supply reference"
     assert rec["report"]["start_edge"]["decided_by"] == "board profile"
 
-    # giving the first board the profile and decoding again (a new upload) works the same way
-    ws.patch(f"/boards/{bare['id']}", json={"profile_id": board["profile_id"]})
-    again = ws.post(
-        "/recordings", params={"board": bare["id"]}, content=still_wav.read_bytes(), headers=WAV
-    ).json()["id"]
+    # the first board is given the profile: its take refused for want of one is decoded again
+    r = ws.patch(f"/boards/{bare['id']}", json={"profile_id": board["profile_id"]})
+    assert r.status_code == 200, r.text
+    assert ws.get(f"/recordings/{refused}").json()["status"] == "queued"
     assert worker.run_once() is True
-    assert ws.get(f"/recordings/{again}").json()["status"] == "done"
+    rec = ws.get(f"/recordings/{refused}").json()
+    assert rec["status"] == "done", rec["error"]
+    assert rec["report"]["start_edge"]["decided_by"] == "board profile"
+
+
+def test_a_refused_take_given_a_board_with_a_profile_is_decoded_again(
+    client, ws, worker, still_wav
+):
+    rec_id = ws.post("/recordings", content=still_wav.read_bytes(), headers=WAV).json()["id"]
+    assert worker.run_once() is True
+    assert ws.get(f"/recordings/{rec_id}").json()["status"] == "failed"
+    board = ws.post("/boards", json={"name": "mine", "profile": _profile(1.65)}).json()
+    # a session with the board: the take added to it inherits the board and is decoded again
+    doc = {"board": board["id"], "takes": [{"recording_id": rec_id}]}
+    assert ws.post("/sessions", json={"document": doc}).status_code == 201
+    assert ws.get(f"/recordings/{rec_id}").json()["status"] == "queued"
+    assert worker.run_once() is True
+    assert ws.get(f"/recordings/{rec_id}").json()["status"] == "done"

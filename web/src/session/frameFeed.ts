@@ -71,9 +71,10 @@ export async function liveFeed(
   name: string,
   ranges: (SensorRangeJson | null)[],
   consumer: FrameConsumer,
+  board: string | null = null, // the board recorded with (its id): the take knows its serials
 ): Promise<FrameFeed> {
   const session = await CaptureSession.start(
-    { name },
+    { name, board },
     {
       onFrames: (frames, count) => {
         for (let f = 0; f < count; f++) {

@@ -16,12 +16,24 @@ export interface LiveTake {
 
 const LIVE_FRAME_HZ = 60; // Hz: the filters are set up before the first frame arrives
 
-export async function startLiveTake(doc: SessionDoc): Promise<LiveTake> {
-  const serials = doc.sensor_serials;
+/** `board`: the session's board (its serials, else the session's own; the take is given it). */
+export async function startLiveTake(
+  doc: SessionDoc,
+  board: {
+    id: string;
+    sensors: Partial<Record<(typeof POSITIONS)[number], string | null>>;
+  } | null = null,
+): Promise<LiveTake> {
+  const serials = board?.sensors ?? doc.sensor_serials;
   const ranges = await Promise.all(
     POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
   );
   const solver = new LiveSolver(solveBones(doc), LIVE_FRAME_HZ);
-  const feed = await liveFeed(`live ${doc.name || 'take'}`, ranges, (_t, v) => solver.push(v));
+  const feed = await liveFeed(
+    `live ${doc.name || 'take'}`,
+    ranges,
+    (_t, v) => solver.push(v),
+    board?.id ?? null,
+  );
   return { feed, quat: solver.quat };
 }

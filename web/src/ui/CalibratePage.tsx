@@ -195,8 +195,11 @@ export function CalibratePage() {
       let f: FrameFeed;
       if (source === 'live') {
         const ranged = POSITIONS.map((p) => ranges[p] ?? null);
-        f = await liveFeed(`calibration ${new Date().toISOString()}`, ranged, (t, v) =>
-          onFrameRef.current(t, v),
+        f = await liveFeed(
+          `calibration ${new Date().toISOString()}`,
+          ranged,
+          (t, v) => onFrameRef.current(t, v),
+          docRef.current?.board ?? null,
         );
       } else {
         await waitDecoded(source, () => undefined);

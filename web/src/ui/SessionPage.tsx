@@ -171,7 +171,7 @@ export function SessionPage() {
     if (!d) return;
     setLive('starting');
     try {
-      const take = await startLiveTake(d);
+      const take = await startLiveTake(d, boards.find((b) => b.id === d.board) ?? null);
       liveRef.current = take;
       if (player) player.livePose = take.quat;
       setLive('on');

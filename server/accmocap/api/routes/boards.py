@@ -207,6 +207,9 @@ def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbD
         board.sensors = (body.sensors or SensorMap()).model_dump()
     if "profile" in given or "profile_id" in given:
         board.profile_id = _profile_for(db, workspace.id, body.profile, body.profile_id)
+        # its recordings that could not be decoded without a profile are decoded with it
+        for rec in db.scalars(select(Recording).where(Recording.board_id == board.id)).all():
+            queries.redecode_failed(db, rec, board)
     board.updated_at = utcnow()
     db.commit()
     return board_public(db, board)

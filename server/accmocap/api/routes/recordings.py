@@ -350,9 +350,9 @@ def update_recording(
     if body.sensors is not None:
         rec.sensors = body.sensors.model_dump()
     if "board_id" in body.model_fields_set:
-        rec.board_id = (
-            queries.board_in(db, workspace.id, body.board_id).id if body.board_id else None
-        )
+        board = queries.board_in(db, workspace.id, body.board_id) if body.board_id else None
+        rec.board_id = board.id if board else None
+        queries.redecode_failed(db, rec, board)  # with the board's profile it may decode now
     db.commit()
     return _one(db, rec)
 
