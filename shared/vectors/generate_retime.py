@@ -1,6 +1,7 @@
-"""Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs.
+"""Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
+mocap.dtw.
 
-Expected values from accmocap.mocap.peaks / warp / pairs (DESIGN.md section 2 item 6).
+Expected values from accmocap.mocap.peaks / warp / pairs / dtw (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
 Deterministic (seeded), so re-running it changes nothing unless the maths changed.
 """
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import generate_mocap
 import numpy as np
+from accmocap.mocap import dtw as dtw_maths
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import (
     PeakSettings,
@@ -24,8 +26,7 @@ GENERATOR = "shared/vectors/generate_retime.py"
 
 def write(kind: str, name: str, description: str, inp: dict, expected: dict) -> None:
     """generate_mocap's writer (same format), naming this script as the generator."""
-    generate_mocap.GENERATOR = GENERATOR
-    generate_mocap.write(kind, name, description, inp, expected)
+    generate_mocap.write(kind, name, description, inp, expected, generator=GENERATOR)
 
 
 def bumps(
@@ -203,12 +204,111 @@ def pairs(rng: np.random.Generator) -> None:
     )
 
 
+def _dtw_case(name: str, description: str, rng: np.random.Generator, pins: list) -> None:
+    """A clip of two bumpy curves on its own clock (30 keys/s), a take showing it through a
+    drifting warp (with noise), the current warp a uniform stretch with wrong ends; the clip
+    'resynthesised' under a warp is its curve interpolated at the source times."""
+    fs = 59.7
+    t = np.arange(300) / fs
+    S = 6.0
+    clip_t = np.arange(int(S * 30) + 1) / 30.0
+    clip = np.stack(
+        [
+            bumps(
+                clip_t, [0.6, 1.5, 2.2, 3.3, 4.1, 5.2], [0.12] * 6, [0.8, 0.5, 0.9, 0.4, 0.7, 0.6]
+            ),
+            bumps(
+                clip_t, [1.0, 1.9, 2.8, 3.7, 4.6, 5.6], [0.15] * 6, [0.5, 0.7, 0.4, 0.8, 0.5, 0.6]
+            ),
+        ],
+        axis=1,
+    )
+
+    def shown(src: np.ndarray) -> np.ndarray:
+        return np.column_stack([np.interp(src, clip_t, clip[:, j]) for j in range(2)])
+
+    # the truth: from 0.5 s to 4.5 s on the take's clock, a pace drifting by 25 %
+    u = np.clip((t - 0.5) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.25 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = shown(s_true) + 0.01 * rng.normal(size=(len(t), 2))
+    source_t = np.clip((t - 0.6) / 3.7 * S, 0.0, S)  # the current warp: a uniform stretch
+    synthesised = shown(source_t)
+    band_s, penalty = 0.6, dtw_maths.STEP_PENALTY
+    band = dtw_maths._band_rows(t, band_s)
+    pin_rows = [(dtw_maths.grid_row(t, pt), ps) for pt, ps in pins]
+    step = penalty * (float(np.mean(np.abs(measured))) + 1e-9)
+    anchors = []
+    for r, s_ in pin_rows:
+        col = int(np.clip(np.searchsorted(source_t, s_), 0, len(t) - 1))
+        anchors.append([r, int(np.clip(col - r, -band, band))])
+    offset = dtw_maths.banded_dtw(measured, synthesised, band, [tuple(a) for a in anchors], step)
+    one, r0, r1 = dtw_maths.dtw_pass(
+        t, measured, synthesised, source_t, S, pin_rows, band, step, dtw_maths.SMOOTH_HZ
+    )
+    kt, ks, _ = dtw_maths.dtw_warp_from_curves(t, measured, synthesised, source_t, S, pins, band_s)
+    kt2, ks2, passes = dtw_maths.dtw_warp_from_curves(
+        t, measured, synthesised, source_t, S, pins, band_s, resynthesise=shown
+    )
+    write(
+        "mocap.dtw",
+        name,
+        description,
+        {
+            "t": t,
+            "measured": measured.T,
+            "synthesised": synthesised.T,
+            "source_t": source_t,
+            "duration_s": S,
+            "pins": pins,
+            "band_s": band_s,
+            "band": band,
+            "anchors": anchors,
+            "step_penalty": step,
+            "pin_rows": [[r, s_] for r, s_ in pin_rows],
+            "smooth_hz": dtw_maths.SMOOTH_HZ,
+            "clip_t": clip_t,
+            "clip": clip.T,
+        },
+        {
+            "offset": offset,
+            "pass_source_t": one,
+            "pass_r0": r0,
+            "pass_r1": r1,
+            "knots_take_t": kt,
+            "knots_source_t": ks,
+            "settled_take_t": kt2,
+            "settled_source_t": ks2,
+            "passes": passes,
+        },
+    )
+
+
+def dtw(rng: np.random.Generator) -> None:
+    _dtw_case(
+        "drifting_pace",
+        "A 6 s clip of two curves shown by a take from 0.5 to 4.5 s at a pace drifting by 25 %, "
+        "the current warp a uniform stretch from 0.6 to 4.3 s: banded DTW (0.6 s band, free "
+        "ends), one pass smoothed to a monotone warp, its knots; then passes under the clip "
+        "resynthesised (interpolated) until the warp settles.",
+        rng,
+        [],
+    )
+    _dtw_case(
+        "one_pin",
+        "The same with a pin (2.5 s on the take's clock shows 3.1 s of the clip): the warp "
+        "passes through it exactly.",
+        rng,
+        [(2.5, 3.1)],
+    )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
     peaks(rng)
     warp(rng)
     pairs(rng)
+    dtw(rng)
 
 
 if __name__ == "__main__":

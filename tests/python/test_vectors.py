@@ -194,6 +194,42 @@ def _propose_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     }
 
 
+def _dtw(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap import dtw
+
+    t = np.asarray(inp["t"], float)
+    m, c = np.asarray(inp["measured"], float).T, np.asarray(inp["synthesised"], float).T
+    src, S = np.asarray(inp["source_t"], float), inp["duration_s"]
+    pins = [tuple(p) for p in inp["pins"]]
+    clip_t, clip = np.asarray(inp["clip_t"], float), np.asarray(inp["clip"], float)
+
+    def shown(s: np.ndarray) -> np.ndarray:  # the clip "resynthesised": interpolated at s
+        return np.column_stack([np.interp(s, clip_t, ch) for ch in clip])
+
+    offset = dtw.banded_dtw(
+        m, c, inp["band"], [tuple(a) for a in inp["anchors"]], inp["step_penalty"]
+    )
+    pin_rows = [(int(r), s) for r, s in inp["pin_rows"]]
+    one, r0, r1 = dtw.dtw_pass(
+        t, m, c, src, S, pin_rows, inp["band"], inp["step_penalty"], inp["smooth_hz"]
+    )
+    kt, ks, _ = dtw.dtw_warp_from_curves(t, m, c, src, S, pins, inp["band_s"])
+    kt2, ks2, passes = dtw.dtw_warp_from_curves(
+        t, m, c, src, S, pins, inp["band_s"], resynthesise=shown
+    )
+    return {
+        "offset": offset,
+        "pass_source_t": one,
+        "pass_r0": r0,
+        "pass_r1": r1,
+        "knots_take_t": kt,
+        "knots_source_t": ks,
+        "settled_take_t": kt2,
+        "settled_source_t": ks2,
+        "passes": passes,
+    }
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -226,6 +262,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.peaks": _peaks,
     "mocap.warp": _warp,
     "mocap.propose_pairs": _propose_pairs,
+    "mocap.dtw": _dtw,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -12,12 +12,20 @@ user's pins); without one at either end, that end is free within the band. The c
 increments are low-passed, kept above a small positive speed, and rescaled between
 consecutive anchors so every anchor holds exactly.
 
-Python only for now: the browser proposes pairs (pairs.ts) and draws linear/smooth warps.
+``dtw_pass`` is one pass (anchors from the pins, DTW, the monotone warp; its ends free),
+``settle`` repeats it under a resynthesis of the clip while the match improves ("iterate until it
+settles"), ``warp_knots`` turns the dense warp into knots, and ``dtw_warp_from_curves`` is the
+whole of it from curves on one clock (the browser's entry point). Everything here is pure maths
+over arrays; the forward kinematics that resynthesise a clip stay in accmocap.retime.
+
+TypeScript twin: web/src/mocap/dtw.ts (shared/vectors/mocap.dtw).
 """
 
 from __future__ import annotations
 
 import itertools
+import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +33,11 @@ from numpy.typing import NDArray
 from accmocap.mocap.smoothing import lowpass_zero_phase
 
 MIN_SPEED = 0.05  # the warp's slowest speed, as a fraction of its mean speed between anchors
+BANDS_S = (0.6, 0.25)  # s: the band of the first pass, of later ones
+STEP_PENALTY = 0.05  # a step off the diagonal costs this fraction of the mean |measured|
+SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
+MAX_PASSES = 6
+SETTLED_S = 0.002  # s on the take's clock: a pass that moves no row more than this settles it
 
 
 def banded_dtw(
@@ -126,3 +139,160 @@ def monotone_warp(
         out[a + 1 : b + 1] = sa + np.cumsum(steps)
         out[b] = sb
     return out
+
+
+def grid_row(t_s: NDArray[np.float64], at_s: float) -> int:
+    """The row of the uniform grid t_s nearest to at_s (clamped), halves rounded up."""
+    rate = 1.0 / float(np.median(np.diff(t_s)))
+    return int(np.clip(math.floor((at_s - float(t_s[0])) * rate + 0.5), 0, len(t_s) - 1))
+
+
+def _band_rows(t_s: NDArray[np.float64], band_s: float) -> int:
+    return max(2, math.floor(band_s / float(np.median(np.diff(t_s))) + 0.5))
+
+
+def dtw_pass(
+    t_s: NDArray[np.float64],
+    measured: NDArray[np.float64],
+    synthesised: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[int, float]],
+    band: int,
+    step_penalty: float,
+    smooth_hz: float,
+) -> tuple[NDArray[np.float64], int, int]:
+    """One pass: ``synthesised`` is the clip's curve shown at ``source_t`` (the current warp, a
+    non-decreasing source time per row); the measured curve is aligned to it by banded_dtw, the
+    pins (row, source time) as anchors, and the matched source times smoothed to a monotone
+    warp. Returns the new warp and the rows where it leaves 0 and reaches duration_s (the ends
+    are free: they move with the match)."""
+    n = len(t_s)
+    src = np.asarray(source_t, dtype=np.float64)
+    anchors = []
+    for r, s in pins:  # the column whose current source time is the pin's
+        col = int(np.clip(np.searchsorted(src, s), 0, n - 1))
+        anchors.append((r, int(np.clip(col - r, -band, band))))
+    offset = banded_dtw(measured, synthesised, band, anchors, step_penalty=step_penalty)
+    matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]  # non-decreasing
+    r0 = max(int(np.searchsorted(matched, 0.0, "right")) - 1, 0)
+    r1 = min(int(np.searchsorted(matched, duration_s, "left")), n - 1)
+    if r1 - r0 < 2:
+        r0, r1 = 0, n - 1
+    anchor_src = [(r0, 0.0), (r1, duration_s)] + [(r, s) for r, s in pins if r0 < r < r1]
+    return monotone_warp(t_s, matched, anchor_src, smooth_hz), r0, r1
+
+
+def warp_ends(source_t: NDArray[np.float64], duration_s: float) -> tuple[int, int]:
+    """The rows where a dense warp leaves the first frame (its last row at 0) and reaches the
+    last (its first row at duration_s)."""
+    n = len(source_t)
+    r0 = max(int(np.searchsorted(source_t, 0.0, "right")) - 1, 0)
+    r1 = min(int(np.searchsorted(source_t, duration_s - 1e-9, "left")), n - 1)
+    return r0, r1
+
+
+def settle(
+    t_s: NDArray[np.float64],
+    measured: NDArray[np.float64],
+    synthesised: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[int, float]],
+    resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    bands_s: tuple[float, ...] = BANDS_S,
+    penalty: float = STEP_PENALTY,
+    smooth_hz: float = SMOOTH_HZ,
+    max_passes: int = MAX_PASSES,
+    settled_s: float = SETTLED_S,
+) -> tuple[NDArray[np.float64], int]:
+    """DTW passes until the warp settles: each pass (dtw_pass, band ``bands_s[k]`` for pass k,
+    the last one repeated) is kept while the clip resynthesised under it (``resynthesise``:
+    source times (N,) -> curves (N, P)) matches the measured curve better (mean |difference|);
+    a pass that does not ends the iteration, and so does one that moves no row by more than
+    ``settled_s`` on the take's clock. ``penalty`` is the step penalty as a fraction of the mean
+    |measured|. Returns the best warp and the passes run."""
+    t = np.asarray(t_s, dtype=np.float64)
+    m = np.asarray(measured, dtype=np.float64)
+    src = np.asarray(source_t, dtype=np.float64).copy()
+    synth = np.asarray(synthesised, dtype=np.float64)
+    scale = float(np.mean(np.abs(m))) + 1e-9
+    best_cost = float(np.mean(np.abs(m - synth)))
+    passes = 0
+    for k in range(max_passes):
+        band = _band_rows(t, bands_s[min(k, len(bands_s) - 1)])
+        new, _, _ = dtw_pass(t, m, synth, src, duration_s, pins, band, penalty * scale, smooth_hz)
+        slope = np.maximum(np.gradient(new, t), 1e-3)
+        moved = float(np.max(np.abs(new - src) / slope))
+        passes += 1
+        new_synth = np.asarray(resynthesise(new), dtype=np.float64).reshape(m.shape)
+        cost = float(np.mean(np.abs(m - new_synth)))
+        if cost >= best_cost:  # a pass that does not match better ends the iteration
+            break
+        src, synth, best_cost = new, new_synth, cost
+        if moved < settled_s:
+            break
+    return src, passes
+
+
+def warp_knots(
+    t_s: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[float, float]],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Knots (take_t, source_t) of a dense warp, both strictly increasing: the rows from where
+    it leaves 0 to where it reaches duration_s, each pin's own row replaced by the pin exactly,
+    and rows that do not advance the source time dropped."""
+    t = np.asarray(t_s, dtype=np.float64)
+    s = np.asarray(source_t, dtype=np.float64)
+    r0, r1 = warp_ends(s, duration_s)
+    kt, ks = t[r0 : r1 + 1].copy(), s[r0 : r1 + 1].copy()
+    for pt, ps in pins:
+        r = grid_row(t, pt) - r0
+        if 0 < r < len(kt) - 1:
+            kt[r], ks[r] = pt, ps
+    keep = ks > np.maximum.accumulate(np.concatenate([[-np.inf], ks[:-1]]))
+    return kt[keep], ks[keep]
+
+
+def dtw_warp_from_curves(
+    t_s: NDArray[np.float64],
+    measured: NDArray[np.float64],
+    synthesised: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[float, float]],
+    band_s: float,
+    resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+    penalty: float = STEP_PENALTY,
+    smooth_hz: float = SMOOTH_HZ,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """The dtw warp's knots (take_t, source_t) and the passes run, from curves on one clock.
+
+    t_s (N,): a uniform grid on the take's clock; measured (N, P): the take's |a| − 1 per
+    sensor there; synthesised (N, P): the clip's |d²x/dt² − g|/g − 1 at the paired points, shown
+    at source_t (N,) (the current warp: a non-decreasing source time per row, e.g. the linear or
+    smooth warp through the pairs, holding 0 before and duration_s after); pins: (take time,
+    source time) hard anchors; band_s: how far (s) the match may stray from the current warp.
+    Without ``resynthesise`` one pass; with it, passes until it settles (``settle``, the first
+    band band_s, later ones BANDS_S[1:] capped at band_s)."""
+    t = np.asarray(t_s, dtype=np.float64)
+    m = np.asarray(measured, dtype=np.float64)
+    c = np.asarray(synthesised, dtype=np.float64)
+    if m.ndim == 1:
+        m, c = m[:, None], c[:, None]
+    src = np.asarray(source_t, dtype=np.float64)
+    pin_rows = [(grid_row(t, pt), ps) for pt, ps in sorted(pins)]
+    if resynthesise is None:
+        scale = float(np.mean(np.abs(m))) + 1e-9
+        band = _band_rows(t, band_s)
+        dense, _, _ = dtw_pass(t, m, c, src, duration_s, pin_rows, band, penalty * scale, smooth_hz)
+        passes = 1
+    else:
+        bands = (band_s, *(min(b, band_s) for b in BANDS_S[1:]))
+        dense, passes = settle(
+            t, m, c, src, duration_s, pin_rows, resynthesise, bands, penalty, smooth_hz
+        )
+    kt, ks = warp_knots(t, dense, duration_s, pins)
+    return kt, ks, passes

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from accmocap.errors import UserError
-from accmocap.mocap.dtw import banded_dtw, monotone_warp
+from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_knots
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
@@ -43,9 +43,6 @@ ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
 ACTIVE_FRACTION = 0.15  # of the envelope's 95th percentile: where a curve is active
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
-DTW_BAND_S = (0.6, 0.25)  # s, first pass, later passes
-DTW_SMOOTH_HZ = 2.0  # Hz, the warp's own low-pass: pace changes slower than steps
-DTW_MAX_PASSES = 6
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
@@ -56,7 +53,6 @@ DTW_STARTS = 3  # spans tried, the best kept
 # only): every search step synthesises the whole take, and 10 minutes must retime in seconds.
 LONG_TAKE_S = 90.0
 QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
-SETTLED_S = 0.002  # s on the take's clock
 # the same on the activity envelopes, before DTW
 COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
 # refine_shifts: (s between knots, the shifts tried in s), coarse to fine
@@ -67,7 +63,6 @@ REFINE_LEVELS = (
     (0.1, (0.008, 0.004)),
 )
 REFINE_ROUNDS = 3
-DTW_PENALTY = 0.05  # a step off the diagonal costs this fraction of the mean |measured|
 
 
 @dataclass
@@ -287,47 +282,21 @@ def _row(prob: _Problem, t_s: float) -> int:
 
 def dtw_refine(
     prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
-) -> tuple[np.ndarray, int, int, int]:
-    """The dense warp (source time per grid row) after DTW passes, how many ran, and the rows
-    where it leaves the first frame and reaches the last (the ends move with each pass: the
-    first guess of the span is only a uniform stretch's)."""
-    S = prob.anim.duration_s
-    n = len(prob.t)
-    src = initial.copy()
-    pin_rows = [(_row(prob, t), s) for t, s in pins]
-    scale = float(np.mean(np.abs(prob.measured))) + 1e-9
-    passes, r0, r1 = 0, 0, n - 1
-    best_cost = prob.cost(src)
-    best = (src, r0, r1)
-    for k in range(2 if prob.long else DTW_MAX_PASSES):
-        band = max(2, round((DTW_BAND_S[0] if k == 0 else DTW_BAND_S[1]) * prob.rate_hz))
-        synth = prob.synthesise(src)
-        anchors = []
-        for r, s in pin_rows:  # the column whose current source time is the pin's
-            col = int(np.clip(np.searchsorted(src, s), 0, n - 1))
-            anchors.append((r, int(np.clip(col - r, -band, band))))
-        offset = banded_dtw(prob.measured, synth, band, anchors, step_penalty=DTW_PENALTY * scale)
-        matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]  # non-decreasing
-        r0 = max(int(np.searchsorted(matched, 0.0, "right")) - 1, 0)
-        r1 = min(int(np.searchsorted(matched, S, "left")), n - 1)
-        if r1 - r0 < 2:
-            r0, r1 = 0, n - 1
-        anchor_src = [(r0, 0.0), (r1, S)] + [(r, s) for r, s in pin_rows if r0 < r < r1]
-        new = monotone_warp(prob.t, matched, anchor_src, DTW_SMOOTH_HZ)
-        slope = np.maximum(np.gradient(new, prob.t), 1e-3)
-        moved = float(np.max(np.abs(new - src) / slope))
-        passes += 1
-        cost = prob.cost(new)
-        if cost >= best_cost:  # a pass that does not match better ends the iteration
-            break
-        src, best_cost, best = new, cost, (new, r0, r1)
-        if moved < SETTLED_S:
-            break
-    src, r0, r1 = best
-    if r1 == n - 1 and r0 == 0:  # no pass improved on the start: its own ends
-        r0 = max(int(np.searchsorted(src, 0.0, "right")) - 1, 0)
-        r1 = min(int(np.searchsorted(src, S - 1e-9, "left")), n - 1)
-    return src, passes, r0, r1
+) -> tuple[np.ndarray, int]:
+    """The dense warp (source time per grid row) after DTW passes until it settles (dtw.settle:
+    the clip resynthesised under each pass, kept while it matches better; the ends free), and
+    how many passes ran."""
+    pin_rows = [(grid_row(prob.t, t), s) for t, s in pins]
+    return settle(
+        prob.t,
+        prob.measured,
+        prob.synthesise(initial),
+        initial,
+        prob.anim.duration_s,
+        pin_rows,
+        prob.synthesise,
+        max_passes=2 if prob.long else MAX_PASSES,
+    )
 
 
 def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
@@ -447,18 +416,8 @@ def retime(
             if prob.cost(through_pairs) < prob.cost(initial):
                 initial = through_pairs
         dense, passes = _dtw_warp(prob, initial, pins)
-        r0 = max(int(np.searchsorted(dense, 0.0, "right")) - 1, 0)
-        r1 = min(int(np.searchsorted(dense, S - 1e-9, "left")), len(dense) - 1)
-        kt_d, ks_d = prob.t[r0 : r1 + 1].copy(), dense[r0 : r1 + 1].copy()
-        for pt, ps in pins:  # the pin's own row becomes the pin, exactly
-            r = _row(prob, pt) - r0
-            if 0 < r < len(kt_d) - 1:
-                kt_d[r], ks_d[r] = pt, ps
-        # strictly increasing knots: each one above every knot before it
-        keep = ks_d > np.maximum.accumulate(np.concatenate([[-np.inf], ks_d[:-1]]))
-        result = Retiming(
-            "dtw", float(kt_d[0]), float(kt_d[-1]), kt_d[keep], ks_d[keep], pairs, passes, a, b
-        )
+        kt_d, ks_d = warp_knots(prob.t, dense, S, pins)
+        result = Retiming("dtw", float(kt_d[0]), float(kt_d[-1]), kt_d, ks_d, pairs, passes, a, b)
         cost = prob.cost(result.source_at(prob.t))
         if best is None or cost < best[0]:
             best = (cost, result)
@@ -480,7 +439,7 @@ def _dtw_warp(
     if not pins and not prob.long:
         for knot_s, steps in COARSE_LEVELS:
             initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
-    dense, passes, _, _ = dtw_refine(prob, initial, pins)
+    dense, passes = dtw_refine(prob, initial, pins)
     if not pins:
         dense = refine_shifts(prob, dense)
         dense = keep_pace_at_ends(prob, dense)

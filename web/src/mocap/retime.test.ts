@@ -6,6 +6,7 @@
 import { describe, expect, it } from 'vitest';
 import { mergePins, proposePairs } from './pairs';
 import { findCurvePeaks } from './peaks';
+import { dtwWarpFromCurves } from './dtw';
 import { checkKnots, linearWarp, SmoothWarp } from './warp';
 
 describe('warps', () => {
@@ -85,5 +86,39 @@ describe('peaks', () => {
     const pk = findCurvePeaks(x, fs);
     expect(pk.tS).toHaveLength(4);
     pk.tS.forEach((t, i) => expect(Math.abs(t - (centres[i] as number))).toBeLessThan(2 / fs));
+  });
+});
+
+describe('dtw warp from curves', () => {
+  const fs = 60;
+  const n = 360;
+  const t = Float64Array.from({ length: n }, (_, i) => i / fs);
+  const S = 8;
+  const bump = (x: number, centres: number[]): number =>
+    centres.reduce((a, c) => a + Math.exp(-0.5 * ((x - c) / 0.1) ** 2), 0);
+  const centres = [0.7, 1.6, 2.4, 3.5, 4.3, 5.6, 6.4, 7.3];
+  // the truth: the clip's source time 2 s per take second from 1 s, the current guess 1.1 s late
+  const truth = (x: number): number => Math.min(Math.max(2 * (x - 1), 0), S);
+  const guess = (x: number): number => Math.min(Math.max(2 * (x - 1.1), 0), S);
+  const measured = [t.map((x) => bump(truth(x), centres))];
+  const sourceT = t.map(guess);
+  const shown = (s: Float64Array): Float64Array[] => [s.map((x) => bump(x, centres))];
+
+  it('finds the true timing within a frame and passes through a pin exactly', () => {
+    const pins: [number, number][] = [[3.0, 4.0]];
+    const w = dtwWarpFromCurves(t, measured, shown(sourceT), sourceT, S, pins, 0.3, {
+      resynthesise: shown,
+    });
+    expect(w.passes).toBeGreaterThan(0);
+    for (let i = 1; i < w.takeT.length; i++) {
+      expect(w.takeT[i]).toBeGreaterThan(w.takeT[i - 1] as number);
+      expect(w.sourceT[i]).toBeGreaterThan(w.sourceT[i - 1] as number);
+    }
+    const pinAt = Array.from(w.takeT).indexOf(3.0);
+    expect(w.sourceT[pinAt]).toBe(4.0);
+    for (const c of [2.4, 3.5, 5.6]) {
+      const take = 1 + c / 2; // where the take shows the clip's peak at source c
+      expect(Math.abs(linearWarp(w.takeT, w.sourceT, take) - c)).toBeLessThan(2 / fs);
+    }
   });
 });

@@ -4,6 +4,7 @@
  */
 import { chainPositions } from './chain';
 import { clipBoneQuats } from './clipPose';
+import { bandedDtw, dtwPass, dtwWarpFromCurves, type Anchor } from './dtw';
 import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
 import {
@@ -250,6 +251,67 @@ const proposePairsVector: Adapter = (input) => {
   };
 };
 
+/** numpy.interp(x, xp, fp) at one x (xp increasing, ends held). */
+function interp(x: number, xp: readonly number[], fp: readonly number[]): number {
+  const n = xp.length;
+  if (x <= (xp[0] ?? NaN)) return fp[0] ?? NaN;
+  if (x >= (xp[n - 1] ?? NaN)) return fp[n - 1] ?? NaN;
+  let lo = 0;
+  let hi = n - 1;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if ((xp[mid] ?? NaN) <= x) lo = mid;
+    else hi = mid;
+  }
+  const x0 = xp[lo] ?? NaN;
+  const f0 = fp[lo] ?? NaN;
+  return f0 + (((fp[lo + 1] ?? NaN) - f0) * (x - x0)) / ((xp[lo + 1] ?? NaN) - x0);
+}
+
+const pairsOf = (r: number[][]): Anchor[] => r.map((p): Anchor => [p[0] ?? NaN, p[1] ?? NaN]);
+
+const dtwVector: Adapter = (input) => {
+  const t = numbers(input, 't');
+  const m = rows(input, 'measured');
+  const c = rows(input, 'synthesised');
+  const src = numbers(input, 'source_t');
+  const S = num(input, 'duration_s');
+  const pins = pairsOf(rows(input, 'pins'));
+  const clipT = numbers(input, 'clip_t');
+  const clip = rows(input, 'clip');
+  // the clip "resynthesised" under a warp: its curves interpolated at the source times
+  const shown = (s: Float64Array): Float64Array[] =>
+    clip.map((ch) => s.map((x) => interp(x, clipT, ch)));
+  const band = num(input, 'band');
+  const penalty = num(input, 'step_penalty');
+  const one = dtwPass(
+    t,
+    m,
+    c,
+    src,
+    S,
+    pairsOf(rows(input, 'pin_rows')),
+    band,
+    penalty,
+    num(input, 'smooth_hz'),
+  );
+  const knots = dtwWarpFromCurves(t, m, c, src, S, pins, num(input, 'band_s'));
+  const settled = dtwWarpFromCurves(t, m, c, src, S, pins, num(input, 'band_s'), {
+    resynthesise: shown,
+  });
+  return {
+    offset: bandedDtw(m, c, band, pairsOf(rows(input, 'anchors')), penalty),
+    pass_source_t: one.sourceT,
+    pass_r0: one.r0,
+    pass_r1: one.r1,
+    knots_take_t: knots.takeT,
+    knots_source_t: knots.sourceT,
+    settled_take_t: settled.takeT,
+    settled_source_t: settled.sourceT,
+    passes: settled.passes,
+  };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -267,4 +329,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.peaks': peaksVector,
   'mocap.warp': warpVector,
   'mocap.propose_pairs': proposePairsVector,
+  'mocap.dtw': dtwVector,
 };
