@@ -41,7 +41,14 @@ def _load(name: str):
         raise
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _names() -> set[str]:
+    return {name.rstrip("_").replace("_", "-") for name in COMMANDS}
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser; ``only`` (a command's name) adds just that command's arguments: `accmocap
+    simulate`'s pull in the simulator's parameter table (pydantic, 0.1 s), which `accmocap
+    decode` has no use for (issue 9 item 8). Every command is listed either way."""
     parser = argparse.ArgumentParser(
         prog="accmocap",
         description="Low-cost accelerometer motion capture over a sound card.",
@@ -52,16 +59,19 @@ def build_parser() -> argparse.ArgumentParser:
         module = _load(name)
         if module is None:
             continue
-        p = sub.add_parser(
-            name.rstrip("_").replace("_", "-"), help=module.HELP, description=module.HELP
-        )
-        module.add_arguments(p)
+        command = name.rstrip("_").replace("_", "-")
+        p = sub.add_parser(command, help=module.HELP, description=module.HELP)
+        if only is None or only == command:
+            module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # the command is the first word that is not an option (the top level has no valued options)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(only=command if command in _names() else None)
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()

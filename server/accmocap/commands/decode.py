@@ -46,13 +46,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     # the decoder pulls in numpy (and scipy for its analysis): imported here, not when
     # `accmocap --help` runs
-    from accmocap.board_profile import load_board
     from accmocap.commands.ranges import load_ranges
     from accmocap.decode.result import FramesCsvWriter
     from accmocap.decode.stream import decode_stream
 
     ranges = load_ranges(args.range_file) if args.range_file else None
-    board = load_board(args.board) if args.board else None
+    board = None
+    if args.board:  # pydantic's import (0.1 s) only for a profile
+        from accmocap.board_profile import load_board
+
+        board = load_board(args.board)
     if args.output.is_dir():
         raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
     # frames.csv is written as the frames come, by a thread of its own: nothing of the take is

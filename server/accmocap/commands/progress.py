@@ -6,14 +6,14 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-from tqdm import tqdm
-
 
 @contextmanager
 def progress_bar(label: str, quiet: bool = False) -> Iterator[Callable[[float], None]]:
     if quiet or not sys.stderr.isatty():
         yield lambda fraction: None
         return
+    from tqdm import tqdm  # only for a terminal: its import is 20 ms of a quiet decode
+
     bar = tqdm(
         total=1000,
         desc=label,

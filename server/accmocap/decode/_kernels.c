@@ -9,9 +9,16 @@
  *   taps:     float64 FIR taps (1 to 3), already scaled by the channel's polarity
  *   state:    writable float64 buffer: [last inputs (ntaps - 1)..., running sums (order)...]
  *   order:    0, 1 or 2 running sums
+ *
+ * demux_block(block, channel, channels, out, taps, state, order, sync_channel, sync_sign, sync_out)
+ *   the same, and in the same pass the sync channel times sync_sign (+1 or -1: exact) into the
+ *   float32 buffer sync_out; returns the largest |sample| of the block (the clipping check).
+ *   One kernel call instead of numpy's passes over the block (issue 9 item 8).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <stdint.h>
+#include <string.h>
 
 static PyObject *inverse_coupling(PyObject *self, PyObject *args) {
     Py_buffer block, out, taps, state;
@@ -71,9 +78,85 @@ done:
     return result;
 }
 
+static PyObject *demux_block(PyObject *self, PyObject *args) {
+    Py_buffer block, out, taps, state, sync_out;
+    int channel, channels, order, sync_channel;
+    double sync_sign;
+    if (!PyArg_ParseTuple(args, "y*iiw*y*w*iidw*", &block, &channel, &channels, &out, &taps,
+                          &state, &order, &sync_channel, &sync_sign, &sync_out))
+        return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t ntaps = taps.len / (Py_ssize_t)sizeof(double);
+    Py_ssize_t frames = out.len / (Py_ssize_t)sizeof(double);
+    if (channels < 1 || channel < 0 || channel >= channels || sync_channel < 0 ||
+        sync_channel >= channels || ntaps < 1 || ntaps > 3 || order < 0 || order > 2 ||
+        block.len < frames * channels * (Py_ssize_t)sizeof(float) ||
+        sync_out.len < frames * (Py_ssize_t)sizeof(float) ||
+        state.len < (ntaps - 1 + order) * (Py_ssize_t)sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "demux_block: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *y = (const float *)block.buf;
+        const uint32_t *bits = (const uint32_t *)block.buf;
+        double *x = (double *)out.buf;
+        float *sy = (float *)sync_out.buf;
+        const double *b = (const double *)taps.buf;
+        double *st = (double *)state.buf;
+        double b0 = b[0], b1 = ntaps > 1 ? b[1] : 0.0, b2 = ntaps > 2 ? b[2] : 0.0;
+        double h1 = ntaps > 1 ? st[0] : 0.0, h2 = ntaps > 2 ? st[1] : 0.0;
+        double *sums = st + (ntaps - 1);
+        double s1 = order > 0 ? sums[0] : 0.0, s2 = order > 1 ? sums[1] : 0.0;
+        const float sign = sync_sign < 0 ? -1.0f : 1.0f;
+        uint32_t peak = 0;  // |sample| as bits: for floats >= 0 the same order (NaN above all)
+        Py_BEGIN_ALLOW_THREADS
+        Py_ssize_t values = frames * channels;
+        for (Py_ssize_t i = 0; i < values; i++) {  // a loop of its own: it vectorises
+            uint32_t a = bits[i] & 0x7fffffffu;
+            peak = a > peak ? a : peak;
+        }
+        for (Py_ssize_t i = 0; i < frames; i++) {
+            const float *frame = y + i * channels;
+            sy[i] = sign * frame[sync_channel];
+            double v = (double)frame[channel];
+            double w = b0 * v + b1 * h1 + b2 * h2;
+            h2 = h1;
+            h1 = v;
+            if (order == 0) {
+                x[i] = w;
+            } else {
+                s1 += w;
+                if (order == 1) {
+                    x[i] = s1;
+                } else {
+                    s2 += s1;
+                    x[i] = s2;
+                }
+            }
+        }
+        Py_END_ALLOW_THREADS
+        if (ntaps > 1) st[0] = h1;
+        if (ntaps > 2) st[1] = h2;
+        if (order > 0) sums[0] = s1;
+        if (order > 1) sums[1] = s2;
+        float peak_value;
+        memcpy(&peak_value, &peak, sizeof peak_value);
+        result = PyFloat_FromDouble((double)peak_value);
+    }
+done:
+    PyBuffer_Release(&block);
+    PyBuffer_Release(&out);
+    PyBuffer_Release(&taps);
+    PyBuffer_Release(&state);
+    PyBuffer_Release(&sync_out);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"inverse_coupling", inverse_coupling, METH_VARARGS,
      "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
+    {"demux_block", demux_block, METH_VARARGS,
+     "inverse_coupling, the signed sync channel and the block's peak |sample|, in one call."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_kernels",

@@ -13,11 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from accmocap.board_profile import BoardProfile
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, fold_sync, identify_coupling
 from accmocap.decode.errors import DecodeError
 from accmocap.decode.ringing import (
@@ -42,6 +41,9 @@ from accmocap.decode.sync import (
 )
 from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
+
+if TYPE_CHECKING:  # pydantic only when a board profile is given (issue 9 item 8)
+    from accmocap.board_profile import BoardProfile
 
 ANALYSIS_S = tuning(
     "analysis", "analysis_s"

@@ -10,6 +10,7 @@ caller re-anchors every cycle on the reference slot; see slots.py).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -22,8 +23,9 @@ try:  # built by `pip install -e .` where a C compiler exists (setup.py); option
 except ImportError:  # pragma: no cover - exercised on machines without a compiler
     _kernels = None
 
-# scipy is imported where it is used, not here: `scipy.signal` alone costs ~0.5 s and ~80 MB of
-# a decode's start (issue 9 item 8), and the decode itself needs only the fit's least_squares.
+# No scipy here: `scipy.signal` alone costs ~0.5 s and ~80 MB of a decode's start and
+# `scipy.optimize` 0.4 s (issue 9 item 8); the fit is a small Levenberg-Marquardt of its own
+# (coupling.ts's), and only the fallback without the C kernel imports scipy.signal's lfilter.
 
 FOLD_POINTS = int(
     tuning("coupling", "fold_points")
@@ -40,6 +42,9 @@ GRID_CORNERS = int(tuning("coupling", "grid_corners"))
 GRID_LOW_HZ, GRID_HIGH_HZ = tuning("coupling", "grid_low_hz"), tuning("coupling", "grid_high_hz")
 Q_FIRST_ORDER = tuning("coupling", "q_first_order")
 GRID_QS = [0.08, 0.15, 0.3, 0.45, 0.5, 0.6, Q_FIRST_ORDER, 0.9, 1.2, 2.0]
+# Bounds of the fit (coupling.ts has the same).
+CORNER_BOUNDS_HZ = (0.01, 200.0)
+Q_BOUNDS = (0.02, 10.0)
 
 
 @dataclass(frozen=True)
@@ -131,8 +136,6 @@ def _fit_mask(points: int) -> np.ndarray:
 
 def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
     """Fit first- and second-order high-pass models to the folded sync profile."""
-    from scipy import optimize
-
     points = profile.size
     half = points // 2
     # The antisymmetric part: a linear time-invariant path keeps x(t + T/2) = -x(t) of a 50 %
@@ -158,27 +161,7 @@ def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
                     best = (cost, fc, q)
         assert best is not None
         _, fc0, q0 = best
-
-        if order == 1:
-
-            def res1(th: np.ndarray) -> np.ndarray:
-                return project(1, float(np.exp(th[0])), 0.7071)[1]
-
-            sol = optimize.least_squares(
-                res1, [np.log(fc0)], bounds=([np.log(0.01)], [np.log(200)])
-            )
-            fc, q = float(np.exp(sol.x[0])), 0.7071
-        else:
-
-            def res2(th: np.ndarray) -> np.ndarray:
-                return project(2, float(np.exp(th[0])), float(np.exp(th[1])))[1]
-
-            sol = optimize.least_squares(
-                res2,
-                [np.log(fc0), np.log(q0)],
-                bounds=([np.log(0.01), np.log(0.02)], [np.log(200), np.log(10)]),
-            )
-            fc, q = float(np.exp(sol.x[0])), float(np.exp(sol.x[1]))
+        fc, q = _levenberg_marquardt(project, order, float(fc0), float(q0))
         amp, r = project(order, fc, q)
         return fc, q, amp, float(np.sqrt(np.mean(r * r)))
 
@@ -189,6 +172,76 @@ def identify_coupling(profile: np.ndarray, cycle_hz: float) -> Coupling:
     if fc1 < DC_COUPLED_BELOW_HZ:
         return Coupling(0, 0.0, 0.7071, abs(amp1), rms1)
     return Coupling(1, fc1, 0.7071, abs(amp1), rms1)
+
+
+def _levenberg_marquardt(
+    project: Callable[[int, float, float], tuple[float, np.ndarray]],
+    order: int,
+    fc0: float,
+    q0: float,
+) -> tuple[float, float]:
+    """(corner, Q) minimising the projected residual, from the grid's best (fc0, q0).
+
+    Levenberg-Marquardt on log(corner) (and log(Q) for order 2) within the bounds, with a
+    central-difference Jacobian: step for step the fit of web/src/dsp/coupling.ts, so the twins
+    share one algorithm (it was scipy.optimize.least_squares, whose import alone cost 0.4 s of
+    every decode: issue 9 item 8). A two-parameter problem: plain floats, no linear algebra.
+    """
+    dims = 1 if order == 1 else 2
+    lo = (np.log(CORNER_BOUNDS_HZ[0]), np.log(Q_BOUNDS[0]))
+    hi = (np.log(CORNER_BOUNDS_HZ[1]), np.log(Q_BOUNDS[1]))
+    theta = [float(np.log(fc0)), float(np.log(q0))]
+
+    def params(th: list[float]) -> tuple[float, float]:
+        return float(np.exp(th[0])), Q_FIRST_ORDER if dims == 1 else float(np.exp(th[1]))
+
+    def residual(th: list[float]) -> np.ndarray:
+        return project(order, *params(th))[1]
+
+    r = residual(theta)
+    c = float(np.dot(r, r))
+    lam = 1e-3
+    h = 1e-6
+    for _ in range(200):
+        jac = []
+        for d in range(dims):
+            tp, tm = list(theta), list(theta)
+            tp[d] += h
+            tm[d] -= h
+            jac.append((residual(tp) - residual(tm)) / (2 * h))
+        a00 = float(np.dot(jac[0], jac[0]))
+        a01 = float(np.dot(jac[0], jac[1])) if dims == 2 else 0.0
+        a11 = float(np.dot(jac[1], jac[1])) if dims == 2 else 1.0
+        b0 = -float(np.dot(jac[0], r))
+        b1 = -float(np.dot(jac[1], r)) if dims == 2 else 0.0
+        improved = False
+        step = 0.0
+        for _ in range(30):
+            d00 = a00 * (1 + lam)
+            d11 = a11 * (1 + lam)
+            if dims == 2:
+                det = d00 * d11 - a01 * a01
+                s0, s1 = (b0 * d11 - a01 * b1) / det, (d00 * b1 - a01 * b0) / det
+            else:
+                s0, s1 = b0 / d00, 0.0
+            trial = [theta[0] + s0, theta[1] + s1]
+            for d in range(dims):
+                trial[d] = min(max(trial[d], lo[d]), hi[d])
+            rt = residual(trial)
+            ct = float(np.dot(rt, rt))
+            if ct < c:
+                step = float(np.hypot(trial[0] - theta[0], trial[1] - theta[1]))
+                rel_drop = (c - ct) / max(c, 1e-300)
+                theta, r, c = trial, rt, ct
+                lam = max(lam / 3, 1e-12)
+                improved = True
+                if rel_drop < 1e-15:
+                    step = 0.0
+                break
+            lam *= 4
+        if not improved or step < 1e-13:
+            break
+    return params(theta)
 
 
 class InverseCoupling:

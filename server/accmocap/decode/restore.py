@@ -7,6 +7,8 @@ is the same filter, run by scipy: the fallback, and the reference the tests hold
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, digital_highpass
@@ -51,3 +53,58 @@ class BlockRestorer:
             block, channel, block.shape[1], out[lead:], self.taps, self.state, self.order
         )
         return out
+
+    def prepare(
+        self, block: np.ndarray, channel: int, sync_channel: int, sync_sign: float, room: int
+    ) -> Prepared:
+        """The restored channel of ``block``, its sync channel times ``sync_sign`` and its
+        largest |sample|, each buffer with ``room`` unwritten samples in front for the caller's
+        head (so it need not copy the block's again). One kernel call for a float32 block (the
+        decode is bound by its passes over memory: issue 9 item 8); numpy's passes elsewhere.
+        Blocks must be consecutive; any thread may run this (the kernel lets go of the GIL)."""
+        n = block.shape[0]
+        x = np.empty(room + n)
+        sync = np.empty(room + n, dtype=np.result_type(np.float32, block.dtype))
+        if self.kernel and block.dtype == np.float32 and block.flags.c_contiguous:
+            peak = _kernels.demux_block(
+                block,
+                channel,
+                block.shape[1],
+                x[room:],
+                self.taps,
+                self.state,
+                self.order,
+                sync_channel,
+                float(sync_sign),
+                sync[room:],
+            )
+            # compared with the clipping level in float32, as numpy's max of the block was
+            return Prepared(block, x, sync, np.float32(peak), room)
+        raw_sync = block[:, sync_channel]
+        sync[room:] = raw_sync if sync_sign > 0 else -raw_sync
+        x[room:] = self.process(block, channel)
+        peak = max(block.max(), -block.min()) if block.size else np.float32(0)
+        return Prepared(block, x, sync, peak, room)
+
+
+class Prepared(NamedTuple):
+    """A block made ready by BlockRestorer.prepare: the samples from ``room`` on are its."""
+
+    block: np.ndarray
+    x: np.ndarray
+    sync: np.ndarray
+    peak: np.floating
+    room: int
+
+    def join(self, head_x: np.ndarray, head_sync: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x, sync) with the earlier samples in front: in the room when they fit."""
+        return _join(head_x, self.x, self.room), _join(head_sync, self.sync, self.room)
+
+
+def _join(head: np.ndarray, buf: np.ndarray, room: int) -> np.ndarray:
+    lead = head.size
+    if lead > room:
+        return np.concatenate([head, buf[room:]])
+    out = buf[room - lead :]
+    out[:lead] = head
+    return out

@@ -17,11 +17,10 @@ import queue
 import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from accmocap.board_profile import BoardProfile
 from accmocap.decode.analysis import (
     ANALYSIS_S,
     MAX_ANALYSIS_SAMPLES,
@@ -30,7 +29,7 @@ from accmocap.decode.analysis import (
     analyse_file,
 )
 from accmocap.decode.errors import DecodeError
-from accmocap.decode.restore import BlockRestorer
+from accmocap.decode.restore import BlockRestorer, Prepared
 from accmocap.decode.result import DecodeResult
 from accmocap.decode.ringing import leak_weights, unmix
 from accmocap.decode.slots import reanchor, slot_levels, slot_windows
@@ -46,6 +45,9 @@ from accmocap.decode.sync import (
 from accmocap.decode.tuning import tuning
 from accmocap.decode.wav import Recording, open_wav
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
+
+if TYPE_CHECKING:  # pydantic only when a board profile is given (issue 9 item 8)
+    from accmocap.board_profile import BoardProfile
 
 BLOCK_S = 8.0  # seconds of audio per block
 # ... but never more samples than 8 s at 96 kHz (6 MB of float32 stereo), whatever rate the
@@ -86,16 +88,26 @@ class CycleCutter:
         self.last_fall = -np.inf  # global position of the last cycle taken
         self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
         self.frames = FrameAssembler(analysis, sink)
+        # what a block usually carries over from the one before (a cycle and the margin): room
+        # for it in front of each prepared block's buffers, so the block is not copied again
+        self.room = int(4 * self.period) + 2 * self.margin
 
-    def feed(self, block: np.ndarray) -> None:
+    def prepare(self, block: np.ndarray) -> Prepared:
+        """The per-sample part of ``feed`` (DC restoration, the sync channel, the peak), which
+        decode_stream runs on its reading thread; blocks in order, one thread at a time."""
         a = self.a
-        raw_data = block[:, a.data_channel]
-        raw_sync = block[:, a.sync_channel]
-        sync_new = raw_sync if a.sync_sign > 0 else -raw_sync
-        self.sync = np.concatenate([self.sync, sync_new])
-        self.x = self.restore.process(block, a.data_channel, head=self.x)
+        return self.restore.prepare(block, a.data_channel, a.sync_channel, a.sync_sign, self.room)
+
+    def feed(self, block: np.ndarray | Prepared) -> None:
+        """The next block, raw or prepared."""
+        a = self.a
+        ready = block if isinstance(block, Prepared) else self.prepare(block)
+        block = ready.block
+        self.x, self.sync = ready.join(self.x, self.sync)
         # clipping is rare: keep a per-sample mask only from the first block that clips
-        if self.clip is not None or (block.size and max(block.max(), -block.min()) >= CLIP_FS):
+        if self.clip is not None or (block.size and ready.peak >= CLIP_FS):
+            raw_data = block[:, a.data_channel]
+            raw_sync = block[:, a.sync_channel]
             clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
             if self.clip is None:
                 self.clip = np.zeros(self.x.size - clip.size, dtype=bool)
@@ -361,9 +373,9 @@ def decode_stream(
         wav.seek(0)
         total = max(1, wav.frames)
         done = 0
-        for chunk in _read_ahead(wav, block_samples(fs)):
-            cutter.feed(chunk)
-            done += chunk.shape[0]
+        for ready in _read_ahead(wav, block_samples(fs), cutter.prepare):
+            cutter.feed(ready)
+            done += ready.block.shape[0]
             if progress:
                 progress(min(1.0, done / total))
         report = cutter.finish()
@@ -378,9 +390,12 @@ def decode_stream(
     return report
 
 
-def _read_ahead(wav: Recording, block: int) -> Iterator[np.ndarray]:
-    """The file's blocks, read by a thread of their own while the caller decodes the last one
-    (libsndfile lets go of the GIL: the read costs the decode about nothing on a second core)."""
+def _read_ahead(
+    wav: Recording, block: int, prepare: Callable[[np.ndarray], Prepared]
+) -> Iterator[Prepared]:
+    """The file's blocks, read and prepared (DC-restored: CycleCutter.prepare) by a thread of
+    their own while the caller decodes the last one (libsndfile and the kernel let go of the
+    GIL: on a second core the read and the per-sample pass cost the decode about nothing)."""
     blocks: queue.Queue = queue.Queue(maxsize=READ_AHEAD_BLOCKS)
     stop = threading.Event()
 
@@ -395,7 +410,7 @@ def _read_ahead(wav: Recording, block: int) -> Iterator[np.ndarray]:
     def read() -> None:
         try:
             for chunk in wav.blocks(blocksize=block, dtype="float32", always_2d=True):
-                put(chunk)
+                put(prepare(chunk))
                 if stop.is_set():
                     return
             put(None)
