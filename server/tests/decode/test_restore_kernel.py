@@ -36,3 +36,35 @@ def test_decoding_without_the_kernel_gives_the_same_frames(monkeypatch):
     assert len(without) == len(with_kernel)
     assert np.array_equal(without.flags, with_kernel.flags)
     assert np.abs(without.values - with_kernel.values).max() < 1e-7
+
+
+@pytest.mark.skipif(restore._kernels is None, reason="the C kernel is not built here")
+@pytest.mark.parametrize("sync_sign", [1.0, -1.0])
+def test_prepared_blocks_equal_numpy_passes(sync_sign):
+    """One kernel call (restore, signed sync, peak) gives what numpy's passes give, and a head
+    joined in front lands where a concatenation would put it."""
+    wav, _, _ = fixture("faults_laptop_44k")
+    audio, fs = sf.read(wav, dtype="float32")
+    c = Coupling(2, 8.0, 0.6, 0.5, 0.0)
+    fast = restore.BlockRestorer(c, fs, -1.0)
+    slow = restore.BlockRestorer(c, fs, -1.0, use_kernel=False)
+    head_x, head_sync = np.arange(5.0), np.arange(5, dtype=np.float32)
+    xa, xb = [], []
+    for i in range(0, audio.shape[0], 10_007):
+        block = audio[i : i + 10_007]
+        a = fast.prepare(block, 0, 1, sync_sign, room=8)
+        b = slow.prepare(block, 0, 1, sync_sign, room=0)
+        assert a.peak == b.peak == np.abs(block).max()
+        assert np.array_equal(a.sync[8:], b.sync) and np.array_equal(
+            b.sync, sync_sign * block[:, 1]
+        )
+        xa.append(a.x[8:])
+        xb.append(b.x)
+        x, sync = a.join(head_x, head_sync)
+        assert np.array_equal(x, np.concatenate([head_x, a.x[8:]]))
+        assert np.array_equal(sync, np.concatenate([head_sync, a.sync[8:]]))
+    xa, xb = np.concatenate(xa), np.concatenate(xb)
+    assert np.abs(xa - xb).max() <= 1e-9 * max(1.0, np.abs(xb).max())
+    long_head = np.arange(20.0)  # more than the room: joined by a copy
+    x, _ = a.join(long_head, np.zeros(20, np.float32))
+    assert np.array_equal(x, np.concatenate([long_head, a.x[8:]]))
