@@ -41,30 +41,26 @@ def test_decoding_without_the_kernel_gives_the_same_frames(monkeypatch):
 @pytest.mark.skipif(restore._kernels is None, reason="the C kernel is not built here")
 @pytest.mark.parametrize("sync_sign", [1.0, -1.0])
 def test_prepared_blocks_equal_numpy_passes(sync_sign):
-    """One kernel call (restore, signed sync, peak) gives what numpy's passes give, and a head
-    joined in front lands where a concatenation would put it."""
+    """One kernel call (restore, signed sync, peak) gives what the restoring kernel and numpy's
+    passes give, to the bit, and a head joined in front lands where a concatenation puts it."""
     wav, _, _ = fixture("faults_laptop_44k")
     audio, fs = sf.read(wav, dtype="float32")
     c = Coupling(2, 8.0, 0.6, 0.5, 0.0)
-    fast = restore.BlockRestorer(c, fs, -1.0)
-    slow = restore.BlockRestorer(c, fs, -1.0, use_kernel=False)
+    fused = restore.BlockRestorer(c, fs, -1.0)
+    plain = restore.BlockRestorer(c, fs, -1.0)  # process(): inverse_coupling alone
+    numpy_passes = restore.BlockRestorer(c, fs, -1.0, use_kernel=False)
     head_x, head_sync = np.arange(5.0), np.arange(5, dtype=np.float32)
-    xa, xb = [], []
     for i in range(0, audio.shape[0], 10_007):
         block = audio[i : i + 10_007]
-        a = fast.prepare(block, 0, 1, sync_sign, room=8)
-        b = slow.prepare(block, 0, 1, sync_sign, room=0)
+        a = fused.prepare(block, 0, 1, sync_sign, room=8)
+        b = numpy_passes.prepare(block, 0, 1, sync_sign, room=0)
         assert a.peak == b.peak == np.abs(block).max()
-        assert np.array_equal(a.sync[8:], b.sync) and np.array_equal(
-            b.sync, sync_sign * block[:, 1]
-        )
-        xa.append(a.x[8:])
-        xb.append(b.x)
+        assert np.array_equal(a.sync[8:], b.sync)
+        assert np.array_equal(b.sync, sync_sign * block[:, 1])
+        assert np.array_equal(a.x[8:], plain.process(block, 0))
         x, sync = a.join(head_x, head_sync)
         assert np.array_equal(x, np.concatenate([head_x, a.x[8:]]))
         assert np.array_equal(sync, np.concatenate([head_sync, a.sync[8:]]))
-    xa, xb = np.concatenate(xa), np.concatenate(xb)
-    assert np.abs(xa - xb).max() <= 1e-9 * max(1.0, np.abs(xb).max())
     long_head = np.arange(20.0)  # more than the room: joined by a copy
     x, _ = a.join(long_head, np.zeros(20, np.float32))
     assert np.array_equal(x, np.concatenate([long_head, a.x[8:]]))
