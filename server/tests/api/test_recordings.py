@@ -58,6 +58,25 @@ def test_upload_decode_and_read_back(client, ws, worker, board_wav, tmp_path):
     np.testing.assert_allclose(t_s, t_ref, atol=1e-6)
     np.testing.assert_allclose(values, v_ref, atol=2e-6)
     np.testing.assert_array_equal(flags, f_ref)
+    n = done["frame_count"]
+    assert int(b.headers["accmocap-frames-total"]) == n
+
+    # a range of them (a page loads the first seconds first): the same numbers, and the
+    # headers say how many there are in all and where the take ends
+    part = ws.get(f"/recordings/{rec['id']}/frames.bin", params={"first": 100, "count": 50})
+    assert part.status_code == 200
+    t_p, v_p, f_p, _ = decode_frames(part.content)
+    np.testing.assert_array_equal(t_p, t_s[100:150])
+    np.testing.assert_array_equal(v_p, values[100:150])
+    np.testing.assert_array_equal(f_p, flags[100:150])
+    assert int(part.headers["accmocap-frames-total"]) == n
+    assert int(part.headers["accmocap-frames-first"]) == 100
+    assert float(part.headers["accmocap-frames-last-t"]) == t_s[-1]
+    tail = ws.get(f"/recordings/{rec['id']}/frames.bin", params={"first": n - 5, "count": 99})
+    assert decode_frames(tail.content)[0].shape == (5,)
+    beyond = ws.get(f"/recordings/{rec['id']}/frames.bin", params={"first": n + 10})
+    assert beyond.status_code == 200 and decode_frames(beyond.content)[0].shape == (0,)
+    assert ws.get(f"/recordings/{rec['id']}/frames.bin", params={"first": -1}).status_code == 422
 
 
 def test_list_is_newest_first_and_patch_sets_the_sensor_map(client, ws, board_wav):

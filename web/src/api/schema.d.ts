@@ -2763,6 +2763,10 @@ export interface operations {
       query?: {
         /** @description values in g (range calibrated) */
         calibrated?: boolean;
+        /** @description index of the first frame to send (to load progressively) */
+        first?: number;
+        /** @description how many frames from `first` (default: all the rest) */
+        count?: number | null;
       };
       header?: never;
       path: {
@@ -2773,9 +2777,15 @@ export interface operations {
     };
     requestBody?: never;
     responses: {
-      /** @description the frames in the binary form of shared/frames-binary.md */
+      /** @description the frames in the binary form of shared/frames-binary.md (a range of them with `first` and `count`) */
       200: {
         headers: {
+          /** @description the index of the first frame in this body */
+          'Accmocap-Frames-First'?: number;
+          /** @description t of the recording's last frame (s), for a timeline's length */
+          'Accmocap-Frames-Last-T'?: number;
+          /** @description how many frames the recording has in all */
+          'Accmocap-Frames-Total'?: number;
           [name: string]: unknown;
         };
         content: {
@@ -3603,6 +3613,10 @@ export interface operations {
       query?: {
         /** @description values in g (range calibrated) */
         calibrated?: boolean;
+        /** @description index of the first frame to send (to load progressively) */
+        first?: number;
+        /** @description how many frames from `first` (default: all the rest) */
+        count?: number | null;
       };
       header?: never;
       path: {
@@ -3613,9 +3627,15 @@ export interface operations {
     };
     requestBody?: never;
     responses: {
-      /** @description the frames in the binary form of shared/frames-binary.md */
+      /** @description the frames in the binary form of shared/frames-binary.md (a range of them with `first` and `count`) */
       200: {
         headers: {
+          /** @description the index of the first frame in this body */
+          'Accmocap-Frames-First'?: number;
+          /** @description t of the recording's last frame (s), for a timeline's length */
+          'Accmocap-Frames-Last-T'?: number;
+          /** @description how many frames the recording has in all */
+          'Accmocap-Frames-Total'?: number;
           [name: string]: unknown;
         };
         content: {

@@ -74,7 +74,22 @@ CSV_ANSWER = {200: {"content": {"text/csv": {}}, "description": "frames.csv"}}
 BIN_ANSWER = {
     200: {
         "content": {FRAMES_BINARY_TYPE: {"schema": {"type": "string", "format": "binary"}}},
-        "description": "the frames in the binary form of shared/frames-binary.md",
+        "description": "the frames in the binary form of shared/frames-binary.md (a range of "
+        "them with `first` and `count`)",
+        "headers": {
+            "Accmocap-Frames-Total": {
+                "description": "how many frames the recording has in all",
+                "schema": {"type": "integer"},
+            },
+            "Accmocap-Frames-First": {
+                "description": "the index of the first frame in this body",
+                "schema": {"type": "integer"},
+            },
+            "Accmocap-Frames-Last-T": {
+                "description": "t of the recording's last frame (s), for a timeline's length",
+                "schema": {"type": "number"},
+            },
+        },
     }
 }
 AUDIO_ANSWER = {
@@ -91,6 +106,12 @@ EVENTS_ANSWER = {
     503: {"model": ErrorBody, "description": "too many progress streams open"},
 }
 Calibrated = Annotated[bool, Query(description="values in g (range calibrated)")]
+FirstFrame = Annotated[
+    int, Query(ge=0, description="index of the first frame to send (to load progressively)")
+]
+FrameCount = Annotated[
+    int | None, Query(ge=0, description="how many frames from `first` (default: all the rest)")
+]
 
 
 def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
@@ -163,14 +184,32 @@ def _frames_csv(
 
 
 def _frames_bin(
-    db: Session, blobs: LocalBlobStore, rec: Recording, calibrated: bool, events: str
+    db: Session,
+    blobs: LocalBlobStore,
+    rec: Recording,
+    calibrated: bool,
+    events: str,
+    first: int = 0,
+    count: int | None = None,
 ) -> Response:
+    """Frames first .. first + count - 1 (clipped to the recording) in the binary form; the
+    headers say how many there are in all and the last one's t, so a page can lay out its
+    timeline from the first range (shared/frames-binary.md, "Ranges")."""
     queries.require_done(db, rec, events)
     t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    total = int(t_s.shape[0])
+    end = total if count is None else min(total, first + count)
+    part = slice(min(first, total), end)
+    values = values[part]
     if calibrated:
         values = calibrate_values(db, rec, values)
-    body = encode_frames(t_s, values, flags, calibrated=calibrated)
-    return Response(body, media_type=FRAMES_BINARY_TYPE)
+    body = encode_frames(t_s[part], values, flags[part], calibrated=calibrated)
+    headers = {
+        "Accmocap-Frames-Total": str(total),
+        "Accmocap-Frames-First": str(part.start),
+        "Accmocap-Frames-Last-T": repr(float(t_s[-1])) if total else "0.0",
+    }
+    return Response(body, media_type=FRAMES_BINARY_TYPE, headers=headers)
 
 
 def _audio(blobs: LocalBlobStore, rec: Recording, headers: dict[str, str]) -> FileResponse:
@@ -374,10 +413,13 @@ def read_frames_binary(
     db: ReadDbDep,
     blobs: BlobsDep,
     calibrated: Calibrated = False,
+    first: FirstFrame = 0,
+    count: FrameCount = None,
 ) -> Response:
     """The decoded frames, compact and columnar, for the web (shared/frames-binary.md)."""
     rec = queries.recording_in(db, [workspace.id], recording_id)
-    return _frames_bin(db, blobs, rec, calibrated, _events_url(workspace_token, rec.id))
+    events = _events_url(workspace_token, rec.id)
+    return _frames_bin(db, blobs, rec, calibrated, events, first, count)
 
 
 @router.head("/{recording_id}/audio", include_in_schema=False)
@@ -477,10 +519,13 @@ def read_session_frames_binary(
     db: ReadDbDep,
     blobs: BlobsDep,
     calibrated: Calibrated = False,
+    first: FirstFrame = 0,
+    count: FrameCount = None,
 ) -> Response:
     """The binary frames of one of the session's recordings."""
     rec = queries.session_recording(db, linked.session, recording_id)
-    answer = _frames_bin(db, blobs, rec, calibrated, _s_events_url(token, rec.id))
+    events = _s_events_url(token, rec.id)
+    answer = _frames_bin(db, blobs, rec, calibrated, events, first, count)
     answer.headers.update(SHARED_HEADERS)
     return answer
 
