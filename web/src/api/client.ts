@@ -247,9 +247,31 @@ export async function waitDecoded(
 
 /** A decoded recording's frames (shared/frames-binary.md); in g when `calibrated`. */
 export async function loadFrames(id: string, calibrated = true): Promise<Frames> {
+  return (await loadFramesRange(id, 0, null, calibrated)).frames;
+}
+
+/** A range of a recording's frames, and what the headers say about the whole take. */
+export interface FramesRange {
+  frames: Frames; // frames first .. first + frames.n − 1
+  first: number;
+  total: number; // frames in the recording
+  lastT: number; // s, t of its last frame
+}
+
+/** Frames first .. first + count − 1 (count null: all the rest; shared/frames-binary.md). */
+export async function loadFramesRange(
+  id: string,
+  first: number,
+  count: number | null,
+  calibrated = true,
+): Promise<FramesRange> {
   const recording_id = id;
-  const query = calibrated ? { calibrated } : {};
-  const { data } = await scoped(
+  const query = {
+    ...(calibrated ? { calibrated } : {}),
+    ...(first > 0 ? { first } : {}),
+    ...(count !== null ? { count } : {}),
+  };
+  const { data, response } = await scoped(
     (token) =>
       api.GET('/api/s/{token}/recordings/{recording_id}/frames.bin', {
         params: { path: { token, recording_id }, query },
@@ -261,7 +283,18 @@ export async function loadFrames(id: string, calibrated = true): Promise<Frames>
         parseAs: 'arrayBuffer',
       }),
   );
-  return parseFrames(data);
+  const frames = parseFrames(data);
+  const header = (name: string, fallback: number) => {
+    const v = Number(response.headers.get(name) ?? NaN);
+    return Number.isFinite(v) ? v : fallback;
+  };
+  const lastT = frames.n ? (frames.t[frames.n - 1] as number) : 0;
+  return {
+    frames,
+    first: header('Accmocap-Frames-First', first),
+    total: header('Accmocap-Frames-Total', first + frames.n),
+    lastT: header('Accmocap-Frames-Last-T', lastT),
+  };
 }
 
 // -- range calibrations -------------------------------------------------------------------

@@ -107,6 +107,11 @@ export class CaptureSession {
   private readonly trackChannels: number | null;
   private demuxStatus: DemuxStatus;
   private cycleHz: number | null = null;
+
+  /** The board's cycle rate as the lock measured it (Hz), or null before the lock. */
+  get measuredCycleHz(): number | null {
+    return this.cycleHz;
+  }
   private readonly pcmFlushed: Promise<void>;
   private resolvePcmFlushed!: () => void;
   private readonly demuxDone: Promise<void>;

@@ -4,8 +4,9 @@
  * first into arrays made once, which is what uPlot draws.
  */
 import { FRAME_STRIDE, FRAME_T, FRAME_VALUES } from '../dsp/demux';
+import { DATA_SLOTS } from '../dsp/signal';
 
-export const VALUES_PER_FRAME = 15; // 5 sensors x 3 axes (DESIGN.md section 1)
+export const VALUES_PER_FRAME = DATA_SLOTS; // 5 sensors x 3 axes (shared/signal.json)
 
 export class FrameWindow {
   readonly capacity: number; // frames kept

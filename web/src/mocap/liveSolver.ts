@@ -4,10 +4,11 @@
  * channel, then solve.ts's per-frame step per bone, so live and playback solve alike.
  * Allocates in the constructor only.
  */
+import { DATA_SLOTS } from '../dsp/signal';
 import { LowpassLive, DEFAULT_CUTOFF_HZ } from './smoothing';
 import { boneQuaternion, type SolveBone } from './solve';
 
-const CHANNELS = 15; // 5 sensors × 3 axes (DESIGN.md section 1)
+const CHANNELS = DATA_SLOTS; // 5 sensors × 3 axes (shared/signal.json)
 
 export class LiveSolver {
   /** (x, y, z, w) per bone, the latest frame's; at rest (identity) until a frame arrives. */

@@ -3,6 +3,7 @@
  * the JSON form `accmocap calibrate-range` writes (server/accmocap/mocap/range_cal.py,
  * RangeCalibration.to_dict). Only `apply` lives here: fitting is the server's job.
  */
+import { DATA_SLOTS } from '../dsp/signal';
 
 export interface SensorRangeJson {
   offset_fs: number[]; // 3, full-scale units
@@ -41,11 +42,11 @@ export function applySensorRange(
   return xyz;
 }
 
-/** (n, 15) full-scale frame values, row-major, to g in place, one sensor per 3 columns. */
+/** (n, columns) full-scale frame values, row-major, to g in place, one sensor per 3 columns. */
 export function applyRangeCalibration(
   cal: RangeCalibrationJson,
   values: Float64Array,
-  columns = 15,
+  columns = DATA_SLOTS,
 ): Float64Array {
   const n = values.length / columns;
   cal.sensors.forEach((s, k) => applySensorRange(s, values, 3 * k, columns, n));

@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { limbFromSensor } from './mounting';
 import { globalFromLimb, globalFromLimbQuaternion } from './orientation';
 import { LowpassLive, lowpassCausal } from './smoothing';
-import { solveFrames, solveRootM } from './solve';
+import { settleFrames, solveFrames, solveRangeInto, solveRootM } from './solve';
 import { TwistTrack, setKey, wrapRad } from './twist';
 
 /** Rotation matrix (row-major) of a unit quaternion (x, y, z, w). */
@@ -80,6 +80,45 @@ describe('solveFrames', () => {
     }
     // random values are nowhere near 1 g: every frame is unreliable
     expect(Math.max(...solved.reliability)).toBeLessThan(0.5);
+  });
+
+  it('a take solved range by range as it loads is the take solved whole', () => {
+    // a slow swing of sensor 0 with noise, smoothed at 6 Hz: what a progressive load solves
+    const n = 3000;
+    const r = rng(5);
+    const cols = Array.from({ length: 15 }, () => new Float32Array(n));
+    for (let i = 0; i < n; i++) {
+      const a = 0.8 * Math.sin(i / 90);
+      (cols[0] as Float32Array)[i] = Math.sin(a) + 0.05 * r();
+      (cols[1] as Float32Array)[i] = 0.05 * r();
+      (cols[2] as Float32Array)[i] = -Math.cos(a) + 0.05 * r();
+    }
+    const bones = [
+      { sensor: 0, R_limb_from_sensor: [1, 0, 0, 0, 1, 0, 0, 0, 1] },
+      { sensor: -1, R_limb_from_sensor: [1, 0, 0, 0, 1, 0, 0, 0, 1] },
+    ];
+    const options = { cutoffHz: 6, frameHz: 60 };
+    const whole = solveFrames(cols, n, bones, options);
+    const out = { n, bones: 2, quat: new Float32Array(8 * n), reliability: new Float32Array(n) };
+    const m = settleFrames(options);
+    let known = 0;
+    for (const size of [200, 37, 900, 1863]) {
+      const from = Math.max(0, known - m); // the previous range's tail, solved again
+      known += size;
+      solveRangeInto(cols, known, bones, options, out, from, known);
+    }
+    let worst = 0;
+    for (let k = 0; k < 8 * n; k++)
+      worst = Math.max(worst, Math.abs((out.quat[k] as number) - (whole.quat[k] as number)));
+    expect(worst).toBeLessThan(1e-6);
+    expect(Array.from(out.reliability)).toEqual(Array.from(whole.reliability));
+    // without the tail solved again the seam shows: the warm-up is what makes them equal
+    const naive = { ...out, quat: new Float32Array(8 * n) };
+    solveRangeInto(cols, 200, bones, options, naive, 0, 200);
+    let seam = 0;
+    for (let k = 0; k < 8 * 200; k++)
+      seam = Math.max(seam, Math.abs((naive.quat[k] as number) - (whole.quat[k] as number)));
+    expect(seam).toBeGreaterThan(1e-4);
   });
 });
 

@@ -6,6 +6,7 @@
  * gravity as a quaternion (DESIGN.md section 2, items 3 and 5). The twist is not in the result:
  * it is keyed while playing, and applied per displayed frame (orientation.ts).
  */
+import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { chainPositions, type ChainShape } from './chain';
 import { ground } from './ground';
 import { globalFromLimbQuaternion } from './orientation';
@@ -42,7 +43,7 @@ export function boneQuaternion(
 
 export interface SolveOptions {
   cutoffHz?: number | null; // Hz; null: no smoothing
-  frameHz?: number; // Hz, for the filter
+  frameHz?: number; // Hz, for the filter: the frames' measured rate (default: the nominal one)
 }
 
 export interface Solved {
@@ -68,7 +69,7 @@ export function solveFrames(
   const quat = new Float32Array(n * B * 4);
   const rel = new Float32Array(n).fill(1);
   const cutoff = options.cutoffHz ?? null;
-  const frameHz = options.frameHz ?? 60;
+  const frameHz = options.frameHz ?? NOMINAL_CYCLE_HZ;
   const x = new Float64Array(n);
   const y = new Float64Array(n);
   const z = new Float64Array(n);
@@ -103,6 +104,50 @@ export function solveFrames(
     }
   }
   return { n, bones: B, quat, reliability: rel };
+}
+
+/**
+ * Frames the zero-phase low-pass needs on each side of a range so that solving the range alone
+ * gives what solving the whole take gives (its transient has decayed below float precision):
+ * eight periods of the cut-off (about 35 of the filter's time constants), at least 32 frames.
+ */
+export function settleFrames(options: SolveOptions): number {
+  const cutoff = options.cutoffHz ?? null;
+  if (cutoff === null || !(cutoff > 0)) return 0;
+  return Math.max(32, Math.ceil((8 * (options.frameHz ?? NOMINAL_CYCLE_HZ)) / cutoff));
+}
+
+/**
+ * Frames from .. to − 1 of a take of which the first `known` frames have arrived, solved into
+ * `out` (allocated for the whole take), for a take loaded range by range: the filter warms up
+ * on settleFrames() known frames either side, so each frame comes out as in a whole solve,
+ * except within settleFrames() of the last known frame (solve that stretch again when the next
+ * range arrives: from = previous known − settleFrames()). Allocates the range's solve.
+ */
+export function solveRangeInto(
+  columns: readonly Float32Array[],
+  known: number,
+  bones: readonly SolveBone[],
+  options: SolveOptions,
+  out: Solved,
+  from: number,
+  to: number,
+): void {
+  const a = Math.max(0, from);
+  const b = Math.min(to, known, out.n);
+  if (b <= a) return;
+  const m = settleFrames(options);
+  const s = Math.max(0, a - m);
+  const e = Math.min(known, b + m);
+  const part = solveFrames(
+    columns.map((c) => c.subarray(s, e)),
+    e - s,
+    bones,
+    options,
+  );
+  const B = out.bones;
+  out.quat.set(part.quat.subarray(4 * B * (a - s), 4 * B * (b - s)), 4 * B * a);
+  out.reliability.set(part.reliability.subarray(a - s, b - s), a);
 }
 
 /**

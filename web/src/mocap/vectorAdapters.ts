@@ -2,6 +2,7 @@
  * The TypeScript side of the mocap.* vectors (shared/vectors/README.md), spread into VECTOR_KINDS
  * in src/vectorKinds.ts. The Python twin adapters are in tests/python/test_vectors.py.
  */
+import { DATA_SLOTS } from '../dsp/signal';
 import { chainPositions } from './chain';
 import { clipBoneQuats } from './clipPose';
 import { groundLiftM } from './ground';
@@ -139,8 +140,9 @@ const reliabilityVector: Adapter = (input) => {
 const rangeApplyVector: Adapter = (input) => {
   const values = rows(input, 'values');
   const flat = Float64Array.from(values.flat());
-  applyRangeCalibration(input.calibration as RangeCalibrationJson, flat, 15);
-  return { values_g: values.map((_, i) => flat.subarray(15 * i, 15 * i + 15)) };
+  const C = DATA_SLOTS;
+  applyRangeCalibration(input.calibration as RangeCalibrationJson, flat, C);
+  return { values_g: values.map((_, i) => flat.subarray(C * i, C * i + C)) };
 };
 
 const clipBoneRotationVector: Adapter = (input) => {

@@ -4,15 +4,16 @@
  * most active sensor wins when it is clearly (`dominance` times) above the next.
  * Allocation-free per frame.
  */
+import { DATA_SLOTS, NOMINAL_CYCLE_HZ, SENSORS } from '../dsp/signal';
 
 export class WiggleDetector {
-  readonly activity = new Float64Array(5); // g² per frame, smoothed
-  private readonly last = new Float64Array(15);
+  readonly activity = new Float64Array(SENSORS); // g² per frame, smoothed
+  private readonly last = new Float64Array(DATA_SLOTS);
   private started = false;
   private readonly alpha: number;
 
   constructor(
-    frameHz = 60,
+    frameHz = NOMINAL_CYCLE_HZ, // Hz: the frames' measured rate where known
     smoothingS = 0.5,
     readonly dominance = 3,
     readonly minActivityG2 = 1e-4,
@@ -20,14 +21,14 @@ export class WiggleDetector {
     this.alpha = 1 - Math.exp(-1 / (frameHz * smoothingS));
   }
 
-  /** One frame of 15 values (g or full scale); returns the moving sensor (0..4) or −1. */
+  /** One frame of DATA_SLOTS values (g or full scale): the moving sensor (0..4) or −1. */
   push(values: ArrayLike<number>): number {
     if (!this.started) {
-      for (let c = 0; c < 15; c++) this.last[c] = values[c] as number;
+      for (let c = 0; c < DATA_SLOTS; c++) this.last[c] = values[c] as number;
       this.started = true;
       return -1;
     }
-    for (let s = 0; s < 5; s++) {
+    for (let s = 0; s < SENSORS; s++) {
       let e = 0;
       for (let a = 0; a < 3; a++) {
         const c = 3 * s + a;

@@ -8,6 +8,11 @@ export class Playback {
   playing = false;
   speed = 1; // x real time
   loop = true;
+  /**
+   * s from t[0]: the clock stays at or before it (frames after it are still loading); playing
+   * holds there until it moves on. Infinity: the whole take.
+   */
+  limit = Infinity;
   private lastFrame = 0;
 
   constructor(readonly t: Float64Array) {}
@@ -25,7 +30,8 @@ export class Playback {
   tick(dtS: number): void {
     if (!this.playing) return;
     this.time += dtS * this.speed;
-    if (this.time > this.duration) {
+    if (this.time > this.limit && this.limit < this.duration) this.time = this.limit;
+    else if (this.time > this.duration) {
       if (this.loop) this.time = 0;
       else {
         this.time = this.duration;
@@ -35,7 +41,7 @@ export class Playback {
   }
 
   seek(timeS: number): void {
-    this.time = Math.min(Math.max(timeS, 0), this.duration);
+    this.time = Math.min(Math.max(timeS, 0), this.duration, this.limit);
   }
 
   /** Index of the last frame at or before the current time (near the last answer: O(1) in play). */

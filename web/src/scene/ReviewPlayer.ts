@@ -2,7 +2,11 @@
  * The review page's player (view links): one object that owns the viewport with the mannequin,
  * the review timeline, the playback clock (speed, a loop range, frame steps) and the animation
  * loop; `update(dtS)` is one step, `dispose()` ends it. No edit affordance: no twist handles.
- * Nothing is allocated per frame.
+ * Nothing is allocated per frame, and nothing in the page re-renders per frame: `onClock` is
+ * called when the state changes (play, pause, speed, loop, follow, a seek), `onTime` at most
+ * ten times a second with the time (for a text the page writes itself). A take still loading
+ * (session/progressiveFrames.ts) plays up to what is in: `setLoaded` moves that limit.
+ * The first frame drawn with a pose sets the performance mark `accmocap:first-pose`.
  */
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import type { SolveBone, Solved } from '../mocap/solve';
@@ -29,9 +33,13 @@ export interface ReviewTake {
   solved: Solved;
   spec: RigSpec;
   bones: readonly SolveBone[];
+  /** Frames in so far (default: all of t). */
+  loaded?: number;
 }
 
+export const FIRST_POSE_MARK = 'accmocap:first-pose';
 const UI_INTERVAL_MS = 100;
+const SAMPLES = 1024;
 const MAX_STEP_S = 0.25;
 
 export class ReviewPlayer {
@@ -42,13 +50,31 @@ export class ReviewPlayer {
   readonly timeline: ReviewTimeline;
   readonly twist: Float64Array;
   onClock: ((clock: ReviewClock) => void) | null = null;
+  /** The time (s from the first frame), at most every 100 ms while it moves. */
+  onTime: ((timeS: number) => void) | null = null;
   /** Frames drawn and the time spent in update (ms), for the benchmark. */
   readonly stats = { frames: 0, updateMs: 0 };
+  /**
+   * The last SAMPLES animation frames, for the browser test and the benchmark: the main
+   * thread's work in the frame callback (ms) and the interval since the previous callback (ms),
+   * in rings written at `samples.next % SAMPLES`.
+   */
+  readonly samples = {
+    workMs: new Float32Array(SAMPLES),
+    intervalMs: new Float32Array(SAMPLES),
+    next: 0,
+  };
+  /** false: everything but the WebGL draw (to tell our work from the rasteriser's). */
+  renderScene = true;
   private tracks: readonly TwistTrack[] = [];
   private raf = 0;
   private lastMs = 0;
   private lastUiMs = 0;
   private framed = false;
+  private posed = false;
+  private wasPlaying = false;
+  private lastTime = NaN;
+  private loadedFrames: number;
 
   constructor(
     viewportHost: HTMLElement,
@@ -72,14 +98,30 @@ export class ReviewPlayer {
         `(${e instanceof Error ? e.message : String(e)}).`;
     }
     this.timeline = new ReviewTimeline(timelineCanvas, take.t, take.solved.reliability);
+    this.loadedFrames = take.t.length;
+    this.setLoaded(take.loaded ?? take.t.length);
     this.timeline.onScrub = (t) => {
       this.playback.seek(t);
-      this.emit(performance.now(), true);
+      this.emit(performance.now());
     };
     this.timeline.onLoop = (range) => {
       if (range && this.playback.time < range.a) this.playback.seek(range.a);
-      this.emit(performance.now(), true);
+      this.emit(performance.now());
     };
+  }
+
+  /** Frames 0 .. n − 1 are in (and solved): play and scrub up to them, dim the rest. */
+  setLoaded(n: number): void {
+    const { t } = this.take;
+    const all = n >= t.length;
+    this.loadedFrames = Math.min(n, t.length);
+    const limit = all || n < 1 ? Infinity : (t[n - 1] as number) - this.playback.start;
+    this.playback.limit = n < 1 ? 0 : limit;
+    this.timeline.setLoaded(this.playback.limit, this.take.solved.reliability);
+  }
+
+  get loaded(): number {
+    return this.loadedFrames;
   }
 
   get timeS(): number {
@@ -103,12 +145,12 @@ export class ReviewPlayer {
     const p = this.playback;
     if (!p.playing && p.time >= p.duration) p.seek(this.timeline.loop?.a ?? 0);
     p.playing = !p.playing;
-    this.emit(performance.now(), true);
+    this.emit(performance.now());
   }
 
   setSpeed(speed: number): void {
     this.playback.speed = speed;
-    this.emit(performance.now(), true);
+    this.emit(performance.now());
   }
 
   /** One frame back (−1) or on (+1), paused. */
@@ -117,12 +159,12 @@ export class ReviewPlayer {
     p.playing = false;
     const i = Math.min(Math.max(p.frame() + by, 0), Math.max(this.take.t.length - 1, 0));
     p.seek(((this.take.t[i] as number) ?? p.start) - p.start);
-    this.emit(performance.now(), true);
+    this.emit(performance.now());
   }
 
   setLoop(range: LoopRange | null): void {
     this.timeline.loop = range;
-    this.emit(performance.now(), true);
+    this.emit(performance.now());
   }
 
   view(name: ViewName | 'three-quarter'): void {
@@ -131,15 +173,21 @@ export class ReviewPlayer {
 
   setFollow(on: boolean): void {
     if (this.viewport) this.viewport.follow = on;
-    this.emit(performance.now(), true);
+    this.emit(performance.now());
   }
 
   start(): void {
     if (this.raf) return;
     this.lastMs = performance.now();
     const loop = (nowMs: number) => {
+      const begin = performance.now();
       this.raf = requestAnimationFrame(loop);
       this.update(Math.min((nowMs - this.lastMs) / 1000, MAX_STEP_S), nowMs);
+      const s = this.samples;
+      const k = s.next % SAMPLES;
+      s.workMs[k] = performance.now() - begin;
+      s.intervalMs[k] = nowMs - this.lastMs;
+      s.next++;
       this.lastMs = nowMs;
     };
     this.raf = requestAnimationFrame(loop);
@@ -157,7 +205,7 @@ export class ReviewPlayer {
     for (let b = 0; b < twist.length; b++) twist[b] = this.tracks[b]?.at(tAbs) ?? 0;
     const { mannequin, viewport } = this;
     if (mannequin && viewport) {
-      if (take.solved.n > 0) {
+      if (take.solved.n > 0 && this.loadedFrames > 0) {
         const reliable = (take.solved.reliability[frame] ?? 1) >= RELIABLE_THRESHOLD;
         mannequin.setPose(take.solved.quat, frame, twist, reliable || take.columns.length > 0);
         if (take.columns.length > 0) mannequin.setReadings(take.columns, frame, take.bones);
@@ -166,19 +214,38 @@ export class ReviewPlayer {
         viewport.frame('three-quarter');
         this.framed = true;
       }
-      viewport.render();
+      if (this.renderScene) viewport.render();
+      if (!this.posed && this.loadedFrames > 0) {
+        this.posed = true;
+        performance.mark(FIRST_POSE_MARK, {
+          detail: { loaded: this.loadedFrames, total: take.t.length },
+        });
+      }
     }
     this.timeline.setTime(playback.time);
     this.timeline.draw();
     this.stats.frames++;
     this.stats.updateMs += performance.now() - t0;
-    this.emit(nowMs, false);
+    // the page hears of a change of state (the take ended), and of the time now and then
+    if (playback.playing !== this.wasPlaying) this.emit(nowMs);
+    else if (
+      this.onTime &&
+      playback.time !== this.lastTime &&
+      nowMs - this.lastUiMs >= UI_INTERVAL_MS
+    ) {
+      this.lastUiMs = nowMs;
+      this.lastTime = playback.time;
+      this.onTime(playback.time);
+    }
   }
 
-  private emit(nowMs: number, force: boolean): void {
-    if (!this.onClock || (!force && nowMs - this.lastUiMs < UI_INTERVAL_MS)) return;
-    this.lastUiMs = nowMs;
+  private emit(nowMs: number): void {
     const p = this.playback;
+    this.wasPlaying = p.playing;
+    this.lastUiMs = nowMs;
+    this.lastTime = p.time;
+    this.onTime?.(p.time);
+    if (!this.onClock) return;
     this.onClock({
       time: p.time,
       frame: p.frame(),
@@ -195,5 +262,6 @@ export class ReviewPlayer {
     this.timeline.dispose();
     this.viewport?.dispose();
     this.onClock = null;
+    this.onTime = null;
   }
 }

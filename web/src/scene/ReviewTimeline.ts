@@ -2,9 +2,10 @@
  * The review page's timeline, touch first: a tall strip to scrub (tap or drag anywhere on it),
  * above it a band to loop a range (drag across it; a tap there clears the loop). Drawn on it:
  * unreliable frames (red), comments (yellow pins), peaks if the session has them (white ticks),
- * the loop range and the playhead. The reliability and the marks are drawn once into offscreen
- * strips, so a frame costs three drawImage calls and a few rectangles: an hour-long session
- * with hundreds of comments draws at display rate.
+ * the loop range, what is not loaded yet (dimmed) and the playhead. The reliability and the
+ * marks are drawn once into offscreen strips, and the canvas is drawn again only when something
+ * on it changes (marks, loop, loaded, size); the playhead is an element of its own beside the
+ * canvas, moved with a transform when it moves by a pixel: in play a frame costs nothing here.
  */
 import { RELIABLE_THRESHOLD } from '../mocap/reliability';
 import { worstPerColumn } from './Timeline';
@@ -22,8 +23,16 @@ export class ReviewTimeline {
   private readonly ctx: CanvasRenderingContext2D | null;
   private readonly reliabilityStrip: HTMLCanvasElement;
   private readonly markStrip: HTMLCanvasElement;
+  /** The playhead: a positioned element over the canvas (review.css .review__playhead). */
+  readonly playhead: HTMLDivElement;
+  private readonly resizer: ResizeObserver | null = null;
   private time = 0;
-  loop: LoopRange | null = null;
+  private loopRange: LoopRange | null = null;
+  private loadedS = Infinity;
+  private dirty = true;
+  private headX = NaN;
+  /** Times the canvas itself was drawn (not the playhead), for tests and the benchmark. */
+  baseDraws = 0;
   private mode: 'scrub' | 'loop' | null = null;
   private anchor = 0;
   private startX = 0;
@@ -46,6 +55,16 @@ export class ReviewTimeline {
     this.markStrip = document.createElement('canvas');
     this.renderReliability(reliability);
     this.setMarks([], []);
+    this.playhead = document.createElement('div');
+    this.playhead.className = 'review__playhead';
+    this.playhead.setAttribute('aria-hidden', 'true');
+    canvas.after(this.playhead);
+    if (typeof ResizeObserver !== 'undefined') {
+      this.resizer = new ResizeObserver(() => {
+        this.dirty = true;
+      });
+      this.resizer.observe(canvas);
+    }
     canvas.addEventListener('pointerdown', this.onDown);
     canvas.addEventListener('pointermove', this.onMove);
     canvas.addEventListener('pointerup', this.onUp);
@@ -55,6 +74,22 @@ export class ReviewTimeline {
   get duration(): number {
     const n = this.t.length;
     return n > 1 ? (this.t[n - 1] as number) - (this.t[0] as number) : 0;
+  }
+
+  get loop(): LoopRange | null {
+    return this.loopRange;
+  }
+
+  set loop(range: LoopRange | null) {
+    this.loopRange = range;
+    this.dirty = true;
+  }
+
+  /** Frames are in up to this time (s from the first frame); after it the strip is dimmed. */
+  setLoaded(timeS: number, reliability?: Float32Array): void {
+    this.loadedS = timeS;
+    if (reliability) this.renderReliability(reliability);
+    this.dirty = true;
   }
 
   private renderReliability(reliability: Float32Array): void {
@@ -84,6 +119,7 @@ export class ReviewTimeline {
     for (const p of peakTimes) ctx.fillRect(Math.round((p / d) * (STRIP - 3)), 1, 2, 1);
     ctx.fillStyle = '#ffd43b';
     for (const c of commentTimes) ctx.fillRect(Math.round((c / d) * (STRIP - 5)), 0, 5, 1);
+    this.dirty = true;
   }
 
   setTime(timeS: number): void {
@@ -96,9 +132,22 @@ export class ReviewTimeline {
     return (timeS / (this.duration || 1)) * w;
   }
 
+  /** The playhead moved (cheap), and the canvas again if anything on it changed. */
   draw(): void {
+    const cw = this.canvas.clientWidth || this.canvas.width;
+    if (this.dirty) this.drawBase();
+    const x = Math.round((this.time / (this.duration || 1)) * (cw - 3));
+    if (x !== this.headX) {
+      this.headX = x;
+      this.playhead.style.transform = `translateX(${x}px)`;
+    }
+  }
+
+  private drawBase(): void {
+    this.dirty = false;
     const ctx = this.ctx;
     if (!ctx) return;
+    this.baseDraws++;
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
     const cw = this.canvas.clientWidth || this.canvas.width;
     const ch = this.canvas.clientHeight || this.canvas.height;
@@ -110,18 +159,17 @@ export class ReviewTimeline {
     }
     const band = Math.round(h * LOOP_BAND);
     const d = this.duration || 1;
+    const loop = this.loopRange;
     ctx.imageSmoothingEnabled = false;
     ctx.clearRect(0, 0, w, h);
     // the loop band
     ctx.fillStyle = 'rgba(255,255,255,0.06)';
     ctx.fillRect(0, 0, w, band - 2 * dpr);
-    if (this.loop) {
-      const xa = (this.loop.a / d) * w;
-      const xb = (this.loop.b / d) * w;
+    if (loop) {
+      const xa = (loop.a / d) * w;
+      const xb = (loop.b / d) * w;
       ctx.fillStyle = 'rgba(110,161,255,0.85)';
       ctx.fillRect(xa, 0, Math.max(xb - xa, 2), band - 2 * dpr);
-      ctx.fillStyle = 'rgba(110,161,255,0.22)';
-      ctx.fillRect(xa, band, Math.max(xb - xa, 2), h - band);
     }
     // reliability strip, then comments (upper half) and peaks (lower half) over it
     const top = band;
@@ -131,17 +179,23 @@ export class ReviewTimeline {
     ctx.globalAlpha = 1;
     ctx.drawImage(this.markStrip, 0, 0, STRIP, 1, 0, top, w, sh * 0.45);
     ctx.drawImage(this.markStrip, 0, 1, STRIP, 1, 0, top + sh * 0.7, w, sh * 0.3);
-    if (this.loop) {
+    if (loop) {
       ctx.fillStyle = 'rgba(110,161,255,0.22)';
-      ctx.fillRect((this.loop.a / d) * w, top, ((this.loop.b - this.loop.a) / d) * w, sh);
+      ctx.fillRect((loop.a / d) * w, top, ((loop.b - loop.a) / d) * w, sh);
     }
-    // playhead with a knob
-    const x = Math.round((this.time / d) * (w - 3 * dpr));
-    ctx.fillStyle = '#ffffff';
-    ctx.fillRect(x, top - 3 * dpr, 3 * dpr, sh + 3 * dpr);
-    ctx.beginPath();
-    ctx.arc(x + 1.5 * dpr, top, 6 * dpr, 0, 2 * Math.PI);
-    ctx.fill();
+    // not loaded yet: dimmed, with a thin line where the frames end
+    if (this.loadedS < d) {
+      const xl = Math.round((this.loadedS / d) * w);
+      ctx.fillStyle = 'rgba(16,19,24,0.72)';
+      ctx.fillRect(xl, top, w - xl, sh);
+      ctx.fillStyle = 'rgba(255,255,255,0.5)';
+      ctx.fillRect(xl, top, dpr, sh);
+    }
+    // the playhead element spans the strip, its knob on the band's edge
+    const p = this.playhead.style;
+    p.left = `${this.canvas.offsetLeft}px`;
+    p.top = `${this.canvas.offsetTop + ch * LOOP_BAND - 3}px`;
+    p.height = `${ch * (1 - LOOP_BAND) + 3}px`;
   }
 
   private timeAt(e: PointerEvent): number {
@@ -180,6 +234,8 @@ export class ReviewTimeline {
   }
 
   dispose(): void {
+    this.resizer?.disconnect();
+    this.playhead.remove();
     this.canvas.removeEventListener('pointerdown', this.onDown);
     this.canvas.removeEventListener('pointermove', this.onMove);
     this.canvas.removeEventListener('pointerup', this.onUp);

@@ -2,10 +2,12 @@
  * Frames for the calibration wizard, one at a time as they would arrive live: either a decoded
  * recording played back in real time (an uploaded sweep or calibration take, or the demo's), or
  * the line-in through the capture path (web/src/capture), range-calibrated per position on the
- * way. The consumer gets 15 values in g per frame in a buffer it must not keep.
+ * way. The consumer gets DATA_SLOTS values in g per frame in a buffer it must not keep.
+ * `frameHz` is the frames' measured rate (a recording's times; live, the capture's lock).
  */
 import { CaptureSession } from '../capture/captureSession';
 import { FRAME_STRIDE, FRAME_T, FRAME_VALUES } from '../dsp/demux';
+import { DATA_SLOTS, NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { applySensorRange, type SensorRangeJson } from '../mocap/rangeCal';
 import { frameRateHz } from '../mocap/smoothing';
 import { loadFrames } from '../api/client';
@@ -19,7 +21,7 @@ export interface FrameFeed {
   stop(): Promise<string | null>;
 }
 
-const _values = new Float64Array(15);
+const _values = new Float64Array(DATA_SLOTS);
 
 /** Plays a decoded recording's calibrated frames in real time (× speed) into the consumer. */
 export async function recordingFeed(
@@ -29,7 +31,7 @@ export async function recordingFeed(
   onEnd?: () => void,
 ): Promise<FrameFeed> {
   const frames = await loadFrames(recordingId, true);
-  const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
+  const frameHz = frames.n > 1 ? frameRateHz(frames.t) : NOMINAL_CYCLE_HZ;
   let i = 0;
   let stopped = false;
   const t0 = performance.now();
@@ -38,7 +40,8 @@ export async function recordingFeed(
     if (stopped) return;
     const target = start + ((performance.now() - t0) / 1000) * speed;
     while (i < frames.n && (frames.t[i] as number) <= target) {
-      for (let c = 0; c < 15; c++) _values[c] = (frames.columns[c] as Float32Array)[i] as number;
+      for (let c = 0; c < DATA_SLOTS; c++)
+        _values[c] = (frames.columns[c] as Float32Array)[i] as number;
       consumer(frames.t[i] as number, _values);
       i++;
     }
@@ -78,7 +81,7 @@ export async function liveFeed(
       onFrames: (frames, count) => {
         for (let f = 0; f < count; f++) {
           const o = f * FRAME_STRIDE;
-          for (let c = 0; c < 15; c++) _values[c] = frames[o + FRAME_VALUES + c] as number;
+          for (let c = 0; c < DATA_SLOTS; c++) _values[c] = frames[o + FRAME_VALUES + c] as number;
           ranges.forEach((r, k) => {
             if (r) applySensorRange(r, _values, 3 * k, 3, 1);
           });
@@ -88,7 +91,9 @@ export async function liveFeed(
     },
   );
   return {
-    frameHz: 60,
+    get frameHz() {
+      return session.measuredCycleHz ?? NOMINAL_CYCLE_HZ; // frames come once it is locked
+    },
     progress: NaN,
     stop: () => session.stop(),
   };

@@ -4,6 +4,7 @@
  * the actor; the take is uploaded as it is recorded and stop() answers its recording id.
  */
 import { sensorRange } from '../api/client';
+import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { LiveSolver } from '../mocap/liveSolver';
 import { POSITIONS, solveBones, type SessionDoc } from './document';
 import { liveFeed, type FrameFeed } from './frameFeed';
@@ -14,14 +15,14 @@ export interface LiveTake {
   quat: Float32Array;
 }
 
-const LIVE_FRAME_HZ = 60; // Hz: the filters are set up before the first frame arrives
-
 export async function startLiveTake(doc: SessionDoc): Promise<LiveTake> {
   const serials = doc.sensor_serials;
   const ranges = await Promise.all(
     POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
   );
-  const solver = new LiveSolver(solveBones(doc), LIVE_FRAME_HZ);
+  // the filters are set up before the lock has measured the rate: the nominal one (a 10 %
+  // offset moves a 6 Hz cut-off by 0.6 Hz)
+  const solver = new LiveSolver(solveBones(doc), NOMINAL_CYCLE_HZ);
   const feed = await liveFeed(`live ${doc.name || 'take'}`, ranges, (_t, v) => solver.push(v));
   return { feed, quat: solver.quat };
 }

@@ -1,7 +1,9 @@
 /**
  * Opening a session for playback: read it, wait until the take it plays is decoded, load its
  * frames (in g) and solve them (zero-phase smoothing at the document's cut-off, DESIGN.md
- * section 2 item 5). The session page shows the progress sentences it reports.
+ * section 2 item 5). The session page shows the progress sentences it reports. A view link's
+ * take loads progressively (progressiveFrames.ts): the review page shows the first seconds while
+ * the rest comes.
  */
 import {
   ApiError,
@@ -11,11 +13,13 @@ import {
   waitDecoded,
   type LoadedSession,
 } from '../api/client';
+import { DATA_SLOTS, NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { DEFAULT_CUTOFF_HZ, frameRateHz } from '../mocap/smoothing';
 import { solveFrames, type Solved } from '../mocap/solve';
 import type { RigSpec } from '../scene/Rig';
 import { playedTake, rigSpec, solveBones } from './document';
 import type { Frames } from './framesBinary';
+import { loadProgressive, type ProgressiveTake } from './progressiveFrames';
 import { takeReport, type TakeReport } from './takeReport';
 
 export interface OpenedTake {
@@ -27,12 +31,14 @@ export interface OpenedTake {
   report: TakeReport; // upside-down calibrations, unreliable limbs
   /** Why the take's frames cannot be shown in g (no serials, no range calibration), or null. */
   blocked: string | null;
+  /** A view link's take, still loading (frames and solved are its arrays), or null. */
+  progressive: ProgressiveTake | null;
 }
 
 const NO_FRAMES: Frames = {
   n: 0,
   t: new Float64Array(0),
-  columns: Array.from({ length: 15 }, () => new Float32Array(0)),
+  columns: Array.from({ length: DATA_SLOTS }, () => new Float32Array(0)),
   flags: new Uint8Array(0),
   calibrated: true,
 };
@@ -57,6 +63,26 @@ export async function openTake(
     );
     onStatus('Loading frames…');
     try {
+      if (session.access === 'view') {
+        const cutoff = doc.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
+        const progressive = await loadProgressive(take, {
+          bones: solveBones(doc),
+          cutoffHz: cutoff > 0 ? cutoff : null,
+          signal,
+        });
+        const { frames: all, solved } = progressive;
+        const report = takeReport(doc, all.columns, progressive.loaded);
+        return {
+          session,
+          takeId: take,
+          frames: all,
+          solved,
+          spec: rigSpec(doc),
+          report,
+          blocked: null,
+          progressive,
+        };
+      }
       frames = await loadFrames(take, true);
     } catch (e) {
       // the take cannot be put in g yet: the page offers the fix instead of an error
@@ -64,14 +90,23 @@ export async function openTake(
       blocked = e.message;
     }
   }
-  const frameHz = frames.n > 1 ? frameRateHz(frames.t) : 60;
+  const frameHz = frames.n > 1 ? frameRateHz(frames.t) : NOMINAL_CYCLE_HZ; // measured
   const cutoff = doc.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
   const solved = solveFrames(frames.columns, frames.n, solveBones(doc), {
     cutoffHz: cutoff > 0 && cutoff < frameHz / 2 ? cutoff : null,
     frameHz,
   });
   const report = takeReport(doc, frames.columns, frames.n);
-  return { session, takeId: take, frames, solved, spec: rigSpec(doc), report, blocked };
+  return {
+    session,
+    takeId: take,
+    frames,
+    solved,
+    spec: rigSpec(doc),
+    report,
+    blocked,
+    progressive: null,
+  };
 }
 
 /** The session's takes with the recordings' names (the id where a name cannot be read). */

@@ -44,6 +44,7 @@ import { SaveStatus } from './SaveStatus';
 import { significant } from './numbers';
 import { SkeletonPanel } from './SkeletonPanel';
 import { useSessionDocument } from './useSessionDocument';
+import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { Button } from './kit/kit';
 import './session.css';
 
@@ -100,7 +101,7 @@ export function CalibratePage() {
   const [ranges, setRanges] = useState<Record<string, SensorRangeJson | null>>({});
   const [coverage, setCoverage] = useState<number[]>([0, 0, 0, 0, 0]);
   const { doc, docRef, save, change } = useSessionDocument(token, session, withRig);
-  const wiggle = useRef(new WiggleDetector(60));
+  const wiggle = useRef(new WiggleDetector());
   const wizard = useRef<MountingWizard | null>(null);
   const coverageRef = useRef(POSITIONS.map(() => new Coverage()));
 
@@ -167,7 +168,6 @@ export function CalibratePage() {
 
   const startFeed = async () => {
     setErrorAt(null);
-    wiggle.current = new WiggleDetector(60);
     try {
       let f: FrameFeed;
       if (source === 'live') {
@@ -184,6 +184,7 @@ export function CalibratePage() {
           () => setFeed(null),
         );
       }
+      wiggle.current = new WiggleDetector(f.frameHz); // the frames' measured rate
       setFeed(f);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });
@@ -243,7 +244,7 @@ export function CalibratePage() {
     wizard.current = new MountingWizard(
       chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
       sensors,
-      feed?.frameHz ?? 60,
+      feed?.frameHz ?? NOMINAL_CYCLE_HZ,
     );
     setChainIndex(i);
     setStep({ stage: 'v', message: '' });

@@ -27,6 +27,7 @@ import { formatStatus, type StatusLine } from '../capture/statusText';
 import { secondsInWav } from '../capture/wavStream';
 import { LevelMeter } from './LevelMeter';
 import { LivePlot } from './LivePlot';
+import { CYCLE_HZ_TOLERANCE, NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -68,7 +69,8 @@ function latencyAttributes(latency: Record<LatencyPart, LatencySummary>): Record
 
 const PLOT_SECONDS = 10;
 const CAUGHT_UP_MS = 10; // a quantum this little behind means the backlog of the lock is gone
-const PLOT_CAPACITY = PLOT_SECONDS * 66; // frames: a 60 Hz board at +10 %
+// frames: the nominal rate at the top of its tolerance
+const PLOT_CAPACITY = Math.ceil(PLOT_SECONDS * NOMINAL_CYCLE_HZ * (1 + CYCLE_HZ_TOLERANCE));
 
 function defaultName(): string {
   const d = new Date();

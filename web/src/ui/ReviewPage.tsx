@@ -12,6 +12,7 @@ import type { RigSpec } from '../scene/Rig';
 import { addComment, byTime, listComments, type Comment } from '../session/comments';
 import { keysOf, type SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
+import type { ProgressiveTake } from '../session/progressiveFrames';
 import { CommentList } from './CommentList';
 import { Button, Input, SegmentedControl, StatusLine } from './kit/kit';
 import './review.css';
@@ -28,6 +29,22 @@ export function formatTime(s: number): string {
   return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
 }
 
+/** A ref for a time text the player writes: filled with the time now when it mounts. */
+function showTime(
+  ref: { current: HTMLSpanElement | null },
+  player: { current: ReviewPlayer | null },
+  withDuration: boolean,
+) {
+  return (el: HTMLSpanElement | null) => {
+    ref.current = el;
+    const p = player.current;
+    if (el && p && !el.textContent) {
+      const now = formatTime(p.playback.time);
+      el.textContent = withDuration ? `${now} / ${formatTime(p.playback.duration)}` : now;
+    }
+  };
+}
+
 export interface ReviewPageProps {
   token: string;
   doc: SessionDoc;
@@ -35,7 +52,11 @@ export interface ReviewPageProps {
   solved: Solved;
   spec: RigSpec;
   bones: SolveBone[];
+  /** The take still loading behind the first seconds (view links), or null. */
+  progressive?: ProgressiveTake | null;
 }
+
+export const FRAMES_COMPLETE_MARK = 'accmocap:frames-complete';
 
 declare global {
   interface Window {
@@ -44,7 +65,15 @@ declare global {
   }
 }
 
-export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPageProps) {
+export function ReviewPage({
+  token,
+  doc,
+  frames,
+  solved,
+  spec,
+  bones,
+  progressive = null,
+}: ReviewPageProps) {
   const root = useRef<HTMLElement>(null);
   const host = useRef<HTMLDivElement>(null);
   const canvas = useRef<HTMLCanvasElement>(null);
@@ -66,6 +95,10 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
   const [author, setAuthor] = useState(() => localStorage.getItem('accmocap.author') ?? '');
   const [note, setNote] = useState<{ tone: 'ok' | 'problem'; text: string } | null>(null);
   const [full, setFull] = useState(false);
+  const [loading, setLoading] = useState<{ loaded: number; error: string | null } | null>(null);
+  // written by the player ten times a second, not rendered by React (no re-render per frame)
+  const timeText = useRef<HTMLSpanElement>(null);
+  const commentAt = useRef<HTMLSpanElement>(null);
 
   const t0 = frames.n ? (frames.t[0] as number) : 0;
   const duration = frames.n > 1 ? (frames.t[frames.n - 1] as number) - t0 : 0;
@@ -78,9 +111,33 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
       solved,
       spec,
       bones,
+      loaded: progressive?.loaded,
     });
     player.setTwist(spec.names.map((name) => new TwistTrack(keysOf(doc, name))));
     player.onClock = setClock;
+    const d = formatTime(player.playback.duration);
+    player.onTime = (time) => {
+      const text = formatTime(time);
+      if (timeText.current) timeText.current.textContent = `${text} / ${d}`;
+      if (commentAt.current) commentAt.current.textContent = text;
+      const c = canvas.current;
+      if (c) {
+        c.setAttribute('aria-valuenow', String(Math.round(time * 100) / 100));
+        c.setAttribute('aria-valuetext', text);
+      }
+    };
+    if (progressive && progressive.loaded < frames.n) {
+      setLoading({ loaded: progressive.loaded, error: null });
+      progressive.onProgress = (loaded) => {
+        player.setLoaded(loaded);
+        setLoading(loaded >= frames.n ? null : { loaded, error: null });
+        if (loaded >= frames.n) performance.mark(FRAMES_COMPLETE_MARK);
+      };
+      progressive.onError = (message) =>
+        setLoading((l) => ({ loaded: l?.loaded ?? 0, error: message }));
+      // it may have moved on while the page was being built
+      player.setLoaded(progressive.loaded);
+    }
     setGlError(player.glError);
     playerRef.current = player;
     window.__review = player;
@@ -93,12 +150,16 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
     };
     player.start();
     return () => {
+      if (progressive) {
+        progressive.onProgress = null;
+        progressive.onError = null;
+      }
       player.dispose();
       playerRef.current = null;
       delete window.__review;
       delete window.__accmocap;
     };
-  }, [frames, solved, spec, bones, doc]);
+  }, [frames, solved, spec, bones, doc, progressive]);
 
   useEffect(() => {
     playerRef.current?.setComments(comments.map((c) => c.t_s));
@@ -262,7 +323,7 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
                   onChange={(e) => setAuthor(e.target.value)}
                 />
                 <Button type="submit" variant="primary" disabled={!text.trim()}>
-                  Comment at {formatTime(clock.time)}
+                  Comment at <span ref={showTime(commentAt, playerRef, false)} />
                 </Button>
               </div>
               {note && <StatusLine tone={note.tone}>{note.text}</StatusLine>}
@@ -290,8 +351,6 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
           aria-label="Timeline: drag to scrub; drag the top band to loop a range"
           aria-valuemin={0}
           aria-valuemax={Math.round(duration * 100) / 100}
-          aria-valuenow={Math.round(clock.time * 100) / 100}
-          aria-valuetext={formatTime(clock.time)}
         />
         <div className="review__controls">
           <Button aria-label="Previous frame" onClick={() => p?.step(-1)}>
@@ -309,15 +368,23 @@ export function ReviewPage({ token, doc, frames, solved, spec, bones }: ReviewPa
           <Button aria-label="Next frame" onClick={() => p?.step(1)}>
             ❙▶︎
           </Button>
-          <span className="review__time" data-testid="time">
-            {formatTime(clock.time)} / {formatTime(duration)}
-          </span>
+          <span
+            className="review__time"
+            data-testid="time"
+            ref={showTime(timeText, playerRef, true)}
+          />
           <SegmentedControl
             label="Speed"
             value={clock.speed as (typeof SPEEDS)[number]['value']}
             options={SPEEDS}
             onChange={(s) => p?.setSpeed(s)}
           />
+          {loading && (
+            <StatusLine tone={loading.error ? 'problem' : 'info'}>
+              {loading.error ??
+                `Loading frames: ${Math.round((100 * loading.loaded) / Math.max(frames.n, 1))} %`}
+            </StatusLine>
+          )}
           {clock.loop ? (
             <Button onClick={() => p?.setLoop(null)} data-testid="loop">
               Loop {formatTime(clock.loop.a)}–{formatTime(clock.loop.b)} ✕

@@ -262,6 +262,7 @@ export function SessionPage() {
         solved={opened.solved}
         spec={opened.spec}
         bones={reviewBones}
+        progressive={opened.progressive}
       />
     );
   }
