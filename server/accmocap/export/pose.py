@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from accmocap.errors import UserError
 from accmocap.export.skeleton import Skeleton, humanoid_skeleton
+from accmocap.signal import SIGNAL
 
 POSITIONS = ("s1", "s2", "s3", "s4", "s5")
 DEFAULT_FPS = 60.0
@@ -105,15 +106,17 @@ def smoothing_cutoff_hz(document: Mapping[str, Any], frame_hz: float) -> float |
 def take_source(
     document: Mapping[str, Any], t_s: NDArray[np.float64], values_g: NDArray[np.float64]
 ) -> PoseSource:
-    """A take's poses: its frames (t_s (n,), values in g (n, 15)) solved as the page does."""
+    """A take's poses: its frames (t_s (n,), values in g (n, 15: the contract's data slots))
+    solved as the page does."""
     from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
     from accmocap.mocap.solve import SolveBone, solve_frames
     from accmocap.mocap.twist import twist_at
 
     t = np.asarray(t_s, dtype=np.float64)
     v = np.asarray(values_g, dtype=np.float64)
-    if t.ndim != 1 or v.shape != (t.size, 15):
-        raise UserError(f"frames need a time and 15 values per row; got {v.shape}")
+    C = SIGNAL.data_slots
+    if t.ndim != 1 or v.shape != (t.size, C):
+        raise UserError(f"frames need a time and {C} values per row; got {v.shape}")
     if t.size < 2:
         raise UserError("the take has fewer than two frames: nothing to export")
     if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
@@ -138,8 +141,8 @@ def take_source(
         keys.append((np.array([k[0] for k in ks]), np.array([k[1] for k in ks])))
 
     def rig_pose(times: NDArray[np.float64]) -> NDArray[np.float64]:
-        vi = np.empty((times.size, 15))
-        for c in range(15):
+        vi = np.empty((times.size, C))
+        for c in range(C):
             vi[:, c] = np.interp(times, t, v[:, c])
         twist = np.stack([twist_at(kt, kv, times) for kt, kv in keys], axis=1) if keys else None
         R, _ = solve_frames(vi, bones, twist)

@@ -18,6 +18,7 @@ from accmocap.mocap.ground import ground_lift_m
 from accmocap.mocap.orientation import global_from_limb, limb_reading
 from accmocap.mocap.reliability import reliability
 from accmocap.mocap.smoothing import lowpass_zero_phase
+from accmocap.signal import SIGNAL
 
 
 @dataclass
@@ -31,7 +32,7 @@ def solve_frames(
     bones: Sequence[SolveBone],
     twist_rad: ArrayLike | None = None,
     cutoff_hz: float | None = None,
-    frame_hz: float = 60.0,
+    frame_hz: float = SIGNAL.nominal_cycle_hz,  # Hz: pass the frames' measured rate
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(R_global_from_limb (n, B, 3, 3), reliability (n,)) from frames (n, 15) in g.
 

@@ -4,11 +4,7 @@
  */
 import type { Comment } from '../session/comments';
 import { Button } from './kit/kit';
-
-function clockText(s: number): string {
-  const m = Math.floor(s / 60);
-  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
-}
+import { formatTime as clockText } from './numbers';
 
 export function CommentList({
   comments,

@@ -15,6 +15,7 @@ import type { Frames } from '../session/framesBinary';
 import type { ProgressiveTake } from '../session/progressiveFrames';
 import { CommentList } from './CommentList';
 import { Button, Input, SegmentedControl, StatusLine } from './kit/kit';
+import { formatTime } from './numbers';
 import './review.css';
 
 const SPEEDS = [
@@ -23,11 +24,6 @@ const SPEEDS = [
   { value: 1, label: '1×' },
   { value: 2, label: '2×' },
 ] as const;
-
-export function formatTime(s: number): string {
-  const m = Math.floor(s / 60);
-  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
-}
 
 /** A ref for a time text the player writes: filled with the time now when it mounts. */
 function showTime(

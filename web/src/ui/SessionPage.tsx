@@ -34,6 +34,7 @@ import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import { Button } from './kit/kit';
+import { formatTime } from './numbers';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -53,11 +54,6 @@ declare global {
       boneEnds(): number[] | null;
     };
   }
-}
-
-function formatTime(s: number): string {
-  const m = Math.floor(s / 60);
-  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
 }
 
 export function SessionPage() {

@@ -10,3 +10,9 @@ export function significant(x: number, digits = 2): string {
   const decimals = Math.max(0, digits - 1 - Math.floor(Math.log10(Math.abs(x))));
   return String(Number(x.toFixed(Math.min(decimals, 20))));
 }
+
+/** A time on a take's clock as m:ss.ss (seconds per minute, not a frame rate). */
+export function formatTime(s: number): string {
+  const m = Math.floor(s / 60);
+  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
+}
