@@ -3079,6 +3079,10 @@ export interface operations {
       query?: {
         /** @description values in g (range calibrated) */
         calibrated?: boolean;
+        /** @description index of the first frame to send (to load progressively) */
+        first?: number;
+        /** @description how many frames from `first` (default: all the rest) */
+        count?: number | null;
       };
       header?: never;
       path: {
@@ -3089,9 +3093,15 @@ export interface operations {
     };
     requestBody?: never;
     responses: {
-      /** @description the frames in the binary form of shared/frames-binary.md */
+      /** @description the frames in the binary form of shared/frames-binary.md (a range of them with `first` and `count`) */
       200: {
         headers: {
+          /** @description the index of the first frame in this body */
+          'Accmocap-Frames-First'?: number;
+          /** @description t of the recording's last frame (s), for a timeline's length */
+          'Accmocap-Frames-Last-T'?: number;
+          /** @description how many frames the recording has in all */
+          'Accmocap-Frames-Total'?: number;
           [name: string]: unknown;
         };
         content: {
@@ -4121,6 +4131,10 @@ export interface operations {
       query?: {
         /** @description values in g (range calibrated) */
         calibrated?: boolean;
+        /** @description index of the first frame to send (to load progressively) */
+        first?: number;
+        /** @description how many frames from `first` (default: all the rest) */
+        count?: number | null;
       };
       header?: never;
       path: {
@@ -4131,9 +4145,15 @@ export interface operations {
     };
     requestBody?: never;
     responses: {
-      /** @description the frames in the binary form of shared/frames-binary.md */
+      /** @description the frames in the binary form of shared/frames-binary.md (a range of them with `first` and `count`) */
       200: {
         headers: {
+          /** @description the index of the first frame in this body */
+          'Accmocap-Frames-First'?: number;
+          /** @description t of the recording's last frame (s), for a timeline's length */
+          'Accmocap-Frames-Last-T'?: number;
+          /** @description how many frames the recording has in all */
+          'Accmocap-Frames-Total'?: number;
           [name: string]: unknown;
         };
         content: {
