@@ -22,6 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "later uploads go there too. Without it: the one kept for --server, or a new one",
     )
     parser.add_argument("--sensors", default=None, help="serials at s1..s5, comma-separated")
+    parser.add_argument(
+        "--board",
+        default=None,
+        help="the id of the workspace's board it was recorded with (GET .../boards): the "
+        "recording knows its serials from it and is decoded with the board's profile",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -39,7 +45,11 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     for wav in args.wavs:
-        query = {"name": wav.name, **({"sensors": args.sensors} if args.sensors else {})}
+        query = {
+            "name": wav.name,
+            **({"sensors": args.sensors} if args.sensors else {}),
+            **({"board": args.board} if args.board else {}),
+        }
         url = f"{server}/api/w/{token}/recordings?{urllib.parse.urlencode(query)}"
         with open(wav, "rb") as fh:  # streamed: urllib sends the file as it reads it
             size = str(wav.stat().st_size)

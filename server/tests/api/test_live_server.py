@@ -176,6 +176,31 @@ def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board
     )
     assert third.returncode == 0, third.stderr
     assert httpx.get(f"{server.url}/api/w/{shared.token}/recordings").json()["count"] == 1
+    # --board: the recording knows its serials from the workspace's board
+    serials = {"s1": "c1", "s2": "c2", "s3": "c3", "s4": "c4", "s5": "c5"}
+    board = httpx.post(
+        f"{server.url}/api/w/{shared.token}/boards", json={"name": "cli", "sensors": serials}
+    ).json()
+    fourth = subprocess.run(
+        [*cmd, "--workspace", f"{server.url}/w/{shared.token}", "--board", board["id"]],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert fourth.returncode == 0, fourth.stderr
+    newest = httpx.get(f"{server.url}/api/w/{shared.token}/recordings").json()["items"][0]
+    assert newest["board_id"] == board["id"] and newest["sensors"] == serials
+    unknown = subprocess.run(
+        [*cmd, "--workspace", f"{server.url}/w/{shared.token}", "--board", "0" * 32],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert unknown.returncode == 2 and "not a board of this workspace" in unknown.stderr
     bad = subprocess.run(
         [*cmd, "--workspace", "nope"], check=False, capture_output=True, text=True, env=env
     )
