@@ -13,9 +13,12 @@ the square of the slow-down, so the animation's specific force at each sensor's 
 3. ``dtw``: from the better of the stretch and the smooth warp through those pairs, a coarse
    warp of the activity envelopes, then resynthesise, align by constrained DTW (dtw.py: a band,
    the pins as hard anchors, free ends, all sensor pairs at once), smooth to a monotone warp;
-   repeat while it matches better; then polish by local shifts on the curves and keep the pace
-   at the ends; the best of several starts (on the bench: median 6.4 ms, from 219 ms for the
-   uniform stretch over the exact span; bench/retiming.py);
+   repeat while it matches better (dtw.settle); then polish by local shifts on the curves and
+   keep the pace at the ends; the best of several starts. Once the span is known, the
+   animation's points are low-passed on its own clock (at COMPARE_HZ of real time under the
+   span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed at
+   30 fps otherwise reach the compared band where the take eases in and out (on the bench:
+   p95 from 137 to 50 ms, bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
@@ -25,6 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from accmocap.errors import UserError
 from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_knots
@@ -46,6 +50,7 @@ PIN_GAP_S = 0.1
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 DTW_STARTS = 3  # spans tried, the best kept
@@ -128,11 +133,32 @@ class _Problem:
 
         The points are low-passed before they are differentiated, as the simulator does with
         motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
-        p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        spline = getattr(self, "_spline", None)
+        if spline is None:
+            p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        else:
+            p = self._smooth(spline(np.clip(source_t, 0.0, self.anim.duration_s)))
         out = np.column_stack(
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
         return self._compress(self._smooth(out))
+
+    def smooth_on_source_clock(self, pace: float) -> None:
+        """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
+        given its pace (source s per take s): a body at real speed moves smoothly (the
+        simulator smooths motion capture so), while a slowed clip keyed at 30 fps carries
+        key-to-key kinks that, where the take eases in or out, the take's clock slows into
+        the compared band."""
+        if SOURCE_SMOOTH_HZ <= 0 or pace <= 0:
+            return
+        key_hz = 1.0 / self.anim.bvh.frame_time_s
+        cutoff = SOURCE_SMOOTH_HZ / pace
+        if cutoff >= 0.45 * key_hz or len(self.anim.key_t_s) < 13:
+            return
+        pts = lowpass_zero_phase(self.anim.points_m, cutoff, key_hz)
+        self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
+        if hasattr(self, "_env"):
+            del self._env
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:
         return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
@@ -398,6 +424,7 @@ def retime(
     prob = _Problem(anim, take, sensors)
     spans = find_span(prob)
     start, end = spans[0]
+    prob.smooth_on_source_clock(anim.duration_s / (end - start))
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     if method not in ("linear", "smooth", "dtw"):
