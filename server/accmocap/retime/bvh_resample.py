@@ -18,6 +18,23 @@ from accmocap.errors import UserError
 from accmocap.sim.bvh import Bvh
 
 
+def unwrap_degrees(x: np.ndarray) -> np.ndarray:
+    """numpy.unwrap(x, period=360, axis=0), computing the correction only where a step is 180°
+    or more (rare in a clip; numpy's full pass took 0.5 s of a 10-minute take's retiming)."""
+    dd = np.diff(x, axis=0)
+    jump = np.abs(dd) >= 180.0
+    out = np.array(x, dtype=float, copy=True)
+    if not jump.any():
+        return out
+    d = dd[jump]
+    dmod = np.mod(d + 180.0, 360.0) - 180.0
+    dmod[(dmod == -180.0) & (d > 0)] = 180.0
+    corr = np.zeros_like(dd)
+    corr[jump] = dmod - d
+    out[1:] += np.cumsum(corr, axis=0)
+    return out
+
+
 def resample_channels(bvh: Bvh, source_t: np.ndarray) -> np.ndarray:
     """Channel values (n, C) of the clip at source times (s)."""
     keys = np.arange(len(bvh.frames)) * bvh.frame_time_s
@@ -28,7 +45,7 @@ def resample_channels(bvh: Bvh, source_t: np.ndarray) -> np.ndarray:
         for i, c in enumerate(joint.channels):
             rotation[joint.channel_start + i] = c.lower().endswith("rotation")
     values = bvh.frames.copy()
-    values[:, rotation] = np.unwrap(values[:, rotation], period=360.0, axis=0)
+    values[:, rotation] = unwrap_degrees(values[:, rotation])
     # all channels at once: the key interval and fraction of every output time
     i = np.clip(np.searchsorted(keys, t, side="right") - 1, 0, len(keys) - 2)
     f = ((t - keys[i]) / (keys[i + 1] - keys[i]))[:, None]
