@@ -204,7 +204,13 @@ def pairs(rng: np.random.Generator) -> None:
     )
 
 
-def _dtw_case(name: str, description: str, rng: np.random.Generator, pins: list) -> None:
+def _dtw_case(
+    name: str,
+    description: str,
+    rng: np.random.Generator,
+    pins: list,
+    latest_end_s: float | None = None,
+) -> None:
     """A clip of two bumpy curves on its own clock (30 keys/s), a take showing it through a
     drifting warp (with noise), the current warp a uniform stretch with wrong ends; the clip
     'resynthesised' under a warp is its curve interpolated at the source times."""
@@ -242,12 +248,32 @@ def _dtw_case(name: str, description: str, rng: np.random.Generator, pins: list)
         col = int(np.clip(np.searchsorted(source_t, s_), 0, len(t) - 1))
         anchors.append([r, int(np.clip(col - r, -band, band))])
     offset = dtw_maths.banded_dtw(measured, synthesised, band, [tuple(a) for a in anchors], step)
+    end_row = None if latest_end_s is None else dtw_maths.grid_row(t, latest_end_s)
     one, r0, r1 = dtw_maths.dtw_pass(
-        t, measured, synthesised, source_t, S, pin_rows, band, step, dtw_maths.SMOOTH_HZ
+        t,
+        measured,
+        synthesised,
+        source_t,
+        S,
+        pin_rows,
+        band,
+        step,
+        dtw_maths.SMOOTH_HZ,
+        (None, end_row),
     )
-    kt, ks, _ = dtw_maths.dtw_warp_from_curves(t, measured, synthesised, source_t, S, pins, band_s)
+    kt, ks, _ = dtw_maths.dtw_warp_from_curves(
+        t, measured, synthesised, source_t, S, pins, band_s, latest_end_s=latest_end_s
+    )
     kt2, ks2, passes = dtw_maths.dtw_warp_from_curves(
-        t, measured, synthesised, source_t, S, pins, band_s, resynthesise=shown
+        t,
+        measured,
+        synthesised,
+        source_t,
+        S,
+        pins,
+        band_s,
+        resynthesise=shown,
+        latest_end_s=latest_end_s,
     )
     write(
         "mocap.dtw",
@@ -268,6 +294,8 @@ def _dtw_case(name: str, description: str, rng: np.random.Generator, pins: list)
             "smooth_hz": dtw_maths.SMOOTH_HZ,
             "clip_t": clip_t,
             "clip": clip.T,
+            "latest_end_s": latest_end_s,
+            "latest_end_row": end_row,
         },
         {
             "offset": offset,
@@ -299,6 +327,15 @@ def dtw(rng: np.random.Generator) -> None:
         "passes through it exactly.",
         rng,
         [(2.5, 3.1)],
+    )
+    _dtw_case(
+        "latest_end",
+        "The first case with the clip bound to end by 4.1 s on the take's clock (where a take "
+        "goes still after its motion): the warp reaches the clip's last frame there at the "
+        "latest, pass after pass.",
+        rng,
+        [],
+        latest_end_s=4.1,
     )
 
 

@@ -210,12 +210,22 @@ def _dtw(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         m, c, inp["band"], [tuple(a) for a in inp["anchors"]], inp["step_penalty"]
     )
     pin_rows = [(int(r), s) for r, s in inp["pin_rows"]]
+    end_s, end_row = inp.get("latest_end_s"), inp.get("latest_end_row")
     one, r0, r1 = dtw.dtw_pass(
-        t, m, c, src, S, pin_rows, inp["band"], inp["step_penalty"], inp["smooth_hz"]
+        t,
+        m,
+        c,
+        src,
+        S,
+        pin_rows,
+        inp["band"],
+        inp["step_penalty"],
+        inp["smooth_hz"],
+        (None, end_row),
     )
-    kt, ks, _ = dtw.dtw_warp_from_curves(t, m, c, src, S, pins, inp["band_s"])
+    kt, ks, _ = dtw.dtw_warp_from_curves(t, m, c, src, S, pins, inp["band_s"], latest_end_s=end_s)
     kt2, ks2, passes = dtw.dtw_warp_from_curves(
-        t, m, c, src, S, pins, inp["band_s"], resynthesise=shown
+        t, m, c, src, S, pins, inp["band_s"], resynthesise=shown, latest_end_s=end_s
     )
     return {
         "offset": offset,

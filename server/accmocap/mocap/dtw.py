@@ -161,12 +161,14 @@ def dtw_pass(
     band: int,
     step_penalty: float,
     smooth_hz: float,
+    ends: tuple[int | None, int | None] = (None, None),
 ) -> tuple[NDArray[np.float64], int, int]:
     """One pass: ``synthesised`` is the clip's curve shown at ``source_t`` (the current warp, a
     non-decreasing source time per row); the measured curve is aligned to it by banded_dtw, the
     pins (row, source time) as anchors, and the matched source times smoothed to a monotone
     warp. Returns the new warp and the rows where it leaves 0 and reaches duration_s (the ends
-    are free: they move with the match)."""
+    are free: they move with the match, but not before row ``ends[0]`` nor after ``ends[1]``
+    where given: where the take is still, the match is arbitrary)."""
     n = len(t_s)
     src = np.asarray(source_t, dtype=np.float64)
     anchors = []
@@ -177,6 +179,10 @@ def dtw_pass(
     matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]  # non-decreasing
     r0 = max(int(np.searchsorted(matched, 0.0, "right")) - 1, 0)
     r1 = min(int(np.searchsorted(matched, duration_s, "left")), n - 1)
+    if ends[0] is not None:
+        r0 = max(r0, ends[0])
+    if ends[1] is not None:
+        r1 = min(r1, ends[1])
     if r1 - r0 < 2:
         r0, r1 = 0, n - 1
     anchor_src = [(r0, 0.0), (r1, duration_s)] + [(r, s) for r, s in pins if r0 < r < r1]
@@ -205,13 +211,14 @@ def settle(
     smooth_hz: float = SMOOTH_HZ,
     max_passes: int = MAX_PASSES,
     settled_s: float = SETTLED_S,
+    ends: tuple[int | None, int | None] = (None, None),
 ) -> tuple[NDArray[np.float64], int]:
     """DTW passes until the warp settles: each pass (dtw_pass, band ``bands_s[k]`` for pass k,
     the last one repeated) is kept while the clip resynthesised under it (``resynthesise``:
     source times (N,) -> curves (N, P)) matches the measured curve better (mean |difference|);
     a pass that does not ends the iteration, and so does one that moves no row by more than
     ``settled_s`` on the take's clock. ``penalty`` is the step penalty as a fraction of the mean
-    |measured|. Returns the best warp and the passes run."""
+    |measured|; ``ends`` as for dtw_pass. Returns the best warp and the passes run."""
     t = np.asarray(t_s, dtype=np.float64)
     m = np.asarray(measured, dtype=np.float64)
     src = np.asarray(source_t, dtype=np.float64).copy()
@@ -221,7 +228,9 @@ def settle(
     passes = 0
     for k in range(max_passes):
         band = _band_rows(t, bands_s[min(k, len(bands_s) - 1)])
-        new, _, _ = dtw_pass(t, m, synth, src, duration_s, pins, band, penalty * scale, smooth_hz)
+        new, _, _ = dtw_pass(
+            t, m, synth, src, duration_s, pins, band, penalty * scale, smooth_hz, ends
+        )
         slope = np.maximum(np.gradient(new, t), 1e-3)
         moved = float(np.max(np.abs(new - src) / slope))
         passes += 1
@@ -267,6 +276,8 @@ def dtw_warp_from_curves(
     resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
     penalty: float = STEP_PENALTY,
     smooth_hz: float = SMOOTH_HZ,
+    earliest_start_s: float | None = None,
+    latest_end_s: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """The dtw warp's knots (take_t, source_t) and the passes run, from curves on one clock.
 
@@ -284,15 +295,21 @@ def dtw_warp_from_curves(
         m, c = m[:, None], c[:, None]
     src = np.asarray(source_t, dtype=np.float64)
     pin_rows = [(grid_row(t, pt), ps) for pt, ps in sorted(pins)]
+    ends = (
+        None if earliest_start_s is None else grid_row(t, earliest_start_s),
+        None if latest_end_s is None else grid_row(t, latest_end_s),
+    )
     if resynthesise is None:
         scale = float(np.mean(np.abs(m))) + 1e-9
         band = _band_rows(t, band_s)
-        dense, _, _ = dtw_pass(t, m, c, src, duration_s, pin_rows, band, penalty * scale, smooth_hz)
+        dense, _, _ = dtw_pass(
+            t, m, c, src, duration_s, pin_rows, band, penalty * scale, smooth_hz, ends
+        )
         passes = 1
     else:
         bands = (band_s, *(min(b, band_s) for b in BANDS_S[1:]))
         dense, passes = settle(
-            t, m, c, src, duration_s, pin_rows, resynthesise, bands, penalty, smooth_hz
+            t, m, c, src, duration_s, pin_rows, resynthesise, bands, penalty, smooth_hz, ends=ends
         )
     kt, ks = warp_knots(t, dense, duration_s, pins)
     return kt, ks, passes

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from accmocap.errors import UserError
-from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_knots
+from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_ends, warp_knots
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
@@ -50,6 +50,9 @@ PIN_GAP_S = 0.1
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
+END_MARGIN_S = 0.1  # ... and beside its motion, s
+END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
@@ -113,6 +116,7 @@ class _Problem:
             ]
         )
         self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
+        self.ends: tuple[int | None, int | None] = (None, None)
         self.raw_measured = m
         self.measured = self._compress(self._smooth(m))
 
@@ -322,6 +326,7 @@ def dtw_refine(
         pin_rows,
         prob.synthesise,
         max_passes=2 if prob.long else MAX_PASSES,
+        ends=prob.ends,
     )
 
 
@@ -425,6 +430,7 @@ def retime(
     spans = find_span(prob)
     start, end = spans[0]
     prob.smooth_on_source_clock(anim.duration_s / (end - start))
+    prob.ends = still_ends(prob)
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     if method not in ("linear", "smooth", "dtw"):
@@ -468,9 +474,61 @@ def _dtw_warp(
             initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
     dense, passes = dtw_refine(prob, initial, pins)
     if not pins:
-        dense = refine_shifts(prob, dense)
-        dense = keep_pace_at_ends(prob, dense)
+        dense = keep_within_ends(prob, refine_shifts(prob, dense))
+        dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
     return dense, passes
+
+
+def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
+    """The earliest row the warp may leave the clip's first frame and the latest it may reach
+    its last: where the take is still before (after) its motion and the clip moves at its start
+    (end), the clip cannot play there; a match there is arbitrary (still against a clip crawling
+    through its end, whose accelerations fade with the speed squared, costs little), and DTW
+    let the walk's last second crawl on a second past the take's end. Still: below
+    STILL_FRACTION of the 95th percentile of |a| - 1 (summed over the pairs), END_MARGIN_S
+    beside it. None where a side has no such stillness."""
+    n = len(prob.t)
+    x = np.abs(prob.measured.sum(axis=1))
+    on = np.flatnonzero(x > STILL_FRACTION * np.percentile(x, 95))
+    if on.size == 0:
+        return None, None
+    anim = prob.anim
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    acc = np.zeros(len(anim.key_t_s))
+    for j in range(anim.points_m.shape[1]):
+        acc += np.abs(point_specific_force_g(anim.points_m[:, j], key_hz) - 1.0)
+    edge = max(1, round(END_MARGIN_S * key_hz))
+    moving = STILL_FRACTION * np.percentile(acc, 95)
+    margin = round(END_MARGIN_S * prob.rate_hz)
+    lo = int(on[0]) - margin
+    hi = int(on[-1]) + margin
+    start = lo if lo > 0 and acc[:edge].max() > moving else None
+    end = hi if hi < n - 1 and acc[-edge:].max() > moving else None
+    return start, end
+
+
+def keep_within_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
+    """The warp with its start (end) moved to prob.ends where it lies beyond, the END_JOIN_S
+    next to it compressed to fit."""
+    S = prob.anim.duration_s
+    t = prob.t
+    lo, hi = prob.ends
+    out = src
+    r0, r1 = warp_ends(out, S)
+    if hi is not None and r1 > hi:
+        b, new_b = float(t[r1]), float(t[hi])
+        p = max(float(t[r0]), new_b - END_JOIN_S)
+        if new_b - p > 0.1:
+            old = np.where(t > p, p + (t - p) * (b - p) / (new_b - p), t)
+            out = np.interp(old, t, out)
+    r0, r1 = warp_ends(out, S)
+    if lo is not None and r0 < lo:
+        a, new_a = float(t[r0]), float(t[lo])
+        p = min(float(t[r1]), new_a + END_JOIN_S)
+        if p - new_a > 0.1:
+            old = np.where(t < p, p - (p - t) * (p - a) / (p - new_a), t)
+            out = np.interp(old, t, out)
+    return out
 
 
 def keep_pace_at_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:

@@ -245,10 +245,17 @@ export interface DtwPassResult {
   r1: number;
 }
 
+/** Rows the warp may not leave the clip's first frame before (`earliestStart`) nor reach its
+ * last after (`latestEnd`): where the take is still, the match is arbitrary. */
+export interface EndRows {
+  earliestStart?: number;
+  latestEnd?: number;
+}
+
 /** One pass: `synthesised` is the clip's curve shown at `sourceT` (the current warp, a
  * non-decreasing source time per row); the measured curve is aligned to it by bandedDtw, the
  * pins [row, source time] as anchors, and the matched source times smoothed to a monotone
- * warp. The ends are free: they move with the match. */
+ * warp. The ends are free: they move with the match, within `ends` where given. */
 export function dtwPass(
   tS: ArrayLike<number>,
   measured: Curves,
@@ -259,6 +266,7 @@ export function dtwPass(
   band: number,
   stepPenalty: number,
   smoothHz: number,
+  ends: EndRows = {},
 ): DtwPassResult {
   const n = tS.length;
   const anchors: Anchor[] = pins.map(([r, s]) => {
@@ -271,6 +279,8 @@ export function dtwPass(
     matched[i] = at(sourceT, clampInt(i + (offset[i] as number), 0, n - 1));
   let r0 = Math.max(searchSorted(matched, 0, 'right') - 1, 0);
   let r1 = Math.min(searchSorted(matched, durationS, 'left'), n - 1);
+  if (ends.earliestStart !== undefined) r0 = Math.max(r0, ends.earliestStart);
+  if (ends.latestEnd !== undefined) r1 = Math.min(r1, ends.latestEnd);
   if (r1 - r0 < 2) {
     r0 = 0;
     r1 = n - 1;
@@ -300,6 +310,7 @@ export interface SettleOptions {
   smoothHz?: number;
   maxPasses?: number;
   settledS?: number;
+  ends?: EndRows;
 }
 
 /** DTW passes until the warp settles: pass k (band `bandsS[k]`, the last one repeated) is kept
@@ -338,6 +349,7 @@ export function settle(
       band,
       penalty * scale,
       smoothHz,
+      options.ends,
     ).sourceT;
     const slope = gradient(next, tS);
     let moved = 0;
@@ -403,6 +415,11 @@ export interface DtwWarpOptions {
   penalty?: number;
   /** Hz, the warp's low-pass (default SMOOTH_HZ). */
   smoothHz?: number;
+  /** s on the take's clock: the clip may not leave its first frame before this (the take is
+   * still before its motion and the clip moves from its first frame). */
+  earliestStartS?: number;
+  /** s: ... nor reach its last frame after this (the take is still after its motion). */
+  latestEndS?: number;
 }
 
 /**
@@ -442,6 +459,10 @@ export function dtwWarpFromCurves(
   const smoothHz = options.smoothHz ?? SMOOTH_HZ;
   const sortedPins = [...pins].sort((x, y) => x[0] - y[0] || x[1] - y[1]);
   const pinRows: Anchor[] = sortedPins.map(([pt, ps]) => [gridRow(tS, pt), ps]);
+  const ends: EndRows = {};
+  if (options.earliestStartS !== undefined)
+    ends.earliestStart = gridRow(tS, options.earliestStartS);
+  if (options.latestEndS !== undefined) ends.latestEnd = gridRow(tS, options.latestEndS);
   let dense: Float64Array;
   let passes: number;
   if (options.resynthesise === undefined) {
@@ -457,6 +478,7 @@ export function dtwWarpFromCurves(
       band,
       penalty * scale,
       smoothHz,
+      ends,
     ).sourceT;
     passes = 1;
   } else {
@@ -469,7 +491,7 @@ export function dtwWarpFromCurves(
       durationS,
       pinRows,
       options.resynthesise,
-      { bandsS, penalty, smoothHz },
+      { bandsS, penalty, smoothHz, ends },
     ));
   }
   const knots = warpKnots(tS, dense, durationS, sortedPins);

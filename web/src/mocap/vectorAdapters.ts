@@ -286,6 +286,10 @@ const dtwVector: Adapter = (input) => {
     clip.map((ch) => s.map((x) => interp(x, clipT, ch)));
   const band = num(input, 'band');
   const penalty = num(input, 'step_penalty');
+  const endS = input['latest_end_s'];
+  const endRow = input['latest_end_row'];
+  const ends = typeof endRow === 'number' ? { latestEnd: endRow } : {};
+  const bound = typeof endS === 'number' ? { latestEndS: endS } : {};
   const one = dtwPass(
     t,
     m,
@@ -296,10 +300,12 @@ const dtwVector: Adapter = (input) => {
     band,
     penalty,
     num(input, 'smooth_hz'),
+    ends,
   );
-  const knots = dtwWarpFromCurves(t, m, c, src, S, pins, num(input, 'band_s'));
+  const knots = dtwWarpFromCurves(t, m, c, src, S, pins, num(input, 'band_s'), bound);
   const settled = dtwWarpFromCurves(t, m, c, src, S, pins, num(input, 'band_s'), {
     resynthesise: shown,
+    ...bound,
   });
   return {
     offset: bandedDtw(m, c, band, pairsOf(rows(input, 'anchors')), penalty),
