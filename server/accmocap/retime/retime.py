@@ -431,6 +431,11 @@ def retime(
     start, end = spans[0]
     prob.smooth_on_source_clock(anim.duration_s / (end - start))
     prob.ends = still_ends(prob)
+    moves = moving_rows(prob)
+    if moves is not None and not prob.long:  # one more start: the take's motion
+        a, b = float(prob.t[moves[0]]), float(prob.t[moves[1]])
+        if b - a >= 0.2 and all(abs(a - a2) + abs(b - b2) > 0.1 for a2, b2 in spans):
+            spans = [*spans[:DTW_STARTS], (a, b)]
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     if method not in ("linear", "smooth", "dtw"):
@@ -440,7 +445,7 @@ def retime(
     # start from the better of the uniform stretch and the smooth warp through the proposed
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
-    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS]):
+    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS + 1]):
         # the stretch over the span (through the pins, if any: they are hard)
         pa, pb = _knots(a, b, S, [(t, s_, True) for t, s_ in pins if a < t < b])
         initial = evaluate_warp("smooth" if pins else "linear", pa, pb, prob.t)
@@ -479,6 +484,14 @@ def _dtw_warp(
     return dense, passes
 
 
+def moving_rows(prob: _Problem) -> tuple[int, int] | None:
+    """The first and last row where the take moves: |a| - 1 (summed over the pairs) above
+    STILL_FRACTION of its 95th percentile."""
+    x = np.abs(prob.measured.sum(axis=1))
+    on = np.flatnonzero(x > STILL_FRACTION * np.percentile(x, 95))
+    return (int(on[0]), int(on[-1])) if on.size else None
+
+
 def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
     """The earliest row the warp may leave the clip's first frame and the latest it may reach
     its last: where the take is still before (after) its motion and the clip moves at its start
@@ -488,9 +501,8 @@ def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
     STILL_FRACTION of the 95th percentile of |a| - 1 (summed over the pairs), END_MARGIN_S
     beside it. None where a side has no such stillness."""
     n = len(prob.t)
-    x = np.abs(prob.measured.sum(axis=1))
-    on = np.flatnonzero(x > STILL_FRACTION * np.percentile(x, 95))
-    if on.size == 0:
+    moves = moving_rows(prob)
+    if moves is None:
         return None, None
     anim = prob.anim
     key_hz = 1.0 / anim.bvh.frame_time_s
@@ -500,8 +512,8 @@ def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
     edge = max(1, round(END_MARGIN_S * key_hz))
     moving = STILL_FRACTION * np.percentile(acc, 95)
     margin = round(END_MARGIN_S * prob.rate_hz)
-    lo = int(on[0]) - margin
-    hi = int(on[-1]) + margin
+    lo = moves[0] - margin
+    hi = moves[1] + margin
     start = lo if lo > 0 and acc[:edge].max() > moving else None
     end = hi if hi < n - 1 and acc[-edge:].max() > moving else None
     return start, end
