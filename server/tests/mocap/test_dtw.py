@@ -47,3 +47,24 @@ def test_monotone_warp_is_strictly_increasing_and_holds_its_anchors() -> None:
     for r, s in anchors:
         assert w[r] == pytest.approx(s, abs=1e-12)
     assert np.all(w[:10] == 0.5) and np.all(w[230:] == 9.0)  # held outside
+
+
+def test_dtw_warp_reaches_the_clip_end_by_the_bound() -> None:
+    from accmocap.mocap.dtw import dtw_warp_from_curves
+
+    fs, S = 60.0, 8.0
+    t = np.arange(360) / fs
+    centres = [0.7, 1.6, 2.4, 3.5, 4.3, 5.6, 6.4, 7.3]
+    truth = np.clip(2 * (t - 1), 0, S)
+    guess = np.clip(2 * (t - 1.1), 0, S)
+
+    def shown(s: np.ndarray) -> np.ndarray:
+        return bumps(s, centres)
+
+    free_t, _, _ = dtw_warp_from_curves(t, shown(truth), shown(guess), guess, S, [], 0.3)
+    bound = free_t[-1] - 0.15
+    kt, ks, _ = dtw_warp_from_curves(
+        t, shown(truth), shown(guess), guess, S, [], 0.3, resynthesise=shown, latest_end_s=bound
+    )
+    assert kt[-1] <= bound + 0.5 / fs and ks[-1] == S
+    assert np.all(np.diff(kt) > 0) and np.all(np.diff(ks) > 0)

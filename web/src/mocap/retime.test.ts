@@ -121,4 +121,15 @@ describe('dtw warp from curves', () => {
       expect(Math.abs(linearWarp(w.takeT, w.sourceT, take) - c)).toBeLessThan(2 / fs);
     }
   });
+
+  it('reaches the clip end by latestEndS (a take still after its motion)', () => {
+    const free = dtwWarpFromCurves(t, measured, shown(sourceT), sourceT, S, [], 0.3);
+    const end = free.takeT[free.takeT.length - 1] as number;
+    const bound = end - 0.15;
+    const w = dtwWarpFromCurves(t, measured, shown(sourceT), sourceT, S, [], 0.3, {
+      latestEndS: bound,
+    });
+    expect(w.takeT[w.takeT.length - 1]).toBeLessThanOrEqual(bound + 0.5 / fs);
+    expect(w.sourceT[w.sourceT.length - 1]).toBe(S);
+  });
 });
