@@ -14,6 +14,11 @@
  *   the same, and in the same pass the sync channel times sync_sign (+1 or -1: exact) into the
  *   float32 buffer sync_out; returns the largest |sample| of the block (the clipping check).
  *   One kernel call instead of numpy's passes over the block (issue 9 item 8).
+ *
+ * coarse_hits(sync, span, level, out) -> count
+ *   sync.find_edges' coarse scan: the k with |sync[2 span + 2k] - sync[2k]| > level, in float32
+ *   as numpy compares a float32 array with a Python float, written to the int64 buffer out
+ *   (room for every k); one pass instead of five.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -152,11 +157,45 @@ done:
     return result;
 }
 
+static PyObject *coarse_hits(PyObject *self, PyObject *args) {
+    Py_buffer sync, out;
+    Py_ssize_t span;
+    double level;
+    if (!PyArg_ParseTuple(args, "y*ndw*", &sync, &span, &level, &out)) return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t n = sync.len / (Py_ssize_t)sizeof(float);
+    Py_ssize_t m = n > 2 * span ? (n - 2 * span + 1) / 2 : 0;
+    if (span < 0 || out.len < m * (Py_ssize_t)sizeof(int64_t)) {
+        PyErr_SetString(PyExc_ValueError, "coarse_hits: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *y = (const float *)sync.buf;
+        int64_t *hits = (int64_t *)out.buf;
+        const float lvl = (float)level;
+        Py_ssize_t count = 0;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t k = 0; k < m; k++) {
+            float d = y[2 * span + 2 * k] - y[2 * k];
+            hits[count] = k;
+            count += (d < 0 ? -d : d) > lvl;
+        }
+        Py_END_ALLOW_THREADS
+        result = PyLong_FromSsize_t(count);
+    }
+done:
+    PyBuffer_Release(&sync);
+    PyBuffer_Release(&out);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"inverse_coupling", inverse_coupling, METH_VARARGS,
      "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
     {"demux_block", demux_block, METH_VARARGS,
      "inverse_coupling, the signed sync channel and the block's peak |sample|, in one call."},
+    {"coarse_hits", coarse_hits, METH_VARARGS,
+     "find_edges' coarse scan: where the sync steps by more than a level, in one pass."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_kernels",

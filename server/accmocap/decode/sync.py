@@ -12,6 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from accmocap.decode.tuning import tuning
+
+try:  # built by `pip install -e .` where a C compiler exists (setup.py); optional
+    from accmocap.decode import _kernels
+except ImportError:  # pragma: no cover - exercised on machines without a compiler
+    _kernels = None
 from accmocap.signal import SIGNAL
 
 # Half-width (samples) of the difference that sees an edge: the anti-aliasing filter spreads a
@@ -55,8 +60,7 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     thr = EDGE_FRACTION * swing_fs
     # A step stays above threshold in the 2s-wide difference for several samples, so a scan of
     # every other sample finds every edge; the full-rate difference is then taken only there.
-    coarse = np.abs(sync[2 * s :: 2] - sync[: n - 2 * s : 2])
-    hits = np.flatnonzero(coarse > 0.8 * thr) * 2 + s
+    hits = _coarse_hits(sync, s, 0.8 * thr)
     if hits.size == 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
     near = _ranges_around(hits, 2)
@@ -113,6 +117,19 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     pos = peaks - 2 * s + j + frac
     pos = np.where(has, pos, peaks.astype(float))
     return Edges(pos.astype(float), rising, (hi - lo).astype(float))
+
+
+def _coarse_hits(sync: np.ndarray, s: int, level: float) -> np.ndarray:
+    """Every other sample's 2s-wide difference above ``level``: the sample between (one C pass
+    over a float32 sync where the kernel is built: a fifth of the decode's main thread
+    otherwise, issue 9 item 8)."""
+    n = sync.size
+    if _kernels is not None and sync.dtype == np.float32 and sync.flags.c_contiguous:
+        out = np.empty(max(0, (n - 2 * s + 1) // 2), dtype=np.int64)
+        count = _kernels.coarse_hits(sync, s, level, out)
+        return out[:count] * 2 + s
+    coarse = np.abs(sync[2 * s :: 2] - sync[: n - 2 * s : 2])
+    return np.flatnonzero(coarse > level) * 2 + s
 
 
 def _ranges_around(hits: np.ndarray, r: int) -> np.ndarray:
