@@ -215,6 +215,14 @@ for (const size of SIZES) {
       ).toBeVisible();
       await page.getByRole("radio", { name: "Gravity" }).tap();
       await page.waitForTimeout(300);
+      // the comment sheet leaves the figure's view whole: beside it, or under it on a narrow
+      // screen, never over it
+      const shown = (await page.locator(".review__viewport").boundingBox())!;
+      const sheet = (await page.locator(".review__comments").boundingBox())!;
+      expect(shown.height).toBeGreaterThan(0.3 * size.height);
+      if (size.width < 1000)
+        expect(sheet.y).toBeGreaterThanOrEqual(shown.y + shown.height - 1);
+      else expect(sheet.x).toBeGreaterThanOrEqual(shown.x + shown.width - 1);
       await page.screenshot({
         path: join(SHOTS, `review-comments-${size.name}.png`),
       });

@@ -71,38 +71,39 @@ async function main(): Promise<void> {
   out.push(`| first view: player built, first frame drawn | ${(d - c).toFixed(0)} ms |`);
   out.push(`| **first view in all (without the download)** | **${(d - a).toFixed(0)} ms** |`);
 
-  // (2) playback
-  player.playback.seek(1800);
-  player.playback.playing = true;
-  const work: number[] = [];
-  const intervals: number[] = [];
-  let last = performance.now();
-  await new Promise<void>((resolve) => {
-    let k = 0;
-    const loop = (now: number) => {
-      intervals.push(now - last);
-      last = now;
-      const t0 = performance.now();
-      player.update(1 / 60, now);
-      work.push(performance.now() - t0);
-      if (++k < 600) requestAnimationFrame(loop);
-      else resolve();
-    };
-    requestAnimationFrame(loop);
-  });
-  const sorted = [...work].sort((x, y) => x - y);
-  const iv = intervals.slice(10);
-  const late = iv.filter((x) => x > 1000 / 60 + 4).length;
-  out.push(
-    `| playback frame (clock, mannequin, readings, timeline with 500 pins, WebGL draw): median | ${median(work).toFixed(2)} ms |`,
-  );
-  out.push(
-    `| playback frame, 95th percentile | ${(sorted[Math.floor(0.95 * sorted.length)] as number).toFixed(2)} ms |`,
-  );
-  out.push(
-    `| requestAnimationFrame interval: median (fps) | ${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps) |`,
-  );
-  out.push(`| frames later than 20.7 ms (of ${iv.length}) | ${late} |`);
+  // (2) playback, with the WebGL draw and without it (our JS apart from the rasteriser)
+  const play = async (label: string) => {
+    player.playback.seek(1800);
+    player.playback.playing = true;
+    const work: number[] = [];
+    const intervals: number[] = [];
+    let last = performance.now();
+    await new Promise<void>((resolve) => {
+      let k = 0;
+      const loop = (now: number) => {
+        intervals.push(now - last);
+        last = now;
+        const t0 = performance.now();
+        player.update(1 / 60, now);
+        work.push(performance.now() - t0);
+        if (++k < 300) requestAnimationFrame(loop);
+        else resolve();
+      };
+      requestAnimationFrame(loop);
+    });
+    const sorted = [...work].sort((x, y) => x - y);
+    const iv = intervals.slice(10);
+    const late = iv.filter((x) => x > 1000 / 60 + 4).length;
+    out.push(
+      `| playback frame ${label}: median / 95th percentile | ${median(work).toFixed(2)} / ${(sorted[Math.floor(0.95 * sorted.length)] as number).toFixed(2)} ms |`,
+    );
+    out.push(
+      `| requestAnimationFrame interval ${label}: median (fps) | ${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps); ${late} of ${iv.length} later than 20.7 ms |`,
+    );
+  };
+  await play('(clock, mannequin, readings, timeline with 500 pins, WebGL draw)');
+  player.renderScene = false;
+  await play('without the WebGL draw');
   player.dispose();
   window.__bench.done = true;
 }

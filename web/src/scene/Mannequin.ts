@@ -25,17 +25,13 @@ import {
   MeshStandardMaterial,
   Object3D,
   PlaneGeometry,
-  Quaternion,
   SphereGeometry,
   Vector3,
 } from 'three';
-import { chainPositions } from '../mocap/chain';
 import { RELIABLE_THRESHOLD, reliability } from '../mocap/reliability';
+import { poseFrame } from './pose';
 import type { RigSpec } from './Rig';
 
-const _q = new Quaternion();
-const _qz = new Quaternion();
-const _z = new Vector3(0, 0, 1);
 const _v = new Vector3();
 const _w = new Vector3();
 const _min = new Vector3();
@@ -136,7 +132,7 @@ export class Mannequin extends Group {
   private readonly geometries: BufferGeometry[] = [];
   private readonly materials: (MeshStandardMaterial | MeshBasicMaterial)[] = [];
   private readonly shadowMap: DataTexture;
-  private readonly R: Float64Array;
+  readonly R: Float64Array; // R_global_from_limb per bone, row-major (pose.ts)
   private readonly torso: number;
   private readonly hasSensor: readonly boolean[];
   private legLengthM = 0;
@@ -252,6 +248,20 @@ export class Mannequin extends Group {
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
+    this.freezeStatic();
+  }
+
+  /**
+   * Parts fixed to their bone (limb shapes, head, hands, the muted rest-pose parts, sensors)
+   * keep their local matrix: three.js recomposes only what setPose moves, per frame.
+   */
+  private freezeStatic(): void {
+    const posed = new Set<Object3D>([this, ...this.bones, ...this.joints, this.legs, this.shadow]);
+    this.traverse((o) => {
+      if (posed.has(o) || o instanceof ArrowHelper || o.parent instanceof ArrowHelper) return;
+      o.updateMatrix();
+      o.matrixAutoUpdate = false;
+    });
   }
 
   private keep<T extends BufferGeometry>(g: T): T {
@@ -354,43 +364,8 @@ export class Mannequin extends Group {
    * Allocates nothing.
    */
   setPose(quat: Float32Array, frame: number, twistRad: ArrayLike<number>, reliable = true): void {
-    const B = this.bones.length;
-    const base = 4 * frame * B;
-    for (let b = 0; b < B; b++) {
-      const o = base + 4 * b;
-      _q.set(
-        quat[o] as number,
-        quat[o + 1] as number,
-        quat[o + 2] as number,
-        quat[o + 3] as number,
-      );
-      const theta = twistRad[b] as number;
-      if (theta !== 0) {
-        _qz.setFromAxisAngle(_z, theta);
-        _q.premultiply(_qz);
-      }
-      (this.bones[b] as Object3D).quaternion.copy(_q);
-      const { x, y, z, w } = _q;
-      const r = 9 * b;
-      this.R[r] = 1 - 2 * (y * y + z * z);
-      this.R[r + 1] = 2 * (x * y - z * w);
-      this.R[r + 2] = 2 * (x * z + y * w);
-      this.R[r + 3] = 2 * (x * y + z * w);
-      this.R[r + 4] = 1 - 2 * (x * x + z * z);
-      this.R[r + 5] = 2 * (y * z - x * w);
-      this.R[r + 6] = 2 * (x * z - y * w);
-      this.R[r + 7] = 2 * (y * z + x * w);
-      this.R[r + 8] = 1 - 2 * (x * x + y * y);
-    }
-    chainPositions(this.R, this.spec, this.start, this.end);
-    for (let b = 0; b < B; b++) {
-      const s = 3 * b;
-      const px = this.start[s] as number;
-      const py = this.start[s + 1] as number;
-      const pz = this.start[s + 2] as number;
-      (this.bones[b] as Object3D).position.set(px, py, pz);
-      (this.joints[b] as Mesh).position.set(px, py, pz);
-    }
+    // the rig's ground contact is not applied here: the shadow shows the height instead
+    poseFrame(quat, frame, twistRad, this.spec, false, this);
     this.boneReliability.fill(reliable ? 1 : 0); // setReadings refines it per limb
     this.placeLegs();
     this.tint();

@@ -9,22 +9,17 @@ import {
   Group,
   Mesh,
   MeshStandardMaterial,
-  Quaternion,
   SphereGeometry,
   Vector3,
 } from 'three';
-import { chainPositions, type ChainShape } from '../mocap/chain';
-import { ground } from '../mocap/ground';
+import type { ChainShape } from '../mocap/chain';
+import { poseFrame } from './pose';
 
 export interface RigSpec extends ChainShape {
   names: readonly string[];
   /** The lowest joint touches the ground, z = 0 (mocap/ground.ts); false: the root stays. */
   ground?: boolean;
 }
-
-const _q = new Quaternion();
-const _qz = new Quaternion();
-const _z = new Vector3(0, 0, 1);
 
 const BONE_COLOR = new Color(0x4f7cff);
 /** An imported clip's rig, shown beside the take's. */
@@ -39,7 +34,7 @@ export class Rig extends Group {
   private readonly boneMaterial: MeshStandardMaterial;
   private readonly boneColor: Color;
   private readonly jointMaterial = new MeshStandardMaterial({ color: 0xdddddd, roughness: 0.4 });
-  private readonly R: Float64Array;
+  readonly R: Float64Array;
   readonly start: Float64Array;
   readonly end: Float64Array;
 
@@ -75,50 +70,7 @@ export class Rig extends Group {
    * joint's twist in radians. Allocates nothing.
    */
   setPose(quat: Float32Array, frame: number, twistRad: ArrayLike<number>, reliable = true): void {
-    const B = this.bones.length;
-    const base = 4 * frame * B;
-    for (let b = 0; b < B; b++) {
-      const o = base + 4 * b;
-      _q.set(
-        quat[o] as number,
-        quat[o + 1] as number,
-        quat[o + 2] as number,
-        quat[o + 3] as number,
-      );
-      const theta = twistRad[b] as number;
-      if (theta !== 0) {
-        _qz.setFromAxisAngle(_z, theta);
-        _q.premultiply(_qz);
-      }
-      const mesh = this.bones[b] as Mesh;
-      mesh.quaternion.copy(_q);
-      const { x, y, z, w } = _q;
-      const r = 9 * b;
-      this.R[r] = 1 - 2 * (y * y + z * z);
-      this.R[r + 1] = 2 * (x * y - z * w);
-      this.R[r + 2] = 2 * (x * z + y * w);
-      this.R[r + 3] = 2 * (x * y + z * w);
-      this.R[r + 4] = 1 - 2 * (x * x + z * z);
-      this.R[r + 5] = 2 * (y * z - x * w);
-      this.R[r + 6] = 2 * (x * z - y * w);
-      this.R[r + 7] = 2 * (y * z + x * w);
-      this.R[r + 8] = 1 - 2 * (x * x + y * y);
-    }
-    chainPositions(this.R, this.spec, this.start, this.end);
-    if (this.spec.ground) ground(this.start, this.end, B);
-    for (let b = 0; b < B; b++) {
-      const s = 3 * b;
-      (this.bones[b] as Mesh).position.set(
-        this.start[s] as number,
-        this.start[s + 1] as number,
-        this.start[s + 2] as number,
-      );
-      (this.joints[b] as Mesh).position.set(
-        this.start[s] as number,
-        this.start[s + 1] as number,
-        this.start[s + 2] as number,
-      );
-    }
+    poseFrame(quat, frame, twistRad, this.spec, Boolean(this.spec.ground), this);
     this.boneMaterial.color.copy(reliable ? this.boneColor : BONE_UNRELIABLE);
   }
 

@@ -101,6 +101,11 @@ export class Viewport {
     const rim = new DirectionalLight(0x9fb4ff, 0.6);
     rim.position.set(-3, 2.5, 2);
     this.scene.add(rim);
+    // the floor, grid and lights never move: no matrix recomposed for them per frame
+    for (const o of this.scene.children) {
+      o.updateMatrix();
+      o.matrixAutoUpdate = false;
+    }
     const el = this.renderer.domElement;
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);

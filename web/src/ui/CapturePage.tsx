@@ -28,6 +28,7 @@ import { secondsInWav } from '../capture/wavStream';
 import { LevelMeter } from './LevelMeter';
 import { LivePlot } from './LivePlot';
 import { CYCLE_HZ_TOLERANCE, NOMINAL_CYCLE_HZ } from '../dsp/signal';
+import { Button, Input, Select, StatusLine as Status } from './kit/kit';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -253,61 +254,44 @@ export function CapturePage() {
         see the skeleton move live, open a calibrated session and press “Live from the line-in”
         there.
       </p>
-      {unsupported ? <p className="notice notice--problem">{unsupported}</p> : null}
+      {unsupported ? <Status tone="problem">{unsupported}</Status> : null}
 
       <div className="capture__controls">
-        <label className="field">
-          <span className="field__label">Input</span>
-          <select
-            value={deviceId}
-            onChange={(e) => setDeviceId(e.target.value)}
-            disabled={capturing || busy}
-            aria-label="Input device"
-          >
-            <option value="">Default input</option>
-            {devices
+        <Select
+          label="Input"
+          aria-label="Input device"
+          value={deviceId}
+          onChange={(e) => setDeviceId(e.target.value)}
+          disabled={capturing || busy}
+          options={[
+            { value: '', label: 'Default input' },
+            ...devices
               .filter((d) => d.deviceId && d.deviceId !== 'default')
-              .map((d) => (
-                <option key={d.deviceId} value={d.deviceId}>
-                  {d.label}
-                </option>
-              ))}
-          </select>
-        </label>
-        <label className="field">
-          <span className="field__label">Name</span>
-          <input
-            value={name}
-            onChange={(e) => setName(e.target.value)}
-            disabled={capturing || busy}
-            maxLength={200}
-          />
-        </label>
+              .map((d) => ({ value: d.deviceId, label: d.label })),
+          ]}
+        />
+        <Input
+          label="Name"
+          value={name}
+          onChange={(e) => setName(e.target.value)}
+          disabled={capturing || busy}
+          maxLength={200}
+        />
         <div className="capture__buttons">
-          <button
-            type="button"
-            className="button button--primary"
+          <Button
+            variant="primary"
             onClick={() => void start()}
             disabled={capturing || busy || Boolean(unsupported)}
           >
             Start capture
-          </button>
-          <button
-            type="button"
-            className="button"
-            onClick={() => void stop()}
-            disabled={!capturing}
-          >
+          </Button>
+          <Button onClick={() => void stop()} disabled={!capturing}>
             Stop capture
-          </button>
+          </Button>
         </div>
       </div>
 
-      {error ? (
-        <p className="notice notice--problem" role="alert">
-          {error}
-        </p>
-      ) : null}
+      {error ? <Status tone="problem">{error}</Status> : null}
 
       <div className={`monitor monitor--${line.tone}`}>
         <p className="monitor__status" role="status" data-testid="capture-status">
@@ -389,19 +373,16 @@ export function CapturePage() {
             {leftovers.map((c) => (
               <li key={c.url}>
                 {c.name} (started {new Date(c.startedAt).toLocaleString()}){' '}
-                <button type="button" className="button" onClick={() => void finishLeftover(c)}>
-                  Finish it
-                </button>{' '}
-                <button
-                  type="button"
-                  className="button button--quiet"
+                <Button onClick={() => void finishLeftover(c)}>Finish it</Button>{' '}
+                <Button
+                  variant="quiet"
                   onClick={() => {
                     forgetUnfinished(c.url);
                     setLeftovers(unfinishedCaptures());
                   }}
                 >
                   Forget
-                </button>
+                </Button>
               </li>
             ))}
           </ul>

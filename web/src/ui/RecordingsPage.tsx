@@ -20,6 +20,7 @@ import { describeProgress, watchRecording } from '../api/recordingEvents';
 import { workspaceLink, workspaceToken } from '../api/workspace';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
 import { formatRate } from '../capture/statusText';
+import { Button, Input, StatusLine } from './kit/kit';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -117,26 +118,16 @@ export function RecordingsPage() {
     <section className="page recordings">
       <div className="page__title-row">
         <h1>Recordings</h1>
-        <button type="button" className="button" onClick={() => void load()}>
-          Refresh
-        </button>
+        <Button onClick={() => void load()}>Refresh</Button>
       </div>
       <p className="muted" data-testid="workspace-link">
         These are this workspace&apos;s recordings. Whoever opens its link has them all (and can add
         and delete): <code>{workspaceLink()}</code>{' '}
-        <button
-          type="button"
-          className="button"
-          onClick={() => void navigator.clipboard?.writeText(workspaceLink())}
-        >
+        <Button onClick={() => void navigator.clipboard?.writeText(workspaceLink())}>
           Copy the workspace link
-        </button>
+        </Button>
       </p>
-      {error ? (
-        <p className="notice notice--problem" role="alert">
-          {error}
-        </p>
-      ) : null}
+      {error ? <StatusLine tone="problem">{error}</StatusLine> : null}
       {items === null && !error ? <p className="muted">Loading…</p> : null}
       {items?.length === 0 ? (
         <p className="muted">No recordings yet: capture one live or upload a WAV.</p>
@@ -159,30 +150,30 @@ export function RecordingsPage() {
                 <td>
                   {renaming?.id === r.id ? (
                     <form
+                      className="recordings__rename"
                       onSubmit={(e) => {
                         e.preventDefault();
                         void rename(r.id, renaming.name);
                       }}
                     >
-                      <input
-                        aria-label={`new name of ${r.name || r.id}`}
+                      <Input
+                        label={`new name of ${r.name || r.id}`}
+                        hideLabel
                         value={renaming.name}
                         autoFocus
                         onChange={(e) => setRenaming({ id: r.id, name: e.target.value })}
-                      />{' '}
-                      <button type="submit">Save</button>{' '}
-                      <button type="button" onClick={() => setRenaming(null)}>
+                      />
+                      <Button type="submit" variant="primary">
+                        Save
+                      </Button>
+                      <Button variant="quiet" onClick={() => setRenaming(null)}>
                         Cancel
-                      </button>
+                      </Button>
                     </form>
                   ) : (
                     <strong>{r.name || 'Untitled recording'}</strong>
                   )}
-                  {rowError?.id === r.id && (
-                    <p className="notice notice--problem" role="alert">
-                      {rowError.text}
-                    </p>
-                  )}
+                  {rowError?.id === r.id && <StatusLine tone="problem">{rowError.text}</StatusLine>}
                 </td>
                 <td>{new Date(r.created_at).toLocaleString()}</td>
                 <td>
@@ -212,26 +203,22 @@ export function RecordingsPage() {
                     '–'
                   )}
                 </td>
-                <td>
-                  <button type="button" onClick={() => void openInSession(r)}>
-                    Open in a new session
-                  </button>{' '}
-                  <button type="button" onClick={() => setRenaming({ id: r.id, name: r.name })}>
-                    Rename
-                  </button>{' '}
+                <td className="recordings__actions">
+                  <Button onClick={() => void openInSession(r)}>Open in a new session</Button>
+                  <Button onClick={() => setRenaming({ id: r.id, name: r.name })}>Rename</Button>
                   {confirming === r.id ? (
                     <>
-                      <button type="button" onClick={() => void remove(r.id)}>
+                      <Button variant="danger" onClick={() => void remove(r.id)}>
                         Delete for good
-                      </button>{' '}
-                      <button type="button" onClick={() => setConfirming(null)}>
+                      </Button>
+                      <Button variant="quiet" onClick={() => setConfirming(null)}>
                         Keep it
-                      </button>
+                      </Button>
                     </>
                   ) : (
-                    <button type="button" onClick={() => setConfirming(r.id)}>
+                    <Button variant="quiet" onClick={() => setConfirming(r.id)}>
                       Delete
-                    </button>
+                    </Button>
                   )}
                 </td>
               </tr>

@@ -15,6 +15,7 @@ import {
   saveBoardSerials,
   type BoardSerials,
 } from '../session/boardSerials';
+import { Button, Input } from './kit/kit';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -118,15 +119,15 @@ export function UploadPage() {
       <fieldset className="upload__board" data-testid="board">
         <legend>Your board's sensors (serials), given to every take you upload</legend>
         {BOARD_POSITIONS.map((p) => (
-          <label key={p}>
-            {p}{' '}
-            <input
-              aria-label={`serial of ${p}`}
-              value={board[p] ?? ''}
-              size={10}
-              onChange={(e) => setSerial(p, e.target.value)}
-            />
-          </label>
+          <Input
+            key={p}
+            className="upload__serial"
+            label={p}
+            aria-label={`serial of ${p}`}
+            value={board[p] ?? ''}
+            size={10}
+            onChange={(e) => setSerial(p, e.target.value)}
+          />
         ))}
         {!completeBoard(board) && (
           <p className="muted small">
@@ -146,13 +147,9 @@ export function UploadPage() {
         data-testid="dropzone"
       >
         <p>Drop WAV files here, or</p>
-        <button
-          type="button"
-          className="button button--primary"
-          onClick={() => input.current?.click()}
-        >
+        <Button variant="primary" onClick={() => input.current?.click()}>
           Choose files…
-        </button>
+        </Button>
         <input
           ref={input}
           type="file"
@@ -203,9 +200,9 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
         <strong>{row.name}</strong> <span className="muted">{formatBytes(row.bytes)}</span>
         {row.summary && !row.refused ? <span className="muted"> · {row.summary}</span> : null}
         {up && (up.phase === 'uploading' || up.phase === 'retrying') ? (
-          <button type="button" className="button button--quiet" onClick={onCancel}>
+          <Button variant="quiet" onClick={onCancel}>
             Cancel
-          </button>
+          </Button>
         ) : null}
       </div>
       <div className="upload__step">
