@@ -72,8 +72,11 @@ export class Viewport {
     readonly container: HTMLElement,
     readonly editable: boolean,
   ) {
-    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: false });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    // at two device pixels per CSS pixel (a tablet) edges are fine without multisampling,
+    // which costs a software or mobile rasteriser the most; the ratio is capped at 2
+    const dpr = Math.min(window.devicePixelRatio || 1, 2);
+    this.renderer = new WebGLRenderer({ antialias: dpr < 2, preserveDrawingBuffer: false });
+    this.renderer.setPixelRatio(dpr);
     this.renderer.domElement.classList.add('viewport__canvas');
     container.appendChild(this.renderer.domElement);
     this.scene.background = new Color(0x20252e);
