@@ -223,6 +223,15 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| same without the WebGL draw: JS work per frame, median / p95 | ${undrawn.work.median.toFixed(2)} / ${undrawn.work.p95.toFixed(2)} ms |`,
     `| same without the WebGL draw: rAF interval, median / p95 | ${undrawn.interval.median.toFixed(1)} / ${undrawn.interval.p95.toFixed(1)} ms (${(1000 / undrawn.interval.median).toFixed(0)} fps) |`,
   ];
+  lines.push(
+    "",
+    "Range requests (ms from navigation start: sent → last byte, bytes):",
+    "",
+    ...loading.requests.map(
+      (r) =>
+        `- ${new URL(r.url).search}: ${r.startMs.toFixed(0)} → ${r.endMs.toFixed(0)}, ${kb(r.bytes)}`,
+    ),
+  );
   const text = lines.join("\n") + "\n";
   console.log(text);
   writeFileSync(join(OUT, "review-hour.md"), text);

@@ -24,6 +24,46 @@ def load_frames_npz(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return data["t_s"], data["values"], data["flags"]
 
 
+def map_frames_npz(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The .npz's columns as read-only memory maps, so a range of frames reads only its own
+    bytes (the review page fetches an hour in ranges); loaded whole where a member is
+    compressed. The same arrays as load_frames_npz."""
+    path = Path(path)
+    maps = []
+    with zipfile.ZipFile(path) as zf, open(path, "rb") as raw:
+        for name, _ in _COLUMNS:
+            info = zf.getinfo(f"{name}.npy")
+            if info.compress_type != zipfile.ZIP_STORED:
+                return load_frames_npz(path)
+            # the member's bytes start after its local header (whose extra field may differ
+            # from the central directory's)
+            raw.seek(info.header_offset)
+            local = raw.read(30)
+            start = info.header_offset + 30 + int.from_bytes(local[26:28], "little")
+            start += int.from_bytes(local[28:30], "little")
+            with zf.open(info) as fh:
+                version = np.lib.format.read_magic(fh)
+                if version == (1, 0):
+                    shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+                else:
+                    shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+                offset = start + fh.tell()
+            if int(np.prod(shape)) == 0:
+                maps.append(np.zeros(shape, dtype=dtype))
+                continue
+            maps.append(
+                np.memmap(
+                    path,
+                    dtype=dtype,
+                    mode="r",
+                    offset=offset,
+                    shape=shape,
+                    order="F" if fortran else "C",
+                )
+            )
+    return maps[0], maps[1], maps[2]
+
+
 class FramesNpzWriter:
     """frames.npz written as the frames come (a decoder's FrameSink), so a decode holds none of
     them: each column is spooled to a temporary file, and close() stores the spools as the

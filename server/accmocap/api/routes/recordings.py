@@ -8,6 +8,7 @@ import os
 import tempfile
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse, StreamingResponse
@@ -50,7 +51,7 @@ from accmocap.storage.blobs import (
     frames_npz_key,
     upload_key,
 )
-from accmocap.storage.frames import load_frames_npz
+from accmocap.storage.frames import load_frames_npz, map_frames_npz
 from accmocap.storage.models import Job, Recording, new_id
 
 router = APIRouter(prefix="/w/{workspace_token}/recordings", tags=["recordings"])
@@ -196,14 +197,16 @@ def _frames_bin(
     headers say how many there are in all and the last one's t, so a page can lay out its
     timeline from the first range (shared/frames-binary.md, "Ranges")."""
     queries.require_done(db, rec, events)
-    t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    t_s, values, flags = map_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
     total = int(t_s.shape[0])
     end = total if count is None else min(total, first + count)
     part = slice(min(first, total), end)
-    values = values[part]
+    values = np.asarray(values[part])
     if calibrated:
         values = calibrate_values(db, rec, values)
-    body = encode_frames(t_s[part], values, flags[part], calibrated=calibrated)
+    body = encode_frames(
+        np.asarray(t_s[part]), values, np.asarray(flags[part]), calibrated=calibrated
+    )
     headers = {
         "Accmocap-Frames-Total": str(total),
         "Accmocap-Frames-First": str(part.start),
