@@ -72,8 +72,11 @@ export class Viewport {
     readonly container: HTMLElement,
     readonly editable: boolean,
   ) {
-    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: false });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    // at two device pixels per CSS pixel (a tablet) edges are fine without multisampling,
+    // which costs a software or mobile rasteriser the most; the ratio is capped at 2
+    const dpr = Math.min(window.devicePixelRatio || 1, 2);
+    this.renderer = new WebGLRenderer({ antialias: dpr < 2, preserveDrawingBuffer: false });
+    this.renderer.setPixelRatio(dpr);
     this.renderer.domElement.classList.add('viewport__canvas');
     container.appendChild(this.renderer.domElement);
     this.scene.background = new Color(0x20252e);
@@ -101,6 +104,11 @@ export class Viewport {
     const rim = new DirectionalLight(0x9fb4ff, 0.6);
     rim.position.set(-3, 2.5, 2);
     this.scene.add(rim);
+    // the floor, grid and lights never move: no matrix recomposed for them per frame
+    for (const o of this.scene.children) {
+      o.updateMatrix();
+      o.matrixAutoUpdate = false;
+    }
     const el = this.renderer.domElement;
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);

@@ -10,6 +10,7 @@ import type { BoardPublic, JobEvent } from '../api/client';
 import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
 import { currentBoardId, setCurrentBoardId } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
+import { Button } from './kit/kit';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -126,13 +127,9 @@ export function UploadPage() {
         data-testid="dropzone"
       >
         <p>Drop WAV files here, or</p>
-        <button
-          type="button"
-          className="button button--primary"
-          onClick={() => input.current?.click()}
-        >
+        <Button variant="primary" onClick={() => input.current?.click()}>
           Choose files…
-        </button>
+        </Button>
         <input
           ref={input}
           type="file"
@@ -183,9 +180,9 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
         <strong>{row.name}</strong> <span className="muted">{formatBytes(row.bytes)}</span>
         {row.summary && !row.refused ? <span className="muted"> · {row.summary}</span> : null}
         {up && (up.phase === 'uploading' || up.phase === 'retrying') ? (
-          <button type="button" className="button button--quiet" onClick={onCancel}>
+          <Button variant="quiet" onClick={onCancel}>
             Cancel
-          </button>
+          </Button>
         ) : null}
       </div>
       <div className="upload__step">
