@@ -118,12 +118,29 @@ def rig_rotations(
     return R, driven
 
 
-def clip_source(document: Mapping, clip: Mapping, keys: ClipKeys) -> PoseSource:
-    """The clip as a pose source on the session's rig, on the clip's own clock (from 0)."""
+def clip_source(
+    document: Mapping,
+    clip: Mapping,
+    keys: ClipKeys,
+    take_span_s: tuple[float, float] | None = None,
+) -> PoseSource:
+    """The clip as a pose source on the session's rig: on the clip's own clock (from 0), or,
+    retimed (a time map, or a retiming: accmocap.clips.timemap), on the take's clock, over the
+    part of the take the map covers, each time shown at the clip's time warp(t)."""
+    from accmocap.clips.timemap import clip_time_map
+
     rig = document.get("rig") or {}
     bones = [b["name"] for b in rig.get("bones") or []]
     bone_map = dict(clip.get("bone_map") or {})
     _, driven = rig_rotations(keys, bone_map, bones, np.zeros(1))
-    return PoseSource(
-        rig, driven, lambda t: rig_rotations(keys, bone_map, bones, t)[0], 0.0, keys.duration_s
-    )
+    warp = clip_time_map(document, clip, take_span_s)
+    if warp is None:
+        return PoseSource(
+            rig, driven, lambda t: rig_rotations(keys, bone_map, bones, t)[0], 0.0, keys.duration_s
+        )
+    take_t, source_t = warp
+
+    def retimed(t: NDArray[np.float64]) -> NDArray[np.float64]:
+        return rig_rotations(keys, bone_map, bones, np.interp(t, take_t, source_t))[0]
+
+    return PoseSource(rig, driven, retimed, float(take_t[0]), float(take_t[-1] - take_t[0]))

@@ -1,5 +1,9 @@
 """A session's take (or imported clip) as a file: ``GET /api/s/{token}/export.{bvh|glb|csv}``.
 
+A retimed clip (a time map, or a retiming's pairs: accmocap.clips.timemap) is written on the
+take's clock: as many frames as the retimed span holds at the rate asked for, each the clip's
+pose at warp(t); ``start``/``end`` are then seconds from the span's start.
+
 View links may export. The take is one of the session's recordings (default: the session's
 take); its frames are range-calibrated and solved exactly as the session page shows them
 (accmocap.export.pose). The file is written to a temporary file first, so a failure answers an
@@ -79,9 +83,18 @@ def export_take(
     doc = stored_document(s)
     if clip is not None:
         from accmocap.clips.mapping import clip_source
+        from accmocap.clips.timemap import retiming_of
 
         entry = clip_entry(doc, clip)
-        source = clip_source(doc, entry, load_keys(blobs, s.id, clip))
+        span = None
+        retiming = retiming_of(doc, clip)
+        if not entry.get("time_map") and retiming is not None:
+            # pairs but no time map yet: the warp's ends are the retimed take's first and last frame
+            rec = queries.session_recording(db, s, str(retiming["take"]))
+            queries.require_done(db, rec, f"/api/s/{token}/recordings/{rec.id}/events")
+            t_take, _, _ = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+            span = (float(t_take[0]), float(t_take[-1]))
+        source = clip_source(doc, entry, load_keys(blobs, s.id, clip), span)
         what = entry.get("name") or clip
     else:
         recordings = [t["recording_id"] for t in doc["takes"]]

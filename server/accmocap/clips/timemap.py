@@ -1,0 +1,73 @@
+"""A clip's clock on a take's clock: the map from take time to clip time that retiming makes.
+
+The session page writes it into the document as ``Clip.time_map`` (the warp sampled: take_t[i]
+-> source_t[i], web/src/ui/RetimePanel.tsx) whenever the peak timeline changes; playback and
+export read it with straight lines between the samples. A clip that has a ``retiming`` (pairs
+and a method) but no time map yet gets one here from its pairs: the warp's two ends pinned to the
+take's first and last frame and the clip's 0 and duration (web/src/mocap/peakTimeline.ts
+warpKnots), ``smooth`` through them when asked, else ``linear`` (a ``dtw`` warp needs the page's
+alignment; its pairs alone are drawn linearly).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from accmocap.errors import UserError
+
+SAMPLE_HZ = 60.0  # a warp through pairs, sampled this often on the take's clock
+
+
+def warp_knots(
+    pairs: Sequence[Mapping[str, Any]], start_s: float, end_s: float, duration_s: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The pinned ends and the pairs strictly between them (peakTimeline.ts warpKnots)."""
+    inside = sorted(
+        (float(p["take_t"]), float(p["source_t"]))
+        for p in pairs
+        if start_s < float(p["take_t"]) < end_s and 0 < float(p["source_t"]) < duration_s
+    )
+    take_t = np.array([start_s, *(t for t, _ in inside), end_s], dtype=np.float64)
+    source_t = np.array([0.0, *(s for _, s in inside), duration_s], dtype=np.float64)
+    return take_t, source_t
+
+
+def retiming_of(document: Mapping[str, Any], clip_id: str) -> Mapping[str, Any] | None:
+    return next(
+        (r for r in document.get("retiming") or [] if r.get("clip") == clip_id and r.get("pairs")),
+        None,
+    )
+
+
+def clip_time_map(
+    document: Mapping[str, Any],
+    clip: Mapping[str, Any],
+    take_span_s: tuple[float, float] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """(take_t, source_t) of the clip's map from take time to clip time, or None (the clip
+    plays on its own clock). ``take_span_s``: the retimed take's first and last frame time,
+    needed only for a clip with a retiming but no time map."""
+    from accmocap.mocap.warp import evaluate_warp
+
+    tm = clip.get("time_map")
+    if tm and len(tm.get("take_t") or []) >= 2:
+        take_t = np.asarray(tm["take_t"], dtype=np.float64)
+        source_t = np.asarray(tm["source_t"], dtype=np.float64)
+        if not (take_t[-1] > take_t[0]):
+            raise UserError(f"the time map of clip {clip.get('name')!r} covers no time: retime it")
+        return take_t, source_t
+    retiming = retiming_of(document, str(clip.get("id")))
+    if retiming is None or take_span_s is None:
+        return None
+    start, end = take_span_s
+    kt, ks = warp_knots(retiming["pairs"], start, end, float(clip.get("duration_s") or 0.0))
+    if not (end > start and ks[-1] > 0):
+        raise UserError("the retimed take or clip is too short to retime: retime another take")
+    n = max(2, int(np.ceil((end - start) * SAMPLE_HZ)) + 1)
+    take_t = np.union1d(np.linspace(start, end, n), kt)  # through every pair exactly
+    method = "smooth" if retiming.get("method") == "smooth" else "linear"
+    return take_t, evaluate_warp(method, kt, ks, take_t)

@@ -1,0 +1,160 @@
+"""A retimed clip exports on the take's clock (issue 14 item 3): through the API, a clip with a
+time map (what the peak timeline writes) comes out as a BVH with the take's duration at the rate
+asked for, each frame the clip's pose at warp(t); a clip with only a retiming's pairs comes out
+the same way through the warp drawn between them; real Blender imports the retimed file."""
+
+from __future__ import annotations
+
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from accmocap.clips import read_clip
+
+EXPORT_TESTS = Path(__file__).parent.parent / "export"
+sys.path.insert(0, str(EXPORT_TESTS))
+
+
+def _blender_pose(path: Path, tmp_path: Path) -> dict:
+    """server/tests/export/conftest.py blender_pose (a conftest is not importable by name)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("export_conftest", EXPORT_TESTS / "conftest.py")
+    assert spec and spec.loader
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.blender_pose(path, tmp_path)
+
+
+@pytest.fixture(params=["sqlite"])
+def db_url(request, tmp_path):  # the storage is covered elsewhere; the retiming is new here
+    return None
+
+
+@pytest.fixture
+def demo(ws, worker):
+    made = ws.post("/demo", json={}).json()
+    while worker.run_once():
+        pass
+    return made
+
+
+def _angles_deg(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
+    cos = (np.trace(np.swapaxes(Ra, -1, -2) @ Rb, axis1=-2, axis2=-1) - 1) / 2
+    return np.degrees(np.arccos(np.clip(cos, -1, 1)))
+
+
+def _put(client, token: str, change) -> None:
+    got = client.get(f"/api/s/{token}").json()
+    doc = got["document"]
+    change(doc)
+    r = client.put(
+        f"/api/s/{token}", json={"document": doc}, headers={"If-Match": f'"{got["version"]}"'}
+    )
+    assert r.status_code == 200, r.text
+
+
+def test_a_retimed_clip_exports_on_the_takes_clock(client, demo, tmp_path):
+    view, edit = demo["view_token"], demo["edit_token"]
+    doc = client.get(f"/api/s/{edit}").json()["document"]
+    take = doc["active_take"]
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    t0, take_s = float(t[0]), float(t[-1] - t[0])
+
+    # the clip: the take itself at 60 fps (a motion that really moves), imported back
+    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    r = client.post(f"/api/s/{edit}/clips", params={"name": "slow.bvh"}, content=plain)
+    assert r.status_code == 201, r.text
+    clip = r.json()["clip"]
+    _, keys = read_clip(plain, "slow.bvh")
+    W = keys.rotations()  # (frames, joints, 3, 3): the clip at its own 60 fps
+    assert keys.frames == clip["frames"] > 300
+
+    # a time map that starts slow and speeds up: sampled at 30 fps on the take's clock, each
+    # sample landing on one of the clip's own frames (so the expected pose is that frame)
+    fps = 30
+    n = int(np.floor(take_s * fps + 1e-6)) + 1
+    u = np.arange(n) / (n - 1)
+    frame = np.round((keys.frames - 1) * u**1.6).astype(int)
+    assert np.all(np.diff(frame) >= 0) and np.ptp(np.diff(frame)) >= 2  # really not uniform
+    take_t = (t0 + np.arange(n) / fps).tolist()
+    source_t = (frame / keys.fps).tolist()
+
+    def with_map(d):
+        for c in d["clips"]:
+            if c["id"] == clip["id"]:
+                c["time_map"] = {
+                    "take": take,
+                    "method": "smooth",
+                    "take_t": take_t,
+                    "source_t": source_t,
+                }
+
+    _put(client, edit, with_map)
+    r = client.get(f"/api/s/{view}/export.bvh", params={"clip": clip["id"], "fps": fps})
+    assert r.status_code == 200, r.text
+    text = r.text
+    # the take's duration at the rate asked for, not the clip's
+    assert f"Frames: {n}\n" in text and "Frame Time: 0.033333333333\n" in text
+    assert n != keys.frames
+    _, got = read_clip(r.content, "retimed.bvh")
+    assert got.frames == n
+    err = _angles_deg(got.rotations(), W[frame])
+    assert err.max() < 0.05, f"worst frame {np.unravel_index(np.argmax(err), err.shape)}"
+    # and it differs from the clip played on its own clock (the map did something)
+    assert _angles_deg(got.rotations(), W[: min(n, keys.frames)][:n]).max() > 5
+
+    # real Blender reads the retimed BVH: the frame count and rate exact
+    path = tmp_path / "retimed.bvh"
+    path.write_bytes(r.content)
+    seen = _blender_pose(path, tmp_path)
+    assert int(seen["keys"]) == n
+    assert float(seen["fps"]) == pytest.approx(fps, abs=1e-6)
+
+    # GLB and CSV retimed the same way: the CSV's rows are the take's clock from the map's start
+    r = client.get(f"/api/s/{view}/export.csv", params={"clip": clip["id"], "fps": fps})
+    rows = np.loadtxt(io.StringIO(r.text), delimiter=",", skiprows=1)
+    assert rows.shape[0] == n
+    r = client.get(f"/api/s/{view}/export.glb", params={"clip": clip["id"], "fps": fps})
+    assert r.status_code == 200 and r.content.startswith(b"glTF")
+
+
+def test_a_clip_with_pairs_but_no_time_map_exports_through_the_linear_warp(client, demo):
+    view, edit = demo["view_token"], demo["edit_token"]
+    doc = client.get(f"/api/s/{edit}").json()["document"]
+    take = doc["active_take"]
+    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
+        "clip"
+    ]
+    _, keys = read_clip(plain, "c.bvh")
+    W = keys.rotations()
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    take_s = float(t[-1] - t[0])
+    # two pairs on the export's 30 fps grid, landing on clip frames: the clip's first third
+    # played over the take's first half
+    k1, k2 = 60, int(take_s * 30 * 0.75)
+    f1, f2 = keys.frames // 3, (2 * keys.frames) // 3
+    pairs = [
+        {"take_t": float(t[0]) + k1 / 30, "source_t": f1 / keys.fps, "pinned": True},
+        {"take_t": float(t[0]) + k2 / 30, "source_t": f2 / keys.fps, "pinned": False},
+    ]
+
+    def with_pairs(d):
+        d["retiming"] = [{"clip": clip["id"], "take": take, "pairs": pairs, "method": "linear"}]
+
+    _put(client, edit, with_pairs)
+    r = client.get(f"/api/s/{view}/export.bvh", params={"clip": clip["id"], "fps": 30})
+    assert r.status_code == 200, r.text
+    n = int(np.floor(take_s * 30 + 1e-6)) + 1
+    assert f"Frames: {n}\n" in r.text
+    _, got = read_clip(r.content, "r.bvh")
+    R = got.rotations()
+    assert _angles_deg(R[0], W[0]).max() < 0.05  # the ends pinned
+    assert _angles_deg(R[k1], W[f1]).max() < 0.05  # through each pair
+    assert _angles_deg(R[k2], W[f2]).max() < 0.05
+    assert _angles_deg(R[-1], W[-1]).max() < 0.05
