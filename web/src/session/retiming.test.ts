@@ -1,0 +1,70 @@
+/** Retiming in the document: what the peak timeline saves and proposes. */
+import { describe, expect, it } from 'vitest';
+import { emptyDocument, type Clip, type SessionDoc } from './document';
+import { proposeFor, retimedClip, sensorBones, timeMapOf, withRetiming } from './retiming';
+
+const CLIP: Clip = {
+  id: 'c1',
+  name: 'slow.bvh',
+  format: 'bvh',
+  fps: 30,
+  frames: 301,
+  duration_s: 10,
+  joints: ['RightArm', 'RightForeArm'],
+  bone_map: { RightArm: 'right_upper_arm', RightForeArm: 'right_forearm' },
+  time_map: null,
+};
+
+function doc(): SessionDoc {
+  const d = emptyDocument('s');
+  d.sensor_assignment = {
+    right_upper_arm: { position: 's1' },
+    right_forearm: { position: 's2' },
+    torso: { position: 's3' },
+  } as SessionDoc['sensor_assignment'];
+  return { ...d, clips: [CLIP], takes: [{ recording_id: 'take1', role: 'motion' }] };
+}
+
+describe('retiming in the document', () => {
+  it('compares each bone that has a sensor and a clip joint', () => {
+    const d = doc();
+    expect(sensorBones(d, CLIP, null).map((b) => [b.bone, b.sensor])).toEqual([
+      ['right_upper_arm', 0],
+      ['right_forearm', 1],
+    ]);
+  });
+
+  it('saves the pairs and method and writes the time map playback and export read', () => {
+    const span = { startS: 2, endS: 7, durationS: 10 };
+    const pairs = [
+      { take_t: 3, source_t: 4, pinned: true },
+      { take_t: 5, source_t: 6, pinned: false },
+    ];
+    const map = timeMapOf(pairs, 'linear', span);
+    expect(map).toEqual({ take_t: [2, 3, 5, 7], source_t: [0, 4, 6, 10] });
+    let d = withRetiming(doc(), 'c1', 'take1', pairs, 'linear', map);
+    expect(d.retiming).toHaveLength(1);
+    expect(d.retiming[0]?.pairs).toEqual(pairs);
+    expect(d.clips[0]?.time_map).toEqual({ take: 'take1', method: 'linear', ...map });
+    expect(retimedClip(d, 'take1')).toBe('c1');
+    expect(retimedClip(d, 'other')).toBeNull();
+    d = withRetiming(d, 'c1', 'take1', pairs.slice(1), 'smooth', timeMapOf(pairs, 'smooth', span));
+    expect(d.retiming).toHaveLength(1); // replaced, not added
+    expect(d.retiming[0]?.method).toBe('smooth');
+  });
+
+  it('proposes pairs for a clip slowed 2× with a drift, and keeps away from a pin', () => {
+    const takeT = [1, 1.6, 2.4, 3.1, 3.9, 4.4, 5.2];
+    const slow = (t: number) => 2 * (t - 0.5) + 0.15 * Math.sin(t); // source s at take t
+    const clipT = takeT.map(slow);
+    const one = (n: number) => Array.from({ length: n }, () => 1);
+    const span = { startS: 0.5, endS: 6, durationS: slow(6) };
+    const got = proposeFor(
+      { tS: takeT, prominence: one(7) },
+      { tS: clipT, prominence: one(7) },
+      span,
+    );
+    expect(got.map(([t]) => t)).toEqual(takeT);
+    got.forEach(([t, s]) => expect(s).toBeCloseTo(slow(t), 12));
+  });
+});

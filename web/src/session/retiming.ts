@@ -1,0 +1,131 @@
+/**
+ * Retiming in the session document (issue 14 items 2–3): the peak timeline's pairs and method
+ * for one clip on one take (`retiming[]`), and the warp they make sampled into the clip's
+ * `time_map` (take t → clip t), which playback (SessionPlayer through clipTime) and export
+ * (server accmocap.clips.timemap) read. Also what the timeline compares: the bones that carry a
+ * sensor and that a clip joint drives (`sensor_pairs`, default: every such bone).
+ */
+import type { TimedPair } from '../mocap/pairs';
+import { mergePins, proposePairs } from '../mocap/pairs';
+import type { Peaks } from '../mocap/peaks';
+import { warpKnots } from '../mocap/peakTimeline';
+import { inverseAt, sampleWarp, type SampledMap } from '../mocap/retimeCurves';
+import type { WarpMethod } from '../mocap/warp';
+import { POSITIONS, type Clip, type Position, type Retiming, type SessionDoc } from './document';
+
+export const PAIR_TOLERANCE_S = [0.3, 0.12] as const; // the two rounds (accmocap.retime)
+export const PIN_GAP_S = 0.1;
+
+export interface SensorBone {
+  bone: string;
+  boneIndex: number; // in the rig
+  position: Position;
+  sensor: number; // 0–4
+}
+
+/** The bones compared: the retiming's sensor_pairs, else each bone with a sensor and a clip joint. */
+export function sensorBones(doc: SessionDoc, clip: Clip, retiming: Retiming | null): SensorBone[] {
+  const names = (doc.rig?.bones ?? []).map((b) => b.name);
+  const driven = new Set(Object.values(clip.bone_map));
+  const chosen =
+    retiming && retiming.sensor_pairs.length
+      ? retiming.sensor_pairs
+      : names.flatMap((bone) => {
+          const position = doc.sensor_assignment[bone]?.position;
+          return position && driven.has(bone) ? [{ bone, position }] : [];
+        });
+  return chosen.flatMap(({ bone, position }) => {
+    const boneIndex = names.indexOf(bone);
+    return boneIndex >= 0
+      ? [{ bone, boneIndex, position, sensor: POSITIONS.indexOf(position) }]
+      : [];
+  });
+}
+
+export function retimingOf(doc: SessionDoc, clipId: string, takeId: string): Retiming | null {
+  return doc.retiming.find((r) => r.clip === clipId && r.take === takeId) ?? null;
+}
+
+/** The clip with a retiming on this take (the one the timeline opens with), or null. */
+export function retimedClip(doc: SessionDoc, takeId: string | null): string | null {
+  const r = doc.retiming.find((x) => x.take === takeId && doc.clips.some((c) => c.id === x.clip));
+  return r?.clip ?? null;
+}
+
+export interface Span {
+  startS: number; // take time of the clip's first frame (the take's first frame)
+  endS: number; // ... of its last (the take's last)
+  durationS: number; // the clip's
+}
+
+/** The time map a warp through the pairs makes (dense dtw knots replace the pairs). */
+export function timeMapOf(
+  pairs: readonly TimedPair[],
+  method: WarpMethod,
+  span: Span,
+  dtwKnots: { takeT: number[]; sourceT: number[] } | null = null,
+): SampledMap {
+  const knots =
+    method === 'dtw' && dtwKnots
+      ? dtwKnots
+      : warpKnots(pairs, span.startS, span.endS, span.durationS);
+  return sampleWarp(method === 'dtw' && !dtwKnots ? 'linear' : method, knots.takeT, knots.sourceT);
+}
+
+/** The document with this clip's retiming on this take and its time map. */
+export function withRetiming(
+  doc: SessionDoc,
+  clipId: string,
+  takeId: string,
+  pairs: readonly TimedPair[],
+  method: WarpMethod,
+  map: SampledMap,
+): SessionDoc {
+  const old = retimingOf(doc, clipId, takeId);
+  const entry: Retiming = {
+    clip: clipId,
+    take: takeId,
+    pairs: pairs.map(({ take_t, source_t, pinned }) => ({ take_t, source_t, pinned })),
+    method,
+    sensor_pairs: old?.sensor_pairs ?? [],
+  };
+  return {
+    ...doc,
+    retiming: [...doc.retiming.filter((r) => r !== old), entry],
+    clips: doc.clips.map((c) =>
+      c.id === clipId
+        ? {
+            ...c,
+            time_map: { take: takeId, method, take_t: map.take_t, source_t: map.source_t },
+          }
+        : c,
+    ),
+  };
+}
+
+/**
+ * Pairs proposed for the two tracks' peaks: the clip's peaks put on the take's clock by the warp
+ * through `pins` (the ends pinned to the span), paired in order (pairs.ts), then again under the
+ * warp through those pairs, closer (accmocap.retime auto_pairs' two rounds).
+ */
+export function proposeFor(
+  takePeaks: Pick<Peaks, 'tS' | 'prominence'>,
+  clipPeaks: Pick<Peaks, 'tS' | 'prominence'>,
+  span: Span,
+  pins: readonly TimedPair[] = [],
+): Array<[number, number]> {
+  let guide: readonly TimedPair[] = pins;
+  let out: Array<[number, number]> = [];
+  for (const tol of PAIR_TOLERANCE_S) {
+    const map = timeMapOf(guide, 'linear', span);
+    const animT = clipPeaks.tS.map((s) => inverseAt(map, s));
+    const idx = proposePairs(takePeaks.tS, takePeaks.prominence, animT, clipPeaks.prominence, tol);
+    out = idx.map(([i, j]) => [takePeaks.tS[i] as number, clipPeaks.tS[j] as number]);
+    guide = mergePins(
+      out,
+      pins.map((p): [number, number] => [p.take_t, p.source_t]),
+      PIN_GAP_S,
+    );
+  }
+  return out;
+}
