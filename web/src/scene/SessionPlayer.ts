@@ -48,6 +48,8 @@ export class SessionPlayer {
   livePose: Float32Array | null = null;
   /** An imported clip, played through its time map instead of the take or beside it. */
   clip: ClipPose | null = null;
+  /** The clip time shown now (s on the clip's clock, through its time map), or null. */
+  clipSourceS: number | null = null;
   /** A twist ring was dragged (edit links): bone index, twist in rad. */
   onTwist: ((bone: number, twistRad: number) => void) | null = null;
   /** The clock for the page's controls, throttled to UI_INTERVAL_MS. */
@@ -120,12 +122,10 @@ export class SessionPlayer {
     const tAbs = this.timeS;
     for (let b = 0; b < twist.length; b++) twist[b] = this.tracks[b]?.at(tAbs) ?? 0;
     const { rig, viewport, clip } = this;
+    this.clipSourceS = clip ? clipTime(clip.timeMap, tAbs, playback.start) : null;
     const clipFrame =
       clip && clip.frames > 0
-        ? Math.min(
-            Math.max(Math.round(clipTime(clip.timeMap, tAbs, playback.start) * clip.fps), 0),
-            clip.frames - 1,
-          )
+        ? Math.min(Math.max(Math.round((this.clipSourceS ?? 0) * clip.fps), 0), clip.frames - 1)
         : -1;
     if (this.clipRig) this.clipRig.visible = Boolean(clip?.beside);
     if (viewport && clip?.beside && clipFrame >= 0) {
@@ -169,6 +169,11 @@ export class SessionPlayer {
   /** Every bone's end (x, y, z, metres) as the view shows it now, or null without a view. */
   boneEnds(): number[] | null {
     return this.rig ? Array.from(this.rig.end) : null;
+  }
+
+  /** The clip's bone ends (x, y, z, metres) where it plays beside the take, or null. */
+  clipBoneEnds(): number[] | null {
+    return this.clipRig?.visible ? Array.from(this.clipRig.end) : null;
   }
 
   dispose(): void {

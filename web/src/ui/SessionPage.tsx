@@ -28,6 +28,7 @@ import { CalibrationPanel } from './CalibrationPanel';
 import { ClipPanel, type ClipPlayback } from './ClipPanel';
 import { ExportPanel } from './ExportPanel';
 import { EditorComments } from './EditorComments';
+import { PeakTimelinePanel } from './PeakTimelinePanel';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
 import { TakesPanel } from './TakesPanel';
@@ -51,6 +52,9 @@ declare global {
       liveQuat(): number[] | null;
       /** Every bone's end (x, y, z, metres) as the view shows it now. */
       boneEnds(): number[] | null;
+      /** The clip playing beside the take: its bone ends, and the clip time it shows. */
+      clipEnds?(): number[] | null;
+      clipSourceS?(): number | null;
     };
   }
 }
@@ -78,9 +82,15 @@ export function SessionPage() {
   /** The clip played instead of (or beside) the take, or null (ClipPanel). */
   const clipRef = useRef<ClipPlayback | null>(null);
   const playerRef = useRef<SessionPlayer | null>(null);
+  /** The clip being retimed on the peak timeline: it plays beside the take, first. */
+  const retimeRef = useRef<ClipPlayback | null>(null);
   const onPlayClip = useCallback((c: ClipPlayback | null) => {
     clipRef.current = c;
-    if (playerRef.current) playerRef.current.clip = c;
+    if (playerRef.current) playerRef.current.clip = retimeRef.current ?? c;
+  }, []);
+  const onPlayRetimed = useCallback((c: ClipPlayback | null) => {
+    retimeRef.current = c;
+    if (playerRef.current) playerRef.current.clip = c ?? clipRef.current;
   }, []);
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
@@ -126,7 +136,7 @@ export function SessionPage() {
       if (d) change(withTwistKey(d, opened.spec.names[b] as string, p.timeS, theta));
     };
     p.livePose = liveRef.current?.quat ?? null;
-    p.clip = clipRef.current;
+    p.clip = retimeRef.current ?? clipRef.current;
     p.start();
     playerRef.current = p;
     setPlayer(p);
@@ -136,6 +146,8 @@ export function SessionPage() {
       handlePoint: (bone, angle) => p.handlePoint(bone, angle),
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
       boneEnds: () => p.boneEnds(),
+      clipEnds: () => p.clipBoneEnds(),
+      clipSourceS: () => p.clipSourceS,
     };
     return () => {
       playerRef.current = null;
@@ -380,6 +392,18 @@ export function SessionPage() {
           <p className="session__hint" data-testid="reliability">
             {reliabilityText(opened.report, reliableShare)}
           </p>
+          <PeakTimelinePanel
+            token={token}
+            doc={doc}
+            docRef={docRef}
+            editable={editable}
+            takeId={opened.takeId}
+            frames={opened.frames}
+            spec={opened.spec}
+            timeS={clock.time}
+            onChange={change}
+            onPlay={onPlayRetimed}
+          />
           {opened.report.posture.map(({ bone, problem }) => (
             <p className="session__error" role="alert" key={bone} data-testid={`posture-${bone}`}>
               Calibration refused: {problem}.{' '}

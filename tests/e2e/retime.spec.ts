@@ -1,0 +1,269 @@
+/**
+ * The peak timeline end to end (issue 14 items 2–3), in a real Chromium against `accmocap
+ * serve`: the demo take, exported as BVH and slowed 2× (a clip keyed in slow motion), imported
+ * as a clip and retimed on the peak timeline: both tracks show markers; a marker is dragged
+ * (the pair becomes a pin), a pair added by double-click, one deleted, a crossing pair refused,
+ * undo; after a reload the pairs are still there; played, the clip's figure beside the take
+ * moves on the take's clock through the time map the page wrote. And the same drag by touch.
+ */
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { expect, test, type Locator, type Page } from "@playwright/test";
+
+test.describe.configure({ timeout: 180_000 });
+
+async function ready(page: Page): Promise<void> {
+  await expect(page.locator('[data-state="ready"]')).toBeVisible({
+    timeout: 60_000,
+  });
+  await page.waitForFunction(() => Boolean(window.__accmocap?.boneEnds()));
+}
+
+/** The demo session with the take, slowed 2×, imported as a clip and chosen for retiming. */
+async function retimingSession(page: Page, dir: string): Promise<string> {
+  await page.goto("/demo");
+  await page.getByRole("button", { name: "Open the demo" }).click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  await ready(page);
+  const token = new URL(page.url()).pathname.split("/").pop() as string;
+  const r = await page.request.get(`/api/s/${token}/export.bvh?fps=60`);
+  expect(r.ok()).toBe(true);
+  const slow = (await r.text()).replace(
+    "Frame Time: 0.016666666667",
+    "Frame Time: 0.033333333333",
+  );
+  mkdirSync(dir, { recursive: true });
+  const path = join(dir, "slow.bvh");
+  writeFileSync(path, slow);
+  await page.getByLabel("import a clip").setInputFiles(path);
+  await expect(page.getByTestId("clip-status")).toContainText("Imported", {
+    timeout: 20_000,
+  });
+  await ready(page);
+  await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
+  await expect(page.getByTestId("peaks-message")).toContainText(
+    "pairs proposed",
+  );
+  // the tracks in the window: the pointer below works in window coordinates
+  await page.getByTestId("take-track").scrollIntoViewIfNeeded();
+  return token;
+}
+
+const clipMarkers = (page: Page): Locator =>
+  page.getByTestId("clip-track").getByRole("button", { name: /^Clip marker/ });
+const takeMarkers = (page: Page): Locator =>
+  page.getByTestId("take-track").getByRole("button", { name: /^Take marker/ });
+
+/** "Take marker 3 at 4.12 s, pinned" -> 4.12 */
+async function timeOf(marker: Locator): Promise<number> {
+  const name = (await marker.getAttribute("aria-label")) ?? "";
+  return Number(/at (-?[\d.]+) s/.exec(name)?.[1]);
+}
+
+async function centre(marker: Locator): Promise<{ x: number; y: number }> {
+  const b = await marker.boundingBox();
+  if (!b) throw new Error("marker not on screen");
+  return { x: b.x + b.width / 2, y: b.y + b.height / 2 };
+}
+
+/** The take marker with the widest gap to the next one (so a drag towards it lands clear). */
+async function roomiest(page: Page): Promise<number> {
+  const n = await takeMarkers(page).count();
+  let best = 0;
+  let gap = -1;
+  for (let i = 0; i + 1 < n; i++) {
+    const a = await centre(takeMarkers(page).nth(i));
+    const b = await centre(takeMarkers(page).nth(i + 1));
+    if (b.x - a.x > gap) {
+      gap = b.x - a.x;
+      best = i;
+    }
+  }
+  expect(gap).toBeGreaterThan(50); // px: the marker's centre is its own, not a neighbour's
+  return best;
+}
+
+/** Saved pairs in the document on the server (what a reload reads). */
+async function savedPairs(page: Page, token: string) {
+  const r = await page.request.get(`/api/s/${token}`);
+  const doc = (await r.json()).document;
+  return {
+    pairs: doc.retiming[0]?.pairs as { take_t: number; source_t: number }[],
+    map: doc.clips[0]?.time_map as { take_t: number[]; source_t: number[] },
+  };
+}
+
+test("retime a slowed clip on the peak timeline with a mouse", async ({
+  page,
+}, info) => {
+  const token = await retimingSession(page, info.outputDir);
+  const n = await takeMarkers(page).count();
+  expect(n).toBeGreaterThanOrEqual(3);
+  await expect(clipMarkers(page)).toHaveCount(n);
+  // the proposals pair like with like: the clip is the take slowed 2×
+  for (let i = 0; i < n; i++) {
+    const t = await timeOf(takeMarkers(page).nth(i));
+    const s = await timeOf(clipMarkers(page).nth(i));
+    expect(Math.abs(s - 2 * t)).toBeLessThan(0.5); // s: measured and synthesised peaks differ
+  }
+
+  // drag a take marker half-way to the next: it moves, and the pair becomes a pin
+  const i = await roomiest(page);
+  const m1 = takeMarkers(page).nth(i);
+  const before = await timeOf(m1);
+  const a = await centre(m1);
+  const b = await centre(takeMarkers(page).nth(i + 1));
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  await page.mouse.move((a.x + b.x) / 2, a.y, { steps: 8 });
+  await page.mouse.up();
+  const dragged = takeMarkers(page).nth(i);
+  await expect(dragged).toHaveAccessibleName(/pinned/);
+  expect(await timeOf(dragged)).toBeGreaterThan(before + 0.05);
+
+  // add a pair by double-click on the take track, left of the first marker
+  const track = page.getByTestId("take-track");
+  const box = (await track.boundingBox()) as {
+    x: number;
+    y: number;
+    width: number;
+    height: number;
+  };
+  const first = await centre(takeMarkers(page).nth(0));
+  expect(first.x - box.x).toBeGreaterThan(30); // room on the track
+  await page.mouse.dblclick(box.x + 6, box.y + box.height / 2);
+  await expect(takeMarkers(page)).toHaveCount(n + 1);
+  await expect(takeMarkers(page).nth(0)).toHaveAccessibleName(/pinned/);
+
+  // delete one: select it, then the Delete key
+  await takeMarkers(page).nth(n).click();
+  await page.keyboard.press("Delete");
+  await expect(takeMarkers(page)).toHaveCount(n);
+
+  // a crossing pair is refused: drag the first take marker past the third
+  const c0 = await centre(takeMarkers(page).nth(0));
+  const c3 = await centre(takeMarkers(page).nth(3));
+  const firstBefore = await timeOf(takeMarkers(page).nth(0));
+  await page.mouse.move(c0.x, c0.y);
+  await page.mouse.down();
+  await page.mouse.move(c3.x + 10, c0.y, { steps: 10 });
+  await page.mouse.up();
+  await expect(page.getByTestId("peaks-message")).toContainText(
+    "Refused: that pair would cross another",
+  );
+  expect(await timeOf(takeMarkers(page).nth(0))).toBe(firstBefore);
+  await expect(takeMarkers(page)).toHaveCount(n);
+
+  // undo brings the deleted pair back (Undo button), Ctrl+Z removes the added one
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n + 1);
+  await page.getByTestId("take-track").click({ position: { x: 2, y: 2 } }); // focus off the select
+  await page.keyboard.press("Control+z");
+  await expect(takeMarkers(page)).toHaveCount(n);
+  await page.getByRole("button", { name: "Redo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n + 1);
+  const kept = [];
+  for (let i = 0; i < n + 1; i++)
+    kept.push(await timeOf(takeMarkers(page).nth(i)));
+
+  // saved: after a reload the pairs are there, and the map goes through them
+  await expect(page.getByText("All changes saved")).toBeVisible({
+    timeout: 10_000,
+  });
+  const saved = await savedPairs(page, token);
+  expect(saved.pairs).toHaveLength(n + 1);
+  await page.reload();
+  await ready(page);
+  await expect(page.getByLabel("Clip to retime")).not.toHaveValue("");
+  await expect(takeMarkers(page)).toHaveCount(n + 1);
+  for (let i = 0; i < n + 1; i++)
+    expect(await timeOf(takeMarkers(page).nth(i))).toBe(kept[i]);
+
+  // play: the clip's figure beside the take moves, on the take's clock through the map
+  await page.evaluate(() => window.__accmocap?.playback.seek(1));
+  await page.waitForTimeout(300);
+  const still = (await page.evaluate(
+    () => window.__accmocap?.clipEnds?.() ?? null,
+  )) as number[] | null;
+  expect(still).not.toBeNull();
+  const stillS = await page.evaluate(() => window.__accmocap?.clipSourceS?.() ?? null);
+  const stillT = await page.evaluate(
+    () => (window.__accmocap?.playback.start ?? 0) + (window.__accmocap?.playback.time ?? 0),
+  );
+  await page.getByRole("button", { name: "Play", exact: true }).click();
+  await page.waitForTimeout(1500);
+  await page.getByRole("button", { name: "Pause", exact: true }).click();
+  await page.waitForTimeout(300);
+  const shown = await page.evaluate(() => ({
+    t:
+      (window.__accmocap?.playback.start ?? 0) +
+      (window.__accmocap?.playback.time ?? 0),
+    s: window.__accmocap?.clipSourceS?.() ?? null,
+    ends: window.__accmocap?.clipEnds?.() ?? null,
+  }));
+  expect(shown.t).toBeGreaterThan(1.5);
+  const moved = Math.max(
+    ...(shown.ends ?? []).map((v, i) => Math.abs(v - (still?.[i] ?? v))),
+  );
+  expect(moved).toBeGreaterThan(0.01); // metres: the clip's figure moved
+  // the clip time shown is the time map's at the take's time
+  const { map } = await savedPairs(page, token);
+  let k = 0;
+  while (k < map.take_t.length - 2 && (map.take_t[k + 1] as number) <= shown.t)
+    k++;
+  const t0 = map.take_t[k] as number;
+  const t1 = map.take_t[k + 1] as number;
+  const s0 = map.source_t[k] as number;
+  const s1 = map.source_t[k + 1] as number;
+  const expected = s0 + ((shown.t - t0) / (t1 - t0)) * (s1 - s0);
+  expect(Math.abs((shown.s as number) - expected)).toBeLessThan(1e-6);
+  // and it ran faster than the take's clock: the clip is the take slowed 2×
+  expect((shown.s as number) - (stillS as number)).toBeGreaterThan(shown.t - stillT);
+});
+
+test.describe("by touch", () => {
+  test.use({ hasTouch: true });
+
+  test("a marker dragged and a pair added by touch", async ({
+    page,
+  }, info) => {
+    await retimingSession(page, info.outputDir);
+    const n = await takeMarkers(page).count();
+    expect(n).toBeGreaterThanOrEqual(3);
+    const i = await roomiest(page);
+    const m1 = takeMarkers(page).nth(i);
+    const before = await timeOf(m1);
+    const a = await centre(m1);
+    const b = await centre(takeMarkers(page).nth(i + 1));
+    // a finger: touchStart, moves, touchEnd through the DevTools protocol (real touch events)
+    const cdp = await page.context().newCDPSession(page);
+    const touch = (type: string, x: number, y: number) =>
+      cdp.send("Input.dispatchTouchEvent", {
+        type,
+        touchPoints: type === "touchEnd" ? [] : [{ x, y }],
+      });
+    await touch("touchStart", a.x, a.y);
+    for (let i = 1; i <= 8; i++)
+      await touch("touchMove", a.x + ((b.x - a.x) / 2) * (i / 8), a.y);
+    await touch("touchEnd", 0, 0);
+    const dragged = takeMarkers(page).nth(i);
+    await expect(dragged).toHaveAccessibleName(/pinned/);
+    expect(await timeOf(dragged)).toBeGreaterThan(before + 0.05);
+
+    // double-tap on the take track adds a pair; the Delete pair button removes it
+    const box = (await page.getByTestId("take-track").boundingBox()) as {
+      x: number;
+      y: number;
+      height: number;
+    };
+    await page.touchscreen.tap(box.x + 6, box.y + box.height / 2);
+    await page.touchscreen.tap(box.x + 6, box.y + box.height / 2);
+    await expect(takeMarkers(page)).toHaveCount(n + 1);
+    await page.touchscreen.tap(
+      (await centre(takeMarkers(page).nth(0))).x,
+      (await centre(takeMarkers(page).nth(0))).y,
+    );
+    await page.getByRole("button", { name: "Delete pair" }).tap();
+    await expect(takeMarkers(page)).toHaveCount(n);
+  });
+});
