@@ -13,9 +13,12 @@ the square of the slow-down, so the animation's specific force at each sensor's 
 3. ``dtw``: from the better of the stretch and the smooth warp through those pairs, a coarse
    warp of the activity envelopes, then resynthesise, align by constrained DTW (dtw.py: a band,
    the pins as hard anchors, free ends, all sensor pairs at once), smooth to a monotone warp;
-   repeat while it matches better; then polish by local shifts on the curves and keep the pace
-   at the ends; the best of several starts (on the bench: median 6.4 ms, from 219 ms for the
-   uniform stretch over the exact span; bench/retiming.py);
+   repeat while it matches better (dtw.settle); then polish by local shifts on the curves and
+   keep the pace at the ends; the best of several starts. Once the span is known, the
+   animation's points are low-passed on its own clock (at COMPARE_HZ of real time under the
+   span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed at
+   30 fps otherwise reach the compared band where the take eases in and out (on the bench:
+   p95 from 137 to 50 ms, bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
@@ -25,9 +28,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from accmocap.errors import UserError
-from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_knots
+from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_ends, warp_knots
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
@@ -46,6 +50,10 @@ PIN_GAP_S = 0.1
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
+END_MARGIN_S = 0.1  # ... and beside its motion, s
+END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
+SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 DTW_STARTS = 3  # spans tried, the best kept
@@ -108,6 +116,7 @@ class _Problem:
             ]
         )
         self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
+        self.ends: tuple[int | None, int | None] = (None, None)
         self.raw_measured = m
         self.measured = self._compress(self._smooth(m))
 
@@ -128,11 +137,32 @@ class _Problem:
 
         The points are low-passed before they are differentiated, as the simulator does with
         motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
-        p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        spline = getattr(self, "_spline", None)
+        if spline is None:
+            p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
+        else:
+            p = self._smooth(spline(np.clip(source_t, 0.0, self.anim.duration_s)))
         out = np.column_stack(
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
         return self._compress(self._smooth(out))
+
+    def smooth_on_source_clock(self, pace: float) -> None:
+        """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
+        given its pace (source s per take s): a body at real speed moves smoothly (the
+        simulator smooths motion capture so), while a slowed clip keyed at 30 fps carries
+        key-to-key kinks that, where the take eases in or out, the take's clock slows into
+        the compared band."""
+        if SOURCE_SMOOTH_HZ <= 0 or pace <= 0:
+            return
+        key_hz = 1.0 / self.anim.bvh.frame_time_s
+        cutoff = SOURCE_SMOOTH_HZ / pace
+        if cutoff >= 0.45 * key_hz or len(self.anim.key_t_s) < 13:
+            return
+        pts = lowpass_zero_phase(self.anim.points_m, cutoff, key_hz)
+        self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
+        if hasattr(self, "_env"):
+            del self._env
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:
         return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
@@ -296,6 +326,7 @@ def dtw_refine(
         pin_rows,
         prob.synthesise,
         max_passes=2 if prob.long else MAX_PASSES,
+        ends=prob.ends,
     )
 
 
@@ -398,6 +429,13 @@ def retime(
     prob = _Problem(anim, take, sensors)
     spans = find_span(prob)
     start, end = spans[0]
+    prob.smooth_on_source_clock(anim.duration_s / (end - start))
+    prob.ends = still_ends(prob)
+    moves = moving_rows(prob)
+    if moves is not None and not prob.long:  # one more start: the take's motion
+        a, b = float(prob.t[moves[0]]), float(prob.t[moves[1]])
+        if b - a >= 0.2 and all(abs(a - a2) + abs(b - b2) > 0.1 for a2, b2 in spans):
+            spans = [*spans[:DTW_STARTS], (a, b)]
     check_peaks(prob, start, end, take_name, anim.path.name)
     S = anim.duration_s
     if method not in ("linear", "smooth", "dtw"):
@@ -407,7 +445,7 @@ def retime(
     # start from the better of the uniform stretch and the smooth warp through the proposed
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
-    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS]):
+    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS + 1]):
         # the stretch over the span (through the pins, if any: they are hard)
         pa, pb = _knots(a, b, S, [(t, s_, True) for t, s_ in pins if a < t < b])
         initial = evaluate_warp("smooth" if pins else "linear", pa, pb, prob.t)
@@ -441,9 +479,68 @@ def _dtw_warp(
             initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
     dense, passes = dtw_refine(prob, initial, pins)
     if not pins:
-        dense = refine_shifts(prob, dense)
-        dense = keep_pace_at_ends(prob, dense)
+        dense = keep_within_ends(prob, refine_shifts(prob, dense))
+        dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
     return dense, passes
+
+
+def moving_rows(prob: _Problem) -> tuple[int, int] | None:
+    """The first and last row where the take moves: |a| - 1 (summed over the pairs) above
+    STILL_FRACTION of its 95th percentile."""
+    x = np.abs(prob.measured.sum(axis=1))
+    on = np.flatnonzero(x > STILL_FRACTION * np.percentile(x, 95))
+    return (int(on[0]), int(on[-1])) if on.size else None
+
+
+def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
+    """The earliest row the warp may leave the clip's first frame and the latest it may reach
+    its last: where the take is still before (after) its motion and the clip moves at its start
+    (end), the clip cannot play there; a match there is arbitrary (still against a clip crawling
+    through its end, whose accelerations fade with the speed squared, costs little), and DTW
+    let the walk's last second crawl on a second past the take's end. Still: below
+    STILL_FRACTION of the 95th percentile of |a| - 1 (summed over the pairs), END_MARGIN_S
+    beside it. None where a side has no such stillness."""
+    n = len(prob.t)
+    moves = moving_rows(prob)
+    if moves is None:
+        return None, None
+    anim = prob.anim
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    acc = np.zeros(len(anim.key_t_s))
+    for j in range(anim.points_m.shape[1]):
+        acc += np.abs(point_specific_force_g(anim.points_m[:, j], key_hz) - 1.0)
+    edge = max(1, round(END_MARGIN_S * key_hz))
+    moving = STILL_FRACTION * np.percentile(acc, 95)
+    margin = round(END_MARGIN_S * prob.rate_hz)
+    lo = moves[0] - margin
+    hi = moves[1] + margin
+    start = lo if lo > 0 and acc[:edge].max() > moving else None
+    end = hi if hi < n - 1 and acc[-edge:].max() > moving else None
+    return start, end
+
+
+def keep_within_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
+    """The warp with its start (end) moved to prob.ends where it lies beyond, the END_JOIN_S
+    next to it compressed to fit."""
+    S = prob.anim.duration_s
+    t = prob.t
+    lo, hi = prob.ends
+    out = src
+    r0, r1 = warp_ends(out, S)
+    if hi is not None and r1 > hi:
+        b, new_b = float(t[r1]), float(t[hi])
+        p = max(float(t[r0]), new_b - END_JOIN_S)
+        if new_b - p > 0.1:
+            old = np.where(t > p, p + (t - p) * (b - p) / (new_b - p), t)
+            out = np.interp(old, t, out)
+    r0, r1 = warp_ends(out, S)
+    if lo is not None and r0 < lo:
+        a, new_a = float(t[r0]), float(t[lo])
+        p = min(float(t[r1]), new_a + END_JOIN_S)
+        if p - new_a > 0.1:
+            old = np.where(t < p, p - (p - t) * (p - a) / (p - new_a), t)
+            out = np.interp(old, t, out)
+    return out
 
 
 def keep_pace_at_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
