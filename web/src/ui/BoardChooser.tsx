@@ -21,7 +21,7 @@ import {
   sensorsFromForm,
 } from '../session/boards';
 import { Button, Input, Select, StatusLine } from './kit/kit';
-import './pages.css';
+import './board.css';
 
 export const NEW_BOARD = '__new__';
 
