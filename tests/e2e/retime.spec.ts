@@ -219,6 +219,15 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   expect(Math.abs((shown.s as number) - expected)).toBeLessThan(1e-6);
   // and it ran faster than the take's clock: the clip is the take slowed 2×
   expect((shown.s as number) - (stillS as number)).toBeGreaterThan(shown.t - stillT);
+
+  // the clip's export link writes it retimed: the take's span at the clip's 30 fps
+  const link = page.getByRole("link", {
+    name: "export slow.bvh as BVH, retimed on the take's clock",
+  });
+  const bvh = await (await page.request.get((await link.getAttribute("href")) as string)).text();
+  const span = (map.take_t.at(-1) as number) - (map.take_t[0] as number);
+  expect(bvh).toContain(`Frames: ${Math.floor(span * 30 + 1e-6) + 1}\n`);
+  expect(bvh).toContain("Frame Time: 0.033333333333\n");
 });
 
 test.describe("by touch", () => {

@@ -177,19 +177,23 @@ export function ClipPanel({
               <button type="button" onClick={() => void play(clip)}>
                 {playing === clip.id ? 'Show the take' : 'Play in the view'}
               </button>
-              <a
-                href={exportUrl(token, {
-                  format: 'bvh',
-                  fps: clip.fps,
-                  units: 'm',
-                  startS: null,
-                  endS: null,
-                  take: null,
-                  clip: clip.id,
-                })}
-              >
-                BVH
-              </a>
+              {(['bvh', 'glb', 'csv'] as const).map((format) => (
+                <a
+                  key={format}
+                  aria-label={`export ${clip.name || clip.id} as ${format.toUpperCase()}${clip.time_map ? ", retimed on the take's clock" : ''}`}
+                  href={exportUrl(token, {
+                    format,
+                    fps: clip.fps,
+                    units: 'm',
+                    startS: null,
+                    endS: null,
+                    take: null,
+                    clip: clip.id,
+                  })}
+                >
+                  {format.toUpperCase()}
+                </a>
+              ))}
               {editable && (
                 <button type="button" onClick={() => void remove(clip)}>
                   Delete
