@@ -247,9 +247,31 @@ export async function waitDecoded(
 
 /** A decoded recording's frames (shared/frames-binary.md); in g when `calibrated`. */
 export async function loadFrames(id: string, calibrated = true): Promise<Frames> {
+  return (await loadFramesRange(id, 0, null, calibrated)).frames;
+}
+
+/** A range of a recording's frames, and what the headers say about the whole take. */
+export interface FramesRange {
+  frames: Frames; // frames first .. first + frames.n − 1
+  first: number;
+  total: number; // frames in the recording
+  lastT: number; // s, t of its last frame
+}
+
+/** Frames first .. first + count − 1 (count null: all the rest; shared/frames-binary.md). */
+export async function loadFramesRange(
+  id: string,
+  first: number,
+  count: number | null,
+  calibrated = true,
+): Promise<FramesRange> {
   const recording_id = id;
-  const query = calibrated ? { calibrated } : {};
-  const { data } = await scoped(
+  const query = {
+    ...(calibrated ? { calibrated } : {}),
+    ...(first > 0 ? { first } : {}),
+    ...(count !== null ? { count } : {}),
+  };
+  const { data, response } = await scoped(
     (token) =>
       api.GET('/api/s/{token}/recordings/{recording_id}/frames.bin', {
         params: { path: { token, recording_id }, query },
@@ -261,7 +283,18 @@ export async function loadFrames(id: string, calibrated = true): Promise<Frames>
         parseAs: 'arrayBuffer',
       }),
   );
-  return parseFrames(data);
+  const frames = parseFrames(data);
+  const header = (name: string, fallback: number) => {
+    const v = Number(response.headers.get(name) ?? NaN);
+    return Number.isFinite(v) ? v : fallback;
+  };
+  const lastT = frames.n ? (frames.t[frames.n - 1] as number) : 0;
+  return {
+    frames,
+    first: header('Accmocap-Frames-First', first),
+    total: header('Accmocap-Frames-Total', first + frames.n),
+    lastT: header('Accmocap-Frames-Last-T', lastT),
+  };
 }
 
 // -- range calibrations -------------------------------------------------------------------
@@ -324,4 +357,77 @@ export async function computeSensorRange(
       )
     ).data,
   );
+}
+
+// -- boards (issue 12 item 1) -------------------------------------------------------------
+export type BoardPublic = Schemas['BoardPublic'];
+export type BoardCreate = Schemas['BoardCreate'];
+export type BoardUpdate = Schemas['BoardUpdate'];
+export type SessionSummary = Schemas['SessionSummary'];
+
+/** The boards the page may choose from: the session's workspace's (through its link), else
+ *  the current workspace's. */
+export async function listBoards(): Promise<BoardPublic[]> {
+  return (
+    await scoped(
+      (token) => api.GET('/api/s/{token}/boards', { params: { path: { token } } }),
+      () => api.GET('/api/w/{workspace_token}/boards', { params: { path: ws() } }),
+    )
+  ).data.items;
+}
+
+/** A new board (in the session's workspace on a session page, else the current one). */
+export async function createBoard(body: BoardCreate): Promise<BoardPublic> {
+  if (sessionLink) {
+    const token = sessionLink;
+    return (await ok(api.POST('/api/s/{token}/boards', { params: { path: { token } }, body })))
+      .data;
+  }
+  return (await ok(api.POST('/api/w/{workspace_token}/boards', { params: { path: ws() }, body })))
+    .data;
+}
+
+export async function updateBoard(id: string, body: BoardUpdate): Promise<BoardPublic> {
+  const params = { path: { ...ws(), board_id: id } };
+  return (await ok(api.PATCH('/api/w/{workspace_token}/boards/{board_id}', { params, body }))).data;
+}
+
+export async function deleteBoard(id: string): Promise<void> {
+  const params = { path: { ...ws(), board_id: id } };
+  const { error, response } = await api.DELETE('/api/w/{workspace_token}/boards/{board_id}', {
+    params,
+  });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
+}
+
+/** The board a recording was made with (null: none); it then knows its serials from it. */
+export async function setRecordingBoard(
+  id: string,
+  boardId: string | null,
+): Promise<RecordingPublic> {
+  const params = { path: { ...ws(), recording_id: id } };
+  return (await ok(api.PATCH(RECORDING, { params, body: { board_id: boardId } }))).data;
+}
+
+// -- the workspace's sessions (issue 12 item 3) --------------------------------------------
+export async function listWorkspaceSessions(): Promise<SessionSummary[]> {
+  const params = { path: ws() };
+  return (await ok(api.GET('/api/w/{workspace_token}/sessions', { params }))).data.items;
+}
+
+export async function renameWorkspaceSession(id: string, name: string): Promise<SessionSummary> {
+  const params = { path: { ...ws(), session_id: id } };
+  return (
+    await ok(
+      api.PATCH('/api/w/{workspace_token}/sessions/{session_id}', { params, body: { name } }),
+    )
+  ).data;
+}
+
+export async function deleteWorkspaceSession(id: string): Promise<void> {
+  const params = { path: { ...ws(), session_id: id } };
+  const { error, response } = await api.DELETE('/api/w/{workspace_token}/sessions/{session_id}', {
+    params,
+  });
+  if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }

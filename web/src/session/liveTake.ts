@@ -4,6 +4,7 @@
  * the actor; the take is uploaded as it is recorded and stop() answers its recording id.
  */
 import { sensorRange } from '../api/client';
+import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { LiveSolver } from '../mocap/liveSolver';
 import { POSITIONS, solveBones, type SessionDoc } from './document';
 import { liveFeed, type FrameFeed } from './frameFeed';
@@ -14,14 +15,26 @@ export interface LiveTake {
   quat: Float32Array;
 }
 
-const LIVE_FRAME_HZ = 60; // Hz: the filters are set up before the first frame arrives
-
-export async function startLiveTake(doc: SessionDoc): Promise<LiveTake> {
-  const serials = doc.sensor_serials;
+/** `board`: the session's board (its serials, else the session's own; the take is given it). */
+export async function startLiveTake(
+  doc: SessionDoc,
+  board: {
+    id: string;
+    sensors: Partial<Record<(typeof POSITIONS)[number], string | null>>;
+  } | null = null,
+): Promise<LiveTake> {
+  const serials = board?.sensors ?? doc.sensor_serials;
   const ranges = await Promise.all(
     POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
   );
-  const solver = new LiveSolver(solveBones(doc), LIVE_FRAME_HZ);
-  const feed = await liveFeed(`live ${doc.name || 'take'}`, ranges, (_t, v) => solver.push(v));
+  // the filters are set up before the lock has measured the rate: the nominal one (a 10 %
+  // offset moves a 6 Hz cut-off by 0.6 Hz)
+  const solver = new LiveSolver(solveBones(doc), NOMINAL_CYCLE_HZ);
+  const feed = await liveFeed(
+    `live ${doc.name || 'take'}`,
+    ranges,
+    (_t, v) => solver.push(v),
+    board?.id ?? null,
+  );
   return { feed, quat: solver.quat };
 }

@@ -8,6 +8,7 @@ import os
 import tempfile
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse, StreamingResponse
@@ -31,7 +32,7 @@ from accmocap.api.deps import (
 from accmocap.api.errors import ApiError
 from accmocap.api.events import EventHub, stream_events
 from accmocap.api.frames_binary import encode_frames
-from accmocap.api.ingest import ingest, parse_sensor_list
+from accmocap.api.ingest import check_board, ingest, parse_sensor_list
 from accmocap.api.models import (
     ErrorBody,
     JobEvent,
@@ -50,8 +51,8 @@ from accmocap.storage.blobs import (
     frames_npz_key,
     upload_key,
 )
-from accmocap.storage.frames import load_frames_npz
-from accmocap.storage.models import Job, Recording, new_id
+from accmocap.storage.frames import load_frames_npz, map_frames_npz
+from accmocap.storage.models import Board, Job, Recording, new_id
 
 router = APIRouter(prefix="/w/{workspace_token}/recordings", tags=["recordings"])
 session_router = APIRouter(prefix="/s/{token}/recordings", tags=["sessions"])
@@ -74,7 +75,22 @@ CSV_ANSWER = {200: {"content": {"text/csv": {}}, "description": "frames.csv"}}
 BIN_ANSWER = {
     200: {
         "content": {FRAMES_BINARY_TYPE: {"schema": {"type": "string", "format": "binary"}}},
-        "description": "the frames in the binary form of shared/frames-binary.md",
+        "description": "the frames in the binary form of shared/frames-binary.md (a range of "
+        "them with `first` and `count`)",
+        "headers": {
+            "Accmocap-Frames-Total": {
+                "description": "how many frames the recording has in all",
+                "schema": {"type": "integer"},
+            },
+            "Accmocap-Frames-First": {
+                "description": "the index of the first frame in this body",
+                "schema": {"type": "integer"},
+            },
+            "Accmocap-Frames-Last-T": {
+                "description": "t of the recording's last frame (s), for a timeline's length",
+                "schema": {"type": "number"},
+            },
+        },
     }
 }
 AUDIO_ANSWER = {
@@ -91,6 +107,12 @@ EVENTS_ANSWER = {
     503: {"model": ErrorBody, "description": "too many progress streams open"},
 }
 Calibrated = Annotated[bool, Query(description="values in g (range calibrated)")]
+FirstFrame = Annotated[
+    int, Query(ge=0, description="index of the first frame to send (to load progressively)")
+]
+FrameCount = Annotated[
+    int | None, Query(ge=0, description="how many frames from `first` (default: all the rest)")
+]
 
 
 def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
@@ -101,11 +123,14 @@ def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
     return rec
 
 
-def to_public(rec: Recording, job: Job | None) -> RecordingPublic:
+def to_public(rec: Recording, job: Job | None, board: Board | None = None) -> RecordingPublic:
+    """``board``: the recording's board (its serials fill the positions the recording's own
+    sensor map leaves empty)."""
     return RecordingPublic(
         id=rec.id,
         name=rec.name,
-        sensors=SensorMap(**(rec.sensors or {})),
+        sensors=SensorMap(**queries.merged_sensors(rec.sensors, board)),
+        board_id=rec.board_id,
         created_at=rec.created_at,
         size_bytes=rec.size_bytes,
         sample_rate_hz=rec.sample_rate_hz,
@@ -130,12 +155,18 @@ def _publics(db: Session, recs: list[Recording]) -> list[RecordingPublic]:
             select(Job).where(Job.recording_id.in_([r.id for r in recs])).order_by(Job.id)
         ):
             jobs[job.recording_id] = job
-    return [to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id)) for r in recs]
+    ids = {r.board_id for r in recs if r.board_id}
+    boards = {b.id: b for b in db.scalars(select(Board).where(Board.id.in_(ids)))} if ids else {}
+    return [
+        to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id), boards.get(r.board_id or ""))
+        for r in recs
+    ]
 
 
 def _one(db: Session, rec: Recording) -> RecordingPublic:
     job = queries.latest_job(db, rec.id)
-    return to_public(consistent(db, rec, job), job)
+    board = db.get(Board, rec.board_id) if rec.board_id else None
+    return to_public(consistent(db, rec, job), job, board)
 
 
 # -- answers both views share ---------------------------------------------------------------
@@ -163,14 +194,34 @@ def _frames_csv(
 
 
 def _frames_bin(
-    db: Session, blobs: LocalBlobStore, rec: Recording, calibrated: bool, events: str
+    db: Session,
+    blobs: LocalBlobStore,
+    rec: Recording,
+    calibrated: bool,
+    events: str,
+    first: int = 0,
+    count: int | None = None,
 ) -> Response:
+    """Frames first .. first + count - 1 (clipped to the recording) in the binary form; the
+    headers say how many there are in all and the last one's t, so a page can lay out its
+    timeline from the first range (shared/frames-binary.md, "Ranges")."""
     queries.require_done(db, rec, events)
-    t_s, values, flags = load_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    t_s, values, flags = map_frames_npz(blobs.local_path(frames_npz_key(rec.id)))
+    total = int(t_s.shape[0])
+    end = total if count is None else min(total, first + count)
+    part = slice(min(first, total), end)
+    values = np.asarray(values[part])
     if calibrated:
         values = calibrate_values(db, rec, values)
-    body = encode_frames(t_s, values, flags, calibrated=calibrated)
-    return Response(body, media_type=FRAMES_BINARY_TYPE)
+    body = encode_frames(
+        np.asarray(t_s[part]), values, np.asarray(flags[part]), calibrated=calibrated
+    )
+    headers = {
+        "Accmocap-Frames-Total": str(total),
+        "Accmocap-Frames-First": str(part.start),
+        "Accmocap-Frames-Last-T": repr(float(t_s[-1])) if total else "0.0",
+    }
+    return Response(body, media_type=FRAMES_BINARY_TYPE, headers=headers)
 
 
 def _audio(blobs: LocalBlobStore, rec: Recording, headers: dict[str, str]) -> FileResponse:
@@ -243,8 +294,12 @@ async def upload_recording(
     sensors: Annotated[
         str | None, Query(max_length=400, description="serials at s1..s5, comma-separated")
     ] = None,
+    board: Annotated[
+        str | None, Query(max_length=64, description="the board it was recorded with (its id)")
+    ] = None,
 ) -> RecordingPublic:
-    """Upload a recording as the raw request body; it is checked, stored and queued."""
+    """Upload a recording as the raw request body; it is checked, stored and queued. With a
+    ``board`` it knows its serials from the board and is decoded with the board's profile."""
     ctype = media_type(request)
     if ctype not in WAV_TYPES:
         raise ApiError(
@@ -262,11 +317,13 @@ async def upload_recording(
         raise BodyTooLarge(settings.max_upload_bytes)
     queries.check_disk(settings)
 
-    def _quota() -> None:
+    def _quota() -> str | None:
         with sessions() as db:
+            board_id = check_board(db, workspace.id, board)
             queries.check_upload_quota(db, settings, workspace.id, length or 0)
+            return board_id
 
-    await run_in_threadpool(_quota)
+    board_id = await run_in_threadpool(_quota)
     key = upload_key(new_id())
     try:
         with blobs.open_append(key) as fh:
@@ -277,9 +334,15 @@ async def upload_recording(
         def _ingest() -> RecordingPublic:
             with sessions() as db:
                 rec = ingest(
-                    db, blobs, key, workspace_id=workspace.id, name=name, sensors=sensor_map
+                    db,
+                    blobs,
+                    key,
+                    workspace_id=workspace.id,
+                    name=name,
+                    sensors=sensor_map,
+                    board_id=board_id,
                 )
-                return to_public(rec, queries.latest_job(db, rec.id))
+                return _one(db, rec)
 
         public = await run_in_threadpool(_ingest)
     finally:
@@ -321,14 +384,19 @@ def read_recording(recording_id: str, workspace: Workspace, db: ReadDbDep) -> Re
 def update_recording(
     recording_id: str, body: RecordingUpdate, workspace: Workspace, db: DbDep
 ) -> RecordingPublic:
-    """Rename a recording or set which sensor serial sits at each position."""
+    """Rename a recording, set the board it was made with (``board_id``, null for none) or
+    its own serials (they override the board's at the positions they name)."""
     rec = queries.recording_in(db, [workspace.id], recording_id)
     if body.name is not None:
         rec.name = body.name
     if body.sensors is not None:
         rec.sensors = body.sensors.model_dump()
+    if "board_id" in body.model_fields_set:
+        board = queries.board_in(db, workspace.id, body.board_id) if body.board_id else None
+        rec.board_id = board.id if board else None
+        queries.redecode_failed(db, rec, board)  # with the board's profile it may decode now
     db.commit()
-    return to_public(rec, queries.latest_job(db, rec.id))
+    return _one(db, rec)
 
 
 @router.delete("/{recording_id}", status_code=204, responses=ERRORS)
@@ -374,10 +442,13 @@ def read_frames_binary(
     db: ReadDbDep,
     blobs: BlobsDep,
     calibrated: Calibrated = False,
+    first: FirstFrame = 0,
+    count: FrameCount = None,
 ) -> Response:
     """The decoded frames, compact and columnar, for the web (shared/frames-binary.md)."""
     rec = queries.recording_in(db, [workspace.id], recording_id)
-    return _frames_bin(db, blobs, rec, calibrated, _events_url(workspace_token, rec.id))
+    events = _events_url(workspace_token, rec.id)
+    return _frames_bin(db, blobs, rec, calibrated, events, first, count)
 
 
 @router.head("/{recording_id}/audio", include_in_schema=False)
@@ -477,10 +548,13 @@ def read_session_frames_binary(
     db: ReadDbDep,
     blobs: BlobsDep,
     calibrated: Calibrated = False,
+    first: FirstFrame = 0,
+    count: FrameCount = None,
 ) -> Response:
     """The binary frames of one of the session's recordings."""
     rec = queries.session_recording(db, linked.session, recording_id)
-    answer = _frames_bin(db, blobs, rec, calibrated, _s_events_url(token, rec.id))
+    events = _s_events_url(token, rec.id)
+    answer = _frames_bin(db, blobs, rec, calibrated, events, first, count)
     answer.headers.update(SHARED_HEADERS)
     return answer
 
