@@ -3,7 +3,7 @@
  * serve`: the demo take, exported as BVH and slowed 2× (a clip keyed in slow motion), imported
  * as a clip and retimed on the peak timeline: both tracks show markers; a marker is dragged
  * (the pair becomes a pin), a pair added by double-click, one deleted, a crossing pair refused,
- * undo; after a reload the pairs are still there; played, the clip's figure beside the take
+ * undo; the dtw warp chosen; after a reload the pairs and the method are still there; played, the clip's figure beside the take
  * moves on the take's clock through the time map the page wrote. And the same drag by touch.
  */
 import { mkdirSync, writeFileSync } from "node:fs";
@@ -90,6 +90,7 @@ async function savedPairs(page: Page, token: string) {
   return {
     pairs: doc.retiming[0]?.pairs as { take_t: number; source_t: number }[],
     map: doc.clips[0]?.time_map as { take_t: number[]; source_t: number[] },
+    method: doc.clips[0]?.time_map?.method as string,
   };
 }
 
@@ -166,18 +167,24 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   for (let i = 0; i < n + 1; i++)
     kept.push(await timeOf(takeMarkers(page).nth(i)));
 
+  // the dtw warp (the clip's curves aligned to the take's): saved as the clip's time map
+  await page.getByLabel("Warp").selectOption("dtw");
+
   // saved: after a reload the pairs are there, and the map goes through them
   await expect(page.getByText("All changes saved")).toBeVisible({
     timeout: 10_000,
   });
   const saved = await savedPairs(page, token);
   expect(saved.pairs).toHaveLength(n + 1);
+  expect(saved.method).toBe("dtw");
+  expect(saved.map.take_t.length).toBeGreaterThan(3 * (n + 1)); // dense, not the pairs
   await page.reload();
   await ready(page);
   await expect(page.getByLabel("Clip to retime")).not.toHaveValue("");
   await expect(takeMarkers(page)).toHaveCount(n + 1);
   for (let i = 0; i < n + 1; i++)
     expect(await timeOf(takeMarkers(page).nth(i))).toBe(kept[i]);
+  await expect(page.getByLabel("Warp")).toHaveValue("dtw");
 
   // play: the clip's figure beside the take moves, on the take's clock through the map
   await page.evaluate(() => window.__accmocap?.playback.seek(1));

@@ -1,0 +1,107 @@
+/**
+ * The peak timeline's dtw method on a motion whose warp is known: a clip keyed in slow motion
+ * (a swinging arm, 12 s at 30 fps) and the take of it at real speed with a drifting pace
+ * (6 s at 60 Hz, sensor readings synthesised from the same arm). The warp dtw finds follows the
+ * true one far closer than the uniform stretch, is no worse than the smooth warp through the
+ * proposed pairs, and goes through a pin.
+ */
+import { describe, expect, it } from 'vitest';
+import { G_MPS2, pointAcceleration } from '../mocap/peaks';
+import { pointsCurveG, sensorPoints, takeCurveG } from '../mocap/retimeCurves';
+import { findCurvePeaks } from '../mocap/peaks';
+import { proposeFor, timeMapOf } from '../session/retiming';
+import { linearWarp } from '../mocap/warp';
+import type { Frames } from '../session/framesBinary';
+import { dtwKnotsFor } from './retimeDtw';
+
+const SHAPE = { parents: [-1], lengthM: [0.6], offsetM: [0, 0, 0], rootM: [0, 0, 1] };
+const theta = (u: number) =>
+  0.9 * Math.sin((2 * Math.PI * u) / 4) + 0.35 * Math.sin((2 * Math.PI * u) / 1.3);
+const warp = (t: number) => 2 * t + 0.6 * Math.sin((Math.PI * t) / 3); // take t -> clip s
+const slope = (t: number) => 2 + 0.6 * (Math.PI / 3) * Math.cos((Math.PI * t) / 3);
+
+function quats(angles: number[]): Float32Array {
+  const q = new Float32Array(4 * angles.length);
+  angles.forEach((a, f) => {
+    q[4 * f + 1] = Math.sin(a / 2);
+    q[4 * f + 3] = Math.cos(a / 2);
+  });
+  return q;
+}
+
+function median(x: number[]): number {
+  const s = [...x].sort((a, b) => a - b);
+  return s[s.length >> 1] as number;
+}
+
+describe('dtw on the peak timeline', () => {
+  const fps = 30;
+  const D = 12;
+  const clipFrames = D * fps + 1;
+  const points = sensorPoints(
+    quats(Array.from({ length: clipFrames }, (_, f) => theta(f / fps))),
+    clipFrames,
+    SHAPE,
+    [0],
+  );
+  const hz = 60;
+  const n = 6 * hz + 1;
+  const t = Float64Array.from({ length: n }, (_, i) => i / hz);
+  const takePoints = sensorPoints(quats(Array.from(t, (x) => theta(warp(x)))), n, SHAPE, [0]);
+  const acc = pointAcceleration(takePoints, hz);
+  const columns = Array.from({ length: 15 }, () => new Float32Array(n));
+  for (let i = 0; i < n; i++) {
+    (columns[0] as Float32Array)[i] = (acc[3 * i] as number) / G_MPS2;
+    (columns[1] as Float32Array)[i] = (acc[3 * i + 1] as number) / G_MPS2;
+    (columns[2] as Float32Array)[i] = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+  }
+  const frames: Frames = { n, t, columns, flags: new Uint8Array(n), calibrated: true };
+  const inputs = {
+    span: { startS: 0, endS: 6, durationS: D },
+    points,
+    K: 1,
+    sensors: [0],
+    clip: { fps },
+  };
+  /** ms on the take's clock, per take frame inside the motion (0.5 s from either end) */
+  const errorsMs = (kt: number[], ks: number[]) =>
+    Array.from(t)
+      .filter((x) => x > 0.5 && x < 5.5)
+      .map((x) => (1000 * Math.abs(linearWarp(kt, ks, x) - warp(x))) / slope(x));
+
+  it('follows the true warp far closer than the uniform stretch', () => {
+    const k = dtwKnotsFor(inputs, frames, []);
+    expect(k).not.toBeNull();
+    const got = errorsMs(k?.takeT ?? [], k?.sourceT ?? []);
+    const uniform = errorsMs([0, 6], [0, D]);
+    expect(median(uniform)).toBeGreaterThan(60);
+    // from no pairs at all (the uniform stretch to start from): 246 -> 47 ms here
+    expect(median(got)).toBeLessThan(60);
+    expect(median(got)).toBeLessThan(median(uniform) / 4);
+  });
+
+  it('is no worse than the smooth warp through the proposed pairs it starts from', () => {
+    const tc = takeCurveG(frames.columns, n, [0]);
+    const cc = pointsCurveG(points, 1, fps);
+    const tp = findCurvePeaks(tc, hz, t);
+    const cp = findCurvePeaks(cc, fps);
+    const span = inputs.span;
+    const prop = proposeFor(tp, cp, span);
+    const pairs = prop.map(([a, b]) => ({ take_t: a, source_t: b, pinned: false }));
+    const sm = timeMapOf(pairs, 'smooth', span);
+    const k = dtwKnotsFor(inputs, frames, pairs);
+    expect(prop.length).toBeGreaterThanOrEqual(6);
+    const smooth = median(errorsMs(sm.take_t, sm.source_t));
+    expect(smooth).toBeLessThan(20);
+    expect(median(errorsMs(k?.takeT ?? [], k?.sourceT ?? []))).toBeLessThanOrEqual(smooth + 1);
+  });
+
+  it('goes through a pin exactly', () => {
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const k = dtwKnotsFor(inputs, frames, [pin]);
+    const kt = k?.takeT ?? [];
+    const i = kt.indexOf(3);
+    expect(i).toBeGreaterThan(0);
+    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
+  });
+});
