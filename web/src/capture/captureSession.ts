@@ -47,8 +47,13 @@ export interface LiveStatus {
  */
 export interface FrameLatency {
   quantumMs: number; // cycle end -> end of the quantum that finished it (audio clock, exact)
-  // that quantum's end -> the worklet running it, beyond the fastest seen (Date.now() against
-  // the audio clock, whole ms): Chromium renders quanta in bursts of one device buffer
+  // that quantum's end on the audio clock -> the worklet posting its frames (Date.now(), whole
+  // ms), beyond the least seen. The browser's, not ours: with latencyHint 0 every quantum has a
+  // render callback of its own (one each 2.9 ms at 44.1 kHz), and this grows by one quantum
+  // each time the browser's audio output misses a callback under CPU load (the audio clock
+  // slips, the input goes on arriving and waits that much longer in the browser's queue for
+  // the rest of the take; nothing is dropped). An empty worklet shows the same:
+  // bench/audio_clock_probe.cjs.
   queueMs: number;
   deliveryMs: number; // the worklet's post -> the page's handler (Date.now(), whole ms, unbiased)
   totalMs: number;

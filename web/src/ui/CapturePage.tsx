@@ -345,7 +345,7 @@ export function CapturePage() {
               title={
                 latency
                   ? `to the end of its quantum ${latency.quantum.medianMs.toFixed(1)} ms, ` +
-                    `to the decoder ${latency.queue.medianMs.toFixed(1)} ms (the browser's audio buffering and a message), ` +
+                    `to the decoder ${latency.queue.medianMs.toFixed(1)} ms (the browser's audio input queue, one quantum longer for each render callback it missed), ` +
                     `to the page ${latency.delivery.medianMs.toFixed(1)} ms (medians)`
                   : undefined
               }
