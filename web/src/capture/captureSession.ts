@@ -68,6 +68,7 @@ export interface CaptureCallbacks {
 export interface CaptureStartOptions {
   deviceId?: string | null;
   name: string;
+  board?: string | null; // the board recorded with (its id): the take knows its serials
   analysisSeconds?: number; // default 3: the lock shows quickly
 }
 
@@ -112,6 +113,11 @@ export class CaptureSession {
   private readonly trackChannels: number | null;
   private demuxStatus: DemuxStatus;
   private cycleHz: number | null = null;
+
+  /** The board's cycle rate as the lock measured it (Hz), or null before the lock. */
+  get measuredCycleHz(): number | null {
+    return this.cycleHz;
+  }
   private readonly pcmFlushed: Promise<void>;
   private resolvePcmFlushed!: () => void;
   private readonly demuxDone: Promise<void>;
@@ -188,6 +194,7 @@ export class CaptureSession {
     this.upload = new LiveUpload({
       sampleRateHz: this.sampleRateHz,
       name: options.name,
+      board: options.board ?? null,
       onState: (state) => this.callbacks.onUpload?.(state),
     });
 
