@@ -63,8 +63,9 @@ def recording(minutes: float) -> Path:
     return wav
 
 
-def timed(cmd: list[str]) -> tuple[float, float]:
-    """Wall seconds from start to exit, and the child's peak RSS (MB)."""
+def timed(cmd: list[str]) -> tuple[float, float, float]:
+    """Wall seconds from start to exit, the child's peak RSS (MB) and its CPU seconds (user and
+    system, all threads: what a loaded machine cannot inflate as it does the wall clock)."""
     t = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -74,7 +75,7 @@ def timed(cmd: list[str]) -> tuple[float, float]:
         raise RuntimeError(
             f"{cmd[:3]} failed: {proc.stderr.read().decode() if proc.stderr else ''}"
         )
-    return wall, usage.ru_maxrss / 1024.0
+    return wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime
 
 
 def worker_peak(wav: Path) -> tuple[float, float, int]:
@@ -134,6 +135,9 @@ def main() -> int:
             "ratio": round(cli_s / read_s, 2),
             "read_peak_mb": round(max(r[1] for r in reads)),
             "cli_peak_mb": round(max(c[1] for c in clis)),
+            "read_cpu_s": round(min(r[2] for r in reads), 3),
+            "cli_cpu_s": round(min(c[2] for c in clis), 3),
+            "load_1min": round(os.getloadavg()[0], 2),
             "worker_idle_mb": round(idle),
             "worker_peak_mb": round(peak),
             "cli_s_all": [round(c[0], 3) for c in clis],
@@ -151,15 +155,16 @@ def main() -> int:
         "",
         (
             "| recording | bare read | `accmocap decode` (CSV written) | ratio | read RSS "
-            "| CLI RSS | worker RSS (before -> peak) |"
+            "| CLI RSS | worker RSS (before -> peak) | CPU s read / CLI | load |"
         ),
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         md.append(
             f"| {r['minutes']:g} min, {r['file_mb']} MB, {r['frames']} frames | {r['read_s']:.2f} s "
             f"| {r['cli_s']:.2f} s | {r['ratio']:.2f}x | {r['read_peak_mb']} MB "
-            f"| {r['cli_peak_mb']} MB | {r['worker_idle_mb']} -> {r['worker_peak_mb']} MB |"
+            f"| {r['cli_peak_mb']} MB | {r['worker_idle_mb']} -> {r['worker_peak_mb']} MB "
+            f"| {r['read_cpu_s']:.2f} / {r['cli_cpu_s']:.2f} | {r['load_1min']:g} |"
         )
     md += ["", "Targets: ratio <= 2x; CLI and worker peak <= 200 MB at any length."]
     (OUT / "decode_end_to_end.md").write_text("\n".join(md) + "\n")
