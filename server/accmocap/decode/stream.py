@@ -409,7 +409,7 @@ def _read_ahead(
 
     def read() -> None:
         try:
-            for chunk in wav.blocks(blocksize=block, dtype="float32", always_2d=True):
+            for chunk in wav.chunks(block):
                 put(prepare(chunk))
                 if stop.is_set():
                     return

@@ -113,6 +113,15 @@ class Recording:
         start = self._sf.tell()
         return self._check_finite(self._sf.read(frames, dtype="float32", always_2d=True), start)
 
+    def chunks(self, frames: int) -> Iterator[np.ndarray]:
+        """(frames, channels) float32 blocks from here to the end, each read into an array of its
+        own (soundfile's blocks() reads into one buffer and copies every block out of it)."""
+        while True:
+            chunk = self.read(frames)
+            if chunk.shape[0] == 0:
+                return
+            yield chunk
+
     def blocks(self, **kwargs: object) -> Iterator[np.ndarray]:
         start = self._sf.tell()
         for chunk in self._sf.blocks(**kwargs):
