@@ -263,6 +263,8 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
     /^-?\d+\.\d dBFS$/,
   );
   const latency = page.getByTestId('frame-latency');
+  // measured over the live messages (not the lock's backlog), and there are enough of them
+  expect(Number(await latency.getAttribute('data-count'))).toBeGreaterThan(50);
   const lat: Record<string, number> = {};
   for (const part of ['quantum', 'queue', 'delivery', 'total']) {
     for (const stat of ['median', 'p95', 'max']) {
@@ -277,10 +279,11 @@ test('a live take locks, uploads as it records, and decodes to the frames of the
   // quantum (2.9 ms at 44.1 kHz) of its cycle's end, plus the settled part of the next slot.
   expect(lat['quantum-median']).toBeLessThan(8);
   // ... and then one message: the demultiplexer runs in the worklet, which posts to the page
-  // directly (issue 9 item 7). Measured 0.7-6 ms median on the shared 2-core machine, where the
-  // page's own thread (drawing, the upload) decides it; a frame stuck behind anything else would
-  // be tens of ms.
-  expect(lat['delivery-median']).toBeLessThan(20);
+  // directly (issue 9 item 7). Measured 0.65 ms median (p95 9.6 ms) on the shared 2-core machine
+  // at a load of 10, where the page's own thread (drawing, the upload) decides it; a frame stuck
+  // behind anything else would be tens of ms. The queue column between the two is the
+  // browser's (captureSession.ts: FrameLatency), so it is reported, not bounded.
+  expect(lat['delivery-median']).toBeLessThan(4);
   // Already on the server while still recording: the upload is progressive.
   await expect(page.getByTestId('capture-upload')).toContainText(/Upload: [1-9][\d.]* s of/);
 

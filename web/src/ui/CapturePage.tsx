@@ -58,9 +58,9 @@ function summarise(
   return out as Record<LatencyPart, LatencySummary>;
 }
 
-/** data-total-median-ms="3.41" and so on, for the browser test. */
+/** data-total-median-ms="3.41" and so on, and data-count (messages measured), for the browser test. */
 function latencyAttributes(latency: Record<LatencyPart, LatencySummary>): Record<string, string> {
-  const attrs: Record<string, string> = {};
+  const attrs: Record<string, string> = { 'data-count': String(latency.total.count) };
   for (const part of Object.keys(latency) as LatencyPart[]) {
     const s = latency[part];
     attrs[`data-${part}-median-ms`] = s.medianMs.toFixed(2);
@@ -71,7 +71,9 @@ function latencyAttributes(latency: Record<LatencyPart, LatencySummary>): Record
 }
 
 const PLOT_SECONDS = 10;
-const CAUGHT_UP_MS = 10; // a quantum this little behind means the backlog of the lock is gone
+// a frame this little behind the quantum that finished it means the backlog of the lock is gone
+// (its frames are seconds behind); not the queue column, which a slipped audio clock raises
+const CAUGHT_UP_MS = 10;
 // frames: the nominal rate at the top of its tolerance
 const PLOT_CAPACITY = Math.ceil(PLOT_SECONDS * NOMINAL_CYCLE_HZ * (1 + CYCLE_HZ_TOLERANCE));
 
@@ -178,7 +180,7 @@ export function CapturePage() {
             frames.push(f, count);
             // Steady state only: the frames of the analysis window, and those that queued
             // behind it, all come out at the lock, seconds after their cycles.
-            if (lat && !caughtUp.current && lat.queueMs < CAUGHT_UP_MS) caughtUp.current = true;
+            if (lat && !caughtUp.current && lat.quantumMs < CAUGHT_UP_MS) caughtUp.current = true;
             if (lat && caughtUp.current) {
               latencyStats.quantum.add(lat.quantumMs);
               latencyStats.queue.add(lat.queueMs);
