@@ -53,6 +53,7 @@ PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
 STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
 END_MARGIN_S = 0.1  # ... and beside its motion, s
 END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
+PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
@@ -132,12 +133,14 @@ class _Problem:
         k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
         return np.where(x > k, k + w * np.tanh((x - k) / w), x)
 
-    def synthesise(self, source_t: np.ndarray) -> np.ndarray:
+    def synthesise(self, source_t: np.ndarray, keyed: bool = False) -> np.ndarray:
         """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
 
         The points are low-passed before they are differentiated, as the simulator does with
-        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
-        spline = getattr(self, "_spline", None)
+        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²): on the
+        animation's own clock too once smooth_on_source_clock has run, unless ``keyed`` (the
+        peaks that pairs are made of: sharper, as the keys have them)."""
+        spline = None if keyed else getattr(self, "_spline", None)
         if spline is None:
             p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
         else:
@@ -291,7 +294,7 @@ def auto_pairs(
     for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
         src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
-        anim_pk = _combined_peaks(prob.synthesise(src), prob.t, prob.rate_hz)
+        anim_pk = _combined_peaks(prob.synthesise(src, keyed=True), prob.t, prob.rate_hz)
         a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
         idx = propose_pairs(
             take_pk.t_s[inside],
