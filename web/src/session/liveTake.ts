@@ -15,14 +15,26 @@ export interface LiveTake {
   quat: Float32Array;
 }
 
-export async function startLiveTake(doc: SessionDoc): Promise<LiveTake> {
-  const serials = doc.sensor_serials;
+/** `board`: the session's board (its serials, else the session's own; the take is given it). */
+export async function startLiveTake(
+  doc: SessionDoc,
+  board: {
+    id: string;
+    sensors: Partial<Record<(typeof POSITIONS)[number], string | null>>;
+  } | null = null,
+): Promise<LiveTake> {
+  const serials = board?.sensors ?? doc.sensor_serials;
   const ranges = await Promise.all(
     POSITIONS.map((p) => (serials[p] ? sensorRange(serials[p]) : null)),
   );
   // the filters are set up before the lock has measured the rate: the nominal one (a 10 %
   // offset moves a 6 Hz cut-off by 0.6 Hz)
   const solver = new LiveSolver(solveBones(doc), NOMINAL_CYCLE_HZ);
-  const feed = await liveFeed(`live ${doc.name || 'take'}`, ranges, (_t, v) => solver.push(v));
+  const feed = await liveFeed(
+    `live ${doc.name || 'take'}`,
+    ranges,
+    (_t, v) => solver.push(v),
+    board?.id ?? null,
+  );
   return { feed, quat: solver.quat };
 }

@@ -6,7 +6,7 @@
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { Link, useParams } from 'react-router-dom';
-import { createViewLink, setRecordingSensors } from '../api/client';
+import { createViewLink, setRecordingBoard, type BoardPublic } from '../api/client';
 import { TwistTrack } from '../mocap/twist';
 import type { Playback } from '../scene/Playback';
 import { SessionPlayer, type PlayerClock } from '../scene/SessionPlayer';
@@ -24,10 +24,13 @@ import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
 import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
+import { currentBoardId } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { CalibrationPanel } from './CalibrationPanel';
 import { ClipPanel, type ClipPlayback } from './ClipPanel';
 import { ExportPanel } from './ExportPanel';
 import { EditorComments } from './EditorComments';
+import { PeakTimelinePanel } from './PeakTimelinePanel';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
 import { TakesPanel } from './TakesPanel';
@@ -52,6 +55,9 @@ declare global {
       liveQuat(): number[] | null;
       /** Every bone's end (x, y, z, metres) as the view shows it now. */
       boneEnds(): number[] | null;
+      /** The clip playing beside the take: its bone ends, and the clip time it shows. */
+      clipEnds?(): number[] | null;
+      clipSourceS?(): number | null;
     };
   }
 }
@@ -68,15 +74,22 @@ export function SessionPage() {
   const [reopen, setReopen] = useState(0); // bumped to open the take again after a fix
   const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
+  const [boards, setBoards] = useState<BoardPublic[]>([]);
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
   /** The clip played instead of (or beside) the take, or null (ClipPanel). */
   const clipRef = useRef<ClipPlayback | null>(null);
   const playerRef = useRef<SessionPlayer | null>(null);
+  /** The clip being retimed on the peak timeline: it plays beside the take, first. */
+  const retimeRef = useRef<ClipPlayback | null>(null);
   const onPlayClip = useCallback((c: ClipPlayback | null) => {
     clipRef.current = c;
-    if (playerRef.current) playerRef.current.clip = c;
+    if (playerRef.current) playerRef.current.clip = retimeRef.current ?? c;
+  }, []);
+  const onPlayRetimed = useCallback((c: ClipPlayback | null) => {
+    retimeRef.current = c;
+    if (playerRef.current) playerRef.current.clip = c ?? clipRef.current;
   }, []);
   const viewportHost = useRef<HTMLDivElement>(null);
   const timelineCanvas = useRef<HTMLCanvasElement>(null);
@@ -122,7 +135,7 @@ export function SessionPage() {
       if (d) change(withTwistKey(d, opened.spec.names[b] as string, p.timeS, theta));
     };
     p.livePose = liveRef.current?.quat ?? null;
-    p.clip = clipRef.current;
+    p.clip = retimeRef.current ?? clipRef.current;
     p.start();
     playerRef.current = p;
     setPlayer(p);
@@ -132,6 +145,8 @@ export function SessionPage() {
       handlePoint: (bone, angle) => p.handlePoint(bone, angle),
       liveQuat: () => (liveRef.current ? Array.from(liveRef.current.quat) : null),
       boneEnds: () => p.boneEnds(),
+      clipEnds: () => p.clipBoneEnds(),
+      clipSourceS: () => p.clipSourceS,
     };
     return () => {
       playerRef.current = null;
@@ -164,7 +179,7 @@ export function SessionPage() {
     if (!d) return;
     setLive('starting');
     try {
-      const take = await startLiveTake(d);
+      const take = await startLiveTake(d, boards.find((b) => b.id === d.board) ?? null);
       liveRef.current = take;
       if (player) player.livePose = take.quat;
       setLive('on');
@@ -205,22 +220,41 @@ export function SessionPage() {
     });
   };
 
-  /** The one-click fix for a take without serials: the session's own sensors. */
-  const applySessionSensors = async () => {
+  /** The board a take without serials is offered (one click): the session's, else the one
+   *  this browser last chose. */
+  const fixBoard =
+    boards.find((b) => b.id === doc?.board) ??
+    boards.find((b) => b.id === currentBoardId()) ??
+    null;
+  /** The one-click fix for a take without serials: "Use board X" (the session's board, which
+   *  every take added here inherits). */
+  const applyBoard = async (board: BoardPublic) => {
     const id = opened?.takeId;
-    const serials = doc?.sensor_serials;
-    if (!id || !serials) return;
+    const d = docRef.current;
+    if (!id || !d) return;
     setFixError(null);
     try {
-      const sensors = Object.fromEntries(
-        Object.entries(serials).filter((e): e is [string, string] => Boolean(e[1])),
-      );
-      await setRecordingSensors(id, sensors);
+      await setRecordingBoard(id, board.id);
+      if (d.board !== board.id) change({ ...d, board: board.id });
+      await flush();
       setOpened(null);
       setReopen((k) => k + 1);
     } catch (e) {
       setFixError(e instanceof Error ? e.message : String(e));
     }
+  };
+  /** The session's board chosen: saved, so the takes without one get it; a take that could
+   *  not be shown for want of serials is opened again. */
+  const chooseSessionBoard = (id: string | null) => {
+    const d = docRef.current;
+    if (!d) return;
+    change({ ...d, board: id });
+    void flush().then(() => {
+      if (id && opened?.blocked && /no serial/.test(opened.blocked)) {
+        setOpened(null);
+        setReopen((k) => k + 1);
+      }
+    });
   };
 
   const reviewBones = useMemo(() => (opened ? solveBones(opened.session.document) : []), [opened]);
@@ -275,6 +309,14 @@ export function SessionPage() {
         <h2 className="session__title">{doc.name || 'Untitled session'}</h2>
         {!editable && <span className="session__badge">View only</span>}
         {editable && <SaveStatus state={save.state} message={save.message} />}
+        {editable && (
+          <BoardChooser
+            value={doc.board ?? null}
+            onChange={(id) => chooseSessionBoard(id)}
+            onBoards={setBoards}
+            hint="Every take of this session is given this board's sensors."
+          />
+        )}
         {editable && <Button onClick={() => void makeViewLink()}>Make a view link</Button>}
         {editable && (
           <Button
@@ -311,13 +353,12 @@ export function SessionPage() {
           <p className="session__error" role="alert">
             This take cannot be shown yet: {opened.blocked}.
           </p>
-          {editable &&
-          /no serial/.test(opened.blocked) &&
-          Object.values(doc.sensor_serials).every(Boolean) ? (
-            <Button onClick={() => void applySessionSensors()}>
-              Use the session's sensors ({Object.values(doc.sensor_serials).join(', ')}) for this
-              take
+          {editable && /no serial/.test(opened.blocked) && fixBoard ? (
+            <Button variant="primary" onClick={() => void applyBoard(fixBoard)}>
+              Use board {fixBoard.name} for this take
             </Button>
+          ) : editable && /no serial/.test(opened.blocked) ? (
+            <p>Choose the board it was recorded with under “Board” above (or make a new one).</p>
           ) : (
             editable && (
               <Link to={`/s/${token}/calibrate`}>
@@ -377,6 +418,18 @@ export function SessionPage() {
           <p className="session__hint" data-testid="reliability">
             {reliabilityText(opened.report, reliableShare)}
           </p>
+          <PeakTimelinePanel
+            token={token}
+            doc={doc}
+            docRef={docRef}
+            editable={editable}
+            takeId={opened.takeId}
+            frames={opened.frames}
+            spec={opened.spec}
+            timeS={clock.time}
+            onChange={change}
+            onPlay={onPlayRetimed}
+          />
           {opened.report.posture.map(({ bone, problem }) => (
             <p className="session__error" role="alert" key={bone} data-testid={`posture-${bone}`}>
               Calibration refused: {problem}.{' '}
