@@ -17,8 +17,10 @@ the square of the slow-down, so the animation's specific force at each sensor's 
    keep the pace at the ends; the best of several starts. Once the span is known, the
    animation's points are low-passed on its own clock (at COMPARE_HZ of real time under the
    span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed at
-   30 fps otherwise reach the compared band where the take eases in and out (on the bench:
-   p95 from 137 to 50 ms, bench/retiming.py);
+   30 fps otherwise reach the compared band where the take eases in and out; where the take
+   is still before or after its motion and the clip moves at that end, the clip may not play
+   there (still_ends); one more start is the stretch over the take's motion (on the bench:
+   median 8.4 ms, p95 52 ms, from 219 / 508 ms for the uniform stretch; bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
