@@ -166,3 +166,21 @@ def test_a_users_pin_is_kept_exactly(files, method):
     assert (pin[0], pin[1], True) in result.pairs
     t = np.linspace(result.start_s, result.end_s, 500)
     assert np.all(np.diff(result.source_at(t)) >= 0)
+
+
+def test_a_pin_where_the_take_is_still_is_kept(files):
+    """The clip may not play where the take is still after its motion, unless a pin says so."""
+    from accmocap.retime.animation import SensorPair, load_animation
+    from accmocap.retime.retime import _Problem, moving_rows, retime
+    from accmocap.retime.take import load_take
+
+    anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
+    take = load_take(files["take"], None, [3, 5])
+    prob = _Problem(anim, take, [3, 5])
+    last = float(prob.t[moving_rows(prob)[1]])
+    assert last + 0.4 < prob.t[-1]  # the take ends still
+    free = retime(anim, take, [3, 5], "dtw")
+    assert free.end_s <= last + 0.15  # the clip does not play on into the stillness
+    pin = (last + 0.3, 0.98 * anim.duration_s)
+    result = retime(anim, take, [3, 5], "dtw", pins=[pin])
+    assert result.source_at(np.array([pin[0]]))[0] == pytest.approx(pin[1], abs=1e-9)

@@ -433,9 +433,17 @@ def retime(
     pins = sorted(pins or [])
     prob = _Problem(anim, take, sensors)
     spans = find_span(prob)
+    if pins:  # every span holds the pins (a pin past a span's end made its knots cross)
+        first, last = pins[0][0] - PIN_GAP_S, pins[-1][0] + PIN_GAP_S
+        spans = [(min(a, first), max(b, last)) for a, b in spans]
     start, end = spans[0]
     prob.smooth_on_source_clock(anim.duration_s / (end - start))
-    prob.ends = still_ends(prob)
+    lo, hi = still_ends(prob)
+    if pins:  # a user's pin overrides: the clip plays where a pin says it does
+        rows = [grid_row(prob.t, t) for t, _ in pins]
+        lo = None if lo is None else min(lo, min(rows) - 1)
+        hi = None if hi is None else max(hi, max(rows) + 1)
+    prob.ends = (lo, hi)
     moves = moving_rows(prob)
     if moves is not None and not prob.long:  # one more start: the take's motion
         a, b = float(prob.t[moves[0]]), float(prob.t[moves[1]])
