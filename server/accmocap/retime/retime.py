@@ -17,8 +17,10 @@ the square of the slow-down, so the animation's specific force at each sensor's 
    keep the pace at the ends; the best of several starts. Once the span is known, the
    animation's points are low-passed on its own clock (at COMPARE_HZ of real time under the
    span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed at
-   30 fps otherwise reach the compared band where the take eases in and out (on the bench:
-   p95 from 137 to 50 ms, bench/retiming.py);
+   30 fps otherwise reach the compared band where the take eases in and out; where the take
+   is still before or after its motion and the clip moves at that end, the clip may not play
+   there (still_ends); one more start is the stretch over the take's motion (on the bench:
+   median 8.4 ms, p95 52 ms, from 219 / 508 ms for the uniform stretch; bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
@@ -53,6 +55,7 @@ PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
 STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
 END_MARGIN_S = 0.1  # ... and beside its motion, s
 END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
+PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
@@ -132,12 +135,14 @@ class _Problem:
         k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
         return np.where(x > k, k + w * np.tanh((x - k) / w), x)
 
-    def synthesise(self, source_t: np.ndarray) -> np.ndarray:
+    def synthesise(self, source_t: np.ndarray, keyed: bool = False) -> np.ndarray:
         """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
 
         The points are low-passed before they are differentiated, as the simulator does with
-        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²)."""
-        spline = getattr(self, "_spline", None)
+        motion capture (marker noise and key-to-key kinks would dominate d²x/dt²): on the
+        animation's own clock too once smooth_on_source_clock has run, unless ``keyed`` (the
+        peaks that pairs are made of: sharper, as the keys have them)."""
+        spline = None if keyed else getattr(self, "_spline", None)
         if spline is None:
             p = self._smooth(self.anim.points_at(source_t))  # (N, P, 3)
         else:
@@ -291,7 +296,7 @@ def auto_pairs(
     for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
         src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
-        anim_pk = _combined_peaks(prob.synthesise(src), prob.t, prob.rate_hz)
+        anim_pk = _combined_peaks(prob.synthesise(src, keyed=True), prob.t, prob.rate_hz)
         a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
         idx = propose_pairs(
             take_pk.t_s[inside],
@@ -428,9 +433,17 @@ def retime(
     pins = sorted(pins or [])
     prob = _Problem(anim, take, sensors)
     spans = find_span(prob)
+    if pins:  # every span holds the pins (a pin past a span's end made its knots cross)
+        first, last = pins[0][0] - PIN_GAP_S, pins[-1][0] + PIN_GAP_S
+        spans = [(min(a, first), max(b, last)) for a, b in spans]
     start, end = spans[0]
     prob.smooth_on_source_clock(anim.duration_s / (end - start))
-    prob.ends = still_ends(prob)
+    lo, hi = still_ends(prob)
+    if pins:  # a user's pin overrides: the clip plays where a pin says it does
+        rows = [grid_row(prob.t, t) for t, _ in pins]
+        lo = None if lo is None else min(lo, min(rows) - 1)
+        hi = None if hi is None else max(hi, max(rows) + 1)
+    prob.ends = (lo, hi)
     moves = moving_rows(prob)
     if moves is not None and not prob.long:  # one more start: the take's motion
         a, b = float(prob.t[moves[0]]), float(prob.t[moves[1]])
