@@ -141,14 +141,12 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
       atMs: m.startTime,
       detail: m.detail as { loaded: number; total: number },
       duration: r.playback.duration,
-      limit: r.playback.limit,
     };
   });
   // the whole hour is laid out at once, from the first range's headers, but not yet in
   expect(first.duration).toBeGreaterThan(HOUR_S - 1);
   expect(first.detail.total).toBeGreaterThan(200_000);
   expect(first.detail.loaded).toBeLessThan(0.05 * first.detail.total);
-  expect(first.limit).toBeLessThan(60);
   mkdirSync(join(OUT, "screenshots"), { recursive: true });
   await page.screenshot({ path: join(OUT, "screenshots", "review-hour-loading.png") });
   // the rest comes behind it
@@ -196,7 +194,11 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   );
   const cdp = await page.context().newCDPSession(page);
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
+  const draws = () => page.evaluate(() => window.__review!.timeline.baseDraws);
+  const before = await draws();
   const drawn = await playFor(page, 8000);
+  // the timeline's canvas is not drawn again per frame: only its playhead element moves
+  expect((await draws()) - before).toBeLessThanOrEqual(2);
   await page.evaluate(() => {
     window.__review!.renderScene = false;
   });

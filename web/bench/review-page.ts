@@ -4,9 +4,10 @@
  * and its first frame drawn; (2) playback of the hour at 60 Hz with the mannequin, its per-limb
  * readings, the review timeline and 500 comment pins. Results on window.__bench.
  */
-import { solveFrames } from '../src/mocap/solve';
+import { settleFrames, solveFrames, solveRangeInto } from '../src/mocap/solve';
 import { ReviewPlayer } from '../src/scene/ReviewPlayer';
 import { parseFrames } from '../src/session/framesBinary';
+import { FIRST_FRAMES as FIRST } from '../src/session/progressiveFrames';
 import { BONES, HZ, N, hourOfFrames, median } from './solve-core';
 
 declare global {
@@ -49,27 +50,56 @@ async function main(): Promise<void> {
   const canvas = document.getElementById('tl') as HTMLCanvasElement;
   await new Promise((r) => setTimeout(r, 200));
 
-  // (1) first view
+  // (1) first view, as a view link loads it (session/progressiveFrames.ts): the first 640
+  // frames solved into the whole take's arrays, the player built and its first frame drawn;
+  // then the rest of the hour solved (behind the figure, in the page)
+  const options = { cutoffHz: 6, frameHz: HZ };
   const a = performance.now();
   const frames = parseFrames(buf);
+  const B = BONES.length;
+  const solved = {
+    n: frames.n,
+    bones: B,
+    quat: new Float32Array(4 * B * frames.n),
+    reliability: new Float32Array(frames.n).fill(1),
+  };
+  solveRangeInto(frames.columns, FIRST, BONES, options, solved, 0, FIRST);
   const b = performance.now();
-  const solved = solveFrames(frames.columns, frames.n, BONES, { cutoffHz: 6, frameHz: HZ });
-  const c = performance.now();
   const player = new ReviewPlayer(host, canvas, {
     t: frames.t,
     columns: frames.columns,
     solved,
     spec: SPEC,
     bones: BONES,
+    loaded: FIRST,
   });
   player.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1));
   player.update(0);
   await new Promise((r) => requestAnimationFrame(() => r(null)));
+  const c = performance.now();
+  solveRangeInto(
+    frames.columns,
+    frames.n,
+    BONES,
+    options,
+    solved,
+    FIRST - settleFrames(options),
+    frames.n,
+  );
+  player.setLoaded(frames.n);
   const d = performance.now();
-  out.push(`| first view: parse the binary frames (${N} frames) | ${(b - a).toFixed(0)} ms |`);
-  out.push(`| first view: solve with the 6 Hz zero-phase low-pass | ${(c - b).toFixed(0)} ms |`);
-  out.push(`| first view: player built, first frame drawn | ${(d - c).toFixed(0)} ms |`);
-  out.push(`| **first view in all (without the download)** | **${(d - a).toFixed(0)} ms** |`);
+  const whole = solveFrames(frames.columns, frames.n, BONES, options);
+  const e = performance.now();
+  let worst = 0;
+  for (let k = 0; k < whole.quat.length; k++)
+    worst = Math.max(worst, Math.abs((whole.quat[k] as number) - (solved.quat[k] as number)));
+  out.push(`| first view: parse, solve the first ${FIRST} frames | ${(b - a).toFixed(0)} ms |`);
+  out.push(`| first view: player built, first frame drawn | ${(c - b).toFixed(0)} ms |`);
+  out.push(`| **first view in all (without the download)** | **${(c - a).toFixed(0)} ms** |`);
+  out.push(`| then the rest of the hour (${N - FIRST} frames) solved | ${(d - c).toFixed(0)} ms |`);
+  out.push(
+    `| (the hour solved whole: ${(e - d).toFixed(0)} ms; largest difference ${worst.toExponential(1)}) | |`,
+  );
 
   // (2) playback, with the WebGL draw and without it (our JS apart from the rasteriser)
   const play = async (label: string) => {

@@ -17,8 +17,13 @@ import type { Frames } from './framesBinary';
 export const FIRST_FRAMES = 640;
 /** The largest later request (about nine minutes at the nominal rate, 2.3 MB). */
 const MAX_RANGE = 32_768;
-/** Frames solved between two yields to the page (a few ms even with the CPU throttled). */
-const SOLVE_SLICE = 4096;
+/** Frames solved at a time (a few ms even with the CPU throttled)... */
+const SOLVE_SLICE = 2048;
+/**
+ * ...and ms of solving before the page gets the thread back: a yield can cost a whole frame
+ * where the rasteriser is slow, so not one per slice.
+ */
+const SOLVE_BUDGET_MS = 25;
 const RETRIES = 3;
 
 export interface ProgressiveTake {
@@ -134,11 +139,15 @@ export async function loadProgressive(
       put(part.frames, at);
       estimateTail(frames.t, end, part.lastT);
       // the previous range's last frames again (now with what follows), then this range
+      let since = performance.now();
       for (let a = Math.max(0, at - settle); a < end; a += SOLVE_SLICE) {
         const b = Math.min(end, a + SOLVE_SLICE);
         solveRangeInto(frames.columns, end, options.bones, solveOptions, solved, a, b);
-        await pause(0);
-        if (options.signal?.aborted) return;
+        if (performance.now() - since > SOLVE_BUDGET_MS) {
+          await pause(0);
+          if (options.signal?.aborted) return;
+          since = performance.now();
+        }
       }
       // shown up to the end: its last `settle` frames are solved again with the next range
       state.loaded = end;
