@@ -15,6 +15,10 @@ import {
   saveBoardSerials,
   type BoardSerials,
 } from '../session/boardSerials';
+import type { TakeRole } from '../session/document';
+import { guessRole } from '../session/newSession';
+import { TAKE_ROLES } from '../session/takes';
+import { NewSessionFromUploads } from './NewSessionFromUploads';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -27,6 +31,7 @@ interface Row {
   upload: FileUploadState | null;
   decode: JobEvent | null;
   sensors?: string; // the serials the take was given, or why not
+  role: TakeRole; // its role in the session made from these uploads
 }
 
 export function UploadPage() {
@@ -68,6 +73,7 @@ export function UploadPage() {
         refused: null,
         upload: null,
         decode: null,
+        role: guessRole(file.name),
       };
       setRows((rs) => [...rs, row]);
       const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
@@ -174,15 +180,34 @@ export function UploadPage() {
               key={row.key}
               row={row}
               onCancel={() => void uploads.current.get(row.key)?.cancel()}
+              onRole={(role) => patch(row.key, { role })}
             />
           ))}
         </ul>
+      ) : null}
+      {rows.some((r) => r.upload?.recordingId) ? (
+        <NewSessionFromUploads
+          takes={rows.flatMap((r) =>
+            r.upload?.recordingId && r.decode?.status !== 'failed'
+              ? [{ recordingId: r.upload.recordingId, role: r.role }]
+              : [],
+          )}
+          serials={board}
+        />
       ) : null}
     </section>
   );
 }
 
-function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
+function UploadRow({
+  row,
+  onCancel,
+  onRole,
+}: {
+  row: Row;
+  onCancel: () => void;
+  onRole: (role: TakeRole) => void;
+}) {
   const up = row.upload;
   const uploadText = row.refused
     ? row.refused
@@ -202,6 +227,23 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
       <div className="upload__head">
         <strong>{row.name}</strong> <span className="muted">{formatBytes(row.bytes)}</span>
         {row.summary && !row.refused ? <span className="muted"> · {row.summary}</span> : null}
+        {!failed ? (
+          <label className="upload__role">
+            use as{' '}
+            <select
+              className="kit-input kit-select"
+              aria-label={`role of ${row.name}`}
+              value={row.role}
+              onChange={(e) => onRole(e.target.value as TakeRole)}
+            >
+              {TAKE_ROLES.map((r) => (
+                <option key={r.role} value={r.role}>
+                  {r.label}
+                </option>
+              ))}
+            </select>
+          </label>
+        ) : null}
         {up && (up.phase === 'uploading' || up.phase === 'retrying') ? (
           <button type="button" className="button button--quiet" onClick={onCancel}>
             Cancel
@@ -224,8 +266,11 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
         </span>
       </div>
       {row.sensors ? (
-        <div className="upload__step muted small" data-testid="upload-sensors">
-          sensors: {row.sensors}
+        <div className="upload__step">
+          <span className="upload__step-label">sensors</span>
+          <span className="upload__step-wide muted small" data-testid="upload-sensors">
+            {row.sensors}
+          </span>
         </div>
       ) : null}
       {up?.recordingId ? (
