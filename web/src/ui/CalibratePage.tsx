@@ -56,6 +56,8 @@ export function CalibratePage() {
   const [session, setSession] = useState<LoadedSession | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [source, setSource] = useState<string>('');
+  /** The recording the range calibration is computed from (the session's sweep by default). */
+  const [sweep, setSweep] = useState<string>('');
   const [recordings, setRecordings] = useState<{ id: string; name: string }[]>([]);
   const [feed, setFeed] = useState<FrameFeed | null>(null);
   const [moving, setMoving] = useState(-1);
@@ -116,6 +118,7 @@ export function CalibratePage() {
         const names = await takeNames(ids);
         setRecordings(ids.map((id) => ({ id, name: names[id] ?? id })));
         setSource(takeWithRole(s.document, 'mounting_calibration') ?? ids[0] ?? 'live');
+        setSweep(takeWithRole(s.document, 'range_sweep') ?? '');
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
     );
@@ -200,6 +203,7 @@ export function CalibratePage() {
       setRecordings((r) => [...r, { id, name: `live take ${new Date().toLocaleTimeString()}` }]);
       change(withTake(d, id, 'range_sweep'));
       setSource(id);
+      setSweep(id);
     }
   };
   const [computing, setComputing] = useState<string | null>(null);
@@ -208,15 +212,24 @@ export function CalibratePage() {
     setComputing(p);
     setErrorAt(null);
     try {
-      await waitDecoded(source, () => undefined);
-      const made = await computeSensorRange(serial, source, p);
+      await waitDecoded(sweep, () => undefined);
+      const made = await computeSensorRange(serial, sweep, p);
       setRanges((x) => ({ ...x, [p]: made }));
+      return true;
     } catch (e) {
       setErrorAt({ where: `range:${p}`, text: errorText(e) });
+      return false;
     } finally {
       setComputing(null);
     }
   };
+  /** Every sensor with a serial, one after the other; stops at the first that fails. */
+  const computeAllRanges = async () => {
+    for (const p of POSITIONS) {
+      if (serials[p] && !(await computeRange(p))) return;
+    }
+  };
+  const missingSerials = POSITIONS.filter((p) => !serials[p]);
 
   useEffect(() => {
     if (!feed) return;
@@ -322,6 +335,38 @@ export function CalibratePage() {
           Turn each sensor slowly through all orientations; the sphere fills in. Then compute its
           range from the recorded sweep (the server fits it and keeps it under the sensor's serial).
         </p>
+        <div className="transport">
+          <label>
+            Sweep{' '}
+            <select
+              className="kit-input kit-select"
+              value={sweep}
+              onChange={(e) => setSweep(e.target.value)}
+              aria-label="range sweep recording"
+            >
+              <option value="">choose the sweep…</option>
+              {recordings.map((r) => (
+                <option key={r.id} value={r.id}>
+                  recording: {r.name}
+                </option>
+              ))}
+            </select>
+          </label>
+          <Button
+            variant="primary"
+            disabled={!sweep || missingSerials.length === POSITIONS.length || computing !== null}
+            onClick={() => void computeAllRanges()}
+          >
+            {computing ? `Computing ${computing}…` : 'Compute every sensor from this sweep'}
+          </Button>
+          <span className="muted small" data-testid="range-hint">
+            {!sweep
+              ? 'Choose the sweep: a take recorded while every sensor turned through all orientations.'
+              : missingSerials.length
+                ? `Type the serial of ${missingSerials.join(', ')} first (on its sensor, or the board's list).`
+                : `${POSITIONS.filter((p) => ranges[p]).length} of 5 sensors range-calibrated.`}
+          </span>
+        </div>
         {POSITIONS.map((p, k) => {
           const r = ranges[p] as
             (SensorRangeJson & { residual_mean_g?: number; coverage?: number }) | null | undefined;
@@ -342,10 +387,10 @@ export function CalibratePage() {
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
               <Button
-                disabled={!serials[p] || source === 'live' || Boolean(feed) || computing !== null}
+                disabled={!serials[p] || !sweep || computing !== null}
                 onClick={() => void computeRange(p)}
               >
-                {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
+                {computing === p ? 'Computing…' : 'Compute from the sweep'}
               </Button>
               {errorFor(`range:${p}`)}
             </div>
