@@ -2,6 +2,7 @@ import { Box3, Color, Mesh, MeshStandardMaterial, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { chainPositions } from '../mocap/chain';
 import { globalFromLimb, globalFromLimbQuaternion } from '../mocap/orientation';
+import { emptyDocument, rigSpec, templateRig } from '../session/document';
 import { Mannequin, SIDE_COLORS, sideOf } from './Mannequin';
 
 // the demo's rig: torso up from the hips at 1 m, a right arm with hand, a lone left upper arm
@@ -124,5 +125,28 @@ describe('Mannequin without per-limb readings', () => {
     m.setPose(quat, 0, [0, 0, 0, 0, 0], true);
     expect(m.tintedBones()).toEqual([]);
     m.dispose();
+  });
+
+  it('stands a legs rig on the ground when the session says so, as Rig does', () => {
+    // legs hanging straight down from a pelvis at 1 m: 0.88 m of leg, so 12 cm in the air
+    const doc = { ...emptyDocument(), rig: templateRig('legs') };
+    const quat = new Float32Array(4 * 5);
+    ['pelvis', 'right_thigh', 'right_shin', 'left_thigh', 'left_shin'].forEach((name, b) =>
+      globalFromLimbQuaternion(name === 'pelvis' ? -1 : 1, 0, 0, 0, quat, 4 * b),
+    );
+    const lowest = (m: Mannequin) =>
+      Math.min(
+        ...Array.from(m.end).filter((_, i) => i % 3 === 2),
+        ...Array.from(m.start).filter((_, i) => i % 3 === 2),
+      );
+    const off = new Mannequin({ ...rigSpec(doc), ground: false });
+    off.setPose(quat, 0, [0, 0, 0, 0, 0]);
+    expect(lowest(off)).toBeGreaterThan(0.05);
+    const on = new Mannequin(rigSpec(doc)); // ground contact: on by default with legs
+    on.setPose(quat, 0, [0, 0, 0, 0, 0]);
+    expect(lowest(on)).toBeCloseTo(0, 6);
+    expect(on.start[2]).toBeCloseTo((off.start[2] as number) - lowest(off), 6);
+    off.dispose();
+    on.dispose();
   });
 });

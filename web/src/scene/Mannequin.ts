@@ -30,6 +30,7 @@ import {
   Vector3,
 } from 'three';
 import { chainPositions } from '../mocap/chain';
+import { ground } from '../mocap/ground';
 import { RELIABLE_THRESHOLD, reliability } from '../mocap/reliability';
 import type { RigSpec } from './Rig';
 
@@ -383,6 +384,8 @@ export class Mannequin extends Group {
       this.R[r + 8] = 1 - 2 * (x * x + y * y);
     }
     chainPositions(this.R, this.spec, this.start, this.end);
+    // feet on the ground (Rig does the same): the lowest joint touches z = 0
+    if (this.spec.ground) ground(this.start, this.end, B);
     for (let b = 0; b < B; b++) {
       const s = 3 * b;
       const px = this.start[s] as number;
