@@ -22,6 +22,9 @@ export interface PlayerClock {
   playing: boolean;
   speed: number; // × real time
   twist: readonly number[]; // rad per bone at that time
+  /** The figure as shown: the root's height and the lowest joint's, m above the grid (z = 0);
+   * null without a 3D view. */
+  heights: { rootM: number; lowestM: number } | null;
 }
 
 export interface PlayerTake {
@@ -156,6 +159,7 @@ export class SessionPlayer {
         playing: playback.playing,
         speed: playback.speed,
         twist: Array.from(twist),
+        heights: this.heights(),
       });
     }
   }
@@ -164,6 +168,17 @@ export class SessionPlayer {
   handlePoint(bone: string, angleRad = 0): { x: number; y: number } | null {
     const b = this.take.spec.names.indexOf(bone);
     return b < 0 || !this.viewport ? null : this.viewport.handleClientPoint(b, angleRad);
+  }
+
+  /** The root's height and the lowest joint's (start or end of any bone), m; null without a view. */
+  heights(): { rootM: number; lowestM: number } | null {
+    const rig = this.rig;
+    if (!rig || rig.start.length < 3) return null;
+    let lowest = Infinity;
+    for (let i = 2; i < rig.start.length; i += 3) {
+      lowest = Math.min(lowest, rig.start[i] as number, rig.end[i] as number);
+    }
+    return { rootM: rig.start[2] as number, lowestM: lowest };
   }
 
   /** Every bone's end (x, y, z, metres) as the view shows it now, or null without a view. */

@@ -34,11 +34,12 @@ import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import { Button } from './kit/kit';
+import { heightsText } from './numbers';
 import './session.css';
 
 const DEG = 180 / Math.PI;
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
-const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [] };
+const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [], heights: null };
 
 declare global {
   interface Window {
@@ -371,6 +372,20 @@ export function SessionPage() {
             <span className="transport__time" data-testid="time">
               {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
+            {clock.heights && (
+              <span
+                className="transport__heights muted small"
+                data-testid="heights"
+                data-lowest-m={clock.heights.lowestM.toFixed(3)}
+                title={
+                  opened.spec.ground
+                    ? 'Feet on the ground: the root is raised or lowered so the lowest joint touches the grid (switch it in the wizard’s skeleton)'
+                    : 'The root stays where the skeleton puts it (feet on the ground is off)'
+                }
+              >
+                {heightsText(clock.heights, Boolean(opened.spec.ground))}
+              </span>
+            )}
           </div>
           <canvas
             className="timeline"

@@ -10,3 +10,10 @@ export function significant(x: number, digits = 2): string {
   const decimals = Math.max(0, digits - 1 - Math.floor(Math.log10(Math.abs(x))));
   return String(Number(x.toFixed(Math.min(decimals, 20))));
 }
+
+/** "root 0.93 m · lowest joint on the ground": what ground contact did, where the user looks. */
+export function heightsText(h: { rootM: number; lowestM: number }, grounded: boolean): string {
+  const root = `root ${h.rootM.toFixed(2)} m`;
+  if (grounded && Math.abs(h.lowestM) < 0.005) return `${root} · lowest joint on the ground`;
+  return `${root} · lowest joint ${h.lowestM.toFixed(2)} m ${h.lowestM < 0 ? 'below' : 'above'} the ground`;
+}
