@@ -8,7 +8,7 @@
  * session (autosaved with If-Match).
  */
 import { useCallback, useEffect, useRef, useState } from 'react';
-import { Link, useParams } from 'react-router-dom';
+import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
   loadSession,
@@ -27,6 +27,7 @@ import { WiggleDetector } from '../mocap/wiggle';
 import {
   POSITIONS,
   mountingQualityText,
+  playedTake,
   takeWithRole,
   templateRig,
   withMountings,
@@ -101,7 +102,13 @@ export function CalibratePage() {
   const [results, setResults] = useState<Record<string, MountingCalibration>>({});
   const [ranges, setRanges] = useState<Record<string, SensorRangeJson | null>>({});
   const [coverage, setCoverage] = useState<number[]>([0, 0, 0, 0, 0]);
-  const { doc, docRef, save, change } = useSessionDocument(token, session, withRig);
+  const { doc, docRef, save, change, flush } = useSessionDocument(token, session, withRig);
+  const navigate = useNavigate();
+  /** To the session page once the last edit is stored (it reads the session afresh). */
+  const toSession = (e: { preventDefault(): void }) => {
+    e.preventDefault();
+    void flush().finally(() => navigate(`/s/${token}`));
+  };
   const wiggle = useRef(new WiggleDetector(60));
   const wizard = useRef<MountingWizard | null>(null);
   const coverageRef = useRef(POSITIONS.map(() => new Coverage()));
@@ -285,7 +292,9 @@ export function CalibratePage() {
       <div className="session__bar">
         <h2 className="session__title">Calibrate: {doc.name || 'session'}</h2>
         <SaveStatus state={save.state} message={save.message} />
-        <Link to={`/s/${token}`}>Back to the session</Link>
+        <Link to={`/s/${token}`} onClick={toSession}>
+          Back to the session
+        </Link>
       </div>
       {error && (
         <p className="session__error" role="alert">
@@ -439,6 +448,64 @@ export function CalibratePage() {
           );
         })}
       </div>
+
+      <NextStep
+        token={token}
+        doc={{ ...doc, rig }}
+        names={recordings}
+        ranged={ranges}
+        onOpen={toSession}
+      />
     </section>
+  );
+}
+
+/** Where the wizard leads: the session page, playing the take, with what is still missing. */
+function NextStep({
+  token,
+  doc,
+  names,
+  ranged,
+  onOpen,
+}: {
+  token: string;
+  onOpen: (e: { preventDefault(): void }) => void;
+  doc: SessionDoc & { rig: NonNullable<SessionDoc['rig']> };
+  names: readonly { id: string; name: string }[];
+  ranged: Record<string, SensorRangeJson | null>;
+}) {
+  const withSensor = doc.rig.bones.filter((b) => doc.sensor_assignment[b.name]);
+  const calibrated = withSensor.filter((b) => doc.mounting_calibrations[b.name]);
+  const unranged = withSensor
+    .map((b) => doc.sensor_assignment[b.name]?.position as Position)
+    .filter((p) => !ranged[p]);
+  const take = playedTake(doc);
+  const takeName = names.find((r) => r.id === take)?.name;
+  const missing = [
+    withSensor.length === 0 ? 'assign the sensors to bones (2.)' : null,
+    unranged.length ? `range-calibrate ${unranged.join(', ')} (3.)` : null,
+    withSensor.length > 0 && calibrated.length < withSensor.length
+      ? `calibrate the mounting of ${withSensor
+          .filter((b) => !doc.mounting_calibrations[b.name])
+          .map((b) => b.name.replaceAll('_', ' '))
+          .join(', ')} (4.)`
+      : null,
+  ].filter(Boolean);
+  return (
+    <div className="panel" data-testid="next-step">
+      <h3>5. Play it</h3>
+      <p data-testid="next-step-state">
+        {missing.length
+          ? `Still to do: ${missing.join('; ')}.`
+          : `Every bone with a sensor is calibrated (${calibrated.length} of ${doc.rig.bones.length}).`}
+      </p>
+      <Link
+        className={`kit-button ${missing.length ? 'kit-button--secondary' : 'kit-button--primary'}`}
+        to={`/s/${token}`}
+        onClick={onOpen}
+      >
+        {takeName ? `Play “${takeName}” on the session page` : 'Open the session page'}
+      </Link>
+    </div>
   );
 }
