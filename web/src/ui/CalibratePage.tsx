@@ -45,6 +45,7 @@ import { SaveStatus } from './SaveStatus';
 import { significant } from './numbers';
 import { SkeletonPanel } from './SkeletonPanel';
 import { useSessionDocument } from './useSessionDocument';
+import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { Button } from './kit/kit';
 import './session.css';
 
@@ -109,7 +110,7 @@ export function CalibratePage() {
     e.preventDefault();
     void flush().finally(() => navigate(`/s/${token}`));
   };
-  const wiggle = useRef(new WiggleDetector(60));
+  const wiggle = useRef(new WiggleDetector());
   const wizard = useRef<MountingWizard | null>(null);
   const coverageRef = useRef(POSITIONS.map(() => new Coverage()));
 
@@ -177,7 +178,6 @@ export function CalibratePage() {
 
   const startFeed = async () => {
     setErrorAt(null);
-    wiggle.current = new WiggleDetector(60);
     try {
       let f: FrameFeed;
       if (source === 'live') {
@@ -194,6 +194,7 @@ export function CalibratePage() {
           () => setFeed(null),
         );
       }
+      wiggle.current = new WiggleDetector(f.frameHz); // the frames' measured rate
       setFeed(f);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });
@@ -263,7 +264,7 @@ export function CalibratePage() {
     wizard.current = new MountingWizard(
       chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
       sensors,
-      feed?.frameHz ?? 60,
+      feed?.frameHz ?? NOMINAL_CYCLE_HZ,
     );
     setChainIndex(i);
     setStep({ stage: 'v', message: '' });

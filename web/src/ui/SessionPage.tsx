@@ -34,7 +34,7 @@ import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import { Button } from './kit/kit';
-import { heightsText } from './numbers';
+import { formatTime, heightsText } from './numbers';
 import './session.css';
 
 const DEG = 180 / Math.PI;
@@ -54,11 +54,6 @@ declare global {
       boneEnds(): number[] | null;
     };
   }
-}
-
-function formatTime(s: number): string {
-  const m = Math.floor(s / 60);
-  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
 }
 
 export function SessionPage() {
@@ -263,6 +258,7 @@ export function SessionPage() {
         solved={opened.solved}
         spec={opened.spec}
         bones={reviewBones}
+        progressive={opened.progressive}
       />
     );
   }

@@ -17,3 +17,9 @@ export function heightsText(h: { rootM: number; lowestM: number }, grounded: boo
   if (grounded && Math.abs(h.lowestM) < 0.005) return `${root} · lowest joint on the ground`;
   return `${root} · lowest joint ${h.lowestM.toFixed(2)} m ${h.lowestM < 0 ? 'below' : 'above'} the ground`;
 }
+
+/** A time on a take's clock as m:ss.ss (seconds per minute, not a frame rate). */
+export function formatTime(s: number): string {
+  const m = Math.floor(s / 60);
+  return `${m}:${(s - 60 * m).toFixed(2).padStart(5, '0')}`;
+}
