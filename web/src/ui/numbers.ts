@@ -15,7 +15,7 @@ export function significant(x: number, digits = 2): string {
 export function heightsText(h: { rootM: number; lowestM: number }, grounded: boolean): string {
   const root = `root ${h.rootM.toFixed(2)} m`;
   if (grounded && Math.abs(h.lowestM) < 0.005) return `${root} · lowest joint on the ground`;
-  return `${root} · lowest joint ${h.lowestM.toFixed(2)} m ${h.lowestM < 0 ? 'below' : 'above'} the ground`;
+  return `${root} · lowest joint ${Math.abs(h.lowestM).toFixed(2)} m ${h.lowestM < 0 ? 'below' : 'above'} the ground`;
 }
 
 /** A time on a take's clock as m:ss.ss (seconds per minute, not a frame rate). */
