@@ -13,13 +13,9 @@ import {
   type DemoInfo,
   type RecordingPublic,
 } from '../api/client';
-import {
-  TEMPLATES,
-  emptyDocument,
-  templateRig,
-  withTake,
-  type SessionDoc,
-} from '../session/document';
+import { boardSerials } from '../session/boardSerials';
+import { TEMPLATES } from '../session/document';
+import { sessionFromTakes, type NewTake } from '../session/newSession';
 import { rememberSession } from '../session/visitorSessions';
 import { SessionList } from './SessionList';
 import { Button } from './kit/kit';
@@ -31,6 +27,7 @@ export function SessionsPage() {
   const [name, setName] = useState('');
   const [take, setTake] = useState('');
   const [calibration, setCalibration] = useState('');
+  const [sweep, setSweep] = useState('');
   const [template, setTemplate] = useState('upper_body');
   const [error, setError] = useState<string | null>(null);
   const navigate = useNavigate();
@@ -43,9 +40,11 @@ export function SessionsPage() {
   const create = async () => {
     setError(null);
     try {
-      let doc: SessionDoc = { ...emptyDocument(name), rig: templateRig(template) };
-      if (calibration) doc = withTake(doc, calibration, 'mounting_calibration');
-      if (take) doc = { ...withTake(doc, take, 'motion'), active_take: take };
+      const takes: NewTake[] = [];
+      if (sweep) takes.push({ recordingId: sweep, role: 'range_sweep' });
+      if (calibration) takes.push({ recordingId: calibration, role: 'mounting_calibration' });
+      if (take) takes.push({ recordingId: take, role: 'motion' });
+      const doc = sessionFromTakes(name, template, takes, boardSerials());
       const made = await createSession(doc);
       rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
@@ -97,6 +96,7 @@ export function SessionsPage() {
           [
             ['Take to animate', take, setTake],
             ['Mounting-calibration take', calibration, setCalibration],
+            ['Range-sweep take', sweep, setSweep],
           ] as const
         ).map(([label, value, set]) => (
           <label key={label}>
