@@ -337,7 +337,12 @@ export function CalibratePage() {
         {errorFor('source')}
       </div>
 
-      <SkeletonPanel doc={{ ...doc, rig }} moving={moving} onChange={change} />
+      <SkeletonPanel
+        doc={{ ...doc, rig }}
+        moving={moving}
+        listening={Boolean(feed)}
+        onChange={change}
+      />
 
       <div className="panel">
         <h3>3. Range calibration, once per sensor</h3>

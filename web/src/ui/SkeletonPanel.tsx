@@ -16,10 +16,13 @@ import { Button } from './kit/kit';
 export function SkeletonPanel({
   doc,
   moving,
+  listening = true,
   onChange,
 }: {
   doc: SessionDoc & { rig: Rig };
   moving: number; // the position (0..4) that moves now, −1: none
+  /** Frames are coming in (1. Frames from is started): wiggling can name a sensor. */
+  listening?: boolean;
   onChange: (doc: SessionDoc) => void;
 }) {
   const change = onChange;
@@ -81,6 +84,13 @@ export function SkeletonPanel({
           : '; off by default without legs'}
         )
       </label>
+      <p className="muted small" data-testid="assign-hint">
+        {!listening
+          ? 'Which sensor is on which bone: choose it beside the bone, or press Start under 1. and wiggle one limb at a time: the sensor that moves is offered.'
+          : moving < 0
+            ? 'Wiggle one limb at a time: the sensor that moves is offered beside its bone.'
+            : `${POSITIONS[moving]} moves: press “Use the moving one” beside the bone it is on.`}
+      </p>
       {rig.bones.map((b, i) => {
         const pos = doc.sensor_assignment[b.name]?.position;
         const isMoving = moving >= 0 && POSITIONS[moving] === pos;
