@@ -4,126 +4,102 @@
  * first), one demo per visitor unless they ask for another, and recordings that open in a
  * session, rename and delete.
  */
-import { readFileSync } from "node:fs";
-import { join } from "node:path";
-import { expect, test } from "@playwright/test";
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { expect, test } from '@playwright/test';
 
 test.describe.configure({ timeout: 90_000 });
 
-test("the visitor’s sessions are listed, renamed and deleted, with one demo unless asked", async ({
+test('the visitor’s sessions are listed, renamed and deleted, with one demo unless asked', async ({
   page,
 }) => {
-  await page.goto("/demo");
-  await page.getByRole("button", { name: "Open the demo" }).click();
+  await page.goto('/demo');
+  await page.getByRole('button', { name: 'Open the demo' }).click();
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
   const first = new URL(page.url()).pathname;
 
   // the demo again: the same session, not another invisible copy
-  await page.goto("/demo");
-  await page.getByRole("button", { name: "Open your demo session" }).click();
+  await page.goto('/demo');
+  await page.getByRole('button', { name: 'Open your demo session' }).click();
   await expect(page).toHaveURL(new RegExp(`${first}$`));
 
-  await page.goto("/sessions");
-  const rows = page.getByTestId("sessions").locator("tbody tr");
+  await page.goto('/sessions');
+  const rows = page.getByTestId('sessions').locator('tbody tr');
   await expect(rows).toHaveCount(1);
-  await expect(rows.first()).toContainText(
-    "Demo: mounting calibration, then an arm wave",
-  );
-  await expect(rows.first().locator("td").nth(1)).toHaveText("2"); // two takes
+  await expect(rows.first()).toContainText('Demo: mounting calibration, then an arm wave');
+  await expect(rows.first().locator('td').nth(1)).toHaveText('2'); // two takes
 
   // rename it; the new name is what the server keeps
-  await rows.first().getByRole("button", { name: "Rename" }).click();
-  await page
-    .getByRole("textbox", { name: /new name of/ })
-    .fill("My first demo");
-  await page.getByRole("button", { name: "Save" }).click();
-  await expect(rows.first()).toContainText("My first demo");
+  await rows.first().getByRole('button', { name: 'Rename' }).click();
+  await page.getByRole('textbox', { name: /new name of/ }).fill('My first demo');
+  await page.getByRole('button', { name: 'Save' }).click();
+  await expect(rows.first()).toContainText('My first demo');
   await page.reload();
-  await expect(page.getByTestId("sessions")).toContainText("My first demo");
+  await expect(page.getByTestId('sessions')).toContainText('My first demo');
 
   // asking for another copy makes one, listed first (most recent)
-  await page.goto("/demo");
-  await page.getByRole("button", { name: "Make another copy" }).click();
+  await page.goto('/demo');
+  await page.getByRole('button', { name: 'Make another copy' }).click();
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
   expect(new URL(page.url()).pathname).not.toBe(first);
-  await page.goto("/");
-  const home = page.getByTestId("sessions").locator("tbody tr");
+  await page.goto('/');
+  const home = page.getByTestId('sessions').locator('tbody tr');
   await expect(home).toHaveCount(2);
-  await expect(home.first()).toContainText("Demo: mounting calibration");
-  await expect(home.nth(1)).toContainText("My first demo");
+  await expect(home.first()).toContainText('Demo: mounting calibration');
+  await expect(home.nth(1)).toContainText('My first demo');
 
   // delete the renamed one: it leaves the list and its link answers with a sentence
-  await home.nth(1).getByRole("button", { name: "Delete" }).click();
-  await home
-    .nth(1)
-    .getByRole("button", { name: /Delete “My first demo” for good/ })
-    .click();
+  await home.nth(1).getByRole('button', { name: 'Delete' }).click();
+  await home.nth(1).getByRole('button', { name: /Delete “My first demo” for good/ }).click();
   await expect(home).toHaveCount(1);
   await page.goto(first);
-  await expect(page.getByRole("alert")).toContainText("unknown or was revoked");
+  await expect(page.getByRole('alert')).toContainText('unknown or was revoked');
 });
 
-test("a recording opens in a new session, is renamed and deleted from /recordings", async ({
+test('a recording opens in a new session, is renamed and deleted from /recordings', async ({
   page,
 }) => {
   // a recording of its own (the demo's are shared by every demo session)
-  const wav = join(
-    __dirname,
-    "..",
-    "..",
-    "fixtures",
-    "static_lowrate_8k",
-    "recording.wav",
-  );
-  await page.goto("/upload");
+  const wav = join(__dirname, '..', '..', 'fixtures', 'static_lowrate_8k', 'recording.wav');
+  await page.goto('/upload');
   // the board, chosen once: every take uploaded here is given its serials
-  for (const p of ["s1", "s2", "s3", "s4", "s5"]) {
-    await page
-      .getByRole("textbox", { name: `serial of ${p}` })
-      .fill(`lists-${p}`);
+  for (const p of ['s1', 's2', 's3', 's4', 's5']) {
+    await page.getByRole('textbox', { name: `serial of ${p}` }).fill(`lists-${p}`);
   }
-  await page.getByLabel("WAV files to upload").setInputFiles({
-    name: "lists-test.wav",
-    mimeType: "audio/wav",
+  await page.getByLabel('WAV files to upload').setInputFiles({
+    name: 'lists-test.wav',
+    mimeType: 'audio/wav',
     buffer: readFileSync(wav),
   });
-  await expect(page.getByTestId("upload-text").first()).toHaveText("uploaded", {
-    timeout: 30_000,
-  });
-  await expect(page.getByTestId("upload-sensors")).toHaveText(
-    "lists-s1, lists-s2, lists-s3, lists-s4, lists-s5",
+  await expect(page.getByTestId('upload-text').first()).toHaveText('uploaded', { timeout: 30_000 });
+  await expect(page.getByTestId('upload-sensors')).toHaveText(
+    'lists-s1, lists-s2, lists-s3, lists-s4, lists-s5',
   );
   await page.reload(); // remembered for the next upload
-  await expect(page.getByRole("textbox", { name: "serial of s5" })).toHaveValue(
-    "lists-s5",
-  );
+  await expect(page.getByRole('textbox', { name: 'serial of s5' })).toHaveValue('lists-s5');
 
-  await page.goto("/recordings");
-  const row = page.locator("tbody tr", { hasText: "lists-test" });
+  await page.goto('/recordings');
+  const row = page.locator('tbody tr', { hasText: 'lists-test' });
   await expect(row).toHaveCount(1);
-  await row.getByRole("button", { name: "Rename" }).click();
-  await page
-    .getByRole("textbox", { name: /new name of/ })
-    .fill("Still take, renamed");
-  await page.getByRole("button", { name: "Save" }).click();
-  const renamed = page.locator("tbody tr", { hasText: "Still take, renamed" });
+  await row.getByRole('button', { name: 'Rename' }).click();
+  await page.getByRole('textbox', { name: /new name of/ }).fill('Still take, renamed');
+  await page.getByRole('button', { name: 'Save' }).click();
+  const renamed = page.locator('tbody tr', { hasText: 'Still take, renamed' });
   await expect(renamed).toHaveCount(1);
   await page.reload();
   await expect(renamed).toHaveCount(1);
 
-  await renamed.getByRole("button", { name: "Open in a new session" }).click();
+  await renamed.getByRole('button', { name: 'Open in a new session' }).click();
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
-  await page.goto("/sessions");
-  const listed = page.getByTestId("sessions").locator("tbody tr").first();
-  await expect(listed).toContainText("Still take, renamed");
-  await expect(listed.locator("td").nth(1)).toHaveText("1");
+  await page.goto('/sessions');
+  const listed = page.getByTestId('sessions').locator('tbody tr').first();
+  await expect(listed).toContainText('Still take, renamed');
+  await expect(listed.locator('td').nth(1)).toHaveText('1');
 
-  await page.goto("/recordings");
-  await renamed.getByRole("button", { name: "Delete" }).click();
-  await renamed.getByRole("button", { name: "Delete for good" }).click();
+  await page.goto('/recordings');
+  await renamed.getByRole('button', { name: 'Delete' }).click();
+  await renamed.getByRole('button', { name: 'Delete for good' }).click();
   await expect(renamed).toHaveCount(0);
   await page.reload();
-  await expect(
-    page.locator("tbody tr", { hasText: "Still take, renamed" }),
-  ).toHaveCount(0);
+  await expect(page.locator('tbody tr', { hasText: 'Still take, renamed' })).toHaveCount(0);
 });

@@ -19,7 +19,7 @@ import {
 } from '../api/client';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
-import { MountingWizard, posePrompts } from '../mocap/mountingWizard';
+import { MountingWizard, posePrompts, type WizardStage } from '../mocap/mountingWizard';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import type { StillState } from '../mocap/stillness';
 import { chainsOf } from '../mocap/rigChains';
@@ -49,6 +49,14 @@ import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { Button } from './kit/kit';
 import './session.css';
 
+/** What one chain's wizard last said (the page re-renders on each frame it takes). */
+interface ChainStep {
+  stage: WizardStage;
+  message: string;
+  progress: number; // 0..1 through the still second
+  still: StillState;
+}
+
 /** A session made without a skeleton starts with the upper body. */
 const withRig = (d: SessionDoc): SessionDoc =>
   d.rig ? d : { ...d, rig: templateRig('upper_body') };
@@ -63,11 +71,8 @@ export function CalibratePage() {
   const [recordings, setRecordings] = useState<{ id: string; name: string }[]>([]);
   const [feed, setFeed] = useState<FrameFeed | null>(null);
   const [moving, setMoving] = useState(-1);
-  const [chainIndex, setChainIndex] = useState<number | null>(null);
-  /** The active chain's wizard and what it last said (re-rendered on each change). */
-  const [step, setStep] = useState({ stage: 'v', message: '' });
-  const [stillProgress, setStillProgress] = useState(0);
-  const [stillState, setStillState] = useState<StillState>('filling');
+  /** Per chain being calibrated (its index): what its wizard last said, and its stillness. */
+  const [steps, setSteps] = useState<Record<number, ChainStep>>({});
   /** Errors shown beside the control that caused them: 'source', 'range:s1', 'chain:0'. */
   const [errorAt, setErrorAt] = useState<{ where: string; text: string } | null>(null);
   const errorText = (e: unknown) => (e instanceof Error ? e.message : String(e));
@@ -111,7 +116,8 @@ export function CalibratePage() {
     void flush().finally(() => navigate(`/s/${token}`));
   };
   const wiggle = useRef(new WiggleDetector());
-  const wizard = useRef<MountingWizard | null>(null);
+  /** The running wizards, by chain index: one chain, or every chain of a take at once. */
+  const wizards = useRef(new Map<number, MountingWizard>());
   const coverageRef = useRef(POSITIONS.map(() => new Coverage()));
 
   useEffect(() => {
@@ -156,19 +162,24 @@ export function CalibratePage() {
       coverageRef.current.forEach((c, k) =>
         c.add(v[3 * k] as number, v[3 * k + 1] as number, v[3 * k + 2] as number),
       );
-      const w = wizard.current;
-      if (!w) return;
-      const changed = w.push(v);
-      setStillProgress(w.progress);
-      setStillState(w.stillState);
-      if (!changed) return;
-      setResults((r) => ({ ...r, ...w.results }));
-      setStep({ stage: w.stage, message: w.message });
-      const d = docRef.current;
-      if (w.stage === 'done' && d) {
-        change(withMountings(d, w.results));
-        wizard.current = null;
+      if (wizards.current.size === 0) return;
+      const now: Record<number, ChainStep> = {};
+      const tried: Record<string, MountingCalibration> = {};
+      const done: Record<string, MountingCalibration> = {};
+      for (const [i, w] of wizards.current) {
+        const changed = w.push(v);
+        now[i] = { stage: w.stage, message: w.message, progress: w.progress, still: w.stillState };
+        if (!changed) continue;
+        Object.assign(tried, w.results);
+        if (w.stage === 'done') {
+          Object.assign(done, w.results);
+          wizards.current.delete(i);
+        }
       }
+      setSteps((x) => ({ ...x, ...now }));
+      if (Object.keys(tried).length) setResults((r) => ({ ...r, ...tried }));
+      const d = docRef.current;
+      if (Object.keys(done).length && d) change(withMountings(d, done));
     },
     [change, docRef],
   );
@@ -245,29 +256,42 @@ export function CalibratePage() {
     return () => clearInterval(id);
   }, [feed]);
 
-  const startChain = (i: number) => {
+  /** Starts the wizard of chain i, or of every chain (i = 'all': a take posing them at once). */
+  const startChain = (which: number | 'all') => {
     const d = docRef.current;
     if (!d?.rig) return;
-    const chain = chainsOf(d.rig.bones)[i] ?? [];
-    const sensors = chain.map((b) =>
-      POSITIONS.indexOf(d.sensor_assignment[b.name]?.position as Position),
-    );
-    if (sensors.some((s) => s < 0)) {
-      const missing = chain.filter((_, k) => (sensors[k] as number) < 0);
-      setErrorAt({
-        where: `chain:${i}`,
-        text: `Assign a sensor to ${missing.map((b) => b.name.replaceAll('_', ' ')).join(', ')} first (under 2. Skeleton).`,
-      });
-      return;
+    const all = chainsOf(d.rig.bones);
+    const indices = which === 'all' ? all.map((_, k) => k) : [which];
+    const made = new Map<number, MountingWizard>();
+    for (const i of indices) {
+      const chain = all[i] ?? [];
+      const sensors = chain.map((b) =>
+        POSITIONS.indexOf(d.sensor_assignment[b.name]?.position as Position),
+      );
+      if (sensors.some((s) => s < 0)) {
+        const missing = chain.filter((_, k) => (sensors[k] as number) < 0);
+        setErrorAt({
+          where: which === 'all' ? 'chain:all' : `chain:${i}`,
+          text: `Assign a sensor to ${missing.map((b) => b.name.replaceAll('_', ' ')).join(', ')} first (under 2. Skeleton).`,
+        });
+        return;
+      }
+      made.set(
+        i,
+        new MountingWizard(
+          chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
+          sensors,
+          feed?.frameHz ?? NOMINAL_CYCLE_HZ,
+        ),
+      );
     }
     setErrorAt(null);
-    wizard.current = new MountingWizard(
-      chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
-      sensors,
-      feed?.frameHz ?? NOMINAL_CYCLE_HZ,
+    wizards.current = made;
+    setSteps(
+      Object.fromEntries(
+        indices.map((i) => [i, { stage: 'v', message: '', progress: 0, still: 'filling' }]),
+      ) as Record<number, ChainStep>,
     );
-    setChainIndex(i);
-    setStep({ stage: 'v', message: '' });
     // a recording plays from its start for every chain, as the actor would pose again
     if (source !== 'live' || !feed) {
       void (async () => {
@@ -415,29 +439,40 @@ export function CalibratePage() {
 
       <div className="panel">
         <h3>4. Mounting calibration, chain by chain</h3>
+        {source !== 'live' && chains.length > 1 && (
+          <div className="transport">
+            <Button variant="primary" onClick={() => startChain('all')}>
+              Calibrate every chain from this take
+            </Button>
+            <span className="muted small">
+              when the take holds every chain's poses at once (the simulator's does); else one chain
+              at a time below
+            </span>
+            {errorFor('chain:all')}
+          </div>
+        )}
         {chains.map((chain, i) => {
           const pr = posePrompts((chain[0] as RigBone).name);
-          const active = chainIndex === i;
+          const step = steps[i];
+          const active = step !== undefined && wizards.current.has(i);
           return (
             <div className="joint" key={chain.map((b) => b.name).join()} data-chain={i}>
               <span className="joint__name">
                 {chain.map((b) => b.name.replaceAll('_', ' ')).join(' + ')}
               </span>
-              <Button onClick={() => startChain(i)}>
-                {active && step.stage !== 'done' ? 'Start again' : 'Calibrate'}
-              </Button>
-              {active && step.stage !== 'done' && (
+              <Button onClick={() => startChain(i)}>{active ? 'Start again' : 'Calibrate'}</Button>
+              {active && (
                 <span role="status" data-testid="pose-prompt">
                   {step.stage === 'v' ? `Pose 1: ${pr.v}` : `Pose 2: ${pr.h}`} —{' '}
-                  {stillState === 'moved'
+                  {step.still === 'moved'
                     ? 'you moved, so the count starts again: hold still'
-                    : stillState === 'same_as_before'
+                    : step.still === 'same_as_before'
                       ? 'still, but in pose 1: change to pose 2 and hold it'
-                      : `hold still (${Math.round(stillProgress * 100)} %)`}
+                      : `hold still (${Math.round(step.progress * 100)} %)`}
                 </span>
               )}
               {errorFor(`chain:${i}`)}
-              {active && step.message && <span>{step.message}</span>}
+              {step?.message && <span>{step.message}</span>}
               {chain.map((b) => {
                 const c = results[b.name] ?? doc.mounting_calibrations[b.name];
                 if (!c) return null;
