@@ -98,6 +98,13 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await next.getByRole('button', { name: 'Make the session and calibrate' }).click();
   await expect(page.getByTestId('calibrate')).toBeVisible();
   await expect(page.getByRole('heading', { name: 'Calibrate: Walk on the legs' })).toBeVisible();
+  // the wizard plays the mounting-calibration take and computes ranges from the sweep
+  await expect(
+    page.getByRole('combobox', { name: 'frame source' }).locator('option:checked'),
+  ).toHaveText('recording: legs-cal.wav');
+  await expect(
+    page.getByRole('combobox', { name: 'range sweep recording' }).locator('option:checked'),
+  ).toHaveText('recording: sweep.wav');
   await shot(page, '02-wizard');
 
   // 3. the wizard: sensors onto the bones in the simulator's order (the order listed)

@@ -127,12 +127,13 @@ export function CalibratePage() {
           setError('This is a view link: it cannot calibrate the session.');
           return;
         }
-        setSession(s);
+        // the takes' names first: the page never shows a source or sweep it then changes
         const ids = s.document.takes.map((t) => t.recording_id);
         const names = await takeNames(ids);
         setRecordings(ids.map((id) => ({ id, name: names[id] ?? id })));
         setSource(takeWithRole(s.document, 'mounting_calibration') ?? ids[0] ?? 'live');
         setSweep(takeWithRole(s.document, 'range_sweep') ?? '');
+        setSession(s);
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
     );
