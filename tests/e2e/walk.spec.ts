@@ -220,3 +220,44 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await expect(listed.locator('td').nth(1)).toHaveText('3');
   await shot(page, '09-sessions');
 });
+
+test('a take the decoder refused opens its session with the reason, not an error page', async ({
+  page,
+}) => {
+  test.setTimeout(60_000);
+  // two seconds of stereo silence: the board was not plugged in
+  const frames = 2 * 44100;
+  const wav = Buffer.alloc(44 + 4 * frames);
+  wav.write('RIFF', 0, 'latin1');
+  wav.writeUInt32LE(36 + 4 * frames, 4);
+  wav.write('WAVEfmt ', 8, 'latin1');
+  wav.writeUInt32LE(16, 16);
+  wav.writeUInt16LE(1, 20);
+  wav.writeUInt16LE(2, 22);
+  wav.writeUInt32LE(44100, 24);
+  wav.writeUInt32LE(44100 * 4, 28);
+  wav.writeUInt16LE(4, 32);
+  wav.writeUInt16LE(16, 34);
+  wav.write('data', 36, 'latin1');
+  wav.writeUInt32LE(4 * frames, 40);
+  await page.goto('/upload');
+  await page
+    .getByLabel('WAV files to upload')
+    .setInputFiles({ name: 'unplugged.wav', mimeType: 'audio/wav', buffer: wav });
+  await expect(page.getByTestId('decode-text')).toContainText('silent', { timeout: 30_000 });
+
+  await page.goto('/recordings');
+  const row = page.locator('tbody tr', { hasText: 'unplugged' });
+  await row.getByRole('button', { name: 'Open in a new session' }).click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  // the session page, with its takes and the wizard's link, says why this take cannot play
+  await expect(page.locator('[data-state="ready"]')).toBeVisible({ timeout: 20_000 });
+  await expect(page.getByTestId('take-blocked')).toContainText(
+    'its recording could not be decoded: the recording is silent on both channels',
+  );
+  await expect(page.getByTestId('takes')).toContainText('unplugged');
+  // no frames: nothing claims a reliability or a height it does not have
+  await expect(page.getByTestId('reliability')).toHaveCount(0);
+  await expect(page.getByTestId('heights')).toHaveCount(0);
+  await shot(page, '10-refused-take');
+});

@@ -170,10 +170,11 @@ export class SessionPlayer {
     return b < 0 || !this.viewport ? null : this.viewport.handleClientPoint(b, angleRad);
   }
 
-  /** The root's height and the lowest joint's (start or end of any bone), m; null without a view. */
+  /** The root's height and the lowest joint's (start or end of any bone), m; null without a
+   * view or without frames to pose. */
   heights(): { rootM: number; lowestM: number } | null {
     const rig = this.rig;
-    if (!rig || rig.start.length < 3) return null;
+    if (!rig || rig.start.length < 3 || (this.take.solved.n === 0 && !this.livePose)) return null;
     let lowest = Infinity;
     for (let i = 2; i < rig.start.length; i += 3) {
       lowest = Math.min(lowest, rig.start[i] as number, rig.end[i] as number);

@@ -56,11 +56,20 @@ export async function openTake(
   let frames = NO_FRAMES;
   let blocked: string | null = null;
   if (take) {
-    await waitDecoded(
-      take,
-      (r) => onStatus(`Decoding the recording “${r.name}”: ${Math.round(100 * r.progress)} %`),
-      signal,
-    );
+    try {
+      await waitDecoded(
+        take,
+        (r) => onStatus(`Decoding the recording “${r.name}”: ${Math.round(100 * r.progress)} %`),
+        signal,
+      );
+    } catch (e) {
+      // a take the decoder refused: the session still opens (its other takes, the wizard),
+      // saying why this one cannot play, instead of an error in place of the page
+      if (!(e instanceof ApiError && e.status === 422) || session.access !== 'edit') throw e;
+      blocked = `its recording could not be decoded: ${e.message}`;
+    }
+  }
+  if (take && !blocked) {
     onStatus('Loading frames…');
     try {
       if (session.access === 'view') {

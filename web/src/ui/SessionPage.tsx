@@ -388,9 +388,11 @@ export function SessionPage() {
             ref={timelineCanvas}
             aria-label="Timeline: drag to scrub; red marks unreliable frames, green ticks twist keys"
           />
-          <p className="session__hint" data-testid="reliability">
-            {reliabilityText(opened.report, reliableShare)}
-          </p>
+          {opened.frames.n > 0 && (
+            <p className="session__hint" data-testid="reliability">
+              {reliabilityText(opened.report, reliableShare)}
+            </p>
+          )}
           {opened.report.posture.map(({ bone, problem }) => (
             <p className="session__error" role="alert" key={bone} data-testid={`posture-${bone}`}>
               Calibration refused: {problem}.{' '}
