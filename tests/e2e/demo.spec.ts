@@ -271,11 +271,7 @@ test('the wizard range-calibrates a sensor from an uploaded sweep and the server
   await expect(page.getByTestId('calibrate')).toBeVisible();
   const row = page.getByRole('textbox', { name: 'serial of s1' }).locator('..');
   await expect(row).toContainText('no range calibration');
-  // the session's only take is a motion take: the sweep is chosen for the range calibration
-  await page
-    .getByRole('combobox', { name: 'range sweep recording' })
-    .selectOption({ label: 'recording: sweep' });
-  await row.getByRole('button', { name: 'Compute from the sweep' }).click();
+  await row.getByRole('button', { name: 'Compute from the selected sweep' }).click();
   await expect(row).toContainText('range calibrated', { timeout: 60_000 });
   const stored = await request.get(`${ws}/sensors/${serial}/range-calibration`);
   expect(stored.status()).toBe(200);

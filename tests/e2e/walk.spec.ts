@@ -64,11 +64,16 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   test.setTimeout(180_000);
   await page.setViewportSize({ width: 1280, height: 900 });
 
-  // 1. upload the three
+  // 1. the board, made once on /upload (its five serials), then the three takes
   await page.goto('/upload');
+  const board = page.getByRole('combobox', { name: 'Board' });
+  await board.selectOption({ label: 'New board…' });
+  await page.getByRole('textbox', { name: 'Board name' }).fill('Legs board');
   for (const p of ['s1', 's2', 's3', 's4', 's5']) {
-    await page.getByRole('textbox', { name: `serial of ${p}` }).fill(`legs-${p}`);
+    await page.getByRole('textbox', { name: `Serial of ${p}` }).fill(`legs-${p}`);
   }
+  await page.getByRole('button', { name: 'Save board' }).click();
+  await expect(board.locator('option:checked')).toHaveText('Legs board');
   await page
     .getByLabel('WAV files to upload')
     .setInputFiles(['sweep.wav', 'legs-cal.wav', 'walk.wav'].map((f) => join(dir, f)));
@@ -102,9 +107,9 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await expect(
     page.getByRole('combobox', { name: 'frame source' }).locator('option:checked'),
   ).toHaveText('recording: legs-cal.wav');
-  await expect(
-    page.getByRole('combobox', { name: 'range sweep recording' }).locator('option:checked'),
-  ).toHaveText('recording: sweep.wav');
+  await expect(page.getByRole('combobox', { name: 'Sweep' }).locator('option:checked')).toHaveText(
+    'sweep.wav',
+  );
   await shot(page, '02-wizard');
 
   // 3. the wizard: sensors onto the bones in the simulator's order (the order listed)
@@ -112,10 +117,12 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   for (const [k, bone] of bones.entries()) {
     await page.getByRole('combobox', { name: `sensor of ${bone}` }).selectOption(`s${k + 1}`);
   }
-  // the board's serials came with the session
+  // the board came with the session, and its serials
+  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+    'Legs board',
+  );
   await expect(page.getByRole('textbox', { name: 'serial of s5' })).toHaveValue('legs-s5');
   // range calibration from the sweep, which the wizard picked by its role
-  await expect(page.getByRole('combobox', { name: 'range sweep recording' })).toHaveValue(/.+/);
   await page.getByRole('button', { name: 'Compute every sensor from this sweep' }).click();
   await expect(page.getByTestId('range-hint')).toHaveText('5 of 5 sensors range-calibrated.', {
     timeout: 60_000,
@@ -195,6 +202,9 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   );
   await expect(takes.getByRole('combobox', { name: 'role of walk.wav' })).toHaveValue('motion');
   await expect(takes).toContainText('walk.wav (playing)');
+  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+    'Legs board',
+  );
   await expect(page.getByTestId('heights')).toContainText('lowest joint on the ground');
   await shot(page, '07-reloaded');
 
@@ -209,6 +219,10 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
     );
   }
   await expect(page.getByTestId('range-hint')).toHaveText('5 of 5 sensors range-calibrated.');
+  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+    'Legs board',
+  );
+  await expect(page.getByTestId('board-summary')).toContainText('5 of 5 range calibrated');
   await expect(page.getByTestId('next-step-state')).toHaveText(
     'Every bone with a sensor is calibrated (5 of 5).',
   );

@@ -12,7 +12,9 @@ describe('a new session from uploaded takes', () => {
         { recordingId: 'c', role: 'motion' },
       ],
       { s1: 'x1', s2: 'x2', s3: ' x3 ', s4: 'x4' },
+      'board-7',
     );
+    expect(doc.board).toBe('board-7');
     expect(doc.name).toBe('Walk');
     expect(doc.rig?.template).toBe('legs');
     expect(doc.takes.map((t) => [t.recording_id, t.role])).toEqual([

@@ -1,6 +1,6 @@
 /**
  * A new session from recordings (issue 12, items 2 and 7): the takes in their roles, the
- * skeleton template, the board's serials (so the wizard does not ask for them again) and the
+ * skeleton template, the board (and its serials, so the wizard does not ask for them again), the
  * take to play (the last motion take). Pure: the pages that make sessions (/upload, /sessions)
  * share it.
  */
@@ -24,6 +24,7 @@ export function sessionFromTakes(
   template: string,
   takes: readonly NewTake[],
   serials: BoardSerials = {},
+  board: string | null = null,
 ): SessionDoc {
   let doc: SessionDoc = { ...emptyDocument(name), rig: templateRig(template) };
   for (const t of takes) doc = withTake(doc, t.recordingId, t.role);
@@ -32,6 +33,7 @@ export function sessionFromTakes(
   doc.sensor_serials = Object.fromEntries(
     POSITIONS.map((p) => [p, serials[p]?.trim() || null]),
   ) as SessionDoc['sensor_serials'];
+  doc.board = board; // takes added later inherit it; the wizard reads its serials
   return doc;
 }
 

@@ -11,12 +11,17 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
+  listRecordings,
   loadSession,
   sensorRange,
+  setRecordingBoard,
   waitDecoded,
+  type BoardPublic,
   type LoadedSession,
-  setRecordingSensors,
+  type RecordingPublic,
 } from '../api/client';
+import { boardSweeps } from '../session/boards';
+import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
 import { MountingWizard, posePrompts, type WizardStage } from '../mocap/mountingWizard';
@@ -66,8 +71,6 @@ export function CalibratePage() {
   const [session, setSession] = useState<LoadedSession | null>(null);
   const [error, setError] = useState<string | null>(null);
   const [source, setSource] = useState<string>('');
-  /** The recording the range calibration is computed from (the session's sweep by default). */
-  const [sweep, setSweep] = useState<string>('');
   const [recordings, setRecordings] = useState<{ id: string; name: string }[]>([]);
   const [feed, setFeed] = useState<FrameFeed | null>(null);
   const [moving, setMoving] = useState(-1);
@@ -80,26 +83,17 @@ export function CalibratePage() {
     errorAt?.where === where ? (
       <p className="session__error" role="alert" data-error-for={where}>
         {errorAt.text}{' '}
-        {/no serial/.test(errorAt.text) && source !== 'live' && sessionSerials() && (
-          <button type="button" onClick={() => void giveSourceSerials()}>
-            Use the session's sensors for this recording
-          </button>
+        {/no serial/.test(errorAt.text) && source !== 'live' && board && (
+          <Button onClick={() => void giveSourceBoard(board)}>
+            Use board {board.name} for this recording
+          </Button>
         )}
       </p>
     ) : null;
-  /** The session's five serials, when all are set (what a take without serials is given). */
-  const sessionSerials = () => {
-    const s = docRef.current?.sensor_serials;
-    return s && POSITIONS.every((p) => s[p]) ? s : null;
-  };
-  const giveSourceSerials = async () => {
-    const s = sessionSerials();
-    if (!s) return;
+  /** The one-click fix for a recording without serials: the session's board. */
+  const giveSourceBoard = async (b: BoardPublic) => {
     try {
-      await setRecordingSensors(
-        source,
-        Object.fromEntries(POSITIONS.map((p) => [p, s[p] as string])),
-      );
+      await setRecordingBoard(source, b.id);
       setErrorAt(null);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });
@@ -132,15 +126,41 @@ export function CalibratePage() {
         const names = await takeNames(ids);
         setRecordings(ids.map((id) => ({ id, name: names[id] ?? id })));
         setSource(takeWithRole(s.document, 'mounting_calibration') ?? ids[0] ?? 'live');
-        setSweep(takeWithRole(s.document, 'range_sweep') ?? '');
         setSession(s);
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
     );
   }, [token]);
 
+  // the session's board: its serials (else the session's own), its sweeps
+  const [boards, setBoards] = useState<BoardPublic[]>([]);
+  const board = boards.find((b) => b.id === doc?.board) ?? null;
+  const [workspaceRecordings, setWorkspaceRecordings] = useState<RecordingPublic[]>([]);
+  useEffect(() => {
+    listRecordings().then(setWorkspaceRecordings, () => setWorkspaceRecordings([]));
+  }, []);
+  /** Every decoded sweep of the board (the session's own range sweeps first), else the
+   *  session's takes: range calibration may use any of them. */
+  const sweeps: { id: string; name: string }[] = board
+    ? boardSweeps(
+        workspaceRecordings,
+        board,
+        new Set(
+          (doc?.takes ?? []).filter((t) => t.role === 'range_sweep').map((t) => t.recording_id),
+        ),
+      ).map((r) => ({ id: r.id, name: r.name || r.id }))
+    : [];
+  for (const r of recordings) if (!sweeps.some((x) => x.id === r.id)) sweeps.push(r);
+  const [sweep, setSweep] = useState<string>('');
+  const sweepId =
+    (sweeps.some((x) => x.id === sweep) ? sweep : '') ||
+    (doc ? takeWithRole(doc, 'range_sweep') : null) ||
+    sweeps[0]?.id ||
+    '';
   // the sensors' serials and their range calibrations
-  const serials: Partial<SensorSerials> = doc?.sensor_serials ?? {};
+  const serials: Partial<SensorSerials> = board
+    ? (board.sensors as Partial<SensorSerials>)
+    : (doc?.sensor_serials ?? {});
   const serialKey = JSON.stringify(serials);
   useEffect(() => {
     const s = JSON.parse(serialKey) as SensorSerials;
@@ -194,8 +214,11 @@ export function CalibratePage() {
       let f: FrameFeed;
       if (source === 'live') {
         const ranged = POSITIONS.map((p) => ranges[p] ?? null);
-        f = await liveFeed(`calibration ${new Date().toISOString()}`, ranged, (t, v) =>
-          onFrameRef.current(t, v),
+        f = await liveFeed(
+          `calibration ${new Date().toISOString()}`,
+          ranged,
+          (t, v) => onFrameRef.current(t, v),
+          docRef.current?.board ?? null,
         );
       } else {
         await waitDecoded(source, () => undefined);
@@ -232,8 +255,8 @@ export function CalibratePage() {
     setComputing(p);
     setErrorAt(null);
     try {
-      await waitDecoded(sweep, () => undefined);
-      const made = await computeSensorRange(serial, sweep, p);
+      await waitDecoded(sweepId, () => undefined);
+      const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
       return true;
     } catch (e) {
@@ -334,7 +357,12 @@ export function CalibratePage() {
           <select
             className="kit-input kit-select"
             value={source}
-            onChange={(e) => setSource(e.target.value)}
+            onChange={(e) => {
+              setSource(e.target.value);
+              // a sweep played is what the ranges are computed from (not a mounting take)
+              const role = doc.takes.find((t) => t.recording_id === e.target.value)?.role;
+              if (role === 'range_sweep') setSweep(e.target.value);
+            }}
             disabled={Boolean(feed)}
             aria-label="frame source"
           >
@@ -373,37 +401,44 @@ export function CalibratePage() {
         <h3>3. Range calibration, once per sensor</h3>
         <p>
           Turn each sensor slowly through all orientations; the sphere fills in. Then compute its
-          range from the recorded sweep (the server fits it and keeps it under the sensor's serial).
+          range from a recorded sweep (the server fits it and keeps it under the sensor's serial, so
+          the board keeps it for every session).
         </p>
+        <BoardChooser
+          value={doc.board ?? null}
+          onChange={(id) => change({ ...doc, board: id })}
+          onBoards={setBoards}
+          hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
+        />
         <div className="transport">
-          <label>
-            Sweep{' '}
+          <label className="kit-field">
+            <span className="kit-field__label">Sweep</span>
             <select
               className="kit-input kit-select"
-              value={sweep}
+              aria-label="Sweep"
+              value={sweepId}
               onChange={(e) => setSweep(e.target.value)}
-              aria-label="range sweep recording"
             >
-              <option value="">choose the sweep…</option>
-              {recordings.map((r) => (
+              {sweeps.length === 0 && <option value="">no sweep in this session yet</option>}
+              {sweeps.map((r) => (
                 <option key={r.id} value={r.id}>
-                  recording: {r.name}
+                  {r.name}
                 </option>
               ))}
             </select>
           </label>
           <Button
             variant="primary"
-            disabled={!sweep || missingSerials.length === POSITIONS.length || computing !== null}
+            disabled={!sweepId || missingSerials.length === POSITIONS.length || computing !== null}
             onClick={() => void computeAllRanges()}
           >
             {computing ? `Computing ${computing}…` : 'Compute every sensor from this sweep'}
           </Button>
           <span className="muted small" data-testid="range-hint">
-            {!sweep
-              ? 'Choose the sweep: a take recorded while every sensor turned through all orientations.'
+            {!sweepId
+              ? 'Add a sweep to the session: a take recorded while every sensor turned through all orientations.'
               : missingSerials.length
-                ? `Type the serial of ${missingSerials.join(', ')} first (on its sensor, or the board's list).`
+                ? `${missingSerials.join(', ')} ${missingSerials.length === 1 ? 'has' : 'have'} no serial: choose the board above (or type the serial).`
                 : `${POSITIONS.filter((p) => ranges[p]).length} of 5 sensors range-calibrated.`}
           </span>
         </div>
@@ -418,6 +453,10 @@ export function CalibratePage() {
                 aria-label={`serial of ${p}`}
                 placeholder="serial"
                 value={serials[p] ?? ''}
+                readOnly={Boolean(board)}
+                title={
+                  board ? `the serial on board ${board.name} (Edit board to change it)` : undefined
+                }
                 onChange={(e) => change(withSerial(doc, p, e.target.value))}
               />
               <span className={r ? 'quality--good' : 'quality--bad'}>
@@ -427,10 +466,10 @@ export function CalibratePage() {
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
               <Button
-                disabled={!serials[p] || !sweep || computing !== null}
+                disabled={!serials[p] || !sweepId || computing !== null}
                 onClick={() => void computeRange(p)}
               >
-                {computing === p ? 'Computing…' : 'Compute from the sweep'}
+                {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
               </Button>
               {errorFor(`range:${p}`)}
             </div>

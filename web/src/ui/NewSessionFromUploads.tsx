@@ -1,11 +1,12 @@
 /**
  * The step after /upload (issue 12, item 7): the uploaded takes, each in the role chosen beside
- * it, become a session with the chosen skeleton and the board's serials, and the wizard opens on
+ * it, become a session with the chosen skeleton and the upload's board, and the wizard opens on
  * it. Without this the newcomer had to find /sessions, whose form knew no range sweep.
  */
 import { useState } from 'react';
 import { useNavigate } from 'react-router-dom';
 import { createSession } from '../api/client';
+import type { BoardPublic } from '../api/client';
 import type { BoardSerials } from '../session/boardSerials';
 import { TEMPLATES } from '../session/document';
 import { sessionFromTakes, type NewTake } from '../session/newSession';
@@ -14,10 +15,11 @@ import { Button, Input, Select, StatusLine } from './kit/kit';
 
 export function NewSessionFromUploads({
   takes,
-  serials,
+  board,
 }: {
   takes: readonly NewTake[];
-  serials: BoardSerials;
+  /** The board the takes were uploaded with (the session records with it too). */
+  board: BoardPublic | null;
 }) {
   const [name, setName] = useState('');
   const [template, setTemplate] = useState('upper_body');
@@ -32,7 +34,9 @@ export function NewSessionFromUploads({
     setBusy(true);
     setError(null);
     try {
-      const made = await createSession(sessionFromTakes(name, template, takes, serials));
+      const serials = (board?.sensors ?? {}) as BoardSerials;
+      const doc = sessionFromTakes(name, template, takes, serials, board?.id ?? null);
+      const made = await createSession(doc);
       rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {

@@ -13,7 +13,7 @@ import {
   type DemoInfo,
   type RecordingPublic,
 } from '../api/client';
-import { boardSerials } from '../session/boardSerials';
+import { currentBoardId } from '../session/boards';
 import { TEMPLATES } from '../session/document';
 import { sessionFromTakes, type NewTake } from '../session/newSession';
 import { rememberSession } from '../session/visitorSessions';
@@ -44,7 +44,7 @@ export function SessionsPage() {
       if (sweep) takes.push({ recordingId: sweep, role: 'range_sweep' });
       if (calibration) takes.push({ recordingId: calibration, role: 'mounting_calibration' });
       if (take) takes.push({ recordingId: take, role: 'motion' });
-      const doc = sessionFromTakes(name, template, takes, boardSerials());
+      const doc = sessionFromTakes(name, template, takes, {}, currentBoardId());
       const made = await createSession(doc);
       rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
