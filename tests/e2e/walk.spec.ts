@@ -127,6 +127,8 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await expect(page.getByTestId('range-hint')).toHaveText('5 of 5 sensors range-calibrated.', {
     timeout: 60_000,
   });
+  // the board learnt them: its summary says so at once
+  await expect(page.getByTestId('board-summary')).toContainText('5 of 5 range calibrated');
   await shot(page, '03-ranges');
 
   // 4. mounting calibration with the wizard's prompts: the take poses every chain at once

@@ -33,11 +33,13 @@ interface Props {
   /** Told with the boards whenever they are (re)loaded. */
   onBoards?: (boards: BoardPublic[]) => void;
   hint?: string;
+  /** Changed by the page when the board learnt something (a range computed): read it again. */
+  refresh?: number;
 }
 
 type Form = { mode: 'new' | 'edit'; name: string; serials: Partial<Record<Position, string>> };
 
-export function BoardChooser({ value, onChange, disabled, onBoards, hint }: Props) {
+export function BoardChooser({ value, onChange, disabled, onBoards, hint, refresh = 0 }: Props) {
   const [boards, setBoards] = useState<BoardPublic[] | null>(null);
   const [form, setForm] = useState<Form | null>(null);
   const [error, setError] = useState<string | null>(null);
@@ -52,7 +54,7 @@ export function BoardChooser({ value, onChange, disabled, onBoards, hint }: Prop
   };
   useEffect(() => {
     reload().catch((e: unknown) => setError(e instanceof Error ? e.message : String(e)));
-  }, []);
+  }, [refresh]);
 
   const chosen = boards?.find((b) => b.id === value) ?? null;
   const options = [

@@ -250,6 +250,7 @@ export function CalibratePage() {
     }
   };
   const [computing, setComputing] = useState<string | null>(null);
+  const [rangesLearnt, setRangesLearnt] = useState(0);
   const computeRange = async (p: Position) => {
     const serial = serials[p] ?? '';
     setComputing(p);
@@ -258,6 +259,7 @@ export function CalibratePage() {
       await waitDecoded(sweepId, () => undefined);
       const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
+      setRangesLearnt((k) => k + 1); // the board's summary counts it
       return true;
     } catch (e) {
       setErrorAt({ where: `range:${p}`, text: errorText(e) });
@@ -408,6 +410,7 @@ export function CalibratePage() {
           value={doc.board ?? null}
           onChange={(id) => change({ ...doc, board: id })}
           onBoards={setBoards}
+          refresh={rangesLearnt}
           hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
         />
         <div className="transport">
