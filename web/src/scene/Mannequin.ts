@@ -364,8 +364,9 @@ export class Mannequin extends Group {
    * Allocates nothing.
    */
   setPose(quat: Float32Array, frame: number, twistRad: ArrayLike<number>, reliable = true): void {
-    // the rig's ground contact is not applied here: the shadow shows the height instead
-    poseFrame(quat, frame, twistRad, this.spec, false, this);
+    // feet on the ground where the session says so (Rig does the same): the lowest joint
+    // touches z = 0, and the shadow lies under it
+    poseFrame(quat, frame, twistRad, this.spec, Boolean(this.spec.ground), this);
     this.boneReliability.fill(reliable ? 1 : 0); // setReadings refines it per limb
     this.placeLegs();
     this.tint();

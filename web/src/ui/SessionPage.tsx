@@ -33,16 +33,17 @@ import { EditorComments } from './EditorComments';
 import { PeakTimelinePanel } from './PeakTimelinePanel';
 import { ReviewPage } from './ReviewPage';
 import { SaveStatus } from './SaveStatus';
+import { withoutTake } from '../session/takes';
 import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
 import { Button } from './kit/kit';
-import { formatTime } from './numbers';
+import { formatTime, heightsText } from './numbers';
 import './session.css';
 
 const DEG = 180 / Math.PI;
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
-const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [] };
+const STOPPED: PlayerClock = { time: 0, playing: false, speed: 1, twist: [], heights: null };
 
 declare global {
   interface Window {
@@ -211,6 +212,18 @@ export function SessionPage() {
     }
   };
 
+  /** Out of the session (the recording stays in the workspace); the page opens the next take. */
+  const removeTake = (id: string | null) => {
+    const d = docRef.current;
+    if (!id || !d) return;
+    change(withoutTake(d, id));
+    void flush().then(() => {
+      setOpened(null);
+      setTakeId(null);
+      setReopen((k) => k + 1);
+    });
+  };
+
   const playTake = (id: string) => {
     // an editor keeps the choice in the session; a viewer only looks
     if (editable && doc) change({ ...doc, active_take: id });
@@ -351,7 +364,10 @@ export function SessionPage() {
       {opened.blocked && (
         <div className="panel" data-testid="take-blocked">
           <p className="session__error" role="alert">
-            This take cannot be shown yet: {opened.blocked}.
+            {/could not be decoded/.test(opened.blocked)
+              ? `This take cannot be shown: ${opened.blocked}`
+              : `This take cannot be shown yet: ${opened.blocked}`}
+            {/[.?!]$/.test(opened.blocked) ? '' : '.'}
           </p>
           {editable && /no serial/.test(opened.blocked) && fixBoard ? (
             <Button variant="primary" onClick={() => void applyBoard(fixBoard)}>
@@ -359,6 +375,10 @@ export function SessionPage() {
             </Button>
           ) : editable && /no serial/.test(opened.blocked) ? (
             <p>Choose the board it was recorded with under “Board” above (or make a new one).</p>
+          ) : editable && /could not be decoded/.test(opened.blocked) ? (
+            <Button onClick={() => removeTake(opened.takeId)}>
+              Remove this take from the session
+            </Button>
           ) : (
             editable && (
               <Link to={`/s/${token}/calibrate`}>
@@ -409,15 +429,31 @@ export function SessionPage() {
             <span className="transport__time" data-testid="time">
               {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>
+            {clock.heights && (
+              <span
+                className="transport__heights muted small"
+                data-testid="heights"
+                data-lowest-m={clock.heights.lowestM.toFixed(3)}
+                title={
+                  opened.spec.ground
+                    ? 'Feet on the ground: the root is raised or lowered so the lowest joint touches the grid (switch it in the wizard’s skeleton)'
+                    : 'The root stays where the skeleton puts it (feet on the ground is off)'
+                }
+              >
+                {heightsText(clock.heights, Boolean(opened.spec.ground))}
+              </span>
+            )}
           </div>
           <canvas
             className="timeline"
             ref={timelineCanvas}
             aria-label="Timeline: drag to scrub; red marks unreliable frames, green ticks twist keys"
           />
-          <p className="session__hint" data-testid="reliability">
-            {reliabilityText(opened.report, reliableShare)}
-          </p>
+          {opened.frames.n > 0 && (
+            <p className="session__hint" data-testid="reliability">
+              {reliabilityText(opened.report, reliableShare)}
+            </p>
+          )}
           <PeakTimelinePanel
             token={token}
             doc={doc}
