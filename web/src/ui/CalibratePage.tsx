@@ -8,7 +8,7 @@
  * session (autosaved with If-Match).
  */
 import { useCallback, useEffect, useRef, useState } from 'react';
-import { Link, useParams } from 'react-router-dom';
+import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
   listRecordings,
@@ -24,7 +24,7 @@ import { boardSweeps } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
-import { MountingWizard, posePrompts } from '../mocap/mountingWizard';
+import { MountingWizard, posePrompts, type WizardStage } from '../mocap/mountingWizard';
 import type { SensorRangeJson } from '../mocap/rangeCal';
 import type { StillState } from '../mocap/stillness';
 import { chainsOf } from '../mocap/rigChains';
@@ -32,6 +32,7 @@ import { WiggleDetector } from '../mocap/wiggle';
 import {
   POSITIONS,
   mountingQualityText,
+  playedTake,
   takeWithRole,
   templateRig,
   withMountings,
@@ -53,6 +54,14 @@ import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { Button } from './kit/kit';
 import './session.css';
 
+/** What one chain's wizard last said (the page re-renders on each frame it takes). */
+interface ChainStep {
+  stage: WizardStage;
+  message: string;
+  progress: number; // 0..1 through the still second
+  still: StillState;
+}
+
 /** A session made without a skeleton starts with the upper body. */
 const withRig = (d: SessionDoc): SessionDoc =>
   d.rig ? d : { ...d, rig: templateRig('upper_body') };
@@ -65,11 +74,8 @@ export function CalibratePage() {
   const [recordings, setRecordings] = useState<{ id: string; name: string }[]>([]);
   const [feed, setFeed] = useState<FrameFeed | null>(null);
   const [moving, setMoving] = useState(-1);
-  const [chainIndex, setChainIndex] = useState<number | null>(null);
-  /** The active chain's wizard and what it last said (re-rendered on each change). */
-  const [step, setStep] = useState({ stage: 'v', message: '' });
-  const [stillProgress, setStillProgress] = useState(0);
-  const [stillState, setStillState] = useState<StillState>('filling');
+  /** Per chain being calibrated (its index): what its wizard last said, and its stillness. */
+  const [steps, setSteps] = useState<Record<number, ChainStep>>({});
   /** Errors shown beside the control that caused them: 'source', 'range:s1', 'chain:0'. */
   const [errorAt, setErrorAt] = useState<{ where: string; text: string } | null>(null);
   const errorText = (e: unknown) => (e instanceof Error ? e.message : String(e));
@@ -96,9 +102,16 @@ export function CalibratePage() {
   const [results, setResults] = useState<Record<string, MountingCalibration>>({});
   const [ranges, setRanges] = useState<Record<string, SensorRangeJson | null>>({});
   const [coverage, setCoverage] = useState<number[]>([0, 0, 0, 0, 0]);
-  const { doc, docRef, save, change } = useSessionDocument(token, session, withRig);
+  const { doc, docRef, save, change, flush } = useSessionDocument(token, session, withRig);
+  const navigate = useNavigate();
+  /** To the session page once the last edit is stored (it reads the session afresh). */
+  const toSession = (e: { preventDefault(): void }) => {
+    e.preventDefault();
+    void flush().finally(() => navigate(`/s/${token}`));
+  };
   const wiggle = useRef(new WiggleDetector());
-  const wizard = useRef<MountingWizard | null>(null);
+  /** The running wizards, by chain index: one chain, or every chain of a take at once. */
+  const wizards = useRef(new Map<number, MountingWizard>());
   const coverageRef = useRef(POSITIONS.map(() => new Coverage()));
 
   useEffect(() => {
@@ -108,11 +121,12 @@ export function CalibratePage() {
           setError('This is a view link: it cannot calibrate the session.');
           return;
         }
-        setSession(s);
+        // the takes' names first: the page never shows a source or sweep it then changes
         const ids = s.document.takes.map((t) => t.recording_id);
         const names = await takeNames(ids);
         setRecordings(ids.map((id) => ({ id, name: names[id] ?? id })));
         setSource(takeWithRole(s.document, 'mounting_calibration') ?? ids[0] ?? 'live');
+        setSession(s);
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
     );
@@ -169,19 +183,24 @@ export function CalibratePage() {
       coverageRef.current.forEach((c, k) =>
         c.add(v[3 * k] as number, v[3 * k + 1] as number, v[3 * k + 2] as number),
       );
-      const w = wizard.current;
-      if (!w) return;
-      const changed = w.push(v);
-      setStillProgress(w.progress);
-      setStillState(w.stillState);
-      if (!changed) return;
-      setResults((r) => ({ ...r, ...w.results }));
-      setStep({ stage: w.stage, message: w.message });
-      const d = docRef.current;
-      if (w.stage === 'done' && d) {
-        change(withMountings(d, w.results));
-        wizard.current = null;
+      if (wizards.current.size === 0) return;
+      const now: Record<number, ChainStep> = {};
+      const tried: Record<string, MountingCalibration> = {};
+      const done: Record<string, MountingCalibration> = {};
+      for (const [i, w] of wizards.current) {
+        const changed = w.push(v);
+        now[i] = { stage: w.stage, message: w.message, progress: w.progress, still: w.stillState };
+        if (!changed) continue;
+        Object.assign(tried, w.results);
+        if (w.stage === 'done') {
+          Object.assign(done, w.results);
+          wizards.current.delete(i);
+        }
       }
+      setSteps((x) => ({ ...x, ...now }));
+      if (Object.keys(tried).length) setResults((r) => ({ ...r, ...tried }));
+      const d = docRef.current;
+      if (Object.keys(done).length && d) change(withMountings(d, done));
     },
     [change, docRef],
   );
@@ -231,6 +250,7 @@ export function CalibratePage() {
     }
   };
   const [computing, setComputing] = useState<string | null>(null);
+  const [rangesLearnt, setRangesLearnt] = useState(0);
   const computeRange = async (p: Position) => {
     const serial = serials[p] ?? '';
     setComputing(p);
@@ -239,12 +259,22 @@ export function CalibratePage() {
       await waitDecoded(sweepId, () => undefined);
       const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
+      setRangesLearnt((k) => k + 1); // the board's summary counts it
+      return true;
     } catch (e) {
       setErrorAt({ where: `range:${p}`, text: errorText(e) });
+      return false;
     } finally {
       setComputing(null);
     }
   };
+  /** Every sensor with a serial, one after the other; stops at the first that fails. */
+  const computeAllRanges = async () => {
+    for (const p of POSITIONS) {
+      if (serials[p] && !(await computeRange(p))) return;
+    }
+  };
+  const missingSerials = POSITIONS.filter((p) => !serials[p]);
 
   useEffect(() => {
     if (!feed) return;
@@ -252,29 +282,42 @@ export function CalibratePage() {
     return () => clearInterval(id);
   }, [feed]);
 
-  const startChain = (i: number) => {
+  /** Starts the wizard of chain i, or of every chain (i = 'all': a take posing them at once). */
+  const startChain = (which: number | 'all') => {
     const d = docRef.current;
     if (!d?.rig) return;
-    const chain = chainsOf(d.rig.bones)[i] ?? [];
-    const sensors = chain.map((b) =>
-      POSITIONS.indexOf(d.sensor_assignment[b.name]?.position as Position),
-    );
-    if (sensors.some((s) => s < 0)) {
-      const missing = chain.filter((_, k) => (sensors[k] as number) < 0);
-      setErrorAt({
-        where: `chain:${i}`,
-        text: `Assign a sensor to ${missing.map((b) => b.name.replaceAll('_', ' ')).join(', ')} first (under 2. Skeleton).`,
-      });
-      return;
+    const all = chainsOf(d.rig.bones);
+    const indices = which === 'all' ? all.map((_, k) => k) : [which];
+    const made = new Map<number, MountingWizard>();
+    for (const i of indices) {
+      const chain = all[i] ?? [];
+      const sensors = chain.map((b) =>
+        POSITIONS.indexOf(d.sensor_assignment[b.name]?.position as Position),
+      );
+      if (sensors.some((s) => s < 0)) {
+        const missing = chain.filter((_, k) => (sensors[k] as number) < 0);
+        setErrorAt({
+          where: which === 'all' ? 'chain:all' : `chain:${i}`,
+          text: `Assign a sensor to ${missing.map((b) => b.name.replaceAll('_', ' ')).join(', ')} first (under 2. Skeleton).`,
+        });
+        return;
+      }
+      made.set(
+        i,
+        new MountingWizard(
+          chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
+          sensors,
+          feed?.frameHz ?? NOMINAL_CYCLE_HZ,
+        ),
+      );
     }
     setErrorAt(null);
-    wizard.current = new MountingWizard(
-      chain.map((b) => ({ name: b.name, expectA: b.expect_a, expectB: b.expect_b })),
-      sensors,
-      feed?.frameHz ?? NOMINAL_CYCLE_HZ,
+    wizards.current = made;
+    setSteps(
+      Object.fromEntries(
+        indices.map((i) => [i, { stage: 'v', message: '', progress: 0, still: 'filling' }]),
+      ) as Record<number, ChainStep>,
     );
-    setChainIndex(i);
-    setStep({ stage: 'v', message: '' });
     // a recording plays from its start for every chain, as the actor would pose again
     if (source !== 'live' || !feed) {
       void (async () => {
@@ -300,7 +343,9 @@ export function CalibratePage() {
       <div className="session__bar">
         <h2 className="session__title">Calibrate: {doc.name || 'session'}</h2>
         <SaveStatus state={save.state} message={save.message} />
-        <Link to={`/s/${token}`}>Back to the session</Link>
+        <Link to={`/s/${token}`} onClick={toSession}>
+          Back to the session
+        </Link>
       </div>
       {error && (
         <p className="session__error" role="alert">
@@ -316,7 +361,9 @@ export function CalibratePage() {
             value={source}
             onChange={(e) => {
               setSource(e.target.value);
-              if (e.target.value !== 'live') setSweep(e.target.value); // computed from what plays
+              // a sweep played is what the ranges are computed from (not a mounting take)
+              const role = doc.takes.find((t) => t.recording_id === e.target.value)?.role;
+              if (role === 'range_sweep') setSweep(e.target.value);
             }}
             disabled={Boolean(feed)}
             aria-label="frame source"
@@ -345,7 +392,12 @@ export function CalibratePage() {
         {errorFor('source')}
       </div>
 
-      <SkeletonPanel doc={{ ...doc, rig }} moving={moving} onChange={change} />
+      <SkeletonPanel
+        doc={{ ...doc, rig }}
+        moving={moving}
+        listening={Boolean(feed)}
+        onChange={change}
+      />
 
       <div className="panel">
         <h3>3. Range calibration, once per sensor</h3>
@@ -358,23 +410,41 @@ export function CalibratePage() {
           value={doc.board ?? null}
           onChange={(id) => change({ ...doc, board: id })}
           onBoards={setBoards}
+          refresh={rangesLearnt}
           hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
         />
-        <label className="kit-field">
-          <span className="kit-field__label">Sweep</span>
-          <select
-            className="kit-input kit-select"
-            aria-label="Sweep"
-            value={sweepId}
-            onChange={(e) => setSweep(e.target.value)}
+        <div className="transport">
+          <label className="kit-field">
+            <span className="kit-field__label">Sweep</span>
+            <select
+              className="kit-input kit-select"
+              aria-label="Sweep"
+              value={sweepId}
+              onChange={(e) => setSweep(e.target.value)}
+            >
+              {sweeps.length === 0 && <option value="">no sweep in this session yet</option>}
+              {sweeps.map((r) => (
+                <option key={r.id} value={r.id}>
+                  {r.name}
+                </option>
+              ))}
+            </select>
+          </label>
+          <Button
+            variant="primary"
+            disabled={!sweepId || missingSerials.length === POSITIONS.length || computing !== null}
+            onClick={() => void computeAllRanges()}
           >
-            {sweeps.map((r) => (
-              <option key={r.id} value={r.id}>
-                {r.name}
-              </option>
-            ))}
-          </select>
-        </label>
+            {computing ? `Computing ${computing}…` : 'Compute every sensor from this sweep'}
+          </Button>
+          <span className="muted small" data-testid="range-hint">
+            {!sweepId
+              ? 'Add a sweep to the session: a take recorded while every sensor turned through all orientations.'
+              : missingSerials.length
+                ? `${missingSerials.join(', ')} ${missingSerials.length === 1 ? 'has' : 'have'} no serial: choose the board above (or type the serial).`
+                : `${POSITIONS.filter((p) => ranges[p]).length} of 5 sensors range-calibrated.`}
+          </span>
+        </div>
         {POSITIONS.map((p, k) => {
           const r = ranges[p] as
             (SensorRangeJson & { residual_mean_g?: number; coverage?: number }) | null | undefined;
@@ -399,7 +469,7 @@ export function CalibratePage() {
               </span>
               <CoverageDots fraction={coverage[k] ?? 0} hits={coverageRef.current[k]?.hit} />
               <Button
-                disabled={!serials[p] || !sweepId || Boolean(feed) || computing !== null}
+                disabled={!serials[p] || !sweepId || computing !== null}
                 onClick={() => void computeRange(p)}
               >
                 {computing === p ? 'Computing…' : 'Compute from the selected sweep'}
@@ -412,29 +482,40 @@ export function CalibratePage() {
 
       <div className="panel">
         <h3>4. Mounting calibration, chain by chain</h3>
+        {source !== 'live' && chains.length > 1 && (
+          <div className="transport">
+            <Button variant="primary" onClick={() => startChain('all')}>
+              Calibrate every chain from this take
+            </Button>
+            <span className="muted small">
+              when the take holds every chain's poses at once (the simulator's does); else one chain
+              at a time below
+            </span>
+            {errorFor('chain:all')}
+          </div>
+        )}
         {chains.map((chain, i) => {
           const pr = posePrompts((chain[0] as RigBone).name);
-          const active = chainIndex === i;
+          const step = steps[i];
+          const active = step !== undefined && wizards.current.has(i);
           return (
             <div className="joint" key={chain.map((b) => b.name).join()} data-chain={i}>
               <span className="joint__name">
                 {chain.map((b) => b.name.replaceAll('_', ' ')).join(' + ')}
               </span>
-              <Button onClick={() => startChain(i)}>
-                {active && step.stage !== 'done' ? 'Start again' : 'Calibrate'}
-              </Button>
-              {active && step.stage !== 'done' && (
+              <Button onClick={() => startChain(i)}>{active ? 'Start again' : 'Calibrate'}</Button>
+              {active && (
                 <span role="status" data-testid="pose-prompt">
                   {step.stage === 'v' ? `Pose 1: ${pr.v}` : `Pose 2: ${pr.h}`} —{' '}
-                  {stillState === 'moved'
+                  {step.still === 'moved'
                     ? 'you moved, so the count starts again: hold still'
-                    : stillState === 'same_as_before'
+                    : step.still === 'same_as_before'
                       ? 'still, but in pose 1: change to pose 2 and hold it'
-                      : `hold still (${Math.round(stillProgress * 100)} %)`}
+                      : `hold still (${Math.round(step.progress * 100)} %)`}
                 </span>
               )}
               {errorFor(`chain:${i}`)}
-              {active && step.message && <span>{step.message}</span>}
+              {step?.message && <span>{step.message}</span>}
               {chain.map((b) => {
                 const c = results[b.name] ?? doc.mounting_calibrations[b.name];
                 if (!c) return null;
@@ -451,6 +532,64 @@ export function CalibratePage() {
           );
         })}
       </div>
+
+      <NextStep
+        token={token}
+        doc={{ ...doc, rig }}
+        names={recordings}
+        ranged={ranges}
+        onOpen={toSession}
+      />
     </section>
+  );
+}
+
+/** Where the wizard leads: the session page, playing the take, with what is still missing. */
+function NextStep({
+  token,
+  doc,
+  names,
+  ranged,
+  onOpen,
+}: {
+  token: string;
+  onOpen: (e: { preventDefault(): void }) => void;
+  doc: SessionDoc & { rig: NonNullable<SessionDoc['rig']> };
+  names: readonly { id: string; name: string }[];
+  ranged: Record<string, SensorRangeJson | null>;
+}) {
+  const withSensor = doc.rig.bones.filter((b) => doc.sensor_assignment[b.name]);
+  const calibrated = withSensor.filter((b) => doc.mounting_calibrations[b.name]);
+  const unranged = withSensor
+    .map((b) => doc.sensor_assignment[b.name]?.position as Position)
+    .filter((p) => !ranged[p]);
+  const take = playedTake(doc);
+  const takeName = names.find((r) => r.id === take)?.name;
+  const missing = [
+    withSensor.length === 0 ? 'assign the sensors to bones (2.)' : null,
+    unranged.length ? `range-calibrate ${unranged.join(', ')} (3.)` : null,
+    withSensor.length > 0 && calibrated.length < withSensor.length
+      ? `calibrate the mounting of ${withSensor
+          .filter((b) => !doc.mounting_calibrations[b.name])
+          .map((b) => b.name.replaceAll('_', ' '))
+          .join(', ')} (4.)`
+      : null,
+  ].filter(Boolean);
+  return (
+    <div className="panel" data-testid="next-step">
+      <h3>5. Play it</h3>
+      <p data-testid="next-step-state">
+        {missing.length
+          ? `Still to do: ${missing.join('; ')}.`
+          : `Every bone with a sensor is calibrated (${calibrated.length} of ${doc.rig.bones.length}).`}
+      </p>
+      <Link
+        className={`kit-button ${missing.length ? 'kit-button--secondary' : 'kit-button--primary'}`}
+        to={`/s/${token}`}
+        onClick={onOpen}
+      >
+        {takeName ? `Play “${takeName}” on the session page` : 'Open the session page'}
+      </Link>
+    </div>
   );
 }
