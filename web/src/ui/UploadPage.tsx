@@ -8,6 +8,10 @@ import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import { describeProgress, watchRecording, type Unwatch } from '../api/recordingEvents';
 import type { BoardPublic, JobEvent } from '../api/client';
 import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
+import type { TakeRole } from '../session/document';
+import { guessRole } from '../session/newSession';
+import { TAKE_ROLES } from '../session/takes';
+import { NewSessionFromUploads } from './NewSessionFromUploads';
 import { currentBoardId, setCurrentBoardId } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
 import { Button } from './kit/kit';
@@ -23,6 +27,7 @@ interface Row {
   upload: FileUploadState | null;
   decode: JobEvent | null;
   board?: string; // the board the take was uploaded with
+  role: TakeRole; // its role in the session made from these uploads
 }
 
 export function UploadPage() {
@@ -64,6 +69,7 @@ export function UploadPage() {
         refused: null,
         upload: null,
         decode: null,
+        role: guessRole(file.name),
       };
       setRows((rs) => [...rs, row]);
       const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
@@ -151,15 +157,34 @@ export function UploadPage() {
               key={row.key}
               row={row}
               onCancel={() => void uploads.current.get(row.key)?.cancel()}
+              onRole={(role) => patch(row.key, { role })}
             />
           ))}
         </ul>
+      ) : null}
+      {rows.some((r) => r.upload?.recordingId) ? (
+        <NewSessionFromUploads
+          takes={rows.flatMap((r) =>
+            r.upload?.recordingId && r.decode?.status !== 'failed'
+              ? [{ recordingId: r.upload.recordingId, role: r.role }]
+              : [],
+          )}
+          board={board}
+        />
       ) : null}
     </section>
   );
 }
 
-function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
+function UploadRow({
+  row,
+  onCancel,
+  onRole,
+}: {
+  row: Row;
+  onCancel: () => void;
+  onRole: (role: TakeRole) => void;
+}) {
   const up = row.upload;
   const uploadText = row.refused
     ? row.refused
@@ -179,6 +204,23 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
       <div className="upload__head">
         <strong>{row.name}</strong> <span className="muted">{formatBytes(row.bytes)}</span>
         {row.summary && !row.refused ? <span className="muted"> · {row.summary}</span> : null}
+        {!failed ? (
+          <label className="upload__role">
+            use as{' '}
+            <select
+              className="kit-input kit-select"
+              aria-label={`role of ${row.name}`}
+              value={row.role}
+              onChange={(e) => onRole(e.target.value as TakeRole)}
+            >
+              {TAKE_ROLES.map((r) => (
+                <option key={r.role} value={r.role}>
+                  {r.label}
+                </option>
+              ))}
+            </select>
+          </label>
+        ) : null}
         {up && (up.phase === 'uploading' || up.phase === 'retrying') ? (
           <Button variant="quiet" onClick={onCancel}>
             Cancel
@@ -201,8 +243,10 @@ function UploadRow({ row, onCancel }: { row: Row; onCancel: () => void }) {
         </span>
       </div>
       {row.board ? (
-        <div className="upload__step muted small" data-testid="upload-board">
-          board: {row.board}
+        <div className="upload__step">
+          <span className="upload__step-wide muted small" data-testid="upload-board">
+            board: {row.board}
+          </span>
         </div>
       ) : null}
       {up?.recordingId ? (
