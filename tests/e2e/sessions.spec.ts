@@ -132,3 +132,91 @@ test("a recording opens in a new session, is renamed and deleted from /recording
     page.locator("tbody tr", { hasText: "Still take, renamed" }),
   ).toHaveCount(0);
 });
+
+test("the session page's Takes panel uploads a WAV into the session, renames, reorders and removes it", async ({
+  page,
+}) => {
+  const wav = join(
+    __dirname,
+    "..",
+    "..",
+    "fixtures",
+    "static_lowrate_8k",
+    "recording.wav",
+  );
+  await page.goto("/demo");
+  await page
+    .getByRole("button", { name: /Open the demo|Open your demo session/ })
+    .click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  const takes = page.getByTestId("takes");
+  await expect(takes.locator(".take-row")).toHaveCount(2);
+
+  // upload here, as a motion take: it joins the session without leaving the page
+  await takes
+    .getByRole("combobox", { name: "role of the added take" })
+    .selectOption("motion");
+  await takes
+    .getByLabel("WAV file to upload into this session")
+    .setInputFiles({
+      name: "takes-here.wav",
+      mimeType: "audio/wav",
+      buffer: readFileSync(wav),
+    });
+  await expect(takes.getByRole("status")).toContainText(
+    "Uploaded and added to this session",
+    { timeout: 30_000 },
+  );
+  await expect(takes.locator(".take-row")).toHaveCount(3);
+  await expect(
+    takes.getByRole("combobox", { name: "role of takes-here.wav" }),
+  ).toHaveValue("motion");
+
+  // rename it (the recording's own name) and move it to the top
+  await takes.getByRole("button", { name: "rename takes-here.wav" }).click();
+  await takes
+    .getByRole("textbox", { name: "new name of takes-here.wav" })
+    .fill("Take from the panel");
+  await takes.getByRole("button", { name: "Save name" }).click();
+  await expect(takes.locator(".take-row").nth(2)).toContainText(
+    "Take from the panel",
+  );
+  await takes
+    .getByRole("button", { name: "move Take from the panel up" })
+    .click();
+  await takes
+    .getByRole("button", { name: "move Take from the panel up" })
+    .click();
+  await expect(takes.locator(".take-row").first()).toContainText(
+    "Take from the panel",
+  );
+  await expect(page.getByText("Unsaved changes…")).toHaveCount(0, {
+    timeout: 10_000,
+  });
+  await expect(page.getByText("All changes saved").first()).toBeVisible();
+  await takes.screenshot({
+    path: join(__dirname, "..", "..", "test-results", "screenshots", "takes-panel.png"),
+  });
+
+  // everything is kept across a reload: the take, its place, role and name
+  await page.reload();
+  const kept = page.getByTestId("takes");
+  await expect(kept.locator(".take-row")).toHaveCount(3);
+  await expect(kept.locator(".take-row").first()).toContainText(
+    "Take from the panel",
+  );
+  await expect(
+    kept.getByRole("combobox", { name: "role of Take from the panel" }),
+  ).toHaveValue("motion");
+
+  // removed from the session (the recording stays in the workspace)
+  await kept
+    .getByRole("button", { name: "remove Take from the panel from the session" })
+    .click();
+  await expect(kept.locator(".take-row")).toHaveCount(2);
+  await expect(
+    kept.getByRole("combobox", { name: "recording to add" }).locator("option", {
+      hasText: "Take from the panel",
+    }),
+  ).toHaveCount(1);
+});

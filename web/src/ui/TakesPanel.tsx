@@ -1,12 +1,24 @@
 /**
- * The session's takes (issue 12, item 2): each with its role, reordered, removed, played; more
- * added from the server's recordings (or uploaded on /upload first). Edits go to the document.
+ * The session's takes (issue 12, item 2): each with its role, renamed, reordered, removed,
+ * played; more added here: a WAV uploaded from this panel (with the session's board, so it knows
+ * its sensors), or one of the workspace's recordings. Edits go to the document; a rename goes to
+ * the recording itself (its name is the workspace's, seen in every session that holds it).
  */
-import { useEffect, useState } from 'react';
+import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
-import { listRecordings, type RecordingPublic } from '../api/client';
+import { FileUpload, type FileUploadState } from '../api/fileUpload';
+import {
+  apiErrorText,
+  listRecordings,
+  renameRecording,
+  type RecordingPublic,
+} from '../api/client';
+import { formatBytes } from '../capture/fileCheck';
 import { withTake, type SessionDoc, type TakeRole } from '../session/document';
 import { TAKE_ROLES, movedTake, withTakeRole, withoutTake } from '../session/takes';
+import { Button, Input, Select, StatusLine } from './kit/kit';
+
+const ROLE_OPTIONS = TAKE_ROLES.map((r) => ({ value: r.role, label: r.label }));
 
 export function TakesPanel({
   doc,
@@ -24,101 +36,228 @@ export function TakesPanel({
   const [recordings, setRecordings] = useState<RecordingPublic[]>([]);
   const [adding, setAdding] = useState('');
   const [role, setRole] = useState<TakeRole>('motion');
+  const [renamed, setRenamed] = useState<Record<string, string>>({});
+  const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
+  const [renameError, setRenameError] = useState<string | null>(null);
+  const [upload, setUpload] = useState<FileUploadState | null>(null);
+  const fileInput = useRef<HTMLInputElement>(null);
+  const docRef = useRef(doc);
+  docRef.current = doc;
+
+  const refresh = () => listRecordings().then(setRecordings, () => setRecordings([]));
   useEffect(() => {
-    listRecordings().then(setRecordings, () => setRecordings([]));
+    void refresh();
   }, []);
+
   const inSession = new Set(doc.takes.map((t) => t.recording_id));
   const addable = recordings.filter((r) => !inSession.has(r.id));
   const nameOf = (id: string) =>
-    names[id] ?? recordings.find((r) => r.id === id)?.name ?? 'a recording';
+    renamed[id] ?? names[id] ?? recordings.find((r) => r.id === id)?.name ?? 'a recording';
+
+  const saveName = async () => {
+    if (!renaming) return;
+    const name = renaming.name.trim();
+    if (!name) {
+      setRenameError('A take needs a name: type one, or Cancel.');
+      return;
+    }
+    try {
+      await renameRecording(renaming.id, name);
+      setRenamed((r) => ({ ...r, [renaming.id]: name }));
+      setRenaming(null);
+      setRenameError(null);
+    } catch (e) {
+      setRenameError(`Not renamed: ${apiErrorText(e)}`);
+    }
+  };
+
+  const uploadHere = (file: File) => {
+    const addAs = role;
+    const meta: Record<string, string> = doc.board ? { board: doc.board } : {};
+    const job = new FileUpload(
+      file,
+      (state) => {
+        setUpload({ ...state });
+        if (state.phase === 'done' && state.recordingId) {
+          setRenamed((r) => ({ ...r, [state.recordingId as string]: file.name }));
+          onChange(withTake(docRef.current, state.recordingId, addAs));
+          void refresh();
+        }
+      },
+      meta,
+    );
+    void job.start();
+  };
 
   return (
     <div className="panel" data-testid="takes">
       <h3>Takes</h3>
-      {doc.takes.length === 0 && <p className="muted">No takes yet: add a recording below.</p>}
-      {doc.takes.map((t, i) => (
-        <div className="joint" key={t.recording_id} data-take={nameOf(t.recording_id)}>
-          <span className="joint__name">
-            {nameOf(t.recording_id)}
-            {playing === t.recording_id ? ' (playing)' : ''}
-          </span>
-          <select
-            aria-label={`role of ${nameOf(t.recording_id)}`}
-            value={t.role}
-            onChange={(e) =>
-              onChange(withTakeRole(doc, t.recording_id, e.target.value as TakeRole))
-            }
-          >
-            {TAKE_ROLES.map((r) => (
-              <option key={r.role} value={r.role}>
-                {r.label}
-              </option>
-            ))}
-          </select>
-          <button
-            type="button"
-            aria-label={`move ${nameOf(t.recording_id)} up`}
-            disabled={i === 0}
-            onClick={() => onChange(movedTake(doc, t.recording_id, -1))}
-          >
-            ↑
-          </button>
-          <button
-            type="button"
-            aria-label={`move ${nameOf(t.recording_id)} down`}
-            disabled={i === doc.takes.length - 1}
-            onClick={() => onChange(movedTake(doc, t.recording_id, 1))}
-          >
-            ↓
-          </button>
-          {playing !== t.recording_id && (
-            <button type="button" onClick={() => onPlay(t.recording_id)}>
-              Switch to this take
-            </button>
-          )}
-          <button type="button" onClick={() => onChange(withoutTake(doc, t.recording_id))}>
-            Remove
-          </button>
-        </div>
-      ))}
-      <div className="joint">
-        <select
-          aria-label="recording to add"
-          value={adding}
-          onChange={(e) => setAdding(e.target.value)}
-        >
-          <option value="">add a recording…</option>
-          {addable.map((r) => (
-            <option key={r.id} value={r.id}>
-              {r.name || 'Untitled recording'} ({Math.round(r.duration_s)} s)
-            </option>
-          ))}
-        </select>
-        <select
-          aria-label="role of the added take"
+      {doc.takes.length === 0 && (
+        <p className="muted">No takes yet: upload a WAV or add a recording below.</p>
+      )}
+      {doc.takes.map((t, i) => {
+        const name = nameOf(t.recording_id);
+        const editing = renaming?.id === t.recording_id;
+        return (
+          <div className="take-row" key={t.recording_id} data-take={name}>
+            {editing ? (
+              <form
+                className="take-row__rename"
+                onSubmit={(e) => {
+                  e.preventDefault();
+                  void saveName();
+                }}
+              >
+                <Input
+                  label={`new name of ${name}`}
+                  hideLabel
+                  value={renaming.name}
+                  autoFocus
+                  onChange={(e) => setRenaming({ id: t.recording_id, name: e.target.value })}
+                />
+                <Button type="submit" variant="primary">
+                  Save name
+                </Button>
+                <Button
+                  variant="quiet"
+                  onClick={() => {
+                    setRenaming(null);
+                    setRenameError(null);
+                  }}
+                >
+                  Cancel
+                </Button>
+              </form>
+            ) : (
+              <span className="take-row__name">
+                {name}
+                {playing === t.recording_id ? ' (playing)' : ''}
+              </span>
+            )}
+            {editing && renameError && (
+              <StatusLine tone="problem" className="take-row__error">
+                {renameError}
+              </StatusLine>
+            )}
+            <Select
+              label={`role of ${name}`}
+              hideLabel
+              options={ROLE_OPTIONS}
+              value={t.role}
+              onChange={(e) =>
+                onChange(withTakeRole(doc, t.recording_id, e.target.value as TakeRole))
+              }
+            />
+            <div className="take-row__actions">
+              <Button
+                variant="quiet"
+                aria-label={`move ${name} up`}
+                disabled={i === 0}
+                onClick={() => onChange(movedTake(doc, t.recording_id, -1))}
+              >
+                ↑
+              </Button>
+              <Button
+                variant="quiet"
+                aria-label={`move ${name} down`}
+                disabled={i === doc.takes.length - 1}
+                onClick={() => onChange(movedTake(doc, t.recording_id, 1))}
+              >
+                ↓
+              </Button>
+              {!editing && (
+                <Button
+                  variant="quiet"
+                  aria-label={`rename ${name}`}
+                  onClick={() => {
+                    setRenaming({ id: t.recording_id, name });
+                    setRenameError(null);
+                  }}
+                >
+                  Rename
+                </Button>
+              )}
+              {playing !== t.recording_id && (
+                <Button onClick={() => onPlay(t.recording_id)}>Switch to this take</Button>
+              )}
+              <Button
+                variant="danger"
+                aria-label={`remove ${name} from the session`}
+                onClick={() => onChange(withoutTake(doc, t.recording_id))}
+              >
+                Remove
+              </Button>
+            </div>
+          </div>
+        );
+      })}
+      <div className="take-add">
+        <Select
+          label="role of the added take"
+          options={TAKE_ROLES.map((r) => ({ value: r.role, label: `as ${r.label}` }))}
           value={role}
           onChange={(e) => setRole(e.target.value as TakeRole)}
-        >
-          {TAKE_ROLES.map((r) => (
-            <option key={r.role} value={r.role}>
-              as {r.label}
-            </option>
-          ))}
-        </select>
-        <button
-          type="button"
-          disabled={!adding}
-          onClick={() => {
-            onChange(withTake(doc, adding, role));
-            setAdding('');
-          }}
-        >
-          Add
-        </button>
+        />
+        <div className="take-add__row">
+          <input
+            ref={fileInput}
+            type="file"
+            accept=".wav,audio/wav,audio/x-wav"
+            className="kit-visually-hidden"
+            aria-label="WAV file to upload into this session"
+            onChange={(e) => {
+              const file = e.target.files?.[0];
+              if (file) uploadHere(file);
+              e.target.value = '';
+            }}
+          />
+          <Button
+            variant="primary"
+            disabled={upload?.phase === 'uploading' || upload?.phase === 'retrying'}
+            onClick={() => fileInput.current?.click()}
+          >
+            Upload a WAV here
+          </Button>
+        </div>
+        {upload && (
+          <StatusLine
+            tone={upload.phase === 'failed' ? 'problem' : upload.phase === 'done' ? 'ok' : 'busy'}
+          >
+            {upload.phase === 'done'
+              ? 'Uploaded and added to this session; it decodes now and plays when it is done.'
+              : upload.phase === 'failed'
+                ? `Upload failed: ${upload.message}`
+                : `${upload.message}: ${formatBytes(upload.sentBytes)} of ${formatBytes(upload.totalBytes)}`}
+          </StatusLine>
+        )}
+        <div className="take-add__row">
+          <Select
+            label="recording to add"
+            hideLabel
+            options={[
+              { value: '', label: 'add a recording of this workspace…' },
+              ...addable.map((r) => ({
+                value: r.id,
+                label: `${r.name || 'Untitled recording'} (${Math.round(r.duration_s)} s)`,
+              })),
+            ]}
+            value={adding}
+            onChange={(e) => setAdding(e.target.value)}
+          />
+          <Button
+            disabled={!adding}
+            onClick={() => {
+              onChange(withTake(doc, adding, role));
+              setAdding('');
+            }}
+          >
+            Add
+          </Button>
+        </div>
       </div>
       <p className="muted small">
-        New recordings: <Link to="/upload">upload WAVs</Link> or{' '}
-        <Link to="/capture">capture one</Link>, then add them here.
+        Or <Link to="/capture">capture one</Link> from the line-in; a live take recorded on this page
+        is added here by itself. {doc.board ? 'Uploads here are given the session’s board.' : ''}
       </p>
     </div>
   );
