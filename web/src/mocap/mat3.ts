@@ -45,3 +45,25 @@ export function applyTo(
   out[offset + 2] = (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z;
   return out;
 }
+
+/** R (9, row-major) of a unit quaternion (x, y, z, w) at q[o], into R at r. */
+export function quatToMatrix(
+  q: ArrayLike<number>,
+  o: number,
+  R: Float64Array | number[],
+  r: number,
+): void {
+  const x = q[o] as number;
+  const y = q[o + 1] as number;
+  const z = q[o + 2] as number;
+  const w = q[o + 3] as number;
+  R[r] = 1 - 2 * (y * y + z * z);
+  R[r + 1] = 2 * (x * y - z * w);
+  R[r + 2] = 2 * (x * z + y * w);
+  R[r + 3] = 2 * (x * y + z * w);
+  R[r + 4] = 1 - 2 * (x * x + z * z);
+  R[r + 5] = 2 * (y * z - x * w);
+  R[r + 6] = 2 * (x * z - y * w);
+  R[r + 7] = 2 * (y * z + x * w);
+  R[r + 8] = 1 - 2 * (x * x + y * y);
+}

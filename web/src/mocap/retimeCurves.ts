@@ -12,29 +12,13 @@
  */
 import { chainPositions, type ChainShape } from './chain';
 import { pointSpecificForceG, sensorCurveG } from './peaks';
+import { quatToMatrix } from './mat3';
 import { linearWarp, SmoothWarp, type WarpMethod } from './warp';
 
 export const ALONG_BONE = 0.5; // where a sensor sits along its bone, fraction from its start
 export const TIME_MAP_HZ = 30; // a smooth warp sampled this often into the time map
 export const MAX_TIME_MAP_SAMPLES = 20000;
 const EPS_S = 1e-9; // a grid time this close to a knot is the knot
-
-/** R (9, row-major) of a unit quaternion (x, y, z, w) at q[o], into R at r. */
-function quatToMatrix(q: ArrayLike<number>, o: number, R: Float64Array, r: number): void {
-  const x = q[o] as number;
-  const y = q[o + 1] as number;
-  const z = q[o + 2] as number;
-  const w = q[o + 3] as number;
-  R[r] = 1 - 2 * (y * y + z * z);
-  R[r + 1] = 2 * (x * y - z * w);
-  R[r + 2] = 2 * (x * z + y * w);
-  R[r + 3] = 2 * (x * y + z * w);
-  R[r + 4] = 1 - 2 * (x * x + z * z);
-  R[r + 5] = 2 * (y * z - x * w);
-  R[r + 6] = 2 * (x * z - y * w);
-  R[r + 7] = 2 * (y * z + x * w);
-  R[r + 8] = 1 - 2 * (x * x + y * y);
-}
 
 /**
  * Per frame, the sensor point of each bone in `bones` (global, m): 3 per bone per frame, at

@@ -9,6 +9,7 @@
 import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { chainPositions, type ChainShape } from './chain';
 import { ground } from './ground';
+import { quatToMatrix } from './mat3';
 import { globalFromLimbQuaternion } from './orientation';
 import { reliability } from './reliability';
 import { lowpassZeroPhase } from './smoothing';
@@ -174,21 +175,8 @@ export function solveRootM(
     if (groundContact && B > 0) {
       for (let b = 0; b < B; b++) {
         const o = 4 * (i * B + b);
-        const x = quat[o] as number;
-        const y = quat[o + 1] as number;
-        const z = quat[o + 2] as number;
-        const w = quat[o + 3] as number;
         // only the third row (z) of R matters for heights, but chainPositions reads all
-        const r = 9 * b;
-        R[r] = 1 - 2 * (y * y + z * z);
-        R[r + 1] = 2 * (x * y - z * w);
-        R[r + 2] = 2 * (x * z + y * w);
-        R[r + 3] = 2 * (x * y + z * w);
-        R[r + 4] = 1 - 2 * (x * x + z * z);
-        R[r + 5] = 2 * (y * z - x * w);
-        R[r + 6] = 2 * (x * z - y * w);
-        R[r + 7] = 2 * (y * z + x * w);
-        R[r + 8] = 1 - 2 * (x * x + y * y);
+        quatToMatrix(quat, o, R, 9 * b);
       }
       chainPositions(R, shape, start, end);
       lift = ground(start, end, B);

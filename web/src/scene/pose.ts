@@ -8,8 +8,10 @@
 import { Quaternion, Vector3, type Object3D } from 'three';
 import { chainPositions, type ChainShape } from '../mocap/chain';
 import { ground } from '../mocap/ground';
+import { quatToMatrix } from '../mocap/mat3';
 
 const _q = new Quaternion();
+const _qa = new Float64Array(4);
 const _qz = new Quaternion();
 const _z = new Vector3(0, 0, 1);
 
@@ -41,17 +43,11 @@ export function poseFrame(
       _q.premultiply(_qz);
     }
     (bones[b] as Object3D).quaternion.copy(_q);
-    const { x, y, z, w } = _q;
-    const r = 9 * b;
-    R[r] = 1 - 2 * (y * y + z * z);
-    R[r + 1] = 2 * (x * y - z * w);
-    R[r + 2] = 2 * (x * z + y * w);
-    R[r + 3] = 2 * (x * y + z * w);
-    R[r + 4] = 1 - 2 * (x * x + z * z);
-    R[r + 5] = 2 * (y * z - x * w);
-    R[r + 6] = 2 * (x * z - y * w);
-    R[r + 7] = 2 * (y * z + x * w);
-    R[r + 8] = 1 - 2 * (x * x + y * y);
+    _qa[0] = _q.x;
+    _qa[1] = _q.y;
+    _qa[2] = _q.z;
+    _qa[3] = _q.w;
+    quatToMatrix(_qa, 0, R, 9 * b);
   }
   chainPositions(R, shape, start, end);
   if (groundContact) ground(start, end, B);
