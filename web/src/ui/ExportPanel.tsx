@@ -5,6 +5,7 @@
  * the server's one sentence, not a broken download.
  */
 import { useState } from 'react';
+import { Button, Input, Select, StatusLine } from './kit/kit';
 
 export type ExportFormat = 'bvh' | 'glb' | 'csv';
 
@@ -103,82 +104,70 @@ export function ExportPanel({
         The take as the view shows it, on a humanoid skeleton (Hips, Spine, RightArm, …) for
         Blender, Maya or a game engine.
       </p>
-      <div className="joint">
-        <label>
-          Format{' '}
-          <select
-            aria-label="export format"
-            value={format}
-            onChange={(e) => setFormat(e.target.value as ExportFormat)}
-          >
-            <option value="bvh">BVH</option>
-            <option value="glb">glTF binary (GLB)</option>
-            <option value="csv">CSV (positions, rotations)</option>
-          </select>
-        </label>
-        <label>
-          Rate{' '}
-          <select
-            aria-label="export rate"
-            value={fps}
-            onChange={(e) => setFps(Number(e.target.value))}
-          >
-            {[24, 25, 30, 50, 60, 120].map((r) => (
-              <option key={r} value={r}>
-                {r} fps
-              </option>
-            ))}
-          </select>
-        </label>
-        <label>
-          Units{' '}
-          <select
-            aria-label="export units"
-            value={units}
-            disabled={format === 'glb'}
-            title={format === 'glb' ? 'glTF is always in metres' : undefined}
-            onChange={(e) => setUnits(e.target.value as 'm' | 'cm')}
-          >
-            <option value="m">metres</option>
-            <option value="cm">centimetres</option>
-          </select>
-        </label>
+      <div className="export-row">
+        <Select
+          label="Format"
+          aria-label="export format"
+          value={format}
+          options={[
+            { value: 'bvh', label: 'BVH' },
+            { value: 'glb', label: 'glTF binary (GLB)' },
+            { value: 'csv', label: 'CSV (positions, rotations)' },
+          ]}
+          onChange={(e) => setFormat(e.target.value as ExportFormat)}
+        />
+        <Select
+          label="Rate"
+          aria-label="export rate"
+          value={String(fps)}
+          options={[24, 25, 30, 50, 60, 120].map((r) => ({ value: String(r), label: `${r} fps` }))}
+          onChange={(e) => setFps(Number(e.target.value))}
+        />
+        <Select
+          label="Units"
+          aria-label="export units"
+          value={units}
+          disabled={format === 'glb'}
+          title={format === 'glb' ? 'glTF is always in metres' : undefined}
+          options={[
+            { value: 'm', label: 'metres' },
+            { value: 'cm', label: 'centimetres' },
+          ]}
+          onChange={(e) => setUnits(e.target.value as 'm' | 'cm')}
+        />
       </div>
-      <div className="joint">
-        <label>
-          From{' '}
-          <input
-            type="number"
-            min={0}
-            step={0.1}
-            placeholder="0"
-            aria-label="export from (s)"
-            value={start}
-            onChange={(e) => setStart(e.target.value)}
-          />{' '}
-          s
-        </label>
-        <label>
-          to{' '}
-          <input
-            type="number"
-            min={0}
-            step={0.1}
-            placeholder={durationS.toFixed(1)}
-            aria-label="export to (s)"
-            value={end}
-            onChange={(e) => setEnd(e.target.value)}
-          />{' '}
-          s
-        </label>
-        <button type="button" disabled={state.busy} onClick={() => void download()}>
+      <div className="export-row">
+        <Input
+          label="From (s)"
+          aria-label="export from (s)"
+          type="number"
+          min={0}
+          step={0.1}
+          placeholder="0"
+          value={start}
+          onChange={(e) => setStart(e.target.value)}
+        />
+        <Input
+          label="To (s)"
+          aria-label="export to (s)"
+          type="number"
+          min={0}
+          step={0.1}
+          placeholder={durationS.toFixed(1)}
+          value={end}
+          onChange={(e) => setEnd(e.target.value)}
+        />
+        <Button variant="primary" disabled={state.busy} onClick={() => void download()}>
           Export
-        </button>
+        </Button>
       </div>
       {state.message && (
-        <p role="status" data-testid="export-status">
+        <StatusLine
+          data-testid="export-status"
+          tone={state.busy ? 'busy' : state.message.startsWith('Not exported') ? 'problem' : 'ok'}
+        >
           {state.message}
-        </p>
+        </StatusLine>
       )}
     </div>
   );
