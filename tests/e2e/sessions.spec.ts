@@ -152,6 +152,19 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
   const takes = page.getByTestId("takes");
   await expect(takes.locator(".take-row")).toHaveCount(2);
 
+  // a file that is not a WAV is refused with the reason, before anything is sent
+  await takes
+    .getByLabel("WAV file to upload into this session")
+    .setInputFiles({
+      name: "notes.txt",
+      mimeType: "text/plain",
+      buffer: Buffer.from("not audio at all"),
+    });
+  await expect(takes.getByRole("alert")).toContainText(
+    "notes.txt is not a WAV file",
+  );
+  await expect(takes.locator(".take-row")).toHaveCount(2);
+
   // upload here, as a motion take: it joins the session without leaving the page
   await takes
     .getByRole("combobox", { name: "role of the added take" })
@@ -163,6 +176,7 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
       mimeType: "audio/wav",
       buffer: readFileSync(wav),
     });
+  await expect(takes.getByRole("alert")).toHaveCount(0);
   await expect(takes.getByRole("status")).toContainText(
     "Uploaded and added to this session",
     { timeout: 30_000 },

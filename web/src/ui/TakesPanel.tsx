@@ -7,13 +7,8 @@
 import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
-import {
-  apiErrorText,
-  listRecordings,
-  renameRecording,
-  type RecordingPublic,
-} from '../api/client';
-import { formatBytes } from '../capture/fileCheck';
+import { apiErrorText, listRecordings, renameRecording, type RecordingPublic } from '../api/client';
+import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
 import { withTake, type SessionDoc, type TakeRole } from '../session/document';
 import { TAKE_ROLES, movedTake, withTakeRole, withoutTake } from '../session/takes';
 import { Button, Input, Select, StatusLine } from './kit/kit';
@@ -40,6 +35,7 @@ export function TakesPanel({
   const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
   const [renameError, setRenameError] = useState<string | null>(null);
   const [upload, setUpload] = useState<FileUploadState | null>(null);
+  const [refused, setRefused] = useState<string | null>(null);
   const fileInput = useRef<HTMLInputElement>(null);
   const docRef = useRef(doc);
   docRef.current = doc;
@@ -71,8 +67,16 @@ export function TakesPanel({
     }
   };
 
-  const uploadHere = (file: File) => {
+  const uploadHere = async (file: File) => {
     const addAs = role;
+    // the same check as /upload: a file that is not a stereo WAV is refused before any byte goes
+    const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
+    const verdict = checkRecordingHeader(head, file.size, file.name);
+    setRefused(verdict.ok ? null : verdict.message);
+    if (!verdict.ok) {
+      setUpload(null);
+      return;
+    }
     const meta: Record<string, string> = doc.board ? { board: doc.board } : {};
     const job = new FileUpload(
       file,
@@ -207,7 +211,7 @@ export function TakesPanel({
             aria-label="WAV file to upload into this session"
             onChange={(e) => {
               const file = e.target.files?.[0];
-              if (file) uploadHere(file);
+              if (file) void uploadHere(file);
               e.target.value = '';
             }}
           />
@@ -219,6 +223,7 @@ export function TakesPanel({
             Upload a WAV here
           </Button>
         </div>
+        {refused && <StatusLine tone="problem">{refused}</StatusLine>}
         {upload && (
           <StatusLine
             tone={upload.phase === 'failed' ? 'problem' : upload.phase === 'done' ? 'ok' : 'busy'}
@@ -256,8 +261,9 @@ export function TakesPanel({
         </div>
       </div>
       <p className="muted small">
-        Or <Link to="/capture">capture one</Link> from the line-in; a live take recorded on this page
-        is added here by itself. {doc.board ? 'Uploads here are given the session’s board.' : ''}
+        Or <Link to="/capture">capture one</Link> from the line-in; a live take recorded on this
+        page is added here by itself.{' '}
+        {doc.board ? 'Uploads here are given the session’s board.' : ''}
       </p>
     </div>
   );
