@@ -174,17 +174,20 @@ def clean_copy(work: Path, file: str) -> Path:
     return out
 
 
-def one_case(work: Path, case, seed: int) -> dict[str, np.ndarray]:
+def one_case(
+    work: Path, case, seed: int, methods: tuple[str, ...] = METHODS
+) -> dict[str, np.ndarray]:
     name, file, bones, pairs, k, periods, phase = case
     src = clean_copy(work, file)
     params = {"bones": bones} if bones else {}
     motion = BvhMotion(str(src), 60.0, seed, params)
     # each seed: another board and another drift of the pace
     pace = Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
-    anim = work / f"{name.replace(' ', '_')}_{seed}.bvh"
+    anim = work / f"{name.replace(' ', '_').replace(',', '')}_{seed}.bvh"
     S = slowed_animation(src, pace, anim)
     duration = motion.stop_s + 1.5
-    take = work / f"{name.replace(' ', '_')}.wav"
+    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    take = work / f"{tag}.wav"
     sim = [
         "simulate",
         "--motion",
@@ -200,17 +203,18 @@ def one_case(work: Path, case, seed: int) -> dict[str, np.ndarray]:
     ]
     if bones:
         sim += ["--set", f"bones={bones}"]
-    run_cli(*sim)
-    frames = work / f"{name.replace(' ', '_')}.csv"
-    run_cli("decode", take, "--range", range_calibration(work, seed), "-o", frames, "--quiet")
+    frames = work / f"{tag}.csv"
+    if not frames.exists():  # a kept --work folder reuses the take
+        run_cli(*sim)
+        run_cli("decode", take, "--range", range_calibration(work, seed), "-o", frames, "--quiet")
     t_fine = np.arange(0.0, duration, 0.0005)
     s_fine = np.minimum(pace.source(motion.motion_time(t_fine)), S)
     out: dict[str, np.ndarray] = {}
     t_end = t_fine[np.searchsorted(s_fine, S)]
     t_u = np.arange(0.0, t_end + 1e-9, 1 / 30)
     out["uniform"] = timing_errors_ms(t_u, S * t_u / t_end, t_fine, s_fine)
-    for method in METHODS:
-        mp = work / f"{name.replace(' ', '_')}_{method}.csv"
+    for method in methods:
+        mp = work / f"{tag}_{method}.csv"
         run_cli(
             "retime",
             anim,
@@ -273,18 +277,33 @@ def speed(work: Path, minutes: float) -> tuple[float, int]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="two cases, one seed, a 2-minute take")
-    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seeds", default="4", help="N (seeds 1..N) or a list: 3,4")
     ap.add_argument("--no-speed", action="store_true")
+    ap.add_argument("--cases", help="only the cases whose name contains one of these (a,b)")
+    ap.add_argument("--methods", default=",".join(METHODS), help="of linear,smooth,dtw")
+    ap.add_argument("--work", type=Path, help="keep the takes in this folder and reuse them")
     args = ap.parse_args()
     cases = CASES[:2] if args.quick else CASES
-    seeds = [1] if args.quick else list(range(1, args.seeds + 1))
+    if args.cases:
+        cases = [c for c in cases if any(w in c[0] for w in args.cases.split(","))]
+    seeds = (
+        [1]
+        if args.quick
+        else [int(x) for x in args.seeds.split(",")]
+        if "," in args.seeds
+        else list(range(1, int(args.seeds) + 1))
+    )
+    methods = tuple(m for m in METHODS if m in args.methods.split(","))
     OUT.mkdir(exist_ok=True)
     rows, pooled = [], {m: [] for m in ("uniform", *METHODS, EASED)}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
+        if args.work:
+            work = args.work
+            work.mkdir(parents=True, exist_ok=True)
         for case in cases:
             for seed in seeds:
-                err = one_case(work, case, seed)
+                err = one_case(work, case, seed, methods)
                 for m, e in err.items():
                     pooled[m].append(e)
                 rows.append((f"{case[0]}, seed {seed}", err))
@@ -296,7 +315,7 @@ def main() -> int:
         took = frames = None
         if not args.no_speed:
             took, frames = speed(work, 2.0 if args.quick else 10.0)
-    cols = ("uniform", *METHODS, EASED)
+    cols = tuple(m for m in ("uniform", *METHODS, EASED) if pooled[m])
     lines = [
         "# Retiming accuracy (issue 14)",
         "",
