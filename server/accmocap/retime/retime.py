@@ -33,7 +33,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from accmocap.errors import UserError
-from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_ends, warp_knots
+from accmocap.mocap.dtw import grid_row, warp_knots
+from accmocap.mocap.dtw_polish import ACTIVE_HZ, WarpProblem, polished_dtw_warp, soft_clip
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
@@ -43,37 +44,18 @@ from accmocap.retime.take import Take
 from accmocap.signal import SIGNAL
 
 COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what peaks use too)
-SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
-SATURATION_SPAN_G = 0.5  # ... to at most KNEE + SPAN, g
-ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity, to guess the span
 ACTIVE_FRACTION = 0.15  # of the envelope's 95th percentile: where a curve is active
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
-PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
-PACE_WINDOW_S = 0.5  # the pace next to them, s
-PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
 STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
 END_MARGIN_S = 0.1  # ... and beside its motion, s
-END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
 PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
-SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
-MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 DTW_STARTS = 3  # spans tried, the best kept
 # Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
-# only): every search step synthesises the whole take, and 10 minutes must retime in seconds.
+# only: dtw_polish): every search step synthesises the whole take, and 10 minutes must retime
+# in seconds.
 LONG_TAKE_S = 90.0
-QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
-# the same on the activity envelopes, before DTW
-COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
-# refine_shifts: (s between knots, the shifts tried in s), coarse to fine
-REFINE_LEVELS = (
-    (0.8, (0.256, 0.128)),
-    (0.4, (0.128, 0.064, 0.032)),
-    (0.2, (0.032, 0.016, 0.008)),
-    (0.1, (0.008, 0.004)),
-)
-REFINE_ROUNDS = 3
 
 
 @dataclass
@@ -121,19 +103,10 @@ class _Problem:
         self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
         self.ends: tuple[int | None, int | None] = (None, None)
         self.raw_measured = m
-        self.measured = self._compress(self._smooth(m))
+        self.measured = soft_clip(self._smooth(m))
 
     def _smooth(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(x, min(COMPARE_HZ, 0.45 * self.rate_hz), self.rate_hz)
-
-    @staticmethod
-    def _compress(x: np.ndarray) -> np.ndarray:
-        """Soft clip above SATURATION_KNEE_G towards KNEE + SPAN: a sensor clips near 2.5 g per
-        axis (3.3 V supply, 0.66 V/g), where an animation's hand may reach 13 g (the pirouette);
-        compared unclipped, those frames outweighed the rest and the true warp cost more than a
-        wrong one."""
-        k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
-        return np.where(x > k, k + w * np.tanh((x - k) / w), x)
 
     def synthesise(self, source_t: np.ndarray, keyed: bool = False) -> np.ndarray:
         """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
@@ -150,7 +123,7 @@ class _Problem:
         out = np.column_stack(
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
-        return self._compress(self._smooth(out))
+        return soft_clip(self._smooth(out))
 
     def smooth_on_source_clock(self, pace: float) -> None:
         """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
@@ -168,6 +141,18 @@ class _Problem:
         self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
         if hasattr(self, "_env"):
             del self._env
+
+    def warp_problem(self) -> WarpProblem:
+        """The pure form for dtw_polish (the clip resynthesised by this problem)."""
+        return WarpProblem(
+            self.t,
+            self.measured,
+            self.synthesise,
+            self.anim.duration_s,
+            self.ends,
+            self.long,
+            self.rate_hz,
+        )
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:
         return (self.t - start_s) * (self.anim.duration_s / (end_s - start_s))
@@ -315,113 +300,6 @@ def _row(prob: _Problem, t_s: float) -> int:
     return int(np.clip(round((t_s - prob.t[0]) * prob.rate_hz), 0, len(prob.t) - 1))
 
 
-def dtw_refine(
-    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
-) -> tuple[np.ndarray, int]:
-    """The dense warp (source time per grid row) after DTW passes until it settles (dtw.settle:
-    the clip resynthesised under each pass, kept while it matches better; the ends free), and
-    how many passes ran."""
-    pin_rows = [(grid_row(prob.t, t), s) for t, s in pins]
-    return settle(
-        prob.t,
-        prob.measured,
-        prob.synthesise(initial),
-        initial,
-        prob.anim.duration_s,
-        pin_rows,
-        prob.synthesise,
-        max_passes=2 if prob.long else MAX_PASSES,
-        ends=prob.ends,
-    )
-
-
-def refine_shifts(prob: _Problem, src: np.ndarray) -> np.ndarray:
-    """refine_shifts_at on every level of REFINE_LEVELS, coarse to fine."""
-    for knot_s, steps in QUICK_REFINE_LEVELS if prob.long else REFINE_LEVELS:
-        src = refine_shifts_at(prob, src, knot_s, steps)
-    return src
-
-
-def refine_shifts_at(
-    prob: _Problem,
-    src: np.ndarray,
-    knot_s: float,
-    steps: tuple[float, ...],
-    envelope: bool = False,
-) -> np.ndarray:
-    """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
-    (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
-    warp stays increasing), every other knot at once, kept where the knot's own frames then
-    match better; delta runs through steps. DTW's matches are frame-steps
-    (1/60 s) and blind to the speed-squared change of amplitude that a shift brings; this sees
-    both."""
-    t = prob.t
-    h = knot_s
-    knots = np.arange(t[0] - h, t[-1] + 2 * h, h)
-    shift = np.zeros(len(knots))
-
-    def warp_of(sh: np.ndarray) -> np.ndarray:
-        disp = np.interp(t, knots, sh)
-        return np.interp(t - disp, t, src)
-
-    env_m = prob.envelope(prob.measured) if envelope else None
-
-    owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
-    moving = (src > 0) & (src < prob.anim.duration_s)
-    span_s = max(float(np.count_nonzero(moving)) / prob.rate_hz, 1e-3)
-    mean_speed = prob.anim.duration_s / span_s
-    top_speed = MAX_SPEED * mean_speed
-    weight = SLOW_PENALTY * float(np.mean(np.abs(prob.measured)))
-
-    def row_cost(w: np.ndarray) -> np.ndarray:
-        if env_m is not None:
-            c = np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
-        else:
-            c = np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
-        # crawling through the animation makes its accelerations vanish (speed squared), which
-        # matches a still take cheaply: a warp pays for running far below its mean speed
-        inside = (w > 0) & (w < prob.anim.duration_s)
-        speed = np.maximum(np.gradient(w, t), 1e-3 * mean_speed)
-        return c + np.where(inside, weight * np.maximum(0.0, -np.log(speed / mean_speed)), 0.0)
-
-    cur = row_cost(warp_of(shift))
-    for delta in steps:
-        for _ in range(REFINE_ROUNDS):
-            changed = 0
-            for parity in (0, 1):
-                mask = (np.arange(len(knots)) % 2) == parity
-                base = np.bincount(owner, cur, len(knots))
-                best = base.copy()
-                best_d = np.zeros(len(knots))
-                for d in (-delta, delta):
-                    trial = shift + np.where(mask, d, 0.0)
-                    w = warp_of(trial)
-                    c = row_cost(w)
-                    k_cost = np.bincount(owner, c, len(knots))
-                    fast = np.zeros(len(knots))  # the warp's top speed on each knot's frames
-                    np.maximum.at(fast, owner, np.gradient(w, t))
-                    better = mask & (k_cost < best - 1e-12) & (fast <= top_speed)
-                    best = np.where(better, k_cost, best)
-                    best_d = np.where(better, d, best_d)
-                # a knot may not shift more than half a knot spacing past its neighbours
-                # (they hold still in this step), so the warp never runs backwards
-                trial = shift + best_d
-                gap = np.maximum(
-                    np.abs(trial - np.concatenate([[trial[0]], shift[:-1]])),
-                    np.abs(trial - np.concatenate([shift[1:], [trial[-1]]])),
-                )
-                best_d = np.where(gap <= 0.5 * h, best_d, 0.0)
-                if np.any(best_d != 0):
-                    c = row_cost(warp_of(shift + best_d))
-                    if c.sum() < cur.sum():  # the knots' own frames judge; the whole take keeps it
-                        shift = shift + best_d
-                        changed += int(np.count_nonzero(best_d))
-                        cur = c
-            if changed == 0:
-                break
-    return warp_of(shift)
-
-
 def retime(
     anim: Animation,
     take: Take,
@@ -458,6 +336,7 @@ def retime(
     # start from the better of the uniform stretch and the smooth warp through the proposed
     # pairs (wrong pairs make the latter worse); from each of the spans found; keep the best
     best: tuple[float, Retiming] | None = None
+    pin_rows = [(grid_row(prob.t, t), s) for t, s in pins]
     for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS + 1]):
         # the stretch over the span (through the pins, if any: they are hard)
         pa, pb = _knots(a, b, S, [(t, s_, True) for t, s_ in pins if a < t < b])
@@ -466,7 +345,7 @@ def retime(
             through_pairs = evaluate_warp("smooth", kt, ks, prob.t)
             if prob.cost(through_pairs) < prob.cost(initial):
                 initial = through_pairs
-        dense, passes = _dtw_warp(prob, initial, pins)
+        dense, passes = polished_dtw_warp(prob.warp_problem(), initial, pin_rows)
         kt_d, ks_d = warp_knots(prob.t, dense, S, pins)
         result = Retiming("dtw", float(kt_d[0]), float(kt_d[-1]), kt_d, ks_d, pairs, passes, a, b)
         cost = prob.cost(result.source_at(prob.t))
@@ -480,21 +359,6 @@ def retime(
         return dtw
     kt, ks = _knots(dtw.start_s, dtw.end_s, S, dtw.pairs)
     return Retiming(method, dtw.start_s, dtw.end_s, kt, ks, dtw.pairs, 0, start, end)
-
-
-def _dtw_warp(
-    prob: _Problem, initial: np.ndarray, pins: list[tuple[float, float]]
-) -> tuple[np.ndarray, int]:
-    """A coarse warp of the activity (the ease in and out, the drift), DTW passes, then the
-    polish; the polishes only without pins (they would move them)."""
-    if not pins and not prob.long:
-        for knot_s, steps in COARSE_LEVELS:
-            initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
-    dense, passes = dtw_refine(prob, initial, pins)
-    if not pins:
-        dense = keep_within_ends(prob, refine_shifts(prob, dense))
-        dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
-    return dense, passes
 
 
 def moving_rows(prob: _Problem) -> tuple[int, int] | None:
@@ -530,69 +394,3 @@ def still_ends(prob: _Problem) -> tuple[int | None, int | None]:
     start = lo if lo > 0 and acc[:edge].max() > moving else None
     end = hi if hi < n - 1 and acc[-edge:].max() > moving else None
     return start, end
-
-
-def keep_within_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
-    """The warp with its start (end) moved to prob.ends where it lies beyond, the END_JOIN_S
-    next to it compressed to fit."""
-    S = prob.anim.duration_s
-    t = prob.t
-    lo, hi = prob.ends
-    out = src
-    r0, r1 = warp_ends(out, S)
-    if hi is not None and r1 > hi:
-        b, new_b = float(t[r1]), float(t[hi])
-        p = max(float(t[r0]), new_b - END_JOIN_S)
-        if new_b - p > 0.1:
-            old = np.where(t > p, p + (t - p) * (b - p) / (new_b - p), t)
-            out = np.interp(old, t, out)
-    r0, r1 = warp_ends(out, S)
-    if lo is not None and r0 < lo:
-        a, new_a = float(t[r0]), float(t[lo])
-        p = min(float(t[r1]), new_a + END_JOIN_S)
-        if p - new_a > 0.1:
-            old = np.where(t < p, p - (p - t) * (p - a) / (p - new_a), t)
-            out = np.interp(old, t, out)
-    return out
-
-
-def keep_pace_at_ends(prob: _Problem, src: np.ndarray) -> np.ndarray:
-    """The first and last stretch of the warp (each length in PACE_EDGES_S tried) follow the pace
-    of the PACE_WINDOW_S next to them, in a straight line, when that costs at most
-    PACE_TOLERANCE more (the cheapest such is kept): where the animation starts and ends the
-    curves say little (an actor eases in and out), and a warp left alone there tends to rush to
-    its end, where an animator expects the pace kept. Measured on the bench's walk at 2.5x: p95
-    from 315 to 91 ms."""
-    S = prob.anim.duration_s
-    t = prob.t
-    n = len(t)
-    window = max(2, round(PACE_WINDOW_S * prob.rate_hz))
-    out = src.copy()
-    for at_end in (True, False):
-        base = prob.cost(out)
-        best: tuple[float, np.ndarray | None] = (base * (1 + PACE_TOLERANCE), None)
-        r0 = max(int(np.searchsorted(out, 0.0, "right")) - 1, 0)
-        r1 = min(int(np.searchsorted(out, S - 1e-9, "left")), n - 1)
-        for edge_s in PACE_EDGES_S:
-            edge = max(2, round(edge_s * prob.rate_hz))
-            if r1 - r0 < 2 * (edge + window):
-                continue
-            trial = out.copy()
-            if at_end:  # from row p = r1 - edge on, at the pace of the window before p
-                p = r1 - edge
-                v = (out[p] - out[p - window]) / (t[p] - t[p - window])
-                if v <= 0:
-                    continue
-                trial[p:] = np.minimum(out[p] + v * (t[p:] - t[p]), S)
-            else:  # up to row p = r0 + edge, at the pace of the window after p
-                p = r0 + edge
-                v = (out[p + window] - out[p]) / (t[p + window] - t[p])
-                if v <= 0:
-                    continue
-                trial[: p + 1] = np.maximum(out[p] - v * (t[p] - t[: p + 1]), 0.0)
-            c = prob.cost(trial)
-            if c <= best[0]:
-                best = (c, trial)
-        if best[1] is not None:
-            out = best[1]
-    return out

@@ -1,0 +1,265 @@
+"""The whole ``dtw`` warp of `accmocap retime` from curves on one clock (DESIGN.md section 5).
+
+dtw.py aligns and settles; this adds what the command line does around it, as pure maths over
+arrays and a resynthesis callback, so the page (web/src/mocap/dtwPolish.ts) gets the same warp
+from the same curves:
+
+1. ``soft_clip``: both curves softly clipped above SATURATION_KNEE_G (a sensor saturates where
+   an animation's hand does not);
+2. a coarse warp of the activity envelopes (``refine_shifts_at`` on envelopes, COARSE_LEVELS):
+   the ease in and out, the drift;
+3. DTW passes until the warp settles (dtw.settle, the ends free within ``ends``);
+4. the polish: local shifts on the resynthesised curves themselves (REFINE_LEVELS), the warp
+   kept within ``ends``, and the pace kept at the ends (``keep_pace_at_ends``).
+
+Steps 2 and 4 only without pins (they would move them). A ``long`` take (more than 90 s) gets
+the quick form: two DTW passes, the finest polish level only.
+
+TypeScript twin: web/src/mocap/dtwPolish.ts (shared/vectors/mocap.dtw_polish).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from accmocap.mocap.dtw import MAX_PASSES, settle, warp_ends
+from accmocap.mocap.smoothing import lowpass_zero_phase
+
+SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
+SATURATION_SPAN_G = 0.5  # ... to at most KNEE + SPAN, g
+ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity
+PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
+PACE_WINDOW_S = 0.5  # the pace next to them, s
+PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
+SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
+MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
+LONG_PASSES = 2  # DTW passes of a long take
+# the polish on the activity envelopes, before DTW: (s between knots, shifts tried in s)
+COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
+# refine_shifts: (s between knots, the shifts tried in s), coarse to fine
+REFINE_LEVELS = (
+    (0.8, (0.256, 0.128)),
+    (0.4, (0.128, 0.064, 0.032)),
+    (0.2, (0.032, 0.016, 0.008)),
+    (0.1, (0.008, 0.004)),
+)
+QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
+REFINE_ROUNDS = 3
+
+
+def soft_clip(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Soft clip above SATURATION_KNEE_G towards KNEE + SPAN: a sensor clips near 2.5 g per
+    axis (3.3 V supply, 0.66 V/g), where an animation's hand may reach 13 g (the pirouette);
+    compared unclipped, those frames outweighed the rest and the true warp cost more than a
+    wrong one."""
+    k, w = SATURATION_KNEE_G, SATURATION_SPAN_G
+    return np.where(x > k, k + w * np.tanh((x - k) / w), x)
+
+
+@dataclass
+class WarpProblem:
+    """The take's curves on a uniform grid and how to resynthesise the clip's on it."""
+
+    t: NDArray[np.float64]  # s, the uniform grid on the take's clock (N,)
+    measured: NDArray[np.float64]  # the take's curves (N, P), low-passed and soft-clipped
+    synthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]]  # source t (N,) -> (N, P)
+    duration_s: float  # the clip's length, s
+    ends: tuple[int | None, int | None] = (None, None)  # rows: earliest start, latest end
+    long: bool = False  # the quick pipeline
+    rate_hz: float = 0.0  # Hz, the grid's rate (0: 1 / its median step)
+
+    def __post_init__(self) -> None:
+        if self.rate_hz <= 0:
+            self.rate_hz = 1.0 / float(np.median(np.diff(self.t)))
+
+    def cost(self, source_t: NDArray[np.float64]) -> float:
+        return float(np.mean(np.abs(self.measured - self.synthesise(source_t))))
+
+    def envelope(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        rate = self.rate_hz
+        return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * rate), rate)
+
+
+def polished_dtw_warp(
+    prob: WarpProblem, initial: NDArray[np.float64], pins: list[tuple[int, float]]
+) -> tuple[NDArray[np.float64], int]:
+    """The dense dtw warp (source time per row) from ``initial`` and the DTW passes run: a
+    coarse warp of the activity, DTW passes until it settles, then the polish; the polishes
+    only without pins (rows, source times), which would move them."""
+    if not pins and not prob.long:
+        for knot_s, steps in COARSE_LEVELS:
+            initial = refine_shifts_at(prob, initial, knot_s, steps, envelope=True)
+    dense, passes = settle(
+        prob.t,
+        prob.measured,
+        prob.synthesise(initial),
+        initial,
+        prob.duration_s,
+        pins,
+        prob.synthesise,
+        max_passes=LONG_PASSES if prob.long else MAX_PASSES,
+        ends=prob.ends,
+    )
+    if not pins:
+        dense = keep_within_ends(prob, refine_shifts(prob, dense))
+        dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
+    return dense, passes
+
+
+def refine_shifts(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64]:
+    """refine_shifts_at on every level of REFINE_LEVELS, coarse to fine."""
+    for knot_s, steps in QUICK_REFINE_LEVELS if prob.long else REFINE_LEVELS:
+        src = refine_shifts_at(prob, src, knot_s, steps)
+    return src
+
+
+def refine_shifts_at(
+    prob: WarpProblem,
+    src: NDArray[np.float64],
+    knot_s: float,
+    steps: tuple[float, ...],
+    envelope: bool = False,
+) -> NDArray[np.float64]:
+    """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
+    (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
+    warp stays increasing), every other knot at once, kept where the knot's own frames then
+    match better; delta runs through steps. DTW's matches are frame-steps
+    (1/60 s) and blind to the speed-squared change of amplitude that a shift brings; this sees
+    both."""
+    t = prob.t
+    S = prob.duration_s
+    h = knot_s
+    knots = np.arange(t[0] - h, t[-1] + 2 * h, h)
+    shift = np.zeros(len(knots))
+
+    def warp_of(sh: NDArray[np.float64]) -> NDArray[np.float64]:
+        disp = np.interp(t, knots, sh)
+        return np.interp(t - disp, t, src)
+
+    env_m = prob.envelope(prob.measured) if envelope else None
+
+    owner = np.clip(np.round((t - knots[0]) / h).astype(int), 0, len(knots) - 1)
+    moving = (src > 0) & (src < S)
+    span_s = max(float(np.count_nonzero(moving)) / prob.rate_hz, 1e-3)
+    mean_speed = S / span_s
+    top_speed = MAX_SPEED * mean_speed
+    weight = SLOW_PENALTY * float(np.mean(np.abs(prob.measured)))
+
+    def row_cost(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        if env_m is not None:
+            c = np.abs(env_m - prob.envelope(prob.synthesise(w))).sum(axis=1)
+        else:
+            c = np.abs(prob.measured - prob.synthesise(w)).sum(axis=1)
+        # crawling through the animation makes its accelerations vanish (speed squared), which
+        # matches a still take cheaply: a warp pays for running far below its mean speed
+        inside = (w > 0) & (w < S)
+        speed = np.maximum(np.gradient(w, t), 1e-3 * mean_speed)
+        return c + np.where(inside, weight * np.maximum(0.0, -np.log(speed / mean_speed)), 0.0)
+
+    cur = row_cost(warp_of(shift))
+    for delta in steps:
+        for _ in range(REFINE_ROUNDS):
+            changed = 0
+            for parity in (0, 1):
+                mask = (np.arange(len(knots)) % 2) == parity
+                base = np.bincount(owner, cur, len(knots))
+                best = base.copy()
+                best_d = np.zeros(len(knots))
+                for d in (-delta, delta):
+                    trial = shift + np.where(mask, d, 0.0)
+                    w = warp_of(trial)
+                    c = row_cost(w)
+                    k_cost = np.bincount(owner, c, len(knots))
+                    fast = np.zeros(len(knots))  # the warp's top speed on each knot's frames
+                    np.maximum.at(fast, owner, np.gradient(w, t))
+                    better = mask & (k_cost < best - 1e-12) & (fast <= top_speed)
+                    best = np.where(better, k_cost, best)
+                    best_d = np.where(better, d, best_d)
+                # a knot may not shift more than half a knot spacing past its neighbours
+                # (they hold still in this step), so the warp never runs backwards
+                trial = shift + best_d
+                gap = np.maximum(
+                    np.abs(trial - np.concatenate([[trial[0]], shift[:-1]])),
+                    np.abs(trial - np.concatenate([shift[1:], [trial[-1]]])),
+                )
+                best_d = np.where(gap <= 0.5 * h, best_d, 0.0)
+                if np.any(best_d != 0):
+                    c = row_cost(warp_of(shift + best_d))
+                    if c.sum() < cur.sum():  # the knots' own frames judge; the whole take keeps it
+                        shift = shift + best_d
+                        changed += int(np.count_nonzero(best_d))
+                        cur = c
+            if changed == 0:
+                break
+    return warp_of(shift)
+
+
+def keep_within_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The warp with its start (end) moved to prob.ends where it lies beyond, the END_JOIN_S
+    next to it compressed to fit."""
+    S = prob.duration_s
+    t = prob.t
+    lo, hi = prob.ends
+    out = src
+    r0, r1 = warp_ends(out, S)
+    if hi is not None and r1 > hi:
+        b, new_b = float(t[r1]), float(t[hi])
+        p = max(float(t[r0]), new_b - END_JOIN_S)
+        if new_b - p > 0.1:
+            old = np.where(t > p, p + (t - p) * (b - p) / (new_b - p), t)
+            out = np.interp(old, t, out)
+    r0, r1 = warp_ends(out, S)
+    if lo is not None and r0 < lo:
+        a, new_a = float(t[r0]), float(t[lo])
+        p = min(float(t[r1]), new_a + END_JOIN_S)
+        if p - new_a > 0.1:
+            old = np.where(t < p, p - (p - t) * (p - a) / (p - new_a), t)
+            out = np.interp(old, t, out)
+    return out
+
+
+def keep_pace_at_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The first and last stretch of the warp (each length in PACE_EDGES_S tried) follow the pace
+    of the PACE_WINDOW_S next to them, in a straight line, when that costs at most
+    PACE_TOLERANCE more (the cheapest such is kept): where the animation starts and ends the
+    curves say little (an actor eases in and out), and a warp left alone there tends to rush to
+    its end, where an animator expects the pace kept. Measured on the bench's walk at 2.5x: p95
+    from 315 to 91 ms."""
+    S = prob.duration_s
+    t = prob.t
+    n = len(t)
+    window = max(2, round(PACE_WINDOW_S * prob.rate_hz))
+    out = src.copy()
+    for at_end in (True, False):
+        base = prob.cost(out)
+        best: tuple[float, NDArray[np.float64] | None] = (base * (1 + PACE_TOLERANCE), None)
+        r0 = max(int(np.searchsorted(out, 0.0, "right")) - 1, 0)
+        r1 = min(int(np.searchsorted(out, S - 1e-9, "left")), n - 1)
+        for edge_s in PACE_EDGES_S:
+            edge = max(2, round(edge_s * prob.rate_hz))
+            if r1 - r0 < 2 * (edge + window):
+                continue
+            trial = out.copy()
+            if at_end:  # from row p = r1 - edge on, at the pace of the window before p
+                p = r1 - edge
+                v = (out[p] - out[p - window]) / (t[p] - t[p - window])
+                if v <= 0:
+                    continue
+                trial[p:] = np.minimum(out[p] + v * (t[p:] - t[p]), S)
+            else:  # up to row p = r0 + edge, at the pace of the window after p
+                p = r0 + edge
+                v = (out[p + window] - out[p]) / (t[p + window] - t[p])
+                if v <= 0:
+                    continue
+                trial[: p + 1] = np.maximum(out[p] - v * (t[p] - t[: p + 1]), 0.0)
+            c = prob.cost(trial)
+            if c <= best[0]:
+                best = (c, trial)
+        if best[1] is not None:
+            out = best[1]
+    return out
