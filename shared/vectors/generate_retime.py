@@ -1,7 +1,7 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw.
+mocap.dtw, mocap.dtw_polish.
 
-Expected values from accmocap.mocap.peaks / warp / pairs / dtw (DESIGN.md section 2 item 6).
+Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
 Deterministic (seeded), so re-running it changes nothing unless the maths changed.
 """
@@ -339,6 +339,102 @@ def dtw(rng: np.random.Generator) -> None:
     )
 
 
+def _polish_clip() -> tuple[np.ndarray, np.ndarray]:
+    clip_t = np.arange(int(6.0 * 30) + 1) / 30.0
+    clip = np.stack(
+        [
+            bumps(
+                clip_t, [0.6, 1.5, 2.2, 3.3, 4.1, 5.2], [0.12] * 6, [0.8, 0.5, 0.9, 0.4, 0.7, 0.6]
+            ),
+            bumps(
+                clip_t, [1.0, 1.9, 2.8, 3.7, 4.6, 5.6], [0.15] * 6, [0.5, 0.7, 0.4, 0.8, 0.5, 0.6]
+            ),
+        ],
+        axis=1,
+    )
+    return clip_t, clip
+
+
+def polish_shown(
+    t: np.ndarray, src: np.ndarray, clip_t: np.ndarray, clip: np.ndarray, pace: float
+) -> np.ndarray:
+    """The vectors' stand-in for resynthesis: the clip's curves at the source times, scaled by
+    the square of the warp's speed against `pace` (a slowed clip's accelerations shrink with the
+    square of the slow-down), times 2 so that the soft clip bites."""
+    speed2 = (np.gradient(src, t) / pace) ** 2
+    return np.column_stack([2.0 * np.interp(src, clip_t, clip[:, j]) * speed2 for j in range(2)])
+
+
+def dtw_polish(rng: np.random.Generator) -> None:
+    """mocap.dtw_polish: the whole dtw warp of `accmocap retime` from one start."""
+    from accmocap.mocap.dtw_polish import polished_warp_from_curves
+
+    fs, S = 59.7, 6.0
+    t = np.arange(330) / fs
+    clip_t, clip = _polish_clip()
+    pace = S / 4.0
+    # the truth: from 0.5 s to 4.5 s on the take's clock, easing in and out, a drifting pace
+    u = np.clip((t - 0.5) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.01 * rng.normal(size=(len(t), 2))
+    source_t = np.clip((t - 0.6) / 3.7 * S, 0.0, S)  # the warp to start from: a uniform stretch
+    cases = [
+        (
+            "free",
+            "no pins, free ends: coarse envelope warp, DTW passes, polish, pace at the ends",
+            [],
+            None,
+            None,
+        ),
+        (
+            "bounded",
+            "the clip bound to start after 0.45 s and end by 4.4 s (a take still outside)",
+            [],
+            0.45,
+            4.4,
+        ),
+        (
+            "one_pin",
+            "a pin (2.5 s shows 3.1 s): DTW passes only, through the pin",
+            [(2.5, 3.1)],
+            None,
+            None,
+        ),
+    ]
+    for name, what, pins, lo, hi in cases:
+        kt, ks, passes = polished_warp_from_curves(
+            t,
+            measured,
+            source_t,
+            S,
+            pins,
+            lambda s_: polish_shown(t, s_, clip_t, clip, pace),
+            earliest_start_s=lo,
+            latest_end_s=hi,
+        )
+        write(
+            "mocap.dtw_polish",
+            name,
+            "The dtw warp as `accmocap retime` makes it from one start (dtw_polish: soft clip, "
+            "envelope warp, DTW passes until it settles, polish by local shifts, pace at the ends) "
+            "on a 6 s clip of two curves shown by a take from 0.5 to 4.5 s, its curves scaled by "
+            f"the warp's speed squared; {what}.",
+            {
+                "t": t,
+                "measured": measured.T,
+                "source_t": source_t,
+                "duration_s": S,
+                "pins": pins,
+                "clip_t": clip_t,
+                "clip": clip.T,
+                "pace": pace,
+                "earliest_start_s": lo,
+                "latest_end_s": hi,
+            },
+            {"knots_take_t": kt, "knots_source_t": ks, "passes": passes},
+        )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -346,6 +442,7 @@ def main() -> None:
     warp(rng)
     pairs(rng)
     dtw(rng)
+    dtw_polish(np.random.default_rng(1407))
 
 
 if __name__ == "__main__":

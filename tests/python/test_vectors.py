@@ -240,6 +240,33 @@ def _dtw(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     }
 
 
+def _dtw_polish(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.dtw_polish import polished_warp_from_curves
+
+    t = np.asarray(inp["t"], float)
+    clip_t, clip, pace = (
+        np.asarray(inp["clip_t"], float),
+        np.asarray(inp["clip"], float),
+        inp["pace"],
+    )
+
+    def shown(s: np.ndarray) -> np.ndarray:  # the clip's curves, scaled by the speed squared
+        speed2 = (np.gradient(s, t) / pace) ** 2
+        return np.column_stack([2.0 * np.interp(s, clip_t, ch) * speed2 for ch in clip])
+
+    kt, ks, passes = polished_warp_from_curves(
+        t,
+        np.asarray(inp["measured"], float).T,
+        np.asarray(inp["source_t"], float),
+        inp["duration_s"],
+        [tuple(p) for p in inp["pins"]],
+        shown,
+        inp.get("earliest_start_s"),
+        inp.get("latest_end_s"),
+    )
+    return {"knots_take_t": kt, "knots_source_t": ks, "passes": passes}
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -273,6 +300,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.warp": _warp,
     "mocap.propose_pairs": _propose_pairs,
     "mocap.dtw": _dtw,
+    "mocap.dtw_polish": _dtw_polish,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from accmocap.mocap.dtw import MAX_PASSES, settle, warp_ends
+from accmocap.mocap.dtw import MAX_PASSES, grid_row, settle, warp_ends, warp_knots
 from accmocap.mocap.smoothing import lowpass_zero_phase
 
 SATURATION_KNEE_G = 1.0  # |a| - 1 above which both curves are softly clipped, g
@@ -39,6 +39,7 @@ END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compre
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
 LONG_PASSES = 2  # DTW passes of a long take
+LONG_TAKE_S = 90.0  # s: takes longer than this get the quick form
 # the polish on the activity envelopes, before DTW: (s between knots, shifts tried in s)
 COARSE_LEVELS = ((1.0, (0.256, 0.128, 0.064)), (0.5, (0.064, 0.032)))
 # refine_shifts: (s between knots, the shifts tried in s), coarse to fine
@@ -263,3 +264,39 @@ def keep_pace_at_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np
         if best[1] is not None:
             out = best[1]
     return out
+
+
+def polished_warp_from_curves(
+    t_s: NDArray[np.float64],
+    measured: NDArray[np.float64],
+    source_t: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[float, float]],
+    resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    earliest_start_s: float | None = None,
+    latest_end_s: float | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """The dtw warp's knots (take_t, source_t) and the DTW passes run, as `accmocap retime`
+    makes it from one start: t_s (N,) a uniform grid on the take's clock; measured (N, P) the
+    take's curves there (low-passed; soft-clipped here); source_t (N,) the warp to start from;
+    pins (take time, source time); resynthesise: source times (N,) -> the clip's curves (N, P)
+    (soft-clipped here); the clip may not leave its first frame before earliest_start_s nor
+    reach its last after latest_end_s (where the take is still)."""
+    t = np.asarray(t_s, dtype=np.float64)
+    m = np.asarray(measured, dtype=np.float64)
+    if m.ndim == 1:
+        m = m[:, None]
+
+    def synthesise(s: NDArray[np.float64]) -> NDArray[np.float64]:
+        return soft_clip(np.asarray(resynthesise(s), dtype=np.float64).reshape(m.shape))
+
+    ends = (
+        None if earliest_start_s is None else grid_row(t, earliest_start_s),
+        None if latest_end_s is None else grid_row(t, latest_end_s),
+    )
+    prob = WarpProblem(t, soft_clip(m), synthesise, duration_s, ends, t[-1] - t[0] > LONG_TAKE_S)
+    sorted_pins = sorted(pins)
+    pin_rows = [(grid_row(t, pt), ps) for pt, ps in sorted_pins]
+    dense, passes = polished_dtw_warp(prob, np.asarray(source_t, dtype=np.float64), pin_rows)
+    kt, ks = warp_knots(t, dense, duration_s, sorted_pins)
+    return kt, ks, passes

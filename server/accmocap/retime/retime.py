@@ -34,7 +34,13 @@ from scipy.interpolate import CubicSpline
 
 from accmocap.errors import UserError
 from accmocap.mocap.dtw import grid_row, warp_knots
-from accmocap.mocap.dtw_polish import ACTIVE_HZ, WarpProblem, polished_dtw_warp, soft_clip
+from accmocap.mocap.dtw_polish import (
+    ACTIVE_HZ,
+    LONG_TAKE_S,
+    WarpProblem,
+    polished_dtw_warp,
+    soft_clip,
+)
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
@@ -52,10 +58,9 @@ END_MARGIN_S = 0.1  # ... and beside its motion, s
 PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 DTW_STARTS = 3  # spans tried, the best kept
-# Takes longer than this get the quick pipeline (one first guess, one start, the finest polish
-# only: dtw_polish): every search step synthesises the whole take, and 10 minutes must retime
-# in seconds.
-LONG_TAKE_S = 90.0
+# Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
+# polish only: dtw_polish): every search step synthesises the whole take, and 10 minutes must
+# retime in seconds.
 
 
 @dataclass

@@ -68,3 +68,37 @@ def test_dtw_warp_reaches_the_clip_end_by_the_bound() -> None:
     )
     assert kt[-1] <= bound + 0.5 / fs and ks[-1] == S
     assert np.all(np.diff(kt) > 0) and np.all(np.diff(ks) > 0)
+
+
+def test_polished_warp_beats_the_plain_passes_on_a_drifting_eased_take() -> None:
+    """The command line's dtw (dtw_polish: envelope warp, passes, polish, ends) against the plain
+    passes (dtw_warp_from_curves), from the same curves: the page now gets the former."""
+    from accmocap.mocap.dtw import dtw_warp_from_curves
+    from accmocap.mocap.dtw_polish import polished_warp_from_curves, soft_clip
+
+    fs, S, pace = 59.7, 6.0, 1.5
+    t = np.arange(330) / fs
+    clip_t = np.arange(181) / 30.0
+    clip = [bumps(clip_t, [0.6, 1.5, 2.2, 3.3, 4.1, 5.2]), bumps(clip_t, [1.0, 1.9, 2.8, 3.7])]
+
+    def shown(s: np.ndarray) -> np.ndarray:  # the clip's curves, scaled by the speed squared
+        speed2 = (np.gradient(s, t) / pace) ** 2
+        return np.column_stack([2.0 * np.interp(s, clip_t, ch) * speed2 for ch in clip])
+
+    u = np.clip((t - 0.5) / 4.0, 0.0, 1.0)
+    truth = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = shown(truth) + 0.01 * np.random.default_rng(3).normal(size=(len(t), 2))
+    start = np.clip((t - 0.6) / 3.7 * S, 0.0, S)
+
+    def clipped(s: np.ndarray) -> np.ndarray:
+        return soft_clip(shown(s))
+
+    kt, ks, _ = dtw_warp_from_curves(
+        t, soft_clip(measured), clipped(start), start, S, [], 0.6, resynthesise=clipped
+    )
+    pt, ps, _ = polished_warp_from_curves(t, measured, start, S, [], shown)
+    inside = (t > 0.6) & (t < 4.4)
+    plain_err = np.abs(np.interp(t, kt, ks) - truth)[inside].mean()
+    polished_err = np.abs(np.interp(t, pt, ps) - truth)[inside].mean()
+    assert polished_err < 0.5 * plain_err
+    assert np.all(np.diff(pt) > 0) and np.all(np.diff(ps) > 0) and ps[0] == 0 and ps[-1] == S

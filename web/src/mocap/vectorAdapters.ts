@@ -5,7 +5,8 @@
 import { DATA_SLOTS } from '../dsp/signal';
 import { chainPositions } from './chain';
 import { clipBoneQuats } from './clipPose';
-import { bandedDtw, dtwPass, dtwWarpFromCurves, type Anchor } from './dtw';
+import { bandedDtw, dtwPass, dtwWarpFromCurves, gradient, type Anchor } from './dtw';
+import { polishedWarpFromCurves, type PolishedWarpOptions } from './dtwPolish';
 import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
 import {
@@ -320,6 +321,36 @@ const dtwVector: Adapter = (input) => {
   };
 };
 
+const dtwPolishVector: Adapter = (input) => {
+  const t = numbers(input, 't');
+  const clipT = numbers(input, 'clip_t');
+  const clip = rows(input, 'clip');
+  const pace = num(input, 'pace');
+  // the clip's curves at the source times, scaled by the warp's speed squared (the vectors'
+  // stand-in for resynthesis; generate_retime.py polish_shown)
+  const shown = (s: Float64Array): Float64Array[] => {
+    const g = gradient(s, t);
+    return clip.map((ch) =>
+      s.map((x, i) => 2 * interp(x, clipT, ch) * ((g[i] as number) / pace) ** 2),
+    );
+  };
+  const lo = input['earliest_start_s'];
+  const hi = input['latest_end_s'];
+  const options: PolishedWarpOptions = {};
+  if (typeof lo === 'number') options.earliestStartS = lo;
+  if (typeof hi === 'number') options.latestEndS = hi;
+  const r = polishedWarpFromCurves(
+    t,
+    rows(input, 'measured'),
+    numbers(input, 'source_t'),
+    num(input, 'duration_s'),
+    pairsOf(rows(input, 'pins')),
+    shown,
+    options,
+  );
+  return { knots_take_t: r.takeT, knots_source_t: r.sourceT, passes: r.passes };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -338,4 +369,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.warp': warpVector,
   'mocap.propose_pairs': proposePairsVector,
   'mocap.dtw': dtwVector,
+  'mocap.dtw_polish': dtwPolishVector,
 };
