@@ -34,6 +34,11 @@ function median(x: number[]): number {
   return s[s.length >> 1] as number;
 }
 
+function percentile95(x: number[]): number {
+  const s = [...x].sort((a, b) => a - b);
+  return s[Math.floor(0.95 * (s.length - 1))] as number;
+}
+
 describe('dtw on the peak timeline', () => {
   const fps = 30;
   const D = 12;
@@ -75,8 +80,11 @@ describe('dtw on the peak timeline', () => {
     const got = errorsMs(k?.takeT ?? [], k?.sourceT ?? []);
     const uniform = errorsMs([0, 6], [0, D]);
     expect(median(uniform)).toBeGreaterThan(60);
-    // from no pairs at all (the uniform stretch to start from): 246 -> 47 ms here
-    expect(median(got)).toBeLessThan(60);
+    // from no pairs at all (the uniform stretch to start from): 246 ms -> 1.8 ms median, p95
+    // 9.7 ms, now that the page runs the command line's whole dtw warp (dtwPolish.ts); the
+    // plain DTW passes it ran before gave 47 / 97 ms
+    expect(median(got)).toBeLessThan(10);
+    expect(percentile95(got)).toBeLessThan(30);
     expect(median(got)).toBeLessThan(median(uniform) / 4);
   });
 

@@ -3,12 +3,16 @@
  * |a| − 1 per paired sensor and the clip's specific force − 1 at each paired bone's sensor
  * point, resynthesised with the clip shown at the current warp's source times (so on the take's
  * clock; the points low-passed on the clip's own clock first, as accmocap.retime does), both
- * low-passed at COMPARE_HZ, aligned by constrained DTW with the pins as hard anchors and iterated
- * until the warp settles (mocap/dtw.ts `dtwWarpFromCurves`, the twin of
- * server/accmocap/mocap/dtw.py). The warp it starts from is the smooth one through the pairs.
+ * low-passed at COMPARE_HZ, then the command line's whole dtw warp (mocap/dtwPolish.ts
+ * `polishedWarpFromCurves`, the twin of server/accmocap/mocap/dtw_polish.py: soft clip, a
+ * coarse warp of the activity envelopes, DTW passes with the pins as hard anchors until it
+ * settles, the polish by local shifts, the pace kept at the ends). It starts, as
+ * accmocap.retime does, from the better of the stretch over the span and the smooth warp
+ * through the pairs.
  * Its dense knots are thinned to TIME_MAP_HZ for the document (every pin kept).
  */
-import { BANDS_S, dtwWarpFromCurves, type Curves } from '../mocap/dtw';
+import type { Curves } from '../mocap/dtw';
+import { polishedWarpFromCurves, softClip } from '../mocap/dtwPolish';
 import type { TimedPair } from '../mocap/pairs';
 import { pointsAt, pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
@@ -24,6 +28,18 @@ export interface DtwInputs {
   K: number; // points per frame
   sensors: readonly number[]; // the take's sensor (0–4) of each point, in the same order
   clip: { fps: number };
+}
+
+/** Mean |m − c| over all channels and rows. */
+function meanAbsDiff(m: Curves, c: Curves): number {
+  let sum = 0;
+  let count = 0;
+  m.forEach((mj, j) => {
+    const cj = c[j] as ArrayLike<number>;
+    for (let i = 0; i < mj.length; i++) sum += Math.abs((mj[i] as number) - (cj[i] as number));
+    count += mj.length;
+  });
+  return sum / count;
 }
 
 function lowpassed(x: Float64Array, hz: number): Float64Array {
@@ -83,19 +99,20 @@ export function dtwKnotsFor(
     }
     return out;
   };
-  const start = timeMapOf(pairs, 'smooth', span);
-  const sourceT = grid.map((t) => warpAt('linear', start.take_t, start.source_t, t));
-  const pins = pairs.filter((p) => p.pinned).map((p): [number, number] => [p.take_t, p.source_t]);
-  const r = dtwWarpFromCurves(
-    grid,
-    measured,
-    resynthesise(sourceT),
-    sourceT,
-    span.durationS,
-    pins,
-    BANDS_S[0] as number,
-    { resynthesise },
-  );
+  // as accmocap.retime: from the better of the stretch over the span (through the pins) and
+  // the smooth warp through all the pairs (wrong pairs make the latter worse)
+  const pinned = pairs.filter((p) => p.pinned);
+  const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
+  const sampled = (map: { take_t: number[]; source_t: number[] }): Float64Array =>
+    grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
+  const clipped = (s: Float64Array): Curves => resynthesise(s).map(softClip);
+  const cost = (s: Float64Array): number => meanAbsDiff(measured.map(softClip), clipped(s));
+  let sourceT = sampled(timeMapOf(pinned, pinned.length ? 'smooth' : 'linear', span));
+  if (pairs.length > pinned.length) {
+    const through = sampled(timeMapOf(pairs, 'smooth', span));
+    if (cost(through) < cost(sourceT)) sourceT = through;
+  }
+  const r = polishedWarpFromCurves(grid, measured, sourceT, span.durationS, pins, resynthesise);
   // thinned to TIME_MAP_HZ, both ends and every pin kept
   const keep = new Set(pins.map(([t]) => t));
   const step = Math.max(1, Math.round(hz / TIME_MAP_HZ));
