@@ -170,14 +170,15 @@ def test_a_users_pin_is_kept_exactly(files, method):
 
 def test_a_pin_where_the_take_is_still_is_kept(files):
     """The clip may not play where the take is still after its motion, unless a pin says so."""
+    from accmocap.mocap.dtw_span import moving_rows
     from accmocap.retime.animation import SensorPair, load_animation
-    from accmocap.retime.retime import _Problem, moving_rows, retime
+    from accmocap.retime.retime import _Problem, retime
     from accmocap.retime.take import load_take
 
     anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
     take = load_take(files["take"], None, [3, 5])
     prob = _Problem(anim, take, [3, 5])
-    last = float(prob.t[moving_rows(prob)[1]])
+    last = float(prob.t[moving_rows(prob.measured)[1]])
     assert last + 0.4 < prob.t[-1]  # the take ends still
     free = retime(anim, take, [3, 5], "dtw")
     assert free.end_s <= last + 0.15  # the clip does not play on into the stillness
