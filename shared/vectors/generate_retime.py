@@ -1,7 +1,7 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw, mocap.dtw_polish.
+mocap.dtw, mocap.dtw_polish, mocap.dtw_span.
 
-Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish (DESIGN.md section 2 item 6).
+Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
 Deterministic (seeded), so re-running it changes nothing unless the maths changed.
 """
@@ -435,6 +435,73 @@ def dtw_polish(rng: np.random.Generator) -> None:
         )
 
 
+def dtw_span(rng: np.random.Generator) -> None:
+    """mocap.dtw_span: the whole dtw of `accmocap retime` (spans, still ends, several starts)."""
+    from accmocap.mocap.dtw_span import dtw_from_curves
+
+    fs, S = 59.7, 6.0
+    t = np.arange(420) / fs
+    clip_t = np.arange(int(S * 30) + 1) / 30.0
+    clip = np.stack(
+        [
+            bumps(
+                clip_t, [0.15, 1.5, 2.2, 3.3, 4.1, 5.85], [0.12] * 6, [0.8, 0.5, 0.9, 0.4, 0.7, 0.6]
+            ),
+            bumps(
+                clip_t, [1.0, 1.9, 2.8, 3.7, 4.6, 5.6], [0.15] * 6, [0.5, 0.7, 0.4, 0.8, 0.5, 0.6]
+            ),
+        ],
+        axis=1,
+    )
+    pace = S / 4.0
+    # the truth: the take still until 0.8 s and after 4.8 s, a drifting pace between
+    u = np.clip((t - 0.8) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.001 * rng.normal(size=(len(t), 2))
+    for name, what, pins in (
+        ("free", "no pins", []),
+        ("one_pin", "a pin (2.9 s shows 3.2 s of the clip): through it", [(2.9, 3.2)]),
+    ):
+        r = dtw_from_curves(
+            t,
+            measured,
+            S,
+            pins,
+            lambda s_: polish_shown(t, s_, clip_t, clip, pace),
+            clip,
+            30.0,
+        )
+        lo, hi = r["ends"]
+        write(
+            "mocap.dtw_span",
+            name,
+            "The whole dtw of `accmocap retime` from curves (dtw_span.dtw_from_curves: spans by "
+            "pattern searches on activity envelopes, still ends, the take's motion as one more "
+            "start, dtw_polish from each, the best kept) on a 6 s clip of two curves shown by a "
+            "7 s take from 0.8 to 4.8 s (still outside), its curves scaled by the warp's speed "
+            f"squared; {what}.",
+            {
+                "t": t,
+                "measured": measured.T,
+                "duration_s": S,
+                "pins": pins,
+                "clip_t": clip_t,
+                "clip": clip.T,
+                "pace": pace,
+                "key_hz": 30.0,
+            },
+            {
+                "knots_take_t": r["take_t"],
+                "knots_source_t": r["source_t"],
+                "passes": r["passes"],
+                "spans": [list(x) for x in r["spans"]],
+                "earliest_start_row": -1 if lo is None else lo,
+                "latest_end_row": -1 if hi is None else hi,
+                "span": list(r["span"]),
+            },
+        )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -443,6 +510,7 @@ def main() -> None:
     pairs(rng)
     dtw(rng)
     dtw_polish(np.random.default_rng(1407))
+    dtw_span(np.random.default_rng(1408))
 
 
 if __name__ == "__main__":

@@ -267,6 +267,41 @@ def _dtw_polish(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"knots_take_t": kt, "knots_source_t": ks, "passes": passes}
 
 
+def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.dtw_span import dtw_from_curves
+
+    t = np.asarray(inp["t"], float)
+    clip_t, clip, pace = (
+        np.asarray(inp["clip_t"], float),
+        np.asarray(inp["clip"], float),
+        inp["pace"],
+    )
+
+    def shown(s: np.ndarray) -> np.ndarray:  # the clip's curves, scaled by the speed squared
+        speed2 = (np.gradient(s, t) / pace) ** 2
+        return np.column_stack([2.0 * np.interp(s, clip_t, ch) * speed2 for ch in clip])
+
+    r = dtw_from_curves(
+        t,
+        np.asarray(inp["measured"], float).T,
+        inp["duration_s"],
+        [tuple(p) for p in inp["pins"]],
+        shown,
+        clip.T,
+        inp["key_hz"],
+    )
+    lo, hi = r["ends"]
+    return {
+        "knots_take_t": r["take_t"],
+        "knots_source_t": r["source_t"],
+        "passes": r["passes"],
+        "spans": [list(x) for x in r["spans"]],
+        "earliest_start_row": -1 if lo is None else lo,
+        "latest_end_row": -1 if hi is None else hi,
+        "span": list(r["span"]),
+    }
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -301,6 +336,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.propose_pairs": _propose_pairs,
     "mocap.dtw": _dtw,
     "mocap.dtw_polish": _dtw_polish,
+    "mocap.dtw_span": _dtw_span,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -19,11 +19,19 @@ TypeScript twin: web/src/mocap/dtwSpan.ts (shared/vectors/mocap.dtw_span).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
 from accmocap.mocap.dtw import warp_knots
-from accmocap.mocap.dtw_polish import ACTIVE_HZ, WarpProblem, polished_dtw_warp
+from accmocap.mocap.dtw_polish import (
+    ACTIVE_HZ,
+    LONG_TAKE_S,
+    WarpProblem,
+    polished_dtw_warp,
+    soft_clip,
+)
 from accmocap.mocap.smoothing import lowpass_zero_phase
 
 ACTIVE_FRACTION = 0.15  # of the envelope's 95th percentile: where a curve is active
@@ -220,3 +228,46 @@ def best_of_starts(
             best = (cost, kt, ks, passes, (a, b))
     assert best is not None
     return best[1], best[2], best[3], best[4]
+
+
+def dtw_from_curves(
+    t_s: NDArray[np.float64],
+    measured: NDArray[np.float64],
+    duration_s: float,
+    pins: list[tuple[float, float]],
+    resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    clip_curves: NDArray[np.float64],
+    key_hz: float,
+    through_pairs: Callable[[list[tuple[float, float]]], NDArray[np.float64] | None] | None = None,
+    on_pace: Callable[[float], None] | None = None,
+) -> dict:
+    """The whole dtw of `accmocap retime` from curves: t_s (N,) a uniform grid on the take's
+    clock; measured (N, P) the take's curves (low-passed; soft-clipped here); resynthesise:
+    source times (N,) -> the clip's curves (N, P) (soft-clipped here); clip_curves (M, P) the
+    clip's on its own clock (key_hz). ``on_pace`` hears the pace (source s per take s) of the
+    best span before the passes (the command line low-passes the clip's points on its own clock
+    at it); ``through_pairs`` gives the warp on the grid through pairs proposed on that span
+    (or None). Returns knots take_t, source_t, passes, the spans tried, the end rows and the
+    span the kept warp started from."""
+    t = np.asarray(t_s, dtype=np.float64)
+    m = np.asarray(measured, dtype=np.float64).reshape(len(t), -1)
+
+    def synthesise(s: NDArray[np.float64]) -> NDArray[np.float64]:
+        return soft_clip(np.asarray(resynthesise(s), dtype=np.float64).reshape(m.shape))
+
+    prob = WarpProblem(t, soft_clip(m), synthesise, duration_s, long=t[-1] - t[0] > LONG_TAKE_S)
+    spans, ends = plan_starts(prob, clip_curves, key_hz, pins)
+    a, b = spans[0]
+    if on_pace is not None:
+        on_pace(duration_s / (b - a))
+    prob.ends = ends
+    guide = None if through_pairs is None else through_pairs(spans)
+    kt, ks, passes, span = best_of_starts(prob, spans, pins, guide)
+    return {
+        "take_t": kt,
+        "source_t": ks,
+        "passes": passes,
+        "spans": spans,
+        "ends": ends,
+        "span": span,
+    }

@@ -128,7 +128,8 @@ export function warpCost(prob: WarpProblem, sourceT: Float64Array): number {
   return sum / count;
 }
 
-function envelope(prob: WarpProblem, x: Curves): Float64Array[] {
+/** The activity envelope of each channel: |x| low-passed at ACTIVE_HZ. */
+export function envelope(prob: WarpProblem, x: Curves): Float64Array[] {
   return x.map((ch) => {
     const e = Float64Array.from(ch, Math.abs);
     return lowpassZeroPhase(e, Math.min(ACTIVE_HZ, 0.45 * prob.rateHz), prob.rateHz);

@@ -7,6 +7,7 @@ import { chainPositions } from './chain';
 import { clipBoneQuats } from './clipPose';
 import { bandedDtw, dtwPass, dtwWarpFromCurves, gradient, type Anchor } from './dtw';
 import { polishedWarpFromCurves, type PolishedWarpOptions } from './dtwPolish';
+import { dtwFromCurves } from './dtwSpan';
 import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
 import {
@@ -351,6 +352,37 @@ const dtwPolishVector: Adapter = (input) => {
   return { knots_take_t: r.takeT, knots_source_t: r.sourceT, passes: r.passes };
 };
 
+const dtwSpanVector: Adapter = (input) => {
+  const t = numbers(input, 't');
+  const clipT = numbers(input, 'clip_t');
+  const clip = rows(input, 'clip');
+  const pace = num(input, 'pace');
+  const shown = (s: Float64Array): Float64Array[] => {
+    const g = gradient(s, t);
+    return clip.map((ch) =>
+      s.map((x, i) => 2 * interp(x, clipT, ch) * ((g[i] as number) / pace) ** 2),
+    );
+  };
+  const r = dtwFromCurves(
+    t,
+    rows(input, 'measured'),
+    num(input, 'duration_s'),
+    pairsOf(rows(input, 'pins')),
+    shown,
+    clip,
+    num(input, 'key_hz'),
+  );
+  return {
+    knots_take_t: r.takeT,
+    knots_source_t: r.sourceT,
+    passes: r.passes,
+    spans: r.spans.map((x) => [...x]),
+    earliest_start_row: r.ends.earliestStart ?? -1,
+    latest_end_row: r.ends.latestEnd ?? -1,
+    span: [...r.span],
+  };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -370,4 +402,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.propose_pairs': proposePairsVector,
   'mocap.dtw': dtwVector,
   'mocap.dtw_polish': dtwPolishVector,
+  'mocap.dtw_span': dtwSpanVector,
 };
