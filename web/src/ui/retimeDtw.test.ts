@@ -80,8 +80,8 @@ describe('dtw on the peak timeline', () => {
     const got = errorsMs(k?.takeT ?? [], k?.sourceT ?? []);
     const uniform = errorsMs([0, 6], [0, D]);
     expect(median(uniform)).toBeGreaterThan(60);
-    // from no pairs at all (the uniform stretch to start from): 246 ms -> 1.8 ms median, p95
-    // 9.7 ms, now that the page runs the command line's whole dtw warp (dtwPolish.ts); the
+    // from no pairs at all: uniform stretch 246 ms median -> 2.8 ms, p95 11 ms, now that the page
+    // runs the command line's whole dtw (dtwSpan.ts: spans, still ends, starts, dtwPolish.ts); the
     // plain DTW passes it ran before gave 47 / 97 ms
     expect(median(got)).toBeLessThan(10);
     expect(percentile95(got)).toBeLessThan(30);

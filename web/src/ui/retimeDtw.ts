@@ -3,16 +3,16 @@
  * |a| − 1 per paired sensor and the clip's specific force − 1 at each paired bone's sensor
  * point, resynthesised with the clip shown at the current warp's source times (so on the take's
  * clock; the points low-passed on the clip's own clock first, as accmocap.retime does), both
- * low-passed at COMPARE_HZ, then the command line's whole dtw warp (mocap/dtwPolish.ts
- * `polishedWarpFromCurves`, the twin of server/accmocap/mocap/dtw_polish.py: soft clip, a
- * coarse warp of the activity envelopes, DTW passes with the pins as hard anchors until it
- * settles, the polish by local shifts, the pace kept at the ends). It starts, as
- * accmocap.retime does, from the better of the stretch over the span and the smooth warp
- * through the pairs.
+ * low-passed at COMPARE_HZ, then the command line's whole dtw (mocap/dtwSpan.ts `dtwFromCurves`,
+ * the twin of server/accmocap/mocap/dtw_span.py: the spans the clip may play over, found by
+ * pattern searches on activity envelopes; where the take is still; from each span, and from the
+ * smooth warp through the pairs, dtwPolish.ts's soft clip, coarse envelope warp, DTW passes with
+ * the pins as hard anchors until it settles, the polish by local shifts and the pace kept at the
+ * ends; the best kept).
  * Its dense knots are thinned to TIME_MAP_HZ for the document (every pin kept).
  */
 import type { Curves } from '../mocap/dtw';
-import { polishedWarpFromCurves, softClip } from '../mocap/dtwPolish';
+import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
 import { pointsAt, pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
@@ -28,18 +28,6 @@ export interface DtwInputs {
   K: number; // points per frame
   sensors: readonly number[]; // the take's sensor (0–4) of each point, in the same order
   clip: { fps: number };
-}
-
-/** Mean |m − c| over all channels and rows. */
-function meanAbsDiff(m: Curves, c: Curves): number {
-  let sum = 0;
-  let count = 0;
-  m.forEach((mj, j) => {
-    const cj = c[j] as ArrayLike<number>;
-    for (let i = 0; i < mj.length; i++) sum += Math.abs((mj[i] as number) - (cj[i] as number));
-    count += mj.length;
-  });
-  return sum / count;
 }
 
 function lowpassed(x: Float64Array, hz: number): Float64Array {
@@ -76,43 +64,66 @@ export function dtwKnotsFor(
   const measured: Float64Array[] = sensors.map((s) =>
     lowpassed(resample(frames.t, takeCurveG(frames.columns, frames.n, [s]), grid), hz),
   );
-  // the clip points low-passed on its own clock at COMPARE_HZ of real time (the span runs
-  // `pace` clip seconds per take second)
-  const pace = span.durationS / (span.endS - span.startS);
-  const smooth = Float64Array.from(points);
+  // the clip's own activity (no warp needed): its specific force − 1 per point, on its clock
   const frameCount = points.length / (3 * K);
-  const column = new Float64Array(frameCount);
-  for (let c = 0; c < 3 * K; c++) {
-    for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
-    lowpassZeroPhase(column, Math.min(COMPARE_HZ / pace, 0.45 * clip.fps), clip.fps);
-    for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
-  }
-  const resynthesise = (sourceT: Float64Array): Curves => {
-    const at = pointsAt(smooth, K, clip.fps, sourceT);
-    const out: Float64Array[] = [];
-    const one = new Float64Array(3 * N);
-    for (let k = 0; k < K; k++) {
-      for (let i = 0; i < N; i++) {
-        for (let c = 0; c < 3; c++) one[3 * i + c] = at[3 * (i * K + k) + c] as number;
-      }
-      out.push(lowpassed(pointsCurveG(one, 1, hz), hz));
+  const perPoint = (pts: Float64Array, k: number, n: number): Float64Array => {
+    const one = new Float64Array(3 * n);
+    for (let i = 0; i < n; i++) {
+      for (let c = 0; c < 3; c++) one[3 * i + c] = pts[3 * (i * K + k) + c] as number;
     }
-    return out;
+    return one;
   };
-  // as accmocap.retime: from the better of the stretch over the span (through the pins) and
-  // the smooth warp through all the pairs (wrong pairs make the latter worse)
+  const clipCurves: Float64Array[] = Array.from({ length: K }, (_, k) =>
+    pointsCurveG(perPoint(points, k, frameCount), 1, clip.fps),
+  );
+  // as accmocap.retime: the points as keyed until the span is known, then low-passed on the
+  // clip's own clock at COMPARE_HZ of real time under the span's pace (`onPace`)
+  let shown = points;
+  const onPace = (pace: number): void => {
+    const cutoff = COMPARE_HZ / pace;
+    if (!(pace > 0) || cutoff >= 0.45 * clip.fps || frameCount < 13) return;
+    const smooth = Float64Array.from(points);
+    const column = new Float64Array(frameCount);
+    for (let c = 0; c < 3 * K; c++) {
+      for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
+      lowpassZeroPhase(column, cutoff, clip.fps);
+      for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
+    }
+    shown = smooth;
+  };
+  // the points on the grid low-passed before they are differentiated, the curve after (as
+  // accmocap.retime's synthesise)
+  const resynthesise = (sourceT: Float64Array): Curves => {
+    const at = pointsAt(shown, K, clip.fps, sourceT);
+    return Array.from({ length: K }, (_, k) => {
+      const one = perPoint(at, k, N);
+      for (let c = 0; c < 3; c++)
+        lowpassZeroPhase(one, Math.min(COMPARE_HZ, 0.45 * hz), hz, N, c, 3);
+      return lowpassed(pointsCurveG(one, 1, hz), hz);
+    });
+  };
   const pinned = pairs.filter((p) => p.pinned);
   const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
-  const sampled = (map: { take_t: number[]; source_t: number[] }): Float64Array =>
-    grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
-  const clipped = (s: Float64Array): Curves => resynthesise(s).map(softClip);
-  const cost = (s: Float64Array): number => meanAbsDiff(measured.map(softClip), clipped(s));
-  let sourceT = sampled(timeMapOf(pinned, pinned.length ? 'smooth' : 'linear', span));
-  if (pairs.length > pinned.length) {
-    const through = sampled(timeMapOf(pairs, 'smooth', span));
-    if (cost(through) < cost(sourceT)) sourceT = through;
-  }
-  const r = polishedWarpFromCurves(grid, measured, sourceT, span.durationS, pins, resynthesise);
+  // the first start may be the smooth warp through the pairs, over the best span
+  const throughPairs = (spans: readonly (readonly [number, number])[]): Float64Array | null => {
+    if (pairs.length === pinned.length || !spans.length) return null;
+    const [a, b] = spans[0] as readonly [number, number];
+    const map = timeMapOf(pairs, 'smooth', { startS: a, endS: b, durationS: span.durationS });
+    return grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
+  };
+  const r = dtwFromCurves(
+    grid,
+    measured,
+    span.durationS,
+    pins,
+    resynthesise,
+    clipCurves,
+    clip.fps,
+    {
+      onPace,
+      throughPairs,
+    },
+  );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
   const keep = new Set(pins.map(([t]) => t));
   const step = Math.max(1, Math.round(hz / TIME_MAP_HZ));
