@@ -36,7 +36,12 @@ from accmocap.mocap.smoothing import lowpass_zero_phase
 
 ACTIVE_FRACTION = 0.15  # of the envelope's 95th percentile: where a curve is active
 STILL_FRACTION = 0.005  # still_ends: of the 95th percentile of |a| - 1: a take still there
-END_MARGIN_S = 0.1  # ... and beside its motion, s
+# ... and beside its motion, s: none. The take is still once the clip has ended (on the bench
+# the clip's last key is reached 0-0.23 s before the take goes still, never after); with 0.1 s
+# the warp could crawl on past the truth's end (bench seeds 1-4: walk 3x s2 p95 83 -> 38 ms,
+# failing cases 5 -> 4, all frames p95 61 -> 58 ms)
+END_MARGIN_S = 0.0
+CLIP_EDGE_S = 0.1  # s: the clip "moves at its start (end)" when it does within this
 DTW_STARTS = 3  # spans tried (and the take's motion), the best kept
 MIN_SPAN_S = 0.2  # s, the shortest stretch tried
 DISTINCT_S = 0.1  # s: spans closer than this (start and end summed) are one
@@ -148,7 +153,7 @@ def still_ends(
         return None, None
     c = np.asarray(clip_curves, dtype=np.float64).reshape(len(clip_curves), -1)
     acc = np.abs(c).sum(axis=1)
-    edge = max(1, round(END_MARGIN_S * key_hz))
+    edge = max(1, round(CLIP_EDGE_S * key_hz))
     moving = STILL_FRACTION * np.percentile(acc, 95)
     margin = round(END_MARGIN_S * prob.rate_hz)
     lo = moves[0] - margin

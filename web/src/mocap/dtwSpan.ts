@@ -34,7 +34,9 @@ export const ACTIVE_FRACTION = 0.15;
 /** stillEnds: of the 95th percentile of |a| − 1, a take still there. */
 export const STILL_FRACTION = 0.005;
 /** s: ... and beside its motion. */
-export const END_MARGIN_S = 0.1;
+export const END_MARGIN_S = 0.0;
+/** s: the clip "moves at its start (end)" when it does within this. */
+export const CLIP_EDGE_S = 0.1;
 /** Spans tried (and the take's motion), the best kept. */
 export const DTW_STARTS = 3;
 /** s: the shortest stretch tried. */
@@ -214,7 +216,7 @@ export function stillEnds(
   const acc = new Float64Array(m);
   for (const ch of clipCurves)
     for (let i = 0; i < m; i++) acc[i] = (acc[i] as number) + Math.abs(at(ch, i));
-  const edge = Math.max(1, Math.round(END_MARGIN_S * keyHz));
+  const edge = Math.max(1, Math.round(CLIP_EDGE_S * keyHz));
   const moving = STILL_FRACTION * percentile(acc, 95);
   const margin = Math.round(END_MARGIN_S * prob.rateHz);
   const lo = moves[0] - margin;
