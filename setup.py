@@ -11,7 +11,7 @@ setup(
         Extension(
             "accmocap.decode._kernels",
             sources=["server/accmocap/decode/_kernels.c"],
-            extra_compile_args=["-O3"],
+            extra_compile_args=["-O3", "-ffp-contract=off"],
             optional=True,
         )
     ]

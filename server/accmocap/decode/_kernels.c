@@ -15,6 +15,11 @@
  *   float32 buffer sync_out; returns the largest |sample| of the block (the clipping check).
  *   One kernel call instead of numpy's passes over the block (issue 9 item 8).
  *
+ * demux_block_i16(...)
+ *   the same for an int16 block (a 16-bit PCM file as stored): each sample is first made the
+ *   float32 libsndfile reads, sample * 2^-15 (exact), so every output is demux_block's to the bit
+ *   on the float32 read of the same file; reading the shorts skips libsndfile's conversion pass.
+ *
  * coarse_hits(sync, span, level, out) -> count
  *   sync.find_edges' coarse scan: the k with |sync[2 span + 2k] - sync[2k]| > level, in float32
  *   as numpy compares a float32 array with a Python float, written to the int64 buffer out
@@ -83,7 +88,70 @@ done:
     return result;
 }
 
-static PyObject *demux_block(PyObject *self, PyObject *args) {
+/* The demux loop over one sample type: T the block's samples, TO_FLOAT(v) a sample as the
+ * float32 libsndfile would have read (for int16: v * 2^-15, exact, as libsndfile's own
+ * conversion), ABS_KEY(v) a key in the order of |sample| whose largest is the peak. */
+#define DEMUX_LOOP(T, TO_FLOAT, ABS_KEY, KEY_T)                                                \
+    {                                                                                          \
+        const T *y = (const T *)block.buf;                                                     \
+        double *x = (double *)out.buf;                                                         \
+        float *sy = (float *)sync_out.buf;                                                     \
+        const double *b = (const double *)taps.buf;                                            \
+        double *st = (double *)state.buf;                                                      \
+        double b0 = b[0], b1 = ntaps > 1 ? b[1] : 0.0, b2 = ntaps > 2 ? b[2] : 0.0;            \
+        double h1 = ntaps > 1 ? st[0] : 0.0, h2 = ntaps > 2 ? st[1] : 0.0;                     \
+        double *sums = st + (ntaps - 1);                                                       \
+        double s1 = order > 0 ? sums[0] : 0.0, s2 = order > 1 ? sums[1] : 0.0;                 \
+        const float sign = sync_sign < 0 ? -1.0f : 1.0f;                                       \
+        KEY_T peak = 0;                                                                        \
+        Py_BEGIN_ALLOW_THREADS                                                                 \
+        Py_ssize_t values = frames * channels;                                                 \
+        for (Py_ssize_t i = 0; i < values; i++) { /* a loop of its own: it vectorises */       \
+            KEY_T a = ABS_KEY(y[i]);                                                           \
+            peak = a > peak ? a : peak;                                                        \
+        }                                                                                      \
+        for (Py_ssize_t i = 0; i < frames; i++) {                                              \
+            const T *frame = y + i * channels;                                                 \
+            sy[i] = sign * TO_FLOAT(frame[sync_channel]);                                      \
+            double v = (double)TO_FLOAT(frame[channel]);                                       \
+            double w = b0 * v + b1 * h1 + b2 * h2;                                             \
+            h2 = h1;                                                                           \
+            h1 = v;                                                                            \
+            if (order == 0) {                                                                  \
+                x[i] = w;                                                                      \
+            } else {                                                                           \
+                s1 += w;                                                                       \
+                if (order == 1) {                                                              \
+                    x[i] = s1;                                                                 \
+                } else {                                                                       \
+                    s2 += s1;                                                                  \
+                    x[i] = s2;                                                                 \
+                }                                                                              \
+            }                                                                                  \
+        }                                                                                      \
+        Py_END_ALLOW_THREADS                                                                   \
+        if (ntaps > 1) st[0] = h1;                                                             \
+        if (ntaps > 2) st[1] = h2;                                                             \
+        if (order > 0) sums[0] = s1;                                                           \
+        if (order > 1) sums[1] = s2;                                                           \
+        peak_value = PEAK_TO_FLOAT(peak);                                                      \
+    }
+
+static inline uint32_t f32_abs_bits(float v) {
+    uint32_t u;
+    memcpy(&u, &v, sizeof u);
+    return u & 0x7fffffffu;  // for floats >= 0 the same order as the value (NaN above all)
+}
+static inline float f32_from_bits(uint32_t u) {
+    float v;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
+#define F32_SAME(v) (v)
+#define I16_TO_F32(v) ((float)(v) * (1.0f / 32768.0f))
+#define I16_ABS(v) ((int32_t)(v) < 0 ? -(int32_t)(v) : (int32_t)(v))
+
+static PyObject *demux(PyObject *args, int sample_bytes) {
     Py_buffer block, out, taps, state, sync_out;
     int channel, channels, order, sync_channel;
     double sync_sign;
@@ -95,59 +163,23 @@ static PyObject *demux_block(PyObject *self, PyObject *args) {
     Py_ssize_t frames = out.len / (Py_ssize_t)sizeof(double);
     if (channels < 1 || channel < 0 || channel >= channels || sync_channel < 0 ||
         sync_channel >= channels || ntaps < 1 || ntaps > 3 || order < 0 || order > 2 ||
-        block.len < frames * channels * (Py_ssize_t)sizeof(float) ||
+        block.len < frames * channels * (Py_ssize_t)sample_bytes ||
         sync_out.len < frames * (Py_ssize_t)sizeof(float) ||
         state.len < (ntaps - 1 + order) * (Py_ssize_t)sizeof(double)) {
         PyErr_SetString(PyExc_ValueError, "demux_block: inconsistent buffer sizes");
         goto done;
     }
-    {
-        const float *y = (const float *)block.buf;
-        const uint32_t *bits = (const uint32_t *)block.buf;
-        double *x = (double *)out.buf;
-        float *sy = (float *)sync_out.buf;
-        const double *b = (const double *)taps.buf;
-        double *st = (double *)state.buf;
-        double b0 = b[0], b1 = ntaps > 1 ? b[1] : 0.0, b2 = ntaps > 2 ? b[2] : 0.0;
-        double h1 = ntaps > 1 ? st[0] : 0.0, h2 = ntaps > 2 ? st[1] : 0.0;
-        double *sums = st + (ntaps - 1);
-        double s1 = order > 0 ? sums[0] : 0.0, s2 = order > 1 ? sums[1] : 0.0;
-        const float sign = sync_sign < 0 ? -1.0f : 1.0f;
-        uint32_t peak = 0;  // |sample| as bits: for floats >= 0 the same order (NaN above all)
-        Py_BEGIN_ALLOW_THREADS
-        Py_ssize_t values = frames * channels;
-        for (Py_ssize_t i = 0; i < values; i++) {  // a loop of its own: it vectorises
-            uint32_t a = bits[i] & 0x7fffffffu;
-            peak = a > peak ? a : peak;
-        }
-        for (Py_ssize_t i = 0; i < frames; i++) {
-            const float *frame = y + i * channels;
-            sy[i] = sign * frame[sync_channel];
-            double v = (double)frame[channel];
-            double w = b0 * v + b1 * h1 + b2 * h2;
-            h2 = h1;
-            h1 = v;
-            if (order == 0) {
-                x[i] = w;
-            } else {
-                s1 += w;
-                if (order == 1) {
-                    x[i] = s1;
-                } else {
-                    s2 += s1;
-                    x[i] = s2;
-                }
-            }
-        }
-        Py_END_ALLOW_THREADS
-        if (ntaps > 1) st[0] = h1;
-        if (ntaps > 2) st[1] = h2;
-        if (order > 0) sums[0] = s1;
-        if (order > 1) sums[1] = s2;
-        float peak_value;
-        memcpy(&peak_value, &peak, sizeof peak_value);
-        result = PyFloat_FromDouble((double)peak_value);
+    float peak_value;
+    if (sample_bytes == 4) {
+#define PEAK_TO_FLOAT(p) f32_from_bits(p)
+        DEMUX_LOOP(float, F32_SAME, f32_abs_bits, uint32_t)
+#undef PEAK_TO_FLOAT
+    } else {
+#define PEAK_TO_FLOAT(p) I16_TO_F32(p)
+        DEMUX_LOOP(int16_t, I16_TO_F32, I16_ABS, int32_t)
+#undef PEAK_TO_FLOAT
     }
+    result = PyFloat_FromDouble((double)peak_value);
 done:
     PyBuffer_Release(&block);
     PyBuffer_Release(&out);
@@ -156,6 +188,10 @@ done:
     PyBuffer_Release(&sync_out);
     return result;
 }
+
+static PyObject *demux_block(PyObject *self, PyObject *args) { return demux(args, 4); }
+
+static PyObject *demux_block_i16(PyObject *self, PyObject *args) { return demux(args, 2); }
 
 static PyObject *coarse_hits(PyObject *self, PyObject *args) {
     Py_buffer sync, out;
@@ -194,6 +230,8 @@ static PyMethodDef methods[] = {
      "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
     {"demux_block", demux_block, METH_VARARGS,
      "inverse_coupling, the signed sync channel and the block's peak |sample|, in one call."},
+    {"demux_block_i16", demux_block_i16, METH_VARARGS,
+     "demux_block for an int16 block (a 16-bit PCM file read as it is stored)."},
     {"coarse_hits", coarse_hits, METH_VARARGS,
      "find_edges' coarse scan: where the sync steps by more than a level, in one pass."},
     {NULL, NULL, 0, NULL}};

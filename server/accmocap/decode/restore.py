@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from accmocap.decode.dc_restore import Coupling, InverseCoupling, digital_highpass
+from accmocap.decode.wav import to_float32
 
 try:  # built by `pip install -e .` where a C compiler exists (setup.py); optional
     from accmocap.decode import _kernels
@@ -65,8 +66,10 @@ class BlockRestorer:
         n = block.shape[0]
         x = np.empty(room + n)
         sync = np.empty(room + n, dtype=np.result_type(np.float32, block.dtype))
-        if self.kernel and block.dtype == np.float32 and block.flags.c_contiguous:
-            peak = _kernels.demux_block(
+        fast = block.dtype in (np.float32, np.int16) and block.flags.c_contiguous
+        if self.kernel and fast:
+            kernel = _kernels.demux_block if block.dtype == np.float32 else _kernels.demux_block_i16
+            peak = kernel(
                 block,
                 channel,
                 block.shape[1],
@@ -80,6 +83,7 @@ class BlockRestorer:
             )
             # compared with the clipping level in float32, as numpy's max of the block was
             return Prepared(block, x, sync, np.float32(peak), room)
+        block = to_float32(block)  # an int16 block without the kernel: libsndfile's floats
         raw_sync = block[:, sync_channel]
         sync[room:] = raw_sync if sync_sign > 0 else -raw_sync
         x[room:] = self.process(block, channel)
@@ -88,7 +92,8 @@ class BlockRestorer:
 
 
 class Prepared(NamedTuple):
-    """A block made ready by BlockRestorer.prepare: the samples from ``room`` on are its."""
+    """A block made ready by BlockRestorer.prepare: the samples from ``room`` on are its.
+    ``block`` is as read: float32, or int16 from a 16-bit file (wav.to_float32 converts it)."""
 
     block: np.ndarray
     x: np.ndarray

@@ -43,7 +43,7 @@ from accmocap.decode.sync import (
     slot_bounds,
 )
 from accmocap.decode.tuning import tuning
-from accmocap.decode.wav import Recording, open_wav
+from accmocap.decode.wav import Recording, open_wav, to_float32
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 if TYPE_CHECKING:  # pydantic only when a board profile is given (issue 9 item 8)
@@ -106,6 +106,7 @@ class CycleCutter:
         self.x, self.sync = ready.join(self.x, self.sync)
         # clipping is rare: keep a per-sample mask only from the first block that clips
         if self.clip is not None or (block.size and ready.peak >= CLIP_FS):
+            block = to_float32(block)
             raw_data = block[:, a.data_channel]
             raw_sync = block[:, a.sync_channel]
             clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
@@ -373,7 +374,9 @@ def decode_stream(
         wav.seek(0)
         total = max(1, wav.frames)
         done = 0
-        for ready in _read_ahead(wav, block_samples(fs), cutter.prepare):
+        # a 16-bit file is read as stored where the kernel converts it in its one pass
+        as_stored = cutter.restore.kernel
+        for ready in _read_ahead(wav, block_samples(fs), cutter.prepare, as_stored):
             cutter.feed(ready)
             done += ready.block.shape[0]
             if progress:
@@ -391,7 +394,7 @@ def decode_stream(
 
 
 def _read_ahead(
-    wav: Recording, block: int, prepare: Callable[[np.ndarray], Prepared]
+    wav: Recording, block: int, prepare: Callable[[np.ndarray], Prepared], as_stored: bool = False
 ) -> Iterator[Prepared]:
     """The file's blocks, read and prepared (DC-restored: CycleCutter.prepare) by a thread of
     their own while the caller decodes the last one (libsndfile and the kernel let go of the
@@ -409,7 +412,7 @@ def _read_ahead(
 
     def read() -> None:
         try:
-            for chunk in wav.chunks(block):
+            for chunk in wav.chunks(block, as_stored):
                 put(prepare(chunk))
                 if stop.is_set():
                     return

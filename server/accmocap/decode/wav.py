@@ -113,11 +113,20 @@ class Recording:
         start = self._sf.tell()
         return self._check_finite(self._sf.read(frames, dtype="float32", always_2d=True), start)
 
-    def chunks(self, frames: int) -> Iterator[np.ndarray]:
+    @property
+    def pcm16(self) -> bool:
+        """16-bit PCM: its samples can be read as stored (int16), without a conversion pass."""
+        return self._sf.subtype == "PCM_16"
+
+    def chunks(self, frames: int, as_stored: bool = False) -> Iterator[np.ndarray]:
         """(frames, channels) float32 blocks from here to the end, each read into an array of its
-        own (soundfile's blocks() reads into one buffer and copies every block out of it)."""
+        own (soundfile's blocks() reads into one buffer and copies every block out of it).
+        ``as_stored``: a 16-bit file's blocks as int16 (to_float32 gives the float32 ones)."""
+        int16 = as_stored and self.pcm16
         while True:
-            chunk = self.read(frames)
+            chunk = (
+                self._sf.read(frames, dtype="int16", always_2d=True) if int16 else self.read(frames)
+            )
             if chunk.shape[0] == 0:
                 return
             yield chunk
@@ -136,6 +145,13 @@ class Recording:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def to_float32(block: np.ndarray) -> np.ndarray:
+    """A block as libsndfile reads it in float32: int16 samples times 2^-15 (exact)."""
+    if block.dtype == np.int16:
+        return block.astype(np.float32) * np.float32(1.0 / 32768.0)
+    return block
 
 
 def _sample_bytes(subtype: str) -> int:

@@ -81,3 +81,44 @@ def test_coarse_edge_scan_equals_numpy(monkeypatch, span):
                 m.setattr(sync_mod, "_kernels", None)
                 slow = sync_mod._coarse_hits(y, span, level)
             assert fast.size and np.array_equal(fast, slow)
+
+
+@pytest.mark.skipif(restore._kernels is None, reason="the C kernel is not built here")
+@pytest.mark.parametrize("sync_sign", [1.0, -1.0])
+def test_a_16_bit_file_read_as_stored_prepares_to_the_same_bits(sync_sign):
+    """A 16-bit file's int16 blocks give the float32 blocks' restored channel, sync and peak to the
+    bit (the kernel's conversion is libsndfile's); without the kernel the same sync and peak."""
+    from accmocap.decode.wav import to_float32
+
+    wav, _, _ = fixture("faults_laptop_44k")
+    assert sf.info(wav).subtype == "PCM_16"
+    floats, fs = sf.read(wav, dtype="float32")
+    shorts, _ = sf.read(wav, dtype="int16")
+    full_scale = np.array([[-32768, 32767], [0, -1]], dtype=np.int16)  # the extremes convert too
+    assert np.array_equal(to_float32(full_scale), full_scale / np.float32(32768))
+    shorts = np.concatenate([shorts, full_scale])
+    floats = np.concatenate([floats, to_float32(full_scale)])
+    assert np.array_equal(to_float32(shorts[:-2]), sf.read(wav, dtype="float32")[0])
+    c = Coupling(2, 8.0, 0.6, 0.5, 0.0)
+    from_floats = restore.BlockRestorer(c, fs, -1.0)
+    from_shorts = restore.BlockRestorer(c, fs, -1.0)
+    no_kernel = restore.BlockRestorer(c, fs, -1.0, use_kernel=False)
+    for i in range(0, floats.shape[0], 10_007):
+        a = from_floats.prepare(floats[i : i + 10_007], 0, 1, sync_sign, room=4)
+        b = from_shorts.prepare(shorts[i : i + 10_007], 0, 1, sync_sign, room=4)
+        c_ = no_kernel.prepare(shorts[i : i + 10_007], 0, 1, sync_sign, room=4)
+        assert a.peak == b.peak == c_.peak and b.peak.dtype == np.float32
+        assert np.array_equal(a.x[4:], b.x[4:]) and np.array_equal(a.sync[4:], b.sync[4:])
+        assert np.array_equal(c_.sync[4:], b.sync[4:])  # (its x: the scipy filter, as above)
+    assert b.peak == 1.0  # the last block holds -32768
+
+
+def test_a_16_bit_file_decodes_the_same_read_as_stored_or_as_floats(monkeypatch):
+    from accmocap.decode import wav as wav_mod
+
+    wav, _, _ = fixture("faults_laptop_44k")
+    stored = decode_file(wav)
+    monkeypatch.setattr(wav_mod.Recording, "pcm16", property(lambda self: False))
+    floats = decode_file(wav)
+    assert np.array_equal(stored.t_s, floats.t_s) and np.array_equal(stored.flags, floats.flags)
+    assert np.array_equal(stored.values, floats.values, equal_nan=True)
