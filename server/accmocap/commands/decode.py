@@ -68,7 +68,10 @@ def run(args: argparse.Namespace) -> int:
             ranges.check_polarity(analysis.to_report()["data_polarity"], str(args.range_file))
 
     try:
-        with open(part, "wb") as fh, _Background(FramesCsvWriter(fh).write) as write:
+        with (
+            open(part, "wb", buffering=1 << 20) as fh,  # written a megabyte at a time
+            _Background(FramesCsvWriter(fh).write) as write,
+        ):
 
             def sink(t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> None:
                 write(t_s, ranges.apply(values) if ranges is not None else values, flags)

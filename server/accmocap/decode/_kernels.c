@@ -27,7 +27,9 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 static PyObject *inverse_coupling(PyObject *self, PyObject *args) {
@@ -225,6 +227,122 @@ done:
     return result;
 }
 
+
+/* One number as Python's "%.6f" writes it, at p; returns the end. |x| * 10^6 rounded to an
+ * integer, printed with a point before its last six digits: the product is one rounding away
+ * from the exact one, so a number whose product lies within that of a half (and anything
+ * non-finite or huge) is printed by snprintf, which rounds the exact binary value as Python
+ * does (glibc's %f is exact); NaN is "nan" whatever its sign, as in Python. The same test as
+ * result.format_rows (numpy), so the two give the same bytes. */
+static char *put_f6(char *p, double x) {
+    double ax = fabs(x);
+    double y = ax * 1e6;
+    double half = fabs(y - floor(y) - 0.5);
+    if (!(ax < 1e9) || half <= y * 1e-15) {
+        if (x != x) {
+            memcpy(p, "nan", 3);
+            return p + 3;
+        }
+        return p + snprintf(p, 400, "%.6f", x);  // |x| < 2^1024: at most 309 + 8 characters
+    }
+    int64_t r = (int64_t)rint(y);
+    int64_t whole = r / 1000000, frac = r % 1000000;
+    if (signbit(x)) *p++ = '-';
+    char digits[20];
+    int n = 0;
+    do {
+        digits[n++] = (char)('0' + whole % 10);
+        whole /= 10;
+    } while (whole);
+    while (n) *p++ = digits[--n];
+    *p++ = '.';
+    for (int k = 5; k >= 0; k--) {
+        p[k] = (char)('0' + frac % 10);
+        frac /= 10;
+    }
+    return p + 6;
+}
+
+/* format_frames(t, values, flags, columns) -> bytes
+ *   frames.csv rows "%.6f,...,%.6f,%d\n" of n frames: t float64 (n), values float64 (n x
+ *   columns, C order), flags int64 (n). Without the GIL, so the writing thread formats while the
+ *   decoder decodes. */
+static PyObject *format_frames(PyObject *self, PyObject *args) {
+    Py_buffer t, values, flags;
+    Py_ssize_t columns;
+    if (!PyArg_ParseTuple(args, "y*y*y*n", &t, &values, &flags, &columns)) return NULL;
+    PyObject *result = NULL;
+    Py_ssize_t n = t.len / (Py_ssize_t)sizeof(double);
+    if (columns < 0 || values.len != n * columns * (Py_ssize_t)sizeof(double) ||
+        flags.len != n * (Py_ssize_t)sizeof(int64_t)) {
+        PyErr_SetString(PyExc_ValueError, "format_frames: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        // most numbers are short: size for those, and grow (rarely) for long ones
+        size_t typical = (size_t)n * ((size_t)columns + 1) * 20 + (size_t)n * 22 + 400;
+        char *buf = (char *)PyMem_RawMalloc(typical);
+        if (!buf) {
+            PyErr_NoMemory();
+            goto done;
+        }
+        size_t size = typical;
+        char *p = buf;
+        const double *tv = (const double *)t.buf;
+        const double *vv = (const double *)values.buf;
+        const int64_t *fv = (const int64_t *)flags.buf;
+        int failed = 0;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t i = 0; i < n; i++) {
+            // the worst a row can take: every number long, and the flags
+            size_t need = ((size_t)columns + 1) * 320 + 24;
+            if ((size_t)(p - buf) + need > size) {
+                size_t used = (size_t)(p - buf);
+                size_t grown = size * 2 > used + need ? size * 2 : used + need;
+                char *more = (char *)PyMem_RawRealloc(buf, grown);
+                if (!more) {
+                    failed = 1;
+                    break;
+                }
+                buf = more;
+                p = buf + used;
+                size = grown;
+            }
+            p = put_f6(p, tv[i]);
+            const double *row = vv + i * columns;
+            for (Py_ssize_t j = 0; j < columns; j++) {
+                *p++ = ',';
+                p = put_f6(p, row[j]);
+            }
+            *p++ = ',';
+            int64_t f = fv[i];
+            uint64_t u = f < 0 ? (uint64_t)0 - (uint64_t)f : (uint64_t)f;
+            if (f < 0) *p++ = '-';
+            char digits[24];
+            int k = 0;
+            do {
+                digits[k++] = (char)('0' + u % 10);
+                u /= 10;
+            } while (u);
+            while (k) *p++ = digits[--k];
+            *p++ = '\n';
+        }
+        Py_END_ALLOW_THREADS
+        if (failed) {
+            PyMem_RawFree(buf);
+            PyErr_NoMemory();
+            goto done;
+        }
+        result = PyBytes_FromStringAndSize(buf, p - buf);
+        PyMem_RawFree(buf);
+    }
+done:
+    PyBuffer_Release(&t);
+    PyBuffer_Release(&values);
+    PyBuffer_Release(&flags);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"inverse_coupling", inverse_coupling, METH_VARARGS,
      "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
@@ -234,6 +352,8 @@ static PyMethodDef methods[] = {
      "demux_block for an int16 block (a 16-bit PCM file read as it is stored)."},
     {"coarse_hits", coarse_hits, METH_VARARGS,
      "find_edges' coarse scan: where the sync steps by more than a level, in one pass."},
+    {"format_frames", format_frames, METH_VARARGS,
+     "frames.csv rows of n frames, as \"%.6f,...,%d\\n\" writes them, without the GIL."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_kernels",

@@ -10,6 +10,11 @@ import numpy as np
 
 from accmocap.signal import SIGNAL
 
+try:  # built by `pip install -e .` where a C compiler exists (setup.py); optional
+    from accmocap.decode import _kernels
+except ImportError:  # pragma: no cover - exercised on machines without a compiler
+    _kernels = None
+
 CSV_BLOCK_ROWS = 4096  # frames formatted at a time: ~70 s at 60 Hz, ~10 MB of scratch
 
 
@@ -40,10 +45,8 @@ class FramesCsvWriter:
     """frames.csv written block by block as frames come (the header first).
 
     Python's ``"%.6f" % x`` per number took 0.8 s of a 20-minute decode's 2.5 s (issue 9 item 8);
-    this formats whole blocks with numpy to the same bytes (tested against it): ``%.6f`` is
-    |x| * 10^6 rounded to an integer, printed with a point before its last six digits. The
-    product is one float rounding away from the exact one, so a number whose product lies within
-    that of a half (and anything non-finite or huge) is left to ``%`` itself.
+    format_rows writes whole blocks to the same bytes (tested against it), in C where the kernel
+    is built (without the GIL: the formatting overlaps the decoding), else with numpy.
     """
 
     def __init__(self, fh: IO[bytes]) -> None:
@@ -57,7 +60,23 @@ class FramesCsvWriter:
 
 
 def format_rows(t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> bytes:
-    """The frames.csv rows of these frames, exactly as ``"%.6f,...,%.6f,%d\n"`` would write them."""
+    """The frames.csv rows of these frames, exactly as ``"%.6f,...,%.6f,%d\n"`` would write them
+    (the C kernel's format_frames where it is built, else format_rows_numpy: the same bytes)."""
+    if _kernels is None:
+        return format_rows_numpy(t_s, values, flags)
+    if len(t_s) == 0:
+        return b""
+    t = np.ascontiguousarray(t_s, dtype=np.float64)
+    v = np.ascontiguousarray(values, dtype=np.float64).reshape(t.size, -1)
+    fl = np.ascontiguousarray(flags, dtype=np.int64)
+    return _kernels.format_frames(t, v, fl, v.shape[1])
+
+
+def format_rows_numpy(t_s: np.ndarray, values: np.ndarray, flags: np.ndarray) -> bytes:
+    """format_rows with numpy's passes: ``%.6f`` is |x| * 10^6 rounded to an integer, printed with
+    a point before its last six digits. The product is one float rounding away from the exact
+    one, so a number whose product lies within that of a half (and anything non-finite or huge)
+    is left to ``%`` itself."""
     n = len(t_s)
     if n == 0:
         return b""
