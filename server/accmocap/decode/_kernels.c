@@ -343,6 +343,351 @@ done:
     return result;
 }
 
+/* find_edges(sync, span, thr, level, min_sep, pos, rising, step, peaks, peak_d) -> count
+ *   sync.find_edges on a float32 sync, in one pass and to the bit (the numpy path is the
+ *   reference): the coarse scan (|sync[2 span + 2k] - sync[2k]| > level in float32, the sample
+ *   between), the full-rate difference in float64 within 2 samples of every coarse hit, the
+ *   first maximum of each run above thr, the minimum separation, the ends, and each edge's
+ *   sub-sample 50 % crossing. pos, step (float64), rising (uint8), peaks (int64) and peak_d
+ *   (float64, scratch) each have room for (len(sync) - 2 span + 1) / 2 + 1 edges. */
+static PyObject *find_edges(PyObject *self, PyObject *args) {
+    Py_buffer sync, pos_b, rising_b, step_b, peaks_b, peakd_b;
+    Py_ssize_t span, min_sep;
+    double thr, level;
+    if (!PyArg_ParseTuple(args, "y*nddnw*w*w*w*w*", &sync, &span, &thr, &level, &min_sep, &pos_b,
+                          &rising_b, &step_b, &peaks_b, &peakd_b))
+        return NULL;
+    PyObject *result = NULL;
+    const Py_ssize_t n = sync.len / (Py_ssize_t)sizeof(float);
+    const Py_ssize_t s = span;
+    const Py_ssize_t m = n > 2 * s ? (n - 2 * s + 1) / 2 : 0;  // coarse differences
+    const Py_ssize_t cap = m + 1;
+    if (s < 1 || pos_b.len < cap * (Py_ssize_t)sizeof(double) ||
+        step_b.len < cap * (Py_ssize_t)sizeof(double) || rising_b.len < cap ||
+        peaks_b.len < cap * (Py_ssize_t)sizeof(int64_t) ||
+        peakd_b.len < cap * (Py_ssize_t)sizeof(double)) {
+        PyErr_SetString(PyExc_ValueError, "find_edges: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const float *y = (const float *)sync.buf;
+        double *pos = (double *)pos_b.buf, *step = (double *)step_b.buf;
+        uint8_t *rising = (uint8_t *)rising_b.buf;
+        int64_t *peaks = (int64_t *)peaks_b.buf;
+        double *peak_d = (double *)peakd_b.buf;
+        const float lvl = (float)level;
+        Py_ssize_t count = 0;
+        Py_BEGIN_ALLOW_THREADS
+        /* 1. runs of samples whose full-rate difference is above thr, among the samples within
+         * 2 of a coarse hit (in order, each once); the first maximum of each run */
+        Py_ssize_t last_q = -1;            // the last sample looked at
+        Py_ssize_t run_end = -2;           // the last sample of the open run
+        int64_t run_peak = 0;
+        double run_max = 0.0;
+        int open = 0;
+        for (Py_ssize_t k = 0; k < m; k++) {
+            float d = y[2 * s + 2 * k] - y[2 * k];
+            if (!((d < 0 ? -d : d) > lvl)) continue;
+            Py_ssize_t h = 2 * k + s;
+            Py_ssize_t q0 = h - 2 > last_q + 1 ? h - 2 : last_q + 1;
+            for (Py_ssize_t q = q0; q <= h + 2; q++) {
+                if (q < s || q >= n - s) continue;
+                double dd = fabs((double)y[q + s] - (double)y[q - s]);
+                if (!(dd > thr)) continue;
+                if (open && q == run_end + 1) {
+                    if (dd > run_max) {
+                        run_max = dd;
+                        run_peak = q;
+                    }
+                } else {
+                    if (open) {
+                        peaks[count] = run_peak;
+                        peak_d[count] = run_max;
+                        count++;
+                    }
+                    open = 1;
+                    run_max = dd;
+                    run_peak = q;
+                }
+                run_end = q;
+            }
+            last_q = h + 2;
+        }
+        if (open) {
+            peaks[count] = run_peak;
+            peak_d[count] = run_max;
+            count++;
+        }
+        /* 2. the minimum separation: of two peaks closer than min_sep the larger stays (the
+         * pairs in order, as the numpy loop takes them); kept marks in rising[] for now */
+        for (Py_ssize_t i = 0; i < count; i++) rising[i] = 1;
+        for (Py_ssize_t i = 0; i + 1 < count; i++) {
+            if (peaks[i + 1] - peaks[i] < min_sep && rising[i] && rising[i + 1]) {
+                if (peak_d[i + 1] > peak_d[i])
+                    rising[i] = 0;
+                else
+                    rising[i + 1] = 0;
+            }
+        }
+        /* 3. away from the ends, and each edge's sub-sample 50 % crossing */
+        const Py_ssize_t w = 3 * s + 2;
+        Py_ssize_t out = 0;
+        for (Py_ssize_t i = 0; i < count; i++) {
+            if (!rising[i]) continue;
+            int64_t p = peaks[i];
+            if (p < w || p >= n - w - 1) continue;
+            double lo = (double)y[p - w], hi = (double)y[p + w];
+            double mid = 0.5 * (lo + hi);
+            int up = hi > lo;
+            double sgn = up ? 1.0 : -1.0;
+            double value = (double)p;
+            int prev_below = ((double)y[p - 2 * s] - mid) * sgn < 0;
+            for (Py_ssize_t j = 0; j < 4 * s; j++) {
+                double a = (double)y[p - 2 * s + j] - mid;
+                double b = (double)y[p - 2 * s + j + 1] - mid;
+                int below_next = b * sgn < 0;
+                if (prev_below && !below_next) {
+                    double frac = b != a ? -a / (b - a) : 0.5;
+                    value = (double)(p - 2 * s + j) + frac;
+                    break;
+                }
+                prev_below = below_next;
+            }
+            pos[out] = value;
+            step[out] = hi - lo;
+            rising[out] = (uint8_t)up;
+            out++;
+        }
+        count = out;
+        Py_END_ALLOW_THREADS
+        result = PyLong_FromSsize_t(count);
+    }
+done:
+    PyBuffer_Release(&sync);
+    PyBuffer_Release(&pos_b);
+    PyBuffer_Release(&rising_b);
+    PyBuffer_Release(&step_b);
+    PyBuffer_Release(&peaks_b);
+    PyBuffer_Release(&peakd_b);
+    return result;
+}
+
+/* numpy's pairwise summation of n doubles (numpy/_core/src/umath/loops_utils.h.src), so a sum
+ * here is np.add.reduce's to the bit: under 8 terms in order from -0.0, up to 128 in eight
+ * interleaved partial sums, above that in halves (rounded down to a multiple of 8). */
+static double np_pairwise_sum(const double *a, Py_ssize_t n) {
+    if (n < 8) {
+        double res = -0.0;
+        for (Py_ssize_t i = 0; i < n; i++) res += a[i];
+        return res;
+    }
+    if (n <= 128) {
+        double r[8];
+        Py_ssize_t i;
+        for (int j = 0; j < 8; j++) r[j] = a[j];
+        for (i = 8; i < n - (n % 8); i += 8)
+            for (int j = 0; j < 8; j++) r[j] += a[i + j];
+        double res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for (; i < n; i++) res += a[i];
+        return res;
+    }
+    Py_ssize_t n2 = n / 2;
+    n2 -= n2 % 8;
+    return np_pairwise_sum(a, n2) + np_pairwise_sum(a + n2, n - n2);
+}
+
+/* np.add.reduce over a[0..n): the first term, then numpy's pairwise sum of the rest */
+static inline double np_sum(const double *a, Py_ssize_t n) {
+    return a[0] + np_pairwise_sum(a + 1, n - 1);
+}
+
+/* slot_levels(x, fall, rise, next_fall, settle_from, settle_to, levels, centers)
+ *   slots.slot_levels(x, sync.slot_bounds(cycles)) to the bit (the numpy path is the
+ *   reference): each cycle's 17 boundaries (each half spaced by its own length), each slot's
+ *   settled window [a, b), the whole samples inside it summed as numpy sums and the covered
+ *   fraction of the two at its ends; levels and centers (c x 16 float64) are written.
+ *   An empty x writes only the centers. */
+static PyObject *slot_levels(PyObject *self, PyObject *args) {
+    Py_buffer xb, fb, rb, nb, lb, cb;
+    double from, to;
+    if (!PyArg_ParseTuple(args, "y*y*y*y*ddw*w*", &xb, &fb, &rb, &nb, &from, &to, &lb, &cb))
+        return NULL;
+    PyObject *result = NULL;
+    const Py_ssize_t n = xb.len / (Py_ssize_t)sizeof(double);
+    const Py_ssize_t c = fb.len / (Py_ssize_t)sizeof(double);
+    if (rb.len != fb.len || nb.len != fb.len || cb.len != c * 16 * (Py_ssize_t)sizeof(double) ||
+        (n > 0 && lb.len != c * 16 * (Py_ssize_t)sizeof(double))) {
+        PyErr_SetString(PyExc_ValueError, "slot_levels: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const double *x = (const double *)xb.buf;
+        const double *fall = (const double *)fb.buf, *rise = (const double *)rb.buf;
+        const double *next = (const double *)nb.buf;
+        double *levels = (double *)lb.buf, *centers = (double *)cb.buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t i = 0; i < c; i++) {
+            double bounds[17];
+            for (int k = 0; k <= 8; k++) bounds[k] = fall[i] + (rise[i] - fall[i]) * (k / 8.0);
+            for (int k = 1; k <= 8; k++)
+                bounds[8 + k] = rise[i] + (next[i] - rise[i]) * (k / 8.0);
+            for (int k = 0; k < 16; k++) {
+                double start = bounds[k], length = bounds[k + 1] - start;
+                double a = start + from * length, b = start + to * length;
+                centers[i * 16 + k] = 0.5 * (a + b);
+                if (n == 0) continue;
+                int64_t first = (int64_t)ceil(a + 0.5);  // first sample wholly inside
+                int64_t last = (int64_t)floor(b - 0.5);  // last sample wholly inside
+                if (last < first - 1) last = first - 1;
+                double inner = 0.0;
+                if (last >= first) {
+                    // numpy sums x[first .. last] (reduceat, or a slice's sum at the end)
+                    Py_ssize_t lo = first < 0 ? 0 : (Py_ssize_t)first;
+                    Py_ssize_t hi = last + 1 > n ? n : (Py_ssize_t)(last + 1);
+                    if (last + 1 < n) {
+                        inner = np_sum(x + lo, (Py_ssize_t)(last + 1) - lo);
+                    } else {
+                        inner = hi > lo ? np_sum(x + lo, hi - lo) : 0.0;
+                    }
+                }
+                double wl = ((double)first - 0.5) - a;
+                wl = wl < 0.0 ? 0.0 : (wl > 1.0 ? 1.0 : wl);
+                double wr = b - ((double)last + 0.5);
+                wr = wr < 0.0 ? 0.0 : (wr > 1.0 ? 1.0 : wr);
+                int64_t li = first - 1, ri = last + 1;
+                li = li < 0 ? 0 : (li > n - 1 ? n - 1 : li);
+                ri = ri < 0 ? 0 : (ri > n - 1 ? n - 1 : ri);
+                double total = inner + wl * x[li] + wr * x[ri];
+                levels[i * 16 + k] = total / (b - a);
+            }
+        }
+        Py_END_ALLOW_THREADS
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    PyBuffer_Release(&xb);
+    PyBuffer_Release(&fb);
+    PyBuffer_Release(&rb);
+    PyBuffer_Release(&nb);
+    PyBuffer_Release(&lb);
+    PyBuffer_Release(&cb);
+    return result;
+}
+
+/* reanchor(levels, centers, contiguous, order, ref, values, has_prev, relocking)
+ *   slots.reanchor to the bit (the numpy path is the reference): each cycle's data slots minus
+ *   the line through the reference of the cycle before and its own, or for order 2 the
+ *   parabola through the references of the two before and its own where both are contiguous.
+ *   levels, centers: c x 16 float64; contiguous: c bytes; values: c x 15 float64 (NaN where
+ *   nothing comes before); has_prev, relocking: c bytes. */
+static PyObject *reanchor(PyObject *self, PyObject *args) {
+    Py_buffer lb, cb, gb, vb, hb, rb;
+    int order, ref;
+    if (!PyArg_ParseTuple(args, "y*y*y*iiw*w*w*", &lb, &cb, &gb, &order, &ref, &vb, &hb, &rb))
+        return NULL;
+    PyObject *result = NULL;
+    const Py_ssize_t c = gb.len;
+    if (lb.len != c * 16 * (Py_ssize_t)sizeof(double) || cb.len != lb.len ||
+        vb.len != c * 15 * (Py_ssize_t)sizeof(double) || hb.len != c || rb.len != c || ref < 0 ||
+        ref > 15) {
+        PyErr_SetString(PyExc_ValueError, "reanchor: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const double *lv = (const double *)lb.buf, *ce = (const double *)cb.buf;
+        const uint8_t *contiguous = (const uint8_t *)gb.buf;
+        double *values = (double *)vb.buf;
+        uint8_t *has_prev = (uint8_t *)hb.buf, *relocking = (uint8_t *)rb.buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t i = 0; i < c; i++) {
+            int hp = i >= 1 && contiguous[i];
+            int hp2 = i >= 2 && contiguous[i] && contiguous[i - 1];
+            has_prev[i] = (uint8_t)hp;
+            relocking[i] = (uint8_t)(order == 2 && hp && !hp2);
+            Py_ssize_t ip = i >= 1 ? i - 1 : i, iq = i >= 2 ? i - 2 : i;
+            double rc = lv[i * 16 + ref], tc = ce[i * 16 + ref];
+            double rp = lv[ip * 16 + ref], tp = ce[ip * 16 + ref];
+            double rq = lv[iq * 16 + ref], tq = ce[iq * 16 + ref];
+            int j = 0;
+            for (int k = 0; k < 16; k++) {
+                if (k == ref) continue;
+                double value;
+                if (!hp) {
+                    value = NAN;
+                } else {
+                    double t = ce[i * 16 + k];
+                    double base;
+                    if (order == 2 && hp2) {
+                        double lq = (t - tp) * (t - tc) / ((tq - tp) * (tq - tc));
+                        double lp = (t - tq) * (t - tc) / ((tp - tq) * (tp - tc));
+                        double lc = (t - tq) * (t - tp) / ((tc - tq) * (tc - tp));
+                        base = rq * lq + rp * lp + rc * lc;
+                    } else {
+                        base = rp + (rc - rp) * (t - tp) / (tc - tp);
+                    }
+                    value = lv[i * 16 + k] - base;
+                }
+                values[i * 15 + j++] = value;
+            }
+        }
+        Py_END_ALLOW_THREADS
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    PyBuffer_Release(&lb);
+    PyBuffer_Release(&cb);
+    PyBuffer_Release(&gb);
+    PyBuffer_Release(&vb);
+    PyBuffer_Release(&hb);
+    PyBuffer_Release(&rb);
+    return result;
+}
+
+/* window_medians(padded, k, start, out)
+ *   out[i] = np.median(padded[i : i + k]) for start <= i < len(out) (NaN if the window holds
+ *   one), as assemble_cycles' sliding median of the periods; the rest of out is left alone. */
+static PyObject *window_medians(PyObject *self, PyObject *args) {
+    Py_buffer pb, ob;
+    Py_ssize_t k, start;
+    if (!PyArg_ParseTuple(args, "y*nnw*", &pb, &k, &start, &ob)) return NULL;
+    PyObject *result = NULL;
+    const Py_ssize_t np_ = pb.len / (Py_ssize_t)sizeof(double);
+    const Py_ssize_t count = ob.len / (Py_ssize_t)sizeof(double);
+    if (k < 1 || k > 64 || start < 0 || (count > 0 && count - 1 + k > np_)) {
+        PyErr_SetString(PyExc_ValueError, "window_medians: inconsistent buffer sizes");
+        goto done;
+    }
+    {
+        const double *p = (const double *)pb.buf;
+        double *out = (double *)ob.buf;
+        Py_BEGIN_ALLOW_THREADS
+        for (Py_ssize_t i = start; i < count; i++) {
+            double v[64];
+            int nan = 0;
+            for (Py_ssize_t a = 0; a < k; a++) {  // insertion sort of the window
+                double x = p[i + a];
+                nan |= x != x;
+                Py_ssize_t b = a;
+                while (b > 0 && v[b - 1] > x) {
+                    v[b] = v[b - 1];
+                    b--;
+                }
+                v[b] = x;
+            }
+            out[i] = nan ? NAN : (k % 2 ? v[k / 2] : (v[k / 2 - 1] + v[k / 2]) / 2.0);
+        }
+        Py_END_ALLOW_THREADS
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    PyBuffer_Release(&pb);
+    PyBuffer_Release(&ob);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"inverse_coupling", inverse_coupling, METH_VARARGS,
      "Inverse coupling of one channel of an interleaved float32 block into a float64 buffer."},
@@ -354,6 +699,14 @@ static PyMethodDef methods[] = {
      "find_edges' coarse scan: where the sync steps by more than a level, in one pass."},
     {"format_frames", format_frames, METH_VARARGS,
      "frames.csv rows of n frames, as \"%.6f,...,%d\\n\" writes them, without the GIL."},
+    {"find_edges", find_edges, METH_VARARGS,
+     "sync.find_edges on a float32 sync in one pass: the edges' positions, polarity, steps."},
+    {"slot_levels", slot_levels, METH_VARARGS,
+     "slots.slot_levels of whole cycles: each slot's settled mean and centre."},
+    {"reanchor", reanchor, METH_VARARGS,
+     "slots.reanchor: data slots minus the reference's line or parabola."},
+    {"window_medians", window_medians, METH_VARARGS,
+     "The median of each window of k consecutive values."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_kernels",

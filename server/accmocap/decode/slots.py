@@ -13,6 +13,11 @@ import numpy as np
 from accmocap.decode.tuning import tuning
 from accmocap.signal import SIGNAL
 
+try:  # built by `pip install -e .` where a C compiler exists (setup.py); optional
+    from accmocap.decode import _kernels
+except ImportError:  # pragma: no cover - exercised on machines without a compiler
+    _kernels = None
+
 # The part of a slot that is averaged (fractions of the slot's length): the anti-aliasing
 # filter is linear phase, so its ringing is symmetric about each transition.
 SETTLE_FROM, SETTLE_TO = tuning("slots", "settle_from"), tuning("slots", "settle_to")
@@ -58,6 +63,36 @@ def slot_levels(x: np.ndarray, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return total / (b - a), 0.5 * (a + b)
 
 
+def cycle_levels(
+    x: np.ndarray | None, fall: np.ndarray, rise: np.ndarray, next_fall: np.ndarray
+) -> tuple[np.ndarray | None, np.ndarray]:
+    """slot_levels(x, sync.slot_bounds(cycles)) of whole cycles, in C where the kernel is built
+    (to the bit: slot_levels is the reference); with x None only the centres."""
+    c = fall.shape[0]
+    fast = x is None or (x.dtype == np.float64 and x.flags.c_contiguous)
+    if _kernels is None or not fast:
+        from accmocap.decode.sync import Cycles, slot_bounds
+
+        bounds = slot_bounds(Cycles(fall, rise, next_fall, np.zeros(c)))
+        if x is None:
+            a, b = slot_windows(bounds)
+            return None, 0.5 * (a + b)
+        return slot_levels(x, bounds)
+    levels = np.empty((c, SIGNAL.slots_per_cycle)) if x is not None else np.zeros(0)
+    centers = np.empty((c, SIGNAL.slots_per_cycle))
+    _kernels.slot_levels(
+        x if x is not None else np.zeros(0),
+        np.ascontiguousarray(fall, dtype=np.float64),
+        np.ascontiguousarray(rise, dtype=np.float64),
+        np.ascontiguousarray(next_fall, dtype=np.float64),
+        SETTLE_FROM,
+        SETTLE_TO,
+        levels,
+        centers,
+    )
+    return (levels if x is not None else None), centers
+
+
 def reanchor(
     levels: np.ndarray, centers: np.ndarray, contiguous: np.ndarray, order: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -69,7 +104,8 @@ def reanchor(
     for a first-order coupling whose inverse leaves a constant and a slope-free drift; a
     second-order inverse also leaves a slope and a curvature, so then the parabola through the
     references of cycles i - 2, i - 1 and i. Causal, so the live decoder can do the same. A
-    cycle with no neighbour before it cannot be anchored at all (the caller drops it).
+    cycle with no neighbour before it cannot be anchored at all (the caller drops it). In C
+    where the kernel is built (the numpy below is the reference, to the bit).
     """
     n = levels.shape[0]
     ref = SIGNAL.reference_slot
@@ -77,6 +113,21 @@ def reanchor(
     if n == 0:
         empty = np.zeros(0, dtype=bool)
         return np.zeros((0, len(data))), empty, empty
+    if _kernels is not None and levels.shape[1] == SIGNAL.slots_per_cycle == 16:
+        values = np.empty((n, len(data)))
+        has_prev = np.empty(n, dtype=np.uint8)
+        relocking = np.empty(n, dtype=np.uint8)
+        _kernels.reanchor(
+            np.ascontiguousarray(levels, dtype=np.float64),
+            np.ascontiguousarray(centers, dtype=np.float64),
+            np.ascontiguousarray(contiguous, dtype=np.uint8),
+            int(order),
+            ref,
+            values,
+            has_prev,
+            relocking,
+        )
+        return values, has_prev.view(bool), relocking.view(bool)
     r = levels[:, ref]
     tr = centers[:, ref]
     t = centers[:, data]

@@ -32,7 +32,7 @@ from accmocap.decode.errors import DecodeError
 from accmocap.decode.restore import BlockRestorer, Prepared
 from accmocap.decode.result import DecodeResult
 from accmocap.decode.ringing import leak_weights, unmix
-from accmocap.decode.slots import reanchor, slot_levels, slot_windows
+from accmocap.decode.slots import cycle_levels, reanchor, slot_windows
 from accmocap.decode.sync import (
     EDGE_SPAN,
     PERIOD_HISTORY,
@@ -132,9 +132,7 @@ class CycleCutter:
         idx = np.flatnonzero(take)
         if idx.size:
             sel_fall, sel_rise, sel_next = cycles.fall[idx], cycles.rise[idx], cycles.next_fall[idx]
-            sub = Cycles(sel_fall, sel_rise, sel_next, cycles.swing[idx])
-            bounds = slot_bounds(sub)
-            levels, _ = slot_levels(self.x, bounds)
+            levels, _ = cycle_levels(self.x, sel_fall, sel_rise, sel_next)
             # clipped anywhere in the cycle
             if self.clip is not None:
                 cs = np.concatenate([[0], np.cumsum(self.clip)])
@@ -246,13 +244,15 @@ class FrameAssembler:
         n = buf.shape[0]
         contiguous = np.zeros(n, dtype=bool)
         contiguous[1:] = np.abs(fall[1:] - next_fall[:-1]) < 1.0
-        bounds = slot_bounds(Cycles(fall, buf[:, _RISE], next_fall, buf[:, _SWING]))
-        wa, wb = slot_windows(bounds)
-        centers = 0.5 * (wa + wb)
         levels = buf[:, _LEVELS]
         if a.step is not None:
+            bounds = slot_bounds(Cycles(fall, buf[:, _RISE], next_fall, buf[:, _SWING]))
+            wa, wb = slot_windows(bounds)
+            centers = 0.5 * (wa + wb)
             e, ds = leak_weights(a.step, bounds, wa, wb)
             levels = unmix(levels, e, ds, contiguous)
+        else:
+            _, centers = cycle_levels(None, fall, buf[:, _RISE], next_fall)
         values, anchored, relocking = reanchor(levels, centers, contiguous, a.coupling.order)
         # a cycle with nothing before it cannot be anchored: it is dropped, and the frame after
         # it says there was a gap

@@ -58,6 +58,8 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     if n < 8 * s + 2 or swing_fs <= 0:
         return Edges(np.zeros(0), np.zeros(0, dtype=bool), np.zeros(0))
     thr = EDGE_FRACTION * swing_fs
+    if _kernels is not None and sync.dtype == np.float32 and sync.flags.c_contiguous:
+        return _find_edges_kernel(sync, s, thr, min_sep)
     # A step stays above threshold in the 2s-wide difference for several samples, so a scan of
     # every other sample finds every edge; the full-rate difference is then taken only there.
     hits = _coarse_hits(sync, s, 0.8 * thr)
@@ -117,6 +119,17 @@ def find_edges(sync: np.ndarray, swing_fs: float, min_sep: int) -> Edges:
     pos = peaks - 2 * s + j + frac
     pos = np.where(has, pos, peaks.astype(float))
     return Edges(pos.astype(float), rising, (hi - lo).astype(float))
+
+
+def _find_edges_kernel(sync: np.ndarray, s: int, thr: float, min_sep: int) -> Edges:
+    """find_edges in one C pass over a float32 sync, to the bit (the numpy path above is the
+    reference; the passes over each block's sync were a third of the decode's main thread)."""
+    cap = max(0, (sync.size - 2 * s + 1) // 2) + 1
+    pos, step, peak_d = np.empty(cap), np.empty(cap), np.empty(cap)
+    rising = np.empty(cap, dtype=np.uint8)
+    peaks = np.empty(cap, dtype=np.int64)
+    count = _kernels.find_edges(sync, s, thr, 0.8 * thr, min_sep, pos, rising, step, peaks, peak_d)
+    return Edges(pos[:count].copy(), rising[:count].astype(bool), step[:count].copy())
 
 
 def _coarse_hits(sync: np.ndarray, s: int, level: float) -> np.ndarray:
@@ -188,7 +201,10 @@ def assemble_cycles(
     windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
     ref = np.full(period.size, np.nan)
     full = min(period.size, max(0, k - hist.size))  # rows from here on have a whole window
-    ref[full:] = np.median(windows[full:], axis=1)
+    if _kernels is not None:  # the same medians, without numpy's partition per row
+        _kernels.window_medians(np.ascontiguousarray(padded, dtype=np.float64), k, full, ref)
+    else:
+        ref[full:] = np.median(windows[full:], axis=1)
     if full:
         head = windows[:full]
         have_head = np.isfinite(head).any(axis=1)
