@@ -7,6 +7,7 @@ is the same filter, run by scipy: the fallback, and the reference the tests hold
 
 from __future__ import annotations
 
+import collections
 from typing import NamedTuple
 
 import numpy as np
@@ -34,6 +35,10 @@ class BlockRestorer:
         self.taps = np.ascontiguousarray(taps * self.sign)
         self.state = np.zeros(self.taps.size - 1 + self.order)
         self.kernel = _kernels is not None and use_kernel
+        # buffers of blocks the caller is done with (recycle): a new block's are written into
+        # them rather than into fresh memory, whose first touch costs a page fault per 4 kB
+        # (a sixth of the per-sample pass); appended and popped from either thread
+        self._spare: collections.deque[tuple[np.ndarray, np.ndarray]] = collections.deque()
         self._fallback = None if self.kernel else InverseCoupling(coupling, fs_hz, use_kernel=False)
 
     def process(
@@ -64,8 +69,8 @@ class BlockRestorer:
         decode is bound by its passes over memory: issue 9 item 8); numpy's passes elsewhere.
         Blocks must be consecutive; any thread may run this (the kernel lets go of the GIL)."""
         n = block.shape[0]
-        x = np.empty(room + n)
-        sync = np.empty(room + n, dtype=np.result_type(np.float32, block.dtype))
+        sync_dtype = np.result_type(np.float32, block.dtype)
+        x, sync = self._buffers(room + n, sync_dtype)
         fast = block.dtype in (np.float32, np.int16) and block.flags.c_contiguous
         if self.kernel and fast:
             kernel = _kernels.demux_block if block.dtype == np.float32 else _kernels.demux_block_i16
@@ -89,6 +94,22 @@ class BlockRestorer:
         x[room:] = self.process(block, channel)
         peak = max(block.max(), -block.min()) if block.size else np.float32(0)
         return Prepared(block, x, sync, peak, room)
+
+    def _buffers(self, size: int, sync_dtype: np.dtype) -> tuple[np.ndarray, np.ndarray]:
+        while self._spare:
+            try:
+                x, sync = self._spare.popleft()
+            except IndexError:  # taken by the other thread meanwhile
+                break
+            if x.size == size and sync.dtype == sync_dtype:
+                return x, sync
+        return np.empty(size), np.empty(size, dtype=sync_dtype)
+
+    def recycle(self, done: Prepared) -> None:
+        """``done``'s buffers may be written again: nothing reads them any more (the caller's
+        word). A couple are kept; the last block's, of another size, are let go."""
+        if len(self._spare) < 2:
+            self._spare.append((done.x, done.sync))
 
 
 class Prepared(NamedTuple):

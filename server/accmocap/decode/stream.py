@@ -88,6 +88,7 @@ class CycleCutter:
         self.last_fall = -np.inf  # global position of the last cycle taken
         self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
         self.frames = FrameAssembler(analysis, sink)
+        self._held: Prepared | None = None  # the block whose buffers self.x and self.sync are in
         # what a block usually carries over from the one before (a cycle and the margin): room
         # for it in front of each prepared block's buffers, so the block is not copied again
         self.room = int(4 * self.period) + 2 * self.margin
@@ -99,11 +100,16 @@ class CycleCutter:
         return self.restore.prepare(block, a.data_channel, a.sync_channel, a.sync_sign, self.room)
 
     def feed(self, block: np.ndarray | Prepared) -> None:
-        """The next block, raw or prepared."""
+        """The next block, raw or prepared (by this cutter's prepare; its buffers are the
+        cutter's from now on, and written again for a later block)."""
         a = self.a
         ready = block if isinstance(block, Prepared) else self.prepare(block)
         block = ready.block
         self.x, self.sync = ready.join(self.x, self.sync)
+        # the block before's buffers held self.x and self.sync until now: free to write again
+        if self._held is not None:
+            self.restore.recycle(self._held)
+        self._held = ready
         # clipping is rare: keep a per-sample mask only from the first block that clips
         if self.clip is not None or (block.size and ready.peak >= CLIP_FS):
             block = to_float32(block)

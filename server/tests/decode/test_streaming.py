@@ -62,3 +62,30 @@ def test_a_gap_just_after_a_block_boundary_keeps_its_length(monkeypatch):
         got = [(g["t_s"], g["missing_s"]) for g in decode_array(audio, fs).report["gaps"]]
         assert got == ref
         assert all(m > 0 for _, m in got)
+
+
+def test_recycled_block_buffers_give_the_same_frames(monkeypatch):
+    """The cutter writes a new block into the buffers of one it is done with (no fresh memory,
+    no page faults); the frames are those of fresh buffers."""
+    from accmocap.decode import restore
+
+    wav, _, _ = fixture("faults_laptop_44k")
+    monkeypatch.setattr(stream, "BLOCK_S", 0.5)
+    recycled = decode_file(wav)
+    seen: list[np.ndarray] = []  # held, so that two distinct buffers never share an id
+    prepare = restore.BlockRestorer.prepare
+
+    def spy(self, *args, **kwargs):
+        ready = prepare(self, *args, **kwargs)
+        seen.append(ready.x)
+        return ready
+
+    monkeypatch.setattr(restore.BlockRestorer, "prepare", spy)
+    decode_file(wav)
+    assert (
+        len({id(x) for x in seen}) < len(seen) / 2
+    )  # most blocks were written into a recycled buffer
+    monkeypatch.setattr(restore.BlockRestorer, "recycle", lambda self, done: None)
+    fresh = decode_file(wav)
+    assert np.array_equal(recycled.t_s, fresh.t_s) and np.array_equal(recycled.flags, fresh.flags)
+    assert np.array_equal(recycled.values, fresh.values, equal_nan=True)
