@@ -10,6 +10,7 @@ caller re-anchors every cycle on the reference slot; see slots.py).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
@@ -97,6 +98,19 @@ def square_response(
     """Periodic steady-state response of the high-pass to a square wave that is -1 in the first
     half cycle and +1 in the second, on a grid of ``points`` per cycle (exact for the bilinear
     filter on that grid: the spectrum of a periodic signal times the frequency response)."""
+    spec, s = _square_spectrum(points, cycle_hz)
+    w = 2 * np.pi * corner_hz
+    if order == 1:
+        h = s / (s + w)
+    else:
+        h = s * s / (s * s + s * w / q + w * w)
+    return np.fft.irfft(spec * h, n=points)
+
+
+@functools.lru_cache(maxsize=8)
+def _square_spectrum(points: int, cycle_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The square wave's spectrum and s = j omega on the grid, the same for every corner and Q
+    of a fit (computed once per fit rather than for each of its ~300 evaluations)."""
     fs_grid = points * cycle_hz
     sq = np.ones(points)
     sq[: points // 2] = -1.0
@@ -106,12 +120,9 @@ def square_response(
     with np.errstate(over="ignore"):
         omega = 2 * fs_grid * np.tan(np.minimum(np.pi * k / points, np.pi / 2 - 1e-9))
     s = 1j * omega
-    w = 2 * np.pi * corner_hz
-    if order == 1:
-        h = s / (s + w)
-    else:
-        h = s * s / (s * s + s * w / q + w * w)
-    return np.fft.irfft(spec * h, n=points)
+    spec.flags.writeable = False
+    s.flags.writeable = False
+    return spec, s
 
 
 def fold_sync(sync: np.ndarray, cycles: Cycles, points: int = FOLD_POINTS) -> np.ndarray:
