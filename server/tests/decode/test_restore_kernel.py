@@ -28,10 +28,24 @@ def test_kernel_equals_the_scipy_filter(order, sign):
     assert np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max())
 
 
-def test_decoding_without_the_kernel_gives_the_same_frames(monkeypatch):
-    wav, _, _ = fixture("faults_laptop_44k")
+@pytest.mark.parametrize("name", ["faults_laptop_44k", "static_lowrate_8k"])
+def test_decoding_without_the_kernel_gives_the_same_frames(monkeypatch, tmp_path, name):
+    """Without any C kernel (no compiler) the same frames and the same frames.csv; with the C
+    restoration alone out too, the frames within the filters' rounding."""
+    from accmocap.decode import dc_restore, result, slots, sync
+
+    wav, _, _ = fixture(name)
     with_kernel = decode_file(wav)
+    with_kernel.to_csv(tmp_path / "fast.csv")
+    for module in (result, slots, sync):
+        monkeypatch.setattr(module, "_kernels", None)
+    numpy_cycles = decode_file(wav)  # the numpy per-cycle path and formatter: to the bit
+    assert np.array_equal(numpy_cycles.t_s, with_kernel.t_s)
+    assert np.array_equal(numpy_cycles.values, with_kernel.values, equal_nan=True)
+    numpy_cycles.to_csv(tmp_path / "slow.csv")
+    assert (tmp_path / "slow.csv").read_bytes() == (tmp_path / "fast.csv").read_bytes()
     monkeypatch.setattr(restore, "_kernels", None)
+    monkeypatch.setattr(dc_restore, "_kernels", None)
     without = decode_file(wav)
     assert len(without) == len(with_kernel)
     assert np.array_equal(without.flags, with_kernel.flags)
