@@ -198,14 +198,17 @@ def assemble_cycles(
     hist = np.zeros(0) if history is None else np.asarray(history, float)[-PERIOD_HISTORY:]
     k = PERIOD_HISTORY
     padded = np.concatenate([np.full(k - hist.size, np.nan), hist, period])
-    windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
     ref = np.full(period.size, np.nan)
     full = min(period.size, max(0, k - hist.size))  # rows from here on have a whole window
+    windows = None
     if _kernels is not None:  # the same medians, without numpy's partition per row
         _kernels.window_medians(np.ascontiguousarray(padded, dtype=np.float64), k, full, ref)
     else:
+        windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
         ref[full:] = np.median(windows[full:], axis=1)
     if full:
+        if windows is None:
+            windows = np.lib.stride_tricks.sliding_window_view(padded, k)[: period.size]
         head = windows[:full]
         have_head = np.isfinite(head).any(axis=1)
         if have_head.any():
