@@ -243,7 +243,7 @@ static char *put_f6(char *p, double x) {
             memcpy(p, "nan", 3);
             return p + 3;
         }
-        return p + snprintf(p, 400, "%.6f", x);  // |x| < 2^1024: at most 309 + 8 characters
+        return p + snprintf(p, 320, "%.6f", x);  // |x| < 2^1024: at most 317 characters
     }
     int64_t r = (int64_t)rint(y);
     int64_t whole = r / 1000000, frac = r % 1000000;
@@ -294,7 +294,8 @@ static PyObject *format_frames(PyObject *self, PyObject *args) {
         int failed = 0;
         Py_BEGIN_ALLOW_THREADS
         for (Py_ssize_t i = 0; i < n; i++) {
-            // the worst a row can take: every number long, and the flags
+            // the worst a row can take: every number long (320 with its comma and the NUL
+            // snprintf writes after it), and the flags
             size_t need = ((size_t)columns + 1) * 320 + 24;
             if ((size_t)(p - buf) + need > size) {
                 size_t used = (size_t)(p - buf);
