@@ -254,7 +254,9 @@ class SessionSummary(BaseModel):
     board: str | None
     created_at: datetime
     updated_at: datetime  # the last change
-    edit_token: str  # the workspace's own edit link to it (the workspace holder owns it)
+    # the workspace's own edit link to it (the workspace holder owns it); None once that link
+    # was revoked, until the owner asks for a new one (POST .../sessions/{id}/edit-link)
+    edit_token: str | None
 
 
 class SessionSummaryList(BaseModel):

@@ -58,12 +58,42 @@ def test_a_session_is_renamed_and_deleted_from_the_list(client, ws):
     assert ws.patch(f"/sessions/{made['id']}", json={"name": "x"}).status_code == 404
 
 
-def test_a_revoked_workspace_link_comes_back_on_the_next_listing(client, ws):
+def test_a_revoked_workspace_link_stays_revoked_until_the_owner_asks_for_a_new_one(client, ws):
     made = _session(ws, "s")
     listed = ws.get("/sessions").json()["items"][0]["edit_token"]
     links = client.get(f"/api/s/{made['edit_token']}/links").json()["items"]
     mine = next(link for link in links if link["label"] == "workspace")
     assert client.delete(f"/api/s/{made['edit_token']}/links/{mine['id']}").status_code == 204
     assert client.get(f"/api/s/{listed}").status_code == 404
-    assert ws.get("/sessions").json()["items"][0]["edit_token"] == listed
-    assert client.get(f"/api/s/{listed}").status_code == 200
+    # listing (twice), renaming: the session is listed without a link, and the revoked one
+    # stays dead
+    for _ in range(2):
+        item = ws.get("/sessions").json()["items"][0]
+        assert item["id"] == made["id"] and item["edit_token"] is None
+    renamed = ws.patch(f"/sessions/{made['id']}", json={"name": "renamed"}).json()
+    assert renamed["edit_token"] is None
+    assert client.get(f"/api/s/{listed}").status_code == 404
+    live = client.get(f"/api/s/{made['edit_token']}/links").json()["items"]
+    assert sum(1 for link in live if link["revoked_at"] is None) == 2  # the creator's two
+    # the owner asks for one: a new token (not the revoked one), listed from then on
+    r = ws.post(f"/sessions/{made['id']}/edit-link")
+    assert r.status_code == 200, r.text
+    fresh = r.json()["edit_token"]
+    assert fresh and fresh != listed
+    assert client.get(f"/api/s/{fresh}").json()["access"] == "edit"
+    assert client.get(f"/api/s/{listed}").status_code == 404
+    assert ws.get("/sessions").json()["items"][0]["edit_token"] == fresh
+    # asking again while it is live hands out the same one, no new link
+    assert ws.post(f"/sessions/{made['id']}/edit-link").json()["edit_token"] == fresh
+    assert len(client.get(f"/api/s/{fresh}/links").json()["items"]) == 4
+    # revoked again: the next one is newer still
+    links = client.get(f"/api/s/{fresh}/links").json()["items"]
+    second = next(link for link in links if link["label"] == "workspace" and not link["revoked_at"])
+    assert client.delete(f"/api/s/{fresh}/links/{second['id']}").status_code == 204
+    assert ws.get("/sessions").json()["items"][0]["edit_token"] is None
+    third = ws.post(f"/sessions/{made['id']}/edit-link").json()["edit_token"]
+    assert third not in (listed, fresh)
+    assert client.get(f"/api/s/{third}").status_code == 200
+    # another workspace cannot ask for one
+    other = client.post("/api/workspaces", json={"name": "other"}).json()["token"]
+    assert client.post(f"/api/w/{other}/sessions/{made['id']}/edit-link").status_code == 404

@@ -424,6 +424,15 @@ export async function renameWorkspaceSession(id: string, name: string): Promise<
   ).data;
 }
 
+/** A new workspace edit link to a session whose listed one was revoked (the list never makes
+ * one again by itself). */
+export async function renewWorkspaceEditLink(id: string): Promise<SessionSummary> {
+  const params = { path: { ...ws(), session_id: id } };
+  return (
+    await ok(api.POST('/api/w/{workspace_token}/sessions/{session_id}/edit-link', { params }))
+  ).data;
+}
+
 export async function deleteWorkspaceSession(id: string): Promise<void> {
   const params = { path: { ...ws(), session_id: id } };
   const { error, response } = await api.DELETE('/api/w/{workspace_token}/sessions/{session_id}', {

@@ -743,7 +743,8 @@ export interface paths {
     /**
      * List Sessions
      * @description The workspace's sessions, the last changed first: name, takes, last change and the
-     *     workspace's own edit link to each (``/s/<edit_token>`` opens it).
+     *     workspace's own edit link to each (``/s/<edit_token>`` opens it; null once that link was
+     *     revoked: ``POST .../sessions/{id}/edit-link`` makes a new one).
      */
     get: operations['list_sessions_api_w__workspace_token__sessions_get'];
     put?: never;
@@ -781,6 +782,27 @@ export interface paths {
      * @description Rename one of the workspace's sessions (a new version of its document).
      */
     patch: operations['rename_session_api_w__workspace_token__sessions__session_id__patch'];
+    trace?: never;
+  };
+  '/api/w/{workspace_token}/sessions/{session_id}/edit-link': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    /**
+     * Renew Workspace Edit Link
+     * @description A new workspace edit link to one of the workspace's sessions, after its last one was
+     *     revoked (the listing never makes one again by itself); the live one if it has one.
+     */
+    post: operations['renew_workspace_edit_link_api_w__workspace_token__sessions__session_id__edit_link_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
     trace?: never;
   };
   '/api/w/{workspace_token}/uploads': {
@@ -1865,7 +1887,7 @@ export interface components {
       /** Demo */
       demo: boolean;
       /** Edit Token */
-      edit_token: string;
+      edit_token: string | null;
       /** Id */
       id: string;
       /** Name */
@@ -4636,6 +4658,47 @@ export interface operations {
         'application/json': components['schemas']['SessionRename'];
       };
     };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['SessionSummary'];
+        };
+      };
+      /** @description no such session here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  renew_workspace_edit_link_api_w__workspace_token__sessions__session_id__edit_link_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        workspace_token: string;
+        session_id: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
     responses: {
       /** @description Successful Response */
       200: {

@@ -2,7 +2,8 @@
  * The workspace's sessions (issue 12, item 3): name, takes, last change, most recent first; open,
  * rename, delete. The server lists them (GET /api/w/{t}/sessions) with the workspace's own edit
  * link to each, so a session is never lost with its link: every browser holding the workspace
- * finds it here.
+ * finds it here. A session whose listed link was revoked is listed without one (a revoked link
+ * stays revoked) and offers "Make a new edit link".
  */
 import { useCallback, useEffect, useState } from 'react';
 import { Link } from 'react-router-dom';
@@ -10,6 +11,7 @@ import {
   deleteWorkspaceSession,
   listWorkspaceSessions,
   renameWorkspaceSession,
+  renewWorkspaceEditLink,
   type SessionSummary,
 } from '../api/client';
 
@@ -45,6 +47,15 @@ export function SessionList({ limit }: { limit?: number }) {
     try {
       await renameWorkspaceSession(row.id, name);
       setRenaming(null);
+      await load();
+    } catch (e) {
+      fail(row.id, e);
+    }
+  };
+
+  const renew = async (row: SessionSummary) => {
+    try {
+      await renewWorkspaceEditLink(row.id);
       await load();
     } catch (e) {
       fail(row.id, e);
@@ -88,7 +99,7 @@ export function SessionList({ limit }: { limit?: number }) {
       <tbody>
         {shown.map((row) => {
           const name = row.name || 'Untitled session';
-          const link = `/s/${row.edit_token}`;
+          const link = row.edit_token ? `/s/${row.edit_token}` : null;
           return (
             <tr key={row.id} data-session-name={name}>
               <td>
@@ -110,8 +121,15 @@ export function SessionList({ limit }: { limit?: number }) {
                       Cancel
                     </button>
                   </form>
-                ) : (
+                ) : link ? (
                   <Link to={link}>{name}</Link>
+                ) : (
+                  <>
+                    {name}
+                    <p className="muted small">
+                      Its edit link from this list was revoked: make a new one to open it here.
+                    </p>
+                  </>
                 )}
                 {row.demo && <span className="muted small"> · demo</span>}
                 {errors[row.id] && (
@@ -123,7 +141,13 @@ export function SessionList({ limit }: { limit?: number }) {
               <td>{row.takes}</td>
               <td>{lastChange(row.updated_at)}</td>
               <td>
-                <Link to={link}>Open</Link>{' '}
+                {link ? (
+                  <Link to={link}>Open</Link>
+                ) : (
+                  <button type="button" onClick={() => void renew(row)}>
+                    Make a new edit link
+                  </button>
+                )}{' '}
                 <button type="button" onClick={() => setRenaming({ id: row.id, name: row.name })}>
                   Rename
                 </button>{' '}

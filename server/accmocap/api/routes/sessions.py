@@ -144,14 +144,19 @@ def create_session(
 WORKSPACE_LINK_LABEL = "workspace"
 
 
-def workspace_edit_token(workspace_token: str, session_id: str) -> str:
+def workspace_edit_token(workspace_token: str, session_id: str, generation: int = 0) -> str:
     """The workspace's own edit link to one of its sessions, derived from the workspace token
-    (HMAC-SHA256), so it is never stored: only whoever holds the workspace can make it."""
-    mac = hmac.new(workspace_token.encode(), b"session-edit:" + session_id.encode(), "sha256")
+    (HMAC-SHA256), so it is never stored: only whoever holds the workspace can make it.
+    ``generation`` counts the times its owner asked for a new one after revoking it (0: the
+    first, the form from before revocation was kept)."""
+    message = b"session-edit:" + session_id.encode()
+    if generation:
+        message += b":" + str(generation).encode()
+    mac = hmac.new(workspace_token.encode(), message, "sha256")
     return base64.urlsafe_b64encode(mac.digest()).rstrip(b"=").decode()
 
 
-def _summary(row: SessionRow, edit_token: str) -> SessionSummary:
+def _summary(row: SessionRow, edit_token: str | None) -> SessionSummary:
     doc = read_stored(row.document)
     return SessionSummary(
         id=row.id,
@@ -172,31 +177,42 @@ def _workspace_session(db: Session, workspace_id: str, session_id: str) -> Sessi
     return row
 
 
-def _edit_tokens(db: Session, workspace_token: str, rows: list[SessionRow]) -> dict[str, str]:
-    """Each session's workspace edit link, made the first time it is listed (and live again if
-    it was revoked: the workspace holder owns the session). Not committed."""
-    tokens = {r.id: workspace_edit_token(workspace_token, r.id) for r in rows}
-    hashes = {hash_token(t): sid for sid, t in tokens.items()}
-    found = (
-        {
-            link.token_hash: link
-            for link in db.scalars(
-                select(SessionLink).where(SessionLink.token_hash.in_(list(hashes)))
-            )
-        }
-        if hashes
-        else {}
-    )
-    for digest, sid in hashes.items():
-        link = found.get(digest)
-        if link is None:
+def _edit_tokens(
+    db: Session, workspace_token: str, rows: list[SessionRow], renew: bool = False
+) -> dict[str, str | None]:
+    """Each session's workspace edit link: made the first time the session is listed; None
+    once it was revoked (a revoked link stays revoked), unless ``renew``: the owner asked for
+    a new one, which is the next generation (the revoked token never comes back). Not
+    committed."""
+    if not rows:
+        return {}
+    links: dict[str, list[SessionLink]] = {r.id: [] for r in rows}
+    for link in db.scalars(select(SessionLink).where(SessionLink.session_id.in_(list(links)))):
+        links[link.session_id].append(link)
+    tokens: dict[str, str | None] = {}
+    for row in rows:
+        by_hash = {link.token_hash: link for link in links[row.id]}
+        # every generation made a link, so there are at most as many as the session has links
+        generation, newest = -1, None
+        for g in range(len(by_hash) + 1):
+            found = by_hash.get(hash_token(workspace_edit_token(workspace_token, row.id, g)))
+            if found is not None:
+                generation, newest = g, found
+        if newest is not None and newest.revoked_at is None:
+            tokens[row.id] = workspace_edit_token(workspace_token, row.id, generation)
+        elif newest is None or renew:
+            token = workspace_edit_token(workspace_token, row.id, generation + 1)
             db.add(
                 SessionLink(
-                    session_id=sid, token_hash=digest, access="edit", label=WORKSPACE_LINK_LABEL
+                    session_id=row.id,
+                    token_hash=hash_token(token),
+                    access="edit",
+                    label=WORKSPACE_LINK_LABEL,
                 )
             )
-        elif link.revoked_at is not None:
-            link.revoked_at = None
+            tokens[row.id] = token
+        else:
+            tokens[row.id] = None
     return tokens
 
 
@@ -209,7 +225,8 @@ def list_sessions(
     workspace_token: str, workspace: Workspace, db: DbDep, response: Response
 ) -> SessionSummaryList:
     """The workspace's sessions, the last changed first: name, takes, last change and the
-    workspace's own edit link to each (``/s/<edit_token>`` opens it)."""
+    workspace's own edit link to each (``/s/<edit_token>`` opens it; null once that link was
+    revoked: ``POST .../sessions/{id}/edit-link`` makes a new one)."""
     rows = list(
         db.scalars(
             select(SessionRow)
@@ -243,6 +260,23 @@ def rename_session(
     row.version += 1
     row.updated_at = utcnow()
     tokens = _edit_tokens(db, workspace_token, [row])
+    db.commit()
+    response.headers.update(SHARED_HEADERS)
+    return _summary(row, tokens[row.id])
+
+
+@router.post(
+    "/w/{workspace_token}/sessions/{session_id}/edit-link",
+    response_model=SessionSummary,
+    responses={404: {"model": ErrorBody, "description": "no such session here"}},
+)
+def renew_workspace_edit_link(
+    workspace_token: str, session_id: str, workspace: Workspace, db: DbDep, response: Response
+) -> SessionSummary:
+    """A new workspace edit link to one of the workspace's sessions, after its last one was
+    revoked (the listing never makes one again by itself); the live one if it has one."""
+    row = _workspace_session(db, workspace.id, session_id)
+    tokens = _edit_tokens(db, workspace_token, [row], renew=True)
     db.commit()
     response.headers.update(SHARED_HEADERS)
     return _summary(row, tokens[row.id])
