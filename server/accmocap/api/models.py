@@ -73,6 +73,9 @@ class RecordingPublic(RecordingBase):
     progress: float  # 0..1
     error: str | None  # why decoding failed, for a person
     attempts: int  # times a worker took the decode job
+    # beside a queued or running job, what it is for ("decoding again with the board's new
+    # profile"); None for a first decode
+    note: str | None = None
     frame_count: int | None  # decoded frames (one per cycle), once done
     report: dict[str, Any] | None  # the decoder's report, once done
 
@@ -86,6 +89,7 @@ class JobEvent(BaseModel):
     status: JobStatus
     progress: float
     error: str | None
+    note: str | None = None  # as RecordingPublic.note
 
 
 # -- uploads (tus) ------------------------------------------------------------------------

@@ -14,10 +14,11 @@ from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
-from accmocap.jobs.queue import DONE, FAILED, enqueue
+from accmocap.jobs.queue import DECODING, DONE, FAILED, QUEUED, enqueue
 from accmocap.settings import Settings
 from accmocap.storage.models import (
     Board,
+    BoardProfileRow,
     Job,
     RangeCalibration,
     Recording,
@@ -186,8 +187,9 @@ def recording_sensors(db: Session, rec: Recording) -> dict[str, str | None]:
 
 def give_board(db: Session, workspace_id: str, board_id: str | None, rec_ids: set[str]) -> int:
     """Recordings of the workspace that have no board get this one (a session's takes inherit
-    the session's board); a board id that is not the workspace's changes nothing. Not
-    committed; the number of recordings changed."""
+    the session's board), and are decoded again if their frames did not come from its
+    profile; a board id that is not the workspace's changes nothing. Not committed; the number
+    of recordings changed."""
     if not board_id or not rec_ids:
         return 0
     board = db.get(Board, board_id) if looks_like_id(board_id) else None
@@ -202,20 +204,65 @@ def give_board(db: Session, workspace_id: str, board_id: str | None, rec_ids: se
     ).all()
     for rec in recs:
         rec.board_id = board.id
-        redecode_failed(db, rec, board)
+        redecode_for_profile(db, rec, None, board.profile_id)
     return len(recs)
 
 
-def redecode_failed(db: Session, rec: Recording, board: Board | None) -> bool:
-    """A recording whose decode failed is decoded again once its board has a profile (a still
-    take refused without one decodes with it, issue 9 item 3). Not committed; True if queued."""
-    if board is None or board.profile_id is None:
-        return False
+# a recording's second and later decode jobs are made only by redecode_for_profile
+REDECODE_NOTE = "decoding again with the board's new profile"
+
+
+def job_note(db: Session, job: Job | None, earlier_jobs: int | None = None) -> str | None:
+    """What a person is told beside a queued or running job that decodes its recording again
+    (``earlier_jobs``: the recording's jobs before this one, when the caller has counted)."""
+    if job is None or job.status not in (QUEUED, DECODING):
+        return None
+    if earlier_jobs is None:
+        earlier_jobs = db.scalar(
+            select(func.count(Job.id)).where(Job.recording_id == job.recording_id, Job.id < job.id)
+        )
+    return REDECODE_NOTE if earlier_jobs else None
+
+
+def decoded_profile_id(rec: Recording, profile_before: str | None) -> str | None:
+    """The board profile a recording's frames were decoded with: the worker writes its id into
+    the report; a report from before that names only the profile, taken to be the board's
+    ``profile_before``."""
+    report = rec.report or {}
+    if "board_profile_id" in report:
+        return report["board_profile_id"]
+    return profile_before if report.get("board") else None
+
+
+def _same_profile(db: Session, a: str | None, b: str | None) -> bool:
+    """Two profile rows with the same voltages decode alike (a PATCH of the same profile JSON
+    stores a new row)."""
+    if a == b:
+        return True
+    row_a = db.get(BoardProfileRow, a) if a else None
+    row_b = db.get(BoardProfileRow, b) if b else None
+    return row_a is not None and row_b is not None and row_a.profile == row_b.profile
+
+
+def redecode_for_profile(
+    db: Session, rec: Recording, profile_before: str | None, profile_now: str | None
+) -> bool:
+    """The recording's board profile went from ``profile_before`` to ``profile_now`` (its
+    board's profile changed, or it got another board): decode it again where its frames, or
+    its refusal, came from another profile than the one it has now (issue 9 item 3: a still
+    take refused without a profile decodes with one; frames decoded with a profile that is
+    gone are decoded without it). A job still queued reads the profile when it starts. Not
+    committed; True if a job was queued."""
     job = latest_job(db, rec.id)
-    if job is None or job.status != FAILED:
+    if job is None or job.status == QUEUED:
         return False
-    enqueue(db, rec.id)
-    return True
+    if job.status == DONE:
+        stale = not _same_profile(db, decoded_profile_id(rec, profile_before), profile_now)
+    else:  # failed, or decoding right now with what was the profile when it started
+        stale = not _same_profile(db, profile_before, profile_now)
+    if stale:
+        enqueue(db, rec.id)
+    return stale
 
 
 # -- range calibrations -------------------------------------------------------------------

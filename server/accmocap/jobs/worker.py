@@ -167,7 +167,7 @@ class Worker:
         from accmocap.decode.stream import decode_stream
 
         rec_id = claim.recording_id
-        board = self._board_profile(rec_id)
+        board, profile_id = self._board_profile(rec_id)
         # frames.npz and frames.csv written as the frames come: the worker holds none of them,
         # so its memory is flat in the recording's length (issue 9 item 8)
         with (
@@ -194,17 +194,19 @@ class Worker:
         def store(db: Session) -> None:
             rec = db.get(Recording, rec_id)
             if rec is not None:
-                rec.report = report
+                # which profile these frames came from: a change of the board's profile
+                # decodes them again (queries.redecode_for_profile)
+                rec.report = {**report, "board_profile_id": profile_id}
                 rec.frame_count = npz.count
 
         if not queue.finish(self.sessions, claim, on_done=store):
             log.warning("job %s: finished after its lease was lost; result dropped", claim.job_id)
 
-    def _board_profile(self, rec_id: str) -> BoardProfile | None:
+    def _board_profile(self, rec_id: str) -> tuple[BoardProfile | None, str | None]:
         """The profile of the recording's board (issue 9 item 3), as ``decode --board`` takes
-        it: the data polarity and the start edge of a still take follow from it. None when
-        the recording has no board or its board no profile (the decoder then decides from the
-        signal alone)."""
+        it, and its id: the data polarity and the start edge of a still take follow from it.
+        None when the recording has no board or its board no profile (the decoder then decides
+        from the signal alone)."""
         from accmocap.board_profile import board_from_dict
 
         with self.sessions() as db:
@@ -212,7 +214,8 @@ class Worker:
             board = db.get(Board, rec.board_id) if rec is not None and rec.board_id else None
             row = db.get(BoardProfileRow, board.profile_id) if board and board.profile_id else None
             data = row.profile if row is not None else None
-        return board_from_dict(data, "the board's stored profile") if data else None
+            profile_id = row.id if row is not None else None
+        return (board_from_dict(data, "the board's stored profile") if data else None), profile_id
 
 
 def _one_line(message: str) -> str:

@@ -120,7 +120,12 @@ def test_events_stream_progress_until_done(client, ws, worker, board_wav):
     events = [block for block in text.split("\n\n") if block.startswith("id:")]
     last = dict(line.split(": ", 1) for line in events[-1].splitlines())
     assert last["event"] == "done"
-    assert json.loads(last["data"]) == {"status": "done", "progress": 1.0, "error": None}
+    assert json.loads(last["data"]) == {
+        "status": "done",
+        "progress": 1.0,
+        "error": None,
+        "note": None,
+    }
 
 
 def test_unknown_recording_is_a_json_404(client, ws):

@@ -95,3 +95,65 @@ def test_a_refused_take_given_a_board_with_a_profile_is_decoded_again(
     assert ws.get(f"/recordings/{rec_id}").json()["status"] == "queued"
     assert worker.run_once() is True
     assert ws.get(f"/recordings/{rec_id}").json()["status"] == "done"
+
+
+def test_a_boards_new_profile_or_none_decodes_its_takes_again_and_says_so(ws, worker, still_wav):
+    """Turning a board's profile off, on again and changing it: the takes decoded with the old
+    one are decoded again with the new one, their status saying why meanwhile; the same
+    voltages stored again change nothing."""
+    board = ws.post("/boards", json={"name": "mine", "profile": _profile(1.65)}).json()
+    first_profile = board["profile_id"]
+    r = ws.post(
+        "/recordings", params={"board": board["id"]}, content=still_wav.read_bytes(), headers=WAV
+    )
+    rec_id = r.json()["id"]
+    assert ws.get(f"/recordings/{rec_id}").json()["note"] is None  # a first decode
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{rec_id}").json()
+    assert rec["status"] == "done" and rec["report"]["board_profile_id"] == first_profile
+
+    def patched(body: dict) -> dict:
+        r = ws.patch(f"/boards/{board['id']}", json=body)
+        assert r.status_code == 200, r.text
+        return ws.get(f"/recordings/{rec_id}").json()
+
+    # off: decoded again without it, and this still take cannot be (the sentence says why)
+    rec = patched({"profile_id": None})
+    assert rec["status"] == "queued"
+    assert rec["note"] == "decoding again with the board's new profile"
+    listed = next(x for x in ws.get("/recordings").json()["items"] if x["id"] == rec_id)
+    assert listed["note"] == rec["note"]
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{rec_id}").json()
+    assert rec["status"] == "failed" and rec["error"] == STILL_MESSAGE and rec["note"] is None
+
+    # on again: decodes with it
+    rec = patched({"profile_id": first_profile})
+    assert rec["status"] == "queued" and rec["note"]
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{rec_id}").json()
+    assert rec["status"] == "done", rec["error"]
+    assert rec["report"]["start_edge"]["decided_by"] == "board profile"
+
+    # the same profile posted again (a new row, the same voltages): nothing to decode
+    rec = patched({"profile": _profile(1.65)})
+    assert rec["status"] == "done" and rec["note"] is None
+    assert worker.run_once() is False
+
+    # changed: decoded again, the report names the new profile
+    rec = patched({"profile": _profile(1.65) | {"name": "mid-supply, renamed"}})
+    assert rec["status"] == "queued" and rec["note"]
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{rec_id}").json()
+    assert rec["status"] == "done" and rec["report"]["board"] == "mid-supply, renamed"
+    assert (
+        ws.get(f"/boards/{board['id']}").json()["profile_id"] == rec["report"]["board_profile_id"]
+    )
+
+    # a change while its decode is still queued makes no second job: it reads the profile then
+    patched({"profile_id": None})
+    rec = patched({"profile_id": first_profile})
+    assert rec["status"] == "queued"
+    assert worker.run_once() is True
+    assert worker.run_once() is False
+    assert ws.get(f"/recordings/{rec_id}").json()["report"]["board_profile_id"] == first_profile

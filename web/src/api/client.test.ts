@@ -78,6 +78,14 @@ describe('API errors and progress, in words', () => {
         error: 'no sync signal on either channel',
       }),
     ).toBe('decoding failed: no sync signal on either channel');
+    // a take decoded again after its board's profile changed says so
+    const note = "decoding again with the board's new profile";
+    expect(describeProgress({ status: 'queued', progress: 0, error: null, note })).toBe(
+      `${note} (queued)`,
+    );
+    expect(describeProgress({ status: 'decoding', progress: 0.5, error: null, note })).toBe(
+      `${note} (50 %)`,
+    );
   });
 
   it('names recording resources safely, in the current workspace', () => {

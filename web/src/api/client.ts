@@ -18,6 +18,7 @@ export interface JobEvent {
   status: RecordingStatus;
   progress: number; // 0..1
   error: string | null;
+  note?: string | null; // beside a job that decodes the take again: why
 }
 
 export const api = createClient<paths>({

@@ -26,13 +26,17 @@ export function watchRecording(id: string, onEvent: (event: JobEvent) => void): 
   return () => source.close();
 }
 
-/** "decoding 42 %", "queued", "done", "failed: ..." */
-export function describeProgress(event: Pick<JobEvent, 'status' | 'progress' | 'error'>): string {
+/** "decoding 42 %", "queued", "done", "failed: ...", or the job's note when it decodes a take
+ * again ("decoding again with the board's new profile (42 %)"). */
+export function describeProgress(
+  event: Pick<JobEvent, 'status' | 'progress' | 'error' | 'note'>,
+): string {
+  const percent = `${Math.round(event.progress * 100)} %`;
   switch (event.status) {
     case 'queued':
-      return 'queued for decoding';
+      return event.note ? `${event.note} (queued)` : 'queued for decoding';
     case 'decoding':
-      return `decoding ${Math.round(event.progress * 100)} %`;
+      return event.note ? `${event.note} (${percent})` : `decoding ${percent}`;
     case 'done':
       return 'decoded';
     case 'failed':

@@ -483,7 +483,8 @@ export interface paths {
     head?: never;
     /**
      * Update Board
-     * @description Rename a board, change its serials or its profile (the fields given).
+     * @description Rename a board, change its serials or its profile (the fields given). A new profile, or
+     *     none, decodes its recordings again where they came from the old one.
      */
     patch: operations['update_board_api_w__workspace_token__boards__board_id__patch'];
     trace?: never;
@@ -1466,6 +1467,8 @@ export interface components {
        * @default
        */
       name: string;
+      /** Note */
+      note?: string | null;
       /** Progress */
       progress: number;
       /** Report */

@@ -59,7 +59,12 @@ export async function openTake(
     try {
       await waitDecoded(
         take,
-        (r) => onStatus(`Decoding the recording “${r.name}”: ${Math.round(100 * r.progress)} %`),
+        (r) =>
+          onStatus(
+            r.note // e.g. its board's profile changed
+              ? `The recording “${r.name}” is ${r.note}: ${Math.round(100 * r.progress)} %`
+              : `Decoding the recording “${r.name}”: ${Math.round(100 * r.progress)} %`,
+          ),
         signal,
       );
     } catch (e) {

@@ -196,7 +196,8 @@ def read_board(board_id: str, workspace: Workspace, db: ReadDbDep) -> BoardPubli
 
 @router.patch("/{board_id}", response_model=BoardPublic, responses=ERRORS)
 def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbDep) -> BoardPublic:
-    """Rename a board, change its serials or its profile (the fields given)."""
+    """Rename a board, change its serials or its profile (the fields given). A new profile, or
+    none, decodes its recordings again where they came from the old one."""
     board = queries.board_in(db, workspace.id, board_id)
     given = body.model_fields_set
     if "name" in given:
@@ -206,10 +207,12 @@ def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbD
     if "sensors" in given:
         board.sensors = (body.sensors or SensorMap()).model_dump()
     if "profile" in given or "profile_id" in given:
+        before = board.profile_id
         board.profile_id = _profile_for(db, workspace.id, body.profile, body.profile_id)
-        # its recordings that could not be decoded without a profile are decoded with it
+        # its recordings decoded (or refused) with the old profile are decoded with the new one
+        # (or without, when it was taken off): their status says so meanwhile
         for rec in db.scalars(select(Recording).where(Recording.board_id == board.id)).all():
-            queries.redecode_failed(db, rec, board)
+            queries.redecode_for_profile(db, rec, before, board.profile_id)
     board.updated_at = utcnow()
     db.commit()
     return board_public(db, board)

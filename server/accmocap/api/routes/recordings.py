@@ -123,9 +123,11 @@ def consistent(db: Session, rec: Recording, job: Job | None) -> Recording:
     return rec
 
 
-def to_public(rec: Recording, job: Job | None, board: Board | None = None) -> RecordingPublic:
+def to_public(
+    rec: Recording, job: Job | None, board: Board | None = None, note: str | None = None
+) -> RecordingPublic:
     """``board``: the recording's board (its serials fill the positions the recording's own
-    sensor map leaves empty)."""
+    sensor map leaves empty); ``note``: queries.job_note."""
     return RecordingPublic(
         id=rec.id,
         name=rec.name,
@@ -143,6 +145,7 @@ def to_public(rec: Recording, job: Job | None, board: Board | None = None) -> Re
         progress=job.progress if job else 0.0,
         error=job.error if job else "no decode job was made for this recording",
         attempts=job.attempts if job else 0,
+        note=note,
         frame_count=rec.frame_count,
         report=rec.report,
     )
@@ -150,15 +153,23 @@ def to_public(rec: Recording, job: Job | None, board: Board | None = None) -> Re
 
 def _publics(db: Session, recs: list[Recording]) -> list[RecordingPublic]:
     jobs: dict[str, Job] = {}
+    earlier: dict[str, int] = {}  # jobs before the latest, per recording
     if recs:
         for job in db.scalars(
             select(Job).where(Job.recording_id.in_([r.id for r in recs])).order_by(Job.id)
         ):
+            if job.recording_id in jobs:
+                earlier[job.recording_id] = earlier.get(job.recording_id, 0) + 1
             jobs[job.recording_id] = job
     ids = {r.board_id for r in recs if r.board_id}
     boards = {b.id: b for b in db.scalars(select(Board).where(Board.id.in_(ids)))} if ids else {}
     return [
-        to_public(consistent(db, r, jobs.get(r.id)), jobs.get(r.id), boards.get(r.board_id or ""))
+        to_public(
+            consistent(db, r, jobs.get(r.id)),
+            jobs.get(r.id),
+            boards.get(r.board_id or ""),
+            queries.job_note(db, jobs.get(r.id), earlier.get(r.id, 0)),
+        )
         for r in recs
     ]
 
@@ -166,7 +177,7 @@ def _publics(db: Session, recs: list[Recording]) -> list[RecordingPublic]:
 def _one(db: Session, rec: Recording) -> RecordingPublic:
     job = queries.latest_job(db, rec.id)
     board = db.get(Board, rec.board_id) if rec.board_id else None
-    return to_public(consistent(db, rec, job), job, board)
+    return to_public(consistent(db, rec, job), job, board, queries.job_note(db, job))
 
 
 # -- answers both views share ---------------------------------------------------------------
@@ -240,7 +251,9 @@ def _job_event(db: Session, recording_id: str) -> JobEvent | None:
     job = queries.latest_job(db, recording_id)
     if job is None:
         return None
-    return JobEvent(status=job.status, progress=job.progress, error=job.error)
+    return JobEvent(
+        status=job.status, progress=job.progress, error=job.error, note=queries.job_note(db, job)
+    )
 
 
 def _events(request: Request, recording_id: str, first: JobEvent | None) -> StreamingResponse:
@@ -393,8 +406,12 @@ def update_recording(
         rec.sensors = body.sensors.model_dump()
     if "board_id" in body.model_fields_set:
         board = queries.board_in(db, workspace.id, body.board_id) if body.board_id else None
+        old = db.get(Board, rec.board_id) if rec.board_id else None
         rec.board_id = board.id if board else None
-        queries.redecode_failed(db, rec, board)  # with the board's profile it may decode now
+        # decoded again with the new board's profile where it came from another one
+        queries.redecode_for_profile(
+            db, rec, old.profile_id if old else None, board.profile_id if board else None
+        )
     db.commit()
     return _one(db, rec)
 
