@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { boardSerials, completeBoard, saveBoardSerials } from './boardSerials';
+import { boardSerials } from './boardSerials';
 
 function memory() {
   const m = new Map<string, string>();
@@ -9,19 +9,13 @@ function memory() {
   };
 }
 
-describe('the board’s serials', () => {
-  it('are remembered, trimmed, and given to a take only when all five are set', () => {
+describe('the serials a browser kept before boards', () => {
+  it('are read trimmed, blanks and junk dropped', () => {
     const store = memory();
-    saveBoardSerials({ s1: ' a1 ', s2: 'a2', s3: 'a3', s4: 'a4' }, store);
-    expect(boardSerials(store).s1).toBe('a1');
-    expect(completeBoard(boardSerials(store))).toBeNull();
-    saveBoardSerials({ ...boardSerials(store), s5: 'a5' }, store);
-    expect(completeBoard(boardSerials(store))).toEqual({
-      s1: 'a1',
-      s2: 'a2',
-      s3: 'a3',
-      s4: 'a4',
-      s5: 'a5',
-    });
+    expect(boardSerials(store)).toEqual({});
+    store.setItem('accmocap.board.serials', JSON.stringify({ s1: ' a1 ', s2: '', s3: 4, x: 'y' }));
+    expect(boardSerials(store)).toEqual({ s1: 'a1' });
+    store.setItem('accmocap.board.serials', 'not json');
+    expect(boardSerials(store)).toEqual({});
   });
 });

@@ -1,7 +1,7 @@
 /**
- * The board this browser records with (issue 12, item 1): its five sensors' serials, chosen
- * once and given to every take uploaded here, so a take knows which sensors (and so which range
- * calibrations) made it. Kept in localStorage, remembered across sessions.
+ * The five sensors' serials that browsers kept in localStorage before boards moved to the server
+ * (issue 12, item 1): read once, to offer them as a new board (boards.ts legacySerials). Nothing
+ * writes them any more.
  */
 import type { Position } from '../api/client';
 
@@ -32,22 +32,4 @@ export function boardSerials(store: Store | null = storage()): BoardSerials {
   } catch {
     return {};
   }
-}
-
-export function saveBoardSerials(serials: BoardSerials, store: Store | null = storage()): void {
-  try {
-    store?.setItem(KEY, JSON.stringify(serials));
-  } catch {
-    // storage full or disabled: the serials apply to this visit only
-  }
-}
-
-/** All five serials, or null when one is missing (a take is only given a whole board). */
-export function completeBoard(serials: BoardSerials): Record<Position, string> | null {
-  return BOARD_POSITIONS.every((p) => serials[p])
-    ? (Object.fromEntries(BOARD_POSITIONS.map((p) => [p, serials[p] as string])) as Record<
-        Position,
-        string
-      >)
-    : null;
 }

@@ -1,6 +1,5 @@
 import { describe, expect, it } from 'vitest';
 import type { BoardPublic, RecordingPublic } from '../api/client';
-import { saveBoardSerials } from './boardSerials';
 import {
   boardSummary,
   boardSweeps,
@@ -77,7 +76,8 @@ describe('boards in the browser', () => {
     expect(currentBoardId(store)).toBeNull();
 
     expect(legacySerials(store)).toBeNull();
-    saveBoardSerials({ s1: 'old1', s3: 'old3' }, store);
+    // what older versions wrote (boardSerials.ts)
+    store.setItem('accmocap.board.serials', JSON.stringify({ s1: 'old1', s3: 'old3' }));
     expect(legacySerials(store)).toEqual({ s1: 'old1', s3: 'old3' });
     forgetLegacySerials(store);
     expect(legacySerials(store)).toBeNull();

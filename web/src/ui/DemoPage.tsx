@@ -4,8 +4,7 @@
  */
 import { useEffect, useState } from 'react';
 import { useNavigate } from 'react-router-dom';
-import { createDemo, demoInfo, loadSession, type DemoInfo } from '../api/client';
-import { forgetSession, rememberSession, visitorDemo } from '../session/visitorSessions';
+import { createDemo, demoInfo, listWorkspaceSessions, type DemoInfo } from '../api/client';
 import { Button } from './kit/kit';
 import './session.css';
 
@@ -22,12 +21,11 @@ export function DemoPage() {
 
   const [mine, setMine] = useState<string | null>(null);
   useEffect(() => {
-    // one demo per visitor: theirs, if the server still has it
-    const token = visitorDemo();
-    if (!token) return;
-    loadSession(token).then(
-      () => setMine(token),
-      () => forgetSession(token),
+    // one demo per visitor unless they ask for another: the workspace's last changed demo
+    // session (the server lists it, so every browser holding the workspace finds it)
+    listWorkspaceSessions().then(
+      (rows) => setMine(rows.find((r) => r.demo && r.edit_token)?.edit_token ?? null),
+      () => setMine(null), // the offer then makes a new one
     );
   }, []);
 
@@ -40,7 +38,6 @@ export function DemoPage() {
     }
     try {
       const made = await createDemo();
-      rememberSession(made.edit_token, true);
       setLinks({ edit: `/s/${made.edit_token}`, view: `/s/${made.view_token}` });
       navigate(`/s/${made.edit_token}`);
     } catch (e) {

@@ -10,7 +10,6 @@ import type { BoardPublic } from '../api/client';
 import type { BoardSerials } from '../session/boardSerials';
 import { TEMPLATES } from '../session/document';
 import { sessionFromTakes, type NewTake } from '../session/newSession';
-import { rememberSession } from '../session/visitorSessions';
 import { Button, Input, Select, StatusLine } from './kit/kit';
 
 export function NewSessionFromUploads({
@@ -37,7 +36,6 @@ export function NewSessionFromUploads({
       const serials = (board?.sensors ?? {}) as BoardSerials;
       const doc = sessionFromTakes(name, template, takes, serials, board?.id ?? null);
       const made = await createSession(doc);
-      rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {
       setError(`The session was not made: ${e instanceof Error ? e.message : String(e)}`);

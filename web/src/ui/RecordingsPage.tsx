@@ -15,7 +15,6 @@ import {
   type RecordingPublic,
 } from '../api/client';
 import { emptyDocument, withTake } from '../session/document';
-import { rememberSession } from '../session/visitorSessions';
 import { describeProgress, watchRecording } from '../api/recordingEvents';
 import { workspaceLink, workspaceToken } from '../api/workspace';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
@@ -98,7 +97,6 @@ export function RecordingsPage() {
     act(r.id, async () => {
       const doc = withTake(emptyDocument(r.name || 'New session'), r.id, 'motion');
       const made = await createSession({ ...doc, active_take: r.id });
-      rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}`);
     });
   const rename = (id: string, name: string) =>

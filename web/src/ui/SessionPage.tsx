@@ -22,7 +22,6 @@ import {
 } from '../session/document';
 import { startLiveTake, type LiveTake } from '../session/liveTake';
 import { reliabilityText } from '../session/takeReport';
-import { rememberSession } from '../session/visitorSessions';
 import { openTake, takeNames as readTakeNames, type OpenedTake } from '../session/openTake';
 import { currentBoardId } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
@@ -104,7 +103,6 @@ export function SessionPage() {
     openTake(token, takeId, setStatus, abort.signal).then(
       (o) => {
         if (abort.signal.aborted) return;
-        if (o.session.access === 'edit') rememberSession(token, o.session.document.demo);
         setOpened(o);
         void readTakeNames(o.session.document.takes.map((t) => t.recording_id)).then(setNames);
       },

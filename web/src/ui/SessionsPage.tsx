@@ -16,7 +16,6 @@ import {
 import { currentBoardId } from '../session/boards';
 import { TEMPLATES } from '../session/document';
 import { sessionFromTakes, type NewTake } from '../session/newSession';
-import { rememberSession } from '../session/visitorSessions';
 import { SessionList } from './SessionList';
 import { Button } from './kit/kit';
 import './session.css';
@@ -46,7 +45,6 @@ export function SessionsPage() {
       if (take) takes.push({ recordingId: take, role: 'motion' });
       const doc = sessionFromTakes(name, template, takes, {}, currentBoardId());
       const made = await createSession(doc);
-      rememberSession(made.edit_token);
       navigate(`/s/${made.edit_token}/calibrate`);
     } catch (e) {
       setError(e instanceof Error ? e.message : String(e));
