@@ -110,6 +110,13 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await expect(page.getByRole('combobox', { name: 'Sweep' }).locator('option:checked')).toHaveText(
     'sweep.wav',
   );
+  // the sweeps first; the board's other takes may still be picked, under "Other takes"
+  const sweepSelect = page.getByRole('combobox', { name: 'Sweep' });
+  await expect(sweepSelect.locator('optgroup[label="Sweeps"] option')).toHaveText(['sweep.wav']);
+  const others = sweepSelect.locator('optgroup[label="Other takes"] option');
+  await expect(others).toHaveCount(2);
+  expect((await others.allTextContents()).sort()).toEqual(['legs-cal.wav', 'walk.wav']);
+  await expect(page.getByTestId('not-a-sweep')).toHaveCount(0);
   await shot(page, '02-wizard');
 
   // 3. the wizard: sensors onto the bones in the simulator's order (the order listed)

@@ -5,6 +5,7 @@ import {
   boardSweeps,
   currentBoardId,
   forgetLegacySerials,
+  groupSweeps,
   legacySerials,
   sensorsFromForm,
   setCurrentBoardId,
@@ -111,5 +112,19 @@ describe('boards in the browser', () => {
     expect(boardSweeps(recs, b, new Set(['same-serials'])).map((r) => r.id)[0]).toBe(
       'same-serials',
     );
+  });
+
+  it('put the sweeps first in the range step, every other take under them', () => {
+    const choices = [
+      { id: 'a', name: 'walk.wav' },
+      { id: 'b', name: 'legs-cal.wav' },
+      { id: 'c', name: 'Sweep, Tuesday' },
+      { id: 'd', name: 'take 4' }, // a range sweep in this session, whatever its name
+      { id: 'e', name: 'range.wav' },
+    ];
+    const { sweeps, others } = groupSweeps(choices, new Set(['d']));
+    expect(sweeps.map((c) => c.id)).toEqual(['c', 'd', 'e']);
+    expect(others.map((c) => c.id)).toEqual(['a', 'b']);
+    expect(groupSweeps([], new Set()).sweeps).toEqual([]);
   });
 });

@@ -6,6 +6,7 @@
  */
 import type { BoardPublic, Position, RecordingPublic } from '../api/client';
 import { BOARD_POSITIONS, boardSerials, type BoardSerials } from './boardSerials';
+import { guessRole } from './newSession';
 
 const CURRENT_KEY = 'accmocap.board.current';
 const LEGACY_KEY = 'accmocap.board.serials';
@@ -104,4 +105,26 @@ export function boardSweeps(
     (a, b) =>
       rank(a) - rank(b) || (a.created_at < b.created_at ? 1 : a.created_at > b.created_at ? -1 : 0),
   );
+}
+
+/** A take the range step may compute from. */
+export interface SweepChoice {
+  id: string;
+  name: string;
+}
+
+/**
+ * The range step's choices in two groups (issue 12's "noticed and left"): the sweeps — the
+ * session's range-sweep takes and recordings whose name says sweep or range (what /upload
+ * guesses, and what a newcomer following the README calls them) — and every other take, which
+ * may still be chosen. The browser cannot see a recording's role in other sessions, so the name
+ * stands in for it there. Order is kept within each group.
+ */
+export function groupSweeps(
+  choices: readonly SweepChoice[],
+  sessionSweeps: ReadonlySet<string>,
+): { sweeps: SweepChoice[]; others: SweepChoice[] } {
+  const isSweep = (c: SweepChoice) =>
+    sessionSweeps.has(c.id) || guessRole(c.name) === 'range_sweep';
+  return { sweeps: choices.filter(isSweep), others: choices.filter((c) => !isSweep(c)) };
 }

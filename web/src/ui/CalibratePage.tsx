@@ -20,7 +20,7 @@ import {
   type LoadedSession,
   type RecordingPublic,
 } from '../api/client';
-import { boardSweeps } from '../session/boards';
+import { boardSweeps, groupSweeps } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
@@ -139,24 +139,28 @@ export function CalibratePage() {
   useEffect(() => {
     listRecordings().then(setWorkspaceRecordings, () => setWorkspaceRecordings([]));
   }, []);
-  /** Every decoded sweep of the board (the session's own range sweeps first), else the
-   *  session's takes: range calibration may use any of them. */
-  const sweeps: { id: string; name: string }[] = board
-    ? boardSweeps(
-        workspaceRecordings,
-        board,
-        new Set(
-          (doc?.takes ?? []).filter((t) => t.role === 'range_sweep').map((t) => t.recording_id),
-        ),
-      ).map((r) => ({ id: r.id, name: r.name || r.id }))
+  /** Every decoded recording of the board (the session's own range sweeps first), else the
+   *  session's takes: range calibration may use any of them, but the sweeps are offered first
+   *  and the others under "Other takes". */
+  const sessionSweeps = new Set(
+    (doc?.takes ?? []).filter((t) => t.role === 'range_sweep').map((t) => t.recording_id),
+  );
+  const candidates: { id: string; name: string }[] = board
+    ? boardSweeps(workspaceRecordings, board, sessionSweeps).map((r) => ({
+        id: r.id,
+        name: r.name || r.id,
+      }))
     : [];
-  for (const r of recordings) if (!sweeps.some((x) => x.id === r.id)) sweeps.push(r);
+  for (const r of recordings) if (!candidates.some((x) => x.id === r.id)) candidates.push(r);
+  const { sweeps, others } = groupSweeps(candidates, sessionSweeps);
   const [sweep, setSweep] = useState<string>('');
   const sweepId =
-    (sweeps.some((x) => x.id === sweep) ? sweep : '') ||
+    (candidates.some((x) => x.id === sweep) ? sweep : '') ||
     (doc ? takeWithRole(doc, 'range_sweep') : null) ||
     sweeps[0]?.id ||
+    others[0]?.id ||
     '';
+  const notASweep = others.some((x) => x.id === sweepId);
   // the sensors' serials and their range calibrations
   const serials: Partial<SensorSerials> = board
     ? (board.sensors as Partial<SensorSerials>)
@@ -422,12 +426,25 @@ export function CalibratePage() {
               value={sweepId}
               onChange={(e) => setSweep(e.target.value)}
             >
-              {sweeps.length === 0 && <option value="">no sweep in this session yet</option>}
-              {sweeps.map((r) => (
-                <option key={r.id} value={r.id}>
-                  {r.name}
-                </option>
-              ))}
+              {candidates.length === 0 && <option value="">no sweep in this session yet</option>}
+              {sweeps.length > 0 && (
+                <optgroup label="Sweeps">
+                  {sweeps.map((r) => (
+                    <option key={r.id} value={r.id}>
+                      {r.name}
+                    </option>
+                  ))}
+                </optgroup>
+              )}
+              {others.length > 0 && (
+                <optgroup label="Other takes">
+                  {others.map((r) => (
+                    <option key={r.id} value={r.id}>
+                      {r.name}
+                    </option>
+                  ))}
+                </optgroup>
+              )}
             </select>
           </label>
           <Button
@@ -444,6 +461,12 @@ export function CalibratePage() {
                 ? `${missingSerials.join(', ')} ${missingSerials.length === 1 ? 'has' : 'have'} no serial: choose the board above (or type the serial).`
                 : `${POSITIONS.filter((p) => ranges[p]).length} of 5 sensors range-calibrated.`}
           </span>
+          {notASweep && (
+            <span className="muted small" data-testid="not-a-sweep">
+              This take is not a range sweep (by its role or name): ranges come out right only from
+              a take in which every sensor turned through all orientations.
+            </span>
+          )}
         </div>
         {POSITIONS.map((p, k) => {
           const r = ranges[p] as
