@@ -2,11 +2,12 @@
  * Lists (issue 12, item 3), in a real Chromium against `accmocap serve`: the visitor's sessions
  * on /sessions and the home page (name, takes, last change; open, rename, delete, most recent
  * first), one demo per visitor unless they ask for another, and recordings that open in a
- * session, rename and delete.
+ * session, rename and delete; the Takes panel's uploads, and one the user leaves mid-way.
  */
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
-import { expect, test } from "@playwright/test";
+import { expect, test, type Route } from "@playwright/test";
+import { workspaceOf } from "./workspace";
 
 test.describe.configure({ timeout: 90_000 });
 
@@ -21,7 +22,11 @@ test("the visitor’s sessions are listed, renamed and deleted, with one demo un
   // the demo again: the same session, not another invisible copy
   await page.goto("/demo");
   await page.getByRole("button", { name: "Open your demo session" }).click();
-  await expect(page).toHaveURL(new RegExp(`${first}$`));
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  // (found in the workspace's list, so through the workspace's own edit link to it)
+  const sessionId = async (path: string) =>
+    (await (await page.request.get(`/api${path}`)).json()).id;
+  expect(await sessionId(new URL(page.url()).pathname)).toBe(await sessionId(first));
 
   await page.goto("/sessions");
   const rows = page.getByTestId("sessions").locator("tbody tr");
@@ -233,4 +238,98 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
       hasText: "Take from the panel",
     }),
   ).toHaveCount(1);
+});
+
+test("an upload still in flight when the user leaves the session page is cancelled and deleted on the server", async ({
+  page,
+}) => {
+  const wav = readFileSync(
+    join(__dirname, "..", "..", "fixtures", "static_lowrate_8k", "recording.wav"),
+  );
+  await page.goto("/");
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Leaving mid-upload" } },
+    })
+  ).json();
+  // the bytes never arrive: every PATCH is held until the page gives up on it
+  const held: Route[] = [];
+  await page.route(/\/api\/w\/[^/]+\/uploads\/[^/]+$/, (route) => {
+    if (route.request().method() === "PATCH") held.push(route);
+    else void route.continue();
+  });
+
+  const startUpload = async (name: string): Promise<string> => {
+    await page.goto(`/s/${made.edit_token}`);
+    const takes = page.getByTestId("takes");
+    const created = page.waitForResponse(
+      (r) => r.request().method() === "POST" && /\/uploads$/.test(new URL(r.url()).pathname),
+    );
+    await takes
+      .getByLabel("WAV file to upload into this session")
+      .setInputFiles({ name, mimeType: "audio/wav", buffer: wav });
+    const location = (await created).headers()["location"];
+    expect(location).toBeTruthy();
+    await expect(takes.getByRole("status")).toContainText("uploading");
+    const url = new URL(location, page.url()).pathname;
+    expect((await page.request.get(url)).status()).toBe(200); // there, unfinished
+    return url;
+  };
+  const gone = async (url: string) =>
+    expect
+      .poll(async () => (await page.request.get(url)).status(), { timeout: 10_000 })
+      .toBe(404);
+
+  // 1. away inside the app (the panel unmounts): aborted, then terminated on the server
+  const first = await startUpload("left-by-link.wav");
+  await page.getByRole("navigation", { name: "Main" }).getByRole("link", { name: "Sessions" }).click();
+  await expect(page).toHaveURL(/\/sessions$/);
+  await gone(first);
+
+  // 2. the page itself goes (a new address, a closed tab): terminated by a keepalive request
+  const second = await startUpload("left-by-address.wav");
+  await page.goto("/recordings");
+  await gone(second);
+
+  // neither became a recording, nor a take of the session
+  for (const r of held) await r.abort().catch(() => undefined);
+  const recordings = (await (await page.request.get(`${ws}/recordings`)).json()).items;
+  expect(recordings.map((r: { name: string }) => r.name)).not.toContain("left-by-link.wav");
+  expect(recordings).toHaveLength(0);
+  const session = await (await page.request.get(`/api/s/${made.edit_token}`)).json();
+  expect(session.document.takes).toHaveLength(0);
+});
+
+test("a session whose listed edit link was revoked is listed without it until a new one is made", async ({
+  page,
+}) => {
+  await page.goto("/");
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Revoked from the list" } },
+    })
+  ).json();
+  await page.goto("/sessions");
+  const row = page.locator('tr[data-session-name="Revoked from the list"]');
+  const listed = await row.getByRole("link", { name: "Open" }).getAttribute("href");
+  // someone revokes the workspace's link (from the session's links)
+  const links = (await (await page.request.get(`/api/s/${made.edit_token}/links`)).json()).items;
+  const workspaceLink = links.find((l: { label: string }) => l.label === "workspace");
+  expect(
+    (await page.request.delete(`/api/s/${made.edit_token}/links/${workspaceLink.id}`)).status(),
+  ).toBe(204);
+
+  await page.reload();
+  await expect(row.getByRole("link")).toHaveCount(0); // no link handed out again
+  await expect(row).toContainText("Its edit link from this list was revoked");
+  expect((await page.request.get(`/api${listed}`)).status()).toBe(404);
+
+  await row.getByRole("button", { name: "Make a new edit link" }).click();
+  await row.getByRole("link", { name: "Open" }).click();
+  await expect(page).toHaveURL(/\/s\/[^/]+$/);
+  expect(new URL(page.url()).pathname).not.toBe(listed);
+  await expect(page.getByTestId("takes")).toBeVisible();
+  expect((await page.request.get(`/api${listed}`)).status()).toBe(404); // still revoked
 });

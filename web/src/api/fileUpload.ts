@@ -90,11 +90,34 @@ export class FileUpload {
     this.upload.start();
   }
 
+  /** Still sending (or waiting to retry): leaving now would leave a partial upload behind. */
+  get inFlight(): boolean {
+    return !this.cancelled && (this.state.phase === 'uploading' || this.state.phase === 'retrying');
+  }
+
+  /** Stop, and delete the partial upload on the server (tus termination), so it neither waits
+   *  there for a week nor becomes a recording. */
   async cancel(): Promise<void> {
     this.cancelled = true;
     if (this.timer) clearTimeout(this.timer);
     await this.upload.abort(true).catch(() => undefined);
     this.update({ phase: 'failed', message: 'cancelled' });
+  }
+
+  /** The page is going away (pagehide): stop, and send the termination as a keepalive request,
+   *  which outlives the page where the library's own request would be cut off with it. */
+  cancelOnUnload(): void {
+    if (!this.inFlight) return;
+    this.cancelled = true;
+    if (this.timer) clearTimeout(this.timer);
+    const url = this.upload.url;
+    void this.upload.abort(false).catch(() => undefined);
+    if (url)
+      void fetch(url, {
+        method: 'DELETE',
+        keepalive: true,
+        headers: { 'Tus-Resumable': '1.0.0' },
+      }).catch(() => undefined);
   }
 
   private onError(error: Error | DetailedError): void {

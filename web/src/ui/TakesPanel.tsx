@@ -39,6 +39,19 @@ export function TakesPanel({
   const fileInput = useRef<HTMLInputElement>(null);
   const docRef = useRef(doc);
   docRef.current = doc;
+  // an upload still in flight when the user leaves the page is cancelled and its partial bytes
+  // deleted on the server (tus termination): it never turns into a take nobody added
+  const uploadJob = useRef<FileUpload | null>(null);
+  useEffect(() => {
+    const onPageHide = () => uploadJob.current?.cancelOnUnload();
+    window.addEventListener('pagehide', onPageHide);
+    return () => {
+      window.removeEventListener('pagehide', onPageHide);
+      const job = uploadJob.current;
+      uploadJob.current = null;
+      if (job?.inFlight) void job.cancel();
+    };
+  }, []);
 
   const refresh = () => listRecordings().then(setRecordings, () => setRecordings([]));
   useEffect(() => {
@@ -81,6 +94,7 @@ export function TakesPanel({
     const job = new FileUpload(
       file,
       (state) => {
+        if (uploadJob.current !== job) return; // cancelled: the panel is gone
         setUpload({ ...state });
         if (state.phase === 'done' && state.recordingId) {
           setRenamed((r) => ({ ...r, [state.recordingId as string]: file.name }));
@@ -90,6 +104,7 @@ export function TakesPanel({
       },
       meta,
     );
+    uploadJob.current = job;
     void job.start();
   };
 
