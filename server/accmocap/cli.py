@@ -81,6 +81,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as exc:  # DecodeError is one
         print(f"accmocap {args.command}: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        # a path the command was given that cannot be opened (an output in a folder that does
+        # not exist, no permission): one sentence, not a traceback
+        if exc.filename is None:
+            raise
+        path = str(exc.filename).removesuffix(".part")  # outputs are written beside, then moved
+        print(
+            f"accmocap {args.command}: cannot open {path} ({exc.strerror or exc}): check the "
+            "path (an output's folder must exist and be writable)",
+            file=sys.stderr,
+        )
+        return 2
     except KeyboardInterrupt:
         print(f"accmocap {args.command}: interrupted", file=sys.stderr)
         return 130

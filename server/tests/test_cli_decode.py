@@ -176,3 +176,27 @@ def test_a_bad_ranges_file(tmp_path):
         str(bad),
     )
     assert p.returncode == 2 and "not JSON" in p.stderr
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("decode", "{wav}", "-o", "{missing}/frames.csv"),
+        ("decode", "{wav}", "-o", "{tmp}/frames.csv", "--report", "{missing}/report.json"),
+        ("calibrate-range", "{sweep}", "-o", "{missing}/ranges.json"),
+    ],
+)
+def test_an_output_in_a_folder_that_does_not_exist_is_one_line(tmp_path, args):
+    values = {
+        "wav": str(FIX / "static_usb_48k" / "recording.wav"),
+        "sweep": str(FIX / "sweep_laptop_16k" / "recording.wav"),
+        "missing": str(tmp_path / "no such folder"),
+        "tmp": str(tmp_path),
+    }
+    p = run(*(a.format(**values) for a in args))
+    assert p.returncode == 2
+    assert "Traceback" not in p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1, p.stderr
+    assert "no such folder" in lines[0] and "folder must exist" in lines[0]
+    assert ".part" not in lines[0]
