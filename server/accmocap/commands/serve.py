@@ -47,6 +47,24 @@ def _check_port(host: str, port: int) -> None:
         ) from exc
 
 
+def _check_data_dir(data_dir: Path) -> None:
+    """The data folder exists (made if need be) and takes a file; else one sentence, before the
+    app starts and fails on it with a traceback."""
+    import tempfile
+
+    from accmocap.errors import UserError
+
+    try:
+        data_dir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=data_dir):
+            pass
+    except OSError as exc:
+        raise UserError(
+            f"cannot use {data_dir} as the data folder ({exc.strerror or exc}): choose another "
+            "with --data (`make run DATA=...`) or ACCMOCAP_DATA_DIR"
+        ) from exc
+
+
 def run(args: argparse.Namespace) -> int:
     # the command line imports no numpy or scipy before this (cli.py): the API process stays
     # lean, and the in-process worker loads the decoder on its first job
@@ -62,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if args.no_worker:
         overrides["in_process_worker"] = False
     settings = Settings(**overrides)
+    _check_data_dir(settings.data_dir)
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     from accmocap.api.limits import guarded_h11
 

@@ -36,6 +36,25 @@ def test_port_in_use_is_one_line_and_exit_2(tmp_path):
     assert len(lines) == 1 and f"cannot listen on 127.0.0.1:{port}" in lines[0]
 
 
+def test_a_data_folder_that_cannot_be_made_is_one_line_and_exit_2(tmp_path):
+    (tmp_path / "a file").write_text("not a folder")
+    data = tmp_path / "a file" / "data"
+    with socket.socket() as free:
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    out = subprocess.run(
+        [sys.executable, "-m", "accmocap.cli", "serve", "--port", str(port), "--data", str(data)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert f"cannot use {data} as the data folder" in lines[0] and "--data" in lines[0]
+
+
 def test_settings_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("ACCMOCAP_DATA_DIR", str(tmp_path))
     monkeypatch.setenv("ACCMOCAP_MAX_UPLOAD_BYTES", "12345")
