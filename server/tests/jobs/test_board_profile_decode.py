@@ -157,3 +157,27 @@ def test_a_boards_new_profile_or_none_decodes_its_takes_again_and_says_so(ws, wo
     assert worker.run_once() is True
     assert worker.run_once() is False
     assert ws.get(f"/recordings/{rec_id}").json()["report"]["board_profile_id"] == first_profile
+
+
+def test_a_take_moved_to_a_board_with_another_profile_is_decoded_again(ws, worker, still_wav):
+    with_profile = ws.post("/boards", json={"name": "mine", "profile": _profile(1.65)}).json()
+    same = ws.post("/boards", json={"name": "twin", "profile_id": with_profile["profile_id"]})
+    bare = ws.post("/boards", json={"name": "no profile"}).json()
+    r = ws.post(
+        "/recordings",
+        params={"board": with_profile["id"]},
+        content=still_wav.read_bytes(),
+        headers=WAV,
+    )
+    rec_id = r.json()["id"]
+    assert worker.run_once() is True
+    # to a board with the same profile: nothing to do
+    rec = ws.patch(f"/recordings/{rec_id}", json={"board_id": same.json()["id"]}).json()
+    assert rec["status"] == "done" and rec["note"] is None
+    # to a board without one: decoded again, and refused as a still take is without it
+    rec = ws.patch(f"/recordings/{rec_id}", json={"board_id": bare["id"]}).json()
+    assert (
+        rec["status"] == "queued" and rec["note"] == "decoding again with the board's new profile"
+    )
+    assert worker.run_once() is True
+    assert ws.get(f"/recordings/{rec_id}").json()["error"] == STILL_MESSAGE
