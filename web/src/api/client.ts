@@ -18,6 +18,7 @@ export interface JobEvent {
   status: RecordingStatus;
   progress: number; // 0..1
   error: string | null;
+  note?: string | null; // beside a job that decodes the take again: why
 }
 
 export const api = createClient<paths>({
@@ -421,6 +422,15 @@ export async function renameWorkspaceSession(id: string, name: string): Promise<
     await ok(
       api.PATCH('/api/w/{workspace_token}/sessions/{session_id}', { params, body: { name } }),
     )
+  ).data;
+}
+
+/** A new workspace edit link to a session whose listed one was revoked (the list never makes
+ * one again by itself). */
+export async function renewWorkspaceEditLink(id: string): Promise<SessionSummary> {
+  const params = { path: { ...ws(), session_id: id } };
+  return (
+    await ok(api.POST('/api/w/{workspace_token}/sessions/{session_id}/edit-link', { params }))
   ).data;
 }
 
