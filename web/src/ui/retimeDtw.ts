@@ -12,6 +12,7 @@
  * Its dense knots are thinned to TIME_MAP_HZ for the document (every pin kept).
  */
 import type { Curves } from '../mocap/dtw';
+import { SLOTS_PER_CYCLE } from '../dsp/signal';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
 import { pointsAt, pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
@@ -61,9 +62,18 @@ export function dtwKnotsFor(
   const hz = frameRateHz(frames.t);
   const N = Math.floor((span.endS - span.startS) * hz) + 1;
   const grid = Float64Array.from({ length: N }, (_, i) => span.startS + i / hz);
-  const measured: Float64Array[] = sensors.map((s) =>
-    lowpassed(resample(frames.t, takeCurveG(frames.columns, frames.n, [s]), grid), hz),
-  );
+  // as accmocap.retime: flagged frames left out (the first kept), and each sensor's readings
+  // placed where its slots are read (a frame's t is its cycle's first edge; sensor s, 0–4, is
+  // read in slots 3s..3s+2 of SLOTS_PER_CYCLE, up to 15 ms later at 60 Hz)
+  const good: number[] = [];
+  for (let i = 0; i < frames.n; i++) if (i === 0 || !((frames.flags[i] ?? 0) & 1)) good.push(i);
+  const measured: Float64Array[] = sensors.map((s) => {
+    const curve = takeCurveG(frames.columns, frames.n, [s]);
+    const lateS = (3 * s + 1.5) / SLOTS_PER_CYCLE / hz;
+    const t = Float64Array.from(good, (i) => (frames.t[i] as number) + lateS);
+    const y = Float64Array.from(good, (i) => curve[i] as number);
+    return lowpassed(resample(t, y, grid), hz);
+  });
   // the clip's own activity (no warp needed): its specific force − 1 per point, on its clock
   const frameCount = points.length / (3 * K);
   const perPoint = (pts: Float64Array, k: number, n: number): Float64Array => {
