@@ -1,5 +1,5 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw, mocap.dtw_polish, mocap.dtw_span.
+mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline.
 
 Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
@@ -502,6 +502,26 @@ def dtw_span(rng: np.random.Generator) -> None:
         )
 
 
+def cubic_spline(rng: np.random.Generator) -> None:
+    """mocap.cubic_spline: scipy's not-a-knot cubic spline through samples at a uniform rate
+    (what accmocap.retime interpolates a clip's key points with), queried inside and outside."""
+    from scipy.interpolate import CubicSpline
+
+    for name, n, cols, rate in (("keys", 40, 6, 30.0), ("four", 4, 3, 24.0), ("three", 3, 2, 30.0)):
+        y = np.cumsum(rng.normal(size=(n, cols)), axis=0) * 0.05
+        T = (n - 1) / rate
+        x = np.concatenate([[-0.1, 0.0], rng.uniform(0.0, T, 25), [T, T + 0.2]])
+        key_t = np.arange(n) / rate
+        write(
+            "mocap.cubic_spline",
+            name,
+            f"{n} samples of {cols} channels at {rate:g} Hz (rows), the not-a-knot cubic spline "
+            "(scipy CubicSpline's default) at times inside and outside (held at the ends).",
+            {"y": y, "rate_hz": rate, "x": x},
+            {"values": CubicSpline(key_t, y, axis=0)(np.clip(x, 0.0, T))},
+        )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -511,6 +531,7 @@ def main() -> None:
     dtw(rng)
     dtw_polish(np.random.default_rng(1407))
     dtw_span(np.random.default_rng(1408))
+    cubic_spline(np.random.default_rng(1409))
 
 
 if __name__ == "__main__":

@@ -302,6 +302,15 @@ def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     }
 
 
+def _cubic_spline(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from scipy.interpolate import CubicSpline  # what accmocap.retime.animation uses
+
+    y = np.asarray(inp["y"], float)
+    key_t = np.arange(len(y)) / inp["rate_hz"]
+    x = np.clip(np.asarray(inp["x"], float), 0.0, key_t[-1])
+    return {"values": CubicSpline(key_t, y, axis=0)(x)}
+
+
 # kind -> adapter. One line per kind.
 KINDS: dict[str, Adapter] = {
     "mocap.inclination_deg": lambda inp, _: {"inclination_deg": inclination_deg(inp["a"])},
@@ -337,6 +346,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.dtw": _dtw,
     "mocap.dtw_polish": _dtw_polish,
     "mocap.dtw_span": _dtw_span,
+    "mocap.cubic_spline": _cubic_spline,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

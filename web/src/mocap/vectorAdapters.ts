@@ -8,6 +8,7 @@ import { clipBoneQuats } from './clipPose';
 import { bandedDtw, dtwPass, dtwWarpFromCurves, gradient, type Anchor } from './dtw';
 import { polishedWarpFromCurves, type PolishedWarpOptions } from './dtwPolish';
 import { dtwFromCurves } from './dtwSpan';
+import { UniformCubicSpline } from './cubicSpline';
 import { groundLiftM } from './ground';
 import { globalFromLimb } from './orientation';
 import {
@@ -383,6 +384,19 @@ const dtwSpanVector: Adapter = (input) => {
   };
 };
 
+const cubicSplineVector: Adapter = (input) => {
+  const y = rows(input, 'y');
+  const cols = (y[0] ?? []).length;
+  const spline = new UniformCubicSpline(y.flat(), cols, num(input, 'rate_hz'));
+  const one = new Float64Array(cols);
+  return {
+    values: numbers(input, 'x').map((x) => {
+      spline.at(x, one);
+      return Array.from(one);
+    }),
+  };
+};
+
 /** kind -> adapter, one line per kind. */
 export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.limb_from_sensor': limbFromSensorVector,
@@ -403,4 +417,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.dtw': dtwVector,
   'mocap.dtw_polish': dtwPolishVector,
   'mocap.dtw_span': dtwSpanVector,
+  'mocap.cubic_spline': cubicSplineVector,
 };

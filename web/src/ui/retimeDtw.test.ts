@@ -80,10 +80,11 @@ describe('dtw on the peak timeline', () => {
     const got = errorsMs(k?.takeT ?? [], k?.sourceT ?? []);
     const uniform = errorsMs([0, 6], [0, D]);
     expect(median(uniform)).toBeGreaterThan(60);
-    // from no pairs at all: uniform stretch 246 ms median -> 3.6 ms, p95 12.6 ms, now that the
-    // page runs the command line's whole dtw (dtwSpan.ts: spans, still ends, starts,
-    // dtwPolish.ts); the plain DTW passes it ran before gave 47 / 97 ms. (These frames carry no
-    // slot delay, which the page now allows for as the command line does: 2.8 / 11 ms without.)
+    // from no pairs at all: uniform stretch 246 ms median -> 3.4 ms, p95 15 ms, now that the page
+    // runs the command line's whole dtw (dtwSpan.ts: spans, still ends, starts, dtwPolish.ts;
+    // the clip between keys by the CLI's spline, cubicSpline.ts); the plain DTW passes it ran
+    // before gave 47 / 97 ms. (These frames carry no slot delay, which the page now allows for
+    // as the command line does.)
     expect(median(got)).toBeLessThan(10);
     expect(percentile95(got)).toBeLessThan(30);
     expect(median(got)).toBeLessThan(median(uniform) / 4);

@@ -13,9 +13,10 @@
  */
 import type { Curves } from '../mocap/dtw';
 import { SLOTS_PER_CYCLE } from '../dsp/signal';
+import { UniformCubicSpline } from '../mocap/cubicSpline';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
-import { pointsAt, pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
+import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import { timeMapOf, type Span } from '../session/retiming';
@@ -88,7 +89,8 @@ export function dtwKnotsFor(
   );
   // as accmocap.retime: the points as keyed until the span is known, then low-passed on the
   // clip's own clock at COMPARE_HZ of real time under the span's pace (`onPace`)
-  let shown = points;
+  // between keys, scipy's not-a-knot cubic spline, as accmocap.retime.animation
+  let shown = new UniformCubicSpline(points, 3 * K, clip.fps);
   const onPace = (pace: number): void => {
     const cutoff = COMPARE_HZ / pace;
     if (!(pace > 0) || cutoff >= 0.45 * clip.fps || frameCount < 13) return;
@@ -99,12 +101,13 @@ export function dtwKnotsFor(
       lowpassZeroPhase(column, cutoff, clip.fps);
       for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
     }
-    shown = smooth;
+    shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
   // accmocap.retime's synthesise)
   const resynthesise = (sourceT: Float64Array): Curves => {
-    const at = pointsAt(shown, K, clip.fps, sourceT);
+    const at = new Float64Array(3 * K * N);
+    for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
     return Array.from({ length: K }, (_, k) => {
       const one = perPoint(at, k, N);
       for (let c = 0; c < 3; c++)
