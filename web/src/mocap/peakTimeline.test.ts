@@ -7,6 +7,9 @@ import {
   movePair,
   peakTimeline,
   redo,
+  setMethod,
+  setSensorPairs,
+  setSpan,
   undo,
   warpKnots,
 } from './peakTimeline';
@@ -79,5 +82,62 @@ describe('peak timeline', () => {
     const { takeT, sourceT } = warpKnots(t.pairs, 0.5, 3, 6);
     expect(takeT).toEqual([0.5, 1.2, 3]);
     expect(new SmoothWarp(takeT, sourceT).at(1.2)).toBeCloseTo(2, 12);
+  });
+});
+
+describe('peak timeline: method, span and sensor pairs in the same history', () => {
+  const two = [
+    { take_t: 1, source_t: 2, pinned: false },
+    { take_t: 5, source_t: 8, pinned: true },
+  ];
+
+  it('undoes a change of method like any other edit', () => {
+    let t = peakTimeline(two);
+    expect(setMethod(t, 'linear').timeline).toBe(t); // the same method: no step
+    t = setMethod(t, 'smooth').timeline;
+    t = addPair(t, 3, 5).timeline;
+    t = setMethod(t, 'dtw').timeline;
+    expect(t.method).toBe('dtw');
+    t = undo(t);
+    expect(t.method).toBe('smooth');
+    expect(t.pairs).toHaveLength(3); // the pair added after 'smooth' stays
+    t = undo(undo(t));
+    expect(t.method).toBe('linear');
+    expect(t.pairs).toHaveLength(2);
+    t = redo(t);
+    expect(t.method).toBe('smooth');
+  });
+
+  it('sets the span, removes the pairs it leaves out, and undo brings them back', () => {
+    let t = peakTimeline(two);
+    const r = setSpan(t, { startS: 2, endS: 7 });
+    expect(r.dropped).toBe(1);
+    t = r.timeline;
+    expect(t.span).toEqual({ startS: 2, endS: 7 });
+    expect(times(t)).toEqual([[5, 8]]);
+    expect(setSpan(t, { startS: 3, endS: 3.1 }).refused).toMatch(/at least 0.2 s/);
+    t = undo(t);
+    expect(t.span).toBeNull();
+    expect(times(t)).toEqual([
+      [1, 2],
+      [5, 8],
+    ]);
+  });
+
+  it('chooses which sensor rides on which bone, once each, at least one', () => {
+    let t = peakTimeline(two);
+    t = setSensorPairs(t, [
+      { bone: 'shin', sensor: 3 },
+      { bone: 'thigh', sensor: 1 },
+    ]).timeline;
+    expect(t.sensorPairs.map((r) => r.sensor)).toEqual([1, 3]);
+    expect(setSensorPairs(t, []).refused).toMatch(/at least one sensor/);
+    expect(
+      setSensorPairs(t, [
+        { bone: 'shin', sensor: 3 },
+        { bone: 'thigh', sensor: 3 },
+      ]).refused,
+    ).toMatch(/one bone only/);
+    expect(undo(t).sensorPairs).toEqual([]);
   });
 });
