@@ -5,6 +5,9 @@
  * (the pair becomes a pin), a pair added by double-click, one deleted, a crossing pair refused,
  * undo; the dtw warp chosen; after a reload the pairs and the method are still there; played, the clip's figure beside the take
  * moves on the take's clock through the time map the page wrote. And the same drag by touch.
+ * Then the rest of the timeline: the warp span's handles (drag and keys; the time map and the
+ * export cover the span), zoom and pan (wheel, buttons, a drag on the tracks, Fit; by touch a
+ * pinch), the method's undo, the sensor pair editor, and a reload that finds them all kept.
  */
 import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
@@ -237,6 +240,168 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   expect(bvh).toContain("Frame Time: 0.033333333333\n");
 });
 
+const spanHandle = (page: Page, end: "start" | "end"): Locator =>
+  page
+    .getByTestId("span-track")
+    .getByRole("button", { name: new RegExp(`^Span ${end} at`) });
+
+/** "[t0, t1]" of the take's clock the tracks show, s from the take's first frame. */
+async function viewOf(page: Page): Promise<[number, number]> {
+  const v = (await page.getByTestId("peak-tracks").getAttribute("data-view")) ?? "";
+  const [a, b] = v.split(",").map(Number);
+  return [a as number, b as number];
+}
+
+/** The saved retiming (the document a reload reads). */
+async function savedRetiming(page: Page, token: string) {
+  const doc = (await (await page.request.get(`/api/s/${token}`)).json()).document;
+  return {
+    retiming: doc.retiming[0] as {
+      start_s: number | null;
+      end_s: number | null;
+      method: string;
+      sensor_pairs: { bone: string; position: string }[];
+    },
+    map: doc.clips[0]?.time_map as { take_t: number[]; source_t: number[]; method: string },
+  };
+}
+
+test("the span, zoom, the method's undo and the sensor pairs, kept after a reload", async ({
+  page,
+}, info) => {
+  const token = await retimingSession(page, info.outputDir);
+  const tracks = page.getByTestId("peak-tracks");
+  const box = (await tracks.boundingBox()) as { x: number; y: number; width: number; height: number };
+  const n = await takeMarkers(page).count();
+  const takeS = (await viewOf(page))[1];
+  expect(takeS).toBeGreaterThan(5);
+
+  // -- the span: its start dragged to a quarter of the take, its end nudged by keys ----------
+  const start = spanHandle(page, "start");
+  await expect(start).toHaveAccessibleName("Span start at 0.00 s");
+  expect((await start.boundingBox())?.width).toBeGreaterThanOrEqual(44);
+  const a = await centre(start);
+  await page.mouse.move(a.x, a.y);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.25, a.y, { steps: 8 });
+  await page.mouse.up();
+  const startS = await timeOf(start);
+  expect(Math.abs(startS - takeS * 0.25)).toBeLessThan(0.2);
+  // the pairs before the new start are gone (one undo step brings them back)
+  const inside = await takeMarkers(page).count();
+  expect(inside).toBeLessThan(n);
+  await expect(page.getByTestId("peaks-message")).toContainText("outside the span removed");
+  for (let i = 0; i < inside; i++)
+    expect(await timeOf(takeMarkers(page).nth(i))).toBeGreaterThan(startS);
+  const end = spanHandle(page, "end");
+  const endBefore = await timeOf(end);
+  await end.focus();
+  await page.keyboard.press("Shift+ArrowLeft"); // 10 frames of the take
+  await page.keyboard.press("Shift+ArrowLeft");
+  const endS = await timeOf(end);
+  expect(endBefore - endS).toBeGreaterThan(0.25); // 20 frames at ~60 Hz: 0.33 s
+  expect(endBefore - endS).toBeLessThan(0.42);
+
+  // saved: the warp's ends are the span's, so playback and the export cover the span
+  await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
+  let saved = await savedRetiming(page, token);
+  const kept = await takeMarkers(page).count();
+  expect(Math.abs((saved.retiming.end_s as number) - (saved.retiming.start_s as number) - (endS - startS))).toBeLessThan(0.011);
+  expect(saved.map.take_t[0]).toBe(saved.retiming.start_s);
+  expect(saved.map.take_t.at(-1)).toBe(saved.retiming.end_s);
+  expect(saved.map.source_t[0]).toBe(0);
+  const link = page.getByRole("link", {
+    name: "export slow.bvh as BVH, retimed on the take's clock",
+  });
+  const bvh = await (await page.request.get((await link.getAttribute("href")) as string)).text();
+  const spanS = (saved.retiming.end_s as number) - (saved.retiming.start_s as number);
+  expect(bvh).toContain(`Frames: ${Math.floor(spanS * 30 + 1e-6) + 1}\n`);
+
+  // -- zoom: the two closest take markers pulled apart by the wheel until both can be reached
+  let gap = Infinity;
+  let best = 0;
+  let mid = 0;
+  for (let i = 0; i + 1 < kept; i++) {
+    const p = await centre(takeMarkers(page).nth(i));
+    const q = await centre(takeMarkers(page).nth(i + 1));
+    if (q.x - p.x < gap) {
+      gap = q.x - p.x;
+      best = i;
+      mid = (p.x + q.x) / 2;
+    }
+  }
+  const pairNo = (i: number) =>
+    page.getByTestId("take-track").getByRole("button", { name: new RegExp(`^Take marker ${i + 1} at`) });
+  const no = Number(/marker (\d+)/.exec((await takeMarkers(page).nth(best).getAttribute("aria-label")) ?? "")?.[1]) - 1;
+  await page.mouse.move(mid, box.y + box.height / 2);
+  for (let k = 0; k < 12 && (k < 2 || gap < 60); k++) {
+    await page.mouse.wheel(0, -100);
+    await page.waitForTimeout(50);
+    gap = (await centre(pairNo(no + 1))).x - (await centre(pairNo(no))).x;
+  }
+  expect(gap).toBeGreaterThanOrEqual(44); // px: each of the two is its own target now
+  const zoomed = await viewOf(page);
+  expect(zoomed[1] - zoomed[0]).toBeLessThan(takeS / 2);
+  await expect(page.getByRole("button", { name: "Fit" })).toBeEnabled();
+  // pan: drag the empty band between the tracks to the right: the view moves earlier
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2, { steps: 6 });
+  await page.mouse.up();
+  const panned = await viewOf(page);
+  expect(panned[0]).toBeLessThan(zoomed[0] - 0.01);
+  expect(panned[1] - panned[0]).toBeCloseTo(zoomed[1] - zoomed[0], 6);
+  await page.getByRole("button", { name: "Fit" }).click();
+  expect(await viewOf(page)).toEqual([0, takeS]);
+  await page.getByRole("button", { name: "Zoom in" }).click();
+  const inS = await viewOf(page);
+  expect(inS[1] - inS[0]).toBeCloseTo(takeS / 1.5, 6);
+  await page.getByRole("button", { name: "Fit" }).click();
+
+  // -- the method is part of the undo history --------------------------------------------
+  await expect(page.getByLabel("Warp")).toHaveValue("linear");
+  await page.getByLabel("Warp").selectOption("smooth");
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(page.getByLabel("Warp")).toHaveValue("linear");
+  await page.getByRole("button", { name: "Redo" }).click();
+  await expect(page.getByLabel("Warp")).toHaveValue("smooth");
+  await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
+  expect((await savedRetiming(page, token)).map.method).toBe("smooth");
+
+  // -- the sensor pairs: sensor 1 compared on nothing, then undone and done again ----------
+  const s1 = page.getByLabel("Sensor 1 rides on");
+  const s1Bone = await s1.inputValue();
+  expect(s1Bone).not.toBe(""); // the demo's sensor 1 sits on a bone the clip drives
+  await expect(page.getByLabel("Sensor 2 rides on")).not.toHaveValue("");
+  await s1.selectOption("");
+  await expect(s1).toHaveValue("");
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(s1).toHaveValue(s1Bone);
+  await page.getByRole("button", { name: "Redo" }).click();
+  await expect(s1).toHaveValue("");
+  await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
+  saved = await savedRetiming(page, token);
+  expect(saved.retiming.sensor_pairs.length).toBeGreaterThan(0);
+  expect(saved.retiming.sensor_pairs.map((p) => p.position)).not.toContain("s1");
+  expect(saved.retiming.sensor_pairs.map((p) => p.position)).toContain("s2");
+
+  // -- a reload finds it all kept ----------------------------------------------------------
+  const startName = await start.getAttribute("aria-label");
+  const endName = await end.getAttribute("aria-label");
+  await page.reload();
+  await ready(page);
+  await expect(page.getByLabel("Clip to retime")).not.toHaveValue("");
+  await expect(spanHandle(page, "start")).toHaveAccessibleName(startName as string);
+  await expect(spanHandle(page, "end")).toHaveAccessibleName(endName as string);
+  await expect(page.getByLabel("Warp")).toHaveValue("smooth");
+  await expect(page.getByLabel("Sensor 1 rides on")).toHaveValue("");
+  await expect(page.getByLabel("Sensor 2 rides on")).not.toHaveValue("");
+  await expect(takeMarkers(page)).toHaveCount(kept);
+  // and "Span the whole take" gives the take back
+  await page.getByRole("button", { name: "Span the whole take" }).click();
+  await expect(spanHandle(page, "start")).toHaveAccessibleName("Span start at 0.00 s");
+});
+
 test.describe("by touch", () => {
   test.use({ hasTouch: true });
 
@@ -281,5 +446,49 @@ test.describe("by touch", () => {
     );
     await page.getByRole("button", { name: "Delete pair" }).tap();
     await expect(takeMarkers(page)).toHaveCount(n);
+  });
+
+  test("the span's end dragged and the tracks pinched by touch", async ({ page }, info) => {
+    const token = await retimingSession(page, info.outputDir);
+    const tracks = page.getByTestId("peak-tracks");
+    const box = (await tracks.boundingBox()) as { x: number; y: number; width: number; height: number };
+    const takeS = (await viewOf(page))[1];
+    const cdp = await page.context().newCDPSession(page);
+    const touch = (type: string, points: { x: number; y: number }[]) =>
+      cdp.send("Input.dispatchTouchEvent", {
+        type,
+        touchPoints: points.map((p, id) => ({ ...p, id })),
+      });
+
+    // one finger drags the span's end to three quarters of the take
+    const end = spanHandle(page, "end");
+    const a = await centre(end);
+    await touch("touchStart", [a]);
+    for (let i = 1; i <= 8; i++)
+      await touch("touchMove", [{ x: a.x + (box.x + 0.75 * box.width - a.x) * (i / 8), y: a.y }]);
+    await touch("touchEnd", []);
+    expect(Math.abs((await timeOf(end)) - 0.75 * takeS)).toBeLessThan(0.2);
+    await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
+    const { retiming, map } = await savedRetiming(page, token);
+    expect(map.take_t.at(-1)).toBe(retiming.end_s);
+
+    // two fingers spread apart on the tracks: zoomed in about them
+    const y = box.y + box.height / 2;
+    const c = box.x + box.width / 2;
+    await touch("touchStart", [
+      { x: c - 40, y },
+      { x: c + 40, y },
+    ]);
+    for (let i = 1; i <= 8; i++)
+      await touch("touchMove", [
+        { x: c - 40 - 20 * i, y },
+        { x: c + 40 + 20 * i, y },
+      ]);
+    await touch("touchEnd", []);
+    const v = await viewOf(page);
+    expect(v[1] - v[0]).toBeCloseTo(takeS * (80 / 400), 1); // 80 px spread to 400 px
+    expect((v[0] + v[1]) / 2).toBeCloseTo(takeS / 2, 1); // about the fingers' middle
+    await page.getByRole("button", { name: "Fit" }).tap();
+    expect(await viewOf(page)).toEqual([0, takeS]);
   });
 });

@@ -2,11 +2,12 @@
 
 The session page writes it into the document as ``Clip.time_map`` (the warp sampled: take_t[i]
 -> source_t[i], web/src/ui/RetimePanel.tsx) whenever the peak timeline changes; playback and
-export read it with straight lines between the samples. A clip that has a ``retiming`` (pairs
-and a method) but no time map yet gets one here from its pairs: the warp's two ends pinned to the
-take's first and last frame and the clip's 0 and duration (web/src/mocap/peakTimeline.ts
-warpKnots), ``smooth`` through them when asked, else ``linear`` (a ``dtw`` warp needs the page's
-alignment; its pairs alone are drawn linearly).
+export read it with straight lines between the samples, so the export covers the map's take_t
+and no more. A clip that has a ``retiming`` (pairs and a method) but no time map yet gets one
+here from its pairs: the warp's two ends pinned to the retiming's span (``start_s``/``end_s``,
+the handles on the page's take track; each None: the take's first / last frame) and the clip's
+0 and duration (web/src/mocap/peakTimeline.ts warpKnots), ``smooth`` through them when asked,
+else ``linear`` (a ``dtw`` warp needs the page's alignment; its pairs alone are drawn linearly).
 """
 
 from __future__ import annotations
@@ -38,8 +39,25 @@ def warp_knots(
 
 def retiming_of(document: Mapping[str, Any], clip_id: str) -> Mapping[str, Any] | None:
     return next(
-        (r for r in document.get("retiming") or [] if r.get("clip") == clip_id and r.get("pairs")),
+        (
+            r
+            for r in document.get("retiming") or []
+            if r.get("clip") == clip_id
+            and (r.get("pairs") or r.get("start_s") is not None or r.get("end_s") is not None)
+        ),
         None,
+    )
+
+
+def retiming_span(
+    retiming: Mapping[str, Any], take_span_s: tuple[float, float]
+) -> tuple[float, float]:
+    """The warp's span on the take's clock: the retiming's own ends where set, else the take's."""
+    start = retiming.get("start_s")
+    end = retiming.get("end_s")
+    return (
+        take_span_s[0] if start is None else float(start),
+        take_span_s[1] if end is None else float(end),
     )
 
 
@@ -50,7 +68,7 @@ def clip_time_map(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
     """(take_t, source_t) of the clip's map from take time to clip time, or None (the clip
     plays on its own clock). ``take_span_s``: the retimed take's first and last frame time,
-    needed only for a clip with a retiming but no time map."""
+    needed only for a clip with a retiming but no time map (whose own span, where set, wins)."""
     from accmocap.mocap.warp import evaluate_warp
 
     tm = clip.get("time_map")
@@ -63,7 +81,7 @@ def clip_time_map(
     retiming = retiming_of(document, str(clip.get("id")))
     if retiming is None or take_span_s is None:
         return None
-    start, end = take_span_s
+    start, end = retiming_span(retiming, take_span_s)
     kt, ks = warp_knots(retiming["pairs"], start, end, float(clip.get("duration_s") or 0.0))
     if not (end > start and ks[-1] > 0):
         raise UserError("the retimed take or clip is too short to retime: retime another take")

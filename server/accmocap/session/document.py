@@ -210,6 +210,16 @@ class Retiming(DocModel):
     pairs: list[TimePair] = Field(default_factory=list)
     method: Literal["linear", "smooth", "dtw"] = "linear"
     sensor_pairs: list[SensorPair] = Field(default_factory=list)  # whose peaks are compared
+    # the warp's span on the take's clock, like an NLA strip's start and end: where the clip's
+    # first and last frame land (s, the take's clock); None: the take's first / last frame
+    start_s: float | None = None
+    end_s: float | None = None
+
+    @model_validator(mode="after")
+    def _span_forwards(self) -> Retiming:
+        if self.start_s is not None and self.end_s is not None and not self.end_s > self.start_s:
+            raise ValueError("the warp span must end after it starts: drag its end to the right")
+        return self
 
 
 # -- review -------------------------------------------------------------------------------

@@ -158,3 +158,73 @@ def test_a_clip_with_pairs_but_no_time_map_exports_through_the_linear_warp(clien
     assert _angles_deg(R[k1], W[f1]).max() < 0.05  # through each pair
     assert _angles_deg(R[k2], W[f2]).max() < 0.05
     assert _angles_deg(R[-1], W[-1]).max() < 0.05
+
+
+def test_a_retiming_with_a_span_exports_exactly_the_span(client, demo):
+    """The span handles on the page's take track (Retiming start_s/end_s): the warp's ends are
+    pinned to them, not to the take's first and last frame, so the retimed export starts at the
+    span's start with the clip's first frame and ends at the span's end with its last."""
+    view, edit = demo["view_token"], demo["edit_token"]
+    doc = client.get(f"/api/s/{edit}").json()["document"]
+    take = doc["active_take"]
+    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
+        "clip"
+    ]
+    _, keys = read_clip(plain, "c.bvh")
+    W = keys.rotations()
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    take_s = float(t[-1] - t[0])
+    # a span of whole 30 fps frames well inside the take, and one pair in it
+    k_start, k_len = 45, int(take_s * 30 * 0.5)
+    start, end = float(t[0]) + k_start / 30, float(t[0]) + (k_start + k_len) / 30
+    assert end < float(t[-1]) - 1.0
+    f1 = keys.frames // 2
+    pair = {"take_t": start + (k_len // 3) / 30, "source_t": f1 / keys.fps, "pinned": True}
+    outside = {"take_t": float(t[0]) + 0.5, "source_t": 0.2, "pinned": True}  # before the span
+
+    def with_span(d):
+        d["retiming"] = [
+            {
+                "clip": clip["id"],
+                "take": take,
+                "pairs": [outside, pair],
+                "method": "linear",
+                "start_s": start,
+                "end_s": end,
+            }
+        ]
+
+    _put(client, edit, with_span)
+    saved = client.get(f"/api/s/{edit}").json()["document"]["retiming"][0]
+    assert (saved["start_s"], saved["end_s"]) == (start, end)  # kept in the document
+    r = client.get(f"/api/s/{view}/export.bvh", params={"clip": clip["id"], "fps": 30})
+    assert r.status_code == 200, r.text
+    n = k_len + 1  # exactly the span's frames at 30 fps, not the take's
+    assert f"Frames: {n}\n" in r.text
+    _, got = read_clip(r.content, "r.bvh")
+    R = got.rotations()
+    assert _angles_deg(R[0], W[0]).max() < 0.05  # the clip's first frame at the span's start
+    assert _angles_deg(R[k_len // 3], W[f1]).max() < 0.05  # through the pair inside
+    assert _angles_deg(R[-1], W[-1]).max() < 0.05  # its last at the span's end
+    rows = np.loadtxt(
+        io.StringIO(
+            client.get(f"/api/s/{view}/export.csv", params={"clip": clip["id"], "fps": 30}).text
+        ),
+        delimiter=",",
+        skiprows=1,
+    )
+    assert rows.shape[0] == n
+
+
+def test_a_span_that_ends_before_it_starts_is_refused(client, demo):
+    edit = demo["edit_token"]
+    got = client.get(f"/api/s/{edit}").json()
+    doc = got["document"]
+    doc["retiming"] = [{"clip": "c", "take": doc["active_take"], "start_s": 5.0, "end_s": 4.0}]
+    r = client.put(
+        f"/api/s/{edit}", json={"document": doc}, headers={"If-Match": f'"{got["version"]}"'}
+    )
+    assert r.status_code == 422
+    assert "the warp span must end after it starts" in r.text

@@ -1480,6 +1480,8 @@ export interface components {
     'Retiming-Input': {
       /** Clip */
       clip: string;
+      /** End S */
+      end_s?: number | null;
       /**
        * Method
        * @default linear
@@ -1490,6 +1492,8 @@ export interface components {
       pairs?: components['schemas']['TimePair-Input'][];
       /** Sensor Pairs */
       sensor_pairs?: components['schemas']['SensorPair'][];
+      /** Start S */
+      start_s?: number | null;
       /** Take */
       take: string;
     };
@@ -1500,6 +1504,8 @@ export interface components {
     'Retiming-Output': {
       /** Clip */
       clip: string;
+      /** End S */
+      end_s: number | null;
       /**
        * Method
        * @default linear
@@ -1510,6 +1516,8 @@ export interface components {
       pairs: components['schemas']['TimePair-Output'][];
       /** Sensor Pairs */
       sensor_pairs: components['schemas']['SensorPair'][];
+      /** Start S */
+      start_s: number | null;
       /** Take */
       take: string;
     };

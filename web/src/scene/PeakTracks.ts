@@ -2,8 +2,10 @@
  * The peak timeline's drawing (under the session's timeline): two tracks, the clip's (clip time,
  * top) and the take's (take time, bottom), each with its |a| − 1 curve drawn faintly and its
  * unpaired peaks as small ticks; the pairs as lines between the tracks (a pin solid, a proposal
- * dashed); the playhead on both clocks. The markers themselves are buttons over the canvas
- * (ui/PeakTimelinePanel.tsx), so that they have roles, names and 44 px targets.
+ * dashed); the playhead on both clocks; the take outside the warp's span shaded. Both tracks
+ * are drawn through the view's axis (ui/peakView.ts: zoom, pan, the clip laid over the span).
+ * The markers themselves are buttons over the canvas (ui/PeakTimelinePanel.tsx), so that they
+ * have roles, names and 44 px targets.
  */
 
 export const TRACK_H = 48; // px, each track
@@ -13,9 +15,15 @@ export const TRACKS_H = 2 * TRACK_H + GAP_H;
 export interface TrackData {
   curve: Float64Array; // the curve's values
   t: ArrayLike<number>; // s, each value's time on the track's clock
-  t0: number; // s, the track's left edge
-  duration: number; // s, its width
+  t0: number; // s, the clock's first time
+  duration: number; // s, from t0 to its last
   peaks: readonly number[]; // s, detected peaks
+}
+
+/** Where a time lands across the drawing, 0–1 (ui/peakView.ts Axis). */
+export interface TrackAxis {
+  take(tS: number): number;
+  clip(sourceS: number): number;
 }
 
 export interface DrawnPair {
@@ -32,20 +40,21 @@ const PROPOSAL_COLOR = '#9bb5ff';
 function curvePath(
   ctx: CanvasRenderingContext2D,
   track: TrackData,
+  toX: (t: number) => number,
   w: number,
   top: number,
   color: string,
 ): void {
   const { curve, t } = track;
   const n = curve.length;
-  if (n < 2 || !(track.duration > 0)) return;
+  if (n < 2) return;
   let hi = 0;
   for (let i = 0; i < n; i++) hi = Math.max(hi, curve[i] as number);
   if (!(hi > 0)) return;
   // the highest value per pixel column, as a filled silhouette
   const col = new Float64Array(Math.max(1, Math.ceil(w))).fill(-Infinity);
   for (let i = 0; i < n; i++) {
-    const x = Math.floor((((t[i] as number) - track.t0) / track.duration) * w);
+    const x = Math.floor(toX(t[i] as number));
     if (x >= 0 && x < col.length) col[x] = Math.max(col[x] as number, curve[i] as number);
   }
   ctx.beginPath();
@@ -76,6 +85,8 @@ export class PeakTracks {
     pairs: readonly DrawnPair[],
     selected: number | null,
     playhead: { take: number; source: number } | null,
+    axis: TrackAxis,
+    span: { startS: number; endS: number },
   ): void {
     const ctx = this.ctx;
     if (!ctx) return;
@@ -85,15 +96,23 @@ export class PeakTracks {
       this.canvas.width = w;
       this.canvas.height = h;
     }
-    const xClip = (s: number) => ((s - clip.t0) / (clip.duration || 1)) * w;
-    const xTake = (t: number) => ((t - take.t0) / (take.duration || 1)) * w;
+    const xClip = (s: number) => axis.clip(s) * w;
+    const xTake = (t: number) => axis.take(t) * w;
     const takeTop = TRACK_H + GAP_H;
     ctx.clearRect(0, 0, w, h);
     ctx.fillStyle = 'rgba(127, 127, 127, 0.12)';
-    ctx.fillRect(0, 0, w, TRACK_H);
+    // the clip's track only where the clip is; the take's whole, darker outside the span
+    const c0 = Math.max(0, xClip(0));
+    const c1 = Math.min(w, xClip(clip.duration));
+    if (c1 > c0) ctx.fillRect(c0, 0, c1 - c0, TRACK_H);
     ctx.fillRect(0, takeTop, w, TRACK_H);
-    curvePath(ctx, clip, w, 0, CLIP_COLOR);
-    curvePath(ctx, take, w, takeTop, TAKE_COLOR);
+    ctx.fillStyle = 'rgba(0, 0, 0, 0.28)';
+    const s0 = Math.min(w, Math.max(0, xTake(span.startS)));
+    const s1 = Math.min(w, Math.max(0, xTake(span.endS)));
+    if (s0 > 0) ctx.fillRect(0, takeTop, s0, TRACK_H);
+    if (s1 < w) ctx.fillRect(s1, takeTop, w - s1, TRACK_H);
+    curvePath(ctx, clip, xClip, w, 0, CLIP_COLOR);
+    curvePath(ctx, take, xTake, w, takeTop, TAKE_COLOR);
     // detected peaks not in a pair: ticks at the track's far edge
     const pairedSource = new Set(pairs.map((p) => p.source_t));
     const pairedTake = new Set(pairs.map((p) => p.take_t));

@@ -1,7 +1,16 @@
 /** Retiming in the document: what the peak timeline saves and proposes. */
 import { describe, expect, it } from 'vitest';
 import { emptyDocument, type Clip, type SessionDoc } from './document';
-import { proposeFor, retimedClip, sensorBones, timeMapOf, withRetiming } from './retiming';
+import { peakTimeline } from '../mocap/peakTimeline';
+import {
+  proposeFor,
+  retimedClip,
+  retimeStateOf,
+  sensorBones,
+  spanOf,
+  timeMapOf,
+  withRetiming,
+} from './retiming';
 
 const CLIP: Clip = {
   id: 'c1',
@@ -28,7 +37,7 @@ function doc(): SessionDoc {
 describe('retiming in the document', () => {
   it('compares each bone that has a sensor and a clip joint', () => {
     const d = doc();
-    expect(sensorBones(d, CLIP, null).map((b) => [b.bone, b.sensor])).toEqual([
+    expect(sensorBones(d, CLIP).map((b) => [b.bone, b.sensor])).toEqual([
       ['right_upper_arm', 0],
       ['right_forearm', 1],
     ]);
@@ -42,15 +51,70 @@ describe('retiming in the document', () => {
     ];
     const map = timeMapOf(pairs, 'linear', span);
     expect(map).toEqual({ take_t: [2, 3, 5, 7], source_t: [0, 4, 6, 10] });
-    let d = withRetiming(doc(), 'c1', 'take1', pairs, 'linear', map);
+    let d = withRetiming(doc(), 'c1', 'take1', peakTimeline(pairs), map);
     expect(d.retiming).toHaveLength(1);
     expect(d.retiming[0]?.pairs).toEqual(pairs);
     expect(d.clips[0]?.time_map).toEqual({ take: 'take1', method: 'linear', ...map });
     expect(retimedClip(d, 'take1')).toBe('c1');
     expect(retimedClip(d, 'other')).toBeNull();
-    d = withRetiming(d, 'c1', 'take1', pairs.slice(1), 'smooth', timeMapOf(pairs, 'smooth', span));
+    d = withRetiming(
+      d,
+      'c1',
+      'take1',
+      peakTimeline(pairs.slice(1), { method: 'smooth' }),
+      timeMapOf(pairs, 'smooth', span),
+    );
     expect(d.retiming).toHaveLength(1); // replaced, not added
     expect(d.retiming[0]?.method).toBe('smooth');
+  });
+
+  it('compares the sensors the user chose, on the bones they chose', () => {
+    const d = doc();
+    const rides = [
+      { bone: 'torso', sensor: 4 },
+      { bone: 'right_forearm', sensor: 0 },
+    ];
+    expect(sensorBones(d, CLIP, rides).map((b) => [b.bone, b.position])).toEqual([
+      ['torso', 's5'],
+      ['right_forearm', 's1'],
+    ]);
+  });
+
+  it('keeps the span, the method and the sensor pairs, and loads an old document', () => {
+    const state = peakTimeline([{ take_t: 3, source_t: 4, pinned: true }], {
+      method: 'dtw',
+      span: { startS: 2, endS: 6 },
+      sensorPairs: [{ bone: 'torso', sensor: 2 }],
+    });
+    const span = spanOf(state.span, 0, 9, 10);
+    expect(span).toEqual({ startS: 2, endS: 6, durationS: 10 });
+    const map = timeMapOf(state.pairs, 'linear', span);
+    expect(map.take_t[0]).toBe(2); // the map, hence playback and export, covers the span
+    expect(map.take_t.at(-1)).toBe(6);
+    const d = withRetiming(doc(), 'c1', 'take1', state, map);
+    const r = d.retiming[0];
+    expect(r).toMatchObject({
+      start_s: 2,
+      end_s: 6,
+      sensor_pairs: [{ bone: 'torso', position: 's3' }],
+    });
+    expect(retimeStateOf(r as NonNullable<typeof r>)).toEqual({
+      pairs: state.pairs,
+      method: 'dtw',
+      span: { startS: 2, endS: 6 },
+      sensorPairs: [{ bone: 'torso', sensor: 2 }],
+    });
+    // a document saved before the span existed: the whole take
+    const old = {
+      clip: 'c1',
+      take: 'take1',
+      pairs: [],
+      method: 'linear' as const,
+      sensor_pairs: [],
+    };
+    const loaded = retimeStateOf({ ...old, start_s: null, end_s: null });
+    expect(loaded.span).toBeNull();
+    expect(spanOf(loaded.span, 0.5, 9, 10)).toEqual({ startS: 0.5, endS: 9, durationS: 10 });
   });
 
   it('proposes pairs for a clip slowed 2× with a drift, and keeps away from a pin', () => {

@@ -8,7 +8,7 @@
 import type { TimedPair } from '../mocap/pairs';
 import { mergePins, proposePairs } from '../mocap/pairs';
 import type { Peaks } from '../mocap/peaks';
-import { warpKnots } from '../mocap/peakTimeline';
+import { warpKnots, type RetimeState, type SensorRide, type TakeSpan } from '../mocap/peakTimeline';
 import { inverseAt, sampleWarp, type SampledMap } from '../mocap/retimeCurves';
 import type { WarpMethod } from '../mocap/warp';
 import { POSITIONS, type Clip, type Position, type Retiming, type SessionDoc } from './document';
@@ -23,23 +23,43 @@ export interface SensorBone {
   sensor: number; // 0–4
 }
 
-/** The bones compared: the retiming's sensor_pairs, else each bone with a sensor and a clip joint. */
-export function sensorBones(doc: SessionDoc, clip: Clip, retiming: Retiming | null): SensorBone[] {
-  const names = (doc.rig?.bones ?? []).map((b) => b.name);
+/** Each bone with a sensor (sensor_assignment) that a clip joint drives: the default rides. */
+export function defaultRides(doc: SessionDoc, clip: Clip): SensorRide[] {
   const driven = new Set(Object.values(clip.bone_map));
-  const chosen =
-    retiming && retiming.sensor_pairs.length
-      ? retiming.sensor_pairs
-      : names.flatMap((bone) => {
-          const position = doc.sensor_assignment[bone]?.position;
-          return position && driven.has(bone) ? [{ bone, position }] : [];
-        });
-  return chosen.flatMap(({ bone, position }) => {
-    const boneIndex = names.indexOf(bone);
-    return boneIndex >= 0
-      ? [{ bone, boneIndex, position, sensor: POSITIONS.indexOf(position) }]
+  return (doc.rig?.bones ?? []).flatMap(({ name }) => {
+    const position = doc.sensor_assignment[name]?.position;
+    return position && driven.has(name)
+      ? [{ bone: name, sensor: POSITIONS.indexOf(position) }]
       : [];
   });
+}
+
+/** The bones compared: the chosen rides (the retiming's sensor_pairs), else the default ones. */
+export function sensorBones(
+  doc: SessionDoc,
+  clip: Clip,
+  rides: readonly SensorRide[] = [],
+): SensorBone[] {
+  const names = (doc.rig?.bones ?? []).map((b) => b.name);
+  const chosen = rides.length ? rides : defaultRides(doc, clip);
+  return chosen.flatMap(({ bone, sensor }) => {
+    const boneIndex = names.indexOf(bone);
+    const position = POSITIONS[sensor];
+    return boneIndex >= 0 && position ? [{ bone, boneIndex, position, sensor }] : [];
+  });
+}
+
+/** What the peak timeline edits, as the document holds it (old documents: defaults). */
+export function retimeStateOf(r: Retiming): RetimeState {
+  return {
+    pairs: r.pairs,
+    method: r.method,
+    span: r.start_s != null && r.end_s != null ? { startS: r.start_s, endS: r.end_s } : null,
+    sensorPairs: r.sensor_pairs.map(({ bone, position }) => ({
+      bone,
+      sensor: POSITIONS.indexOf(position),
+    })),
+  };
 }
 
 export function retimingOf(doc: SessionDoc, clipId: string, takeId: string): Retiming | null {
@@ -53,9 +73,21 @@ export function retimedClip(doc: SessionDoc, takeId: string | null): string | nu
 }
 
 export interface Span {
-  startS: number; // take time of the clip's first frame (the take's first frame)
-  endS: number; // ... of its last (the take's last)
+  startS: number; // take time of the clip's first frame (the span's start, else the take's first)
+  endS: number; // ... of its last (the span's end, else the take's last)
   durationS: number; // the clip's
+}
+
+/** The warp's span: the chosen one, else the take's first and last frame. */
+export function spanOf(
+  chosen: TakeSpan | null,
+  takeFirstS: number,
+  takeLastS: number,
+  durationS: number,
+): Span {
+  return chosen
+    ? { startS: chosen.startS, endS: chosen.endS, durationS }
+    : { startS: takeFirstS, endS: takeLastS, durationS };
 }
 
 /** The time map a warp through the pairs makes (dense dtw knots replace the pairs). */
@@ -72,22 +104,26 @@ export function timeMapOf(
   return sampleWarp(method === 'dtw' && !dtwKnots ? 'linear' : method, knots.takeT, knots.sourceT);
 }
 
-/** The document with this clip's retiming on this take and its time map. */
+/** The document with this clip's retiming on this take (all the timeline edits) and its time map. */
 export function withRetiming(
   doc: SessionDoc,
   clipId: string,
   takeId: string,
-  pairs: readonly TimedPair[],
-  method: WarpMethod,
+  state: RetimeState,
   map: SampledMap,
 ): SessionDoc {
   const old = retimingOf(doc, clipId, takeId);
   const entry: Retiming = {
     clip: clipId,
     take: takeId,
-    pairs: pairs.map(({ take_t, source_t, pinned }) => ({ take_t, source_t, pinned })),
-    method,
-    sensor_pairs: old?.sensor_pairs ?? [],
+    pairs: state.pairs.map(({ take_t, source_t, pinned }) => ({ take_t, source_t, pinned })),
+    method: state.method,
+    sensor_pairs: state.sensorPairs.flatMap(({ bone, sensor }) => {
+      const position = POSITIONS[sensor];
+      return position ? [{ bone, position }] : [];
+    }),
+    start_s: state.span?.startS ?? null,
+    end_s: state.span?.endS ?? null,
   };
   return {
     ...doc,
@@ -96,7 +132,12 @@ export function withRetiming(
       c.id === clipId
         ? {
             ...c,
-            time_map: { take: takeId, method, take_t: map.take_t, source_t: map.source_t },
+            time_map: {
+              take: takeId,
+              method: state.method,
+              take_t: map.take_t,
+              source_t: map.source_t,
+            },
           }
         : c,
     ),

@@ -5,9 +5,17 @@
  * are markers (buttons: role and name, 44 px targets) that can be dragged (the pair becomes a
  * pin), added by double-click or double-tap on a track and deleted (select it, then Delete or
  * the Delete pair button); pairs are proposed automatically and a pin overrides a proposal; a
- * pair that would cross another is refused with a sentence; Undo (Ctrl/Cmd+Z) and Redo. Each
- * edit is saved in the document (retiming + the clip's time map, autosave with If-Match) and the
- * clip plays beside the take on the take's clock through that map.
+ * pair that would cross another is refused with a sentence; Undo (Ctrl/Cmd+Z) and Redo. Also:
+ * the warp's span, two handles under the take track (where the clip's first and last frame land
+ * on the take, like an NLA strip's ends; drag, or arrow keys); zoom and pan (wheel or pinch,
+ * drag an empty track, Zoom in / Zoom out / Fit), so markers closer than a target can be pulled
+ * apart; the warp method; and which sensor rides on which clip joint. Every one of those edits is
+ * a step of the same undo history and saved in the document (retiming + the clip's time map,
+ * autosave with If-Match); the clip plays beside the take on the take's clock through that map.
+ *
+ * Markers come in pairs only: a marker is a peak on one clock matched to a peak on the other, and
+ * a lone one would say nothing to the warp; a double-click on one track places the other end at
+ * the warp's guess (snapped to a free peak close by), so "place here, pair later" is one drag.
  *
  * The maths is pure and tested elsewhere: mocap/peakTimeline.ts (edits, undo), pairs.ts,
  * peaks.ts, retimeCurves.ts, warp.ts; session/retiming.ts (the document).
@@ -22,12 +30,18 @@ import {
   acceptProposals,
   addPair,
   deletePair,
+  MIN_SPAN_S,
   movePair,
   peakTimeline,
   redo,
+  setMethod,
+  setSensorPairs,
+  setSpan,
   undo,
   type EditResult,
   type PeakTimeline,
+  type SensorRide,
+  type TakeSpan,
 } from '../mocap/peakTimeline';
 import { inverseAt, pointsCurveG, sensorPoints, takeCurveG, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz } from '../mocap/smoothing';
@@ -37,16 +51,20 @@ import type { RigSpec } from '../scene/Rig';
 import type { SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
 import {
+  defaultRides,
   PIN_GAP_S,
   proposeFor,
   retimedClip,
+  retimeStateOf,
   retimingOf,
   sensorBones,
+  spanOf,
   timeMapOf,
   withRetiming,
   type Span,
 } from '../session/retiming';
 import type { ClipPlayback } from './ClipPanel';
+import { axisOf, fitView, panBy, pinchView, zoomAt, ZOOM_STEP, type View } from './peakView';
 import { dtwKnotsFor, DTW_AVAILABLE } from './retimeDtw';
 import { Button, Select } from './kit/kit';
 
@@ -58,6 +76,8 @@ const OTHER_SNAP_S = 0.25; // the other end of a new pair snaps to a peak this c
 const DOUBLE_TAP_MS = 400;
 const DOUBLE_TAP_PX = 24;
 const DRAG_START_PX = 4;
+const WHEEL_NOTCH = 100; // deltaY of one wheel notch (one ZOOM_STEP)
+const SENSOR_COUNT = 5;
 
 const METHODS: { value: WarpMethod; label: string }[] = [
   { value: 'linear', label: 'Linear (the paper)' },
@@ -70,7 +90,7 @@ interface Prepared {
   take: TrackData;
   clipPeaks: Peaks;
   takePeaks: Peaks;
-  span: Span;
+  durationS: number; // the clip's
   playback: { frames: number; quat: Float32Array };
   points: Float64Array; // the clip's sensor points per frame (dtw resynthesises from them)
   K: number;
@@ -116,21 +136,22 @@ export function PeakTimelinePanel({
   const [clipId, setClipId] = useState<string | null>(() => retimedClip(doc, takeId));
   const [keys, setKeys] = useState<ClipKeysPublic | null>(null);
   const [tl, setTl] = useState<PeakTimeline>(() => peakTimeline());
-  const [method, setMethod] = useState<WarpMethod>('linear');
   const [selected, setSelected] = useState<number | null>(null);
   const [message, setMessage] = useState('');
   const [preview, setPreview] = useState<readonly TimedPair[] | null>(null);
+  const [spanPreview, setSpanPreview] = useState<TakeSpan | null>(null);
+  const [view, setView] = useState<View | null>(null); // null: the whole take
   const [ready, setReady] = useState<string | null>(null); // the clip whose pairs are loaded
   const canvas = useRef<HTMLCanvasElement>(null);
   const drawer = useRef<PeakTracks | null>(null);
   const tracksEl = useRef<HTMLDivElement>(null);
+  const savedTl = useRef<PeakTimeline | null>(null); // the state the document holds
   const clip = doc.clips.find((c) => c.id === clipId) ?? null;
-  const retiming = clip && takeId ? retimingOf(doc, clip.id, takeId) : null;
+  const method = tl.method;
 
   // the clip's keys (for its curve and its playback)
   useEffect(() => {
     setKeys(null);
-    setReady(null);
     if (!clipId) return;
     const abort = new AbortController();
     const url = `/api/s/${encodeURIComponent(token)}/clips/${encodeURIComponent(clipId)}`;
@@ -147,14 +168,38 @@ export function PeakTimelinePanel({
     return () => abort.abort();
   }, [clipId, token]);
 
+  // the saved retiming, when there is one, as soon as the clip is chosen
+  useEffect(() => {
+    setSelected(null);
+    setView(null);
+    setReady(null);
+    const saved = clipId && takeId ? retimingOf(docRef.current ?? doc, clipId, takeId) : null;
+    if (!clipId || !saved) {
+      setTl(peakTimeline());
+      return;
+    }
+    const state = retimeStateOf(saved);
+    const loaded = peakTimeline(state.pairs, {
+      ...state,
+      method: state.method === 'dtw' && !DTW_AVAILABLE ? 'linear' : state.method,
+    });
+    savedTl.current = loaded;
+    setTl(loaded);
+    setMessage('');
+    setReady(clipId);
+    // the document's later edits are this panel's own
+    // eslint-disable-next-line react-hooks/exhaustive-deps
+  }, [clipId, takeId]);
+
   const boneMap = clip?.bone_map;
   const assignment = doc.sensor_assignment;
+  const rides = tl.sensorPairs;
   const prepared = useMemo((): Prepared | null => {
     if (!clip || !keys || keys.clip.id !== clip.id || frames.n < 2) return null;
     const bones = sensorBones(
       { ...doc, sensor_assignment: assignment },
       { ...clip, bone_map: boneMap ?? {} },
-      retiming,
+      rides,
     );
     const playback = clipBoneQuats(
       {
@@ -195,73 +240,69 @@ export function PeakTimelinePanel({
       take: { curve: takeCurve, t: frames.t, t0, duration: t1 - t0, peaks: takePeaks.tS },
       clipPeaks,
       takePeaks,
-      span: { startS: t0, endS: t1, durationS },
+      durationS,
       playback,
       points,
       K,
       sensors,
       problem: K
         ? null
-        : 'no bone has both a sensor and a clip joint: map the clip joints of the bones with ' +
-          'sensors in Animation clips',
+        : 'no bone has both a sensor and a clip joint: choose the joint a sensor rides on ' +
+          'under Sensors compared, or map the clip joints in Animation clips',
     };
     // the document's other parts do not change the curves
     // eslint-disable-next-line react-hooks/exhaustive-deps
-  }, [
-    clip?.id,
-    clip?.fps,
-    clip?.duration_s,
-    keys,
-    boneMap,
-    assignment,
-    frames,
-    spec,
-    retiming?.sensor_pairs,
-  ]);
+  }, [clip?.id, clip?.fps, clip?.duration_s, keys, boneMap, assignment, frames, spec, rides]);
+
+  const takeFirst = prepared?.take.t0 ?? 0;
+  const takeLast = prepared ? prepared.take.t0 + prepared.take.duration : 0;
+  const spanFor = useCallback(
+    (chosen: TakeSpan | null): Span | null =>
+      prepared ? spanOf(chosen, takeFirst, takeLast, prepared.durationS) : null,
+    [prepared, takeFirst, takeLast],
+  );
+  const span = spanFor(spanPreview ?? tl.span);
+  const full = useMemo(() => fitView(takeFirst, takeLast), [takeFirst, takeLast]);
+  const shownView = view ?? full;
+  const axis = span ? axisOf(shownView, span) : null;
 
   const mapFor = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod) => {
-      if (!prepared) return null;
-      const dtw = m === 'dtw' ? dtwKnotsFor(prepared, frames, pairs) : null;
-      return timeMapOf(pairs, m, prepared.span, dtw);
+    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null) => {
+      if (!prepared || !sp) return null;
+      const dtw = m === 'dtw' ? dtwKnotsFor({ ...prepared, span: sp }, frames, pairs) : null;
+      return timeMapOf(pairs, m, sp, dtw);
     },
     [prepared, frames],
   );
 
-  const save = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod) => {
-      const d = docRef.current;
-      const map = mapFor(pairs, m);
-      if (!d || !editable || !clipId || !takeId || !map) return;
-      onChange(withRetiming(d, clipId, takeId, pairs, m, map));
-    },
-    [docRef, mapFor, editable, clipId, takeId, onChange],
-  );
-
-  // the pairs: the saved ones, else proposed (and saved) the first time this clip is retimed
+  // the pairs proposed (and saved) the first time this clip is retimed on this take
   useEffect(() => {
     if (!prepared || !clipId || !takeId || ready === clipId) return;
-    const saved = retimingOf(docRef.current ?? doc, clipId, takeId);
-    setSelected(null);
-    if (saved) {
-      setTl(peakTimeline(saved.pairs));
-      setMethod(saved.method === 'dtw' && !DTW_AVAILABLE ? 'linear' : saved.method);
-      setMessage('');
-    } else {
-      const proposed = proposeFor(prepared.takePeaks, prepared.clipPeaks, prepared.span);
-      const pairs = mergePins(proposed, [], PIN_GAP_S);
-      setTl(peakTimeline(pairs));
-      setMethod('linear');
-      save(pairs, 'linear');
-      setMessage(
-        prepared.problem
-          ? `Nothing to compare: ${prepared.problem}.`
-          : `${pairs.length} pairs proposed from ${prepared.takePeaks.tS.length} take peaks and ` +
-              `${prepared.clipPeaks.tS.length} clip peaks.`,
-      );
-    }
+    if (retimingOf(docRef.current ?? doc, clipId, takeId)) return; // loaded above
+    const sp = spanFor(null) as Span;
+    const proposed = proposeFor(prepared.takePeaks, prepared.clipPeaks, sp);
+    const pairs = mergePins(proposed, [], PIN_GAP_S);
+    savedTl.current = null; // to be saved
+    setTl(peakTimeline(pairs));
+    setMessage(
+      prepared.problem
+        ? `Nothing to compare: ${prepared.problem}.`
+        : `${pairs.length} pairs proposed from ${prepared.takePeaks.tS.length} take peaks and ` +
+            `${prepared.clipPeaks.tS.length} clip peaks.`,
+    );
     setReady(clipId);
-  }, [prepared, clipId, takeId, ready, doc, docRef, save]);
+  }, [prepared, clipId, takeId, ready, doc, docRef, spanFor]);
+
+  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map
+  useEffect(() => {
+    if (!editable || !clipId || !takeId || ready !== clipId || !prepared) return;
+    if (savedTl.current === tl) return;
+    const d = docRef.current;
+    const map = mapFor(tl.pairs, tl.method, spanFor(tl.span));
+    if (!d || !map) return;
+    savedTl.current = tl;
+    onChange(withRetiming(d, clipId, takeId, tl, map));
+  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange]);
 
   // the clip plays beside the take on the take's clock, through the document's time map
   const timeMap = clip?.time_map ?? null;
@@ -281,35 +322,31 @@ export function PeakTimelinePanel({
   }, [clip?.id, clip?.fps, prepared, timeMap, onPlay]); // eslint-disable-line react-hooks/exhaustive-deps
   useEffect(() => () => onPlay(null), [onPlay]);
 
-  const apply = useCallback(
-    (r: EditResult, m: WarpMethod = method): boolean => {
-      if (r.refused) {
-        setMessage(`Refused: ${r.refused}.`);
-        return false;
-      }
-      setMessage('');
-      setTl(r.timeline);
-      save(r.timeline.pairs, m);
-      return true;
-    },
-    [method, save],
-  );
+  const apply = useCallback((r: EditResult): boolean => {
+    if (r.refused) {
+      setMessage(`Refused: ${r.refused}.`);
+      return false;
+    }
+    setMessage(
+      r.dropped
+        ? `${r.dropped} pair${r.dropped === 1 ? '' : 's'} outside the span removed (Undo brings ` +
+            `${r.dropped === 1 ? 'it' : 'them'} back).`
+        : '',
+    );
+    setTl(r.timeline);
+    return true;
+  }, []);
 
   const doUndo = useCallback(() => {
-    const next = undo(tl);
-    if (next === tl) return;
-    setTl(next);
+    setTl((t) => undo(t));
     setSelected(null);
     setMessage('');
-    save(next.pairs, method);
-  }, [tl, method, save]);
+  }, []);
   const doRedo = useCallback(() => {
-    const next = redo(tl);
-    if (next === tl) return;
-    setTl(next);
+    setTl((t) => redo(t));
     setSelected(null);
-    save(next.pairs, method);
-  }, [tl, method, save]);
+    setMessage('');
+  }, []);
   const removeSelected = useCallback(() => {
     if (selected === null) return;
     if (apply(deletePair(tl, selected))) setSelected(null);
@@ -336,21 +373,55 @@ export function PeakTimelinePanel({
 
   // draw
   useEffect(() => {
-    if (!canvas.current || !prepared) return;
+    if (!canvas.current || !prepared || !axis || !span) return;
     drawer.current ??= new PeakTracks(canvas.current);
-    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method);
+    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span);
     const t = prepared.take.t0 + timeS;
-    drawer.current.draw(prepared.clip, prepared.take, pairs, selected, {
-      take: t,
-      source: timeMap
-        ? warpAt('linear', timeMap.take_t, timeMap.source_t, t)
-        : map
-          ? warpAt('linear', map.take_t, map.source_t, t)
-          : 0,
-    });
+    drawer.current.draw(
+      prepared.clip,
+      prepared.take,
+      pairs,
+      selected,
+      {
+        take: t,
+        source: timeMap
+          ? warpAt('linear', timeMap.take_t, timeMap.source_t, t)
+          : map
+            ? warpAt('linear', map.take_t, map.source_t, t)
+            : 0,
+      },
+      axis,
+      span,
+    );
   });
 
-  // -- pointer: drag markers, double-click / double-tap tracks ----------------------------
+  // -- zoom: the wheel over the tracks (a native listener: React's wheel is passive) ---------
+  const viewRef = useRef({ shownView, full, axis });
+  viewRef.current = { shownView, full, axis };
+  const hasTracks = Boolean(clip && prepared);
+  useEffect(() => {
+    const el = tracksEl.current;
+    if (!el) return;
+    const onWheel = (e: WheelEvent) => {
+      const { shownView: v, full: f, axis: a } = viewRef.current;
+      if (!a) return;
+      e.preventDefault();
+      const rect = el.getBoundingClientRect();
+      if (Math.abs(e.deltaX) > Math.abs(e.deltaY) || e.shiftKey) {
+        const d = Math.abs(e.deltaX) > Math.abs(e.deltaY) ? e.deltaX : e.deltaY;
+        setView(panBy(v, f, (d / (rect.width || 1)) * (v.t1 - v.t0)));
+      } else {
+        const at = a.takeAt((e.clientX - rect.left) / (rect.width || 1));
+        setView(zoomAt(v, f, ZOOM_STEP ** (-e.deltaY / WHEEL_NOTCH), at));
+      }
+    };
+    el.addEventListener('wheel', onWheel, { passive: false });
+    return () => el.removeEventListener('wheel', onWheel);
+  }, [hasTracks]);
+  const zoomBy = (factor: number) =>
+    setView(zoomAt(shownView, full, factor, (shownView.t0 + shownView.t1) / 2));
+
+  // -- pointer: drag markers and span handles, pan / pinch and double-click / double-tap tracks
   const drag = useRef<{
     index: number;
     track: Track;
@@ -360,24 +431,38 @@ export function PeakTimelinePanel({
     result: EditResult | null;
     to: { take_t: number; source_t: number } | null;
   } | null>(null);
+  const spanDrag = useRef<{ end: 'start' | 'end'; x0: number; moved: boolean } | null>(null);
+  const gesture = useRef<{
+    points: Map<number, number>; // pointer id -> clientX
+    pan: { x0: number; view0: View; moved: boolean } | null;
+    pinch: { view0: View; ids: [number, number]; from: [number, number] } | null;
+  }>({ points: new Map(), pan: null, pinch: null });
   const lastTap = useRef<{ ms: number; x: number; track: Track } | null>(null);
 
+  const fractionAt = (clientX: number): number => {
+    const rect = tracksEl.current?.getBoundingClientRect();
+    return rect ? (clientX - rect.left) / (rect.width || 1) : 0;
+  };
+
   const timeAt = (track: Track, clientX: number, snap: boolean): number => {
-    const el = tracksEl.current;
-    if (!el || !prepared) return 0;
-    const rect = el.getBoundingClientRect();
-    const f = Math.min(Math.max((clientX - rect.left) / (rect.width || 1), 0), 1);
+    if (!prepared || !axis) return 0;
+    const f = Math.min(Math.max(fractionAt(clientX), 0), 1);
     const data = track === 'clip' ? prepared.clip : prepared.take;
-    const t = data.t0 + f * data.duration;
+    const raw = track === 'clip' ? axis.clipAt(f) : axis.takeAt(f);
+    const t = Math.min(Math.max(raw, data.t0), data.t0 + data.duration);
     if (!snap) return t;
-    const within = (SNAP_PX / (rect.width || 1)) * data.duration;
-    return nearest(data.peaks, t, within) ?? t;
+    const width = tracksEl.current?.getBoundingClientRect().width || 1;
+    const perPx = Math.abs(
+      (track === 'clip' ? axis.clipAt(1) - axis.clipAt(0) : axis.takeAt(1) - axis.takeAt(0)) /
+        width,
+    );
+    return nearest(data.peaks, t, SNAP_PX * perPx) ?? t;
   };
 
   const onMarkerDown = (e: ReactPointerEvent<HTMLButtonElement>, index: number, track: Track) => {
     setSelected(index);
-    if (!editable) return;
     e.stopPropagation();
+    if (!editable) return;
     e.currentTarget.setPointerCapture(e.pointerId);
     drag.current = { index, track, base: tl, x0: e.clientX, moved: false, result: null, to: null };
   };
@@ -424,8 +509,8 @@ export function PeakTimelinePanel({
   };
 
   const addAt = (track: Track, clientX: number) => {
-    if (!prepared) return;
-    const map = timeMapOf(tl.pairs, 'linear', prepared.span);
+    if (!prepared || !span) return;
+    const map = timeMapOf(tl.pairs, 'linear', span);
     const usedT = tl.pairs.map((p) => p.take_t);
     const usedS = tl.pairs.map((p) => p.source_t);
     const freeTake = prepared.take.peaks.filter((t) => !usedT.includes(t));
@@ -439,16 +524,35 @@ export function PeakTimelinePanel({
     } else {
       t = timeAt('take', clientX, true);
       const guess = warpAt('linear', map.take_t, map.source_t, t);
-      const speed = prepared.span.durationS / (prepared.span.endS - prepared.span.startS || 1);
+      const speed = span.durationS / (span.endS - span.startS || 1);
       s = nearest(freeClip, guess, OTHER_SNAP_S * speed) ?? guess;
+    }
+    if (!(t > span.startS && t < span.endS)) {
+      setMessage('Refused: a pair must lie inside the warp span: drag the span wider first.');
+      return;
     }
     const r = addPair(tl, t, s);
     if (apply(r))
       setSelected(r.timeline.pairs.findIndex((p) => p.take_t === t && p.source_t === s));
   };
 
-  const onTrackDown = (e: ReactPointerEvent<HTMLDivElement>, track: Track) => {
-    if (e.target !== e.currentTarget || !editable) return;
+  const onTracksDown = (e: ReactPointerEvent<HTMLDivElement>) => {
+    if ((e.target as HTMLElement).closest('button')) return;
+    const g = gesture.current;
+    g.points.set(e.pointerId, e.clientX);
+    e.currentTarget.setPointerCapture(e.pointerId);
+    if (g.points.size === 2) {
+      const ids = [...g.points.keys()] as [number, number];
+      const xs = ids.map((id) => fractionAt(g.points.get(id) as number)) as [number, number];
+      g.pinch = { view0: shownView, ids, from: xs };
+      g.pan = null;
+      lastTap.current = null;
+      return;
+    }
+    if (g.points.size > 2) return;
+    g.pan = { x0: e.clientX, view0: shownView, moved: false };
+    const track = (e.target as HTMLElement).dataset.track as Track | undefined;
+    if (!track || !editable) return;
     const now = performance.now();
     const last = lastTap.current;
     if (
@@ -463,6 +567,44 @@ export function PeakTimelinePanel({
       lastTap.current = { ms: now, x: e.clientX, track };
       setSelected(null);
     }
+  };
+  const onTracksMove = (e: ReactPointerEvent<HTMLDivElement>) => {
+    const g = gesture.current;
+    if (!g.points.has(e.pointerId)) return;
+    g.points.set(e.pointerId, e.clientX);
+    if (g.pinch) {
+      const [a, b] = g.pinch.ids;
+      const xa = g.points.get(a);
+      const xb = g.points.get(b);
+      if (xa === undefined || xb === undefined) return;
+      setView(
+        pinchView(
+          g.pinch.view0,
+          full,
+          g.pinch.from[0],
+          g.pinch.from[1],
+          fractionAt(xa),
+          fractionAt(xb),
+        ),
+      );
+    } else if (g.pan) {
+      const dx = e.clientX - g.pan.x0;
+      if (!g.pan.moved && Math.abs(dx) < DRAG_START_PX) return;
+      g.pan.moved = true;
+      lastTap.current = null;
+      const w = g.pan.view0.t1 - g.pan.view0.t0;
+      const width = tracksEl.current?.getBoundingClientRect().width || 1;
+      setView(panBy(g.pan.view0, full, (-dx / width) * w));
+    }
+  };
+  const onTracksUp = (e: ReactPointerEvent<HTMLDivElement>) => {
+    const g = gesture.current;
+    g.points.delete(e.pointerId);
+    if (e.currentTarget.hasPointerCapture(e.pointerId)) {
+      e.currentTarget.releasePointerCapture(e.pointerId);
+    }
+    if (g.points.size < 2) g.pinch = null;
+    if (g.points.size === 0) g.pan = null;
   };
 
   const onMarkerKey = (e: ReactKeyboardEvent<HTMLButtonElement>, index: number, track: Track) => {
@@ -488,10 +630,76 @@ export function PeakTimelinePanel({
     }
   };
 
+  // -- the span's handles ---------------------------------------------------------------------
+  /** The span with one end at t (in the take, at least MIN_SPAN_S from the other end). */
+  const spanWith = (end: 'start' | 'end', t: number): TakeSpan | null => {
+    const now = spanFor(tl.span);
+    if (!now) return null;
+    return end === 'start'
+      ? { startS: Math.min(Math.max(t, takeFirst), now.endS - MIN_SPAN_S), endS: now.endS }
+      : { startS: now.startS, endS: Math.max(Math.min(t, takeLast), now.startS + MIN_SPAN_S) };
+  };
+  const onHandleDown = (e: ReactPointerEvent<HTMLButtonElement>, end: 'start' | 'end') => {
+    e.stopPropagation();
+    if (!editable) return;
+    e.currentTarget.setPointerCapture(e.pointerId);
+    spanDrag.current = { end, x0: e.clientX, moved: false };
+  };
+  const onHandleMove = (e: ReactPointerEvent<HTMLButtonElement>) => {
+    const d = spanDrag.current;
+    if (!d) return;
+    if (!d.moved && Math.abs(e.clientX - d.x0) < DRAG_START_PX) return;
+    d.moved = true;
+    setSpanPreview(spanWith(d.end, timeAt('take', e.clientX, false)));
+  };
+  const onHandleUp = (e: ReactPointerEvent<HTMLButtonElement>) => {
+    const d = spanDrag.current;
+    spanDrag.current = null;
+    if (e.currentTarget.hasPointerCapture(e.pointerId)) {
+      e.currentTarget.releasePointerCapture(e.pointerId);
+    }
+    const next = d?.moved ? spanWith(d.end, timeAt('take', e.clientX, false)) : null;
+    setSpanPreview(null);
+    if (next) apply(setSpan(tl, next));
+  };
+  const onHandleKey = (e: ReactKeyboardEvent<HTMLButtonElement>, end: 'start' | 'end') => {
+    if (!editable || !span) return;
+    const at = end === 'start' ? span.startS : span.endS;
+    const frame = 1 / frameRateHz(frames.t);
+    let t: number | null = null;
+    if (e.key === 'ArrowLeft' || e.key === 'ArrowRight') {
+      t = at + (e.key === 'ArrowLeft' ? -1 : 1) * (e.shiftKey ? 10 : 1) * frame;
+    } else if (e.key === 'Home') t = takeFirst;
+    else if (e.key === 'End') t = takeLast;
+    if (t === null) return;
+    e.preventDefault();
+    const next = spanWith(end, t);
+    if (next) apply(setSpan(tl, next));
+  };
+
+  // -- the sensors compared: per sensor, the clip joint it rides on -----------------------
+  const joints = useMemo(() => {
+    const seen = new Set<string>();
+    return Object.entries(boneMap ?? {}).flatMap(([joint, bone]) => {
+      if (seen.has(bone) || !spec.names.includes(bone)) return [];
+      seen.add(bone);
+      return [{ value: bone, label: `${joint} (${bone.replaceAll('_', ' ')})` }];
+    });
+  }, [boneMap, spec.names]);
+  const effectiveRides: readonly SensorRide[] =
+    tl.sensorPairs.length || !clip
+      ? tl.sensorPairs
+      : defaultRides({ ...doc, sensor_assignment: assignment }, clip);
+  const chooseRide = (sensor: number, bone: string) => {
+    const others = effectiveRides.filter((r) => r.sensor !== sensor);
+    apply(setSensorPairs(tl, bone ? [...others, { bone, sensor }] : others));
+  };
+
   if (doc.clips.length === 0) return null;
   const t0 = prepared?.take.t0 ?? (frames.t[0] as number | undefined) ?? 0;
-  const pct = (x: number, data: TrackData | undefined) =>
-    data ? `${(100 * (x - data.t0)) / (data.duration || 1)}%` : '0%';
+  const pct = (f: number) => `${100 * f}%`;
+  const onScreen = (f: number) => f >= -0.001 && f <= 1.001;
+  const zoomed = shownView.t0 > full.t0 + 1e-9 || shownView.t1 < full.t1 - 1e-9;
 
   return (
     <section className="peaks" aria-label="Peak timeline" data-testid="peak-timeline">
@@ -505,7 +713,6 @@ export function PeakTimelinePanel({
           ]}
           onChange={(e) => {
             setClipId(e.target.value || null);
-            setTl(peakTimeline());
             setMessage('');
           }}
         />
@@ -515,11 +722,7 @@ export function PeakTimelinePanel({
             value={method}
             options={METHODS}
             disabled={!editable}
-            onChange={(e) => {
-              const m = e.target.value as WarpMethod;
-              setMethod(m);
-              save(tl.pairs, m);
-            }}
+            onChange={(e) => apply(setMethod(tl, e.target.value as WarpMethod))}
           />
         )}
         {clip && editable && (
@@ -536,13 +739,14 @@ export function PeakTimelinePanel({
             <Button
               onClick={() =>
                 prepared &&
+                span &&
                 apply(
                   acceptProposals(
                     tl,
                     proposeFor(
                       prepared.takePeaks,
                       prepared.clipPeaks,
-                      prepared.span,
+                      span,
                       tl.pairs.filter((p) => p.pinned),
                     ),
                     PIN_GAP_S,
@@ -554,6 +758,19 @@ export function PeakTimelinePanel({
             </Button>
           </>
         )}
+        {clip && prepared && (
+          <div className="peaks__zoom" role="group" aria-label="Zoom the peak timeline">
+            <Button onClick={() => zoomBy(ZOOM_STEP)} title="or the mouse wheel, or pinch">
+              Zoom in
+            </Button>
+            <Button onClick={() => zoomBy(1 / ZOOM_STEP)} disabled={!zoomed}>
+              Zoom out
+            </Button>
+            <Button onClick={() => setView(null)} disabled={!zoomed} title="the whole take">
+              Fit
+            </Button>
+          </div>
+        )}
       </div>
       {clip && (
         <p className="peaks__message" role="status" data-testid="peaks-message">
@@ -561,44 +778,112 @@ export function PeakTimelinePanel({
             (prepared
               ? `${tl.pairs.length} pairs (${tl.pairs.filter((p) => p.pinned).length} pinned). ` +
                 'Double-click or double-tap a track to add a pair, drag a marker to move it, ' +
-                'select one and press Delete to remove it.'
+                'select one and press Delete to remove it; wheel or pinch to zoom, drag a ' +
+                'track to pan.'
               : 'Reading the clip…')}
         </p>
       )}
-      {clip && prepared && (
-        <div className="peaks__tracks" ref={tracksEl} style={{ height: TRACKS_H }}>
-          <canvas className="peaks__canvas" ref={canvas} aria-hidden="true" />
-          {(['clip', 'take'] as const).map((track) => (
+      {clip && prepared && axis && span && (
+        <>
+          <div
+            className="peaks__tracks"
+            ref={tracksEl}
+            style={{ height: TRACKS_H }}
+            data-testid="peak-tracks"
+            data-view={`${shownView.t0 - t0},${shownView.t1 - t0}`}
+            onPointerDown={onTracksDown}
+            onPointerMove={onTracksMove}
+            onPointerUp={onTracksUp}
+            onPointerCancel={onTracksUp}
+          >
+            <canvas className="peaks__canvas" ref={canvas} aria-hidden="true" />
+            {(['clip', 'take'] as const).map((track) => (
+              <div
+                key={track}
+                className={`peaks__track peaks__track--${track}`}
+                role="group"
+                aria-label={track === 'clip' ? 'Clip peaks (clip time)' : 'Take peaks (take time)'}
+                data-testid={`${track}-track`}
+                data-track={track}
+              >
+                {pairs.map((p, i) => {
+                  const time = track === 'clip' ? p.source_t : p.take_t;
+                  const f = track === 'clip' ? axis.clip(time) : axis.take(time);
+                  if (!onScreen(f)) return null;
+                  const shown = track === 'clip' ? time : time - t0;
+                  return (
+                    <button
+                      key={i}
+                      type="button"
+                      className={`peaks__marker${p.pinned ? ' peaks__marker--pin' : ''}`}
+                      style={{ left: pct(f) }}
+                      aria-label={`${track === 'clip' ? 'Clip' : 'Take'} marker ${i + 1} at ${fmt(shown)} s${p.pinned ? ', pinned' : ''}`}
+                      aria-pressed={selected === i}
+                      onPointerDown={(e) => onMarkerDown(e, i, track)}
+                      onPointerMove={onMarkerMove}
+                      onPointerUp={onMarkerUp}
+                      onPointerCancel={onMarkerUp}
+                      onKeyDown={(e) => onMarkerKey(e, i, track)}
+                    />
+                  );
+                })}
+              </div>
+            ))}
+          </div>
+          <div
+            className="peaks__span"
+            role="group"
+            aria-label="Clip span on the take (take time): where the clip's first and last frame land"
+            data-testid="span-track"
+          >
             <div
-              key={track}
-              className={`peaks__track peaks__track--${track}`}
-              role="group"
-              aria-label={track === 'clip' ? 'Clip peaks (clip time)' : 'Take peaks (take time)'}
-              data-testid={`${track}-track`}
-              onPointerDown={(e) => onTrackDown(e, track)}
-            >
-              {pairs.map((p, i) => {
-                const time = track === 'clip' ? p.source_t : p.take_t;
-                const shown = track === 'clip' ? time : time - t0;
-                return (
-                  <button
-                    key={i}
-                    type="button"
-                    className={`peaks__marker${p.pinned ? ' peaks__marker--pin' : ''}`}
-                    style={{ left: pct(time, track === 'clip' ? prepared.clip : prepared.take) }}
-                    aria-label={`${track === 'clip' ? 'Clip' : 'Take'} marker ${i + 1} at ${fmt(shown)} s${p.pinned ? ', pinned' : ''}`}
-                    aria-pressed={selected === i}
-                    onPointerDown={(e) => onMarkerDown(e, i, track)}
-                    onPointerMove={onMarkerMove}
-                    onPointerUp={onMarkerUp}
-                    onPointerCancel={onMarkerUp}
-                    onKeyDown={(e) => onMarkerKey(e, i, track)}
-                  />
-                );
-              })}
+              className="peaks__span-strip"
+              aria-hidden="true"
+              style={{
+                left: pct(Math.max(0, axis.take(span.startS))),
+                right: pct(Math.max(0, 1 - axis.take(span.endS))),
+              }}
+            />
+            {(['start', 'end'] as const).map((end) => {
+              const at = end === 'start' ? span.startS : span.endS;
+              const f = axis.take(at);
+              if (!onScreen(f)) return null;
+              return (
+                <button
+                  key={end}
+                  type="button"
+                  className={`peaks__handle peaks__handle--${end}`}
+                  style={{ left: pct(f) }}
+                  aria-label={`Span ${end} at ${fmt(at - t0)} s`}
+                  title="drag, or the arrow keys (Shift: 10 frames), Home / End"
+                  disabled={!editable}
+                  onPointerDown={(e) => onHandleDown(e, end)}
+                  onPointerMove={onHandleMove}
+                  onPointerUp={onHandleUp}
+                  onPointerCancel={onHandleUp}
+                  onKeyDown={(e) => onHandleKey(e, end)}
+                />
+              );
+            })}
+          </div>
+          {editable && tl.span && (
+            <div className="peaks__bar">
+              <Button onClick={() => apply(setSpan(tl, null))}>Span the whole take</Button>
             </div>
-          ))}
-        </div>
+          )}
+          <fieldset className="peaks__sensors" disabled={!editable}>
+            <legend>Sensors compared: the clip joint each sensor rides on</legend>
+            {Array.from({ length: SENSOR_COUNT }, (_, sensor) => (
+              <Select
+                key={sensor}
+                label={`Sensor ${sensor + 1} rides on`}
+                value={effectiveRides.find((r) => r.sensor === sensor)?.bone ?? ''}
+                options={[{ value: '', label: '— none —' }, ...joints]}
+                onChange={(e) => chooseRide(sensor, e.target.value)}
+              />
+            ))}
+          </fieldset>
+        </>
       )}
     </section>
   );
