@@ -1,7 +1,7 @@
 """A clip's clock on a take's clock: the map from take time to clip time that retiming makes.
 
 The session page writes it into the document as ``Clip.time_map`` (the warp sampled: take_t[i]
--> source_t[i], web/src/ui/RetimePanel.tsx) whenever the peak timeline changes; playback and
+-> source_t[i], web/src/ui/PeakTimelinePanel.tsx) whenever the peak timeline changes; playback and
 export read it with straight lines between the samples, so the export covers the map's take_t
 and no more. A clip that has a ``retiming`` (pairs and a method) but no time map yet gets one
 here from its pairs: the warp's two ends pinned to the retiming's span (``start_s``/``end_s``,

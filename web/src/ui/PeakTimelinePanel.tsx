@@ -193,7 +193,10 @@ export function PeakTimelinePanel({
 
   const boneMap = clip?.bone_map;
   const assignment = doc.sensor_assignment;
-  const rides = tl.sensorPairs;
+  // the same rides keep the same curves (an undo or a reload makes equal arrays anew)
+  const ridesKey = JSON.stringify(tl.sensorPairs);
+  // eslint-disable-next-line react-hooks/exhaustive-deps
+  const rides = useMemo(() => tl.sensorPairs, [ridesKey]);
   const prepared = useMemo((): Prepared | null => {
     if (!clip || !keys || keys.clip.id !== clip.id || frames.n < 2) return null;
     const bones = sensorBones(
