@@ -5,7 +5,7 @@ The session page writes it into the document as ``Clip.time_map`` (the warp samp
 export read it with straight lines between the samples, so the export covers the map's take_t
 and no more. A clip that has a ``retiming`` (pairs and a method) but no time map yet gets one
 here from its pairs: the warp's two ends pinned to the retiming's span (``start_s``/``end_s``,
-the handles on the page's take track; each None: the take's first / last frame) and the clip's
+the handles under the page's take track; None: the take's first and last frame) and the clip's
 0 and duration (web/src/mocap/peakTimeline.ts warpKnots), ``smooth`` through them when asked,
 else ``linear`` (a ``dtw`` warp needs the page's alignment; its pairs alone are drawn linearly).
 """

@@ -217,6 +217,8 @@ class Retiming(DocModel):
 
     @model_validator(mode="after")
     def _span_forwards(self) -> Retiming:
+        if (self.start_s is None) != (self.end_s is None):
+            raise ValueError("the warp span needs both its ends, or neither (the whole take)")
         if self.start_s is not None and self.end_s is not None and not self.end_s > self.start_s:
             raise ValueError("the warp span must end after it starts: drag its end to the right")
         return self

@@ -228,3 +228,9 @@ def test_a_span_that_ends_before_it_starts_is_refused(client, demo):
     )
     assert r.status_code == 422
     assert "the warp span must end after it starts" in r.text
+    doc["retiming"][0]["end_s"] = None
+    r = client.put(
+        f"/api/s/{edit}", json={"document": doc}, headers={"If-Match": f'"{got["version"]}"'}
+    )
+    assert r.status_code == 422
+    assert "the warp span needs both its ends, or neither" in r.text

@@ -1,5 +1,5 @@
 """The warp a clip with pairs but no time map is drawn through (accmocap.clips.timemap): its ends
-are the retiming's span where the page set one (each end on its own), else the take's."""
+are the retiming's span where the page set one, else the take's."""
 
 from __future__ import annotations
 
@@ -21,7 +21,6 @@ def _doc(**span) -> dict:
         ({}, (1.0, 9.0)),  # an old document: the take's first and last frame
         ({"start_s": None, "end_s": None}, (1.0, 9.0)),
         ({"start_s": 2.5, "end_s": 7.0}, (2.5, 7.0)),
-        ({"start_s": 3.0}, (3.0, 9.0)),  # one end set, the other the take's
     ],
 )
 def test_the_warp_runs_from_the_clips_first_frame_at_the_spans_start_to_its_last_at_the_end(
