@@ -385,6 +385,16 @@ test("the span, zoom, the method's undo and the sensor pairs, kept after a reloa
   expect(saved.retiming.sensor_pairs.map((p) => p.position)).not.toContain("s1");
   expect(saved.retiming.sensor_pairs.map((p) => p.position)).toContain("s2");
 
+  // -- dtw over the span, with those sensors: its map starts and ends with the span ----------
+  await page.getByLabel("Warp").selectOption("dtw");
+  await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 20_000 });
+  saved = await savedRetiming(page, token);
+  expect(saved.map.method).toBe("dtw");
+  expect(saved.map.take_t.length).toBeGreaterThan(3 * kept); // dense, not the pairs
+  expect(saved.map.take_t[0]).toBeCloseTo(saved.retiming.start_s as number, 6);
+  // the last knot on the take's frame grid, within a frame of the span's end
+  expect(Math.abs((saved.map.take_t.at(-1) as number) - (saved.retiming.end_s as number))).toBeLessThan(0.02);
+
   // -- a reload finds it all kept ----------------------------------------------------------
   const startName = await start.getAttribute("aria-label");
   const endName = await end.getAttribute("aria-label");
@@ -393,7 +403,7 @@ test("the span, zoom, the method's undo and the sensor pairs, kept after a reloa
   await expect(page.getByLabel("Clip to retime")).not.toHaveValue("");
   await expect(spanHandle(page, "start")).toHaveAccessibleName(startName as string);
   await expect(spanHandle(page, "end")).toHaveAccessibleName(endName as string);
-  await expect(page.getByLabel("Warp")).toHaveValue("smooth");
+  await expect(page.getByLabel("Warp")).toHaveValue("dtw");
   await expect(page.getByLabel("Sensor 1 rides on")).toHaveValue("");
   await expect(page.getByLabel("Sensor 2 rides on")).not.toHaveValue("");
   await expect(takeMarkers(page)).toHaveCount(kept);
