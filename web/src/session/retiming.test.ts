@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { emptyDocument, type Clip, type SessionDoc } from './document';
 import { peakTimeline } from '../mocap/peakTimeline';
 import {
+  knotsOverSpan,
   proposeFor,
   retimedClip,
   retimeStateOf,
@@ -115,6 +116,18 @@ describe('retiming in the document', () => {
     const loaded = retimeStateOf({ ...old, start_s: null, end_s: null });
     expect(loaded.span).toBeNull();
     expect(spanOf(loaded.span, 0.5, 9, 10)).toEqual({ startS: 0.5, endS: 9, durationS: 10 });
+  });
+
+  it('carries a dtw map to the ends of a chosen span', () => {
+    const span = { startS: 2, endS: 6, durationS: 10 };
+    // dtw held the still clip's first frame until 2.5 s and reached its last at 5.5 s
+    const knots = { takeT: [2.5, 4, 5.5], sourceT: [0, 5, 10] };
+    expect(knotsOverSpan(knots, span)).toEqual({
+      takeT: [2, 2.5, 4, 5.5, 6],
+      sourceT: [0, 0, 5, 10, 10],
+    });
+    const exact = { takeT: [2, 4, 6], sourceT: [0, 5, 10] };
+    expect(knotsOverSpan(exact, span)).toEqual(exact);
   });
 
   it('proposes pairs for a clip slowed 2× with a drift, and keeps away from a pin', () => {

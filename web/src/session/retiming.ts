@@ -104,6 +104,29 @@ export function timeMapOf(
   return sampleWarp(method === 'dtw' && !dtwKnots ? 'linear' : method, knots.takeT, knots.sourceT);
 }
 
+/**
+ * A span the user chose is what the time map covers with dtw too: dtw looks for the clip inside
+ * it and holds a still clip's first / last frame, so knots that start late or end early are
+ * carried to the span's ends, and playback and export cover the span, as for linear and smooth.
+ */
+export function knotsOverSpan(
+  knots: { takeT: number[]; sourceT: number[] },
+  span: Span,
+): { takeT: number[]; sourceT: number[] } {
+  const takeT = [...knots.takeT];
+  const sourceT = [...knots.sourceT];
+  if (!(takeT[0] !== undefined && takeT[0] <= span.startS)) {
+    takeT.unshift(span.startS);
+    sourceT.unshift(0);
+  }
+  const last = takeT[takeT.length - 1] as number;
+  if (last < span.endS) {
+    takeT.push(span.endS);
+    sourceT.push(span.durationS);
+  }
+  return { takeT, sourceT };
+}
+
 /** The document with this clip's retiming on this take (all the timeline edits) and its time map. */
 export function withRetiming(
   doc: SessionDoc,

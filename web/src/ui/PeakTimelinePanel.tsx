@@ -52,6 +52,7 @@ import type { SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
 import {
   defaultRides,
+  knotsOverSpan,
   PIN_GAP_S,
   proposeFor,
   retimedClip,
@@ -269,10 +270,27 @@ export function PeakTimelinePanel({
   const shownView = view ?? full;
   const axis = span ? axisOf(shownView, span) : null;
 
+  // dtw: over a span the user chose, dtw looks for the clip inside it and its map is carried
+  // to the span's ends (retiming.ts knotsOverSpan); over the whole take, the span the clip
+  // plays over is found as accmocap retime finds it, and the map covers that
   const mapFor = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null) => {
+    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null, chosen: boolean) => {
       if (!prepared || !sp) return null;
-      const dtw = m === 'dtw' ? dtwKnotsFor({ ...prepared, span: sp }, frames, pairs) : null;
+      let dtw = null;
+      if (m === 'dtw') {
+        try {
+          dtw = dtwKnotsFor({ ...prepared, span: sp }, frames, pairs);
+        } catch (e) {
+          // a warp dtw cannot draw (its own refusal) leaves the linear one, said in a sentence
+          console.warn('dtw refused, the linear warp is kept:', e);
+          setMessage(
+            'dtw could not draw a warp here, so the linear one is saved: move or delete a pin ' +
+              'near the span’s ends, or choose another warp.',
+          );
+          dtw = null;
+        }
+        if (dtw && chosen) dtw = knotsOverSpan(dtw, sp);
+      }
       return timeMapOf(pairs, m, sp, dtw);
     },
     [prepared, frames],
@@ -301,7 +319,7 @@ export function PeakTimelinePanel({
     if (!editable || !clipId || !takeId || ready !== clipId || !prepared) return;
     if (savedTl.current === tl) return;
     const d = docRef.current;
-    const map = mapFor(tl.pairs, tl.method, spanFor(tl.span));
+    const map = mapFor(tl.pairs, tl.method, spanFor(tl.span), tl.span !== null);
     if (!d || !map) return;
     savedTl.current = tl;
     onChange(withRetiming(d, clipId, takeId, tl, map));
@@ -378,7 +396,7 @@ export function PeakTimelinePanel({
   useEffect(() => {
     if (!canvas.current || !prepared || !axis || !span) return;
     drawer.current ??= new PeakTracks(canvas.current);
-    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span);
+    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span, false);
     const t = prepared.take.t0 + timeS;
     drawer.current.draw(
       prepared.clip,
