@@ -9,6 +9,7 @@ import type { components } from '../api/schema';
 import { clipBoneQuats, type ClipPose } from '../mocap/clipPose';
 import type { Clip, SessionDoc } from '../session/document';
 import { exportUrl } from './ExportPanel';
+import { Button, Checkbox, FileInput, Select } from './kit/kit';
 
 export type { Clip };
 type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
@@ -144,19 +145,16 @@ export function ClipPanel({
       <h3>Animation clips</h3>
       <p>Keyframed animation (BVH, glTF/GLB) to compare with the take, on the same timeline.</p>
       {editable && (
-        <label>
-          Import a clip{' '}
-          <input
-            type="file"
-            accept=".bvh,.glb,.gltf"
-            aria-label="import a clip"
-            onChange={(e) => {
-              const file = e.target.files?.[0];
-              e.target.value = '';
-              if (file) void importFile(file);
-            }}
-          />
-        </label>
+        <FileInput
+          label="Import a clip (BVH, glTF/GLB)…"
+          accept=".bvh,.glb,.gltf"
+          aria-label="import a clip"
+          onChange={(e) => {
+            const file = e.target.files?.[0];
+            e.target.value = '';
+            if (file) void importFile(file);
+          }}
+        />
       )}
       {message && (
         <p role="status" data-testid="clip-status">
@@ -174,9 +172,9 @@ export function ClipPanel({
               <span>
                 {clip.frames} frames, {clip.fps} fps{clip.time_map ? ', retimed' : ''}
               </span>
-              <button type="button" onClick={() => void play(clip)}>
+              <Button onClick={() => void play(clip)}>
                 {playing === clip.id ? 'Show the take' : 'Play in the view'}
-              </button>
+              </Button>
               {(['bvh', 'glb', 'csv'] as const).map((format) => (
                 <a
                   key={format}
@@ -195,38 +193,34 @@ export function ClipPanel({
                 </a>
               ))}
               {editable && (
-                <button type="button" onClick={() => void remove(clip)}>
+                <Button variant="danger" onClick={() => void remove(clip)}>
                   Delete
-                </button>
+                </Button>
               )}
             </div>
             {playing === clip.id && (
-              <label className="joint">
-                <input
-                  type="checkbox"
-                  checked={beside}
-                  onChange={(e) => setBeside(e.target.checked)}
-                />{' '}
-                beside the take (green), not instead of it
-              </label>
+              <Checkbox
+                className="joint"
+                label="beside the take (green), not instead of it"
+                checked={beside}
+                onChange={(e) => setBeside(e.target.checked)}
+              />
             )}
             {playing === clip.id &&
               bones.map((bone) => (
                 <div className="joint" key={bone}>
                   <span className="joint__name">{bone.replaceAll('_', ' ')}</span>
-                  <select
-                    aria-label={`clip joint for ${bone}`}
+                  <Select
+                    label={`clip joint for ${bone}`}
+                    hideLabel
                     disabled={!editable}
                     value={boneToJoint[bone] ?? ''}
                     onChange={(e) => setJoint(clip, bone, e.target.value)}
-                  >
-                    <option value="">— rest pose —</option>
-                    {clip.joints.map((j) => (
-                      <option key={j} value={j}>
-                        {j}
-                      </option>
-                    ))}
-                  </select>
+                    options={[
+                      { value: '', label: '— rest pose —' },
+                      ...clip.joints.map((j) => ({ value: j, label: j })),
+                    ]}
+                  />
                 </div>
               ))}
           </div>

@@ -12,6 +12,7 @@ import {
   renameWorkspaceSession,
   type SessionSummary,
 } from '../api/client';
+import { Button, Input } from './kit/kit';
 
 function lastChange(iso: string): string {
   const d = new Date(iso);
@@ -94,21 +95,25 @@ export function SessionList({ limit }: { limit?: number }) {
               <td>
                 {renaming?.id === row.id ? (
                   <form
+                    className="session-list__rename"
                     onSubmit={(e) => {
                       e.preventDefault();
                       void rename(row, renaming.name);
                     }}
                   >
-                    <input
-                      aria-label={`new name of ${name}`}
+                    <Input
+                      label={`new name of ${name}`}
+                      hideLabel
                       value={renaming.name}
                       autoFocus
                       onChange={(e) => setRenaming({ id: row.id, name: e.target.value })}
-                    />{' '}
-                    <button type="submit">Save</button>{' '}
-                    <button type="button" onClick={() => setRenaming(null)}>
+                    />
+                    <Button type="submit" variant="primary">
+                      Save
+                    </Button>
+                    <Button variant="quiet" onClick={() => setRenaming(null)}>
                       Cancel
-                    </button>
+                    </Button>
                   </form>
                 ) : (
                   <Link to={link}>{name}</Link>
@@ -124,22 +129,22 @@ export function SessionList({ limit }: { limit?: number }) {
               <td>{lastChange(row.updated_at)}</td>
               <td>
                 <Link to={link}>Open</Link>{' '}
-                <button type="button" onClick={() => setRenaming({ id: row.id, name: row.name })}>
+                <Button variant="quiet" onClick={() => setRenaming({ id: row.id, name: row.name })}>
                   Rename
-                </button>{' '}
+                </Button>{' '}
                 {confirming === row.id ? (
                   <>
-                    <button type="button" onClick={() => void remove(row)}>
+                    <Button variant="danger" onClick={() => void remove(row)}>
                       Delete “{name}” for good
-                    </button>{' '}
-                    <button type="button" onClick={() => setConfirming(null)}>
+                    </Button>{' '}
+                    <Button variant="quiet" onClick={() => setConfirming(null)}>
                       Keep it
-                    </button>
+                    </Button>
                   </>
                 ) : (
-                  <button type="button" onClick={() => setConfirming(row.id)}>
+                  <Button variant="quiet" onClick={() => setConfirming(row.id)}>
                     Delete
-                  </button>
+                  </Button>
                 )}
               </td>
             </tr>

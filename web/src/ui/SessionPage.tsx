@@ -37,7 +37,7 @@ import { withoutTake } from '../session/takes';
 import { TakesPanel } from './TakesPanel';
 import { TwistPanel } from './TwistPanel';
 import { useSessionDocument } from './useSessionDocument';
-import { Button } from './kit/kit';
+import { Button, Select } from './kit/kit';
 import { formatTime, heightsText } from './numbers';
 import './session.css';
 
@@ -340,21 +340,16 @@ export function SessionPage() {
           </Button>
         )}
         {doc.takes.length > 1 && (
-          <label>
-            Take{' '}
-            <select
-              className="kit-input kit-select"
-              aria-label="take to play"
-              value={takeId ?? playedTake(doc) ?? ''}
-              onChange={(e) => playTake(e.target.value)}
-            >
-              {doc.takes.map(({ recording_id: id }) => (
-                <option key={id} value={id}>
-                  {names[id] ?? id}
-                </option>
-              ))}
-            </select>
-          </label>
+          <Select
+            label="Take"
+            aria-label="take to play"
+            value={takeId ?? playedTake(doc) ?? ''}
+            onChange={(e) => playTake(e.target.value)}
+            options={doc.takes.map(({ recording_id: id }) => ({
+              value: id,
+              label: names[id] ?? id,
+            }))}
+          />
         )}
         {share && <span data-testid="share">{share}</span>}
         {save.state === 'conflict' && (
@@ -408,24 +403,17 @@ export function SessionPage() {
             >
               {clock.playing ? 'Pause' : 'Play'}
             </Button>
-            <label>
-              Speed{' '}
-              <select
-                className="kit-input kit-select"
-                value={clock.speed}
-                onChange={(e) => {
-                  if (!playback) return;
-                  playback.speed = Number(e.target.value);
-                  setClock((c) => ({ ...c, speed: playback.speed }));
-                }}
-              >
-                {SPEEDS.map((s) => (
-                  <option key={s} value={s}>
-                    {s}×
-                  </option>
-                ))}
-              </select>
-            </label>
+            <Select
+              label="Speed"
+              hideLabel
+              value={String(clock.speed)}
+              onChange={(e) => {
+                if (!playback) return;
+                playback.speed = Number(e.target.value);
+                setClock((c) => ({ ...c, speed: playback.speed }));
+              }}
+              options={SPEEDS.map((s) => ({ value: String(s), label: `${s}×` }))}
+            />
             <span className="transport__time" data-testid="time">
               {formatTime(clock.time)} / {formatTime(playback?.duration ?? 0)}
             </span>

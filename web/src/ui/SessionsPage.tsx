@@ -18,7 +18,7 @@ import { TEMPLATES } from '../session/document';
 import { sessionFromTakes, type NewTake } from '../session/newSession';
 import { rememberSession } from '../session/visitorSessions';
 import { SessionList } from './SessionList';
-import { Button } from './kit/kit';
+import { Button, Input, Select } from './kit/kit';
 import './session.css';
 
 export function SessionsPage() {
@@ -69,29 +69,18 @@ export function SessionsPage() {
       )}
       <div className="panel demo-offer">
         <h2>New session</h2>
-        <label>
-          Name{' '}
-          <input
-            className="kit-input"
-            value={name}
-            onChange={(e) => setName(e.target.value)}
-            aria-label="session name"
-          />
-        </label>
-        <label>
-          Skeleton{' '}
-          <select
-            className="kit-input kit-select"
-            value={template}
-            onChange={(e) => setTemplate(e.target.value)}
-          >
-            {Object.entries(TEMPLATES).map(([k, t]) => (
-              <option key={k} value={k}>
-                {t.label}
-              </option>
-            ))}
-          </select>
-        </label>
+        <Input
+          label="Name"
+          aria-label="session name"
+          value={name}
+          onChange={(e) => setName(e.target.value)}
+        />
+        <Select
+          label="Skeleton"
+          value={template}
+          onChange={(e) => setTemplate(e.target.value)}
+          options={Object.entries(TEMPLATES).map(([k, t]) => ({ value: k, label: t.label }))}
+        />
         {(
           [
             ['Take to animate', take, setTake],
@@ -99,21 +88,19 @@ export function SessionsPage() {
             ['Range-sweep take', sweep, setSweep],
           ] as const
         ).map(([label, value, set]) => (
-          <label key={label}>
-            {label}{' '}
-            <select
-              className="kit-input kit-select"
-              value={value}
-              onChange={(e) => set(e.target.value)}
-            >
-              <option value="">none</option>
-              {recordings.map((r) => (
-                <option key={r.id} value={r.id}>
-                  {r.name || r.id} ({r.duration_s.toFixed(0)} s, {r.status})
-                </option>
-              ))}
-            </select>
-          </label>
+          <Select
+            key={label}
+            label={label}
+            value={value}
+            onChange={(e) => set(e.target.value)}
+            options={[
+              { value: '', label: 'none' },
+              ...recordings.map((r) => ({
+                value: r.id,
+                label: `${r.name || r.id} (${r.duration_s.toFixed(0)} s, ${r.status})`,
+              })),
+            ]}
+          />
         ))}
         <Button onClick={() => void create()}>Create and calibrate</Button>
         {error && (

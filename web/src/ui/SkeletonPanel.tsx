@@ -11,7 +11,7 @@ import {
   type RigBone,
   type SessionDoc,
 } from '../session/document';
-import { Button } from './kit/kit';
+import { Button, Checkbox } from './kit/kit';
 
 export function SkeletonPanel({
   doc,
@@ -69,21 +69,19 @@ export function SkeletonPanel({
           />
         ))}
       </label>
-      <label title="Accelerometers measure each bone's direction, not where the body is: with this on, the root's height is whatever puts the lowest foot (or hand) on the ground in every frame">
-        <input
-          type="checkbox"
-          checked={groundContactOn(
-            doc.ground_contact,
-            rig.bones.map((b) => b.name),
-          )}
-          onChange={(e) => change({ ...doc, ground_contact: e.target.checked })}
-        />{' '}
-        Feet on the ground (the lowest joint touches it
-        {hasLegs(rig.bones.map((b) => b.name))
-          ? '; on by default with legs'
-          : '; off by default without legs'}
-        )
-      </label>
+      <Checkbox
+        title="Accelerometers measure each bone's direction, not where the body is: with this on, the root's height is whatever puts the lowest foot (or hand) on the ground in every frame"
+        checked={groundContactOn(
+          doc.ground_contact,
+          rig.bones.map((b) => b.name),
+        )}
+        onChange={(e) => change({ ...doc, ground_contact: e.target.checked })}
+        label={`Feet on the ground (the lowest joint touches it${
+          hasLegs(rig.bones.map((b) => b.name))
+            ? '; on by default with legs'
+            : '; off by default without legs'
+        })`}
+      />
       <p className="muted small" data-testid="assign-hint">
         {!listening
           ? 'Which sensor is on which bone: choose it beside the bone, or press Start under 1. and wiggle one limb at a time: the sensor that moves is offered.'

@@ -3,6 +3,7 @@
  * angle at the current time, typed on edit links (it needs no 3D view), shown on view links.
  */
 import type { SessionDoc } from '../session/document';
+import { Button, Input } from './kit/kit';
 
 const DEG = 180 / Math.PI;
 
@@ -39,23 +40,26 @@ export function TwistPanel({
               {keys} {keys === 1 ? 'key' : 'keys'}
             </span>
             {editable ? (
-              <label>
-                <input
+              <span className="joint__angle">
+                <Input
+                  label={`twist of ${name} in degrees`}
+                  hideLabel
+                  className="joint__field"
                   type="number"
                   step={5}
+                  inputMode="decimal"
                   value={deg}
-                  aria-label={`twist of ${name} in degrees`}
                   onChange={(e) => onTwistDeg(name, Number(e.target.value))}
                 />
-                °
-              </label>
+                <span aria-hidden="true">°</span>
+              </span>
             ) : (
               <span data-testid={`twist-${name}`}>{deg}°</span>
             )}
             {editable && keys > 0 && (
-              <button type="button" onClick={() => onClear(name)}>
+              <Button variant="quiet" onClick={() => onClear(name)}>
                 Clear keys
-              </button>
+              </Button>
             )}
           </div>
         );

@@ -1,7 +1,17 @@
 import { readFileSync } from 'node:fs';
 import { renderToStaticMarkup } from 'react-dom/server';
 import { describe, expect, it } from 'vitest';
-import { Button, Input, Panel, SegmentedControl, Select, StatusLine, nextIndex } from './kit';
+import {
+  Button,
+  Checkbox,
+  FileInput,
+  Input,
+  Panel,
+  SegmentedControl,
+  Select,
+  StatusLine,
+  nextIndex,
+} from './kit';
 
 // node has no DOM: the markup says the roles and names; kit.css says the sizes
 const css = readFileSync(new URL('./kit.css', import.meta.url), 'utf8');
@@ -67,9 +77,22 @@ describe('kit', () => {
     );
   });
 
+  it('a checkbox and a file chooser are named by their labels, the chooser drawn as a button', () => {
+    const html = renderToStaticMarkup(
+      <>
+        <Checkbox label="beside the take" checked readOnly />
+        <FileInput label="Import a clip…" aria-label="import a clip" accept=".bvh" />
+      </>,
+    );
+    expect(html).toMatch(/<label class="kit-check"><input type="checkbox"[^>]*\/><span>beside/);
+    expect(html).toMatch(
+      /<label class="kit-button kit-button--secondary kit-file"><input type="file" class="kit-visually-hidden" aria-label="import a clip" accept=".bvh"\/>Import a clip…<\/label>/,
+    );
+  });
+
   it('targets are at least 44 px and focus is visible', () => {
     expect(css).toContain('--kit-target: 44px');
-    for (const sel of ['.kit-button {', '.kit-input {']) {
+    for (const sel of ['.kit-button {', '.kit-input {', '.kit-check {']) {
       const rule = css.slice(css.indexOf(sel), css.indexOf('}', css.indexOf(sel)));
       expect(rule).toContain('min-height: var(--kit-target)');
     }

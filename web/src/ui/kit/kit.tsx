@@ -234,3 +234,35 @@ export function StatusLine({
     </p>
   );
 }
+
+/** A checkbox with its label beside it; the whole row is the 44 px target. */
+export function Checkbox({
+  label,
+  className,
+  title,
+  ...rest
+}: { label: ReactNode } & Omit<InputHTMLAttributes<HTMLInputElement>, 'type'>) {
+  return (
+    <label className={cx('kit-check', className)} title={title}>
+      <input type="checkbox" className="kit-check__box" {...rest} />
+      <span>{label}</span>
+    </label>
+  );
+}
+
+/**
+ * A file chooser drawn as a button (the browser's own is unstyled and small): the input stays in
+ * the tab order and keeps its accessible name (`aria-label`, else the visible label).
+ */
+export function FileInput({
+  label,
+  className,
+  ...rest
+}: { label: ReactNode } & Omit<InputHTMLAttributes<HTMLInputElement>, 'type'>) {
+  return (
+    <label className={cx('kit-button', 'kit-button--secondary', 'kit-file', className)}>
+      <input type="file" className="kit-visually-hidden" {...rest} />
+      {label}
+    </label>
+  );
+}
