@@ -12,7 +12,8 @@
  *
  * The figures go to test-results/review-hour.md (and the closing note); the assertions are on
  * what a viewer notices (the figure comes before the frames are all in, playing works
- * throughout), not on times, which belong to benchmarks on this shared machine.
+ * throughout) and, with a wide margin for a loaded machine, on the frame rate with the draw
+ * (bench/review-draw.ts takes the draw apart).
  */
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join, resolve } from "node:path";
@@ -22,6 +23,7 @@ import { newWorkspace } from "./workspace";
 const ROOT = resolve(__dirname, "..", "..");
 const OUT = join(ROOT, "test-results");
 const HOUR_S = 3600;
+const RUNS = 3;
 
 /** The WAV at `path` with its sample data repeated to at least `seconds`. */
 function repeatedWav(path: string, seconds: number): Buffer {
@@ -196,9 +198,34 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
   const draws = () => page.evaluate(() => window.__review!.timeline.baseDraws);
   const before = await draws();
-  const drawn = await playFor(page, 8000);
+  // three runs with the draw: the first lets the adaptive resolution settle
+  const runs = [];
+  for (let k = 0; k < RUNS; k++) runs.push(await playFor(page, 8000));
+  const drawn = runs[RUNS - 1]!;
   // the timeline's canvas is not drawn again per frame: only its playhead element moves
-  expect((await draws()) - before).toBeLessThanOrEqual(2);
+  expect((await draws()) - before).toBeLessThanOrEqual(2 * RUNS);
+  const view = await page.evaluate(() => {
+    const v = window.__review!.viewport!;
+    return {
+      ratio: v.resolution.ratio,
+      maxRatio: v.resolution.settings.maxRatio,
+      minRatio: v.resolution.settings.minRatio,
+      changes: v.resolution.changes,
+      multisampled: v.multisampled,
+      calls: v.renderer.info.render.calls,
+      triangles: v.renderer.info.render.triangles,
+      readout: document.querySelector(".review__resolution")?.textContent ?? null,
+    };
+  });
+  await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
+  // the figure is never drawn below the floor where it still reads, and the page says so
+  expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
+  if (view.ratio < view.maxRatio) expect(view.readout).toMatch(/Resolution \d+ %/);
+  // what this branch reached with the draw (SwiftShader, 4x throttle, 2 shared cores): a
+  // median of 16.7-33 ms between frames once settled, where it was 67-150 ms; the bound
+  // leaves room for a loaded CI machine and fails on a return to the old draw
+  expect(drawn.interval.median).toBeLessThanOrEqual(40);
+  expect(view.calls).toBeLessThanOrEqual(20);
   await page.evaluate(() => {
     window.__review!.renderScene = false;
   });
@@ -220,8 +247,12 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| first frames range in (${kb(head.bytes)}) | ${head.endMs.toFixed(0)} ms |`,
     `| **first rendered pose (from navigation start)** | **${first.atMs.toFixed(0)} ms** (${first.detail.loaded} frames in) |`,
     `| every frame in and solved (${loading.requests.length} range requests) | ${loading.completeMs.toFixed(0)} ms |`,
-    `| 4× throttle, playing, 500 comments: JS work per frame, median / p95 | ${drawn.work.median.toFixed(2)} / ${drawn.work.p95.toFixed(2)} ms |`,
-    `| same: requestAnimationFrame interval, median / p95 | ${drawn.interval.median.toFixed(1)} / ${drawn.interval.p95.toFixed(1)} ms (${(1000 / drawn.interval.median).toFixed(0)} fps) |`,
+    `| 4× throttle, playing, 500 comments, last run: JS work per frame, median / p95 | ${drawn.work.median.toFixed(2)} / ${drawn.work.p95.toFixed(2)} ms |`,
+    ...runs.map(
+      (r, k) =>
+        `| same, run ${k + 1} of ${RUNS}${k === 0 ? " (the resolution settling)" : ""}: requestAnimationFrame interval, median / p95 | ${r.interval.median.toFixed(1)} / ${r.interval.p95.toFixed(1)} ms (${(1000 / r.interval.median).toFixed(0)} fps), JS ${r.work.median.toFixed(2)} / ${r.work.p95.toFixed(2)} ms |`,
+    ),
+    `| the draw: calls / triangles a frame, multisampling, pixel ratio at the end (of ${view.maxRatio}, floor ${view.minRatio}; ${view.changes} changes) | ${view.calls} / ${view.triangles}, ${view.multisampled ? "on" : "off"}, ${view.ratio.toFixed(2)} |`,
     `| same without the WebGL draw: JS work per frame, median / p95 | ${undrawn.work.median.toFixed(2)} / ${undrawn.work.p95.toFixed(2)} ms |`,
     `| same without the WebGL draw: rAF interval, median / p95 | ${undrawn.interval.median.toFixed(1)} / ${undrawn.interval.p95.toFixed(1)} ms (${(1000 / undrawn.interval.median).toFixed(0)} fps) |`,
   ];

@@ -1,4 +1,4 @@
-import { Box3, Color, Mesh, MeshStandardMaterial, Vector3 } from 'three';
+import { Box3, Color, Mesh, MeshMatcapMaterial, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { chainPositions } from '../mocap/chain';
 import { globalFromLimb, globalFromLimbQuaternion } from '../mocap/orientation';
@@ -36,7 +36,7 @@ function posed(twist = [0.2, -1, 2.5, 0, 0.4], hasSensor?: boolean[]) {
 function colorsOf(o: { traverse: Mesh['traverse'] }): Set<string> {
   const out = new Set<string>();
   o.traverse((c) => {
-    if (c instanceof Mesh && c.material instanceof MeshStandardMaterial)
+    if (c instanceof Mesh && c.material instanceof MeshMatcapMaterial)
       out.add(c.material.color.getHexString());
   });
   return out;
@@ -148,5 +148,18 @@ describe('Mannequin without per-limb readings', () => {
     expect(on.start[2]).toBeCloseTo((off.start[2] as number) - lowest(off), 6);
     off.dispose();
     on.dispose();
+  });
+});
+
+describe('Mannequin, drawn cheaply', () => {
+  it('merges each bone’s fixed pieces: 14 draw calls for the demo rig where there were 29', () => {
+    const m = new Mannequin(spec);
+    let meshes = 0;
+    m.traverseVisible((o) => {
+      if (o instanceof Mesh) meshes++;
+    });
+    // 5 bones + the left arm's rest-pose forearm and hand + 5 joints + 2 legs + the shadow
+    expect(meshes).toBe(14);
+    m.dispose();
   });
 });

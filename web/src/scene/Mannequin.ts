@@ -9,6 +9,12 @@
  * floor under the figure. Each sensor can be shown on its bone, with the measured gravity vector
  * (the reading in the limb frame: it points down when the estimate is good, and is longer or
  * shorter than 1 g when the frame is unreliable); a limb whose own reading is unreliable is tinted.
+ *
+ * Cheap to draw (issue 15: a software or tablet rasteriser spends the frame on pixels and draw
+ * calls): the light is baked into one small matcap texture (MeshMatcapMaterial: one texture read
+ * a pixel, no light loop), and each bone's fixed pieces are merged into one mesh per material.
+ * Measured with bench/review-draw.ts (SwiftShader, 4x CPU throttle), the figure alone: 29 draw
+ * calls with MeshStandardMaterial and four lights 83 ms between frames, Lambert 50 ms, unlit 33 ms.
  */
 import {
   ArrowHelper,
@@ -20,14 +26,17 @@ import {
   CylinderGeometry,
   DataTexture,
   Group,
+  LinearFilter,
+  Matrix4,
   Mesh,
   MeshBasicMaterial,
-  MeshStandardMaterial,
+  MeshMatcapMaterial,
   Object3D,
   PlaneGeometry,
   SphereGeometry,
   Vector3,
 } from 'three';
+import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import { RELIABLE_THRESHOLD, reliability } from '../mocap/reliability';
 import { poseFrame } from './pose';
 import type { RigSpec } from './Rig';
@@ -36,6 +45,9 @@ const _v = new Vector3();
 const _w = new Vector3();
 const _min = new Vector3();
 const _max = new Vector3();
+const _m = new Matrix4();
+const _inverse = new Matrix4();
+const HIGHLIGHT = new Color(0xffffff);
 
 export type Side = 'left' | 'right' | 'centre';
 
@@ -104,8 +116,41 @@ function shadowTexture(size = 64): DataTexture {
   return t;
 }
 
+/**
+ * The studio light the figure is lit by, baked into a matcap (view-space normal to brightness,
+ * linear, multiplied by the material's colour): a key light from the upper left front, a soft
+ * fill, a cool rim at the silhouette and a small highlight. Made without a 2D canvas.
+ */
+function matcapTexture(size = 64): DataTexture {
+  const data = new Uint8Array(4 * size * size);
+  const [lx, ly, lz] = [-0.45, 0.6, 0.66]; // key light direction (view space), unit
+  const [hx, hy, hz] = [-0.22, 0.3, 0.93]; // half vector towards the viewer, unit
+  for (let row = 0; row < size; row++)
+    for (let col = 0; col < size; col++) {
+      const x = ((col + 0.5) / size) * 2 - 1;
+      const y = ((row + 0.5) / size) * 2 - 1; // row 0 is the bottom (v = 0)
+      const r2 = Math.min(x * x + y * y, 1);
+      const z = Math.sqrt(1 - r2);
+      const key = Math.max(0, x * lx + y * ly + z * lz);
+      const fill = 0.5 + 0.5 * y; // sky above, ground below
+      const rim = Math.pow(1 - z, 3);
+      const spec = Math.pow(Math.max(0, x * hx + y * hy + z * hz), 40);
+      const v = 0.16 + 0.78 * key + 0.2 * fill;
+      const o = 4 * (row * size + col);
+      data[o] = Math.round(255 * Math.min(1, v + 0.25 * spec + 0.12 * rim));
+      data[o + 1] = Math.round(255 * Math.min(1, v + 0.25 * spec + 0.16 * rim));
+      data[o + 2] = Math.round(255 * Math.min(1, v + 0.25 * spec + 0.3 * rim));
+      data[o + 3] = 255;
+    }
+  const t = new DataTexture(data, size, size);
+  t.magFilter = LinearFilter;
+  t.minFilter = LinearFilter;
+  t.needsUpdate = true;
+  return t;
+}
+
 interface Limb {
-  material: MeshStandardMaterial;
+  material: MeshMatcapMaterial;
   base: Color;
   muted: boolean;
 }
@@ -127,11 +172,20 @@ export class Mannequin extends Group {
   readonly shadow: Mesh;
   readonly sensors: (Mesh | null)[] = [];
   readonly gravity: (ArrowHelper | null)[] = [];
-  private readonly limbs: Limb[] = [];
+  private readonly limbs: Limb[] = []; // one per bone (rest-pose extras have their own)
   private readonly legs = new Group();
   private readonly geometries: BufferGeometry[] = [];
-  private readonly materials: (MeshStandardMaterial | MeshBasicMaterial)[] = [];
+  private readonly materials: (MeshMatcapMaterial | MeshBasicMaterial)[] = [];
   private readonly shadowMap: DataTexture;
+  private readonly matcap = matcapTexture();
+  private highlighted = -1;
+  /**
+   * Bumped whenever the look changes other than by the pose (a tint, sensors shown, a gravity
+   * arrow turned): the viewport draws again only when the pose or this changed.
+   */
+  appearance = 0;
+  private tintedMask = new Uint8Array(0);
+  private readonly gravityShown: Float64Array; // the arrows' vectors as drawn, per bone
   readonly R: Float64Array; // R_global_from_limb per bone, row-major (pose.ts)
   private readonly torso: number;
   private readonly hasSensor: readonly boolean[];
@@ -148,10 +202,12 @@ export class Mannequin extends Group {
     this.start = new Float64Array(3 * B);
     this.end = new Float64Array(3 * B);
     this.boneReliability = new Float32Array(B).fill(1);
+    this.gravityShown = new Float64Array(3 * B);
     this.sides = spec.names.map(sideOf);
     const jointGeometry = this.keep(new SphereGeometry(1, 20, 14));
     const sensorGeometry = this.keep(new BoxGeometry(0.045, 0.035, 0.018));
-    const sensorMaterial = this.material(0x2b2f36, 0.5);
+    const sensorMaterial = this.material(0x2b2f36);
+    const jointMaterial = this.material(JOINT);
     const children = new Array<number>(B).fill(0);
     for (let b = 0; b < B; b++) {
       const p = spec.parents[b] as number;
@@ -167,6 +223,7 @@ export class Mannequin extends Group {
       const kind = kinds[b] as Kind;
       const muted = !this.hasSensor[b];
       const limb = this.limb(this.sides[b] as Side, muted);
+      this.limbs.push(limb);
       const bone = new Group();
       bone.name = name;
       this.bones.push(bone);
@@ -176,7 +233,7 @@ export class Mannequin extends Group {
       else if (kind === 'foot') this.buildFoot(bone, L, limb.material);
       else if (kind === 'head') this.buildHead(bone, L, limb.material, 0);
       else this.buildLimb(bone, L, radii(kind), limb.material);
-      const joint = new Mesh(jointGeometry, this.material(JOINT, 0.35));
+      const joint = new Mesh(jointGeometry, jointMaterial);
       joint.scale.setScalar(kind === 'torso' ? 0.06 : radii(kind)[0] * 1.05);
       this.joints.push(joint);
       this.add(joint);
@@ -248,7 +305,54 @@ export class Mannequin extends Group {
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
+    for (const bone of this.bones) this.mergeParts(bone);
+    this.mergeParts(this.legs);
     this.freezeStatic();
+  }
+
+  /**
+   * The fixed pieces under a posed group (a bone, the rest-pose legs) merged into one mesh per
+   * material, in the group's frame: a bone with its forearm and hand in rest pose is two draw
+   * calls instead of six. Sensors (shown on demand) stay apart.
+   */
+  private mergeParts(root: Object3D): void {
+    this.updateMatrixWorld(true);
+    _inverse.copy(root.matrixWorld).invert();
+    const byMaterial = new Map<MeshMatcapMaterial, Mesh[]>();
+    const visit = (o: Object3D) => {
+      for (const c of o.children) {
+        if (this.sensors.includes(c as Mesh)) continue;
+        if (c instanceof Mesh && c.material instanceof MeshMatcapMaterial) {
+          const list = byMaterial.get(c.material) ?? [];
+          list.push(c);
+          byMaterial.set(c.material, list);
+        }
+        visit(c);
+      }
+    };
+    visit(root);
+    for (const [material, meshes] of byMaterial) {
+      const parts = meshes.map((m) => {
+        const g = (m.geometry as BufferGeometry).clone();
+        g.applyMatrix4(_m.multiplyMatrices(_inverse, m.matrixWorld));
+        return g;
+      });
+      const merged = mergeGeometries(parts);
+      for (const g of parts) g.dispose();
+      if (!merged) continue;
+      for (const m of meshes) {
+        m.removeFromParent();
+        const i = this.geometries.indexOf(m.geometry as BufferGeometry);
+        if (i >= 0) (this.geometries.splice(i, 1)[0] as BufferGeometry).dispose();
+      }
+      root.add(new Mesh(this.keep(merged), material));
+    }
+    // the groups that only held pieces (a rest-pose forearm, a hip) are empty now
+    const empty: Object3D[] = [];
+    root.traverse((o) => {
+      if (o !== root && !(o instanceof Mesh) && o.children.length === 0) empty.push(o);
+    });
+    for (const o of empty) o.removeFromParent();
   }
 
   /**
@@ -269,8 +373,8 @@ export class Mannequin extends Group {
     return g;
   }
 
-  private material(color: number | Color, roughness = 0.55): MeshStandardMaterial {
-    const m = new MeshStandardMaterial({ color, roughness, metalness: 0.05 });
+  private material(color: number | Color): MeshMatcapMaterial {
+    const m = new MeshMatcapMaterial({ color, matcap: this.matcap });
     this.materials.push(m);
     return m;
   }
@@ -278,10 +382,7 @@ export class Mannequin extends Group {
   private limb(side: Side, muted: boolean): Limb {
     const base = new Color(SIDE_COLORS[side]);
     if (muted) base.lerp(MUTED, 0.7);
-    const material = this.material(base);
-    const limb = { material, base, muted };
-    this.limbs.push(limb);
-    return limb;
+    return { material: this.material(base), base, muted };
   }
 
   /** A tapered limb from the joint along +x, with a ball at its end. */
@@ -289,7 +390,7 @@ export class Mannequin extends Group {
     parent: Object3D,
     L: number,
     [r0, r1]: [number, number],
-    material: MeshStandardMaterial,
+    material: MeshMatcapMaterial,
   ): void {
     if (L <= 0) return;
     const g = this.keep(new CylinderGeometry(r1, r0, L, 18, 1));
@@ -301,7 +402,7 @@ export class Mannequin extends Group {
     parent.add(new Mesh(cap, material));
   }
 
-  private buildTorso(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+  private buildTorso(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const r = 0.14;
     const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 6, 20));
     g.rotateZ(-Math.PI / 2);
@@ -310,7 +411,7 @@ export class Mannequin extends Group {
     parent.add(new Mesh(g, material));
   }
 
-  private buildHead(parent: Object3D, L: number, material: MeshStandardMaterial, at: number): void {
+  private buildHead(parent: Object3D, L: number, material: MeshMatcapMaterial, at: number): void {
     const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 14));
     neck.rotateZ(-Math.PI / 2);
     neck.translate(at + 0.03, 0, 0);
@@ -321,7 +422,7 @@ export class Mannequin extends Group {
     parent.add(new Mesh(head, material));
   }
 
-  private buildHand(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+  private buildHand(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const len = Math.max(L, 0.12);
     const g = this.keep(new SphereGeometry(1, 16, 12));
     g.scale(len / 2, 0.045, 0.02); // a flat mitt along the bone
@@ -329,7 +430,7 @@ export class Mannequin extends Group {
     parent.add(new Mesh(g, material));
   }
 
-  private buildFoot(parent: Object3D, L: number, material: MeshStandardMaterial): void {
+  private buildFoot(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const g = this.keep(new BoxGeometry(Math.max(L, 0.2), 0.09, 0.06));
     g.translate(Math.max(L, 0.2) / 2, 0, 0);
     parent.add(new Mesh(g, material));
@@ -401,9 +502,15 @@ export class Mannequin extends Group {
           (R[6] as number) * x + (R[7] as number) * y + (R[8] as number) * z,
         );
         const len = _v.length();
-        if (len > 1e-6) {
+        const g = this.gravityShown;
+        const same = g[3 * b] === _v.x && g[3 * b + 1] === _v.y && g[3 * b + 2] === _v.z;
+        if (len > 1e-6 && !same) {
+          g[3 * b] = _v.x;
+          g[3 * b + 1] = _v.y;
+          g[3 * b + 2] = _v.z;
           arrow.setDirection(_v.divideScalar(len));
           arrow.setLength(0.25 * len, 0.05, 0.03);
+          this.appearance++;
         }
       }
     }
@@ -414,6 +521,7 @@ export class Mannequin extends Group {
   showSensors(sensors: boolean, gravity = false): void {
     for (const s of this.sensors) if (s) s.visible = sensors || gravity;
     for (const a of this.gravity) if (a) a.visible = gravity;
+    this.appearance++;
   }
 
   /** Bones tinted now (their reading unreliable at the posed frame). */
@@ -425,11 +533,18 @@ export class Mannequin extends Group {
   }
 
   private tint(): void {
+    if (this.tintedMask.length !== this.bones.length)
+      this.tintedMask = new Uint8Array(this.bones.length).fill(2);
     for (let b = 0; b < this.bones.length; b++) {
       const limb = this.limbs[b] as Limb;
       const bad = (this.boneReliability[b] as number) < RELIABLE_THRESHOLD;
+      const state = (bad ? 1 : 0) | (b === this.highlighted ? 4 : 0);
+      if (state === this.tintedMask[b]) continue;
+      this.tintedMask[b] = state;
+      this.appearance++;
       limb.material.color.copy(limb.base);
       if (bad) limb.material.color.lerp(UNRELIABLE, 0.8);
+      if (b === this.highlighted) limb.material.color.lerp(HIGHLIGHT, 0.3);
     }
   }
 
@@ -508,11 +623,9 @@ export class Mannequin extends Group {
 
   /** Highlight one bone (sensor assignment: the limb being wiggled), or none. */
   highlight(b: number | null): void {
-    this.bones.forEach((m, i) => {
-      m.scale.setScalar(i === b ? 1.25 : 1);
-      const limb = this.limbs[i];
-      if (limb) limb.material.emissive.setHex(i === b ? 0x333333 : 0x000000);
-    });
+    this.highlighted = b ?? -1;
+    this.bones.forEach((m, i) => m.scale.setScalar(i === b ? 1.25 : 1));
+    this.tint();
   }
 
   override dispose(): void {
@@ -520,6 +633,7 @@ export class Mannequin extends Group {
     for (const m of this.materials) m.dispose();
     for (const a of this.gravity) a?.dispose();
     this.shadowMap.dispose();
+    this.matcap.dispose();
     this.removeFromParent();
   }
 }

@@ -25,6 +25,8 @@ export interface ReviewClock {
   speed: number;
   loop: LoopRange | null;
   follow: boolean;
+  /** The 3D view's resolution as a share of the device's (adaptive: lower when frames ran late). */
+  resolution: number;
 }
 
 export interface ReviewTake {
@@ -90,6 +92,9 @@ export class ReviewPlayer {
         hasSensor: take.bones.map((b) => b.sensor >= 0),
       });
       viewport.setRig(mannequin);
+      // playing redraws every frame anyway; paused, a still view costs nothing
+      viewport.drawOnChange = true;
+      viewport.onResolution = () => this.emit(performance.now());
       this.viewport = viewport;
       this.mannequin = mannequin;
     } catch (e) {
@@ -169,6 +174,12 @@ export class ReviewPlayer {
 
   view(name: ViewName | 'three-quarter'): void {
     this.viewport?.frame(name);
+  }
+
+  /** Show each sensor on its bone, and optionally its measured gravity. */
+  showSensors(sensors: boolean, gravity = false): void {
+    this.mannequin?.showSensors(sensors, gravity);
+    this.viewport?.invalidate();
   }
 
   setFollow(on: boolean): void {
@@ -253,6 +264,9 @@ export class ReviewPlayer {
       speed: p.speed,
       loop: this.timeline.loop,
       follow: this.viewport?.follow ?? false,
+      resolution: this.viewport
+        ? this.viewport.resolution.ratio / this.viewport.resolution.settings.maxRatio
+        : 1,
     });
   }
 

@@ -2,17 +2,21 @@
  * The 3D view: renderer, a z-up camera with OrbitControls (mouse and touch), a floor grid,
  * lights, the rig and its twist handles. Picking a handle takes the pointer from the orbit
  * controls; dragging turns the joint about the vertical and reports the new twist.
+ *
+ * What the draw costs (issue 15, bench/review-draw.ts): a software rasteriser (SwiftShader) or a
+ * tablet's GPU spends the frame on pixels, so the floor is the grid alone (a floor disc under
+ * the figure, even unlit, took the view from 17 to 50 ms between frames under a 4x CPU throttle;
+ * a lit one alone 67 ms), the figure is drawn cheaply (Mannequin.ts), the pixel ratio adapts to the frame rate (AdaptiveResolution: `resolution` says where it is)
+ * and, with `drawOnChange`, a frame is drawn only when the camera, the figure's pose, its look
+ * (`Mannequin.appearance`) or the size changed, or `invalidate()` was called.
  */
 import {
   AmbientLight,
   Box3,
-  CircleGeometry,
   Color,
   DirectionalLight,
   GridHelper,
   HemisphereLight,
-  Mesh,
-  MeshStandardMaterial,
   PerspectiveCamera,
   Plane,
   Raycaster,
@@ -23,6 +27,7 @@ import {
   type Object3D,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { AdaptiveResolution } from './AdaptiveResolution';
 import { frameBox, followBox, type ViewName } from './CameraFraming';
 import type { Mannequin } from './Mannequin';
 import type { Rig } from './Rig';
@@ -34,6 +39,28 @@ const _v = new Vector3();
 const _plane = new Plane();
 const _up = new Vector3(0, 0, 1);
 const _box = new Box3();
+/** Draw a still view again at least this often (ms), whatever drawOnChange says. */
+const IDLE_REDRAW_MS = 1000;
+
+let software: boolean | null = null;
+
+/** Whether WebGL is drawn by a software rasteriser here (asked once, of a throwaway context). */
+export function softwareRasteriser(): boolean {
+  if (software !== null) return software;
+  software = false;
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (gl) {
+      const info = gl.getExtension('WEBGL_debug_renderer_info');
+      const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
+      software = /swiftshader|llvmpipe|softpipe|software/i.test(name);
+      gl.getExtension('WEBGL_lose_context')?.loseContext();
+    }
+  } catch {
+    software = false;
+  }
+  return software;
+}
 
 /** What the viewport draws: the stick rig or the mannequin (same pose API). */
 export type Figure = Rig | Mannequin;
@@ -50,15 +77,31 @@ export class Viewport {
   readonly camera = new PerspectiveCamera(40, 1, 0.05, 100);
   readonly controls: OrbitControls;
   readonly handles: TwistHandle[] = [];
-  private readonly grid = new GridHelper(4, 16, 0x556070, 0x30363f);
+  private readonly grid = new GridHelper(4, 16, 0x66738a, 0x3a4250);
   private readonly raycaster = new Raycaster();
   private rig: Figure | null = null;
-  private readonly floor: Mesh;
   /** Keep the figure in view as it moves (the user's orbit is kept). */
   follow = true;
   private lastRender = 0;
+  /** Draw only when something changed (the review page); false: every render() draws. */
+  drawOnChange = false;
+  /** Adapt the pixel ratio to the frame rate (on unless a test needs fixed pixels). */
+  adaptive = true;
+  readonly resolution: AdaptiveResolution;
+  /** Whether the renderer multisamples (not at 2 device pixels per CSS pixel, nor in software). */
+  readonly multisampled: boolean;
+  /** Frames drawn and frames skipped as unchanged (for the debug readout and the tests). */
+  readonly draws = { drawn: 0, skipped: 0 };
+  private dirty = true;
+  private lastDrawMs = 0;
+  private drewLast = false;
+  private readonly drawnCamera = new Float64Array(17);
+  private drawnPose = new Float64Array(0);
+  private drawnAppearance = -1;
   private drag: TwistDrag | null = null;
   private readonly resizeObserver: ResizeObserver;
+  /** Called when the adaptive resolution changes the pixel ratio. */
+  onResolution: ((ratio: number) => void) | null = null;
   /** Called while a handle is dragged: the joint's new twist. */
   onTwist: ((bone: number, twistRad: number) => void) | null = null;
   /** The twist of a joint now (for starting a drag). */
@@ -73,9 +116,17 @@ export class Viewport {
     readonly editable: boolean,
   ) {
     // at two device pixels per CSS pixel (a tablet) edges are fine without multisampling,
-    // which costs a software or mobile rasteriser the most; the ratio is capped at 2
+    // which costs a software or mobile rasteriser the most; the ratio is capped at 2. A software
+    // rasteriser (SwiftShader, llvmpipe: what a browser falls back to on a blocklisted GPU) gets
+    // none either: with it the figure took 50 ms between frames under a 4x CPU throttle, 17 ms
+    // without it (bench/review-draw.ts)
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
-    this.renderer = new WebGLRenderer({ antialias: dpr < 2, preserveDrawingBuffer: false });
+    this.renderer = new WebGLRenderer({
+      antialias: dpr < 2 && !softwareRasteriser(),
+      preserveDrawingBuffer: false,
+    });
+    this.multisampled = this.renderer.getContextAttributes()?.antialias ?? false;
+    this.resolution = new AdaptiveResolution({ maxRatio: dpr });
     this.renderer.setPixelRatio(dpr);
     this.renderer.domElement.classList.add('viewport__canvas');
     container.appendChild(this.renderer.domElement);
@@ -88,12 +139,6 @@ export class Viewport {
     this.controls.update();
     this.grid.rotation.x = Math.PI / 2; // GridHelper lies in xz; the floor is xy
     this.scene.add(this.grid);
-    this.floor = new Mesh(
-      new CircleGeometry(2.2, 64),
-      new MeshStandardMaterial({ color: 0x2c323d, roughness: 0.95 }),
-    );
-    this.floor.position.z = -0.001;
-    this.scene.add(this.floor);
     const sky = new HemisphereLight(0xdfe8ff, 0x3a3228, 1.1);
     sky.position.set(0, 0, 1);
     this.scene.add(sky);
@@ -128,7 +173,13 @@ export class Viewport {
     this.controls.update();
   }
 
+  /** Draw the next frame whatever changed (something drawn was changed from outside). */
+  invalidate(): void {
+    this.dirty = true;
+  }
+
   setRig(rig: Figure): void {
+    this.dirty = true;
     this.rig?.removeFromParent();
     for (const h of this.handles) h.dispose();
     this.handles.length = 0;
@@ -161,7 +212,53 @@ export class Viewport {
       followBox(this.camera, this.controls.target, rig.box(_box), Math.min(dt, 0.25));
     }
     this.controls.update();
+    if (this.drawOnChange && !this.changed() && now - this.lastDrawMs < IDLE_REDRAW_MS) {
+      this.draws.skipped++;
+      this.drewLast = false;
+      return;
+    }
+    // the interval between two frames drawn one after the other is what the draw costs
+    if (this.adaptive && this.drewLast && this.resolution.frame(now - this.lastDrawMs)) {
+      this.renderer.setPixelRatio(this.resolution.ratio);
+      this.onResolution?.(this.resolution.ratio);
+    }
     this.renderer.render(this.scene, this.camera);
+    this.remember();
+    this.draws.drawn++;
+    this.lastDrawMs = now;
+    this.drewLast = true;
+  }
+
+  /** Whether the camera, the figure's pose or look changed since the last drawn frame. */
+  private changed(): boolean {
+    if (this.dirty) return true;
+    const c = this.camera.matrixWorld.elements;
+    const d = this.drawnCamera;
+    for (let i = 0; i < 16; i++) if (c[i] !== d[i]) return true;
+    if (d[16] !== this.camera.projectionMatrix.elements[0]) return true;
+    const rig = this.rig;
+    if (!rig) return false;
+    if ('appearance' in rig && rig.appearance !== this.drawnAppearance) return true;
+    const p = this.drawnPose;
+    const R = rig.R;
+    const s = rig.start;
+    if (p.length !== R.length + s.length) return true;
+    for (let i = 0; i < R.length; i++) if (R[i] !== p[i]) return true;
+    for (let i = 0; i < s.length; i++) if (s[i] !== p[R.length + i]) return true;
+    return false;
+  }
+
+  private remember(): void {
+    this.dirty = false;
+    this.drawnCamera.set(this.camera.matrixWorld.elements);
+    this.drawnCamera[16] = this.camera.projectionMatrix.elements[0] as number;
+    const rig = this.rig;
+    if (!rig) return;
+    if ('appearance' in rig) this.drawnAppearance = rig.appearance;
+    if (this.drawnPose.length !== rig.R.length + rig.start.length)
+      this.drawnPose = new Float64Array(rig.R.length + rig.start.length);
+    this.drawnPose.set(rig.R);
+    this.drawnPose.set(rig.start, rig.R.length);
   }
 
   /** Client (CSS pixel) coordinates of a world point. */
@@ -187,6 +284,7 @@ export class Viewport {
     this.renderer.setSize(w, h);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.dirty = true;
   }
 
   private setRay(e: PointerEvent): void {
@@ -229,6 +327,7 @@ export class Viewport {
       startTwistRad: this.twistOf(handle.bone),
     };
     handle.setActive(true);
+    this.dirty = true;
     this.renderer.domElement.style.cursor = 'grabbing';
   }
 
@@ -251,6 +350,7 @@ export class Viewport {
     if (!this.drag) return;
     for (const h of this.handles) h.setActive(false);
     this.drag = null;
+    this.dirty = true;
     this.controls.enabled = true;
     this.renderer.domElement.style.cursor = this.handleAt(e) ? 'grab' : '';
     if (this.renderer.domElement.hasPointerCapture(e.pointerId)) {
@@ -268,8 +368,6 @@ export class Viewport {
     for (const h of this.handles) h.dispose();
     this.rig?.dispose();
     this.grid.dispose();
-    this.floor.geometry.dispose();
-    (this.floor.material as MeshStandardMaterial).dispose();
     this.controls.dispose();
     this.renderer.dispose();
     el.remove();

@@ -81,6 +81,7 @@ export function ReviewPage({
     speed: 1,
     loop: null,
     follow: true,
+    resolution: 1,
   });
   const [glError, setGlError] = useState<string | null>(null);
   const [view, setView] = useState<'front' | 'side' | 'top' | 'free'>('free');
@@ -292,9 +293,17 @@ export function ReviewPage({
               ]}
               onChange={(v) => {
                 setSensors(v);
-                p?.mannequin?.showSensors(v !== 'off', v === 'gravity');
+                p?.showSensors(v !== 'off', v === 'gravity');
               }}
             />
+            {clock.resolution < 1 && (
+              <span
+                className="review__resolution"
+                title="The 3D view draws fewer pixels while frames run late, and more when they keep time"
+              >
+                Resolution {Math.round(100 * clock.resolution)} %
+              </span>
+            )}
           </div>
         </div>
         {showComments && (

@@ -1,0 +1,67 @@
+import { describe, expect, it } from 'vitest';
+import { AdaptiveResolution } from './AdaptiveResolution';
+
+const VSYNC_MS = 1000 / 60;
+
+/**
+ * A rasteriser that spends `fullMs` at ratio 1 and scales with the pixels (ratio²), on a 60 Hz
+ * display: a frame waits for the next vsync after the draw.
+ */
+function interval(ratio: number, fullMs: number): number {
+  return VSYNC_MS * Math.max(1, Math.ceil((fullMs * ratio * ratio) / VSYNC_MS));
+}
+
+function run(a: AdaptiveResolution, fullMs: number, frames: number): number[] {
+  const ratios: number[] = [];
+  for (let k = 0; k < frames; k++) {
+    a.frame(interval(a.ratio, fullMs));
+    ratios.push(a.ratio);
+  }
+  return ratios;
+}
+
+describe('AdaptiveResolution', () => {
+  it('lowers the pixel ratio while frames run late until they keep time, and settles there', () => {
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    // 40 ms a frame at full size (50 ms between frames): 1 → 0.58 (13.3 ms: on time), and
+    // a step up to 0.72 (20.8 ms: late) goes back
+    const ratios = run(a, 40, 3000);
+    const settled = ratios.at(-1) as number;
+    expect(settled).toBeGreaterThan(0.55);
+    expect(settled).toBeLessThan(0.65);
+    expect(interval(settled, 40)).toBeCloseTo(VSYNC_MS, 6);
+    // a step up is tried now and then (the load may have changed), not every second
+    expect(a.changes).toBeLessThanOrEqual(8);
+    const late = ratios.filter((r) => interval(r, 40) > VSYNC_MS + 1).length;
+    expect(late / ratios.length).toBeLessThan(0.1);
+  });
+
+  it('a step up that comes late goes straight back to the ratio that kept time', () => {
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    const ratios = run(a, 40, 6000).slice(500); // after settling
+    expect(new Set(ratios).size).toBeLessThanOrEqual(2); // the settled ratio and one try above
+    expect(Math.min(...ratios)).toBe(ratios[0]);
+  });
+
+  it('never goes below its floor, however slow the draw', () => {
+    const a = new AdaptiveResolution({ maxRatio: 2, minRatio: 0.5 });
+    const ratios = run(a, 1000, 2000);
+    expect(Math.min(...ratios)).toBe(0.5);
+    expect(ratios.at(-1)).toBe(0.5);
+  });
+
+  it('climbs back to the device ratio when the draw gets cheap again', () => {
+    const a = new AdaptiveResolution({ maxRatio: 2 });
+    run(a, 200, 1000);
+    expect(a.ratio).toBeLessThan(1);
+    run(a, 3, 4000); // 3 ms at ratio 1 (12 ms at 2): room for all of it
+    expect(a.ratio).toBe(2);
+  });
+
+  it('stays at full resolution when the frames keep time', () => {
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    run(a, 10, 2000);
+    expect(a.ratio).toBe(1);
+    expect(a.changes).toBe(0);
+  });
+});
