@@ -1,4 +1,4 @@
-import { Box3, Color, Mesh, MeshMatcapMaterial, Vector3 } from 'three';
+import { Box3, Color, InstancedMesh, Matrix4, Mesh, MeshMatcapMaterial, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import { chainPositions } from '../mocap/chain';
 import { globalFromLimb, globalFromLimbQuaternion } from '../mocap/orientation';
@@ -152,14 +152,32 @@ describe('Mannequin without per-limb readings', () => {
 });
 
 describe('Mannequin, drawn cheaply', () => {
-  it('merges each bone’s fixed pieces: 14 draw calls for the demo rig where there were 29', () => {
+  it('merges each bone’s fixed pieces and the joints: 10 draw calls for the demo rig, were 29', () => {
     const m = new Mannequin(spec);
     let meshes = 0;
     m.traverseVisible((o) => {
       if (o instanceof Mesh) meshes++;
     });
-    // 5 bones + the left arm's rest-pose forearm and hand + 5 joints + 2 legs + the shadow
-    expect(meshes).toBe(14);
+    // 5 bones + the left arm's rest-pose forearm and hand + the joints + 2 legs + the shadow
+    expect(meshes).toBe(10);
+    m.dispose();
+  });
+
+  it('draws each joint’s ball at its joint, posed', () => {
+    const { m } = posed();
+    let balls: InstancedMesh | null = null;
+    m.traverse((o) => {
+      if (o instanceof InstancedMesh) balls = o;
+    });
+    const at = new Vector3();
+    const joint = new Vector3();
+    const matrix = new Matrix4();
+    for (let b = 0; b < 5; b++) {
+      (balls as unknown as InstancedMesh).getMatrixAt(b, matrix);
+      at.setFromMatrixPosition(matrix);
+      m.jointPosition(b, joint);
+      expect(at.distanceTo(joint)).toBeLessThan(1e-6);
+    }
     m.dispose();
   });
 });

@@ -12,7 +12,8 @@
  *
  * Cheap to draw (issue 15: a software or tablet rasteriser spends the frame on pixels and draw
  * calls): the light is baked into one small matcap texture (MeshMatcapMaterial: one texture read
- * a pixel, no light loop), and each bone's fixed pieces are merged into one mesh per material.
+ * a pixel, no light loop), each bone's fixed pieces are merged into one mesh per material, and
+ * the joints' balls are one InstancedMesh.
  * Measured with bench/review-draw.ts (SwiftShader, 4x CPU throttle), the figure alone: 29 draw
  * calls with MeshStandardMaterial and four lights 83 ms between frames, Lambert 50 ms, unlit 33 ms.
  */
@@ -26,6 +27,7 @@ import {
   CylinderGeometry,
   DataTexture,
   Group,
+  InstancedMesh,
   LinearFilter,
   Matrix4,
   Mesh,
@@ -164,7 +166,10 @@ export class Mannequin extends Group {
   readonly spec: RigSpec;
   /** One per rig bone: at its joint, turned by its R_global_from_limb (as Rig's bones). */
   readonly bones: Object3D[] = [];
-  readonly joints: Mesh[] = [];
+  /** One per rig bone, at its joint (placed by setPose; drawn as instances of `jointBalls`). */
+  readonly joints: Object3D[] = [];
+  /** Every joint's ball in one draw call. */
+  private readonly jointBalls: InstancedMesh;
   readonly sides: Side[];
   /** Per bone: the reliability of its own reading at the posed frame (1 when unknown). */
   readonly boneReliability: Float32Array;
@@ -233,10 +238,9 @@ export class Mannequin extends Group {
       else if (kind === 'foot') this.buildFoot(bone, L, limb.material);
       else if (kind === 'head') this.buildHead(bone, L, limb.material, 0);
       else this.buildLimb(bone, L, radii(kind), limb.material);
-      const joint = new Mesh(jointGeometry, jointMaterial);
+      const joint = new Object3D();
       joint.scale.setScalar(kind === 'torso' ? 0.06 : radii(kind)[0] * 1.05);
       this.joints.push(joint);
-      this.add(joint);
       // what the rig lacks: a head on the torso, forearms and hands at the arms' ends
       if (kind === 'torso' && !kinds.includes('head')) this.buildHead(bone, L, limb.material, L);
       if (children[b] === 0) {
@@ -305,6 +309,9 @@ export class Mannequin extends Group {
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
+    this.jointBalls = new InstancedMesh(jointGeometry, jointMaterial, B);
+    this.jointBalls.frustumCulled = false; // the instances move; the figure is always in view
+    this.add(this.jointBalls);
     for (const bone of this.bones) this.mergeParts(bone);
     this.mergeParts(this.legs);
     this.freezeStatic();
@@ -360,7 +367,7 @@ export class Mannequin extends Group {
    * keep their local matrix: three.js recomposes only what setPose moves, per frame.
    */
   private freezeStatic(): void {
-    const posed = new Set<Object3D>([this, ...this.bones, ...this.joints, this.legs, this.shadow]);
+    const posed = new Set<Object3D>([this, ...this.bones, this.legs, this.shadow]);
     this.traverse((o) => {
       if (posed.has(o) || o instanceof ArrowHelper || o.parent instanceof ArrowHelper) return;
       o.updateMatrix();
@@ -468,6 +475,11 @@ export class Mannequin extends Group {
     // feet on the ground where the session says so (Rig does the same): the lowest joint
     // touches z = 0, and the shadow lies under it
     poseFrame(quat, frame, twistRad, this.spec, Boolean(this.spec.ground), this);
+    for (let b = 0; b < this.joints.length; b++) {
+      const j = this.joints[b] as Object3D;
+      this.jointBalls.setMatrixAt(b, _m.compose(j.position, j.quaternion, j.scale));
+    }
+    this.jointBalls.instanceMatrix.needsUpdate = true;
     this.boneReliability.fill(reliable ? 1 : 0); // setReadings refines it per limb
     this.placeLegs();
     this.tint();
