@@ -88,6 +88,12 @@ BENCHES = [
         "an hour played on the review page, CPU throttled 4x; first view of the hour (issue 15)",
     ),
     (
+        "review draw",
+        ["npx", "--prefix", "web", "vite-node", "web/bench/review-draw.ts"],
+        "review_draw.md",
+        "the review page's WebGL draw part by part (floor, lights, materials, multisampling, adaptive resolution), CPU throttled 4x (issue 15)",
+    ),
+    (
         "retiming",
         [sys.executable, "bench/retiming.py"],
         "retiming.md",
