@@ -125,6 +125,13 @@ for (const size of SIZES) {
         .toBeGreaterThan(0.3);
       await page.getByRole("button", { name: "Pause" }).tap();
       await expect(page.getByRole("button", { name: "Play" })).toBeVisible();
+      // paused, the still view is not drawn again frame after frame (the follow settles)
+      await page.waitForTimeout(1500);
+      const drawsPaused = await page.evaluate(() => ({ ...window.__review!.viewport!.draws }));
+      await page.waitForTimeout(1500);
+      const drawsLater = await page.evaluate(() => ({ ...window.__review!.viewport!.draws }));
+      expect(drawsLater.drawn - drawsPaused.drawn).toBeLessThanOrEqual(3);
+      expect(drawsLater.skipped - drawsPaused.skipped).toBeGreaterThan(20);
 
       // scrub by touch on the strip (below the loop band): to 60 % of the take
       const tl = (await page.locator(".review__timeline").boundingBox())!;

@@ -234,7 +234,10 @@ export class Viewport {
     if (this.dirty) return true;
     const c = this.camera.matrixWorld.elements;
     const d = this.drawnCamera;
-    for (let i = 0; i < 16; i++) if (c[i] !== d[i]) return true;
+    // the follow and the orbit's damping approach their end for seconds in ever smaller steps:
+    // a micrometre (or a microradian) is not a change anyone sees
+    for (let i = 0; i < 16; i++)
+      if (Math.abs((c[i] as number) - (d[i] as number)) > 1e-6) return true;
     if (d[16] !== this.camera.projectionMatrix.elements[0]) return true;
     const rig = this.rig;
     if (!rig) return false;
