@@ -1,11 +1,11 @@
 import { describe, expect, it } from 'vitest';
 import type { BoardPublic, RecordingPublic } from '../api/client';
-import { saveBoardSerials } from './boardSerials';
 import {
   boardSummary,
   boardSweeps,
   currentBoardId,
   forgetLegacySerials,
+  groupSweeps,
   legacySerials,
   sensorsFromForm,
   setCurrentBoardId,
@@ -77,7 +77,8 @@ describe('boards in the browser', () => {
     expect(currentBoardId(store)).toBeNull();
 
     expect(legacySerials(store)).toBeNull();
-    saveBoardSerials({ s1: 'old1', s3: 'old3' }, store);
+    // what older versions wrote (boardSerials.ts)
+    store.setItem('accmocap.board.serials', JSON.stringify({ s1: 'old1', s3: 'old3' }));
     expect(legacySerials(store)).toEqual({ s1: 'old1', s3: 'old3' });
     forgetLegacySerials(store);
     expect(legacySerials(store)).toBeNull();
@@ -111,5 +112,19 @@ describe('boards in the browser', () => {
     expect(boardSweeps(recs, b, new Set(['same-serials'])).map((r) => r.id)[0]).toBe(
       'same-serials',
     );
+  });
+
+  it('put the sweeps first in the range step, every other take under them', () => {
+    const choices = [
+      { id: 'a', name: 'walk.wav' },
+      { id: 'b', name: 'legs-cal.wav' },
+      { id: 'c', name: 'Sweep, Tuesday' },
+      { id: 'd', name: 'take 4' }, // a range sweep in this session, whatever its name
+      { id: 'e', name: 'range.wav' },
+    ];
+    const { sweeps, others } = groupSweeps(choices, new Set(['d']));
+    expect(sweeps.map((c) => c.id)).toEqual(['c', 'd', 'e']);
+    expect(others.map((c) => c.id)).toEqual(['a', 'b']);
+    expect(groupSweeps([], new Set()).sweeps).toEqual([]);
   });
 });
