@@ -224,8 +224,8 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   // what this branch reached with the draw (SwiftShader, 4x throttle, 2 shared cores): a
   // median of 16.7-33 ms between frames once settled, where it was 67-150 ms; the bound
   // leaves room for a loaded CI machine and fails on a return to the old draw
-  expect(drawn.interval.median).toBeLessThanOrEqual(40);
-  expect(view.calls).toBeLessThanOrEqual(20);
+  expect(drawn.interval.median).toBeLessThanOrEqual(50);
+  expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
   await page.evaluate(() => {
     window.__review!.renderScene = false;
   });

@@ -146,7 +146,7 @@ export function ClipPanel({
       <p>Keyframed animation (BVH, glTF/GLB) to compare with the take, on the same timeline.</p>
       {editable && (
         <FileInput
-          label="Import a clip (BVH, glTF/GLB)…"
+          label="Import a clip…"
           accept=".bvh,.glb,.gltf"
           aria-label="import a clip"
           onChange={(e) => {
