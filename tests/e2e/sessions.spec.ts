@@ -333,3 +333,24 @@ test("a session whose listed edit link was revoked is listed without it until a 
   await expect(page.getByTestId("takes")).toBeVisible();
   expect((await page.request.get(`/api${listed}`)).status()).toBe(404); // still revoked
 });
+
+test("a workspace link cut short is refused with a sentence, and the browser keeps its own workspace", async ({
+  page,
+}) => {
+  await page.goto("/");
+  const mine = await workspaceOf(page);
+  await page.request.post(`${mine}/sessions`, { data: { document: { name: "Mine, kept" } } });
+  const token = mine.split("/api/w/")[1];
+  await page.goto(`/w/${token.slice(0, 30)}`); // what a chat window left of the link
+  await expect(page).toHaveURL(/\/recordings$/);
+  await expect(page.getByText("The workspace link you opened is unknown to this server")).toBeVisible();
+  expect(await workspaceOf(page)).toBe(mine);
+  await page.goto("/sessions");
+  await expect(page.getByTestId("sessions")).toContainText("Mine, kept");
+  // a whole link of another workspace is taken
+  const other = (await (await page.request.post("/api/workspaces", { data: {} })).json()).token;
+  await page.goto(`/w/${other}`);
+  await expect(page).toHaveURL(/\/recordings$/);
+  await expect(page.getByText("The workspace link you opened is unknown")).toHaveCount(0);
+  expect(await workspaceOf(page)).toBe(`/api/w/${other}`);
+});

@@ -9,12 +9,13 @@ import './ui/kit/kit.css';
 const root = document.getElementById('root');
 if (!root) throw new Error('index.html has no #root element');
 
-// A workspace link (/w/<token>) joins that workspace; the first start makes a new one. The
-// pages render either way: an unreachable server is reported by each page.
-const next = adoptWorkspaceFromPath(window.location.pathname);
-if (next) window.history.replaceState(null, '', next);
-
-void ensureWorkspace()
+// A workspace link (/w/<token>) joins that workspace (if the server knows it); the first start
+// makes a new one. The pages render either way: an unreachable server is reported by each page.
+void adoptWorkspaceFromPath(window.location.pathname)
+  .then((next) => {
+    if (next) window.history.replaceState(null, '', next);
+  })
+  .then(() => ensureWorkspace())
   .catch(() => undefined)
   .then(() =>
     createRoot(root).render(

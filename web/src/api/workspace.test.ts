@@ -4,6 +4,7 @@ import {
   ensureWorkspace,
   setWorkspace,
   storedWorkspace,
+  workspaceLinkRefused,
   workspacePath,
 } from './workspace';
 
@@ -16,12 +17,31 @@ function answer(status: number, body: unknown = {}): Response {
 describe('workspace', () => {
   beforeEach(() => setWorkspace(''));
 
-  it('adopts the token of a /w/<token> link and goes to the recordings', () => {
-    expect(adoptWorkspaceFromPath(`/w/${TOKEN}`)).toBe('/recordings');
+  it('adopts the token of a /w/<token> link and goes to the recordings', async () => {
+    const known = vi.fn(async () => answer(200));
+    const ask = known as unknown as typeof fetch;
+    expect(await adoptWorkspaceFromPath(`/w/${TOKEN}`, ask)).toBe('/recordings');
+    expect(known).toHaveBeenCalledWith(`/api/w/${TOKEN}`);
     expect(storedWorkspace()).toBe(TOKEN);
+    expect(workspaceLinkRefused()).toBe(false);
     expect(workspacePath('/recordings')).toBe(`/api/w/${TOKEN}/recordings`);
-    expect(adoptWorkspaceFromPath('/recordings')).toBeNull();
-    expect(adoptWorkspaceFromPath('/w/short')).toBeNull();
+    expect(await adoptWorkspaceFromPath('/recordings', ask)).toBeNull();
+    expect(await adoptWorkspaceFromPath('/w/short', ask)).toBeNull();
+  });
+
+  it('keeps its own workspace when a link names one the server does not know', async () => {
+    setWorkspace(TOKEN);
+    const unknown = vi.fn(async () => answer(404, { detail: 'unknown workspace' }));
+    const cut = `/w/${'C'.repeat(30)}`; // a link cut short in a message
+    expect(await adoptWorkspaceFromPath(cut, unknown as unknown as typeof fetch)).toBe(
+      '/recordings',
+    );
+    expect(storedWorkspace()).toBe(TOKEN); // not replaced, so not lost
+    expect(workspaceLinkRefused()).toBe(true);
+    // the server away: the link is taken as given
+    const away = vi.fn(async () => Promise.reject(new TypeError('Failed to fetch')));
+    await adoptWorkspaceFromPath(`/w/${'D'.repeat(43)}`, away as unknown as typeof fetch);
+    expect(storedWorkspace()).toBe('D'.repeat(43));
   });
 
   it('makes a workspace on the first start and keeps a known one', async () => {

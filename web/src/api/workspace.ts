@@ -43,11 +43,29 @@ export function workspaceLink(origin = window.location.origin): string {
   return `${origin}/w/${workspaceToken()}`;
 }
 
-/** On `/w/<token>`: keep that workspace and return the page to go to; else null. */
-export function adoptWorkspaceFromPath(pathname: string): string | null {
+let refusedLink = false;
+
+/** True when this page was opened from a workspace link the server does not know (the browser
+ *  kept its own workspace); the recordings page says so. */
+export function workspaceLinkRefused(): boolean {
+  return refusedLink;
+}
+
+/**
+ * On `/w/<token>`: keep that workspace and return the page to go to; else null. A link the
+ * server does not know (cut short in a message, mistyped, or its workspace deleted) is not
+ * adopted: taking it would drop this browser's own workspace for a new, empty one. When the
+ * server cannot be asked, the link is kept as given (ensureWorkspace keeps it too).
+ */
+export async function adoptWorkspaceFromPath(
+  pathname: string,
+  fetchFn: typeof fetch = fetch,
+): Promise<string | null> {
   const m = LINK_PATH.exec(pathname);
   if (!m?.[1]) return null;
-  setWorkspace(m[1]);
+  const r = await fetchFn(`/api/w/${encodeURIComponent(m[1])}`).catch(() => null);
+  if (r?.status === 404) refusedLink = true;
+  else setWorkspace(m[1]);
   return '/recordings';
 }
 

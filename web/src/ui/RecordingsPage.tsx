@@ -16,7 +16,7 @@ import {
 } from '../api/client';
 import { emptyDocument, withTake } from '../session/document';
 import { describeProgress, watchRecording } from '../api/recordingEvents';
-import { workspaceLink, workspaceToken } from '../api/workspace';
+import { workspaceLink, workspaceLinkRefused, workspaceToken } from '../api/workspace';
 import { formatBytes, formatDuration } from '../capture/fileCheck';
 import { formatRate } from '../capture/statusText';
 import { Button, Input, StatusLine } from './kit/kit';
@@ -125,6 +125,13 @@ export function RecordingsPage() {
           Copy the workspace link
         </Button>
       </p>
+      {workspaceLinkRefused() ? (
+        <StatusLine tone="problem">
+          The workspace link you opened is unknown to this server (cut short, mistyped, or its
+          workspace was deleted), so this browser stays in its own workspace: ask for the link
+          again.
+        </StatusLine>
+      ) : null}
       {error ? <StatusLine tone="problem">{error}</StatusLine> : null}
       {items === null && !error ? <p className="muted">Loading…</p> : null}
       {items?.length === 0 ? (
