@@ -32,7 +32,7 @@ from accmocap.decode.errors import DecodeError
 from accmocap.decode.restore import BlockRestorer, Prepared
 from accmocap.decode.result import DecodeResult
 from accmocap.decode.ringing import leak_weights, unmix
-from accmocap.decode.slots import reanchor, slot_levels, slot_windows
+from accmocap.decode.slots import cycle_levels, reanchor, slot_windows
 from accmocap.decode.sync import (
     EDGE_SPAN,
     PERIOD_HISTORY,
@@ -43,7 +43,7 @@ from accmocap.decode.sync import (
     slot_bounds,
 )
 from accmocap.decode.tuning import tuning
-from accmocap.decode.wav import Recording, open_wav
+from accmocap.decode.wav import Recording, open_wav, to_float32
 from accmocap.signal import FLAG_CLIPPED, FLAG_GAP_BEFORE, FLAG_NOT_LOCKED, FLAG_WEAK, SIGNAL
 
 if TYPE_CHECKING:  # pydantic only when a board profile is given (issue 9 item 8)
@@ -88,6 +88,7 @@ class CycleCutter:
         self.last_fall = -np.inf  # global position of the last cycle taken
         self.history = np.zeros(0)  # periods of the latest candidate cycles (samples)
         self.frames = FrameAssembler(analysis, sink)
+        self._held: Prepared | None = None  # the block whose buffers self.x and self.sync are in
         # what a block usually carries over from the one before (a cycle and the margin): room
         # for it in front of each prepared block's buffers, so the block is not copied again
         self.room = int(4 * self.period) + 2 * self.margin
@@ -99,13 +100,19 @@ class CycleCutter:
         return self.restore.prepare(block, a.data_channel, a.sync_channel, a.sync_sign, self.room)
 
     def feed(self, block: np.ndarray | Prepared) -> None:
-        """The next block, raw or prepared."""
+        """The next block, raw or prepared (by this cutter's prepare; its buffers are the
+        cutter's from now on, and written again for a later block)."""
         a = self.a
         ready = block if isinstance(block, Prepared) else self.prepare(block)
         block = ready.block
         self.x, self.sync = ready.join(self.x, self.sync)
+        # the block before's buffers held self.x and self.sync until now: free to write again
+        if self._held is not None:
+            self.restore.recycle(self._held)
+        self._held = ready
         # clipping is rare: keep a per-sample mask only from the first block that clips
         if self.clip is not None or (block.size and ready.peak >= CLIP_FS):
+            block = to_float32(block)
             raw_data = block[:, a.data_channel]
             raw_sync = block[:, a.sync_channel]
             clip = (np.abs(raw_data) >= CLIP_FS) | (np.abs(raw_sync) >= CLIP_FS)
@@ -131,9 +138,7 @@ class CycleCutter:
         idx = np.flatnonzero(take)
         if idx.size:
             sel_fall, sel_rise, sel_next = cycles.fall[idx], cycles.rise[idx], cycles.next_fall[idx]
-            sub = Cycles(sel_fall, sel_rise, sel_next, cycles.swing[idx])
-            bounds = slot_bounds(sub)
-            levels, _ = slot_levels(self.x, bounds)
+            levels, _ = cycle_levels(self.x, sel_fall, sel_rise, sel_next)
             # clipped anywhere in the cycle
             if self.clip is not None:
                 cs = np.concatenate([[0], np.cumsum(self.clip)])
@@ -245,13 +250,15 @@ class FrameAssembler:
         n = buf.shape[0]
         contiguous = np.zeros(n, dtype=bool)
         contiguous[1:] = np.abs(fall[1:] - next_fall[:-1]) < 1.0
-        bounds = slot_bounds(Cycles(fall, buf[:, _RISE], next_fall, buf[:, _SWING]))
-        wa, wb = slot_windows(bounds)
-        centers = 0.5 * (wa + wb)
         levels = buf[:, _LEVELS]
         if a.step is not None:
+            bounds = slot_bounds(Cycles(fall, buf[:, _RISE], next_fall, buf[:, _SWING]))
+            wa, wb = slot_windows(bounds)
+            centers = 0.5 * (wa + wb)
             e, ds = leak_weights(a.step, bounds, wa, wb)
             levels = unmix(levels, e, ds, contiguous)
+        else:
+            _, centers = cycle_levels(None, fall, buf[:, _RISE], next_fall)
         values, anchored, relocking = reanchor(levels, centers, contiguous, a.coupling.order)
         # a cycle with nothing before it cannot be anchored: it is dropped, and the frame after
         # it says there was a gap
@@ -373,7 +380,9 @@ def decode_stream(
         wav.seek(0)
         total = max(1, wav.frames)
         done = 0
-        for ready in _read_ahead(wav, block_samples(fs), cutter.prepare):
+        # a 16-bit file is read as stored where the kernel converts it in its one pass
+        as_stored = cutter.restore.kernel
+        for ready in _read_ahead(wav, block_samples(fs), cutter.prepare, as_stored):
             cutter.feed(ready)
             done += ready.block.shape[0]
             if progress:
@@ -391,7 +400,7 @@ def decode_stream(
 
 
 def _read_ahead(
-    wav: Recording, block: int, prepare: Callable[[np.ndarray], Prepared]
+    wav: Recording, block: int, prepare: Callable[[np.ndarray], Prepared], as_stored: bool = False
 ) -> Iterator[Prepared]:
     """The file's blocks, read and prepared (DC-restored: CycleCutter.prepare) by a thread of
     their own while the caller decodes the last one (libsndfile and the kernel let go of the
@@ -409,7 +418,7 @@ def _read_ahead(
 
     def read() -> None:
         try:
-            for chunk in wav.chunks(block):
+            for chunk in wav.chunks(block, as_stored):
                 put(prepare(chunk))
                 if stop.is_set():
                     return
