@@ -51,9 +51,16 @@ def request(method: str, url: str, body: bytes | BinaryIO | None = None, **heade
         except ValueError:
             detail = exc.reason
         raise UserError(f"the server answered {exc.code}: {detail}") from None
-    except urllib.error.URLError as exc:
+    except (urllib.error.URLError, ConnectionError) as exc:
+        reason = getattr(exc, "reason", exc)
+        if body is not None and isinstance(reason, (ConnectionResetError, BrokenPipeError)):
+            raise UserError(
+                f"the server at {url.split('/api')[0]} closed the connection while the file was "
+                "being sent (it refused it before the end, or the network dropped): try again, "
+                "or upload it on the app's Upload page to see why"
+            ) from None
         raise UserError(
-            f"cannot reach the server at {url.split('/api')[0]} ({exc.reason}): is "
+            f"cannot reach the server at {url.split('/api')[0]} ({reason}): is "
             "`accmocap serve` running there? (--server URL)"
         ) from None
 
@@ -69,6 +76,9 @@ def resolve(server: str, link: str | None) -> tuple[str, str, bool]:
                 f"{link[:80]!r} is not a workspace link: it looks like http://host:8000/w/<token>"
             )
         server, token = m["server"], m["token"]
+        # kept only once the server knows it: a link cut short must not replace the
+        # workspace this user already keeps for that server
+        request("GET", f"{server}/api/w/{token}")
         _save(server, token)
         return server, token, False
     token = _load().get(server)

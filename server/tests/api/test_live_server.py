@@ -200,9 +200,45 @@ def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board
         env=env,
         timeout=60,
     )
-    assert unknown.returncode == 2 and "not a board of this workspace" in unknown.stderr
+    assert unknown.returncode == 2 and "no board '000" in unknown.stderr
+    assert unknown.stderr.count("\n") == 1
     bad = subprocess.run(
         [*cmd, "--workspace", "nope"], check=False, capture_output=True, text=True, env=env
     )
     assert bad.returncode == 2 and "is not a workspace link" in bad.stderr
     assert bad.stderr.count("\n") == 1
+
+
+def test_the_cli_says_what_is_wrong_before_sending_a_long_file(start_server, tmp_path):
+    """A take of a few MB with a board the workspace lacks, or a workspace link cut short: one
+    sentence naming the cause (the server refuses such an upload before reading it, and the
+    reset connection used to read as "cannot reach the server"), and the workspace this user
+    keeps for the server is not replaced by the bad link."""
+    import os
+    import subprocess
+    import sys
+
+    wav = tmp_path / "long.wav"  # 12 MB: far more than the socket buffers hold
+    sf.write(wav, np.zeros((1_500_000, 2), dtype=np.float32) + 0.01, 48_000, subtype="FLOAT")
+    server = start_server(tmp_path / "data", worker=False)
+    env = {**os.environ, "XDG_CONFIG_HOME": str(tmp_path / "config")}
+
+    def upload(*extra: str) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, "-m", "accmocap.cli", "upload", str(wav), "--server", server.url]
+        return subprocess.run(
+            [*cmd, *extra], check=False, capture_output=True, text=True, env=env, timeout=120
+        )
+
+    with httpx.Client(base_url=server.url) as http:
+        mine = new_workspace(http)
+    link = f"{server.url}/w/{mine.token}"
+    bad_board = upload("--workspace", link, "--board", "0" * 32)
+    assert bad_board.returncode == 2
+    assert "no board '000" in bad_board.stderr and "cannot reach" not in bad_board.stderr
+    cut = upload("--workspace", link[:-10])
+    assert cut.returncode == 2 and "this workspace link is unknown" in cut.stderr
+    assert cut.stderr.count("\n") == 1
+    # the kept workspace is still mine: a plain upload goes there
+    kept = upload()
+    assert kept.returncode == 0, kept.stderr
+    assert httpx.get(f"{server.url}/api/w/{mine.token}/recordings").json()["count"] == 1
