@@ -247,6 +247,8 @@ test("an upload still in flight when the user leaves the session page is cancell
     join(__dirname, "..", "..", "fixtures", "static_lowrate_8k", "recording.wav"),
   );
   await page.goto("/");
+  // the app renders once the browser holds its workspace
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
   const ws = await workspaceOf(page);
   const made = await (
     await page.request.post(`${ws}/sessions`, {
@@ -305,6 +307,8 @@ test("a session whose listed edit link was revoked is listed without it until a 
   page,
 }) => {
   await page.goto("/");
+  // the app renders once the browser holds its workspace
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
   const ws = await workspaceOf(page);
   const made = await (
     await page.request.post(`${ws}/sessions`, {
@@ -338,6 +342,7 @@ test("a workspace link cut short is refused with a sentence, and the browser kee
   page,
 }) => {
   await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
   const mine = await workspaceOf(page);
   await page.request.post(`${mine}/sessions`, { data: { document: { name: "Mine, kept" } } });
   const token = mine.split("/api/w/")[1];
