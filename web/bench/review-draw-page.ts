@@ -178,14 +178,14 @@ async function run(c: Config): Promise<string> {
               ? new MeshPhongMaterial({ color })
               : new MeshBasicMaterial({ color });
     });
-  const [intervals, work] = await frames(120, (k) => {
+  const [intervals, work] = await frames(240, (k) => {
     twist[1] = k * 0.05;
     for (const m of figures) m.setPose(quat, 0, twist);
     if (c.clearOnly) renderer.clear();
     else renderer.render(scene, camera);
   });
   const info = renderer.info.render;
-  const iv = intervals.slice(10);
+  const iv = intervals.slice(20); // after the shaders are compiled
   const line = `| ${c.label} | ${info.calls} | ${info.triangles} | ${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps); p95 ${p95(iv).toFixed(1)} ms | ${median(work).toFixed(2)} ms |`;
   for (const m of figures) m.dispose();
   renderer.dispose();
