@@ -3,11 +3,15 @@
  * lights, the rig and its twist handles. Picking a handle takes the pointer from the orbit
  * controls; dragging turns the joint about the vertical and reports the new twist.
  *
- * What the draw costs (issue 15, bench/review-draw.ts): a software rasteriser (SwiftShader) or a
+ * What the draw costs (issue 15, bench/review-draw.ts). A trace of last round's draw under a 4x
+ * CPU throttle showed the main thread waiting in GLES2::ReadPixels at each commit (software
+ * compositing reads the canvas back) while the GPU process's SwiftShader drew: the throttle
+ * stretches that wait too, so the rasteriser's time is what to cut. A software rasteriser or a
  * tablet's GPU spends the frame on pixels, so the floor is the grid alone (a floor disc under
- * the figure, even unlit, took the view from 17 to 50 ms between frames under a 4x CPU throttle;
- * a lit one alone 67 ms), the figure is drawn cheaply (Mannequin.ts), the pixel ratio adapts to the frame rate (AdaptiveResolution: `resolution` says where it is)
- * and, with `drawOnChange`, a frame is drawn only when the camera, the figure's pose, its look
+ * the figure, even unlit, took the view from 17 to 50 ms between frames under a 4x CPU
+ * throttle; a lit one alone 67 ms), the figure is drawn cheaply (Mannequin.ts), the pixel ratio
+ * adapts to the frame rate (AdaptiveResolution: `resolution` says where it is) and, with
+ * `drawOnChange`, a frame is drawn only when the camera, the figure's pose, its look
  * (`Mannequin.appearance`) or the size changed, or `invalidate()` was called.
  */
 import {
