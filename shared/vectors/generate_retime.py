@@ -1,7 +1,7 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw.
+mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline.
 
-Expected values from accmocap.mocap.peaks / warp / pairs / dtw (DESIGN.md section 2 item 6).
+Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
 Deterministic (seeded), so re-running it changes nothing unless the maths changed.
 """
@@ -339,6 +339,189 @@ def dtw(rng: np.random.Generator) -> None:
     )
 
 
+def _polish_clip() -> tuple[np.ndarray, np.ndarray]:
+    clip_t = np.arange(int(6.0 * 30) + 1) / 30.0
+    clip = np.stack(
+        [
+            bumps(
+                clip_t, [0.6, 1.5, 2.2, 3.3, 4.1, 5.2], [0.12] * 6, [0.8, 0.5, 0.9, 0.4, 0.7, 0.6]
+            ),
+            bumps(
+                clip_t, [1.0, 1.9, 2.8, 3.7, 4.6, 5.6], [0.15] * 6, [0.5, 0.7, 0.4, 0.8, 0.5, 0.6]
+            ),
+        ],
+        axis=1,
+    )
+    return clip_t, clip
+
+
+def polish_shown(
+    t: np.ndarray, src: np.ndarray, clip_t: np.ndarray, clip: np.ndarray, pace: float
+) -> np.ndarray:
+    """The vectors' stand-in for resynthesis: the clip's curves at the source times, scaled by
+    the square of the warp's speed against `pace` (a slowed clip's accelerations shrink with the
+    square of the slow-down), times 2 so that the soft clip bites."""
+    speed2 = (np.gradient(src, t) / pace) ** 2
+    return np.column_stack([2.0 * np.interp(src, clip_t, clip[:, j]) * speed2 for j in range(2)])
+
+
+def dtw_polish(rng: np.random.Generator) -> None:
+    """mocap.dtw_polish: the whole dtw warp of `accmocap retime` from one start."""
+    from accmocap.mocap.dtw_polish import polished_warp_from_curves
+
+    fs, S = 59.7, 6.0
+    t = np.arange(330) / fs
+    clip_t, clip = _polish_clip()
+    pace = S / 4.0
+    # the truth: from 0.5 s to 4.5 s on the take's clock, easing in and out, a drifting pace
+    u = np.clip((t - 0.5) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.01 * rng.normal(size=(len(t), 2))
+    source_t = np.clip((t - 0.6) / 3.7 * S, 0.0, S)  # the warp to start from: a uniform stretch
+    cases = [
+        (
+            "free",
+            "no pins, free ends: coarse envelope warp, DTW passes, polish, pace at the ends",
+            [],
+            None,
+            None,
+        ),
+        (
+            "bounded",
+            "the clip bound to start after 0.45 s and end by 4.4 s (a take still outside)",
+            [],
+            0.45,
+            4.4,
+        ),
+        (
+            "one_pin",
+            "a pin (2.5 s shows 3.1 s): DTW passes only, through the pin",
+            [(2.5, 3.1)],
+            None,
+            None,
+        ),
+    ]
+    for name, what, pins, lo, hi in cases:
+        kt, ks, passes = polished_warp_from_curves(
+            t,
+            measured,
+            source_t,
+            S,
+            pins,
+            lambda s_: polish_shown(t, s_, clip_t, clip, pace),
+            earliest_start_s=lo,
+            latest_end_s=hi,
+        )
+        write(
+            "mocap.dtw_polish",
+            name,
+            "The dtw warp as `accmocap retime` makes it from one start (dtw_polish: soft clip, "
+            "envelope warp, DTW passes until it settles, polish by local shifts, pace at the ends) "
+            "on a 6 s clip of two curves shown by a take from 0.5 to 4.5 s, its curves scaled by "
+            f"the warp's speed squared; {what}.",
+            {
+                "t": t,
+                "measured": measured.T,
+                "source_t": source_t,
+                "duration_s": S,
+                "pins": pins,
+                "clip_t": clip_t,
+                "clip": clip.T,
+                "pace": pace,
+                "earliest_start_s": lo,
+                "latest_end_s": hi,
+            },
+            {"knots_take_t": kt, "knots_source_t": ks, "passes": passes},
+        )
+
+
+def dtw_span(rng: np.random.Generator) -> None:
+    """mocap.dtw_span: the whole dtw of `accmocap retime` (spans, still ends, several starts)."""
+    from accmocap.mocap.dtw_span import dtw_from_curves
+
+    fs, S = 59.7, 6.0
+    t = np.arange(420) / fs
+    clip_t = np.arange(int(S * 30) + 1) / 30.0
+    clip = np.stack(
+        [
+            bumps(
+                clip_t, [0.15, 1.5, 2.2, 3.3, 4.1, 5.85], [0.12] * 6, [0.8, 0.5, 0.9, 0.4, 0.7, 0.6]
+            ),
+            bumps(
+                clip_t, [1.0, 1.9, 2.8, 3.7, 4.6, 5.6], [0.15] * 6, [0.5, 0.7, 0.4, 0.8, 0.5, 0.6]
+            ),
+        ],
+        axis=1,
+    )
+    pace = S / 4.0
+    # the truth: the take still until 0.8 s and after 4.8 s, a drifting pace between
+    u = np.clip((t - 0.8) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.001 * rng.normal(size=(len(t), 2))
+    for name, what, pins in (
+        ("free", "no pins", []),
+        ("one_pin", "a pin (2.9 s shows 3.2 s of the clip): through it", [(2.9, 3.2)]),
+    ):
+        r = dtw_from_curves(
+            t,
+            measured,
+            S,
+            pins,
+            lambda s_: polish_shown(t, s_, clip_t, clip, pace),
+            clip,
+            30.0,
+        )
+        lo, hi = r["ends"]
+        write(
+            "mocap.dtw_span",
+            name,
+            "The whole dtw of `accmocap retime` from curves (dtw_span.dtw_from_curves: spans by "
+            "pattern searches on activity envelopes, still ends, the take's motion as one more "
+            "start, dtw_polish from each, the best kept) on a 6 s clip of two curves shown by a "
+            "7 s take from 0.8 to 4.8 s (still outside), its curves scaled by the warp's speed "
+            f"squared; {what}.",
+            {
+                "t": t,
+                "measured": measured.T,
+                "duration_s": S,
+                "pins": pins,
+                "clip_t": clip_t,
+                "clip": clip.T,
+                "pace": pace,
+                "key_hz": 30.0,
+            },
+            {
+                "knots_take_t": r["take_t"],
+                "knots_source_t": r["source_t"],
+                "passes": r["passes"],
+                "spans": [list(x) for x in r["spans"]],
+                "earliest_start_row": -1 if lo is None else lo,
+                "latest_end_row": -1 if hi is None else hi,
+                "span": list(r["span"]),
+            },
+        )
+
+
+def cubic_spline(rng: np.random.Generator) -> None:
+    """mocap.cubic_spline: scipy's not-a-knot cubic spline through samples at a uniform rate
+    (what accmocap.retime interpolates a clip's key points with), queried inside and outside."""
+    from scipy.interpolate import CubicSpline
+
+    for name, n, cols, rate in (("keys", 40, 6, 30.0), ("four", 4, 3, 24.0), ("three", 3, 2, 30.0)):
+        y = np.cumsum(rng.normal(size=(n, cols)), axis=0) * 0.05
+        T = (n - 1) / rate
+        x = np.concatenate([[-0.1, 0.0], rng.uniform(0.0, T, 25), [T, T + 0.2]])
+        key_t = np.arange(n) / rate
+        write(
+            "mocap.cubic_spline",
+            name,
+            f"{n} samples of {cols} channels at {rate:g} Hz (rows), the not-a-knot cubic spline "
+            "(scipy CubicSpline's default) at times inside and outside (held at the ends).",
+            {"y": y, "rate_hz": rate, "x": x},
+            {"values": CubicSpline(key_t, y, axis=0)(np.clip(x, 0.0, T))},
+        )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -346,6 +529,9 @@ def main() -> None:
     warp(rng)
     pairs(rng)
     dtw(rng)
+    dtw_polish(np.random.default_rng(1407))
+    dtw_span(np.random.default_rng(1408))
+    cubic_spline(np.random.default_rng(1409))
 
 
 if __name__ == "__main__":

@@ -1505,6 +1505,8 @@ export interface components {
     'Retiming-Input': {
       /** Clip */
       clip: string;
+      /** End S */
+      end_s?: number | null;
       /**
        * Method
        * @default linear
@@ -1515,6 +1517,8 @@ export interface components {
       pairs?: components['schemas']['TimePair-Input'][];
       /** Sensor Pairs */
       sensor_pairs?: components['schemas']['SensorPair'][];
+      /** Start S */
+      start_s?: number | null;
       /** Take */
       take: string;
     };
@@ -1525,6 +1529,8 @@ export interface components {
     'Retiming-Output': {
       /** Clip */
       clip: string;
+      /** End S */
+      end_s: number | null;
       /**
        * Method
        * @default linear
@@ -1535,6 +1541,8 @@ export interface components {
       pairs: components['schemas']['TimePair-Output'][];
       /** Sensor Pairs */
       sensor_pairs: components['schemas']['SensorPair'][];
+      /** Start S */
+      start_s: number | null;
       /** Take */
       take: string;
     };

@@ -3,14 +3,20 @@
  * |a| − 1 per paired sensor and the clip's specific force − 1 at each paired bone's sensor
  * point, resynthesised with the clip shown at the current warp's source times (so on the take's
  * clock; the points low-passed on the clip's own clock first, as accmocap.retime does), both
- * low-passed at COMPARE_HZ, aligned by constrained DTW with the pins as hard anchors and iterated
- * until the warp settles (mocap/dtw.ts `dtwWarpFromCurves`, the twin of
- * server/accmocap/mocap/dtw.py). The warp it starts from is the smooth one through the pairs.
+ * low-passed at COMPARE_HZ, then the command line's whole dtw (mocap/dtwSpan.ts `dtwFromCurves`,
+ * the twin of server/accmocap/mocap/dtw_span.py: the spans the clip may play over, found by
+ * pattern searches on activity envelopes; where the take is still; from each span, and from the
+ * smooth warp through the pairs, dtwPolish.ts's soft clip, coarse envelope warp, DTW passes with
+ * the pins as hard anchors until it settles, the polish by local shifts and the pace kept at the
+ * ends; the best kept).
  * Its dense knots are thinned to TIME_MAP_HZ for the document (every pin kept).
  */
-import { BANDS_S, dtwWarpFromCurves, type Curves } from '../mocap/dtw';
+import type { Curves } from '../mocap/dtw';
+import { SLOTS_PER_CYCLE } from '../dsp/signal';
+import { UniformCubicSpline } from '../mocap/cubicSpline';
+import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
-import { pointsAt, pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
+import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import { timeMapOf, type Span } from '../session/retiming';
@@ -57,44 +63,79 @@ export function dtwKnotsFor(
   const hz = frameRateHz(frames.t);
   const N = Math.floor((span.endS - span.startS) * hz) + 1;
   const grid = Float64Array.from({ length: N }, (_, i) => span.startS + i / hz);
-  const measured: Float64Array[] = sensors.map((s) =>
-    lowpassed(resample(frames.t, takeCurveG(frames.columns, frames.n, [s]), grid), hz),
-  );
-  // the clip points low-passed on its own clock at COMPARE_HZ of real time (the span runs
-  // `pace` clip seconds per take second)
-  const pace = span.durationS / (span.endS - span.startS);
-  const smooth = Float64Array.from(points);
+  // as accmocap.retime: flagged frames left out (the first kept), and each sensor's readings
+  // placed where its slots are read (a frame's t is its cycle's first edge; sensor s, 0–4, is
+  // read in slots 3s..3s+2 of SLOTS_PER_CYCLE, up to 15 ms later at 60 Hz)
+  const good: number[] = [];
+  for (let i = 0; i < frames.n; i++) if (i === 0 || !((frames.flags[i] ?? 0) & 1)) good.push(i);
+  const measured: Float64Array[] = sensors.map((s) => {
+    const curve = takeCurveG(frames.columns, frames.n, [s]);
+    const lateS = (3 * s + 1.5) / SLOTS_PER_CYCLE / hz;
+    const t = Float64Array.from(good, (i) => (frames.t[i] as number) + lateS);
+    const y = Float64Array.from(good, (i) => curve[i] as number);
+    return lowpassed(resample(t, y, grid), hz);
+  });
+  // the clip's own activity (no warp needed): its specific force − 1 per point, on its clock
   const frameCount = points.length / (3 * K);
-  const column = new Float64Array(frameCount);
-  for (let c = 0; c < 3 * K; c++) {
-    for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
-    lowpassZeroPhase(column, Math.min(COMPARE_HZ / pace, 0.45 * clip.fps), clip.fps);
-    for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
-  }
-  const resynthesise = (sourceT: Float64Array): Curves => {
-    const at = pointsAt(smooth, K, clip.fps, sourceT);
-    const out: Float64Array[] = [];
-    const one = new Float64Array(3 * N);
-    for (let k = 0; k < K; k++) {
-      for (let i = 0; i < N; i++) {
-        for (let c = 0; c < 3; c++) one[3 * i + c] = at[3 * (i * K + k) + c] as number;
-      }
-      out.push(lowpassed(pointsCurveG(one, 1, hz), hz));
+  const perPoint = (pts: Float64Array, k: number, n: number): Float64Array => {
+    const one = new Float64Array(3 * n);
+    for (let i = 0; i < n; i++) {
+      for (let c = 0; c < 3; c++) one[3 * i + c] = pts[3 * (i * K + k) + c] as number;
     }
-    return out;
+    return one;
   };
-  const start = timeMapOf(pairs, 'smooth', span);
-  const sourceT = grid.map((t) => warpAt('linear', start.take_t, start.source_t, t));
-  const pins = pairs.filter((p) => p.pinned).map((p): [number, number] => [p.take_t, p.source_t]);
-  const r = dtwWarpFromCurves(
+  const clipCurves: Float64Array[] = Array.from({ length: K }, (_, k) =>
+    pointsCurveG(perPoint(points, k, frameCount), 1, clip.fps),
+  );
+  // as accmocap.retime: the points as keyed until the span is known, then low-passed on the
+  // clip's own clock at COMPARE_HZ of real time under the span's pace (`onPace`)
+  // between keys, scipy's not-a-knot cubic spline, as accmocap.retime.animation
+  let shown = new UniformCubicSpline(points, 3 * K, clip.fps);
+  const onPace = (pace: number): void => {
+    const cutoff = COMPARE_HZ / pace;
+    if (!(pace > 0) || cutoff >= 0.45 * clip.fps || frameCount < 13) return;
+    const smooth = Float64Array.from(points);
+    const column = new Float64Array(frameCount);
+    for (let c = 0; c < 3 * K; c++) {
+      for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
+      lowpassZeroPhase(column, cutoff, clip.fps);
+      for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
+    }
+    shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
+  };
+  // the points on the grid low-passed before they are differentiated, the curve after (as
+  // accmocap.retime's synthesise)
+  const resynthesise = (sourceT: Float64Array): Curves => {
+    const at = new Float64Array(3 * K * N);
+    for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
+    return Array.from({ length: K }, (_, k) => {
+      const one = perPoint(at, k, N);
+      for (let c = 0; c < 3; c++)
+        lowpassZeroPhase(one, Math.min(COMPARE_HZ, 0.45 * hz), hz, N, c, 3);
+      return lowpassed(pointsCurveG(one, 1, hz), hz);
+    });
+  };
+  const pinned = pairs.filter((p) => p.pinned);
+  const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
+  // the first start may be the smooth warp through the pairs, over the best span
+  const throughPairs = (spans: readonly (readonly [number, number])[]): Float64Array | null => {
+    if (pairs.length === pinned.length || !spans.length) return null;
+    const [a, b] = spans[0] as readonly [number, number];
+    const map = timeMapOf(pairs, 'smooth', { startS: a, endS: b, durationS: span.durationS });
+    return grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
+  };
+  const r = dtwFromCurves(
     grid,
     measured,
-    resynthesise(sourceT),
-    sourceT,
     span.durationS,
     pins,
-    BANDS_S[0] as number,
-    { resynthesise },
+    resynthesise,
+    clipCurves,
+    clip.fps,
+    {
+      onPace,
+      throughPairs,
+    },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
   const keep = new Set(pins.map(([t]) => t));
