@@ -65,7 +65,8 @@ import {
 } from '../session/retiming';
 import type { ClipPlayback } from './ClipPanel';
 import { axisOf, fitView, panBy, pinchView, zoomAt, ZOOM_STEP, type View } from './peakView';
-import { dtwKnotsFor, DTW_AVAILABLE } from './retimeDtw';
+import { DTW_AVAILABLE } from './retimeDtw';
+import { DtwSuperseded, pageDtwRunner, type DtwKnots, type DtwRunner } from './retimeDtwJob';
 import { Button, Select } from './kit/kit';
 
 type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
@@ -142,6 +143,8 @@ export function PeakTimelinePanel({
   const [spanPreview, setSpanPreview] = useState<TakeSpan | null>(null);
   const [view, setView] = useState<View | null>(null); // null: the whole take
   const [ready, setReady] = useState<string | null>(null); // the clip whose pairs are loaded
+  const [aligning, setAligning] = useState(false); // the dtw runs (in its worker)
+  const dtwRunner = useRef<DtwRunner | null>(null);
   const canvas = useRef<HTMLCanvasElement>(null);
   const drawer = useRef<PeakTracks | null>(null);
   const tracksEl = useRef<HTMLDivElement>(null);
@@ -270,12 +273,11 @@ export function PeakTimelinePanel({
   const axis = span ? axisOf(shownView, span) : null;
 
   const mapFor = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null) => {
+    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null, dtw: DtwKnots = null) => {
       if (!prepared || !sp) return null;
-      const dtw = m === 'dtw' ? dtwKnotsFor({ ...prepared, span: sp }, frames, pairs) : null;
       return timeMapOf(pairs, m, sp, dtw);
     },
-    [prepared, frames],
+    [prepared],
   );
 
   // the pairs proposed (and saved) the first time this clip is retimed on this take
@@ -296,16 +298,45 @@ export function PeakTimelinePanel({
     setReady(clipId);
   }, [prepared, clipId, takeId, ready, doc, docRef, spanFor]);
 
-  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map
+  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map; the dtw's
+  // is computed in a worker (retimeDtwJob.ts), and a newer edit ends a running one unsaved
   useEffect(() => {
     if (!editable || !clipId || !takeId || ready !== clipId || !prepared) return;
     if (savedTl.current === tl) return;
-    const d = docRef.current;
-    const map = mapFor(tl.pairs, tl.method, spanFor(tl.span));
-    if (!d || !map) return;
-    savedTl.current = tl;
-    onChange(withRetiming(d, clipId, takeId, tl, map));
-  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange]);
+    const sp = spanFor(tl.span);
+    const save = (dtw: DtwKnots): void => {
+      const d = docRef.current;
+      const map = mapFor(tl.pairs, tl.method, sp, dtw);
+      if (!d || !map) return;
+      savedTl.current = tl;
+      onChange(withRetiming(d, clipId, takeId, tl, map));
+    };
+    if (tl.method !== 'dtw' || !sp) {
+      save(null);
+      return;
+    }
+    let live = true;
+    setAligning(true);
+    dtwRunner.current ??= pageDtwRunner();
+    dtwRunner.current.run({ ...prepared, span: sp }, frames, tl.pairs).then(
+      (knots) => {
+        if (!live) return;
+        setAligning(false);
+        save(knots);
+      },
+      (error: Error) => {
+        if (!live || error instanceof DtwSuperseded) return;
+        setAligning(false);
+        setMessage(`The dtw could not align the clip (${error.message}): choose smooth or linear.`);
+      },
+    );
+    return () => {
+      live = false;
+      dtwRunner.current?.cancel();
+      setAligning(false);
+    };
+  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange, frames]);
+  useEffect(() => () => dtwRunner.current?.cancel(), []);
 
   // the clip plays beside the take on the take's clock, through the document's time map
   const timeMap = clip?.time_map ?? null;
@@ -777,7 +808,8 @@ export function PeakTimelinePanel({
       </div>
       {clip && (
         <p className="peaks__message" role="status" data-testid="peaks-message">
-          {message ||
+          {(aligning && 'Aligning with dtw…') ||
+            message ||
             (prepared
               ? `${tl.pairs.length} pairs (${tl.pairs.filter((p) => p.pinned).length} pinned). ` +
                 'Double-click or double-tap a track to add a pair, drag a marker to move it, ' +

@@ -13,6 +13,31 @@ import { proposeFor, timeMapOf } from '../session/retiming';
 import { linearWarp } from '../mocap/warp';
 import type { Frames } from '../session/framesBinary';
 import { dtwKnotsFor } from './retimeDtw';
+import { answerDtw, dtwRequest, DtwRunner, DtwSuperseded, type DtwReply } from './retimeDtwJob';
+
+/**
+ * A dedicated worker as the browser runs one, in-process: the message structured-cloned with its
+ * buffers transferred (the sender's copies detached), answered later by the worker's own handler
+ * (retimeDtw.worker.ts calls answerDtw), nothing delivered once terminated.
+ */
+class InProcessWorker {
+  onmessage: ((event: MessageEvent<DtwReply>) => void) | null = null;
+  onerror: ((event: ErrorEvent) => void) | null = null;
+  terminated = false;
+  posted = 0;
+  postMessage(message: unknown, transfer: ArrayBuffer[]): void {
+    this.posted++;
+    const request = structuredClone(message, { transfer }) as Parameters<typeof answerDtw>[0];
+    setTimeout(() => {
+      if (this.terminated) return;
+      const reply = answerDtw(request);
+      this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
+    }, 0);
+  }
+  terminate(): void {
+    this.terminated = true;
+  }
+}
 
 const SHAPE = { parents: [-1], lengthM: [0.6], offsetM: [0, 0, 0], rootM: [0, 0, 1] };
 const theta = (u: number) =>
@@ -113,5 +138,55 @@ describe('dtw on the peak timeline', () => {
     const i = kt.indexOf(3);
     expect(i).toBeGreaterThan(0);
     expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
+  });
+
+  it("off the main thread: the worker's knots equal the synchronous function's", async () => {
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const sync = dtwKnotsFor(inputs, frames, [pin]);
+    const spawned: InProcessWorker[] = [];
+    const runner = new DtwRunner(() => {
+      const w = new InProcessWorker();
+      spawned.push(w);
+      return w as unknown as Worker;
+    });
+    const knots = await runner.run(inputs, frames, [pin]);
+    expect(knots).not.toBeNull();
+    expect(knots?.takeT).toEqual(sync?.takeT);
+    expect(knots?.sourceT).toEqual(sync?.sourceT);
+    expect(spawned.length).toBe(1);
+    expect(spawned[0]?.terminated).toBe(true); // done: its worker ended
+    // the page's arrays stay usable (copies are transferred, not the page's own)
+    expect(frames.t.length).toBe(n);
+    expect(points.length).toBeGreaterThan(0);
+  });
+
+  it('transfers its arrays: the posted copies detach, the reply is plain numbers', () => {
+    const { request, transfer } = dtwRequest(7, inputs, frames, []);
+    expect(transfer.length).toBe(3 + 15);
+    const cloned = structuredClone(request, { transfer });
+    expect(request.frames.t.length).toBe(0); // detached on the page's side
+    const reply = answerDtw(cloned);
+    expect('knots' in reply && reply.knots?.takeT.length).toBeGreaterThan(10);
+  });
+
+  it('a newer edit supersedes a running dtw: the stale one rejects and is never delivered', async () => {
+    const spawned: InProcessWorker[] = [];
+    const runner = new DtwRunner(() => {
+      const w = new InProcessWorker();
+      spawned.push(w);
+      return w as unknown as Worker;
+    });
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const stale = runner.run(inputs, frames, []);
+    const fresh = runner.run(inputs, frames, [pin]);
+    await expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+    expect(spawned[0]?.terminated).toBe(true);
+    const k = await fresh;
+    const i = k?.takeT.indexOf(3) ?? -1;
+    expect(i).toBeGreaterThan(0);
+    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9); // the newer edit's pin, not the stale run
+    const cancelled = runner.run(inputs, frames, []);
+    runner.cancel();
+    await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);
   });
 });
