@@ -87,6 +87,33 @@ async function roomiest(page: Page): Promise<number> {
 }
 
 /** Saved pairs in the document on the server (what a reload reads). */
+/**
+ * Watches the page while the dtw runs: the longest task on its main thread (a PerformanceObserver
+ * of long tasks, ≥ 50 ms) and every text the peak timeline's status line showed.
+ */
+async function watchDtw(page: Page): Promise<void> {
+  await page.evaluate(() => {
+    const w = window as unknown as { __dtwWatch: { longestMs: number; texts: string[] } };
+    w.__dtwWatch = { longestMs: 0, texts: [] };
+    new PerformanceObserver((list) => {
+      for (const e of list.getEntries())
+        w.__dtwWatch.longestMs = Math.max(w.__dtwWatch.longestMs, e.duration);
+    }).observe({ type: "longtask" });
+    const status = document.querySelector('[data-testid="peaks-message"]') as Element;
+    new MutationObserver(() => w.__dtwWatch.texts.push(status.textContent ?? "")).observe(status, {
+      childList: true,
+      characterData: true,
+      subtree: true,
+    });
+  });
+}
+
+async function dtwWatched(page: Page): Promise<{ longestMs: number; texts: string[] }> {
+  return page.evaluate(
+    () => (window as unknown as { __dtwWatch: { longestMs: number; texts: string[] } }).__dtwWatch,
+  );
+}
+
 async function savedPairs(page: Page, token: string) {
   const r = await page.request.get(`/api/s/${token}`);
   const doc = (await r.json()).document;
@@ -170,13 +197,20 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   for (let i = 0; i < n + 1; i++)
     kept.push(await timeOf(takeMarkers(page).nth(i)));
 
-  // the dtw warp (the clip's curves aligned to the take's): saved as the clip's time map
+  // the dtw warp (the clip's curves aligned to the take's): saved as the clip's time map, computed
+  // off the main thread (a worker) while the status line says so
+  await watchDtw(page);
   await page.getByLabel("Warp").selectOption("dtw");
-
-  // saved: after a reload the pairs are there, and the map goes through them
+  await expect
+    .poll(async () => (await savedPairs(page, token)).method, { timeout: 20_000 })
+    .toBe("dtw");
   await expect(page.getByText("All changes saved")).toBeVisible({
     timeout: 10_000,
   });
+  const watched = await dtwWatched(page);
+  console.log(`dtw: longest main-thread task ${watched.longestMs.toFixed(0)} ms`);
+  expect(watched.texts).toContain("Aligning with dtw…");
+  expect(watched.texts.at(-1)).not.toContain("Aligning");
   const saved = await savedPairs(page, token);
   expect(saved.pairs).toHaveLength(n + 1);
   expect(saved.method).toBe("dtw");
@@ -387,6 +421,9 @@ test("the span, zoom, the method's undo and the sensor pairs, kept after a reloa
 
   // -- dtw over the span, with those sensors: its map starts and ends with the span ----------
   await page.getByLabel("Warp").selectOption("dtw");
+  await expect
+    .poll(async () => (await savedRetiming(page, token)).map.method, { timeout: 20_000 })
+    .toBe("dtw");
   await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 20_000 });
   saved = await savedRetiming(page, token);
   expect(saved.map.method).toBe("dtw");
