@@ -247,6 +247,8 @@ test("an upload still in flight when the user leaves the session page is cancell
     join(__dirname, "..", "..", "fixtures", "static_lowrate_8k", "recording.wav"),
   );
   await page.goto("/");
+  // the app renders once the browser holds its workspace
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
   const ws = await workspaceOf(page);
   const made = await (
     await page.request.post(`${ws}/sessions`, {
@@ -305,6 +307,8 @@ test("a session whose listed edit link was revoked is listed without it until a 
   page,
 }) => {
   await page.goto("/");
+  // the app renders once the browser holds its workspace
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
   const ws = await workspaceOf(page);
   const made = await (
     await page.request.post(`${ws}/sessions`, {
@@ -332,4 +336,26 @@ test("a session whose listed edit link was revoked is listed without it until a 
   expect(new URL(page.url()).pathname).not.toBe(listed);
   await expect(page.getByTestId("takes")).toBeVisible();
   expect((await page.request.get(`/api${listed}`)).status()).toBe(404); // still revoked
+});
+
+test("a workspace link cut short is refused with a sentence, and the browser keeps its own workspace", async ({
+  page,
+}) => {
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const mine = await workspaceOf(page);
+  await page.request.post(`${mine}/sessions`, { data: { document: { name: "Mine, kept" } } });
+  const token = mine.split("/api/w/")[1];
+  await page.goto(`/w/${token.slice(0, 30)}`); // what a chat window left of the link
+  await expect(page).toHaveURL(/\/recordings$/);
+  await expect(page.getByText("The workspace link you opened is unknown to this server")).toBeVisible();
+  expect(await workspaceOf(page)).toBe(mine);
+  await page.goto("/sessions");
+  await expect(page.getByTestId("sessions")).toContainText("Mine, kept");
+  // a whole link of another workspace is taken
+  const other = (await (await page.request.post("/api/workspaces", { data: {} })).json()).token;
+  await page.goto(`/w/${other}`);
+  await expect(page).toHaveURL(/\/recordings$/);
+  await expect(page.getByText("The workspace link you opened is unknown")).toHaveCount(0);
+  expect(await workspaceOf(page)).toBe(`/api/w/${other}`);
 });

@@ -52,6 +52,7 @@ import type { SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
 import {
   defaultRides,
+  knotsOverSpan,
   PIN_GAP_S,
   proposeFor,
   retimedClip,
@@ -272,10 +273,20 @@ export function PeakTimelinePanel({
   const shownView = view ?? full;
   const axis = span ? axisOf(shownView, span) : null;
 
+  // dtw: over a span the user chose, dtw looks for the clip inside it and its map is carried
+  // to the span's ends (retiming.ts knotsOverSpan); over the whole take, the span the clip
+  // plays over is found as accmocap retime finds it, and the map covers that
   const mapFor = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null, dtw: DtwKnots = null) => {
+    (
+      pairs: readonly TimedPair[],
+      m: WarpMethod,
+      sp: Span | null,
+      dtw: DtwKnots = null,
+      chosen = false,
+    ) => {
       if (!prepared || !sp) return null;
-      return timeMapOf(pairs, m, sp, dtw);
+      const knots = m === 'dtw' && dtw && chosen ? knotsOverSpan(dtw, sp) : dtw;
+      return timeMapOf(pairs, m, sp, knots);
     },
     [prepared],
   );
@@ -306,7 +317,7 @@ export function PeakTimelinePanel({
     const sp = spanFor(tl.span);
     const save = (dtw: DtwKnots): void => {
       const d = docRef.current;
-      const map = mapFor(tl.pairs, tl.method, sp, dtw);
+      const map = mapFor(tl.pairs, tl.method, sp, dtw, tl.span !== null);
       if (!d || !map) return;
       savedTl.current = tl;
       onChange(withRetiming(d, clipId, takeId, tl, map));
@@ -327,7 +338,13 @@ export function PeakTimelinePanel({
       (error: Error) => {
         if (!live || error instanceof DtwSuperseded) return;
         setAligning(false);
-        setMessage(`The dtw could not align the clip (${error.message}): choose smooth or linear.`);
+        // a warp dtw cannot draw (its own refusal) leaves the linear one, said in a sentence
+        console.warn('dtw refused, the linear warp is kept:', error);
+        setMessage(
+          'dtw could not draw a warp here, so the linear one is saved: move or delete a pin ' +
+            'near the span’s ends, or choose another warp.',
+        );
+        save(null);
       },
     );
     return () => {
