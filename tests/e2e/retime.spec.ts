@@ -209,6 +209,9 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   });
   const watched = await dtwWatched(page);
   console.log(`dtw: longest main-thread task ${watched.longestMs.toFixed(0)} ms`);
+  // the page stays responsive: on the main thread the dtw's longest task was 1357 ms on this
+  // take; in its worker the longest task is the save's render, 95-104 ms measured
+  expect(watched.longestMs).toBeLessThan(500);
   expect(watched.texts).toContain("Aligning with dtw…");
   expect(watched.texts.at(-1)).not.toContain("Aligning");
   const saved = await savedPairs(page, token);
