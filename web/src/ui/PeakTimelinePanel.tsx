@@ -66,7 +66,8 @@ import {
 } from '../session/retiming';
 import type { ClipPlayback } from './ClipPanel';
 import { axisOf, fitView, panBy, pinchView, zoomAt, ZOOM_STEP, type View } from './peakView';
-import { dtwKnotsFor, DTW_AVAILABLE } from './retimeDtw';
+import { DTW_AVAILABLE } from './retimeDtw';
+import { DtwSuperseded, pageDtwRunner, type DtwKnots, type DtwRunner } from './retimeDtwJob';
 import { Button, Select } from './kit/kit';
 
 type ClipKeysPublic = components['schemas']['ClipKeysPublic'];
@@ -143,6 +144,8 @@ export function PeakTimelinePanel({
   const [spanPreview, setSpanPreview] = useState<TakeSpan | null>(null);
   const [view, setView] = useState<View | null>(null); // null: the whole take
   const [ready, setReady] = useState<string | null>(null); // the clip whose pairs are loaded
+  const [aligning, setAligning] = useState(false); // the dtw runs (in its worker)
+  const dtwRunner = useRef<DtwRunner | null>(null);
   const canvas = useRef<HTMLCanvasElement>(null);
   const drawer = useRef<PeakTracks | null>(null);
   const tracksEl = useRef<HTMLDivElement>(null);
@@ -274,26 +277,18 @@ export function PeakTimelinePanel({
   // to the span's ends (retiming.ts knotsOverSpan); over the whole take, the span the clip
   // plays over is found as accmocap retime finds it, and the map covers that
   const mapFor = useCallback(
-    (pairs: readonly TimedPair[], m: WarpMethod, sp: Span | null, chosen: boolean) => {
+    (
+      pairs: readonly TimedPair[],
+      m: WarpMethod,
+      sp: Span | null,
+      dtw: DtwKnots = null,
+      chosen = false,
+    ) => {
       if (!prepared || !sp) return null;
-      let dtw = null;
-      if (m === 'dtw') {
-        try {
-          dtw = dtwKnotsFor({ ...prepared, span: sp }, frames, pairs);
-        } catch (e) {
-          // a warp dtw cannot draw (its own refusal) leaves the linear one, said in a sentence
-          console.warn('dtw refused, the linear warp is kept:', e);
-          setMessage(
-            'dtw could not draw a warp here, so the linear one is saved: move or delete a pin ' +
-              'near the span’s ends, or choose another warp.',
-          );
-          dtw = null;
-        }
-        if (dtw && chosen) dtw = knotsOverSpan(dtw, sp);
-      }
-      return timeMapOf(pairs, m, sp, dtw);
+      const knots = m === 'dtw' && dtw && chosen ? knotsOverSpan(dtw, sp) : dtw;
+      return timeMapOf(pairs, m, sp, knots);
     },
-    [prepared, frames],
+    [prepared],
   );
 
   // the pairs proposed (and saved) the first time this clip is retimed on this take
@@ -314,16 +309,51 @@ export function PeakTimelinePanel({
     setReady(clipId);
   }, [prepared, clipId, takeId, ready, doc, docRef, spanFor]);
 
-  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map
+  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map; the dtw's
+  // is computed in a worker (retimeDtwJob.ts), and a newer edit ends a running one unsaved
   useEffect(() => {
     if (!editable || !clipId || !takeId || ready !== clipId || !prepared) return;
     if (savedTl.current === tl) return;
-    const d = docRef.current;
-    const map = mapFor(tl.pairs, tl.method, spanFor(tl.span), tl.span !== null);
-    if (!d || !map) return;
-    savedTl.current = tl;
-    onChange(withRetiming(d, clipId, takeId, tl, map));
-  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange]);
+    const sp = spanFor(tl.span);
+    const save = (dtw: DtwKnots): void => {
+      const d = docRef.current;
+      const map = mapFor(tl.pairs, tl.method, sp, dtw, tl.span !== null);
+      if (!d || !map) return;
+      savedTl.current = tl;
+      onChange(withRetiming(d, clipId, takeId, tl, map));
+    };
+    if (tl.method !== 'dtw' || !sp) {
+      save(null);
+      return;
+    }
+    let live = true;
+    setAligning(true);
+    dtwRunner.current ??= pageDtwRunner();
+    dtwRunner.current.run({ ...prepared, span: sp }, frames, tl.pairs).then(
+      (knots) => {
+        if (!live) return;
+        setAligning(false);
+        save(knots);
+      },
+      (error: Error) => {
+        if (!live || error instanceof DtwSuperseded) return;
+        setAligning(false);
+        // a warp dtw cannot draw (its own refusal) leaves the linear one, said in a sentence
+        console.warn('dtw refused, the linear warp is kept:', error);
+        setMessage(
+          'dtw could not draw a warp here, so the linear one is saved: move or delete a pin ' +
+            'near the span’s ends, or choose another warp.',
+        );
+        save(null);
+      },
+    );
+    return () => {
+      live = false;
+      dtwRunner.current?.cancel();
+      setAligning(false);
+    };
+  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange, frames]);
+  useEffect(() => () => dtwRunner.current?.cancel(), []);
 
   // the clip plays beside the take on the take's clock, through the document's time map
   const timeMap = clip?.time_map ?? null;
@@ -396,7 +426,7 @@ export function PeakTimelinePanel({
   useEffect(() => {
     if (!canvas.current || !prepared || !axis || !span) return;
     drawer.current ??= new PeakTracks(canvas.current);
-    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span, false);
+    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span);
     const t = prepared.take.t0 + timeS;
     drawer.current.draw(
       prepared.clip,
@@ -795,7 +825,8 @@ export function PeakTimelinePanel({
       </div>
       {clip && (
         <p className="peaks__message" role="status" data-testid="peaks-message">
-          {message ||
+          {(aligning && 'Aligning with dtw…') ||
+            message ||
             (prepared
               ? `${tl.pairs.length} pairs (${tl.pairs.filter((p) => p.pinned).length} pinned). ` +
                 'Double-click or double-tap a track to add a pair, drag a marker to move it, ' +
