@@ -45,19 +45,16 @@ def recording(minutes: float) -> Path:
     OUT.mkdir(exist_ok=True)
     wav = OUT / f"speed_{minutes:g}min_48k.wav"
     if not wav.exists():
-        from accmocap.sim import simulate_to_wav
-
+        # simulated in a child process: on Linux a child's ru_maxrss starts from its parent's peak
+        # at fork, so simulating in this process would be counted in every measured command's RSS
         t = time.perf_counter()
         tmp = wav.with_suffix(".tmp.wav")
-        simulate_to_wav(
-            tmp,
-            None,
-            motion="static",
-            profile="usb",
-            duration_s=minutes * 60,
-            seed=7,
-            overrides={"encoding": "PCM_16"},
+        script = (
+            "import sys; from accmocap.sim import simulate_to_wav; "
+            "simulate_to_wav(sys.argv[1], None, motion='static', profile='usb', "
+            "duration_s=float(sys.argv[2]), seed=7, overrides={'encoding': 'PCM_16'})"
         )
+        subprocess.run([sys.executable, "-c", script, str(tmp), str(minutes * 60)], check=True)
         tmp.rename(wav)
         print(f"simulated {minutes:g} min in {time.perf_counter() - t:.1f} s", flush=True)
     return wav
