@@ -13,14 +13,12 @@ from functools import partial
 from typing import Any
 
 from fastapi import APIRouter, FastAPI
-from sqlalchemy.orm import Session, sessionmaker
 
 from accmocap import __version__
 from accmocap.api import errors, log_redact, queries
 from accmocap.api.events import EventHub
 from accmocap.api.limits import RequestLimits
 from accmocap.api.method_override import TusMethodOverride
-from accmocap.api.models import JobEvent
 from accmocap.api.routes import (
     boards,
     clips,
@@ -71,14 +69,6 @@ CSP = (
 DOCS_CSP = "frame-ancestors 'none'; object-src 'none'; base-uri 'none'"
 
 
-def _read_job(read_sessions: sessionmaker[Session], recording_id: str) -> JobEvent | None:
-    with read_sessions() as db:
-        job = queries.latest_job(db, recording_id)
-        if job is None:
-            return None
-        return JobEvent(status=job.status, progress=job.progress, error=job.error)
-
-
 class SecurityHeaders:
     """Pure ASGI (request bodies stream through untouched). Share links are capabilities:
     ``Referrer-Policy: no-referrer`` keeps them from leaking to other sites; the CSP keeps
@@ -124,7 +114,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.sessions = make_sessionmaker(engine)
         app.state.read_sessions = make_read_sessionmaker(engine)
         app.state.events = EventHub(
-            partial(_read_job, app.state.read_sessions),
+            partial(recordings.read_job_event, app.state.read_sessions),
             settings.events_poll_s,
             settings.max_event_streams,
         )

@@ -123,6 +123,9 @@ def test_a_boards_new_profile_or_none_decodes_its_takes_again_and_says_so(ws, wo
     assert rec["note"] == "decoding again with the board's new profile"
     listed = next(x for x in ws.get("/recordings").json()["items"] if x["id"] == rec_id)
     assert listed["note"] == rec["note"]
+    # the progress stream's polls carry the note too, not only its first event
+    polled = ws.http.app.state.events.read_job(rec_id)
+    assert polled.status == "queued" and polled.note == rec["note"]
     assert worker.run_once() is True
     rec = ws.get(f"/recordings/{rec_id}").json()
     assert rec["status"] == "failed" and rec["error"] == STILL_MESSAGE and rec["note"] is None

@@ -13,7 +13,7 @@ from fastapi import APIRouter, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse, StreamingResponse
 from sqlalchemy import func, select
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, sessionmaker
 from starlette.background import BackgroundTask
 
 from accmocap.api import queries
@@ -610,7 +610,8 @@ async def session_recording_events(
     return _events(request, recording_id, await run_in_threadpool(_first))
 
 
-def read_job_event(read_sessions: object, recording_id: str) -> JobEvent | None:
-    """The hub's poll: the job's state now (None once the recording is gone)."""
-    with read_sessions() as db:  # type: ignore[operator]
+def read_job_event(read_sessions: sessionmaker[Session], recording_id: str) -> JobEvent | None:
+    """The event stream's poll: the job's state now, its note included (None once the
+    recording is gone)."""
+    with read_sessions() as db:
         return _job_event(db, recording_id)
