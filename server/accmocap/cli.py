@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from accmocap import __version__
+from accmocap.commands import one_blas_thread
 from accmocap.errors import UserError
 
 # Order is the order `accmocap --help` lists them.
@@ -69,6 +70,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    one_blas_thread()  # before any command imports numpy: decode, calibrate-range, serve's worker
     # the command is the first word that is not an option (the top level has no valued options)
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(only=command if command in _names() else None)

@@ -7,7 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from accmocap.commands import one_blas_thread
 from accmocap.commands.progress import progress_bar
 
 HELP = "range-calibrate the five sensors from a sweep recording (turned through all orientations)"
@@ -31,7 +30,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    one_blas_thread()  # before numpy: it decodes
     from accmocap.board_profile import load_board
     from accmocap.decode import decode_file
     from accmocap.mocap.range_cal import METHODS, calibrate_range

@@ -13,7 +13,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Self
 
-from accmocap.commands import one_blas_thread
 from accmocap.commands.progress import progress_bar
 from accmocap.errors import UserError
 
@@ -46,7 +45,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     # the decoder pulls in numpy: imported here, not when `accmocap --help` runs
-    one_blas_thread()
     from accmocap.commands.ranges import load_ranges
     from accmocap.decode.result import FramesCsvWriter
     from accmocap.decode.stream import decode_stream
