@@ -19,11 +19,6 @@
  *   the same for an int16 block (a 16-bit PCM file as stored): each sample is first made the
  *   float32 libsndfile reads, sample * 2^-15 (exact), so every output is demux_block's to the bit
  *   on the float32 read of the same file; reading the shorts skips libsndfile's conversion pass.
- *
- * coarse_hits(sync, span, level, out) -> count
- *   sync.find_edges' coarse scan: the k with |sync[2 span + 2k] - sync[2k]| > level, in float32
- *   as numpy compares a float32 array with a Python float, written to the int64 buffer out
- *   (room for every k); one pass instead of five.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -194,39 +189,6 @@ done:
 static PyObject *demux_block(PyObject *self, PyObject *args) { return demux(args, 4); }
 
 static PyObject *demux_block_i16(PyObject *self, PyObject *args) { return demux(args, 2); }
-
-static PyObject *coarse_hits(PyObject *self, PyObject *args) {
-    Py_buffer sync, out;
-    Py_ssize_t span;
-    double level;
-    if (!PyArg_ParseTuple(args, "y*ndw*", &sync, &span, &level, &out)) return NULL;
-    PyObject *result = NULL;
-    Py_ssize_t n = sync.len / (Py_ssize_t)sizeof(float);
-    Py_ssize_t m = n > 2 * span ? (n - 2 * span + 1) / 2 : 0;
-    if (span < 0 || out.len < m * (Py_ssize_t)sizeof(int64_t)) {
-        PyErr_SetString(PyExc_ValueError, "coarse_hits: inconsistent buffer sizes");
-        goto done;
-    }
-    {
-        const float *y = (const float *)sync.buf;
-        int64_t *hits = (int64_t *)out.buf;
-        const float lvl = (float)level;
-        Py_ssize_t count = 0;
-        Py_BEGIN_ALLOW_THREADS
-        for (Py_ssize_t k = 0; k < m; k++) {
-            float d = y[2 * span + 2 * k] - y[2 * k];
-            hits[count] = k;
-            count += (d < 0 ? -d : d) > lvl;
-        }
-        Py_END_ALLOW_THREADS
-        result = PyLong_FromSsize_t(count);
-    }
-done:
-    PyBuffer_Release(&sync);
-    PyBuffer_Release(&out);
-    return result;
-}
-
 
 /* One number as Python's "%.6f" writes it, at p; returns the end. |x| * 10^6 rounded to an
  * integer, printed with a point before its last six digits: the product is one rounding away
@@ -696,8 +658,6 @@ static PyMethodDef methods[] = {
      "inverse_coupling, the signed sync channel and the block's peak |sample|, in one call."},
     {"demux_block_i16", demux_block_i16, METH_VARARGS,
      "demux_block for an int16 block (a 16-bit PCM file read as it is stored)."},
-    {"coarse_hits", coarse_hits, METH_VARARGS,
-     "find_edges' coarse scan: where the sync steps by more than a level, in one pass."},
     {"format_frames", format_frames, METH_VARARGS,
      "frames.csv rows of n frames, as \"%.6f,...,%d\\n\" writes them, without the GIL."},
     {"find_edges", find_edges, METH_VARARGS,

@@ -133,14 +133,9 @@ def _find_edges_kernel(sync: np.ndarray, s: int, thr: float, min_sep: int) -> Ed
 
 
 def _coarse_hits(sync: np.ndarray, s: int, level: float) -> np.ndarray:
-    """Every other sample's 2s-wide difference above ``level``: the sample between (one C pass
-    over a float32 sync where the kernel is built: a fifth of the decode's main thread
-    otherwise, issue 9 item 8)."""
+    """Every other sample's 2s-wide difference above ``level``: the sample between (the numpy
+    path of find_edges; the C kernel does all of find_edges in one pass)."""
     n = sync.size
-    if _kernels is not None and sync.dtype == np.float32 and sync.flags.c_contiguous:
-        out = np.empty(max(0, (n - 2 * s + 1) // 2), dtype=np.int64)
-        count = _kernels.coarse_hits(sync, s, level, out)
-        return out[:count] * 2 + s
     coarse = np.abs(sync[2 * s :: 2] - sync[: n - 2 * s : 2])
     return np.flatnonzero(coarse > level) * 2 + s
 

@@ -131,12 +131,6 @@ class Recording:
                 return
             yield chunk
 
-    def blocks(self, **kwargs: object) -> Iterator[np.ndarray]:
-        start = self._sf.tell()
-        for chunk in self._sf.blocks(**kwargs):
-            yield self._check_finite(chunk, start)
-            start += len(chunk)
-
     def close(self) -> None:
         self._sf.close()
 

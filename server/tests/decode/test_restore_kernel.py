@@ -81,23 +81,6 @@ def test_prepared_blocks_equal_numpy_passes(sync_sign):
 
 
 @pytest.mark.skipif(restore._kernels is None, reason="the C kernel is not built here")
-@pytest.mark.parametrize("span", [1, 2, 3])
-def test_coarse_edge_scan_equals_numpy(monkeypatch, span):
-    """find_edges' coarse scan in C finds the very samples numpy's comparison in float32 does."""
-    from accmocap.decode import sync as sync_mod
-
-    rng = np.random.default_rng(span)
-    for n in (8 * span + 2, 1001, 96_001):
-        y = rng.normal(0, 0.3, n).astype(np.float32)
-        for level in (0.4, 0.1234567891234, float(np.float32(0.4))):
-            fast = sync_mod._coarse_hits(y, span, level)
-            with monkeypatch.context() as m:
-                m.setattr(sync_mod, "_kernels", None)
-                slow = sync_mod._coarse_hits(y, span, level)
-            assert fast.size and np.array_equal(fast, slow)
-
-
-@pytest.mark.skipif(restore._kernels is None, reason="the C kernel is not built here")
 @pytest.mark.parametrize("sync_sign", [1.0, -1.0])
 def test_a_16_bit_file_read_as_stored_prepares_to_the_same_bits(sync_sign):
     """A 16-bit file's int16 blocks give the float32 blocks' restored channel, sync and peak to the
