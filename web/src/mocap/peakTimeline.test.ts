@@ -124,6 +124,15 @@ describe('peak timeline: method, span and sensor pairs in the same history', () 
     ]);
   });
 
+  it('refuses a pair dragged or added outside the span, and keeps the one inside', () => {
+    const t = setSpan(peakTimeline(two), { startS: 2, endS: 7 }).timeline;
+    const dragged = movePair(t, 0, 7.5, 9);
+    expect(dragged.refused).toMatch(/inside the warp span/);
+    expect(dragged.timeline).toBe(t);
+    expect(addPair(t, 1.5, 1).refused).toMatch(/inside the warp span/);
+    expect(times(movePair(t, 0, 6, 9).timeline)).toEqual([[6, 9]]);
+  });
+
   it('chooses which sensor rides on which bone, once each, at least one', () => {
     let t = peakTimeline(two);
     t = setSensorPairs(t, [

@@ -88,6 +88,18 @@ function commit(t: PeakTimeline, change: Partial<RetimeState>): EditResult {
         'that pair would cross another (both clocks must run forwards): move it past its neighbour first',
     };
   }
+  const span = 'span' in change ? change.span : t.span;
+  if (
+    change.pairs &&
+    span &&
+    pairs.some((p) => !(p.take_t > span.startS && p.take_t < span.endS))
+  ) {
+    // the warp pins its ends to the span: a pair outside it could not count
+    return {
+      timeline: t,
+      refused: 'a pair must lie inside the warp span: drag the span wider first',
+    };
+  }
   return {
     timeline: {
       ...stateOf(t),
