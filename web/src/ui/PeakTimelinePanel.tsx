@@ -66,7 +66,6 @@ import {
 } from '../session/retiming';
 import type { ClipPlayback } from './ClipPanel';
 import { axisOf, fitView, panBy, pinchView, zoomAt, ZOOM_STEP, type View } from './peakView';
-import { DTW_AVAILABLE } from './retimeDtw';
 import { DtwSuperseded, pageDtwRunner, type DtwKnots, type DtwRunner } from './retimeDtwJob';
 import { Button, Select } from './kit/kit';
 
@@ -84,7 +83,7 @@ const SENSOR_COUNT = 5;
 const METHODS: { value: WarpMethod; label: string }[] = [
   { value: 'linear', label: 'Linear (the paper)' },
   { value: 'smooth', label: 'Smooth (monotone cubic)' },
-  ...(DTW_AVAILABLE ? [{ value: 'dtw' as const, label: 'DTW (follows the curves)' }] : []),
+  { value: 'dtw' as const, label: 'DTW (follows the curves)' },
 ];
 
 interface Prepared {
@@ -185,7 +184,7 @@ export function PeakTimelinePanel({
     const state = retimeStateOf(saved);
     const loaded = peakTimeline(state.pairs, {
       ...state,
-      method: state.method === 'dtw' && !DTW_AVAILABLE ? 'linear' : state.method,
+      method: state.method,
     });
     savedTl.current = loaded;
     setTl(loaded);
@@ -426,8 +425,9 @@ export function PeakTimelinePanel({
   useEffect(() => {
     if (!canvas.current || !prepared || !axis || !span) return;
     drawer.current ??= new PeakTracks(canvas.current);
-    const map = mapFor(pairs, method === 'dtw' ? 'linear' : method, span);
     const t = prepared.take.t0 + timeS;
+    // the saved map where there is one; a map through the pairs is built only without it
+    const map = timeMap ?? mapFor(pairs, method === 'dtw' ? 'linear' : method, span);
     drawer.current.draw(
       prepared.clip,
       prepared.take,
@@ -435,11 +435,7 @@ export function PeakTimelinePanel({
       selected,
       {
         take: t,
-        source: timeMap
-          ? warpAt('linear', timeMap.take_t, timeMap.source_t, t)
-          : map
-            ? warpAt('linear', map.take_t, map.source_t, t)
-            : 0,
+        source: map ? warpAt('linear', map.take_t, map.source_t, t) : 0,
       },
       axis,
       span,

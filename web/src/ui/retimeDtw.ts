@@ -21,7 +21,6 @@ import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import { timeMapOf, type Span } from '../session/retiming';
 
-export const DTW_AVAILABLE = true;
 const COMPARE_HZ = 6; // Hz, both curves low-passed before they are compared (accmocap.retime)
 
 export interface DtwInputs {
