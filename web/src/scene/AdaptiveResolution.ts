@@ -39,6 +39,8 @@ export class AdaptiveResolution {
   /** Changes so far (for the debug readout and the tests). */
   changes = 0;
   private readonly intervals: Float32Array;
+  /** medianOf's scratch, as long as a window (no allocation per frame). */
+  private readonly sorted: Float32Array;
   private count = 0;
   private goodWindows = 0;
   /** Ratios found too slow: a step up never goes back to one within this many windows. */
@@ -52,6 +54,7 @@ export class AdaptiveResolution {
     this.settings.minRatio = Math.min(this.settings.minRatio, this.settings.maxRatio);
     this.ratio = this.settings.maxRatio;
     this.intervals = new Float32Array(this.settings.window);
+    this.sorted = new Float32Array(this.settings.window);
   }
 
   /** The interval (ms) before a drawn frame; true when `ratio` changed. Allocates nothing. */
@@ -61,7 +64,7 @@ export class AdaptiveResolution {
     if (this.count < s.window) return false;
     this.count = 0;
     this.tooSlowAge++;
-    const median = medianOf(this.intervals);
+    const median = medianOf(this.intervals, this.sorted);
     // a vsync step late (at 60 Hz: 33 ms instead of 16.7) is what a viewer sees as a stutter
     if (median > 1.25 * s.targetMs) {
       this.goodWindows = 0;
@@ -92,15 +95,6 @@ export class AdaptiveResolution {
     return changed;
   }
 
-  /** Start over at the highest ratio (a new size, a new scene). */
-  reset(): void {
-    this.count = 0;
-    this.goodWindows = 0;
-    this.tooSlowAt = Infinity;
-    this.upFrom = 0;
-    this.ratio = this.settings.maxRatio;
-  }
-
   private set(ratio: number): boolean {
     // snap to 1/64 so the canvas size does not creep on rounding
     const r = Math.round(ratio * 64) / 64;
@@ -111,10 +105,8 @@ export class AdaptiveResolution {
   }
 }
 
-const _sorted = new Float32Array(256);
-
-function medianOf(xs: Float32Array): number {
-  const s = _sorted.subarray(0, xs.length);
+function medianOf(xs: Float32Array, scratch: Float32Array): number {
+  const s = scratch;
   s.set(xs);
   s.sort();
   return s[s.length >> 1] as number;
