@@ -84,14 +84,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"accmocap {args.command}: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
-        # a path the command was given that cannot be opened (an output in a folder that does
-        # not exist, no permission): one sentence, not a traceback
+        # the commands write through accmocap.commands.outputs, which names the output and what
+        # to do; a path met elsewhere (an input) that the system refused is still one sentence
         if exc.filename is None:
             raise
-        path = str(exc.filename).removesuffix(".part")  # outputs are written beside, then moved
         print(
-            f"accmocap {args.command}: cannot open {path} ({exc.strerror or exc}): check the "
-            "path (an output's folder must exist and be writable)",
+            f"accmocap {args.command}: {exc.filename}: {exc.strerror or exc}",
             file=sys.stderr,
         )
         return 2

@@ -198,5 +198,5 @@ def test_an_output_in_a_folder_that_does_not_exist_is_one_line(tmp_path, args):
     assert "Traceback" not in p.stderr
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1, p.stderr
-    assert "no such folder" in lines[0] and "folder must exist" in lines[0]
+    assert "no such folder" in lines[0] and "does not exist" in lines[0]
     assert ".part" not in lines[0]

@@ -31,19 +31,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from accmocap.board_profile import load_board
+    from accmocap.commands.outputs import Outputs
     from accmocap.decode import decode_file
+    from accmocap.errors import UserError
     from accmocap.mocap.range_cal import METHODS, calibrate_range
 
-    board = load_board(args.board) if args.board else None
     if args.method not in METHODS:
-        from accmocap.errors import UserError
-
         raise UserError(f"unknown --method {args.method!r}: use one of {', '.join(METHODS)}")
-    with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
-        result = decode_file(args.input, progress=progress, board=board)
-    cal = calibrate_range(result, method=args.method)
-    cal.source["recording"] = args.input.name
-    args.output.write_text(json.dumps(cal.to_dict(), indent=2) + "\n")
+    with Outputs(inputs=[args.input, args.board]) as outputs:
+        part = outputs.add("-o", args.output, "ranges.json")  # checked before the decode
+        board = load_board(args.board) if args.board else None
+        with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
+            result = decode_file(args.input, progress=progress, board=board)
+        cal = calibrate_range(result, method=args.method)
+        cal.source["recording"] = args.input.name
+        part.write_text(json.dumps(cal.to_dict(), indent=2) + "\n")
     if not args.quiet:
         print(f"range calibration ({cal.method}) from {len(result)} frames:", file=sys.stderr)
         for i, s in enumerate(cal.sensors):

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import queue
 import sys
 import threading
@@ -14,7 +13,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Self
 
 from accmocap.commands.progress import progress_bar
-from accmocap.errors import UserError
 
 if TYPE_CHECKING:
     import numpy as np
@@ -45,30 +43,31 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     # the decoder pulls in numpy: imported here, not when `accmocap --help` runs
+    from accmocap.commands.outputs import Outputs
     from accmocap.commands.ranges import load_ranges
     from accmocap.decode.result import FramesCsvWriter
     from accmocap.decode.stream import decode_stream
 
-    ranges = load_ranges(args.range_file) if args.range_file else None
-    board = None
-    if args.board:  # pydantic's import (0.1 s) only for a profile
-        from accmocap.board_profile import load_board
+    with Outputs(inputs=[args.input, args.range_file, args.board]) as outputs:
+        # every output checked (and its temporary file made) before a second of decoding
+        frames_part = outputs.add("-o", args.output, "frames.csv")
+        report_part = outputs.add("--report", args.report, "report.json")
+        ranges = load_ranges(args.range_file) if args.range_file else None
+        board = None
+        if args.board:  # pydantic's import (0.1 s) only for a profile
+            from accmocap.board_profile import load_board
 
-        board = load_board(args.board)
-    if args.output.is_dir():
-        raise UserError(f"{args.output} is a folder: give a file name such as frames.csv")
-    # frames.csv is written as the frames come, by a thread of its own: nothing of the take is
-    # held in memory, and the formatting overlaps the decoding. Into a .part file first, so a
-    # recording that cannot be decoded leaves no half a frames.csv behind.
-    part = args.output.with_name(args.output.name + ".part")
+            board = load_board(args.board)
 
-    def check(analysis: Analysis) -> None:  # before any frame: a calibration of the other polarity
-        if ranges is not None:
-            ranges.check_polarity(analysis.to_report()["data_polarity"], str(args.range_file))
+        def check(analysis: Analysis) -> None:  # before any frame: a calibration of the other
+            if ranges is not None:  # polarity
+                ranges.check_polarity(analysis.to_report()["data_polarity"], str(args.range_file))
 
-    try:
+        # frames.csv is written as the frames come, by a thread of its own: nothing of the take
+        # is held in memory, and the formatting overlaps the decoding; it (and the report) are
+        # renamed into place only when the whole take decoded
         with (
-            open(part, "wb", buffering=1 << 20) as fh,  # written a megabyte at a time
+            open(frames_part, "wb", buffering=1 << 20) as fh,  # written a megabyte at a time
             _Background(FramesCsvWriter(fh).write) as write,
         ):
 
@@ -77,16 +76,13 @@ def run(args: argparse.Namespace) -> int:
 
             with progress_bar(f"decoding {args.input.name}", quiet=args.quiet) as progress:
                 report = decode_stream(args.input, sink, progress, board, on_analysis=check)
-        os.replace(part, args.output)
-    finally:
-        part.unlink(missing_ok=True)
-    if ranges is not None:
-        report["units"] = "g"
-        report["range_calibration"] = str(args.range_file)
-    else:
-        report["units"] = "full scale (DC-restored level minus reference)"
-    if args.report:
-        args.report.write_text(json.dumps(report, indent=2) + "\n")
+        if ranges is not None:
+            report["units"] = "g"
+            report["range_calibration"] = str(args.range_file)
+        else:
+            report["units"] = "full scale (DC-restored level minus reference)"
+        if report_part is not None:
+            report_part.write_text(json.dumps(report, indent=2) + "\n")
     if not args.quiet:
         r = report
         c = r["coupling"]

@@ -78,6 +78,7 @@ def load_frames(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from accmocap.commands.outputs import Outputs
     from accmocap.errors import UserError
     from accmocap.export import FORMATS, write_export
     from accmocap.export.pose import export_frames, take_source
@@ -85,10 +86,12 @@ def run(args: argparse.Namespace) -> int:
     fmt = args.output.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
         raise UserError(f"{args.output}: name the output .bvh, .glb or .csv")
-    doc = load_document(args.session)
-    t, values = load_frames(args.frames)
-    source = take_source(doc, t, values)
-    frames = export_frames(source, args.fps, args.start, args.end)
-    count = write_export(args.output, fmt, source, frames, args.units)
+    with Outputs(inputs=[args.session, args.frames]) as outputs:
+        part = outputs.add("-o", args.output, f"take.{fmt}")  # checked before the solve
+        doc = load_document(args.session)
+        t, values = load_frames(args.frames)
+        source = take_source(doc, t, values)
+        frames = export_frames(source, args.fps, args.start, args.end)
+        count = write_export(part, fmt, source, frames, args.units)
     print(f"{args.output}: {count} frames at {args.fps:g} fps", file=sys.stderr)
     return 0

@@ -30,46 +30,49 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from accmocap.clips import clip_description, read_clip
     from accmocap.commands.export import load_document
+    from accmocap.commands.outputs import Outputs
     from accmocap.errors import UserError
+    from accmocap.export import FORMATS, write_export
     from accmocap.storage.models import new_id
 
-    try:
-        data = args.animation.read_bytes()
-    except OSError as exc:
-        raise UserError(f"cannot read {args.animation}: {exc.strerror}") from None
-    fmt, keys = read_clip(data, args.animation.name, args.up)
-    doc = load_document(args.session) if args.session else {"rig": {"bones": []}}
-    bones = [b["name"] for b in doc["rig"].get("bones") or []]
-    clip = clip_description(new_id(), args.animation.name, fmt, keys, bones)
-    print(
-        f"{args.animation}: {fmt}, {keys.frames} frames at {keys.fps:g} fps "
-        f"({keys.duration_s:.2f} s), {len(keys.joints)} joints",
-        file=sys.stderr,
-    )
-    if args.session:
-        for joint, bone in clip["bone_map"].items():
-            print(f"  {joint} -> {bone}", file=sys.stderr)
-        unmapped = [b for b in bones if b not in clip["bone_map"].values()]
-        if unmapped:
-            print(f"  not driven (rest pose): {', '.join(unmapped)}", file=sys.stderr)
-    if args.export:
-        from accmocap.clips.mapping import clip_source
-        from accmocap.export import FORMATS, write_export
-        from accmocap.export.pose import export_frames
+    if args.export and not args.session:
+        raise UserError("--export needs --session: the clip plays on a session's rig")
+    if args.output and not args.session:
+        raise UserError("-o needs --session: the clip is added to that session's document")
+    out_fmt = args.export.suffix.lower().lstrip(".") if args.export else None
+    if args.export and out_fmt not in FORMATS:
+        raise UserError(f"{args.export}: name the export .bvh, .glb or .csv")
+    # -o may be the --session it reads (the clip added in place); no other output an input
+    with Outputs(inputs=[args.animation, args.session]) as outputs:
+        export_part = outputs.add("--export", args.export, "clip.bvh")
+        doc_part = outputs.add("-o", args.output, "session.json", may_replace=args.session)
+        try:
+            data = args.animation.read_bytes()
+        except OSError as exc:
+            raise UserError(f"cannot read {args.animation}: {exc.strerror}") from None
+        fmt, keys = read_clip(data, args.animation.name, args.up)
+        doc = load_document(args.session) if args.session else {"rig": {"bones": []}}
+        bones = [b["name"] for b in doc["rig"].get("bones") or []]
+        clip = clip_description(new_id(), args.animation.name, fmt, keys, bones)
+        print(
+            f"{args.animation}: {fmt}, {keys.frames} frames at {keys.fps:g} fps "
+            f"({keys.duration_s:.2f} s), {len(keys.joints)} joints",
+            file=sys.stderr,
+        )
+        if args.session:
+            for joint, bone in clip["bone_map"].items():
+                print(f"  {joint} -> {bone}", file=sys.stderr)
+            unmapped = [b for b in bones if b not in clip["bone_map"].values()]
+            if unmapped:
+                print(f"  not driven (rest pose): {', '.join(unmapped)}", file=sys.stderr)
+        if export_part is not None:
+            from accmocap.clips.mapping import clip_source
+            from accmocap.export.pose import export_frames
 
-        out_fmt = args.export.suffix.lower().lstrip(".")
-        if out_fmt not in FORMATS:
-            raise UserError(f"{args.export}: name the export .bvh, .glb or .csv")
-        if not args.session:
-            raise UserError("--export needs --session: the clip plays on a session's rig")
-        source = clip_source(doc, clip, keys)
-        frames = export_frames(source, args.fps or keys.fps)
-        write_export(args.export, out_fmt, source, frames)
-    if args.output:
-        if not args.session:
-            raise UserError("-o needs --session: the clip is added to that session's document")
-        doc["clips"] = [*(doc.get("clips") or []), clip]
-        tmp = args.output.with_name(args.output.name + ".part")
-        tmp.write_text(json.dumps(doc, indent=1) + "\n")
-        tmp.replace(args.output)
+            source = clip_source(doc, clip, keys)
+            frames = export_frames(source, args.fps or keys.fps)
+            write_export(export_part, out_fmt, source, frames)
+        if doc_part is not None:
+            doc["clips"] = [*(doc.get("clips") or []), clip]
+            doc_part.write_text(json.dumps(doc, indent=1) + "\n")
     return 0

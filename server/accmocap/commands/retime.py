@@ -63,6 +63,7 @@ def parse_pairs(specs: list[str]) -> list[SensorPair]:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from accmocap.commands.outputs import Outputs
     from accmocap.retime.animation import load_animation
     from accmocap.retime.bvh_resample import write_retimed_bvh
     from accmocap.retime.retime import retime
@@ -70,28 +71,26 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.fps > 0:
         raise UserError("--fps must be a positive number of frames per second")
-    if args.output.is_dir():
-        raise UserError(f"{args.output} is a folder: give a file name such as retimed.bvh")
-    if args.map and args.map.is_dir():
-        raise UserError(f"{args.map} is a folder: give a file name such as map.csv")
     pairs = parse_pairs(args.pair)
     sensors = [p.sensor for p in pairs]
-    anim = load_animation(args.animation, pairs)  # quick: joint errors before decoding a take
-    take = load_take(args.take, args.range_file, sensors)
-    result = retime(anim, take, sensors, args.method, take_name=args.take.name)
-    # frames from the first matched instant until one at or after the last, so the output
-    # both starts on the animation's first frame and reaches its last
-    n = int(np.ceil((result.end_s - result.start_s) * args.fps - 1e-6)) + 1
-    t = result.start_s + np.arange(n) / args.fps
-    source_t = result.source_at(t)
-    write_retimed_bvh(args.animation, anim.bvh, source_t, args.fps, args.output)
-    if args.map:
-        try:
-            with open(args.map, "w", newline="") as fh:
+    inputs = [args.animation, args.take, args.range_file]
+    with Outputs(inputs) as outputs:
+        # both outputs checked before a take is decoded, and both written or neither
+        out_part = outputs.add("-o", args.output, "retimed.bvh")
+        map_part = outputs.add("--map", args.map, "map.csv")
+        anim = load_animation(args.animation, pairs)  # quick: joint errors before the take
+        take = load_take(args.take, args.range_file, sensors)
+        result = retime(anim, take, sensors, args.method, take_name=args.take.name)
+        # frames from the first matched instant until one at or after the last, so the output
+        # both starts on the animation's first frame and reaches its last
+        n = int(np.ceil((result.end_s - result.start_s) * args.fps - 1e-6)) + 1
+        t = result.start_s + np.arange(n) / args.fps
+        source_t = result.source_at(t)
+        write_retimed_bvh(args.animation, anim.bvh, source_t, args.fps, out_part)
+        if map_part is not None:
+            with open(map_part, "w", newline="") as fh:
                 fh.write("t,source_t\n")
                 fh.writelines(f"{a:.6f},{b:.6f}\n" for a, b in zip(t, source_t, strict=True))
-        except OSError as exc:
-            raise UserError(f"cannot write {args.map}: {exc.strerror}") from None
     if not args.quiet:
         print(
             f"{args.output}: {n} frames at {args.fps:g} fps, take {result.start_s:.3f}-"

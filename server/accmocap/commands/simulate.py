@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from accmocap.errors import UserError
 
@@ -44,33 +45,40 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from accmocap.commands.outputs import Outputs
     from accmocap.sim import simulate
     from accmocap.sim.params import parse_set_options
+    from accmocap.sim.simulation import sidecar_path
 
     overrides = parse_set_options(args.overrides)
-    sim = simulate(args.motion, args.profile, args.duration, args.seed, overrides, args.template)
-    bar = None
-    progress = None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        bar = tqdm(
-            total=sim.n_samples, unit="sample", unit_scale=True, desc="simulate", leave=False
+    out, truth = Path(args.output), Path(args.truth) if args.truth else None
+    with Outputs() as outputs:  # checked before the simulation, which can take minutes
+        wav_part = outputs.add("-o", out, "take.wav")
+        truth_part = outputs.add("--truth", truth, "truth.csv")
+        side = sidecar_path(truth) if truth else None
+        side_part = outputs.add("--truth's sidecar", side, "truth.json")
+        sim = simulate(
+            args.motion, args.profile, args.duration, args.seed, overrides, args.template
         )
+        bar = None
+        progress = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
 
-        def progress(done: int, total: int) -> None:
-            bar.update(done - bar.n)
+            bar = tqdm(
+                total=sim.n_samples, unit="sample", unit_scale=True, desc="simulate", leave=False
+            )
 
-    try:
+            def progress(done: int, total: int) -> None:
+                bar.update(done - bar.n)
+
         try:
-            sim.write(args.output, args.truth, progress)
-        except OSError as exc:
-            raise UserError(f"cannot write {exc.filename or args.output}: {exc.strerror}") from None
+            sim.write(out, truth, progress, into=(wav_part, truth_part, side_part))
         except RuntimeError as exc:  # libsndfile
             raise UserError(f"cannot write {args.output}: {exc}") from None
-    finally:
-        if bar is not None:
-            bar.close()
+        finally:
+            if bar is not None:
+                bar.close()
     print(
         f"{args.output}: {sim.n_samples / sim.sample_rate:.2f} s at {sim.sample_rate} Hz, "
         f"cycle {sim.board.cycle_hz:.3f} Hz, profile {args.profile}, motion {args.motion}"

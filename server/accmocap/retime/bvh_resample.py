@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 
-from accmocap.errors import UserError
 from accmocap.sim.bvh import Bvh
 
 
@@ -63,7 +62,4 @@ def write_retimed_bvh(
     row = " ".join(["%.5f"] * values.shape[1]) + "\n"
     lines = [head, "MOTION\n", f"Frames: {len(values)}\n", f"Frame Time: {1.0 / fps:.7f}\n"]
     lines += [row % tuple(r) for r in values.tolist()]
-    try:
-        out.write_text("".join(lines))
-    except OSError as exc:
-        raise UserError(f"cannot write {out}: {exc.strerror}") from None
+    out.write_text("".join(lines))  # the command writes it through accmocap.commands.outputs

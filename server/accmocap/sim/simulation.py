@@ -274,14 +274,22 @@ class Simulation:
         out_wav: str | Path,
         truth_csv: str | Path | None = None,
         progress: Callable[[int, int], None] | None = None,
+        into: tuple[Path, Path | None, Path | None] | None = None,
     ) -> dict[str, Any]:
-        """The WAV, and with truth_csv the truth and its sidecar JSON; returns the metadata."""
-        self.write_wav(out_wav, progress)
+        """The WAV, and with truth_csv the truth and its sidecar JSON; returns the metadata.
+        ``into``: the files to write the three to instead (temporary ones beside them, renamed
+        by the caller), the metadata naming out_wav and truth_csv all the same."""
+        wav, truth, sidecar = into or (
+            Path(out_wav),
+            Path(truth_csv) if truth_csv is not None else None,
+            sidecar_path(truth_csv) if truth_csv is not None else None,
+        )
+        self.write_wav(wav, progress)
         meta = self.metadata(truth_csv)
         meta["wav"] = Path(out_wav).name
-        if truth_csv is not None:
-            self.write_truth_csv(truth_csv)
-            sidecar_path(truth_csv).write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+        if truth is not None and sidecar is not None:
+            self.write_truth_csv(truth)
+            sidecar.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
         return meta
 
     def truth_times(self) -> np.ndarray:
