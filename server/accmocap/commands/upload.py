@@ -44,10 +44,9 @@ def run(args: argparse.Namespace) -> int:
             f"team) at {server}/w/{token}",
             file=sys.stderr,
         )
-    # what the server would refuse once the file is under way, asked first: it answers an
-    # upload it refuses before reading the body, and the reset connection would then read as
-    # an unreachable server
-    request("GET", f"{server}/api/w/{token}")
+    # what the server would refuse once the file is under way, asked first (the workspace by
+    # resolve): it answers an upload it refuses before reading the body, and the reset
+    # connection would then read as an unreachable server
     if args.board:
         request("GET", f"{server}/api/w/{token}/boards/{urllib.parse.quote(args.board, safe='')}")
     for wav in args.wavs:

@@ -67,7 +67,8 @@ def request(method: str, url: str, body: bytes | BinaryIO | None = None, **heade
 
 def resolve(server: str, link: str | None) -> tuple[str, str, bool]:
     """(server, token, made now): the shared link if given, else the kept one, else a new
-    workspace on the server (kept for the next time)."""
+    workspace on the server (kept for the next time). A link or kept token is asked of the
+    server once, here: one it does not know is one sentence (a UserError)."""
     server = server.rstrip("/")
     if link:
         m = LINK.match(link.strip())
@@ -83,6 +84,7 @@ def resolve(server: str, link: str | None) -> tuple[str, str, bool]:
         return server, token, False
     token = _load().get(server)
     if token:
+        request("GET", f"{server}/api/w/{token}")
         return server, token, False
     made = request(
         "POST",

@@ -166,6 +166,11 @@ def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board
     # a shared link is adopted; a bad one is one sentence and exit status 2
     with httpx.Client(base_url=server.url) as http:
         shared = new_workspace(http)
+
+    def workspace_gets() -> int:  # GET /api/w/<token> in the access log
+        return server.log().count("GET /api/w/<redacted> HTTP")
+
+    gets = workspace_gets()
     third = subprocess.run(
         [*cmd, "--workspace", f"{server.url}/w/{shared.token}"],
         check=False,
@@ -175,6 +180,7 @@ def test_the_cli_uploads_into_a_workspace_it_keeps(start_server, tmp_path, board
         timeout=60,
     )
     assert third.returncode == 0, third.stderr
+    assert workspace_gets() - gets == 1  # the link is asked about once, not twice
     assert httpx.get(f"{server.url}/api/w/{shared.token}/recordings").json()["count"] == 1
     # --board: the recording knows its serials from the workspace's board
     serials = {"s1": "c1", "s2": "c2", "s3": "c3", "s4": "c4", "s5": "c5"}
