@@ -14,7 +14,7 @@ from sqlalchemy.orm import Session
 
 from accmocap.api.errors import ApiError
 from accmocap.api.tokens import MAX_TOKEN_CHARS, hash_token, new_token
-from accmocap.jobs.queue import DECODING, DONE, FAILED, QUEUED, enqueue
+from accmocap.jobs.queue import DECODING, DONE, FAILED, QUEUED, enqueue_many
 from accmocap.settings import Settings
 from accmocap.storage.models import (
     Board,
@@ -145,6 +145,15 @@ def latest_job(db: Session, recording_id: str) -> Job | None:
     ).first()
 
 
+def latest_jobs(db: Session, recording_ids: Iterable[str]) -> dict[str, Job]:
+    """Each recording's latest job (as ``latest_job``), for many recordings in one query."""
+    ids = list(set(recording_ids))
+    if not ids:
+        return {}
+    newest = select(func.max(Job.id)).where(Job.recording_id.in_(ids)).group_by(Job.recording_id)
+    return {job.recording_id: job for job in db.scalars(select(Job).where(Job.id.in_(newest)))}
+
+
 def require_done(db: Session, rec: Recording, events_url: str) -> None:
     job = latest_job(db, rec.id)
     if job is None or job.status == FAILED:
@@ -204,7 +213,7 @@ def give_board(db: Session, workspace_id: str, board_id: str | None, rec_ids: se
     ).all()
     for rec in recs:
         rec.board_id = board.id
-        redecode_for_profile(db, rec, None, board.profile_id)
+    redecode_all_for_profile(db, recs, None, board.profile_id)
     return len(recs)
 
 
@@ -234,13 +243,20 @@ def decoded_profile_id(rec: Recording, profile_before: str | None) -> str | None
     return profile_before if report.get("board") else None
 
 
-def _same_profile(db: Session, a: str | None, b: str | None) -> bool:
+def _same_profile(
+    db: Session, a: str | None, b: str | None, rows: dict[str, BoardProfileRow] | None = None
+) -> bool:
     """Two profile rows with the same voltages decode alike (a PATCH of the same profile JSON
-    stores a new row)."""
+    stores a new row). ``rows``: the profile rows already read, by id."""
     if a == b:
         return True
-    row_a = db.get(BoardProfileRow, a) if a else None
-    row_b = db.get(BoardProfileRow, b) if b else None
+
+    def row(pid: str | None) -> BoardProfileRow | None:
+        if pid is None:
+            return None
+        return rows.get(pid) if rows is not None else db.get(BoardProfileRow, pid)
+
+    row_a, row_b = row(a), row(b)
     return row_a is not None and row_b is not None and row_a.profile == row_b.profile
 
 
@@ -253,16 +269,38 @@ def redecode_for_profile(
     take refused without a profile decodes with one; frames decoded with a profile that is
     gone are decoded without it). A job still queued reads the profile when it starts. Not
     committed; True if a job was queued."""
-    job = latest_job(db, rec.id)
-    if job is None or job.status == QUEUED:
-        return False
-    if job.status == DONE:
-        stale = not _same_profile(db, decoded_profile_id(rec, profile_before), profile_now)
-    else:  # failed, or decoding right now with what was the profile when it started
-        stale = not _same_profile(db, profile_before, profile_now)
-    if stale:
-        enqueue(db, rec.id)
-    return stale
+    return redecode_all_for_profile(db, [rec], profile_before, profile_now) == 1
+
+
+def redecode_all_for_profile(
+    db: Session, recs: Iterable[Recording], profile_before: str | None, profile_now: str | None
+) -> int:
+    """``redecode_for_profile`` for many recordings (a board's) with a fixed number of
+    queries: their latest jobs in one, the profiles they were decoded with in another; the
+    number of jobs queued."""
+    recs = list(recs)
+    jobs = latest_jobs(db, (r.id for r in recs))
+    wanted = {profile_before, profile_now} | {decoded_profile_id(r, profile_before) for r in recs}
+    wanted.discard(None)
+    rows = (
+        {p.id: p for p in db.scalars(select(BoardProfileRow).where(BoardProfileRow.id.in_(wanted)))}
+        if wanted
+        else {}
+    )
+    stale_ids: list[str] = []
+    for rec in recs:
+        job = jobs.get(rec.id)
+        if job is None or job.status == QUEUED:
+            continue
+        if job.status == DONE:
+            decoded = decoded_profile_id(rec, profile_before)
+            stale = not _same_profile(db, decoded, profile_now, rows)
+        else:  # failed, or decoding right now with what was the profile when it started
+            stale = not _same_profile(db, profile_before, profile_now, rows)
+        if stale:
+            stale_ids.append(rec.id)
+    enqueue_many(db, stale_ids)
+    return len(stale_ids)
 
 
 # -- range calibrations -------------------------------------------------------------------
@@ -273,6 +311,24 @@ def latest_calibration(db: Session, workspace_id: str, serial: str) -> RangeCali
         .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
         .limit(1)
     ).first()
+
+
+def latest_calibrations(
+    db: Session, workspace_id: str, serials: Iterable[str]
+) -> dict[str, RangeCalibration]:
+    """The newest range calibration of each serial that has one, in one query."""
+    wanted = sorted(set(serials))
+    if not wanted:
+        return {}
+    rows = db.scalars(
+        select(RangeCalibration)
+        .where(RangeCalibration.workspace_id == workspace_id, RangeCalibration.serial.in_(wanted))
+        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
+    )
+    newest: dict[str, RangeCalibration] = {}
+    for row in rows:
+        newest.setdefault(row.serial, row)
+    return newest
 
 
 # -- quotas --------------------------------------------------------------------------------

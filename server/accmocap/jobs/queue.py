@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from sqlalchemy import Engine, or_, select, text, update
+from sqlalchemy import Engine, insert, or_, select, text, update
 from sqlalchemy.orm import Session, sessionmaker
 
 from accmocap.storage.models import Job, utcnow
@@ -38,6 +38,13 @@ def enqueue(db: Session, recording_id: str) -> Job:
     job = Job(recording_id=recording_id, status=QUEUED, progress=0.0)
     db.add(job)
     return job
+
+
+def enqueue_many(db: Session, recording_ids: list[str]) -> None:
+    """A decode job for each recording, in one statement (the caller commits)."""
+    if recording_ids:
+        rows = [{"recording_id": r, "status": QUEUED, "progress": 0.0} for r in recording_ids]
+        db.execute(insert(Job), rows)
 
 
 def _claimable(now_s: float, max_attempts: int):

@@ -17,6 +17,8 @@ a view link lists them, an edit link may add one), so a shared session page can 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from fastapi import APIRouter, Response
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
@@ -111,32 +113,68 @@ def read_board_profile(profile_id: str, workspace: Workspace, db: ReadDbDep) -> 
 
 # -- boards --------------------------------------------------------------------------------
 def board_public(db: Session, board: Board) -> BoardPublic:
-    sensors = SensorMap(**(board.sensors or {}))
-    positions = []
-    for pos in queries.SENSOR_POSITIONS:
-        serial = getattr(sensors, pos)
-        cal = queries.latest_calibration(db, board.workspace_id, serial) if serial else None
-        positions.append(
-            BoardSensor(
-                position=pos,
-                serial=serial,
-                range_calibration_id=cal.id if cal else None,
-                calibrated_at=cal.created_at if cal else None,
+    return board_publics(db, [board])[0]
+
+
+def board_publics(db: Session, boards: Sequence[Board]) -> list[BoardPublic]:
+    """The boards as the API shows them, with three queries for any number of boards (their
+    sensors' newest calibrations, their profiles, their recordings counted), not one each."""
+    if not boards:
+        return []
+    maps = {b.id: SensorMap(**(b.sensors or {})) for b in boards}
+    serials = {getattr(m, pos) for m in maps.values() for pos in queries.SENSOR_POSITIONS} - {None}
+    workspaces = {b.workspace_id for b in boards}
+    cals = {
+        (ws, serial): cal
+        for ws in workspaces  # one workspace's boards in practice: one query
+        for serial, cal in queries.latest_calibrations(db, ws, serials).items()
+    }
+    profile_ids = {b.profile_id for b in boards if b.profile_id}
+    profiles = (
+        {
+            p.id: p
+            for p in db.scalars(select(BoardProfileRow).where(BoardProfileRow.id.in_(profile_ids)))
+        }
+        if profile_ids
+        else {}
+    )
+    used = dict(
+        db.execute(
+            select(Recording.board_id, func.count(Recording.id))
+            .where(Recording.board_id.in_([b.id for b in boards]))
+            .group_by(Recording.board_id)
+        ).all()
+    )
+    out = []
+    for board in boards:
+        sensors = maps[board.id]
+        positions = []
+        for pos in queries.SENSOR_POSITIONS:
+            serial = getattr(sensors, pos)
+            cal = cals.get((board.workspace_id, serial)) if serial else None
+            positions.append(
+                BoardSensor(
+                    position=pos,
+                    serial=serial,
+                    range_calibration_id=cal.id if cal else None,
+                    calibrated_at=cal.created_at if cal else None,
+                )
+            )
+        prof = profiles.get(board.profile_id) if board.profile_id else None
+        out.append(
+            BoardPublic(
+                id=board.id,
+                name=board.name,
+                created_at=board.created_at,
+                updated_at=board.updated_at,
+                sensors=sensors,
+                profile_id=prof.id if prof else None,
+                profile=BoardProfile.model_validate(prof.profile) if prof else None,
+                positions=positions,
+                recordings=used.get(board.id, 0),
             )
         )
-    prof = db.get(BoardProfileRow, board.profile_id) if board.profile_id else None
-    used = db.scalar(select(func.count(Recording.id)).where(Recording.board_id == board.id))
-    return BoardPublic(
-        id=board.id,
-        name=board.name,
-        created_at=board.created_at,
-        updated_at=board.updated_at,
-        sensors=sensors,
-        profile_id=prof.id if prof else None,
-        profile=BoardProfile.model_validate(prof.profile) if prof else None,
-        positions=positions,
-        recordings=used or 0,
-    )
+    return out
 
 
 def _boards(db: Session, workspace_id: str) -> BoardList:
@@ -145,7 +183,7 @@ def _boards(db: Session, workspace_id: str) -> BoardList:
         .where(Board.workspace_id == workspace_id)
         .order_by(Board.name, Board.created_at, Board.id)
     ).all()
-    return BoardList(items=[board_public(db, b) for b in rows])
+    return BoardList(items=board_publics(db, rows))
 
 
 def _profile_for(
@@ -211,8 +249,8 @@ def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbD
         board.profile_id = _profile_for(db, workspace.id, body.profile, body.profile_id)
         # its recordings decoded (or refused) with the old profile are decoded with the new one
         # (or without, when it was taken off): their status says so meanwhile
-        for rec in db.scalars(select(Recording).where(Recording.board_id == board.id)).all():
-            queries.redecode_for_profile(db, rec, before, board.profile_id)
+        recs = db.scalars(select(Recording).where(Recording.board_id == board.id)).all()
+        queries.redecode_all_for_profile(db, recs, before, board.profile_id)  # one query
     board.updated_at = utcnow()
     db.commit()
     return board_public(db, board)
