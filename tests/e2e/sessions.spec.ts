@@ -188,6 +188,9 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
   );
   await expect(takes.locator(".take-row")).toHaveCount(3);
   await expect(
+    takes.getByLabel("WAV file to upload into this session"),
+  ).toBeEnabled(); // done: the next one may go
+  await expect(
     takes.getByRole("combobox", { name: "role of takes-here.wav" }),
   ).toHaveValue("motion");
 
@@ -274,6 +277,10 @@ test("an upload still in flight when the user leaves the session page is cancell
     const location = (await created).headers()["location"];
     expect(location).toBeTruthy();
     await expect(takes.getByRole("status")).toContainText("uploading");
+    // one upload at a time: the chooser is disabled while this one is under way
+    await expect(
+      takes.getByLabel("WAV file to upload into this session"),
+    ).toBeDisabled();
     const url = new URL(location, page.url()).pathname;
     expect((await page.request.get(url)).status()).toBe(200); // there, unfinished
     return url;

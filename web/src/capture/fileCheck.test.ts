@@ -1,5 +1,11 @@
 import { describe, expect, it } from 'vitest';
-import { checkRecordingHeader, formatBytes, formatDuration } from './fileCheck';
+import {
+  checkRecordingFile,
+  checkRecordingHeader,
+  formatBytes,
+  formatDuration,
+  HEADER_PROBE_BYTES,
+} from './fileCheck';
 import { wavHeader, WAV_HEADER_BYTES } from './wavStream';
 
 function withDataSize(bytes: number): Uint8Array {
@@ -48,5 +54,37 @@ describe('the Upload page header check', () => {
     expect(formatBytes(600 * 1024 * 1024)).toBe('600.0 MB');
     expect(formatDuration(3725)).toBe('1 h 02 min');
     expect(formatDuration(8.04)).toBe('8.0 s');
+  });
+});
+
+describe('checkRecordingFile (the Upload page and the Takes panel)', () => {
+  it('reads only the header of a file and judges it as checkRecordingHeader does', async () => {
+    const seconds = 30;
+    const pcm = 22050 * 4 * seconds;
+    const body = new Uint8Array(WAV_HEADER_BYTES + pcm);
+    body.set(withDataSize(pcm));
+    const file = new File([body], 'take.wav', { type: 'audio/wav' });
+    let asked: [number | undefined, number | undefined] | null = null;
+    const probe = {
+      name: file.name,
+      size: file.size,
+      slice: (start?: number, end?: number) => {
+        asked = [start, end];
+        return file.slice(start, end);
+      },
+    };
+    expect(await checkRecordingFile(probe)).toEqual({
+      ok: true,
+      message: '22050 Hz, 16-bit pcm, 30.0 s',
+    });
+    expect(asked).toEqual([0, HEADER_PROBE_BYTES]); // 64 kB of a 2.6 MB file, not all of it
+  });
+
+  it('refuses a text file by its name, as both pages say it', async () => {
+    const file = new File(['not audio at all'], 'notes.txt');
+    expect(await checkRecordingFile(file)).toEqual({
+      ok: false,
+      message: 'notes.txt is not a WAV file: upload the WAV exactly as the recorder wrote it',
+    });
   });
 });

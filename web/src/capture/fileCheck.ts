@@ -58,6 +58,15 @@ export function checkRecordingHeader(
   };
 }
 
+/** The check both upload places make (the Upload page, a session's Takes panel): the file's
+ * first HEADER_PROBE_BYTES read locally and judged, before a byte is sent. */
+export async function checkRecordingFile(
+  file: Pick<File, 'name' | 'size' | 'slice'>,
+): Promise<FileVerdict> {
+  const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
+  return checkRecordingHeader(head, file.size, file.name);
+}
+
 export function formatDuration(seconds: number): string {
   if (!Number.isFinite(seconds)) return '?';
   const s = Math.round(seconds);

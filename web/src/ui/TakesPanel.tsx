@@ -8,10 +8,10 @@ import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import { apiErrorText, listRecordings, renameRecording, type RecordingPublic } from '../api/client';
-import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
+import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
 import { withTake, type SessionDoc, type TakeRole } from '../session/document';
 import { TAKE_ROLES, movedTake, withTakeRole, withoutTake } from '../session/takes';
-import { Button, Input, Select, StatusLine } from './kit/kit';
+import { Button, FileInput, Input, Select, StatusLine } from './kit/kit';
 
 const ROLE_OPTIONS = TAKE_ROLES.map((r) => ({ value: r.role, label: r.label }));
 
@@ -36,7 +36,6 @@ export function TakesPanel({
   const [renameError, setRenameError] = useState<string | null>(null);
   const [upload, setUpload] = useState<FileUploadState | null>(null);
   const [refused, setRefused] = useState<string | null>(null);
-  const fileInput = useRef<HTMLInputElement>(null);
   const docRef = useRef(doc);
   docRef.current = doc;
   // an upload still in flight when the user leaves the page is cancelled and its partial bytes
@@ -83,8 +82,7 @@ export function TakesPanel({
   const uploadHere = async (file: File) => {
     const addAs = role;
     // the same check as /upload: a file that is not a stereo WAV is refused before any byte goes
-    const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
-    const verdict = checkRecordingHeader(head, file.size, file.name);
+    const verdict = await checkRecordingFile(file);
     setRefused(verdict.ok ? null : verdict.message);
     if (!verdict.ok) {
       setUpload(null);
@@ -218,25 +216,18 @@ export function TakesPanel({
           onChange={(e) => setRole(e.target.value as TakeRole)}
         />
         <div className="take-add__row">
-          <input
-            ref={fileInput}
-            type="file"
+          <FileInput
+            label="Upload a WAV here"
+            variant="primary"
             accept=".wav,audio/wav,audio/x-wav"
-            className="kit-visually-hidden"
             aria-label="WAV file to upload into this session"
+            disabled={upload?.phase === 'uploading' || upload?.phase === 'retrying'}
             onChange={(e) => {
               const file = e.target.files?.[0];
               if (file) void uploadHere(file);
               e.target.value = '';
             }}
           />
-          <Button
-            variant="primary"
-            disabled={upload?.phase === 'uploading' || upload?.phase === 'retrying'}
-            onClick={() => fileInput.current?.click()}
-          >
-            Upload a WAV here
-          </Button>
         </div>
         {refused && <StatusLine tone="problem">{refused}</StatusLine>}
         {upload && (

@@ -7,14 +7,14 @@ import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import { describeProgress, watchRecording, type Unwatch } from '../api/recordingEvents';
 import type { BoardPublic, JobEvent } from '../api/client';
-import { checkRecordingHeader, formatBytes, HEADER_PROBE_BYTES } from '../capture/fileCheck';
+import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
 import type { TakeRole } from '../session/document';
 import { guessRole } from '../session/newSession';
 import { TAKE_ROLES } from '../session/takes';
 import { NewSessionFromUploads } from './NewSessionFromUploads';
 import { currentBoardId, setCurrentBoardId } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
-import { Button } from './kit/kit';
+import { Button, FileInput } from './kit/kit';
 import { ProgressBar } from './ProgressBar';
 import './pages.css';
 
@@ -36,7 +36,6 @@ export function UploadPage() {
   const nextKey = useRef(1);
   const uploads = useRef(new Map<number, FileUpload>());
   const watchers = useRef(new Map<number, Unwatch>());
-  const input = useRef<HTMLInputElement | null>(null);
 
   const patch = useCallback((key: number, change: Partial<Row>) => {
     setRows((rs) => rs.map((r) => (r.key === key ? { ...r, ...change } : r)));
@@ -72,8 +71,7 @@ export function UploadPage() {
         role: guessRole(file.name),
       };
       setRows((rs) => [...rs, row]);
-      const head = new Uint8Array(await file.slice(0, HEADER_PROBE_BYTES).arrayBuffer());
-      const verdict = checkRecordingHeader(head, file.size, file.name);
+      const verdict = await checkRecordingFile(file);
       if (!verdict.ok) {
         patch(key, { summary: '', refused: verdict.message });
         continue;
@@ -133,15 +131,11 @@ export function UploadPage() {
         data-testid="dropzone"
       >
         <p>Drop WAV files here, or</p>
-        <Button variant="primary" onClick={() => input.current?.click()}>
-          Choose files…
-        </Button>
-        <input
-          ref={input}
-          type="file"
+        <FileInput
+          label="Choose files…"
+          variant="primary"
           accept=".wav,audio/wav,audio/x-wav,audio/*"
           multiple
-          hidden
           aria-label="WAV files to upload"
           onChange={(e) => {
             if (e.target.files?.length) void addFiles(e.target.files);

@@ -256,12 +256,21 @@ export function Checkbox({
  */
 export function FileInput({
   label,
+  variant = 'secondary',
+  disabled,
   className,
   ...rest
-}: { label: ReactNode } & Omit<InputHTMLAttributes<HTMLInputElement>, 'type'>) {
+}: {
+  label: ReactNode;
+  /** The page's main action (primary) or one among others (secondary, the default). */
+  variant?: 'primary' | 'secondary';
+} & Omit<InputHTMLAttributes<HTMLInputElement>, 'type'>) {
   return (
-    <label className={cx('kit-button', 'kit-button--secondary', 'kit-file', className)}>
-      <input type="file" className="kit-visually-hidden" {...rest} />
+    <label
+      className={cx('kit-button', `kit-button--${variant}`, 'kit-file', className)}
+      aria-disabled={disabled || undefined}
+    >
+      <input type="file" className="kit-visually-hidden" disabled={disabled} {...rest} />
       {label}
     </label>
   );
