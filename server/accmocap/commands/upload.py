@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 import urllib.parse
+from collections.abc import Callable
 from pathlib import Path
+from typing import BinaryIO
+
+from accmocap.commands.progress import progress_bar
 
 HELP = "upload WAV recordings to a running server (into your workspace there)"
 
@@ -28,6 +32,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the id of the workspace's board it was recorded with (GET .../boards): the "
         "recording knows its serials from it and is decoded with the board's profile",
     )
+
+
+class _Counted:
+    """A file as urllib reads it to send it, telling the progress bar how far it got."""
+
+    def __init__(self, fh: BinaryIO, size: int, progress: Callable[[float], None]) -> None:
+        self.fh, self.size, self.progress, self.sent = fh, max(size, 1), progress, 0
+
+    def read(self, n: int = -1) -> bytes:
+        chunk = self.fh.read(n)
+        self.sent += len(chunk)
+        self.progress(self.sent / self.size)
+        return chunk
 
 
 def run(args: argparse.Namespace) -> int:
@@ -56,9 +73,14 @@ def run(args: argparse.Namespace) -> int:
             **({"board": args.board} if args.board else {}),
         }
         url = f"{server}/api/w/{token}/recordings?{urllib.parse.urlencode(query)}"
-        with open(wav, "rb") as fh:  # streamed: urllib sends the file as it reads it
-            size = str(wav.stat().st_size)
-            rec = request("POST", url, fh, **{"Content-Type": "audio/wav", "Content-Length": size})
+        size = wav.stat().st_size
+        with (
+            open(wav, "rb") as fh,  # streamed: urllib sends the file as it reads it
+            progress_bar(f"uploading {wav.name}") as progress,  # an hour's take is 230 MB
+        ):
+            body = _Counted(fh, size, progress)
+            headers = {"Content-Type": "audio/wav", "Content-Length": str(size)}
+            rec = request("POST", url, body, **headers)
         print(f"{wav.name}: recording {rec['id']}, {rec['status']}")
     print(f"workspace: {server}/w/{token}", file=sys.stderr)
     return 0

@@ -10,7 +10,7 @@ import re
 import urllib.error
 import urllib.request
 from pathlib import Path
-from typing import BinaryIO
+from typing import Protocol
 
 from accmocap.errors import UserError
 
@@ -40,7 +40,13 @@ def _save(server: str, token: str) -> None:
         json.dump(data, fh, indent=1)
 
 
-def request(method: str, url: str, body: bytes | BinaryIO | None = None, **headers: str) -> dict:
+class Readable(Protocol):
+    """A body urllib streams: a file, or one counting what it sends."""
+
+    def read(self, n: int = -1, /) -> bytes: ...
+
+
+def request(method: str, url: str, body: bytes | Readable | None = None, **headers: str) -> dict:
     req = urllib.request.Request(url, data=body, method=method, headers=headers)
     try:
         with urllib.request.urlopen(req, timeout=600) as answer:
