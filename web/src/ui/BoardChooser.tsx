@@ -53,7 +53,9 @@ export function BoardChooser({ value, onChange, disabled, onBoards, hint, refres
     return list;
   };
   useEffect(() => {
-    reload().catch((e: unknown) => setError(e instanceof Error ? e.message : String(e)));
+    reload().catch((e: unknown) =>
+      setError(`The boards did not load: ${e instanceof Error ? e.message : String(e)}`),
+    );
   }, [refresh]);
 
   const chosen = boards?.find((b) => b.id === value) ?? null;
@@ -80,7 +82,7 @@ export function BoardChooser({ value, onChange, disabled, onBoards, hint, refres
       setForm(null);
       onChange(saved.id, saved);
     } catch (e) {
-      setError(e instanceof Error ? e.message : String(e));
+      setError(`The board was not saved: ${e instanceof Error ? e.message : String(e)}`);
     } finally {
       setSaving(false);
     }
