@@ -366,3 +366,25 @@ test("a workspace link cut short is refused with a sentence, and the browser kee
   await expect(page.getByText("The workspace link you opened is unknown")).toHaveCount(0);
   expect(await workspaceOf(page)).toBe(`/api/w/${other}`);
 });
+
+test("the workspace link is copied, or the page says how to copy it by hand", async ({
+  page,
+  context,
+}) => {
+  await context.grantPermissions(["clipboard-read", "clipboard-write"]);
+  await page.goto("/recordings");
+  const link = await page.getByTestId("workspace-link").locator("code").textContent();
+  expect(link).toMatch(/\/w\/[A-Za-z0-9_-]{16,}$/);
+  await page.getByRole("button", { name: "Copy the workspace link" }).click();
+  await expect(page.getByTestId("workspace-link-copied")).toContainText("Copied");
+  expect(await page.evaluate(() => navigator.clipboard.readText())).toBe(link);
+  // a server reached over plain http on a LAN address gives the page no clipboard: it said
+  // nothing before, now it says to select the link
+  await page.evaluate(() =>
+    Object.defineProperty(navigator, "clipboard", { value: undefined, configurable: true }),
+  );
+  await page.getByRole("button", { name: "Copy the workspace link" }).click();
+  await expect(page.getByTestId("workspace-link-copied")).toContainText(
+    "select the link above and copy it",
+  );
+});

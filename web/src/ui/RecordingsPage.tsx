@@ -33,6 +33,7 @@ export function RecordingsPage() {
   const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
   const [confirming, setConfirming] = useState<string | null>(null);
   const [rowError, setRowError] = useState<{ id: string; text: string } | null>(null);
+  const [copied, setCopied] = useState<{ ok: boolean; text: string } | null>(null);
   const navigate = useNavigate();
 
   const load = useCallback(async () => {
@@ -121,10 +122,13 @@ export function RecordingsPage() {
       <p className="muted" data-testid="workspace-link">
         These are this workspace&apos;s recordings. Whoever opens its link has them all (and can add
         and delete): <code>{workspaceLink()}</code>{' '}
-        <Button onClick={() => void navigator.clipboard?.writeText(workspaceLink())}>
-          Copy the workspace link
-        </Button>
+        <Button onClick={() => void copyLink().then(setCopied)}>Copy the workspace link</Button>
       </p>
+      {copied && (
+        <StatusLine tone={copied.ok ? 'ok' : 'problem'} data-testid="workspace-link-copied">
+          {copied.text}
+        </StatusLine>
+      )}
       {workspaceLinkRefused() ? (
         <StatusLine tone="problem">
           The workspace link you opened is unknown to this server (cut short, mistyped, or its
@@ -238,4 +242,20 @@ export function RecordingsPage() {
       ) : null}
     </section>
   );
+}
+
+/** The workspace link onto the clipboard, and what to tell the user: browsers give pages the
+ * clipboard only over https or on localhost, so on a studio server reached over plain http
+ * the copy is refused and the link is there to select by hand. */
+async function copyLink(): Promise<{ ok: boolean; text: string }> {
+  try {
+    if (!navigator.clipboard) throw new Error('no clipboard');
+    await navigator.clipboard.writeText(workspaceLink());
+    return { ok: true, text: 'Copied: paste it to your team (it opens this workspace).' };
+  } catch {
+    return {
+      ok: false,
+      text: 'This browser did not let the page copy (it allows it on https or localhost only): select the link above and copy it.',
+    };
+  }
 }
