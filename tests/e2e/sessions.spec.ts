@@ -149,6 +149,12 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
     "static_lowrate_8k",
     "recording.wav",
   );
+  // the takes' names come in one list of the session's recordings, not one request per take
+  const readOneByOne = new Set<string>();
+  page.on("request", (r) => {
+    const m = new URL(r.url()).pathname.match(/^\/api\/s\/[^/]+\/recordings\/([^/]+)$/);
+    if (m) readOneByOne.add(m[1]);
+  });
   await page.goto("/demo");
   await page
     .getByRole("button", { name: /Open the demo|Open your demo session/ })
@@ -156,6 +162,10 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
   const takes = page.getByTestId("takes");
   await expect(takes.locator(".take-row")).toHaveCount(2);
+  for (const row of await takes.locator(".take-row").all()) {
+    await expect(row).not.toContainText("a recording"); // its name has come
+  }
+  expect(readOneByOne.size).toBeLessThanOrEqual(1); // at most the played take's status
 
   // a file that is not a WAV is refused with the reason, before anything is sent
   await takes

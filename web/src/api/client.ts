@@ -192,6 +192,14 @@ export async function listRecordings(limit = 200): Promise<RecordingPublic[]> {
   return (await ok(api.GET('/api/w/{workspace_token}/recordings', { params }))).data.items;
 }
 
+/** The recordings the open session uses, in one request (none without a session link). */
+export async function sessionRecordings(): Promise<RecordingPublic[]> {
+  if (!sessionLink) return [];
+  const token = sessionLink;
+  return (await ok(api.GET('/api/s/{token}/recordings', { params: { path: { token } } }))).data
+    .items;
+}
+
 export async function recordingStatus(id: string): Promise<RecordingPublic> {
   const recording_id = id;
   return (

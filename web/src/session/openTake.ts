@@ -10,6 +10,7 @@ import {
   loadFrames,
   loadSession,
   recordingStatus,
+  sessionRecordings,
   waitDecoded,
   type LoadedSession,
 } from '../api/client';
@@ -123,15 +124,22 @@ export async function openTake(
   };
 }
 
-/** The session's takes with the recordings' names (the id where a name cannot be read). */
+/** The session's takes with the recordings' names (the id where a name cannot be read): the
+ * session's recordings in one request; one each only for a take the saved session does not
+ * hold yet (added since its last save). */
 export async function takeNames(ids: readonly string[]): Promise<Record<string, string>> {
-  const pairs = await Promise.all(
-    ids.map((id) =>
-      recordingStatus(id).then(
-        (r) => [id, r.name || id] as const,
-        () => [id, id] as const,
+  const listed = await sessionRecordings().catch(() => []);
+  const names = new Map(listed.map((r) => [r.id, r.name || r.id]));
+  const rest = await Promise.all(
+    ids
+      .filter((id) => !names.has(id))
+      .map((id) =>
+        recordingStatus(id).then(
+          (r) => [id, r.name || id] as const,
+          () => [id, id] as const,
+        ),
       ),
-    ),
   );
-  return Object.fromEntries(pairs);
+  for (const [id, name] of rest) names.set(id, name);
+  return Object.fromEntries(ids.map((id) => [id, names.get(id) ?? id]));
 }
