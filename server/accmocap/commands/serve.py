@@ -47,7 +47,7 @@ def _check_port(host: str, port: int) -> None:
         ) from exc
 
 
-def _check_data_dir(data_dir: Path) -> None:
+def check_data_dir(data_dir: Path) -> None:
     """The data folder exists (made if need be) and takes a file; else one sentence, before the
     app starts and fails on it with a traceback."""
     import tempfile
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if args.no_worker:
         overrides["in_process_worker"] = False
     settings = Settings(**overrides)
-    _check_data_dir(settings.data_dir)
+    check_data_dir(settings.data_dir)
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     from accmocap.api.limits import guarded_h11
 

@@ -28,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from accmocap.commands.serve import check_data_dir
+    from accmocap.errors import UserError
     from accmocap.jobs.worker import Worker, wait_for_database
     from accmocap.settings import Settings
     from accmocap.storage.blobs import LocalBlobStore
@@ -36,7 +38,14 @@ def run(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=args.log_level.upper(), format="%(levelname)s %(name)s: %(message)s")
     settings = Settings(**({"data_dir": args.data} if args.data is not None else {}))
-    settings.data_dir.mkdir(parents=True, exist_ok=True)
+    sqlite = settings.data_dir / "accmocap.sqlite3"
+    if not settings.database_url and not sqlite.exists():
+        # a mistyped --data would otherwise make an empty database and wait on it for ever
+        raise UserError(
+            f"no server database in {settings.data_dir} (no accmocap.sqlite3): give the "
+            "folder `accmocap serve` uses (--data), or DATABASE_URL for PostgreSQL"
+        )
+    check_data_dir(settings.data_dir)
     wait_for_database(settings)
     if settings.migrate_on_start:
         upgrade(settings.sqlalchemy_url)
