@@ -141,6 +141,20 @@ def test_decode_writes_both_outputs_with_the_users_permissions(tmp_path):
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # not a temporary file's 0600
 
 
+def test_decode_to_stdout_and_through_a_link(tmp_path):
+    streamed = run("decode", WAV, "-o", "/dev/stdout", "--quiet")  # a pipe: written as it goes
+    assert streamed.returncode == 0, streamed.stderr
+    assert streamed.stdout.startswith("t,s1x,s1y,s1z,") and len(streamed.stdout.splitlines()) > 200
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "frames.csv").symlink_to(real / "frames.csv")
+    p = run("decode", WAV, "-o", tmp_path / "frames.csv", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "frames.csv").is_symlink()  # the link kept, the file it names written
+    assert (real / "frames.csv").read_text() == streamed.stdout
+    assert files_in(real) == ["frames.csv"]
+
+
 # -- calibrate-range, retime, export, import, simulate --------------------------------------
 
 

@@ -89,12 +89,16 @@ class Outputs:
         for other, out, _ in self.staged:
             if out == path or _same_file(out, path) or out.resolve() == path.resolve():
                 raise UserError(f"{other} and {option} name the same file {path}: give two names")
-        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.part")
+        if path.exists() and not path.is_file():
+            return path  # a device or a pipe (-o /dev/stdout): written as it goes, not renamed
+        # through a link, the file it points to is replaced (not the link by a file)
+        target = path.resolve() if path.is_symlink() else path
+        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.part")
         try:  # the real test of the folder: exists, is one, and takes a file from us
             os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except OSError as exc:
             raise write_error(exc, path) from None
-        self.staged.append((option, path, tmp))
+        self.staged.append((option, target, tmp))
         return tmp
 
     def __enter__(self) -> Self:
