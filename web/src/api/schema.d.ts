@@ -1049,7 +1049,7 @@ export interface components {
        * @default
        */
       name: string;
-      time_map?: components['schemas']['TimeMap'] | null;
+      time_map?: components['schemas']['TimeMap-Input'] | null;
     };
     /**
      * Clip
@@ -1080,7 +1080,7 @@ export interface components {
        * @default
        */
       name: string;
-      time_map: components['schemas']['TimeMap'] | null;
+      time_map: components['schemas']['TimeMap-Output'] | null;
     };
     /** ClipCreated */
     ClipCreated: {
@@ -1952,7 +1952,28 @@ export interface components {
      * TimeMap
      * @description A monotone map from take time to clip time, sampled: take_t[i] -> source_t[i].
      */
-    TimeMap: {
+    'TimeMap-Input': {
+      /** Inputs */
+      inputs?: string | null;
+      /**
+       * Method
+       * @enum {string}
+       */
+      method: 'uniform' | 'linear' | 'smooth' | 'dtw';
+      /** Source T */
+      source_t: number[];
+      /** Take */
+      take: string;
+      /** Take T */
+      take_t: number[];
+    };
+    /**
+     * TimeMap
+     * @description A monotone map from take time to clip time, sampled: take_t[i] -> source_t[i].
+     */
+    'TimeMap-Output': {
+      /** Inputs */
+      inputs: string | null;
       /**
        * Method
        * @enum {string}

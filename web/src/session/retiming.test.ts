@@ -1,6 +1,6 @@
 /** Retiming in the document: what the peak timeline saves and proposes. */
 import { describe, expect, it } from 'vitest';
-import { emptyDocument, type Clip, type SessionDoc } from './document';
+import { emptyDocument, type Clip, type Retiming, type SessionDoc } from './document';
 import { peakTimeline } from '../mocap/peakTimeline';
 import {
   knotsOverSpan,
@@ -9,7 +9,10 @@ import {
   retimeStateOf,
   sensorBones,
   spanOf,
+  timeMapFresh,
   timeMapOf,
+  warpInputs,
+  withDtwMap,
   withRetiming,
 } from './retiming';
 
@@ -55,7 +58,13 @@ describe('retiming in the document', () => {
     let d = withRetiming(doc(), 'c1', 'take1', peakTimeline(pairs), map);
     expect(d.retiming).toHaveLength(1);
     expect(d.retiming[0]?.pairs).toEqual(pairs);
-    expect(d.clips[0]?.time_map).toEqual({ take: 'take1', method: 'linear', ...map });
+    expect(d.clips[0]?.time_map).toEqual({
+      take: 'take1',
+      method: 'linear',
+      ...map,
+      inputs: warpInputs(d, CLIP, d.retiming[0] as Retiming),
+    });
+    expect(timeMapFresh(d, 'c1', 'take1')).toBe(true);
     expect(retimedClip(d, 'take1')).toBe('c1');
     expect(retimedClip(d, 'other')).toBeNull();
     d = withRetiming(
@@ -143,5 +152,77 @@ describe('retiming in the document', () => {
     );
     expect(got.map(([t]) => t)).toEqual(takeT);
     got.forEach(([t, s]) => expect(s).toBeCloseTo(slow(t), 12));
+  });
+
+  describe('a dtw edit is saved at once, its warp when it arrives (the inputs hashed)', () => {
+    const span = { startS: 0, endS: 8, durationS: 10 };
+    const pairs = [{ take_t: 3, source_t: 4, pinned: true }];
+    const linear = timeMapOf(pairs, 'linear', span);
+    const dtwMap = { take_t: [0, 1, 3, 5, 8], source_t: [0, 1.1, 4, 6.5, 10] };
+    const edited = () =>
+      withRetiming(doc(), 'c1', 'take1', peakTimeline(pairs, { method: 'dtw' }), linear, false);
+
+    it('saves the edit with a stand-in map that is stale until the dtw map arrives', () => {
+      const d = edited();
+      expect(d.retiming[0]?.method).toBe('dtw');
+      expect(d.retiming[0]?.pairs).toEqual(pairs);
+      expect(d.clips[0]?.time_map?.method).toBe('linear');
+      expect(d.clips[0]?.time_map?.inputs).toBeNull();
+      expect(timeMapFresh(d, 'c1', 'take1')).toBe(false); // a reload aligns again
+      const inputs = warpInputs(d, CLIP, d.retiming[0] as Retiming);
+      const done = withDtwMap(d, 'c1', 'take1', inputs, dtwMap);
+      expect(done?.clips[0]?.time_map).toEqual({ take: 'take1', method: 'dtw', ...dtwMap, inputs });
+      expect(done && timeMapFresh(done, 'c1', 'take1')).toBe(true);
+      expect(done?.retiming).toEqual(d.retiming); // the edit itself untouched
+    });
+
+    it('every input of the warp makes the map stale: a pair, the span, the sensors, the method', () => {
+      const d = edited();
+      const r = d.retiming[0] as Retiming;
+      const h = warpInputs(d, CLIP, r);
+      expect(warpInputs(structuredClone(d), CLIP, structuredClone(r))).toBe(h); // a reload
+      const changed: Retiming[] = [
+        { ...r, pairs: [{ ...pairs[0], source_t: 4.01 } as Retiming['pairs'][0]] },
+        { ...r, pairs: [{ ...pairs[0], pinned: false } as Retiming['pairs'][0]] },
+        { ...r, start_s: 0.5, end_s: 8 },
+        { ...r, method: 'smooth' },
+        { ...r, sensor_pairs: [{ bone: 'torso', position: 's3' }] },
+      ];
+      for (const c of changed) expect(warpInputs(d, CLIP, c)).not.toBe(h);
+      // the default rides follow the sensor assignment
+      const moved = { ...d, sensor_assignment: { right_upper_arm: { position: 's4' } } };
+      expect(warpInputs(moved as SessionDoc, CLIP, r)).not.toBe(h);
+    });
+
+    it('a dtw map that arrives after the retiming changed is not saved', () => {
+      const d = edited();
+      const inputs = warpInputs(d, CLIP, d.retiming[0] as Retiming);
+      const later = withRetiming(
+        d,
+        'c1',
+        'take1',
+        peakTimeline([{ take_t: 3.5, source_t: 4, pinned: true }], { method: 'dtw' }),
+        linear,
+        false,
+      );
+      expect(withDtwMap(later, 'c1', 'take1', inputs, dtwMap)).toBeNull();
+      const linearNow = {
+        ...d,
+        retiming: [{ ...(d.retiming[0] as Retiming), method: 'linear' as const }],
+      };
+      expect(withDtwMap(linearNow, 'c1', 'take1', inputs, dtwMap)).toBeNull();
+    });
+
+    it('is saved onto a document opened anew underneath (other edits kept), the retiming unchanged', () => {
+      // the case the old save guarded by object identity: the document read again from the
+      // server (a clip import reopens it) while dtw ran, equal but not the same objects
+      const d = edited();
+      const inputs = warpInputs(d, CLIP, d.retiming[0] as Retiming);
+      const reopened: SessionDoc = { ...structuredClone(d), name: 'renamed elsewhere' };
+      const done = withDtwMap(reopened, 'c1', 'take1', inputs, dtwMap);
+      expect(done?.name).toBe('renamed elsewhere');
+      expect(done?.clips[0]?.time_map?.method).toBe('dtw');
+      expect(done && timeMapFresh(done, 'c1', 'take1')).toBe(true);
+    });
   });
 });

@@ -62,6 +62,16 @@ export function retimeStateOf(r: Retiming): RetimeState {
   };
 }
 
+/** A timeline state as one string: equal states (from the document or the panel), equal keys. */
+export function retimeKey(state: RetimeState): string {
+  return JSON.stringify([
+    state.pairs.map((p) => [p.take_t, p.source_t, p.pinned]),
+    state.method,
+    state.span ? [state.span.startS, state.span.endS] : null,
+    state.sensorPairs.map((r) => [r.bone, r.sensor]),
+  ]);
+}
+
 export function retimingOf(doc: SessionDoc, clipId: string, takeId: string): Retiming | null {
   return doc.retiming.find((r) => r.clip === clipId && r.take === takeId) ?? null;
 }
@@ -127,16 +137,55 @@ export function knotsOverSpan(
   return { takeT, sourceT };
 }
 
-/** The document with this clip's retiming on this take (all the timeline edits) and its time map. */
-export function withRetiming(
-  doc: SessionDoc,
-  clipId: string,
-  takeId: string,
-  state: RetimeState,
-  map: SampledMap,
-): SessionDoc {
-  const old = retimingOf(doc, clipId, takeId);
-  const entry: Retiming = {
+/** 53 bits of a string's hash (cyrb53), as 14 hex digits: a name for the inputs, not a secret. */
+function hash53(text: string): string {
+  let h1 = 0xdeadbeef;
+  let h2 = 0x41c6ce57;
+  for (let i = 0; i < text.length; i++) {
+    const c = text.charCodeAt(i);
+    h1 = Math.imul(h1 ^ c, 2654435761);
+    h2 = Math.imul(h2 ^ c, 1597334677);
+  }
+  h1 = Math.imul(h1 ^ (h1 >>> 16), 2246822507) ^ Math.imul(h2 ^ (h2 >>> 13), 3266489909);
+  h2 = Math.imul(h2 ^ (h2 >>> 16), 2246822507) ^ Math.imul(h1 ^ (h1 >>> 13), 3266489909);
+  return (4294967296 * (2097151 & h2) + (h1 >>> 0)).toString(16).padStart(14, '0');
+}
+
+/**
+ * What a retiming's warp is drawn from, hashed: the clip and take, the method, the pairs, the
+ * span and the bones compared (the chosen rides, else the default ones, with their sensors).
+ * Stored next to the time map (TimeMap.inputs) when the map is drawn from them; a map whose
+ * inputs are not its retiming's is stale, whatever its method says (timeMapFresh).
+ */
+export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
+  const rides = retimeStateOf(r).sensorPairs;
+  const bones = sensorBones(doc, clip, rides).map((b) => [b.bone, b.sensor]);
+  return hash53(
+    JSON.stringify([
+      clip.id,
+      r.take,
+      clip.fps,
+      clip.frames,
+      r.method,
+      r.pairs.map((p) => [p.take_t, p.source_t, p.pinned]),
+      r.start_s ?? null,
+      r.end_s ?? null,
+      bones,
+    ]),
+  );
+}
+
+/** The clip's time map is on this take and drawn from its retiming's present inputs. */
+export function timeMapFresh(doc: SessionDoc, clipId: string, takeId: string): boolean {
+  const clip = doc.clips.find((c) => c.id === clipId);
+  const r = retimingOf(doc, clipId, takeId);
+  const tm = clip?.time_map;
+  return Boolean(clip && r && tm && tm.take === takeId && tm.inputs === warpInputs(doc, clip, r));
+}
+
+/** The retiming entry the document holds for a timeline state. */
+function retimingEntry(clipId: string, takeId: string, state: RetimeState): Retiming {
+  return {
     clip: clipId,
     take: takeId,
     pairs: state.pairs.map(({ take_t, source_t, pinned }) => ({ take_t, source_t, pinned })),
@@ -148,6 +197,37 @@ export function withRetiming(
     start_s: state.span?.startS ?? null,
     end_s: state.span?.endS ?? null,
   };
+}
+
+/** The inputs hash a timeline state would have in this document (see warpInputs). */
+export function stateInputs(
+  doc: SessionDoc,
+  clipId: string,
+  takeId: string,
+  state: RetimeState,
+): string | null {
+  const clip = doc.clips.find((c) => c.id === clipId);
+  return clip ? warpInputs(doc, clip, retimingEntry(clipId, takeId, state)) : null;
+}
+
+/**
+ * The document with this clip's retiming on this take (all the timeline edits) and its time map.
+ * `drawn`: the map is the warp of these inputs (it is stored with their hash); false: it stands
+ * in while dtw aligns (stored as `linear`, without inputs, so a reload or another tab sees it is
+ * stale and aligns again).
+ */
+export function withRetiming(
+  doc: SessionDoc,
+  clipId: string,
+  takeId: string,
+  state: RetimeState,
+  map: SampledMap,
+  drawn = true,
+): SessionDoc {
+  const old = retimingOf(doc, clipId, takeId);
+  const entry = retimingEntry(clipId, takeId, state);
+  const clip = doc.clips.find((c) => c.id === clipId);
+  const inputs = drawn && clip ? warpInputs(doc, clip, entry) : null;
   return {
     ...doc,
     retiming: [...doc.retiming.filter((r) => r !== old), entry],
@@ -157,9 +237,43 @@ export function withRetiming(
             ...c,
             time_map: {
               take: takeId,
-              method: state.method,
+              method: drawn ? state.method : 'linear',
               take_t: map.take_t,
               source_t: map.source_t,
+              inputs,
+            },
+          }
+        : c,
+    ),
+  };
+}
+
+/**
+ * The document with a dtw warp that arrived for `inputs`, or null when the retiming changed
+ * meanwhile (an edit here, or a document loaded from another tab): a stale result is never saved.
+ */
+export function withDtwMap(
+  doc: SessionDoc,
+  clipId: string,
+  takeId: string,
+  inputs: string,
+  map: SampledMap,
+): SessionDoc | null {
+  const clip = doc.clips.find((c) => c.id === clipId);
+  const r = retimingOf(doc, clipId, takeId);
+  if (!clip || !r || r.method !== 'dtw' || warpInputs(doc, clip, r) !== inputs) return null;
+  return {
+    ...doc,
+    clips: doc.clips.map((c) =>
+      c.id === clipId
+        ? {
+            ...c,
+            time_map: {
+              take: takeId,
+              method: 'dtw',
+              take_t: map.take_t,
+              source_t: map.source_t,
+              inputs,
             },
           }
         : c,

@@ -56,11 +56,15 @@ import {
   PIN_GAP_S,
   proposeFor,
   retimedClip,
+  retimeKey,
   retimeStateOf,
   retimingOf,
   sensorBones,
   spanOf,
+  timeMapFresh,
   timeMapOf,
+  warpInputs,
+  withDtwMap,
   withRetiming,
   type Span,
 } from '../session/retiming';
@@ -95,6 +99,7 @@ interface Prepared {
   playback: { frames: number; quat: Float32Array };
   points: Float64Array; // the clip's sensor points per frame (dtw resynthesises from them)
   K: number;
+  rides: string; // the sensor rides they were made for (JSON), to match a saved retiming's
   sensors: number[];
   problem: string | null; // why nothing can be compared, for a person
 }
@@ -110,6 +115,8 @@ function nearest(values: readonly number[], x: number, within: number): number |
 }
 
 const fmt = (s: number) => s.toFixed(2);
+const ridesKeyOf = (rides: readonly SensorRide[]) =>
+  JSON.stringify(rides.map((r) => [r.bone, r.sensor]));
 
 export function PeakTimelinePanel({
   token,
@@ -171,33 +178,49 @@ export function PeakTimelinePanel({
     return () => abort.abort();
   }, [clipId, token]);
 
-  // the saved retiming, when there is one, as soon as the clip is chosen
+  // the saved retiming, when there is one, as soon as the clip is chosen; and again when the
+  // document's retiming is not what this panel last saved or loaded (a document opened anew
+  // under it, e.g. after a clip import, holding another tab's edit): the panel follows the
+  // document then, rather than keeping, and never saving, a timeline the document has left
+  const docRetiming = useMemo(
+    () => (clipId && takeId ? retimingOf(doc, clipId, takeId) : null),
+    [doc, clipId, takeId],
+  );
+  const docStateKey = useMemo(
+    () => (docRetiming ? retimeKey(retimeStateOf(docRetiming)) : null),
+    [docRetiming],
+  );
+  const loadedFor = useRef<{ clip: string | null; take: string | null } | null>(null);
   useEffect(() => {
+    const same = loadedFor.current?.clip === clipId && loadedFor.current?.take === takeId;
+    const held = savedTl.current;
+    if (same) {
+      // this panel's own save, or no change: nothing to load
+      if (!docStateKey || (held && docStateKey === retimeKey(held))) return;
+    }
+    loadedFor.current = { clip: clipId, take: takeId };
     setSelected(null);
-    setView(null);
+    if (!same) setView(null);
     setReady(null);
     const saved = clipId && takeId ? retimingOf(docRef.current ?? doc, clipId, takeId) : null;
     if (!clipId || !saved) {
+      savedTl.current = null;
       setTl(peakTimeline());
       return;
     }
     const state = retimeStateOf(saved);
-    const loaded = peakTimeline(state.pairs, {
-      ...state,
-      method: state.method,
-    });
+    const loaded = peakTimeline(state.pairs, state);
     savedTl.current = loaded;
     setTl(loaded);
-    setMessage('');
+    setMessage(same ? 'The timeline was changed elsewhere: it shows the saved one now.' : '');
     setReady(clipId);
-    // the document's later edits are this panel's own
     // eslint-disable-next-line react-hooks/exhaustive-deps
-  }, [clipId, takeId]);
+  }, [clipId, takeId, docStateKey]);
 
   const boneMap = clip?.bone_map;
   const assignment = doc.sensor_assignment;
   // the same rides keep the same curves (an undo or a reload makes equal arrays anew)
-  const ridesKey = JSON.stringify(tl.sensorPairs);
+  const ridesKey = ridesKeyOf(tl.sensorPairs);
   // eslint-disable-next-line react-hooks/exhaustive-deps
   const rides = useMemo(() => tl.sensorPairs, [ridesKey]);
   const prepared = useMemo((): Prepared | null => {
@@ -250,6 +273,7 @@ export function PeakTimelinePanel({
       playback,
       points,
       K,
+      rides: ridesKey,
       sensors,
       problem: K
         ? null
@@ -259,6 +283,8 @@ export function PeakTimelinePanel({
     // the document's other parts do not change the curves
     // eslint-disable-next-line react-hooks/exhaustive-deps
   }, [clip?.id, clip?.fps, clip?.duration_s, keys, boneMap, assignment, frames, spec, rides]);
+  // the same bone map and sensor assignment keep the same curves (a reopened document makes
+  // equal objects anew)
 
   const takeFirst = prepared?.take.t0 ?? 0;
   const takeLast = prepared ? prepared.take.t0 + prepared.take.duration : 0;
@@ -268,9 +294,27 @@ export function PeakTimelinePanel({
     [prepared, takeFirst, takeLast],
   );
   const span = spanFor(spanPreview ?? tl.span);
+  // with dtw and no span chosen, the span the warp uses is the part of the take its saved map
+  // covers (dtw found where the clip plays): the handles and the clip's strip show that one,
+  // marked "found by dtw", until a handle is dragged, which pins it (while dtw aligns again,
+  // the last one found)
+  const fresh = useMemo(
+    () => Boolean(clip && takeId && timeMapFresh(doc, clip.id, takeId)),
+    [doc, clip, takeId],
+  );
+  const lastFound = useRef<{ clip: string; span: TakeSpan } | null>(null);
+  let found: TakeSpan | null = null;
+  if (clip && !spanPreview && !tl.span && tl.method === 'dtw') {
+    const tt = clip.time_map?.take_t ?? [];
+    if (fresh && clip.time_map?.method === 'dtw' && tt.length >= 2) {
+      found = { startS: tt[0] as number, endS: tt[tt.length - 1] as number };
+      lastFound.current = { clip: clip.id, span: found };
+    } else if (lastFound.current?.clip === clip.id) found = lastFound.current.span;
+  }
+  const shownSpan = found ? spanFor(found) : span;
   const full = useMemo(() => fitView(takeFirst, takeLast), [takeFirst, takeLast]);
   const shownView = view ?? full;
-  const axis = span ? axisOf(shownView, span) : null;
+  const axis = shownSpan ? axisOf(shownView, shownSpan) : null;
 
   // dtw: over a span the user chose, dtw looks for the clip inside it and its map is carried
   // to the span's ends (retiming.ts knotsOverSpan); over the whole take, the span the clip
@@ -308,31 +352,59 @@ export function PeakTimelinePanel({
     setReady(clipId);
   }, [prepared, clipId, takeId, ready, doc, docRef, spanFor]);
 
-  // every edit (pairs, method, span, sensor pairs, an undo) is saved with its time map; the dtw's
-  // is computed in a worker (retimeDtwJob.ts), and a newer edit ends a running one unsaved
+  // every edit (pairs, method, span, sensor pairs, an undo) is saved at once with its time map;
+  // with dtw, the map saved at once is the linear one through the pairs, stored without the
+  // inputs' hash (stale), and the dtw's own map follows when it arrives (below)
   useEffect(() => {
     if (!editable || !clipId || !takeId || ready !== clipId || !prepared) return;
     if (savedTl.current === tl) return;
+    const d = docRef.current;
     const sp = spanFor(tl.span);
-    const save = (dtw: DtwKnots): void => {
+    const dtw = tl.method === 'dtw';
+    const map = mapFor(tl.pairs, dtw ? 'linear' : tl.method, sp);
+    if (!d || !map) return;
+    savedTl.current = tl;
+    onChange(withRetiming(d, clipId, takeId, tl, map, !dtw));
+  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange]);
+
+  // a dtw retiming whose saved map is not drawn from its present inputs (just edited here; or
+  // saved by a page reloaded, or by another tab, before its dtw arrived) is aligned again in
+  // the worker (retimeDtwJob.ts), and its map saved when it arrives, if the retiming is still
+  // the one it was computed for (session/retiming.ts withDtwMap)
+  const staleDtw = useMemo(
+    () =>
+      editable &&
+      clip &&
+      takeId &&
+      docRetiming?.method === 'dtw' &&
+      !timeMapFresh(doc, clip.id, takeId)
+        ? warpInputs(doc, clip, docRetiming)
+        : null,
+    [editable, clip, takeId, docRetiming, doc],
+  );
+  useEffect(() => {
+    if (!staleDtw || !clipId || !takeId || ready !== clipId || !prepared) return;
+    const r = retimingOf(docRef.current ?? doc, clipId, takeId);
+    if (!r) return;
+    const state = retimeStateOf(r);
+    if (prepared.rides !== ridesKeyOf(state.sensorPairs)) return; // its curves are coming
+    const sp = spanFor(state.span);
+    if (!sp) return;
+    const chosen = state.span !== null;
+    const saveMap = (knots: DtwKnots): void => {
       const d = docRef.current;
-      const map = mapFor(tl.pairs, tl.method, sp, dtw, tl.span !== null);
-      if (!d || !map) return;
-      savedTl.current = tl;
-      onChange(withRetiming(d, clipId, takeId, tl, map));
+      const map = mapFor(state.pairs, 'dtw', sp, knots, chosen);
+      const next = d && map ? withDtwMap(d, clipId, takeId, staleDtw, map) : null;
+      if (next) onChange(next);
     };
-    if (tl.method !== 'dtw' || !sp) {
-      save(null);
-      return;
-    }
     let live = true;
     setAligning(true);
     dtwRunner.current ??= pageDtwRunner();
-    dtwRunner.current.run({ ...prepared, span: sp }, frames, tl.pairs).then(
+    dtwRunner.current.run({ ...prepared, span: sp }, frames, state.pairs).then(
       (knots) => {
         if (!live) return;
         setAligning(false);
-        save(knots);
+        saveMap(knots);
       },
       (error: Error) => {
         if (!live || error instanceof DtwSuperseded) return;
@@ -343,7 +415,7 @@ export function PeakTimelinePanel({
           'dtw could not draw a warp here, so the linear one is saved: move or delete a pin ' +
             'near the span’s ends, or choose another warp.',
         );
-        save(null);
+        saveMap(null);
       },
     );
     return () => {
@@ -351,8 +423,10 @@ export function PeakTimelinePanel({
       dtwRunner.current?.cancel();
       setAligning(false);
     };
-  }, [tl, prepared, ready, editable, clipId, takeId, docRef, mapFor, spanFor, onChange, frames]);
-  useEffect(() => () => dtwRunner.current?.cancel(), []);
+    // the document's other parts do not start another alignment
+    // eslint-disable-next-line react-hooks/exhaustive-deps
+  }, [staleDtw, prepared, ready, clipId, takeId, docRef, mapFor, spanFor, onChange, frames]);
+  useEffect(() => () => dtwRunner.current?.dispose(), []);
 
   // the clip plays beside the take on the take's clock, through the document's time map
   const timeMap = clip?.time_map ?? null;
@@ -680,7 +754,7 @@ export function PeakTimelinePanel({
   // -- the span's handles ---------------------------------------------------------------------
   /** The span with one end at t (in the take, at least MIN_SPAN_S from the other end). */
   const spanWith = (end: 'start' | 'end', t: number): TakeSpan | null => {
-    const now = spanFor(tl.span);
+    const now = shownSpan; // a span dtw found is where a drag starts from
     if (!now) return null;
     return end === 'start'
       ? { startS: Math.min(Math.max(t, takeFirst), now.endS - MIN_SPAN_S), endS: now.endS }
@@ -710,8 +784,8 @@ export function PeakTimelinePanel({
     if (next) apply(setSpan(tl, next));
   };
   const onHandleKey = (e: ReactKeyboardEvent<HTMLButtonElement>, end: 'start' | 'end') => {
-    if (!editable || !span) return;
-    const at = end === 'start' ? span.startS : span.endS;
+    if (!editable || !shownSpan) return;
+    const at = end === 'start' ? shownSpan.startS : shownSpan.endS;
     const frame = 1 / frameRateHz(frames.t);
     let t: number | null = null;
     if (e.key === 'ArrowLeft' || e.key === 'ArrowRight') {
@@ -885,25 +959,29 @@ export function PeakTimelinePanel({
             data-testid="span-track"
           >
             <div
-              className="peaks__span-strip"
+              className={`peaks__span-strip${found ? ' peaks__span-strip--found' : ''}`}
               aria-hidden="true"
               style={{
-                left: pct(Math.max(0, axis.take(span.startS))),
-                right: pct(Math.max(0, 1 - axis.take(span.endS))),
+                left: pct(Math.max(0, axis.take((shownSpan ?? span).startS))),
+                right: pct(Math.max(0, 1 - axis.take((shownSpan ?? span).endS))),
               }}
             />
             {(['start', 'end'] as const).map((end) => {
-              const at = end === 'start' ? span.startS : span.endS;
+              const sp = shownSpan ?? span;
+              const at = end === 'start' ? sp.startS : sp.endS;
               const f = axis.take(at);
               if (!onScreen(f)) return null;
               return (
                 <button
                   key={end}
                   type="button"
-                  className={`peaks__handle peaks__handle--${end}`}
+                  className={`peaks__handle peaks__handle--${end}${found ? ' peaks__handle--found' : ''}`}
                   style={{ left: pct(f) }}
-                  aria-label={`Span ${end} at ${fmt(at - t0)} s`}
-                  title="drag, or the arrow keys (Shift: 10 frames), Home / End"
+                  aria-label={`Span ${end} at ${fmt(at - t0)} s${found ? ', found by dtw' : ''}`}
+                  title={
+                    (found ? 'found by dtw: drag it to pin the span; ' : '') +
+                    'drag, or the arrow keys (Shift: 10 frames), Home / End'
+                  }
                   disabled={!editable}
                   onPointerDown={(e) => onHandleDown(e, end)}
                   onPointerMove={onHandleMove}

@@ -13,24 +13,33 @@ import { proposeFor, timeMapOf } from '../session/retiming';
 import { linearWarp } from '../mocap/warp';
 import type { Frames } from '../session/framesBinary';
 import { dtwKnotsFor } from './retimeDtw';
-import { answerDtw, dtwRequest, DtwRunner, DtwSuperseded, type DtwReply } from './retimeDtwJob';
+import {
+  dtwRequest,
+  DtwRunner,
+  DtwSuperseded,
+  DtwWorkerState,
+  type DtwReply,
+  type DtwRequest,
+} from './retimeDtwJob';
 
 /**
- * A dedicated worker as the browser runs one, in-process: the message structured-cloned with its
- * buffers transferred (the sender's copies detached), answered later by the worker's own handler
- * (retimeDtw.worker.ts calls answerDtw), nothing delivered once terminated.
+ * A dedicated worker as the browser runs one, in-process: each message structured-cloned with
+ * its buffers transferred (the sender's copies detached), answered later, one at a time and in
+ * order, by the worker's own state (retimeDtw.worker.ts: DtwWorkerState, which keeps the frames
+ * and points between jobs); nothing delivered once terminated.
  */
 class InProcessWorker {
   onmessage: ((event: MessageEvent<DtwReply>) => void) | null = null;
   onerror: ((event: ErrorEvent) => void) | null = null;
   terminated = false;
-  posted = 0;
+  requests: DtwRequest[] = [];
+  private readonly state = new DtwWorkerState();
   postMessage(message: unknown, transfer: ArrayBuffer[]): void {
-    this.posted++;
-    const request = structuredClone(message, { transfer }) as Parameters<typeof answerDtw>[0];
+    const request = structuredClone(message, { transfer }) as DtwRequest;
+    this.requests.push(request);
     setTimeout(() => {
       if (this.terminated) return;
-      const reply = answerDtw(request);
+      const reply = this.state.answer(request);
       this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
     }, 0);
   }
@@ -140,21 +149,24 @@ describe('dtw on the peak timeline', () => {
     expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
   });
 
-  it("off the main thread: the worker's knots equal the synchronous function's", async () => {
-    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
-    const sync = dtwKnotsFor(inputs, frames, [pin]);
+  const inProcess = () => {
     const spawned: InProcessWorker[] = [];
     const runner = new DtwRunner(() => {
       const w = new InProcessWorker();
       spawned.push(w);
       return w as unknown as Worker;
     });
+    return { runner, spawned };
+  };
+
+  it("off the main thread: the worker's knots equal the synchronous function's", async () => {
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const sync = dtwKnotsFor(inputs, frames, [pin]);
+    const { runner } = inProcess();
     const knots = await runner.run(inputs, frames, [pin]);
     expect(knots).not.toBeNull();
     expect(knots?.takeT).toEqual(sync?.takeT);
     expect(knots?.sourceT).toEqual(sync?.sourceT);
-    expect(spawned.length).toBe(1);
-    expect(spawned[0]?.terminated).toBe(true); // done: its worker ended
     // the page's arrays stay usable (copies are transferred, not the page's own)
     expect(frames.t.length).toBe(n);
     expect(points.length).toBeGreaterThan(0);
@@ -162,29 +174,50 @@ describe('dtw on the peak timeline', () => {
 
   it('transfers its arrays: the posted copies detach, the reply is plain numbers', () => {
     const { request, transfer } = dtwRequest(7, inputs, frames, []);
-    expect(transfer.length).toBe(3 + 15);
+    expect(transfer.length).toBe(1 + 2 + 15); // the points, t and flags, the 15 columns
     const cloned = structuredClone(request, { transfer });
-    expect(request.frames.t.length).toBe(0); // detached on the page's side
-    const reply = answerDtw(cloned);
+    expect(request.frames?.t.length).toBe(0); // detached on the page's side
+    const reply = new DtwWorkerState().answer(cloned);
     expect('knots' in reply && reply.knots?.takeT.length).toBeGreaterThan(10);
   });
 
-  it('a newer edit supersedes a running dtw: the stale one rejects and is never delivered', async () => {
-    const spawned: InProcessWorker[] = [];
-    const runner = new DtwRunner(() => {
-      const w = new InProcessWorker();
-      spawned.push(w);
-      return w as unknown as Worker;
-    });
+  it('one worker for every edit: the take and the clip are sent once, each job is its span and pairs', async () => {
+    const { runner, spawned } = inProcess();
     const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
-    const stale = runner.run(inputs, frames, []);
-    const fresh = runner.run(inputs, frames, [pin]);
-    await expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+    await runner.run(inputs, frames, []);
+    const k = await runner.run(inputs, frames, [pin]);
+    const narrower = { ...inputs, span: { ...inputs.span, startS: 0.5 } };
+    const k3 = await runner.run(narrower, frames, [pin]);
+    expect(spawned.length).toBe(1);
+    expect(spawned[0]?.terminated).toBe(false); // kept for the next edit
+    const sent = spawned[0]?.requests ?? [];
+    expect(sent.map((r) => Boolean(r.frames))).toEqual([true, false, false]);
+    expect(sent.map((r) => Boolean(r.points))).toEqual([true, false, false]);
+    expect(k?.sourceT[k.takeT.indexOf(3)]).toBeCloseTo(pin.source_t, 9);
+    expect(k3?.takeT[0]).toBeGreaterThanOrEqual(0.5 - 1e-9); // the job's own span
+    // other clip points (another sensor ride) go once more, to the same worker
+    await runner.run({ ...inputs, points: Float64Array.from(points) }, frames, []);
+    expect(sent.map((r) => Boolean(r.points))).toEqual([true, false, false, true]);
+    expect(spawned.length).toBe(1);
+    runner.dispose();
     expect(spawned[0]?.terminated).toBe(true);
+  });
+
+  it('a newer edit supersedes a running dtw: the stale one rejects and is never delivered', async () => {
+    const { runner, spawned } = inProcess();
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const stale = runner.run(inputs, frames, []); // posted: it runs
+    const dropped = runner.run(inputs, frames, [{ ...pin, source_t: pin.source_t - 0.1 }]);
+    const fresh = runner.run(inputs, frames, [pin]); // waits for the worker, replaces `dropped`
+    await expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+    await expect(dropped).rejects.toBeInstanceOf(DtwSuperseded);
     const k = await fresh;
     const i = k?.takeT.indexOf(3) ?? -1;
     expect(i).toBeGreaterThan(0);
-    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9); // the newer edit's pin, not the stale run
+    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9); // the newest edit's pin
+    expect(spawned.length).toBe(1);
+    // the job waiting was never posted: the running one and the newest, by their ids
+    expect(spawned[0]?.requests.map((r) => r.id)).toEqual([1, 3]);
     const cancelled = runner.run(inputs, frames, []);
     runner.cancel();
     await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);

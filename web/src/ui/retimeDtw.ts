@@ -16,6 +16,7 @@ import { SLOTS_PER_CYCLE } from '../dsp/signal';
 import { UniformCubicSpline } from '../mocap/cubicSpline';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
+import { pointSpecificForceG } from '../mocap/peaks';
 import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
@@ -103,15 +104,24 @@ export function dtwKnotsFor(
     shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
-  // accmocap.retime's synthesise)
+  // accmocap.retime's synthesise); called once per pass and polish step, so its scratch (the
+  // points shown, one point's track) is allocated once per job, not per call
+  const at = new Float64Array(3 * K * N);
+  const one = new Float64Array(3 * N);
+  const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
   const resynthesise = (sourceT: Float64Array): Curves => {
-    const at = new Float64Array(3 * K * N);
     for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
     return Array.from({ length: K }, (_, k) => {
-      const one = perPoint(at, k, N);
-      for (let c = 0; c < 3; c++)
-        lowpassZeroPhase(one, Math.min(COMPARE_HZ, 0.45 * hz), hz, N, c, 3);
-      return lowpassed(pointsCurveG(one, 1, hz), hz);
+      for (let i = 0; i < N; i++) {
+        const from = 3 * (i * K + k);
+        one[3 * i] = at[from] as number;
+        one[3 * i + 1] = at[from + 1] as number;
+        one[3 * i + 2] = at[from + 2] as number;
+      }
+      for (let c = 0; c < 3; c++) lowpassZeroPhase(one, cutHz, hz, N, c, 3);
+      const curve = pointSpecificForceG(one, hz); // pointsCurveG of one point, without its copies
+      for (let i = 0; i < N; i++) curve[i] = (curve[i] as number) - 1;
+      return lowpassed(curve, hz);
     });
   };
   const pinned = pairs.filter((p) => p.pinned);

@@ -1,8 +1,9 @@
 /**
- * The peak timeline's dtw off the page's main thread (retimeDtwJob.ts): a dedicated module
- * worker that answers each request with the synchronous dtwKnotsFor.
+ * The peak timeline's dtw off the page's main thread (retimeDtwJob.ts): one module worker for
+ * the page, holding the take's frames and the clip's points between jobs, answering each job
+ * with the synchronous dtwKnotsFor.
  */
-import { answerDtw, type DtwRequest } from './retimeDtwJob';
+import { DtwWorkerState, type DtwRequest } from './retimeDtwJob';
 
 // A dedicated worker's global scope, without pulling in the WebWorker lib (it clashes with DOM).
 const scope = self as unknown as {
@@ -10,6 +11,7 @@ const scope = self as unknown as {
   postMessage: (message: unknown) => void;
 };
 
+const state = new DtwWorkerState();
 scope.onmessage = (event: MessageEvent<DtwRequest>) => {
-  scope.postMessage(answerDtw(event.data));
+  scope.postMessage(state.answer(event.data));
 };

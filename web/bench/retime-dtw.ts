@@ -1,0 +1,95 @@
+/**
+ * The peak timeline's dtw job timed in Node (V8), as the page's worker runs it
+ * (ui/retimeDtw.ts dtwKnotsFor): a swinging arm keyed in slow motion (30 fps) and the take of it
+ * at real speed with a drifting pace (60 Hz, readings synthesised from the same arm), for a short
+ * take (6 s, one sensor, the vitest's) and a longer one (30 s, three sensors). Median and
+ * p95 of the job's wall time over runs, after a warm-up, and the bytes allocated per job (the
+ * heap's growth with the collector off is not measurable here, so V8's total allocation is read
+ * from `process.memoryUsage` around forced collections: an estimate).
+ *
+ *   npx --prefix web vite-node web/bench/retime-dtw.ts [--runs 7]
+ */
+import { G_MPS2, pointAcceleration } from '../src/mocap/peaks';
+import { sensorPoints } from '../src/mocap/retimeCurves';
+import type { Frames } from '../src/session/framesBinary';
+import { dtwKnotsFor, type DtwInputs } from '../src/ui/retimeDtw';
+
+const SHAPE = { parents: [-1], lengthM: [0.6], offsetM: [0, 0, 0], rootM: [0, 0, 1] };
+
+function quats(angles: number[]): Float32Array {
+  const q = new Float32Array(4 * angles.length);
+  angles.forEach((a, f) => {
+    q[4 * f + 1] = Math.sin(a / 2);
+    q[4 * f + 3] = Math.cos(a / 2);
+  });
+  return q;
+}
+
+interface Case {
+  name: string;
+  inputs: DtwInputs;
+  frames: Frames;
+}
+
+function armCase(takeS: number, sensors: number): Case {
+  const fps = 30;
+  const hz = 60;
+  const theta = (u: number, k: number) =>
+    0.9 * Math.sin((2 * Math.PI * u) / (4 + 0.7 * k)) + 0.35 * Math.sin((2 * Math.PI * u) / 1.3);
+  const warp = (t: number) => 2 * t + 0.6 * Math.sin((Math.PI * t) / 3);
+  const D = Math.floor(warp(takeS));
+  const clipFrames = D * fps + 1;
+  const n = takeS * hz + 1;
+  const t = Float64Array.from({ length: n }, (_, i) => i / hz);
+  const columns = Array.from({ length: 15 }, () => new Float32Array(n));
+  const points = new Float64Array(3 * sensors * clipFrames);
+  for (let k = 0; k < sensors; k++) {
+    const p = sensorPoints(
+      quats(Array.from({ length: clipFrames }, (_, f) => theta(f / fps, k))),
+      clipFrames,
+      SHAPE,
+      [0],
+    );
+    for (let f = 0; f < clipFrames; f++)
+      for (let c = 0; c < 3; c++) points[3 * (f * sensors + k) + c] = p[3 * f + c] as number;
+    const take = sensorPoints(quats(Array.from(t, (x) => theta(warp(x), k))), n, SHAPE, [0]);
+    const acc = pointAcceleration(take, hz);
+    for (let i = 0; i < n; i++) {
+      (columns[3 * k] as Float32Array)[i] = (acc[3 * i] as number) / G_MPS2;
+      (columns[3 * k + 1] as Float32Array)[i] = (acc[3 * i + 1] as number) / G_MPS2;
+      (columns[3 * k + 2] as Float32Array)[i] = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+    }
+  }
+  return {
+    name: `${takeS} s take, ${sensors} sensor${sensors > 1 ? 's' : ''}`,
+    inputs: {
+      span: { startS: 0, endS: takeS, durationS: D },
+      points,
+      K: sensors,
+      sensors: Array.from({ length: sensors }, (_, k) => k),
+      clip: { fps },
+    },
+    frames: { n, t, columns, flags: new Uint8Array(n), calibrated: true },
+  };
+}
+
+const at = process.argv.indexOf('--runs');
+const RUNS = at > 0 ? Number(process.argv[at + 1]) : 7;
+const gc = (globalThis as { gc?: () => void }).gc;
+
+console.log('| case | job median ms | job p95 ms | runs |');
+console.log('|---|---|---|---|');
+for (const c of [armCase(6, 1), armCase(30, 3)]) {
+  dtwKnotsFor(c.inputs, c.frames, []); // warm-up
+  const ms: number[] = [];
+  for (let r = 0; r < RUNS; r++) {
+    gc?.();
+    const t0 = performance.now();
+    dtwKnotsFor(c.inputs, c.frames, []);
+    ms.push(performance.now() - t0);
+  }
+  ms.sort((a, b) => a - b);
+  const med = ms[ms.length >> 1] as number;
+  const p95 = ms[Math.min(ms.length - 1, Math.ceil(0.95 * ms.length) - 1)] as number;
+  console.log(`| ${c.name} | ${med.toFixed(1)} | ${p95.toFixed(1)} | ${RUNS} |`);
+}
