@@ -448,8 +448,124 @@ test("the span, zoom, the method's undo and the sensor pairs, kept after a reloa
   await expect(page.getByLabel("Sensor 2 rides on")).not.toHaveValue("");
   await expect(takeMarkers(page)).toHaveCount(kept);
   // and "Span the whole take" gives the take back
+  // (with dtw the handles then show the span dtw finds in the whole take, marked as found)
   await page.getByRole("button", { name: "Span the whole take" }).click();
-  await expect(spanHandle(page, "start")).toHaveAccessibleName("Span start at 0.00 s");
+  await expect(spanHandle(page, "start")).toHaveAccessibleName(/^Span start at [\d.]+ s, found by dtw$/, {
+    timeout: 20_000,
+  });
+  await expect.poll(async () => (await savedRetiming(page, token)).retiming.start_s).toBeNull();
+});
+
+/**
+ * The page's dtw worker, answering each job `ms` later than it would (a long take's alignment):
+ * the built worker script, served with its message handler wrapped. Nothing else changes.
+ */
+async function slowDtw(page: Page, ms: number): Promise<void> {
+  await page.route(/retimeDtw\.worker[^/]*\.js/, async (route) => {
+    const original = await route.fetch();
+    const body =
+      (await original.text()) +
+      `\n;{const h = self.onmessage; self.onmessage = (e) => setTimeout(() => h(e), ${ms});}\n`;
+    await route.fulfill({ response: original, body });
+  });
+}
+
+/** The saved retiming and the clip's time map, with the hash of the inputs it was drawn from. */
+async function savedWarp(page: Page, token: string) {
+  const doc = (await (await page.request.get(`/api/s/${token}`)).json()).document;
+  return {
+    retiming: doc.retiming[0] as {
+      pairs: { take_t: number }[];
+      method: string;
+      start_s: number | null;
+      end_s: number | null;
+    },
+    map: doc.clips[0]?.time_map as {
+      take_t: number[];
+      method: string;
+      inputs: string | null;
+    },
+  };
+}
+
+test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it", async ({
+  page,
+}, info) => {
+  await slowDtw(page, 4000);
+  const token = await retimingSession(page, info.outputDir);
+  // dtw chosen: the choice is saved at once (a stand-in linear map, marked stale), the dtw's
+  // map seconds later, with the hash of its inputs
+  await page.getByLabel("Warp").selectOption("dtw");
+  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming?.method, { timeout: 3_000 })
+    .toBe("dtw");
+  let saved = await savedWarp(page, token);
+  expect(saved.map.method).toBe("linear");
+  expect(saved.map.inputs).toBeNull();
+  const t0 = saved.map.take_t[0] as number; // the stand-in spans the whole take
+  await expect
+    .poll(async () => (await savedWarp(page, token)).map?.method, { timeout: 20_000 })
+    .toBe("dtw");
+  saved = await savedWarp(page, token);
+  expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/);
+  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+
+  // the span dtw found is what the handles show, marked as found (no span was chosen)
+  expect(saved.retiming.start_s).toBeNull();
+  const foundStart = saved.map.take_t[0] as number;
+  const foundEnd = saved.map.take_t.at(-1) as number;
+  await expect(spanHandle(page, "start")).toHaveAccessibleName(
+    `Span start at ${(foundStart - t0).toFixed(2)} s, found by dtw`,
+  );
+  await expect(spanHandle(page, "end")).toHaveAccessibleName(
+    `Span end at ${(foundEnd - t0).toFixed(2)} s, found by dtw`,
+  );
+
+  // an edit (a pair deleted) while dtw aligns again: saved at once; reloaded before the dtw
+  // map arrives, the page finds the edit kept, sees the map is stale and aligns again
+  const n = await takeMarkers(page).count();
+  await takeMarkers(page).nth(1).focus();
+  await page.keyboard.press("Delete");
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 3_000 })
+    .toBe(n - 1);
+  saved = await savedWarp(page, token);
+  expect(saved.map.inputs).toBeNull(); // the dtw for this edit has not arrived
+  await page.reload();
+  await ready(page);
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(page.getByLabel("Warp")).toHaveValue("dtw");
+  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).map.method, { timeout: 20_000 })
+    .toBe("dtw");
+  saved = await savedWarp(page, token);
+  expect(saved.retiming.pairs).toHaveLength(n - 1);
+  expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/);
+  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+  // and a reload with the map drawn does not align again
+  await page.reload();
+  await ready(page);
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await page.waitForTimeout(500);
+  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+
+  // the found span pinned by its handle (a key press moves it a frame): both ends kept
+  saved = await savedWarp(page, token);
+  const start = saved.map.take_t[0] as number;
+  const end = saved.map.take_t.at(-1) as number;
+  await spanHandle(page, "start").focus();
+  await page.keyboard.press("ArrowRight");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming?.start_s, { timeout: 5_000 })
+    .not.toBeNull();
+  saved = await savedWarp(page, token);
+  expect(saved.retiming.start_s as number).toBeCloseTo(start + 1 / 60, 2);
+  expect(saved.retiming.end_s as number).toBeCloseTo(end, 6);
+  await expect(spanHandle(page, "start")).not.toHaveAccessibleName(/found by dtw/);
 });
 
 test.describe("by touch", () => {

@@ -234,3 +234,94 @@ def test_a_span_that_ends_before_it_starts_is_refused(client, demo):
     )
     assert r.status_code == 422
     assert "the warp span needs both its ends, or neither" in r.text
+
+
+def _validate_gltf(path: Path) -> dict:
+    """server/tests/export/conftest.py validate_gltf (the Khronos validator)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("export_conftest", EXPORT_TESTS / "conftest.py")
+    assert spec and spec.loader
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.validate_gltf(path)
+
+
+def _blender_turns(seen: dict) -> np.ndarray:
+    """Per frame and bone, Blender's rotation of the bone from its rest (frames, bones, 3, 3)."""
+    rest = seen["rest"][:, :3, :3]
+    return seen["posed"][:, :, :3, :3] @ np.linalg.inv(rest)[None]
+
+
+@pytest.mark.parametrize("fmt", ["bvh", "glb"])
+def test_a_span_limited_retimed_export_opens_in_blender_on_the_span(client, demo, tmp_path, fmt):
+    """Issue 14: a retiming whose span is a part of the take (the page's span handles), exported
+    as BVH and GLB and imported into real Blender (File > Import, its defaults): the frame range
+    is the span at the export's rate, the first frame shows the clip's first pose and the last
+    its last, and the GLB passes the Khronos validator. The clip's own poses are what Blender
+    makes of the clip's file itself (the take's 60 fps export) at its first and last frame."""
+    view, edit = demo["view_token"], demo["edit_token"]
+    doc = client.get(f"/api/s/{edit}").json()["document"]
+    take = doc["active_take"]
+    plain = client.get(f"/api/s/{view}/export.{fmt}", params={"fps": 60}).content
+    bvh = (
+        plain
+        if fmt == "bvh"
+        else client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    )
+    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=bvh).json()["clip"]
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    take_s = float(t[-1] - t[0])
+    fps = 30
+    k_start, k_len = 75, int(take_s * fps * 0.4)  # whole frames, well inside the take
+    start, end = float(t[0]) + k_start / fps, float(t[0]) + (k_start + k_len) / fps
+    assert end < float(t[-1]) - 1.0
+    pair = {"take_t": start + k_len / (2 * fps), "source_t": 0.3 * clip["duration_s"]}
+
+    def with_span(d):
+        d["retiming"] = [
+            {
+                "clip": clip["id"],
+                "take": take,
+                "pairs": [{**pair, "pinned": True}],
+                "method": "smooth",
+                "start_s": start,
+                "end_s": end,
+            }
+        ]
+
+    _put(client, edit, with_span)
+    r = client.get(f"/api/s/{view}/export.{fmt}", params={"clip": clip["id"], "fps": fps})
+    assert r.status_code == 200, r.text
+    retimed = tmp_path / f"retimed.{fmt}"
+    retimed.write_bytes(r.content)
+    own = tmp_path / f"clip.{fmt}"
+    own.write_bytes(plain)
+    if fmt == "glb":
+        report = _validate_gltf(retimed)
+        assert (report["numErrors"], report["numWarnings"]) == (0, 0), report["messages"]
+
+    seen = _blender_pose(retimed, tmp_path)
+    n = k_len + 1  # the span's frames at 30 fps, not the take's
+    assert int(seen["keys"]) == n
+    assert float(seen["fps"]) == pytest.approx(fps, abs=1e-6)
+    np.testing.assert_allclose(seen["key_frames"] - seen["key_frames"][0], np.arange(n), atol=1e-3)
+    if fmt == "bvh":
+        # the importer keys frames frame_start .. frame_start + n - 1 and sets the scene's end
+        # one past the last key (io_anim_bvh: frame_end = frame_start + frame count)
+        first = int(seen["frame_start"])
+        assert (seen["key_frames"][0], seen["key_frames"][-1]) == (first, first + n - 1)
+        assert int(seen["frame_end"]) == first + n
+    else:  # glTF's importer keys frames 0 .. n - 1 at the scene's rate (it leaves the range)
+        assert (seen["key_frames"][0], seen["key_frames"][-1]) == (0, n - 1)
+
+    ref = _blender_pose(own, tmp_path)
+    assert list(seen["names"]) == list(ref["names"])
+    got, want = _blender_turns(seen), _blender_turns(ref)
+    assert want.shape[0] == clip["frames"] > n  # the clip plays slower than the span: its frames
+    for f_got, f_want in ((0, 0), (n - 1, want.shape[0] - 1)):
+        err = _angles_deg(got[f_got], want[f_want])
+        assert err.max() < 0.5, f"frame {f_got}: worst bone {seen['names'][np.argmax(err)]}"
+    # and the middle is the clip retimed, not the clip from its start (the warp did something)
+    assert _angles_deg(got[n // 2], want[n // 2]).max() > 5

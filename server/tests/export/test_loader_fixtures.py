@@ -12,7 +12,14 @@ def test_fixtures_are_current(tmp_path):
     from make_export import OUT, build
 
     build(tmp_path)
-    for name in ("take.bvh", "take.glb", "poses.json"):
+    for name in (
+        "take.bvh",
+        "take.glb",
+        "poses.json",
+        "retimed.bvh",
+        "retimed.glb",
+        "retimed_poses.json",
+    ):
         assert (tmp_path / name).read_bytes() == (OUT / name).read_bytes(), (
             f"fixtures/export/{name} is stale: run `.venv/bin/python fixtures/make_export.py`"
         )

@@ -302,11 +302,14 @@ export function PeakTimelinePanel({
     () => Boolean(clip && takeId && timeMapFresh(doc, clip.id, takeId)),
     [doc, clip, takeId],
   );
+  const tlKey = useMemo(() => retimeKey(tl), [tl]);
   const lastFound = useRef<{ clip: string; span: TakeSpan } | null>(null);
   let found: TakeSpan | null = null;
   if (clip && !spanPreview && !tl.span && tl.method === 'dtw') {
     const tt = clip.time_map?.take_t ?? [];
-    if (fresh && clip.time_map?.method === 'dtw' && tt.length >= 2) {
+    // (the document's map, once it holds this very timeline: not on the render before its save)
+    const inSync = docStateKey !== null && docStateKey === tlKey;
+    if (fresh && inSync && clip.time_map?.method === 'dtw' && tt.length >= 2) {
       found = { startS: tt[0] as number, endS: tt[tt.length - 1] as number };
       lastFound.current = { clip: clip.id, span: found };
     } else if (lastFound.current?.clip === clip.id) found = lastFound.current.span;
