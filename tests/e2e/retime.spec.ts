@@ -22,8 +22,8 @@ async function ready(page: Page): Promise<void> {
   await page.waitForFunction(() => Boolean(window.__accmocap?.boneEnds()));
 }
 
-/** The demo session with the take, slowed 2×, imported as a clip and chosen for retiming. */
-async function retimingSession(page: Page, dir: string): Promise<string> {
+/** The demo session with the take, slowed 2×, imported as a clip (not chosen yet). */
+async function slowClipSession(page: Page, dir: string): Promise<{ token: string; path: string }> {
   await page.goto("/demo");
   await page.getByRole("button", { name: "Open the demo" }).click();
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
@@ -43,6 +43,12 @@ async function retimingSession(page: Page, dir: string): Promise<string> {
     timeout: 20_000,
   });
   await ready(page);
+  return { token, path };
+}
+
+/** The demo session with the take, slowed 2×, imported as a clip and chosen for retiming. */
+async function retimingSession(page: Page, dir: string): Promise<string> {
+  const { token } = await slowClipSession(page, dir);
   await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
   await expect(page.getByTestId("peaks-message")).toContainText(
     "pairs proposed",
@@ -566,6 +572,53 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   expect(saved.retiming.start_s as number).toBeCloseTo(start + 1 / 60, 2);
   expect(saved.retiming.end_s as number).toBeCloseTo(end, 6);
   await expect(spanHandle(page, "start")).not.toHaveAccessibleName(/found by dtw/);
+});
+
+test("a retiming saved elsewhere while the clip loads: the page follows it and aligns its dtw", async ({
+  page,
+}, info) => {
+  // the case the panel's guard mishandled: the document, opened anew under the panel (a clip
+  // import reopens it), holds a retiming for the clip that another tab saved while this tab was
+  // still reading the clip's keys; the panel had skipped proposing ("loaded above") without
+  // loading it, so it showed no pairs and never saved an edit or a dtw map
+  const { token, path } = await slowClipSession(page, info.outputDir);
+  let release: () => void = () => undefined;
+  const held = new Promise<void>((r) => (release = r));
+  await page.route(/\/api\/s\/[^/]+\/clips\/[^/?]+$/, async (route) => {
+    if (route.request().method() === "GET") await held; // the panel's read of the clip's keys
+    await route.continue();
+  });
+  await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
+  await expect(page.getByTestId("peaks-message")).toHaveText("Reading the clip…");
+  // another tab saves a dtw retiming with two pins, before its dtw arrived (no map)
+  const got = await (await page.request.get(`/api/s/${token}`)).json();
+  const doc = got.document;
+  const t0 = await page.evaluate(() => window.__accmocap?.playback.start ?? 0);
+  const pins = [
+    { take_t: t0 + 4, source_t: 8.2, pinned: true },
+    { take_t: t0 + 9, source_t: 18.1, pinned: true },
+  ];
+  doc.retiming = [{ clip: doc.clips[0].id, take: doc.active_take, pairs: pins, method: "dtw" }];
+  const put = await page.request.put(`/api/s/${token}`, {
+    data: { document: doc },
+    headers: { "If-Match": `"${got.version}"` },
+  });
+  expect(put.ok()).toBe(true);
+  // this tab reopens the document (a clip imported again), then the clip's keys arrive
+  await page.getByLabel("import a clip").setInputFiles(path);
+  await expect(page.getByTestId("clip-status")).toContainText("Imported", { timeout: 20_000 });
+  await ready(page);
+  await watchDtw(page);
+  release();
+  await expect(takeMarkers(page)).toHaveCount(2);
+  await expect(page.getByLabel("Warp")).toHaveValue("dtw");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).map?.inputs ?? null, { timeout: 20_000 })
+    .toMatch(/^[0-9a-f]{14}$/);
+  const saved = await savedWarp(page, token);
+  expect(saved.map.method).toBe("dtw");
+  expect(saved.retiming.pairs.map((p) => p.take_t)).toEqual(pins.map((p) => p.take_t));
+  expect((await dtwWatched(page)).texts).toContain("Aligning with dtw…");
 });
 
 test.describe("by touch", () => {
