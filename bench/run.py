@@ -100,6 +100,12 @@ BENCHES = [
         "timing error of `accmocap retime` against a known warp, and a 10-minute take's speed (issue 14)",
     ),
     (
+        "retiming on the page",
+        ["npm", "--prefix", "web", "run", "--silent", "bench:retime-dtw"],
+        None,
+        "the peak timeline's dtw job (its worker's work) in Node, a 6 s and a 30 s take (issue 14)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -115,6 +121,7 @@ QUICK = {
     "decode end to end": ["--minutes", "5", "--repeats", "1"],
     "server abuse": ["--quick"],
     "retiming": ["--quick"],
+    "retiming on the page": ["--", "--runs", "3"],
 }
 
 

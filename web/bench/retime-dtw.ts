@@ -2,12 +2,10 @@
  * The peak timeline's dtw job timed in Node (V8), as the page's worker runs it
  * (ui/retimeDtw.ts dtwKnotsFor): a swinging arm keyed in slow motion (30 fps) and the take of it
  * at real speed with a drifting pace (60 Hz, readings synthesised from the same arm), for a short
- * take (6 s, one sensor, the vitest's) and a longer one (30 s, three sensors). Median and
- * p95 of the job's wall time over runs, after a warm-up, and the bytes allocated per job (the
- * heap's growth with the collector off is not measurable here, so V8's total allocation is read
- * from `process.memoryUsage` around forced collections: an estimate).
+ * take (6 s, one sensor, the vitest's) and a longer one (30 s, three sensors). Median and p95 of
+ * the job's wall time over runs, after a warm-up. In `make bench` ("retiming on the page").
  *
- *   npx --prefix web vite-node web/bench/retime-dtw.ts [--runs 7]
+ *   cd web && npx vite-node bench/retime-dtw.ts [--runs 7]    (or npm run bench:retime-dtw)
  */
 import { G_MPS2, pointAcceleration } from '../src/mocap/peaks';
 import { sensorPoints } from '../src/mocap/retimeCurves';
@@ -75,7 +73,6 @@ function armCase(takeS: number, sensors: number): Case {
 
 const at = process.argv.indexOf('--runs');
 const RUNS = at > 0 ? Number(process.argv[at + 1]) : 7;
-const gc = (globalThis as { gc?: () => void }).gc;
 
 console.log('| case | job median ms | job p95 ms | runs |');
 console.log('|---|---|---|---|');
@@ -83,7 +80,6 @@ for (const c of [armCase(6, 1), armCase(30, 3)]) {
   dtwKnotsFor(c.inputs, c.frames, []); // warm-up
   const ms: number[] = [];
   for (let r = 0; r < RUNS; r++) {
-    gc?.();
     const t0 = performance.now();
     dtwKnotsFor(c.inputs, c.frames, []);
     ms.push(performance.now() - t0);
