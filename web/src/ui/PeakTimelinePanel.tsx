@@ -12,6 +12,10 @@
  * apart; the warp method; and which sensor rides on which clip joint. Every one of those edits is
  * a step of the same undo history and saved in the document (retiming + the clip's time map,
  * autosave with If-Match); the clip plays beside the take on the take's clock through that map.
+ * With dtw, an edit is saved at once (a linear map through the pairs standing in) and the dtw's
+ * map when it arrives from the page's one worker; a map is stored with a hash of the inputs it
+ * was drawn from, so a dtw map the document holds stale (a reload, another tab) is aligned
+ * again; and with no span chosen the handles show the span dtw found ("found by dtw").
  *
  * Markers come in pairs only: a marker is a peak on one clock matched to a peak on the other, and
  * a lone one would say nothing to the warp; a double-click on one track places the other end at
@@ -283,8 +287,6 @@ export function PeakTimelinePanel({
     // the document's other parts do not change the curves
     // eslint-disable-next-line react-hooks/exhaustive-deps
   }, [clip?.id, clip?.fps, clip?.duration_s, keys, boneMap, assignment, frames, spec, rides]);
-  // the same bone map and sensor assignment keep the same curves (a reopened document makes
-  // equal objects anew)
 
   const takeFirst = prepared?.take.t0 ?? 0;
   const takeLast = prepared ? prepared.take.t0 + prepared.take.duration : 0;
