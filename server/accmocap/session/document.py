@@ -168,9 +168,10 @@ class TimeMap(DocModel):
     take_t: list[float]  # s on the take's clock
     source_t: list[float]  # s on the clip's clock
     # what the map was drawn from: a hash the page makes of the retiming's inputs (method, pairs,
-    # span, the bones compared; web/src/session/retiming.ts warpInputs). A map whose hash is not
-    # its retiming's is stale (None: drawn while dtw was still aligning, or by an older page), so
-    # the page draws it again (a dtw reruns) instead of inferring it from the method
+    # span, the bones compared, the clip joints driving them; web/src/session/retiming.ts
+    # warpInputs). A map whose hash is not its retiming's is stale (None: drawn while dtw was
+    # still aligning, or by an older page), so the page draws it again (a dtw reruns) instead of
+    # inferring it from the method
     inputs: CleanStr | None = Field(default=None, max_length=64)
 
     @model_validator(mode="after")

@@ -189,6 +189,12 @@ describe('retiming in the document', () => {
         { ...r, sensor_pairs: [{ bone: 'torso', position: 's3' }] },
       ];
       for (const c of changed) expect(warpInputs(d, CLIP, c)).not.toBe(h);
+      // another clip joint driving a bone
+      const remapped = {
+        ...CLIP,
+        bone_map: { RightArm: 'right_forearm', RightForeArm: 'right_upper_arm' },
+      };
+      expect(warpInputs(d, remapped, r)).not.toBe(h);
       // the default rides follow the sensor assignment
       const moved = { ...d, sensor_assignment: { right_upper_arm: { position: 's4' } } };
       expect(warpInputs(moved as SessionDoc, CLIP, r)).not.toBe(h);

@@ -153,7 +153,8 @@ function hash53(text: string): string {
 
 /**
  * What a retiming's warp is drawn from, hashed: the clip and take, the method, the pairs, the
- * span and the bones compared (the chosen rides, else the default ones, with their sensors).
+ * span, the bones compared (the chosen rides, else the default ones, with their sensors) and
+ * the clip joint that drives each bone.
  * Stored next to the time map (TimeMap.inputs) when the map is drawn from them; a map whose
  * inputs are not its retiming's is stale, whatever its method says (timeMapFresh).
  */
@@ -171,6 +172,7 @@ export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
       r.start_s ?? null,
       r.end_s ?? null,
       bones,
+      Object.entries(clip.bone_map).sort(([a], [b]) => (a < b ? -1 : a > b ? 1 : 0)),
     ]),
   );
 }
