@@ -149,6 +149,12 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
     "static_lowrate_8k",
     "recording.wav",
   );
+  // the takes' names come in one list of the session's recordings, not one request per take
+  const readOneByOne = new Set<string>();
+  page.on("request", (r) => {
+    const m = new URL(r.url()).pathname.match(/^\/api\/s\/[^/]+\/recordings\/([^/]+)$/);
+    if (m) readOneByOne.add(m[1]);
+  });
   await page.goto("/demo");
   await page
     .getByRole("button", { name: /Open the demo|Open your demo session/ })
@@ -156,6 +162,10 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
   await expect(page).toHaveURL(/\/s\/[^/]+$/);
   const takes = page.getByTestId("takes");
   await expect(takes.locator(".take-row")).toHaveCount(2);
+  for (const row of await takes.locator(".take-row").all()) {
+    await expect(row).not.toContainText("a recording"); // its name has come
+  }
+  expect(readOneByOne.size).toBeLessThanOrEqual(1); // at most the played take's status
 
   // a file that is not a WAV is refused with the reason, before anything is sent
   await takes
@@ -187,6 +197,9 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
     { timeout: 30_000 },
   );
   await expect(takes.locator(".take-row")).toHaveCount(3);
+  await expect(
+    takes.getByLabel("WAV file to upload into this session"),
+  ).toBeEnabled(); // done: the next one may go
   await expect(
     takes.getByRole("combobox", { name: "role of takes-here.wav" }),
   ).toHaveValue("motion");
@@ -274,6 +287,10 @@ test("an upload still in flight when the user leaves the session page is cancell
     const location = (await created).headers()["location"];
     expect(location).toBeTruthy();
     await expect(takes.getByRole("status")).toContainText("uploading");
+    // one upload at a time: the chooser is disabled while this one is under way
+    await expect(
+      takes.getByLabel("WAV file to upload into this session"),
+    ).toBeDisabled();
     const url = new URL(location, page.url()).pathname;
     expect((await page.request.get(url)).status()).toBe(200); // there, unfinished
     return url;
@@ -358,4 +375,26 @@ test("a workspace link cut short is refused with a sentence, and the browser kee
   await expect(page).toHaveURL(/\/recordings$/);
   await expect(page.getByText("The workspace link you opened is unknown")).toHaveCount(0);
   expect(await workspaceOf(page)).toBe(`/api/w/${other}`);
+});
+
+test("the workspace link is copied, or the page says how to copy it by hand", async ({
+  page,
+  context,
+}) => {
+  await context.grantPermissions(["clipboard-read", "clipboard-write"]);
+  await page.goto("/recordings");
+  const link = await page.getByTestId("workspace-link").locator("code").textContent();
+  expect(link).toMatch(/\/w\/[A-Za-z0-9_-]{16,}$/);
+  await page.getByRole("button", { name: "Copy the workspace link" }).click();
+  await expect(page.getByTestId("workspace-link-copied")).toContainText("Copied");
+  expect(await page.evaluate(() => navigator.clipboard.readText())).toBe(link);
+  // a server reached over plain http on a LAN address gives the page no clipboard: it said
+  // nothing before, now it says to select the link
+  await page.evaluate(() =>
+    Object.defineProperty(navigator, "clipboard", { value: undefined, configurable: true }),
+  );
+  await page.getByRole("button", { name: "Copy the workspace link" }).click();
+  await expect(page.getByTestId("workspace-link-copied")).toContainText(
+    "select the link above and copy it",
+  );
 });
