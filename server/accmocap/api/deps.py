@@ -4,6 +4,8 @@ the blob store, and the three capabilities a route can ask for.
 - ``Workspace``: ``/api/w/{workspace_token}/...``, everything of one workspace.
 - ``ViewLink`` / ``EditLink``: ``/api/s/{token}/...``, one session (an edit link is also a
   view link; a view link on an ``EditLink`` route answers 403).
+- ``EditLinkWorkspace``: the workspace of the session an edit link opens (uploads and the
+  recordings list through a session's edit link: a take lands where the session's data is).
 
 An unknown or revoked token is 404 (never 403: a stranger learns nothing about which tokens
 exist), answered with ``Cache-Control: no-store``.
@@ -23,6 +25,7 @@ from accmocap.api.errors import ApiError
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore
 from accmocap.storage.models import SessionLink, SessionRow
+from accmocap.storage.models import Workspace as WorkspaceRow
 
 SHARED_HEADERS = {"Cache-Control": "no-store", "Referrer-Policy": "no-referrer"}
 
@@ -120,7 +123,26 @@ def edit_link(token: str, db: DbDep) -> Linked:
     return linked
 
 
+def edit_link_workspace(token: str, request: Request) -> WorkspaceRef:
+    """The workspace of the session an edit link opens, read in a short read-only session (a
+    tus PATCH streams for minutes: it must hold no database session meanwhile)."""
+    with request.app.state.read_sessions() as db:
+        linked = _linked(db, token)
+        if not linked.can_edit:
+            raise ApiError(
+                403,
+                "this is a view link: it cannot add takes; ask the session's owner for an "
+                "edit link",
+                SHARED_HEADERS,
+            )
+        ws = db.get(WorkspaceRow, linked.session.workspace_id)
+        if ws is None:  # pragma: no cover - a session's workspace goes with its sessions
+            raise ApiError(404, "this session's workspace is gone", SHARED_HEADERS)
+        return WorkspaceRef(id=ws.id, name=ws.name, kind=ws.kind)
+
+
 Workspace = Annotated[WorkspaceRef, Depends(get_workspace)]
+EditLinkWorkspace = Annotated[WorkspaceRef, Depends(edit_link_workspace)]
 ViewLink = Annotated[Linked, Depends(view_link)]
 ReadViewLink = Annotated[Linked, Depends(read_view_link)]  # for routes that only read
 EditLink = Annotated[Linked, Depends(edit_link)]

@@ -23,6 +23,7 @@ from accmocap.api.deps import (
     SHARED_HEADERS,
     BlobsDep,
     DbDep,
+    EditLinkWorkspace,
     ReadDbDep,
     ReadViewLink,
     SessionsDep,
@@ -56,6 +57,8 @@ from accmocap.storage.models import Board, Job, Recording, new_id
 
 router = APIRouter(prefix="/w/{workspace_token}/recordings", tags=["recordings"])
 session_router = APIRouter(prefix="/s/{token}/recordings", tags=["sessions"])
+# what an edit link may add to its session: the recordings of the session's workspace
+session_workspace_router = APIRouter(prefix="/s/{token}/workspace", tags=["sessions"])
 
 WAV_TYPES = {
     "audio/wav",
@@ -372,17 +375,21 @@ def list_recordings(
     offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
 ) -> RecordingList:
     """The workspace's recordings, newest first."""
+    return _workspace_recordings(db, workspace.id, limit, offset)
+
+
+def _workspace_recordings(db: Session, workspace_id: str, limit: int, offset: int) -> RecordingList:
     recs = list(
         db.scalars(
             select(Recording)
-            .where(Recording.workspace_id == workspace.id)
+            .where(Recording.workspace_id == workspace_id)
             .order_by(Recording.created_at.desc(), Recording.id.desc())
             .limit(limit)
             .offset(offset)
         ).all()
     )
     count = db.scalar(
-        select(func.count()).select_from(Recording).where(Recording.workspace_id == workspace.id)
+        select(func.count()).select_from(Recording).where(Recording.workspace_id == workspace_id)
     )
     return RecordingList(items=_publics(db, recs), count=count or 0)
 
@@ -495,6 +502,27 @@ async def recording_events(
             return _job_event(db, recording_id)
 
     return _events(request, recording_id, await run_in_threadpool(_first))
+
+
+@session_workspace_router.get(
+    "/recordings",
+    response_model=RecordingList,
+    responses={
+        403: {"model": ErrorBody, "description": "a view link cannot add takes"},
+        404: ERRORS[404],
+    },
+)
+def list_session_workspace_recordings(
+    workspace: EditLinkWorkspace,
+    db: ReadDbDep,
+    response: Response,
+    limit: Annotated[int, Query(ge=1, le=500)] = 100,
+    offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
+) -> RecordingList:
+    """Through a session's edit link: the recordings of the session's workspace, newest first
+    (the takes it may add; a view link is 403)."""
+    response.headers.update(SHARED_HEADERS)
+    return _workspace_recordings(db, workspace.id, limit, offset)
 
 
 # -- a session's view: the recordings it uses, read only ------------------------------------

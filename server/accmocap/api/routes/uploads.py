@@ -1,6 +1,8 @@
 """Resumable uploads into a workspace: the tus 1.0.0 core protocol with the creation,
 creation-with-upload, creation-defer-length and termination extensions
-(https://tus.io/protocols/resumable-upload), under ``/api/w/{workspace_token}/uploads``.
+(https://tus.io/protocols/resumable-upload), under ``/api/w/{workspace_token}/uploads``, and
+the same under ``/api/s/{token}/uploads`` for whoever holds a session's edit link: that upload
+lands in the session's workspace (a view link is 403), so every holder of its links sees it.
 
 A standard client (tus-js-client, Uppy) resumes after a dropped connection: HEAD tells it the
 offset, PATCH appends from there. Live capture uses the same endpoint with a deferred length.
@@ -28,7 +30,16 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from accmocap.api import queries, tus
 from accmocap.api.body_stream import BodyTooLarge, make_durable, stream_body_to
-from accmocap.api.deps import BlobsDep, DbDep, ReadDbDep, SessionsDep, SettingsDep, Workspace
+from accmocap.api.deps import (
+    SHARED_HEADERS,
+    BlobsDep,
+    DbDep,
+    EditLinkWorkspace,
+    ReadDbDep,
+    SessionsDep,
+    SettingsDep,
+    Workspace,
+)
 from accmocap.api.errors import ApiError
 from accmocap.api.ingest import check_board, ingest, parse_sensor_list
 from accmocap.api.models import ErrorBody, UploadPublic
@@ -39,8 +50,11 @@ from accmocap.storage.models import Upload, looks_like_id, utcnow
 
 log = logging.getLogger("accmocap.api")
 router = APIRouter(prefix="/w/{workspace_token}/uploads", tags=["uploads"])
+# the same protocol through a session's edit link: the take lands in the session's workspace
+# (whoever holds the edit link adds takes every holder of the session's links sees)
+session_router = APIRouter(prefix="/s/{token}/uploads", tags=["sessions"])
 
-RESPONSES = {
+RESPONSES: dict[int | str, dict] = {
     400: {"model": ErrorBody, "description": "a tus header is missing or malformed"},
     404: {"model": ErrorBody, "description": "no such upload in this workspace"},
     409: {"model": ErrorBody, "description": "Upload-Offset does not match the server's"},
@@ -51,6 +65,11 @@ RESPONSES = {
     423: {"model": ErrorBody, "description": "another request is writing this upload"},
     429: {"model": ErrorBody, "description": "too many unfinished uploads in this workspace"},
     507: {"model": ErrorBody, "description": "a quota or the server's disk is full"},
+}
+SESSION_RESPONSES: dict[int | str, dict] = {
+    **RESPONSES,
+    403: {"model": ErrorBody, "description": "a view link cannot add takes"},
+    404: {"model": ErrorBody, "description": "unknown or revoked link, or no such upload"},
 }
 TusResumable = Annotated[str | None, Header(alias="Tus-Resumable")]
 
@@ -64,12 +83,10 @@ def _get_upload(db: Session, workspace_id: str, upload_id: str) -> Upload:
     return up
 
 
-def _location(workspace_token: str, upload_id: str) -> str:
-    return f"/api/w/{workspace_token}/uploads/{upload_id}"
-
-
 @router.options("", status_code=204, responses={204: {"description": "tus capabilities"}})
 @router.options("/{upload_id}", status_code=204, include_in_schema=False)
+@session_router.options("", status_code=204, responses={204: {"description": "tus capabilities"}})
+@session_router.options("/{upload_id}", status_code=204, include_in_schema=False)
 def tus_options(settings: SettingsDep, upload_id: str | None = None) -> Response:
     """tus discovery: versions, extensions and the largest upload this server takes."""
     return Response(
@@ -207,34 +224,32 @@ def _patch_response(up: Upload) -> Response:
     return Response(status_code=204, headers=headers)
 
 
-@router.post(
-    "",
-    status_code=201,
-    responses={**RESPONSES, 201: {"description": "created; Location names the upload"}},
-    openapi_extra={
-        "requestBody": {
-            "required": False,
-            "content": {tus.OFFSET_TYPE: {"schema": {"type": "string", "format": "binary"}}},
-        },
-    },
-)
-async def create_upload(
-    workspace_token: str,
-    workspace: Workspace,
-    request: Request,
-    settings: SettingsDep,
-    sessions: SessionsDep,
-    blobs: BlobsDep,
-    tus_resumable: TusResumable = None,
-    upload_length: Annotated[str | None, Header(alias="Upload-Length")] = None,
-    upload_defer_length: Annotated[str | None, Header(alias="Upload-Defer-Length")] = None,
-    upload_metadata: Annotated[str | None, Header(alias="Upload-Metadata")] = None,
-) -> Response:
-    """tus creation (with upload): Upload-Length, or Upload-Defer-Length: 1 for live capture.
+BODY_SCHEMA = {tus.OFFSET_TYPE: {"schema": {"type": "string", "format": "binary"}}}
+CREATE_EXTRA = {"requestBody": {"required": False, "content": BODY_SCHEMA}}
+PATCH_EXTRA = {"requestBody": {"required": True, "content": BODY_SCHEMA}}
+CREATED = {201: {"description": "created; Location names the upload"}}
+APPENDED = {204: {"description": "appended; Upload-Offset is the new offset"}}
+OFFSET = {200: {"description": "Upload-Offset, Upload-Length"}}
+UploadLength = Annotated[str | None, Header(alias="Upload-Length")]
+UploadDeferLength = Annotated[str | None, Header(alias="Upload-Defer-Length")]
+UploadMetadata = Annotated[str | None, Header(alias="Upload-Metadata")]
+UploadOffset = Annotated[str | None, Header(alias="Upload-Offset")]
 
-    Metadata keys read: ``filename`` or ``name``, ``board`` (the id of the board it is recorded
-    with: the recording knows its serials from it) and ``sensors`` (serials at s1..s5,
-    comma-separated, overriding the board's)."""
+
+async def _create_upload(
+    base: str,
+    workspace_id: str,
+    request: Request,
+    settings: Settings,
+    sessions: sessionmaker[Session],
+    blobs: LocalBlobStore,
+    tus_resumable: str | None,
+    upload_length: str | None,
+    upload_defer_length: str | None,
+    upload_metadata: str | None,
+    extra_headers: dict[str, str],
+) -> Response:
+    """tus creation into ``workspace_id``; ``base`` is the uploads path the Location is under."""
     tus.require_version(tus_resumable)
     length = tus.parse_int("Upload-Length", upload_length, required=False)
     if length is None:
@@ -251,18 +266,18 @@ async def create_upload(
 
     def _create() -> Upload:
         with sessions() as db:
-            check_board(db, workspace.id, meta.get("board"))  # refuse an unknown board now
-            queries.check_upload_quota(db, settings, workspace.id, length or 0)
-            up = Upload(workspace_id=workspace.id, length=length, offset=0, upload_metadata=meta)
+            check_board(db, workspace_id, meta.get("board"))  # refuse an unknown board now
+            queries.check_upload_quota(db, settings, workspace_id, length or 0)
+            up = Upload(workspace_id=workspace_id, length=length, offset=0, upload_metadata=meta)
             db.add(up)
             db.commit()
             return up
 
     up = await run_in_threadpool(_create)
     blobs.open_append(upload_key(up.id)).close()
-    headers = tus.headers(Location=_location(workspace_token, up.id))
+    headers = {**extra_headers, **tus.headers(Location=f"{base}/{up.id}")}
     if tus.media_type(request) == tus.OFFSET_TYPE:
-        up, _cut = await _append(request, settings, sessions, blobs, workspace.id, up.id, 0)
+        up, _cut = await _append(request, settings, sessions, blobs, workspace_id, up.id, 0)
         if up.status == "failed":
             raise ApiError(422, up.error or "the upload could not be used", headers)
         headers["Upload-Offset"] = str(up.offset)
@@ -275,13 +290,11 @@ async def create_upload(
     return Response(status_code=201, headers=headers)
 
 
-@router.head("/{upload_id}", responses={200: {"description": "Upload-Offset, Upload-Length"}})
-def upload_offset(
-    upload_id: str, workspace: Workspace, db: ReadDbDep, tus_resumable: TusResumable = None
+def _offset_response(
+    db: Session, workspace_id: str, upload_id: str, tus_resumable: str | None
 ) -> Response:
-    """tus: how many bytes the server has (resume from Upload-Offset)."""
     tus.require_version(tus_resumable)
-    up = _get_upload(db, workspace.id, upload_id)
+    up = _get_upload(db, workspace_id, upload_id)
     headers = tus.headers(Upload_Offset=str(up.offset))
     if up.length is None:
         headers["Upload-Defer-Length"] = "1"
@@ -294,29 +307,17 @@ def upload_offset(
     return Response(status_code=200, headers=headers)
 
 
-@router.patch(
-    "/{upload_id}",
-    status_code=204,
-    responses={**RESPONSES, 204: {"description": "appended; Upload-Offset is the new offset"}},
-    openapi_extra={
-        "requestBody": {
-            "required": True,
-            "content": {tus.OFFSET_TYPE: {"schema": {"type": "string", "format": "binary"}}},
-        },
-    },
-)
-async def append_upload(
+async def _append_upload(
     upload_id: str,
-    workspace: Workspace,
+    workspace_id: str,
     request: Request,
-    settings: SettingsDep,
-    sessions: SessionsDep,
-    blobs: BlobsDep,
-    tus_resumable: TusResumable = None,
-    upload_offset: Annotated[str | None, Header(alias="Upload-Offset")] = None,
-    upload_length: Annotated[str | None, Header(alias="Upload-Length")] = None,
+    settings: Settings,
+    sessions: sessionmaker[Session],
+    blobs: LocalBlobStore,
+    tus_resumable: str | None,
+    upload_offset: str | None,
+    upload_length: str | None,
 ) -> Response:
-    """tus: append the body at Upload-Offset (409 when it is not the server's offset)."""
     tus.require_version(tus_resumable)
     if tus.media_type(request) != tus.OFFSET_TYPE:
         raise tus.error(415, f"a PATCH body must be Content-Type: {tus.OFFSET_TYPE}")
@@ -325,7 +326,7 @@ async def append_upload(
 
     def _load() -> Upload:
         with sessions() as db:
-            up = _get_upload(db, workspace.id, upload_id)
+            up = _get_upload(db, workspace_id, upload_id)
             if up.status == "failed":
                 raise tus.error(422, up.error or "the upload could not be used")
             if length is not None:
@@ -350,7 +351,7 @@ async def append_upload(
     if up.status == "complete":
         return _patch_response(up)
     try:
-        up, cut = await _append(request, settings, sessions, blobs, workspace.id, up.id, offset)
+        up, cut = await _append(request, settings, sessions, blobs, workspace_id, up.id, offset)
     except _ShorterOnDisk as short:
         await run_in_threadpool(_finish, sessions, blobs, up.id, short.size)
         raise tus.error(
@@ -363,6 +364,99 @@ async def append_upload(
     return _patch_response(up)
 
 
+def _terminate(
+    db: Session, blobs: LocalBlobStore, workspace_id: str, upload_id: str, tus_resumable: str | None
+) -> Response:
+    tus.require_version(tus_resumable)
+    up = _get_upload(db, workspace_id, upload_id)
+    db.delete(up)
+    db.commit()
+    blobs.delete(upload_key(upload_id))
+    return Response(status_code=204, headers={"Tus-Resumable": tus.TUS_VERSION})
+
+
+def _public(db: Session, workspace_id: str, upload_id: str) -> UploadPublic:
+    up = _get_upload(db, workspace_id, upload_id)
+    return UploadPublic(
+        id=up.id,
+        offset=up.offset,
+        length=up.length,
+        status=up.status,
+        error=up.error,
+        recording_id=up.recording_id,
+    )
+
+
+# -- /api/w/{workspace_token}/uploads ------------------------------------------------------
+@router.post("", status_code=201, responses={**RESPONSES, **CREATED}, openapi_extra=CREATE_EXTRA)
+async def create_upload(
+    workspace_token: str,
+    workspace: Workspace,
+    request: Request,
+    settings: SettingsDep,
+    sessions: SessionsDep,
+    blobs: BlobsDep,
+    tus_resumable: TusResumable = None,
+    upload_length: UploadLength = None,
+    upload_defer_length: UploadDeferLength = None,
+    upload_metadata: UploadMetadata = None,
+) -> Response:
+    """tus creation (with upload): Upload-Length, or Upload-Defer-Length: 1 for live capture.
+
+    Metadata keys read: ``filename`` or ``name``, ``board`` (the id of the board it is recorded
+    with: the recording knows its serials from it) and ``sensors`` (serials at s1..s5,
+    comma-separated, overriding the board's)."""
+    return await _create_upload(
+        f"/api/w/{workspace_token}/uploads",
+        workspace.id,
+        request,
+        settings,
+        sessions,
+        blobs,
+        tus_resumable,
+        upload_length,
+        upload_defer_length,
+        upload_metadata,
+        {},
+    )
+
+
+@router.head("/{upload_id}", responses=OFFSET)
+def upload_offset(
+    upload_id: str, workspace: Workspace, db: ReadDbDep, tus_resumable: TusResumable = None
+) -> Response:
+    """tus: how many bytes the server has (resume from Upload-Offset)."""
+    return _offset_response(db, workspace.id, upload_id, tus_resumable)
+
+
+@router.patch(
+    "/{upload_id}", status_code=204, responses={**RESPONSES, **APPENDED}, openapi_extra=PATCH_EXTRA
+)
+async def append_upload(
+    upload_id: str,
+    workspace: Workspace,
+    request: Request,
+    settings: SettingsDep,
+    sessions: SessionsDep,
+    blobs: BlobsDep,
+    tus_resumable: TusResumable = None,
+    upload_offset: UploadOffset = None,
+    upload_length: UploadLength = None,
+) -> Response:
+    """tus: append the body at Upload-Offset (409 when it is not the server's offset)."""
+    return await _append_upload(
+        upload_id,
+        workspace.id,
+        request,
+        settings,
+        sessions,
+        blobs,
+        tus_resumable,
+        upload_offset,
+        upload_length,
+    )
+
+
 @router.delete("/{upload_id}", status_code=204, responses=RESPONSES)
 def terminate_upload(
     upload_id: str,
@@ -372,23 +466,113 @@ def terminate_upload(
     tus_resumable: TusResumable = None,
 ) -> Response:
     """tus termination: forget an unfinished upload and its bytes."""
-    tus.require_version(tus_resumable)
-    up = _get_upload(db, workspace.id, upload_id)
-    db.delete(up)
-    db.commit()
-    blobs.delete(upload_key(upload_id))
-    return Response(status_code=204, headers={"Tus-Resumable": tus.TUS_VERSION})
+    return _terminate(db, blobs, workspace.id, upload_id, tus_resumable)
 
 
 @router.get("/{upload_id}", response_model=UploadPublic, responses=RESPONSES)
 def read_upload(upload_id: str, workspace: Workspace, db: ReadDbDep) -> UploadPublic:
     """Not tus: an upload's state, and the recording it became once complete."""
-    up = _get_upload(db, workspace.id, upload_id)
-    return UploadPublic(
-        id=up.id,
-        offset=up.offset,
-        length=up.length,
-        status=up.status,
-        error=up.error,
-        recording_id=up.recording_id,
+    return _public(db, workspace.id, upload_id)
+
+
+# -- /api/s/{token}/uploads: the same through a session's edit link ------------------------
+@session_router.post(
+    "", status_code=201, responses={**SESSION_RESPONSES, **CREATED}, openapi_extra=CREATE_EXTRA
+)
+async def create_session_upload(
+    token: str,
+    workspace: EditLinkWorkspace,
+    request: Request,
+    settings: SettingsDep,
+    sessions: SessionsDep,
+    blobs: BlobsDep,
+    tus_resumable: TusResumable = None,
+    upload_length: UploadLength = None,
+    upload_defer_length: UploadDeferLength = None,
+    upload_metadata: UploadMetadata = None,
+) -> Response:
+    """tus creation through a session's edit link: the recording goes into the session's
+    workspace (a view link is 403). Metadata as for a workspace's uploads; the take still has
+    to be added to the session's document (PUT /api/s/{token})."""
+    return await _create_upload(
+        f"/api/s/{token}/uploads",
+        workspace.id,
+        request,
+        settings,
+        sessions,
+        blobs,
+        tus_resumable,
+        upload_length,
+        upload_defer_length,
+        upload_metadata,
+        SHARED_HEADERS,
     )
+
+
+@session_router.head("/{upload_id}", responses=OFFSET)
+def session_upload_offset(
+    upload_id: str,
+    workspace: EditLinkWorkspace,
+    db: ReadDbDep,
+    tus_resumable: TusResumable = None,
+) -> Response:
+    """tus: how many bytes the server has (resume from Upload-Offset)."""
+    answer = _offset_response(db, workspace.id, upload_id, tus_resumable)
+    answer.headers.update(SHARED_HEADERS)
+    return answer
+
+
+@session_router.patch(
+    "/{upload_id}",
+    status_code=204,
+    responses={**SESSION_RESPONSES, **APPENDED},
+    openapi_extra=PATCH_EXTRA,
+)
+async def append_session_upload(
+    upload_id: str,
+    workspace: EditLinkWorkspace,
+    request: Request,
+    settings: SettingsDep,
+    sessions: SessionsDep,
+    blobs: BlobsDep,
+    tus_resumable: TusResumable = None,
+    upload_offset: UploadOffset = None,
+    upload_length: UploadLength = None,
+) -> Response:
+    """tus: append the body at Upload-Offset (409 when it is not the server's offset)."""
+    answer = await _append_upload(
+        upload_id,
+        workspace.id,
+        request,
+        settings,
+        sessions,
+        blobs,
+        tus_resumable,
+        upload_offset,
+        upload_length,
+    )
+    answer.headers.update(SHARED_HEADERS)
+    return answer
+
+
+@session_router.delete("/{upload_id}", status_code=204, responses=SESSION_RESPONSES)
+def terminate_session_upload(
+    upload_id: str,
+    workspace: EditLinkWorkspace,
+    db: DbDep,
+    blobs: BlobsDep,
+    tus_resumable: TusResumable = None,
+) -> Response:
+    """tus termination: forget an unfinished upload and its bytes."""
+    answer = _terminate(db, blobs, workspace.id, upload_id, tus_resumable)
+    answer.headers.update(SHARED_HEADERS)
+    return answer
+
+
+@session_router.get("/{upload_id}", response_model=UploadPublic, responses=SESSION_RESPONSES)
+def read_session_upload(
+    upload_id: str, workspace: EditLinkWorkspace, db: ReadDbDep, response: Response
+) -> UploadPublic:
+    """Not tus: an upload's state, and the recording it became once complete."""
+    response.headers.update(SHARED_HEADERS)
+    return _public(db, workspace.id, upload_id)

@@ -1,0 +1,168 @@
+"""Takes added through a session's edit link (/api/s/{token}/uploads, tus as a workspace's):
+the recording lands in the session's workspace, so every holder of the session's links sees
+it; a view link is refused (403, with a sentence), a revoked edit link is unknown (404)."""
+
+from __future__ import annotations
+
+import base64
+
+import pytest
+from tests.conftest import new_workspace
+
+TUS = {"Tus-Resumable": "1.0.0"}
+CHUNK = {**TUS, "Content-Type": "application/offset+octet-stream"}
+DOC = {
+    "version": 1,
+    "name": "shared take",
+    "rig": {"bones": [{"name": "upper_arm_l", "length_m": 0.3}]},
+    "twist_keys": [],
+    "takes": [],
+}
+
+
+def meta(**kv: str) -> str:
+    return ",".join(f"{k} {base64.b64encode(v.encode()).decode()}" for k, v in kv.items())
+
+
+@pytest.fixture
+def owner(client):
+    return new_workspace(client, "owner's")
+
+
+@pytest.fixture
+def session(owner):
+    r = owner.post("/sessions", json={"document": DOC})
+    assert r.status_code == 201
+    return r.json()
+
+
+def upload(client, token: str, body: bytes, chunk: int = 40_000) -> str:
+    """A tus upload through a session link in pieces; the recording id it became."""
+    r = client.post(
+        f"/api/s/{token}/uploads",
+        headers={
+            **TUS,
+            "Upload-Length": str(len(body)),
+            "Upload-Metadata": meta(filename="guest.wav", sensors="S1,S2,S3,S4,S5"),
+        },
+    )
+    assert r.status_code == 201, r.text
+    loc = r.headers["Location"]
+    assert loc.startswith(f"/api/s/{token}/uploads/")
+    assert client.head(loc, headers=TUS).headers["Upload-Offset"] == "0"
+    offset = 0
+    while offset < len(body):
+        piece = body[offset : offset + chunk]
+        r = client.patch(loc, content=piece, headers={**CHUNK, "Upload-Offset": str(offset)})
+        assert r.status_code == 204, r.text
+        offset += len(piece)
+    assert client.get(loc).json()["recording_id"] == r.headers["Accmocap-Recording-Id"]
+    return r.headers["Accmocap-Recording-Id"]
+
+
+def test_an_edit_links_take_lands_in_the_sessions_workspace(client, owner, session, board_wav):
+    guest_own = new_workspace(client, "guest's own")  # the browser of the edit link's holder
+    body = board_wav.read_bytes()
+    rec_id = upload(client, session["edit_token"], body)
+    # the owner's workspace has it, the guest's browser's own does not
+    assert owner.get(f"/recordings/{rec_id}").status_code == 200
+    assert guest_own.get(f"/recordings/{rec_id}").status_code == 404
+    assert [r["id"] for r in guest_own.get("/recordings").json()["items"]] == []
+    # the edit link lists the session's workspace's recordings (what it may add)
+    listed = client.get(f"/api/s/{session['edit_token']}/workspace/recordings")
+    assert listed.status_code == 200 and listed.headers["Cache-Control"] == "no-store"
+    assert [r["id"] for r in listed.json()["items"]] == [rec_id] and listed.json()["count"] == 1
+    # added to the document, another holder's link (the view link) reads and plays it
+    put = client.put(
+        f"/api/s/{session['edit_token']}",
+        json={"document": {**DOC, "takes": [{"recording_id": rec_id, "role": "motion"}]}},
+        headers={"If-Match": '"1"'},
+    )
+    assert put.status_code == 200, put.text
+    view = session["view_token"]
+    seen = client.get(f"/api/s/{view}/recordings")
+    assert [r["id"] for r in seen.json()["items"]] == [rec_id]
+    assert client.get(f"/api/s/{view}/recordings/{rec_id}").json()["name"] == "guest.wav"
+    assert client.get(f"/api/s/{view}/recordings/{rec_id}/audio").content == body
+
+
+def test_a_live_take_with_deferred_length_through_the_edit_link(client, owner, session, board_wav):
+    body = board_wav.read_bytes()
+    tok = session["edit_token"]
+    r = client.post(
+        f"/api/s/{tok}/uploads",
+        headers={**TUS, "Upload-Defer-Length": "1", "Upload-Metadata": meta(name="live")},
+    )
+    assert r.status_code == 201, r.text
+    loc = r.headers["Location"]
+    half = len(body) // 2
+    r = client.patch(loc, content=body[:half], headers={**CHUNK, "Upload-Offset": "0"})
+    assert r.status_code == 204 and "Accmocap-Recording-Id" not in r.headers
+    r = client.patch(
+        loc,
+        content=body[half:],
+        headers={**CHUNK, "Upload-Offset": str(half), "Upload-Length": str(len(body))},
+    )
+    assert r.status_code == 204, r.text
+    assert owner.get(f"/recordings/{r.headers['Accmocap-Recording-Id']}").json()["name"] == "live"
+
+
+def test_a_view_link_cannot_upload_or_list(client, owner, session):
+    view = session["view_token"]
+    r = client.post(f"/api/s/{view}/uploads", headers={**TUS, "Upload-Length": "100"})
+    assert r.status_code == 403
+    assert "view link" in r.json()["detail"] and r.json()["detail"].endswith("edit link")
+    assert client.get(f"/api/s/{view}/workspace/recordings").status_code == 403
+    # nor reach an upload the edit link started
+    loc = client.post(
+        f"/api/s/{session['edit_token']}/uploads", headers={**TUS, "Upload-Length": "100"}
+    ).headers["Location"]
+    upload_id = loc.rsplit("/", 1)[1]
+    r = client.patch(
+        f"/api/s/{view}/uploads/{upload_id}",
+        content=b"x" * 10,
+        headers={**CHUNK, "Upload-Offset": "0"},
+    )
+    assert r.status_code == 403
+    assert client.head(loc, headers=TUS).headers["Upload-Offset"] == "0"
+    with client.app.state.sessions() as db:
+        from accmocap.storage.models import Upload
+
+        assert db.query(Upload).count() == 1  # the view link made none
+
+
+def test_a_revoked_edit_link_is_refused(client, owner, session):
+    tok = session["edit_token"]
+    minted = client.post(f"/api/s/{tok}/links", json={"access": "edit", "label": "guest"})
+    assert minted.status_code == 201
+    guest = minted.json()["token"]
+    loc = client.post(f"/api/s/{guest}/uploads", headers={**TUS, "Upload-Length": "100"}).headers[
+        "Location"
+    ]
+    assert client.delete(f"/api/s/{tok}/links/{minted.json()['id']}").status_code == 204
+    r = client.post(f"/api/s/{guest}/uploads", headers={**TUS, "Upload-Length": "100"})
+    assert r.status_code == 404 and "revoked" in r.json()["detail"]
+    r = client.patch(loc, content=b"x" * 10, headers={**CHUNK, "Upload-Offset": "0"})
+    assert r.status_code == 404
+    assert client.get(f"/api/s/{guest}/workspace/recordings").status_code == 404
+
+
+def test_an_upload_is_reached_only_through_its_own_sessions_links(client, owner, session):
+    other = owner.post("/sessions", json={"document": DOC}).json()
+    stranger = new_workspace(client).post("/sessions", json={"document": DOC}).json()
+    loc = client.post(
+        f"/api/s/{session['edit_token']}/uploads", headers={**TUS, "Upload-Length": "100"}
+    ).headers["Location"]
+    upload_id = loc.rsplit("/", 1)[1]
+    # the same workspace's other session may (it is the workspace's upload), a stranger may not
+    assert (
+        client.head(f"/api/s/{other['edit_token']}/uploads/{upload_id}", headers=TUS).status_code
+        == 200
+    )
+    r = client.head(f"/api/s/{stranger['edit_token']}/uploads/{upload_id}", headers=TUS)
+    assert r.status_code == 404
+    # the workspace route still reaches it (same workspace)
+    assert owner.head(f"/uploads/{upload_id}", headers=TUS).status_code == 200
+    r = client.delete(f"/api/s/{session['edit_token']}/uploads/{upload_id}", headers=TUS)
+    assert r.status_code == 204
+    assert owner.get(f"/uploads/{upload_id}").status_code == 404
