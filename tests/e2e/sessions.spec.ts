@@ -270,7 +270,7 @@ test("an upload still in flight when the user leaves the session page is cancell
   ).json();
   // the bytes never arrive: every PATCH is held until the page gives up on it
   const held: Route[] = [];
-  await page.route(/\/api\/w\/[^/]+\/uploads\/[^/]+$/, (route) => {
+  await page.route(/\/api\/[ws]\/[^/]+\/uploads\/[^/]+$/, (route) => {
     if (route.request().method() === "PATCH") held.push(route);
     else void route.continue();
   });
@@ -318,6 +318,75 @@ test("an upload still in flight when the user leaves the session page is cancell
   expect(recordings).toHaveLength(0);
   const session = await (await page.request.get(`/api/s/${made.edit_token}`)).json();
   expect(session.document.takes).toHaveLength(0);
+});
+
+test("someone given only the edit link adds a take from the Takes panel, and the owner plays it", async ({
+  page,
+  browser,
+}) => {
+  const wav = readFileSync(
+    join(__dirname, "..", "..", "fixtures", "static_lowrate_8k", "recording.wav"),
+  );
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Shared by its edit link" } },
+    })
+  ).json();
+
+  // a colleague's browser: its own workspace, and only the session's edit link
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    await gpage.goto(`/s/${made.edit_token}`);
+    const takes = gpage.getByTestId("takes");
+    await expect(takes).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    await takes
+      .getByLabel("WAV file to upload into this session")
+      .setInputFiles({ name: "guest-take.wav", mimeType: "audio/wav", buffer: wav });
+    await expect(takes.getByRole("status")).toContainText(
+      "Uploaded and added to this session",
+      { timeout: 30_000 },
+    );
+    await expect(takes.locator(".take-row")).toHaveCount(1);
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    // the take is in the session's workspace, not the guest browser's own
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
+    expect(guestOwn).toHaveLength(0);
+    // and the panel offers the session's workspace's recordings, where it now is
+    const listed = (
+      await (await gpage.request.get(`/api/s/${made.edit_token}/workspace/recordings`)).json()
+    ).items;
+    expect(listed.map((r: { name: string }) => r.name)).toEqual(["guest-take.wav"]);
+  } finally {
+    await guest.close();
+  }
+
+  // the owner opens the session: the guest's take is there and plays (not a missing recording)
+  const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items;
+  expect(owned.map((r: { name: string }) => r.name)).toEqual(["guest-take.wav"]);
+  const recordingGets: number[] = [];
+  page.on("response", (r) => {
+    if (/\/recordings\/[^/]+(\/|$)/.test(new URL(r.url()).pathname)) recordingGets.push(r.status());
+  });
+  await page.goto(`/s/${made.edit_token}`);
+  await expect(page.locator('[data-state="ready"]')).toBeVisible({ timeout: 30_000 });
+  await expect(page.getByTestId("takes")).toContainText("guest-take.wav (playing)");
+  // decoded and read: the only thing the page asks for is the board (the fixture names no
+  // sensors), where the bug answered "no recording … it may have been deleted"
+  await expect(page.getByRole("alert")).toHaveCount(1);
+  await expect(page.getByRole("alert")).toContainText("does not say which sensors made it");
+  await expect(page.getByText(/no recording/)).toHaveCount(0);
+  expect(recordingGets.length).toBeGreaterThan(0);
+  expect(recordingGets).not.toContain(404);
+  const status = await (
+    await page.request.get(`/api/s/${made.view_token}/recordings/${owned[0].id}`)
+  ).json();
+  expect(status.status).toBe("done"); // a view link's holder reaches it too
 });
 
 test("a session whose listed edit link was revoked is listed without it until a new one is made", async ({

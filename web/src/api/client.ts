@@ -192,6 +192,16 @@ export async function listRecordings(limit = 200): Promise<RecordingPublic[]> {
   return (await ok(api.GET('/api/w/{workspace_token}/recordings', { params }))).data.items;
 }
 
+/** Through a session's edit link: its workspace's recordings (the takes it may add), newest
+ *  first; the browser's own workspace may be another one. */
+export async function sessionWorkspaceRecordings(
+  token: string,
+  limit = 200,
+): Promise<RecordingPublic[]> {
+  const params = { path: { token }, query: { limit } };
+  return (await ok(api.GET('/api/s/{token}/workspace/recordings', { params }))).data.items;
+}
+
 /** The recordings the open session uses, in one request (none without a session link). */
 export async function sessionRecordings(): Promise<RecordingPublic[]> {
   if (!sessionLink) return [];

@@ -29,11 +29,14 @@ export class FileUpload {
   state: FileUploadState;
 
   /** `extraMetadata`: more tus metadata, e.g. `{ board: <id> }` (the board it was recorded
-   *  with: the recording then knows its serials and the decoder the board's profile). */
+   *  with: the recording then knows its serials and the decoder the board's profile).
+   *  `endpoint`: the tus endpoint (default the workspace's; a session page gives its edit
+   *  link's, sessionUploadsEndpoint). */
   constructor(
     file: File,
     private readonly onState: (state: FileUploadState) => void,
     extraMetadata: Record<string, string> = {},
+    endpoint: string = uploadsEndpoint(),
   ) {
     this.state = {
       phase: 'uploading',
@@ -43,7 +46,7 @@ export class FileUpload {
       recordingId: null,
     };
     this.upload = new Upload(file, {
-      endpoint: uploadsEndpoint(),
+      endpoint,
       chunkSize: CHUNK_BYTES,
       retryDelays: RETRY_DELAYS_MS,
       removeFingerprintOnSuccess: true,

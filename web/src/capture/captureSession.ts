@@ -69,6 +69,7 @@ export interface CaptureStartOptions {
   deviceId?: string | null;
   name: string;
   board?: string | null; // the board recorded with (its id): the take knows its serials
+  uploadEndpoint?: string; // the tus endpoint (default the workspace's; a session's edit link's)
   analysisSeconds?: number; // default 3: the lock shows quickly
 }
 
@@ -195,6 +196,7 @@ export class CaptureSession {
       sampleRateHz: this.sampleRateHz,
       name: options.name,
       board: options.board ?? null,
+      ...(options.uploadEndpoint ? { endpoint: options.uploadEndpoint } : {}),
       onState: (state) => this.callbacks.onUpload?.(state),
     });
 

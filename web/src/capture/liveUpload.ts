@@ -17,6 +17,12 @@ import { wavHeader, chunkBytesFor, secondsInWav } from './wavStream';
 export function uploadsEndpoint(): string {
   return workspacePath('/uploads');
 }
+
+/** The tus endpoint of a session's edit link: the take lands in the session's workspace (not
+ *  this browser's own), so everyone holding the session's links sees it. */
+export function sessionUploadsEndpoint(editToken: string): string {
+  return `/api/s/${encodeURIComponent(editToken)}/uploads`;
+}
 const RECORDING_ID_HEADER = 'Accmocap-Recording-Id';
 const STORAGE_KEY = 'accmocap.unfinishedCaptures';
 // tus-js-client's own retries, then ours: every RESUME_EVERY_MS for as long as the tab is open.

@@ -75,9 +75,10 @@ export async function liveFeed(
   ranges: (SensorRangeJson | null)[],
   consumer: FrameConsumer,
   board: string | null = null, // the board recorded with (its id): the take knows its serials
+  uploadEndpoint?: string, // the tus endpoint (default the workspace's)
 ): Promise<FrameFeed> {
   const session = await CaptureSession.start(
-    { name, board },
+    { name, board, ...(uploadEndpoint ? { uploadEndpoint } : {}) },
     {
       onFrames: (frames, count) => {
         for (let f = 0; f < count; f++) {

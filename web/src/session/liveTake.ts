@@ -4,6 +4,7 @@
  * the actor; the take is uploaded as it is recorded and stop() answers its recording id.
  */
 import { sensorRange } from '../api/client';
+import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { LiveSolver } from '../mocap/liveSolver';
 import { POSITIONS, solveBones, type SessionDoc } from './document';
@@ -15,13 +16,16 @@ export interface LiveTake {
   quat: Float32Array;
 }
 
-/** `board`: the session's board (its serials, else the session's own; the take is given it). */
+/** `board`: the session's board (its serials, else the session's own; the take is given it).
+ *  `editToken`: the session's edit link: the take uploads through it, into the session's
+ *  workspace (not this browser's own), so every holder of the session's links can play it. */
 export async function startLiveTake(
   doc: SessionDoc,
   board: {
     id: string;
     sensors: Partial<Record<(typeof POSITIONS)[number], string | null>>;
   } | null = null,
+  editToken: string | null = null,
 ): Promise<LiveTake> {
   const serials = board?.sensors ?? doc.sensor_serials;
   const ranges = await Promise.all(
@@ -35,6 +39,7 @@ export async function startLiveTake(
     ranges,
     (_t, v) => solver.push(v),
     board?.id ?? null,
+    editToken ? sessionUploadsEndpoint(editToken) : undefined,
   );
   return { feed, quat: solver.quat };
 }

@@ -178,7 +178,8 @@ export function SessionPage() {
     if (!d) return;
     setLive('starting');
     try {
-      const take = await startLiveTake(d, boards.find((b) => b.id === d.board) ?? null);
+      const board = boards.find((b) => b.id === d.board) ?? null;
+      const take = await startLiveTake(d, board, editable ? token : null);
       liveRef.current = take;
       if (player) player.livePose = take.quat;
       setLive('on');
@@ -473,6 +474,7 @@ export function SessionPage() {
           />
           {editable && (
             <TakesPanel
+              token={token}
               doc={doc}
               names={names}
               playing={opened.takeId}

@@ -3,12 +3,20 @@
  * played; more added here: a WAV uploaded from this panel (with the session's board, so it knows
  * its sensors), or one of the workspace's recordings. Edits go to the document; a rename goes to
  * the recording itself (its name is the workspace's, seen in every session that holds it).
+ * Uploads and the list go through the session's edit link (`token`): the session's workspace,
+ * which need not be this browser's own (someone given only the edit link).
  */
 import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
-import { apiErrorText, listRecordings, renameRecording, type RecordingPublic } from '../api/client';
+import {
+  apiErrorText,
+  renameRecording,
+  sessionWorkspaceRecordings,
+  type RecordingPublic,
+} from '../api/client';
 import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
+import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { withTake, type SessionDoc, type TakeRole } from '../session/document';
 import { TAKE_ROLES, movedTake, withTakeRole, withoutTake } from '../session/takes';
 import { Button, FileInput, Input, Select, StatusLine } from './kit/kit';
@@ -16,12 +24,14 @@ import { Button, FileInput, Input, Select, StatusLine } from './kit/kit';
 const ROLE_OPTIONS = TAKE_ROLES.map((r) => ({ value: r.role, label: r.label }));
 
 export function TakesPanel({
+  token,
   doc,
   names,
   playing,
   onChange,
   onPlay,
 }: {
+  token: string; // the session's edit link
   doc: SessionDoc;
   names: Readonly<Record<string, string>>;
   playing: string | null;
@@ -52,10 +62,11 @@ export function TakesPanel({
     };
   }, []);
 
-  const refresh = () => listRecordings().then(setRecordings, () => setRecordings([]));
+  const refresh = () =>
+    sessionWorkspaceRecordings(token).then(setRecordings, () => setRecordings([]));
   useEffect(() => {
     void refresh();
-  }, []);
+  }, [token]);
 
   const inSession = new Set(doc.takes.map((t) => t.recording_id));
   const addable = recordings.filter((r) => !inSession.has(r.id));
@@ -101,6 +112,7 @@ export function TakesPanel({
         }
       },
       meta,
+      sessionUploadsEndpoint(token),
     );
     uploadJob.current = job;
     void job.start();
@@ -246,7 +258,7 @@ export function TakesPanel({
             label="recording to add"
             hideLabel
             options={[
-              { value: '', label: 'add a recording of this workspace…' },
+              { value: '', label: 'add a recording of this session’s workspace…' },
               ...addable.map((r) => ({
                 value: r.id,
                 label: `${r.name || 'Untitled recording'} (${Math.round(r.duration_s)} s)`,
