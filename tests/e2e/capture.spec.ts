@@ -465,3 +465,50 @@ function monoWav(stereo: Buffer): Buffer {
   for (let i = 0; i < frames; i++) out.writeInt16LE(stereo.readInt16LE(44 + 4 * i), 44 + 2 * i);
   return out;
 }
+
+test('a live take on a session page opened by its edit link alone lands in the session', async ({
+  page,
+  browser,
+}) => {
+  test.setTimeout(90_000);
+  await page.goto('/');
+  await expect(page.getByRole('navigation', { name: 'Main' })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, { data: { document: { name: 'Live by link' } } })
+  ).json();
+  // a colleague's browser (the same fake line-in), with its own workspace and the edit link
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    await gpage.goto(`/s/${made.edit_token}`);
+    await expect(gpage.locator('[data-state="ready"]')).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    const created = gpage.waitForResponse(
+      (r) => r.request().method() === 'POST' && /\/uploads$/.test(new URL(r.url()).pathname),
+    );
+    await gpage.getByRole('button', { name: 'Live from the line-in' }).click();
+    const post = await created;
+    expect(post.status()).toBe(201);
+    expect(new URL(post.url()).pathname).toBe(`/api/s/${made.edit_token}/uploads`);
+    await expect(gpage.getByRole('button', { name: 'Stop live' })).toBeVisible({ timeout: 20_000 });
+    await gpage.waitForTimeout(3000);
+    await gpage.getByRole('button', { name: 'Stop live' }).click();
+    await expect(gpage.getByText(/The live take was uploaded and added to this session/)).toBeVisible(
+      { timeout: 30_000 },
+    );
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
+    expect(guestOwn).toHaveLength(0);
+  } finally {
+    await guest.close();
+  }
+  // in the owner's workspace, and in the session's document every link reads
+  const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items;
+  expect(owned.map((r: { name: string }) => r.name)).toEqual(['live Live by link']);
+  const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.takes.map((t: { recording_id: string }) => t.recording_id)).toEqual([owned[0].id]);
+  const rec = await page.request.get(`/api/s/${made.view_token}/recordings/${owned[0].id}`);
+  expect(rec.status()).toBe(200);
+});
