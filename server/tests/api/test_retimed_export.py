@@ -325,3 +325,44 @@ def test_a_span_limited_retimed_export_opens_in_blender_on_the_span(client, demo
         assert err.max() < 0.5, f"frame {f_got}: worst bone {seen['names'][np.argmax(err)]}"
     # and the middle is the clip retimed, not the clip from its start (the warp did something)
     assert _angles_deg(got[n // 2], want[n // 2]).max() > 5
+
+
+def test_a_dtw_retiming_still_aligning_is_not_exported_with_its_stand_in(client, demo):
+    """The page saves a dtw edit at once with a linear stand-in map (method "linear", no inputs
+    hash) and the dtw map when it arrives: an export in between would carry the stand-in's
+    timing under the dtw name, so it is refused with a sentence until the dtw map is saved."""
+    view, edit = demo["view_token"], demo["edit_token"]
+    doc = client.get(f"/api/s/{edit}").json()["document"]
+    take = doc["active_take"]
+    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
+        "clip"
+    ]
+    _, keys = read_clip(plain, "c.bvh")
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    t0, t1 = float(t[0]), float(t[-1])
+    pairs = [{"take_t": t0 + 2.0, "source_t": keys.duration_s / 3, "pinned": True}]
+
+    def saved(map_method):
+        def change(d):
+            d["retiming"] = [{"clip": clip["id"], "take": take, "pairs": pairs, "method": "dtw"}]
+            for c in d["clips"]:
+                if c["id"] == clip["id"]:
+                    c["time_map"] = {
+                        "take": take,
+                        "method": map_method,
+                        "take_t": [t0, t0 + 2.0, t1],
+                        "source_t": [0.0, keys.duration_s / 3, keys.duration_s],
+                    }
+
+        return change
+
+    _put(client, edit, saved("linear"))  # the stand-in
+    r = client.get(f"/api/s/{view}/export.bvh", params={"clip": clip["id"], "fps": 30})
+    assert r.status_code == 409
+    assert "dtw alignment has not been saved yet" in r.json()["detail"]
+    _put(client, edit, saved("dtw"))  # the dtw map arrived
+    r = client.get(f"/api/s/{view}/export.bvh", params={"clip": clip["id"], "fps": 30})
+    assert r.status_code == 200, r.text
+    assert f"Frames: {int(np.floor((t1 - t0) * 30 + 1e-6)) + 1}\n" in r.text

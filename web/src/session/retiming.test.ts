@@ -15,6 +15,7 @@ import {
   withDtwMap,
   withRetiming,
 } from './retiming';
+import { dtwAligning } from '../ui/ClipPanel';
 
 const CLIP: Clip = {
   id: 'c1',
@@ -174,6 +175,17 @@ describe('retiming in the document', () => {
       expect(done?.clips[0]?.time_map).toEqual({ take: 'take1', method: 'dtw', ...dtwMap, inputs });
       expect(done && timeMapFresh(done, 'c1', 'take1')).toBe(true);
       expect(done?.retiming).toEqual(d.retiming); // the edit itself untouched
+    });
+
+    it("keeps the clip's export waiting until the dtw map is saved (the server refuses the stand-in)", () => {
+      const d = edited();
+      const clipOf = (x: SessionDoc) => x.clips[0] as Clip;
+      expect(dtwAligning(d, clipOf(d))).toBe(true);
+      const inputs = warpInputs(d, CLIP, d.retiming[0] as Retiming);
+      const done = withDtwMap(d, 'c1', 'take1', inputs, dtwMap) as SessionDoc;
+      expect(dtwAligning(done, clipOf(done))).toBe(false);
+      const linearEdit = withRetiming(doc(), 'c1', 'take1', peakTimeline(pairs), linear);
+      expect(dtwAligning(linearEdit, clipOf(linearEdit))).toBe(false);
     });
 
     it('every input of the warp makes the map stale: a pair, the span, the sensors, the method', () => {

@@ -33,6 +33,19 @@ async function detail(r: Response): Promise<string> {
   return `${r.status} ${r.statusText}`;
 }
 
+/**
+ * The clip's retiming is dtw but its saved time map is the linear stand-in the page saves while
+ * dtw aligns (session/retiming.ts withRetiming): the server refuses to export it (409), so the
+ * links wait until the dtw map is saved.
+ */
+export function dtwAligning(doc: SessionDoc, clip: Clip): boolean {
+  const tm = clip.time_map;
+  const dtw = doc.retiming.some(
+    (r) => r.clip === clip.id && r.method === 'dtw' && (!tm || r.take === tm.take),
+  );
+  return dtw && tm?.method !== 'dtw';
+}
+
 export function ClipPanel({
   token,
   doc,
@@ -165,6 +178,7 @@ export function ClipPanel({
         const boneToJoint = Object.fromEntries(
           Object.entries(clip.bone_map).map(([j, b]) => [b, j]),
         );
+        const aligning = dtwAligning(doc, clip);
         return (
           <div key={clip.id} data-clip={clip.name}>
             <div className="joint">
@@ -175,23 +189,32 @@ export function ClipPanel({
               <Button onClick={() => void play(clip)}>
                 {playing === clip.id ? 'Show the take' : 'Play in the view'}
               </Button>
-              {(['bvh', 'glb', 'csv'] as const).map((format) => (
-                <a
-                  key={format}
-                  aria-label={`export ${clip.name || clip.id} as ${format.toUpperCase()}${clip.time_map ? ", retimed on the take's clock" : ''}`}
-                  href={exportUrl(token, {
-                    format,
-                    fps: clip.fps,
-                    units: 'm',
-                    startS: null,
-                    endS: null,
-                    take: null,
-                    clip: clip.id,
-                  })}
-                >
-                  {format.toUpperCase()}
-                </a>
-              ))}
+              {aligning && (
+                <span role="status">Export waits for dtw: it is still aligning this clip.</span>
+              )}
+              {(['bvh', 'glb', 'csv'] as const).map((format) =>
+                aligning ? (
+                  <span key={format} className="clip__export--waiting" aria-disabled="true">
+                    {format.toUpperCase()}
+                  </span>
+                ) : (
+                  <a
+                    key={format}
+                    aria-label={`export ${clip.name || clip.id} as ${format.toUpperCase()}${clip.time_map ? ", retimed on the take's clock" : ''}`}
+                    href={exportUrl(token, {
+                      format,
+                      fps: clip.fps,
+                      units: 'm',
+                      startS: null,
+                      endS: null,
+                      take: null,
+                      clip: clip.id,
+                    })}
+                  >
+                    {format.toUpperCase()}
+                  </a>
+                ),
+              )}
               {editable && (
                 <Button variant="danger" onClick={() => void remove(clip)}>
                   Delete
