@@ -378,6 +378,10 @@ def dtw_polish(rng: np.random.Generator) -> None:
     s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
     measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.01 * rng.normal(size=(len(t), 2))
     source_t = np.clip((t - 0.6) / 3.7 * S, 0.0, S)  # the warp to start from: a uniform stretch
+    # ... or the truth run 0.5 s ahead about 2.5 s and stalled after (what saturated sensors
+    # led the passes into on the bench): the polish alone stays there, a bridge leaves it
+    ahead = 0.5 * np.exp(-0.5 * ((t - 2.5) / 0.25) ** 2)
+    stalled = np.maximum.accumulate(np.clip(np.interp(t + ahead, t, s_true), 0.0, S))
     cases = [
         (
             "free",
@@ -400,12 +404,20 @@ def dtw_polish(rng: np.random.Generator) -> None:
             None,
             None,
         ),
+        (
+            "stall",
+            "from a warp run 0.5 s ahead about 2.5 s and stalled after: a bridge over the stall",
+            [],
+            None,
+            None,
+        ),
     ]
     for name, what, pins, lo, hi in cases:
+        start = stalled if name == "stall" else source_t
         kt, ks, passes = polished_warp_from_curves(
             t,
             measured,
-            source_t,
+            start,
             S,
             pins,
             lambda s_: polish_shown(t, s_, clip_t, clip, pace),
@@ -416,13 +428,14 @@ def dtw_polish(rng: np.random.Generator) -> None:
             "mocap.dtw_polish",
             name,
             "The dtw warp as `accmocap retime` makes it from one start (dtw_polish: soft clip, "
-            "envelope warp, DTW passes until it settles, polish by local shifts, pace at the ends) "
+            "envelope warp, DTW passes until it settles, polish by local shifts, bridges over stalls, "
+            "pace at the ends) "
             "on a 6 s clip of two curves shown by a take from 0.5 to 4.5 s, its curves scaled by "
             f"the warp's speed squared; {what}.",
             {
                 "t": t,
                 "measured": measured.T,
-                "source_t": source_t,
+                "source_t": start,
                 "duration_s": S,
                 "pins": pins,
                 "clip_t": clip_t,

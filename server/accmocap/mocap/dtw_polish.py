@@ -10,10 +10,16 @@ from the same curves:
    the ease in and out, the drift;
 3. DTW passes until the warp settles (dtw.settle, the ends free within ``ends``);
 4. the polish: local shifts on the resynthesised curves themselves (REFINE_LEVELS), the warp
-   kept within ``ends``, and the pace kept at the ends (``keep_pace_at_ends``).
+   kept within ``ends``;
+5. bridges over stalls (``bridge_stall``): where the polish ran ahead and then stalled (a
+   local minimum where the sensors saturate), a straight stretch at the neighbours' pace
+   replaces up to a second of the warp when that matches clearly better (BRIDGE_GAIN), and the
+   shifts polish it again there only (``refine_shifts_at``'s window); repeated
+   (BRIDGE_ROUNDS);
+6. the pace kept at the ends (``keep_pace_at_ends``).
 
-Steps 2 and 4 only without pins (they would move them). A ``long`` take (more than 90 s) gets
-the quick form: two DTW passes, the finest polish level only.
+Steps 2, 4, 5 and 6 only without pins (they would move them). A ``long`` take (more than 90 s)
+gets the quick form: two DTW passes, the finest polish level only, no bridges.
 
 TypeScript twin: web/src/mocap/dtwPolish.ts (shared/vectors/mocap.dtw_polish).
 """
@@ -51,6 +57,18 @@ REFINE_LEVELS = (
 )
 QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
 REFINE_ROUNDS = 3
+# bridge_stall: the lengths of warp a straight stretch may replace (s), where they may start
+# (every BRIDGE_STEP_S, none within BRIDGE_EDGE_S of the warp's ends, where keep_pace_at_ends
+# decides), the least relative gain in cost that keeps one, the polish's reach past it (s),
+# and the rounds. On the bench (seeds 1-4) pirouette 2x s4's p95 went from 171 to 54 ms, the
+# other cases unchanged or better; a smaller gain (0.3-1 %) let bridges trade the ends' frames
+# for noise elsewhere.
+BRIDGE_WIDTHS_S = (0.4, 0.6, 0.8, 1.0)
+BRIDGE_STEP_S = 0.1
+BRIDGE_EDGE_S = 0.5
+BRIDGE_GAIN = 0.03
+BRIDGE_REACH_S = 0.4
+BRIDGE_ROUNDS = 3
 
 
 def soft_clip(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -108,8 +126,44 @@ def polished_dtw_warp(
     )
     if not pins:
         dense = keep_within_ends(prob, refine_shifts(prob, dense))
+        for _ in range(0 if prob.long else BRIDGE_ROUNDS):
+            bridged = bridge_stall(prob, dense)
+            if bridged is None:
+                break
+            dense, (a_s, b_s) = bridged
+            window = (a_s - BRIDGE_REACH_S, b_s + BRIDGE_REACH_S)
+            for knot_s, steps in REFINE_LEVELS:
+                dense = refine_shifts_at(prob, dense, knot_s, steps, window=window)
         dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
     return dense, passes
+
+
+def bridge_stall(
+    prob: WarpProblem, src: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], tuple[float, float]] | None:
+    """The warp with the straight stretch that matches best in place of its own between two
+    rows (BRIDGE_WIDTHS_S apart, starting every BRIDGE_STEP_S, BRIDGE_EDGE_S clear of where
+    it leaves 0 and reaches duration_s), and that stretch's ends (s); None unless it costs at
+    least BRIDGE_GAIN less than src. Where the sensors saturate the passes can run ahead and
+    then stall (each local shift back costs more before it costs less); the line follows the
+    pace of the warp on either side across it."""
+    t = prob.t
+    r0, r1 = warp_ends(src, prob.duration_s)
+    edge = round(BRIDGE_EDGE_S * prob.rate_hz)
+    step = max(1, round(BRIDGE_STEP_S * prob.rate_hz))
+    base = prob.cost(src)
+    best_cost = (1.0 - BRIDGE_GAIN) * base
+    best: tuple[NDArray[np.float64], tuple[float, float]] | None = None
+    for width_s in BRIDGE_WIDTHS_S:
+        width = round(width_s * prob.rate_hz)
+        for a in range(r0 + edge, r1 - edge - width + 1, step):
+            b = a + width
+            trial = src.copy()
+            trial[a : b + 1] = src[a] + (src[b] - src[a]) * (t[a : b + 1] - t[a]) / (t[b] - t[a])
+            cost = prob.cost(trial)
+            if cost < best_cost:
+                best_cost, best = cost, (trial, (float(t[a]), float(t[b])))
+    return best
 
 
 def refine_shifts(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -125,11 +179,13 @@ def refine_shifts_at(
     knot_s: float,
     steps: tuple[float, ...],
     envelope: bool = False,
+    window: tuple[float, float] | None = None,
 ) -> NDArray[np.float64]:
     """Polish a dense warp on the resynthesised curves themselves: the frames around each knot
     (every knot_s) are shifted on the take's clock by +-delta (a hat-shaped shift, so the
     warp stays increasing), every other knot at once, kept where the knot's own frames then
-    match better; delta runs through steps. DTW's matches are frame-steps
+    match better; delta runs through steps; with ``window`` (s), only the knots inside it
+    move. DTW's matches are frame-steps
     (1/60 s) and blind to the speed-squared change of amplitude that a shift brings; this sees
     both."""
     t = prob.t
@@ -168,6 +224,8 @@ def refine_shifts_at(
             changed = 0
             for parity in (0, 1):
                 mask = (np.arange(len(knots)) % 2) == parity
+                if window is not None:
+                    mask &= (knots >= window[0]) & (knots <= window[1])
                 base = np.bincount(owner, cur, len(knots))
                 best = base.copy()
                 best_d = np.zeros(len(knots))

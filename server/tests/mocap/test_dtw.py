@@ -102,3 +102,35 @@ def test_polished_warp_beats_the_plain_passes_on_a_drifting_eased_take() -> None
     polished_err = np.abs(np.interp(t, pt, ps) - truth)[inside].mean()
     assert polished_err < 0.5 * plain_err
     assert np.all(np.diff(pt) > 0) and np.all(np.diff(ps) > 0) and ps[0] == 0 and ps[-1] == S
+
+
+def test_a_bridge_leaves_a_warp_that_ran_ahead_and_stalled(monkeypatch) -> None:
+    """Started from the truth run 0.5 s ahead about 2.5 s and stalled after (what saturated
+    sensors led the passes into on the bench's pirouette), the polish alone stays there; a
+    straight bridge at the neighbours' pace, polished where it lies, finds the truth."""
+    import accmocap.mocap.dtw_polish as dp
+
+    fs, S, pace = 59.7, 6.0, 1.5
+    t = np.arange(330) / fs
+    clip_t = np.arange(181) / 30.0
+    clip = [bumps(clip_t, [0.6, 1.5, 2.2, 3.3, 4.1, 5.2]), bumps(clip_t, [1.0, 1.9, 2.8, 3.7])]
+
+    def shown(s: np.ndarray) -> np.ndarray:
+        speed2 = (np.gradient(s, t) / pace) ** 2
+        return np.column_stack([2.0 * np.interp(s, clip_t, ch) * speed2 for ch in clip])
+
+    u = np.clip((t - 0.5) / 4.0, 0.0, 1.0)
+    truth = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = shown(truth) + 0.01 * np.random.default_rng(3).normal(size=(len(t), 2))
+    ahead = 0.5 * np.exp(-0.5 * ((t - 2.5) / 0.25) ** 2)
+    stalled = np.maximum.accumulate(np.clip(np.interp(t + ahead, t, truth), 0.0, S))
+    inside = (t > 0.6) & (t < 4.4)
+
+    def worst_error() -> float:
+        kt, ks, _ = dp.polished_warp_from_curves(t, measured, stalled, S, [], shown)
+        return float(np.abs(np.interp(t, kt, ks) - truth)[inside].max())
+
+    bridged = worst_error()
+    monkeypatch.setattr(dp, "BRIDGE_ROUNDS", 0)
+    assert worst_error() > 0.3  # s of the clip: left in the stall without a bridge
+    assert bridged < 0.05

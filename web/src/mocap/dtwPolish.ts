@@ -8,9 +8,13 @@
  * 2. a coarse warp of the activity envelopes (`refineShiftsAt` on envelopes, COARSE_LEVELS);
  * 3. DTW passes until the warp settles (dtw.ts `settle`, the ends free within `ends`);
  * 4. the polish: local shifts on the resynthesised curves (REFINE_LEVELS), the warp kept within
- *    `ends`, the pace kept at the ends (`keepPaceAtEnds`).
- * Steps 2 and 4 only without pins (they would move them); a long take (> 90 s) gets the quick
- * form (two passes, the finest polish level only).
+ *    `ends`;
+ * 5. bridges over stalls (`bridgeStall`): where the polish ran ahead and then stalled, a
+ *    straight stretch at the neighbours' pace replaces up to a second of the warp when that
+ *    matches clearly better (BRIDGE_GAIN), polished again there only; BRIDGE_ROUNDS times;
+ * 6. the pace kept at the ends (`keepPaceAtEnds`).
+ * Steps 2, 4, 5 and 6 only without pins (they would move them); a long take (> 90 s) gets the
+ * quick form (two passes, the finest polish level only, no bridges).
  *
  * Curves per channel (one array of N rows per sensor pair). Python twin:
  * server/accmocap/mocap/dtw_polish.py (shared/vectors/mocap.dtw_polish).
@@ -62,6 +66,17 @@ export const REFINE_LEVELS: readonly Level[] = [
 ];
 export const QUICK_REFINE_LEVELS: readonly Level[] = [[0.2, [0.008]]];
 export const REFINE_ROUNDS = 3;
+/** s: the lengths of warp bridgeStall may replace by a straight stretch. */
+export const BRIDGE_WIDTHS_S: readonly number[] = [0.4, 0.6, 0.8, 1.0];
+/** s: where a bridge may start, every this much ... */
+export const BRIDGE_STEP_S = 0.1;
+/** s: ... none within this of the warp's ends (keepPaceAtEnds decides there). */
+export const BRIDGE_EDGE_S = 0.5;
+/** The least relative gain in cost that keeps a bridge. */
+export const BRIDGE_GAIN = 0.03;
+/** s: how far past a bridge the shifts polish it. */
+export const BRIDGE_REACH_S = 0.4;
+export const BRIDGE_ROUNDS = 3;
 
 const at = (x: ArrayLike<number>, i: number): number => x[i] as number;
 
@@ -143,7 +158,8 @@ const roundInt = (x: number): number => Math.round(x);
  * Polish a dense warp on the resynthesised curves themselves: the frames around each knot
  * (every knotS) are shifted on the take's clock by ±delta (a hat-shaped shift, so the warp
  * stays increasing), every other knot at once, kept where the knot's own frames then match
- * better; delta runs through steps. With `useEnvelope`, the activity envelopes are compared.
+ * better; delta runs through steps. With `useEnvelope`, the activity envelopes are compared;
+ * with `window` [from, to] (s), only the knots inside it move.
  */
 export function refineShiftsAt(
   prob: WarpProblem,
@@ -151,6 +167,7 @@ export function refineShiftsAt(
   knotS: number,
   steps: readonly number[],
   useEnvelope = false,
+  window?: readonly [number, number],
 ): Float64Array {
   const t = prob.t;
   const n = t.length;
@@ -214,6 +231,9 @@ export function refineShiftsAt(
     return out;
   };
 
+  const movable = (k: number): boolean =>
+    window === undefined ||
+    ((knots[k] as number) >= window[0] && (knots[k] as number) <= window[1]);
   let cur = rowCost(warpOf(shift));
   for (const delta of steps) {
     for (let round = 0; round < REFINE_ROUNDS; round++) {
@@ -222,7 +242,7 @@ export function refineShiftsAt(
         const best = perKnot(cur);
         const bestD = new Float64Array(count);
         for (const d of [-delta, delta]) {
-          const trial = shift.map((v, k) => (k % 2 === parity ? v + d : v));
+          const trial = shift.map((v, k) => (k % 2 === parity && movable(k) ? v + d : v));
           const w = warpOf(trial);
           const kCost = perKnot(rowCost(w));
           const fast = new Float64Array(count); // the warp's top speed on each knot's frames
@@ -234,6 +254,7 @@ export function refineShiftsAt(
           for (let k = 0; k < count; k++) {
             if (
               k % 2 === parity &&
+              movable(k) &&
               (kCost[k] as number) < (best[k] as number) - 1e-12 &&
               (fast[k] as number) <= topSpeed
             ) {
@@ -383,9 +404,56 @@ export function polishedDtwWarp(
   let dense = settled.sourceT;
   if (pins.length === 0) {
     dense = keepWithinEnds(prob, refineShifts(prob, dense));
+    for (let round = 0; round < (prob.long ? 0 : BRIDGE_ROUNDS); round++) {
+      const bridged = bridgeStall(prob, dense);
+      if (bridged === null) break;
+      dense = bridged.sourceT;
+      const window: [number, number] = [
+        bridged.fromS - BRIDGE_REACH_S,
+        bridged.toS + BRIDGE_REACH_S,
+      ];
+      for (const [knotS, steps] of REFINE_LEVELS) {
+        dense = refineShiftsAt(prob, dense, knotS, steps, false, window);
+      }
+    }
     dense = keepWithinEnds(prob, keepPaceAtEnds(prob, dense));
   }
   return { sourceT: dense, passes: settled.passes };
+}
+
+/** The warp with the straight stretch that matches best in place of its own between two rows
+ * (BRIDGE_WIDTHS_S apart, starting every BRIDGE_STEP_S, BRIDGE_EDGE_S clear of where it leaves
+ * 0 and reaches the clip's end), and that stretch's ends (s); null unless it costs at least
+ * BRIDGE_GAIN less than src. Where the sensors saturate the passes can run ahead and then
+ * stall; the line follows the pace of the warp on either side across it. */
+export function bridgeStall(
+  prob: WarpProblem,
+  src: Float64Array,
+): { sourceT: Float64Array; fromS: number; toS: number } | null {
+  const t = prob.t;
+  const [r0, r1] = warpEnds(src, prob.durationS);
+  const edge = roundInt(BRIDGE_EDGE_S * prob.rateHz);
+  const step = Math.max(1, roundInt(BRIDGE_STEP_S * prob.rateHz));
+  let bestCost = (1 - BRIDGE_GAIN) * warpCost(prob, src);
+  let best: { sourceT: Float64Array; fromS: number; toS: number } | null = null;
+  for (const widthS of BRIDGE_WIDTHS_S) {
+    const width = roundInt(widthS * prob.rateHz);
+    for (let a = r0 + edge; a < r1 - edge - width + 1; a += step) {
+      const b = a + width;
+      const trial = Float64Array.from(src);
+      const sa = at(src, a);
+      const rise = at(src, b) - sa;
+      const ta = at(t, a);
+      const span = at(t, b) - ta;
+      for (let i = a; i <= b; i++) trial[i] = sa + (rise * (at(t, i) - ta)) / span;
+      const cost = warpCost(prob, trial);
+      if (cost < bestCost) {
+        bestCost = cost;
+        best = { sourceT: trial, fromS: ta, toS: at(t, b) };
+      }
+    }
+  }
+  return best;
 }
 
 export interface PolishedWarpOptions {
