@@ -59,13 +59,18 @@ QUICK_REFINE_LEVELS = ((0.2, (0.008,)),)
 REFINE_ROUNDS = 3
 # bridge_stall: the lengths of warp a straight stretch may replace (s), where they may start
 # (every BRIDGE_STEP_S, none within BRIDGE_EDGE_S of the warp's ends, where keep_pace_at_ends
-# decides), the least relative gain in cost that keeps one, the polish's reach past it (s),
-# and the rounds. On the bench (seeds 1-4) pirouette 2x s4's p95 went from 171 to 54 ms, the
-# other cases unchanged or better; a smaller gain (0.3-1 %) let bridges trade the ends' frames
-# for noise elsewhere.
+# decides), which are tried (the stretch's frames match at least BRIDGE_HOT times worse than
+# the take's on average, and the line moves a frame by at least BRIDGE_MOVE_S on the take's
+# clock: a stall is both; this skips 9 in 10 tries, a 1-minute take's whole command 2.3 -> 2.7 s
+# instead of 3.5 -> 12 s), the least relative gain in cost that keeps one, the polish's reach
+# past it (s), and the rounds. On the bench (seeds 1-4) pirouette 2x s4's p95 went from 171 to
+# 54 ms (held out, 2x s6: 114 -> 58 ms), the other cases as before; a smaller gain (0.3-1 %)
+# let bridges trade the ends' frames for noise elsewhere.
 BRIDGE_WIDTHS_S = (0.4, 0.6, 0.8, 1.0)
 BRIDGE_STEP_S = 0.1
 BRIDGE_EDGE_S = 0.5
+BRIDGE_HOT = 1.2
+BRIDGE_MOVE_S = 0.1
 BRIDGE_GAIN = 0.03
 BRIDGE_REACH_S = 0.4
 BRIDGE_ROUNDS = 3
@@ -143,14 +148,18 @@ def bridge_stall(
 ) -> tuple[NDArray[np.float64], tuple[float, float]] | None:
     """The warp with the straight stretch that matches best in place of its own between two
     rows (BRIDGE_WIDTHS_S apart, starting every BRIDGE_STEP_S, BRIDGE_EDGE_S clear of where
-    it leaves 0 and reaches duration_s), and that stretch's ends (s); None unless it costs at
-    least BRIDGE_GAIN less than src. Where the sensors saturate the passes can run ahead and
-    then stall (each local shift back costs more before it costs less); the line follows the
-    pace of the warp on either side across it."""
+    it leaves 0 and reaches duration_s; tried where the frames between match BRIDGE_HOT times
+    worse than the take's mean and the line moves one by BRIDGE_MOVE_S), and that stretch's
+    ends (s); None unless it costs at least BRIDGE_GAIN less than src. Where the sensors
+    saturate the passes can run ahead and then stall (each local shift back costs more before
+    it costs less); the line follows the pace of the warp on either side across it."""
     t = prob.t
     r0, r1 = warp_ends(src, prob.duration_s)
     edge = round(BRIDGE_EDGE_S * prob.rate_hz)
     step = max(1, round(BRIDGE_STEP_S * prob.rate_hz))
+    rows = np.abs(prob.measured - prob.synthesise(src)).sum(axis=1)
+    upto = np.concatenate([[0.0], np.cumsum(rows)])  # the rows' cost summed before each row
+    hot = BRIDGE_HOT * upto[-1] / len(rows)
     base = prob.cost(src)
     best_cost = (1.0 - BRIDGE_GAIN) * base
     best: tuple[NDArray[np.float64], tuple[float, float]] | None = None
@@ -158,8 +167,14 @@ def bridge_stall(
         width = round(width_s * prob.rate_hz)
         for a in range(r0 + edge, r1 - edge - width + 1, step):
             b = a + width
+            rise = src[b] - src[a]
+            if not rise > 0 or (upto[b + 1] - upto[a]) / (width + 1) < hot:
+                continue
+            line = src[a] + rise * (t[a : b + 1] - t[a]) / (t[b] - t[a])
+            if float(np.max(np.abs(line - src[a : b + 1]))) < BRIDGE_MOVE_S * rise / (t[b] - t[a]):
+                continue
             trial = src.copy()
-            trial[a : b + 1] = src[a] + (src[b] - src[a]) * (t[a : b + 1] - t[a]) / (t[b] - t[a])
+            trial[a : b + 1] = line
             cost = prob.cost(trial)
             if cost < best_cost:
                 best_cost, best = cost, (trial, (float(t[a]), float(t[b])))

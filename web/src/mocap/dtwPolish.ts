@@ -72,6 +72,12 @@ export const BRIDGE_WIDTHS_S: readonly number[] = [0.4, 0.6, 0.8, 1.0];
 export const BRIDGE_STEP_S = 0.1;
 /** s: ... none within this of the warp's ends (keepPaceAtEnds decides there). */
 export const BRIDGE_EDGE_S = 0.5;
+/** A stretch is tried where its frames match at least this many times worse than the take's
+ * mean ... */
+export const BRIDGE_HOT = 1.2;
+/** s: ... and the line moves one of them by at least this on the take's clock (a stall is
+ * both; this skips 9 in 10 tries). */
+export const BRIDGE_MOVE_S = 0.1;
 /** The least relative gain in cost that keeps a bridge. */
 export const BRIDGE_GAIN = 0.03;
 /** s: how far past a bridge the shifts polish it. */
@@ -423,9 +429,11 @@ export function polishedDtwWarp(
 
 /** The warp with the straight stretch that matches best in place of its own between two rows
  * (BRIDGE_WIDTHS_S apart, starting every BRIDGE_STEP_S, BRIDGE_EDGE_S clear of where it leaves
- * 0 and reaches the clip's end), and that stretch's ends (s); null unless it costs at least
- * BRIDGE_GAIN less than src. Where the sensors saturate the passes can run ahead and then
- * stall; the line follows the pace of the warp on either side across it. */
+ * 0 and reaches the clip's end; tried where the frames between match BRIDGE_HOT times worse
+ * than the take's mean and the line moves one by BRIDGE_MOVE_S), and that stretch's ends (s);
+ * null unless it costs at least BRIDGE_GAIN less than src. Where the sensors saturate the
+ * passes can run ahead and then stall; the line follows the pace of the warp on either side
+ * across it. */
 export function bridgeStall(
   prob: WarpProblem,
   src: Float64Array,
@@ -434,18 +442,37 @@ export function bridgeStall(
   const [r0, r1] = warpEnds(src, prob.durationS);
   const edge = roundInt(BRIDGE_EDGE_S * prob.rateHz);
   const step = Math.max(1, roundInt(BRIDGE_STEP_S * prob.rateHz));
+  const n = t.length;
+  const synth = prob.synthesise(src);
+  const rows = new Float64Array(n);
+  prob.measured.forEach((m, j) => {
+    const cj = synth[j] as ArrayLike<number>;
+    for (let i = 0; i < n; i++) rows[i] = (rows[i] as number) + Math.abs(at(m, i) - at(cj, i));
+  });
+  const upto = new Float64Array(n + 1); // the rows' cost summed before each row
+  for (let i = 0; i < n; i++) upto[i + 1] = (upto[i] as number) + (rows[i] as number);
+  const hot = (BRIDGE_HOT * (upto[n] as number)) / n;
   let bestCost = (1 - BRIDGE_GAIN) * warpCost(prob, src);
   let best: { sourceT: Float64Array; fromS: number; toS: number } | null = null;
   for (const widthS of BRIDGE_WIDTHS_S) {
     const width = roundInt(widthS * prob.rateHz);
     for (let a = r0 + edge; a < r1 - edge - width + 1; a += step) {
       const b = a + width;
-      const trial = Float64Array.from(src);
       const sa = at(src, a);
       const rise = at(src, b) - sa;
+      if (!(rise > 0) || ((upto[b + 1] as number) - (upto[a] as number)) / (width + 1) < hot) {
+        continue;
+      }
       const ta = at(t, a);
       const span = at(t, b) - ta;
-      for (let i = a; i <= b; i++) trial[i] = sa + (rise * (at(t, i) - ta)) / span;
+      const trial = Float64Array.from(src);
+      let moves = 0;
+      for (let i = a; i <= b; i++) {
+        const v = sa + (rise * (at(t, i) - ta)) / span;
+        moves = Math.max(moves, Math.abs(v - at(src, i)));
+        trial[i] = v;
+      }
+      if (moves < (BRIDGE_MOVE_S * rise) / span) continue;
       const cost = warpCost(prob, trial);
       if (cost < bestCost) {
         bestCost = cost;
