@@ -24,7 +24,7 @@ the square of the slow-down, so the animation's specific force at each sensor's 
    is still before or after its motion and the clip moves at that end, the clip may not play
    there (still_ends); one more start is the stretch over the take's motion; a straight
    bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall) (on the bench,
-   seeds 1-4: median 7.8 ms, p95 54 ms, from 192 / 489 ms for the uniform stretch;
+   seeds 1-4: median 8.3 ms, p95 56 ms, from 192 / 489 ms for the uniform stretch;
    bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
