@@ -193,7 +193,8 @@ export class Mannequin extends Group {
   private readonly gravityShown: Float64Array; // the arrows' vectors as drawn, per bone
   readonly R: Float64Array; // R_global_from_limb per bone, row-major (pose.ts)
   private readonly torso: number;
-  private readonly hasSensor: readonly boolean[];
+  /** Per bone: whether it carries a sensor (as given; the render worker builds the same figure). */
+  readonly hasSensor: readonly boolean[];
   private legLengthM = 0;
   readonly start: Float64Array;
   readonly end: Float64Array;
@@ -312,6 +313,8 @@ export class Mannequin extends Group {
     this.jointBalls = new InstancedMesh(jointGeometry, jointMaterial, B);
     this.jointBalls.frustumCulled = false; // the instances move; the figure is always in view
     this.add(this.jointBalls);
+    // one matrix update for every part: merging one group's parts moves nothing in another's
+    this.updateMatrixWorld(true);
     for (const bone of this.bones) this.mergeParts(bone);
     this.mergeParts(this.legs);
     this.freezeStatic();
@@ -320,10 +323,10 @@ export class Mannequin extends Group {
   /**
    * The fixed pieces under a posed group (a bone, the rest-pose legs) merged into one mesh per
    * material, in the group's frame: a bone with its forearm and hand in rest pose is two draw
-   * calls instead of six. Sensors (shown on demand) stay apart.
+   * calls instead of six. Sensors (shown on demand) stay apart. The world matrices must be up
+   * to date (the constructor updates them once for every group).
    */
   private mergeParts(root: Object3D): void {
-    this.updateMatrixWorld(true);
     _inverse.copy(root.matrixWorld).invert();
     const byMaterial = new Map<MeshMatcapMaterial, Mesh[]>();
     const visit = (o: Object3D) => {
