@@ -8,7 +8,13 @@
  *    `accmocap:frames-complete`); the timeline dims what is not in yet.
  * 2. Playback with the CPU throttled 4× (Emulation.setCPUThrottlingRate), comments on the
  *    timeline: the main thread's work per animation frame (the player's own timing around its
- *    frame callback) and the interval between frames, with the WebGL draw and without it.
+ *    frame callback) and the interval between frames, with the WebGL draw and without it; the
+ *    view is drawn in the render worker, whose own frame intervals and work are read too. The
+ *    DevTools throttle does not reach workers (Chromium refuses Emulation.setCPUThrottlingRate
+ *    for a worker target, and the page's setting leaves a worker's JS at full speed), so the
+ *    worker emulates it: it waits three times each frame's work before drawing it.
+ * 3. The same in a second browser with GPU compositing on SwiftShader (no --disable-gpu),
+ *    closer to a tablet with a GPU: reported beside the first, asserted only to work.
  *
  * The figures go to test-results/review-hour.md (and the closing note); the assertions are on
  * what a viewer notices (the figure comes before the frames are all in, playing works
@@ -17,7 +23,8 @@
  */
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join, resolve } from "node:path";
-import { expect, test, type Page } from "@playwright/test";
+import { chromium, expect, test, type Page } from "@playwright/test";
+import { CHROMIUM_ARGS } from "./playwright.config";
 import { newWorkspace } from "./workspace";
 
 const ROOT = resolve(__dirname, "..", "..");
@@ -54,34 +61,69 @@ function repeatedWav(path: string, seconds: number): Buffer {
   return Buffer.concat([head, body]);
 }
 
-function stats(xs: number[]): { median: number; p95: number } {
+function stats(xs: number[]): { median: number; p95: number; late: number } {
   const s = [...xs].sort((a, b) => a - b);
   const at = (q: number) => s[Math.min(s.length - 1, Math.floor(q * s.length))] ?? NaN;
-  return { median: at(0.5), p95: at(0.95) };
+  // the share of frames that came a frame late or more (over 1.5 frames at 60 Hz)
+  return { median: at(0.5), p95: at(0.95), late: s.filter((x) => x > 25).length / Math.max(1, s.length) };
 }
 
-/** Plays `ms` of the take and reads the player's per-frame samples taken meanwhile. */
+/**
+ * Plays `ms` of the take and reads the per-frame samples taken meanwhile: the main thread's
+ * (the player's frame callback: the clock, the pose, the timeline) and, when the view is drawn
+ * in a worker, the worker's (the frames it drew: what the viewer sees of the figure).
+ */
 async function playFor(page: Page, ms: number) {
-  await page.evaluate(() => {
+  await page.evaluate(async () => {
     const r = window.__review!;
     r.playback.seek(1800);
     r.samples.next = 0;
+    await r.viewport?.workerStats(true);
     if (!r.playback.playing) r.toggle();
   });
   await page.waitForTimeout(ms);
-  const s = await page.evaluate(() => {
+  const s = await page.evaluate(async () => {
     const r = window.__review!;
     const n = Math.min(r.samples.next, r.samples.workMs.length);
+    const w = (await r.viewport?.workerStats(true)) ?? null;
     return {
       work: Array.from(r.samples.workMs.subarray(0, n)),
       interval: Array.from(r.samples.intervalMs.subarray(1, n)),
+      worker: w && { interval: w.intervalMs.slice(1), work: w.workMs, drawn: w.workMs.length },
     };
   });
   await page.evaluate(() => {
     const r = window.__review!;
     if (r.playback.playing) r.toggle();
   });
-  return { work: stats(s.work), interval: stats(s.interval), frames: s.work.length };
+  return {
+    work: stats(s.work),
+    interval: stats(s.interval),
+    frames: s.work.length,
+    worker: s.worker && {
+      interval: stats(s.worker.interval),
+      work: stats(s.worker.work),
+      frames: s.worker.drawn,
+    },
+  };
+}
+
+type Run = Awaited<ReturnType<typeof playFor>>;
+
+const ms = (x: { median: number; p95: number }) =>
+  `${x.median.toFixed(1)} / ${x.p95.toFixed(1)} ms`;
+const late = (x: { late: number }) => `${(100 * x.late).toFixed(1)} % late`;
+
+/** One table row per playback run: the main thread's rAF and the worker's drawn frames. */
+function runRows(label: string, runs: Run[]): string[] {
+  return runs.map((r, k) => {
+    const w = r.worker;
+    const worker = w
+      ? `${ms(w.interval)} (${late(w.interval)}) / ${ms(w.work)} (${w.frames})`
+      : "no worker";
+    const settling = k === 0 ? " (the resolution settling)" : "";
+    return `| ${label}, run ${k + 1} of ${runs.length}${settling}: main rAF interval (late) / JS per frame (frames); worker frame interval (late) / work per frame (frames drawn) | ${ms(r.interval)} (${late(r.interval)}) / ${ms(r.work)} (${r.frames}); ${worker} |`;
+  });
 }
 
 test.describe.configure({ timeout: 600_000 });
@@ -191,55 +233,69 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(end.frame).toBeGreaterThan(end.n - 40 * 60);
 
   // 2. playback under a 4x CPU throttle, 500 comments on the timeline
+  const soft = await throttledPlayback(page, true);
+  await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
+  const drawn = soft.runs[RUNS - 1]!;
+  const view = soft.view;
+  // the same page drawn on the main thread (`?render=main`), in the same conditions, to compare
+  await page.goto(`/s/${made.view_token}?render=main`);
+  await page.waitForFunction(
+    () => performance.getEntriesByName("accmocap:frames-complete").length > 0,
+    undefined,
+    { timeout: 120_000 },
+  );
   await page.evaluate(() =>
     window.__review!.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1)),
   );
-  const cdp = await page.context().newCDPSession(page);
-  await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
-  const draws = () => page.evaluate(() => window.__review!.timeline.baseDraws);
-  const before = await draws();
-  // three runs with the draw: the first lets the adaptive resolution settle
-  const runs = [];
-  for (let k = 0; k < RUNS; k++) runs.push(await playFor(page, 8000));
-  const drawn = runs[RUNS - 1]!;
-  // the timeline's canvas is not drawn again per frame: only its playhead element moves
-  expect((await draws()) - before).toBeLessThanOrEqual(2 * RUNS);
-  const view = await page.evaluate(() => {
-    const v = window.__review!.viewport!;
-    return {
-      ratio: v.resolution.ratio,
-      maxRatio: v.resolution.settings.maxRatio,
-      minRatio: v.resolution.settings.minRatio,
-      changes: v.resolution.changes,
-      multisampled: v.multisampled,
-      calls: v.renderer.info.render.calls,
-      triangles: v.renderer.info.render.triangles,
-      readout: document.querySelector(".review__resolution")?.textContent ?? null,
-    };
+  const onMain = await throttledPlayback(page, false);
+  // 3. the same on GPU compositing (SwiftShader as the GPU, no --disable-gpu): closer to a
+  // tablet with a GPU; measured and reported, asserted only to work
+  const browser = await chromium.launch({
+    executablePath: process.env.ACCMOCAP_CHROMIUM ?? "/usr/bin/chromium",
+    args: [
+      ...CHROMIUM_ARGS.filter((a) => a !== "--disable-gpu"),
+      "--use-angle=swiftshader",
+      "--enable-unsafe-swiftshader",
+    ],
   });
-  await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
-  // the figure is never drawn below the floor where it still reads, and the page says so
-  expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
-  if (view.ratio < view.maxRatio) expect(view.readout).toMatch(/Resolution \d+ %/);
-  // what this branch reached with the draw (SwiftShader, 4x throttle, 2 shared cores): a
-  // median of 16.7-33 ms between frames once settled, where it was 67-150 ms; the bound
-  // leaves room for a loaded CI machine and fails on a return to the old draw
-  expect(drawn.interval.median).toBeLessThanOrEqual(50);
-  expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
-  await page.evaluate(() => {
-    window.__review!.renderScene = false;
-  });
-  const undrawn = await playFor(page, 8000);
-  await page.evaluate(() => {
-    window.__review!.renderScene = true;
-  });
-  await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 });
-  expect(drawn.frames).toBeGreaterThan(10);
-  expect(undrawn.frames).toBeGreaterThan(drawn.frames);
+  let gpu: Awaited<ReturnType<typeof throttledPlayback>>;
+  let gpuFirstMs = NaN;
+  try {
+    const gpuPage = await browser.newPage({
+      viewport: { width: 1180, height: 820 },
+      hasTouch: true,
+      deviceScaleFactor: 1,
+      baseURL: test.info().project.use.baseURL,
+    });
+    await gpuPage.goto(`/s/${made.view_token}`);
+    await gpuPage.waitForFunction(
+      () =>
+        performance.getEntriesByName("accmocap:frames-complete").length > 0 &&
+        performance.getEntriesByName("accmocap:first-pose").length > 0,
+      undefined,
+      { timeout: 120_000 },
+    );
+    gpuFirstMs = await gpuPage.evaluate(
+      () => performance.getEntriesByName("accmocap:first-pose")[0]!.startTime,
+    );
+    await gpuPage.evaluate(() =>
+      window.__review!.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1)),
+    );
+    gpu = await throttledPlayback(gpuPage, false);
+    await gpuPage.screenshot({
+      path: join(OUT, "screenshots", "review-hour-throttled-gpu.png"),
+    });
+  } finally {
+    await browser.close();
+  }
+  expect(gpu.view.where).toBe("worker");
+  expect(gpu.runs[RUNS - 1]!.worker!.frames).toBeGreaterThan(10);
 
   const kb = (b: number) => `${(b / 1024).toFixed(0)} KB`;
+  const viewRow = (v: typeof view) =>
+    `${v.calls} / ${v.triangles}, ${v.multisampled ? "on" : "off"}, ${v.ratio.toFixed(2)} (of ${v.maxRatio}, floor ${v.minRatio}; ${v.changes} changes), drawn in the ${v.where}`;
   const lines = [
-    `One-hour take (${first.detail.total} frames, ${first.duration.toFixed(0)} s), 1180×820, Chromium headless, software WebGL (SwiftShader), loopback \`accmocap serve\``,
+    `One-hour take (${first.detail.total} frames, ${first.duration.toFixed(0)} s), 1180×820, Chromium headless, software WebGL (SwiftShader), loopback \`accmocap serve\`; CPU throttled 4× by CDP on the main thread, emulated 4× in the render worker (CDP's throttle does not reach workers)`,
     "",
     "| what | figure |",
     "| --- | --- |",
@@ -247,14 +303,14 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| first frames range in (${kb(head.bytes)}) | ${head.endMs.toFixed(0)} ms |`,
     `| **first rendered pose (from navigation start)** | **${first.atMs.toFixed(0)} ms** (${first.detail.loaded} frames in) |`,
     `| every frame in and solved (${loading.requests.length} range requests) | ${loading.completeMs.toFixed(0)} ms |`,
-    `| 4× throttle, playing, 500 comments, last run: JS work per frame, median / p95 | ${drawn.work.median.toFixed(2)} / ${drawn.work.p95.toFixed(2)} ms |`,
-    ...runs.map(
-      (r, k) =>
-        `| same, run ${k + 1} of ${RUNS}${k === 0 ? " (the resolution settling)" : ""}: requestAnimationFrame interval, median / p95 | ${r.interval.median.toFixed(1)} / ${r.interval.p95.toFixed(1)} ms (${(1000 / r.interval.median).toFixed(0)} fps), JS ${r.work.median.toFixed(2)} / ${r.work.p95.toFixed(2)} ms |`,
-    ),
-    `| the draw: calls / triangles a frame, multisampling, pixel ratio at the end (of ${view.maxRatio}, floor ${view.minRatio}; ${view.changes} changes) | ${view.calls} / ${view.triangles}, ${view.multisampled ? "on" : "off"}, ${view.ratio.toFixed(2)} |`,
-    `| same without the WebGL draw: JS work per frame, median / p95 | ${undrawn.work.median.toFixed(2)} / ${undrawn.work.p95.toFixed(2)} ms |`,
-    `| same without the WebGL draw: rAF interval, median / p95 | ${undrawn.interval.median.toFixed(1)} / ${undrawn.interval.p95.toFixed(1)} ms (${(1000 / undrawn.interval.median).toFixed(0)} fps) |`,
+    ...runRows("software compositing (--disable-gpu)", soft.runs),
+    `| software compositing: draw calls / triangles a frame, multisampling, pixel ratio at the end | ${viewRow(view)} |`,
+    ...runRows("software compositing, drawn on the main thread (?render=main) for comparison", onMain.runs),
+    `| the same on the main thread: draw calls / triangles, multisampling, pixel ratio at the end | ${viewRow(onMain.view)} |`,
+    `| software compositing, without the WebGL draw: main rAF interval / JS per frame | ${ms(soft.undrawn.interval)} / ${ms(soft.undrawn.work)} |`,
+    `| GPU compositing on SwiftShader: first rendered pose | ${gpuFirstMs.toFixed(0)} ms |`,
+    ...runRows("GPU compositing on SwiftShader", gpu.runs),
+    `| GPU compositing: draw calls / triangles, multisampling, pixel ratio at the end | ${viewRow(gpu.view)} |`,
   ];
   lines.push(
     "",
@@ -268,4 +324,71 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   const text = lines.join("\n") + "\n";
   console.log(text);
   writeFileSync(join(OUT, "review-hour.md"), text);
+
+  // drawn in the worker, and the page says so
+  expect(view.where).toBe("worker");
+  expect(view.readout).toBe("worker");
+  // the timeline's canvas is not drawn again per frame: only its playhead element moves
+  expect(soft.timelineDraws).toBeLessThanOrEqual(2 * RUNS);
+  // the figure is never drawn below the floor where it still reads, and the page says so
+  expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
+  if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
+  // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
+  // the worker. Measured on the shared 2-core machine (load 5-7 from other jobs): the page's
+  // frames (clock, timeline, controls) at a median of 16.7 ms in every settled run, p95 33-67;
+  // the figure's frames in the worker at a median of 33-50 ms (p95 67-133). The bounds leave
+  // room for CI load and fail when the page's own frames slow down again or the worker stalls
+  for (const r of soft.runs.slice(1)) {
+    expect(r.interval.median).toBeLessThanOrEqual(20);
+    expect(r.worker!.interval.median).toBeLessThanOrEqual(67);
+    expect(r.worker!.frames).toBeGreaterThan(0.25 * r.frames);
+  }
+  expect(onMain.view.where).toBe("main");
+  expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
+  expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);
+
 });
+
+/**
+ * Three playback runs with the draw (the first lets the adaptive resolution settle) and one
+ * without it, the main thread throttled 4× by CDP and the render worker 4× by emulation.
+ */
+async function throttledPlayback(page: Page, undrawnRun: boolean) {
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
+  await page.evaluate(() => window.__review!.viewport!.setWorkerThrottle(4)); // no-op on main
+  const draws = () => page.evaluate(() => window.__review!.timeline.baseDraws);
+  const before = await draws();
+  const runs: Run[] = [];
+  for (let k = 0; k < RUNS; k++) runs.push(await playFor(page, 8000));
+  const timelineDraws = (await draws()) - before;
+  const view = await page.evaluate(() => {
+    const v = window.__review!.viewport!;
+    return {
+      where: v.where,
+      ratio: v.resolution.ratio,
+      maxRatio: v.resolution.settings.maxRatio,
+      minRatio: v.resolution.settings.minRatio,
+      changes: v.resolution.changes,
+      multisampled: v.multisampled,
+      calls: v.drawInfo.calls,
+      triangles: v.drawInfo.triangles,
+      resolution: document.querySelector(".review__resolution:not(.review__renderer)")?.textContent ?? null,
+      readout: document.querySelector("[data-testid=renderer]")?.textContent ?? null,
+    };
+  });
+  let undrawn = runs[0]!;
+  if (undrawnRun) {
+    await page.evaluate(() => {
+      window.__review!.renderScene = false;
+    });
+    undrawn = await playFor(page, 8000);
+    await page.evaluate(() => {
+      window.__review!.renderScene = true;
+    });
+  }
+  await page.evaluate(() => window.__review!.viewport!.setWorkerThrottle(1));
+  await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 });
+  await cdp.detach();
+  return { runs, view, undrawn, timelineDraws };
+}

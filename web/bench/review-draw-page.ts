@@ -30,6 +30,8 @@ declare global {
   interface Window {
     __bench?: { lines: string[]; done: boolean; error?: string };
     __configs?: Config[];
+    /** render.worker.ts bundled (review-draw.ts), for `worker` configurations. */
+    __workerSource?: string;
   }
 }
 
@@ -51,6 +53,12 @@ export interface Config {
   viewport?: boolean;
   /** With `viewport`: the adaptive resolution on (the default) or off. */
   adaptive?: boolean;
+  /** With `viewport`: drawn in the render worker (its own frame intervals are reported too). */
+  worker?: boolean;
+  /** With `worker`: the worker's work emulated this many times slower (CDP does not reach it). */
+  workerThrottle?: number;
+  /** With `worker`: draw on the worker's animation frames (the default) or as frames arrive. */
+  pace?: 'raf' | 'message';
 }
 
 const SPEC = {
@@ -88,8 +96,15 @@ async function frames(n: number, step: (k: number) => void): Promise<[number[], 
 
 async function runViewport(c: Config): Promise<string> {
   const host = document.getElementById('v') as HTMLDivElement;
-  const viewport = new Viewport(host, false);
+  const source = window.__workerSource ?? '';
+  const viewport = new Viewport(host, false, {
+    worker: c.worker ?? false,
+    spawnWorker: () => new Worker(URL.createObjectURL(new Blob([source]))),
+  });
+  if (c.worker && viewport.where !== 'worker') throw new Error(`no worker: ${viewport.fallback}`);
   viewport.adaptive = c.adaptive ?? true;
+  viewport.setWorkerThrottle(c.workerThrottle ?? 1);
+  if (c.pace === 'message') viewport.setWorkerPace(false);
   if (c.grid === false) (viewport.scene.children[0] as GridHelper).visible = false; // added first
   const m = new Mannequin(SPEC);
   viewport.setRig(m);
@@ -103,16 +118,22 @@ async function runViewport(c: Config): Promise<string> {
     m.setPose(quat, 0, twist);
     viewport.render();
   });
-  const info = viewport.renderer.info.render;
+  const worker = await viewport.workerStats();
+  const info = viewport.drawInfo;
   const iv = intervals.slice(N - 200);
+  const wv = worker ? worker.intervalMs.slice(-200) : [];
+  const drawnIn = worker
+    ? `; the worker's frames: ${median(wv).toFixed(1)} ms, p95 ${p95(wv).toFixed(1)} ms, ` +
+      `work ${median(worker.workMs.slice(-200)).toFixed(2)} ms`
+    : '';
   const line =
     `| ${c.label} (${viewport.multisampled ? 'multisampled' : 'no multisampling'}, pixel ratio ` +
     `at the end ${viewport.resolution.ratio.toFixed(2)}) | ${info.calls} | ${info.triangles} | ` +
-    `${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps); p95 ${p95(iv).toFixed(1)} ms | ` +
+    `${median(iv).toFixed(1)} ms (${(1000 / median(iv)).toFixed(0)} fps); p95 ${p95(iv).toFixed(1)} ms${drawnIn} | ` +
     `${median(work).toFixed(2)} ms |`;
-  viewport.renderer.forceContextLoss();
+  viewport.renderer?.forceContextLoss();
   viewport.dispose();
-  await new Promise((r) => setTimeout(r, 200));
+  await new Promise((r) => setTimeout(r, 400));
   return line;
 }
 

@@ -1,23 +1,22 @@
 /**
  * What the review page's WebGL draw costs, part by part (issue 15), in a real Chromium
  * (/usr/bin/chromium, headless, software WebGL) with the CPU throttled 4× at an iPad landscape
- * size: bundles bench/review-draw-page.ts with esbuild and runs it for each configuration.
+ * size: bundles bench/review-draw-page.ts and runs it for each configuration (browser-bench.ts).
+ * It draws on the main thread (the bundle has no module URL for the render worker).
  *
  * The figure's rows use the merged Mannequin (14 draw calls); before this round it was 29 meshes
  * with MeshStandardMaterial, a lit floor disc and multisampling: 67-150 ms between frames.
- * REVIEW_DRAW_CONFIGS (JSON) replaces the configurations; REVIEW_DRAW_ARGS adds Chromium flags.
+ * REVIEW_DRAW_CONFIGS (JSON) replaces the configurations; REVIEW_DRAW_ARGS adds Chromium flags;
+ * REVIEW_DRAW_GPU=1 composites on the GPU (SwiftShader) instead of --disable-gpu's software.
  *
  * Run from web/: `npx vite-node bench/review-draw.ts [--throttle 4]`. Writes a Markdown table
  * to ../bench/out/review_draw.md.
  */
-import { mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
-import { chromium } from '@playwright/test';
+import { runBrowserBench } from './browser-bench';
 import type { Config } from './review-draw-page';
 
-const arg = process.argv.indexOf('--throttle');
-const throttle = arg > 0 ? Number(process.argv[arg + 1]) : 4;
 const CONFIGS: Config[] = JSON.parse(process.env.REVIEW_DRAW_CONFIGS ?? 'null') ?? [
   { label: 'clear only (no draw call), multisampled', clearOnly: true },
   { label: 'grid (lines)', grid: true },
@@ -40,47 +39,48 @@ const CONFIGS: Config[] = JSON.parse(process.env.REVIEW_DRAW_CONFIGS ?? 'null') 
   { label: 'two figures, matcap, no multisampling', figures: 2, antialias: false },
   { label: 'shipped Viewport, adaptive resolution off', viewport: true, adaptive: false },
   { label: 'shipped Viewport, adaptive resolution on', viewport: true },
+  {
+    label: 'shipped Viewport in the render worker, adaptive off',
+    viewport: true,
+    worker: true,
+    adaptive: false,
+  },
+  { label: 'shipped Viewport in the render worker, adaptive on', viewport: true, worker: true },
+  {
+    label: 'shipped Viewport in the render worker, adaptive on, worker emulated 4× slower',
+    viewport: true,
+    worker: true,
+    workerThrottle: 4,
+  },
 ];
-const entry = fileURLToPath(new URL('./review-draw-page.ts', import.meta.url));
-const bundle = await build({
-  entryPoints: [entry],
+const extra = (process.env.REVIEW_DRAW_ARGS ?? '').split(' ').filter(Boolean);
+// the render worker as a classic script (the page starts it from a blob)
+const workerBundle = await build({
+  entryPoints: [fileURLToPath(new URL('../src/scene/render.worker.ts', import.meta.url))],
   bundle: true,
   write: false,
   format: 'iife',
   target: 'es2022',
 });
-const extra = (process.env.REVIEW_DRAW_ARGS ?? '').split(' ').filter(Boolean);
-const browser = await chromium.launch({
-  executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
-  args: ['--no-sandbox', '--disable-gpu', '--disable-background-timer-throttling', ...extra],
-});
-try {
-  const page = await browser.newPage({ viewport: { width: 1180, height: 820 } });
-  const cdp = await page.context().newCDPSession(page);
-  await page.setContent(
-    '<html><body style="margin:0"><div id="v" style="width:1180px;height:650px"></div></body></html>',
-  );
-  await cdp.send('Emulation.setCPUThrottlingRate', { rate: throttle });
-  await page.evaluate((c) => {
-    window.__configs = c;
-  }, CONFIGS);
-  await page.addScriptTag({ content: bundle.outputFiles[0]?.text ?? '' });
-  await page.waitForFunction(() => window.__bench?.done === true, undefined, { timeout: 300_000 });
-  const result = await page.evaluate(() => window.__bench);
-  const lines = [
-    `Chromium ${browser.version()}, CPU throttled ${throttle}×, 1180×650 canvas, software WebGL (SwiftShader) ${extra.join(' ')}`,
+const workerSource = workerBundle.outputFiles[0]?.text ?? '';
+await runBrowserBench({
+  entry: fileURLToPath(new URL('./review-draw-page.ts', import.meta.url)),
+  body: '<div id="v" style="width:1180px;height:650px"></div>',
+  out: 'review_draw',
+  args: extra,
+  gpu: process.env.REVIEW_DRAW_GPU === '1',
+  prepare: (page) =>
+    page.evaluate(
+      ([c, w]) => {
+        window.__configs = c;
+        window.__workerSource = w;
+      },
+      [CONFIGS, workerSource] as const,
+    ),
+  head: (version, throttle) => [
+    `Chromium ${version}, CPU throttled ${throttle}×, 1180×650 canvas, software WebGL (SwiftShader), ${process.env.REVIEW_DRAW_GPU === '1' ? 'GPU' : 'software'} compositing ${extra.join(' ')}`,
     '',
     '| scene | draw calls | triangles | rAF interval, median | JS in render(), median |',
     '| --- | --- | --- | --- | --- |',
-    ...(result?.lines ?? []),
-  ];
-  if (result?.error) lines.push(`error: ${result.error}`);
-  const text = lines.join('\n');
-  console.log(text);
-  const outDir = fileURLToPath(new URL('../../bench/out/', import.meta.url));
-  mkdirSync(outDir, { recursive: true });
-  writeFileSync(`${outDir}review_draw.md`, text + '\n');
-  if (result?.error) process.exitCode = 1;
-} finally {
-  await browser.close();
-}
+  ],
+});

@@ -27,6 +27,8 @@ export interface ReviewClock {
   follow: boolean;
   /** The 3D view's resolution as a share of the device's (adaptive: lower when frames ran late). */
   resolution: number;
+  /** Where the 3D view is drawn: in a worker (OffscreenCanvas) or on the main thread. */
+  renderer: 'worker' | 'main';
 }
 
 export interface ReviewTake {
@@ -37,6 +39,8 @@ export interface ReviewTake {
   bones: readonly SolveBone[];
   /** Frames in so far (default: all of t). */
   loaded?: number;
+  /** Draw in a worker where the browser can (default true; false: on the main thread). */
+  worker?: boolean;
 }
 
 export const FIRST_POSE_MARK = 'accmocap:first-pose';
@@ -87,7 +91,9 @@ export class ReviewPlayer {
     this.playback.loop = true;
     this.twist = new Float64Array(take.spec.names.length);
     try {
-      const viewport = new Viewport(viewportHost, false);
+      // drawn in a worker where the browser can: the main thread keeps the clock, the pose, the
+      // camera and the page, and never waits for the rasteriser (issue 15)
+      const viewport = new Viewport(viewportHost, false, { worker: take.worker ?? true });
       const mannequin = new Mannequin(take.spec, {
         hasSensor: take.bones.map((b) => b.sensor >= 0),
       });
@@ -178,8 +184,7 @@ export class ReviewPlayer {
 
   /** Show each sensor on its bone, and optionally its measured gravity. */
   showSensors(sensors: boolean, gravity = false): void {
-    this.mannequin?.showSensors(sensors, gravity);
-    this.viewport?.invalidate();
+    this.mannequin?.showSensors(sensors, gravity); // a new look: the viewport draws again
   }
 
   setFollow(on: boolean): void {
@@ -225,12 +230,20 @@ export class ReviewPlayer {
         viewport.frame('three-quarter');
         this.framed = true;
       }
-      if (this.renderScene) viewport.render();
-      if (!this.posed && this.loadedFrames > 0) {
-        this.posed = true;
-        performance.mark(FIRST_POSE_MARK, {
-          detail: { loaded: this.loadedFrames, total: take.t.length },
-        });
+      if (this.renderScene) {
+        if (!this.posed && this.loadedFrames > 0) {
+          // the first frame with a pose: marked when it is on the canvas (in a worker, when
+          // the worker has drawn it)
+          this.posed = true;
+          const after = viewport.draws.drawn;
+          const detail = { loaded: this.loadedFrames, total: take.t.length };
+          viewport.onPresented = (drawn) => {
+            if (drawn <= after) return;
+            viewport.onPresented = null;
+            performance.mark(FIRST_POSE_MARK, { detail });
+          };
+        }
+        viewport.render();
       }
     }
     this.timeline.setTime(playback.time);
@@ -250,6 +263,11 @@ export class ReviewPlayer {
     }
   }
 
+  /** Tell onClock and onTime the state now (once they are set). */
+  announce(): void {
+    this.emit(performance.now());
+  }
+
   private emit(nowMs: number): void {
     const p = this.playback;
     this.wasPlaying = p.playing;
@@ -267,6 +285,7 @@ export class ReviewPlayer {
       resolution: this.viewport
         ? this.viewport.resolution.ratio / this.viewport.resolution.settings.maxRatio
         : 1,
+      renderer: this.viewport?.where ?? 'main',
     });
   }
 

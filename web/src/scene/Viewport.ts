@@ -13,14 +13,17 @@
  * adapts to the frame rate (AdaptiveResolution: `resolution` says where it is) and, with
  * `drawOnChange`, a frame is drawn only when the camera, the figure's pose, its look
  * (`Mannequin.appearance`) or the size changed, or `invalidate()` was called.
+ *
+ * With `{ worker: true }` (the review page) the draw itself leaves the main thread: the canvas
+ * is handed to render.worker.ts (transferControlToOffscreen), which builds the same stage and
+ * figure and draws each frame the main thread packs (SceneMirror) on its own animation frame,
+ * adapting the pixel ratio to its own frames. The main thread keeps the scene, the pose, the
+ * camera, the follow, the orbit/pinch controls and picking, and no longer waits for the
+ * rasteriser's read-back. Where the browser cannot draw WebGL in a worker, or the worker fails,
+ * the view is drawn here as before (`where` says which, `fallback` why).
  */
 import {
-  AmbientLight,
   Box3,
-  Color,
-  DirectionalLight,
-  GridHelper,
-  HemisphereLight,
   PerspectiveCamera,
   Plane,
   Raycaster,
@@ -28,13 +31,18 @@ import {
   Vector2,
   Vector3,
   WebGLRenderer,
+  type GridHelper,
   type Object3D,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { AdaptiveResolution } from './AdaptiveResolution';
 import { frameBox, followBox, type ViewName } from './CameraFraming';
-import type { Mannequin } from './Mannequin';
+import { Mannequin } from './Mannequin';
+import type { FromWorker, ToWorker, WorkerStats } from './renderWorker';
 import type { Rig } from './Rig';
+import { canDrawInWorker, takeRenderWorker } from './renderWorkerPool';
+import { SceneMirror } from './SceneMirror';
+import { buildStage, isSoftware, rendererName } from './stage';
 import { TwistHandle } from './TwistHandle';
 
 const _ndc = new Vector2();
@@ -48,22 +56,23 @@ const IDLE_REDRAW_MS = 1000;
 
 let software: boolean | null = null;
 
+export { canDrawInWorker } from './renderWorkerPool';
+
 /** Whether WebGL is drawn by a software rasteriser here (asked once, of a throwaway context). */
 export function softwareRasteriser(): boolean {
   if (software !== null) return software;
-  software = false;
-  try {
-    const gl = document.createElement('canvas').getContext('webgl2');
-    if (gl) {
-      const info = gl.getExtension('WEBGL_debug_renderer_info');
-      const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
-      software = /swiftshader|llvmpipe|softpipe|software/i.test(name);
-      gl.getExtension('WEBGL_lose_context')?.loseContext();
-    }
-  } catch {
-    software = false;
-  }
+  software = isSoftware(rendererName(document.createElement('canvas')));
   return software;
+}
+
+export interface ViewportOptions {
+  /**
+   * Draw in a worker through an OffscreenCanvas when the browser can (a Mannequin figure only;
+   * the main thread keeps the scene, the camera and the controls and posts each frame to it).
+   */
+  worker?: boolean;
+  /** How to start the render worker (a benchmark's bundle; default: render.worker.ts). */
+  spawnWorker?: () => Worker;
 }
 
 /** What the viewport draws: the stick rig or the mannequin (same pose API). */
@@ -76,12 +85,19 @@ export interface TwistDrag {
 }
 
 export class Viewport {
-  readonly renderer: WebGLRenderer;
+  /** The main thread's renderer; null while the view is drawn in the worker. */
+  renderer: WebGLRenderer | null = null;
+  /** The view's canvas (drawn by the main thread's renderer or by the worker). */
+  canvas: HTMLCanvasElement;
+  /** Where the view is drawn: in a worker (OffscreenCanvas) or on the main thread. */
+  where: 'worker' | 'main' = 'main';
+  /** Why the view is drawn on the main thread though a worker was asked for (or null). */
+  fallback: string | null = null;
   readonly scene = new Scene();
   readonly camera = new PerspectiveCamera(40, 1, 0.05, 100);
   readonly controls: OrbitControls;
   readonly handles: TwistHandle[] = [];
-  private readonly grid = new GridHelper(4, 16, 0x66738a, 0x3a4250);
+  private readonly grid: GridHelper;
   private readonly raycaster = new Raycaster();
   private rig: Figure | null = null;
   /** Keep the figure in view as it moves (the user's orbit is kept). */
@@ -89,13 +105,32 @@ export class Viewport {
   private lastRender = 0;
   /** Draw only when something changed (the review page); false: every render() draws. */
   drawOnChange = false;
-  /** Adapt the pixel ratio to the frame rate (on unless a test needs fixed pixels). */
-  adaptive = true;
+  private adaptiveOn = true;
+  /**
+   * The pixel ratio the view draws at, adapted to the frame rate (in the worker, to the
+   * worker's frames; its ratio and changes are mirrored here).
+   */
   readonly resolution: AdaptiveResolution;
   /** Whether the renderer multisamples (not at 2 device pixels per CSS pixel, nor in software). */
-  readonly multisampled: boolean;
-  /** Frames drawn and frames skipped as unchanged (for the debug readout and the tests). */
-  readonly draws = { drawn: 0, skipped: 0 };
+  multisampled = false;
+  /**
+   * Frames drawn (in the worker: posted to it) and frames skipped as unchanged (for the tests);
+   * `worker` is what the worker says it drew.
+   */
+  readonly draws = { drawn: 0, skipped: 0, worker: 0 };
+  /**
+   * Called when a frame is on the canvas, with the number of frames drawn (`draws.drawn`) up to
+   * and including it: at once on the main thread, when the worker says so in a worker.
+   */
+  onPresented: ((drawn: number) => void) | null = null;
+  /** The last drawn frame's draw calls and triangles. */
+  readonly drawInfo = { calls: 0, triangles: 0 };
+  private worker: Worker | null = null;
+  private mirror: SceneMirror | null = null;
+  private packet: Float32Array = new Float32Array(0);
+  private statsWaiting = new Map<number, (s: WorkerStats | null) => void>();
+  private statsId = 0;
+  private readonly dpr: number;
   private dirty = true;
   private lastDrawMs = 0;
   private drewLast = false;
@@ -118,6 +153,7 @@ export class Viewport {
   constructor(
     readonly container: HTMLElement,
     readonly editable: boolean,
+    options: ViewportOptions = {},
   ) {
     // at two device pixels per CSS pixel (a tablet) edges are fine without multisampling,
     // which costs a software or mobile rasteriser the most; the ratio is capped at 2. A software
@@ -125,47 +161,164 @@ export class Viewport {
     // none either: with it the figure took 50 ms between frames under a 4x CPU throttle, 17 ms
     // without it (bench/review-draw.ts)
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
-    this.renderer = new WebGLRenderer({
-      antialias: dpr < 2 && !softwareRasteriser(),
-      preserveDrawingBuffer: false,
-    });
-    this.multisampled = this.renderer.getContextAttributes()?.antialias ?? false;
+    this.dpr = dpr;
     this.resolution = new AdaptiveResolution({ maxRatio: dpr });
-    this.renderer.setPixelRatio(dpr);
-    this.renderer.domElement.classList.add('viewport__canvas');
-    container.appendChild(this.renderer.domElement);
-    this.scene.background = new Color(0x20252e);
+    if (options.worker && canDrawInWorker()) {
+      this.canvas = document.createElement('canvas');
+      this.startWorker(options.spawnWorker);
+    } else {
+      if (options.worker) this.fallback = 'this browser cannot draw WebGL in a worker';
+      this.canvas = this.mainRenderer().domElement;
+    }
+    this.canvas.classList.add('viewport__canvas');
+    container.appendChild(this.canvas);
     this.camera.up.set(0, 0, 1); // the method's global frame: z up
     this.camera.position.set(2.2, -2.6, 1.7);
-    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.target.set(0, 0, 1.1);
     this.controls.enableDamping = true;
     this.controls.update();
-    this.grid.rotation.x = Math.PI / 2; // GridHelper lies in xz; the floor is xy
-    this.scene.add(this.grid);
-    const sky = new HemisphereLight(0xdfe8ff, 0x3a3228, 1.1);
-    sky.position.set(0, 0, 1);
-    this.scene.add(sky);
-    this.scene.add(new AmbientLight(0xffffff, 0.25));
-    const sun = new DirectionalLight(0xffffff, 1.9);
-    sun.position.set(2.5, -2, 4);
-    this.scene.add(sun);
-    const rim = new DirectionalLight(0x9fb4ff, 0.6);
-    rim.position.set(-3, 2.5, 2);
-    this.scene.add(rim);
-    // the floor, grid and lights never move: no matrix recomposed for them per frame
-    for (const o of this.scene.children) {
-      o.updateMatrix();
-      o.matrixAutoUpdate = false;
+    this.grid = buildStage(this.scene);
+    this.listen(this.canvas);
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+  }
+
+  /** Adapt the pixel ratio to the frame rate (on unless a test needs fixed pixels). */
+  get adaptive(): boolean {
+    return this.adaptiveOn;
+  }
+
+  set adaptive(on: boolean) {
+    this.adaptiveOn = on;
+    this.post({ type: 'adaptive', on });
+  }
+
+  private mainRenderer(): WebGLRenderer {
+    const renderer = new WebGLRenderer({
+      antialias: this.dpr < 2 && !softwareRasteriser(),
+      preserveDrawingBuffer: false,
+    });
+    this.multisampled = renderer.getContextAttributes()?.antialias ?? false;
+    renderer.setPixelRatio(this.resolution.ratio);
+    this.renderer = renderer;
+    this.where = 'main';
+    return renderer;
+  }
+
+  private startWorker(spawn?: () => Worker): void {
+    const offscreen = this.canvas.transferControlToOffscreen();
+    const worker = spawn?.() ?? takeRenderWorker();
+    this.worker = worker;
+    this.where = 'worker';
+    this.mirror = new SceneMirror(this.scene, this.camera);
+    worker.onmessage = (e: MessageEvent<FromWorker>) => this.fromWorker(e.data);
+    worker.onerror = (e: ErrorEvent) => {
+      e.preventDefault();
+      this.fallBack(`the render worker failed (${e.message || 'no message'})`);
+    };
+    const rect = this.container.getBoundingClientRect();
+    worker.postMessage(
+      {
+        type: 'init',
+        canvas: offscreen,
+        width: Math.max(1, Math.round(rect.width)),
+        height: Math.max(1, Math.round(rect.height)),
+        dpr: this.dpr,
+        adaptive: this.adaptiveOn,
+        throttle: 1,
+      } satisfies ToWorker,
+      [offscreen],
+    );
+  }
+
+  private fromWorker(m: FromWorker): void {
+    if (m.type === 'ready') {
+      this.multisampled = m.multisampled;
+    } else if (m.type === 'failed') {
+      this.fallBack(`the render worker could not draw (${m.message})`);
+    } else if (m.type === 'resolution') {
+      this.resolution.ratio = m.ratio;
+      this.resolution.changes = m.changes;
+      this.onResolution?.(m.ratio);
+    } else if (m.type === 'drawn') {
+      this.draws.worker = m.drawn;
+      this.onPresented?.(m.seq);
+      this.drawInfo.calls = m.calls;
+      this.drawInfo.triangles = m.triangles;
+    } else if (m.type === 'stats') {
+      const done = this.statsWaiting.get(m.id);
+      this.statsWaiting.delete(m.id);
+      done?.(m.stats);
     }
-    const el = this.renderer.domElement;
+  }
+
+  /** The worker went wrong: draw on the main thread on a new canvas, as if it never was. */
+  private fallBack(reason: string): void {
+    if (!this.worker) return;
+    this.worker.terminate();
+    this.worker = null;
+    this.mirror = null;
+    for (const done of this.statsWaiting.values()) done(null);
+    this.statsWaiting.clear();
+    this.fallback = reason;
+    this.resolution.ratio = this.resolution.settings.maxRatio;
+    const old = this.canvas;
+    this.unlisten(old);
+    this.controls.disconnect();
+    const canvas = this.mainRenderer().domElement;
+    canvas.classList.add('viewport__canvas');
+    old.replaceWith(canvas);
+    this.canvas = canvas;
+    this.controls.connect(canvas);
+    this.listen(canvas);
+    this.resize();
+    this.onResolution?.(this.resolution.ratio);
+  }
+
+  private post(m: ToWorker): void {
+    this.worker?.postMessage(m);
+  }
+
+  /**
+   * The worker's own figures (frames drawn, intervals and work per frame since the last reset),
+   * or null when the view is drawn on the main thread.
+   */
+  workerStats(reset = false): Promise<WorkerStats | null> {
+    if (!this.worker) return Promise.resolve(null);
+    const id = ++this.statsId;
+    return new Promise((resolve) => {
+      this.statsWaiting.set(id, resolve);
+      this.post({ type: 'stats', id, reset });
+    });
+  }
+
+  /**
+   * Emulate a CPU `rate` times slower in the worker (the browser test: the DevTools protocol's
+   * CPU throttle does not reach workers).
+   */
+  setWorkerThrottle(rate: number): void {
+    this.post({ type: 'throttle', rate });
+  }
+
+  /** The worker draws on its own animation frames (true) or as each frame arrives. */
+  setWorkerPace(raf: boolean): void {
+    this.post({ type: 'pace', raf });
+  }
+
+  private listen(el: HTMLCanvasElement): void {
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);
     el.addEventListener('pointerup', this.onPointerUp);
     el.addEventListener('pointercancel', this.onPointerUp);
-    this.resizeObserver = new ResizeObserver(() => this.resize());
-    this.resizeObserver.observe(container);
-    this.resize();
+  }
+
+  private unlisten(el: HTMLCanvasElement): void {
+    el.removeEventListener('pointerdown', this.onPointerDown, { capture: true });
+    el.removeEventListener('pointermove', this.onPointerMove);
+    el.removeEventListener('pointerup', this.onPointerUp);
+    el.removeEventListener('pointercancel', this.onPointerUp);
   }
 
   /** Frame the figure (as posed now) from a view; the target moves to its centre. */
@@ -189,6 +342,12 @@ export class Viewport {
     this.handles.length = 0;
     this.rig = rig;
     this.scene.add(rig);
+    if (this.worker) {
+      // the worker builds the same figure from the same spec; a stick rig is drawn here
+      if (rig instanceof Mannequin)
+        this.post({ type: 'figure', spec: rig.spec, hasSensor: rig.hasSensor });
+      else this.fallBack('only the mannequin is drawn in a worker');
+    }
     if (this.editable) {
       for (let b = 0; b < rig.bones.length; b++) {
         const h = new TwistHandle(b);
@@ -196,6 +355,7 @@ export class Viewport {
         this.scene.add(h);
       }
     }
+    this.mirror?.refresh();
   }
 
   /** Place the handles at the rig's joints, showing each joint's twist. */
@@ -222,13 +382,27 @@ export class Viewport {
       return;
     }
     // the interval between two frames drawn one after the other is what the draw costs
-    if (this.adaptive && this.drewLast && this.resolution.frame(now - this.lastDrawMs)) {
-      this.renderer.setPixelRatio(this.resolution.ratio);
-      this.onResolution?.(this.resolution.ratio);
+    const renderer = this.renderer;
+    if (renderer) {
+      if (this.adaptive && this.drewLast && this.resolution.frame(now - this.lastDrawMs)) {
+        renderer.setPixelRatio(this.resolution.ratio);
+        this.onResolution?.(this.resolution.ratio);
+      }
+      renderer.render(this.scene, this.camera);
+      this.drawInfo.calls = renderer.info.render.calls;
+      this.drawInfo.triangles = renderer.info.render.triangles;
+    } else if (this.worker && this.mirror) {
+      // the worker draws it (and adapts the pixel ratio to its own frames)
+      this.packet = this.mirror.pack(this.packet);
+      this.worker.postMessage({
+        type: 'frame',
+        packet: this.packet,
+        seq: this.draws.drawn + 1,
+      } satisfies ToWorker);
     }
-    this.renderer.render(this.scene, this.camera);
     this.remember();
     this.draws.drawn++;
+    if (renderer) this.onPresented?.(this.draws.drawn);
     this.lastDrawMs = now;
     this.drewLast = true;
   }
@@ -270,7 +444,7 @@ export class Viewport {
 
   /** Client (CSS pixel) coordinates of a world point. */
   toClient(world: Vector3): { x: number; y: number } {
-    const rect = this.renderer.domElement.getBoundingClientRect();
+    const rect = this.canvas.getBoundingClientRect();
     _v.copy(world).project(this.camera);
     return {
       x: rect.left + ((_v.x + 1) / 2) * rect.width,
@@ -288,14 +462,19 @@ export class Viewport {
   private resize(): void {
     const w = this.container.clientWidth || 1;
     const h = this.container.clientHeight || 1;
-    this.renderer.setSize(w, h);
+    if (this.renderer) this.renderer.setSize(w, h);
+    else {
+      this.canvas.style.width = `${w}px`;
+      this.canvas.style.height = `${h}px`;
+      this.post({ type: 'size', width: w, height: h });
+    }
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     this.dirty = true;
   }
 
   private setRay(e: PointerEvent): void {
-    const rect = this.renderer.domElement.getBoundingClientRect();
+    const rect = this.canvas.getBoundingClientRect();
     _ndc.set(
       ((e.clientX - rect.left) / rect.width) * 2 - 1,
       -((e.clientY - rect.top) / rect.height) * 2 + 1,
@@ -327,7 +506,7 @@ export class Viewport {
     if (angle === null) return;
     e.stopImmediatePropagation(); // not an orbit
     this.controls.enabled = false;
-    this.renderer.domElement.setPointerCapture(e.pointerId);
+    this.canvas.setPointerCapture(e.pointerId);
     this.drag = {
       bone: handle.bone,
       startAngleRad: angle,
@@ -335,13 +514,13 @@ export class Viewport {
     };
     handle.setActive(true);
     this.dirty = true;
-    this.renderer.domElement.style.cursor = 'grabbing';
+    this.canvas.style.cursor = 'grabbing';
   }
 
   private pointerMove(e: PointerEvent): void {
     if (!this.drag) {
       // hovering: say the ring can be grabbed
-      this.renderer.domElement.style.cursor = this.handleAt(e) ? 'grab' : '';
+      this.canvas.style.cursor = this.handleAt(e) ? 'grab' : '';
       return;
     }
     const h = this.handles.find((x) => x.bone === this.drag?.bone);
@@ -359,24 +538,25 @@ export class Viewport {
     this.drag = null;
     this.dirty = true;
     this.controls.enabled = true;
-    this.renderer.domElement.style.cursor = this.handleAt(e) ? 'grab' : '';
-    if (this.renderer.domElement.hasPointerCapture(e.pointerId)) {
-      this.renderer.domElement.releasePointerCapture(e.pointerId);
+    this.canvas.style.cursor = this.handleAt(e) ? 'grab' : '';
+    if (this.canvas.hasPointerCapture(e.pointerId)) {
+      this.canvas.releasePointerCapture(e.pointerId);
     }
   }
 
   dispose(): void {
-    const el = this.renderer.domElement;
-    el.removeEventListener('pointerdown', this.onPointerDown, { capture: true });
-    el.removeEventListener('pointermove', this.onPointerMove);
-    el.removeEventListener('pointerup', this.onPointerUp);
-    el.removeEventListener('pointercancel', this.onPointerUp);
+    const el = this.canvas;
+    this.unlisten(el);
     this.resizeObserver.disconnect();
     for (const h of this.handles) h.dispose();
     this.rig?.dispose();
     this.grid.dispose();
     this.controls.dispose();
-    this.renderer.dispose();
+    this.renderer?.dispose();
+    this.worker?.terminate();
+    this.worker = null;
+    for (const done of this.statsWaiting.values()) done(null);
+    this.statsWaiting.clear();
     el.remove();
   }
 }

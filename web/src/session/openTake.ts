@@ -16,6 +16,7 @@ import {
 import { DATA_SLOTS, NOMINAL_CYCLE_HZ } from '../dsp/signal';
 import { DEFAULT_CUTOFF_HZ, frameRateHz } from '../mocap/smoothing';
 import { solveFrames, type Solved } from '../mocap/solve';
+import { prewarmRenderWorker } from '../scene/renderWorkerPool';
 import type { RigSpec } from '../scene/Rig';
 import { playedTake, rigSpec, solveBones } from './document';
 import type { Frames } from './framesBinary';
@@ -78,6 +79,7 @@ export async function openTake(
     onStatus('Loading frames…');
     try {
       if (session.access === 'view') {
+        prewarmRenderWorker(); // the review page draws in it: its script loads meanwhile
         const cutoff = doc.smoothing_hz ?? DEFAULT_CUTOFF_HZ;
         const progressive = await loadProgressive(take, {
           bones: solveBones(doc),

@@ -82,6 +82,7 @@ export function ReviewPage({
     loop: null,
     follow: true,
     resolution: 1,
+    renderer: 'main',
   });
   const [glError, setGlError] = useState<string | null>(null);
   const [view, setView] = useState<'front' | 'side' | 'top' | 'free'>('free');
@@ -109,9 +110,12 @@ export function ReviewPage({
       spec,
       bones,
       loaded: progressive?.loaded,
+      // `?render=main` draws on the main thread (to compare with the worker; the readout says)
+      worker: new URLSearchParams(window.location.search).get('render') !== 'main',
     });
     player.setTwist(spec.names.map((name) => new TwistTrack(keysOf(doc, name))));
     player.onClock = setClock;
+    player.announce(); // the state from the start (where the view is drawn, among others)
     const d = formatTime(player.playback.duration);
     player.onTime = (time) => {
       const text = formatTime(time);
@@ -304,6 +308,13 @@ export function ReviewPage({
                 Resolution {Math.round(100 * clock.resolution)} %
               </span>
             )}
+            <span
+              className="review__resolution review__renderer"
+              data-testid="renderer"
+              title="Where the 3D view is drawn: in a worker (the page stays smooth while it draws) or on the page's main thread"
+            >
+              {clock.renderer}
+            </span>
           </div>
         </div>
         {showComments && (
