@@ -10,7 +10,7 @@ import re
 import urllib.error
 import urllib.request
 from pathlib import Path
-from typing import BinaryIO
+from typing import Protocol
 
 from accmocap.errors import UserError
 
@@ -40,7 +40,13 @@ def _save(server: str, token: str) -> None:
         json.dump(data, fh, indent=1)
 
 
-def request(method: str, url: str, body: bytes | BinaryIO | None = None, **headers: str) -> dict:
+class Readable(Protocol):
+    """A body urllib streams: a file, or one counting what it sends."""
+
+    def read(self, n: int = -1, /) -> bytes: ...
+
+
+def request(method: str, url: str, body: bytes | Readable | None = None, **headers: str) -> dict:
     req = urllib.request.Request(url, data=body, method=method, headers=headers)
     try:
         with urllib.request.urlopen(req, timeout=600) as answer:
@@ -67,7 +73,8 @@ def request(method: str, url: str, body: bytes | BinaryIO | None = None, **heade
 
 def resolve(server: str, link: str | None) -> tuple[str, str, bool]:
     """(server, token, made now): the shared link if given, else the kept one, else a new
-    workspace on the server (kept for the next time)."""
+    workspace on the server (kept for the next time). A link or kept token is asked of the
+    server once, here: one it does not know is one sentence (a UserError)."""
     server = server.rstrip("/")
     if link:
         m = LINK.match(link.strip())
@@ -83,6 +90,7 @@ def resolve(server: str, link: str | None) -> tuple[str, str, bool]:
         return server, token, False
     token = _load().get(server)
     if token:
+        request("GET", f"{server}/api/w/{token}")
         return server, token, False
     made = request(
         "POST",
