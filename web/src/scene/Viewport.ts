@@ -19,8 +19,11 @@
  * figure and draws each frame the main thread packs (SceneMirror) on its own animation frame,
  * adapting the pixel ratio to its own frames. The main thread keeps the scene, the pose, the
  * camera, the follow, the orbit/pinch controls and picking, and no longer waits for the
- * rasteriser's read-back. Where the browser cannot draw WebGL in a worker, or the worker fails,
- * the view is drawn here as before (`where` says which, `fallback` why).
+ * rasteriser's read-back. Until the worker has drawn its first frame (its script, context and
+ * shaders take a moment) the main thread draws on a canvas over the worker's, then hands over,
+ * so the first view does not wait for the worker. Where the browser cannot draw WebGL in a
+ * worker, or the worker fails, the view is drawn here as before (`where` says which, `fallback`
+ * why).
  */
 import {
   Box3,
@@ -126,6 +129,11 @@ export class Viewport {
   /** The last drawn frame's draw calls and triangles. */
   readonly drawInfo = { calls: 0, triangles: 0 };
   private worker: Worker | null = null;
+  /** The canvas the worker draws on (transferred), while there is a worker. */
+  private workerCanvas: HTMLCanvasElement | null = null;
+  /** The main thread draws until the worker has drawn a frame, then hands the view over. */
+  private handingOver = false;
+  private workerRatio = 0;
   private mirror: SceneMirror | null = null;
   private packet: Float32Array = new Float32Array(0);
   private statsWaiting = new Map<number, (s: WorkerStats | null) => void>();
@@ -164,8 +172,17 @@ export class Viewport {
     this.dpr = dpr;
     this.resolution = new AdaptiveResolution({ maxRatio: dpr });
     if (options.worker && canDrawInWorker()) {
-      this.canvas = document.createElement('canvas');
-      this.startWorker(options.spawnWorker);
+      // the worker's canvas, under the main thread's until the worker has drawn its first frame:
+      // its script, context and shaders take a moment, and the first view does not wait for them
+      const canvas = document.createElement('canvas');
+      canvas.classList.add('viewport__canvas');
+      container.appendChild(canvas);
+      this.workerCanvas = canvas;
+      this.startWorker(canvas, options.spawnWorker);
+      this.canvas = this.mainRenderer().domElement;
+      this.canvas.style.position = 'absolute';
+      this.canvas.style.left = '0';
+      this.canvas.style.top = '0';
     } else {
       if (options.worker) this.fallback = 'this browser cannot draw WebGL in a worker';
       this.canvas = this.mainRenderer().domElement;
@@ -207,11 +224,11 @@ export class Viewport {
     return renderer;
   }
 
-  private startWorker(spawn?: () => Worker): void {
-    const offscreen = this.canvas.transferControlToOffscreen();
+  private startWorker(canvas: HTMLCanvasElement, spawn?: () => Worker): void {
+    const offscreen = canvas.transferControlToOffscreen();
     const worker = spawn?.() ?? takeRenderWorker();
     this.worker = worker;
-    this.where = 'worker';
+    this.handingOver = true;
     this.mirror = new SceneMirror(this.scene, this.camera);
     worker.onmessage = (e: MessageEvent<FromWorker>) => this.fromWorker(e.data);
     worker.onerror = (e: ErrorEvent) => {
@@ -239,11 +256,14 @@ export class Viewport {
     } else if (m.type === 'failed') {
       this.fallBack(`the render worker could not draw (${m.message})`);
     } else if (m.type === 'resolution') {
+      this.workerRatio = m.ratio;
+      if (this.handingOver) return;
       this.resolution.ratio = m.ratio;
       this.resolution.changes = m.changes;
       this.onResolution?.(m.ratio);
     } else if (m.type === 'drawn') {
       this.draws.worker = m.drawn;
+      if (this.handingOver) this.handOver();
       this.onPresented?.(m.seq);
       this.drawInfo.calls = m.calls;
       this.drawInfo.triangles = m.triangles;
@@ -254,15 +274,48 @@ export class Viewport {
     }
   }
 
+  /** The worker has drawn a frame: its canvas is the view's from now on. */
+  private handOver(): void {
+    const worker = this.workerCanvas;
+    const main = this.renderer;
+    if (!worker || !main) return;
+    this.handingOver = false;
+    this.unlisten(this.canvas);
+    this.controls.disconnect();
+    this.canvas.remove();
+    main.dispose();
+    main.forceContextLoss();
+    this.renderer = null;
+    this.canvas = worker;
+    this.controls.connect(worker);
+    this.listen(worker);
+    this.where = 'worker';
+    this.resolution.ratio = this.workerRatio || this.resolution.settings.maxRatio;
+    this.resolution.changes = 0;
+    this.resize();
+    this.onResolution?.(this.resolution.ratio);
+  }
+
   /** The worker went wrong: draw on the main thread on a new canvas, as if it never was. */
   private fallBack(reason: string): void {
     if (!this.worker) return;
     this.worker.terminate();
     this.worker = null;
     this.mirror = null;
+    this.workerCanvas = null;
     for (const done of this.statsWaiting.values()) done(null);
     this.statsWaiting.clear();
     this.fallback = reason;
+    if (this.handingOver) {
+      // the main thread still draws: the worker's canvas (under it) goes
+      this.handingOver = false;
+      this.container.querySelectorAll('canvas.viewport__canvas').forEach((c) => {
+        if (c !== this.canvas) c.remove();
+      });
+      this.canvas.style.position = '';
+      this.onResolution?.(this.resolution.ratio);
+      return;
+    }
     this.resolution.ratio = this.resolution.settings.maxRatio;
     const old = this.canvas;
     this.unlisten(old);
@@ -391,7 +444,8 @@ export class Viewport {
       renderer.render(this.scene, this.camera);
       this.drawInfo.calls = renderer.info.render.calls;
       this.drawInfo.triangles = renderer.info.render.triangles;
-    } else if (this.worker && this.mirror) {
+    }
+    if (this.worker && this.mirror) {
       // the worker draws it (and adapts the pixel ratio to its own frames)
       this.packet = this.mirror.pack(this.packet);
       this.worker.postMessage({
@@ -463,9 +517,9 @@ export class Viewport {
     const w = this.container.clientWidth || 1;
     const h = this.container.clientHeight || 1;
     if (this.renderer) this.renderer.setSize(w, h);
-    else {
-      this.canvas.style.width = `${w}px`;
-      this.canvas.style.height = `${h}px`;
+    if (this.workerCanvas) {
+      this.workerCanvas.style.width = `${w}px`;
+      this.workerCanvas.style.height = `${h}px`;
       this.post({ type: 'size', width: w, height: h });
     }
     this.camera.aspect = w / h;
@@ -555,6 +609,7 @@ export class Viewport {
     this.renderer?.dispose();
     this.worker?.terminate();
     this.worker = null;
+    this.workerCanvas?.remove();
     for (const done of this.statsWaiting.values()) done(null);
     this.statsWaiting.clear();
     el.remove();
