@@ -191,6 +191,8 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(first.duration).toBeGreaterThan(HOUR_S - 1);
   expect(first.detail.total).toBeGreaterThan(200_000);
   expect(first.detail.loaded).toBeLessThan(0.05 * first.detail.total);
+  // the figure in under 2 s (issue 15; 0.39-0.77 s measured, the worker's start not waited for)
+  expect(first.atMs).toBeLessThan(2000);
   mkdirSync(join(OUT, "screenshots"), { recursive: true });
   await page.screenshot({ path: join(OUT, "screenshots", "review-hour-loading.png") });
   // the rest comes behind it

@@ -125,6 +125,13 @@ for (const size of SIZES) {
         .toBeGreaterThan(0.3);
       await page.getByRole("button", { name: "Pause" }).tap();
       await expect(page.getByRole("button", { name: "Play" })).toBeVisible();
+      // drawn in the render worker once it has drawn a frame (the main thread's first canvas
+      // is gone), and the toolbar says so
+      await expect
+        .poll(() => page.evaluate(() => window.__review!.viewport!.where))
+        .toBe("worker");
+      await expect(page.getByTestId("renderer")).toHaveText("worker");
+      await expect(page.locator(".review__viewport canvas")).toHaveCount(1);
       // paused, the still view is not drawn again frame after frame (the follow settles)
       await page.waitForTimeout(1500);
       const drawsPaused = await page.evaluate(() => ({ ...window.__review!.viewport!.draws }));
