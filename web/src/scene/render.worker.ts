@@ -91,6 +91,7 @@ function init(m: InitMessage): void {
 
 /** The last frame's own work (apply + render), ms: what an emulated slower CPU stretches. */
 let lastSpentMs = 0;
+const MAX_STRETCHED_MS = 1000 / 60;
 /** Animation frames without a packet in a row; after IDLE_TICKS the worker stops ticking. */
 let idleTicks = 0;
 const IDLE_TICKS = 30;
@@ -113,10 +114,13 @@ function draw(nowMs: number): void {
   // a CPU `throttle` times slower would take (throttle − 1) times the work longer before the
   // frame is done: wait that long first (without taking a core from the rest of the browser,
   // as the DevTools throttle suspends the main thread rather than spinning it)
-  const delay = s.throttle > 1 ? (s.throttle - 1) * lastSpentMs : 0;
+  // (at most a frame's work is stretched: a longer frame is the GPU process's wait, which a slower
+  // CPU would not make longer, and stretching it starved the next frames)
+  const delay = s.throttle > 1 ? (s.throttle - 1) * Math.min(lastSpentMs, MAX_STRETCHED_MS) : 0;
   if (delay >= 0.5) {
     scheduled = true;
-    setTimeout(() => drawNow(nowMs, delay), delay);
+    const from = performance.now();
+    setTimeout(() => drawNow(nowMs, performance.now() - from), delay);
   } else drawNow(nowMs, 0);
 }
 
