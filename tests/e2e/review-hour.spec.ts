@@ -336,14 +336,17 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
-  // the worker. Measured on the shared 2-core machine (load 5-7 from other jobs): the page's
-  // frames (clock, timeline, controls) at a median of 16.7 ms in every settled run, p95 33-67;
-  // the figure's frames in the worker at a median of 33-50 ms (p95 67-133). The bounds leave
-  // room for CI load and fail when the page's own frames slow down again or the worker stalls
+  // the worker. Measured on the shared 2-core machine (load 3-7 from other jobs): the page's
+  // frames (clock, timeline, controls) at a median of 16.7 ms in every settled run, p95 33-67
+  // (drawn on the main thread: 33-50 ms median); the figure's frames in the worker at a median
+  // of 33-67 ms (p95 50-133), as on the main thread: SwiftShader and the software compositor's
+  // read-back, not the main thread, hold it at 30 fps here. The bounds leave room for CI load and
+  // fail when the page's own frames slow down again (as when the main thread drew) or the
+  // worker stalls
   for (const r of soft.runs.slice(1)) {
     expect(r.interval.median).toBeLessThanOrEqual(20);
-    expect(r.worker!.interval.median).toBeLessThanOrEqual(67);
-    expect(r.worker!.frames).toBeGreaterThan(0.25 * r.frames);
+    expect(r.worker!.interval.median).toBeLessThanOrEqual(100);
+    expect(r.worker!.frames).toBeGreaterThan(0.15 * r.frames);
   }
   expect(onMain.view.where).toBe("main");
   expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
