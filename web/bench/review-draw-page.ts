@@ -101,7 +101,8 @@ async function runViewport(c: Config): Promise<string> {
     worker: c.worker ?? false,
     spawnWorker: () => new Worker(URL.createObjectURL(new Blob([source]))),
   });
-  if (c.worker && viewport.where !== 'worker') throw new Error(`no worker: ${viewport.fallback}`);
+  // (the main thread draws the first frames until the worker has drawn one)
+  if (c.worker && viewport.fallback) throw new Error(`no worker: ${viewport.fallback}`);
   viewport.adaptive = c.adaptive ?? true;
   viewport.setWorkerThrottle(c.workerThrottle ?? 1);
   if (c.pace === 'message') viewport.setWorkerPace(false);
@@ -118,6 +119,7 @@ async function runViewport(c: Config): Promise<string> {
     m.setPose(quat, 0, twist);
     viewport.render();
   });
+  if (c.worker && viewport.where !== 'worker') throw new Error('the worker never drew a frame');
   const worker = await viewport.workerStats();
   const info = viewport.drawInfo;
   const iv = intervals.slice(N - 200);
