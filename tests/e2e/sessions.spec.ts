@@ -320,7 +320,7 @@ test("an upload still in flight when the user leaves the session page is cancell
   expect(session.document.takes).toHaveLength(0);
 });
 
-test("someone given only the edit link adds a take from the Takes panel, and the owner plays it", async ({
+test("someone given only the edit link adds a take from the Takes panel and renames it, and the owner plays it", async ({
   page,
   browser,
 }) => {
@@ -362,20 +362,29 @@ test("someone given only the edit link adds a take from the Takes panel, and the
       await (await gpage.request.get(`/api/s/${made.edit_token}/workspace/recordings`)).json()
     ).items;
     expect(listed.map((r: { name: string }) => r.name)).toEqual(["guest-take.wav"]);
+    // and renames it through the edit link (it answered "no recording … here" from the
+    // guest's own workspace)
+    await takes.getByRole("button", { name: "rename guest-take.wav" }).click();
+    await takes
+      .getByRole("textbox", { name: "new name of guest-take.wav" })
+      .fill("guest-take, renamed");
+    await takes.getByRole("button", { name: "Save name" }).click();
+    await expect(takes.locator(".take-row").first()).toContainText("guest-take, renamed");
+    await expect(takes.getByRole("alert")).toHaveCount(0);
   } finally {
     await guest.close();
   }
 
   // the owner opens the session: the guest's take is there and plays (not a missing recording)
   const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items;
-  expect(owned.map((r: { name: string }) => r.name)).toEqual(["guest-take.wav"]);
+  expect(owned.map((r: { name: string }) => r.name)).toEqual(["guest-take, renamed"]);
   const recordingGets: number[] = [];
   page.on("response", (r) => {
     if (/\/recordings\/[^/]+(\/|$)/.test(new URL(r.url()).pathname)) recordingGets.push(r.status());
   });
   await page.goto(`/s/${made.edit_token}`);
   await expect(page.locator('[data-state="ready"]')).toBeVisible({ timeout: 30_000 });
-  await expect(page.getByTestId("takes")).toContainText("guest-take.wav (playing)");
+  await expect(page.getByTestId("takes")).toContainText("guest-take, renamed (playing)");
   // decoded and read: the only thing the page asks for is the board (the fixture names no
   // sensors), where the bug answered "no recording … it may have been deleted"
   await expect(page.getByRole("alert")).toHaveCount(1);

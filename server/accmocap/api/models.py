@@ -59,6 +59,13 @@ class RecordingUpdate(BaseModel):
     board_id: CleanStr | None = Field(default=None, max_length=64)
 
 
+class RecordingRename(BaseModel):
+    """A new name for a recording (all an edit link may change of its workspace's recordings)."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: CleanStr = Field(min_length=1, max_length=255)
+
+
 class RecordingPublic(RecordingBase):
     id: str
     created_at: datetime

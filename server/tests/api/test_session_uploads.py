@@ -166,3 +166,27 @@ def test_an_upload_is_reached_only_through_its_own_sessions_links(client, owner,
     r = client.delete(f"/api/s/{session['edit_token']}/uploads/{upload_id}", headers=TUS)
     assert r.status_code == 204
     assert owner.get(f"/uploads/{upload_id}").status_code == 404
+
+
+def test_an_edit_link_renames_its_sessions_takes_and_a_view_link_cannot(
+    client, owner, session, board_wav
+):
+    """The Takes panel's rename, for whoever holds only the edit link: the name changes in the
+    session's workspace (the owner sees it); a view link is 403, a stranger's recording 404."""
+    edit, view = session["edit_token"], session["view_token"]
+    rec_id = upload(client, edit, board_wav.read_bytes())
+    r = client.patch(f"/api/s/{edit}/workspace/recordings/{rec_id}", json={"name": "take 3"})
+    assert r.status_code == 200, r.text
+    assert r.json()["name"] == "take 3"
+    assert owner.get(f"/recordings/{rec_id}").json()["name"] == "take 3"
+    r = client.patch(f"/api/s/{view}/workspace/recordings/{rec_id}", json={"name": "x"})
+    assert r.status_code == 403
+    r = client.patch(f"/api/s/{edit}/workspace/recordings/{rec_id}", json={"board_id": None})
+    assert r.status_code == 422  # the board stays the owner's to set
+    # a recording of another workspace is not reached through this session's edit link
+    other = new_workspace(client, "stranger's")
+    theirs = other.post("/sessions", json={"document": DOC}).json()
+    their_rec = upload(client, theirs["edit_token"], board_wav.read_bytes())
+    r = client.patch(f"/api/s/{edit}/workspace/recordings/{their_rec}", json={"name": "x"})
+    assert r.status_code == 404
+    assert other.get(f"/recordings/{their_rec}").json()["name"] != "x"

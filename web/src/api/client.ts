@@ -233,6 +233,23 @@ export async function renameRecording(id: string, name: string): Promise<Recordi
   return (await ok(api.PATCH(RECORDING, { params, body: { name } }))).data;
 }
 
+/**
+ * Rename one of the session's workspace's recordings through its edit link (the Takes panel: the
+ * page may be opened by the edit link alone, from another browser's workspace).
+ */
+export async function renameSessionTake(
+  token: string,
+  id: string,
+  name: string,
+): Promise<RecordingPublic> {
+  const params = { path: { token, recording_id: id } };
+  return (
+    await ok(
+      api.PATCH('/api/s/{token}/workspace/recordings/{recording_id}', { params, body: { name } }),
+    )
+  ).data;
+}
+
 /** Which physical sensor (serial) sat at each of the board's positions for this recording. */
 export async function setRecordingSensors(
   id: string,

@@ -450,6 +450,27 @@ export interface paths {
     patch?: never;
     trace?: never;
   };
+  '/api/s/{token}/workspace/recordings/{recording_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    /**
+     * Rename Session Workspace Recording
+     * @description Through a session's edit link: rename one of the session's workspace's recordings (the
+     *     Takes panel's rename; a view link is 403). Its board and serials stay the owner's to set.
+     */
+    patch: operations['rename_session_workspace_recording_api_s__token__workspace_recordings__recording_id__patch'];
+    trace?: never;
+  };
   '/api/w/{workspace_token}': {
     parameters: {
       query?: never;
@@ -1564,6 +1585,14 @@ export interface components {
        * @enum {string}
        */
       status: 'queued' | 'decoding' | 'done' | 'failed';
+    };
+    /**
+     * RecordingRename
+     * @description A new name for a recording (all an edit link may change of its workspace's recordings).
+     */
+    RecordingRename: {
+      /** Name */
+      name: string;
     };
     /**
      * RecordingUpdate
@@ -4025,6 +4054,60 @@ export interface operations {
         };
       };
       /** @description a view link cannot add takes */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  rename_session_workspace_recording_api_s__token__workspace_recordings__recording_id__patch: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['RecordingRename'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description a view link cannot rename takes */
       403: {
         headers: {
           [name: string]: unknown;

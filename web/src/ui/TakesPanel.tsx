@@ -11,7 +11,7 @@ import { Link } from 'react-router-dom';
 import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import {
   apiErrorText,
-  renameRecording,
+  renameSessionTake,
   sessionWorkspaceRecordings,
   type RecordingPublic,
 } from '../api/client';
@@ -81,7 +81,7 @@ export function TakesPanel({
       return;
     }
     try {
-      await renameRecording(renaming.id, name);
+      await renameSessionTake(token, renaming.id, name);
       setRenamed((r) => ({ ...r, [renaming.id]: name }));
       setRenaming(null);
       setRenameError(null);

@@ -39,6 +39,7 @@ from accmocap.api.models import (
     JobEvent,
     RecordingList,
     RecordingPublic,
+    RecordingRename,
     RecordingUpdate,
     SensorMap,
     no_control_chars,
@@ -523,6 +524,30 @@ def list_session_workspace_recordings(
     (the takes it may add; a view link is 403)."""
     response.headers.update(SHARED_HEADERS)
     return _workspace_recordings(db, workspace.id, limit, offset)
+
+
+@session_workspace_router.patch(
+    "/recordings/{recording_id}",
+    response_model=RecordingPublic,
+    responses={
+        403: {"model": ErrorBody, "description": "a view link cannot rename takes"},
+        404: ERRORS[404],
+    },
+)
+def rename_session_workspace_recording(
+    recording_id: str,
+    body: RecordingRename,
+    workspace: EditLinkWorkspace,
+    db: DbDep,
+    response: Response,
+) -> RecordingPublic:
+    """Through a session's edit link: rename one of the session's workspace's recordings (the
+    Takes panel's rename; a view link is 403). Its board and serials stay the owner's to set."""
+    response.headers.update(SHARED_HEADERS)
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    rec.name = body.name
+    db.commit()
+    return _one(db, rec)
 
 
 # -- a session's view: the recordings it uses, read only ------------------------------------
