@@ -258,7 +258,7 @@ export function TakesPanel({
             label="recording to add"
             hideLabel
             options={[
-              { value: '', label: 'add a recording of this session’s workspace…' },
+              { value: '', label: 'add a recording…' },
               ...addable.map((r) => ({
                 value: r.id,
                 label: `${r.name || 'Untitled recording'} (${Math.round(r.duration_s)} s)`,
