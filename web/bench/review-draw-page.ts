@@ -57,8 +57,6 @@ export interface Config {
   worker?: boolean;
   /** With `worker`: the worker's work emulated this many times slower (CDP does not reach it). */
   workerThrottle?: number;
-  /** With `worker`: draw on the worker's animation frames (the default) or as frames arrive. */
-  pace?: 'raf' | 'message';
 }
 
 const SPEC = {
@@ -105,7 +103,6 @@ async function runViewport(c: Config): Promise<string> {
   if (c.worker && viewport.fallback) throw new Error(`no worker: ${viewport.fallback}`);
   viewport.adaptive = c.adaptive ?? true;
   viewport.setWorkerThrottle(c.workerThrottle ?? 1);
-  if (c.pace === 'message') viewport.setWorkerPace(false);
   if (c.grid === false) (viewport.scene.children[0] as GridHelper).visible = false; // added first
   const m = new Mannequin(SPEC);
   viewport.setRig(m);

@@ -7,7 +7,9 @@ and no more. A clip that has a ``retiming`` (pairs and a method) but no time map
 here from its pairs: the warp's two ends pinned to the retiming's span (``start_s``/``end_s``,
 the handles under the page's take track; None: the take's first and last frame) and the clip's
 0 and duration (web/src/mocap/peakTimeline.ts warpKnots), ``smooth`` through them when asked,
-else ``linear`` (a ``dtw`` warp needs the page's alignment; its pairs alone are drawn linearly).
+else ``linear``. A ``dtw`` warp is the page's alignment: the page saves a linear stand-in map at
+once and the dtw map when it has aligned (web/src/session/retiming.ts), and until then
+``dtw_pending`` says the clip has no dtw timing to give.
 """
 
 from __future__ import annotations
@@ -47,6 +49,19 @@ def retiming_of(document: Mapping[str, Any], clip_id: str) -> Mapping[str, Any] 
         ),
         None,
     )
+
+
+def dtw_pending(document: Mapping[str, Any], clip: Mapping[str, Any]) -> bool:
+    """The clip is retimed by dtw on a take but its saved map is not the dtw's (the page's
+    linear stand-in, or none yet): its timing is not the dtw's until the page has aligned."""
+    tm = clip.get("time_map")
+    dtw = any(
+        r.get("clip") == clip.get("id")
+        and r.get("method") == "dtw"
+        and (not tm or r.get("take") == tm.get("take"))
+        for r in document.get("retiming") or []
+    )
+    return dtw and (not tm or tm.get("method") != "dtw")
 
 
 def retiming_span(

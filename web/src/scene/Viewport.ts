@@ -355,11 +355,6 @@ export class Viewport {
     this.post({ type: 'throttle', rate });
   }
 
-  /** The worker draws on its own animation frames (true) or as each frame arrives. */
-  setWorkerPace(raf: boolean): void {
-    this.post({ type: 'pace', raf });
-  }
-
   private listen(el: HTMLCanvasElement): void {
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);

@@ -48,7 +48,8 @@ function post(m: FromWorker): void {
   self.postMessage(m);
 }
 
-let paceByRaf = typeof self.requestAnimationFrame === 'function';
+// a worker's animation frames where the browser has them (Chrome, Firefox), else as soon as may be
+const paceByRaf = typeof self.requestAnimationFrame === 'function';
 const nextFrame = (cb: (t: number) => void): void => {
   if (paceByRaf) self.requestAnimationFrame(cb);
   else setTimeout(() => cb(performance.now()), 0);
@@ -184,8 +185,6 @@ self.onmessage = (e: MessageEvent<ToWorker>) => {
       }
     } else if (m.type === 'adaptive' && state) {
       state.adaptive = m.on;
-    } else if (m.type === 'pace') {
-      paceByRaf = m.raf && typeof self.requestAnimationFrame === 'function';
     } else if (m.type === 'throttle' && state) {
       state.throttle = m.rate;
     } else if (m.type === 'stats') {

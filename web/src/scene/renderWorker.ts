@@ -31,7 +31,6 @@ export type ToWorker =
   | { type: 'frame'; packet: Float32Array; seq: number }
   | { type: 'adaptive'; on: boolean }
   | { type: 'throttle'; rate: number }
-  | { type: 'pace'; raf: boolean }
   | { type: 'stats'; id: number; reset: boolean };
 
 /** The worker's figures (what the browser test and the readout read). */

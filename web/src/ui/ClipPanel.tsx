@@ -36,7 +36,7 @@ async function detail(r: Response): Promise<string> {
 /**
  * The clip's retiming is dtw but its saved time map is the linear stand-in the page saves while
  * dtw aligns (session/retiming.ts withRetiming): the server refuses to export it (409), so the
- * links wait until the dtw map is saved.
+ * links wait until the dtw map is saved (the server's twin: clips/timemap.py dtw_pending).
  */
 export function dtwAligning(doc: SessionDoc, clip: Clip): boolean {
   const tm = clip.time_map;

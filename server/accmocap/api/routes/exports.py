@@ -83,21 +83,12 @@ def export_take(
     doc = stored_document(s)
     if clip is not None:
         from accmocap.clips.mapping import clip_source
-        from accmocap.clips.timemap import retiming_of
+        from accmocap.clips.timemap import dtw_pending, retiming_of
 
         entry = clip_entry(doc, clip)
         span = None
         retiming = retiming_of(doc, clip)
-        time_map = entry.get("time_map")
-        dtw = any(
-            r.get("clip") == clip
-            and r.get("method") == "dtw"
-            and (not time_map or r.get("take") == time_map.get("take"))
-            for r in doc.get("retiming") or []
-        )
-        if dtw and (not time_map or time_map.get("method") != "dtw"):
-            # the page saves a linear stand-in at once and the dtw map when it has aligned
-            # (web/src/session/retiming.ts): exporting now would give the stand-in's timing
+        if dtw_pending(doc, entry):  # exporting now would give the page's stand-in timing
             raise ApiError(
                 409,
                 "this clip's dtw alignment has not been saved yet: open the session page, let "
@@ -105,7 +96,7 @@ def export_take(
                 "the linear or smooth method",
                 SHARED_HEADERS,
             )
-        if not time_map and retiming is not None:
+        if not entry.get("time_map") and retiming is not None:
             # pairs but no time map yet: the warp's ends are the retimed take's first and last frame
             rec = queries.session_recording(db, s, str(retiming["take"]))
             queries.require_done(db, rec, f"/api/s/{token}/recordings/{rec.id}/events")
