@@ -56,6 +56,21 @@ def _put(client, token: str, change) -> None:
     assert r.status_code == 200, r.text
 
 
+def _clip_of_the_take(client, demo):
+    """The demo's take exported at 60 fps and imported back as a clip: (view link, edit link,
+    take id, the clip's entry, its keys, the take's frame times)."""
+    view, edit = demo["view_token"], demo["edit_token"]
+    take = client.get(f"/api/s/{edit}").json()["document"]["active_take"]
+    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
+    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
+        "clip"
+    ]
+    _, keys = read_clip(plain, "c.bvh")
+    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
+    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    return view, edit, take, clip, keys, t
+
+
 def test_a_retimed_clip_exports_on_the_takes_clock(client, demo, tmp_path):
     view, edit = demo["view_token"], demo["edit_token"]
     doc = client.get(f"/api/s/{edit}").json()["document"]
@@ -123,17 +138,8 @@ def test_a_retimed_clip_exports_on_the_takes_clock(client, demo, tmp_path):
 
 
 def test_a_clip_with_pairs_but_no_time_map_exports_through_the_linear_warp(client, demo):
-    view, edit = demo["view_token"], demo["edit_token"]
-    doc = client.get(f"/api/s/{edit}").json()["document"]
-    take = doc["active_take"]
-    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
-    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
-        "clip"
-    ]
-    _, keys = read_clip(plain, "c.bvh")
+    view, edit, take, clip, keys, t = _clip_of_the_take(client, demo)
     W = keys.rotations()
-    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
-    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
     take_s = float(t[-1] - t[0])
     # two pairs on the export's 30 fps grid, landing on clip frames: the clip's first third
     # played over the take's first half
@@ -164,17 +170,8 @@ def test_a_retiming_with_a_span_exports_exactly_the_span(client, demo):
     """The span handles on the page's take track (Retiming start_s/end_s): the warp's ends are
     pinned to them, not to the take's first and last frame, so the retimed export starts at the
     span's start with the clip's first frame and ends at the span's end with its last."""
-    view, edit = demo["view_token"], demo["edit_token"]
-    doc = client.get(f"/api/s/{edit}").json()["document"]
-    take = doc["active_take"]
-    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
-    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
-        "clip"
-    ]
-    _, keys = read_clip(plain, "c.bvh")
+    view, edit, take, clip, keys, t = _clip_of_the_take(client, demo)
     W = keys.rotations()
-    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
-    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
     take_s = float(t[-1] - t[0])
     # a span of whole 30 fps frames well inside the take, and one pair in it
     k_start, k_len = 45, int(take_s * 30 * 0.5)
@@ -331,16 +328,7 @@ def test_a_dtw_retiming_still_aligning_is_not_exported_with_its_stand_in(client,
     """The page saves a dtw edit at once with a linear stand-in map (method "linear", no inputs
     hash) and the dtw map when it arrives: an export in between would carry the stand-in's
     timing under the dtw name, so it is refused with a sentence until the dtw map is saved."""
-    view, edit = demo["view_token"], demo["edit_token"]
-    doc = client.get(f"/api/s/{edit}").json()["document"]
-    take = doc["active_take"]
-    plain = client.get(f"/api/s/{view}/export.bvh", params={"fps": 60}).content
-    clip = client.post(f"/api/s/{edit}/clips", params={"name": "c.bvh"}, content=plain).json()[
-        "clip"
-    ]
-    _, keys = read_clip(plain, "c.bvh")
-    csv = client.get(f"/api/s/{view}/recordings/{take}/frames.csv", params={"calibrated": 1}).text
-    t = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)[:, 0]
+    view, edit, take, clip, keys, t = _clip_of_the_take(client, demo)
     t0, t1 = float(t[0]), float(t[-1])
     pairs = [{"take_t": t0 + 2.0, "source_t": keys.duration_s / 3, "pinned": True}]
 
