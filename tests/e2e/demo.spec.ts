@@ -231,10 +231,18 @@ test('live from the line-in: the rig follows the frames, torso up and right arm 
     await expect
       .poll(async () => (await boneZ())?.[0] ?? 0, { timeout: 15_000 })
       .toBeGreaterThan(0.95);
-    const z = (await boneZ()) ?? [];
-    expect(z[1]).toBeLessThan(-0.95); // right upper arm hangs
-    expect(z[3]).toBeLessThan(-0.9); // left upper arm hangs (swinging gently)
-    expect(z[4]).toBeLessThan(-0.9); // and so does the left forearm, a little bent
+    // all at one moment of the rest (the limbs' filters settle a few frames after the torso's
+    // lock; one sample just then read the forearm at -0.87 on a loaded machine): what is still
+    // wrong after a few seconds of rest is named with its value
+    const hanging = async () => {
+      const z = (await boneZ()) ?? [];
+      const wrong: string[] = [];
+      if (!((z[1] ?? 0) < -0.95)) wrong.push(`right upper arm z ${z[1]}`); // hangs
+      if (!((z[3] ?? 0) < -0.9)) wrong.push(`left upper arm z ${z[3]}`); // swinging gently
+      if (!((z[4] ?? 0) < -0.9)) wrong.push(`left forearm z ${z[4]}`); // a little bent
+      return wrong.join(', ');
+    };
+    await expect.poll(hanging, { timeout: 3_000 }).toBe('');
     await page.getByRole('button', { name: 'Stop live' }).click();
   } finally {
     await browser.close();
