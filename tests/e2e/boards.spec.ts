@@ -27,7 +27,7 @@ test("a board picked on /upload gives the take its serials: it plays without a s
   const tag = `b${Date.now()}`;
   const serials = ["s1", "s2", "s3", "s4", "s5"].map((p) => `${tag}-${p}`);
   await page.goto("/upload");
-  const board = page.getByRole("combobox", { name: "Board" });
+  const board = page.getByRole("combobox", { name: "Board", exact: true });
   await board.selectOption({ label: "New board…" });
   await page.getByRole("textbox", { name: "Board name" }).fill(`Board ${tag}`);
   for (const [k, p] of ["s1", "s2", "s3", "s4", "s5"].entries()) {
@@ -101,7 +101,7 @@ test("a board picked on /upload gives the take its serials: it plays without a s
   // the session page's chooser reaches the same board (it is on the server, not in /upload)
   await expect(
     page
-      .getByRole("combobox", { name: "Board" })
+      .getByRole("combobox", { name: "Board", exact: true })
       .getByRole("option", { name: `Board ${tag}` }),
   ).toHaveCount(1);
 });
@@ -134,11 +134,145 @@ test("serials typed before boards existed are offered once as a new board", asyn
     .getByRole("textbox", { name: "Board name" })
     .fill("From before boards");
   await page.getByRole("button", { name: "Save board" }).click();
-  const board = page.getByRole("combobox", { name: "Board" });
+  const board = page.getByRole("combobox", { name: "Board", exact: true });
   await expect(board.locator("option:checked")).toHaveText(
     "From before boards",
   );
   await page.reload();
   await expect(page.getByTestId("board-legacy")).toHaveCount(0); // offered once
   await expect(page.getByTestId("board-summary")).toContainText("s5 old-5");
+});
+
+test("someone given only the edit link chooses the board of the take they added, and it plays", async ({
+  page,
+  browser,
+}) => {
+  const tag = `g${Date.now()}`;
+  const positions = ["s1", "s2", "s3", "s4", "s5"];
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  // the owner's workspace: a board, its sensors range calibrated, a session without a board
+  const ws = await workspaceOf(page);
+  const sensors = Object.fromEntries(positions.map((p) => [p, `${tag}-${p}`]));
+  const board = await (
+    await page.request.post(`${ws}/boards`, {
+      data: { name: `Owner board ${tag}`, sensors },
+    })
+  ).json();
+  for (const serial of Object.values(sensors)) {
+    const r = await page.request.post(
+      `${ws}/sensors/${serial}/range-calibration`,
+      {
+        data: { calibration: IDENTITY },
+      },
+    );
+    expect(r.status()).toBe(201);
+  }
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Board by link" } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+
+  // a colleague's browser: its own workspace, and only the session's edit link
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const boardCalls: string[] = [];
+    gpage.on("request", (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/boards(\/|$)|\/board$/.test(path))
+        boardCalls.push(`${r.method()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}`);
+    const takes = gpage.getByTestId("takes");
+    await expect(takes).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    // the session's chooser lists the owner's board (through the link)
+    await expect(
+      gpage
+        .getByRole("combobox", { name: "Board", exact: true })
+        .getByRole("option", {
+          name: `Owner board ${tag}`,
+        }),
+    ).toHaveCount(1);
+    await takes
+      .getByLabel("WAV file to upload into this session")
+      .setInputFiles({
+        name: "guest-take.wav",
+        mimeType: "audio/wav",
+        buffer: readFileSync(
+          join(
+            __dirname,
+            "..",
+            "..",
+            "fixtures",
+            "wave_laptop_22k",
+            "recording.wav",
+          ),
+        ),
+      });
+    await expect(takes.getByRole("status")).toContainText(
+      "Uploaded and added to this session",
+      {
+        timeout: 30_000,
+      },
+    );
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({
+      timeout: 10_000,
+    });
+    await takes.getByRole("button", { name: "Switch to this take" }).click();
+    // the take names no sensors: the page asks for its board
+    await expect(gpage.getByTestId("take-blocked")).toContainText(
+      "does not say which sensors made it",
+      { timeout: 60_000 },
+    );
+    const set = gpage.waitForResponse(
+      (r) =>
+        r.request().method() === "PUT" &&
+        /\/board$/.test(new URL(r.url()).pathname),
+    );
+    const chooser = takes.getByRole("combobox", {
+      name: "board of guest-take.wav",
+    });
+    await expect(chooser.locator("option:checked")).toHaveText("no board");
+    await chooser.selectOption({ label: `Owner board ${tag}` });
+    const answer = await set;
+    expect(answer.status()).toBe(200);
+    const recId = (await answer.json()).id as string;
+    expect(new URL(answer.url()).pathname).toBe(
+      `/api/s/${edit}/workspace/recordings/${recId}/board`,
+    );
+    // opened again with the board's serials and ranges: no prompt, and it plays
+    await expect(gpage.locator('[data-state="ready"]')).toBeVisible({
+      timeout: 60_000,
+    });
+    await expect(gpage.getByTestId("take-blocked")).toHaveCount(0);
+    await expect(gpage.getByRole("alert")).toHaveCount(0);
+    await expect(
+      gpage
+        .getByTestId("takes")
+        .getByRole("combobox", { name: "board of guest-take.wav" })
+        .locator("option:checked"),
+    ).toHaveText(`Owner board ${tag}`);
+    await gpage.getByRole("button", { name: "Play" }).click();
+    await expect
+      .poll(() => gpage.evaluate(() => window.__accmocap?.playback.time ?? 0), {
+        timeout: 10_000,
+      })
+      .toBeGreaterThan(0.5);
+    // nothing about boards went to the guest's own workspace
+    expect(boardCalls.length).toBeGreaterThan(0);
+    expect(boardCalls.filter((c) => c.includes("/api/w/"))).toEqual([]);
+  } finally {
+    await guest.close();
+  }
+  // the owner's workspace: the guest's take, made with the owner's board
+  const owned = (await (await page.request.get(`${ws}/recordings`)).json())
+    .items;
+  expect(
+    owned.map((r: { name: string; board_id: string }) => [r.name, r.board_id]),
+  ).toEqual([["guest-take.wav", board.id]]);
 });

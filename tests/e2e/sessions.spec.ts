@@ -83,7 +83,7 @@ test("a recording opens in a new session, is renamed and deleted from /recording
   await page.goto("/upload");
   // the board, chosen once (a new one, kept on the server): every take uploaded here knows
   // its serials from it
-  const board = page.getByRole("combobox", { name: "Board" });
+  const board = page.getByRole("combobox", { name: "Board", exact: true });
   await board.selectOption({ label: "New board…" });
   await page.getByRole("textbox", { name: "Board name" }).fill("lists board");
   for (const p of ["s1", "s2", "s3", "s4", "s5"]) {

@@ -66,7 +66,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
 
   // 1. the board, made once on /upload (its five serials), then the three takes
   await page.goto('/upload');
-  const board = page.getByRole('combobox', { name: 'Board' });
+  const board = page.getByRole('combobox', { name: 'Board', exact: true });
   await board.selectOption({ label: 'New board…' });
   await page.getByRole('textbox', { name: 'Board name' }).fill('Legs board');
   for (const p of ['s1', 's2', 's3', 's4', 's5']) {
@@ -125,7 +125,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
     await page.getByRole('combobox', { name: `sensor of ${bone}` }).selectOption(`s${k + 1}`);
   }
   // the board came with the session, and its serials
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByRole('textbox', { name: 'serial of s5' })).toHaveValue('legs-s5');
@@ -211,7 +211,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   );
   await expect(takes.getByRole('combobox', { name: 'role of walk.wav' })).toHaveValue('motion');
   await expect(takes).toContainText('walk.wav (playing)');
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByTestId('heights')).toContainText('lowest joint on the ground');
@@ -228,7 +228,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
     );
   }
   await expect(page.getByTestId('range-hint')).toHaveText('5 of 5 sensors range-calibrated.');
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByTestId('board-summary')).toContainText('5 of 5 range calibrated');

@@ -4,8 +4,9 @@ the blob store, and the three capabilities a route can ask for.
 - ``Workspace``: ``/api/w/{workspace_token}/...``, everything of one workspace.
 - ``ViewLink`` / ``EditLink``: ``/api/s/{token}/...``, one session (an edit link is also a
   view link; a view link on an ``EditLink`` route answers 403).
-- ``EditLinkWorkspace``: the workspace of the session an edit link opens (uploads and the
-  recordings list through a session's edit link: a take lands where the session's data is).
+- ``EditLinkWorkspace``: the workspace of the session an edit link opens (uploads, the
+  recordings list, a take's name and board through a session's edit link: a take lands, and
+  is changed, where the session's data is).
 
 An unknown or revoked token is 404 (never 403: a stranger learns nothing about which tokens
 exist), answered with ``Cache-Control: no-store``.
@@ -131,8 +132,8 @@ def edit_link_workspace(token: str, request: Request) -> WorkspaceRef:
         if not linked.can_edit:
             raise ApiError(
                 403,
-                "this is a view link: it cannot add takes; ask the session's owner for an "
-                "edit link",
+                "this is a view link: it cannot add or change takes; ask the session's owner "
+                "for an edit link",
                 SHARED_HEADERS,
             )
         ws = db.get(WorkspaceRow, linked.session.workspace_id)

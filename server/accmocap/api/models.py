@@ -60,10 +60,18 @@ class RecordingUpdate(BaseModel):
 
 
 class RecordingRename(BaseModel):
-    """A new name for a recording (all an edit link may change of its workspace's recordings)."""
+    """A new name for a recording, through a session's edit link (its board is set with
+    RecordingBoard; its own serials stay the workspace's to set)."""
 
     model_config = ConfigDict(extra="forbid")
     name: CleanStr = Field(min_length=1, max_length=255)
+
+
+class RecordingBoard(BaseModel):
+    """The board a recording was made with (null: none), set through a session's edit link."""
+
+    model_config = ConfigDict(extra="forbid")
+    board_id: CleanStr | None = Field(max_length=64)
 
 
 class RecordingPublic(RecordingBase):

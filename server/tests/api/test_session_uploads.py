@@ -182,7 +182,7 @@ def test_an_edit_link_renames_its_sessions_takes_and_a_view_link_cannot(
     r = client.patch(f"/api/s/{view}/workspace/recordings/{rec_id}", json={"name": "x"})
     assert r.status_code == 403
     r = client.patch(f"/api/s/{edit}/workspace/recordings/{rec_id}", json={"board_id": None})
-    assert r.status_code == 422  # the board stays the owner's to set
+    assert r.status_code == 422  # a rename only: the board has its own route (below)
     # a recording of another workspace is not reached through this session's edit link
     other = new_workspace(client, "stranger's")
     theirs = other.post("/sessions", json={"document": DOC}).json()
@@ -190,3 +190,68 @@ def test_an_edit_link_renames_its_sessions_takes_and_a_view_link_cannot(
     r = client.patch(f"/api/s/{edit}/workspace/recordings/{their_rec}", json={"name": "x"})
     assert r.status_code == 404
     assert other.get(f"/recordings/{their_rec}").json()["name"] != "x"
+
+
+def test_an_edit_link_sets_the_board_of_its_sessions_take(client, owner, session, board_wav):
+    """Someone holding only the edit link chooses the board of a take they added: one of the
+    session's workspace's boards (the owner sees it set, with the board's serials); another
+    workspace's board is 404, as is another workspace's recording; a view link is 403."""
+    edit, view = session["edit_token"], session["view_token"]
+    guest_own = new_workspace(client, "guest's own")
+    mine = owner.post(
+        "/boards", json={"name": "owner's board", "sensors": {"s1": "A1", "s2": "A2"}}
+    ).json()
+    theirs = guest_own.post("/boards", json={"name": "guest's board"}).json()
+    rec_id = upload(client, edit, board_wav.read_bytes())
+    # the board list the chooser reads through the edit link: the session's workspace's only
+    listed = client.get(f"/api/s/{edit}/boards")
+    assert listed.status_code == 200 and listed.headers["Cache-Control"] == "no-store"
+    assert [b["name"] for b in listed.json()["items"]] == ["owner's board"]
+
+    r = client.put(
+        f"/api/s/{edit}/workspace/recordings/{rec_id}/board", json={"board_id": mine["id"]}
+    )
+    assert r.status_code == 200, r.text
+    assert r.headers["Cache-Control"] == "no-store"
+    assert r.json()["board_id"] == mine["id"]
+    seen = owner.get(f"/recordings/{rec_id}").json()
+    assert seen["board_id"] == mine["id"]
+    # the upload named its own serials at every position: they stay, as the owner's PATCH keeps
+    assert seen["sensors"]["s1"] == "S1"
+    assert owner.get(f"/boards/{mine['id']}").json()["recordings"] == 1
+
+    # a board of the holder's own browser's workspace is not the session's: refused, unchanged
+    r = client.put(
+        f"/api/s/{edit}/workspace/recordings/{rec_id}/board", json={"board_id": theirs["id"]}
+    )
+    assert r.status_code == 404 and "no board" in r.json()["detail"]
+    assert owner.get(f"/recordings/{rec_id}").json()["board_id"] == mine["id"]
+    # a view link may not, and says why
+    r = client.put(f"/api/s/{view}/workspace/recordings/{rec_id}/board", json={"board_id": None})
+    assert r.status_code == 403
+    assert "view link" in r.json()["detail"] and r.json()["detail"].endswith("edit link")
+    assert owner.get(f"/recordings/{rec_id}").json()["board_id"] == mine["id"]
+    # a recording of another workspace is not reached through this session's edit link
+    stranger = new_workspace(client, "stranger's")
+    their_session = stranger.post("/sessions", json={"document": DOC}).json()
+    their_rec = upload(client, their_session["edit_token"], board_wav.read_bytes())
+    r = client.put(
+        f"/api/s/{edit}/workspace/recordings/{their_rec}/board", json={"board_id": mine["id"]}
+    )
+    assert r.status_code == 404
+    assert stranger.get(f"/recordings/{their_rec}").json()["board_id"] is None
+    # none: the take no longer names a board; the field must be given
+    r = client.put(f"/api/s/{edit}/workspace/recordings/{rec_id}/board", json={"board_id": None})
+    assert r.status_code == 200 and r.json()["board_id"] is None
+    # a revoked edit link is unknown
+    minted = client.post(f"/api/s/{edit}/links", json={"access": "edit", "label": "guest"}).json()
+    assert client.delete(f"/api/s/{edit}/links/{minted['id']}").status_code == 204
+    r = client.put(
+        f"/api/s/{minted['token']}/workspace/recordings/{rec_id}/board",
+        json={"board_id": mine["id"]},
+    )
+    assert r.status_code == 404 and "revoked" in r.json()["detail"]
+    assert owner.get(f"/recordings/{rec_id}").json()["board_id"] is None
+    assert (
+        client.put(f"/api/s/{edit}/workspace/recordings/{rec_id}/board", json={}).status_code == 422
+    )

@@ -184,3 +184,26 @@ def test_a_take_moved_to_a_board_with_another_profile_is_decoded_again(ws, worke
     )
     assert worker.run_once() is True
     assert ws.get(f"/recordings/{rec_id}").json()["error"] == STILL_MESSAGE
+
+
+def test_a_take_given_a_board_through_an_edit_link_is_decoded_again_with_its_profile(
+    client, ws, worker, still_wav
+):
+    """The edit link's board choice decodes again as the workspace's PATCH does: a still take
+    refused without a profile decodes once its board (with the profile) is set through a
+    session's edit link by someone who holds nothing else."""
+    session = ws.post("/sessions", json={"document": {"name": "shared"}}).json()
+    rec_id = ws.post("/recordings", content=still_wav.read_bytes(), headers=WAV).json()["id"]
+    assert worker.run_once() is True
+    assert ws.get(f"/recordings/{rec_id}").json()["error"] == STILL_MESSAGE
+    board = ws.post("/boards", json={"name": "mine", "profile": _profile(1.65)}).json()
+    r = client.put(
+        f"/api/s/{session['edit_token']}/workspace/recordings/{rec_id}/board",
+        json={"board_id": board["id"]},
+    )
+    assert r.status_code == 200, r.text
+    assert r.json()["status"] == "queued"
+    assert worker.run_once() is True
+    rec = ws.get(f"/recordings/{rec_id}").json()
+    assert rec["status"] == "done", rec["error"]
+    assert rec["report"]["start_edge"]["decided_by"] == "board profile"

@@ -7,6 +7,7 @@ import {
   recordingUrl,
   saveSession,
   sensorRange,
+  setRecordingBoard,
 } from './client';
 
 afterEach(() => vi.unstubAllGlobals());
@@ -49,6 +50,27 @@ describe('the one client, on the generated types', () => {
 });
 import { describeProgress } from './recordingEvents';
 import { setWorkspace } from './workspace';
+
+describe("a session's edit link reaches the session's workspace, not the browser's", () => {
+  /** A server that sets a recording's board. */
+  function server(seen: string[]) {
+    vi.stubGlobal('fetch', async (request: Request) => {
+      seen.push(`${request.method} ${new URL(request.url).pathname}`);
+      const body = (await request.json()) as { board_id: string | null };
+      return answer(200, { id: 'r', name: 'live', status: 'done', board_id: body.board_id });
+    });
+  }
+
+  it("sets a take's board through the edit link, or in the workspace without one", async () => {
+    setWorkspace('mine');
+    const seen: string[] = [];
+    server(seen);
+    expect((await setRecordingBoard('r', 'b1', 'tok')).board_id).toBe('b1');
+    expect(seen).toEqual(['PUT /api/s/tok/workspace/recordings/r/board']);
+    await setRecordingBoard('r', null);
+    expect(seen[1]).toBe('PATCH /api/w/mine/recordings/r');
+  });
+});
 
 describe('API errors and progress, in words', () => {
   it("gives the server's own detail, or why there was no answer", () => {

@@ -436,11 +436,27 @@ export async function deleteBoard(id: string): Promise<void> {
   if (!response.ok) throw new ApiError(response.status, apiErrorText(error, response));
 }
 
-/** The board a recording was made with (null: none); it then knows its serials from it. */
+/**
+ * The board a recording was made with (null: none); it then knows its serials from it.
+ * `editToken`: a session's edit link, for one of the session's takes: set in the session's
+ * workspace through the link (the browser's own workspace may be another one).
+ */
 export async function setRecordingBoard(
   id: string,
   boardId: string | null,
+  editToken: string | null = null,
 ): Promise<RecordingPublic> {
+  if (editToken) {
+    const params = { path: { token: editToken, recording_id: id } };
+    return (
+      await ok(
+        api.PUT('/api/s/{token}/workspace/recordings/{recording_id}/board', {
+          params,
+          body: { board_id: boardId },
+        }),
+      )
+    ).data;
+  }
   const params = { path: { ...ws(), recording_id: id } };
   return (await ok(api.PATCH(RECORDING, { params, body: { board_id: boardId } }))).data;
 }

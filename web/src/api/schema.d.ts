@@ -466,9 +466,33 @@ export interface paths {
     /**
      * Rename Session Workspace Recording
      * @description Through a session's edit link: rename one of the session's workspace's recordings (the
-     *     Takes panel's rename; a view link is 403). Its board and serials stay the owner's to set.
+     *     Takes panel's rename; a view link is 403). Its board is set with PUT .../board; its own
+     *     serials stay the workspace's to set.
      */
     patch: operations['rename_session_workspace_recording_api_s__token__workspace_recordings__recording_id__patch'];
+    trace?: never;
+  };
+  '/api/s/{token}/workspace/recordings/{recording_id}/board': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    /**
+     * Set Session Workspace Recording Board
+     * @description Through a session's edit link: the board one of the session's workspace's recordings
+     *     was made with (one of that workspace's boards; null for none). It is decoded again with the
+     *     board's profile where its frames came from another, as the workspace's own PATCH does; a
+     *     view link is 403.
+     */
+    put: operations['set_session_workspace_recording_board_api_s__token__workspace_recordings__recording_id__board_put'];
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
     trace?: never;
   };
   '/api/w/{workspace_token}': {
@@ -1528,6 +1552,14 @@ export interface components {
       /** Recording Id */
       recording_id: string;
     };
+    /**
+     * RecordingBoard
+     * @description The board a recording was made with (null: none), set through a session's edit link.
+     */
+    RecordingBoard: {
+      /** Board Id */
+      board_id: string | null;
+    };
     /** RecordingList */
     RecordingList: {
       /** Count */
@@ -1588,7 +1620,8 @@ export interface components {
     };
     /**
      * RecordingRename
-     * @description A new name for a recording (all an edit link may change of its workspace's recordings).
+     * @description A new name for a recording, through a session's edit link (its board is set with
+     *     RecordingBoard; its own serials stay the workspace's to set).
      */
     RecordingRename: {
       /** Name */
@@ -4132,6 +4165,60 @@ export interface operations {
         };
         content: {
           'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  set_session_workspace_recording_board_api_s__token__workspace_recordings__recording_id__board_put: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['RecordingBoard'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description a view link cannot change takes */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description no such recording, or board, here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
         };
       };
     };

@@ -93,7 +93,7 @@ export function CalibratePage() {
   /** The one-click fix for a recording without serials: the session's board. */
   const giveSourceBoard = async (b: BoardPublic) => {
     try {
-      await setRecordingBoard(source, b.id);
+      await setRecordingBoard(source, b.id, token); // the session's workspace, by its link
       setErrorAt(null);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });

@@ -246,7 +246,7 @@ export function SessionPage() {
     if (!id || !d) return;
     setFixError(null);
     try {
-      await setRecordingBoard(id, board.id);
+      await setRecordingBoard(id, board.id, token); // the session's workspace, by its link
       if (d.board !== board.id) change({ ...d, board: board.id });
       await flush();
       setOpened(null);
@@ -478,8 +478,17 @@ export function SessionPage() {
               doc={doc}
               names={names}
               playing={opened.takeId}
+              boards={boards}
               onChange={change}
               onPlay={playTake}
+              onBoardSet={(id) => {
+                if (id !== opened.takeId) return;
+                // the take played knows other serials now: opened again with them
+                void flush().then(() => {
+                  setOpened(null);
+                  setReopen((k) => k + 1);
+                });
+              }}
             />
           )}
           <CalibrationPanel doc={doc} editable={editable} />

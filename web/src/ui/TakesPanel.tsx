@@ -3,8 +3,9 @@
  * played; more added here: a WAV uploaded from this panel (with the session's board, so it knows
  * its sensors), or one of the workspace's recordings. Edits go to the document; a rename goes to
  * the recording itself (its name is the workspace's, seen in every session that holds it).
- * Uploads and the list go through the session's edit link (`token`): the session's workspace,
- * which need not be this browser's own (someone given only the edit link).
+ * Uploads, the list, a rename and each take's board go through the session's edit link
+ * (`token`): the session's workspace, which need not be this browser's own (someone given only
+ * the edit link).
  */
 import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
@@ -13,6 +14,8 @@ import {
   apiErrorText,
   renameSessionTake,
   sessionWorkspaceRecordings,
+  setRecordingBoard,
+  type BoardPublic,
   type RecordingPublic,
 } from '../api/client';
 import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
@@ -28,15 +31,21 @@ export function TakesPanel({
   doc,
   names,
   playing,
+  boards = [],
   onChange,
   onPlay,
+  onBoardSet,
 }: {
   token: string; // the session's edit link
   doc: SessionDoc;
   names: Readonly<Record<string, string>>;
   playing: string | null;
+  /** The session's workspace's boards (the page's board chooser read them). */
+  boards?: readonly BoardPublic[];
   onChange: (doc: SessionDoc) => void;
   onPlay: (recordingId: string) => void;
+  /** A take was given another board (its serials changed: the page opens it again). */
+  onBoardSet?: (recordingId: string) => void;
 }) {
   const [recordings, setRecordings] = useState<RecordingPublic[]>([]);
   const [adding, setAdding] = useState('');
@@ -46,6 +55,7 @@ export function TakesPanel({
   const [renameError, setRenameError] = useState<string | null>(null);
   const [upload, setUpload] = useState<FileUploadState | null>(null);
   const [refused, setRefused] = useState<string | null>(null);
+  const [boardError, setBoardError] = useState<{ id: string; text: string } | null>(null);
   const docRef = useRef(doc);
   docRef.current = doc;
   // an upload still in flight when the user leaves the page is cancelled and its partial bytes
@@ -90,6 +100,22 @@ export function TakesPanel({
     }
   };
 
+  /** The board a take was recorded with, set in the session's workspace (edit link). */
+  const chooseBoard = async (id: string, boardId: string | null) => {
+    setBoardError(null);
+    try {
+      const rec = await setRecordingBoard(id, boardId, token);
+      setRecordings((list) => list.map((r) => (r.id === id ? rec : r)));
+      onBoardSet?.(id);
+    } catch (e) {
+      setBoardError({ id, text: `The board was not set: ${apiErrorText(e)}` });
+    }
+  };
+  const boardOptions = [
+    { value: '', label: 'no board' },
+    ...boards.map((b) => ({ value: b.id, label: b.name })),
+  ];
+
   const uploadHere = async (file: File) => {
     const addAs = role;
     // the same check as /upload: a file that is not a stereo WAV is refused before any byte goes
@@ -127,6 +153,8 @@ export function TakesPanel({
       {doc.takes.map((t, i) => {
         const name = nameOf(t.recording_id);
         const editing = renaming?.id === t.recording_id;
+        // its board, where it is one of the session's workspace's recordings (not the demo's)
+        const rec = recordings.find((r) => r.id === t.recording_id);
         return (
           <div className="take-row" key={t.recording_id} data-take={name}>
             {editing ? (
@@ -177,6 +205,24 @@ export function TakesPanel({
                 onChange(withTakeRole(doc, t.recording_id, e.target.value as TakeRole))
               }
             />
+            {rec && (
+              <Select
+                label={`board of ${name}`}
+                hideLabel
+                options={
+                  rec.board_id && !boards.some((b) => b.id === rec.board_id)
+                    ? [...boardOptions, { value: rec.board_id, label: 'a board not listed' }]
+                    : boardOptions
+                }
+                value={rec.board_id ?? ''}
+                onChange={(e) => void chooseBoard(t.recording_id, e.target.value || null)}
+              />
+            )}
+            {boardError?.id === t.recording_id && (
+              <StatusLine tone="problem" className="take-row__error">
+                {boardError.text}
+              </StatusLine>
+            )}
             <div className="take-row__actions">
               <Button
                 variant="quiet"

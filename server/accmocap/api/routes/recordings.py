@@ -1,6 +1,8 @@
 """Recordings of a workspace (``/api/w/{workspace_token}/recordings``: the raw-body upload,
-the list, one recording, its frames, audio and events), and the read-only view a session's
-links have of the recordings that session uses (``/api/s/{token}/recordings``)."""
+the list, one recording, its frames, audio and events), the read-only view a session's
+links have of the recordings that session uses (``/api/s/{token}/recordings``), and what a
+session's edit link may do with its workspace's recordings (``/api/s/{token}/workspace/
+recordings``: list them, rename one, set its board)."""
 
 from __future__ import annotations
 
@@ -37,6 +39,7 @@ from accmocap.api.ingest import check_board, ingest, parse_sensor_list
 from accmocap.api.models import (
     ErrorBody,
     JobEvent,
+    RecordingBoard,
     RecordingList,
     RecordingPublic,
     RecordingRename,
@@ -413,15 +416,20 @@ def update_recording(
     if body.sensors is not None:
         rec.sensors = body.sensors.model_dump()
     if "board_id" in body.model_fields_set:
-        board = queries.board_in(db, workspace.id, body.board_id) if body.board_id else None
-        old = db.get(Board, rec.board_id) if rec.board_id else None
-        rec.board_id = board.id if board else None
-        # decoded again with the new board's profile where it came from another one
-        queries.redecode_for_profile(
-            db, rec, old.profile_id if old else None, board.profile_id if board else None
-        )
+        _set_board(db, workspace.id, rec, body.board_id)
     db.commit()
     return _one(db, rec)
+
+
+def _set_board(db: Session, workspace_id: str, rec: Recording, board_id: str | None) -> None:
+    """The board a recording was made with (one of its workspace's; None: none). Not
+    committed. It is decoded again with the new board's profile where it came from another."""
+    board = queries.board_in(db, workspace_id, board_id) if board_id else None
+    old = db.get(Board, rec.board_id) if rec.board_id else None
+    rec.board_id = board.id if board else None
+    queries.redecode_for_profile(
+        db, rec, old.profile_id if old else None, board.profile_id if board else None
+    )
 
 
 @router.delete("/{recording_id}", status_code=204, responses=ERRORS)
@@ -542,10 +550,38 @@ def rename_session_workspace_recording(
     response: Response,
 ) -> RecordingPublic:
     """Through a session's edit link: rename one of the session's workspace's recordings (the
-    Takes panel's rename; a view link is 403). Its board and serials stay the owner's to set."""
+    Takes panel's rename; a view link is 403). Its board is set with PUT .../board; its own
+    serials stay the workspace's to set."""
     response.headers.update(SHARED_HEADERS)
     rec = queries.recording_in(db, [workspace.id], recording_id)
     rec.name = body.name
+    db.commit()
+    return _one(db, rec)
+
+
+@session_workspace_router.put(
+    "/recordings/{recording_id}/board",
+    response_model=RecordingPublic,
+    responses={
+        403: {"model": ErrorBody, "description": "a view link cannot change takes"},
+        404: {"model": ErrorBody, "description": "no such recording, or board, here"},
+        422: ERRORS[422],
+    },
+)
+def set_session_workspace_recording_board(
+    recording_id: str,
+    body: RecordingBoard,
+    workspace: EditLinkWorkspace,
+    db: DbDep,
+    response: Response,
+) -> RecordingPublic:
+    """Through a session's edit link: the board one of the session's workspace's recordings
+    was made with (one of that workspace's boards; null for none). It is decoded again with the
+    board's profile where its frames came from another, as the workspace's own PATCH does; a
+    view link is 403."""
+    response.headers.update(SHARED_HEADERS)
+    rec = queries.recording_in(db, [workspace.id], recording_id)
+    _set_board(db, workspace.id, rec, body.board_id)
     db.commit()
     return _one(db, rec)
 
