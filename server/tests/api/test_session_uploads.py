@@ -255,3 +255,30 @@ def test_an_edit_link_sets_the_board_of_its_sessions_take(client, owner, session
     assert (
         client.put(f"/api/s/{edit}/workspace/recordings/{rec_id}/board", json={}).status_code == 422
     )
+
+
+def test_an_edit_link_reads_a_take_of_its_workspace_the_session_does_not_hold_yet(
+    client, owner, session, board_wav
+):
+    """A live take's status before the autosave puts it in the document: through the edit link
+    (the session's workspace), never the holder's own browser's workspace; a view link is 403,
+    a revoked link 404, another workspace's recording 404."""
+    edit, view = session["edit_token"], session["view_token"]
+    rec_id = upload(client, edit, board_wav.read_bytes())
+    # not in the saved document: the session's own recordings route does not know it
+    assert client.get(f"/api/s/{edit}/recordings/{rec_id}").status_code == 404
+    r = client.get(f"/api/s/{edit}/workspace/recordings/{rec_id}")
+    assert r.status_code == 200, r.text
+    assert r.headers["Cache-Control"] == "no-store"
+    assert r.json()["id"] == rec_id and r.json()["status"] == "queued"
+    assert r.json()["name"] == "guest.wav"
+    assert client.get(f"/api/s/{view}/workspace/recordings/{rec_id}").status_code == 403
+    stranger = new_workspace(client, "stranger's")
+    their_session = stranger.post("/sessions", json={"document": DOC}).json()
+    their_rec = upload(client, their_session["edit_token"], board_wav.read_bytes())
+    assert client.get(f"/api/s/{edit}/workspace/recordings/{their_rec}").status_code == 404
+    minted = client.post(f"/api/s/{edit}/links", json={"access": "edit", "label": "guest"}).json()
+    guest = minted["token"]
+    assert client.get(f"/api/s/{guest}/workspace/recordings/{rec_id}").status_code == 200
+    assert client.delete(f"/api/s/{edit}/links/{minted['id']}").status_code == 204
+    assert client.get(f"/api/s/{guest}/workspace/recordings/{rec_id}").status_code == 404

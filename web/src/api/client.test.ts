@@ -4,6 +4,7 @@ import {
   ApiError,
   apiErrorText,
   loadSession,
+  recordingStatus,
   recordingUrl,
   saveSession,
   sensorRange,
@@ -52,19 +53,49 @@ import { describeProgress } from './recordingEvents';
 import { setWorkspace } from './workspace';
 
 describe("a session's edit link reaches the session's workspace, not the browser's", () => {
-  /** A server that sets a recording's board. */
-  function server(seen: string[]) {
+  /** A server where the session's saved document does not hold recording `r` yet. */
+  function server(access: 'edit' | 'view', seen: string[]) {
     vi.stubGlobal('fetch', async (request: Request) => {
-      seen.push(`${request.method} ${new URL(request.url).pathname}`);
-      const body = (await request.json()) as { board_id: string | null };
-      return answer(200, { id: 'r', name: 'live', status: 'done', board_id: body.board_id });
+      const path = new URL(request.url).pathname;
+      seen.push(`${request.method} ${path}`);
+      if (path === '/api/s/tok') {
+        return answer(200, { id: 's', access, version: 1, document: emptyDocument('x') });
+      }
+      if (path === '/api/s/tok/recordings/r') return answer(404, { detail: 'no recording' });
+      if (request.method === 'PUT') {
+        const body = (await request.json()) as { board_id: string | null };
+        return answer(200, { id: 'r', name: 'live', status: 'done', board_id: body.board_id });
+      }
+      return answer(200, { id: 'r', name: 'live', status: 'queued' });
     });
   }
+
+  it("reads a live take's status before the autosave through the edit link", async () => {
+    setWorkspace('mine');
+    const seen: string[] = [];
+    server('edit', seen);
+    await loadSession('tok');
+    expect((await recordingStatus('r')).status).toBe('queued');
+    expect(seen).toEqual([
+      'GET /api/s/tok',
+      'GET /api/s/tok/recordings/r',
+      'GET /api/s/tok/workspace/recordings/r',
+    ]);
+  });
+
+  it("a view link's page still falls back to the browser's own workspace", async () => {
+    setWorkspace('mine');
+    const seen: string[] = [];
+    server('view', seen);
+    await loadSession('tok');
+    await recordingStatus('r');
+    expect(seen.slice(1)).toEqual(['GET /api/s/tok/recordings/r', 'GET /api/w/mine/recordings/r']);
+  });
 
   it("sets a take's board through the edit link, or in the workspace without one", async () => {
     setWorkspace('mine');
     const seen: string[] = [];
-    server(seen);
+    server('edit', seen);
     expect((await setRecordingBoard('r', 'b1', 'tok')).board_id).toBe('b1');
     expect(seen).toEqual(['PUT /api/s/tok/workspace/recordings/r/board']);
     await setRecordingBoard('r', null);

@@ -43,9 +43,11 @@ export function apiErrorText(error: unknown, response?: Response): string {
  * The link the session page was opened with: its recordings, frames and range calibrations
  * are read through it (`/api/s/<token>/...`, exactly the recordings the session uses), so a
  * view link works in a browser that holds no workspace. A recording the page has just added
- * (a live take) is not in the saved document yet: it is read from the workspace instead.
+ * (a live take) is not in the saved document yet: through an edit link its status is read from
+ * the session's workspace (`/api/s/<token>/workspace/...`), else from the browser's workspace.
  */
 let sessionLink: string | null = null;
+let sessionAccess: 'edit' | 'view' | null = null;
 
 /** The workspace's path parameter (ensureWorkspace ran at start). */
 function ws(): { workspace_token: string } {
@@ -53,18 +55,23 @@ function ws(): { workspace_token: string } {
 }
 
 /**
- * Through the session's link first; a 404 there (not in the saved document yet) falls back to
- * the current workspace, when the browser holds one.
+ * Through the session's link first. A 404 there (not in the saved document yet) falls back,
+ * for an edit link, to the session's workspace through the link (`viaEditLink`, where the
+ * call has one: the browser's own workspace may be another), else to the browser's workspace,
+ * when it holds one.
  */
 async function scoped<T>(
   viaLink: (token: string) => Promise<Answer<T>>,
   viaWorkspace: () => Promise<Answer<T>>,
+  viaEditLink?: (token: string) => Promise<Answer<T>>,
 ): Promise<{ data: T; response: Response }> {
   if (sessionLink) {
     try {
       return await ok(viaLink(sessionLink));
     } catch (e) {
-      if (!(e instanceof ApiError && e.status === 404 && workspaceToken())) throw e;
+      if (!(e instanceof ApiError && e.status === 404)) throw e;
+      if (viaEditLink && sessionAccess === 'edit') return ok(viaEditLink(sessionLink));
+      if (!workspaceToken()) throw e;
     }
   }
   return ok(viaWorkspace());
@@ -138,7 +145,9 @@ function loaded(
 
 export async function loadSession(token: string): Promise<LoadedSession> {
   sessionLink = token;
+  sessionAccess = null;
   const { data, response } = await ok(api.GET('/api/s/{token}', { params: { path: { token } } }));
+  if (sessionLink === token) sessionAccess = data.access;
   return loaded(data, response);
 }
 
@@ -221,6 +230,11 @@ export async function recordingStatus(id: string): Promise<RecordingPublic> {
       () =>
         api.GET('/api/w/{workspace_token}/recordings/{recording_id}', {
           params: { path: { ...ws(), recording_id } },
+        }),
+      // a take just added (a live one) before the autosave: the session's workspace
+      (token) =>
+        api.GET('/api/s/{token}/workspace/recordings/{recording_id}', {
+          params: { path: { token, recording_id } },
         }),
     )
   ).data;

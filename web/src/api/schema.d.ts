@@ -457,7 +457,13 @@ export interface paths {
       path?: never;
       cookie?: never;
     };
-    get?: never;
+    /**
+     * Read Session Workspace Recording
+     * @description Through a session's edit link: one recording of the session's workspace (a take just
+     *     added, a live one say, whose status the page follows before the session is saved with it;
+     *     a view link is 403).
+     */
+    get: operations['read_session_workspace_recording_api_s__token__workspace_recordings__recording_id__get'];
     put?: never;
     post?: never;
     delete?: never;
@@ -4087,6 +4093,56 @@ export interface operations {
         };
       };
       /** @description a view link cannot add takes */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description no such recording here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description Validation Error */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['HTTPValidationError'];
+        };
+      };
+    };
+  };
+  read_session_workspace_recording_api_s__token__workspace_recordings__recording_id__get: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        recording_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody?: never;
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['RecordingPublic'];
+        };
+      };
+      /** @description a view link reads the session's takes only */
       403: {
         headers: {
           [name: string]: unknown;

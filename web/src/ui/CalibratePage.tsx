@@ -20,6 +20,7 @@ import {
   type LoadedSession,
   type RecordingPublic,
 } from '../api/client';
+import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { boardSweeps, groupSweeps } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
@@ -223,9 +224,12 @@ export function CalibratePage() {
           ranged,
           (t, v) => onFrameRef.current(t, v),
           docRef.current?.board ?? null,
+          // into the session's workspace through its edit link, as the session page's live take
+          sessionUploadsEndpoint(token),
         );
       } else {
         await waitDecoded(source, () => undefined);
+        await flush(); // a live take just made: in the saved session, its frames are read by link
         f = await recordingFeed(
           source,
           (t, v) => onFrameRef.current(t, v),
@@ -261,6 +265,7 @@ export function CalibratePage() {
     setErrorAt(null);
     try {
       await waitDecoded(sweepId, () => undefined);
+      await flush(); // a live sweep just made: the edit link computes from the saved session's
       const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
       setRangesLearnt((k) => k + 1); // the board's summary counts it

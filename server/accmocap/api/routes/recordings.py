@@ -2,7 +2,7 @@
 the list, one recording, its frames, audio and events), the read-only view a session's
 links have of the recordings that session uses (``/api/s/{token}/recordings``), and what a
 session's edit link may do with its workspace's recordings (``/api/s/{token}/workspace/
-recordings``: list them, rename one, set its board)."""
+recordings``: list them, read one, rename one, set its board)."""
 
 from __future__ import annotations
 
@@ -557,6 +557,24 @@ def rename_session_workspace_recording(
     rec.name = body.name
     db.commit()
     return _one(db, rec)
+
+
+@session_workspace_router.get(
+    "/recordings/{recording_id}",
+    response_model=RecordingPublic,
+    responses={
+        403: {"model": ErrorBody, "description": "a view link reads the session's takes only"},
+        404: ERRORS[404],
+    },
+)
+def read_session_workspace_recording(
+    recording_id: str, workspace: EditLinkWorkspace, db: ReadDbDep, response: Response
+) -> RecordingPublic:
+    """Through a session's edit link: one recording of the session's workspace (a take just
+    added, a live one say, whose status the page follows before the session is saved with it;
+    a view link is 403)."""
+    response.headers.update(SHARED_HEADERS)
+    return _one(db, queries.recording_in(db, [workspace.id], recording_id))
 
 
 @session_workspace_router.put(
