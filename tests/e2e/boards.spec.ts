@@ -63,7 +63,7 @@ test("a board picked on /upload gives the take its serials: it plays without a s
     "wave_laptop_22k",
     "recording.wav",
   );
-  await page.getByLabel("WAV files to upload").setInputFiles({
+  await page.getByRole("button", { name: "Choose files…" }).setInputFiles({
     name: `${tag}.wav`,
     mimeType: "audio/wav",
     buffer: readFileSync(wav),
@@ -199,7 +199,7 @@ test("someone given only the edit link chooses the board of the take they added,
         }),
     ).toHaveCount(1);
     await takes
-      .getByLabel("WAV file to upload into this session")
+      .getByRole("button", { name: "Upload a WAV here" })
       .setInputFiles({
         name: "guest-take.wav",
         mimeType: "audio/wav",

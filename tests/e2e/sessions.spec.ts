@@ -93,7 +93,7 @@ test("a recording opens in a new session, is renamed and deleted from /recording
   }
   await page.getByRole("button", { name: "Save board" }).click();
   await expect(board.locator("option:checked")).toHaveText("lists board");
-  await page.getByLabel("WAV files to upload").setInputFiles({
+  await page.getByRole("button", { name: "Choose files…" }).setInputFiles({
     name: "lists-test.wav",
     mimeType: "audio/wav",
     buffer: readFileSync(wav),
@@ -169,7 +169,7 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
 
   // a file that is not a WAV is refused with the reason, before anything is sent
   await takes
-    .getByLabel("WAV file to upload into this session")
+    .getByRole("button", { name: "Upload a WAV here" })
     .setInputFiles({
       name: "notes.txt",
       mimeType: "text/plain",
@@ -185,7 +185,7 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
     .getByRole("combobox", { name: "role of the added take" })
     .selectOption("motion");
   await takes
-    .getByLabel("WAV file to upload into this session")
+    .getByRole("button", { name: "Upload a WAV here" })
     .setInputFiles({
       name: "takes-here.wav",
       mimeType: "audio/wav",
@@ -198,7 +198,7 @@ test("the session page's Takes panel uploads a WAV into the session, renames, re
   );
   await expect(takes.locator(".take-row")).toHaveCount(3);
   await expect(
-    takes.getByLabel("WAV file to upload into this session"),
+    takes.getByRole("button", { name: "Upload a WAV here" }),
   ).toBeEnabled(); // done: the next one may go
   await expect(
     takes.getByRole("combobox", { name: "role of takes-here.wav" }),
@@ -282,14 +282,14 @@ test("an upload still in flight when the user leaves the session page is cancell
       (r) => r.request().method() === "POST" && /\/uploads$/.test(new URL(r.url()).pathname),
     );
     await takes
-      .getByLabel("WAV file to upload into this session")
+      .getByRole("button", { name: "Upload a WAV here" })
       .setInputFiles({ name, mimeType: "audio/wav", buffer: wav });
     const location = (await created).headers()["location"];
     expect(location).toBeTruthy();
     await expect(takes.getByRole("status")).toContainText("uploading");
     // one upload at a time: the chooser is disabled while this one is under way
     await expect(
-      takes.getByLabel("WAV file to upload into this session"),
+      takes.getByRole("button", { name: "Upload a WAV here" }),
     ).toBeDisabled();
     const url = new URL(location, page.url()).pathname;
     expect((await page.request.get(url)).status()).toBe(200); // there, unfinished
@@ -346,7 +346,7 @@ test("someone given only the edit link adds a take from the Takes panel and rena
     const guestWs = await workspaceOf(gpage);
     expect(guestWs).not.toBe(ws);
     await takes
-      .getByLabel("WAV file to upload into this session")
+      .getByRole("button", { name: "Upload a WAV here" })
       .setInputFiles({ name: "guest-take.wav", mimeType: "audio/wav", buffer: wav });
     await expect(takes.getByRole("status")).toContainText(
       "Uploaded and added to this session",

@@ -74,7 +74,7 @@ test('several WAVs upload at once, each decodes, and a dropped connection resume
 
   await page.goto('/upload');
   await page
-    .getByLabel('WAV files to upload')
+    .getByRole('button', { name: 'Choose files…' })
     .setInputFiles([fixture('static_mp3_22k'), fixture('static_lowrate_8k')]);
   // Both files are named recording.wav; the header summary tells them apart.
   const rows = page.getByTestId('upload-item');
@@ -151,7 +151,7 @@ test('files the decoder cannot use are refused with a reason, dropped or chosen'
   );
 
   // Chosen: a stereo WAV at 4 kHz passes the page's check; the server refuses it, and says why.
-  await page.getByLabel('WAV files to upload').setInputFiles({
+  await page.getByRole('button', { name: 'Choose files…' }).setInputFiles({
     name: 'slow.wav',
     mimeType: 'audio/wav',
     buffer: pcmWav(2, 4000, 1),
@@ -188,13 +188,13 @@ test('a reload mid-upload resumes where the server stopped, not from the start',
       await route.continue();
     });
     await page.goto('/upload');
-    await page.getByLabel('WAV files to upload').setInputFiles(file);
+    await page.getByRole('button', { name: 'Choose files…' }).setInputFiles(file);
     await expect.poll(() => patches, { timeout: 30_000 }).toBeGreaterThanOrEqual(2);
     await page.waitForLoadState('domcontentloaded');
     await expect(page.getByTestId('upload-item')).toHaveCount(0); // a fresh page
 
     // The same file again: the browser remembered the upload, the server has its first chunk.
-    await page.getByLabel('WAV files to upload').setInputFiles(file);
+    await page.getByRole('button', { name: 'Choose files…' }).setInputFiles(file);
     const row = page.getByTestId('upload-item');
     await expect(row.getByTestId('upload-text')).toHaveText('uploaded', {
       timeout: 60_000,

@@ -75,7 +75,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await page.getByRole('button', { name: 'Save board' }).click();
   await expect(board.locator('option:checked')).toHaveText('Legs board');
   await page
-    .getByLabel('WAV files to upload')
+    .getByRole('button', { name: 'Choose files…' })
     .setInputFiles(['sweep.wav', 'legs-cal.wav', 'walk.wav'].map((f) => join(dir, f)));
   const rows = page.getByTestId('upload-item');
   await expect(rows).toHaveCount(3);
@@ -265,7 +265,7 @@ test('a take the decoder refused opens its session with the reason, not an error
   wav.writeUInt32LE(4 * frames, 40);
   await page.goto('/upload');
   await page
-    .getByLabel('WAV files to upload')
+    .getByRole('button', { name: 'Choose files…' })
     .setInputFiles({ name: 'unplugged.wav', mimeType: 'audio/wav', buffer: wav });
   await expect(page.getByTestId('decode-text')).toContainText('silent', { timeout: 30_000 });
 

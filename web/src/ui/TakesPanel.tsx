@@ -278,7 +278,7 @@ export function TakesPanel({
             label="Upload a WAV here"
             variant="primary"
             accept=".wav,audio/wav,audio/x-wav"
-            aria-label="WAV file to upload into this session"
+            aria-label="Upload a WAV here (into this session)"
             disabled={upload?.phase === 'uploading' || upload?.phase === 'retrying'}
             onChange={(e) => {
               const file = e.target.files?.[0];

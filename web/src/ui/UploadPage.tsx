@@ -136,7 +136,7 @@ export function UploadPage() {
           variant="primary"
           accept=".wav,audio/wav,audio/x-wav,audio/*"
           multiple
-          aria-label="WAV files to upload"
+          aria-label="Choose files… (WAV recordings to upload)"
           onChange={(e) => {
             if (e.target.files?.length) void addFiles(e.target.files);
             e.target.value = '';

@@ -93,18 +93,23 @@ describe('kit', () => {
   it('a file chooser can be the main action, and disabled: its input is, and it looks it', () => {
     const html = renderToStaticMarkup(
       <>
-        <FileInput label="Upload a WAV here" variant="primary" aria-label="WAV file" disabled />
-        <FileInput label="Choose files…" variant="primary" aria-label="WAV files" multiple />
+        <FileInput
+          label="Upload a WAV here"
+          variant="primary"
+          aria-label="Upload a WAV here (into this session)"
+          disabled
+        />
+        <FileInput label="Choose files…" variant="primary" multiple />
       </>,
     );
     expect(html).toContain(
       '<label class="kit-button kit-button--primary kit-file" aria-disabled="true">' +
-        '<input type="file" class="kit-visually-hidden" disabled="" aria-label="WAV file"/>' +
+        '<input type="file" class="kit-visually-hidden" disabled="" aria-label="Upload a WAV here (into this session)"/>' +
         'Upload a WAV here</label>',
     );
     // enabled: no disabled attribute at all (aria-disabled="false" would still read as a state)
     expect(html).toContain(
-      '<label class="kit-button kit-button--primary kit-file"><input type="file" class="kit-visually-hidden" aria-label="WAV files" multiple=""/>Choose files…</label>',
+      '<label class="kit-button kit-button--primary kit-file"><input type="file" class="kit-visually-hidden" multiple=""/>Choose files…</label>',
     );
     const dimmed = css.slice(css.indexOf(".kit-file[aria-disabled='true'] {"));
     expect(dimmed.slice(0, dimmed.indexOf('}'))).toContain('opacity: 0.5');

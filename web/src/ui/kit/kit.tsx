@@ -252,7 +252,9 @@ export function Checkbox({
 
 /**
  * A file chooser drawn as a button (the browser's own is unstyled and small): the input stays in
- * the tab order and keeps its accessible name (`aria-label`, else the visible label).
+ * the tab order and keeps its accessible name (`aria-label`, else the visible label). An
+ * `aria-label` starts with the visible label (WCAG 2.5.3, label in name: a voice user says
+ * what they see), and only adds to it.
  */
 export function FileInput({
   label,
