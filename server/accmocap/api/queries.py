@@ -316,19 +316,31 @@ def latest_calibration(db: Session, workspace_id: str, serial: str) -> RangeCali
 def latest_calibrations(
     db: Session, workspace_id: str, serials: Iterable[str]
 ) -> dict[str, RangeCalibration]:
-    """The newest range calibration of each serial that has one, in one query."""
+    """The newest range calibration of each serial that has one (latest_calibration's order:
+    created_at, then id), in one query that reads only those rows, not each serial's history:
+    the rows ranked per serial by a window function (SQLite 3.25+ and PostgreSQL)."""
     wanted = sorted(set(serials))
     if not wanted:
         return {}
+    rank = (
+        func.row_number()
+        .over(
+            partition_by=RangeCalibration.serial,
+            order_by=(RangeCalibration.created_at.desc(), RangeCalibration.id.desc()),
+        )
+        .label("rank")
+    )
+    ranked = (
+        select(RangeCalibration.id, rank)
+        .where(RangeCalibration.workspace_id == workspace_id, RangeCalibration.serial.in_(wanted))
+        .subquery()
+    )
     rows = db.scalars(
         select(RangeCalibration)
-        .where(RangeCalibration.workspace_id == workspace_id, RangeCalibration.serial.in_(wanted))
-        .order_by(RangeCalibration.created_at.desc(), RangeCalibration.id.desc())
+        .join(ranked, RangeCalibration.id == ranked.c.id)
+        .where(ranked.c.rank == 1)
     )
-    newest: dict[str, RangeCalibration] = {}
-    for row in rows:
-        newest.setdefault(row.serial, row)
-    return newest
+    return {row.serial: row for row in rows}
 
 
 # -- quotas --------------------------------------------------------------------------------

@@ -63,6 +63,51 @@ def test_the_boards_list_is_a_fixed_number_of_queries(client, ws, statements):
     assert all(b["profile"]["name"] for b in listed)
 
 
+def test_the_boards_list_reads_each_sensors_newest_calibration_not_its_history(
+    client, ws, statements
+):
+    """A sensor calibrated again and again: the boards list still asks one question for the
+    calibrations and loads one row per serial (the newest), not every calibration it had."""
+    from accmocap.storage.models import RangeCalibration
+
+    loaded: list[int] = []
+
+    def on_load(target, context) -> None:
+        loaded.append(target.id)
+
+    ws.post("/boards", json={"name": "one", "sensors": SERIALS})
+    newest: dict[str, int] = {}
+
+    def calibrate(times: int) -> None:
+        for _ in range(times):
+            for serial in SERIALS.values():
+                r = ws.post(f"/sensors/{serial}/range-calibration", json={"calibration": CAL})
+                assert r.status_code == 201, r.text
+                newest[serial] = r.json()["id"]
+
+    event.listen(RangeCalibration, "load", on_load)
+    try:
+        calibrate(1)
+        loaded.clear()
+        once = count(statements, lambda: ws.get("/boards"))
+        assert len(loaded) == 5
+        calibrate(7)  # eight calibrations a serial: posted within the same second, say
+        loaded.clear()
+        eight = count(statements, lambda: ws.get("/boards"))
+        assert eight == once, statements
+        assert sorted(loaded) == sorted(newest.values())  # five rows, not forty
+    finally:
+        event.remove(RangeCalibration, "load", on_load)
+    board = ws.get("/boards").json()["items"][0]
+    # the same answer as one sensor's own newest (latest_calibration's order: time, then id)
+    assert [p["range_calibration_id"] for p in board["positions"]] == [
+        newest[s] for s in SERIALS.values()
+    ]
+    for p in board["positions"]:
+        own = ws.get(f"/sensors/{p['serial']}/range-calibration").json()
+        assert own["id"] == p["range_calibration_id"]
+
+
 def test_a_profile_change_reads_the_takes_jobs_in_one_query(
     client, ws, worker, statements, stereo_wav, tmp_path
 ):
