@@ -512,3 +512,71 @@ test('a live take on a session page opened by its edit link alone lands in the s
   const rec = await page.request.get(`/api/s/${made.view_token}/recordings/${owned[0].id}`);
   expect(rec.status()).toBe(200);
 });
+
+test("the wizard's live sweep, opened by an edit link alone, is followed through the link", async ({
+  page,
+  browser,
+}) => {
+  test.setTimeout(120_000);
+  await page.goto('/');
+  await expect(page.getByRole('navigation', { name: 'Main' })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const tag = `w${Date.now()}`;
+  const sensors = Object.fromEntries(['s1', 's2', 's3', 's4', 's5'].map((p) => [p, `${tag}-${p}`]));
+  const board = await (
+    await page.request.post(`${ws}/boards`, { data: { name: `Board ${tag}`, sensors } })
+  ).json();
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: 'Sweep by link', board: board.id } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+  // a colleague's browser (the same fake line-in), with its own workspace and the edit link
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const calls: string[] = [];
+    gpage.on('response', (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/(recordings|uploads)(\/|$)/.test(path)) calls.push(`${r.status()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}/calibrate`);
+    await expect(gpage.getByTestId('calibrate')).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    await expect(gpage.getByRole('combobox', { name: 'frame source' })).toHaveValue('live');
+    await gpage.getByRole('button', { name: 'Start', exact: true }).click();
+    await expect(gpage.getByRole('status').filter({ hasText: 'listening' })).toBeVisible({
+      timeout: 20_000,
+    });
+    await gpage.waitForTimeout(3000);
+    await gpage.getByRole('button', { name: 'Stop', exact: true }).click();
+    await expect(gpage.getByRole('status').filter({ hasText: 'stopped' })).toBeVisible({
+      timeout: 30_000,
+    });
+    // the live sweep is the sweep now; computing from it waits for its decode, read by link
+    await gpage.getByRole('button', { name: 'Compute every sensor from this sweep' }).click();
+    // a still take covers too little for a range: refused with that reason, not "no recording"
+    const refused = gpage.locator('[data-error-for="range:s1"]');
+    await expect(refused).toBeVisible({ timeout: 60_000 });
+    await expect(refused).not.toContainText('no recording');
+    const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items;
+    expect(owned).toHaveLength(1);
+    const id = owned[0].id as string;
+    // uploaded, and its status read, through the edit link: nothing went to the guest's workspace
+    expect(calls.filter((c) => c.includes('/api/w/'))).toEqual([]);
+    expect(calls).toContain(`201 /api/s/${edit}/uploads`);
+    expect(
+      calls.some(
+        (c) =>
+          c === `200 /api/s/${edit}/workspace/recordings/${id}` ||
+          c === `200 /api/s/${edit}/recordings/${id}`,
+      ),
+    ).toBe(true);
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
+    expect(guestOwn).toHaveLength(0);
+  } finally {
+    await guest.close();
+  }
+});

@@ -11,9 +11,9 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
-  listRecordings,
   loadSession,
   sensorRange,
+  sessionWorkspaceRecordings,
   setRecordingBoard,
   waitDecoded,
   type BoardPublic,
@@ -138,8 +138,11 @@ export function CalibratePage() {
   const board = boards.find((b) => b.id === doc?.board) ?? null;
   const [workspaceRecordings, setWorkspaceRecordings] = useState<RecordingPublic[]>([]);
   useEffect(() => {
-    listRecordings().then(setWorkspaceRecordings, () => setWorkspaceRecordings([]));
-  }, []);
+    // the session's workspace's (through the edit link), where its board's sweeps are
+    sessionWorkspaceRecordings(token).then(setWorkspaceRecordings, () =>
+      setWorkspaceRecordings([]),
+    );
+  }, [token]);
   /** Every decoded recording of the board (the session's own range sweeps first), else the
    *  session's takes: range calibration may use any of them, but the sweeps are offered first
    *  and the others under "Other takes". */
