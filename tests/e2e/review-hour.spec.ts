@@ -12,7 +12,9 @@
  *    view is drawn in the render worker, whose own frame intervals and work are read too. The
  *    DevTools throttle does not reach workers (Chromium refuses Emulation.setCPUThrottlingRate
  *    for a worker target, and the page's setting leaves a worker's JS at full speed), so the
- *    worker emulates it: it waits three times each frame's work before drawing it.
+ *    worker emulates it: in each animation frame it busy-waits three times that frame's work
+ *    before drawing, as CDP's own throttle busy-waits the main thread (Blink's
+ *    ThreadCPUThrottler). Each run also reads the browser's CPU per thread from /proc.
  * 3. The same in a second browser with GPU compositing on SwiftShader (no --disable-gpu),
  *    closer to a tablet with a GPU: reported beside the first, asserted only to work.
  *
@@ -21,7 +23,7 @@
  * throughout) and, with a wide margin for a loaded machine, on the frame rate with the draw
  * (bench/review-draw.ts takes the draw apart).
  */
-import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
+import { mkdirSync, readdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join, resolve } from "node:path";
 import { chromium, expect, test, type Page } from "@playwright/test";
 import { CHROMIUM_ARGS } from "./playwright.config";
@@ -68,20 +70,79 @@ function stats(xs: number[]): { median: number; p95: number; late: number } {
   return { median: at(0.5), p95: at(0.95), late: s.filter((x) => x > 25).length / Math.max(1, s.length) };
 }
 
+/** CPU time (ms) per thread name of this test worker's descendant processes (the browser's). */
+function cpuByThread(): Map<string, number> {
+  const parent = new Map<number, number>();
+  const comm = new Map<number, string>();
+  for (const d of readdirSync("/proc")) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const st = readFileSync(`/proc/${d}/stat`, "utf8");
+      const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
+      parent.set(Number(d), Number(rest[1]));
+      comm.set(Number(d), st.slice(st.indexOf("(") + 1, st.lastIndexOf(")")));
+    } catch {
+      /* gone */
+    }
+  }
+  const mine = (pid: number): boolean => {
+    for (let p = pid, k = 0; p > 1 && k < 20; p = parent.get(p) ?? 0, k++) if (p === process.pid) return pid !== process.pid;
+    return false;
+  };
+  const out = new Map<string, number>();
+  const tick = 10; // ms per clock tick (USER_HZ 100)
+  for (const pid of parent.keys()) {
+    if (!mine(pid)) continue;
+    let pname = comm.get(pid) ?? "?";
+    try {
+      const cl = readFileSync(`/proc/${pid}/cmdline`, "utf8");
+      pname = /--type=([a-z-]+)/.exec(cl)?.[1] ?? (/--utility-sub-type=([a-z.]+)/.exec(cl)?.[1] ?? "browser");
+    } catch {
+      /* gone */
+    }
+    let tasks: string[] = [];
+    try {
+      tasks = readdirSync(`/proc/${pid}/task`);
+    } catch {
+      continue;
+    }
+    for (const tid of tasks) {
+      try {
+        const st = readFileSync(`/proc/${pid}/task/${tid}/stat`, "utf8");
+        const name = st.slice(st.indexOf("(") + 1, st.lastIndexOf(")"));
+        const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
+        const ms = (Number(rest[11]) + Number(rest[12])) * tick;
+        const key = `${pname}:${name.replace(/\d+$/, "#")}`;
+        out.set(key, (out.get(key) ?? 0) + ms);
+      } catch {
+        /* gone */
+      }
+    }
+  }
+  return out;
+}
+
 /**
  * Plays `ms` of the take and reads the per-frame samples taken meanwhile: the main thread's
  * (the player's frame callback: the clock, the pose, the timeline) and, when the view is drawn
  * in a worker, the worker's (the frames it drew: what the viewer sees of the figure).
  */
 async function playFor(page: Page, ms: number) {
-  await page.evaluate(async () => {
+  const before = await page.evaluate(async () => {
     const r = window.__review!;
     r.playback.seek(1800);
     r.samples.next = 0;
-    await r.viewport?.workerStats(true);
+    const w0 = await r.viewport?.workerStats(true);
     if (!r.playback.playing) r.toggle();
+    return { replaced: w0?.replaced ?? 0, empty: w0?.empty ?? 0 };
   });
+  const cpu0 = cpuByThread();
   await page.waitForTimeout(ms);
+  const cpu1 = cpuByThread();
+  // the browser's CPU over the run, in cores (CPU ms per wall ms), busiest threads first
+  const cpu = [...cpu1]
+    .map(([k, v]) => [k, (v - (cpu0.get(k) ?? 0)) / ms] as const)
+    .sort((a, b) => b[1] - a[1]);
   const s = await page.evaluate(async () => {
     const r = window.__review!;
     const n = Math.min(r.samples.next, r.samples.workMs.length);
@@ -89,7 +150,13 @@ async function playFor(page: Page, ms: number) {
     return {
       work: Array.from(r.samples.workMs.subarray(0, n)),
       interval: Array.from(r.samples.intervalMs.subarray(1, n)),
-      worker: w && { interval: w.intervalMs.slice(1), work: w.workMs, drawn: w.workMs.length },
+      worker: w && {
+        interval: w.intervalMs.slice(1),
+        work: w.workMs,
+        drawn: w.workMs.length,
+        replaced: w.replaced,
+        empty: w.empty,
+      },
     };
   });
   await page.evaluate(() => {
@@ -100,10 +167,15 @@ async function playFor(page: Page, ms: number) {
     work: stats(s.work),
     interval: stats(s.interval),
     frames: s.work.length,
+    cpu,
     worker: s.worker && {
       interval: stats(s.worker.interval),
       work: stats(s.worker.work),
       frames: s.worker.drawn,
+      // packets the main thread sent that a newer one replaced before the worker drew them,
+      // and the worker's animation frames that found no packet waiting
+      replaced: s.worker.replaced - before.replaced,
+      empty: s.worker.empty - before.empty,
     },
   };
 }
@@ -114,12 +186,23 @@ const ms = (x: { median: number; p95: number }) =>
   `${x.median.toFixed(1)} / ${x.p95.toFixed(1)} ms`;
 const late = (x: { late: number }) => `${(100 * x.late).toFixed(1)} % late`;
 
+/** The run's CPU in cores: the total and its busiest threads (process:thread). */
+function cpuRow(label: string, r: Run): string {
+  const total = r.cpu.reduce((a, [, v]) => a + v, 0);
+  const top = r.cpu
+    .filter(([, v]) => v >= 0.02)
+    .slice(0, 7)
+    .map(([k, v]) => `${k} ${v.toFixed(2)}`)
+    .join(", ");
+  return `| ${label} | ${total.toFixed(2)} | ${top} |`;
+}
+
 /** One table row per playback run: the main thread's rAF and the worker's drawn frames. */
 function runRows(label: string, runs: Run[]): string[] {
   return runs.map((r, k) => {
     const w = r.worker;
     const worker = w
-      ? `${ms(w.interval)} (${late(w.interval)}) / ${ms(w.work)} (${w.frames})`
+      ? `${ms(w.interval)} (${late(w.interval)}) / ${ms(w.work)} (${w.frames}, ${w.replaced} replaced, ${w.empty} empty)`
       : "no worker";
     const settling = k === 0 ? " (the resolution settling)" : "";
     return `| ${label}, run ${k + 1} of ${runs.length}${settling}: main rAF interval (late) / JS per frame (frames); worker frame interval (late) / work per frame (frames drawn) | ${ms(r.interval)} (${late(r.interval)}) / ${ms(r.work)} (${r.frames}); ${worker} |`;
@@ -315,6 +398,15 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| GPU compositing: draw calls / triangles, multisampling, pixel ratio at the end | ${viewRow(gpu.view)} |`,
   ];
   lines.push(
+    "",
+    "The browser's CPU over one 8 s run, in cores (CPU time over wall time; the machine has 2). CDP's throttle busy-waits in the throttled thread's signal handler, so the renderer's main thread is busy most of the time even when idle; `gpu-process:Thread<##>` are SwiftShader's rasterisers, `VizCompositorTh` the software compositor:",
+    "",
+    "| run | total | busiest threads |",
+    "| --- | --- | --- |",
+    cpuRow("software compositing, in the worker (last run)", soft.runs[RUNS - 1]!),
+    cpuRow("software compositing, on the main thread (last run)", onMain.runs[RUNS - 1]!),
+    cpuRow("software compositing, without the WebGL draw", soft.undrawn),
+    cpuRow("GPU compositing on SwiftShader, in the worker (last run)", gpu.runs[RUNS - 1]!),
     "",
     "Range requests (ms from navigation start: sent → last byte, bytes):",
     "",

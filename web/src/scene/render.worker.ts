@@ -40,6 +40,8 @@ const PAUSE_MS = 500;
 let lastDrawMs = 0;
 let drawn = 0;
 let replaced = 0;
+/** Animation frames that came with no packet waiting (within IDLE_TICKS of the last). */
+let empty = 0;
 let lastDrawnNote = 0;
 let intervals: number[] = [];
 let work: number[] = [];
@@ -105,6 +107,7 @@ function draw(nowMs: number): void {
     // nothing new on this frame: keep ticking a while (a packet that comes later in the frame
     // is drawn on the next one; stopping and asking again for an animation frame when it came
     // made the worker draw every other frame), then rest until the next packet
+    empty++;
     if (++idleTicks < IDLE_TICKS) {
       scheduled = true;
       nextFrame(draw);
@@ -113,16 +116,17 @@ function draw(nowMs: number): void {
   }
   idleTicks = 0;
   // a CPU `throttle` times slower would take (throttle − 1) times the work longer before the
-  // frame is done: wait that long first (without taking a core from the rest of the browser,
-  // as the DevTools throttle suspends the main thread rather than spinning it)
+  // frame is done: spend that long first, inside this animation frame, so the frame is handed on
+  // when a slower CPU would hand it on. It busy-waits as the DevTools throttle itself does
+  // (Blink's ThreadCPUThrottler spins in the throttled thread's signal handler): waiting in a
+  // timer instead moved the draw out of the animation frame, and the worker then drew every
+  // other refresh even when the emulated work fitted in one (33 ms against 16.7 ms median).
   // (at most a frame's work is stretched: a longer frame is the GPU process's wait, which a slower
   // CPU would not make longer, and stretching it starved the next frames)
   const delay = s.throttle > 1 ? (s.throttle - 1) * Math.min(lastSpentMs, MAX_STRETCHED_MS) : 0;
-  if (delay >= 0.5) {
-    scheduled = true;
-    const from = performance.now();
-    setTimeout(() => drawNow(nowMs, performance.now() - from), delay);
-  } else drawNow(nowMs, 0);
+  const from = performance.now();
+  if (delay >= 0.5) while (performance.now() - from < delay);
+  drawNow(nowMs, delay >= 0.5 ? performance.now() - from : 0);
 }
 
 function drawNow(nowMs: number, delayMs: number): void {
@@ -193,6 +197,7 @@ self.onmessage = (e: MessageEvent<ToWorker>) => {
       const stats: WorkerStats = {
         drawn,
         replaced,
+        empty,
         ratio: s?.resolution.ratio ?? 0,
         changes: s?.resolution.changes ?? 0,
         calls: r?.calls ?? 0,

@@ -17,8 +17,9 @@ export interface InitMessage {
   /**
    * Emulated CPU slowdown for the worker's own work (1: none). The DevTools protocol's CPU
    * throttle (Emulation.setCPUThrottlingRate) does not reach workers (Chromium refuses it for a
-   * worker target), so the browser test asks the worker to wait (rate − 1) times each frame's
-   * work before drawing it, as a rate-times slower CPU would take.
+   * worker target), so the browser test asks the worker to busy-wait (rate − 1) times each
+   * frame's work inside that animation frame before drawing it, as a rate-times slower CPU would
+   * take (and as the DevTools throttle busy-waits the main thread).
    */
   throttle: number;
 }
@@ -39,6 +40,8 @@ export interface WorkerStats {
   drawn: number;
   /** Packets that arrived while one was waiting (replaced before being drawn). */
   replaced: number;
+  /** Animation frames with no packet waiting (the worker ticked on idle). */
+  empty: number;
   ratio: number;
   changes: number;
   calls: number;
