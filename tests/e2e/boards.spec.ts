@@ -263,6 +263,28 @@ test("someone given only the edit link chooses the board of the take they added,
         timeout: 10_000,
       })
       .toBeGreaterThan(0.5);
+    // back to no board, then the session's board chosen instead: the save gives it to the
+    // take (it had none), and the take's own chooser shows it
+    const takeBoard = () =>
+      gpage
+        .getByTestId("takes")
+        .getByRole("combobox", { name: "board of guest-take.wav" });
+    await takeBoard().selectOption({ label: "no board" });
+    await expect(gpage.getByTestId("take-blocked")).toContainText(
+      "does not say which sensors made it",
+      { timeout: 60_000 },
+    );
+    await gpage
+      .getByRole("combobox", { name: "Board", exact: true })
+      .selectOption({ label: `Owner board ${tag}` });
+    await expect(takeBoard().locator("option:checked")).toHaveText(
+      `Owner board ${tag}`,
+      {
+        timeout: 60_000,
+      },
+    );
+    await expect(gpage.locator('[data-state="ready"]')).toBeVisible();
+    await expect(gpage.getByTestId("take-blocked")).toHaveCount(0);
     // nothing about boards went to the guest's own workspace
     expect(boardCalls.length).toBeGreaterThan(0);
     expect(boardCalls.filter((c) => c.includes("/api/w/"))).toEqual([]);

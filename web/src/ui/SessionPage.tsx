@@ -75,6 +75,7 @@ export function SessionPage() {
   const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
   const [boards, setBoards] = useState<BoardPublic[]>([]);
+  const [takesListed, setTakesListed] = useState(0); // bumped: the Takes panel reads its list
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
@@ -262,6 +263,7 @@ export function SessionPage() {
     if (!d) return;
     change({ ...d, board: id });
     void flush().then(() => {
+      setTakesListed((k) => k + 1); // the takes without a board were given it
       if (id && opened?.blocked && /no serial/.test(opened.blocked)) {
         setOpened(null);
         setReopen((k) => k + 1);
@@ -479,6 +481,7 @@ export function SessionPage() {
               names={names}
               playing={opened.takeId}
               boards={boards}
+              listed={takesListed}
               onChange={change}
               onPlay={playTake}
               onBoardSet={(id) => {

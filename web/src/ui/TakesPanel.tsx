@@ -32,6 +32,7 @@ export function TakesPanel({
   names,
   playing,
   boards = [],
+  listed = 0,
   onChange,
   onPlay,
   onBoardSet,
@@ -42,6 +43,9 @@ export function TakesPanel({
   playing: string | null;
   /** The session's workspace's boards (the page's board chooser read them). */
   boards?: readonly BoardPublic[];
+  /** Bumped by the page when the server may have changed the takes (the session's board
+   *  saved gives it to the takes without one): the list is read again. */
+  listed?: number;
   onChange: (doc: SessionDoc) => void;
   onPlay: (recordingId: string) => void;
   /** A take was given another board (its serials changed: the page opens it again). */
@@ -76,7 +80,7 @@ export function TakesPanel({
     sessionWorkspaceRecordings(token).then(setRecordings, () => setRecordings([]));
   useEffect(() => {
     void refresh();
-  }, [token]);
+  }, [token, listed]);
 
   const inSession = new Set(doc.takes.map((t) => t.recording_id));
   const addable = recordings.filter((r) => !inSession.has(r.id));
