@@ -40,6 +40,10 @@ def session_links(edit: str, view: str) -> dict[str, Any]:
         "MintLink": _link(f"{S}/links", "post", token=e),
         "MintLinkByViewLink": _link(f"{S}/links", "post", token=v),
         "SessionRecordings": _link(f"{S}/recordings", "get", token=v),
+        "SessionBoards": _link(f"{S}/boards", "get", token=e),
+        # what an edit link may add and change: its session's workspace (a view link: 403)
+        "SessionWorkspaceRecordings": _link(f"{S}/workspace/recordings", "get", token=e),
+        "SessionWorkspaceRecordingsByViewLink": _link(f"{S}/workspace/recordings", "get", token=v),
     }
 
 
