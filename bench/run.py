@@ -106,6 +106,12 @@ BENCHES = [
         "the peak timeline's dtw job (its worker's work) in Node, a 6 s and a 30 s take (issue 14)",
     ),
     (
+        "retiming on the page, rapid edits",
+        ["npm", "--prefix", "web", "run", "--silent", "bench:retime-dtw-edits"],
+        None,
+        "the peak timeline's dtw after rapid edits: the last edit's wait, a stale job run to its end or its worker ended (issue 14)",
+    ),
+    (
         "web demultiplexer speed",
         ["npm", "--prefix", "web", "run", "--silent", "bench"],
         None,
@@ -122,6 +128,7 @@ QUICK = {
     "server abuse": ["--quick"],
     "retiming": ["--quick"],
     "retiming on the page": ["--", "--runs", "3"],
+    "retiming on the page, rapid edits": ["--", "--trials", "2"],
 }
 
 

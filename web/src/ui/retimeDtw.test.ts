@@ -5,7 +5,7 @@
  * true one far closer than the uniform stretch, is no worse than the smooth warp through the
  * proposed pairs, and goes through a pin.
  */
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { G_MPS2, pointAcceleration } from '../mocap/peaks';
 import { pointsCurveG, sensorPoints, takeCurveG } from '../mocap/retimeCurves';
 import { findCurvePeaks } from '../mocap/peaks';
@@ -18,6 +18,8 @@ import {
   DtwRunner,
   DtwSuperseded,
   DtwWorkerState,
+  SETTLE_MS,
+  type DtwKnots,
   type DtwReply,
   type DtwRequest,
 } from './retimeDtwJob';
@@ -26,27 +28,34 @@ import {
  * A dedicated worker as the browser runs one, in-process: each message structured-cloned with
  * its buffers transferred (the sender's copies detached), answered later, one at a time and in
  * order, by the worker's own state (retimeDtw.worker.ts: DtwWorkerState, which keeps the frames
- * and points between jobs); nothing delivered once terminated.
+ * and points between jobs), `ms.first` after it came for its first job and `ms.then` for the
+ * others (a job's time: a fresh worker's first runs on cold code); nothing computed or delivered
+ * once terminated.
  */
 class InProcessWorker {
   onmessage: ((event: MessageEvent<DtwReply>) => void) | null = null;
   onerror: ((event: ErrorEvent) => void) | null = null;
   terminated = false;
   requests: DtwRequest[] = [];
+  answered: number[] = []; // the ids it answered
   private readonly state = new DtwWorkerState();
+  constructor(private readonly ms = { first: 0, then: 0 }) {}
   postMessage(message: unknown, transfer: ArrayBuffer[]): void {
     const request = structuredClone(message, { transfer }) as DtwRequest;
     this.requests.push(request);
     setTimeout(() => {
       if (this.terminated) return;
       const reply = this.state.answer(request);
+      this.answered.push(reply.id);
       this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
-    }, 0);
+    }, this.requests.length === 1 ? this.ms.first : this.ms.then);
   }
   terminate(): void {
     this.terminated = true;
   }
 }
+
+type TimedPin = { take_t: number; source_t: number; pinned: boolean };
 
 const SHAPE = { parents: [-1], lengthM: [0.6], offsetM: [0, 0, 0], rootM: [0, 0, 1] };
 const theta = (u: number) =>
@@ -149,14 +158,23 @@ describe('dtw on the peak timeline', () => {
     expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
   });
 
-  const inProcess = () => {
+  const inProcess = (jobMs = { first: 0, then: 0 }) => {
     const spawned: InProcessWorker[] = [];
-    const runner = new DtwRunner(() => {
-      const w = new InProcessWorker();
-      spawned.push(w);
-      return w as unknown as Worker;
-    });
+    const runner = new DtwRunner(
+      () => {
+        const w = new InProcessWorker(jobMs);
+        spawned.push(w);
+        return w as unknown as Worker;
+      },
+      { now: () => Date.now() }, // faked with the timers where a test fakes them
+    );
     return { runner, spawned };
+  };
+  /** The job's answer carries this pin (the newest edit's), exactly. */
+  const throughPin = (k: { takeT: number[]; sourceT: number[] } | null, pin: TimedPin) => {
+    const i = k?.takeT.indexOf(pin.take_t) ?? -1;
+    expect(i).toBeGreaterThan(0);
+    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
   };
 
   it("off the main thread: the worker's knots equal the synchronous function's", async () => {
@@ -221,5 +239,132 @@ describe('dtw on the peak timeline', () => {
     const cancelled = runner.run(inputs, frames, []);
     runner.cancel();
     await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);
+  });
+  /** A runner that has timed a fresh worker's first job (3 s) and a kept worker's (2 s). */
+  const timedRunner = async () => {
+    const { runner, spawned } = inProcess({ first: 3000, then: 2000 });
+    const warm = runner.run(inputs, frames, []);
+    await vi.advanceTimersByTimeAsync(3000);
+    await warm;
+    const kept = runner.run(inputs, frames, []);
+    await vi.advanceTimersByTimeAsync(2000);
+    await kept;
+    expect(runner.freshExtraMs()).toBe(1000);
+    return { runner, spawned };
+  };
+  const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+
+  it('a stale job with long to run ends its worker: the newest runs in a fresh one, sent the take and the clip again', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const stale = runner.run(inputs, frames, []); // a job of 2 s
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(40);
+      const fresh = runner.run(inputs, frames, [pin]); // the newest edit, 40 ms into it
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(SETTLE_MS - 1);
+      expect(spawned.length).toBe(1); // the edits may go on: not judged yet, the newest waits
+      await vi.advanceTimersByTimeAsync(1);
+      // 1.88 s of the stale job left against a fresh worker's 1 s more: ended
+      expect(spawned[0]?.terminated).toBe(true);
+      expect(spawned.length).toBe(2);
+      expect(spawned[1]?.requests.map((r) => [r.id, Boolean(r.frames), Boolean(r.points)])).toEqual([
+        [4, true, true],
+      ]);
+      await vi.advanceTimersByTimeAsync(3000);
+      throughPin(await fresh, pin);
+      expect(spawned[0]?.answered).toEqual([1, 2]); // the stale job (3) never answered
+      expect(runner.counts).toEqual({ spawned: 2, restarted: 1, posted: 4 });
+      // the next edit finds the fresh worker idle: kept, the take and the clip not sent again
+      const next = runner.run(inputs, frames, [pin]);
+      await vi.advanceTimersByTimeAsync(2000);
+      throughPin(await next, pin);
+      expect(spawned.length).toBe(2);
+      expect(spawned[1]?.requests.map((r) => Boolean(r.frames))).toEqual([true, false]);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('a stale job near its end is waited for: the one worker (and what it holds) kept', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const stale = runner.run(inputs, frames, []);
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(1500);
+      const fresh = runner.run(inputs, frames, [pin]); // 1.5 s into a 2 s job
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(500); // the stale job answers (dropped), the newest goes
+      expect(spawned[0]?.answered).toEqual([1, 2, 3]);
+      expect(spawned[0]?.requests.map((r) => [r.id, Boolean(r.frames)]).slice(2)).toEqual([
+        [3, false],
+        [4, false],
+      ]);
+      await vi.advanceTimersByTimeAsync(2000);
+      throughPin(await fresh, pin);
+      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 4 });
+      expect(spawned[0]?.terminated).toBe(false);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('a burst of edits (a key held on a marker) ends the stale worker once, after the burst', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const jobs: Promise<unknown>[] = [];
+      for (let e = 0; e < 10; e++) {
+        const p = runner.run(inputs, frames, [{ ...pin, source_t: pin.source_t + e / 30 }]);
+        jobs.push(p.catch((error: unknown) => error));
+        await vi.advanceTimersByTimeAsync(33); // key repeat
+      }
+      await vi.advanceTimersByTimeAsync(SETTLE_MS);
+      expect(spawned.length).toBe(2);
+      // the fresh worker was sent the newest edit only
+      expect(spawned[1]?.requests.map((r) => r.id)).toEqual([12]);
+      await vi.advanceTimersByTimeAsync(3000);
+      const answers = await Promise.all(jobs);
+      expect(answers.slice(0, 9).every((a) => a instanceof DtwSuperseded)).toBe(true);
+      throughPin(answers[9] as DtwKnots, { ...pin, source_t: pin.source_t + 9 / 30 });
+      expect(runner.counts.restarted).toBe(1);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('the runner before (restart: false): the newest waits for the whole stale job', async () => {
+    vi.useFakeTimers();
+    try {
+      const spawned: InProcessWorker[] = [];
+      const runner = new DtwRunner(
+        () => {
+          const w = new InProcessWorker({ first: 2000, then: 2000 });
+          spawned.push(w);
+          return w as unknown as Worker;
+        },
+        { restart: false, now: () => Date.now() },
+      );
+      const stale = runner.run(inputs, frames, []);
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(40);
+      const fresh = runner.run(inputs, frames, []);
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(1900);
+      expect(spawned[0]?.requests.length).toBe(1); // still waiting for the stale one
+      await vi.advanceTimersByTimeAsync(100);
+      expect(spawned[0]?.requests.length).toBe(2);
+      await vi.advanceTimersByTimeAsync(2000);
+      expect(await fresh).not.toBeNull();
+      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 2 });
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
   });
 });

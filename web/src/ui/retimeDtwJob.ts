@@ -6,11 +6,20 @@
  * One worker for the page, not one per edit: `DtwRunner` spawns it once and keeps it. The take's
  * frames and the clip's sensor points go to it once (each under a key) and stay there; a job
  * carries only its span, pairs and those keys. Every job has an id; a newer one supersedes the
- * older: a job still waiting is dropped before it is posted, a job already running in the worker
- * (a synchronous computation: it cannot be interrupted without ending the worker) finishes
- * there and its answer, under a stale id, is dropped. Either way the stale job's promise rejects
- * at once with DtwSuperseded, and the newest job is posted as soon as the worker is free.
- */
+ * older: a job still waiting is dropped before it is posted; the stale job's promise rejects at
+ * once with DtwSuperseded, and the newest job is posted as soon as the worker is free.
+ *
+ * A job already running in the worker is a synchronous computation (0.1–2.3 s): it cannot be
+ * stopped but by ending the worker, and a fresh worker costs: its start, the take's frames and
+ * the clip's points sent again, and above all its first job runs on cold code (V8 compiles the
+ * hot loops anew in each worker: about 1.5× a kept worker's time; web/bench/retime-dtw-edits.ts).
+ * So a stale job (nobody waits for its answer) is ended only when that pays: once the edits
+ * have paused for SETTLE_MS (a key held on a marker does not spawn a worker per repeat), while a
+ * newer job waits, if the stale job's expected rest is longer than a fresh worker's extra cost.
+ * Both come from the jobs this runner has timed (a kept worker's, a fresh worker's first); a job
+ * running past its expected time is expected to run half as long again. Otherwise the newer job
+ * waits for the one worker, which keeps what it holds (the common case: an edit while it idles).
+  */
 import type { TimedPair } from '../mocap/pairs';
 import type { Frames } from '../session/framesBinary';
 import { dtwKnotsFor, type DtwInputs } from './retimeDtw';
@@ -115,10 +124,23 @@ interface Job {
   reject: (error: Error) => void;
 }
 
+/** The edits' pause before a stale job's worker may be ended, ms. */
+export const SETTLE_MS = 80;
+/** A fresh worker's extra cost over a kept one until this runner has timed both, ms. */
+export const FRESH_EXTRA_MS = 200;
+
+export interface DtwRunnerOptions {
+  /** false: never end a running job (a stale one runs to its end, the runner before). */
+  restart?: boolean;
+  /** The clock, ms (performance.now). */
+  now?: () => number;
+}
+
 /** Jobs in one long-lived Web Worker; the newest job wins (see above). */
 export class DtwRunner {
   private worker: Worker | null = null;
-  private running: number | null = null; // the id of the job the worker is computing
+  private jobsInWorker = 0; // posted to this worker
+  private running: { id: number; sinceMs: number; fresh: boolean } | null = null;
   private current: Job | null = null; // the job whose answer will be delivered, if any
   private next: Job | null = null; // the job waiting for the worker
   private nextId = 1;
@@ -127,16 +149,31 @@ export class DtwRunner {
     points: null,
   };
   private keys = { frames: 0, points: 0 };
-  /** How many workers were spawned and jobs posted (for the tests). */
-  readonly counts = { spawned: 0, posted: 0 };
+  private restartTimer: ReturnType<typeof setTimeout> | null = null;
+  private readonly restart: boolean;
+  private readonly now: () => number;
+  /** Timed jobs, ms: the last in a kept worker (smoothed), the last first job of a fresh one. */
+  private timed: { keptMs: number | null; freshMs: number | null } = {
+    keptMs: null,
+    freshMs: null,
+  };
+  /** How many workers were spawned, ended for a stale job, and jobs posted (for the tests). */
+  readonly counts = { spawned: 0, restarted: 0, posted: 0 };
 
-  constructor(private readonly spawn: () => Worker) {}
+  constructor(
+    private readonly spawn: () => Worker,
+    options: DtwRunnerOptions = {},
+  ) {
+    this.restart = options.restart ?? true;
+    this.now = options.now ?? (() => performance.now());
+  }
 
   run(inputs: DtwInputs, frames: Frames, pairs: readonly TimedPair[]): Promise<DtwKnots> {
     this.supersede();
     return new Promise<DtwKnots>((resolve, reject) => {
       this.next = { id: this.nextId++, inputs, frames, pairs, resolve, reject };
       this.pump();
+      this.judgeStaleIn(SETTLE_MS); // a newer edit within it judges again
     });
   }
 
@@ -148,9 +185,16 @@ export class DtwRunner {
   /** Ends the worker (the page left). */
   dispose(): void {
     this.supersede();
+    this.clearTimer();
     this.worker?.terminate();
     this.worker = null;
     this.running = null;
+  }
+
+  /** A fresh worker's first job over a kept worker's, ms (as timed, else FRESH_EXTRA_MS). */
+  freshExtraMs(): number {
+    const { keptMs, freshMs } = this.timed;
+    return keptMs !== null && freshMs !== null ? Math.max(0, freshMs - keptMs) : FRESH_EXTRA_MS;
   }
 
   private supersede(): void {
@@ -159,14 +203,60 @@ export class DtwRunner {
     this.next = null;
   }
 
+  private clearTimer(): void {
+    if (this.restartTimer !== null) clearTimeout(this.restartTimer);
+    this.restartTimer = null;
+  }
+
+  private judgeStaleIn(ms: number): void {
+    this.clearTimer();
+    if (!this.restart || !this.running || this.current || !this.next) return;
+    this.restartTimer = setTimeout(() => {
+      this.restartTimer = null;
+      this.judgeStale();
+    }, ms);
+  }
+
+  /**
+   * A stale job runs and a newer one waits: the worker is ended (and the newer job posted to a
+   * fresh one) when the stale job's expected rest exceeds a fresh worker's extra cost; else it
+   * is judged again when it should have ended.
+   */
+  private judgeStale(): void {
+    const r = this.running;
+    if (!r || this.current || !this.next) return;
+    const ranMs = this.now() - r.sinceMs;
+    const expected = r.fresh ? this.timed.freshMs : this.timed.keptMs;
+    const restMs = Math.max((expected ?? 0) - ranMs, ranMs / 2);
+    if (restMs > this.freshExtraMs()) {
+      this.worker?.terminate();
+      this.worker = null;
+      this.running = null;
+      this.counts.restarted++;
+      this.pump(); // the waiting job, in a fresh worker
+    } else {
+      this.judgeStaleIn(Math.max(restMs, 1));
+    }
+  }
+
   private ensureWorker(): Worker {
     if (this.worker) return this.worker;
     const worker = this.spawn();
     this.counts.spawned++;
+    this.jobsInWorker = 0;
     this.sent = { frames: null, points: null };
     worker.onmessage = (event: MessageEvent<DtwReply>) => {
+      if (this.worker !== worker) return; // an ended worker's last word
       const reply = event.data;
-      if (reply.id === this.running) this.running = null;
+      const r = this.running;
+      if (reply.id === r?.id) {
+        this.running = null;
+        this.clearTimer();
+        const ms = this.now() - r.sinceMs;
+        const kept = this.timed.keptMs;
+        if (r.fresh) this.timed.freshMs = ms;
+        else this.timed.keptMs = kept === null ? ms : 0.5 * (kept + ms);
+      }
       const job = this.current;
       if (job?.id === reply.id) {
         this.current = null;
@@ -178,9 +268,11 @@ export class DtwRunner {
     worker.onerror = (event: ErrorEvent) => {
       // the worker itself failed: the job in it fails, the next job gets a fresh worker
       event.preventDefault?.();
-      this.worker?.terminate();
+      if (this.worker !== worker) return;
+      worker.terminate();
       this.worker = null;
       this.running = null;
+      this.clearTimer();
       const job = this.current;
       this.current = null;
       job?.reject(new Error(event.message || 'the dtw worker failed'));
@@ -207,7 +299,8 @@ export class DtwRunner {
       sendPoints,
     });
     this.sent = { frames: job.frames, points: job.inputs.points };
-    this.running = job.id;
+    this.running = { id: job.id, sinceMs: this.now(), fresh: this.jobsInWorker === 0 };
+    this.jobsInWorker++;
     this.current = job;
     this.counts.posted++;
     worker.postMessage(request, transfer);
