@@ -133,7 +133,7 @@ describe('dtw on the peak timeline', () => {
     expect(median(got)).toBeLessThan(median(uniform) / 4);
   });
 
-  it('is no worse than the smooth warp through the proposed pairs it starts from', () => {
+  it('is no worse than the smooth warp through the pairs the page proposed', () => {
     const tc = takeCurveG(frames.columns, n, [0]);
     const cc = pointsCurveG(points, 1, fps);
     const tp = findCurvePeaks(tc, hz, t);
@@ -147,6 +147,26 @@ describe('dtw on the peak timeline', () => {
     const smooth = median(errorsMs(sm.take_t, sm.source_t));
     expect(smooth).toBeLessThan(20);
     expect(median(errorsMs(k?.takeT ?? [], k?.sourceT ?? []))).toBeLessThanOrEqual(smooth + 1);
+  });
+
+  it('starts as accmocap retime does: the unpinned pairs shown do not change its warp', () => {
+    // the command line pairs the peaks itself over the span it found (mocap/autoPairs.ts, the
+    // twin of retime.auto_pairs_from, held by shared/vectors/mocap.auto_pairs); the page's own
+    // proposals (made over the whole take, or thinned by hand) do not steer the dtw
+    const tc = takeCurveG(frames.columns, n, [0]);
+    const cc = pointsCurveG(points, 1, fps);
+    const prop = proposeFor(findCurvePeaks(tc, hz, t), findCurvePeaks(cc, fps), inputs.span);
+    const proposed = prop.map(([a, b]) => ({ take_t: a, source_t: b, pinned: false }));
+    const wrong = proposed.map((p, i) => ({ ...p, source_t: p.source_t + (i % 2 ? 0.4 : -0.4) }));
+    const none = dtwKnotsFor(inputs, frames, []);
+    expect(dtwKnotsFor(inputs, frames, proposed)).toEqual(none);
+    expect(dtwKnotsFor(inputs, frames, wrong.slice(1, -1))).toEqual(none);
+    // a pin does steer it (a hard anchor), with the unpinned pairs still left out
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const pinned = dtwKnotsFor(inputs, frames, [pin]);
+    expect(pinned).not.toEqual(none);
+    expect(dtwKnotsFor(inputs, frames, [...wrong.filter((p) => Math.abs(p.take_t - 3) > 0.2), pin]))
+      .toEqual(pinned);
   });
 
   it('goes through a pin exactly', () => {
@@ -240,19 +260,24 @@ describe('dtw on the peak timeline', () => {
     runner.cancel();
     await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);
   });
-  /** A runner that has timed a fresh worker's first job (3 s) and a kept worker's (2 s). */
+  const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+  /** A runner that has timed a fresh worker's first job (3 s) and a kept worker's (2 s), of
+   * both kinds (without pins, with a pin). */
   const timedRunner = async () => {
     const { runner, spawned } = inProcess({ first: 3000, then: 2000 });
-    const warm = runner.run(inputs, frames, []);
-    await vi.advanceTimersByTimeAsync(3000);
-    await warm;
-    const kept = runner.run(inputs, frames, []);
-    await vi.advanceTimersByTimeAsync(2000);
-    await kept;
-    expect(runner.freshExtraMs()).toBe(1000);
+    for (const [pairs, ms] of [
+      [[], 3000],
+      [[], 2000],
+      [[pin], 2000],
+    ] as const) {
+      const job = runner.run(inputs, frames, pairs);
+      await vi.advanceTimersByTimeAsync(ms);
+      await job;
+    }
+    expect(runner.coldFactor()).toBe(1.5);
+    expect(runner.freshExtraMs('pinned')).toBe(1000); // what a newer job loses in a fresh worker
     return { runner, spawned };
   };
-  const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
 
   it('a stale job with long to run ends its worker: the newest runs in a fresh one, sent the take and the clip again', async () => {
     vi.useFakeTimers();
@@ -270,12 +295,12 @@ describe('dtw on the peak timeline', () => {
       expect(spawned[0]?.terminated).toBe(true);
       expect(spawned.length).toBe(2);
       expect(spawned[1]?.requests.map((r) => [r.id, Boolean(r.frames), Boolean(r.points)])).toEqual([
-        [4, true, true],
+        [5, true, true],
       ]);
       await vi.advanceTimersByTimeAsync(3000);
       throughPin(await fresh, pin);
-      expect(spawned[0]?.answered).toEqual([1, 2]); // the stale job (3) never answered
-      expect(runner.counts).toEqual({ spawned: 2, restarted: 1, posted: 4 });
+      expect(spawned[0]?.answered).toEqual([1, 2, 3]); // the stale job (4) never answered
+      expect(runner.counts).toEqual({ spawned: 2, restarted: 1, posted: 5 });
       // the next edit finds the fresh worker idle: kept, the take and the clip not sent again
       const next = runner.run(inputs, frames, [pin]);
       await vi.advanceTimersByTimeAsync(2000);
@@ -298,14 +323,14 @@ describe('dtw on the peak timeline', () => {
       const fresh = runner.run(inputs, frames, [pin]); // 1.5 s into a 2 s job
       await staleDone;
       await vi.advanceTimersByTimeAsync(500); // the stale job answers (dropped), the newest goes
-      expect(spawned[0]?.answered).toEqual([1, 2, 3]);
-      expect(spawned[0]?.requests.map((r) => [r.id, Boolean(r.frames)]).slice(2)).toEqual([
-        [3, false],
+      expect(spawned[0]?.answered).toEqual([1, 2, 3, 4]);
+      expect(spawned[0]?.requests.map((r) => [r.id, Boolean(r.frames)]).slice(3)).toEqual([
         [4, false],
+        [5, false],
       ]);
       await vi.advanceTimersByTimeAsync(2000);
       throughPin(await fresh, pin);
-      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 4 });
+      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 5 });
       expect(spawned[0]?.terminated).toBe(false);
       runner.dispose();
     } finally {
@@ -326,7 +351,7 @@ describe('dtw on the peak timeline', () => {
       await vi.advanceTimersByTimeAsync(SETTLE_MS);
       expect(spawned.length).toBe(2);
       // the fresh worker was sent the newest edit only
-      expect(spawned[1]?.requests.map((r) => r.id)).toEqual([12]);
+      expect(spawned[1]?.requests.map((r) => r.id)).toEqual([13]);
       await vi.advanceTimersByTimeAsync(3000);
       const answers = await Promise.all(jobs);
       expect(answers.slice(0, 9).every((a) => a instanceof DtwSuperseded)).toBe(true);

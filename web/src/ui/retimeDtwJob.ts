@@ -15,10 +15,12 @@
  * hot loops anew in each worker: about 1.5× a kept worker's time; web/bench/retime-dtw-edits.ts).
  * So a stale job (nobody waits for its answer) is ended only when that pays: once the edits
  * have paused for SETTLE_MS (a key held on a marker does not spawn a worker per repeat), while a
- * newer job waits, if the stale job's expected rest is longer than a fresh worker's extra cost.
- * Both come from the jobs this runner has timed (a kept worker's, a fresh worker's first); a job
- * running past its expected time is expected to run half as long again. Otherwise the newer job
- * waits for the one worker, which keeps what it holds (the common case: an edit while it idles).
+ * newer job waits, if the stale job's expected rest is longer than what the newer job would
+ * lose in a fresh worker (its time there over its time in the kept one). Both come from the jobs
+ * this runner has timed, by kind (with pins or without: a job without pins tries more starts
+ * and takes about twice as long), in a kept worker and as a fresh worker's first; a job running
+ * past its expected time is expected to run half as long again. Otherwise the newer job waits
+ * for the one worker, which keeps what it holds (the common case: an edit while it idles).
   */
 import type { TimedPair } from '../mocap/pairs';
 import type { Frames } from '../session/framesBinary';
@@ -126,8 +128,13 @@ interface Job {
 
 /** The edits' pause before a stale job's worker may be ended, ms. */
 export const SETTLE_MS = 80;
-/** A fresh worker's extra cost over a kept one until this runner has timed both, ms. */
+/** A fresh worker's extra cost over a kept one until this runner has timed a job, ms. */
 export const FRESH_EXTRA_MS = 200;
+/** A fresh worker's first job over the same job in a kept worker until timed (1.6–1.7 in V8). */
+export const COLD_FACTOR = 1.6;
+
+type Kind = 'pinned' | 'free';
+const kindOf = (pairs: readonly TimedPair[]): Kind => (pairs.some((p) => p.pinned) ? 'pinned' : 'free');
 
 export interface DtwRunnerOptions {
   /** false: never end a running job (a stale one runs to its end, the runner before). */
@@ -140,7 +147,7 @@ export interface DtwRunnerOptions {
 export class DtwRunner {
   private worker: Worker | null = null;
   private jobsInWorker = 0; // posted to this worker
-  private running: { id: number; sinceMs: number; fresh: boolean } | null = null;
+  private running: { id: number; sinceMs: number; fresh: boolean; kind: Kind } | null = null;
   private current: Job | null = null; // the job whose answer will be delivered, if any
   private next: Job | null = null; // the job waiting for the worker
   private nextId = 1;
@@ -152,10 +159,10 @@ export class DtwRunner {
   private restartTimer: ReturnType<typeof setTimeout> | null = null;
   private readonly restart: boolean;
   private readonly now: () => number;
-  /** Timed jobs, ms: the last in a kept worker (smoothed), the last first job of a fresh one. */
-  private timed: { keptMs: number | null; freshMs: number | null } = {
-    keptMs: null,
-    freshMs: null,
+  /** Timed jobs by kind, ms: in a kept worker (smoothed), the last first job of a fresh one. */
+  private timed: Record<Kind, { keptMs: number | null; freshMs: number | null }> = {
+    pinned: { keptMs: null, freshMs: null },
+    free: { keptMs: null, freshMs: null },
   };
   /** How many workers were spawned, ended for a stale job, and jobs posted (for the tests). */
   readonly counts = { spawned: 0, restarted: 0, posted: 0 };
@@ -191,10 +198,26 @@ export class DtwRunner {
     this.running = null;
   }
 
-  /** A fresh worker's first job over a kept worker's, ms (as timed, else FRESH_EXTRA_MS). */
-  freshExtraMs(): number {
-    const { keptMs, freshMs } = this.timed;
-    return keptMs !== null && freshMs !== null ? Math.max(0, freshMs - keptMs) : FRESH_EXTRA_MS;
+  /** A fresh worker's first job over the same in a kept worker (as timed, else COLD_FACTOR). */
+  coldFactor(): number {
+    for (const t of Object.values(this.timed)) {
+      if (t.keptMs !== null && t.freshMs !== null) return Math.max(1, t.freshMs / t.keptMs);
+    }
+    return COLD_FACTOR;
+  }
+
+  /** A job's expected time, ms, in a kept worker or as a fresh one's first; null: not timed. */
+  expectedMs(kind: Kind, fresh: boolean): number | null {
+    const t = this.timed[kind];
+    const kept = t.keptMs ?? (t.freshMs !== null ? t.freshMs / this.coldFactor() : null);
+    if (kept === null) return null;
+    return fresh ? (t.freshMs ?? kept * this.coldFactor()) : kept;
+  }
+
+  /** What the waiting job would lose in a fresh worker, ms. */
+  freshExtraMs(kind: Kind): number {
+    const kept = this.expectedMs(kind, false);
+    return kept === null ? FRESH_EXTRA_MS : (this.coldFactor() - 1) * kept;
   }
 
   private supersede(): void {
@@ -224,11 +247,12 @@ export class DtwRunner {
    */
   private judgeStale(): void {
     const r = this.running;
-    if (!r || this.current || !this.next) return;
+    const next = this.next;
+    if (!r || this.current || !next) return;
     const ranMs = this.now() - r.sinceMs;
-    const expected = r.fresh ? this.timed.freshMs : this.timed.keptMs;
+    const expected = this.expectedMs(r.kind, r.fresh);
     const restMs = Math.max((expected ?? 0) - ranMs, ranMs / 2);
-    if (restMs > this.freshExtraMs()) {
+    if (restMs > this.freshExtraMs(kindOf(next.pairs))) {
       this.worker?.terminate();
       this.worker = null;
       this.running = null;
@@ -253,9 +277,9 @@ export class DtwRunner {
         this.running = null;
         this.clearTimer();
         const ms = this.now() - r.sinceMs;
-        const kept = this.timed.keptMs;
-        if (r.fresh) this.timed.freshMs = ms;
-        else this.timed.keptMs = kept === null ? ms : 0.5 * (kept + ms);
+        const t = this.timed[r.kind];
+        if (r.fresh) t.freshMs = ms;
+        else t.keptMs = t.keptMs === null ? ms : 0.5 * (t.keptMs + ms);
       }
       const job = this.current;
       if (job?.id === reply.id) {
@@ -299,7 +323,12 @@ export class DtwRunner {
       sendPoints,
     });
     this.sent = { frames: job.frames, points: job.inputs.points };
-    this.running = { id: job.id, sinceMs: this.now(), fresh: this.jobsInWorker === 0 };
+    this.running = {
+      id: job.id,
+      sinceMs: this.now(),
+      fresh: this.jobsInWorker === 0,
+      kind: kindOf(job.pairs),
+    };
     this.jobsInWorker++;
     this.current = job;
     this.counts.posted++;
