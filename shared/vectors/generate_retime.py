@@ -1,5 +1,5 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline.
+mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline, mocap.auto_pairs.
 
 Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
@@ -515,6 +515,72 @@ def dtw_span(rng: np.random.Generator) -> None:
         )
 
 
+def auto_pairs(rng: np.random.Generator) -> None:
+    """mocap.auto_pairs: the pairs `accmocap retime` proposes itself (retime.auto_pairs_from),
+    which its dtw, and the page's, start from."""
+    from accmocap.mocap.dtw_polish import soft_clip
+    from accmocap.retime.retime import auto_pairs_from
+
+    fs, S = 59.7, 6.0
+    t = np.arange(420) / fs
+    clip_t, clip = _polish_clip()
+    pace = S / 4.0
+    u = np.clip((t - 0.8) / 4.0, 0.0, 1.0)
+    s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
+    measured = soft_clip(polish_shown(t, s_true, clip_t, clip, pace)) + 0.002 * rng.normal(
+        size=(len(t), 2)
+    )
+    start, end = 0.75, 4.9
+    placed = S * u  # a dense warp: the uniform stretch over the take's motion
+    for name, what, pins, by in (
+        ("free", "no pins, two rounds under the linear warp through the span's ends", [], None),
+        (
+            "one_pin",
+            "a pin (2.9 s shows 3.2 s of the clip), kept, the proposals around it",
+            [(2.9, 3.2)],
+            None,
+        ),
+        ("placed_by", "no pins, one round placed by a dense warp (the stretch)", [], placed),
+    ):
+        pairs = auto_pairs_from(
+            t,
+            measured,
+            lambda src: soft_clip(polish_shown(t, src, clip_t, clip, pace)),
+            fs,
+            S,
+            start,
+            end,
+            pins,
+            by,
+        )
+        write(
+            "mocap.auto_pairs",
+            name,
+            "The pairs `accmocap retime` proposes itself over curves (retime.auto_pairs_from): "
+            "the peaks of the take's curves and of the clip's shown under the warp, summed over "
+            "two pairs, inside the span (0.75–4.9 s of a 7 s take), paired in order; "
+            f"{what}.",
+            {
+                "t": t,
+                "measured": measured.T,
+                "rate_hz": fs,
+                "duration_s": S,
+                "start_s": start,
+                "end_s": end,
+                "pins": pins,
+                "placed_by": None if by is None else by,
+                "clip_t": clip_t,
+                "clip": clip.T,
+                "pace": pace,
+            },
+            {
+                "take_t": [p[0] for p in pairs],
+                "source_t": [p[1] for p in pairs],
+                "pinned": [p[2] for p in pairs],
+            },
+        )
+
+
 def cubic_spline(rng: np.random.Generator) -> None:
     """mocap.cubic_spline: scipy's not-a-knot cubic spline through samples at a uniform rate
     (what accmocap.retime interpolates a clip's key points with), queried inside and outside."""
@@ -545,6 +611,7 @@ def main() -> None:
     dtw_polish(np.random.default_rng(1407))
     dtw_span(np.random.default_rng(1408))
     cubic_spline(np.random.default_rng(1409))
+    auto_pairs(np.random.default_rng(1410))
 
 
 if __name__ == "__main__":

@@ -267,6 +267,40 @@ def _dtw_polish(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"knots_take_t": kt, "knots_source_t": ks, "passes": passes}
 
 
+def _auto_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.dtw_polish import soft_clip
+    from accmocap.retime.retime import auto_pairs_from
+
+    t = np.asarray(inp["t"], float)
+    clip_t, clip, pace = (
+        np.asarray(inp["clip_t"], float),
+        np.asarray(inp["clip"], float),
+        inp["pace"],
+    )
+
+    def shown(s: np.ndarray) -> np.ndarray:  # the clip's curves, scaled by the speed squared
+        speed2 = (np.gradient(s, t) / pace) ** 2
+        return soft_clip(np.column_stack([2.0 * np.interp(s, clip_t, ch) * speed2 for ch in clip]))
+
+    by = inp["placed_by"]
+    pairs = auto_pairs_from(
+        t,
+        np.asarray(inp["measured"], float).T,
+        shown,
+        inp["rate_hz"],
+        inp["duration_s"],
+        inp["start_s"],
+        inp["end_s"],
+        [tuple(p) for p in inp["pins"]],
+        None if by is None else np.asarray(by, float),
+    )
+    return {
+        "take_t": [p[0] for p in pairs],
+        "source_t": [p[1] for p in pairs],
+        "pinned": [p[2] for p in pairs],
+    }
+
+
 def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap.dtw_span import dtw_from_curves
 
@@ -346,6 +380,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.dtw": _dtw,
     "mocap.dtw_polish": _dtw_polish,
     "mocap.dtw_span": _dtw_span,
+    "mocap.auto_pairs": _auto_pairs,
     "mocap.cubic_spline": _cubic_spline,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},

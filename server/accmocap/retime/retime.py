@@ -32,6 +32,7 @@ the square of the slow-down, so the animation's specific force at each sensor's 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -216,16 +217,45 @@ def auto_pairs(
 ) -> list[tuple[float, float, bool]]:
     """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
     by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
-    with the closer tolerance."""
-    S = prob.anim.duration_s
-    take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz)
+    with the closer tolerance (auto_pairs_from, on the problem's curves)."""
+    return auto_pairs_from(
+        prob.t,
+        prob.measured,
+        lambda src: prob.synthesise(src, keyed=True),
+        prob.rate_hz,
+        prob.anim.duration_s,
+        start,
+        end,
+        pins,
+        placed_by,
+    )
+
+
+def auto_pairs_from(
+    t: np.ndarray,
+    measured: np.ndarray,
+    synthesise_keyed: Callable[[np.ndarray], np.ndarray],
+    rate_hz: float,
+    duration_s: float,
+    start: float,
+    end: float,
+    pins: list[tuple[float, float]],
+    placed_by: np.ndarray | None = None,
+) -> list[tuple[float, float, bool]]:
+    """auto_pairs over curves: ``measured`` (N, P) the take's on the grid ``t``, and the clip's
+    (N, P) shown at source times (N,) by ``synthesise_keyed``, both as compared (low-passed,
+    soft-clipped). The peaks of each summed over the pairs, inside (start, end); two rounds of
+    pairing (PAIR_TOLERANCE_S), the pins kept and winning. What the page's dtw starts from too
+    (TypeScript twin: web/src/mocap/autoPairs.ts, shared/vectors/mocap.auto_pairs)."""
+    S = duration_s
+    take_pk = _combined_peaks(measured, t, rate_hz)
     inside = (take_pk.t_s > start) & (take_pk.t_s < end)
-    pairs: list[tuple[float, float, bool]] = [(t, s, True) for t, s in pins]
+    pairs: list[tuple[float, float, bool]] = [(pt, ps, True) for pt, ps in pins]
     rounds = PAIR_TOLERANCE_S if placed_by is None else PAIR_TOLERANCE_S[-1:]
     for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
-        src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
-        anim_pk = _combined_peaks(prob.synthesise(src, keyed=True), prob.t, prob.rate_hz)
+        src = evaluate_warp("linear", kt, ks, t) if placed_by is None else placed_by
+        anim_pk = _combined_peaks(synthesise_keyed(src), t, rate_hz)
         a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
         idx = propose_pairs(
             take_pk.t_s[inside],
@@ -234,7 +264,7 @@ def auto_pairs(
             anim_pk.prominence[a_in],
             tol,
         )
-        a_src = np.interp(anim_pk.t_s[a_in], prob.t, src)
+        a_src = np.interp(anim_pk.t_s[a_in], t, src)
         proposed = [(float(take_pk.t_s[inside][i]), float(a_src[j])) for i, j in idx]
         pairs = merge_pins(proposed, pins, PIN_GAP_S)
     return pairs

@@ -6,7 +6,8 @@ import { DATA_SLOTS } from '../dsp/signal';
 import { chainPositions } from './chain';
 import { clipBoneQuats } from './clipPose';
 import { bandedDtw, dtwPass, dtwWarpFromCurves, gradient, type Anchor } from './dtw';
-import { polishedWarpFromCurves, type PolishedWarpOptions } from './dtwPolish';
+import { polishedWarpFromCurves, softClip, type PolishedWarpOptions } from './dtwPolish';
+import { autoPairs } from './autoPairs';
 import { dtwFromCurves } from './dtwSpan';
 import { UniformCubicSpline } from './cubicSpline';
 import { groundLiftM } from './ground';
@@ -384,6 +385,36 @@ const dtwSpanVector: Adapter = (input) => {
   };
 };
 
+const autoPairsVector: Adapter = (input) => {
+  const t = numbers(input, 't');
+  const clipT = numbers(input, 'clip_t');
+  const clip = rows(input, 'clip');
+  const pace = num(input, 'pace');
+  const shown = (s: Float64Array): Float64Array[] => {
+    const g = gradient(s, t);
+    return clip.map((ch) =>
+      softClip(s.map((x, i) => 2 * interp(x, clipT, ch) * ((g[i] as number) / pace) ** 2)),
+    );
+  };
+  const by = input['placed_by'];
+  const pairs = autoPairs(
+    t,
+    rows(input, 'measured'),
+    shown,
+    num(input, 'rate_hz'),
+    num(input, 'duration_s'),
+    num(input, 'start_s'),
+    num(input, 'end_s'),
+    pairsOf(rows(input, 'pins')),
+    Array.isArray(by) ? Float64Array.from(by as number[]) : null,
+  );
+  return {
+    take_t: pairs.map((p) => p.take_t),
+    source_t: pairs.map((p) => p.source_t),
+    pinned: pairs.map((p) => p.pinned),
+  };
+};
+
 const cubicSplineVector: Adapter = (input) => {
   const y = rows(input, 'y');
   const cols = (y[0] ?? []).length;
@@ -417,5 +448,6 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.dtw': dtwVector,
   'mocap.dtw_polish': dtwPolishVector,
   'mocap.dtw_span': dtwSpanVector,
+  'mocap.auto_pairs': autoPairsVector,
   'mocap.cubic_spline': cubicSplineVector,
 };

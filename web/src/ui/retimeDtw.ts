@@ -14,13 +14,16 @@
 import type { Curves } from '../mocap/dtw';
 import { SLOTS_PER_CYCLE } from '../dsp/signal';
 import { UniformCubicSpline } from '../mocap/cubicSpline';
+import { autoPairs } from '../mocap/autoPairs';
+import { softClip } from '../mocap/dtwPolish';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
 import { pointSpecificForceG } from '../mocap/peaks';
-import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
+import { pointsCurveG, takeCurveG, TIME_MAP_HZ } from '../mocap/retimeCurves';
+import { SmoothWarp } from '../mocap/warp';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
-import { timeMapOf, type Span } from '../session/retiming';
+import type { Span } from '../session/retiming';
 
 const COMPARE_HZ = 6; // Hz, both curves low-passed before they are compared (accmocap.retime)
 
@@ -109,8 +112,9 @@ export function dtwKnotsFor(
   const at = new Float64Array(3 * K * N);
   const one = new Float64Array(3 * N);
   const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
-  const resynthesise = (sourceT: Float64Array): Curves => {
-    for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
+  const keyed = shown; // the points as keyed (the peaks that pairs are made of)
+  const synthesise = (spline: UniformCubicSpline, sourceT: Float64Array): Curves => {
+    for (let i = 0; i < N; i++) spline.at(sourceT[i] as number, at, 3 * K * i);
     return Array.from({ length: K }, (_, k) => {
       for (let i = 0; i < N; i++) {
         const from = 3 * (i * K + k);
@@ -124,14 +128,37 @@ export function dtwKnotsFor(
       return lowpassed(curve, hz);
     });
   };
-  const pinned = pairs.filter((p) => p.pinned);
-  const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
-  // the first start may be the smooth warp through the pairs, over the best span
+  const resynthesise = (sourceT: Float64Array): Curves => synthesise(shown, sourceT);
+  const pins = pairs
+    .filter((p) => p.pinned)
+    .map((p): [number, number] => [p.take_t, p.source_t]);
+  // the first start, as accmocap retime's: the smooth warp through the pairs it proposes itself
+  // over the best span (mocap/autoPairs.ts, the twin of retime.auto_pairs_from) around the
+  // user's pins; the page's own unpinned pairs (proposed over the whole take when the clip was
+  // first chosen, from the curves on their own clocks, or thinned by hand) are not used, so a
+  // take and clip with the same pins start, and end, where the command line does
   const throughPairs = (spans: readonly (readonly [number, number])[]): Float64Array | null => {
-    if (pairs.length === pinned.length || !spans.length) return null;
+    if (!spans.length) return null;
     const [a, b] = spans[0] as readonly [number, number];
-    const map = timeMapOf(pairs, 'smooth', { startS: a, endS: b, durationS: span.durationS });
-    return grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
+    const proposed = autoPairs(
+      grid,
+      measured.map(softClip),
+      (src) => synthesise(keyed, src).map(softClip),
+      hz,
+      span.durationS,
+      a,
+      b,
+      pins,
+    );
+    try {
+      const w = new SmoothWarp(
+        [a, ...proposed.map((p) => p.take_t), b],
+        [0, ...proposed.map((p) => p.source_t), span.durationS],
+      );
+      return grid.map((t) => w.at(t));
+    } catch {
+      return null; // pins at or past the span's ends: the stretches alone
+    }
   };
   const r = dtwFromCurves(
     grid,
