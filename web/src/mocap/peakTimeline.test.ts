@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import {
   acceptProposals,
   addPair,
+  adoptElsewhere,
   deletePair,
   movePair,
   peakTimeline,
@@ -148,5 +149,42 @@ describe('peak timeline: method, span and sensor pairs in the same history', () 
       ]).refused,
     ).toMatch(/one bone only/);
     expect(undo(t).sensorPairs).toEqual([]);
+  });
+});
+
+describe('peak timeline: a change saved elsewhere joins the history', () => {
+  it('becomes one step: Undo goes back to what this tab showed, and the steps before it stay', () => {
+    let t = peakTimeline([{ take_t: 1, source_t: 2, pinned: false }]);
+    t = addPair(t, 3, 5).timeline; // this tab's edits
+    t = setMethod(t, 'smooth').timeline;
+    t = undo(t); // a redo step, which the change elsewhere drops (as any edit does)
+    const mine = t;
+    // another tab saved dtw with a pin moved (and its pairs in another order)
+    const theirs = {
+      pairs: [
+        { take_t: 3.2, source_t: 5.1, pinned: true },
+        { take_t: 1, source_t: 2, pinned: false },
+      ],
+      method: 'dtw' as const,
+      span: null,
+      sensorPairs: [],
+    };
+    t = adoptElsewhere(t, theirs);
+    expect(t.method).toBe('dtw');
+    expect(times(t)).toEqual([
+      [1, 2],
+      [3.2, 5.1],
+    ]);
+    expect(t.future).toHaveLength(0);
+    expect(t.past).toHaveLength(mine.past.length + 1);
+    t = undo(t); // this tab's own timeline again
+    expect(t.method).toBe('linear');
+    expect(times(t)).toEqual(times(mine));
+    t = undo(t); // and its own earlier step
+    expect(times(t)).toEqual([[1, 2]]);
+    t = redo(redo(t)); // forward again to the other tab's
+    expect(t.method).toBe('dtw');
+    // the same state read again is no step
+    expect(adoptElsewhere(t, theirs)).toBe(t);
   });
 });

@@ -201,6 +201,26 @@ export function redo(t: PeakTimeline): PeakTimeline {
   return { ...next, past: [...t.past, stateOf(t)], future: t.future.slice(1) };
 }
 
+/**
+ * The timeline after its retiming was changed elsewhere (another tab saved another one, and the
+ * document was read again): that state becomes the current one as one more step of the same
+ * history, so Undo goes back to what this timeline showed and the steps before it stay
+ * (Blender and Maya keep one undo history per open document, whatever else saved it); Redo's
+ * steps are dropped, as after any edit. The same state: the timeline unchanged.
+ */
+export function adoptElsewhere(t: PeakTimeline, state: RetimeState): PeakTimeline {
+  const next = peakTimeline(state.pairs, state);
+  const key = (x: RetimeState) =>
+    JSON.stringify([
+      x.pairs.map((p) => [p.take_t, p.source_t, p.pinned]),
+      x.method,
+      x.span ? [x.span.startS, x.span.endS] : null,
+      x.sensorPairs.map((r) => [r.bone, r.sensor]),
+    ]);
+  if (key(next) === key(t)) return t;
+  return { ...next, past: [...t.past, stateOf(t)].slice(-MAX_UNDO), future: [] };
+}
+
 /** The warp's knots: the two pinned ends and the pairs strictly between them. */
 export function warpKnots(
   pairs: readonly TimedPair[],

@@ -33,6 +33,7 @@ import { findCurvePeaks, type Peaks } from '../mocap/peaks';
 import {
   acceptProposals,
   addPair,
+  adoptElsewhere,
   deletePair,
   MIN_SPAN_S,
   movePair,
@@ -119,6 +120,13 @@ function nearest(values: readonly number[], x: number, within: number): number |
 }
 
 const fmt = (s: number) => s.toFixed(2);
+
+/** What the clip beside the take plays while dtw aligns again, in one sentence. */
+export function besideWhileAligning(clip: { time_map?: { method: string } | null }): string {
+  return clip.time_map?.method === 'dtw'
+    ? 'Until its map arrives, the clip beside the take plays the last dtw map.'
+    : 'Until its map arrives, the clip beside the take plays the linear stand-in through the pairs.';
+}
 const ridesKeyOf = (rides: readonly SensorRide[]) =>
   JSON.stringify(rides.map((r) => [r.bone, r.sensor]));
 
@@ -195,6 +203,10 @@ export function PeakTimelinePanel({
     [docRetiming],
   );
   const loadedFor = useRef<{ clip: string | null; take: string | null } | null>(null);
+  const tlNow = useRef(tl); // the timeline shown, for the reload below (not one of its inputs)
+  tlNow.current = tl;
+  const readyNow = useRef(ready);
+  readyNow.current = ready;
   useEffect(() => {
     const same = loadedFor.current?.clip === clipId && loadedFor.current?.take === takeId;
     const held = savedTl.current;
@@ -204,9 +216,22 @@ export function PeakTimelinePanel({
     }
     loadedFor.current = { clip: clipId, take: takeId };
     setSelected(null);
+    const saved = clipId && takeId ? retimingOf(docRef.current ?? doc, clipId, takeId) : null;
+    if (same && held && saved && readyNow.current === clipId) {
+      // changed elsewhere while this timeline was in use: the other tab's retiming becomes one
+      // more step of this timeline's history (Undo goes back to this tab's, the steps before
+      // it stay), as Blender and Maya keep one undo history per document
+      const next = adoptElsewhere(tlNow.current, retimeStateOf(saved));
+      savedTl.current = next;
+      setTl(next);
+      setMessage(
+        'Another tab changed this retiming: the timeline shows its version now, and Undo ' +
+          'goes back to yours.',
+      );
+      return;
+    }
     if (!same) setView(null);
     setReady(null);
-    const saved = clipId && takeId ? retimingOf(docRef.current ?? doc, clipId, takeId) : null;
     if (!clipId || !saved) {
       savedTl.current = null;
       setTl(peakTimeline());
@@ -216,6 +241,7 @@ export function PeakTimelinePanel({
     const loaded = peakTimeline(state.pairs, state);
     savedTl.current = loaded;
     setTl(loaded);
+    // (no history yet: the timeline had not been shown, its clip's keys still loading)
     setMessage(same ? 'The timeline was changed elsewhere: it shows the saved one now.' : '');
     setReady(clipId);
     // eslint-disable-next-line react-hooks/exhaustive-deps
@@ -900,7 +926,7 @@ export function PeakTimelinePanel({
       </div>
       {clip && (
         <p className="peaks__message" role="status" data-testid="peaks-message">
-          {(aligning && 'Aligning with dtw…') ||
+          {(aligning && `Aligning with dtw… ${besideWhileAligning(clip)}`) ||
             message ||
             (prepared
               ? `${tl.pairs.length} pairs (${tl.pairs.filter((p) => p.pinned).length} pinned). ` +
