@@ -218,7 +218,7 @@ test("retime a slowed clip on the peak timeline with a mouse", async ({
   // the page stays responsive: on the main thread the dtw's longest task was 1357 ms on this
   // take; in its worker the longest task is the save's render, 95-104 ms measured
   expect(watched.longestMs).toBeLessThan(500);
-  expect(watched.texts).toContain("Aligning with dtw…");
+  expect(watched.texts.some((t) => t.startsWith("Aligning with dtw…"))).toBe(true);
   expect(watched.texts.at(-1)).not.toContain("Aligning");
   const saved = await savedPairs(page, token);
   expect(saved.pairs).toHaveLength(n + 1);
@@ -462,6 +462,30 @@ test("the span, zoom, the method's undo and the sensor pairs, kept after a reloa
   await expect.poll(async () => (await savedRetiming(page, token)).retiming.start_s).toBeNull();
 });
 
+/** The status line while dtw aligns (and what the clip beside the take plays meanwhile). */
+const ALIGNING = /^Aligning with dtw… Until its map arrives, the clip beside the take plays /;
+
+/** The clip time the player shows at take time t (s from the take's first frame). */
+async function clipShownAt(page: Page, t: number): Promise<{ t: number; s: number }> {
+  await page.evaluate((x) => window.__accmocap?.playback.seek(x), t);
+  await page.waitForTimeout(300);
+  return page.evaluate(() => ({
+    t: (window.__accmocap?.playback.start ?? 0) + (window.__accmocap?.playback.time ?? 0),
+    s: window.__accmocap?.clipSourceS?.() ?? NaN,
+  }));
+}
+
+/** A time map's clip time at take time t (linear between its knots, as playback reads it). */
+function mapAt(map: { take_t: number[]; source_t: number[] }, t: number): number {
+  let k = 0;
+  while (k < map.take_t.length - 2 && (map.take_t[k + 1] as number) <= t) k++;
+  const t0 = map.take_t[k] as number;
+  const t1 = map.take_t[k + 1] as number;
+  const s0 = map.source_t[k] as number;
+  const s1 = map.source_t[k + 1] as number;
+  return s0 + (Math.min(Math.max(t, t0), t1) - t0) / (t1 - t0) * (s1 - s0);
+}
+
 /**
  * The page's dtw worker, answering each job `ms` later than it would (a long take's alignment):
  * the built worker script, served with its message handler wrapped. Nothing else changes.
@@ -502,7 +526,8 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   // dtw chosen: the choice is saved at once (a stand-in linear map, marked stale), the dtw's
   // map seconds later, with the hash of its inputs
   await page.getByLabel("Warp").selectOption("dtw");
-  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
+  await expect(page.getByTestId("peaks-message")).toContainText("plays the linear stand-in");
   await expect
     .poll(async () => (await savedWarp(page, token)).retiming?.method, { timeout: 3_000 })
     .toBe("dtw");
@@ -510,12 +535,25 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   expect(saved.map.method).toBe("linear");
   expect(saved.map.inputs).toBeNull();
   const t0 = saved.map.take_t[0] as number; // the stand-in spans the whole take
+  // meanwhile the clip beside the take plays that stand-in, and the clip panel says so
+  await expect(page.getByTestId("clip-stand-in")).toHaveText(
+    "Until dtw’s map arrives, this clip plays on the linear stand-in through the pairs, and " +
+      "export waits for it.",
+  );
+  const standIn = saved.map;
+  let shown = await clipShownAt(page, 3);
+  expect(Math.abs(shown.s - mapAt(standIn, shown.t))).toBeLessThan(1e-6);
   await expect
     .poll(async () => (await savedWarp(page, token)).map?.method, { timeout: 20_000 })
     .toBe("dtw");
   saved = await savedWarp(page, token);
   expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/);
-  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
+  // dtw's map arrived: the sentence goes, and the clip plays through the dtw map
+  await expect(page.getByTestId("clip-stand-in")).toHaveCount(0);
+  shown = await clipShownAt(page, 3);
+  expect(Math.abs(shown.s - mapAt(saved.map, shown.t))).toBeLessThan(1e-6);
+  expect(Math.abs(mapAt(saved.map, shown.t) - mapAt(standIn, shown.t))).toBeGreaterThan(1e-3);
 
   // the span dtw found is what the handles show, marked as found (no span was chosen)
   expect(saved.retiming.start_s).toBeNull();
@@ -534,7 +572,7 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   await takeMarkers(page).nth(1).focus();
   await page.keyboard.press("Delete");
   await expect(takeMarkers(page)).toHaveCount(n - 1);
-  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
   await expect
     .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 3_000 })
     .toBe(n - 1);
@@ -544,20 +582,20 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   await ready(page);
   await expect(takeMarkers(page)).toHaveCount(n - 1);
   await expect(page.getByLabel("Warp")).toHaveValue("dtw");
-  await expect(page.getByTestId("peaks-message")).toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
   await expect
     .poll(async () => (await savedWarp(page, token)).map.method, { timeout: 20_000 })
     .toBe("dtw");
   saved = await savedWarp(page, token);
   expect(saved.retiming.pairs).toHaveLength(n - 1);
   expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/);
-  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
   // and a reload with the map drawn does not align again
   await page.reload();
   await ready(page);
   await expect(takeMarkers(page)).toHaveCount(n - 1);
   await page.waitForTimeout(500);
-  await expect(page.getByTestId("peaks-message")).not.toHaveText("Aligning with dtw…");
+  await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
 
   // the found span pinned by its handle (a key press moves it a frame): both ends kept
   saved = await savedWarp(page, token);
@@ -618,7 +656,113 @@ test("a retiming saved elsewhere while the clip loads: the page follows it and a
   const saved = await savedWarp(page, token);
   expect(saved.map.method).toBe("dtw");
   expect(saved.retiming.pairs.map((p) => p.take_t)).toEqual(pins.map((p) => p.take_t));
-  expect((await dtwWatched(page)).texts).toContain("Aligning with dtw…");
+  expect((await dtwWatched(page)).texts.some((t) => t.startsWith("Aligning with dtw…"))).toBe(true);
+});
+
+/**
+ * The page's dtw worker never answering a job with `pairs` pairs (a stale job that would run for
+ * ever), every other job answered as built; and a count of the workers the page starts (each
+ * `new Worker` fetches the script: Playwright's routing bypasses the cache).
+ */
+async function hangDtw(page: Page, pairs: () => number): Promise<{ started: () => number }> {
+  let started = 0;
+  await page.route(/retimeDtw\.worker[^/]*\.js/, async (route) => {
+    started++;
+    const original = await route.fetch();
+    const body =
+      (await original.text()) +
+      `\n;{const h = self.onmessage; self.onmessage = (e) => { if (e.data.pairs.length !== ${pairs()}) h(e); };}\n`;
+    await route.fulfill({ response: original, body });
+  });
+  return { started: () => started };
+}
+
+test("a stale dtw job still running is ended: the newest edit's map is saved, the stale one's never", async ({
+  page,
+}, info) => {
+  // the first dtw job never ends (its worker hangs on it); the edit after it must not wait for
+  // it: the runner before waited for the running job's answer whatever, so this edit's map never
+  // came; now the stale job's worker is ended and the edit aligned in a fresh one
+  let n = 0;
+  const workers = await hangDtw(page, () => n);
+  const token = await retimingSession(page, info.outputDir);
+  n = await takeMarkers(page).count();
+  await page.getByLabel("Warp").selectOption("dtw"); // the job with n pairs: hangs
+  await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
+  await expect.poll(() => workers.started(), { timeout: 10_000 }).toBe(1);
+  await takeMarkers(page).nth(1).focus();
+  await page.keyboard.press("Delete"); // n - 1 pairs: answered
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  const deleted = Date.now();
+  await expect
+    .poll(async () => (await savedWarp(page, token)).map?.method, { timeout: 20_000 })
+    .toBe("dtw");
+  console.log(`dtw: the edit after a hung job saved its map ${Date.now() - deleted} ms later`);
+  const saved = await savedWarp(page, token);
+  expect(saved.retiming.pairs).toHaveLength(n - 1); // the newest edit's
+  expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/); // drawn from its inputs
+  expect(workers.started()).toBe(2); // the hung worker ended, a fresh one started
+  await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
+  // the next edit reuses the fresh worker
+  await takeMarkers(page).nth(1).focus();
+  await page.keyboard.press("Delete");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 5_000 })
+    .toBe(n - 2);
+  await expect
+    .poll(async () => (await savedWarp(page, token)).map?.inputs ?? null, { timeout: 20_000 })
+    .toMatch(/^[0-9a-f]{14}$/);
+  expect(workers.started()).toBe(2);
+});
+
+test("a retiming changed in another tab joins this tab's undo history", async ({ page }, info) => {
+  const token = await retimingSession(page, info.outputDir);
+  const { path } = { path: join(info.outputDir, "slow.bvh") };
+  const n = await takeMarkers(page).count();
+  // this tab: a pair deleted (saved)
+  await takeMarkers(page).nth(1).focus();
+  await page.keyboard.press("Delete");
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
+  // another tab: the smooth warp and one more pair deleted
+  const got = await (await page.request.get(`/api/s/${token}`)).json();
+  const doc = got.document;
+  expect(doc.retiming[0].pairs).toHaveLength(n - 1);
+  doc.retiming[0].method = "smooth";
+  doc.retiming[0].pairs = doc.retiming[0].pairs.slice(0, -1);
+  const put = await page.request.put(`/api/s/${token}`, {
+    data: { document: doc },
+    headers: { "If-Match": `"${got.version}"` },
+  });
+  expect(put.ok()).toBe(true);
+  // this tab reads the document again (a clip imported): it shows the other tab's retiming
+  await page.getByLabel("import a clip").setInputFiles(path);
+  await expect(page.getByTestId("clip-status")).toContainText("Imported", { timeout: 20_000 });
+  await ready(page);
+  await expect(takeMarkers(page)).toHaveCount(n - 2);
+  await expect(page.getByLabel("Warp")).toHaveValue("smooth");
+  await expect(page.getByTestId("peaks-message")).toHaveText(
+    "Another tab changed this retiming: the timeline shows its version now, and Undo goes back " +
+      "to yours.",
+  );
+  // Undo: this tab's own timeline again (and saved); Undo: its step before; Redo twice: theirs
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(page.getByLabel("Warp")).toHaveValue("linear");
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming.pairs.length, { timeout: 5_000 })
+    .toBe(n - 1);
+  expect((await savedWarp(page, token)).retiming.method).toBe("linear");
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n);
+  await page.getByRole("button", { name: "Redo" }).click();
+  await page.getByRole("button", { name: "Redo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n - 2);
+  await expect(page.getByLabel("Warp")).toHaveValue("smooth");
+  await expect(page.getByRole("button", { name: "Redo" })).toBeDisabled();
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming.method, { timeout: 5_000 })
+    .toBe("smooth");
 });
 
 test.describe("by touch", () => {

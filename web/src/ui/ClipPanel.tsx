@@ -35,8 +35,10 @@ async function detail(r: Response): Promise<string> {
 
 /**
  * The clip's retiming is dtw but its saved time map is the linear stand-in the page saves while
- * dtw aligns (session/retiming.ts withRetiming): the server refuses to export it (409), so the
- * links wait until the dtw map is saved (the server's twin: clips/timemap.py dtw_pending).
+ * dtw aligns (session/retiming.ts withRetiming): the clip plays through that stand-in (said
+ * beside it, until the dtw map replaces it and playback follows the new map), and the server
+ * refuses to export it (409), so the links wait until the dtw map is saved (the server's twin:
+ * clips/timemap.py dtw_pending).
  */
 export function dtwAligning(doc: SessionDoc, clip: Clip): boolean {
   const tm = clip.time_map;
@@ -190,7 +192,10 @@ export function ClipPanel({
                 {playing === clip.id ? 'Show the take' : 'Play in the view'}
               </Button>
               {aligning && (
-                <span role="status">Export waits for dtw: it is still aligning this clip.</span>
+                <span role="status" data-testid="clip-stand-in">
+                  {'Until dtw’s map arrives, this clip plays on the linear stand-in through ' +
+                    'the pairs, and export waits for it.'}
+                </span>
               )}
               {(['bvh', 'glb', 'csv'] as const).map((format) =>
                 aligning ? (
