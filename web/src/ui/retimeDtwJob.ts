@@ -12,16 +12,17 @@
  * A job already running in the worker is a synchronous computation (0.1–2.3 s): it cannot be
  * stopped but by ending the worker, and a fresh worker costs: its start, the take's frames and
  * the clip's points sent again, and above all its first job runs on cold code (V8 compiles the
- * hot loops anew in each worker: about 1.5× a kept worker's time; web/bench/retime-dtw-edits.ts).
+ * hot loops anew in each worker: 1.2–2× a kept worker's time; web/bench/retime-dtw-edits.ts).
  * So a stale job (nobody waits for its answer) is ended only when that pays: once the edits
- * have paused for SETTLE_MS (a key held on a marker does not spawn a worker per repeat), while a
+ * have paused for SETTLE_MS (edits in quick succession are judged once, after the last), while a
  * newer job waits, if the stale job's expected rest is longer than what the newer job would
- * lose in a fresh worker (its time there over its time in the kept one). Both come from the jobs
- * this runner has timed, by kind (with pins or without: a job without pins tries more starts
- * and takes about twice as long), in a kept worker and as a fresh worker's first; a job running
- * past its expected time is expected to run half as long again. Otherwise the newer job waits
- * for the one worker, which keeps what it holds (the common case: an edit while it idles).
-  */
+ * lose in a fresh worker (its time there over its time in the kept one, at least FRESH_MIN_MS).
+ * Both come from the jobs this runner has timed, by kind (with pins or without: a job without
+ * pins tries more starts and takes about twice as long), in a kept worker and as a fresh
+ * worker's first; a job running a quarter past its expected time is expected to run half as
+ * long again. Otherwise the newer job waits for the one worker, which keeps what it holds (the
+ * common case: an edit while it idles).
+ */
 import type { TimedPair } from '../mocap/pairs';
 import type { Frames } from '../session/framesBinary';
 import { dtwKnotsFor, type DtwInputs } from './retimeDtw';
@@ -127,9 +128,11 @@ interface Job {
 }
 
 /** The edits' pause before a stale job's worker may be ended, ms. */
-export const SETTLE_MS = 80;
+export const SETTLE_MS = 120;
 /** A fresh worker's extra cost over a kept one until this runner has timed a job, ms. */
 export const FRESH_EXTRA_MS = 200;
+/** ... and at least (its start and the take sent: a short take's job is mostly that), ms. */
+export const FRESH_MIN_MS = 100;
 /** A fresh worker's first job over the same job in a kept worker until timed (1.6–1.7 in V8). */
 export const COLD_FACTOR = 1.6;
 
@@ -217,7 +220,7 @@ export class DtwRunner {
   /** What the waiting job would lose in a fresh worker, ms. */
   freshExtraMs(kind: Kind): number {
     const kept = this.expectedMs(kind, false);
-    return kept === null ? FRESH_EXTRA_MS : (this.coldFactor() - 1) * kept;
+    return kept === null ? FRESH_EXTRA_MS : Math.max(FRESH_MIN_MS, (this.coldFactor() - 1) * kept);
   }
 
   private supersede(): void {
@@ -251,7 +254,9 @@ export class DtwRunner {
     if (!r || this.current || !next) return;
     const ranMs = this.now() - r.sinceMs;
     const expected = this.expectedMs(r.kind, r.fresh);
-    const restMs = Math.max((expected ?? 0) - ranMs, ranMs / 2);
+    // its rest: as timed, until it runs a quarter past that; then (or untimed) half as long again
+    const late = expected === null || ranMs >= 1.25 * expected;
+    const restMs = late ? ranMs / 2 : Math.max(expected - ranMs, 0);
     if (restMs > this.freshExtraMs(kindOf(next.pairs))) {
       this.worker?.terminate();
       this.worker = null;
@@ -259,7 +264,7 @@ export class DtwRunner {
       this.counts.restarted++;
       this.pump(); // the waiting job, in a fresh worker
     } else {
-      this.judgeStaleIn(Math.max(restMs, 1));
+      this.judgeStaleIn(Math.max(late ? restMs : 1.25 * expected - ranMs, 10));
     }
   }
 
