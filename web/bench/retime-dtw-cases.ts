@@ -66,4 +66,3 @@ export function armCase(takeS: number, sensors: number): Case {
     frames: { n, t, columns, flags: new Uint8Array(n), calibrated: true },
   };
 }
-

@@ -91,7 +91,11 @@ function stats(ms: number[]): { med: number; p95: number; max: number } {
 /** The pin the edits move (the middle of the span; the e-th edit moves it e clip frames). */
 function pinOf(c: Case, e: number) {
   const { startS, endS, durationS } = c.inputs.span;
-  return { take_t: startS + 0.5 * (endS - startS), source_t: 0.5 * durationS + e / 30, pinned: true };
+  return {
+    take_t: startS + 0.5 * (endS - startS),
+    source_t: 0.5 * durationS + e / 30,
+    pinned: true,
+  };
 }
 
 /** ms from the last of EDITS edits (EDIT_GAP_MS apart) to its knots; the runner's counts. */

@@ -65,9 +65,10 @@ export function autoPairs(
     const animP = aIn.map((i) => anim.prominence[i] as number);
     const idx = proposePairs(takeT, takeP, animT, animP, tol);
     const through = src;
-    const proposed = idx.map(
-      ([i, j]): [number, number] => [takeT[i] as number, interp(animT[j] as number, t, through)],
-    );
+    const proposed = idx.map(([i, j]): [number, number] => [
+      takeT[i] as number,
+      interp(animT[j] as number, t, through),
+    ]);
     pairs = mergePins(proposed, pins, PIN_GAP_S);
   }
   return pairs;

@@ -43,12 +43,15 @@ class InProcessWorker {
   postMessage(message: unknown, transfer: ArrayBuffer[]): void {
     const request = structuredClone(message, { transfer }) as DtwRequest;
     this.requests.push(request);
-    setTimeout(() => {
-      if (this.terminated) return;
-      const reply = this.state.answer(request);
-      this.answered.push(reply.id);
-      this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
-    }, this.requests.length === 1 ? this.ms.first : this.ms.then);
+    setTimeout(
+      () => {
+        if (this.terminated) return;
+        const reply = this.state.answer(request);
+        this.answered.push(reply.id);
+        this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
+      },
+      this.requests.length === 1 ? this.ms.first : this.ms.then,
+    );
   }
   terminate(): void {
     this.terminated = true;
@@ -165,8 +168,9 @@ describe('dtw on the peak timeline', () => {
     const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
     const pinned = dtwKnotsFor(inputs, frames, [pin]);
     expect(pinned).not.toEqual(none);
-    expect(dtwKnotsFor(inputs, frames, [...wrong.filter((p) => Math.abs(p.take_t - 3) > 0.2), pin]))
-      .toEqual(pinned);
+    expect(
+      dtwKnotsFor(inputs, frames, [...wrong.filter((p) => Math.abs(p.take_t - 3) > 0.2), pin]),
+    ).toEqual(pinned);
   });
 
   it('goes through a pin exactly', () => {
@@ -294,9 +298,9 @@ describe('dtw on the peak timeline', () => {
       // 1.88 s of the stale job left against a fresh worker's 1 s more: ended
       expect(spawned[0]?.terminated).toBe(true);
       expect(spawned.length).toBe(2);
-      expect(spawned[1]?.requests.map((r) => [r.id, Boolean(r.frames), Boolean(r.points)])).toEqual([
-        [5, true, true],
-      ]);
+      expect(spawned[1]?.requests.map((r) => [r.id, Boolean(r.frames), Boolean(r.points)])).toEqual(
+        [[5, true, true]],
+      );
       await vi.advanceTimersByTimeAsync(3000);
       throughPin(await fresh, pin);
       expect(spawned[0]?.answered).toEqual([1, 2, 3]); // the stale job (4) never answered

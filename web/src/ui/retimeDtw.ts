@@ -129,9 +129,7 @@ export function dtwKnotsFor(
     });
   };
   const resynthesise = (sourceT: Float64Array): Curves => synthesise(shown, sourceT);
-  const pins = pairs
-    .filter((p) => p.pinned)
-    .map((p): [number, number] => [p.take_t, p.source_t]);
+  const pins = pairs.filter((p) => p.pinned).map((p): [number, number] => [p.take_t, p.source_t]);
   // the first start, as accmocap retime's: the smooth warp through the pairs it proposes itself
   // over the best span (mocap/autoPairs.ts, the twin of retime.auto_pairs_from) around the
   // user's pins; the page's own unpinned pairs (proposed over the whole take when the clip was

@@ -137,7 +137,8 @@ export const FRESH_MIN_MS = 100;
 export const COLD_FACTOR = 1.6;
 
 type Kind = 'pinned' | 'free';
-const kindOf = (pairs: readonly TimedPair[]): Kind => (pairs.some((p) => p.pinned) ? 'pinned' : 'free');
+const kindOf = (pairs: readonly TimedPair[]): Kind =>
+  pairs.some((p) => p.pinned) ? 'pinned' : 'free';
 
 export interface DtwRunnerOptions {
   /** false: never end a running job (a stale one runs to its end, the runner before). */
