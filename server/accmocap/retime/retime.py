@@ -218,10 +218,11 @@ def auto_pairs(
     """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
     by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
     with the closer tolerance (auto_pairs_from, on the problem's curves)."""
+    pairs = prob.raw_measured.shape[1]  # the |a| - 1 channels, one per sensor pair
     return auto_pairs_from(
         prob.t,
-        prob.measured,
-        lambda src: prob.synthesise(src, keyed=True),
+        prob.measured[:, :pairs],
+        lambda src: prob.synthesise(src, keyed=True)[:, :pairs],
         prob.rate_hz,
         prob.anim.duration_s,
         start,
@@ -242,9 +243,9 @@ def auto_pairs_from(
     pins: list[tuple[float, float]],
     placed_by: np.ndarray | None = None,
 ) -> list[tuple[float, float, bool]]:
-    """auto_pairs over curves: ``measured`` (N, P) the take's on the grid ``t``, and the clip's
-    (N, P) shown at source times (N,) by ``synthesise_keyed``, both as compared (low-passed,
-    soft-clipped). The peaks of each summed over the pairs, inside (start, end); two rounds of
+    """auto_pairs over curves: ``measured`` (N, P) the take's |a| − 1 on the grid ``t``, and
+    the clip's specific force − 1 (N, P) shown at source times (N,) by ``synthesise_keyed``, both
+    as compared (low-passed, soft-clipped); no other channels. The peaks of each summed over the pairs, inside (start, end); two rounds of
     pairing (PAIR_TOLERANCE_S), the pins kept and winning. What the page's dtw starts from too
     (TypeScript twin: web/src/mocap/autoPairs.ts, shared/vectors/mocap.auto_pairs)."""
     S = duration_s

@@ -140,7 +140,7 @@ export function dtwKnotsFor(
     const [a, b] = spans[0] as readonly [number, number];
     const proposed = autoPairs(
       grid,
-      measured.map(softClip),
+      measured.slice(0, K).map(softClip), // the |a| − 1 curves, one per sensor pair
       (src) => synthesise(keyed, src).map(softClip),
       hz,
       span.durationS,
