@@ -5,7 +5,7 @@
  * true one far closer than the uniform stretch, is no worse than the smooth warp through the
  * proposed pairs, and goes through a pin.
  */
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { G_MPS2, pointAcceleration } from '../mocap/peaks';
 import { pointsCurveG, sensorPoints, takeCurveG } from '../mocap/retimeCurves';
 import { findCurvePeaks } from '../mocap/peaks';
@@ -18,6 +18,8 @@ import {
   DtwRunner,
   DtwSuperseded,
   DtwWorkerState,
+  SETTLE_MS,
+  type DtwKnots,
   type DtwReply,
   type DtwRequest,
 } from './retimeDtwJob';
@@ -26,27 +28,37 @@ import {
  * A dedicated worker as the browser runs one, in-process: each message structured-cloned with
  * its buffers transferred (the sender's copies detached), answered later, one at a time and in
  * order, by the worker's own state (retimeDtw.worker.ts: DtwWorkerState, which keeps the frames
- * and points between jobs); nothing delivered once terminated.
+ * and points between jobs), `ms.first` after it came for its first job and `ms.then` for the
+ * others (a job's time: a fresh worker's first runs on cold code); nothing computed or delivered
+ * once terminated.
  */
 class InProcessWorker {
   onmessage: ((event: MessageEvent<DtwReply>) => void) | null = null;
   onerror: ((event: ErrorEvent) => void) | null = null;
   terminated = false;
   requests: DtwRequest[] = [];
+  answered: number[] = []; // the ids it answered
   private readonly state = new DtwWorkerState();
+  constructor(private readonly ms = { first: 0, then: 0 }) {}
   postMessage(message: unknown, transfer: ArrayBuffer[]): void {
     const request = structuredClone(message, { transfer }) as DtwRequest;
     this.requests.push(request);
-    setTimeout(() => {
-      if (this.terminated) return;
-      const reply = this.state.answer(request);
-      this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
-    }, 0);
+    setTimeout(
+      () => {
+        if (this.terminated) return;
+        const reply = this.state.answer(request);
+        this.answered.push(reply.id);
+        this.onmessage?.({ data: reply } as MessageEvent<DtwReply>);
+      },
+      this.requests.length === 1 ? this.ms.first : this.ms.then,
+    );
   }
   terminate(): void {
     this.terminated = true;
   }
 }
+
+type TimedPin = { take_t: number; source_t: number; pinned: boolean };
 
 const SHAPE = { parents: [-1], lengthM: [0.6], offsetM: [0, 0, 0], rootM: [0, 0, 1] };
 const theta = (u: number) =>
@@ -124,7 +136,7 @@ describe('dtw on the peak timeline', () => {
     expect(median(got)).toBeLessThan(median(uniform) / 4);
   });
 
-  it('is no worse than the smooth warp through the proposed pairs it starts from', () => {
+  it('is no worse than the smooth warp through the pairs the page proposed', () => {
     const tc = takeCurveG(frames.columns, n, [0]);
     const cc = pointsCurveG(points, 1, fps);
     const tp = findCurvePeaks(tc, hz, t);
@@ -140,6 +152,27 @@ describe('dtw on the peak timeline', () => {
     expect(median(errorsMs(k?.takeT ?? [], k?.sourceT ?? []))).toBeLessThanOrEqual(smooth + 1);
   });
 
+  it('starts as accmocap retime does: the unpinned pairs shown do not change its warp', () => {
+    // the command line pairs the peaks itself over the span it found (mocap/autoPairs.ts, the
+    // twin of retime.auto_pairs_from, held by shared/vectors/mocap.auto_pairs); the page's own
+    // proposals (made over the whole take, or thinned by hand) do not steer the dtw
+    const tc = takeCurveG(frames.columns, n, [0]);
+    const cc = pointsCurveG(points, 1, fps);
+    const prop = proposeFor(findCurvePeaks(tc, hz, t), findCurvePeaks(cc, fps), inputs.span);
+    const proposed = prop.map(([a, b]) => ({ take_t: a, source_t: b, pinned: false }));
+    const wrong = proposed.map((p, i) => ({ ...p, source_t: p.source_t + (i % 2 ? 0.4 : -0.4) }));
+    const none = dtwKnotsFor(inputs, frames, []);
+    expect(dtwKnotsFor(inputs, frames, proposed)).toEqual(none);
+    expect(dtwKnotsFor(inputs, frames, wrong.slice(1, -1))).toEqual(none);
+    // a pin does steer it (a hard anchor), with the unpinned pairs still left out
+    const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+    const pinned = dtwKnotsFor(inputs, frames, [pin]);
+    expect(pinned).not.toEqual(none);
+    expect(
+      dtwKnotsFor(inputs, frames, [...wrong.filter((p) => Math.abs(p.take_t - 3) > 0.2), pin]),
+    ).toEqual(pinned);
+  });
+
   it('goes through a pin exactly', () => {
     const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
     const k = dtwKnotsFor(inputs, frames, [pin]);
@@ -149,14 +182,23 @@ describe('dtw on the peak timeline', () => {
     expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
   });
 
-  const inProcess = () => {
+  const inProcess = (jobMs = { first: 0, then: 0 }) => {
     const spawned: InProcessWorker[] = [];
-    const runner = new DtwRunner(() => {
-      const w = new InProcessWorker();
-      spawned.push(w);
-      return w as unknown as Worker;
-    });
+    const runner = new DtwRunner(
+      () => {
+        const w = new InProcessWorker(jobMs);
+        spawned.push(w);
+        return w as unknown as Worker;
+      },
+      { now: () => Date.now() }, // faked with the timers where a test fakes them
+    );
     return { runner, spawned };
+  };
+  /** The job's answer carries this pin (the newest edit's), exactly. */
+  const throughPin = (k: { takeT: number[]; sourceT: number[] } | null, pin: TimedPin) => {
+    const i = k?.takeT.indexOf(pin.take_t) ?? -1;
+    expect(i).toBeGreaterThan(0);
+    expect(k?.sourceT[i]).toBeCloseTo(pin.source_t, 9);
   };
 
   it("off the main thread: the worker's knots equal the synchronous function's", async () => {
@@ -221,5 +263,137 @@ describe('dtw on the peak timeline', () => {
     const cancelled = runner.run(inputs, frames, []);
     runner.cancel();
     await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);
+  });
+  const pin = { take_t: 3, source_t: warp(3) + 0.05, pinned: true };
+  /** A runner that has timed a fresh worker's first job (3 s) and a kept worker's (2 s), of
+   * both kinds (without pins, with a pin). */
+  const timedRunner = async () => {
+    const { runner, spawned } = inProcess({ first: 3000, then: 2000 });
+    for (const [pairs, ms] of [
+      [[], 3000],
+      [[], 2000],
+      [[pin], 2000],
+    ] as const) {
+      const job = runner.run(inputs, frames, pairs);
+      await vi.advanceTimersByTimeAsync(ms);
+      await job;
+    }
+    expect(runner.coldFactor()).toBe(1.5);
+    expect(runner.freshExtraMs('pinned')).toBe(1000); // what a newer job loses in a fresh worker
+    return { runner, spawned };
+  };
+
+  it('a stale job with long to run ends its worker: the newest runs in a fresh one, sent the take and the clip again', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const stale = runner.run(inputs, frames, []); // a job of 2 s
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(40);
+      const fresh = runner.run(inputs, frames, [pin]); // the newest edit, 40 ms into it
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(SETTLE_MS - 1);
+      expect(spawned.length).toBe(1); // the edits may go on: not judged yet, the newest waits
+      await vi.advanceTimersByTimeAsync(1);
+      // 1.88 s of the stale job left against a fresh worker's 1 s more: ended
+      expect(spawned[0]?.terminated).toBe(true);
+      expect(spawned.length).toBe(2);
+      expect(spawned[1]?.requests.map((r) => [r.id, Boolean(r.frames), Boolean(r.points)])).toEqual(
+        [[5, true, true]],
+      );
+      await vi.advanceTimersByTimeAsync(3000);
+      throughPin(await fresh, pin);
+      expect(spawned[0]?.answered).toEqual([1, 2, 3]); // the stale job (4) never answered
+      expect(runner.counts).toEqual({ spawned: 2, restarted: 1, posted: 5 });
+      // the next edit finds the fresh worker idle: kept, the take and the clip not sent again
+      const next = runner.run(inputs, frames, [pin]);
+      await vi.advanceTimersByTimeAsync(2000);
+      throughPin(await next, pin);
+      expect(spawned.length).toBe(2);
+      expect(spawned[1]?.requests.map((r) => Boolean(r.frames))).toEqual([true, false]);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('a stale job near its end is waited for: the one worker (and what it holds) kept', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const stale = runner.run(inputs, frames, []);
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(1500);
+      const fresh = runner.run(inputs, frames, [pin]); // 1.5 s into a 2 s job
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(500); // the stale job answers (dropped), the newest goes
+      expect(spawned[0]?.answered).toEqual([1, 2, 3, 4]);
+      expect(spawned[0]?.requests.map((r) => [r.id, Boolean(r.frames)]).slice(3)).toEqual([
+        [4, false],
+        [5, false],
+      ]);
+      await vi.advanceTimersByTimeAsync(2000);
+      throughPin(await fresh, pin);
+      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 5 });
+      expect(spawned[0]?.terminated).toBe(false);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('a burst of edits (a key held on a marker) ends the stale worker once, after the burst', async () => {
+    vi.useFakeTimers();
+    try {
+      const { runner, spawned } = await timedRunner();
+      const jobs: Promise<unknown>[] = [];
+      for (let e = 0; e < 10; e++) {
+        const p = runner.run(inputs, frames, [{ ...pin, source_t: pin.source_t + e / 30 }]);
+        jobs.push(p.catch((error: unknown) => error));
+        await vi.advanceTimersByTimeAsync(33); // key repeat
+      }
+      await vi.advanceTimersByTimeAsync(SETTLE_MS);
+      expect(spawned.length).toBe(2);
+      // the fresh worker was sent the newest edit only
+      expect(spawned[1]?.requests.map((r) => r.id)).toEqual([13]);
+      await vi.advanceTimersByTimeAsync(3000);
+      const answers = await Promise.all(jobs);
+      expect(answers.slice(0, 9).every((a) => a instanceof DtwSuperseded)).toBe(true);
+      throughPin(answers[9] as DtwKnots, { ...pin, source_t: pin.source_t + 9 / 30 });
+      expect(runner.counts.restarted).toBe(1);
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
+  it('the runner before (restart: false): the newest waits for the whole stale job', async () => {
+    vi.useFakeTimers();
+    try {
+      const spawned: InProcessWorker[] = [];
+      const runner = new DtwRunner(
+        () => {
+          const w = new InProcessWorker({ first: 2000, then: 2000 });
+          spawned.push(w);
+          return w as unknown as Worker;
+        },
+        { restart: false, now: () => Date.now() },
+      );
+      const stale = runner.run(inputs, frames, []);
+      const staleDone = expect(stale).rejects.toBeInstanceOf(DtwSuperseded);
+      await vi.advanceTimersByTimeAsync(40);
+      const fresh = runner.run(inputs, frames, []);
+      await staleDone;
+      await vi.advanceTimersByTimeAsync(1900);
+      expect(spawned[0]?.requests.length).toBe(1); // still waiting for the stale one
+      await vi.advanceTimersByTimeAsync(100);
+      expect(spawned[0]?.requests.length).toBe(2);
+      await vi.advanceTimersByTimeAsync(2000);
+      expect(await fresh).not.toBeNull();
+      expect(runner.counts).toEqual({ spawned: 1, restarted: 0, posted: 2 });
+      runner.dispose();
+    } finally {
+      vi.useRealTimers();
+    }
   });
 });
