@@ -185,3 +185,27 @@ def test_a_pin_where_the_take_is_still_is_kept(files):
     pin = (last + 0.3, 0.98 * anim.duration_s)
     result = retime(anim, take, [3, 5], "dtw", pins=[pin])
     assert result.source_at(np.array([pin[0]]))[0] == pytest.approx(pin[1], abs=1e-9)
+
+
+def test_the_turn_channels_agree_under_the_true_warp_whatever_the_mounting(files):
+    """Beside |a| - 1, dtw compares how fast the specific force turns in the sensor's own frame
+    (the take) and in the bone's frame (the animation): the simulator mounts each sensor at a
+    random rotation, which the turn rate does not see. Under the true warp the two agree; the
+    force turned in the global frame instead (the bone's orientation left out) does not."""
+    from accmocap.retime.animation import SensorPair, load_animation
+    from accmocap.retime.retime import TURN_WEIGHT, _Problem
+    from accmocap.retime.take import load_take
+
+    assert TURN_WEIGHT > 0
+    anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
+    take = load_take(files["take"], None, [3, 5])
+    prob = _Problem(anim, take, [3, 5])
+    assert prob.measured.shape[1] == 4  # |a| - 1 and the turn channel of each pair
+    motion, S = files["truth"]["motion"], files["truth"]["S"]
+    truth = np.minimum(SLOW * motion.motion_time(prob.t), S)
+    turns = prob.measured[:, 2:]
+    off = np.abs(turns - prob.synthesise(truth)[:, 2:]).mean(axis=0) / turns.mean(axis=0)
+    anim.bone_rot = np.broadcast_to(np.eye(3), anim.bone_rot.shape).copy()
+    unturned = np.abs(turns - prob.synthesise(truth)[:, 2:]).mean(axis=0) / turns.mean(axis=0)
+    assert np.all(off < 0.15), off
+    assert np.all(unturned > 3 * off), (off, unturned)

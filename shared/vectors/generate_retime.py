@@ -1,5 +1,5 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
-mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline.
+mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline, mocap.turn_curves.
 
 Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
@@ -14,10 +14,12 @@ from accmocap.mocap import dtw as dtw_maths
 from accmocap.mocap.pairs import merge_pins, propose_pairs
 from accmocap.mocap.peaks import (
     PeakSettings,
+    bone_specific_force_g,
     find_curve_peaks,
     point_accel_magnitude_mps2,
     point_specific_force_g,
     sensor_curve_g,
+    turn_curve,
 )
 from accmocap.mocap.warp import linear_warp, smooth_warp
 
@@ -535,6 +537,47 @@ def cubic_spline(rng: np.random.Generator) -> None:
         )
 
 
+def turn_curves(rng: np.random.Generator) -> None:
+    """mocap.turn_curves: a shin swinging about its knee (a pendulum tilting), the specific
+    force of its mid-point in the bone's frame, and the turn curve of that and of a sensor's
+    readings (the same force under a mounting rotation, with noise)."""
+    fs = 60.0
+    t = np.arange(150) / fs
+    ang = 0.7 * np.sin(2 * np.pi * 0.8 * t) + 0.2 * t  # about global x
+    c, s_ = np.cos(ang), np.sin(ang)
+    R = np.zeros((len(t), 3, 3))  # global <- bone: bone x points down the shin
+    R[:, 0, 0] = 1.0
+    R[:, 1, 1], R[:, 1, 2], R[:, 2, 1], R[:, 2, 2] = c, -s_, s_, c
+    R = R @ np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    knee = np.column_stack([0.02 * t, np.zeros_like(t), 0.5 + 0.01 * np.sin(3 * t)])
+    p = knee + 0.2 * R[:, :, 0]
+    f_bone = bone_specific_force_g(p, R, fs)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))  # a mounting: sensor <- bone
+    a = f_bone @ q.T + 0.002 * rng.normal(size=f_bone.shape)
+    turn_hz, smooth_hz = 1.5, 6.0
+    write(
+        "mocap.turn_curves",
+        "swinging_shin",
+        "A shin swinging about its knee at 60 Hz: its mid-point's specific force in the bone's "
+        "frame ((d2x/dt2 - g) / g, bone_rot global <- bone, row-major), and the turn curve "
+        "(|f x f'| / |f| of f low-passed at turn_hz, then low-passed at smooth_hz) of that and of "
+        "a sensor's readings a_g (the same force under a mounting rotation, with noise).",
+        {
+            "p_m": p,
+            "bone_rot": R.reshape(len(t), 9),
+            "a_g": a,
+            "frame_hz": fs,
+            "turn_hz": turn_hz,
+            "smooth_hz": smooth_hz,
+        },
+        {
+            "bone_force_g": f_bone,
+            "bone_turn": turn_curve(f_bone, fs, turn_hz, smooth_hz),
+            "sensor_turn": turn_curve(a, fs, turn_hz, smooth_hz),
+        },
+    )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -545,6 +588,7 @@ def main() -> None:
     dtw_polish(np.random.default_rng(1407))
     dtw_span(np.random.default_rng(1408))
     cubic_spline(np.random.default_rng(1409))
+    turn_curves(np.random.default_rng(1410))
 
 
 if __name__ == "__main__":

@@ -154,6 +154,19 @@ def _accel_curves(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     }
 
 
+def _turn_curves(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap import peaks
+
+    fs, th, sh = inp["frame_hz"], inp["turn_hz"], inp["smooth_hz"]
+    rot = np.asarray(inp["bone_rot"], float).reshape(-1, 3, 3)
+    f = peaks.bone_specific_force_g(inp["p_m"], rot, fs)
+    return {
+        "bone_force_g": f,
+        "bone_turn": peaks.turn_curve(f, fs, th, sh),
+        "sensor_turn": peaks.turn_curve(inp["a_g"], fs, th, sh),
+    }
+
+
 def _peaks(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap.peaks import PeakSettings, find_curve_peaks
 
@@ -347,6 +360,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.dtw_polish": _dtw_polish,
     "mocap.dtw_span": _dtw_span,
     "mocap.cubic_spline": _cubic_spline,
+    "mocap.turn_curves": _turn_curves,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

@@ -82,6 +82,47 @@ def point_specific_force_g(p_m: ArrayLike, frame_hz: float) -> NDArray[np.float6
     return np.linalg.norm(acc, axis=-1) / G_MPS2
 
 
+def turn_rate(f: ArrayLike, frame_hz: float) -> NDArray[np.float64]:
+    """How fast a 3-axis specific force (n, 3) turns, weighted by its size: |f × f'| / |f|, in
+    the units of f per second (|f| times the angular rate of its direction; at rest, 1 g,
+    rad/s), f' by central differences (one-sided at the ends). A fixed rotation of the frame
+    (a sensor's mounting) leaves it unchanged, so a sensor's readings and an animation's
+    specific force in its bone's frame give the same curve; where |f| is near 0 it goes to 0
+    instead of the direction's noise."""
+    x = np.asarray(f, dtype=np.float64)
+    if x.shape[0] < 2:
+        return np.zeros(x.shape[0])
+    d = np.gradient(x, axis=0) * frame_hz
+    size = np.linalg.norm(x, axis=-1)
+    return np.linalg.norm(np.cross(x, d), axis=-1) / np.maximum(size, 1e-9)
+
+
+def bone_specific_force_g(
+    p_m: ArrayLike, bone_rot: ArrayLike, frame_hz: float
+) -> NDArray[np.float64]:
+    """The specific force (d²x/dt² − g) / g (n, 3) of a point (n, 3, metres, global z up) in
+    its bone's frame, bone_rot (n, 3, 3) global <- bone: what a sensor riding the bone reads,
+    up to its mounting rotation (which turn_rate does not see)."""
+    f = point_acceleration_mps2(p_m, frame_hz) / G_MPS2
+    f[:, 2] += 1.0
+    return np.einsum("nji,nj->ni", np.asarray(bone_rot, dtype=np.float64), f)
+
+
+def turn_curve(
+    f: ArrayLike, frame_hz: float, turn_hz: float, smooth_hz: float
+) -> NDArray[np.float64]:
+    """The turn curve of retiming (a channel beside |a| − 1): the 3-axis specific force (n, 3)
+    low-passed at turn_hz (the slow tilt of a limb, where a sensor and an animation agree best),
+    its turn_rate, low-passed at smooth_hz (0: neither low-pass)."""
+    x = np.asarray(f, dtype=np.float64)
+    if turn_hz > 0 and x.shape[0]:
+        x = lowpass_zero_phase(x, min(turn_hz, 0.45 * frame_hz), frame_hz)
+    out = turn_rate(x, frame_hz)
+    if smooth_hz > 0 and out.size:
+        out = lowpass_zero_phase(out, min(smooth_hz, 0.45 * frame_hz), frame_hz)
+    return out
+
+
 def noise_floor(x: ArrayLike) -> float:
     """White-noise standard deviation of a curve, from the MAD of its first differences."""
     d = np.diff(np.asarray(x, dtype=np.float64))

@@ -8,7 +8,7 @@ towards its child (0.5: mid-bone, where the simulator mounts its sensors).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -35,10 +35,22 @@ class Animation:
     key_t_s: np.ndarray  # (F,) source time of each frame
     points_m: np.ndarray  # (F, P, 3) each pair's sensor point, metres, global z up
     spline: CubicSpline  # source time -> points (P, 3)
+    # (F, P, 3, 3) each paired bone's orientation, global (z up) <- bone (the joint's frame)
+    bone_rot: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3, 3)))
 
     def points_at(self, source_t: np.ndarray) -> np.ndarray:
         """Sensor points (n, P, 3) at source times, holding the first and last frame outside."""
         return self.spline(np.clip(source_t, 0.0, self.duration_s))
+
+    def bone_rot_at(self, source_t: np.ndarray) -> np.ndarray:
+        """The paired bones' orientations (n, P, 3, 3) at source times, interpolated linearly
+        between keys element by element (keys are close: the small departure from a rotation
+        does not change the direction of a vector much, and only directions are used)."""
+        s = np.clip(np.asarray(source_t, dtype=np.float64), 0.0, self.duration_s)
+        x = s / self.bvh.frame_time_s
+        i = np.clip(np.floor(x).astype(int), 0, len(self.key_t_s) - 2)
+        u = (x - i)[:, None, None, None]
+        return (1.0 - u) * self.bone_rot[i] + u * self.bone_rot[i + 1]
 
 
 def find_joint(bvh: bvh_io.Bvh, name: str, path: Path) -> int:
@@ -96,11 +108,13 @@ def load_animation(path: Path, pairs: list[SensorPair]) -> Animation:
     R, p = bvh_io.forward_kinematics(chain)
     C = bvh_io.R_GLOBAL_FROM_BVH
     points = np.empty((frames, len(pairs), 3))
+    rots = np.empty((frames, len(pairs), 3, 3))
     for k, (pair, j) in enumerate(zip(pairs, joints, strict=True)):
         bone = _bone(bvh, j, pair.joint, path)
         local = pair.position * bone
         jj = index[j]
         points[:, k] = scale * (p[:, jj] + np.einsum("fij,j->fi", R[:, jj], local)) @ C.T
+        rots[:, k] = C @ R[:, jj]
     key_t = np.arange(frames) * bvh.frame_time_s
     spline = CubicSpline(key_t, points, axis=0)
-    return Animation(path, bvh, duration_s, key_t, points, spline)
+    return Animation(path, bvh, duration_s, key_t, points, spline, rots)

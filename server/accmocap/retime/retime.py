@@ -3,7 +3,12 @@
 All comparisons happen on the take's clock: a slowed animation's accelerations shrink with
 the square of the slow-down, so the animation's specific force at each sensor's place,
 |d²x/dt² − g| / g, is resynthesised under the current warp and compared with the sensors'
-|a| (both as |·| − 1, both lightly low-passed). Steps:
+|a| (both as |·| − 1, both lightly low-passed). Beside it, per pair, a second channel that
+needs no mounting calibration either: how fast the specific force turns (peaks.turn_curve,
+|f × f'| / |f| of the force low-passed at TURN_HZ), in the sensor's own frame for the take
+and in the bone's frame for the animation (a fixed mounting rotation leaves it unchanged).
+While a limb tilts slowly (a performer easing in or out, where |a| − 1 is flat) gravity
+turns in the limb's frame, and this channel has timing where |a| − 1 has none. Steps:
 
 1. the span: the uniform stretches that map the animation onto the part of the take it was
    acted in, found by pattern searches on (start, end) from several guesses (the curves' active
@@ -46,7 +51,13 @@ from accmocap.mocap.dtw_polish import (
 )
 from accmocap.mocap.dtw_span import best_of_starts, plan_starts
 from accmocap.mocap.pairs import merge_pins, propose_pairs
-from accmocap.mocap.peaks import PeakSettings, find_curve_peaks, point_specific_force_g
+from accmocap.mocap.peaks import (
+    PeakSettings,
+    bone_specific_force_g,
+    find_curve_peaks,
+    point_specific_force_g,
+    turn_curve,
+)
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
 from accmocap.mocap.warp import evaluate_warp
 from accmocap.retime.animation import Animation
@@ -58,6 +69,15 @@ PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
 PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
+# the turn channels beside |a| - 1 (peaks.turn_curve): the specific force low-passed at TURN_HZ
+# before its turn rate (the slow tilt of a limb: on the bench, under the true warp, the take's
+# and the animation's curves correlate 0.99 at 1-2 Hz, 0.90-0.92 at 6 Hz, where the sensors'
+# saturation and the key-to-key jerk differ), weighted by TURN_WEIGHT (g per g/s). Over the
+# bench's motion, |a| - 1 averages 0.34 g and the turn rate 1.6 g/s: 0.4 gives the turn channel
+# about twice |a| - 1's level, while in the stillness its noise (0.03 g/s) weighs 0.012. Chosen
+# on seeds 1-4 among 0.1-0.6 at 1-6 Hz (and per-pair levels, which did worse); 0 turns it off.
+TURN_HZ = 1.5
+TURN_WEIGHT = 0.4
 # Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
 # polish only: dtw_polish): every search step synthesises the whole take, and 10 minutes must
 # retime in seconds.
@@ -107,14 +127,34 @@ class _Problem:
         )
         self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
         self.ends: tuple[int | None, int | None] = (None, None)
+        self.pairs = len(sensors)
         self.raw_measured = m
         self.measured = soft_clip(self._smooth(m))
+        if TURN_WEIGHT > 0:  # each sensor's 3 axes on the grid (as |a| - 1), its turn channel
+            turns = []
+            for j, s in enumerate(sensors):
+                f = np.column_stack(
+                    [
+                        np.interp(self.t, take.t_s[good] + late_s[j], take.a_g[good, s - 1, k])
+                        for k in range(3)
+                    ]
+                )
+                turns.append(self._turn(f))
+            self.measured = np.column_stack([self.measured, *turns])
+
+    def _turn(self, f: np.ndarray) -> np.ndarray:
+        """The turn channel of a specific force (N, 3) in g on the grid, in a sensor's or a
+        bone's frame (peaks.turn_curve), weighted and soft-clipped."""
+        return soft_clip(TURN_WEIGHT * turn_curve(f, self.rate_hz, TURN_HZ, COMPARE_HZ))
 
     def _smooth(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(x, min(COMPARE_HZ, 0.45 * self.rate_hz), self.rate_hz)
 
-    def synthesise(self, source_t: np.ndarray, keyed: bool = False) -> np.ndarray:
-        """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,).
+    def synthesise(
+        self, source_t: np.ndarray, keyed: bool = False, turns: bool = True
+    ) -> np.ndarray:
+        """The animation's |d²x/dt² − g|/g − 1 (N, P) on the grid, shown at source_t (N,), and
+        its turn channels beside (N, 2P) unless ``keyed`` or not ``turns``.
 
         The points are low-passed before they are differentiated, as the simulator does with
         motion capture (marker noise and key-to-key kinks would dominate d²x/dt²): on the
@@ -128,7 +168,14 @@ class _Problem:
         out = np.column_stack(
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
-        return soft_clip(self._smooth(out))
+        out = soft_clip(self._smooth(out))
+        if TURN_WEIGHT <= 0 or keyed or not turns:
+            return out
+        R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
+        turns = []
+        for j in range(p.shape[1]):
+            turns.append(self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz)))
+        return np.column_stack([out, *turns])
 
     def smooth_on_source_clock(self, pace: float) -> None:
         """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
@@ -167,8 +214,9 @@ class _Problem:
         return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
 
 
-def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):
-    return find_curve_peaks(x.sum(axis=1), rate_hz, t, PeakSettings(smooth_hz=0.0))
+def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float, pairs: int):
+    """Peaks of |a| - 1 summed over the pairs (the first ``pairs`` channels)."""
+    return find_curve_peaks(x[:, :pairs].sum(axis=1), rate_hz, t, PeakSettings(smooth_hz=0.0))
 
 
 def clip_curves(anim: Animation) -> np.ndarray:
@@ -186,13 +234,13 @@ def clip_curves(anim: Animation) -> np.ndarray:
 def check_peaks(prob: _Problem, start: float, end: float, take_name: str, anim_name: str) -> None:
     """UserError when either side has no peaks to retime from (issue 14 item 6); the
     animation's are looked for on the take's clock, under the uniform stretch."""
-    if _combined_peaks(prob.measured, prob.t, prob.rate_hz).index.size == 0:
+    if _combined_peaks(prob.measured, prob.t, prob.rate_hz, prob.pairs).index.size == 0:
         raise UserError(
             f"no acceleration peaks in {take_name} at the paired sensors: the take hardly moves "
             "there; is it the take acted for this animation, and are the pairs right?"
         )
     synth = prob.synthesise(prob.uniform(start, end))
-    if _combined_peaks(synth, prob.t, prob.rate_hz).index.size == 0:
+    if _combined_peaks(synth, prob.t, prob.rate_hz, prob.pairs).index.size == 0:
         raise UserError(
             f"no acceleration peaks in {anim_name} at the paired joints: the animation hardly "
             "moves there; pair joints that move"
@@ -218,14 +266,16 @@ def auto_pairs(
     by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
     with the closer tolerance."""
     S = prob.anim.duration_s
-    take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz)
+    take_pk = _combined_peaks(prob.measured, prob.t, prob.rate_hz, prob.pairs)
     inside = (take_pk.t_s > start) & (take_pk.t_s < end)
     pairs: list[tuple[float, float, bool]] = [(t, s, True) for t, s in pins]
     rounds = PAIR_TOLERANCE_S if placed_by is None else PAIR_TOLERANCE_S[-1:]
     for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
         src = evaluate_warp("linear", kt, ks, prob.t) if placed_by is None else placed_by
-        anim_pk = _combined_peaks(prob.synthesise(src, keyed=True), prob.t, prob.rate_hz)
+        anim_pk = _combined_peaks(
+            prob.synthesise(src, keyed=True), prob.t, prob.rate_hz, prob.pairs
+        )
         a_in = (anim_pk.t_s > start) & (anim_pk.t_s < end)
         idx = propose_pairs(
             take_pk.t_s[inside],

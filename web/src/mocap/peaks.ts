@@ -98,6 +98,79 @@ export function pointSpecificForceG(pM: ArrayLike<number>, frameHz: number): Flo
   return out;
 }
 
+/**
+ * How fast a 3-axis specific force (interleaved [x, y, z, ...]) turns, weighted by its size:
+ * |f × f'| / |f| per frame, in f's units per second (|f| times its direction's angular rate;
+ * at rest, 1 g, rad/s); f' by central differences, one-sided at the ends (numpy's gradient).
+ * A fixed rotation of the frame (a sensor's mounting) leaves it unchanged.
+ */
+export function turnRate(f: ArrayLike<number>, frameHz: number): Float64Array {
+  const n = Math.floor(f.length / 3);
+  const out = new Float64Array(n);
+  if (n < 2) return out;
+  const v = (i: number, c: number): number => f[3 * i + c] as number;
+  for (let i = 0; i < n; i++) {
+    const lo = i === 0 ? 0 : i - 1;
+    const hi = i === n - 1 ? n - 1 : i + 1;
+    const h = i === 0 || i === n - 1 ? 1 : 2;
+    const dx = ((v(hi, 0) - v(lo, 0)) / h) * frameHz;
+    const dy = ((v(hi, 1) - v(lo, 1)) / h) * frameHz;
+    const dz = ((v(hi, 2) - v(lo, 2)) / h) * frameHz;
+    const x = v(i, 0);
+    const y = v(i, 1);
+    const z = v(i, 2);
+    const cross = norm3(y * dz - z * dy, z * dx - x * dz, x * dy - y * dx);
+    out[i] = cross / Math.max(norm3(x, y, z), 1e-9);
+  }
+  return out;
+}
+
+/**
+ * The specific force (d²x/dt² − g) / g of a point (interleaved, m, global z up) in its bone's
+ * frame, interleaved; boneRot: 9 per frame, row-major, global <- bone. What a sensor riding the
+ * bone reads, up to its mounting rotation (which turnRate does not see).
+ */
+export function boneSpecificForceG(
+  pM: ArrayLike<number>,
+  boneRot: ArrayLike<number>,
+  frameHz: number,
+): Float64Array {
+  const acc = pointAcceleration(pM, frameHz);
+  const n = acc.length / 3;
+  const out = new Float64Array(3 * n);
+  for (let i = 0; i < n; i++) {
+    const fx = (acc[3 * i] as number) / G_MPS2;
+    const fy = (acc[3 * i + 1] as number) / G_MPS2;
+    const fz = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+    for (let c = 0; c < 3; c++) {
+      const r = (j: number): number => boneRot[9 * i + 3 * j + c] as number;
+      out[3 * i + c] = r(0) * fx + r(1) * fy + r(2) * fz;
+    }
+  }
+  return out;
+}
+
+/**
+ * The turn curve of retiming (a channel beside |a| − 1): the 3-axis specific force
+ * (interleaved) low-passed at turnHz, its turnRate, low-passed at smoothHz (0: neither).
+ */
+export function turnCurve(
+  f: ArrayLike<number>,
+  frameHz: number,
+  turnHz: number,
+  smoothHz: number,
+): Float64Array {
+  const x = Float64Array.from(f);
+  const n = Math.floor(x.length / 3);
+  if (turnHz > 0 && n) {
+    const hz = Math.min(turnHz, 0.45 * frameHz);
+    for (let c = 0; c < 3; c++) lowpassZeroPhase(x, hz, frameHz, n, c, 3);
+  }
+  const out = turnRate(x, frameHz);
+  if (smoothHz > 0 && n) lowpassZeroPhase(out, Math.min(smoothHz, 0.45 * frameHz), frameHz);
+  return out;
+}
+
 function median(values: Float64Array): number {
   const s = Float64Array.from(values).sort();
   const m = s.length;

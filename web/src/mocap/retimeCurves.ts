@@ -51,6 +51,27 @@ export function sensorPoints(
   return out;
 }
 
+/**
+ * Per frame, the orientation of each bone in `bones` (R_global_from_limb, 9 per bone per frame,
+ * row-major, at 9·(frame·bones.length + k)): what the dtw's turn channel turns the points'
+ * specific force into (a sensor riding the bone reads it so, up to its mounting).
+ */
+export function sensorBoneRotations(
+  quat: ArrayLike<number>,
+  frames: number,
+  boneCount: number,
+  bones: readonly number[],
+): Float64Array {
+  const K = bones.length;
+  const out = new Float64Array(9 * K * frames);
+  for (let f = 0; f < frames; f++) {
+    for (let k = 0; k < K; k++) {
+      quatToMatrix(quat, 4 * (f * boneCount + (bones[k] as number)), out, 9 * (f * K + k));
+    }
+  }
+  return out;
+}
+
 /** The points (as sensorPoints gives them, `K` per frame at `fps`) at clip times `sourceT`. */
 export function pointsAt(
   points: Float64Array,

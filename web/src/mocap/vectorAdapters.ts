@@ -25,10 +25,12 @@ import { accelErrorG, reliability } from './reliability';
 import { lowpassCausal, lowpassZeroPhase } from './smoothing';
 import { mergePins, proposePairs } from './pairs';
 import {
+  boneSpecificForceG,
   findCurvePeaks,
   pointAccelMagnitudeMps2,
   pointSpecificForceG,
   sensorCurveG,
+  turnCurve,
 } from './peaks';
 import { linearWarp, SmoothWarp } from './warp';
 import { TwistTrack } from './twist';
@@ -205,6 +207,21 @@ const accelCurvesVector: Adapter = (input) => {
     sensor_g: sensorCurveG(rows(input, 'a_g').flat()),
     accel_mps2: pointAccelMagnitudeMps2(p, fs),
     specific_force_g: pointSpecificForceG(p, fs),
+  };
+};
+
+const turnCurvesVector: Adapter = (input) => {
+  const fs = num(input, 'frame_hz');
+  const th = num(input, 'turn_hz');
+  const sh = num(input, 'smooth_hz');
+  const f = boneSpecificForceG(rows(input, 'p_m').flat(), rows(input, 'bone_rot').flat(), fs);
+  const asRows = Array.from({ length: f.length / 3 }, (_, i) =>
+    Array.from(f.subarray(3 * i, 3 * i + 3)),
+  );
+  return {
+    bone_force_g: asRows,
+    bone_turn: turnCurve(f, fs, th, sh),
+    sensor_turn: turnCurve(rows(input, 'a_g').flat(), fs, th, sh),
   };
 };
 
@@ -418,4 +435,5 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.dtw_polish': dtwPolishVector,
   'mocap.dtw_span': dtwSpanVector,
   'mocap.cubic_spline': cubicSplineVector,
+  'mocap.turn_curves': turnCurvesVector,
 };

@@ -7,7 +7,8 @@
  */
 import { describe, expect, it } from 'vitest';
 import { G_MPS2, pointAcceleration } from '../mocap/peaks';
-import { pointsCurveG, sensorPoints, takeCurveG } from '../mocap/retimeCurves';
+import { quatToMatrix } from '../mocap/mat3';
+import { pointsCurveG, sensorBoneRotations, sensorPoints, takeCurveG } from '../mocap/retimeCurves';
 import { findCurvePeaks } from '../mocap/peaks';
 import { proposeFor, timeMapOf } from '../session/retiming';
 import { linearWarp } from '../mocap/warp';
@@ -221,5 +222,57 @@ describe('dtw on the peak timeline', () => {
     const cancelled = runner.run(inputs, frames, []);
     runner.cancel();
     await expect(cancelled).rejects.toBeInstanceOf(DtwSuperseded);
+  });
+
+  describe("with the turn channels (the bones' orientations given)", () => {
+    const rotations = sensorBoneRotations(
+      quats(Array.from({ length: clipFrames }, (_, f) => theta(f / fps))),
+      clipFrames,
+      1,
+      [0],
+    );
+    const takeQuat = quats(Array.from(t, (x) => theta(warp(x))));
+    /** the take read by a sensor on the bone mounted at `mount` (sensor <- bone, row-major) */
+    const mountedFrames = (mount: number[]): Frames => {
+      const cols = Array.from({ length: 15 }, () => new Float32Array(n));
+      const R = new Float64Array(9);
+      for (let i = 0; i < n; i++) {
+        quatToMatrix(takeQuat, 4 * i, R, 0);
+        const g = [
+          (acc[3 * i] as number) / G_MPS2,
+          (acc[3 * i + 1] as number) / G_MPS2,
+          (acc[3 * i + 2] as number) / G_MPS2 + 1,
+        ];
+        const bone = [0, 1, 2].map(
+          (c) =>
+            (R[c] as number) * (g[0] as number) +
+            (R[3 + c] as number) * (g[1] as number) +
+            (R[6 + c] as number) * (g[2] as number),
+        );
+        for (let c = 0; c < 3; c++) {
+          (cols[c] as Float32Array)[i] =
+            (mount[3 * c] as number) * (bone[0] as number) +
+            (mount[3 * c + 1] as number) * (bone[1] as number) +
+            (mount[3 * c + 2] as number) * (bone[2] as number);
+        }
+      }
+      return { n, t, columns: cols, flags: new Uint8Array(n), calibrated: true };
+    };
+    const c = Math.cos(0.9);
+    const s = Math.sin(0.9);
+    const mountA = [1, 0, 0, 0, 1, 0, 0, 0, 1];
+    const mountB = [c, 0, s, s * s, c, -s * c, -s * c, s, c * c]; // about y, then about x
+    const withTurns = { ...inputs, rotations };
+
+    it('the same warp whatever the mounting, and as close to the truth', () => {
+      const a = dtwKnotsFor(withTurns, mountedFrames(mountA), []);
+      const b = dtwKnotsFor(withTurns, mountedFrames(mountB), []);
+      expect(a?.takeT.length).toBeGreaterThan(10);
+      expect(b?.takeT).toEqual(a?.takeT);
+      (b?.sourceT ?? []).forEach((x, i) => expect(x).toBeCloseTo(a?.sourceT[i] as number, 6));
+      const got = errorsMs(a?.takeT ?? [], a?.sourceT ?? []);
+      expect(median(got)).toBeLessThan(10);
+      expect(percentile95(got)).toBeLessThan(30);
+    });
   });
 });

@@ -16,13 +16,17 @@ import { SLOTS_PER_CYCLE } from '../dsp/signal';
 import { UniformCubicSpline } from '../mocap/cubicSpline';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
-import { pointSpecificForceG } from '../mocap/peaks';
+import { boneSpecificForceG, pointSpecificForceG, turnCurve } from '../mocap/peaks';
 import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import { timeMapOf, type Span } from '../session/retiming';
 
 const COMPARE_HZ = 6; // Hz, both curves low-passed before they are compared (accmocap.retime)
+// the turn channel beside |a| − 1 (accmocap.retime TURN_HZ, TURN_WEIGHT): how fast the specific
+// force turns in the sensor's (the bone's) frame, its force low-passed at TURN_HZ, weighted
+export const TURN_HZ = 1.5;
+export const TURN_WEIGHT = 0.4;
 
 export interface DtwInputs {
   span: Span;
@@ -30,6 +34,10 @@ export interface DtwInputs {
   K: number; // points per frame
   sensors: readonly number[]; // the take's sensor (0–4) of each point, in the same order
   clip: { fps: number };
+  // each point's bone orientation per clip frame (sensorBoneRotations: 9 per point per frame,
+  // global <- bone): with it, the turn channels too (as the command line compares); without,
+  // |a| − 1 alone
+  rotations?: Float64Array;
 }
 
 function lowpassed(x: Float64Array, hz: number): Float64Array {
@@ -58,7 +66,7 @@ export function dtwKnotsFor(
   frames: Frames,
   pairs: readonly TimedPair[],
 ): { takeT: number[]; sourceT: number[] } | null {
-  const { span, points, K, sensors, clip } = inputs;
+  const { span, points, K, sensors, clip, rotations } = inputs;
   if (!K || frames.n < 3 || !(span.endS > span.startS)) return null;
   const hz = frameRateHz(frames.t);
   const N = Math.floor((span.endS - span.startS) * hz) + 1;
@@ -75,6 +83,24 @@ export function dtwKnotsFor(
     const y = Float64Array.from(good, (i) => curve[i] as number);
     return lowpassed(resample(t, y, grid), hz);
   });
+  const turns = rotations !== undefined && rotations.length === 3 * points.length;
+  if (turns) {
+    // the turn channels (as accmocap.retime): each axis on the grid, its turn curve, weighted
+    const f = new Float64Array(3 * N);
+    for (const s of sensors) {
+      const lateS = (3 * s + 1.5) / SLOTS_PER_CYCLE / hz;
+      const t = Float64Array.from(good, (i) => (frames.t[i] as number) + lateS);
+      for (let c = 0; c < 3; c++) {
+        const column = frames.columns[3 * s + c];
+        const y = Float64Array.from(good, (i) => (column?.[i] as number) ?? 0);
+        const on = resample(t, y, grid);
+        for (let i = 0; i < N; i++) f[3 * i + c] = on[i] as number;
+      }
+      const curve = turnCurve(f, hz, TURN_HZ, COMPARE_HZ);
+      for (let i = 0; i < N; i++) curve[i] = TURN_WEIGHT * (curve[i] as number);
+      measured.push(curve);
+    }
+  }
   // the clip's own activity (no warp needed): its specific force − 1 per point, on its clock
   const frameCount = points.length / (3 * K);
   const perPoint = (pts: Float64Array, k: number, n: number): Float64Array => {
@@ -108,10 +134,29 @@ export function dtwKnotsFor(
   // points shown, one point's track) is allocated once per job, not per call
   const at = new Float64Array(3 * K * N);
   const one = new Float64Array(3 * N);
+  const rot = turns ? new Float64Array(9 * K * N) : null;
+  const oneRot = turns ? new Float64Array(9 * N) : null;
   const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
+  const lastKey = Math.max(frameCount - 1, 0);
   const resynthesise = (sourceT: Float64Array): Curves => {
     for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
-    return Array.from({ length: K }, (_, k) => {
+    if (rot && rotations) {
+      // each bone's orientation between keys, element by element (accmocap.retime.animation)
+      for (let i = 0; i < N; i++) {
+        const x = Math.min(Math.max(sourceT[i] as number, 0), lastKey / clip.fps) * clip.fps;
+        const f0 = Math.min(Math.max(Math.floor(x), 0), Math.max(frameCount - 2, 0));
+        const f1 = Math.min(f0 + 1, lastKey);
+        const u = x - f0;
+        for (let j = 0; j < 9 * K; j++) {
+          const a = rotations[9 * K * f0 + j] as number;
+          const b = rotations[9 * K * f1 + j] as number;
+          rot[9 * K * i + j] = (1 - u) * a + u * b;
+        }
+      }
+    }
+    const accel: Float64Array[] = [];
+    const turn: Float64Array[] = [];
+    for (let k = 0; k < K; k++) {
       for (let i = 0; i < N; i++) {
         const from = 3 * (i * K + k);
         one[3 * i] = at[from] as number;
@@ -121,8 +166,17 @@ export function dtwKnotsFor(
       for (let c = 0; c < 3; c++) lowpassZeroPhase(one, cutHz, hz, N, c, 3);
       const curve = pointSpecificForceG(one, hz); // pointsCurveG of one point, without its copies
       for (let i = 0; i < N; i++) curve[i] = (curve[i] as number) - 1;
-      return lowpassed(curve, hz);
-    });
+      accel.push(lowpassed(curve, hz));
+      if (rot && oneRot) {
+        for (let i = 0; i < N; i++) {
+          for (let j = 0; j < 9; j++) oneRot[9 * i + j] = rot[9 * (i * K + k) + j] as number;
+        }
+        const tc = turnCurve(boneSpecificForceG(one, oneRot, hz), hz, TURN_HZ, COMPARE_HZ);
+        for (let i = 0; i < N; i++) tc[i] = TURN_WEIGHT * (tc[i] as number);
+        turn.push(tc);
+      }
+    }
+    return [...accel, ...turn];
   };
   const pinned = pairs.filter((p) => p.pinned);
   const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
@@ -141,10 +195,7 @@ export function dtwKnotsFor(
     resynthesise,
     clipCurves,
     clip.fps,
-    {
-      onPace,
-      throughPairs,
-    },
+    { onPace, throughPairs },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
   const keep = new Set(pins.map(([t]) => t));
