@@ -47,7 +47,14 @@ import {
   type SensorRide,
   type TakeSpan,
 } from '../mocap/peakTimeline';
-import { inverseAt, pointsCurveG, sensorPoints, takeCurveG, warpAt } from '../mocap/retimeCurves';
+import {
+  inverseAt,
+  pointsCurveG,
+  sensorBoneRotations,
+  sensorPoints,
+  takeCurveG,
+  warpAt,
+} from '../mocap/retimeCurves';
 import { frameRateHz } from '../mocap/smoothing';
 import type { WarpMethod } from '../mocap/warp';
 import { PeakTracks, TRACKS_H, type TrackData } from '../scene/PeakTracks';
@@ -102,6 +109,7 @@ interface Prepared {
   durationS: number; // the clip's
   playback: { frames: number; quat: Float32Array };
   points: Float64Array; // the clip's sensor points per frame (dtw resynthesises from them)
+  rotations: Float64Array; // their bones' orientations per frame (dtw's turn channels)
   K: number;
   rides: string; // the sensor rides they were made for (JSON), to match a saved retiming's
   sensors: number[];
@@ -251,6 +259,12 @@ export function PeakTimelinePanel({
       spec,
       bones.map((b) => b.boneIndex),
     );
+    const rotations = sensorBoneRotations(
+      playback.quat,
+      playback.frames,
+      spec.parents.length,
+      bones.map((b) => b.boneIndex),
+    );
     const clipCurve = pointsCurveG(points, K, clip.fps);
     const clipT = Array.from(clipCurve, (_, i) => i / clip.fps);
     const sensors = bones.map((b) => b.sensor);
@@ -276,6 +290,7 @@ export function PeakTimelinePanel({
       durationS,
       playback,
       points,
+      rotations,
       K,
       rides: ridesKey,
       sensors,

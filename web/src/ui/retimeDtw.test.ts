@@ -274,5 +274,17 @@ describe('dtw on the peak timeline', () => {
       expect(median(got)).toBeLessThan(10);
       expect(percentile95(got)).toBeLessThan(30);
     });
+
+    it("the worker gets the orientations with the points: its knots equal the synchronous function's", async () => {
+      const mounted = mountedFrames(mountB);
+      const sync = dtwKnotsFor(withTurns, mounted, []);
+      const without = dtwKnotsFor(inputs, mounted, []);
+      const { runner, spawned } = inProcess();
+      const knots = await runner.run(withTurns, mounted, []);
+      expect(spawned[0]?.requests[0]?.rotations?.length).toBe(rotations.length);
+      expect(knots?.sourceT).toEqual(sync?.sourceT);
+      expect(knots?.sourceT).not.toEqual(without?.sourceT); // the turn channels were compared
+      runner.dispose();
+    });
   });
 });

@@ -21,11 +21,12 @@ export interface DtwData {
   frames?: Frames; // sent with the first job that needs them
   pointsKey: number;
   points?: Float64Array;
+  rotations?: Float64Array; // the points' bones' orientations, sent with them (turn channels)
 }
 
 export interface DtwRequest extends DtwData {
   id: number;
-  inputs: Omit<DtwInputs, 'points'>;
+  inputs: Omit<DtwInputs, 'points' | 'rotations'>;
   pairs: TimedPair[];
 }
 
@@ -65,6 +66,10 @@ export function dtwRequest(
   if (keys.sendPoints) {
     request.points = Float64Array.from(inputs.points);
     transfer.push(request.points.buffer);
+    if (inputs.rotations) {
+      request.rotations = Float64Array.from(inputs.rotations);
+      transfer.push(request.rotations.buffer);
+    }
   }
   if (keys.sendFrames) {
     const t = Float64Array.from(frames.t);
@@ -79,19 +84,21 @@ export function dtwRequest(
 /** The worker's side: the data it holds, and its answer to one job. */
 export class DtwWorkerState {
   private frames: { key: number; frames: Frames } | null = null;
-  private points: { key: number; points: Float64Array } | null = null;
+  private points: { key: number; points: Float64Array; rotations?: Float64Array } | null = null;
 
   answer(request: DtwRequest): DtwReply {
     if (request.frames) this.frames = { key: request.framesKey, frames: request.frames };
-    if (request.points) this.points = { key: request.pointsKey, points: request.points };
+    if (request.points) {
+      this.points = { key: request.pointsKey, points: request.points };
+      if (request.rotations) this.points.rotations = request.rotations;
+    }
     try {
       const frames = this.frames?.key === request.framesKey ? this.frames.frames : null;
-      const points = this.points?.key === request.pointsKey ? this.points.points : null;
-      if (!frames || !points) throw new Error('the dtw worker lost the take or the clip');
-      return {
-        id: request.id,
-        knots: dtwKnotsFor({ ...request.inputs, points }, frames, request.pairs),
-      };
+      const held = this.points?.key === request.pointsKey ? this.points : null;
+      if (!frames || !held) throw new Error('the dtw worker lost the take or the clip');
+      const inputs: DtwInputs = { ...request.inputs, points: held.points };
+      if (held.rotations) inputs.rotations = held.rotations;
+      return { id: request.id, knots: dtwKnotsFor(inputs, frames, request.pairs) };
     } catch (error) {
       return { id: request.id, error: (error as Error).message ?? String(error) };
     }
