@@ -29,8 +29,8 @@ turns in the limb's frame, and this channel has timing where |a| − 1 has none.
    is still before or after its motion and the clip moves at that end, the clip may not play
    there (still_ends); one more start is the stretch over the take's motion; a straight
    bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall) (on the bench,
-   seeds 1-4: median 8.3 ms, p95 56 ms, from 192 / 489 ms for the uniform stretch;
-   bench/retiming.py);
+   seeds 1-4: median 6.8 ms, p95 51 ms with the turn channels (8.3 / 56 ms without), from
+   192 / 489 ms for the uniform stretch; bench/retiming.py);
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
