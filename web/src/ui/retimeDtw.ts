@@ -14,13 +14,16 @@
 import type { Curves } from '../mocap/dtw';
 import { SLOTS_PER_CYCLE } from '../dsp/signal';
 import { UniformCubicSpline } from '../mocap/cubicSpline';
+import { autoPairs } from '../mocap/autoPairs';
+import { softClip } from '../mocap/dtwPolish';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
 import { boneSpecificForceG, pointSpecificForceG, turnCurve } from '../mocap/peaks';
-import { pointsCurveG, takeCurveG, TIME_MAP_HZ, warpAt } from '../mocap/retimeCurves';
+import { pointsCurveG, takeCurveG, TIME_MAP_HZ } from '../mocap/retimeCurves';
+import { SmoothWarp } from '../mocap/warp';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
-import { timeMapOf, type Span } from '../session/retiming';
+import type { Span } from '../session/retiming';
 
 const COMPARE_HZ = 6; // Hz, both curves low-passed before they are compared (accmocap.retime)
 // the turn channel beside |a| − 1 (accmocap.retime TURN_HZ, TURN_WEIGHT): how fast the specific
@@ -134,13 +137,20 @@ export function dtwKnotsFor(
   // points shown, one point's track) is allocated once per job, not per call
   const at = new Float64Array(3 * K * N);
   const one = new Float64Array(3 * N);
+  const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
   const rot = turns ? new Float64Array(9 * K * N) : null;
   const oneRot = turns ? new Float64Array(9 * N) : null;
-  const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
   const lastKey = Math.max(frameCount - 1, 0);
-  const resynthesise = (sourceT: Float64Array): Curves => {
-    for (let i = 0; i < N; i++) shown.at(sourceT[i] as number, at, 3 * K * i);
-    if (rot && rotations) {
+  const keyed = shown; // the points as keyed (the peaks that pairs are made of)
+  // |a| − 1 per point, then (withTurns, given the orientations) each point's turn channel
+  const synthesise = (
+    spline: UniformCubicSpline,
+    sourceT: Float64Array,
+    withTurns = false,
+  ): Curves => {
+    for (let i = 0; i < N; i++) spline.at(sourceT[i] as number, at, 3 * K * i);
+    const turning = withTurns && rot !== null && oneRot !== null && rotations !== undefined;
+    if (turning) {
       // each bone's orientation between keys, element by element (accmocap.retime.animation)
       for (let i = 0; i < N; i++) {
         const x = Math.min(Math.max(sourceT[i] as number, 0), lastKey / clip.fps) * clip.fps;
@@ -167,7 +177,7 @@ export function dtwKnotsFor(
       const curve = pointSpecificForceG(one, hz); // pointsCurveG of one point, without its copies
       for (let i = 0; i < N; i++) curve[i] = (curve[i] as number) - 1;
       accel.push(lowpassed(curve, hz));
-      if (rot && oneRot) {
+      if (turning) {
         for (let i = 0; i < N; i++) {
           for (let j = 0; j < 9; j++) oneRot[9 * i + j] = rot[9 * (i * K + k) + j] as number;
         }
@@ -178,14 +188,35 @@ export function dtwKnotsFor(
     }
     return [...accel, ...turn];
   };
-  const pinned = pairs.filter((p) => p.pinned);
-  const pins = pinned.map((p): [number, number] => [p.take_t, p.source_t]);
-  // the first start may be the smooth warp through the pairs, over the best span
+  const resynthesise = (sourceT: Float64Array): Curves => synthesise(shown, sourceT, true);
+  const pins = pairs.filter((p) => p.pinned).map((p): [number, number] => [p.take_t, p.source_t]);
+  // the first start, as accmocap retime's: the smooth warp through the pairs it proposes itself
+  // over the best span (mocap/autoPairs.ts, the twin of retime.auto_pairs_from) around the
+  // user's pins; the page's own unpinned pairs (proposed over the whole take when the clip was
+  // first chosen, from the curves on their own clocks, or thinned by hand) are not used, so a
+  // take and clip with the same pins start, and end, where the command line does
   const throughPairs = (spans: readonly (readonly [number, number])[]): Float64Array | null => {
-    if (pairs.length === pinned.length || !spans.length) return null;
+    if (!spans.length) return null;
     const [a, b] = spans[0] as readonly [number, number];
-    const map = timeMapOf(pairs, 'smooth', { startS: a, endS: b, durationS: span.durationS });
-    return grid.map((t) => warpAt('linear', map.take_t, map.source_t, t));
+    const proposed = autoPairs(
+      grid,
+      measured.slice(0, K).map(softClip), // the |a| − 1 curves, one per sensor pair
+      (src) => synthesise(keyed, src).map(softClip),
+      hz,
+      span.durationS,
+      a,
+      b,
+      pins,
+    );
+    try {
+      const w = new SmoothWarp(
+        [a, ...proposed.map((p) => p.take_t), b],
+        [0, ...proposed.map((p) => p.source_t), span.durationS],
+      );
+      return grid.map((t) => w.at(t));
+    } catch {
+      return null; // pins at or past the span's ends: the stretches alone
+    }
   };
   const r = dtwFromCurves(
     grid,
@@ -195,7 +226,10 @@ export function dtwKnotsFor(
     resynthesise,
     clipCurves,
     clip.fps,
-    { onPace, throughPairs },
+    {
+      onPace,
+      throughPairs,
+    },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
   const keep = new Set(pins.map(([t]) => t));
