@@ -71,12 +71,13 @@ PIN_GAP_S = 0.1
 PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
 # the turn channels beside |a| - 1 (peaks.turn_curve): the specific force low-passed at TURN_HZ
-# before its turn rate (the slow tilt of a limb: on the bench, under the true warp, the take's
-# and the animation's curves correlate 0.99 at 1-2 Hz, 0.90-0.92 at 6 Hz, where the sensors'
-# saturation and the key-to-key jerk differ), weighted by TURN_WEIGHT (g per g/s). Over the
-# bench's motion, |a| - 1 averages 0.34 g and the turn rate 1.6 g/s: 0.4 gives the turn channel
-# about twice |a| - 1's level, while in the stillness its noise (0.03 g/s) weighs 0.012. Chosen
-# on seeds 1-4 among 0.1-0.6 at 1-6 Hz (and per-pair levels, which did worse); 0 turns it off.
+# before its turn rate (the slow tilt of a limb: on the bench's walk at 3x seed 4, under the
+# true warp, the take's and the animation's curves correlate 0.99 at 1-2 Hz, 0.90-0.92 at 6 Hz,
+# where the jerk of the motion itself, which the two smooth differently, dominates), weighted
+# by TURN_WEIGHT (g per g/s). Over the bench's motion |a| - 1 averages 0.34 g and the turn rate
+# 1.6 g/s: 0.4 gives the turn channel about twice the level of |a| - 1, while in the stillness
+# its noise (0.03 g/s) weighs 0.012 g. Chosen on seeds 1-4 among 0.1-0.6 at 1-6 Hz (and
+# per-pair levels, which did worse); 0 turns the channels off.
 TURN_HZ = 1.5
 TURN_WEIGHT = 0.4
 # Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
