@@ -1,10 +1,12 @@
 /**
  * The cases the page's dtw benches time (retime-dtw.ts, retime-dtw-edits.ts): a swinging arm
  * keyed in slow motion (30 fps) and the take of it at real speed with a drifting pace (60 Hz,
- * readings synthesised from the same arm).
+ * readings synthesised from the same arm, in the sensor's frame: the bone's). The clip's bone
+ * orientations go with it, as the page sends them (the turn channels beside |a| - 1).
  */
+import { quatToMatrix } from '../src/mocap/mat3';
 import { G_MPS2, pointAcceleration } from '../src/mocap/peaks';
-import { sensorPoints } from '../src/mocap/retimeCurves';
+import { sensorBoneRotations, sensorPoints } from '../src/mocap/retimeCurves';
 import type { Frames } from '../src/session/framesBinary';
 import type { DtwInputs } from '../src/ui/retimeDtw';
 
@@ -37,21 +39,30 @@ export function armCase(takeS: number, sensors: number): Case {
   const t = Float64Array.from({ length: n }, (_, i) => i / hz);
   const columns = Array.from({ length: 15 }, () => new Float32Array(n));
   const points = new Float64Array(3 * sensors * clipFrames);
+  const rotations = new Float64Array(9 * sensors * clipFrames);
+  const R = new Float64Array(9);
   for (let k = 0; k < sensors; k++) {
-    const p = sensorPoints(
-      quats(Array.from({ length: clipFrames }, (_, f) => theta(f / fps, k))),
-      clipFrames,
-      SHAPE,
-      [0],
-    );
-    for (let f = 0; f < clipFrames; f++)
+    const clipQuats = quats(Array.from({ length: clipFrames }, (_, f) => theta(f / fps, k)));
+    const p = sensorPoints(clipQuats, clipFrames, SHAPE, [0]);
+    const rot = sensorBoneRotations(clipQuats, clipFrames, 1, [0]);
+    for (let f = 0; f < clipFrames; f++) {
       for (let c = 0; c < 3; c++) points[3 * (f * sensors + k) + c] = p[3 * f + c] as number;
-    const take = sensorPoints(quats(Array.from(t, (x) => theta(warp(x), k))), n, SHAPE, [0]);
+      for (let c = 0; c < 9; c++) rotations[9 * (f * sensors + k) + c] = rot[9 * f + c] as number;
+    }
+    const takeQuats = quats(Array.from(t, (x) => theta(warp(x), k)));
+    const take = sensorPoints(takeQuats, n, SHAPE, [0]);
     const acc = pointAcceleration(take, hz);
     for (let i = 0; i < n; i++) {
-      (columns[3 * k] as Float32Array)[i] = (acc[3 * i] as number) / G_MPS2;
-      (columns[3 * k + 1] as Float32Array)[i] = (acc[3 * i + 1] as number) / G_MPS2;
-      (columns[3 * k + 2] as Float32Array)[i] = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+      // the specific force (a - g, in g) in the sensor's frame: R^T of the world's
+      quatToMatrix(takeQuats, 4 * i, R, 0);
+      const v = [
+        (acc[3 * i] as number) / G_MPS2,
+        (acc[3 * i + 1] as number) / G_MPS2,
+        (acc[3 * i + 2] as number) / G_MPS2 + 1,
+      ] as const;
+      for (let c = 0; c < 3; c++)
+        (columns[3 * k + c] as Float32Array)[i] =
+          (R[c] as number) * v[0] + (R[3 + c] as number) * v[1] + (R[6 + c] as number) * v[2];
     }
   }
   return {
@@ -62,6 +73,7 @@ export function armCase(takeS: number, sensors: number): Case {
       K: sensors,
       sensors: Array.from({ length: sensors }, (_, k) => k),
       clip: { fps },
+      rotations,
     },
     frames: { n, t, columns, flags: new Uint8Array(n), calibrated: true },
   };
