@@ -66,7 +66,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
 
   // 1. the board, made once on /upload (its five serials), then the three takes
   await page.goto('/upload');
-  const board = page.getByRole('combobox', { name: 'Board' });
+  const board = page.getByRole('combobox', { name: 'Board', exact: true });
   await board.selectOption({ label: 'New board…' });
   await page.getByRole('textbox', { name: 'Board name' }).fill('Legs board');
   for (const p of ['s1', 's2', 's3', 's4', 's5']) {
@@ -75,7 +75,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   await page.getByRole('button', { name: 'Save board' }).click();
   await expect(board.locator('option:checked')).toHaveText('Legs board');
   await page
-    .getByLabel('WAV files to upload')
+    .getByRole('button', { name: 'Choose files…' })
     .setInputFiles(['sweep.wav', 'legs-cal.wav', 'walk.wav'].map((f) => join(dir, f)));
   const rows = page.getByTestId('upload-item');
   await expect(rows).toHaveCount(3);
@@ -125,7 +125,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
     await page.getByRole('combobox', { name: `sensor of ${bone}` }).selectOption(`s${k + 1}`);
   }
   // the board came with the session, and its serials
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByRole('textbox', { name: 'serial of s5' })).toHaveValue('legs-s5');
@@ -211,7 +211,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
   );
   await expect(takes.getByRole('combobox', { name: 'role of walk.wav' })).toHaveValue('motion');
   await expect(takes).toContainText('walk.wav (playing)');
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByTestId('heights')).toContainText('lowest joint on the ground');
@@ -228,7 +228,7 @@ test('from three simulated WAVs to a walk on the ground, through the UI only', a
     );
   }
   await expect(page.getByTestId('range-hint')).toHaveText('5 of 5 sensors range-calibrated.');
-  await expect(page.getByRole('combobox', { name: 'Board' }).locator('option:checked')).toHaveText(
+  await expect(page.getByRole('combobox', { name: 'Board', exact: true }).locator('option:checked')).toHaveText(
     'Legs board',
   );
   await expect(page.getByTestId('board-summary')).toContainText('5 of 5 range calibrated');
@@ -265,7 +265,7 @@ test('a take the decoder refused opens its session with the reason, not an error
   wav.writeUInt32LE(4 * frames, 40);
   await page.goto('/upload');
   await page
-    .getByLabel('WAV files to upload')
+    .getByRole('button', { name: 'Choose files…' })
     .setInputFiles({ name: 'unplugged.wav', mimeType: 'audio/wav', buffer: wav });
   await expect(page.getByTestId('decode-text')).toContainText('silent', { timeout: 30_000 });
 

@@ -11,15 +11,16 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
-  listRecordings,
   loadSession,
   sensorRange,
+  sessionWorkspaceRecordings,
   setRecordingBoard,
   waitDecoded,
   type BoardPublic,
   type LoadedSession,
   type RecordingPublic,
 } from '../api/client';
+import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { boardSweeps, groupSweeps } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
 import { Coverage } from '../mocap/coverage';
@@ -93,7 +94,7 @@ export function CalibratePage() {
   /** The one-click fix for a recording without serials: the session's board. */
   const giveSourceBoard = async (b: BoardPublic) => {
     try {
-      await setRecordingBoard(source, b.id);
+      await setRecordingBoard(source, b.id, token); // the session's workspace, by its link
       setErrorAt(null);
     } catch (e) {
       setErrorAt({ where: 'source', text: errorText(e) });
@@ -137,8 +138,11 @@ export function CalibratePage() {
   const board = boards.find((b) => b.id === doc?.board) ?? null;
   const [workspaceRecordings, setWorkspaceRecordings] = useState<RecordingPublic[]>([]);
   useEffect(() => {
-    listRecordings().then(setWorkspaceRecordings, () => setWorkspaceRecordings([]));
-  }, []);
+    // the session's workspace's (through the edit link), where its board's sweeps are
+    sessionWorkspaceRecordings(token).then(setWorkspaceRecordings, () =>
+      setWorkspaceRecordings([]),
+    );
+  }, [token]);
   /** Every decoded recording of the board (the session's own range sweeps first), else the
    *  session's takes: range calibration may use any of them, but the sweeps are offered first
    *  and the others under "Other takes". */
@@ -223,9 +227,12 @@ export function CalibratePage() {
           ranged,
           (t, v) => onFrameRef.current(t, v),
           docRef.current?.board ?? null,
+          // into the session's workspace through its edit link, as the session page's live take
+          sessionUploadsEndpoint(token),
         );
       } else {
         await waitDecoded(source, () => undefined);
+        await flush(); // a live take just made: in the saved session, its frames are read by link
         f = await recordingFeed(
           source,
           (t, v) => onFrameRef.current(t, v),
@@ -261,6 +268,7 @@ export function CalibratePage() {
     setErrorAt(null);
     try {
       await waitDecoded(sweepId, () => undefined);
+      await flush(); // a live sweep just made: the edit link computes from the saved session's
       const made = await computeSensorRange(serial, sweepId, p);
       setRanges((x) => ({ ...x, [p]: made }));
       setRangesLearnt((k) => k + 1); // the board's summary counts it

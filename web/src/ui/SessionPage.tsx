@@ -75,6 +75,7 @@ export function SessionPage() {
   const [fixError, setFixError] = useState<string | null>(null);
   const [names, setNames] = useState<Record<string, string>>({});
   const [boards, setBoards] = useState<BoardPublic[]>([]);
+  const [takesListed, setTakesListed] = useState(0); // bumped: the Takes panel reads its list
   const [live, setLive] = useState<'off' | 'starting' | 'on'>('off');
   const liveRef = useRef<LiveTake | null>(null);
   const [share, setShare] = useState<string | null>(null);
@@ -246,7 +247,7 @@ export function SessionPage() {
     if (!id || !d) return;
     setFixError(null);
     try {
-      await setRecordingBoard(id, board.id);
+      await setRecordingBoard(id, board.id, token); // the session's workspace, by its link
       if (d.board !== board.id) change({ ...d, board: board.id });
       await flush();
       setOpened(null);
@@ -262,6 +263,7 @@ export function SessionPage() {
     if (!d) return;
     change({ ...d, board: id });
     void flush().then(() => {
+      setTakesListed((k) => k + 1); // the takes without a board were given it
       if (id && opened?.blocked && /no serial/.test(opened.blocked)) {
         setOpened(null);
         setReopen((k) => k + 1);
@@ -478,8 +480,18 @@ export function SessionPage() {
               doc={doc}
               names={names}
               playing={opened.takeId}
+              boards={boards}
+              listed={takesListed}
               onChange={change}
               onPlay={playTake}
+              onBoardSet={(id) => {
+                if (id !== opened.takeId) return;
+                // the take played knows other serials now: opened again with them
+                void flush().then(() => {
+                  setOpened(null);
+                  setReopen((k) => k + 1);
+                });
+              }}
             />
           )}
           <CalibrationPanel doc={doc} editable={editable} />
