@@ -428,13 +428,12 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
-  // the worker. Measured on the shared 2-core machine (load 3-7 from other jobs): the page's
-  // frames (clock, timeline, controls) at a median of 16.7 ms in every settled run, p95 33-67
-  // (drawn on the main thread: 33-50 ms median); the figure's frames in the worker at a median
-  // of 33-67 ms (p95 50-133), as on the main thread: SwiftShader and the software compositor's
-  // read-back, not the main thread, hold it at 30 fps here. The bounds leave room for CI load and
-  // fail when the page's own frames slow down again (as when the main thread drew) or the
-  // worker stalls
+  // the worker. Measured on the 2-core machine, quiet: the page's frames (clock, timeline,
+  // controls) at 16.7 / 16.8 ms (median / p95); the figure's frames in the worker at 16.7 /
+  // 33.4 ms, about 45 a second, with the browser using 1.8 of the 2 cores (the software
+  // compositor 0.5 of them); with other jobs on the machine (load 3-7) the figure's median was
+  // 33-50 ms. The bounds leave room for CI load and fail when the page's own frames slow down
+  // again (as when the main thread drew) or the worker stalls
   for (const r of soft.runs.slice(1)) {
     expect(r.interval.median).toBeLessThanOrEqual(20);
     expect(r.worker!.interval.median).toBeLessThanOrEqual(100);
