@@ -129,7 +129,7 @@ class _Problem:
         )
         self.long = self.t[-1] - self.t[0] > LONG_TAKE_S
         self.ends: tuple[int | None, int | None] = (None, None)
-        self.pairs = len(sensors)
+        self.pairs = len(sensors)  # the |a| - 1 channels come first, the turn channels after
         self.raw_measured = m
         self.measured = soft_clip(self._smooth(m))
         if TURN_WEIGHT > 0:  # each sensor's 3 axes on the grid (as |a| - 1), its turn channel
@@ -174,10 +174,11 @@ class _Problem:
         if TURN_WEIGHT <= 0 or keyed or not turns:
             return out
         R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
-        turns = []
-        for j in range(p.shape[1]):
-            turns.append(self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz)))
-        return np.column_stack([out, *turns])
+        channels = [
+            self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz))
+            for j in range(p.shape[1])
+        ]
+        return np.column_stack([out, *channels])
 
     def smooth_on_source_clock(self, pace: float) -> None:
         """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
@@ -216,9 +217,8 @@ class _Problem:
         return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
 
 
-def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float, pairs: int | None = None):
-    """Peaks of |a| - 1 summed over the pairs (the first ``pairs`` channels; all without)."""
-    x = x if pairs is None else x[:, :pairs]
+def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):
+    """Peaks of |a| - 1 (N, P) summed over the pairs."""
     return find_curve_peaks(x.sum(axis=1), rate_hz, t, PeakSettings(smooth_hz=0.0))
 
 
@@ -237,13 +237,13 @@ def clip_curves(anim: Animation) -> np.ndarray:
 def check_peaks(prob: _Problem, start: float, end: float, take_name: str, anim_name: str) -> None:
     """UserError when either side has no peaks to retime from (issue 14 item 6); the
     animation's are looked for on the take's clock, under the uniform stretch."""
-    if _combined_peaks(prob.measured, prob.t, prob.rate_hz, prob.pairs).index.size == 0:
+    if _combined_peaks(prob.measured[:, : prob.pairs], prob.t, prob.rate_hz).index.size == 0:
         raise UserError(
             f"no acceleration peaks in {take_name} at the paired sensors: the take hardly moves "
             "there; is it the take acted for this animation, and are the pairs right?"
         )
-    synth = prob.synthesise(prob.uniform(start, end))
-    if _combined_peaks(synth, prob.t, prob.rate_hz, prob.pairs).index.size == 0:
+    synth = prob.synthesise(prob.uniform(start, end), turns=False)
+    if _combined_peaks(synth, prob.t, prob.rate_hz).index.size == 0:
         raise UserError(
             f"no acceleration peaks in {anim_name} at the paired joints: the animation hardly "
             "moves there; pair joints that move"
@@ -268,11 +268,10 @@ def auto_pairs(
     """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
     by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
     with the closer tolerance (auto_pairs_from, on the problem's curves)."""
-    pairs = prob.raw_measured.shape[1]  # the |a| - 1 channels, one per sensor pair
     return auto_pairs_from(
         prob.t,
-        prob.measured[:, :pairs],
-        lambda src: prob.synthesise(src, keyed=True)[:, :pairs],
+        prob.measured[:, : prob.pairs],  # the |a| - 1 channels, one per sensor pair
+        lambda src: prob.synthesise(src, keyed=True),  # keyed: |a| - 1 alone
         prob.rate_hz,
         prob.anim.duration_s,
         start,
@@ -295,8 +294,9 @@ def auto_pairs_from(
 ) -> list[tuple[float, float, bool]]:
     """auto_pairs over curves: ``measured`` (N, P) the take's |a| − 1 on the grid ``t``, and
     the clip's specific force − 1 (N, P) shown at source times (N,) by ``synthesise_keyed``, both
-    as compared (low-passed, soft-clipped); no other channels. The peaks of each summed over the pairs, inside (start, end); two rounds of
-    pairing (PAIR_TOLERANCE_S), the pins kept and winning. What the page's dtw starts from too
+    as compared (low-passed, soft-clipped); no other channels. The peaks of each summed over
+    the pairs, inside (start, end); two rounds of pairing (PAIR_TOLERANCE_S), the pins kept and
+    winning. What the page's dtw starts from too
     (TypeScript twin: web/src/mocap/autoPairs.ts, shared/vectors/mocap.auto_pairs)."""
     S = duration_s
     take_pk = _combined_peaks(measured, t, rate_hz)
