@@ -120,6 +120,21 @@ async function dtwWatched(page: Page): Promise<{ longestMs: number; texts: strin
   );
 }
 
+/** Another tab's save: the session document read, changed by `change`, put back (If-Match). */
+async function saveElsewhere(
+  page: Page,
+  token: string,
+  change: (doc: Record<string, any>) => void,
+): Promise<void> {
+  const got = await (await page.request.get(`/api/s/${token}`)).json();
+  change(got.document);
+  const put = await page.request.put(`/api/s/${token}`, {
+    data: { document: got.document },
+    headers: { "If-Match": `"${got.version}"` },
+  });
+  expect(put.ok()).toBe(true);
+}
+
 async function savedPairs(page: Page, token: string) {
   const r = await page.request.get(`/api/s/${token}`);
   const doc = (await r.json()).document;
@@ -629,19 +644,14 @@ test("a retiming saved elsewhere while the clip loads: the page follows it and a
   await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
   await expect(page.getByTestId("peaks-message")).toHaveText("Reading the clip…");
   // another tab saves a dtw retiming with two pins, before its dtw arrived (no map)
-  const got = await (await page.request.get(`/api/s/${token}`)).json();
-  const doc = got.document;
   const t0 = await page.evaluate(() => window.__accmocap?.playback.start ?? 0);
   const pins = [
     { take_t: t0 + 4, source_t: 8.2, pinned: true },
     { take_t: t0 + 9, source_t: 18.1, pinned: true },
   ];
-  doc.retiming = [{ clip: doc.clips[0].id, take: doc.active_take, pairs: pins, method: "dtw" }];
-  const put = await page.request.put(`/api/s/${token}`, {
-    data: { document: doc },
-    headers: { "If-Match": `"${got.version}"` },
+  await saveElsewhere(page, token, (doc) => {
+    doc.retiming = [{ clip: doc.clips[0].id, take: doc.active_take, pairs: pins, method: "dtw" }];
   });
-  expect(put.ok()).toBe(true);
   // this tab reopens the document (a clip imported again), then the clip's keys arrive
   await page.getByLabel("import a clip").setInputFiles(path);
   await expect(page.getByTestId("clip-status")).toContainText("Imported", { timeout: 20_000 });
@@ -725,16 +735,11 @@ test("a retiming changed in another tab joins this tab's undo history", async ({
   await expect(takeMarkers(page)).toHaveCount(n - 1);
   await expect(page.getByText("All changes saved")).toBeVisible({ timeout: 10_000 });
   // another tab: the smooth warp and one more pair deleted
-  const got = await (await page.request.get(`/api/s/${token}`)).json();
-  const doc = got.document;
-  expect(doc.retiming[0].pairs).toHaveLength(n - 1);
-  doc.retiming[0].method = "smooth";
-  doc.retiming[0].pairs = doc.retiming[0].pairs.slice(0, -1);
-  const put = await page.request.put(`/api/s/${token}`, {
-    data: { document: doc },
-    headers: { "If-Match": `"${got.version}"` },
+  await saveElsewhere(page, token, (doc) => {
+    expect(doc.retiming[0].pairs).toHaveLength(n - 1);
+    doc.retiming[0].method = "smooth";
+    doc.retiming[0].pairs = doc.retiming[0].pairs.slice(0, -1);
   });
-  expect(put.ok()).toBe(true);
   // this tab reads the document again (a clip imported): it shows the other tab's retiming
   await page.getByLabel("import a clip").setInputFiles(path);
   await expect(page.getByTestId("clip-status")).toContainText("Imported", { timeout: 20_000 });
