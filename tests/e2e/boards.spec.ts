@@ -298,3 +298,79 @@ test("someone given only the edit link chooses the board of the take they added,
     owned.map((r: { name: string; board_id: string }) => [r.name, r.board_id]),
   ).toEqual([["guest-take.wav", board.id]]);
 });
+
+test("someone given only the edit link makes a board and edits it, in the session's workspace", async ({
+  page,
+  browser,
+}) => {
+  const tag = `n${Date.now()}`;
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "New board by link" } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const boardCalls: string[] = [];
+    gpage.on("response", (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/boards(\/|$)/.test(path))
+        boardCalls.push(`${r.request().method()} ${r.status()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}`);
+    await expect(gpage.getByTestId("takes")).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    const chooser = gpage.getByRole("combobox", { name: "Board", exact: true });
+    const problem = gpage.locator('[data-error-for="board"]');
+
+    // New board…: made in the session's workspace, and chosen for the session
+    await chooser.selectOption({ label: "New board…" });
+    const form = gpage.getByRole("form", { name: "New board" });
+    await form.getByLabel("Board name").fill(`Guest board ${tag}`);
+    for (const p of ["s1", "s2", "s3", "s4", "s5"])
+      await form.getByLabel(`Serial of ${p}`).fill(`${tag}-${p}`);
+    await form.getByRole("button", { name: "Save board" }).click();
+    await expect(form).toHaveCount(0);
+    await expect(problem).toHaveCount(0);
+    await expect(chooser.locator("option:checked")).toHaveText(`Guest board ${tag}`);
+    await expect(gpage.getByTestId("board-summary")).toContainText(`s5 ${tag}-s5`);
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+
+    // Edit board: renamed and a serial changed, through the link
+    await gpage.getByRole("button", { name: "Edit board" }).click();
+    const editForm = gpage.getByRole("form", { name: "Edit board" });
+    await editForm.getByLabel("Board name").fill(`Guest board ${tag} v2`);
+    await editForm.getByLabel("Serial of s5").fill(`${tag}-new5`);
+    await editForm.getByRole("button", { name: "Save board" }).click();
+    await expect(editForm).toHaveCount(0);
+    await expect(problem).toHaveCount(0);
+    await expect(chooser.locator("option:checked")).toHaveText(`Guest board ${tag} v2`);
+    await expect(gpage.getByTestId("board-summary")).toContainText(`s5 ${tag}-new5`);
+
+    // both through the edit link; nothing about boards went to the guest's own workspace
+    const id = (
+      (await (await page.request.get(`${ws}/boards`)).json()).items as { id: string }[]
+    )[0]?.id;
+    expect(boardCalls).toContain(`POST 201 /api/s/${edit}/workspace/boards`);
+    expect(boardCalls).toContain(`PATCH 200 /api/s/${edit}/workspace/boards/${id}`);
+    expect(boardCalls.filter((c) => c.includes("/api/w/"))).toEqual([]);
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/boards`)).json()).items;
+    expect(guestOwn).toEqual([]);
+  } finally {
+    await guest.close();
+  }
+  // the owner's workspace has the board as the guest left it, and the session names it
+  const owned = (await (await page.request.get(`${ws}/boards`)).json()).items;
+  expect(owned.map((b: { name: string }) => b.name)).toEqual([`Guest board ${tag} v2`]);
+  expect(owned[0].sensors.s5).toBe(`${tag}-new5`);
+  expect(owned[0].sensors.s1).toBe(`${tag}-s1`);
+  const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.board).toBe(owned[0].id);
+});

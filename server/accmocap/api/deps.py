@@ -6,7 +6,8 @@ the blob store, and the three capabilities a route can ask for.
   view link; a view link on an ``EditLink`` route answers 403).
 - ``EditLinkWorkspace``: the workspace of the session an edit link opens (uploads, the
   recordings list, a take's name and board through a session's edit link: a take lands, and
-  is changed, where the session's data is).
+  is changed, where the session's data is); ``EditLinkBoards`` the same for the workspace's
+  boards (a board made or edited on a session page opened by its edit link alone).
 
 An unknown or revoked token is 404 (never 403: a stranger learns nothing about which tokens
 exist), answered with ``Cache-Control: no-store``.
@@ -124,26 +125,41 @@ def edit_link(token: str, db: DbDep) -> Linked:
     return linked
 
 
-def edit_link_workspace(token: str, request: Request) -> WorkspaceRef:
+def _edit_link_workspace(token: str, request: Request, refused: str) -> WorkspaceRef:
     """The workspace of the session an edit link opens, read in a short read-only session (a
-    tus PATCH streams for minutes: it must hold no database session meanwhile)."""
+    tus PATCH streams for minutes: it must hold no database session meanwhile). A view link is
+    403 with `refused`."""
     with request.app.state.read_sessions() as db:
         linked = _linked(db, token)
         if not linked.can_edit:
-            raise ApiError(
-                403,
-                "this is a view link: it cannot add or change takes; ask the session's owner "
-                "for an edit link",
-                SHARED_HEADERS,
-            )
+            raise ApiError(403, refused, SHARED_HEADERS)
         ws = db.get(WorkspaceRow, linked.session.workspace_id)
         if ws is None:  # pragma: no cover - a session's workspace goes with its sessions
             raise ApiError(404, "this session's workspace is gone", SHARED_HEADERS)
         return WorkspaceRef(id=ws.id, name=ws.name, kind=ws.kind)
 
 
+def edit_link_workspace(token: str, request: Request) -> WorkspaceRef:
+    return _edit_link_workspace(
+        token,
+        request,
+        "this is a view link: it cannot add or change takes; ask the session's owner for an "
+        "edit link",
+    )
+
+
+def edit_link_boards(token: str, request: Request) -> WorkspaceRef:
+    return _edit_link_workspace(
+        token,
+        request,
+        "this is a view link: it cannot add or change boards; ask the session's owner for an "
+        "edit link",
+    )
+
+
 Workspace = Annotated[WorkspaceRef, Depends(get_workspace)]
 EditLinkWorkspace = Annotated[WorkspaceRef, Depends(edit_link_workspace)]
+EditLinkBoards = Annotated[WorkspaceRef, Depends(edit_link_boards)]  # the same, for its boards
 ViewLink = Annotated[Linked, Depends(view_link)]
 ReadViewLink = Annotated[Linked, Depends(read_view_link)]  # for routes that only read
 EditLink = Annotated[Linked, Depends(edit_link)]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from accmocap.board_profile import boards_dir
+from tests.conftest import new_workspace
 
 WAV = {"Content-Type": "audio/wav"}
 SERIALS = {"s1": "A1", "s2": "A2", "s3": "A3", "s4": "A4", "s5": "A5"}
@@ -181,6 +182,75 @@ def test_a_session_names_its_board_and_its_takes_inherit_it(client, ws, board_wa
     listed = client.get(f"/api/s/{token}/boards").json()["items"]
     assert sorted(b["name"] for b in listed) == ["b", "own"]
     view = made.json()["view_token"]
-    assert client.post(f"/api/s/{view}/boards", json={"name": "v"}).status_code == 403
-    r = client.post(f"/api/s/{token}/boards", json={"name": "third"})
+    assert client.post(f"/api/s/{view}/workspace/boards", json={"name": "v"}).status_code == 403
+    r = client.post(f"/api/s/{token}/workspace/boards", json={"name": "third"})
     assert r.status_code == 201 and len(ws.get("/boards").json()["items"]) == 3
+
+
+def test_an_edit_link_alone_makes_and_edits_a_board_of_its_sessions_workspace(
+    client, ws, board_wav
+):
+    """The session page's "New board…" and "Edit board" through an edit link: the board is
+    made, and changed, in the session's workspace, whichever workspace the holder's browser
+    has; another workspace's board is 404 (unchanged), a view link 403 with a sentence, a
+    revoked link 404."""
+    made = ws.post("/sessions", json={"document": {"name": "s"}}).json()
+    edit, view = made["edit_token"], made["view_token"]
+    guest_own = new_workspace(client, "guest's own")
+    theirs = guest_own.post("/boards", json={"name": "guest's board"}).json()
+    base = f"/api/s/{edit}/workspace/boards"
+
+    r = client.post(base, json={"name": "by link", "sensors": {"s1": "L1"}})
+    assert r.status_code == 201, r.text
+    assert r.headers["Cache-Control"] == "no-store"
+    board = r.json()
+    assert [b["name"] for b in ws.get("/boards").json()["items"]] == ["by link"]
+    assert guest_own.get("/boards").json()["items"] == [theirs]  # not the holder's own
+
+    rec = ws.post(
+        "/recordings", params={"board": board["id"]}, content=board_wav.read_bytes(), headers=WAV
+    ).json()
+    r = client.patch(f"{base}/{board['id']}", json={"name": "renamed", "sensors": SERIALS})
+    assert r.status_code == 200, r.text
+    assert r.json()["name"] == "renamed" and r.json()["sensors"] == SERIALS
+    assert r.json()["recordings"] == 1
+    seen = ws.get(f"/boards/{board['id']}").json()
+    assert seen["name"] == "renamed" and seen["sensors"] == SERIALS
+    assert ws.get(f"/recordings/{rec['id']}").json()["sensors"] == SERIALS  # from its board
+    # a profile given through the link is stored in the session's workspace
+    r = client.patch(f"{base}/{board['id']}", json={"profile": _profile()})
+    assert r.status_code == 200 and r.json()["profile"]["name"] == "accmocap-v1"
+    assert len(ws.get("/board-profiles").json()["items"]) == 1
+    assert guest_own.get("/board-profiles").json()["items"] == []
+
+    # another workspace's board (the holder's own, say) is not the session's: 404, unchanged
+    r = client.patch(f"{base}/{theirs['id']}", json={"name": "taken"})
+    assert r.status_code == 404 and "no board" in r.json()["detail"]
+    assert guest_own.get(f"/boards/{theirs['id']}").json()["name"] == "guest's board"
+    # nor another workspace's profile
+    their_profile = guest_own.post("/board-profiles", json=_profile()).json()
+    r = client.patch(f"{base}/{board['id']}", json={"profile_id": their_profile["id"]})
+    assert r.status_code == 404
+    # a view link may not, and says why and what to do
+    for call in (
+        client.post(f"/api/s/{view}/workspace/boards", json={"name": "v"}),
+        client.patch(f"/api/s/{view}/workspace/boards/{board['id']}", json={"name": "v"}),
+    ):
+        assert call.status_code == 403
+        detail = call.json()["detail"]
+        assert "view link" in detail and "boards" in detail and detail.endswith("edit link")
+    assert ws.get(f"/boards/{board['id']}").json()["name"] == "renamed"
+    # a revoked edit link, or an unknown one, is unknown
+    minted = client.post(f"/api/s/{edit}/links", json={"access": "edit", "label": "g"}).json()
+    assert client.delete(f"/api/s/{edit}/links/{minted['id']}").status_code == 204
+    for token in (minted["token"], "x" * 32):
+        r = client.patch(f"/api/s/{token}/workspace/boards/{board['id']}", json={"name": "r"})
+        assert r.status_code == 404 and "revoked" in r.json()["detail"]
+        assert (
+            client.post(f"/api/s/{token}/workspace/boards", json={"name": "r"}).status_code == 404
+        )
+    assert len(ws.get("/boards").json()["items"]) == 1
+    assert ws.get(f"/boards/{board['id']}").json()["name"] == "renamed"
+    # a name is still needed
+    r = client.patch(f"{base}/{board['id']}", json={"name": None})
+    assert r.status_code == 422

@@ -426,18 +426,34 @@ export async function listBoards(): Promise<BoardPublic[]> {
   ).data.items;
 }
 
-/** A new board (in the session's workspace on a session page, else the current one). */
-export async function createBoard(body: BoardCreate): Promise<BoardPublic> {
-  if (sessionLink) {
-    const token = sessionLink;
-    return (await ok(api.POST('/api/s/{token}/boards', { params: { path: { token } }, body })))
-      .data;
+/**
+ * A new board. `editToken`: the link a session page was opened with: the board is made in the
+ * session's workspace through it (the browser's own workspace may be another one); without it,
+ * in the current workspace (/capture, /upload).
+ */
+export async function createBoard(
+  body: BoardCreate,
+  editToken: string | null = null,
+): Promise<BoardPublic> {
+  if (editToken) {
+    const params = { path: { token: editToken } };
+    return (await ok(api.POST('/api/s/{token}/workspace/boards', { params, body }))).data;
   }
   return (await ok(api.POST('/api/w/{workspace_token}/boards', { params: { path: ws() }, body })))
     .data;
 }
 
-export async function updateBoard(id: string, body: BoardUpdate): Promise<BoardPublic> {
+/** A board changed (the fields given); `editToken` as for createBoard. */
+export async function updateBoard(
+  id: string,
+  body: BoardUpdate,
+  editToken: string | null = null,
+): Promise<BoardPublic> {
+  if (editToken) {
+    const params = { path: { token: editToken, board_id: id } };
+    return (await ok(api.PATCH('/api/s/{token}/workspace/boards/{board_id}', { params, body })))
+      .data;
+  }
   const params = { path: { ...ws(), board_id: id } };
   return (await ok(api.PATCH('/api/w/{workspace_token}/boards/{board_id}', { params, body }))).data;
 }

@@ -63,11 +63,7 @@ export interface paths {
      */
     get: operations['list_session_boards_api_s__token__boards_get'];
     put?: never;
-    /**
-     * Create Session Board
-     * @description A new board in the session's workspace (an edit link's right).
-     */
-    post: operations['create_session_board_api_s__token__boards_post'];
+    post?: never;
     delete?: never;
     options?: never;
     head?: never;
@@ -427,6 +423,48 @@ export interface paths {
      * @description tus: append the body at Upload-Offset (409 when it is not the server's offset).
      */
     patch: operations['append_session_upload_api_s__token__uploads__upload_id__patch'];
+    trace?: never;
+  };
+  '/api/s/{token}/workspace/boards': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    /**
+     * Create Session Workspace Board
+     * @description Through a session's edit link: a new board in the session's workspace (the session
+     *     page's "New board…", whoever's browser holds the link; a view link is 403).
+     */
+    post: operations['create_session_workspace_board_api_s__token__workspace_boards_post'];
+    delete?: never;
+    options?: never;
+    head?: never;
+    patch?: never;
+    trace?: never;
+  };
+  '/api/s/{token}/workspace/boards/{board_id}': {
+    parameters: {
+      query?: never;
+      header?: never;
+      path?: never;
+      cookie?: never;
+    };
+    get?: never;
+    put?: never;
+    post?: never;
+    delete?: never;
+    options?: never;
+    head?: never;
+    /**
+     * Update Session Workspace Board
+     * @description Through a session's edit link: change one of the session's workspace's boards, as the
+     *     workspace's own PATCH does (another workspace's board is 404; a view link is 403).
+     */
+    patch: operations['update_session_workspace_board_api_s__token__workspace_boards__board_id__patch'];
     trace?: never;
   };
   '/api/s/{token}/workspace/recordings': {
@@ -2491,50 +2529,6 @@ export interface operations {
       };
     };
   };
-  create_session_board_api_s__token__boards_post: {
-    parameters: {
-      query?: never;
-      header?: never;
-      path: {
-        token: string;
-      };
-      cookie?: never;
-    };
-    requestBody: {
-      content: {
-        'application/json': components['schemas']['BoardCreate'];
-      };
-    };
-    responses: {
-      /** @description Successful Response */
-      201: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['BoardPublic'];
-        };
-      };
-      /** @description no such board (or board profile) here */
-      404: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-      /** @description bad input */
-      422: {
-        headers: {
-          [name: string]: unknown;
-        };
-        content: {
-          'application/json': components['schemas']['ErrorBody'];
-        };
-      };
-    };
-  };
   import_clip_api_s__token__clips_post: {
     parameters: {
       query?: {
@@ -4060,6 +4054,113 @@ export interface operations {
       };
       /** @description a quota or the server's disk is full */
       507: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  create_session_workspace_board_api_s__token__workspace_boards_post: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardCreate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      201: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description a view link cannot add or change boards */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description an unknown or revoked link, or no such board here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+    };
+  };
+  update_session_workspace_board_api_s__token__workspace_boards__board_id__patch: {
+    parameters: {
+      query?: never;
+      header?: never;
+      path: {
+        board_id: string;
+        token: string;
+      };
+      cookie?: never;
+    };
+    requestBody: {
+      content: {
+        'application/json': components['schemas']['BoardUpdate'];
+      };
+    };
+    responses: {
+      /** @description Successful Response */
+      200: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['BoardPublic'];
+        };
+      };
+      /** @description a view link cannot add or change boards */
+      403: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description an unknown or revoked link, or no such board here */
+      404: {
+        headers: {
+          [name: string]: unknown;
+        };
+        content: {
+          'application/json': components['schemas']['ErrorBody'];
+        };
+      };
+      /** @description bad input */
+      422: {
         headers: {
           [name: string]: unknown;
         };

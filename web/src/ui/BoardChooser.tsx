@@ -4,6 +4,8 @@
  * serials, "Save board"); "Edit board" changes the chosen one. Boards live on the server, so
  * what one learnt (serials, range calibrations) is found again in every session and browser of
  * the workspace. Serials this browser typed before boards existed are offered once as a board.
+ * On a session page (`editToken`: the link it was opened with) boards are made and changed in
+ * the session's workspace through that link, which need not be this browser's own workspace.
  */
 import { useEffect, useState } from 'react';
 import {
@@ -35,11 +37,21 @@ interface Props {
   hint?: string;
   /** Changed by the page when the board learnt something (a range computed): read it again. */
   refresh?: number;
+  /** A session's edit link: boards are saved in the session's workspace through it. */
+  editToken?: string | null;
 }
 
 type Form = { mode: 'new' | 'edit'; name: string; serials: Partial<Record<Position, string>> };
 
-export function BoardChooser({ value, onChange, disabled, onBoards, hint, refresh = 0 }: Props) {
+export function BoardChooser({
+  value,
+  onChange,
+  disabled,
+  onBoards,
+  hint,
+  refresh = 0,
+  editToken = null,
+}: Props) {
   const [boards, setBoards] = useState<BoardPublic[] | null>(null);
   const [form, setForm] = useState<Form | null>(null);
   const [error, setError] = useState<string | null>(null);
@@ -76,8 +88,8 @@ export function BoardChooser({ value, onChange, disabled, onBoards, hint, refres
       const body = { name: form.name.trim(), sensors: sensorsFromForm(form.serials) };
       const saved =
         form.mode === 'edit' && chosen
-          ? await updateBoard(chosen.id, body)
-          : await createBoard(body);
+          ? await updateBoard(chosen.id, body, editToken)
+          : await createBoard(body, editToken);
       await reload();
       setForm(null);
       onChange(saved.id, saved);

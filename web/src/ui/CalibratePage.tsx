@@ -422,6 +422,7 @@ export function CalibratePage() {
           value={doc.board ?? null}
           onChange={(id) => change({ ...doc, board: id })}
           onBoards={setBoards}
+          editToken={token}
           refresh={rangesLearnt}
           hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
         />

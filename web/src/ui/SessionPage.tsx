@@ -328,6 +328,7 @@ export function SessionPage() {
             value={doc.board ?? null}
             onChange={(id) => chooseSessionBoard(id)}
             onBoards={setBoards}
+            editToken={token}
             hint="Every take of this session is given this board's sensors."
           />
         )}

@@ -11,8 +11,10 @@ A **board profile** (``/api/w/{workspace_token}/board-profiles``, shared/boards)
 of one build: the decoder's evidence for the data polarity and for the start edge of a still
 take. Profiles are never changed: a board given a new profile gets a new profile row.
 
-A session's links reach the boards of the session's workspace too (``/api/s/{token}/boards``:
-a view link lists them, an edit link may add one), so a shared session page can choose one.
+A session's links reach the boards of the session's workspace too, so a shared session page
+can choose one: a view link lists them (``/api/s/{token}/boards``), an edit link may add one or
+change one (``/api/s/{token}/workspace/boards``, as its takes are changed through
+``/api/s/{token}/workspace/recordings``), whoever's browser holds it.
 """
 
 from __future__ import annotations
@@ -24,7 +26,14 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from accmocap.api import queries
-from accmocap.api.deps import SHARED_HEADERS, DbDep, EditLink, ReadDbDep, ReadViewLink, Workspace
+from accmocap.api.deps import (
+    SHARED_HEADERS,
+    DbDep,
+    EditLinkBoards,
+    ReadDbDep,
+    ReadViewLink,
+    Workspace,
+)
 from accmocap.api.errors import ApiError
 from accmocap.api.models import (
     BoardCreate,
@@ -49,6 +58,7 @@ from accmocap.storage.models import (
 profile_router = APIRouter(prefix="/w/{workspace_token}/board-profiles", tags=["boards"])
 router = APIRouter(prefix="/w/{workspace_token}/boards", tags=["boards"])
 session_router = APIRouter(prefix="/s/{token}/boards", tags=["sessions"])
+session_workspace_router = APIRouter(prefix="/s/{token}/workspace/boards", tags=["sessions"])
 PROFILE_ERRORS = {
     404: {"model": ErrorBody, "description": "no such board profile"},
     422: {"model": ErrorBody, "description": "not a valid board profile"},
@@ -232,11 +242,9 @@ def read_board(board_id: str, workspace: Workspace, db: ReadDbDep) -> BoardPubli
     return board_public(db, queries.board_in(db, workspace.id, board_id))
 
 
-@router.patch("/{board_id}", response_model=BoardPublic, responses=ERRORS)
-def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbDep) -> BoardPublic:
-    """Rename a board, change its serials or its profile (the fields given). A new profile, or
-    none, decodes its recordings again where they came from the old one."""
-    board = queries.board_in(db, workspace.id, board_id)
+def update_board_in(db: Session, workspace_id: str, board_id: str, body: BoardUpdate) -> Board:
+    """The fields given changed (one of the workspace's boards, else 404); committed."""
+    board = queries.board_in(db, workspace_id, board_id)
     given = body.model_fields_set
     if "name" in given:
         if body.name is None:
@@ -246,14 +254,21 @@ def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbD
         board.sensors = (body.sensors or SensorMap()).model_dump()
     if "profile" in given or "profile_id" in given:
         before = board.profile_id
-        board.profile_id = _profile_for(db, workspace.id, body.profile, body.profile_id)
+        board.profile_id = _profile_for(db, workspace_id, body.profile, body.profile_id)
         # its recordings decoded (or refused) with the old profile are decoded with the new one
         # (or without, when it was taken off): their status says so meanwhile
         recs = db.scalars(select(Recording).where(Recording.board_id == board.id)).all()
         queries.redecode_all_for_profile(db, recs, before, board.profile_id)  # one query
     board.updated_at = utcnow()
     db.commit()
-    return board_public(db, board)
+    return board
+
+
+@router.patch("/{board_id}", response_model=BoardPublic, responses=ERRORS)
+def update_board(board_id: str, body: BoardUpdate, workspace: Workspace, db: DbDep) -> BoardPublic:
+    """Rename a board, change its serials or its profile (the fields given). A new profile, or
+    none, decodes its recordings again where they came from the old one."""
+    return board_public(db, update_board_in(db, workspace.id, board_id, body))
 
 
 @router.delete("/{board_id}", status_code=204, responses=ERRORS)
@@ -277,10 +292,33 @@ def list_session_boards(linked: ReadViewLink, db: ReadDbDep, response: Response)
     return _boards(db, linked.session.workspace_id)
 
 
-@session_router.post("", status_code=201, response_model=BoardPublic, responses=ERRORS)
-def create_session_board(
-    body: BoardCreate, linked: EditLink, db: DbDep, response: Response
+# -- through a session's edit link: the boards of the session's workspace, made or changed --
+EDIT_LINK_ERRORS = {
+    403: {"model": ErrorBody, "description": "a view link cannot add or change boards"},
+    404: {"model": ErrorBody, "description": "an unknown or revoked link, or no such board here"},
+    422: ERRORS[422],
+}
+
+
+@session_workspace_router.post(
+    "", status_code=201, response_model=BoardPublic, responses=EDIT_LINK_ERRORS
+)
+def create_session_workspace_board(
+    body: BoardCreate, workspace: EditLinkBoards, db: DbDep, response: Response
 ) -> BoardPublic:
-    """A new board in the session's workspace (an edit link's right)."""
+    """Through a session's edit link: a new board in the session's workspace (the session
+    page's "New board…", whoever's browser holds the link; a view link is 403)."""
     response.headers.update(SHARED_HEADERS)
-    return board_public(db, create_board_in(db, linked.session.workspace_id, body))
+    return board_public(db, create_board_in(db, workspace.id, body))
+
+
+@session_workspace_router.patch(
+    "/{board_id}", response_model=BoardPublic, responses=EDIT_LINK_ERRORS
+)
+def update_session_workspace_board(
+    board_id: str, body: BoardUpdate, workspace: EditLinkBoards, db: DbDep, response: Response
+) -> BoardPublic:
+    """Through a session's edit link: change one of the session's workspace's boards, as the
+    workspace's own PATCH does (another workspace's board is 404; a view link is 403)."""
+    response.headers.update(SHARED_HEADERS)
+    return board_public(db, update_board_in(db, workspace.id, board_id, body))
