@@ -6,7 +6,7 @@
  */
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
-import { expect, test } from "@playwright/test";
+import { expect, test, type Page } from "@playwright/test";
 import { workspaceOf } from "./workspace";
 
 test.describe.configure({ timeout: 120_000 });
@@ -373,4 +373,109 @@ test("someone given only the edit link makes a board and edits it, in the sessio
   expect(owned[0].sensors.s1).toBe(`${tag}-s1`);
   const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
   expect(doc.board).toBe(owned[0].id);
+});
+
+test("the wizard, opened by an edit link alone, offers the session's sweeps and uploads one into it", async ({
+  page,
+  browser,
+}) => {
+  const tag = `c${Date.now()}`;
+  const wav = readFileSync(
+    join(__dirname, "..", "..", "fixtures", "wave_laptop_22k", "recording.wav"),
+  );
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const sensors = Object.fromEntries(
+    ["s1", "s2", "s3", "s4", "s5"].map((p) => [p, `${tag}-${p}`]),
+  );
+  const board = await (
+    await page.request.post(`${ws}/boards`, { data: { name: `Board ${tag}`, sensors } })
+  ).json();
+  // the board's sweep of another session: in the workspace, not in this session
+  const theirs = await (
+    await page.request.post(
+      `${ws}/recordings?name=${tag}-old-sweep.wav&board=${board.id}`,
+      { data: wav, headers: { "Content-Type": "audio/wav" } },
+    )
+  ).json();
+  await expect
+    .poll(
+      async () =>
+        (await (await page.request.get(`${ws}/recordings/${theirs.id}`)).json()).status,
+      { timeout: 60_000 },
+    )
+    .toBe("done");
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Sweeps by link", board: board.id } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+  const sweep = (p: Page) => p.getByRole("combobox", { name: "Sweep" });
+
+  // the workspace's holder (its own edit link) is offered the board's sweep of any session
+  await page.goto(`/s/${edit}/calibrate`);
+  await expect(page.getByTestId("calibrate")).toBeVisible({ timeout: 20_000 });
+  await expect(sweep(page).locator("option:checked")).toHaveText(`${tag}-old-sweep.wav`);
+  await expect(page.getByTestId("sweep-by-link")).toHaveCount(0);
+
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const calls: string[] = [];
+    gpage.on("response", (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/(recordings|uploads|range-calibration)(\/|$)/.test(path))
+        calls.push(`${r.status()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}/calibrate`);
+    await expect(gpage.getByTestId("calibrate")).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    // only the session's takes (none yet), and one sentence saying how to bring a sweep in
+    await expect(sweep(gpage).locator("option")).toHaveText(["no sweep in this session yet"]);
+    const byLink = gpage.getByTestId("sweep-by-link");
+    await expect(byLink).toContainText(
+      "This edit link reaches this session’s takes only (not the board’s sweep in another session): upload a sweep into this session to compute from it.",
+    );
+    await gpage
+      .getByLabel("Upload a sweep (into this session)")
+      .setInputFiles({ name: "guest-sweep.wav", mimeType: "audio/wav", buffer: wav });
+    await expect(byLink.getByRole("status")).toContainText(
+      "Uploaded into this session as its sweep",
+      { timeout: 30_000 },
+    );
+    await expect(sweep(gpage).locator("option:checked")).toHaveText("guest-sweep.wav");
+    await expect(
+      sweep(gpage).locator('optgroup[label="Sweeps"] option'),
+    ).toHaveText(["guest-sweep.wav"]);
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    // computed through the link from the session's sweep: an answer about the sweep itself
+    // (a range, or why this take gives none), never "no recording"
+    await gpage.getByRole("button", { name: "Compute every sensor from this sweep" }).click();
+    const answered = gpage
+      .locator('[data-error-for="range:s1"]')
+      .or(gpage.getByTestId("range-hint").filter({ hasText: /[1-5] of 5 sensors/ }));
+    await expect(answered).toBeVisible({ timeout: 60_000 });
+    await expect(gpage.locator('[data-error-for^="range:"]')).not.toContainText(
+      /no recording|404/,
+    );
+    expect(calls.filter((c) => c.includes("/api/w/"))).toEqual([]);
+    expect(calls).toContain(`201 /api/s/${edit}/uploads`);
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
+    expect(guestOwn).toEqual([]);
+  } finally {
+    await guest.close();
+  }
+  // the sweep is in the owner's workspace, with the board, and the session holds it as its sweep
+  const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items as {
+    id: string;
+    name: string;
+    board_id: string;
+  }[];
+  const added = owned.find((r) => r.name === "guest-sweep.wav");
+  expect(added?.board_id).toBe(board.id);
+  const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.takes).toEqual([{ recording_id: added?.id, role: "range_sweep" }]);
 });

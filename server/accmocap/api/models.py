@@ -295,6 +295,10 @@ class SessionPublic(BaseModel):
     updated_at: datetime
     document: SessionDocument
     links: list[LinkPublic] | None  # edit access only
+    # edit access only: the id (not a token: it opens nothing) of the session's workspace, so a
+    # page can tell whether the browser's own workspace is it (the wizard offers the board's
+    # sweeps of other sessions only then: an edit link reaches this session's takes alone)
+    workspace_id: str | None = None
 
 
 class LinkList(BaseModel):

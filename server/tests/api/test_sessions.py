@@ -24,7 +24,7 @@ def session(ws):
     return r.json()
 
 
-def test_create_and_read_with_either_token(client, session):
+def test_create_and_read_with_either_token(client, ws, session):
     assert len(session["edit_token"]) >= 22 and session["edit_token"] != session["view_token"]
     edit = client.get(f"/api/s/{session['edit_token']}")
     view = client.get(f"/api/s/{session['view_token']}")
@@ -35,6 +35,10 @@ def test_create_and_read_with_either_token(client, session):
     assert edit.headers["Referrer-Policy"] == "no-referrer"
     assert edit.headers["Cache-Control"] == "no-store"
     assert len(edit.json()["links"]) == 2 and view.json()["links"] is None
+    # an edit link says which workspace the session is in (a page compares it with its own);
+    # a view link does not
+    assert edit.json()["workspace_id"] == ws.get("").json()["id"]
+    assert view.json()["workspace_id"] is None
 
 
 def test_tokens_are_stored_hashed(client, session):

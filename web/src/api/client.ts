@@ -77,6 +77,31 @@ async function scoped<T>(
   return ok(viaWorkspace());
 }
 
+let ownWorkspace: { token: string; id: Promise<string | null> } | null = null;
+
+/** The id of the browser's own workspace (null: it holds none, or the server did not answer),
+ *  asked once per workspace: a page compares it with a session's `workspace_id`. */
+export function ownWorkspaceId(): Promise<string | null> {
+  const token = workspaceToken();
+  if (!token) return Promise.resolve(null);
+  if (ownWorkspace?.token !== token) {
+    const params = { path: { workspace_token: token } };
+    const id = api.GET('/api/w/{workspace_token}', { params }).then(
+      ({ data }) => data?.id ?? null,
+      () => null,
+    );
+    ownWorkspace = { token, id };
+  }
+  return ownWorkspace.id;
+}
+
+/** Whether the browser's own workspace is the session's (an edit link alone reaches only the
+ *  session's takes; the workspace holder reaches every recording of it). */
+export async function holdsSessionWorkspace(session: { workspace_id?: string | null }) {
+  if (!session.workspace_id) return false;
+  return (await ownWorkspaceId()) === session.workspace_id;
+}
+
 /** A recording's file or event stream in the current workspace. */
 export function recordingUrl(id: string, what: 'audio' | 'frames.csv' | 'frames.bin' | 'events') {
   return workspacePath(`/recordings/${encodeURIComponent(id)}/${what}`);
@@ -348,19 +373,21 @@ export async function loadFramesRange(
 }
 
 // -- range calibrations -------------------------------------------------------------------
-/** A sensor's newest range calibration, or null if it has none. */
+/** A sensor's newest range calibration, or null if it has none. On a session page it is the
+ *  session's workspace's, through the link: none there is none (the browser's own workspace,
+ *  when it is another one, does not calibrate this session's sensors). */
 export async function rangeCalibration(serial: string): Promise<RangeCalibrationPublic | null> {
   try {
+    const token = sessionLink;
     return (
-      await scoped(
-        (token) =>
-          api.GET('/api/s/{token}/sensors/{serial}/range-calibration', {
-            params: { path: { token, serial } },
-          }),
-        () =>
-          api.GET('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
-            params: { path: { ...ws(), serial } },
-          }),
+      await ok(
+        token
+          ? api.GET('/api/s/{token}/sensors/{serial}/range-calibration', {
+              params: { path: { token, serial } },
+            })
+          : api.GET('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
+              params: { path: { ...ws(), serial } },
+            }),
       )
     ).data;
   } catch (e) {

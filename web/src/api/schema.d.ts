@@ -2062,6 +2062,8 @@ export interface components {
       updated_at: string;
       /** Version */
       version: number;
+      /** Workspace Id */
+      workspace_id?: string | null;
     };
     /** SessionRename */
     SessionRename: {

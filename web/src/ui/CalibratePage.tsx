@@ -11,6 +11,7 @@ import { useCallback, useEffect, useRef, useState } from 'react';
 import { Link, useNavigate, useParams } from 'react-router-dom';
 import {
   computeSensorRange,
+  holdsSessionWorkspace,
   loadSession,
   sensorRange,
   sessionWorkspaceRecordings,
@@ -23,6 +24,7 @@ import {
 import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { boardSweeps, groupSweeps } from '../session/boards';
 import { BoardChooser } from './BoardChooser';
+import { SweepUpload } from './SweepUpload';
 import { Coverage } from '../mocap/coverage';
 import type { MountingCalibration } from '../mocap/mounting';
 import { MountingWizard, posePrompts, type WizardStage } from '../mocap/mountingWizard';
@@ -73,6 +75,9 @@ export function CalibratePage() {
   const [error, setError] = useState<string | null>(null);
   const [source, setSource] = useState<string>('');
   const [recordings, setRecordings] = useState<{ id: string; name: string }[]>([]);
+  /** The browser's own workspace is the session's: the board's sweeps of other sessions are
+   *  reachable. Opened through an edit link alone, only the session's takes are. */
+  const [holdsWorkspace, setHoldsWorkspace] = useState(false);
   const [feed, setFeed] = useState<FrameFeed | null>(null);
   const [moving, setMoving] = useState(-1);
   /** Per chain being calibrated (its index): what its wizard last said, and its stillness. */
@@ -127,6 +132,7 @@ export function CalibratePage() {
         const names = await takeNames(ids);
         setRecordings(ids.map((id) => ({ id, name: names[id] ?? id })));
         setSource(takeWithRole(s.document, 'mounting_calibration') ?? ids[0] ?? 'live');
+        setHoldsWorkspace(await holdsSessionWorkspace(s));
         setSession(s);
       },
       (e: unknown) => setError(e instanceof Error ? e.message : String(e)),
@@ -145,16 +151,24 @@ export function CalibratePage() {
   }, [token]);
   /** Every decoded recording of the board (the session's own range sweeps first), else the
    *  session's takes: range calibration may use any of them, but the sweeps are offered first
-   *  and the others under "Other takes". */
+   *  and the others under "Other takes". Through an edit link alone, the session's takes only
+   *  (the link does not reach the workspace's other recordings): the board's sweeps elsewhere
+   *  are counted, and one is uploaded into the session instead. */
   const sessionSweeps = new Set(
     (doc?.takes ?? []).filter((t) => t.role === 'range_sweep').map((t) => t.recording_id),
   );
-  const candidates: { id: string; name: string }[] = board
-    ? boardSweeps(workspaceRecordings, board, sessionSweeps).map((r) => ({
-        id: r.id,
-        name: r.name || r.id,
-      }))
-    : [];
+  const inSession = new Set((doc?.takes ?? []).map((t) => t.recording_id));
+  const sweepsElsewhere =
+    board && !holdsWorkspace
+      ? boardSweeps(workspaceRecordings, board).filter((r) => !inSession.has(r.id)).length
+      : 0;
+  const candidates: { id: string; name: string }[] =
+    board && holdsWorkspace
+      ? boardSweeps(workspaceRecordings, board, sessionSweeps).map((r) => ({
+          id: r.id,
+          name: r.name || r.id,
+        }))
+      : [];
   for (const r of recordings) if (!candidates.some((x) => x.id === r.id)) candidates.push(r);
   const { sweeps, others } = groupSweeps(candidates, sessionSweeps);
   const [sweep, setSweep] = useState<string>('');
@@ -424,7 +438,11 @@ export function CalibratePage() {
           onBoards={setBoards}
           editToken={token}
           refresh={rangesLearnt}
-          hint="The sensors' serials come from the board; its sweeps, from any session, are offered below."
+          hint={
+            holdsWorkspace
+              ? "The sensors' serials come from the board; its sweeps, from any session, are offered below."
+              : "The sensors' serials come from the board."
+          }
         />
         <div className="transport">
           <label className="kit-field">
@@ -477,6 +495,19 @@ export function CalibratePage() {
             </span>
           )}
         </div>
+        {!holdsWorkspace && (
+          <SweepUpload
+            token={token}
+            board={doc.board ?? null}
+            elsewhere={sweepsElsewhere}
+            onUploaded={(id, name) => {
+              setRecordings((r) => (r.some((x) => x.id === id) ? r : [...r, { id, name }]));
+              const d = docRef.current;
+              if (d) change(withTake(d, id, 'range_sweep'));
+              setSweep(id);
+            }}
+          />
+        )}
         {POSITIONS.map((p, k) => {
           const r = ranges[p] as
             (SensorRangeJson & { residual_mean_g?: number; coverage?: number }) | null | undefined;

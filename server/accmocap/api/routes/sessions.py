@@ -100,6 +100,7 @@ def _session_public(db: Session, link: SessionLink, s: SessionRow) -> SessionPub
         updated_at=s.updated_at,
         document=read_stored(s.document),  # older versions are upgraded on read
         links=_links(db, s.id) if link.access == "edit" else None,
+        workspace_id=s.workspace_id if link.access == "edit" else None,
     )
 
 
