@@ -33,6 +33,7 @@ from accmocap.api.routes import (
     web,
     workspaces,
 )
+from accmocap.jobs.cleanup import sweep_on_start
 from accmocap.settings import Settings
 from accmocap.storage.blobs import LocalBlobStore
 from accmocap.storage.db import make_engine, make_read_sessionmaker, make_sessionmaker
@@ -130,6 +131,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "its link is in %s (open it in the browser, share it, delete the file)",
                 legacy,
             )
+        # what a killed server left (a raw upload cut mid-body, a decode's temporary frames)
+        sweep_on_start(app.state.sessions, app.state.blobs, settings.orphan_blob_age_s)
         worker = None
         if settings.in_process_worker:
             from accmocap.jobs.worker import Worker

@@ -4,14 +4,21 @@
   PATCH, so a long live capture is never cut) and a failed one after ``failed_upload_expire_s``;
 - orphaned blobs: files no row names (a raw upload or a PATCH killed mid-body, a recording
   whose row was deleted), once they are older than ``orphan_blob_age_s`` (a blob being
-  written right now is younger than that).
+  written right now is younger than that);
+- partial files by the same rule: the hidden temporary names a writer killed mid-write leaves
+  (the store's ``.KEY.XXXX.tmp``, the frames writer's ``.frames-XXXX/``), even beside a
+  recording that lives on. The server also sweeps once when it starts (``sweep_on_start``)
+  and logs how many files and how much space that gave back.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import time
+from dataclasses import dataclass
 from datetime import timedelta
+from pathlib import Path
 
 from sqlalchemy import delete, or_, select
 from sqlalchemy.orm import Session, sessionmaker
@@ -20,6 +27,7 @@ from accmocap.storage.blobs import LocalBlobStore, upload_key
 from accmocap.storage.models import Recording, Upload, looks_like_id, utcnow
 
 log = logging.getLogger("accmocap.worker")
+start_log = logging.getLogger("accmocap.api")
 
 
 def expire_uploads(
@@ -42,33 +50,60 @@ def expire_uploads(
     return len(ids)
 
 
-def sweep_orphans(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float) -> int:
-    """Delete blobs under uploads/, recordings/ and demo-incoming/ that no row names and that
-    are older than ``min_age_s``; the number of files deleted."""
+@dataclass(frozen=True)
+class Swept:
+    files: int
+    bytes: int
+
+
+def _partial(rel: tuple[str, ...]) -> bool:
+    """A path only a writer at work uses: every hidden name under the store is one (the store's
+    ``.KEY.XXXX.tmp`` until its atomic rename, the frames writer's ``.frames-XXXX/`` spools, a
+    ``.part``); no row ever names one, and a killed writer (SIGKILL) leaves it behind, beside a
+    recording that lives on (its next decode writes new ones)."""
+    return any(part.startswith(".") for part in rel)
+
+
+def sweep_blobs(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float) -> Swept:
+    """Delete what an interrupted write left, once older than ``min_age_s`` (a file being
+    written right now is younger than that: the store's rule for a blob no row names):
+
+    - partial files anywhere in the store (``_partial``), whoever's folder they are in;
+    - blobs under uploads/, recordings/ and demo-incoming/ that no row names (a raw upload
+      killed mid-body, a recording whose row was deleted). A tus upload's file belongs to its
+      upload row while that lives (``expire_uploads`` forgets it after ``upload_expire_s``).
+    """
     cutoff = time.time() - min_age_s
     root = blobs.root
     candidates: list[tuple[str, str]] = []  # (kind, id or "") per old file
-    paths = []
-    for sub in ("uploads", "recordings", "demo-incoming"):
-        base = root / sub
-        if not base.is_dir():
-            continue
-        for path in base.rglob("*"):
-            try:
-                if not path.is_file() or path.stat().st_mtime > cutoff:
-                    continue
-            except FileNotFoundError:
+    paths: list[tuple[Path, int]] = []
+    hidden_dirs: list[Path] = []
+    for path in root.rglob("*"):
+        rel = path.relative_to(root).parts
+        try:
+            if path.is_dir():
+                if _partial(rel):
+                    hidden_dirs.append(path)
                 continue
-            rel = path.relative_to(root).parts
-            if sub == "uploads":
-                candidates.append(("upload", rel[1] if len(rel) == 2 else ""))
-            elif sub == "recordings":
-                candidates.append(("recording", rel[1] if len(rel) >= 3 else ""))
-            else:
-                candidates.append(("incoming", ""))
-            paths.append(path)
+            stat = path.stat()
+        except FileNotFoundError:
+            continue
+        if stat.st_mtime > cutoff:
+            continue
+        sub = rel[0]
+        if _partial(rel):
+            candidates.append(("partial", ""))
+        elif sub == "uploads":
+            candidates.append(("upload", rel[1] if len(rel) == 2 else ""))
+        elif sub == "recordings":
+            candidates.append(("recording", rel[1] if len(rel) >= 3 else ""))
+        elif sub == "demo-incoming":
+            candidates.append(("incoming", ""))
+        else:
+            continue  # another kind of blob (an imported clip): its own rows decide
+        paths.append((path, stat.st_size))
     if not paths:
-        return 0
+        return Swept(0, 0)
     uploads = {i for k, i in candidates if k == "upload" and looks_like_id(i)}
     recs = {i for k, i in candidates if k == "recording" and looks_like_id(i)}
     with sessions() as db:
@@ -78,14 +113,46 @@ def sweep_orphans(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_ag
         live_recs = (
             set(db.scalars(select(Recording.id).where(Recording.id.in_(recs)))) if recs else set()
         )
-    removed = 0
-    for (kind, ident), path in zip(candidates, paths, strict=True):
+    removed = freed = 0
+    for (kind, ident), (path, size) in zip(candidates, paths, strict=True):
         named = (kind == "upload" and ident in live_uploads) or (
             kind == "recording" and ident in live_recs
         )
         if not named:
             path.unlink(missing_ok=True)
             removed += 1
-    if removed:
-        log.info("swept %d orphaned blob(s)", removed)
-    return removed
+            freed += size
+    for d in sorted(hidden_dirs, key=lambda p: len(p.parts), reverse=True):
+        with contextlib.suppress(OSError):  # not empty: a writer at work (or a young file)
+            d.rmdir()
+    return Swept(removed, freed)
+
+
+def sweep_orphans(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float) -> int:
+    """``sweep_blobs`` as the worker loop runs it; the number of files deleted."""
+    swept = sweep_blobs(sessions, blobs, min_age_s)
+    if swept.files:
+        log.info("swept %d orphaned blob(s)", swept.files)
+    return swept.files
+
+
+def sweep_on_start(
+    sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float
+) -> Swept:
+    """At the server's start: what a killed server (SIGKILL mid-upload, mid-decode) left, with
+    one log line saying how many files and how much space."""
+    swept = sweep_blobs(sessions, blobs, min_age_s)
+    if swept.files:
+        start_log.info(
+            "removed %d file(s) left by interrupted uploads and writes (%s)",
+            swept.files,
+            _size(swept.bytes),
+        )
+    return swept
+
+
+def _size(n: int) -> str:
+    for unit, scale in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= scale:
+            return f"{n / scale:.1f} {unit}"
+    return f"{n} bytes"

@@ -1,0 +1,67 @@
+"""A server killed mid-write (SIGKILL) leaves partial files: a raw upload cut mid-body, a
+decode's temporary frames beside the recording it was decoding. The next start removes those
+no live writer owns (older than the store's rule for a blob no row names, and not a live tus
+upload's file) and says in one log line how many and how much space."""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+
+from tests.conftest import new_workspace
+
+TUS = {"Tus-Resumable": "1.0.0"}
+CHUNK = {**TUS, "Content-Type": "application/offset+octet-stream"}
+WAV = {"Content-Type": "audio/wav"}
+
+
+def test_a_start_removes_only_the_partial_files_no_live_writer_owns(settings, board_wav, caplog):
+    from accmocap.api.app import create_app
+    from fastapi.testclient import TestClient
+
+    with TestClient(create_app(settings)) as c:
+        ws = new_workspace(c)
+        rec = ws.post("/recordings", content=board_wav.read_bytes(), headers=WAV).json()["id"]
+        loc = ws.post("/uploads", headers={**TUS, "Upload-Length": "100"}).headers["Location"]
+        r = ws.patch(loc, content=b"x" * 40, headers={**CHUNK, "Upload-Offset": "0"})
+        assert r.status_code == 204
+    up = loc.rsplit("/", 1)[1]
+    root = settings.blob_dir
+    stale = {  # what the kill left, two hours ago: no writer owns any of it now
+        f"recordings/{rec}/.frames.npz.k3j2x9.tmp": 5000,  # a decode killed before its rename
+        f"recordings/{rec}/.frames-a1b2c3/values.f64": 7000,  # that decode's spools
+        "uploads/" + "a" * 32: 3000,  # a raw POST killed mid-body: no row names it
+        "clips/" + "b" * 32 + "/." + "c" * 32 + ".npz.q1w2e3.tmp": 1000,  # a clip half stored
+    }
+    young = {  # being written right now (another worker's decode, a body still arriving)
+        f"recordings/{rec}/.frames.csv.z8y7x6.tmp": 2000,
+        "uploads/" + "d" * 32: 2000,
+    }
+    for key, size in {**stale, **young}.items():
+        path = root / key
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"\0" * size)
+    owned = [root / f"uploads/{up}", root / f"recordings/{rec}/audio"]  # rows name them
+    two_hours_ago = time.time() - 7200
+    for path in [*(root / k for k in stale), *owned]:
+        os.utime(path, (two_hours_ago, two_hours_ago))
+
+    with caplog.at_level(logging.INFO, logger="accmocap.api"):
+        with TestClient(create_app(settings)) as c:
+            # the live upload resumes where it was; the recording's audio plays
+            assert c.head(loc, headers=TUS).headers["Upload-Offset"] == "40"
+            assert ws.__class__(c, ws.token).get(f"/recordings/{rec}/audio").status_code == 200
+    assert [k for k in stale if (root / k).exists()] == []
+    assert not (root / f"recordings/{rec}/.frames-a1b2c3").exists()  # its folder too
+    assert all((root / k).exists() for k in young)
+    assert all(p.exists() for p in owned)
+    said = [r.getMessage() for r in caplog.records if "interrupted" in r.getMessage()]
+    assert said == ["removed 4 file(s) left by interrupted uploads and writes (15.6 KiB)"]
+
+    # nothing more to remove: the next start says nothing
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="accmocap.api"):
+        with TestClient(create_app(settings)):
+            pass
+    assert not [r for r in caplog.records if "interrupted" in r.getMessage()]
