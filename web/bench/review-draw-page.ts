@@ -25,6 +25,7 @@ import {
 import { Mannequin } from '../src/scene/Mannequin';
 import { Viewport } from '../src/scene/Viewport';
 import { median } from './solve-core';
+import { animationFrames } from './animationFrames';
 
 declare global {
   interface Window {
@@ -72,26 +73,6 @@ function p95(xs: number[]): number {
   return s[Math.floor(0.95 * s.length)] as number;
 }
 
-async function frames(n: number, step: (k: number) => void): Promise<[number[], number[]]> {
-  const intervals: number[] = [];
-  const work: number[] = [];
-  let last = performance.now();
-  await new Promise<void>((resolve) => {
-    let k = 0;
-    const loop = (now: number) => {
-      intervals.push(now - last);
-      last = now;
-      const t0 = performance.now();
-      step(k);
-      work.push(performance.now() - t0);
-      if (++k < n) requestAnimationFrame(loop);
-      else resolve();
-    };
-    requestAnimationFrame(loop);
-  });
-  return [intervals, work];
-}
-
 async function runViewport(c: Config): Promise<string> {
   const host = document.getElementById('v') as HTMLDivElement;
   const source = window.__workerSource ?? '';
@@ -111,7 +92,7 @@ async function runViewport(c: Config): Promise<string> {
   for (let b = 0; b < B; b++) quat[4 * b + 3] = 1;
   const twist = new Float64Array(B);
   const N = 600;
-  const [intervals, work] = await frames(N, (k) => {
+  const { intervals, work } = await animationFrames(N, (k) => {
     twist[1] = k * 0.05;
     m.setPose(quat, 0, twist);
     viewport.render();
@@ -198,7 +179,7 @@ async function run(c: Config): Promise<string> {
               ? new MeshPhongMaterial({ color })
               : new MeshBasicMaterial({ color });
     });
-  const [intervals, work] = await frames(240, (k) => {
+  const { intervals, work } = await animationFrames(240, (k) => {
     twist[1] = k * 0.05;
     for (const m of figures) m.setPose(quat, 0, twist);
     if (c.clearOnly) renderer.clear();

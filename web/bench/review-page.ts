@@ -8,6 +8,7 @@ import { settleFrames, solveFrames, solveRangeInto } from '../src/mocap/solve';
 import { ReviewPlayer } from '../src/scene/ReviewPlayer';
 import { parseFrames } from '../src/session/framesBinary';
 import { FIRST_FRAMES as FIRST } from '../src/session/progressiveFrames';
+import { animationFrames } from './animationFrames';
 import { BONES, HZ, N, hourOfFrames, median } from './solve-core';
 
 declare global {
@@ -105,22 +106,7 @@ async function main(): Promise<void> {
   const play = async (label: string) => {
     player.playback.seek(1800);
     player.playback.playing = true;
-    const work: number[] = [];
-    const intervals: number[] = [];
-    let last = performance.now();
-    await new Promise<void>((resolve) => {
-      let k = 0;
-      const loop = (now: number) => {
-        intervals.push(now - last);
-        last = now;
-        const t0 = performance.now();
-        player.update(1 / 60, now);
-        work.push(performance.now() - t0);
-        if (++k < 300) requestAnimationFrame(loop);
-        else resolve();
-      };
-      requestAnimationFrame(loop);
-    });
+    const { intervals, work } = await animationFrames(300, (_k, now) => player.update(1 / 60, now));
     const sorted = [...work].sort((x, y) => x - y);
     const iv = intervals.slice(10);
     const late = iv.filter((x) => x > 1000 / 60 + 4).length;

@@ -8,6 +8,7 @@ import { Playback } from '../src/scene/Playback';
 import { Rig } from '../src/scene/Rig';
 import { Timeline } from '../src/scene/Timeline';
 import { Viewport } from '../src/scene/Viewport';
+import { animationFrames } from './animationFrames';
 import { benchSolve, hourOfFrames, median } from './solve-core';
 
 declare global {
@@ -47,33 +48,19 @@ async function main(): Promise<void> {
   playback.playing = true;
   playback.seek(1800);
   const twist = new Float64Array(5);
-  const cpu: number[] = [];
   const cpuNoGl: number[] = [];
-  const intervals: number[] = [];
-  let last = performance.now();
-  await new Promise<void>((resolve) => {
-    let k = 0;
-    const loop = (now: number) => {
-      intervals.push(now - last);
-      last = now;
-      const a = performance.now();
-      playback.tick(1 / 60);
-      const f = playback.frame();
-      const tAbs = playback.start + playback.time;
-      for (let b = 0; b < 5; b++) twist[b] = (tracks[b] as TwistTrack).at(tAbs);
-      rig.setPose(solved.quat, f, twist, (solved.reliability[f] ?? 1) >= 0.5);
-      viewport.updateHandles(twist);
-      timeline.setTime(playback.time);
-      timeline.draw();
-      const b2 = performance.now();
-      viewport.render();
-      const c = performance.now();
-      cpuNoGl.push(b2 - a);
-      cpu.push(c - a);
-      if (++k < 600) requestAnimationFrame(loop);
-      else resolve();
-    };
-    requestAnimationFrame(loop);
+  const { intervals, work: cpu } = await animationFrames(600, () => {
+    const a = performance.now();
+    playback.tick(1 / 60);
+    const f = playback.frame();
+    const tAbs = playback.start + playback.time;
+    for (let b = 0; b < 5; b++) twist[b] = (tracks[b] as TwistTrack).at(tAbs);
+    rig.setPose(solved.quat, f, twist, (solved.reliability[f] ?? 1) >= 0.5);
+    viewport.updateHandles(twist);
+    timeline.setTime(playback.time);
+    timeline.draw();
+    cpuNoGl.push(performance.now() - a);
+    viewport.render();
   });
   cpu.sort((x, y) => x - y);
   out.push(
