@@ -4,7 +4,7 @@
  * any serial prompt. The board is on the server: the session page finds it in its chooser, and
  * the chooser offers serials typed before boards existed once, as a new board.
  */
-import { readFileSync } from "node:fs";
+import { mkdirSync, readFileSync } from "node:fs";
 import { join } from "node:path";
 import { expect, test, type Page } from "@playwright/test";
 import { workspaceOf } from "./workspace";
@@ -451,6 +451,9 @@ test("the wizard, opened by an edit link alone, offers the session's sweeps and 
       sweep(gpage).locator('optgroup[label="Sweeps"] option'),
     ).toHaveText(["guest-sweep.wav"]);
     await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    const shots = join(__dirname, "..", "..", "test-results", "screenshots");
+    mkdirSync(shots, { recursive: true });
+    await byLink.locator("xpath=..").screenshot({ path: join(shots, "wizard-sweep-by-link.png") });
     // computed through the link from the session's sweep: an answer about the sweep itself
     // (a range, or why this take gives none), never "no recording"
     await gpage.getByRole("button", { name: "Compute every sensor from this sweep" }).click();
