@@ -15,6 +15,10 @@
  *    worker emulates it: in each animation frame it busy-waits three times that frame's work
  *    before drawing, as CDP's own throttle busy-waits the main thread (Blink's
  *    ThreadCPUThrottler). Each run also reads the browser's CPU per thread from /proc.
+ *    Three more runs put the throttled main thread at nice 19: CDP's spin runs 3/4 of the wall
+ *    time whether the thread has work or not, and on this 2-core machine it takes CPU that the
+ *    compositor and the worker need; at nice 19 it yields to them (the thread's own work is
+ *    slowed more than 4x then, never less).
  * 3. The same in a second browser with GPU compositing on SwiftShader (no --disable-gpu),
  *    closer to a tablet with a GPU: reported beside the first, asserted only to work.
  *
@@ -24,6 +28,7 @@
  * (bench/review-draw.ts takes the draw apart).
  */
 import { mkdirSync, readdirSync, readFileSync, writeFileSync } from "node:fs";
+import { setPriority } from "node:os";
 import { join, resolve } from "node:path";
 import { chromium, expect, test, type Page } from "@playwright/test";
 import { CHROMIUM_ARGS } from "./playwright.config";
@@ -68,6 +73,32 @@ function stats(xs: number[]): { median: number; p95: number; late: number } {
   const at = (q: number) => s[Math.min(s.length - 1, Math.floor(q * s.length))] ?? NaN;
   // the share of frames that came a frame late or more (over 1.5 frames at 60 Hz)
   return { median: at(0.5), p95: at(0.95), late: s.filter((x) => x > 25).length / Math.max(1, s.length) };
+}
+
+/** The main threads (tid = pid) of this test worker's descendant renderer processes. */
+function rendererMainThreads(): number[] {
+  const parent = new Map<number, number>();
+  for (const d of readdirSync("/proc")) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const st = readFileSync(`/proc/${d}/stat`, "utf8");
+      parent.set(Number(d), Number(st.slice(st.lastIndexOf(")") + 2).split(" ")[1]));
+    } catch {
+      /* gone */
+    }
+  }
+  const out: number[] = [];
+  for (const pid of parent.keys()) {
+    let p = pid;
+    for (let k = 0; p > 1 && p !== process.pid && k < 20; k++) p = parent.get(p) ?? 0;
+    if (p !== process.pid || pid === process.pid) continue;
+    try {
+      if (readFileSync(`/proc/${pid}/cmdline`, "utf8").includes("--type=renderer")) out.push(pid);
+    } catch {
+      /* gone */
+    }
+  }
+  return out;
 }
 
 /** CPU time (ms) per thread name of this test worker's descendant processes (the browser's). */
@@ -322,6 +353,7 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
   const drawn = soft.runs[RUNS - 1]!;
   const view = soft.view;
+  const yielding = await throttledPlayback(page, false, true);
   // the same page drawn on the main thread (`?render=main`), in the same conditions, to compare
   await page.goto(`/s/${made.view_token}?render=main`);
   await page.waitForFunction(
@@ -390,6 +422,7 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| every frame in and solved (${loading.requests.length} range requests) | ${loading.completeMs.toFixed(0)} ms |`,
     ...runRows("software compositing (--disable-gpu)", soft.runs),
     `| software compositing: draw calls / triangles a frame, multisampling, pixel ratio at the end | ${viewRow(view)} |`,
+    ...runRows("software compositing, the throttled main thread at nice 19", yielding.runs),
     ...runRows("software compositing, drawn on the main thread (?render=main) for comparison", onMain.runs),
     `| the same on the main thread: draw calls / triangles, multisampling, pixel ratio at the end | ${viewRow(onMain.view)} |`,
     `| software compositing, without the WebGL draw: main rAF interval / JS per frame | ${ms(soft.undrawn.interval)} / ${ms(soft.undrawn.work)} |`,
@@ -404,6 +437,7 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     "| run | total | busiest threads |",
     "| --- | --- | --- |",
     cpuRow("software compositing, in the worker (last run)", soft.runs[RUNS - 1]!),
+    cpuRow("software compositing, in the worker, main thread at nice 19 (last run)", yielding.runs[RUNS - 1]!),
     cpuRow("software compositing, on the main thread (last run)", onMain.runs[RUNS - 1]!),
     cpuRow("software compositing, without the WebGL draw", soft.undrawn),
     cpuRow("GPU compositing on SwiftShader, in the worker (last run)", gpu.runs[RUNS - 1]!),
@@ -449,9 +483,13 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
  * Three playback runs with the draw (the first lets the adaptive resolution settle) and one
  * without it, the main thread throttled 4× by CDP and the render worker 4× by emulation.
  */
-async function throttledPlayback(page: Page, undrawnRun: boolean) {
+async function throttledPlayback(page: Page, undrawnRun: boolean, spinYields = false) {
   const cdp = await page.context().newCDPSession(page);
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
+  // CDP's throttle spins the renderer's main thread for 3/4 of the wall time, idle or not; at
+  // nice 19 that spin (and the thread's own work, slowed further) gives way to the others
+  const mains = spinYields ? rendererMainThreads() : [];
+  for (const tid of mains) setPriority(tid, 19);
   await page.evaluate(() => window.__review!.viewport!.setWorkerThrottle(4)); // no-op on main
   const draws = () => page.evaluate(() => window.__review!.timeline.baseDraws);
   const before = await draws();
@@ -484,6 +522,7 @@ async function throttledPlayback(page: Page, undrawnRun: boolean) {
     });
   }
   await page.evaluate(() => window.__review!.viewport!.setWorkerThrottle(1));
+  for (const tid of mains) setPriority(tid, 0);
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 });
   await cdp.detach();
   return { runs, view, undrawn, timelineDraws };
