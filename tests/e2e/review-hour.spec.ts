@@ -241,7 +241,16 @@ function runRows(label: string, runs: Run[]): string[] {
 }
 
 test.describe.configure({ timeout: 600_000 });
-test.use({ viewport: { width: 1180, height: 820 }, hasTouch: true, deviceScaleFactor: 1 });
+// Playwright's trace records a screencast, which asks the compositor for a copy of every frame:
+// an extra render pass, a readback and a JPEG encode per frame (the compositor's CPU per frame
+// was 18 ms with it, 3.4 ms without). A viewer's tablet does not do that; the trace keeps its
+// DOM snapshots for a failure, without the screencast
+test.use({
+  viewport: { width: 1180, height: 820 },
+  hasTouch: true,
+  deviceScaleFactor: 1,
+  trace: { mode: "retain-on-failure", screenshots: false },
+});
 
 test("a one-hour take: the figure first, the frames behind it; playback under a 4x CPU throttle", async ({
   page,
