@@ -472,16 +472,19 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
   // the worker. Measured on the 2-core machine, quiet: the page's frames (clock, timeline,
-  // controls) at 16.7 / 16.8 ms (median / p95); the figure's frames in the worker at 16.7 /
-  // 33.4 ms, about 45 a second, with the browser using 1.8 of the 2 cores (the software
-  // compositor 0.5 of them); with other jobs on the machine (load 3-7) the figure's median was
-  // 33-50 ms. The bounds leave room for CI load and fail when the page's own frames slow down
-  // again (as when the main thread drew) or the worker stalls
+  // controls) at 16.7 / 16.7 ms (median / p95); the figure's frames in the worker at 16.7 /
+  // 16.8-33.3 ms, 455-464 of 480 in 8 s, the browser using 1.45 of the 2 cores; with other jobs
+  // on the machine (load 4-7) 16.7 / 33-50 ms and 320-420 frames. The bounds leave room for
+  // load and fail when either thread's frames come a vsync late as a rule, or the figure
+  // misses half of the page's frames (as with the screencast or a too-costly draw)
   for (const r of soft.runs.slice(1)) {
     expect(r.interval.median).toBeLessThanOrEqual(20);
-    expect(r.worker!.interval.median).toBeLessThanOrEqual(100);
-    expect(r.worker!.frames).toBeGreaterThan(0.15 * r.frames);
+    expect(r.worker!.interval.median).toBeLessThanOrEqual(20);
+    expect(r.worker!.frames).toBeGreaterThan(0.5 * r.frames);
   }
+  // the figure stutters (a frame a vsync late or more) less than one frame in five in the
+  // better of the settled runs: 4-6 % measured quiet, 33-45 % with the screencast
+  expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.2);
   expect(onMain.view.where).toBe("main");
   expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
   expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);

@@ -58,6 +58,31 @@ describe('AdaptiveResolution', () => {
     expect(a.ratio).toBe(2);
   });
 
+  it('steps down when the median keeps time but one frame in four stutters', () => {
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    // a draw just over the frame every fourth frame at ratio 1 (a heavier pose, a GC): 16.7 ms
+    // median, 33 ms every fourth; a step down to 0.8 leaves room for it (0.64 of the pixels)
+    let k = 0;
+    for (let f = 0; f < 400; f++) {
+      const heavy = k++ % 4 === 3;
+      a.frame(heavy && a.ratio > 0.85 ? 2 * VSYNC_MS : VSYNC_MS);
+    }
+    expect(a.ratio).toBeCloseTo(0.8, 1);
+    // and a step up to 1 that stutters again goes back: it never rests where it stutters
+    for (let f = 0; f < 2000; f++) {
+      const heavy = k++ % 4 === 3;
+      a.frame(heavy && a.ratio > 0.85 ? 2 * VSYNC_MS : VSYNC_MS);
+    }
+    expect(a.ratio).toBeLessThan(0.85);
+  });
+
+  it('a single stutter in a window does not change the ratio', () => {
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    for (let f = 0; f < 2000; f++) a.frame(f % 20 === 7 ? 2 * VSYNC_MS : VSYNC_MS);
+    expect(a.ratio).toBe(1);
+    expect(a.changes).toBe(0);
+  });
+
   it('stays at full resolution when the frames keep time', () => {
     const a = new AdaptiveResolution({ maxRatio: 1 });
     run(a, 10, 2000);

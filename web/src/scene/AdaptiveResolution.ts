@@ -22,6 +22,8 @@ export interface AdaptiveResolutionSettings {
   step: number;
   /** Windows on time before a step up is tried (ms of good frames ≈ window · targetMs · this). */
   patience: number;
+  /** The share of a window's frames that may stutter (come a vsync late) before a step down. */
+  stutters: number;
 }
 
 export const ADAPTIVE_DEFAULTS: Omit<AdaptiveResolutionSettings, 'maxRatio'> = {
@@ -30,6 +32,7 @@ export const ADAPTIVE_DEFAULTS: Omit<AdaptiveResolutionSettings, 'maxRatio'> = {
   window: 20,
   step: 0.8,
   patience: 6,
+  stutters: 0.1,
 };
 
 export class AdaptiveResolution {
@@ -65,8 +68,12 @@ export class AdaptiveResolution {
     this.count = 0;
     this.tooSlowAge++;
     const median = medianOf(this.intervals, this.sorted);
-    // a vsync step late (at 60 Hz: 33 ms instead of 16.7) is what a viewer sees as a stutter
-    if (median > 1.25 * s.targetMs) {
+    // a vsync step late (at 60 Hz: 33 ms instead of 16.7) is what a viewer sees as a stutter:
+    // the window is too slow when most frames are late, and also when the median keeps time
+    // but more than one frame in ten stutters (a draw just over the frame, every few frames)
+    const lateAt = 1.25 * s.targetMs;
+    const late = countOver(this.sorted, lateAt);
+    if (median > lateAt || late > s.window * s.stutters) {
       this.goodWindows = 0;
       if (this.ratio <= s.minRatio) return false;
       this.tooSlowAt = this.ratio;
@@ -80,7 +87,8 @@ export class AdaptiveResolution {
       return this.set(Math.max(s.minRatio, this.ratio * factor));
     }
     this.upFrom = 0;
-    if (median > 1.1 * s.targetMs || this.ratio >= s.maxRatio) {
+    // a window keeps time when its median is on time and at most one frame stutters
+    if (median > 1.1 * s.targetMs || late > 1 || this.ratio >= s.maxRatio) {
       this.goodWindows = 0;
       return false;
     }
@@ -103,6 +111,13 @@ export class AdaptiveResolution {
     this.changes++;
     return true;
   }
+}
+
+/** How many of the sorted values exceed `x`. */
+function countOver(sorted: Float32Array, x: number): number {
+  let n = 0;
+  for (let k = sorted.length - 1; k >= 0 && (sorted[k] as number) > x; k--) n++;
+  return n;
 }
 
 function medianOf(xs: Float32Array, scratch: Float32Array): number {
