@@ -47,7 +47,10 @@ export default defineConfig({
   use: {
     baseURL,
     headless: true,
-    trace: 'retain-on-failure',
+    // a failed test keeps its trace (DOM snapshots, network, console) but no screencast: the
+    // screencast asks the compositor for a copy of every frame (a second render pass, a readback
+    // and a JPEG encode), which took the CPU the capture and review tests measure
+    trace: { mode: 'retain-on-failure', screenshots: false },
     launchOptions: {
       executablePath: process.env.ACCMOCAP_CHROMIUM ?? '/usr/bin/chromium',
       args: CHROMIUM_ARGS,
