@@ -59,8 +59,9 @@ async function main(): Promise<void> {
     viewport.updateHandles(twist);
     timeline.setTime(playback.time);
     timeline.draw();
-    cpuNoGl.push(performance.now() - a);
+    const b2 = performance.now();
     viewport.render();
+    cpuNoGl.push(b2 - a);
   });
   cpu.sort((x, y) => x - y);
   out.push(
