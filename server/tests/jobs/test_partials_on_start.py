@@ -9,7 +9,7 @@ import logging
 import os
 import time
 
-from tests.conftest import new_workspace
+from tests.conftest import WorkspaceClient, new_workspace
 
 TUS = {"Tus-Resumable": "1.0.0"}
 CHUNK = {**TUS, "Content-Type": "application/offset+octet-stream"}
@@ -47,11 +47,13 @@ def test_a_start_removes_only_the_partial_files_no_live_writer_owns(settings, bo
     for path in [*(root / k for k in stale), *owned]:
         os.utime(path, (two_hours_ago, two_hours_ago))
 
-    with caplog.at_level(logging.INFO, logger="accmocap.api"):
-        with TestClient(create_app(settings)) as c:
-            # the live upload resumes where it was; the recording's audio plays
-            assert c.head(loc, headers=TUS).headers["Upload-Offset"] == "40"
-            assert ws.__class__(c, ws.token).get(f"/recordings/{rec}/audio").status_code == 200
+    with (
+        caplog.at_level(logging.INFO, logger="accmocap.api"),
+        TestClient(create_app(settings)) as c,
+    ):
+        # the live upload resumes where it was; the recording's audio plays
+        assert c.head(loc, headers=TUS).headers["Upload-Offset"] == "40"
+        assert WorkspaceClient(c, ws.token).get(f"/recordings/{rec}/audio").status_code == 200
     assert [k for k in stale if (root / k).exists()] == []
     assert not (root / f"recordings/{rec}/.frames-a1b2c3").exists()  # its folder too
     assert all((root / k).exists() for k in young)
@@ -61,7 +63,6 @@ def test_a_start_removes_only_the_partial_files_no_live_writer_owns(settings, bo
 
     # nothing more to remove: the next start says nothing
     caplog.clear()
-    with caplog.at_level(logging.INFO, logger="accmocap.api"):
-        with TestClient(create_app(settings)):
-            pass
+    with caplog.at_level(logging.INFO, logger="accmocap.api"), TestClient(create_app(settings)):
+        pass
     assert not [r for r in caplog.records if "interrupted" in r.getMessage()]
