@@ -209,3 +209,29 @@ def test_the_turn_channels_agree_under_the_true_warp_whatever_the_mounting(files
     unturned = np.abs(turns - prob.synthesise(truth)[:, 2:]).mean(axis=0) / turns.mean(axis=0)
     assert np.all(off < 0.15), off
     assert np.all(unturned > 3 * off), (off, unturned)
+
+
+def test_the_clips_source_clock_low_pass_keeps_its_ends_moving(files):
+    """The animation's points are low-passed on its own clock before they are resynthesised;
+    a clip cut mid-motion moves at its first and last key, and a filter that starts and ends
+    at rest stopped it there (a deceleration the take, played from the same motion, does not
+    show). Under the true warp the take's ease out (the simulator slows the motion to rest)
+    and the clip's resynthesis agree: mean |difference| over the channels below 0.06 (0.070
+    with the ends stopped)."""
+    from accmocap.retime.animation import SensorPair, load_animation
+    from accmocap.retime.retime import _Problem, lowpass_keeping_ends
+    from accmocap.retime.take import load_take
+
+    # a point moving at constant speed keeps its speed to the last key: no acceleration
+    x = np.linspace(0.0, 3.0, 90)[:, None] * np.array([1.0, -0.5, 0.2])
+    y = lowpass_keeping_ends(x, 3.75, 30.0)
+    assert np.abs(np.diff(y, 2, axis=0)).max() < 1e-6  # the plain filter: 0.011
+    anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
+    take = load_take(files["take"], None, [3, 5])
+    prob = _Problem(anim, take, [3, 5])
+    prob.smooth_on_source_clock(SLOW)
+    motion, S = files["truth"]["motion"], files["truth"]["S"]
+    truth = np.minimum(SLOW * motion.motion_time(prob.t), S)
+    ease_out = (prob.t >= motion.end_s) & (prob.t < motion.stop_s)
+    off = np.abs(prob.measured - prob.synthesise(truth))[ease_out].mean()
+    assert off < 0.06, off

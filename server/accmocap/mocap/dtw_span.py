@@ -206,6 +206,27 @@ def _stretch(
     return evaluate_warp("smooth" if pins else "linear", kt, ks, prob.t)
 
 
+EASES_S = (1.0,)  # s: the eases tried at both ends of the first span (eased_stretch)
+
+
+def eased_stretch(prob: WarpProblem, a: float, b: float, ease_s: float) -> NDArray[np.float64]:
+    """The stretch of the clip over [a, b] with each end eased from (to) rest over ease_s: a
+    performer starts and stops at rest, so the warp's speed rises from 0 as a smoothstep
+    (3x^2 - 2x^3) over ease_s centred on a (and falls so around b), the straight part
+    unchanged; the clip leaves its first frame ease_s / 2 before a. Not clamped."""
+    v = prob.duration_s / (b - a)
+    w = min(ease_s, b - a)
+    t = prob.t
+
+    def ramp(x: NDArray[np.float64]) -> NDArray[np.float64]:  # integral of the smoothstep
+        x = np.clip(x, 0.0, None)
+        return np.where(x < 1.0, x**3 - 0.5 * x**4, x - 0.5)
+
+    head = v * w * ramp((t - (a - 0.5 * w)) / w)
+    tail = prob.duration_s - v * w * ramp(((b + 0.5 * w) - t) / w)
+    return np.where(t < 0.5 * (a + b), head, tail)
+
+
 def best_of_starts(
     prob: WarpProblem,
     spans: list[tuple[float, float]],
@@ -222,8 +243,14 @@ def best_of_starts(
     pins = sorted(pins)
     pin_rows = [(grid_row(prob.t, t), s) for t, s in pins]
     best: tuple[float, NDArray, NDArray, int, tuple[float, float]] | None = None
-    for k, (a, b) in enumerate(spans[: 1 if prob.long else DTW_STARTS + 1]):
-        initial = _stretch(prob, a, b, pins)
+    starts: list[tuple[tuple[float, float], NDArray[np.float64] | None]] = [
+        (span, None) for span in spans[: 1 if prob.long else DTW_STARTS + 1]
+    ]
+    if not pins and not prob.long and spans:
+        a, b = spans[0]
+        starts += [((a, b), eased_stretch(prob, a, b, w)) for w in EASES_S if b - a > 2 * w]
+    for k, ((a, b), given) in enumerate(starts):
+        initial = _stretch(prob, a, b, pins) if given is None else given
         if k == 0 and through_pairs is not None and prob.cost(through_pairs) < prob.cost(initial):
             initial = through_pairs
         dense, passes = polished_dtw_warp(prob, initial, pin_rows)

@@ -192,7 +192,7 @@ class _Problem:
         cutoff = SOURCE_SMOOTH_HZ / pace
         if cutoff >= 0.45 * key_hz or len(self.anim.key_t_s) < 13:
             return
-        pts = lowpass_zero_phase(self.anim.points_m, cutoff, key_hz)
+        pts = lowpass_keeping_ends(self.anim.points_m, cutoff, key_hz)
         self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
 
     def warp_problem(self) -> WarpProblem:
@@ -215,6 +215,21 @@ class _Problem:
 
     def envelope(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+
+def lowpass_keeping_ends(x: np.ndarray, cutoff_hz: float, rate_hz: float) -> np.ndarray:
+    """lowpass_zero_phase of x (n, ...) along axis 0, each end extended first by its point
+    reflection (2 x[0] - x[k]), so a point that moves at the first (last) key keeps its
+    velocity there: the plain filter starts and ends at rest, which stops a clip cut
+    mid-motion at its ends (a deceleration no body makes, and no simulated take shows)."""
+    n = len(x)
+    pad = min(n - 1, int(np.ceil(3.0 * rate_hz / cutoff_hz)))
+    if pad < 1:
+        return lowpass_zero_phase(x, cutoff_hz, rate_hz)
+    head = 2.0 * x[0] - x[pad:0:-1]
+    tail = 2.0 * x[-1] - x[-2 : -pad - 2 : -1]
+    y = lowpass_zero_phase(np.concatenate([head, x, tail]), cutoff_hz, rate_hz)
+    return y[pad : pad + n]
 
 
 def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):

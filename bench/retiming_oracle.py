@@ -1,0 +1,156 @@
+"""Where dtw's misses come from (issue 14): `accmocap retime`'s dtw with a piece of the truth given.
+
+Not part of `make bench`: an attribution tool for bench/retiming.py's cases. For each case and
+seed it runs the dtw of `retime` as is, and with the truth's help:
+
+- ``ends``: the span's ends pinned where the truth shows the clip's first and last frame (the
+  DTW passes, the polish and the pace at the ends all keep them there);
+- ``start``: the polish started from the true warp (the usual ends);
+- ``both``: both;
+
+and prints each one's median / p95 timing error (ms on the take's clock, as bench/retiming.py
+measures it) and its cost (the mean |difference| the polish minimises), beside the truth's cost.
+A case whose p95 the ends fix is the span finder's; one the true start fixes but the ends do not
+is the search's; where the truth costs more than ours, the cost itself is wrong.
+
+`.venv/bin/python bench/retiming_oracle.py --work /tmp/w --cases arms --seeds 2,4` (the takes
+are those bench/retiming.py left in --work; missing ones are simulated).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "server"))
+
+import retiming as B  # noqa: E402
+
+from accmocap.commands.retime import parse_pairs  # noqa: E402
+from accmocap.mocap import dtw as D  # noqa: E402
+from accmocap.mocap import dtw_polish as P  # noqa: E402
+from accmocap.mocap.dtw import warp_knots  # noqa: E402
+from accmocap.mocap.dtw_span import best_of_starts, plan_starts  # noqa: E402
+from accmocap.retime import retime as R  # noqa: E402
+from accmocap.retime.animation import load_animation  # noqa: E402
+from accmocap.retime.take import load_take  # noqa: E402
+from accmocap.sim.bvh import BvhMotion  # noqa: E402
+
+
+@contextlib.contextmanager
+def pinned_ends(rows: tuple[int, int]):
+    """dtw_pass and keep_within_ends patched so the warp leaves 0 at rows[0] and reaches the
+    clip's end at rows[1], exactly."""
+    lo, hi = rows
+    pass0, within0 = D.dtw_pass, P.keep_within_ends
+
+    def dtw_pass(t_s, measured, synthesised, source_t, duration_s, pins, band, pen, hz, ends):
+        n = len(t_s)
+        src = np.asarray(source_t, dtype=np.float64)
+        offset = D.banded_dtw(measured, synthesised, band, [], step_penalty=pen)
+        matched = src[np.clip(np.arange(n) + offset, 0, n - 1)]
+        anchors = [(lo, 0.0), (hi, duration_s)]
+        return D.monotone_warp(t_s, matched, anchors, hz), lo, hi
+
+    def keep_within_ends(prob, src):
+        S, t = prob.duration_s, prob.t
+        out = src
+        r0, r1 = D.warp_ends(out, S)
+        b, new_b = float(t[r1]), float(t[hi])
+        p = max(float(t[r0]), min(b, new_b) - P.END_JOIN_S)
+        if new_b - p > 0.05 and b - p > 0.05:
+            old = np.where(t > p, p + (t - p) * (b - p) / (new_b - p), t)
+            out = np.interp(old, t, out)
+        r0, r1 = D.warp_ends(out, S)
+        a, new_a = float(t[r0]), float(t[lo])
+        p = min(float(t[r1]), max(a, new_a) + P.END_JOIN_S)
+        if p - new_a > 0.05 and p - a > 0.05:
+            old = np.where(t < p, p - (p - t) * (p - a) / (p - new_a), t)
+            out = np.interp(old, t, out)
+        return out
+
+    D.dtw_pass, P.keep_within_ends = dtw_pass, keep_within_ends
+    try:
+        yield
+    finally:
+        D.dtw_pass, P.keep_within_ends = pass0, within0
+
+
+def errors(kt, ks, t_fine, s_fine, fps=30.0):
+    n = int(np.ceil((kt[-1] - kt[0]) * fps - 1e-6)) + 1
+    t = kt[0] + np.arange(n) / fps
+    return B.timing_errors_ms(t, np.interp(t, kt, ks), t_fine, s_fine)
+
+
+def one(work: Path, case, seed: int) -> None:
+    name, file, bones, pairs, k, periods, phase = case
+    src = B.clean_copy(work, file)
+    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
+    pace = B.Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
+    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    if not (work / f"{tag}.csv").exists():
+        B.one_case(work, case, seed, ())
+    pp = parse_pairs(pairs)
+    sensors = [p.sensor for p in pp]
+    anim = load_animation(work / f"{tag}.bvh", pp)
+    take = load_take(work / f"{tag}.csv", None, sensors)
+    S = anim.duration_s
+    duration = motion.stop_s + 1.5
+    t_fine = np.arange(0.0, duration, 0.0005)
+    s_fine = np.minimum(pace.source(motion.motion_time(t_fine)), S)
+
+    prob = R._Problem(anim, take, sensors)
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    spans, ends = plan_starts(prob.warp_problem(), R.clip_curves(anim), key_hz, [], R.PIN_GAP_S)
+    prob.smooth_on_source_clock(S / (spans[0][1] - spans[0][0]))
+    prob.ends = ends
+    truth = np.minimum(pace.source(motion.motion_time(prob.t)), S)
+    wp = prob.warp_problem()
+    true_rows = D.warp_ends(truth, S)
+    true_span = (float(prob.t[true_rows[0]]), float(prob.t[true_rows[1]]))
+
+    res = R.retime(anim, take, sensors, "dtw")
+    runs = {"as is": (res.knot_t_s, res.knot_source_s)}
+    pairs_guess = None
+    with pinned_ends(true_rows):
+        kt, ks, _, _ = best_of_starts(wp, [true_span], [], pairs_guess)
+        runs["ends"] = (kt, ks)
+    dense, _ = P.polished_dtw_warp(wp, truth, [])
+    runs["start"] = warp_knots(prob.t, dense, S, [])
+    with pinned_ends(true_rows):
+        dense, _ = P.polished_dtw_warp(wp, truth, [])
+        runs["both"] = warp_knots(prob.t, dense, S, [])
+    cells = []
+    for label, (kt, ks) in runs.items():
+        e = errors(kt, ks, t_fine, s_fine)
+        c = wp.cost(np.interp(prob.t, kt, ks))
+        cells.append(f"{label} {np.median(e):5.1f}/{np.percentile(e, 95):6.1f} c{c:.4f}")
+    print(
+        f"{tag:22s} span {true_span[0]:.3f}-{true_span[1]:.3f} ours {res.start_s:.3f}-"
+        f"{res.end_s:.3f} ends-rows {ends} truth c{wp.cost(truth):.4f} | " + " | ".join(cells),
+        flush=True,
+    )
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--work", type=Path, required=True)
+    ap.add_argument("--cases", default="arms")
+    ap.add_argument("--seeds", default="2,4")
+    args = ap.parse_args()
+    args.work.mkdir(parents=True, exist_ok=True)
+    for case in B.CASES:
+        if any(w in case[0] for w in args.cases.split(",")):
+            for seed in [int(s) for s in args.seeds.split(",")]:
+                one(args.work, case, seed)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
