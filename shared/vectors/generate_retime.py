@@ -414,9 +414,17 @@ def dtw_polish(rng: np.random.Generator) -> None:
             None,
             None,
         ),
+        (
+            "eased",
+            "the clip moving at both ends: each end eased from (to) rest where that matches better",
+            [],
+            None,
+            None,
+        ),
     ]
     for name, what, pins, lo, hi in cases:
         start = stalled if name == "stall" else source_t
+        eases = (True, True) if name == "eased" else (False, False)
         kt, ks, passes = polished_warp_from_curves(
             t,
             measured,
@@ -426,7 +434,9 @@ def dtw_polish(rng: np.random.Generator) -> None:
             lambda s_: polish_shown(t, s_, clip_t, clip, pace),
             earliest_start_s=lo,
             latest_end_s=hi,
+            eases=eases,
         )
+        extra = {"eases": list(eases)} if any(eases) else {}
         write(
             "mocap.dtw_polish",
             name,
@@ -446,6 +456,7 @@ def dtw_polish(rng: np.random.Generator) -> None:
                 "pace": pace,
                 "earliest_start_s": lo,
                 "latest_end_s": hi,
+                **extra,
             },
             {"knots_take_t": kt, "knots_source_t": ks, "passes": passes},
         )
@@ -474,18 +485,35 @@ def dtw_span(rng: np.random.Generator) -> None:
     u = np.clip((t - 0.8) / 4.0, 0.0, 1.0)
     s_true = S * (u + 0.12 * np.sin(2 * np.pi * u) / (2 * np.pi))
     measured = polish_shown(t, s_true, clip_t, clip, pace) + 0.001 * rng.normal(size=(len(t), 2))
+    # ... and a take that eases in from its first frame and out by 5 s (dtw_polish.eased_integral)
+    from accmocap.mocap.dtw_polish import eased_integral
+
+    v = S / 4.0
+    eased = np.where(t < 2.5, v * eased_integral(t), S - v * eased_integral(5.0 - t))
+    eased_measured = polish_shown(t, eased, clip_t, clip, pace) + 0.001 * rng.normal(
+        size=(len(t), 2)
+    )
     for name, what, pins in (
         ("free", "no pins", []),
         ("one_pin", "a pin (2.9 s shows 3.2 s of the clip): through it", [(2.9, 3.2)]),
+        (
+            "eased",
+            "no pins, the take moving from its start to 5 s, easing in and out over 1 s, the clip "
+            "moving at both ends: eased starts and ends tried",
+            [],
+        ),
     ):
+        eases = (True, True) if name == "eased" else (False, False)
+        m = eased_measured if name == "eased" else measured
         r = dtw_from_curves(
             t,
-            measured,
+            m,
             S,
             pins,
             lambda s_: polish_shown(t, s_, clip_t, clip, pace),
             clip,
             30.0,
+            eases=eases,
         )
         lo, hi = r["ends"]
         write(
@@ -498,13 +526,14 @@ def dtw_span(rng: np.random.Generator) -> None:
             f"squared; {what}.",
             {
                 "t": t,
-                "measured": measured.T,
+                "measured": m.T,
                 "duration_s": S,
                 "pins": pins,
                 "clip_t": clip_t,
                 "clip": clip.T,
                 "pace": pace,
                 "key_hz": 30.0,
+                **({"eases": list(eases)} if any(eases) else {}),
             },
             {
                 "knots_take_t": r["take_t"],

@@ -276,6 +276,7 @@ def _dtw_polish(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         shown,
         inp.get("earliest_start_s"),
         inp.get("latest_end_s"),
+        tuple(inp.get("eases", (False, False))),
     )
     return {"knots_take_t": kt, "knots_source_t": ks, "passes": passes}
 
@@ -336,6 +337,7 @@ def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         shown,
         clip.T,
         inp["key_hz"],
+        eases=tuple(inp.get("eases", (False, False))),
     )
     lo, hi = r["ends"]
     return {

@@ -16,7 +16,8 @@ from the same curves:
    replaces up to a second of the warp when that matches clearly better (BRIDGE_GAIN), and the
    shifts polish it again there only (``refine_shifts_at``'s window); repeated
    (BRIDGE_ROUNDS);
-6. the pace kept at the ends (``keep_pace_at_ends``).
+6. the pace kept at the ends (``keep_pace_at_ends``), then each end eased from (to) rest where
+   that matches better (``ease_ends``).
 
 Steps 2, 4, 5 and 6 only without pins (they would move them). A ``long`` take (more than 90 s)
 gets the quick form: two DTW passes, the finest polish level only, no bridges.
@@ -41,6 +42,8 @@ ACTIVE_HZ = 1.0  # Hz, envelope of a curve's activity
 PACE_EDGES_S = (0.3,)  # keep_pace_at_ends: the edges it may straighten, s (longer ones: worse)
 PACE_WINDOW_S = 0.5  # the pace next to them, s
 PACE_TOLERANCE = 0.05  # the most the straight edges may cost more, fraction
+EASE_REACH_S = 1.5  # ease_ends: the joins tried lie this close to the warp's end, s
+EASE_STEP_S = 0.05  # ... this far apart, s
 END_JOIN_S = 1.2  # keep_within_ends: the part of the warp next to an end compressed, s
 SLOW_PENALTY = 0.3  # per row and unit of log speed below the mean, of the mean |measured|
 MAX_SPEED = 2.5  # the polish keeps the warp under this many times its mean speed
@@ -96,6 +99,7 @@ class WarpProblem:
     ends: tuple[int | None, int | None] = (None, None)  # rows: earliest start, latest end
     long: bool = False  # the quick pipeline
     rate_hz: float = 0.0  # Hz, the grid's rate (0: 1 / its median step)
+    eases: tuple[bool, bool] = (False, False)  # the clip moves at its start, its end: ease_ends
 
     def __post_init__(self) -> None:
         if self.rate_hz <= 0:
@@ -139,7 +143,7 @@ def polished_dtw_warp(
             window = (a_s - BRIDGE_REACH_S, b_s + BRIDGE_REACH_S)
             for knot_s, steps in REFINE_LEVELS:
                 dense = refine_shifts_at(prob, dense, knot_s, steps, window=window)
-        dense = keep_within_ends(prob, keep_pace_at_ends(prob, dense))
+        dense = keep_within_ends(prob, ease_ends(prob, keep_pace_at_ends(prob, dense)))
     return dense, passes
 
 
@@ -339,6 +343,66 @@ def keep_pace_at_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np
     return out
 
 
+def eased_integral(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The integral of a speed that rises from 0 to 1 over x in [0, 1] as the quintic smoothstep
+    10x^3 - 15x^4 + 6x^5 (a minimum-jerk ramp: no jump in speed nor in acceleration at either
+    end): 0 below 0, x^6 - 3x^5 + 2.5x^4 on [0, 1], x - 1/2 above."""
+    x = np.clip(np.asarray(x, dtype=np.float64), 0.0, None)
+    return np.where(x < 1.0, x**4 * (2.5 + x * (x - 3.0)), x - 0.5)
+
+
+def ease_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The warp with each end eased from (to) rest where that matches better. A performer starts
+    and stops at rest, so where the clip moves at its first (last) frame the warp's speed must
+    rise from 0 (fall to 0) there; the curves hardly show it (the accelerations fade with the
+    speed squared) and neither the passes nor the polish find it. For each join row j every
+    EASE_STEP_S within EASE_REACH_S of the warp's end, the ease (eased_integral) that meets the
+    warp at j with its value s_j and its pace v_j (over PACE_WINDOW_S beyond j) replaces the warp
+    up to j: it leaves 0 at t_j - 2 s_j / v_j. One that would begin before the take (before the
+    ends' row) begins there instead, faster. The cheapest is kept where it costs less than the
+    warp; the start first, then the end; only at the ends where the clip moves (``prob.eases``:
+    a clip that starts or ends at rest needs no ease)."""
+    S = prob.duration_s
+    t = prob.t
+    n = len(t)
+    window = max(2, round(PACE_WINDOW_S * prob.rate_hz))
+    step = max(1, round(EASE_STEP_S * prob.rate_hz))
+    reach = round(EASE_REACH_S * prob.rate_hz)
+    lo = 0 if prob.ends[0] is None else prob.ends[0]
+    hi = n - 1 if prob.ends[1] is None else prob.ends[1]
+    out = src.copy()
+    for at_end in (False, True):
+        if not prob.eases[at_end]:
+            continue
+        r0, r1 = warp_ends(out, S)
+        best_cost, best = prob.cost(out), None
+        for k in range(step, reach + 1, step):
+            j = r1 - k if at_end else r0 + k
+            if not r0 + 1 < j < r1 - 1 or j < window or j + window > n - 1:
+                continue
+            if at_end:
+                v = (out[j] - out[j - window]) / (t[j] - t[j - window])
+                left = S - out[j]
+                w = min(2.0 * left / v, t[hi] - t[j]) if v > 0 else 0.0
+            else:
+                v = (out[j + window] - out[j]) / (t[j + window] - t[j])
+                left = out[j]
+                w = min(2.0 * left / v, t[j] - t[lo]) if v > 0 else 0.0
+            if not (left > 0 and w > 0):
+                continue
+            trial = out.copy()
+            if at_end:
+                trial[j:] = S - 2.0 * left * eased_integral((t[j] + w - t[j:]) / w)
+            else:
+                trial[: j + 1] = 2.0 * left * eased_integral((t[: j + 1] - (t[j] - w)) / w)
+            c = prob.cost(trial)
+            if c < best_cost:
+                best_cost, best = c, trial
+        if best is not None:
+            out = best
+    return out
+
+
 def polished_warp_from_curves(
     t_s: NDArray[np.float64],
     measured: NDArray[np.float64],
@@ -348,13 +412,15 @@ def polished_warp_from_curves(
     resynthesise: Callable[[NDArray[np.float64]], NDArray[np.float64]],
     earliest_start_s: float | None = None,
     latest_end_s: float | None = None,
+    eases: tuple[bool, bool] = (False, False),
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """The dtw warp's knots (take_t, source_t) and the DTW passes run, as `accmocap retime`
     makes it from one start: t_s (N,) a uniform grid on the take's clock; measured (N, P) the
     take's curves there (low-passed; soft-clipped here); source_t (N,) the warp to start from;
     pins (take time, source time); resynthesise: source times (N,) -> the clip's curves (N, P)
     (soft-clipped here); the clip may not leave its first frame before earliest_start_s nor
-    reach its last after latest_end_s (where the take is still)."""
+    reach its last after latest_end_s (where the take is still); ``eases``: whether the clip
+    moves at its start, at its end (ease_ends)."""
     t = np.asarray(t_s, dtype=np.float64)
     m = np.asarray(measured, dtype=np.float64)
     if m.ndim == 1:
@@ -367,7 +433,9 @@ def polished_warp_from_curves(
         None if earliest_start_s is None else grid_row(t, earliest_start_s),
         None if latest_end_s is None else grid_row(t, latest_end_s),
     )
-    prob = WarpProblem(t, soft_clip(m), synthesise, duration_s, ends, t[-1] - t[0] > LONG_TAKE_S)
+    prob = WarpProblem(
+        t, soft_clip(m), synthesise, duration_s, ends, t[-1] - t[0] > LONG_TAKE_S, eases=eases
+    )
     sorted_pins = sorted(pins)
     pin_rows = [(grid_row(t, pt), ps) for pt, ps in sorted_pins]
     dense, passes = polished_dtw_warp(prob, np.asarray(source_t, dtype=np.float64), pin_rows)

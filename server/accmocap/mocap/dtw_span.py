@@ -29,6 +29,7 @@ from accmocap.mocap.dtw_polish import (
     ACTIVE_HZ,
     LONG_TAKE_S,
     WarpProblem,
+    eased_integral,
     polished_dtw_warp,
     soft_clip,
 )
@@ -210,20 +211,16 @@ EASES_S = (1.0,)  # s: the eases tried at both ends of the first span (eased_str
 
 
 def eased_stretch(prob: WarpProblem, a: float, b: float, ease_s: float) -> NDArray[np.float64]:
-    """The stretch of the clip over [a, b] with each end eased from (to) rest over ease_s: a
-    performer starts and stops at rest, so the warp's speed rises from 0 as a smoothstep
-    (3x^2 - 2x^3) over ease_s centred on a (and falls so around b), the straight part
-    unchanged; the clip leaves its first frame ease_s / 2 before a. Not clamped."""
-    v = prob.duration_s / (b - a)
+    """The stretch of the clip over [a, b] with each end where the clip moves (``prob.eases``)
+    eased from (to) rest over ease_s (dtw_polish.eased_integral: the speed rises from 0 over
+    ease_s centred on a, and falls so around b), the straight part unchanged: the clip leaves
+    its first frame ease_s / 2 before a. Not clamped."""
+    S = prob.duration_s
+    v = S / (b - a)
     w = min(ease_s, b - a)
     t = prob.t
-
-    def ramp(x: NDArray[np.float64]) -> NDArray[np.float64]:  # integral of the smoothstep
-        x = np.clip(x, 0.0, None)
-        return np.where(x < 1.0, x**3 - 0.5 * x**4, x - 0.5)
-
-    head = v * w * ramp((t - (a - 0.5 * w)) / w)
-    tail = prob.duration_s - v * w * ramp(((b + 0.5 * w) - t) / w)
+    head = v * w * eased_integral((t - (a - 0.5 * w)) / w) if prob.eases[0] else v * (t - a)
+    tail = S - v * w * eased_integral(((b + 0.5 * w) - t) / w) if prob.eases[1] else v * (t - a)
     return np.where(t < 0.5 * (a + b), head, tail)
 
 
@@ -246,7 +243,7 @@ def best_of_starts(
     starts: list[tuple[tuple[float, float], NDArray[np.float64] | None]] = [
         (span, None) for span in spans[: 1 if prob.long else DTW_STARTS + 1]
     ]
-    if not pins and not prob.long and spans:
+    if not pins and not prob.long and spans and any(prob.eases):
         a, b = spans[0]
         starts += [((a, b), eased_stretch(prob, a, b, w)) for w in EASES_S if b - a > 2 * w]
     for k, ((a, b), given) in enumerate(starts):
@@ -272,6 +269,7 @@ def dtw_from_curves(
     key_hz: float,
     through_pairs: Callable[[list[tuple[float, float]]], NDArray[np.float64] | None] | None = None,
     on_pace: Callable[[float], None] | None = None,
+    eases: tuple[bool, bool] = (False, False),
 ) -> dict:
     """The whole dtw of `accmocap retime` from curves: t_s (N,) a uniform grid on the take's
     clock; measured (N, P) the take's curves (low-passed; soft-clipped here); resynthesise:
@@ -279,15 +277,18 @@ def dtw_from_curves(
     clip's on its own clock (key_hz). ``on_pace`` hears the pace (source s per take s) of the
     best span before the passes (the command line low-passes the clip's points on its own clock
     at it); ``through_pairs`` gives the warp on the grid through pairs proposed on that span
-    (or None). Returns knots take_t, source_t, passes, the spans tried, the end rows and the
-    span the kept warp started from."""
+    (or None); ``eases``: whether the clip moves at its first and at its last key
+    (retime.moving_ends; those ends may be eased). Returns knots take_t, source_t, passes, the
+    spans tried, the end rows and the span the kept warp started from."""
     t = np.asarray(t_s, dtype=np.float64)
     m = np.asarray(measured, dtype=np.float64).reshape(len(t), -1)
 
     def synthesise(s: NDArray[np.float64]) -> NDArray[np.float64]:
         return soft_clip(np.asarray(resynthesise(s), dtype=np.float64).reshape(m.shape))
 
-    prob = WarpProblem(t, soft_clip(m), synthesise, duration_s, long=t[-1] - t[0] > LONG_TAKE_S)
+    prob = WarpProblem(
+        t, soft_clip(m), synthesise, duration_s, long=t[-1] - t[0] > LONG_TAKE_S, eases=eases
+    )
     spans, ends = plan_starts(prob, clip_curves, key_hz, pins)
     a, b = spans[0]
     if on_pace is not None:

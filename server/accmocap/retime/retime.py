@@ -80,6 +80,12 @@ SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-pas
 # per-pair levels, which did worse); 0 turns the channels off.
 TURN_HZ = 1.5
 TURN_WEIGHT = 0.4
+# the clip "moves" at its first (last) key when a paired point's step there is at least
+# EASE_MOVING of its median step: then a performer who starts (stops) at rest eases in (out),
+# and dtw tries eased ends (dtw_polish.ease_ends; on the bench every clip moves at its start, and
+# at its end but the pirouette slowed 2x, whose points there step 0.13-0.40 of their median,
+# the others 0.59 or more)
+EASE_MOVING = 0.5
 # Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
 # polish only: dtw_polish): every search step synthesises the whole take, and 10 minutes must
 # retime in seconds.
@@ -106,11 +112,21 @@ class Retiming:
         )
 
 
+def moving_ends(points_m: np.ndarray) -> tuple[bool, bool]:
+    """Whether the clip moves at its first and at its last key (EASE_MOVING)."""
+    steps = np.linalg.norm(np.diff(points_m, axis=0), axis=2)  # (F - 1, P)
+    if len(steps) < 3:
+        return False, False
+    med = np.maximum(np.median(steps, axis=0), 1e-12)
+    return bool(np.max(steps[0] / med) >= EASE_MOVING), bool(np.max(steps[-1] / med) >= EASE_MOVING)
+
+
 class _Problem:
     """The take's curves on a uniform grid and the animation to resynthesise on it."""
 
     def __init__(self, anim: Animation, take: Take, sensors: list[int]):
         self.anim = anim
+        self.eases = moving_ends(anim.points_m)
         self.rate_hz = frame_rate_hz(take.t_s)
         t0, t1 = float(take.t_s[0]), float(take.t_s[-1])
         self.t = t0 + np.arange(int(np.floor((t1 - t0) * self.rate_hz)) + 1) / self.rate_hz
@@ -171,14 +187,14 @@ class _Problem:
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
         out = soft_clip(self._smooth(out))
-        if TURN_WEIGHT <= 0 or keyed or not turns:
-            return out
-        R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
-        channels = [
-            self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz))
-            for j in range(p.shape[1])
-        ]
-        return np.column_stack([out, *channels])
+        if not (TURN_WEIGHT <= 0 or keyed or not turns):
+            R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
+            channels = [
+                self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz))
+                for j in range(p.shape[1])
+            ]
+            out = np.column_stack([out, *channels])
+        return out
 
     def smooth_on_source_clock(self, pace: float) -> None:
         """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
@@ -205,6 +221,7 @@ class _Problem:
             self.ends,
             self.long,
             self.rate_hz,
+            self.eases,
         )
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:

@@ -12,7 +12,8 @@
  * 5. bridges over stalls (`bridgeStall`): where the polish ran ahead and then stalled, a
  *    straight stretch at the neighbours' pace replaces up to a second of the warp when that
  *    matches clearly better (BRIDGE_GAIN), polished again there only; BRIDGE_ROUNDS times;
- * 6. the pace kept at the ends (`keepPaceAtEnds`).
+ * 6. the pace kept at the ends (`keepPaceAtEnds`), then each end eased from (to) rest where that
+ *    matches better (`easeEnds`).
  * Steps 2, 4, 5 and 6 only without pins (they would move them); a long take (> 90 s) gets the
  * quick form (two passes, the finest polish level only, no bridges).
  *
@@ -43,6 +44,10 @@ export const PACE_EDGES_S: readonly number[] = [0.3];
 export const PACE_WINDOW_S = 0.5;
 /** The most the straight edges may cost more, fraction. */
 export const PACE_TOLERANCE = 0.05;
+/** s: easeEnds tries joins this close to the warp's end ... */
+export const EASE_REACH_S = 1.5;
+/** s: ... this far apart. */
+export const EASE_STEP_S = 0.05;
 /** s: keepWithinEnds compresses this much of the warp next to an end. */
 export const END_JOIN_S = 1.2;
 /** Per row and unit of log speed below the mean, of the mean |measured|. */
@@ -134,6 +139,8 @@ export interface WarpProblem {
   long: boolean;
   /** Hz, the grid's rate. */
   rateHz: number;
+  /** Whether the clip moves at its start, at its end: easeEnds eases only those (none unset). */
+  eases?: readonly [boolean, boolean];
 }
 
 /** Mean |measured − synthesise(sourceT)| over all channels and rows. */
@@ -380,6 +387,71 @@ export function keepPaceAtEnds(prob: WarpProblem, src: Float64Array): Float64Arr
   return out;
 }
 
+/** The integral of a speed rising from 0 to 1 over x in [0, 1] as the quintic smoothstep
+ * 10x³ − 15x⁴ + 6x⁵ (a minimum-jerk ramp): 0 below 0, x⁶ − 3x⁵ + 2.5x⁴ on [0, 1], x − 1/2
+ * above. */
+export function easedIntegral(x: number): number {
+  const u = Math.max(x, 0);
+  return u < 1 ? u ** 4 * (2.5 + u * (u - 3)) : u - 0.5;
+}
+
+/** The warp with each end eased from (to) rest where that matches better: a performer starts
+ * and stops at rest, which the curves hardly show. For each join row j every EASE_STEP_S within
+ * EASE_REACH_S of the warp's end, the ease (easedIntegral) that meets the warp at j with its
+ * value and its pace (over PACE_WINDOW_S beyond j) replaces the warp up to j; one that would
+ * begin before the take (before the end rows) begins there, faster. The cheapest is kept where
+ * it costs less than the warp; the start first, then the end; only at the ends where the clip
+ * moves (`prob.eases`: a clip that starts or ends at rest needs no ease). */
+export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
+  const S = prob.durationS;
+  const t = prob.t;
+  const n = t.length;
+  const window = Math.max(2, roundInt(PACE_WINDOW_S * prob.rateHz));
+  const step = Math.max(1, roundInt(EASE_STEP_S * prob.rateHz));
+  const reach = roundInt(EASE_REACH_S * prob.rateHz);
+  const lo = prob.earliestStart ?? 0;
+  const hi = prob.latestEnd ?? n - 1;
+  let out: Float64Array = Float64Array.from(src);
+  for (const atEnd of [false, true]) {
+    if (!(prob.eases?.[atEnd ? 1 : 0] ?? false)) continue;
+    const [r0, r1] = warpEnds(out, S);
+    let bestCost = warpCost(prob, out);
+    let best: Float64Array | null = null;
+    for (let k = step; k <= reach; k += step) {
+      const j = atEnd ? r1 - k : r0 + k;
+      if (!(r0 + 1 < j && j < r1 - 1) || j < window || j + window > n - 1) continue;
+      let v: number;
+      let left: number;
+      let w: number;
+      if (atEnd) {
+        v = (at(out, j) - at(out, j - window)) / (at(t, j) - at(t, j - window));
+        left = S - at(out, j);
+        w = v > 0 ? Math.min((2 * left) / v, at(t, hi) - at(t, j)) : 0;
+      } else {
+        v = (at(out, j + window) - at(out, j)) / (at(t, j + window) - at(t, j));
+        left = at(out, j);
+        w = v > 0 ? Math.min((2 * left) / v, at(t, j) - at(t, lo)) : 0;
+      }
+      if (!(left > 0 && w > 0)) continue;
+      const trial = Float64Array.from(out);
+      if (atEnd) {
+        const tEnd = at(t, j) + w;
+        for (let i = j; i < n; i++) trial[i] = S - 2 * left * easedIntegral((tEnd - at(t, i)) / w);
+      } else {
+        const tStart = at(t, j) - w;
+        for (let i = 0; i <= j; i++) trial[i] = 2 * left * easedIntegral((at(t, i) - tStart) / w);
+      }
+      const c = warpCost(prob, trial);
+      if (c < bestCost) {
+        bestCost = c;
+        best = trial;
+      }
+    }
+    if (best !== null) out = best;
+  }
+  return out;
+}
+
 /** The dense dtw warp (source time per row) from `initial` and the DTW passes run: a coarse
  * warp of the activity, DTW passes until it settles, then the polish; the polishes only
  * without pins [row, source time], which they would move. */
@@ -422,7 +494,7 @@ export function polishedDtwWarp(
         dense = refineShiftsAt(prob, dense, knotS, steps, false, window);
       }
     }
-    dense = keepWithinEnds(prob, keepPaceAtEnds(prob, dense));
+    dense = keepWithinEnds(prob, easeEnds(prob, keepPaceAtEnds(prob, dense)));
   }
   return { sourceT: dense, passes: settled.passes };
 }
@@ -489,6 +561,8 @@ export interface PolishedWarpOptions {
   earliestStartS?: number;
   /** s: ... nor reach its last frame after this (the take is still after its motion). */
   latestEndS?: number;
+  /** Whether the clip moves at its start, at its end (easeEnds). */
+  eases?: readonly [boolean, boolean];
 }
 
 /**
@@ -529,6 +603,7 @@ export function polishedWarpFromCurves(
   if (options.earliestStartS !== undefined)
     prob.earliestStart = gridRow(tS, options.earliestStartS);
   if (options.latestEndS !== undefined) prob.latestEnd = gridRow(tS, options.latestEndS);
+  if (options.eases !== undefined) prob.eases = options.eases;
   const sortedPins = [...pins].sort((x, y) => x[0] - y[0] || x[1] - y[1]);
   const pinRows: Anchor[] = sortedPins.map(([pt, ps]) => [gridRow(tS, pt), ps]);
   const { sourceT: dense, passes } = polishedDtwWarp(prob, sourceT, pinRows);

@@ -18,6 +18,7 @@
  */
 import { gridRow, warpKnots, type Anchor, type Curves } from './dtw';
 import {
+  easedIntegral,
   envelope,
   interp,
   LONG_TAKE_S,
@@ -286,6 +287,24 @@ function stretch(prob: WarpProblem, a: number, b: number, pins: readonly Anchor[
   return Float64Array.from(prob.t, (t) => linearWarp(kt, ks, t));
 }
 
+/** s: the eases tried at the ends of the first span (easedStretch). */
+export const EASES_S: readonly number[] = [1.0];
+
+/** The stretch of the clip over [a, b] with each end where the clip moves (`prob.eases`) eased
+ * from (to) rest over easeS (easedIntegral: the speed rises from 0 over easeS centred on a, and
+ * falls so around b), the straight part unchanged. Not clamped. */
+export function easedStretch(prob: WarpProblem, a: number, b: number, easeS: number): Float64Array {
+  const S = prob.durationS;
+  const v = S / (b - a);
+  const w = Math.min(easeS, b - a);
+  const [easeIn, easeOut] = prob.eases ?? [false, false];
+  return Float64Array.from(prob.t, (t) => {
+    if (t < 0.5 * (a + b))
+      return easeIn ? v * w * easedIntegral((t - (a - 0.5 * w)) / w) : v * (t - a);
+    return easeOut ? S - v * w * easedIntegral((b + 0.5 * w - t) / w) : v * (t - a);
+  });
+}
+
 /** The dtw warp's knots, its DTW passes and the span it started from: polishedDtwWarp from the
  * stretch over each of the first DTW_STARTS + 1 spans (one for a long take), the first also
  * from `throughPairs` (a warp through the proposed pairs) where that matches better; the warp
@@ -305,8 +324,16 @@ export function bestOfStarts(
     passes: number;
     span: Span;
   } | null = null;
-  spans.slice(0, prob.long ? 1 : DTW_STARTS + 1).forEach(([a, b], k) => {
-    let initial = stretch(prob, a, b, sorted);
+  const starts: [Span, Float64Array | null][] = spans
+    .slice(0, prob.long ? 1 : DTW_STARTS + 1)
+    .map((span) => [span, null]);
+  const [ea, eb] = (spans[0] ?? [0, 0]) as Span;
+  if (!sorted.length && !prob.long && spans.length && (prob.eases ?? []).some((e) => e)) {
+    for (const w of EASES_S)
+      if (eb - ea > 2 * w) starts.push([[ea, eb], easedStretch(prob, ea, eb, w)]);
+  }
+  starts.forEach(([[a, b], given], k) => {
+    let initial = given ?? stretch(prob, a, b, sorted);
     if (
       k === 0 &&
       throughPairs !== null &&
@@ -335,6 +362,9 @@ export interface DtwFromCurvesOptions {
   onPace?: (pace: number) => void;
   /** The warp on the grid through pairs proposed on the spans (the first the best), or null. */
   throughPairs?: (spans: readonly Span[]) => Float64Array | null;
+  /** Whether the clip moves at its first and at its last key (accmocap.retime.moving_ends):
+   * those ends may be eased from (to) rest. */
+  eases?: readonly [boolean, boolean];
 }
 
 /**
@@ -377,6 +407,7 @@ export function dtwFromCurves(
     long: at(tS, n - 1) - at(tS, 0) > LONG_TAKE_S,
     rateHz: frameRateHz(tS),
   };
+  if (options.eases !== undefined) prob.eases = options.eases;
   const { spans, ends } = planStarts(prob, clipCurves, keyHz, pins);
   const [a, b] = spans[0] as Span;
   options.onPace?.(durationS / (b - a));

@@ -359,6 +359,8 @@ const dtwPolishVector: Adapter = (input) => {
   const options: PolishedWarpOptions = {};
   if (typeof lo === 'number') options.earliestStartS = lo;
   if (typeof hi === 'number') options.latestEndS = hi;
+  const eases = input['eases'];
+  if (Array.isArray(eases)) options.eases = [eases[0] === true, eases[1] === true];
   const r = polishedWarpFromCurves(
     t,
     rows(input, 'measured'),
@@ -390,6 +392,9 @@ const dtwSpanVector: Adapter = (input) => {
     shown,
     clip,
     num(input, 'key_hz'),
+    Array.isArray(input['eases'])
+      ? { eases: [input['eases'][0] === true, input['eases'][1] === true] }
+      : {},
   );
   return {
     knots_take_t: r.takeT,

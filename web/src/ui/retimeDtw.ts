@@ -63,6 +63,62 @@ function resample(t: ArrayLike<number>, y: ArrayLike<number>, grid: Float64Array
   return out;
 }
 
+/** lowpassZeroPhase of one column (n values), each end first extended by its point reflection
+ * (2 x[0] − x[k]), so a point that moves at the first (last) key keeps its velocity there
+ * (accmocap.retime.lowpass_keeping_ends: the plain filter stops a clip cut mid-motion). */
+export function lowpassKeepingEnds(
+  x: Float64Array,
+  cutoffHz: number,
+  rateHz: number,
+): Float64Array {
+  const n = x.length;
+  const pad = Math.min(n - 1, Math.ceil((3 * rateHz) / cutoffHz));
+  if (pad < 1) return lowpassZeroPhase(x, cutoffHz, rateHz);
+  const ext = new Float64Array(n + 2 * pad);
+  const first = x[0] as number;
+  const last = x[n - 1] as number;
+  for (let k = 0; k < pad; k++) ext[k] = 2 * first - (x[pad - k] as number);
+  ext.set(x, pad);
+  for (let k = 0; k < pad; k++) ext[pad + n + k] = 2 * last - (x[n - 2 - k] as number);
+  lowpassZeroPhase(ext, cutoffHz, rateHz);
+  x.set(ext.subarray(pad, pad + n));
+  return x;
+}
+
+/** The clip "moves" at its first (last) key when a point's step there is at least this share of
+ * its median step (accmocap.retime.EASE_MOVING): dtw may ease that end from (to) rest. */
+export const EASE_MOVING = 0.5;
+
+/** Whether the clip moves at its first and at its last key (accmocap.retime.moving_ends);
+ * points: frames × K × 3. */
+export function movingEnds(points: Float64Array, K: number): [boolean, boolean] {
+  const F = points.length / (3 * K);
+  if (F - 1 < 3) return [false, false];
+  const step = (f: number, k: number): number => {
+    const a = 3 * (f * K + k);
+    const b = a + 3 * K;
+    return Math.hypot(
+      (points[b] as number) - (points[a] as number),
+      (points[b + 1] as number) - (points[a + 1] as number),
+      (points[b + 2] as number) - (points[a + 2] as number),
+    );
+  };
+  let first = 0;
+  let last = 0;
+  for (let k = 0; k < K; k++) {
+    const steps = Array.from({ length: F - 1 }, (_, f) => step(f, k)).sort((x, y) => x - y);
+    const m = steps.length;
+    const median =
+      m % 2
+        ? (steps[(m - 1) / 2] as number)
+        : 0.5 * ((steps[m / 2 - 1] as number) + (steps[m / 2] as number));
+    const med = Math.max(median, 1e-12);
+    first = Math.max(first, step(0, k) / med);
+    last = Math.max(last, step(F - 2, k) / med);
+  }
+  return [first >= EASE_MOVING, last >= EASE_MOVING];
+}
+
 /** Dense knots of the dtw warp thinned for the time map, or null when nothing can be compared. */
 export function dtwKnotsFor(
   inputs: DtwInputs,
@@ -127,7 +183,7 @@ export function dtwKnotsFor(
     const column = new Float64Array(frameCount);
     for (let c = 0; c < 3 * K; c++) {
       for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
-      lowpassZeroPhase(column, cutoff, clip.fps);
+      lowpassKeepingEnds(column, cutoff, clip.fps);
       for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
     }
     shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
@@ -229,6 +285,7 @@ export function dtwKnotsFor(
     {
       onPace,
       throughPairs,
+      eases: movingEnds(points, K),
     },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
