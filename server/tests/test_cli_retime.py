@@ -235,3 +235,16 @@ def test_the_clips_source_clock_low_pass_keeps_its_ends_moving(files):
     ease_out = (prob.t >= motion.end_s) & (prob.t < motion.stop_s)
     off = np.abs(prob.measured - prob.synthesise(truth))[ease_out].mean()
     assert off < 0.06, off
+
+
+def test_a_clip_moving_at_an_end_may_be_eased_there(files):
+    """dtw eases an end from (to) rest only where the clip moves at that key (a point's step
+    there at least half its median step): the walk cut mid-stride moves at both; held for its
+    last keys, it ends at rest."""
+    from accmocap.retime.animation import SensorPair, load_animation
+    from accmocap.retime.retime import moving_ends
+
+    anim = load_animation(files["slow"], [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)])
+    assert moving_ends(anim.points_m) == (True, True)
+    held = np.concatenate([anim.points_m, np.repeat(anim.points_m[-1:], 3, axis=0)])
+    assert moving_ends(held) == (True, False)

@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         if map_part is not None:
             with open(map_part, "w", newline="") as fh:
                 fh.write("t,source_t\n")
-                fh.writelines(f"{a:.6f},{b:.6f}\n" for a, b in zip(t, source_t, strict=True))
+                fh.writelines(f"{a:.6f},{b:.9f}\n" for a, b in zip(t, source_t, strict=True))
     if not args.quiet:
         print(
             f"{args.output}: {n} frames at {args.fps:g} fps, take {result.start_s:.3f}-"

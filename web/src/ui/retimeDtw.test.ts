@@ -13,7 +13,7 @@ import { findCurvePeaks } from '../mocap/peaks';
 import { proposeFor, timeMapOf } from '../session/retiming';
 import { linearWarp } from '../mocap/warp';
 import type { Frames } from '../session/framesBinary';
-import { dtwKnotsFor } from './retimeDtw';
+import { dtwKnotsFor, lowpassKeepingEnds, movingEnds } from './retimeDtw';
 import {
   dtwRequest,
   DtwRunner,
@@ -460,5 +460,36 @@ describe('dtw on the peak timeline', () => {
       expect(knots?.sourceT).not.toEqual(without?.sourceT); // the turn channels were compared
       runner.dispose();
     });
+  });
+});
+
+describe('the clip as the page low-passes it (accmocap.retime twins)', () => {
+  it('keeps a point moving at its first and last key (the plain filter stops it there)', () => {
+    const x = Float64Array.from({ length: 90 }, (_, i) => (3 * i) / 89);
+    const y = lowpassKeepingEnds(Float64Array.from(x), 3.75, 30);
+    let worst = 0;
+    for (let i = 1; i < 89; i++) {
+      worst = Math.max(
+        worst,
+        Math.abs((y[i - 1] as number) - 2 * (y[i] as number) + (y[i + 1] as number)),
+      );
+    }
+    expect(worst).toBeLessThan(1e-6);
+    // as accmocap.retime.lowpass_keeping_ends on [0, 1, 4, 9, ...]: a curved track, same numbers
+    const sq = Float64Array.from({ length: 40 }, (_, i) => (i * i) / 100);
+    const out = lowpassKeepingEnds(sq, 3.0, 30);
+    expect(out[0]).toBeCloseTo(-6.567909134071702e-7, 9);
+    expect(out[39]).toBeCloseTo(15.209999994040452, 9);
+  });
+
+  it('says a clip moves at an end where its step there is half its median step or more', () => {
+    // two points, 10 keys: moving at the start, held for the last two keys
+    const K = 2;
+    const F = 10;
+    const points = new Float64Array(3 * K * F);
+    for (let f = 0; f < F; f++) {
+      for (let k = 0; k < K; k++) points[3 * (f * K + k)] = Math.min(f, F - 2) * (k + 1);
+    }
+    expect(movingEnds(points, K)).toEqual([true, false]);
   });
 });
