@@ -20,7 +20,7 @@ from the same curves:
    that matches better (``ease_ends``).
 
 Steps 2, 4, 5 and 6 only without pins (they would move them). A ``long`` take (more than 90 s)
-gets the quick form: two DTW passes, the finest polish level only, no bridges.
+gets the quick form: two DTW passes, the finest polish level only, no bridges, no eases.
 
 TypeScript twin: web/src/mocap/dtwPolish.ts (shared/vectors/mocap.dtw_polish).
 """
@@ -143,7 +143,10 @@ def polished_dtw_warp(
             window = (a_s - BRIDGE_REACH_S, b_s + BRIDGE_REACH_S)
             for knot_s, steps in REFINE_LEVELS:
                 dense = refine_shifts_at(prob, dense, knot_s, steps, window=window)
-        dense = keep_within_ends(prob, ease_ends(prob, keep_pace_at_ends(prob, dense)))
+        dense = keep_pace_at_ends(prob, dense)
+        if not prob.long:  # each try synthesises the whole take
+            dense = ease_ends(prob, dense)
+        dense = keep_within_ends(prob, dense)
     return dense, passes
 
 

@@ -15,7 +15,7 @@
  * 6. the pace kept at the ends (`keepPaceAtEnds`), then each end eased from (to) rest where that
  *    matches better (`easeEnds`).
  * Steps 2, 4, 5 and 6 only without pins (they would move them); a long take (> 90 s) gets the
- * quick form (two passes, the finest polish level only, no bridges).
+ * quick form (two passes, the finest polish level only, no bridges, no eases).
  *
  * Curves per channel (one array of N rows per sensor pair). Python twin:
  * server/accmocap/mocap/dtw_polish.py (shared/vectors/mocap.dtw_polish).
@@ -494,7 +494,9 @@ export function polishedDtwWarp(
         dense = refineShiftsAt(prob, dense, knotS, steps, false, window);
       }
     }
-    dense = keepWithinEnds(prob, easeEnds(prob, keepPaceAtEnds(prob, dense)));
+    dense = keepPaceAtEnds(prob, dense);
+    if (!prob.long) dense = easeEnds(prob, dense); // each try synthesises the whole take
+    dense = keepWithinEnds(prob, dense);
   }
   return { sourceT: dense, passes: settled.passes };
 }
