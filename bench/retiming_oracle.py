@@ -30,17 +30,16 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "server"))
 
-import retiming as B  # noqa: E402
-
-from accmocap.commands.retime import parse_pairs  # noqa: E402
-from accmocap.mocap import dtw as D  # noqa: E402
-from accmocap.mocap import dtw_polish as P  # noqa: E402
-from accmocap.mocap.dtw import warp_knots  # noqa: E402
-from accmocap.mocap.dtw_span import best_of_starts, plan_starts  # noqa: E402
-from accmocap.retime import retime as R  # noqa: E402
-from accmocap.retime.animation import load_animation  # noqa: E402
-from accmocap.retime.take import load_take  # noqa: E402
-from accmocap.sim.bvh import BvhMotion  # noqa: E402
+import retiming as B
+from accmocap.commands.retime import parse_pairs
+from accmocap.mocap import dtw as D
+from accmocap.mocap import dtw_polish as P
+from accmocap.mocap.dtw import warp_knots
+from accmocap.mocap.dtw_span import best_of_starts, plan_starts
+from accmocap.retime import retime as R
+from accmocap.retime.animation import load_animation
+from accmocap.retime.take import load_take
+from accmocap.sim.bvh import BvhMotion
 
 
 @contextlib.contextmanager

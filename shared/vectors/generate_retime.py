@@ -416,7 +416,8 @@ def dtw_polish(rng: np.random.Generator) -> None:
         ),
         (
             "eased",
-            "the clip moving at both ends: each end eased from (to) rest where that matches better",
+            "the clip moving at both ends: each end eased from (to) rest (half a key past the end) "
+            "where that matches better",
             [],
             None,
             None,
@@ -435,8 +436,9 @@ def dtw_polish(rng: np.random.Generator) -> None:
             earliest_start_s=lo,
             latest_end_s=hi,
             eases=eases,
+            rest_beyond_s=0.5 / 30 if any(eases) else 0.0,
         )
-        extra = {"eases": list(eases)} if any(eases) else {}
+        extra = {"eases": list(eases), "rest_beyond_s": 0.5 / 30} if any(eases) else {}
         write(
             "mocap.dtw_polish",
             name,
@@ -514,6 +516,7 @@ def dtw_span(rng: np.random.Generator) -> None:
             clip,
             30.0,
             eases=eases,
+            rest_beyond_s=0.5 / 30 if any(eases) else 0.0,
         )
         lo, hi = r["ends"]
         write(
@@ -533,7 +536,7 @@ def dtw_span(rng: np.random.Generator) -> None:
                 "clip": clip.T,
                 "pace": pace,
                 "key_hz": 30.0,
-                **({"eases": list(eases)} if any(eases) else {}),
+                **({"eases": list(eases), "rest_beyond_s": 0.5 / 30} if any(eases) else {}),
             },
             {
                 "knots_take_t": r["take_t"],

@@ -277,6 +277,7 @@ def _dtw_polish(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         inp.get("earliest_start_s"),
         inp.get("latest_end_s"),
         tuple(inp.get("eases", (False, False))),
+        inp.get("rest_beyond_s", 0.0),
     )
     return {"knots_take_t": kt, "knots_source_t": ks, "passes": passes}
 
@@ -338,6 +339,7 @@ def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
         clip.T,
         inp["key_hz"],
         eases=tuple(inp.get("eases", (False, False))),
+        rest_beyond_s=inp.get("rest_beyond_s", 0.0),
     )
     lo, hi = r["ends"]
     return {

@@ -100,6 +100,7 @@ class WarpProblem:
     long: bool = False  # the quick pipeline
     rate_hz: float = 0.0  # Hz, the grid's rate (0: 1 / its median step)
     eases: tuple[bool, bool] = (False, False)  # the clip moves at its start, its end: ease_ends
+    rest_beyond_s: float = 0.0  # ease_ends: the motion comes to rest this far past the last key
 
     def __post_init__(self) -> None:
         if self.rate_hz <= 0:
@@ -385,7 +386,7 @@ def ease_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64
                 continue
             if at_end:
                 v = (out[j] - out[j - window]) / (t[j] - t[j - window])
-                left = S - out[j]
+                left = S + prob.rest_beyond_s - out[j]
                 w = min(2.0 * left / v, t[hi] - t[j]) if v > 0 else 0.0
             else:
                 v = (out[j + window] - out[j]) / (t[j + window] - t[j])
@@ -395,7 +396,10 @@ def ease_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64
                 continue
             trial = out.copy()
             if at_end:
-                trial[j:] = S - 2.0 * left * eased_integral((t[j] + w - t[j:]) / w)
+                rest = S + prob.rest_beyond_s
+                trial[j:] = np.minimum(
+                    rest - 2.0 * left * eased_integral((t[j] + w - t[j:]) / w), S
+                )
             else:
                 trial[: j + 1] = 2.0 * left * eased_integral((t[: j + 1] - (t[j] - w)) / w)
             c = prob.cost(trial)
@@ -416,6 +420,7 @@ def polished_warp_from_curves(
     earliest_start_s: float | None = None,
     latest_end_s: float | None = None,
     eases: tuple[bool, bool] = (False, False),
+    rest_beyond_s: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """The dtw warp's knots (take_t, source_t) and the DTW passes run, as `accmocap retime`
     makes it from one start: t_s (N,) a uniform grid on the take's clock; measured (N, P) the
@@ -423,7 +428,8 @@ def polished_warp_from_curves(
     pins (take time, source time); resynthesise: source times (N,) -> the clip's curves (N, P)
     (soft-clipped here); the clip may not leave its first frame before earliest_start_s nor
     reach its last after latest_end_s (where the take is still); ``eases``: whether the clip
-    moves at its start, at its end (ease_ends)."""
+    moves at its start, at its end (ease_ends), and an eased end comes to rest rest_beyond_s
+    (of the clip) past its last key."""
     t = np.asarray(t_s, dtype=np.float64)
     m = np.asarray(measured, dtype=np.float64)
     if m.ndim == 1:
@@ -437,7 +443,14 @@ def polished_warp_from_curves(
         None if latest_end_s is None else grid_row(t, latest_end_s),
     )
     prob = WarpProblem(
-        t, soft_clip(m), synthesise, duration_s, ends, t[-1] - t[0] > LONG_TAKE_S, eases=eases
+        t,
+        soft_clip(m),
+        synthesise,
+        duration_s,
+        ends,
+        t[-1] - t[0] > LONG_TAKE_S,
+        eases=eases,
+        rest_beyond_s=rest_beyond_s,
     )
     sorted_pins = sorted(pins)
     pin_rows = [(grid_row(t, pt), ps) for pt, ps in sorted_pins]

@@ -214,13 +214,19 @@ def eased_stretch(prob: WarpProblem, a: float, b: float, ease_s: float) -> NDArr
     """The stretch of the clip over [a, b] with each end where the clip moves (``prob.eases``)
     eased from (to) rest over ease_s (dtw_polish.eased_integral: the speed rises from 0 over
     ease_s centred on a, and falls so around b), the straight part unchanged: the clip leaves
-    its first frame ease_s / 2 before a. Not clamped."""
+    its first frame ease_s / 2 before a; the eased end comes to rest ``prob.rest_beyond_s`` past
+    the clip's end (and holds the end from where it reaches it). Not clamped."""
     S = prob.duration_s
     v = S / (b - a)
     w = min(ease_s, b - a)
     t = prob.t
     head = v * w * eased_integral((t - (a - 0.5 * w)) / w) if prob.eases[0] else v * (t - a)
-    tail = S - v * w * eased_integral(((b + 0.5 * w) - t) / w) if prob.eases[1] else v * (t - a)
+    d = prob.rest_beyond_s
+    tail = (
+        np.minimum(S + d - v * w * eased_integral(((b + 0.5 * w + d / v) - t) / w), S)
+        if prob.eases[1]
+        else v * (t - a)
+    )
     return np.where(t < 0.5 * (a + b), head, tail)
 
 
@@ -270,6 +276,7 @@ def dtw_from_curves(
     through_pairs: Callable[[list[tuple[float, float]]], NDArray[np.float64] | None] | None = None,
     on_pace: Callable[[float], None] | None = None,
     eases: tuple[bool, bool] = (False, False),
+    rest_beyond_s: float = 0.0,
 ) -> dict:
     """The whole dtw of `accmocap retime` from curves: t_s (N,) a uniform grid on the take's
     clock; measured (N, P) the take's curves (low-passed; soft-clipped here); resynthesise:
@@ -278,7 +285,8 @@ def dtw_from_curves(
     best span before the passes (the command line low-passes the clip's points on its own clock
     at it); ``through_pairs`` gives the warp on the grid through pairs proposed on that span
     (or None); ``eases``: whether the clip moves at its first and at its last key
-    (retime.moving_ends; those ends may be eased). Returns knots take_t, source_t, passes, the
+    (retime.moving_ends; those ends may be eased; an eased end comes to rest rest_beyond_s past
+    the last key). Returns knots take_t, source_t, passes, the
     spans tried, the end rows and the span the kept warp started from."""
     t = np.asarray(t_s, dtype=np.float64)
     m = np.asarray(measured, dtype=np.float64).reshape(len(t), -1)
@@ -287,7 +295,13 @@ def dtw_from_curves(
         return soft_clip(np.asarray(resynthesise(s), dtype=np.float64).reshape(m.shape))
 
     prob = WarpProblem(
-        t, soft_clip(m), synthesise, duration_s, long=t[-1] - t[0] > LONG_TAKE_S, eases=eases
+        t,
+        soft_clip(m),
+        synthesise,
+        duration_s,
+        long=t[-1] - t[0] > LONG_TAKE_S,
+        eases=eases,
+        rest_beyond_s=rest_beyond_s,
     )
     spans, ends = plan_starts(prob, clip_curves, key_hz, pins)
     a, b = spans[0]

@@ -86,6 +86,11 @@ TURN_WEIGHT = 0.4
 # at its end but the pirouette slowed 2x, whose points there step 0.13-0.40 of their median,
 # the others 0.59 or more)
 EASE_MOVING = 0.5
+# ... and an eased end comes to rest this far past the clip's last key (keys): a clip cut from a
+# motion ends somewhere within the key after its last one (the bench's clips: 0-1 key early, so
+# the truth reaches the last key up to 0.3 s before its ease ends); half a key is the middle
+# (bench seeds 1-4, walk 2x arms: p95 80 / 40 / 146 / 77 -> 25 / 22 / .. ms for seeds 2 / 4)
+REST_BEYOND_KEYS = 0.5
 # Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
 # polish only: dtw_polish): every search step synthesises the whole take, and 10 minutes must
 # retime in seconds.
@@ -222,6 +227,7 @@ class _Problem:
             self.long,
             self.rate_hz,
             self.eases,
+            REST_BEYOND_KEYS * self.anim.bvh.frame_time_s,
         )
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:

@@ -141,6 +141,8 @@ export interface WarpProblem {
   rateHz: number;
   /** Whether the clip moves at its start, at its end: easeEnds eases only those (none unset). */
   eases?: readonly [boolean, boolean];
+  /** s of the clip: an eased end comes to rest this far past the last key (0 unset). */
+  restBeyondS?: number;
 }
 
 /** Mean |measured − synthesise(sourceT)| over all channels and rows. */
@@ -411,6 +413,7 @@ export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
   const reach = roundInt(EASE_REACH_S * prob.rateHz);
   const lo = prob.earliestStart ?? 0;
   const hi = prob.latestEnd ?? n - 1;
+  const beyond = prob.restBeyondS ?? 0;
   let out: Float64Array = Float64Array.from(src);
   for (const atEnd of [false, true]) {
     if (!(prob.eases?.[atEnd ? 1 : 0] ?? false)) continue;
@@ -425,7 +428,7 @@ export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
       let w: number;
       if (atEnd) {
         v = (at(out, j) - at(out, j - window)) / (at(t, j) - at(t, j - window));
-        left = S - at(out, j);
+        left = S + beyond - at(out, j);
         w = v > 0 ? Math.min((2 * left) / v, at(t, hi) - at(t, j)) : 0;
       } else {
         v = (at(out, j + window) - at(out, j)) / (at(t, j + window) - at(t, j));
@@ -436,7 +439,9 @@ export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
       const trial = Float64Array.from(out);
       if (atEnd) {
         const tEnd = at(t, j) + w;
-        for (let i = j; i < n; i++) trial[i] = S - 2 * left * easedIntegral((tEnd - at(t, i)) / w);
+        for (let i = j; i < n; i++) {
+          trial[i] = Math.min(S + beyond - 2 * left * easedIntegral((tEnd - at(t, i)) / w), S);
+        }
       } else {
         const tStart = at(t, j) - w;
         for (let i = 0; i <= j; i++) trial[i] = 2 * left * easedIntegral((at(t, i) - tStart) / w);
@@ -565,6 +570,8 @@ export interface PolishedWarpOptions {
   latestEndS?: number;
   /** Whether the clip moves at its start, at its end (easeEnds). */
   eases?: readonly [boolean, boolean];
+  /** s of the clip: an eased end comes to rest this far past the last key. */
+  restBeyondS?: number;
 }
 
 /**
@@ -606,6 +613,7 @@ export function polishedWarpFromCurves(
     prob.earliestStart = gridRow(tS, options.earliestStartS);
   if (options.latestEndS !== undefined) prob.latestEnd = gridRow(tS, options.latestEndS);
   if (options.eases !== undefined) prob.eases = options.eases;
+  if (options.restBeyondS !== undefined) prob.restBeyondS = options.restBeyondS;
   const sortedPins = [...pins].sort((x, y) => x[0] - y[0] || x[1] - y[1]);
   const pinRows: Anchor[] = sortedPins.map(([pt, ps]) => [gridRow(tS, pt), ps]);
   const { sourceT: dense, passes } = polishedDtwWarp(prob, sourceT, pinRows);

@@ -301,7 +301,10 @@ export function easedStretch(prob: WarpProblem, a: number, b: number, easeS: num
   return Float64Array.from(prob.t, (t) => {
     if (t < 0.5 * (a + b))
       return easeIn ? v * w * easedIntegral((t - (a - 0.5 * w)) / w) : v * (t - a);
-    return easeOut ? S - v * w * easedIntegral((b + 0.5 * w - t) / w) : v * (t - a);
+    const d = prob.restBeyondS ?? 0;
+    return easeOut
+      ? Math.min(S + d - v * w * easedIntegral((b + 0.5 * w + d / v - t) / w), S)
+      : v * (t - a);
   });
 }
 
@@ -365,6 +368,9 @@ export interface DtwFromCurvesOptions {
   /** Whether the clip moves at its first and at its last key (accmocap.retime.moving_ends):
    * those ends may be eased from (to) rest. */
   eases?: readonly [boolean, boolean];
+  /** s of the clip: an eased end comes to rest this far past the last key (half a key: the
+   * motion the clip was cut from ends somewhere in the key after its last). */
+  restBeyondS?: number;
 }
 
 /**
@@ -408,6 +414,7 @@ export function dtwFromCurves(
     rateHz: frameRateHz(tS),
   };
   if (options.eases !== undefined) prob.eases = options.eases;
+  if (options.restBeyondS !== undefined) prob.restBeyondS = options.restBeyondS;
   const { spans, ends } = planStarts(prob, clipCurves, keyHz, pins);
   const [a, b] = spans[0] as Span;
   options.onPace?.(durationS / (b - a));

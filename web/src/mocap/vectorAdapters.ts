@@ -361,6 +361,8 @@ const dtwPolishVector: Adapter = (input) => {
   if (typeof hi === 'number') options.latestEndS = hi;
   const eases = input['eases'];
   if (Array.isArray(eases)) options.eases = [eases[0] === true, eases[1] === true];
+  const beyond = input['rest_beyond_s'];
+  if (typeof beyond === 'number') options.restBeyondS = beyond;
   const r = polishedWarpFromCurves(
     t,
     rows(input, 'measured'),
@@ -393,7 +395,10 @@ const dtwSpanVector: Adapter = (input) => {
     clip,
     num(input, 'key_hz'),
     Array.isArray(input['eases'])
-      ? { eases: [input['eases'][0] === true, input['eases'][1] === true] }
+      ? {
+          eases: [input['eases'][0] === true, input['eases'][1] === true],
+          restBeyondS: typeof input['rest_beyond_s'] === 'number' ? input['rest_beyond_s'] : 0,
+        }
       : {},
   );
   return {

@@ -88,6 +88,9 @@ export function lowpassKeepingEnds(
 /** The clip "moves" at its first (last) key when a point's step there is at least this share of
  * its median step (accmocap.retime.EASE_MOVING): dtw may ease that end from (to) rest. */
 export const EASE_MOVING = 0.5;
+/** Keys: an eased end comes to rest this far past the clip's last key
+ * (accmocap.retime.REST_BEYOND_KEYS). */
+export const REST_BEYOND_KEYS = 0.5;
 
 /** Whether the clip moves at its first and at its last key (accmocap.retime.moving_ends);
  * points: frames × K × 3. */
@@ -286,6 +289,7 @@ export function dtwKnotsFor(
       onPace,
       throughPairs,
       eases: movingEnds(points, K),
+      restBeyondS: REST_BEYOND_KEYS / clip.fps,
     },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
