@@ -363,7 +363,8 @@ def ease_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64
     EASE_STEP_S within EASE_REACH_S of the warp's end, the ease (eased_integral) that meets the
     warp at j with its value s_j and its pace v_j (over PACE_WINDOW_S beyond j) replaces the warp
     up to j: it leaves 0 at t_j - 2 s_j / v_j. One that would begin before the take (before the
-    ends' row) begins there instead, faster. The cheapest is kept where it costs less than the
+    ends' row) begins there instead, faster; at the start the ease from the earliest row (the
+    take's first, or where it starts moving) to j is tried too. The cheapest is kept where it costs less than the
     warp; the start first, then the end; only at the ends where the clip moves (``prob.eases``:
     a clip that starts or ends at rest needs no ease)."""
     S = prob.duration_s
@@ -394,17 +395,20 @@ def ease_ends(prob: WarpProblem, src: NDArray[np.float64]) -> NDArray[np.float64
                 w = min(2.0 * left / v, t[j] - t[lo]) if v > 0 else 0.0
             if not (left > 0 and w > 0):
                 continue
-            trial = out.copy()
-            if at_end:
-                rest = S + prob.rest_beyond_s
-                trial[j:] = np.minimum(
-                    rest - 2.0 * left * eased_integral((t[j] + w - t[j:]) / w), S
-                )
-            else:
-                trial[: j + 1] = 2.0 * left * eased_integral((t[: j + 1] - (t[j] - w)) / w)
-            c = prob.cost(trial)
-            if c < best_cost:
-                best_cost, best = c, trial
+            # at the start, also the ease from the earliest row (where the take starts moving)
+            widths = [w] if at_end or t[j] - t[lo] <= w else [w, t[j] - t[lo]]
+            for w in widths:
+                trial = out.copy()
+                if at_end:
+                    rest = S + prob.rest_beyond_s
+                    trial[j:] = np.minimum(
+                        rest - 2.0 * left * eased_integral((t[j] + w - t[j:]) / w), S
+                    )
+                else:
+                    trial[: j + 1] = 2.0 * left * eased_integral((t[: j + 1] - (t[j] - w)) / w)
+                c = prob.cost(trial)
+                if c < best_cost:
+                    best_cost, best = c, trial
         if best is not None:
             out = best
     return out

@@ -401,7 +401,8 @@ export function easedIntegral(x: number): number {
  * and stops at rest, which the curves hardly show. For each join row j every EASE_STEP_S within
  * EASE_REACH_S of the warp's end, the ease (easedIntegral) that meets the warp at j with its
  * value and its pace (over PACE_WINDOW_S beyond j) replaces the warp up to j; one that would
- * begin before the take (before the end rows) begins there, faster. The cheapest is kept where
+ * begin before the take (before the end rows) begins there, faster; at the start the ease from
+ * the earliest row to j is tried too. The cheapest is kept where
  * it costs less than the warp; the start first, then the end; only at the ends where the clip
  * moves (`prob.eases`: a clip that starts or ends at rest needs no ease). */
 export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
@@ -436,20 +437,30 @@ export function easeEnds(prob: WarpProblem, src: Float64Array): Float64Array {
         w = v > 0 ? Math.min((2 * left) / v, at(t, j) - at(t, lo)) : 0;
       }
       if (!(left > 0 && w > 0)) continue;
-      const trial = Float64Array.from(out);
-      if (atEnd) {
-        const tEnd = at(t, j) + w;
-        for (let i = j; i < n; i++) {
-          trial[i] = Math.min(S + beyond - 2 * left * easedIntegral((tEnd - at(t, i)) / w), S);
+      // at the start, also the ease from the earliest row (where the take starts moving)
+      const fromLo = at(t, j) - at(t, lo);
+      const widths = atEnd || fromLo <= w ? [w] : [w, fromLo];
+      for (const width of widths) {
+        const trial = Float64Array.from(out);
+        if (atEnd) {
+          const tEnd = at(t, j) + width;
+          for (let i = j; i < n; i++) {
+            trial[i] = Math.min(
+              S + beyond - 2 * left * easedIntegral((tEnd - at(t, i)) / width),
+              S,
+            );
+          }
+        } else {
+          const tStart = at(t, j) - width;
+          for (let i = 0; i <= j; i++) {
+            trial[i] = 2 * left * easedIntegral((at(t, i) - tStart) / width);
+          }
         }
-      } else {
-        const tStart = at(t, j) - w;
-        for (let i = 0; i <= j; i++) trial[i] = 2 * left * easedIntegral((at(t, i) - tStart) / w);
-      }
-      const c = warpCost(prob, trial);
-      if (c < bestCost) {
-        bestCost = c;
-        best = trial;
+        const c = warpCost(prob, trial);
+        if (c < bestCost) {
+          bestCost = c;
+          best = trial;
+        }
       }
     }
     if (best !== null) out = best;
