@@ -28,9 +28,13 @@ turns in the limb's frame, and this channel has timing where |a| − 1 has none.
    30 fps otherwise reach the compared band where the take eases in and out; where the take
    is still before or after its motion and the clip moves at that end, the clip may not play
    there (still_ends); one more start is the stretch over the take's motion; a straight
-   bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall) (on the bench,
-   seeds 1-4: median 6.8 ms, p95 51 ms with the turn channels (8.3 / 56 ms without), from
-   192 / 489 ms for the uniform stretch; bench/retiming.py);
+   bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall); where the clip
+   moves at its first (last) key (moving_ends), a performer starting (stopping) at rest eases
+   in (out): one more start is the stretch with eased ends, and each end is eased where that
+   matches better (dtw_polish.ease_ends). The points' low-pass on the clip's own clock keeps
+   their velocity at the clip's ends (lowpass_keeping_ends: a filter starting and ending at
+   rest stopped the clip there, and under the true warp the take's ease out matched the
+   resynthesis twice as badly). Figures: bench/retiming.py, README.md;
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
