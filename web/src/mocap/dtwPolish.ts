@@ -151,9 +151,11 @@ export function warpCost(prob: WarpProblem, sourceT: Float64Array): number {
 
 /** The activity envelope of each channel: |x| low-passed at ACTIVE_HZ. */
 export function envelope(prob: WarpProblem, x: Curves): Float64Array[] {
+  const hz = Math.min(ACTIVE_HZ, 0.45 * prob.rateHz);
   return x.map((ch) => {
-    const e = Float64Array.from(ch, Math.abs);
-    return lowpassZeroPhase(e, Math.min(ACTIVE_HZ, 0.45 * prob.rateHz), prob.rateHz);
+    const e = new Float64Array(ch.length);
+    for (let i = 0; i < e.length; i++) e[i] = Math.abs(at(ch, i));
+    return lowpassZeroPhase(e, hz, prob.rateHz);
   });
 }
 

@@ -60,17 +60,18 @@ export function sensorCurveG(aG: ArrayLike<number>): Float64Array {
   return out;
 }
 
-/** d²x/dt² of interleaved positions (m) at frameHz, central differences, ends repeated. */
-export function pointAcceleration(pM: ArrayLike<number>, frameHz: number): Float64Array {
+/** d²x/dt² of interleaved positions (m) at frameHz, central differences, ends repeated; into
+ * `out` (3 per frame) when given. */
+export function pointAcceleration(
+  pM: ArrayLike<number>,
+  frameHz: number,
+  out: Float64Array = new Float64Array(3 * Math.floor(pM.length / 3)),
+): Float64Array {
   const n = Math.floor(pM.length / 3);
   if (n < 3) throw new RangeError('an acceleration needs at least three frames');
-  const out = new Float64Array(3 * n);
   const f2 = frameHz * frameHz;
-  for (let i = 1; i < n - 1; i++) {
-    for (let c = 0; c < 3; c++) {
-      const p = (k: number): number => pM[3 * k + c] as number;
-      out[3 * i + c] = (p(i + 1) - 2 * p(i) + p(i - 1)) * f2;
-    }
+  for (let j = 3; j < 3 * (n - 1); j++) {
+    out[j] = ((pM[j + 3] as number) - 2 * (pM[j] as number) + (pM[j - 3] as number)) * f2;
   }
   out.copyWithin(0, 3, 6);
   out.copyWithin(3 * (n - 1), 3 * (n - 2), 3 * (n - 1));
@@ -104,21 +105,23 @@ export function pointSpecificForceG(pM: ArrayLike<number>, frameHz: number): Flo
  * at rest, 1 g, rad/s); f' by central differences, one-sided at the ends (numpy's gradient).
  * A fixed rotation of the frame (a sensor's mounting) leaves it unchanged.
  */
-export function turnRate(f: ArrayLike<number>, frameHz: number): Float64Array {
+export function turnRate(
+  f: ArrayLike<number>,
+  frameHz: number,
+  out: Float64Array = new Float64Array(Math.floor(f.length / 3)),
+): Float64Array {
   const n = Math.floor(f.length / 3);
-  const out = new Float64Array(n);
-  if (n < 2) return out;
-  const v = (i: number, c: number): number => f[3 * i + c] as number;
+  if (n < 2) return out.fill(0, 0, n);
   for (let i = 0; i < n; i++) {
-    const lo = i === 0 ? 0 : i - 1;
-    const hi = i === n - 1 ? n - 1 : i + 1;
+    const lo = 3 * (i === 0 ? 0 : i - 1);
+    const hi = 3 * (i === n - 1 ? n - 1 : i + 1);
     const h = i === 0 || i === n - 1 ? 1 : 2;
-    const dx = ((v(hi, 0) - v(lo, 0)) / h) * frameHz;
-    const dy = ((v(hi, 1) - v(lo, 1)) / h) * frameHz;
-    const dz = ((v(hi, 2) - v(lo, 2)) / h) * frameHz;
-    const x = v(i, 0);
-    const y = v(i, 1);
-    const z = v(i, 2);
+    const dx = (((f[hi] as number) - (f[lo] as number)) / h) * frameHz;
+    const dy = (((f[hi + 1] as number) - (f[lo + 1] as number)) / h) * frameHz;
+    const dz = (((f[hi + 2] as number) - (f[lo + 2] as number)) / h) * frameHz;
+    const x = f[3 * i] as number;
+    const y = f[3 * i + 1] as number;
+    const z = f[3 * i + 2] as number;
     const cross = norm3(y * dz - z * dy, z * dx - x * dz, x * dy - y * dx);
     out[i] = cross / Math.max(norm3(x, y, z), 1e-9);
   }
@@ -142,9 +145,12 @@ export function boneSpecificForceG(
     const fx = (acc[3 * i] as number) / G_MPS2;
     const fy = (acc[3 * i + 1] as number) / G_MPS2;
     const fz = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+    const r = 9 * i;
     for (let c = 0; c < 3; c++) {
-      const r = (j: number): number => boneRot[9 * i + 3 * j + c] as number;
-      out[3 * i + c] = r(0) * fx + r(1) * fy + r(2) * fz;
+      out[3 * i + c] =
+        (boneRot[r + c] as number) * fx +
+        (boneRot[r + 3 + c] as number) * fy +
+        (boneRot[r + 6 + c] as number) * fz;
     }
   }
   return out;
@@ -160,15 +166,25 @@ export function turnCurve(
   turnHz: number,
   smoothHz: number,
 ): Float64Array {
-  const x = Float64Array.from(f);
-  const n = Math.floor(x.length / 3);
+  return turnCurveInPlace(Float64Array.from(f), frameHz, turnHz, smoothHz);
+}
+
+/** turnCurve of f (interleaved), low-passing f itself; the curve into `out` when given. */
+export function turnCurveInPlace(
+  f: Float64Array,
+  frameHz: number,
+  turnHz: number,
+  smoothHz: number,
+  out?: Float64Array,
+): Float64Array {
+  const n = Math.floor(f.length / 3);
   if (turnHz > 0 && n) {
     const hz = Math.min(turnHz, 0.45 * frameHz);
-    for (let c = 0; c < 3; c++) lowpassZeroPhase(x, hz, frameHz, n, c, 3);
+    for (let c = 0; c < 3; c++) lowpassZeroPhase(f, hz, frameHz, n, c, 3);
   }
-  const out = turnRate(x, frameHz);
-  if (smoothHz > 0 && n) lowpassZeroPhase(out, Math.min(smoothHz, 0.45 * frameHz), frameHz);
-  return out;
+  const rate = turnRate(f, frameHz, out);
+  if (smoothHz > 0 && n) lowpassZeroPhase(rate, Math.min(smoothHz, 0.45 * frameHz), frameHz, n);
+  return rate;
 }
 
 function median(values: Float64Array): number {

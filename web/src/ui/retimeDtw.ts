@@ -18,7 +18,7 @@ import { autoPairs } from '../mocap/autoPairs';
 import { softClip } from '../mocap/dtwPolish';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
-import { boneSpecificForceG, pointSpecificForceG, turnCurve } from '../mocap/peaks';
+import { G_MPS2, pointAcceleration, turnCurve, turnCurveInPlace } from '../mocap/peaks';
 import { pointsCurveG, takeCurveG, TIME_MAP_HZ } from '../mocap/retimeCurves';
 import { SmoothWarp } from '../mocap/warp';
 import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
@@ -133,13 +133,18 @@ export function dtwKnotsFor(
     shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
-  // accmocap.retime's synthesise); called once per pass and polish step, so its scratch (the
-  // points shown, one point's track) is allocated once per job, not per call
+  // accmocap.retime's synthesise); called once per pass and polish step (about 1300 times in a
+  // 30 s take's job), so its scratch (the points shown, one point's track, its acceleration,
+  // its force in the bone's frame, each row's keys) is allocated once per job, not per call,
+  // and the |a| − 1 and turn channels share one acceleration
   const at = new Float64Array(3 * K * N);
   const one = new Float64Array(3 * N);
+  const acc = new Float64Array(3 * N);
   const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
-  const rot = turns ? new Float64Array(9 * K * N) : null;
-  const oneRot = turns ? new Float64Array(9 * N) : null;
+  const boneF = turns ? new Float64Array(3 * N) : null;
+  const key0 = turns ? new Int32Array(N) : null; // each row's key before, after, and where
+  const key1 = turns ? new Int32Array(N) : null;
+  const keyU = turns ? new Float64Array(N) : null;
   const lastKey = Math.max(frameCount - 1, 0);
   const keyed = shown; // the points as keyed (the peaks that pairs are made of)
   // |a| − 1 per point, then (withTurns, given the orientations) each point's turn channel
@@ -149,19 +154,21 @@ export function dtwKnotsFor(
     withTurns = false,
   ): Curves => {
     for (let i = 0; i < N; i++) spline.at(sourceT[i] as number, at, 3 * K * i);
-    const turning = withTurns && rot !== null && oneRot !== null && rotations !== undefined;
+    const turning =
+      withTurns &&
+      boneF !== null &&
+      key0 !== null &&
+      key1 !== null &&
+      keyU !== null &&
+      rotations !== undefined;
     if (turning) {
       // each bone's orientation between keys, element by element (accmocap.retime.animation)
       for (let i = 0; i < N; i++) {
         const x = Math.min(Math.max(sourceT[i] as number, 0), lastKey / clip.fps) * clip.fps;
         const f0 = Math.min(Math.max(Math.floor(x), 0), Math.max(frameCount - 2, 0));
-        const f1 = Math.min(f0 + 1, lastKey);
-        const u = x - f0;
-        for (let j = 0; j < 9 * K; j++) {
-          const a = rotations[9 * K * f0 + j] as number;
-          const b = rotations[9 * K * f1 + j] as number;
-          rot[9 * K * i + j] = (1 - u) * a + u * b;
-        }
+        key0[i] = f0;
+        key1[i] = Math.min(f0 + 1, lastKey);
+        keyU[i] = x - f0;
       }
     }
     const accel: Float64Array[] = [];
@@ -174,14 +181,35 @@ export function dtwKnotsFor(
         one[3 * i + 2] = at[from + 2] as number;
       }
       for (let c = 0; c < 3; c++) lowpassZeroPhase(one, cutHz, hz, N, c, 3);
-      const curve = pointSpecificForceG(one, hz); // pointsCurveG of one point, without its copies
-      for (let i = 0; i < N; i++) curve[i] = (curve[i] as number) - 1;
+      pointAcceleration(one, hz, acc);
+      // pointSpecificForceG of one point − 1 (pointsCurveG without its copies)
+      const curve = new Float64Array(N);
+      for (let i = 0; i < N; i++) {
+        const ax = acc[3 * i] as number;
+        const ay = acc[3 * i + 1] as number;
+        const az = (acc[3 * i + 2] as number) + G_MPS2;
+        curve[i] = Math.sqrt(ax * ax + ay * ay + az * az) / G_MPS2 - 1;
+      }
       accel.push(lowpassed(curve, hz));
       if (turning) {
+        // boneSpecificForceG with the bone's rotation interpolated in place (global <- bone:
+        // its transpose takes the force into the bone's frame)
         for (let i = 0; i < N; i++) {
-          for (let j = 0; j < 9; j++) oneRot[9 * i + j] = rot[9 * (i * K + k) + j] as number;
+          const fx = (acc[3 * i] as number) / G_MPS2;
+          const fy = (acc[3 * i + 1] as number) / G_MPS2;
+          const fz = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+          const u = keyU[i] as number;
+          const v = 1 - u;
+          const a = 9 * K * (key0[i] as number) + 9 * k;
+          const b = 9 * K * (key1[i] as number) + 9 * k;
+          for (let c = 0; c < 3; c++) {
+            const r0 = v * (rotations[a + c] as number) + u * (rotations[b + c] as number);
+            const r1 = v * (rotations[a + 3 + c] as number) + u * (rotations[b + 3 + c] as number);
+            const r2 = v * (rotations[a + 6 + c] as number) + u * (rotations[b + 6 + c] as number);
+            boneF[3 * i + c] = r0 * fx + r1 * fy + r2 * fz;
+          }
         }
-        const tc = turnCurve(boneSpecificForceG(one, oneRot, hz), hz, TURN_HZ, COMPARE_HZ);
+        const tc = turnCurveInPlace(boneF, hz, TURN_HZ, COMPARE_HZ, new Float64Array(N));
         for (let i = 0; i < N; i++) tc[i] = TURN_WEIGHT * (tc[i] as number);
         turn.push(tc);
       }
