@@ -103,16 +103,28 @@ export function spanCost(prob: WarpProblem, envM: Curves, sourceT: Float64Array)
   return sum / count;
 }
 
-/** [cost, start, end] of the best uniform stretch near [start, end], steps halving. */
+/** [cost, start, end] of the best uniform stretch near [start, end], steps halving. `costs`
+ * (span costs by "start end", shared by the searches of one findSpans) saves resynthesising a
+ * stretch already judged: the searches from several guesses meet and walk the same points. */
 export function patternSearch(
   prob: WarpProblem,
   envM: Curves,
   start0: number,
   end0: number,
+  costs: Map<string, number> = new Map(),
 ): [number, number, number] {
+  const costOf = (a: number, b: number): number => {
+    const key = `${a} ${b}`;
+    let c = costs.get(key);
+    if (c === undefined) {
+      c = spanCost(prob, envM, uniform(prob, a, b));
+      costs.set(key, c);
+    }
+    return c;
+  };
   let start = start0;
   let end = end0;
-  let best = spanCost(prob, envM, uniform(prob, start, end));
+  let best = costOf(start, end);
   let step = Math.max(0.1 * (end - start), 0.05);
   const moves: readonly (readonly [number, number])[] = [
     [-1, 0],
@@ -130,7 +142,7 @@ export function patternSearch(
       const s2 = start + ds * step;
       const e2 = end + de * step;
       if (e2 - s2 < MIN_SPAN_S) continue;
-      const c = spanCost(prob, envM, uniform(prob, s2, e2));
+      const c = costOf(s2, e2);
       if (c < best) {
         best = c;
         start = s2;
@@ -172,7 +184,8 @@ export function findSpans(prob: WarpProblem, clipCurves: Curves, keyHz: number):
     return out.length ? out : [[first, last]];
   }
   const envM = envelope(prob, prob.measured);
-  const found = long.map(([a, b]) => patternSearch(prob, envM, a, b));
+  const costs = new Map<string, number>();
+  const found = long.map(([a, b]) => patternSearch(prob, envM, a, b, costs));
   // Python sorts the (cost, start, end) tuples
   found.sort((x, y) => x[0] - y[0] || x[1] - y[1] || x[2] - y[2]);
   if (!found.length) return [[first, last]];
@@ -305,6 +318,7 @@ export function bestOfStarts(
     passes: number;
     span: Span;
   } | null = null;
+  const tried: Float64Array[] = []; // the starts polished so far
   spans.slice(0, prob.long ? 1 : DTW_STARTS + 1).forEach(([a, b], k) => {
     let initial = stretch(prob, a, b, sorted);
     if (
@@ -314,6 +328,10 @@ export function bestOfStarts(
     ) {
       initial = throughPairs;
     }
+    // spans distinct before they were clipped to the take can be one after: the same start
+    // polishes to the same warp at the same cost, which would not be kept (not cheaper)
+    if (tried.some((w) => sameArray(w, initial))) return;
+    tried.push(initial);
     const { sourceT: dense, passes } = polishedDtwWarp(prob, initial, pinRows);
     const knots = warpKnots(prob.t, dense, prob.durationS, sorted);
     const cost = warpCost(
@@ -327,6 +345,12 @@ export function bestOfStarts(
   if (best === null) throw new RangeError('dtw needs at least one span to start from');
   const { takeT, sourceT, passes, span } = best;
   return { takeT, sourceT, passes, span };
+}
+
+function sameArray(x: ArrayLike<number>, y: ArrayLike<number>): boolean {
+  if (x.length !== y.length) return false;
+  for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) return false;
+  return true;
 }
 
 export interface DtwFromCurvesOptions {
