@@ -103,7 +103,7 @@ BENCHES = [
         "retiming on the page",
         ["npm", "--prefix", "web", "run", "--silent", "bench:retime-dtw"],
         None,
-        "the peak timeline's dtw job (its worker's work) in Node, a 6 s and a 30 s take (issue 14)",
+        "the peak timeline's dtw job (its worker's work) in Node, a 6 s and a 30 s take, the 30 s one also with the pose held 2 s at each end (issue 14)",
     ),
     (
         "retiming on the page, rapid edits",

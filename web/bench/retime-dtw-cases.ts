@@ -27,13 +27,17 @@ export interface Case {
   frames: Frames;
 }
 
-export function armCase(takeS: number, sensors: number): Case {
+/** The arm's case; with `stillS`, the take holds the first pose that long before the clip's
+ * motion and the last one that long after it (so dtw's spans, clipped to the take, differ). */
+export function armCase(takeS: number, sensors: number, stillS = 0): Case {
   const fps = 30;
   const hz = 60;
   const theta = (u: number, k: number) =>
     0.9 * Math.sin((2 * Math.PI * u) / (4 + 0.7 * k)) + 0.35 * Math.sin((2 * Math.PI * u) / 1.3);
-  const warp = (t: number) => 2 * t + 0.6 * Math.sin((Math.PI * t) / 3);
-  const D = Math.floor(warp(takeS));
+  const moveS = takeS - 2 * stillS;
+  const pace = (t: number) => 2 * t + 0.6 * Math.sin((Math.PI * t) / 3);
+  const warp = (t: number) => pace(Math.min(Math.max(t - stillS, 0), moveS));
+  const D = Math.floor(pace(moveS));
   const clipFrames = D * fps + 1;
   const n = takeS * hz + 1;
   const t = Float64Array.from({ length: n }, (_, i) => i / hz);
@@ -66,7 +70,9 @@ export function armCase(takeS: number, sensors: number): Case {
     }
   }
   return {
-    name: `${takeS} s take, ${sensors} sensor${sensors > 1 ? 's' : ''}`,
+    name:
+      `${takeS} s take, ${sensors} sensor${sensors > 1 ? 's' : ''}` +
+      (stillS > 0 ? `, still ${stillS} s at each end` : ''),
     inputs: {
       span: { startS: 0, endS: takeS, durationS: D },
       points,

@@ -13,7 +13,7 @@
  *
  * Python twin: server/accmocap/mocap/peaks.py (shared/vectors/mocap.peaks, mocap.point_curves).
  */
-import { lowpassZeroPhase } from './smoothing';
+import { lowpassZeroPhase, lowpassZeroPhase3 } from './smoothing';
 
 export const G_MPS2 = 9.80665; // standard gravity, m/s²; global z is up
 const MAD_TO_STD = 1.4826;
@@ -180,7 +180,7 @@ export function turnCurveInPlace(
   const n = Math.floor(f.length / 3);
   if (turnHz > 0 && n) {
     const hz = Math.min(turnHz, 0.45 * frameHz);
-    for (let c = 0; c < 3; c++) lowpassZeroPhase(f, hz, frameHz, n, c, 3);
+    lowpassZeroPhase3(f, hz, frameHz, n);
   }
   const rate = turnRate(f, frameHz, out);
   if (smoothHz > 0 && n) lowpassZeroPhase(rate, Math.min(smoothHz, 0.45 * frameHz), frameHz, n);

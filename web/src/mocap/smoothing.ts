@@ -83,6 +83,50 @@ export function lowpassZeroPhase(
   return x;
 }
 
+/** lowpassZeroPhase of each of the three interleaved channels of x ([x, y, z, x, y, z, ...], n
+ * frames) in place: the same arithmetic per channel as three strided calls, in one loop (the
+ * three recursions run side by side). */
+export function lowpassZeroPhase3(
+  x: Float64Array,
+  cutoffHz: number,
+  frameHz: number,
+  n = Math.floor(x.length / 3),
+): Float64Array {
+  if (n === 0) return x;
+  const { b0, b1, b2, a1, a2 } = butter2(cutoffHz, frameHz);
+  for (const backward of [false, true]) {
+    const first = backward ? 3 * (n - 1) : 0;
+    const step = backward ? -3 : 3;
+    const x0 = x[first] as number;
+    const y0 = x[first + 1] as number;
+    const w0 = x[first + 2] as number;
+    let p2 = (b2 - a2) * x0;
+    let p1 = (b1 - a1) * x0 + p2;
+    let q2 = (b2 - a2) * y0;
+    let q1 = (b1 - a1) * y0 + q2;
+    let r2 = (b2 - a2) * w0;
+    let r1 = (b1 - a1) * w0 + r2;
+    for (let i = 0, j = first; i < n; i++, j += step) {
+      const xi = x[j] as number;
+      const yi = x[j + 1] as number;
+      const wi = x[j + 2] as number;
+      const u = b0 * xi + p1;
+      const v = b0 * yi + q1;
+      const w = b0 * wi + r1;
+      p1 = b1 * xi - a1 * u + p2;
+      q1 = b1 * yi - a1 * v + q2;
+      r1 = b1 * wi - a1 * w + r2;
+      p2 = b2 * xi - a2 * u;
+      q2 = b2 * yi - a2 * v;
+      r2 = b2 * wi - a2 * w;
+      x[j] = u;
+      x[j + 1] = v;
+      x[j + 2] = w;
+    }
+  }
+  return x;
+}
+
 /** The live form: one channel, one sample at a time, no allocation per sample. */
 export class LowpassLive {
   private readonly f: Biquad;

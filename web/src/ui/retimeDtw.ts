@@ -21,7 +21,7 @@ import type { TimedPair } from '../mocap/pairs';
 import { G_MPS2, pointAcceleration, turnCurve, turnCurveInPlace } from '../mocap/peaks';
 import { pointsCurveG, takeCurveG, TIME_MAP_HZ } from '../mocap/retimeCurves';
 import { SmoothWarp } from '../mocap/warp';
-import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
+import { frameRateHz, lowpassZeroPhase, lowpassZeroPhase3 } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import type { Span } from '../session/retiming';
 
@@ -180,7 +180,7 @@ export function dtwKnotsFor(
         one[3 * i + 1] = at[from + 1] as number;
         one[3 * i + 2] = at[from + 2] as number;
       }
-      for (let c = 0; c < 3; c++) lowpassZeroPhase(one, cutHz, hz, N, c, 3);
+      lowpassZeroPhase3(one, cutHz, hz, N);
       pointAcceleration(one, hz, acc);
       // pointSpecificForceG of one point − 1 (pointsCurveG without its copies)
       const curve = new Float64Array(N);
