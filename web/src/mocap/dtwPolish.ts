@@ -117,6 +117,27 @@ export function interp(x: number, xp: ArrayLike<number>, fp: ArrayLike<number>):
   return f0 + ((at(fp, lo + 1) - f0) * (x - x0)) / (at(xp, lo + 1) - x0);
 }
 
+/** interp(x, xp, fp) for xp strictly increasing, its bracket searched from `cursor[0]` (the
+ * last call's, kept there): the same bracket and arithmetic as interp's bisection, found in a
+ * step or two when x moves little between calls (a warp's rows in order). */
+export function interpFrom(
+  x: number,
+  xp: ArrayLike<number>,
+  fp: ArrayLike<number>,
+  cursor: Int32Array,
+): number {
+  const n = xp.length;
+  if (!(x > at(xp, 0))) return at(fp, 0);
+  if (x >= at(xp, n - 1)) return at(fp, n - 1);
+  let lo = Math.min(Math.max(cursor[0] as number, 0), n - 2);
+  while (at(xp, lo + 1) <= x) lo++;
+  while (at(xp, lo) > x) lo--;
+  cursor[0] = lo;
+  const x0 = at(xp, lo);
+  const f0 = at(fp, lo);
+  return f0 + ((at(fp, lo + 1) - f0) * (x - x0)) / (at(xp, lo + 1) - x0);
+}
+
 /** The take's curves on a uniform grid and how to resynthesise the clip's on it. */
 export interface WarpProblem {
   /** s, the uniform grid on the take's clock (N). */
@@ -185,9 +206,16 @@ export function refineShiftsAt(
   const count = Math.ceil((at(t, n - 1) + 2 * h - start) / h);
   const knots = Float64Array.from({ length: count }, (_, i) => start + i * h);
   let shift: Float64Array = new Float64Array(count);
+  const inner = new Int32Array(1);
+  const outer = new Int32Array(1);
   const warpOf = (sh: ArrayLike<number>): Float64Array => {
     const out = new Float64Array(n);
-    for (let i = 0; i < n; i++) out[i] = interp(at(t, i) - interp(at(t, i), knots, sh), t, src);
+    inner[0] = 0;
+    outer[0] = 0;
+    for (let i = 0; i < n; i++) {
+      const ti = at(t, i);
+      out[i] = interpFrom(ti - interpFrom(ti, knots, sh, inner), t, src, outer);
+    }
     return out;
   };
   const envM = useEnvelope ? envelope(prob, prob.measured) : null;

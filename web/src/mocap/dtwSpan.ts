@@ -87,7 +87,10 @@ export function activeSpan(x: ArrayLike<number>, t: ArrayLike<number>, rateHz: n
 
 /** The uniform stretch of the clip over [startS, endS] (not clamped: resynthesis holds). */
 export function uniform(prob: WarpProblem, startS: number, endS: number): Float64Array {
-  return Float64Array.from(prob.t, (x) => (x - startS) * (prob.durationS / (endS - startS)));
+  const rate = prob.durationS / (endS - startS);
+  const out = new Float64Array(prob.t.length);
+  for (let i = 0; i < out.length; i++) out[i] = (at(prob.t, i) - startS) * rate;
+  return out;
 }
 
 /** How well the activity envelopes agree (mean |difference|). */
