@@ -520,7 +520,7 @@ async function savedWarp(page: Page, token: string) {
   const doc = (await (await page.request.get(`/api/s/${token}`)).json()).document;
   return {
     retiming: doc.retiming[0] as {
-      pairs: { take_t: number }[];
+      pairs: { take_t: number; pinned: boolean }[];
       method: string;
       start_s: number | null;
       end_s: number | null;
@@ -581,36 +581,53 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
     `Span end at ${(foundEnd - t0).toFixed(2)} s, found by dtw`,
   );
 
-  // an edit (a pair deleted) while dtw aligns again: saved at once; reloaded before the dtw
-  // map arrives, the page finds the edit kept, sees the map is stale and aligns again
+  // an edit (a pair pinned: its take marker moved a frame by a key) while dtw aligns again:
+  // saved at once; reloaded before the dtw map arrives, the page finds the edit kept, sees the
+  // map is stale and aligns again
   const n = await takeMarkers(page).count();
+  const pinnedCount = async () =>
+    (await savedWarp(page, token)).retiming?.pairs.filter((p) => p.pinned).length;
   await takeMarkers(page).nth(1).focus();
-  await page.keyboard.press("Delete");
-  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await page.keyboard.press("ArrowRight");
+  await expect(takeMarkers(page).nth(1)).toHaveAccessibleName(/pinned/);
   await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
-  await expect
-    .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 3_000 })
-    .toBe(n - 1);
+  await expect.poll(pinnedCount, { timeout: 3_000 }).toBe(1);
   saved = await savedWarp(page, token);
   expect(saved.map.inputs).toBeNull(); // the dtw for this edit has not arrived
   await page.reload();
   await ready(page);
-  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(takeMarkers(page)).toHaveCount(n);
+  await expect(takeMarkers(page).nth(1)).toHaveAccessibleName(/pinned/);
   await expect(page.getByLabel("Warp")).toHaveValue("dtw");
   await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
   await expect
     .poll(async () => (await savedWarp(page, token)).map.method, { timeout: 20_000 })
     .toBe("dtw");
   saved = await savedWarp(page, token);
-  expect(saved.retiming.pairs).toHaveLength(n - 1);
+  expect(saved.retiming.pairs).toHaveLength(n);
   expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/);
   await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
   // and a reload with the map drawn does not align again
   await page.reload();
   await ready(page);
-  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(takeMarkers(page)).toHaveCount(n);
   await page.waitForTimeout(500);
   await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
+  // nor does deleting an unpinned pair: dtw starts from its own pairs around the pins, so its
+  // map stays (the same map, still fresh) and the edit is saved
+  const drawn = (await savedWarp(page, token)).map;
+  await watchDtw(page);
+  await takeMarkers(page).nth(2).focus();
+  await expect(takeMarkers(page).nth(2)).not.toHaveAccessibleName(/pinned/);
+  await page.keyboard.press("Delete");
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect
+    .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 3_000 })
+    .toBe(n - 1);
+  await page.waitForTimeout(500);
+  saved = await savedWarp(page, token);
+  expect(saved.map).toEqual(drawn);
+  expect((await dtwWatched(page)).texts.some((t) => ALIGNING.test(t))).toBe(false);
 
   // the found span pinned by its handle (a key press moves it a frame): both ends kept
   saved = await savedWarp(page, token);
@@ -670,18 +687,18 @@ test("a retiming saved elsewhere while the clip loads: the page follows it and a
 });
 
 /**
- * The page's dtw worker never answering a job with `pairs` pairs (a stale job that would run for
- * ever), every other job answered as built; and a count of the workers the page starts (each
- * `new Worker` fetches the script: Playwright's routing bypasses the cache).
+ * The page's dtw worker never answering a job with `pins` pinned pairs (a stale job that would
+ * run for ever), every other job answered as built; and a count of the workers the page starts
+ * (each `new Worker` fetches the script: Playwright's routing bypasses the cache).
  */
-async function hangDtw(page: Page, pairs: () => number): Promise<{ started: () => number }> {
+async function hangDtw(page: Page, pins: () => number): Promise<{ started: () => number }> {
   let started = 0;
   await page.route(/retimeDtw\.worker[^/]*\.js/, async (route) => {
     started++;
     const original = await route.fetch();
     const body =
       (await original.text()) +
-      `\n;{const h = self.onmessage; self.onmessage = (e) => { if (e.data.pairs.length !== ${pairs()}) h(e); };}\n`;
+      `\n;{const h = self.onmessage; self.onmessage = (e) => { if (e.data.pairs.filter((p) => p.pinned).length !== ${pins()}) h(e); };}\n`;
     await route.fulfill({ response: original, body });
   });
   return { started: () => started };
@@ -693,32 +710,30 @@ test("a stale dtw job still running is ended: the newest edit's map is saved, th
   // the first dtw job never ends (its worker hangs on it); the edit after it must not wait for
   // it: the runner before waited for the running job's answer whatever, so this edit's map never
   // came; now the stale job's worker is ended and the edit aligned in a fresh one
-  let n = 0;
-  const workers = await hangDtw(page, () => n);
+  const workers = await hangDtw(page, () => 0);
   const token = await retimingSession(page, info.outputDir);
-  n = await takeMarkers(page).count();
-  await page.getByLabel("Warp").selectOption("dtw"); // the job with n pairs: hangs
+  const pinned = async () =>
+    (await savedWarp(page, token)).retiming?.pairs.filter((p) => p.pinned).length;
+  await page.getByLabel("Warp").selectOption("dtw"); // the job without pins: hangs
   await expect(page.getByTestId("peaks-message")).toHaveText(ALIGNING);
   await expect.poll(() => workers.started(), { timeout: 10_000 }).toBe(1);
   await takeMarkers(page).nth(1).focus();
-  await page.keyboard.press("Delete"); // n - 1 pairs: answered
-  await expect(takeMarkers(page)).toHaveCount(n - 1);
-  const deleted = Date.now();
+  await page.keyboard.press("ArrowRight"); // a pair pinned (moved a frame): answered
+  await expect(takeMarkers(page).nth(1)).toHaveAccessibleName(/pinned/);
+  const pinnedAt = Date.now();
   await expect
     .poll(async () => (await savedWarp(page, token)).map?.method, { timeout: 20_000 })
     .toBe("dtw");
-  console.log(`dtw: the edit after a hung job saved its map ${Date.now() - deleted} ms later`);
+  console.log(`dtw: the edit after a hung job saved its map ${Date.now() - pinnedAt} ms later`);
   const saved = await savedWarp(page, token);
-  expect(saved.retiming.pairs).toHaveLength(n - 1); // the newest edit's
+  expect(await pinned()).toBe(1); // the newest edit's
   expect(saved.map.inputs).toMatch(/^[0-9a-f]{14}$/); // drawn from its inputs
   expect(workers.started()).toBe(2); // the hung worker ended, a fresh one started
   await expect(page.getByTestId("peaks-message")).not.toHaveText(ALIGNING);
   // the next edit reuses the fresh worker
-  await takeMarkers(page).nth(1).focus();
-  await page.keyboard.press("Delete");
-  await expect
-    .poll(async () => (await savedWarp(page, token)).retiming?.pairs.length, { timeout: 5_000 })
-    .toBe(n - 2);
+  await takeMarkers(page).nth(2).focus();
+  await page.keyboard.press("ArrowRight");
+  await expect.poll(pinned, { timeout: 5_000 }).toBe(2);
   await expect
     .poll(async () => (await savedWarp(page, token)).map?.inputs ?? null, { timeout: 20_000 })
     .toMatch(/^[0-9a-f]{14}$/);

@@ -4,6 +4,7 @@ import { emptyDocument, type Clip, type Retiming, type SessionDoc } from './docu
 import { peakTimeline } from '../mocap/peakTimeline';
 import {
   knotsOverSpan,
+  pairsInputs,
   proposeFor,
   retimedClip,
   retimeStateOf,
@@ -210,6 +211,101 @@ describe('retiming in the document', () => {
       // the default rides follow the sensor assignment
       const moved = { ...d, sensor_assignment: { right_upper_arm: { position: 's4' } } };
       expect(warpInputs(moved as SessionDoc, CLIP, r)).not.toBe(h);
+    });
+
+    describe('unpinned pairs: dtw starts from its own pairs around the pins', () => {
+      const pin = { take_t: 3, source_t: 4, pinned: true };
+      const loose = { take_t: 5, source_t: 6, pinned: false };
+      const dtwState = (ps: typeof pairs) => peakTimeline(ps, { method: 'dtw' as const });
+      const aligned = () => {
+        const d = withRetiming(doc(), 'c1', 'take1', dtwState([pin, loose]), linear, false);
+        return withDtwMap(d, 'c1', 'take1', warpInputs(d, CLIP, d.retiming[0] as Retiming), dtwMap);
+      };
+      const edits: Array<[string, typeof pairs]> = [
+        ['deleted', [pin]],
+        ['moved', [pin, { ...loose, take_t: 5.4, source_t: 6.2 }]],
+        ['added', [pin, loose, { take_t: 6.5, source_t: 8, pinned: false }]],
+      ];
+
+      it.each(edits)(
+        'an unpinned pair %s keeps the saved dtw map, fresh: no new alignment',
+        (_, ps) => {
+          const done = aligned() as SessionDoc;
+          expect(timeMapFresh(done, 'c1', 'take1')).toBe(true);
+          const edited = withRetiming(done, 'c1', 'take1', dtwState(ps), linear, false);
+          expect(edited.retiming[0]?.pairs).toEqual(ps); // the edit is saved
+          expect(edited.clips[0]?.time_map).toEqual(done.clips[0]?.time_map); // the dtw map kept
+          expect(timeMapFresh(edited, 'c1', 'take1')).toBe(true);
+          expect(dtwAligning(edited, edited.clips[0] as Clip)).toBe(false); // export not held
+        },
+      );
+
+      it('a pin moved, added, unpinned or deleted aligns again', () => {
+        const done = aligned() as SessionDoc;
+        const pinEdits: (typeof pairs)[] = [
+          [{ ...pin, take_t: 3.2 }, loose],
+          [pin, { ...loose, pinned: true }],
+          [{ ...pin, pinned: false }, loose],
+          [loose],
+        ];
+        for (const ps of pinEdits) {
+          const edited = withRetiming(done, 'c1', 'take1', dtwState(ps), linear, false);
+          expect(edited.clips[0]?.time_map?.method).toBe('linear'); // the stand-in
+          expect(timeMapFresh(edited, 'c1', 'take1')).toBe(false);
+        }
+      });
+
+      it('linear and smooth draw through every pair: an unpinned pair edited redraws them', () => {
+        for (const method of ['linear', 'smooth'] as const) {
+          const d = withRetiming(
+            doc(),
+            'c1',
+            'take1',
+            peakTimeline([pin, loose], { method }),
+            timeMapOf([pin, loose], method, span),
+          );
+          const r = d.retiming[0] as Retiming;
+          for (const [, ps] of edits) {
+            expect(warpInputs(d, CLIP, { ...r, pairs: ps })).not.toBe(warpInputs(d, CLIP, r));
+            const edited = withRetiming(
+              d,
+              'c1',
+              'take1',
+              peakTimeline(ps, { method }),
+              timeMapOf(ps, method, span),
+            );
+            expect(edited.clips[0]?.time_map?.take_t).toEqual(timeMapOf(ps, method, span).take_t);
+            expect(timeMapFresh(edited, 'c1', 'take1')).toBe(true);
+            // the map of before is stale under the edited pairs
+            const old = { ...edited, clips: d.clips };
+            expect(timeMapFresh(old, 'c1', 'take1')).toBe(false);
+          }
+        }
+      });
+
+      it("dtw's refusal, the linear warp through the pairs, goes stale when any pair changes", () => {
+        const d = withRetiming(doc(), 'c1', 'take1', dtwState([pin, loose]), linear, false);
+        const inputs = warpInputs(d, CLIP, d.retiming[0] as Retiming);
+        const refused = withDtwMap(d, 'c1', 'take1', inputs, linear, true) as SessionDoc;
+        expect(refused.clips[0]?.time_map?.method).toBe('dtw');
+        expect(timeMapFresh(refused, 'c1', 'take1')).toBe(true);
+        const edited = withRetiming(refused, 'c1', 'take1', dtwState([pin]), linear, false);
+        expect(timeMapFresh(edited, 'c1', 'take1')).toBe(false);
+      });
+
+      it('a dtw map saved with every pair hashed (before this) stays fresh until a pair changes', () => {
+        const d = aligned() as SessionDoc;
+        const r = d.retiming[0] as Retiming;
+        const clip = d.clips[0] as Clip;
+        const tm = clip.time_map as NonNullable<Clip['time_map']>;
+        const old = {
+          ...d,
+          clips: [{ ...clip, time_map: { ...tm, inputs: pairsInputs(d, CLIP, r) } }],
+        };
+        expect(timeMapFresh(old, 'c1', 'take1')).toBe(true);
+        const edited = withRetiming(old, 'c1', 'take1', dtwState([pin]), linear, false);
+        expect(timeMapFresh(edited, 'c1', 'take1')).toBe(false);
+      });
     });
 
     it('a dtw map that arrives after the retiming changed is not saved', () => {

@@ -11,7 +11,14 @@ import type { Peaks } from '../mocap/peaks';
 import { warpKnots, type RetimeState, type SensorRide, type TakeSpan } from '../mocap/peakTimeline';
 import { inverseAt, sampleWarp, type SampledMap } from '../mocap/retimeCurves';
 import type { WarpMethod } from '../mocap/warp';
-import { POSITIONS, type Clip, type Position, type Retiming, type SessionDoc } from './document';
+import {
+  POSITIONS,
+  type Clip,
+  type Position,
+  type Retiming,
+  type SessionDoc,
+  type TimeMap,
+} from './document';
 
 export const PAIR_TOLERANCE_S = [0.3, 0.12] as const; // the two rounds (accmocap.retime)
 export const PIN_GAP_S = 0.1;
@@ -151,14 +158,8 @@ function hash53(text: string): string {
   return (4294967296 * (2097151 & h2) + (h1 >>> 0)).toString(16).padStart(14, '0');
 }
 
-/**
- * What a retiming's warp is drawn from, hashed: the clip and take, the method, the pairs, the
- * span, the bones compared (the chosen rides, else the default ones, with their sensors) and
- * the clip joint that drives each bone.
- * Stored next to the time map (TimeMap.inputs) when the map is drawn from them; a map whose
- * inputs are not its retiming's is stale, whatever its method says (timeMapFresh).
- */
-export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
+/** The parts of a retiming its warp is drawn from, `pairs` standing for its pairs. */
+function inputsOf(doc: SessionDoc, clip: Clip, r: Retiming, pairs: unknown): string {
   const rides = retimeStateOf(r).sensorPairs;
   const bones = sensorBones(doc, clip, rides).map((b) => [b.bone, b.sensor]);
   return hash53(
@@ -168,7 +169,7 @@ export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
       clip.fps,
       clip.frames,
       r.method,
-      r.pairs.map((p) => [p.take_t, p.source_t, p.pinned]),
+      pairs,
       r.start_s ?? null,
       r.end_s ?? null,
       bones,
@@ -177,12 +178,47 @@ export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
   );
 }
 
+/** The inputs hashed over every pair, pinned or not: what linear and smooth draw through, and a
+ * map drawn through the pairs under dtw (its refusal's linear warp; and what a dtw map was
+ * stored with before dtw started from its own pairs, so such a map stays fresh). */
+export function pairsInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
+  return inputsOf(
+    doc,
+    clip,
+    r,
+    r.pairs.map((p) => [p.take_t, p.source_t, p.pinned]),
+  );
+}
+
+/**
+ * What a retiming's warp is drawn from, hashed: the clip and take, the method, the pairs, the
+ * span, the bones compared (the chosen rides, else the default ones, with their sensors) and
+ * the clip joint that drives each bone. With dtw, of the pairs only the pins: dtw starts from
+ * pairs it proposes itself around them (ui/retimeDtw.ts), so moving, adding or deleting an
+ * unpinned pair does not change its warp and does not align again.
+ * Stored next to the time map (TimeMap.inputs) when the map is drawn from them; a map whose
+ * inputs are not its retiming's is stale, whatever its method says (timeMapFresh).
+ */
+export function warpInputs(doc: SessionDoc, clip: Clip, r: Retiming): string {
+  if (r.method !== 'dtw') return pairsInputs(doc, clip, r);
+  const pins = r.pairs.filter((p) => p.pinned).map((p) => [p.take_t, p.source_t]);
+  return inputsOf(doc, clip, r, { pins });
+}
+
+/** A time map holds the warp of this retiming's present inputs (a dtw map also when it was
+ * drawn through every pair, and none of them changed: pairsInputs). */
+function mapFreshFor(doc: SessionDoc, clip: Clip, r: Retiming, tm: TimeMap): boolean {
+  if (!tm.inputs || tm.take !== r.take) return false;
+  if (tm.inputs === warpInputs(doc, clip, r)) return true;
+  return r.method === 'dtw' && tm.inputs === pairsInputs(doc, clip, r);
+}
+
 /** The clip's time map is on this take and drawn from its retiming's present inputs. */
 export function timeMapFresh(doc: SessionDoc, clipId: string, takeId: string): boolean {
   const clip = doc.clips.find((c) => c.id === clipId);
   const r = retimingOf(doc, clipId, takeId);
   const tm = clip?.time_map;
-  return Boolean(clip && r && tm && tm.take === takeId && tm.inputs === warpInputs(doc, clip, r));
+  return Boolean(clip && r && tm && tm.take === takeId && mapFreshFor(doc, clip, r, tm));
 }
 
 /** The retiming entry the document holds for a timeline state. */
@@ -230,9 +266,14 @@ export function withRetiming(
   const entry = retimingEntry(clipId, takeId, state);
   const clip = doc.clips.find((c) => c.id === clipId);
   const inputs = drawn && clip ? warpInputs(doc, clip, entry) : null;
+  const retiming = [...doc.retiming.filter((r) => r !== old), entry];
+  // a dtw edit its saved map is still the warp of (an unpinned pair moved, added or deleted):
+  // the map stays, fresh, and dtw does not align again
+  const tm = clip?.time_map;
+  if (!drawn && clip && tm && mapFreshFor(doc, clip, entry, tm)) return { ...doc, retiming };
   return {
     ...doc,
-    retiming: [...doc.retiming.filter((r) => r !== old), entry],
+    retiming,
     clips: doc.clips.map((c) =>
       c.id === clipId
         ? {
@@ -253,6 +294,8 @@ export function withRetiming(
 /**
  * The document with a dtw warp that arrived for `inputs`, or null when the retiming changed
  * meanwhile (an edit here, or a document loaded from another tab): a stale result is never saved.
+ * `throughPairs`: the map is drawn through the retiming's present pairs (dtw refused: the linear
+ * warp), so it is stored with every pair hashed (pairsInputs) and goes stale when any changes.
  */
 export function withDtwMap(
   doc: SessionDoc,
@@ -260,10 +303,12 @@ export function withDtwMap(
   takeId: string,
   inputs: string,
   map: SampledMap,
+  throughPairs = false,
 ): SessionDoc | null {
   const clip = doc.clips.find((c) => c.id === clipId);
   const r = retimingOf(doc, clipId, takeId);
   if (!clip || !r || r.method !== 'dtw' || warpInputs(doc, clip, r) !== inputs) return null;
+  const stored = throughPairs ? pairsInputs(doc, clip, r) : inputs;
   return {
     ...doc,
     clips: doc.clips.map((c) =>
@@ -275,7 +320,7 @@ export function withDtwMap(
               method: 'dtw',
               take_t: map.take_t,
               source_t: map.source_t,
-              inputs,
+              inputs: stored,
             },
           }
         : c,

@@ -439,8 +439,11 @@ export function PeakTimelinePanel({
     const chosen = state.span !== null;
     const saveMap = (knots: DtwKnots): void => {
       const d = docRef.current;
-      const map = mapFor(state.pairs, 'dtw', sp, knots, chosen);
-      const next = d && map ? withDtwMap(d, clipId, takeId, staleDtw, map) : null;
+      // dtw's map does not depend on the unpinned pairs; its refusal's linear warp does: drawn
+      // through the pairs the document holds now (they may have changed while dtw ran)
+      const pairs = knots ? state.pairs : (retimingOf(d ?? doc, clipId, takeId)?.pairs ?? []);
+      const map = mapFor(pairs, 'dtw', sp, knots, chosen);
+      const next = d && map ? withDtwMap(d, clipId, takeId, staleDtw, map, !knots) : null;
       if (next) onChange(next);
     };
     let live = true;
