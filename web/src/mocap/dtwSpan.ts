@@ -356,6 +356,9 @@ function sameArray(x: ArrayLike<number>, y: ArrayLike<number>): boolean {
   return true;
 }
 
+/** dtwFromCurves keeps this many resynthesised warps for a second ask. */
+const RECENT_WARPS = 8;
+
 export interface DtwFromCurvesOptions {
   /** Hears the pace (clip s per take s) of the best span before the passes: the page low-passes
    * the clip's points on its own clock at it, as the command line does. */
@@ -372,7 +375,8 @@ export interface DtwFromCurvesOptions {
  * @param durationS the clip's length, s.
  * @param pins the user's pinned pairs [take time, source time]: hard anchors.
  * @param resynthesise source times (N) -> the clip's curves on the grid shown at them, in the
- *   order of `measured`; soft-clipped here.
+ *   order of `measured`; soft-clipped here. A function of the source times alone (what it shows
+ *   may change only in `onPace`): a warp asked for again is answered from the last few.
  * @param clipCurves the clip's specific force − 1 per pair on its own clock (M keys at keyHz).
  * @returns knots (takeT, sourceT) of the warp, piecewise linear, from where the clip leaves its
  *   first frame to where it reaches its last; the DTW passes, the spans tried, the end rows and
@@ -396,10 +400,20 @@ export function dtwFromCurves(
   span: Span;
 } {
   const n = tS.length;
+  // the last few resynthesised warps and their curves (read, never changed, by their callers):
+  // a polish step that moves nothing, the cost of the warp a pass kept, ... ask again for one
+  const recent: { sourceT: Float64Array; curves: Curves }[] = [];
   const prob: WarpProblem = {
     t: tS,
     measured: measured.map(softClip),
-    synthesise: (s) => resynthesise(s).map(softClip),
+    synthesise: (s) => {
+      const hit = recent.find((r) => sameArray(r.sourceT, s));
+      if (hit) return hit.curves;
+      const curves = resynthesise(s).map(softClip);
+      recent.unshift({ sourceT: Float64Array.from(s), curves });
+      if (recent.length > RECENT_WARPS) recent.pop();
+      return curves;
+    },
     durationS,
     long: at(tS, n - 1) - at(tS, 0) > LONG_TAKE_S,
     rateHz: frameRateHz(tS),
@@ -407,6 +421,7 @@ export function dtwFromCurves(
   const { spans, ends } = planStarts(prob, clipCurves, keyHz, pins);
   const [a, b] = spans[0] as Span;
   options.onPace?.(durationS / (b - a));
+  recent.length = 0; // what the clip shows may change with the pace
   if (ends.earliestStart !== undefined) prob.earliestStart = ends.earliestStart;
   if (ends.latestEnd !== undefined) prob.latestEnd = ends.latestEnd;
   const guide = options.throughPairs ? options.throughPairs(spans) : null;
