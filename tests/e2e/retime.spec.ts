@@ -9,7 +9,7 @@
  * export cover the span), zoom and pan (wheel, buttons, a drag on the tracks, Fit; by touch a
  * pinch), the method's undo, the sensor pair editor, and a reload that finds them all kept.
  */
-import { mkdirSync, writeFileSync } from "node:fs";
+import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { expect, test, type Locator, type Page } from "@playwright/test";
 
@@ -783,6 +783,43 @@ test("a retiming changed in another tab joins this tab's undo history", async ({
   await expect
     .poll(async () => (await savedWarp(page, token)).retiming.method, { timeout: 5_000 })
     .toBe("smooth");
+});
+
+test("each clip keeps its undo history: another clip chosen and this one again, Undo goes on", async ({
+  page,
+}, info) => {
+  const token = await retimingSession(page, info.outputDir);
+  // a second clip: the same motion under another name
+  const copy = join(info.outputDir, "slow-copy.bvh");
+  writeFileSync(copy, readFileSync(join(info.outputDir, "slow.bvh")));
+  await page.getByLabel("import a clip").setInputFiles(copy);
+  await expect(page.getByTestId("clip-status")).toContainText("Imported", { timeout: 20_000 });
+  await ready(page);
+  await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
+  const n = await takeMarkers(page).count();
+  expect(n).toBeGreaterThanOrEqual(3);
+  const savedPairsOf = async (name: string) => {
+    const doc = (await (await page.request.get(`/api/s/${token}`)).json()).document;
+    const id = doc.clips.find((c: { name: string }) => c.name === name)?.id;
+    return doc.retiming.find((r: { clip: string }) => r.clip === id)?.pairs.length;
+  };
+  // an edit on slow.bvh: a pair deleted
+  await takeMarkers(page).nth(1).focus();
+  await page.keyboard.press("Delete");
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 5_000 }).toBe(n - 1);
+  // the other clip: its own timeline, with no history yet
+  await page.getByLabel("Clip to retime").selectOption({ label: "slow-copy.bvh" });
+  await expect(page.getByTestId("peaks-message")).toContainText("pairs proposed", { timeout: 20_000 });
+  await expect(page.getByRole("button", { name: "Undo" })).toBeDisabled();
+  // slow.bvh again: as it was left, and Undo brings the deleted pair back (and saves it)
+  await page.getByLabel("Clip to retime").selectOption({ label: "slow.bvh" });
+  await expect(takeMarkers(page)).toHaveCount(n - 1);
+  await expect(page.getByRole("button", { name: "Undo" })).toBeEnabled();
+  await page.getByRole("button", { name: "Undo" }).click();
+  await expect(takeMarkers(page)).toHaveCount(n);
+  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 5_000 }).toBe(n);
+  await expect(page.getByRole("button", { name: "Redo" })).toBeEnabled();
 });
 
 test.describe("by touch", () => {

@@ -11,8 +11,11 @@ import {
   setMethod,
   setSensorPairs,
   setSpan,
+  TimelineShelf,
   undo,
   warpKnots,
+  type PeakTimeline,
+  type RetimeState,
 } from './peakTimeline';
 import { SmoothWarp } from './warp';
 
@@ -186,5 +189,74 @@ describe('peak timeline: a change saved elsewhere joins the history', () => {
     expect(t.method).toBe('dtw');
     // the same state read again is no step
     expect(adoptElsewhere(t, theirs)).toBe(t);
+  });
+});
+
+describe('peak timeline: each clip keeps its undo history while the page is open', () => {
+  const saved = (t: PeakTimeline): RetimeState => ({
+    pairs: t.pairs.map((p) => ({ ...p })), // as the document gives it back: equal, not the same
+    method: t.method,
+    span: t.span,
+    sensorPairs: t.sensorPairs,
+  });
+
+  it('switch clips, come back: Undo goes on where it stopped', () => {
+    const shelf = new TimelineShelf();
+    // clip A: a pair deleted, the method changed
+    let a = shelf.enter(
+      'A',
+      'take',
+      saved(
+        peakTimeline([
+          { take_t: 1, source_t: 2, pinned: false },
+          { take_t: 2, source_t: 4, pinned: false },
+        ]),
+      ),
+    );
+    expect(a.past).toHaveLength(0);
+    a = deletePair(a, 0).timeline;
+    a = setMethod(a, 'smooth').timeline;
+    shelf.leave('A', 'take', a);
+    // clip B: its own edits and history
+    let b = shelf.enter(
+      'B',
+      'take',
+      saved(peakTimeline([{ take_t: 5, source_t: 9, pinned: false }])),
+    );
+    b = addPair(b, 6, 11).timeline;
+    shelf.leave('B', 'take', b);
+    // back on A (the document holds what A showed): its history is there
+    a = shelf.enter('A', 'take', saved(a));
+    expect(a.past).toHaveLength(2);
+    a = undo(a);
+    expect(a.method).toBe('linear');
+    a = undo(a);
+    expect(times(a)).toEqual([
+      [1, 2],
+      [2, 4],
+    ]);
+    expect(a.past).toHaveLength(0);
+    // and B's is its own
+    b = shelf.enter('B', 'take', saved(b));
+    expect(times(undo(b))).toEqual([[5, 9]]);
+    // another take of the same clip has its own timeline
+    expect(shelf.enter('A', 'other take', saved(peakTimeline())).past).toHaveLength(0);
+  });
+
+  it('a change saved elsewhere while the clip was not shown becomes one more step', () => {
+    const shelf = new TimelineShelf();
+    let a = shelf.enter(
+      'A',
+      'take',
+      saved(peakTimeline([{ take_t: 1, source_t: 2, pinned: false }])),
+    );
+    a = addPair(a, 3, 5).timeline;
+    shelf.leave('A', 'take', a);
+    const theirs = { ...saved(a), method: 'dtw' as const };
+    const back = shelf.enter('A', 'take', theirs);
+    expect(back.method).toBe('dtw');
+    expect(back.past).toHaveLength(2);
+    expect(undo(back).method).toBe('linear');
+    expect(times(undo(undo(back)))).toEqual([[1, 2]]);
   });
 });

@@ -236,3 +236,27 @@ export function warpKnots(
     sourceT: [0, ...inside.map((p) => p.source_t), durationS],
   };
 }
+
+/**
+ * Each clip's timeline on each take, its undo history with it, kept while the page is open:
+ * switching to another clip and back gives the timeline back as it was left (Undo goes on
+ * where it stopped), as an editor keeps one history per open document. `leave` keeps the
+ * timeline shown; `enter` gives the one kept, brought to the saved state (adoptElsewhere: a
+ * change saved meanwhile, elsewhere, becomes one more step), or a fresh one without history.
+ */
+export class TimelineShelf {
+  private readonly kept = new Map<string, PeakTimeline>();
+
+  private static key(clip: string, take: string): string {
+    return JSON.stringify([clip, take]);
+  }
+
+  leave(clip: string, take: string, t: PeakTimeline): void {
+    this.kept.set(TimelineShelf.key(clip, take), t);
+  }
+
+  enter(clip: string, take: string, saved: RetimeState): PeakTimeline {
+    const t = this.kept.get(TimelineShelf.key(clip, take));
+    return t ? adoptElsewhere(t, saved) : peakTimeline(saved.pairs, saved);
+  }
+}

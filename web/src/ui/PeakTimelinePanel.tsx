@@ -42,6 +42,7 @@ import {
   setMethod,
   setSensorPairs,
   setSpan,
+  TimelineShelf,
   undo,
   type EditResult,
   type PeakTimeline,
@@ -211,6 +212,7 @@ export function PeakTimelinePanel({
     [docRetiming],
   );
   const loadedFor = useRef<{ clip: string | null; take: string | null } | null>(null);
+  const shelf = useRef(new TimelineShelf()); // each clip's timeline and undo history, kept
   const tlNow = useRef(tl); // the timeline shown, for the reload below (not one of its inputs)
   tlNow.current = tl;
   const readyNow = useRef(ready);
@@ -221,6 +223,11 @@ export function PeakTimelinePanel({
     if (same) {
       // this panel's own save, or no change: nothing to load
       if (!docStateKey || (held && docStateKey === retimeKey(held))) return;
+    }
+    // another clip (or take) chosen: the timeline left, history and all, is kept for coming back
+    const left = loadedFor.current;
+    if (!same && left?.clip && left.take && readyNow.current === left.clip) {
+      shelf.current.leave(left.clip, left.take, tlNow.current);
     }
     loadedFor.current = { clip: clipId, take: takeId };
     setSelected(null);
@@ -246,10 +253,15 @@ export function PeakTimelinePanel({
       return;
     }
     const state = retimeStateOf(saved);
-    const loaded = peakTimeline(state.pairs, state);
+    // back on a clip: its timeline as it was left, its undo history with it (a change saved
+    // elsewhere meanwhile one more step); else no history yet (the timeline had not been
+    // shown, its clip's keys still loading)
+    const loaded =
+      !same && takeId
+        ? shelf.current.enter(clipId, takeId, state)
+        : peakTimeline(state.pairs, state);
     savedTl.current = loaded;
     setTl(loaded);
-    // (no history yet: the timeline had not been shown, its clip's keys still loading)
     setMessage(same ? 'The timeline was changed elsewhere: it shows the saved one now.' : '');
     setReady(clipId);
     // eslint-disable-next-line react-hooks/exhaustive-deps
