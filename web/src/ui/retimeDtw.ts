@@ -133,7 +133,7 @@ export function dtwKnotsFor(
     shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
-  // accmocap.retime's synthesise); called once per pass and polish step (about 1300 times in a
+  // accmocap.retime's synthesise); called once per pass and polish step (450–900 times in a
   // 30 s take's job), so its scratch (the points shown, one point's track, its acceleration,
   // its force in the bone's frame, each row's keys) is allocated once per job, not per call,
   // and the |a| − 1 and turn channels share one acceleration
