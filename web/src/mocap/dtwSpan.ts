@@ -88,7 +88,10 @@ export function activeSpan(x: ArrayLike<number>, t: ArrayLike<number>, rateHz: n
 
 /** The uniform stretch of the clip over [startS, endS] (not clamped: resynthesis holds). */
 export function uniform(prob: WarpProblem, startS: number, endS: number): Float64Array {
-  return Float64Array.from(prob.t, (x) => (x - startS) * (prob.durationS / (endS - startS)));
+  const rate = prob.durationS / (endS - startS);
+  const out = new Float64Array(prob.t.length);
+  for (let i = 0; i < out.length; i++) out[i] = (at(prob.t, i) - startS) * rate;
+  return out;
 }
 
 /** How well the activity envelopes agree (mean |difference|). */
@@ -104,16 +107,28 @@ export function spanCost(prob: WarpProblem, envM: Curves, sourceT: Float64Array)
   return sum / count;
 }
 
-/** [cost, start, end] of the best uniform stretch near [start, end], steps halving. */
+/** [cost, start, end] of the best uniform stretch near [start, end], steps halving. `costs`
+ * (span costs by "start end", shared by the searches of one findSpans) saves resynthesising a
+ * stretch already judged: the searches from several guesses meet and walk the same points. */
 export function patternSearch(
   prob: WarpProblem,
   envM: Curves,
   start0: number,
   end0: number,
+  costs: Map<string, number> = new Map(),
 ): [number, number, number] {
+  const costOf = (a: number, b: number): number => {
+    const key = `${a} ${b}`;
+    let c = costs.get(key);
+    if (c === undefined) {
+      c = spanCost(prob, envM, uniform(prob, a, b));
+      costs.set(key, c);
+    }
+    return c;
+  };
   let start = start0;
   let end = end0;
-  let best = spanCost(prob, envM, uniform(prob, start, end));
+  let best = costOf(start, end);
   let step = Math.max(0.1 * (end - start), 0.05);
   const moves: readonly (readonly [number, number])[] = [
     [-1, 0],
@@ -131,7 +146,7 @@ export function patternSearch(
       const s2 = start + ds * step;
       const e2 = end + de * step;
       if (e2 - s2 < MIN_SPAN_S) continue;
-      const c = spanCost(prob, envM, uniform(prob, s2, e2));
+      const c = costOf(s2, e2);
       if (c < best) {
         best = c;
         start = s2;
@@ -173,7 +188,8 @@ export function findSpans(prob: WarpProblem, clipCurves: Curves, keyHz: number):
     return out.length ? out : [[first, last]];
   }
   const envM = envelope(prob, prob.measured);
-  const found = long.map(([a, b]) => patternSearch(prob, envM, a, b));
+  const costs = new Map<string, number>();
+  const found = long.map(([a, b]) => patternSearch(prob, envM, a, b, costs));
   // Python sorts the (cost, start, end) tuples
   found.sort((x, y) => x[0] - y[0] || x[1] - y[1] || x[2] - y[2]);
   if (!found.length) return [[first, last]];
@@ -335,6 +351,7 @@ export function bestOfStarts(
     for (const w of EASES_S)
       if (eb - ea > 2 * w) starts.push([[ea, eb], easedStretch(prob, ea, eb, w)]);
   }
+  const tried: Float64Array[] = []; // the starts polished so far
   starts.forEach(([[a, b], given], k) => {
     let initial = given ?? stretch(prob, a, b, sorted);
     if (
@@ -344,6 +361,10 @@ export function bestOfStarts(
     ) {
       initial = throughPairs;
     }
+    // spans distinct before they were clipped to the take can be one after: the same start
+    // polishes to the same warp at the same cost, which would not be kept (not cheaper)
+    if (tried.some((w) => sameArray(w, initial))) return;
+    tried.push(initial);
     const { sourceT: dense, passes } = polishedDtwWarp(prob, initial, pinRows);
     const knots = warpKnots(prob.t, dense, prob.durationS, sorted);
     const cost = warpCost(
@@ -358,6 +379,15 @@ export function bestOfStarts(
   const { takeT, sourceT, passes, span } = best;
   return { takeT, sourceT, passes, span };
 }
+
+function sameArray(x: ArrayLike<number>, y: ArrayLike<number>): boolean {
+  if (x.length !== y.length) return false;
+  for (let i = 0; i < x.length; i++) if (x[i] !== y[i]) return false;
+  return true;
+}
+
+/** dtwFromCurves keeps this many resynthesised warps for a second ask. */
+const RECENT_WARPS = 8;
 
 export interface DtwFromCurvesOptions {
   /** Hears the pace (clip s per take s) of the best span before the passes: the page low-passes
@@ -381,7 +411,8 @@ export interface DtwFromCurvesOptions {
  * @param durationS the clip's length, s.
  * @param pins the user's pinned pairs [take time, source time]: hard anchors.
  * @param resynthesise source times (N) -> the clip's curves on the grid shown at them, in the
- *   order of `measured`; soft-clipped here.
+ *   order of `measured`; soft-clipped here. A function of the source times alone (what it shows
+ *   may change only in `onPace`): a warp asked for again is answered from the last few.
  * @param clipCurves the clip's specific force − 1 per pair on its own clock (M keys at keyHz).
  * @returns knots (takeT, sourceT) of the warp, piecewise linear, from where the clip leaves its
  *   first frame to where it reaches its last; the DTW passes, the spans tried, the end rows and
@@ -405,10 +436,20 @@ export function dtwFromCurves(
   span: Span;
 } {
   const n = tS.length;
+  // the last few resynthesised warps and their curves (read, never changed, by their callers):
+  // a polish step that moves nothing, the cost of the warp a pass kept, ... ask again for one
+  const recent: { sourceT: Float64Array; curves: Curves }[] = [];
   const prob: WarpProblem = {
     t: tS,
     measured: measured.map(softClip),
-    synthesise: (s) => resynthesise(s).map(softClip),
+    synthesise: (s) => {
+      const hit = recent.find((r) => sameArray(r.sourceT, s));
+      if (hit) return hit.curves;
+      const curves = resynthesise(s).map(softClip);
+      recent.unshift({ sourceT: Float64Array.from(s), curves });
+      if (recent.length > RECENT_WARPS) recent.pop();
+      return curves;
+    },
     durationS,
     long: at(tS, n - 1) - at(tS, 0) > LONG_TAKE_S,
     rateHz: frameRateHz(tS),
@@ -418,6 +459,7 @@ export function dtwFromCurves(
   const { spans, ends } = planStarts(prob, clipCurves, keyHz, pins);
   const [a, b] = spans[0] as Span;
   options.onPace?.(durationS / (b - a));
+  recent.length = 0; // what the clip shows may change with the pace
   if (ends.earliestStart !== undefined) prob.earliestStart = ends.earliestStart;
   if (ends.latestEnd !== undefined) prob.latestEnd = ends.latestEnd;
   const guide = options.throughPairs ? options.throughPairs(spans) : null;
