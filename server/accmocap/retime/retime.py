@@ -28,9 +28,13 @@ turns in the limb's frame, and this channel has timing where |a| − 1 has none.
    30 fps otherwise reach the compared band where the take eases in and out; where the take
    is still before or after its motion and the clip moves at that end, the clip may not play
    there (still_ends); one more start is the stretch over the take's motion; a straight
-   bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall) (on the bench,
-   seeds 1-4: median 6.8 ms, p95 51 ms with the turn channels (8.3 / 56 ms without), from
-   192 / 489 ms for the uniform stretch; bench/retiming.py);
+   bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall); where the clip
+   moves at its first (last) key (moving_ends), a performer starting (stopping) at rest eases
+   in (out): one more start is the stretch with eased ends, and each end is eased where that
+   matches better (dtw_polish.ease_ends). The points' low-pass on the clip's own clock keeps
+   their velocity at the clip's ends (lowpass_keeping_ends: a filter starting and ending at
+   rest stopped the clip there, and under the true warp the take's ease out matched the
+   resynthesis twice as badly). Figures: bench/retiming.py, README.md;
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
    and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
 """
@@ -80,6 +84,17 @@ SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-pas
 # per-pair levels, which did worse); 0 turns the channels off.
 TURN_HZ = 1.5
 TURN_WEIGHT = 0.4
+# the clip "moves" at its first (last) key when a paired point's step there is at least
+# EASE_MOVING of its median step: then a performer who starts (stops) at rest eases in (out),
+# and dtw tries eased ends (dtw_polish.ease_ends; on the bench every clip moves at its start, and
+# at its end but the pirouette slowed 2x, whose points there step 0.13-0.40 of their median,
+# the others 0.59 or more)
+EASE_MOVING = 0.5
+# ... and an eased end comes to rest this far past the clip's last key (keys): a clip cut from a
+# motion ends somewhere within the key after its last one (the bench's clips: 0-1 key early, so
+# the truth reaches the last key up to 0.3 s before its ease ends); half a key is the middle
+# (bench seeds 1-4, walk 2x arms: p95 80 / 40 / 146 / 77 -> 25 / 22 / .. ms for seeds 2 / 4)
+REST_BEYOND_KEYS = 0.5
 # Takes longer than LONG_TAKE_S get the quick pipeline (one first guess, one start, the finest
 # polish only: dtw_polish): every search step synthesises the whole take, and 10 minutes must
 # retime in seconds.
@@ -106,11 +121,21 @@ class Retiming:
         )
 
 
+def moving_ends(points_m: np.ndarray) -> tuple[bool, bool]:
+    """Whether the clip moves at its first and at its last key (EASE_MOVING)."""
+    steps = np.linalg.norm(np.diff(points_m, axis=0), axis=2)  # (F - 1, P)
+    if len(steps) < 3:
+        return False, False
+    med = np.maximum(np.median(steps, axis=0), 1e-12)
+    return bool(np.max(steps[0] / med) >= EASE_MOVING), bool(np.max(steps[-1] / med) >= EASE_MOVING)
+
+
 class _Problem:
     """The take's curves on a uniform grid and the animation to resynthesise on it."""
 
     def __init__(self, anim: Animation, take: Take, sensors: list[int]):
         self.anim = anim
+        self.eases = moving_ends(anim.points_m)
         self.rate_hz = frame_rate_hz(take.t_s)
         t0, t1 = float(take.t_s[0]), float(take.t_s[-1])
         self.t = t0 + np.arange(int(np.floor((t1 - t0) * self.rate_hz)) + 1) / self.rate_hz
@@ -171,14 +196,14 @@ class _Problem:
             [point_specific_force_g(p[:, j], self.rate_hz) - 1.0 for j in range(p.shape[1])]
         )
         out = soft_clip(self._smooth(out))
-        if TURN_WEIGHT <= 0 or keyed or not turns:
-            return out
-        R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
-        channels = [
-            self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz))
-            for j in range(p.shape[1])
-        ]
-        return np.column_stack([out, *channels])
+        if not (TURN_WEIGHT <= 0 or keyed or not turns):
+            R = self.anim.bone_rot_at(source_t)  # (N, P, 3, 3) global <- bone
+            channels = [
+                self._turn(bone_specific_force_g(p[:, j], R[:, j], self.rate_hz))
+                for j in range(p.shape[1])
+            ]
+            out = np.column_stack([out, *channels])
+        return out
 
     def smooth_on_source_clock(self, pace: float) -> None:
         """Low-pass the animation's points on its own clock at SOURCE_SMOOTH_HZ of real time,
@@ -192,7 +217,7 @@ class _Problem:
         cutoff = SOURCE_SMOOTH_HZ / pace
         if cutoff >= 0.45 * key_hz or len(self.anim.key_t_s) < 13:
             return
-        pts = lowpass_zero_phase(self.anim.points_m, cutoff, key_hz)
+        pts = lowpass_keeping_ends(self.anim.points_m, cutoff, key_hz)
         self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
 
     def warp_problem(self) -> WarpProblem:
@@ -205,6 +230,8 @@ class _Problem:
             self.ends,
             self.long,
             self.rate_hz,
+            self.eases,
+            REST_BEYOND_KEYS * self.anim.bvh.frame_time_s,
         )
 
     def uniform(self, start_s: float, end_s: float) -> np.ndarray:
@@ -215,6 +242,21 @@ class _Problem:
 
     def envelope(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+
+def lowpass_keeping_ends(x: np.ndarray, cutoff_hz: float, rate_hz: float) -> np.ndarray:
+    """lowpass_zero_phase of x (n, ...) along axis 0, each end extended first by its point
+    reflection (2 x[0] - x[k]), so a point that moves at the first (last) key keeps its
+    velocity there: the plain filter starts and ends at rest, which stops a clip cut
+    mid-motion at its ends (a deceleration no body makes, and no simulated take shows)."""
+    n = len(x)
+    pad = min(n - 1, int(np.ceil(3.0 * rate_hz / cutoff_hz)))
+    if pad < 1:
+        return lowpass_zero_phase(x, cutoff_hz, rate_hz)
+    head = 2.0 * x[0] - x[pad:0:-1]
+    tail = 2.0 * x[-1] - x[-2 : -pad - 2 : -1]
+    y = lowpass_zero_phase(np.concatenate([head, x, tail]), cutoff_hz, rate_hz)
+    return y[pad : pad + n]
 
 
 def _combined_peaks(x: np.ndarray, t: np.ndarray, rate_hz: float):

@@ -18,10 +18,10 @@ import { autoPairs } from '../mocap/autoPairs';
 import { softClip } from '../mocap/dtwPolish';
 import { dtwFromCurves } from '../mocap/dtwSpan';
 import type { TimedPair } from '../mocap/pairs';
-import { boneSpecificForceG, pointSpecificForceG, turnCurve } from '../mocap/peaks';
+import { G_MPS2, pointAcceleration, turnCurve, turnCurveInPlace } from '../mocap/peaks';
 import { pointsCurveG, takeCurveG, TIME_MAP_HZ } from '../mocap/retimeCurves';
 import { SmoothWarp } from '../mocap/warp';
-import { frameRateHz, lowpassZeroPhase } from '../mocap/smoothing';
+import { frameRateHz, lowpassZeroPhase, lowpassZeroPhase3 } from '../mocap/smoothing';
 import type { Frames } from '../session/framesBinary';
 import type { Span } from '../session/retiming';
 
@@ -61,6 +61,65 @@ function resample(t: ArrayLike<number>, y: ArrayLike<number>, grid: Float64Array
     out[i] = (y[j] as number) + w * ((y[j + 1] as number) - (y[j] as number));
   }
   return out;
+}
+
+/** lowpassZeroPhase of one column (n values), each end first extended by its point reflection
+ * (2 x[0] − x[k]), so a point that moves at the first (last) key keeps its velocity there
+ * (accmocap.retime.lowpass_keeping_ends: the plain filter stops a clip cut mid-motion). */
+export function lowpassKeepingEnds(
+  x: Float64Array,
+  cutoffHz: number,
+  rateHz: number,
+): Float64Array {
+  const n = x.length;
+  const pad = Math.min(n - 1, Math.ceil((3 * rateHz) / cutoffHz));
+  if (pad < 1) return lowpassZeroPhase(x, cutoffHz, rateHz);
+  const ext = new Float64Array(n + 2 * pad);
+  const first = x[0] as number;
+  const last = x[n - 1] as number;
+  for (let k = 0; k < pad; k++) ext[k] = 2 * first - (x[pad - k] as number);
+  ext.set(x, pad);
+  for (let k = 0; k < pad; k++) ext[pad + n + k] = 2 * last - (x[n - 2 - k] as number);
+  lowpassZeroPhase(ext, cutoffHz, rateHz);
+  x.set(ext.subarray(pad, pad + n));
+  return x;
+}
+
+/** The clip "moves" at its first (last) key when a point's step there is at least this share of
+ * its median step (accmocap.retime.EASE_MOVING): dtw may ease that end from (to) rest. */
+export const EASE_MOVING = 0.5;
+/** Keys: an eased end comes to rest this far past the clip's last key
+ * (accmocap.retime.REST_BEYOND_KEYS). */
+export const REST_BEYOND_KEYS = 0.5;
+
+/** Whether the clip moves at its first and at its last key (accmocap.retime.moving_ends);
+ * points: frames × K × 3. */
+export function movingEnds(points: Float64Array, K: number): [boolean, boolean] {
+  const F = points.length / (3 * K);
+  if (F - 1 < 3) return [false, false];
+  const step = (f: number, k: number): number => {
+    const a = 3 * (f * K + k);
+    const b = a + 3 * K;
+    return Math.hypot(
+      (points[b] as number) - (points[a] as number),
+      (points[b + 1] as number) - (points[a + 1] as number),
+      (points[b + 2] as number) - (points[a + 2] as number),
+    );
+  };
+  let first = 0;
+  let last = 0;
+  for (let k = 0; k < K; k++) {
+    const steps = Array.from({ length: F - 1 }, (_, f) => step(f, k)).sort((x, y) => x - y);
+    const m = steps.length;
+    const median =
+      m % 2
+        ? (steps[(m - 1) / 2] as number)
+        : 0.5 * ((steps[m / 2 - 1] as number) + (steps[m / 2] as number));
+    const med = Math.max(median, 1e-12);
+    first = Math.max(first, step(0, k) / med);
+    last = Math.max(last, step(F - 2, k) / med);
+  }
+  return [first >= EASE_MOVING, last >= EASE_MOVING];
 }
 
 /** Dense knots of the dtw warp thinned for the time map, or null when nothing can be compared. */
@@ -127,19 +186,24 @@ export function dtwKnotsFor(
     const column = new Float64Array(frameCount);
     for (let c = 0; c < 3 * K; c++) {
       for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
-      lowpassZeroPhase(column, cutoff, clip.fps);
+      lowpassKeepingEnds(column, cutoff, clip.fps);
       for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
     }
     shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
-  // accmocap.retime's synthesise); called once per pass and polish step, so its scratch (the
-  // points shown, one point's track) is allocated once per job, not per call
+  // accmocap.retime's synthesise); called once per pass and polish step (450–900 times in a
+  // 30 s take's job), so its scratch (the points shown, one point's track, its acceleration,
+  // its force in the bone's frame, each row's keys) is allocated once per job, not per call,
+  // and the |a| − 1 and turn channels share one acceleration
   const at = new Float64Array(3 * K * N);
   const one = new Float64Array(3 * N);
+  const acc = new Float64Array(3 * N);
   const cutHz = Math.min(COMPARE_HZ, 0.45 * hz);
-  const rot = turns ? new Float64Array(9 * K * N) : null;
-  const oneRot = turns ? new Float64Array(9 * N) : null;
+  const boneF = turns ? new Float64Array(3 * N) : null;
+  const key0 = turns ? new Int32Array(N) : null; // each row's key before, after, and where
+  const key1 = turns ? new Int32Array(N) : null;
+  const keyU = turns ? new Float64Array(N) : null;
   const lastKey = Math.max(frameCount - 1, 0);
   const keyed = shown; // the points as keyed (the peaks that pairs are made of)
   // |a| − 1 per point, then (withTurns, given the orientations) each point's turn channel
@@ -149,19 +213,21 @@ export function dtwKnotsFor(
     withTurns = false,
   ): Curves => {
     for (let i = 0; i < N; i++) spline.at(sourceT[i] as number, at, 3 * K * i);
-    const turning = withTurns && rot !== null && oneRot !== null && rotations !== undefined;
+    const turning =
+      withTurns &&
+      boneF !== null &&
+      key0 !== null &&
+      key1 !== null &&
+      keyU !== null &&
+      rotations !== undefined;
     if (turning) {
       // each bone's orientation between keys, element by element (accmocap.retime.animation)
       for (let i = 0; i < N; i++) {
         const x = Math.min(Math.max(sourceT[i] as number, 0), lastKey / clip.fps) * clip.fps;
         const f0 = Math.min(Math.max(Math.floor(x), 0), Math.max(frameCount - 2, 0));
-        const f1 = Math.min(f0 + 1, lastKey);
-        const u = x - f0;
-        for (let j = 0; j < 9 * K; j++) {
-          const a = rotations[9 * K * f0 + j] as number;
-          const b = rotations[9 * K * f1 + j] as number;
-          rot[9 * K * i + j] = (1 - u) * a + u * b;
-        }
+        key0[i] = f0;
+        key1[i] = Math.min(f0 + 1, lastKey);
+        keyU[i] = x - f0;
       }
     }
     const accel: Float64Array[] = [];
@@ -173,15 +239,36 @@ export function dtwKnotsFor(
         one[3 * i + 1] = at[from + 1] as number;
         one[3 * i + 2] = at[from + 2] as number;
       }
-      for (let c = 0; c < 3; c++) lowpassZeroPhase(one, cutHz, hz, N, c, 3);
-      const curve = pointSpecificForceG(one, hz); // pointsCurveG of one point, without its copies
-      for (let i = 0; i < N; i++) curve[i] = (curve[i] as number) - 1;
+      lowpassZeroPhase3(one, cutHz, hz, N);
+      pointAcceleration(one, hz, acc);
+      // pointSpecificForceG of one point − 1 (pointsCurveG without its copies)
+      const curve = new Float64Array(N);
+      for (let i = 0; i < N; i++) {
+        const ax = acc[3 * i] as number;
+        const ay = acc[3 * i + 1] as number;
+        const az = (acc[3 * i + 2] as number) + G_MPS2;
+        curve[i] = Math.sqrt(ax * ax + ay * ay + az * az) / G_MPS2 - 1;
+      }
       accel.push(lowpassed(curve, hz));
       if (turning) {
+        // boneSpecificForceG with the bone's rotation interpolated in place (global <- bone:
+        // its transpose takes the force into the bone's frame)
         for (let i = 0; i < N; i++) {
-          for (let j = 0; j < 9; j++) oneRot[9 * i + j] = rot[9 * (i * K + k) + j] as number;
+          const fx = (acc[3 * i] as number) / G_MPS2;
+          const fy = (acc[3 * i + 1] as number) / G_MPS2;
+          const fz = (acc[3 * i + 2] as number) / G_MPS2 + 1;
+          const u = keyU[i] as number;
+          const v = 1 - u;
+          const a = 9 * K * (key0[i] as number) + 9 * k;
+          const b = 9 * K * (key1[i] as number) + 9 * k;
+          for (let c = 0; c < 3; c++) {
+            const r0 = v * (rotations[a + c] as number) + u * (rotations[b + c] as number);
+            const r1 = v * (rotations[a + 3 + c] as number) + u * (rotations[b + 3 + c] as number);
+            const r2 = v * (rotations[a + 6 + c] as number) + u * (rotations[b + 6 + c] as number);
+            boneF[3 * i + c] = r0 * fx + r1 * fy + r2 * fz;
+          }
         }
-        const tc = turnCurve(boneSpecificForceG(one, oneRot, hz), hz, TURN_HZ, COMPARE_HZ);
+        const tc = turnCurveInPlace(boneF, hz, TURN_HZ, COMPARE_HZ, new Float64Array(N));
         for (let i = 0; i < N; i++) tc[i] = TURN_WEIGHT * (tc[i] as number);
         turn.push(tc);
       }
@@ -229,6 +316,8 @@ export function dtwKnotsFor(
     {
       onPace,
       throughPairs,
+      eases: movingEnds(points, K),
+      restBeyondS: REST_BEYOND_KEYS / clip.fps,
     },
   );
   // thinned to TIME_MAP_HZ, both ends and every pin kept
