@@ -4,9 +4,9 @@
  * any serial prompt. The board is on the server: the session page finds it in its chooser, and
  * the chooser offers serials typed before boards existed once, as a new board.
  */
-import { readFileSync } from "node:fs";
+import { mkdirSync, readFileSync } from "node:fs";
 import { join } from "node:path";
-import { expect, test } from "@playwright/test";
+import { expect, test, type Page } from "@playwright/test";
 import { workspaceOf } from "./workspace";
 
 test.describe.configure({ timeout: 120_000 });
@@ -297,4 +297,188 @@ test("someone given only the edit link chooses the board of the take they added,
   expect(
     owned.map((r: { name: string; board_id: string }) => [r.name, r.board_id]),
   ).toEqual([["guest-take.wav", board.id]]);
+});
+
+test("someone given only the edit link makes a board and edits it, in the session's workspace", async ({
+  page,
+  browser,
+}) => {
+  const tag = `n${Date.now()}`;
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "New board by link" } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const boardCalls: string[] = [];
+    gpage.on("response", (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/boards(\/|$)/.test(path))
+        boardCalls.push(`${r.request().method()} ${r.status()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}`);
+    await expect(gpage.getByTestId("takes")).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    const chooser = gpage.getByRole("combobox", { name: "Board", exact: true });
+    const problem = gpage.locator('[data-error-for="board"]');
+
+    // New board…: made in the session's workspace, and chosen for the session
+    await chooser.selectOption({ label: "New board…" });
+    const form = gpage.getByRole("form", { name: "New board" });
+    await form.getByLabel("Board name").fill(`Guest board ${tag}`);
+    for (const p of ["s1", "s2", "s3", "s4", "s5"])
+      await form.getByLabel(`Serial of ${p}`).fill(`${tag}-${p}`);
+    await form.getByRole("button", { name: "Save board" }).click();
+    await expect(form).toHaveCount(0);
+    await expect(problem).toHaveCount(0);
+    await expect(chooser.locator("option:checked")).toHaveText(`Guest board ${tag}`);
+    await expect(gpage.getByTestId("board-summary")).toContainText(`s5 ${tag}-s5`);
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+
+    // Edit board: renamed and a serial changed, through the link
+    await gpage.getByRole("button", { name: "Edit board" }).click();
+    const editForm = gpage.getByRole("form", { name: "Edit board" });
+    await editForm.getByLabel("Board name").fill(`Guest board ${tag} v2`);
+    await editForm.getByLabel("Serial of s5").fill(`${tag}-new5`);
+    await editForm.getByRole("button", { name: "Save board" }).click();
+    await expect(editForm).toHaveCount(0);
+    await expect(problem).toHaveCount(0);
+    await expect(chooser.locator("option:checked")).toHaveText(`Guest board ${tag} v2`);
+    await expect(gpage.getByTestId("board-summary")).toContainText(`s5 ${tag}-new5`);
+
+    // both through the edit link; nothing about boards went to the guest's own workspace
+    const id = (
+      (await (await page.request.get(`${ws}/boards`)).json()).items as { id: string }[]
+    )[0]?.id;
+    expect(boardCalls).toContain(`POST 201 /api/s/${edit}/workspace/boards`);
+    expect(boardCalls).toContain(`PATCH 200 /api/s/${edit}/workspace/boards/${id}`);
+    expect(boardCalls.filter((c) => c.includes("/api/w/"))).toEqual([]);
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/boards`)).json()).items;
+    expect(guestOwn).toEqual([]);
+  } finally {
+    await guest.close();
+  }
+  // the owner's workspace has the board as the guest left it, and the session names it
+  const owned = (await (await page.request.get(`${ws}/boards`)).json()).items;
+  expect(owned.map((b: { name: string }) => b.name)).toEqual([`Guest board ${tag} v2`]);
+  expect(owned[0].sensors.s5).toBe(`${tag}-new5`);
+  expect(owned[0].sensors.s1).toBe(`${tag}-s1`);
+  const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.board).toBe(owned[0].id);
+});
+
+test("the wizard, opened by an edit link alone, offers the session's sweeps and uploads one into it", async ({
+  page,
+  browser,
+}) => {
+  const tag = `c${Date.now()}`;
+  const wav = readFileSync(
+    join(__dirname, "..", "..", "fixtures", "wave_laptop_22k", "recording.wav"),
+  );
+  await page.goto("/");
+  await expect(page.getByRole("navigation", { name: "Main" })).toBeVisible();
+  const ws = await workspaceOf(page);
+  const sensors = Object.fromEntries(
+    ["s1", "s2", "s3", "s4", "s5"].map((p) => [p, `${tag}-${p}`]),
+  );
+  const board = await (
+    await page.request.post(`${ws}/boards`, { data: { name: `Board ${tag}`, sensors } })
+  ).json();
+  // the board's sweep of another session: in the workspace, not in this session
+  const theirs = await (
+    await page.request.post(
+      `${ws}/recordings?name=${tag}-old-sweep.wav&board=${board.id}`,
+      { data: wav, headers: { "Content-Type": "audio/wav" } },
+    )
+  ).json();
+  await expect
+    .poll(
+      async () =>
+        (await (await page.request.get(`${ws}/recordings/${theirs.id}`)).json()).status,
+      { timeout: 60_000 },
+    )
+    .toBe("done");
+  const made = await (
+    await page.request.post(`${ws}/sessions`, {
+      data: { document: { name: "Sweeps by link", board: board.id } },
+    })
+  ).json();
+  const edit = made.edit_token as string;
+  const sweep = (p: Page) => p.getByRole("combobox", { name: "Sweep" });
+
+  // the workspace's holder (its own edit link) is offered the board's sweep of any session
+  await page.goto(`/s/${edit}/calibrate`);
+  await expect(page.getByTestId("calibrate")).toBeVisible({ timeout: 20_000 });
+  await expect(sweep(page).locator("option:checked")).toHaveText(`${tag}-old-sweep.wav`);
+  await expect(page.getByTestId("sweep-by-link")).toHaveCount(0);
+
+  const guest = await browser.newContext();
+  try {
+    const gpage = await guest.newPage();
+    const calls: string[] = [];
+    gpage.on("response", (r) => {
+      const path = new URL(r.url()).pathname;
+      if (/\/(recordings|uploads|range-calibration)(\/|$)/.test(path))
+        calls.push(`${r.status()} ${path}`);
+    });
+    await gpage.goto(`/s/${edit}/calibrate`);
+    await expect(gpage.getByTestId("calibrate")).toBeVisible({ timeout: 20_000 });
+    const guestWs = await workspaceOf(gpage);
+    expect(guestWs).not.toBe(ws);
+    // only the session's takes (none yet), and one sentence saying how to bring a sweep in
+    await expect(sweep(gpage).locator("option")).toHaveText(["no sweep in this session yet"]);
+    const byLink = gpage.getByTestId("sweep-by-link");
+    await expect(byLink).toContainText(
+      "This edit link reaches this session’s takes only (not the board’s sweep in another session): upload a sweep into this session to compute from it.",
+    );
+    await gpage
+      .getByLabel("Upload a sweep (into this session)")
+      .setInputFiles({ name: "guest-sweep.wav", mimeType: "audio/wav", buffer: wav });
+    await expect(byLink.getByRole("status")).toContainText(
+      "Uploaded into this session as its sweep",
+      { timeout: 30_000 },
+    );
+    await expect(sweep(gpage).locator("option:checked")).toHaveText("guest-sweep.wav");
+    await expect(
+      sweep(gpage).locator('optgroup[label="Sweeps"] option'),
+    ).toHaveText(["guest-sweep.wav"]);
+    await expect(gpage.locator('[data-save-state="saved"]')).toBeVisible({ timeout: 10_000 });
+    const shots = join(__dirname, "..", "..", "test-results", "screenshots");
+    mkdirSync(shots, { recursive: true });
+    await byLink.locator("xpath=..").screenshot({ path: join(shots, "wizard-sweep-by-link.png") });
+    // computed through the link from the session's sweep: an answer about the sweep itself
+    // (a range, or why this take gives none), never "no recording"
+    await gpage.getByRole("button", { name: "Compute every sensor from this sweep" }).click();
+    const answered = gpage
+      .locator('[data-error-for="range:s1"]')
+      .or(gpage.getByTestId("range-hint").filter({ hasText: /[1-5] of 5 sensors/ }));
+    await expect(answered).toBeVisible({ timeout: 60_000 });
+    await expect(gpage.locator('[data-error-for^="range:"]')).not.toContainText(
+      /no recording|404/,
+    );
+    expect(calls.filter((c) => c.includes("/api/w/"))).toEqual([]);
+    expect(calls).toContain(`201 /api/s/${edit}/uploads`);
+    const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
+    expect(guestOwn).toEqual([]);
+  } finally {
+    await guest.close();
+  }
+  // the sweep is in the owner's workspace, with the board, and the session holds it as its sweep
+  const owned = (await (await page.request.get(`${ws}/recordings`)).json()).items as {
+    id: string;
+    name: string;
+    board_id: string;
+  }[];
+  const added = owned.find((r) => r.name === "guest-sweep.wav");
+  expect(added?.board_id).toBe(board.id);
+  const doc = (await (await page.request.get(`/api/s/${made.view_token}`)).json()).document;
+  expect(doc.takes).toEqual([{ recording_id: added?.id, role: "range_sweep" }]);
 });

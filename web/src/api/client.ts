@@ -77,6 +77,31 @@ async function scoped<T>(
   return ok(viaWorkspace());
 }
 
+let ownWorkspace: { token: string; id: Promise<string | null> } | null = null;
+
+/** The id of the browser's own workspace (null: it holds none, or the server did not answer),
+ *  asked once per workspace: a page compares it with a session's `workspace_id`. */
+export function ownWorkspaceId(): Promise<string | null> {
+  const token = workspaceToken();
+  if (!token) return Promise.resolve(null);
+  if (ownWorkspace?.token !== token) {
+    const params = { path: { workspace_token: token } };
+    const id = api.GET('/api/w/{workspace_token}', { params }).then(
+      ({ data }) => data?.id ?? null,
+      () => null,
+    );
+    ownWorkspace = { token, id };
+  }
+  return ownWorkspace.id;
+}
+
+/** Whether the browser's own workspace is the session's (an edit link alone reaches only the
+ *  session's takes; the workspace holder reaches every recording of it). */
+export async function holdsSessionWorkspace(session: { workspace_id?: string | null }) {
+  if (!session.workspace_id) return false;
+  return (await ownWorkspaceId()) === session.workspace_id;
+}
+
 /** A recording's file or event stream in the current workspace. */
 export function recordingUrl(id: string, what: 'audio' | 'frames.csv' | 'frames.bin' | 'events') {
   return workspacePath(`/recordings/${encodeURIComponent(id)}/${what}`);
@@ -348,19 +373,21 @@ export async function loadFramesRange(
 }
 
 // -- range calibrations -------------------------------------------------------------------
-/** A sensor's newest range calibration, or null if it has none. */
+/** A sensor's newest range calibration, or null if it has none. On a session page it is the
+ *  session's workspace's, through the link: none there is none (the browser's own workspace,
+ *  when it is another one, does not calibrate this session's sensors). */
 export async function rangeCalibration(serial: string): Promise<RangeCalibrationPublic | null> {
   try {
+    const token = sessionLink;
     return (
-      await scoped(
-        (token) =>
-          api.GET('/api/s/{token}/sensors/{serial}/range-calibration', {
-            params: { path: { token, serial } },
-          }),
-        () =>
-          api.GET('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
-            params: { path: { ...ws(), serial } },
-          }),
+      await ok(
+        token
+          ? api.GET('/api/s/{token}/sensors/{serial}/range-calibration', {
+              params: { path: { token, serial } },
+            })
+          : api.GET('/api/w/{workspace_token}/sensors/{serial}/range-calibration', {
+              params: { path: { ...ws(), serial } },
+            }),
       )
     ).data;
   } catch (e) {
@@ -426,18 +453,34 @@ export async function listBoards(): Promise<BoardPublic[]> {
   ).data.items;
 }
 
-/** A new board (in the session's workspace on a session page, else the current one). */
-export async function createBoard(body: BoardCreate): Promise<BoardPublic> {
-  if (sessionLink) {
-    const token = sessionLink;
-    return (await ok(api.POST('/api/s/{token}/boards', { params: { path: { token } }, body })))
-      .data;
+/**
+ * A new board. `editToken`: the link a session page was opened with: the board is made in the
+ * session's workspace through it (the browser's own workspace may be another one); without it,
+ * in the current workspace (/capture, /upload).
+ */
+export async function createBoard(
+  body: BoardCreate,
+  editToken: string | null = null,
+): Promise<BoardPublic> {
+  if (editToken) {
+    const params = { path: { token: editToken } };
+    return (await ok(api.POST('/api/s/{token}/workspace/boards', { params, body }))).data;
   }
   return (await ok(api.POST('/api/w/{workspace_token}/boards', { params: { path: ws() }, body })))
     .data;
 }
 
-export async function updateBoard(id: string, body: BoardUpdate): Promise<BoardPublic> {
+/** A board changed (the fields given); `editToken` as for createBoard. */
+export async function updateBoard(
+  id: string,
+  body: BoardUpdate,
+  editToken: string | null = null,
+): Promise<BoardPublic> {
+  if (editToken) {
+    const params = { path: { token: editToken, board_id: id } };
+    return (await ok(api.PATCH('/api/s/{token}/workspace/boards/{board_id}', { params, body })))
+      .data;
+  }
   const params = { path: { ...ws(), board_id: id } };
   return (await ok(api.PATCH('/api/w/{workspace_token}/boards/{board_id}', { params, body }))).data;
 }
