@@ -38,6 +38,7 @@ const ROOT = resolve(__dirname, "..", "..");
 const OUT = join(ROOT, "test-results");
 const HOUR_S = 3600;
 const RUNS = 3;
+const COMMENTS = 500;
 
 /** The WAV at `path` with its sample data repeated to at least `seconds`. */
 function repeatedWav(path: string, seconds: number): Buffer {
@@ -289,10 +290,20 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
           name: "An hour of arm waves",
           takes: [{ recording_id: rec.id, role: "motion" }],
           active_take: rec.id,
+          // a busy review: 500 comments through the hour, stored with the session, so the page
+          // loads them as a viewer's would (the list, and the marks on the timeline)
+          comments: Array.from({ length: COMMENTS }, (_, k) => ({
+            id: `c${k}`,
+            t_s: k * 7.2 + 1,
+            text: `Comment ${k + 1}: the left elbow drifts here`,
+            author: k % 3 ? "Reviewer" : null,
+            created_at: new Date(Date.UTC(2026, 11, 1, 12, 0, k % 60)).toISOString(),
+          })),
         },
       },
     })
   ).json();
+  expect(made.view_token, JSON.stringify(made)).toBeTruthy();
 
   // 1. first view
   await page.goto(`/s/${made.view_token}`);
@@ -357,7 +368,9 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(end.time).toBeGreaterThan(first.duration - 31);
   expect(end.frame).toBeGreaterThan(end.n - 40 * 60);
 
-  // 2. playback under a 4x CPU throttle, 500 comments on the timeline
+  // 2. playback under a 4x CPU throttle, with the session's 500 comments in the list and on
+  // the timeline
+  await expect(page.getByRole("button", { name: /^Comments/ })).toContainText(String(COMMENTS));
   const soft = await throttledPlayback(page, true);
   await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
   const drawn = soft.runs[RUNS - 1]!;
@@ -369,9 +382,6 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     () => performance.getEntriesByName("accmocap:frames-complete").length > 0,
     undefined,
     { timeout: 120_000 },
-  );
-  await page.evaluate(() =>
-    window.__review!.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1)),
   );
   const onMain = await throttledPlayback(page, false);
   // 3. the same on GPU compositing (SwiftShader as the GPU, no --disable-gpu): closer to a
@@ -403,9 +413,6 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     );
     gpuFirstMs = await gpuPage.evaluate(
       () => performance.getEntriesByName("accmocap:first-pose")[0]!.startTime,
-    );
-    await gpuPage.evaluate(() =>
-      window.__review!.setComments(Array.from({ length: 500 }, (_, k) => k * 7.2 + 1)),
     );
     gpu = await throttledPlayback(gpuPage, false);
     await gpuPage.screenshot({
@@ -472,8 +479,9 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
   // the worker. Measured on the 2-core machine, quiet: the page's frames (clock, timeline,
-  // controls) at 16.7 / 16.7 ms (median / p95); the figure's frames in the worker at 16.7 /
-  // 16.8-33.3 ms, 455-464 of 480 in 8 s, the browser using 1.45 of the 2 cores; with other jobs
+  // controls) at 16.7 / 16.7-16.8 ms (median / p95); the figure's frames in the worker at 16.7 /
+  // 33.3 ms with the session's 500 comments (9-16 % late; 16.8 ms and 3.6-5 % without them),
+  // 420-450 of 480 in 8 s, the browser using 1.45-1.6 of the 2 cores; with other jobs
   // on the machine (load 4-7) 16.7 / 33-50 ms and 320-420 frames. The bounds leave room for
   // load and fail when either thread's frames come a vsync late as a rule, or the figure
   // misses half of the page's frames (as with the screencast or a too-costly draw)
@@ -482,9 +490,10 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     expect(r.worker!.interval.median).toBeLessThanOrEqual(20);
     expect(r.worker!.frames).toBeGreaterThan(0.5 * r.frames);
   }
-  // the figure stutters (a frame a vsync late or more) less than one frame in five in the
-  // better of the settled runs: 4-6 % measured quiet, 33-45 % with the screencast
-  expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.2);
+  // the figure stutters (a frame a vsync late or more) less than three frames in ten in the
+  // better of the settled runs: with the session's 500 comments 9-11 % measured quiet (3.6-5 %
+  // without them), 33-45 % with the screencast
+  expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.3);
   expect(onMain.view.where).toBe("main");
   expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
   expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);

@@ -44,3 +44,19 @@ export async function deleteComment(token: string, id: string): Promise<void> {
 export function byTime(comments: readonly Comment[]): Comment[] {
   return [...comments].sort((x, y) => x.t_s - y.t_s || x.created_at.localeCompare(y.created_at));
 }
+
+/**
+ * Whether two lists hold the same comments in the same order: the page's refresh every 20 s
+ * keeps the list it has when nothing changed, so 500 comments are not laid out again and the
+ * timeline's marks not redrawn (under a 4× throttle that cost the playing page a burst of late
+ * frames every refresh).
+ */
+export function sameComments(a: readonly Comment[], b: readonly Comment[]): boolean {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) {
+    const x = a[i] as Comment;
+    const y = b[i] as Comment;
+    if (x.id !== y.id || x.t_s !== y.t_s || x.text !== y.text || x.author !== y.author) return false;
+  }
+  return true;
+}

@@ -1,6 +1,6 @@
 /** The session page's comments (edit links): what reviewers left, each deletable. */
 import { useEffect, useState } from 'react';
-import { byTime, deleteComment, listComments, type Comment } from '../session/comments';
+import { byTime, deleteComment, listComments, sameComments, type Comment } from '../session/comments';
 import { CommentList } from './CommentList';
 import { Panel, StatusLine } from './kit/kit';
 
@@ -21,7 +21,11 @@ export function EditorComments({
     let live = true;
     const load = () =>
       listComments(token).then(
-        (items) => live && setComments(byTime(items)),
+        (items) => {
+          if (!live) return;
+          const next = byTime(items);
+          setComments((had) => (sameComments(had, next) ? had : next));
+        },
         () => undefined,
       );
     void load();

@@ -9,7 +9,7 @@ import type { SolveBone, Solved } from '../mocap/solve';
 import { TwistTrack } from '../mocap/twist';
 import { ReviewPlayer, type ReviewClock } from '../scene/ReviewPlayer';
 import type { RigSpec } from '../scene/Rig';
-import { addComment, byTime, listComments, type Comment } from '../session/comments';
+import { addComment, byTime, listComments, sameComments, type Comment } from '../session/comments';
 import { keysOf, type SessionDoc } from '../session/document';
 import type { Frames } from '../session/framesBinary';
 import type { ProgressiveTake } from '../session/progressiveFrames';
@@ -171,7 +171,7 @@ export function ReviewPage({
     let live = true;
     const load = () =>
       listComments(token).then(
-        (items) => live && setComments(items),
+        (items) => live && setComments((had) => (sameComments(had, items) ? had : items)),
         () => undefined,
       );
     void load();
