@@ -5,11 +5,8 @@
  * (through the link, with the session's board), one tap away. The uploaded take joins the
  * session as its range sweep.
  */
-import { useEffect, useRef, useState } from 'react';
-import { FileUpload, type FileUploadState } from '../api/fileUpload';
-import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
-import { sessionUploadsEndpoint } from '../capture/liveUpload';
-import { FileInput, StatusLine } from './kit/kit';
+import { FileInput } from './kit/kit';
+import { SessionUploadStatus, useSessionUpload } from './sessionUpload';
 
 export function sweepByLinkText(elsewhere: number): string {
   const theirs =
@@ -33,46 +30,7 @@ export function SweepUpload({
   elsewhere: number;
   onUploaded: (recordingId: string, name: string) => void;
 }) {
-  const [upload, setUpload] = useState<FileUploadState | null>(null);
-  const [refused, setRefused] = useState<string | null>(null);
-  const job = useRef<FileUpload | null>(null);
-  const onUploadedRef = useRef(onUploaded);
-  onUploadedRef.current = onUploaded;
-  // one still in flight when the page goes is cancelled (tus termination), as the Takes panel's
-  useEffect(() => {
-    const onPageHide = () => job.current?.cancelOnUnload();
-    window.addEventListener('pagehide', onPageHide);
-    return () => {
-      window.removeEventListener('pagehide', onPageHide);
-      const j = job.current;
-      job.current = null;
-      if (j?.inFlight) void j.cancel();
-    };
-  }, []);
-
-  const send = async (file: File) => {
-    const verdict = await checkRecordingFile(file);
-    setRefused(verdict.ok ? null : verdict.message);
-    if (!verdict.ok) {
-      setUpload(null);
-      return;
-    }
-    const made = new FileUpload(
-      file,
-      (state) => {
-        if (job.current !== made) return;
-        setUpload({ ...state });
-        if (state.phase === 'done' && state.recordingId)
-          onUploadedRef.current(state.recordingId, file.name);
-      },
-      board ? { board } : {},
-      sessionUploadsEndpoint(token),
-    );
-    job.current = made;
-    void made.start();
-  };
-
-  const busy = upload?.phase === 'uploading' || upload?.phase === 'retrying';
+  const state = useSessionUpload(token, onUploaded);
   return (
     <div className="transport" data-testid="sweep-by-link">
       <span className="small">{sweepByLinkText(elsewhere)}</span>
@@ -80,25 +38,17 @@ export function SweepUpload({
         label="Upload a sweep"
         accept=".wav,audio/wav,audio/x-wav"
         aria-label="Upload a sweep (into this session)"
-        disabled={busy}
+        disabled={state.busy}
         onChange={(e) => {
           const file = e.target.files?.[0];
-          if (file) void send(file);
+          if (file) void state.send(file, board ? { board } : {});
           e.target.value = '';
         }}
       />
-      {refused && <StatusLine tone="problem">{refused}</StatusLine>}
-      {upload && (
-        <StatusLine
-          tone={upload.phase === 'failed' ? 'problem' : upload.phase === 'done' ? 'ok' : 'busy'}
-        >
-          {upload.phase === 'done'
-            ? 'Uploaded into this session as its sweep; it decodes now.'
-            : upload.phase === 'failed'
-              ? `Upload failed: ${upload.message}`
-              : `${upload.message}: ${formatBytes(upload.sentBytes)} of ${formatBytes(upload.totalBytes)}`}
-        </StatusLine>
-      )}
+      <SessionUploadStatus
+        state={state}
+        doneText="Uploaded into this session as its sweep; it decodes now."
+      />
     </div>
   );
 }

@@ -9,7 +9,6 @@
  */
 import { useEffect, useRef, useState } from 'react';
 import { Link } from 'react-router-dom';
-import { FileUpload, type FileUploadState } from '../api/fileUpload';
 import {
   apiErrorText,
   renameSessionTake,
@@ -18,11 +17,10 @@ import {
   type BoardPublic,
   type RecordingPublic,
 } from '../api/client';
-import { checkRecordingFile, formatBytes } from '../capture/fileCheck';
-import { sessionUploadsEndpoint } from '../capture/liveUpload';
 import { withTake, type SessionDoc, type TakeRole } from '../session/document';
 import { TAKE_ROLES, movedTake, withTakeRole, withoutTake } from '../session/takes';
 import { Button, FileInput, Input, Select, StatusLine } from './kit/kit';
+import { SessionUploadStatus, useSessionUpload } from './sessionUpload';
 
 const ROLE_OPTIONS = TAKE_ROLES.map((r) => ({ value: r.role, label: r.label }));
 
@@ -57,25 +55,9 @@ export function TakesPanel({
   const [renamed, setRenamed] = useState<Record<string, string>>({});
   const [renaming, setRenaming] = useState<{ id: string; name: string } | null>(null);
   const [renameError, setRenameError] = useState<string | null>(null);
-  const [upload, setUpload] = useState<FileUploadState | null>(null);
-  const [refused, setRefused] = useState<string | null>(null);
   const [boardError, setBoardError] = useState<{ id: string; text: string } | null>(null);
   const docRef = useRef(doc);
   docRef.current = doc;
-  // an upload still in flight when the user leaves the page is cancelled and its partial bytes
-  // deleted on the server (tus termination): it never turns into a take nobody added
-  const uploadJob = useRef<FileUpload | null>(null);
-  useEffect(() => {
-    const onPageHide = () => uploadJob.current?.cancelOnUnload();
-    window.addEventListener('pagehide', onPageHide);
-    return () => {
-      window.removeEventListener('pagehide', onPageHide);
-      const job = uploadJob.current;
-      uploadJob.current = null;
-      if (job?.inFlight) void job.cancel();
-    };
-  }, []);
-
   const refresh = () =>
     sessionWorkspaceRecordings(token).then(setRecordings, () => setRecordings([]));
   useEffect(() => {
@@ -120,32 +102,16 @@ export function TakesPanel({
     ...boards.map((b) => ({ value: b.id, label: b.name })),
   ];
 
-  const uploadHere = async (file: File) => {
-    const addAs = role;
-    // the same check as /upload: a file that is not a stereo WAV is refused before any byte goes
-    const verdict = await checkRecordingFile(file);
-    setRefused(verdict.ok ? null : verdict.message);
-    if (!verdict.ok) {
-      setUpload(null);
-      return;
-    }
-    const meta: Record<string, string> = doc.board ? { board: doc.board } : {};
-    const job = new FileUpload(
-      file,
-      (state) => {
-        if (uploadJob.current !== job) return; // cancelled: the panel is gone
-        setUpload({ ...state });
-        if (state.phase === 'done' && state.recordingId) {
-          setRenamed((r) => ({ ...r, [state.recordingId as string]: file.name }));
-          onChange(withTake(docRef.current, state.recordingId, addAs));
-          void refresh();
-        }
-      },
-      meta,
-      sessionUploadsEndpoint(token),
-    );
-    uploadJob.current = job;
-    void job.start();
+  // added with the role chosen when the file was picked
+  const pickedRole = useRef(role);
+  const uploading = useSessionUpload(token, (recordingId, fileName) => {
+    setRenamed((r) => ({ ...r, [recordingId]: fileName }));
+    onChange(withTake(docRef.current, recordingId, pickedRole.current));
+    void refresh();
+  });
+  const uploadHere = (file: File) => {
+    pickedRole.current = role;
+    return uploading.send(file, doc.board ? { board: doc.board } : {});
   };
 
   return (
@@ -283,7 +249,7 @@ export function TakesPanel({
             variant="primary"
             accept=".wav,audio/wav,audio/x-wav"
             aria-label="Upload a WAV here (into this session)"
-            disabled={upload?.phase === 'uploading' || upload?.phase === 'retrying'}
+            disabled={uploading.busy}
             onChange={(e) => {
               const file = e.target.files?.[0];
               if (file) void uploadHere(file);
@@ -291,18 +257,10 @@ export function TakesPanel({
             }}
           />
         </div>
-        {refused && <StatusLine tone="problem">{refused}</StatusLine>}
-        {upload && (
-          <StatusLine
-            tone={upload.phase === 'failed' ? 'problem' : upload.phase === 'done' ? 'ok' : 'busy'}
-          >
-            {upload.phase === 'done'
-              ? 'Uploaded and added to this session; it decodes now and plays when it is done.'
-              : upload.phase === 'failed'
-                ? `Upload failed: ${upload.message}`
-                : `${upload.message}: ${formatBytes(upload.sentBytes)} of ${formatBytes(upload.totalBytes)}`}
-          </StatusLine>
-        )}
+        <SessionUploadStatus
+          state={uploading}
+          doneText="Uploaded and added to this session; it decodes now and plays when it is done."
+        />
         <div className="take-add__row">
           <Select
             label="recording to add"
