@@ -76,8 +76,8 @@ function stats(xs: number[]): { median: number; p95: number; late: number } {
   return { median: at(0.5), p95: at(0.95), late: s.filter((x) => x > 25).length / Math.max(1, s.length) };
 }
 
-/** The main threads (tid = pid) of this test worker's descendant renderer processes. */
-function rendererMainThreads(): number[] {
+/** This test worker's descendant processes (the browser's), each with its Chromium process type. */
+function browserProcesses(): { pid: number; type: string }[] {
   const parent = new Map<number, number>();
   for (const d of readdirSync("/proc")) {
     if (!/^\d+$/.test(d)) continue;
@@ -88,13 +88,17 @@ function rendererMainThreads(): number[] {
       /* gone */
     }
   }
-  const out: number[] = [];
+  const mine = (pid: number): boolean => {
+    for (let p = pid, k = 0; p > 1 && k < 20; p = parent.get(p) ?? 0, k++) if (p === process.pid) return pid !== process.pid;
+    return false;
+  };
+  const out: { pid: number; type: string }[] = [];
   for (const pid of parent.keys()) {
-    let p = pid;
-    for (let k = 0; p > 1 && p !== process.pid && k < 20; k++) p = parent.get(p) ?? 0;
-    if (p !== process.pid || pid === process.pid) continue;
+    if (!mine(pid)) continue;
     try {
-      if (readFileSync(`/proc/${pid}/cmdline`, "utf8").includes("--type=renderer")) out.push(pid);
+      const cl = readFileSync(`/proc/${pid}/cmdline`, "utf8");
+      const type = /--type=([a-z-]+)/.exec(cl)?.[1] ?? (/--utility-sub-type=([a-z.]+)/.exec(cl)?.[1] ?? "browser");
+      out.push({ pid, type });
     } catch {
       /* gone */
     }
@@ -102,36 +106,18 @@ function rendererMainThreads(): number[] {
   return out;
 }
 
+/** The main threads (tid = pid) of the browser's renderer processes. */
+function rendererMainThreads(): number[] {
+  return browserProcesses()
+    .filter((p) => p.type === "renderer")
+    .map((p) => p.pid);
+}
+
 /** CPU time (ms) per thread name of this test worker's descendant processes (the browser's). */
 function cpuByThread(): Map<string, number> {
-  const parent = new Map<number, number>();
-  const comm = new Map<number, string>();
-  for (const d of readdirSync("/proc")) {
-    if (!/^\d+$/.test(d)) continue;
-    try {
-      const st = readFileSync(`/proc/${d}/stat`, "utf8");
-      const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
-      parent.set(Number(d), Number(rest[1]));
-      comm.set(Number(d), st.slice(st.indexOf("(") + 1, st.lastIndexOf(")")));
-    } catch {
-      /* gone */
-    }
-  }
-  const mine = (pid: number): boolean => {
-    for (let p = pid, k = 0; p > 1 && k < 20; p = parent.get(p) ?? 0, k++) if (p === process.pid) return pid !== process.pid;
-    return false;
-  };
   const out = new Map<string, number>();
   const tick = 10; // ms per clock tick (USER_HZ 100)
-  for (const pid of parent.keys()) {
-    if (!mine(pid)) continue;
-    let pname = comm.get(pid) ?? "?";
-    try {
-      const cl = readFileSync(`/proc/${pid}/cmdline`, "utf8");
-      pname = /--type=([a-z-]+)/.exec(cl)?.[1] ?? (/--utility-sub-type=([a-z.]+)/.exec(cl)?.[1] ?? "browser");
-    } catch {
-      /* gone */
-    }
+  for (const { pid, type: pname } of browserProcesses()) {
     let tasks: string[] = [];
     try {
       tasks = readdirSync(`/proc/${pid}/task`);
