@@ -7,8 +7,11 @@
   written right now is younger than that);
 - partial files by the same rule: the hidden temporary names a writer killed mid-write leaves
   (the store's ``.KEY.XXXX.tmp``, the frames writer's ``.frames-XXXX/``), even beside a
-  recording that lives on. The server also sweeps once when it starts (``sweep_on_start``)
-  and logs how many files and how much space that gave back.
+  recording that lives on; never those in the folder of a recording whose decode job holds a
+  live lease (a worker, maybe in another process, is writing them). The server also sweeps
+  once when it starts (``sweep_on_start``), when a partial no live lease owns is stale
+  whatever its age (the process that wrote it is gone), and logs how many files and how much
+  space that gave back.
 """
 
 from __future__ import annotations
@@ -23,8 +26,9 @@ from pathlib import Path
 from sqlalchemy import delete, or_, select
 from sqlalchemy.orm import Session, sessionmaker
 
+from accmocap.jobs.queue import DECODING
 from accmocap.storage.blobs import LocalBlobStore, upload_key
-from accmocap.storage.models import Recording, Upload, looks_like_id, utcnow
+from accmocap.storage.models import Job, Recording, Upload, looks_like_id, utcnow
 
 log = logging.getLogger("accmocap.worker")
 start_log = logging.getLogger("accmocap.api")
@@ -64,16 +68,26 @@ def _partial(rel: tuple[str, ...]) -> bool:
     return any(part.startswith(".") for part in rel)
 
 
-def sweep_blobs(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float) -> Swept:
+def sweep_blobs(
+    sessions: sessionmaker[Session],
+    blobs: LocalBlobStore,
+    min_age_s: float,
+    partial_min_age_s: float | None = None,
+) -> Swept:
     """Delete what an interrupted write left, once older than ``min_age_s`` (a file being
     written right now is younger than that: the store's rule for a blob no row names):
 
-    - partial files anywhere in the store (``_partial``), whoever's folder they are in;
+    - partial files anywhere in the store (``_partial``), whoever's folder they are in, once
+      older than ``partial_min_age_s`` (default ``min_age_s``; 0 at the server's start), but
+      never under ``recordings/<id>/`` while a decode job of that recording holds a live lease
+      (its worker, in this process or another, writes them now);
     - blobs under uploads/, recordings/ and demo-incoming/ that no row names (a raw upload
       killed mid-body, a recording whose row was deleted). A tus upload's file belongs to its
       upload row while that lives (``expire_uploads`` forgets it after ``upload_expire_s``).
     """
-    cutoff = time.time() - min_age_s
+    now = time.time()
+    cutoff = now - min_age_s
+    partial_cutoff = now - (min_age_s if partial_min_age_s is None else partial_min_age_s)
     root = blobs.root
     candidates: list[tuple[str, str]] = []  # (kind, id or "") per old file
     paths: list[tuple[Path, int]] = []
@@ -88,11 +102,15 @@ def sweep_blobs(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_
             stat = path.stat()
         except FileNotFoundError:
             continue
-        if stat.st_mtime > cutoff:
-            continue
         sub = rel[0]
         if _partial(rel):
-            candidates.append(("partial", ""))
+            if stat.st_mtime > partial_cutoff:
+                continue
+            # a partial in a recording's folder is its decode's (the lease decides below)
+            rec_id = rel[1] if sub == "recordings" and len(rel) >= 3 else ""
+            candidates.append(("partial", rec_id))
+        elif stat.st_mtime > cutoff:
+            continue
         elif sub == "uploads":
             candidates.append(("upload", rel[1] if len(rel) == 2 else ""))
         elif sub == "recordings":
@@ -106,7 +124,23 @@ def sweep_blobs(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_
         return Swept(0, 0)
     uploads = {i for k, i in candidates if k == "upload" and looks_like_id(i)}
     recs = {i for k, i in candidates if k == "recording" and looks_like_id(i)}
+    leased = {i for k, i in candidates if k == "partial" and looks_like_id(i)}
+    # asked after the walk: a worker takes its lease before it writes, so a partial seen above
+    # whose writer is alive has its lease in the table by now
     with sessions() as db:
+        live_leases = (
+            set(
+                db.scalars(
+                    select(Job.recording_id).where(
+                        Job.recording_id.in_(leased),
+                        Job.status == DECODING,
+                        Job.lease_expires_at > time.time(),
+                    )
+                )
+            )
+            if leased
+            else set()
+        )
         live_uploads = (
             set(db.scalars(select(Upload.id).where(Upload.id.in_(uploads)))) if uploads else set()
         )
@@ -115,8 +149,10 @@ def sweep_blobs(sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_
         )
     removed = freed = 0
     for (kind, ident), (path, size) in zip(candidates, paths, strict=True):
-        named = (kind == "upload" and ident in live_uploads) or (
-            kind == "recording" and ident in live_recs
+        named = (
+            (kind == "upload" and ident in live_uploads)
+            or (kind == "recording" and ident in live_recs)
+            or (kind == "partial" and ident in live_leases)
         )
         if not named:
             path.unlink(missing_ok=True)
@@ -140,8 +176,11 @@ def sweep_on_start(
     sessions: sessionmaker[Session], blobs: LocalBlobStore, min_age_s: float
 ) -> Swept:
     """At the server's start: what a killed server (SIGKILL mid-upload, mid-decode) left, with
-    one log line saying how many files and how much space."""
-    swept = sweep_blobs(sessions, blobs, min_age_s)
+    one log line saying how many files and how much space. A partial file no live decode
+    lease owns goes whatever its age: the process that was writing it is gone (a worker in
+    another process holds its job's lease while it writes). Other blobs no row names keep the
+    age rule; a tus upload's file is its row's and stays for the client to resume."""
+    swept = sweep_blobs(sessions, blobs, min_age_s, partial_min_age_s=0.0)
     if swept.files:
         start_log.info(
             "removed %d file(s) left by interrupted uploads and writes (%s)",
