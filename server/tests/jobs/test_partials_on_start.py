@@ -12,7 +12,6 @@ import os
 import time
 
 from sqlalchemy import update
-
 from tests.conftest import WorkspaceClient, new_workspace
 
 TUS = {"Tus-Resumable": "1.0.0"}
@@ -22,10 +21,9 @@ WAV = {"Content-Type": "audio/wav"}
 
 def test_a_start_removes_only_the_partial_files_no_live_writer_owns(settings, board_wav, caplog):
     from accmocap.api.app import create_app
-    from fastapi.testclient import TestClient
-
     from accmocap.jobs.cleanup import sweep_blobs
     from accmocap.storage.models import Job
+    from fastapi.testclient import TestClient
 
     with TestClient(create_app(settings)) as c:
         ws = new_workspace(c)
