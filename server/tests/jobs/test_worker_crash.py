@@ -40,21 +40,32 @@ def test_killed_worker_job_completes_after_restart(
 ):
     data = tmp_path / "data"
     server = start_server(data, db_url, worker=False, env=FAST_LEASE)
-    with httpx.Client(base_url=server.url, timeout=30) as http, open(long_wav, "rb") as fh:
+    with httpx.Client(base_url=server.url, timeout=30) as http:
         ws = new_workspace(http)
-        r = ws.post("/recordings", content=fh, headers={"Content-Type": "audio/wav"})
-        assert r.status_code == 201, r.text
-        rec_id = r.json()["id"]
-
-        first = start_worker(data, db_url, env=FAST_LEASE)
-        rec = wait_for(ws, rec_id, lambda r: r["status"] != "queued")
-        first.proc.send_signal(signal.SIGKILL)  # mid-decode: claimed, nothing stored yet
-        first.proc.wait(10)
+        # the kill must land mid-decode (claimed, nothing stored yet): the decode takes about
+        # a second, and on a loaded machine this loop may see the job only once it is done, or
+        # the kill may come after the worker finished. Then that try shows nothing about a
+        # crash, and it is tried again with a new recording: what the state says after the
+        # kill decides, not a guess of how long the decode takes.
+        for _ in range(5):
+            with open(long_wav, "rb") as fh:
+                r = ws.post("/recordings", content=fh, headers={"Content-Type": "audio/wav"})
+            assert r.status_code == 201, r.text
+            rec_id = r.json()["id"]
+            first = start_worker(data, db_url, env=FAST_LEASE)
+            rec = wait_for(ws, rec_id, lambda r: r["status"] != "queued")
+            first.proc.send_signal(signal.SIGKILL)
+            first.proc.wait(10)
+            if ws.get(f"/recordings/{rec_id}").json()["status"] == "decoding":
+                break
+        else:
+            pytest.fail("the first worker finished each of 5 decodes before it was killed")
         assert rec["status"] == "decoding" and rec["attempts"] == 1
-        assert ws.get(f"/recordings/{rec_id}").json()["status"] == "decoding"
 
         start_worker(data, db_url, env=FAST_LEASE)
-        done = wait_for(ws, rec_id, lambda r: r["status"] in ("done", "failed"))
+        # the lease (2 s) runs out, the new worker takes the job and decodes it; on a loaded
+        # machine that can take long: waited for, not assumed
+        done = wait_for(ws, rec_id, lambda r: r["status"] in ("done", "failed"), timeout_s=300.0)
         assert done["status"] == "done", done["error"]
         assert done["attempts"] == 2 and done["progress"] == 1.0
 
