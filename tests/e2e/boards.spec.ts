@@ -454,16 +454,18 @@ test("the wizard, opened by an edit link alone, offers the session's sweeps and 
     const shots = join(__dirname, "..", "..", "test-results", "screenshots");
     mkdirSync(shots, { recursive: true });
     await byLink.locator("xpath=..").screenshot({ path: join(shots, "wizard-sweep-by-link.png") });
-    // computed through the link from the session's sweep: an answer about the sweep itself
-    // (a range, or why this take gives none), never "no recording"
+    // computed through the link from the session's sweep: an answer about the sweep itself.
+    // This sweep is fixtures/wave_laptop_22k (a wave of the arm, not a turn through every
+    // orientation: `accmocap calibrate-range` refuses it, exit 2): the refusal's own sentence
+    // beside s1, no range kept, and none shown; never "no recording" or a 404
     await gpage.getByRole("button", { name: "Compute every sensor from this sweep" }).click();
-    const answered = gpage
-      .locator('[data-error-for="range:s1"]')
-      .or(gpage.getByTestId("range-hint").filter({ hasText: /[1-5] of 5 sensors/ }));
-    await expect(answered).toBeVisible({ timeout: 60_000 });
-    await expect(gpage.locator('[data-error-for^="range:"]')).not.toContainText(
-      /no recording|404/,
+    await expect(gpage.locator('[data-error-for="range:s1"]')).toHaveText(
+      "sensor 1's readings do not lie on an ellipsoid: the sweep covered too few orientations; turn it slowly through all of them, upside down too",
+      { timeout: 60_000 },
     );
+    await expect(gpage.getByTestId("range-hint")).toHaveText("0 of 5 sensors range-calibrated.");
+    await expect(gpage.getByText(/^range calibrated/)).toHaveCount(0);
+    await expect(gpage.getByText("no range calibration", { exact: true })).toHaveCount(5);
     expect(calls.filter((c) => c.includes("/api/w/"))).toEqual([]);
     expect(calls).toContain(`201 /api/s/${edit}/uploads`);
     const guestOwn = (await (await gpage.request.get(`${guestWs}/recordings`)).json()).items;
