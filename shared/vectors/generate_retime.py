@@ -22,7 +22,7 @@ from accmocap.mocap.peaks import (
     sensor_curve_g,
     turn_curve,
 )
-from accmocap.mocap.warp import linear_warp, smooth_warp
+from accmocap.mocap.warp import linear_warp, smooth_warp, through_ends
 
 GENERATOR = "shared/vectors/generate_retime.py"
 
@@ -677,6 +677,47 @@ def turn_curves(rng: np.random.Generator) -> None:
     )
 
 
+def warp_ends(rng: np.random.Generator) -> None:
+    """mocap.through_ends: linear / smooth through the pairs, their end pieces along a dense
+    warp (the dtw warp's eased ends)."""
+    kt = [0.2, 1.1, 1.8, 2.6, 3.9]
+    ks = [0.0, 1.5, 3.4, 5.1, 8.0]
+    # a dense warp over the span that eases in and out (minimum jerk: speed 0 at both ends),
+    # a little uneven; it disagrees with the pairs (source 0.8 at the first pair's take time)
+    dt = np.linspace(0.2, 3.9, 112)
+    u = (dt - 0.2) / 3.7
+    u = u + 0.01 * np.sin(7 * u) * u * (1 - u)
+    ds = 8.0 * (10 * u**3 - 15 * u**4 + 6 * u**5)
+    t = np.concatenate([[0.0, 0.2, 1.1, 3.9, 4.5], np.sort(rng.uniform(0.2, 3.9, size=40))])
+    ot, os_ = through_ends(kt, ks, dt, ds)
+    write(
+        "mocap.through_ends",
+        "eased",
+        "Four knots and a dense warp easing in and out: the knots from each end to its nearest "
+        "pair taken from the dense warp (strictly before the first pair, after the last, on "
+        "both clocks), the pairs kept; the linear and smooth warps through the result.",
+        {"take_t": kt, "source_t": ks, "dense_t": dt, "dense_s": ds, "t": t},
+        {
+            "take_t": ot,
+            "source_t": os_,
+            "linear": linear_warp(ot, os_, t),
+            "smooth": smooth_warp(ot, os_, t),
+        },
+    )
+    write(
+        "mocap.through_ends",
+        "no_pairs",
+        "Only the two ends: the knots as they are (the uniform stretch), whatever the dense warp.",
+        {"take_t": [0.2, 3.9], "source_t": [0.0, 8.0], "dense_t": dt, "dense_s": ds, "t": t},
+        {
+            "take_t": [0.2, 3.9],
+            "source_t": [0.0, 8.0],
+            "linear": linear_warp([0.2, 3.9], [0.0, 8.0], t),
+            "smooth": smooth_warp([0.2, 3.9], [0.0, 8.0], t),
+        },
+    )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -689,6 +730,7 @@ def main() -> None:
     cubic_spline(np.random.default_rng(1409))
     auto_pairs(np.random.default_rng(1410))
     turn_curves(np.random.default_rng(1410))
+    warp_ends(np.random.default_rng(1411))
 
 
 if __name__ == "__main__":

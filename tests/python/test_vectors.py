@@ -191,6 +191,19 @@ def _warp(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     return {"linear": linear_warp(kt, ks, t), "smooth": smooth_warp(kt, ks, t)}
 
 
+def _through_ends(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.mocap.warp import linear_warp, smooth_warp, through_ends
+
+    kt, ks = through_ends(inp["take_t"], inp["source_t"], inp["dense_t"], inp["dense_s"])
+    t = inp["t"]
+    return {
+        "take_t": kt,
+        "source_t": ks,
+        "linear": linear_warp(kt, ks, t),
+        "smooth": smooth_warp(kt, ks, t),
+    }
+
+
 def _propose_pairs(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from accmocap.mocap.pairs import merge_pins, propose_pairs
 
@@ -393,6 +406,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.accel_curves": _accel_curves,
     "mocap.peaks": _peaks,
     "mocap.warp": _warp,
+    "mocap.through_ends": _through_ends,
     "mocap.propose_pairs": _propose_pairs,
     "mocap.dtw": _dtw,
     "mocap.dtw_polish": _dtw_polish,

@@ -57,3 +57,43 @@ def evaluate_warp(
     if method == "smooth":
         return smooth_warp(take_t, source_t, t)
     return linear_warp(take_t, source_t, t)
+
+
+def through_ends(
+    take_t: ArrayLike, source_t: ArrayLike, dense_t: ArrayLike, dense_s: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Knots (take_t, source_t) — the span's two ends and the pairs between — whose two end
+    pieces, from an end to the nearest pair, follow a dense warp's shape instead (the dtw warp
+    that found the span and placed the pairs): no pair says how the take gets from its span's
+    end to its first (last) pair, and a straight line there is the uniform stretch's mistake
+    where a performer eases in from rest (or out to it). Between the pairs the knots are kept.
+    An end piece is the dense warp's knots strictly between the end and the pair, their source
+    times scaled about the end (s0 + (d - s0) (s1 - s0) / (d(t1) - s0), d(t1) the dense warp at
+    the pair, numpy.interp) so the piece meets the pair without a kink of its own; a scale
+    keeps the dense warp's order and its speed 0 where it eases. With no pair between the
+    ends, or a dense warp that has not left the end by the pair, that end as it is."""
+    kt, ks = check_knots(take_t, source_t)
+    if kt.size < 3:
+        return kt, ks
+    dt, ds = check_knots(dense_t, dense_s)
+    out_t, out_s = [kt[:1]], [ks[:1]]
+    head = (dt > kt[0]) & (dt < kt[1])
+    d1 = float(np.interp(kt[1], dt, ds))
+    if d1 > ks[0] and head.any():
+        out_t.append(dt[head])
+        out_s.append(ks[0] + (ds[head] - ks[0]) * ((ks[1] - ks[0]) / (d1 - ks[0])))
+    out_t.append(kt[1:-1])
+    out_s.append(ks[1:-1])
+    tail = (dt > kt[-2]) & (dt < kt[-1])
+    db = float(np.interp(kt[-2], dt, ds))
+    if db < ks[-1] and tail.any():
+        out_t.append(dt[tail])
+        out_s.append(ks[-1] - (ks[-1] - ds[tail]) * ((ks[-1] - ks[-2]) / (ks[-1] - db)))
+    out_t.append(kt[-1:])
+    out_s.append(ks[-1:])
+    t, s = np.concatenate(out_t), np.concatenate(out_s)
+    keep = [0]  # each knot after the last one kept on both clocks (the guard of an odd warp)
+    for i in range(1, t.size):
+        if t[i] > t[keep[-1]] and s[i] > s[keep[-1]]:
+            keep.append(i)
+    return t[keep], s[keep]

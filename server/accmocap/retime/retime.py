@@ -64,7 +64,7 @@ from accmocap.mocap.peaks import (
     turn_curve,
 )
 from accmocap.mocap.smoothing import frame_rate_hz, lowpass_zero_phase
-from accmocap.mocap.warp import evaluate_warp
+from accmocap.mocap.warp import evaluate_warp, through_ends
 from accmocap.retime.animation import Animation
 from accmocap.retime.take import Take
 from accmocap.signal import SIGNAL
@@ -399,4 +399,7 @@ def retime(
     if method == "dtw":
         return dtw
     kt, ks = _knots(dtw.start_s, dtw.end_s, S, dtw.pairs)
+    # from each end of the span to its nearest pair: the dtw warp (no pair says how the take
+    # got there; a straight line is wrong where the performer eases in or out)
+    kt, ks = through_ends(kt, ks, dtw.knot_t_s, dtw.knot_source_s)
     return Retiming(method, dtw.start_s, dtw.end_s, kt, ks, dtw.pairs, 0, start, end)

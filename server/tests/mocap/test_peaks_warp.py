@@ -13,7 +13,7 @@ from accmocap.mocap.peaks import (
     point_specific_force_g,
     sensor_curve_g,
 )
-from accmocap.mocap.warp import linear_warp, smooth_warp
+from accmocap.mocap.warp import linear_warp, smooth_warp, through_ends
 
 
 def test_a_still_point_reads_one_g_and_a_falling_one_zero() -> None:
@@ -73,6 +73,31 @@ def test_warps_pass_through_the_pairs_and_never_run_backwards() -> None:
     smo = np.diff(smooth_warp(kt, ks, [1.0 - h, 1.0, 1.0 + h])) / h
     assert abs(lin[1] - lin[0]) > 1.0
     assert abs(smo[1] - smo[0]) < 1e-3
+
+
+def test_a_warp_through_pairs_eases_in_and_out_as_the_dense_warp_does() -> None:
+    # a performer easing in from rest and out to it (minimum jerk over the span 0.5-4.5 s);
+    # pairs at 1.5, 2.5 and 3.5 s, exactly on that warp
+    def eased(t):
+        u = np.clip((np.asarray(t) - 0.5) / 4.0, 0, 1)
+        return 10.0 * (10 * u**3 - 15 * u**4 + 6 * u**5)
+
+    kt = [0.5, 1.5, 2.5, 3.5, 4.5]
+    ks = eased(kt)
+    dense_t = np.linspace(0.5, 4.5, 241)
+    t = np.linspace(0.5, 4.5, 401)
+    straight = np.abs(linear_warp(kt, ks, t) - eased(t)).max()
+    ot, os_ = through_ends(kt, ks, dense_t, eased(dense_t))
+    for warp in (linear_warp, smooth_warp):
+        s = warp(ot, os_, t)
+        assert np.all(np.diff(s) >= 0)
+        assert warp(ot, os_, kt) == pytest.approx(ks)  # through every pair and both ends
+        # from an end to its nearest pair the eased warp, not a straight line (0.36 s off)
+        ends = (t < 1.5) | (t > 3.5)
+        assert np.abs(s[ends] - eased(t[ends])).max() < 0.01 < straight
+    # only the ends: the uniform stretch, whatever the dense warp says
+    ot, os_ = through_ends([0.5, 4.5], [0.0, 10.0], dense_t, eased(dense_t))
+    assert ot.tolist() == [0.5, 4.5] and os_.tolist() == [0.0, 10.0]
 
 
 def test_crossing_pairs_are_refused() -> None:

@@ -33,7 +33,7 @@ import {
   sensorCurveG,
   turnCurve,
 } from './peaks';
-import { linearWarp, SmoothWarp } from './warp';
+import { linearWarp, SmoothWarp, throughEnds } from './warp';
 import { TwistTrack } from './twist';
 
 type Input = Readonly<Record<string, unknown>>;
@@ -250,6 +250,23 @@ const warpVector: Adapter = (input) => {
   const smooth = new SmoothWarp(kt, ks);
   const t = numbers(input, 't');
   return { linear: t.map((x) => linearWarp(kt, ks, x)), smooth: t.map((x) => smooth.at(x)) };
+};
+
+const throughEndsVector: Adapter = (input) => {
+  const k = throughEnds(
+    numbers(input, 'take_t'),
+    numbers(input, 'source_t'),
+    numbers(input, 'dense_t'),
+    numbers(input, 'dense_s'),
+  );
+  const smooth = new SmoothWarp(k.takeT, k.sourceT);
+  const t = numbers(input, 't');
+  return {
+    take_t: k.takeT,
+    source_t: k.sourceT,
+    linear: t.map((x) => linearWarp(k.takeT, k.sourceT, x)),
+    smooth: t.map((x) => smooth.at(x)),
+  };
 };
 
 const proposePairsVector: Adapter = (input) => {
@@ -471,6 +488,7 @@ export const MOCAP_VECTOR_KINDS: Readonly<Record<string, Adapter>> = {
   'mocap.accel_curves': accelCurvesVector,
   'mocap.peaks': peaksVector,
   'mocap.warp': warpVector,
+  'mocap.through_ends': throughEndsVector,
   'mocap.propose_pairs': proposePairsVector,
   'mocap.dtw': dtwVector,
   'mocap.dtw_polish': dtwPolishVector,

@@ -145,3 +145,79 @@ export function smoothWarp(
 ): number {
   return new SmoothWarp(takeT, sourceT).at(t);
 }
+
+/**
+ * Knots (the span's two ends and the pairs between) whose two end pieces, from an end to the
+ * nearest pair, follow a dense warp's shape instead (the dtw warp that found the span and
+ * placed the pairs): no pair says how the take gets from its span's end to its first (last)
+ * pair, and a straight line there is the uniform stretch's mistake where a performer eases in
+ * from rest (or out to it). Between the pairs the knots are kept. An end piece is the dense
+ * warp's knots strictly between the end and the pair, their source times scaled about the end
+ * (s0 + (d − s0)(s1 − s0)/(d(t1) − s0), d(t1) the dense warp at the pair) so the piece meets the
+ * pair without a kink of its own. With no pair between the ends, or a dense warp that has not
+ * left the end by the pair, that end as it is. Twin of warp.py `through_ends`.
+ */
+export function throughEnds(
+  takeT: ArrayLike<number>,
+  sourceT: ArrayLike<number>,
+  denseT: ArrayLike<number>,
+  denseS: ArrayLike<number>,
+): { takeT: number[]; sourceT: number[] } {
+  checkKnots(takeT, sourceT);
+  const n = takeT.length;
+  const kt = Array.from(takeT);
+  const ks = Array.from(sourceT);
+  if (n < 3) return { takeT: kt, sourceT: ks };
+  checkKnots(denseT, denseS);
+  const t0 = kt[0] as number;
+  const s0 = ks[0] as number;
+  const t1 = kt[1] as number;
+  const s1 = ks[1] as number;
+  const tb = kt[n - 2] as number;
+  const sb = ks[n - 2] as number;
+  const te = kt[n - 1] as number;
+  const se = ks[n - 1] as number;
+  const outT: number[] = [t0];
+  const outS: number[] = [s0];
+  const d1 = linearWarp(denseT, denseS, t1);
+  if (d1 > s0) {
+    const scale = (s1 - s0) / (d1 - s0);
+    for (let i = 0; i < denseT.length; i++) {
+      const t = denseT[i] as number;
+      if (t > t0 && t < t1) {
+        outT.push(t);
+        outS.push(s0 + ((denseS[i] as number) - s0) * scale);
+      }
+    }
+  }
+  for (let k = 1; k < n - 1; k++) {
+    outT.push(kt[k] as number);
+    outS.push(ks[k] as number);
+  }
+  const db = linearWarp(denseT, denseS, tb);
+  if (db < se) {
+    const scale = (se - sb) / (se - db);
+    for (let i = 0; i < denseT.length; i++) {
+      const t = denseT[i] as number;
+      if (t > tb && t < te) {
+        outT.push(t);
+        outS.push(se - (se - (denseS[i] as number)) * scale);
+      }
+    }
+  }
+  outT.push(te);
+  outS.push(se);
+  const keptT: number[] = [outT[0] as number];
+  const keptS: number[] = [outS[0] as number];
+  for (let i = 1; i < outT.length; i++) {
+    // each knot after the last one kept on both clocks (the guard of an odd warp)
+    if (
+      (outT[i] as number) > (keptT[keptT.length - 1] as number) &&
+      (outS[i] as number) > (keptS[keptS.length - 1] as number)
+    ) {
+      keptT.push(outT[i] as number);
+      keptS.push(outS[i] as number);
+    }
+  }
+  return { takeT: keptT, sourceT: keptS };
+}
