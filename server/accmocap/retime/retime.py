@@ -36,7 +36,11 @@ turns in the limb's frame, and this channel has timing where |a| − 1 has none.
    rest stopped the clip there, and under the true warp the take's ease out matched the
    resynthesis twice as badly). Figures: bench/retiming.py, README.md;
 4. the pairs shown (and ``linear`` / ``smooth``): the peaks paired again under the dtw warp,
-   and the paper's piecewise-linear warp or the monotone cubic through them (warp.py).
+   and the paper's piecewise-linear warp or the monotone cubic through them (warp.py); from
+   each end of the span to its nearest pair, where no pair says how the take got there, the
+   dtw warp's shape scaled to meet the pair (warp.through_ends: a straight line there was the
+   uniform stretch's mistake through the performer's ease in and out, and held most of the
+   frames of linear's p95, bench/retiming_pairs.py).
 """
 
 from __future__ import annotations
@@ -71,6 +75,12 @@ from accmocap.signal import SIGNAL
 
 COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what peaks use too)
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
+# the one round under a dense warp (the dtw warp: the pairs shown, and linear / smooth): a pair
+# only where the two peaks agree under it within this (2.4 grid steps at 60 Hz). On the bench
+# (seeds 1-4) the take peak lands on dtw's time of its partner's source within one grid step
+# in most pairs; the few 50-100 ms apart were wrong by as much against the truth (walk 3x s2:
+# +97 ms, +114 ms from the truth) and pulled linear through them (bench/retiming_pairs.py)
+PAIR_AGREE_S = 0.04
 PIN_GAP_S = 0.1
 PAIRS_KEYED = False
 SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
@@ -309,7 +319,7 @@ def auto_pairs(
 ) -> list[tuple[float, float, bool]]:
     """Pairs of peaks: the animation's placed on the take's clock by the uniform stretch, then
     by the warp through the first pairs; or, given a dense warp (``placed_by``), by it, once,
-    with the closer tolerance (auto_pairs_from, on the problem's curves)."""
+    within PAIR_AGREE_S (auto_pairs_from, on the problem's curves)."""
     return auto_pairs_from(
         prob.t,
         prob.measured[:, : prob.pairs],  # the |a| - 1 channels, one per sensor pair
@@ -337,14 +347,15 @@ def auto_pairs_from(
     """auto_pairs over curves: ``measured`` (N, P) the take's |a| − 1 on the grid ``t``, and
     the clip's specific force − 1 (N, P) shown at source times (N,) by ``synthesise_keyed``, both
     as compared (low-passed, soft-clipped); no other channels. The peaks of each summed over
-    the pairs, inside (start, end); two rounds of pairing (PAIR_TOLERANCE_S), the pins kept and
-    winning. What the page's dtw starts from too
+    the pairs, inside (start, end); two rounds of pairing (PAIR_TOLERANCE_S), or one within
+    PAIR_AGREE_S under ``placed_by``; the pins kept and winning. What the page's dtw starts
+    from too
     (TypeScript twin: web/src/mocap/autoPairs.ts, shared/vectors/mocap.auto_pairs)."""
     S = duration_s
     take_pk = _combined_peaks(measured, t, rate_hz)
     inside = (take_pk.t_s > start) & (take_pk.t_s < end)
     pairs: list[tuple[float, float, bool]] = [(pt, ps, True) for pt, ps in pins]
-    rounds = PAIR_TOLERANCE_S if placed_by is None else PAIR_TOLERANCE_S[-1:]
+    rounds = PAIR_TOLERANCE_S if placed_by is None else (PAIR_AGREE_S,)
     for tol in rounds:
         kt, ks = _knots(start, end, S, pairs)
         src = evaluate_warp("linear", kt, ks, t) if placed_by is None else placed_by

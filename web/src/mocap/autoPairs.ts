@@ -5,7 +5,7 @@
  * them (low-passed, soft-clipped); the peaks of each summed over the sensor pairs (not smoothed
  * again), inside the span; the clip's placed on the take's clock by the linear warp through the
  * pins (the span's ends pinned), paired in order (pairs.ts), then again under the warp through
- * those pairs, closer; or, given a dense warp, by it, once, with the closer tolerance. The pins
+ * those pairs, closer; or, given a dense warp, by it, once, within PAIR_AGREE_S. The pins
  * are kept and win. The page's dtw starts from the smooth warp through these, as the command
  * line's does (ui/retimeDtw.ts).
  */
@@ -16,6 +16,9 @@ import { DEFAULT_PEAK_SETTINGS, findCurvePeaks, type Peaks } from './peaks';
 import { linearWarp } from './warp';
 
 export const PAIR_TOLERANCE_S = [0.3, 0.12] as const; // the two rounds (accmocap.retime)
+/** The one round under a dense warp: a pair only where the two peaks agree under it within
+ * this (retime.PAIR_AGREE_S). */
+export const PAIR_AGREE_S = 0.04;
 export const PIN_GAP_S = 0.1;
 
 const COMBINED = { ...DEFAULT_PEAK_SETTINGS, smoothHz: 0 };
@@ -52,7 +55,7 @@ export function autoPairs(
   const takeT = inside.map((i) => take.tS[i] as number);
   const takeP = inside.map((i) => take.prominence[i] as number);
   let pairs: TimedPair[] = pins.map(([pt, ps]) => ({ take_t: pt, source_t: ps, pinned: true }));
-  const rounds = placedBy === null ? PAIR_TOLERANCE_S : PAIR_TOLERANCE_S.slice(-1);
+  const rounds = placedBy === null ? PAIR_TOLERANCE_S : [PAIR_AGREE_S];
   for (const tol of rounds) {
     let src = placedBy;
     if (src === null) {
