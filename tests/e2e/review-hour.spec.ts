@@ -230,13 +230,17 @@ function runRows(label: string, runs: Run[]): string[] {
 test.describe.configure({ timeout: 600_000 });
 // Playwright's trace records a screencast, which asks the compositor for a copy of every frame:
 // an extra render pass, a readback and a JPEG encode per frame (the compositor's CPU per frame
-// was 18 ms with it, 3.4 ms without). A viewer's tablet does not do that; the trace keeps its
-// DOM snapshots for a failure, without the screencast
+// was 18 ms with it, 3.4 ms without). Its DOM snapshots serialise the whole page before and
+// after every call, in the page's main thread: with the session's 500 comments in the list,
+// about 125 ms of the throttled main thread each, twice at the start of every measured run
+// (a Chromium trace: 2 EvaluateScript tasks, 250 ms in 3.3 s, against 37 ms without comments),
+// which the figure's frames paid for. A viewer's tablet does neither; the trace keeps the
+// network and console for a failure
 test.use({
   viewport: { width: 1180, height: 820 },
   hasTouch: true,
   deviceScaleFactor: 1,
-  trace: { mode: "retain-on-failure", screenshots: false },
+  trace: { mode: "retain-on-failure", screenshots: false, snapshots: false },
 });
 
 test("a one-hour take: the figure first, the frames behind it; playback under a 4x CPU throttle", async ({
@@ -482,6 +486,9 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.3);
   expect(onMain.view.where).toBe("main");
   expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
+  // the rasteriser's time goes with the triangles too: 3 102 on the demo's rig (7 314 before,
+  // the figure's late frames 16-18 % against 5-13 % in a quiet A/B)
+  expect(view.triangles).toBeLessThanOrEqual(3500);
   expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);
 
 });

@@ -13,7 +13,11 @@
  * Cheap to draw (issue 15: a software or tablet rasteriser spends the frame on pixels and draw
  * calls): the light is baked into one small matcap texture (MeshMatcapMaterial: one texture read
  * a pixel, no light loop), each bone's fixed pieces are merged into one mesh per material, and
- * the joints' balls are one InstancedMesh.
+ * the joints' balls are one InstancedMesh, and the pieces are tessellated for a figure a tablet's
+ * height at most (12 sides to a limb, 12 × 8 to a joint's ball: 3 102 triangles on the demo's rig,
+ * 7 314 before; the rasteriser's threads went from 0.15 to 0.12 cores each and the figure's late
+ * frames in the render worker under the throttle from 16-18 % to 5-13 %, with no difference to
+ * see at the review page's sizes).
  * Measured with bench/review-draw.ts (SwiftShader, 4x CPU throttle), the figure alone: 29 draw
  * calls with MeshStandardMaterial and four lights 83 ms between frames, Lambert 50 ms, unlit 33 ms.
  */
@@ -210,7 +214,7 @@ export class Mannequin extends Group {
     this.boneReliability = new Float32Array(B).fill(1);
     this.gravityShown = new Float64Array(3 * B);
     this.sides = spec.names.map(sideOf);
-    const jointGeometry = this.keep(new SphereGeometry(1, 20, 14));
+    const jointGeometry = this.keep(new SphereGeometry(1, 12, 8));
     const sensorGeometry = this.keep(new BoxGeometry(0.045, 0.035, 0.018));
     const sensorMaterial = this.material(0x2b2f36);
     const jointMaterial = this.material(JOINT);
@@ -403,18 +407,18 @@ export class Mannequin extends Group {
     material: MeshMatcapMaterial,
   ): void {
     if (L <= 0) return;
-    const g = this.keep(new CylinderGeometry(r1, r0, L, 18, 1));
+    const g = this.keep(new CylinderGeometry(r1, r0, L, 12, 1));
     g.rotateZ(-Math.PI / 2); // the cylinder's +y to +x: its top (r1) at the limb's end
     g.translate(L / 2, 0, 0);
     parent.add(new Mesh(g, material));
-    const cap = this.keep(new SphereGeometry(r1, 14, 10));
+    const cap = this.keep(new SphereGeometry(r1, 10, 7));
     cap.translate(L, 0, 0);
     parent.add(new Mesh(cap, material));
   }
 
   private buildTorso(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const r = 0.14;
-    const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 6, 20));
+    const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 4, 14));
     g.rotateZ(-Math.PI / 2);
     g.scale(1, 1, 0.6); // flatter front to back (limb z)
     g.translate(L / 2, 0, 0);
@@ -422,11 +426,11 @@ export class Mannequin extends Group {
   }
 
   private buildHead(parent: Object3D, L: number, material: MeshMatcapMaterial, at: number): void {
-    const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 14));
+    const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 10));
     neck.rotateZ(-Math.PI / 2);
     neck.translate(at + 0.03, 0, 0);
     parent.add(new Mesh(neck, material));
-    const head = this.keep(new SphereGeometry(0.105, 24, 18));
+    const head = this.keep(new SphereGeometry(0.105, 16, 11));
     head.scale(1.15, 0.9, 1);
     head.translate(at + (at > 0 ? 0.17 : L / 2), 0, 0);
     parent.add(new Mesh(head, material));
@@ -434,7 +438,7 @@ export class Mannequin extends Group {
 
   private buildHand(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const len = Math.max(L, 0.12);
-    const g = this.keep(new SphereGeometry(1, 16, 12));
+    const g = this.keep(new SphereGeometry(1, 10, 8));
     g.scale(len / 2, 0.045, 0.02); // a flat mitt along the bone
     g.translate(len / 2, 0, 0);
     parent.add(new Mesh(g, material));
