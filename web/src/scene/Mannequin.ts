@@ -17,7 +17,8 @@
  * height at most (12 sides to a limb, 12 × 8 to a joint's ball: 3 102 triangles on the demo's rig,
  * 7 314 before; the rasteriser's threads went from 0.15 to 0.12 cores each and the figure's late
  * frames in the render worker under the throttle from 16-18 % to 5-13 %, with no difference to
- * see at the review page's sizes).
+ * see at the review page's sizes). The contact shadow is a disc whose vertices carry its
+ * darkness (shadowDisc), not a textured square: no texture read a pixel, no empty corners to blend.
  * Measured with bench/review-draw.ts (SwiftShader, 4x CPU throttle), the figure alone: 29 draw
  * calls with MeshStandardMaterial and four lights 83 ms between frames, Lambert 50 ms, unlit 33 ms.
  */
@@ -30,6 +31,7 @@ import {
   Color,
   CylinderGeometry,
   DataTexture,
+  Float32BufferAttribute,
   Group,
   InstancedMesh,
   LinearFilter,
@@ -38,7 +40,6 @@ import {
   MeshBasicMaterial,
   MeshMatcapMaterial,
   Object3D,
-  PlaneGeometry,
   SphereGeometry,
   Vector3,
 } from 'three';
@@ -104,22 +105,40 @@ function radii(kind: Kind): [number, number] {
   }
 }
 
-/** A soft round shadow, made without a 2D canvas (so it also builds in tests). */
-function shadowTexture(size = 64): DataTexture {
-  const data = new Uint8Array(4 * size * size);
-  for (let y = 0; y < size; y++)
-    for (let x = 0; x < size; x++) {
-      const dx = (x + 0.5) / size - 0.5;
-      const dy = (y + 0.5) / size - 0.5;
-      const r = Math.min(1, Math.sqrt(dx * dx + dy * dy) * 2);
-      const a = Math.pow(1 - r, 1.6);
-      const o = 4 * (y * size + x);
-      data[o] = data[o + 1] = data[o + 2] = 0;
-      data[o + 3] = Math.round(255 * a);
+/**
+ * A soft round shadow on the floor, radius 0.5 (the size of a unit square's inscribed disc): a fan
+ * of rings whose vertices carry the darkness, (1 − r)^1.6 of the centre's, in their colour's
+ * alpha. A software rasteriser blends it without a texture read a pixel and without the square's
+ * empty corners (the same shadow as a textured 1 × 1 plane cost the render worker's figure
+ * 4-5 % of its frames a vsync late under the 4× throttle; see the class's note).
+ */
+function shadowDisc(rings = 5, sides = 28): BufferGeometry {
+  const position: number[] = [0, 0, 0];
+  const color: number[] = [0, 0, 0, 1];
+  for (let k = 1; k <= rings; k++) {
+    const r = k / rings;
+    const a = Math.pow(1 - r, 1.6);
+    for (let j = 0; j < sides; j++) {
+      const t = (2 * Math.PI * j) / sides;
+      position.push(0.5 * r * Math.cos(t), 0.5 * r * Math.sin(t), 0);
+      color.push(0, 0, 0, a);
     }
-  const t = new DataTexture(data, size, size);
-  t.needsUpdate = true;
-  return t;
+  }
+  const index: number[] = [];
+  for (let j = 0; j < sides; j++) index.push(0, 1 + j, 1 + ((j + 1) % sides));
+  for (let k = 1; k < rings; k++) {
+    const a0 = 1 + (k - 1) * sides;
+    const b0 = 1 + k * sides;
+    for (let j = 0; j < sides; j++) {
+      const j1 = (j + 1) % sides;
+      index.push(a0 + j, b0 + j, b0 + j1, a0 + j, b0 + j1, a0 + j1);
+    }
+  }
+  const g = new BufferGeometry();
+  g.setAttribute('position', new Float32BufferAttribute(position, 3));
+  g.setAttribute('color', new Float32BufferAttribute(color, 4));
+  g.setIndex(index);
+  return g;
 }
 
 /**
@@ -185,7 +204,6 @@ export class Mannequin extends Group {
   private readonly legs = new Group();
   private readonly geometries: BufferGeometry[] = [];
   private readonly materials: (MeshMatcapMaterial | MeshBasicMaterial)[] = [];
-  private readonly shadowMap: DataTexture;
   private readonly matcap = matcapTexture();
   private highlighted = -1;
   /**
@@ -301,16 +319,15 @@ export class Mannequin extends Group {
       (k, b) => (k === 'upper' || k === 'lower') && /leg|thigh|shin/.test(spec.names[b] as string),
     );
     if (!hasLegs && this.torso >= 0) this.buildLegs();
-    const tex = shadowTexture();
-    this.shadowMap = tex;
     const shadowMaterial = new MeshBasicMaterial({
-      map: tex,
+      color: 0xffffff,
+      vertexColors: true,
       transparent: true,
       depthWrite: false,
       opacity: 0.55,
     });
     this.materials.push(shadowMaterial);
-    this.shadow = new Mesh(this.keep(new PlaneGeometry(1, 1)), shadowMaterial);
+    this.shadow = new Mesh(this.keep(shadowDisc()), shadowMaterial);
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
@@ -651,7 +668,6 @@ export class Mannequin extends Group {
     for (const g of this.geometries) g.dispose();
     for (const m of this.materials) m.dispose();
     for (const a of this.gravity) a?.dispose();
-    this.shadowMap.dispose();
     this.matcap.dispose();
     this.removeFromParent();
   }
