@@ -13,7 +13,12 @@
  * Cheap to draw (issue 15: a software or tablet rasteriser spends the frame on pixels and draw
  * calls): the light is baked into one small matcap texture (MeshMatcapMaterial: one texture read
  * a pixel, no light loop), each bone's fixed pieces are merged into one mesh per material, and
- * the joints' balls are one InstancedMesh.
+ * the joints' balls are one InstancedMesh, and the pieces are tessellated for a figure a tablet's
+ * height at most (12 sides to a limb, 12 × 8 to a joint's ball: 3 102 triangles on the demo's rig,
+ * 7 314 before; the rasteriser's threads went from 0.15 to 0.12 cores each and the figure's late
+ * frames in the render worker under the throttle from 16-18 % to 5-13 %, with no difference to
+ * see at the review page's sizes). The contact shadow is a disc whose vertices carry its
+ * darkness (shadowDisc), not a textured square: no texture read a pixel, no empty corners to blend.
  * Measured with bench/review-draw.ts (SwiftShader, 4x CPU throttle), the figure alone: 29 draw
  * calls with MeshStandardMaterial and four lights 83 ms between frames, Lambert 50 ms, unlit 33 ms.
  */
@@ -26,6 +31,7 @@ import {
   Color,
   CylinderGeometry,
   DataTexture,
+  Float32BufferAttribute,
   Group,
   InstancedMesh,
   LinearFilter,
@@ -34,7 +40,6 @@ import {
   MeshBasicMaterial,
   MeshMatcapMaterial,
   Object3D,
-  PlaneGeometry,
   SphereGeometry,
   Vector3,
 } from 'three';
@@ -100,22 +105,40 @@ function radii(kind: Kind): [number, number] {
   }
 }
 
-/** A soft round shadow, made without a 2D canvas (so it also builds in tests). */
-function shadowTexture(size = 64): DataTexture {
-  const data = new Uint8Array(4 * size * size);
-  for (let y = 0; y < size; y++)
-    for (let x = 0; x < size; x++) {
-      const dx = (x + 0.5) / size - 0.5;
-      const dy = (y + 0.5) / size - 0.5;
-      const r = Math.min(1, Math.sqrt(dx * dx + dy * dy) * 2);
-      const a = Math.pow(1 - r, 1.6);
-      const o = 4 * (y * size + x);
-      data[o] = data[o + 1] = data[o + 2] = 0;
-      data[o + 3] = Math.round(255 * a);
+/**
+ * A soft round shadow on the floor, radius 0.5 (the size of a unit square's inscribed disc): a fan
+ * of rings whose vertices carry the darkness, (1 − r)^1.6 of the centre's, in their colour's
+ * alpha. A software rasteriser blends it without a texture read a pixel and without the square's
+ * empty corners (the same shadow as a textured 1 × 1 plane cost the render worker's figure
+ * 4-5 % of its frames a vsync late under the 4× throttle; see the class's note).
+ */
+function shadowDisc(rings = 5, sides = 28): BufferGeometry {
+  const position: number[] = [0, 0, 0];
+  const color: number[] = [0, 0, 0, 1];
+  for (let k = 1; k <= rings; k++) {
+    const r = k / rings;
+    const a = Math.pow(1 - r, 1.6);
+    for (let j = 0; j < sides; j++) {
+      const t = (2 * Math.PI * j) / sides;
+      position.push(0.5 * r * Math.cos(t), 0.5 * r * Math.sin(t), 0);
+      color.push(0, 0, 0, a);
     }
-  const t = new DataTexture(data, size, size);
-  t.needsUpdate = true;
-  return t;
+  }
+  const index: number[] = [];
+  for (let j = 0; j < sides; j++) index.push(0, 1 + j, 1 + ((j + 1) % sides));
+  for (let k = 1; k < rings; k++) {
+    const a0 = 1 + (k - 1) * sides;
+    const b0 = 1 + k * sides;
+    for (let j = 0; j < sides; j++) {
+      const j1 = (j + 1) % sides;
+      index.push(a0 + j, b0 + j, b0 + j1, a0 + j, b0 + j1, a0 + j1);
+    }
+  }
+  const g = new BufferGeometry();
+  g.setAttribute('position', new Float32BufferAttribute(position, 3));
+  g.setAttribute('color', new Float32BufferAttribute(color, 4));
+  g.setIndex(index);
+  return g;
 }
 
 /**
@@ -181,7 +204,6 @@ export class Mannequin extends Group {
   private readonly legs = new Group();
   private readonly geometries: BufferGeometry[] = [];
   private readonly materials: (MeshMatcapMaterial | MeshBasicMaterial)[] = [];
-  private readonly shadowMap: DataTexture;
   private readonly matcap = matcapTexture();
   private highlighted = -1;
   /**
@@ -210,7 +232,7 @@ export class Mannequin extends Group {
     this.boneReliability = new Float32Array(B).fill(1);
     this.gravityShown = new Float64Array(3 * B);
     this.sides = spec.names.map(sideOf);
-    const jointGeometry = this.keep(new SphereGeometry(1, 20, 14));
+    const jointGeometry = this.keep(new SphereGeometry(1, 12, 8));
     const sensorGeometry = this.keep(new BoxGeometry(0.045, 0.035, 0.018));
     const sensorMaterial = this.material(0x2b2f36);
     const jointMaterial = this.material(JOINT);
@@ -297,16 +319,15 @@ export class Mannequin extends Group {
       (k, b) => (k === 'upper' || k === 'lower') && /leg|thigh|shin/.test(spec.names[b] as string),
     );
     if (!hasLegs && this.torso >= 0) this.buildLegs();
-    const tex = shadowTexture();
-    this.shadowMap = tex;
     const shadowMaterial = new MeshBasicMaterial({
-      map: tex,
+      color: 0xffffff,
+      vertexColors: true,
       transparent: true,
       depthWrite: false,
       opacity: 0.55,
     });
     this.materials.push(shadowMaterial);
-    this.shadow = new Mesh(this.keep(new PlaneGeometry(1, 1)), shadowMaterial);
+    this.shadow = new Mesh(this.keep(shadowDisc()), shadowMaterial);
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
@@ -403,18 +424,18 @@ export class Mannequin extends Group {
     material: MeshMatcapMaterial,
   ): void {
     if (L <= 0) return;
-    const g = this.keep(new CylinderGeometry(r1, r0, L, 18, 1));
+    const g = this.keep(new CylinderGeometry(r1, r0, L, 12, 1));
     g.rotateZ(-Math.PI / 2); // the cylinder's +y to +x: its top (r1) at the limb's end
     g.translate(L / 2, 0, 0);
     parent.add(new Mesh(g, material));
-    const cap = this.keep(new SphereGeometry(r1, 14, 10));
+    const cap = this.keep(new SphereGeometry(r1, 10, 7));
     cap.translate(L, 0, 0);
     parent.add(new Mesh(cap, material));
   }
 
   private buildTorso(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const r = 0.14;
-    const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 6, 20));
+    const g = this.keep(new CapsuleGeometry(r, Math.max(L - 2 * r, 0.01), 4, 14));
     g.rotateZ(-Math.PI / 2);
     g.scale(1, 1, 0.6); // flatter front to back (limb z)
     g.translate(L / 2, 0, 0);
@@ -422,11 +443,11 @@ export class Mannequin extends Group {
   }
 
   private buildHead(parent: Object3D, L: number, material: MeshMatcapMaterial, at: number): void {
-    const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 14));
+    const neck = this.keep(new CylinderGeometry(0.045, 0.05, 0.09, 10));
     neck.rotateZ(-Math.PI / 2);
     neck.translate(at + 0.03, 0, 0);
     parent.add(new Mesh(neck, material));
-    const head = this.keep(new SphereGeometry(0.105, 24, 18));
+    const head = this.keep(new SphereGeometry(0.105, 16, 11));
     head.scale(1.15, 0.9, 1);
     head.translate(at + (at > 0 ? 0.17 : L / 2), 0, 0);
     parent.add(new Mesh(head, material));
@@ -434,7 +455,7 @@ export class Mannequin extends Group {
 
   private buildHand(parent: Object3D, L: number, material: MeshMatcapMaterial): void {
     const len = Math.max(L, 0.12);
-    const g = this.keep(new SphereGeometry(1, 16, 12));
+    const g = this.keep(new SphereGeometry(1, 10, 8));
     g.scale(len / 2, 0.045, 0.02); // a flat mitt along the bone
     g.translate(len / 2, 0, 0);
     parent.add(new Mesh(g, material));
@@ -647,7 +668,6 @@ export class Mannequin extends Group {
     for (const g of this.geometries) g.dispose();
     for (const m of this.materials) m.dispose();
     for (const a of this.gravity) a?.dispose();
-    this.shadowMap.dispose();
     this.matcap.dispose();
     this.removeFromParent();
   }
