@@ -13,6 +13,14 @@ measures it) and its cost (the mean |difference| the polish minimises), beside t
 A case whose p95 the ends fix is the span finder's; one the true start fixes but the ends do not
 is the search's; where the truth costs more than ours, the cost itself is wrong.
 
+With ``--curves SECONDS``, instead: where the cost is wrong. Under the true warp, each channel
+(|a| - 1 and the turn channels) three ways: the take as decoded, the simulator's own noiseless
+specific force at the paired sensors (as the take's curves are made: low-passed, soft-clipped),
+and dtw's resynthesis of the clip; the mean |difference| of each two, over the first SECONDS of
+the motion and over the whole take, then the three side by side every 0.1 s of the first
+SECONDS. Take and noiseless apart: the sensor chain (board, sound card, decoder); noiseless and
+resynthesis apart: the model of the clip's motion.
+
 `.venv/bin/python bench/retiming_oracle.py --work /tmp/w --cases arms --seeds 2,4` (the takes
 are those bench/retiming.py left in --work; missing ones are simulated).
 """
@@ -137,17 +145,74 @@ def one(work: Path, case, seed: int) -> None:
     )
 
 
+def curves(work: Path, case, seed: int, first_s: float) -> None:
+    """--curves: take, noiseless truth and resynthesis under the true warp (see above)."""
+    name, file, bones, pairs, k, periods, phase = case
+    src = B.clean_copy(work, file)
+    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
+    pace = B.Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
+    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    if not (work / f"{tag}.csv").exists():
+        B.one_case(work, case, seed, ())
+    pp = parse_pairs(pairs)
+    sensors = [p.sensor for p in pp]
+    anim = load_animation(work / f"{tag}.bvh", pp)
+    S = anim.duration_s
+    prob = R._Problem(anim, load_take(work / f"{tag}.csv", None, sensors), sensors)
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    spans, _ = plan_starts(prob.warp_problem(), R.clip_curves(anim), key_hz, [], R.PIN_GAP_S)
+    prob.smooth_on_source_clock(S / (spans[0][1] - spans[0][0]))
+    truth = np.minimum(pace.source(motion.motion_time(prob.t)), S)
+    n = prob.pairs
+    f = motion.specific_force_g(prob.t)[:, [s - 1 for s in sensors]]  # (N, P, 3), sensor frame
+    noiseless = np.column_stack(
+        [
+            P.soft_clip(prob._smooth(np.linalg.norm(f, axis=2) - 1.0)),
+            *[prob._turn(f[:, j]) for j in range(n)],
+        ]
+    )
+    take, ours = prob.measured, prob.synthesise(truth)
+    first = prob.t < prob.t[int(np.argmax(truth > 0))] + first_s
+    print(f"{tag}: under the true warp, cost {prob.cost(truth):.4f}; mean |difference|")
+    for label, cols in (("|a| - 1", slice(0, n)), ("turn", slice(n, 2 * n))):
+        for where, rows in ((f"first {first_s:g} s", first), ("all", slice(None))):
+            d = [
+                np.mean(np.abs(x[rows, cols] - y[rows, cols]))
+                for x, y in ((take, noiseless), (take, ours), (noiseless, ours))
+            ]
+            print(
+                f"  {label:7s} {where:11s} take-noiseless {d[0]:.4f}  take-resynthesis {d[1]:.4f}"
+                f"  noiseless-resynthesis {d[2]:.4f}"
+            )
+    print("  t (s from the motion's start), source t; per channel take / noiseless / resynthesis")
+    t0 = prob.t[int(np.argmax(truth > 0))]
+    for i in np.flatnonzero(first)[:: max(1, round(0.1 * prob.rate_hz))]:
+        cells = " ".join(
+            f"{take[i, j]:+.3f}/{noiseless[i, j]:+.3f}/{ours[i, j]:+.3f}" for j in range(2 * n)
+        )
+        print(f"  {prob.t[i] - t0:6.3f} {truth[i]:7.4f} | {cells}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--work", type=Path, required=True)
     ap.add_argument("--cases", default="arms")
     ap.add_argument("--seeds", default="2,4")
+    ap.add_argument(
+        "--curves",
+        type=float,
+        metavar="SECONDS",
+        help="compare take, noiseless truth and resynthesis under the true warp instead",
+    )
     args = ap.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
     for case in B.CASES:
         if any(w in case[0] for w in args.cases.split(",")):
             for seed in [int(s) for s in args.seeds.split(",")]:
-                one(args.work, case, seed)
+                if args.curves:
+                    curves(args.work, case, seed, args.curves)
+                else:
+                    one(args.work, case, seed)
     return 0
 
 

@@ -237,6 +237,69 @@ def test_the_clips_source_clock_low_pass_keeps_its_ends_moving(files):
     assert off < 0.06, off
 
 
+def _true_warp_mismatch(anim_path, take_path, pairs, motion, S):
+    """Mean |take - resynthesis| per channel under the true warp (the clip low-passed on its
+    own clock at the true pace), and the take's grid."""
+    from accmocap.retime.animation import load_animation
+    from accmocap.retime.retime import _Problem
+    from accmocap.retime.take import load_take
+
+    sensors = [p.sensor for p in pairs]
+    anim = load_animation(anim_path, pairs)
+    prob = _Problem(anim, load_take(take_path, None, sensors), sensors)
+    prob.smooth_on_source_clock(SLOW)
+    truth = np.minimum(SLOW * motion.motion_time(prob.t), S)
+    return np.abs(prob.measured - prob.synthesise(truth)), prob.t
+
+
+def test_the_resynthesis_matches_the_take_under_the_true_warp(files):
+    """The clip's points are low-passed on its own clock at SOURCE_SMOOTH_HZ (8 Hz) of real
+    time, what the 30 fps keys need, not at the compared 6 Hz, which smeared what a body does
+    quickly. Under the true warp the walk's resynthesis and take differ by 0.049 on average
+    over the channels (0.0545 at 6 Hz)."""
+    from accmocap.retime.animation import SensorPair
+
+    pairs = [SensorPair("RightLeg", 3), SensorPair("LeftLeg", 5)]
+    off, _ = _true_warp_mismatch(
+        files["slow"], files["take"], pairs, files["truth"]["motion"], files["truth"]["S"]
+    )
+    assert off.mean() < 0.052, off.mean()
+    assert off[:, :2].mean() < 0.067, off[:, :2].mean()  # |a| - 1 alone: 0.063 (0.071 at 6 Hz)
+
+
+def test_the_pirouettes_first_snap_is_resynthesised_as_the_take_plays_it(tmp_path):
+    """The pirouette's first key is a pose 177 degrees from the next: the take, easing in,
+    plays that snap slowly over its first 0.3 s, where the clip's low-pass on its own clock at
+    6 Hz smeared it away. Mean |take - resynthesis| during the ease in under the true warp:
+    0.048 at 8 Hz (0.072 at 6 Hz)."""
+    from accmocap.retime.animation import SensorPair
+
+    src = REPO / "fixtures" / "motions" / "pirouette.bvh"
+    bvh = parse_bvh(src)
+    head = src.read_text().partition("MOTION")[0]
+
+    def write(frames: np.ndarray, frame_time_s: float, out: Path) -> Path:
+        rows = "".join(" ".join(f"{v:.5f}" for v in r) + "\n" for r in frames)
+        body = f"MOTION\nFrames: {len(frames)}\nFrame Time: {frame_time_s:.7f}\n{rows}"
+        out.write_text(head + body)
+        return out
+
+    duration = (len(bvh.frames) - 1) * bvh.frame_time_s
+    s = np.arange(0.0, duration * SLOW, 1 / 30)
+    slow = write(resample_channels(bvh, s / SLOW), 1 / 30, tmp_path / "slow.bvh")
+    motion = BvhMotion(str(src), 6.0, 1, {"bones": "chest,rthigh,rshin,lthigh,lshin"})
+    t = np.arange(0.0, motion.stop_s + 1.0, 1 / 59.7)
+    a = motion.specific_force_g(t).reshape(len(t), 15)
+    a += np.random.default_rng(0).normal(scale=0.003, size=a.shape)
+    take = tmp_path / "take.csv"
+    write_frames_csv(take, t, a, np.zeros(len(t), dtype=int))
+    pairs = [SensorPair("rshin", 3), SensorPair("lshin", 5)]
+    off, grid = _true_warp_mismatch(slow, take, pairs, motion, float(s[-1]))
+    ease_in = grid < motion.ramp_s
+    assert off[ease_in].mean() < 0.058, off[ease_in].mean()
+    assert off.mean() < 0.039, off.mean()  # all frames: 0.035 (0.044 at 6 Hz)
+
+
 def test_a_clip_moving_at_an_end_may_be_eased_there(files):
     """dtw eases an end from (to) rest only where the clip moves at that key (a point's step
     there at least half its median step): the walk cut mid-stride moves at both; held for its

@@ -1,6 +1,6 @@
 """Writes the retiming vectors: mocap.accel_curves, mocap.peaks, mocap.warp, mocap.propose_pairs,
 mocap.dtw, mocap.dtw_polish, mocap.dtw_span, mocap.cubic_spline, mocap.auto_pairs,
-mocap.turn_curves.
+mocap.turn_curves, retime.source_clock.
 
 Expected values from accmocap.mocap.peaks / warp / pairs / dtw / dtw_polish / dtw_span (DESIGN.md section 2 item 6).
 Run from the repository root: `.venv/bin/python shared/vectors/generate_retime.py`.
@@ -677,6 +677,41 @@ def turn_curves(rng: np.random.Generator) -> None:
     )
 
 
+def source_clock(rng: np.random.Generator) -> None:
+    """retime.source_clock: a clip's points low-passed on its own clock at SOURCE_SMOOTH_HZ of
+    real time under the span's pace (retime.points_on_source_clock), what dtw resynthesises
+    the clip from once the span is known; its first key a snap away from the next (as the
+    pirouette's), and a pace too slow to low-pass anything."""
+    from accmocap.retime.retime import SOURCE_SMOOTH_HZ, points_on_source_clock
+
+    fps, F, K = 30.0, 48, 2
+    t = np.arange(F) / fps
+    pts = np.stack(
+        [
+            np.column_stack([0.3 * np.sin(2.1 * t), 0.2 * np.cos(1.3 * t + k), 0.9 + 0.05 * t])
+            for k in range(K)
+        ],
+        axis=1,
+    )
+    pts += 0.002 * rng.normal(size=pts.shape)
+    pts[0] += np.array([0.25, -0.3, 0.1])  # a snap: the first key far from the next
+    for name, pace in (("snap", 2.5), ("fast", 0.5)):
+        out = points_on_source_clock(pts, fps, pace)
+        write(
+            "retime.source_clock",
+            name,
+            f"A clip's {K} points at {fps:g} fps (rows of K x 3), its first key a snap from the "
+            f"next, low-passed on its own clock at SOURCE_SMOOTH_HZ ({SOURCE_SMOOTH_HZ:g} Hz) of "
+            f"real time under pace {pace:g} (source s per take s), each end kept moving; "
+            "smoothed false (points as given) where the cutoff reaches 0.45 of the key rate.",
+            {"points": pts.reshape(F, 3 * K), "K": K, "fps": fps, "pace": pace},
+            {
+                "smoothed": out is not None,
+                "points": (pts if out is None else out).reshape(F, 3 * K),
+            },
+        )
+
+
 def main() -> None:
     rng = np.random.default_rng(1406)
     accel_curves(rng)
@@ -689,6 +724,7 @@ def main() -> None:
     cubic_spline(np.random.default_rng(1409))
     auto_pairs(np.random.default_rng(1410))
     turn_curves(np.random.default_rng(1410))
+    source_clock(np.random.default_rng(1411))
 
 
 if __name__ == "__main__":

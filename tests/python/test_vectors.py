@@ -353,6 +353,17 @@ def _dtw_span(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     }
 
 
+def _source_clock(inp: dict[str, Any], _: Path) -> dict[str, Any]:
+    from accmocap.retime.retime import points_on_source_clock
+
+    pts = np.asarray(inp["points"], float)
+    out = points_on_source_clock(pts.reshape(len(pts), inp["K"], 3), inp["fps"], inp["pace"])
+    return {
+        "smoothed": out is not None,
+        "points": pts if out is None else out.reshape(len(pts), -1),
+    }
+
+
 def _cubic_spline(inp: dict[str, Any], _: Path) -> dict[str, Any]:
     from scipy.interpolate import CubicSpline  # what accmocap.retime.animation uses
 
@@ -400,6 +411,7 @@ KINDS: dict[str, Adapter] = {
     "mocap.auto_pairs": _auto_pairs,
     "mocap.cubic_spline": _cubic_spline,
     "mocap.turn_curves": _turn_curves,
+    "retime.source_clock": _source_clock,
     "session.read": lambda inp, _: read_document(inp["document"], inp["t_s"]),
     "session.write": lambda inp, _: {"document": build_document(inp)},
 }

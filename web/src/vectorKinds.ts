@@ -13,6 +13,7 @@ import { readWav } from './dsp/wav';
 import { inclinationDegBatch } from './mocap/inclination';
 import { MOCAP_VECTOR_KINDS } from './mocap/vectorAdapters';
 import { SESSION_VECTOR_KINDS } from './session/vectorAdapters';
+import { pointsOnSourceClock } from './ui/retimeDtw';
 
 /** What an adapter may ask of the runner; keeps adapters free of node:fs. */
 export interface VectorContext {
@@ -102,6 +103,19 @@ const demuxDecodeVector: VectorAdapter = (input, context) => {
   };
 };
 
+/** The page's dtw: the clip's points low-passed on its own clock under the span's pace. */
+const sourceClockVector: VectorAdapter = (input) => {
+  const K = input['K'] as number;
+  const points = numberRows(input, 'points', 3 * K);
+  const out = pointsOnSourceClock(points, K, input['fps'] as number, input['pace'] as number);
+  const flat = out ?? points;
+  const rows: number[][] = [];
+  for (let f = 0; f < flat.length / (3 * K); f++) {
+    rows.push(Array.from(flat.subarray(3 * K * f, 3 * K * (f + 1))));
+  }
+  return { smoothed: out !== null, points: rows };
+};
+
 /** kind -> adapter. One line per kind. */
 export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
   'mocap.inclination_deg': inclinationVector,
@@ -109,4 +123,5 @@ export const VECTOR_KINDS: Readonly<Record<string, VectorAdapter>> = {
   'demux.decode': demuxDecodeVector,
   ...MOCAP_VECTOR_KINDS,
   ...SESSION_VECTOR_KINDS,
+  'retime.source_clock': sourceClockVector,
 };

@@ -23,9 +23,9 @@ turns in the limb's frame, and this channel has timing where |a| − 1 has none.
    keep the pace at the ends (mocap/dtw_polish.py); the best of several starts
    (dtw_span.best_of_starts). The maths of steps 1 and 3 is pure, over arrays and a
    resynthesis callback, twinned in web/src/mocap (the page's dtw). Once the span is known, the
-   animation's points are low-passed on its own clock (at COMPARE_HZ of real time under the
-   span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed at
-   30 fps otherwise reach the compared band where the take eases in and out; where the take
+   animation's points are low-passed on its own clock (at SOURCE_SMOOTH_HZ of real time under
+   the span's pace) before they are resynthesised: the key-to-key kinks of a slowed clip keyed
+   at 30 fps otherwise reach the compared band where the take eases in and out; where the take
    is still before or after its motion and the clip moves at that end, the clip may not play
    there (still_ends); one more start is the stretch over the take's motion; a straight
    bridge over a stall where the passes ran ahead (dtw_polish.bridge_stall); where the clip
@@ -73,7 +73,16 @@ COMPARE_HZ = 6.0  # Hz, low-pass of both curves before they are compared (what p
 PAIR_TOLERANCE_S = (0.3, 0.12)  # the two rounds of pair proposal
 PIN_GAP_S = 0.1
 PAIRS_KEYED = False
-SOURCE_SMOOTH_HZ = COMPARE_HZ  # Hz of real time: the animation's points low-passed on its own clock
+# Hz of real time: the animation's points low-passed on its own clock (under the span's pace)
+# once the span is known, so the key-to-key kinks of a clip keyed at 30 fps do not reach the
+# compared band where the take eases in and out. Was COMPARE_HZ (6 Hz), which also smeared what
+# a real body does quickly: the pirouette's first key is a pose 177 deg from the next, a snap the
+# take (easing in, so source time crawls) plays over its first 0.3 s; under the true warp the
+# simulator's own noiseless force and the take differ by 0.024 g there, the resynthesis and the
+# take by 0.27 g (bench/retiming_oracle.py --curves). At 8 Hz: 0.17 g there, and the truth's
+# cost 0.0597 -> 0.0424 (ours was 0.0427). 8 Hz is the simulator's own smoothing of motion
+# capture (sim.bvh bvh_smooth_hz); 7-10 Hz all resynthesise the bench's takes closer than 6.
+SOURCE_SMOOTH_HZ = 8.0
 # the turn channels beside |a| - 1 (peaks.turn_curve): the specific force low-passed at TURN_HZ
 # before its turn rate (the slow tilt of a limb: on the bench's walk at 3x seed 4, under the
 # true warp, the take's and the animation's curves correlate 0.99 at 1-2 Hz, 0.90-0.92 at 6 Hz,
@@ -211,14 +220,9 @@ class _Problem:
         simulator smooths motion capture so), while a slowed clip keyed at 30 fps carries
         key-to-key kinks that, where the take eases in or out, the take's clock slows into
         the compared band."""
-        if SOURCE_SMOOTH_HZ <= 0 or pace <= 0:
-            return
-        key_hz = 1.0 / self.anim.bvh.frame_time_s
-        cutoff = SOURCE_SMOOTH_HZ / pace
-        if cutoff >= 0.45 * key_hz or len(self.anim.key_t_s) < 13:
-            return
-        pts = lowpass_keeping_ends(self.anim.points_m, cutoff, key_hz)
-        self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
+        pts = points_on_source_clock(self.anim.points_m, 1.0 / self.anim.bvh.frame_time_s, pace)
+        if pts is not None:
+            self._spline = CubicSpline(self.anim.key_t_s, pts, axis=0)
 
     def warp_problem(self) -> WarpProblem:
         """The pure form for dtw_polish (the clip resynthesised by this problem)."""
@@ -242,6 +246,20 @@ class _Problem:
 
     def envelope(self, x: np.ndarray) -> np.ndarray:
         return lowpass_zero_phase(np.abs(x), min(ACTIVE_HZ, 0.45 * self.rate_hz), self.rate_hz)
+
+
+def points_on_source_clock(points_m: np.ndarray, key_hz: float, pace: float) -> np.ndarray | None:
+    """The clip's points (F, P, 3) low-passed on its own clock at SOURCE_SMOOTH_HZ of real time
+    under ``pace`` (source s per take s), their velocity kept at the ends
+    (lowpass_keeping_ends); None where there is nothing to low-pass (a cutoff at or above 0.45 of
+    the key rate, fewer than 13 keys). TypeScript twin: web/src/ui/retimeDtw.ts
+    pointsOnSourceClock (shared/vectors/mocap.source_clock)."""
+    if SOURCE_SMOOTH_HZ <= 0 or pace <= 0:
+        return None
+    cutoff = SOURCE_SMOOTH_HZ / pace
+    if cutoff >= 0.45 * key_hz or len(points_m) < 13:
+        return None
+    return lowpass_keeping_ends(points_m, cutoff, key_hz)
 
 
 def lowpass_keeping_ends(x: np.ndarray, cutoff_hz: float, rate_hz: float) -> np.ndarray:

@@ -26,6 +26,9 @@ import type { Frames } from '../session/framesBinary';
 import type { Span } from '../session/retiming';
 
 const COMPARE_HZ = 6; // Hz, both curves low-passed before they are compared (accmocap.retime)
+/** Hz of real time: once the span is known, the clip's points are low-passed on its own clock at
+ * this cutoff under the span's pace (accmocap.retime.SOURCE_SMOOTH_HZ). */
+export const SOURCE_SMOOTH_HZ = 8;
 // the turn channel beside |a| − 1 (accmocap.retime TURN_HZ, TURN_WEIGHT): how fast the specific
 // force turns in the sensor's (the bone's) frame, its force low-passed at TURN_HZ, weighted
 export const TURN_HZ = 1.5;
@@ -83,6 +86,31 @@ export function lowpassKeepingEnds(
   lowpassZeroPhase(ext, cutoffHz, rateHz);
   x.set(ext.subarray(pad, pad + n));
   return x;
+}
+
+/** The clip's points (frames × K × 3) low-passed on its own clock at SOURCE_SMOOTH_HZ of real
+ * time under `pace` (source s per take s), their velocity kept at the ends (lowpassKeepingEnds);
+ * null where there is nothing to low-pass (a cutoff at or above 0.45 of the key rate, fewer than
+ * 13 keys). Twin of accmocap.retime.points_on_source_clock (shared/vectors/mocap.source_clock). */
+export function pointsOnSourceClock(
+  points: Float64Array,
+  K: number,
+  fps: number,
+  pace: number,
+): Float64Array | null {
+  const frameCount = K ? points.length / (3 * K) : 0;
+  const cutoff = SOURCE_SMOOTH_HZ / pace;
+  if (!(SOURCE_SMOOTH_HZ > 0) || !(pace > 0) || cutoff >= 0.45 * fps || frameCount < 13) {
+    return null;
+  }
+  const smooth = Float64Array.from(points);
+  const column = new Float64Array(frameCount);
+  for (let c = 0; c < 3 * K; c++) {
+    for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
+    lowpassKeepingEnds(column, cutoff, fps);
+    for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
+  }
+  return smooth;
 }
 
 /** The clip "moves" at its first (last) key when a point's step there is at least this share of
@@ -176,20 +204,12 @@ export function dtwKnotsFor(
     pointsCurveG(perPoint(points, k, frameCount), 1, clip.fps),
   );
   // as accmocap.retime: the points as keyed until the span is known, then low-passed on the
-  // clip's own clock at COMPARE_HZ of real time under the span's pace (`onPace`)
+  // clip's own clock at SOURCE_SMOOTH_HZ of real time under the span's pace (`onPace`)
   // between keys, scipy's not-a-knot cubic spline, as accmocap.retime.animation
   let shown = new UniformCubicSpline(points, 3 * K, clip.fps);
   const onPace = (pace: number): void => {
-    const cutoff = COMPARE_HZ / pace;
-    if (!(pace > 0) || cutoff >= 0.45 * clip.fps || frameCount < 13) return;
-    const smooth = Float64Array.from(points);
-    const column = new Float64Array(frameCount);
-    for (let c = 0; c < 3 * K; c++) {
-      for (let f = 0; f < frameCount; f++) column[f] = smooth[3 * K * f + c] as number;
-      lowpassKeepingEnds(column, cutoff, clip.fps);
-      for (let f = 0; f < frameCount; f++) smooth[3 * K * f + c] = column[f] as number;
-    }
-    shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
+    const smooth = pointsOnSourceClock(points, K, clip.fps, pace);
+    if (smooth) shown = new UniformCubicSpline(smooth, 3 * K, clip.fps);
   };
   // the points on the grid low-passed before they are differentiated, the curve after (as
   // accmocap.retime's synthesise); called once per pass and polish step (450–900 times in a
