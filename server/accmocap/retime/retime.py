@@ -79,9 +79,10 @@ PAIRS_KEYED = False
 # a real body does quickly: the pirouette's first key is a pose 177 deg from the next, a snap the
 # take (easing in, so source time crawls) plays over its first 0.3 s; under the true warp the
 # simulator's own noiseless force and the take differ by 0.024 g there, the resynthesis and the
-# take by 0.27 g (bench/retiming_oracle.py --curves). At 8 Hz: 0.17 g there, and the truth's
-# cost 0.0597 -> 0.0424 (ours was 0.0427). 8 Hz is the simulator's own smoothing of motion
-# capture (sim.bvh bvh_smooth_hz); 7-10 Hz all resynthesise the bench's takes closer than 6.
+# take by 0.27 g (bench/retiming_oracle.py --curves). At 8 Hz: 0.15 g there, and the truth's
+# cost 0.0597 -> 0.0409 (ours was 0.0427). 8 Hz is the simulator's own smoothing of motion
+# capture (sim.bvh bvh_smooth_hz), so the bench favours it; 7-10 Hz all resynthesise the bench's
+# takes closer than 6, and 10 Hz too meets dtw's p95 in all 20 cases of seeds 1-4 (max 40 ms).
 SOURCE_SMOOTH_HZ = 8.0
 # the turn channels beside |a| - 1 (peaks.turn_curve): the specific force low-passed at TURN_HZ
 # before its turn rate (the slow tilt of a limb: on the bench's walk at 3x seed 4, under the
