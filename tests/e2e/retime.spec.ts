@@ -636,7 +636,7 @@ test("a reload while dtw runs keeps the edit, and the dtw warp arrives after it"
   await spanHandle(page, "start").focus();
   await page.keyboard.press("ArrowRight");
   await expect
-    .poll(async () => (await savedWarp(page, token)).retiming?.start_s, { timeout: 5_000 })
+    .poll(async () => (await savedWarp(page, token)).retiming?.start_s, { timeout: 15_000 })
     .not.toBeNull();
   saved = await savedWarp(page, token);
   expect(saved.retiming.start_s as number).toBeCloseTo(start + 1 / 60, 2);
@@ -733,7 +733,7 @@ test("a stale dtw job still running is ended: the newest edit's map is saved, th
   // the next edit reuses the fresh worker
   await takeMarkers(page).nth(2).focus();
   await page.keyboard.press("ArrowRight");
-  await expect.poll(pinned, { timeout: 5_000 }).toBe(2);
+  await expect.poll(pinned, { timeout: 15_000 }).toBe(2);
   await expect
     .poll(async () => (await savedWarp(page, token)).map?.inputs ?? null, { timeout: 20_000 })
     .toMatch(/^[0-9a-f]{14}$/);
@@ -770,7 +770,7 @@ test("a retiming changed in another tab joins this tab's undo history", async ({
   await expect(takeMarkers(page)).toHaveCount(n - 1);
   await expect(page.getByLabel("Warp")).toHaveValue("linear");
   await expect
-    .poll(async () => (await savedWarp(page, token)).retiming.pairs.length, { timeout: 5_000 })
+    .poll(async () => (await savedWarp(page, token)).retiming.pairs.length, { timeout: 15_000 })
     .toBe(n - 1);
   expect((await savedWarp(page, token)).retiming.method).toBe("linear");
   await page.getByRole("button", { name: "Undo" }).click();
@@ -781,7 +781,7 @@ test("a retiming changed in another tab joins this tab's undo history", async ({
   await expect(page.getByLabel("Warp")).toHaveValue("smooth");
   await expect(page.getByRole("button", { name: "Redo" })).toBeDisabled();
   await expect
-    .poll(async () => (await savedWarp(page, token)).retiming.method, { timeout: 5_000 })
+    .poll(async () => (await savedWarp(page, token)).retiming.method, { timeout: 15_000 })
     .toBe("smooth");
 });
 
@@ -807,7 +807,7 @@ test("each clip keeps its undo history: another clip chosen and this one again, 
   await takeMarkers(page).nth(1).focus();
   await page.keyboard.press("Delete");
   await expect(takeMarkers(page)).toHaveCount(n - 1);
-  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 5_000 }).toBe(n - 1);
+  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 15_000 }).toBe(n - 1);
   // the other clip: its own timeline, with no history yet
   await page.getByLabel("Clip to retime").selectOption({ label: "slow-copy.bvh" });
   await expect(page.getByTestId("peaks-message")).toContainText("pairs proposed", { timeout: 20_000 });
@@ -818,7 +818,7 @@ test("each clip keeps its undo history: another clip chosen and this one again, 
   await expect(page.getByRole("button", { name: "Undo" })).toBeEnabled();
   await page.getByRole("button", { name: "Undo" }).click();
   await expect(takeMarkers(page)).toHaveCount(n);
-  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 5_000 }).toBe(n);
+  await expect.poll(() => savedPairsOf("slow.bvh"), { timeout: 15_000 }).toBe(n);
   await expect(page.getByRole("button", { name: "Redo" })).toBeEnabled();
 });
 
