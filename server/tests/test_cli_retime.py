@@ -98,7 +98,9 @@ def test_retime_writes_a_bvh_and_a_map_on_the_takes_clock(files, method, tmp_pat
     t_true = np.interp(m[:, 1], s_fine, t_fine)
     err_ms = 1000 * np.abs(m[:, 0] - t_true)
     assert np.median(err_ms) < (20 if method == "dtw" else 60), method
-    if method != "dtw":  # through the take's ease in and out too (straight ends: 181 / 99 ms)
+    # linear and smooth through the take's ease in and out too (38 / 27 ms; straight ends there:
+    # 180 / 99 ms)
+    if method != "dtw":
         assert np.percentile(err_ms, 95) < 60, method
     # the BVH: the same hierarchy, one frame per map row, the channels of the input there
     bvh_out, slow = parse_bvh(out), parse_bvh(files["slow"])
