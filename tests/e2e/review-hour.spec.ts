@@ -468,11 +468,12 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
-  // the worker. Measured on the 2-core machine, quiet, with the session's 500 comments: the
-  // page's frames (clock, timeline, controls) at 16.7 / 16.7-16.8 ms (median / p95, 1-3 % late);
-  // the figure's frames in the worker at 16.7 / 33.3 ms, 6-12 % late, 430-455 of 480 in 8 s
-  // (16-18 % with last round's figure and shadow in a quiet A/B on the demo). With other jobs on
-  // the machine (load 4-7) 16.7 / 33-50 ms and 320-420 frames. The bounds leave room for load and
+  // the worker. Measured on the 2-core machine with the session's 500 comments: the page's
+  // frames (clock, timeline, controls) at 16.7 / 16.7-16.8 ms (median / p95, 0-3 % late);
+  // the figure's frames in the worker at 16.7 / 16.8 ms, 1-4 % late, 464-477 of 480 in 8 s,
+  // this test alone on an idle machine; 16.7 / 16.8-33.3 ms, 3-13 % late, in the whole suite
+  // (16-18 % with last round's figure and shadow in an A/B on the demo). With other jobs on the
+  // machine (load 4-7) 16.7 / 33-50 ms and 320-420 frames. The bounds leave room for load and
   // fail when either thread's frames come a vsync late as a rule, or the figure misses half of
   // the page's frames (as with the screencast or a too-costly draw)
   for (const r of soft.runs.slice(1)) {
@@ -481,9 +482,10 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     expect(r.worker!.frames).toBeGreaterThan(0.5 * r.frames);
   }
   // the figure stutters (a frame a vsync late or more) less than one frame in five in the
-  // better of the settled runs: 6-12 % measured quiet, 16-18 % with last round's figure, 33-45 %
-  // with the screencast, and the page's 500 comments cost nothing measurable once the trace's DOM
-  // snapshots were off (5-8 % with them against 5-7 % without comments, on the demo)
+  // better of the settled runs: 1-4 % alone, 3-13 % in the whole suite, 16-18 % with last
+  // round's figure, 33-45 % with the screencast; the page's 500 comments cost nothing
+  // measurable once the trace's DOM snapshots were off (5-8 % with them against 5-7 % without
+  // comments, on the demo)
   expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.2);
   expect(onMain.view.where).toBe("main");
   expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
