@@ -174,19 +174,25 @@ def clean_copy(work: Path, file: str) -> Path:
     return out
 
 
+def case_setup(work: Path, case, seed: int) -> tuple[Path, BvhMotion, Pace, str]:
+    """A case's motion file, its simulated motion, its pace and the tag its files are named by
+    in ``work`` (also for bench/retiming_oracle.py and bench/retiming_pairs.py)."""
+    name, file, bones, _pairs, k, periods, phase = case
+    src = clean_copy(work, file)
+    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
+    # each seed: another board and another drift of the pace
+    pace = Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
+    return src, motion, pace, f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+
+
 def one_case(
     work: Path, case, seed: int, methods: tuple[str, ...] = METHODS
 ) -> dict[str, np.ndarray]:
-    name, file, bones, pairs, k, periods, phase = case
-    src = clean_copy(work, file)
-    params = {"bones": bones} if bones else {}
-    motion = BvhMotion(str(src), 60.0, seed, params)
-    # each seed: another board and another drift of the pace
-    pace = Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
-    anim = work / f"{name.replace(' ', '_').replace(',', '')}_{seed}.bvh"
+    bones, pairs = case[2], case[3]
+    src, motion, pace, tag = case_setup(work, case, seed)
+    anim = work / f"{tag}.bvh"
     S = slowed_animation(src, pace, anim)
     duration = motion.stop_s + 1.5
-    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
     take = work / f"{tag}.wav"
     sim = [
         "simulate",

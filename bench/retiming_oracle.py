@@ -47,7 +47,6 @@ from accmocap.mocap.dtw_span import best_of_starts, plan_starts
 from accmocap.retime import retime as R
 from accmocap.retime.animation import load_animation
 from accmocap.retime.take import load_take
-from accmocap.sim.bvh import BvhMotion
 
 
 @contextlib.contextmanager
@@ -96,14 +95,10 @@ def errors(kt, ks, t_fine, s_fine, fps=30.0):
 
 
 def one(work: Path, case, seed: int) -> None:
-    name, file, bones, pairs, k, periods, phase = case
-    src = B.clean_copy(work, file)
-    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
-    pace = B.Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
-    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    _, motion, pace, tag = B.case_setup(work, case, seed)
     if not (work / f"{tag}.csv").exists():
         B.one_case(work, case, seed, ())
-    pp = parse_pairs(pairs)
+    pp = parse_pairs(case[3])
     sensors = [p.sensor for p in pp]
     anim = load_animation(work / f"{tag}.bvh", pp)
     take = load_take(work / f"{tag}.csv", None, sensors)
@@ -147,14 +142,10 @@ def one(work: Path, case, seed: int) -> None:
 
 def curves(work: Path, case, seed: int, first_s: float) -> None:
     """--curves: take, noiseless truth and resynthesis under the true warp (see above)."""
-    name, file, bones, pairs, k, periods, phase = case
-    src = B.clean_copy(work, file)
-    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
-    pace = B.Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
-    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    _, motion, pace, tag = B.case_setup(work, case, seed)
     if not (work / f"{tag}.csv").exists():
         B.one_case(work, case, seed, ())
-    pp = parse_pairs(pairs)
+    pp = parse_pairs(case[3])
     sensors = [p.sensor for p in pp]
     anim = load_animation(work / f"{tag}.bvh", pp)
     S = anim.duration_s

@@ -31,16 +31,12 @@ from accmocap.mocap.warp import through_ends
 from accmocap.retime import retime as rt
 from accmocap.retime.animation import load_animation
 from accmocap.retime.take import load_take
-from accmocap.sim.bvh import BvhMotion
 
 
 def truth(work: Path, case, seed: int):
     """The case's files and its true warp on a fine grid (as bench/retiming.py one_case)."""
-    name, file, bones, pairs, k, periods, phase = case
-    src = bench.clean_copy(work, file)
-    motion = BvhMotion(str(src), 60.0, seed, {"bones": bones} if bones else {})
-    pace = bench.Pace(k, motion.end_s, periods * (1 + 0.15 * (seed - 1)), phase + 1.7 * (seed - 1))
-    tag = f"{name.replace(' ', '_').replace(',', '')}_{seed}"
+    pairs = case[3]
+    src, motion, pace, tag = bench.case_setup(work, case, seed)
     anim, frames = work / f"{tag}.bvh", work / f"{tag}.csv"
     if not frames.exists():
         raise SystemExit(f"{frames} is missing: run bench/retiming.py --work {work} first")
