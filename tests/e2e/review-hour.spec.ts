@@ -141,6 +141,62 @@ function cpuByThread(): Map<string, number> {
 }
 
 /**
+ * CPU time (ms) of every process on the machine, by pid (its command's name and its own and its
+ * threads' time), and the machine's busy time from /proc/stat: what else ran during a run.
+ */
+function machineCpu(): {
+  busyMs: number;
+  stealMs: number;
+  procs: Map<number, { name: string; ms: number }>;
+} {
+  const tick = 10;
+  const procs = new Map<number, { name: string; ms: number }>();
+  for (const d of readdirSync("/proc")) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const st = readFileSync(`/proc/${d}/stat`, "utf8");
+      const name = st.slice(st.indexOf("(") + 1, st.lastIndexOf(")"));
+      const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
+      procs.set(Number(d), { name, ms: (Number(rest[11]) + Number(rest[12])) * tick });
+    } catch {
+      /* gone */
+    }
+  }
+  const cpu = readFileSync("/proc/stat", "utf8").split("\n")[0]!.trim().split(/\s+/).slice(1).map(Number);
+  // user nice system idle iowait irq softirq steal: busy is the first three and irq, softirq;
+  // steal is the time the hypervisor gave this machine's CPUs to another (a virtual machine's)
+  const at = (k: number) => cpu[k] ?? 0;
+  const busyMs = (at(0) + at(1) + at(2) + at(5) + at(6)) * tick;
+  return { busyMs, stealMs: at(7) * tick, procs };
+}
+
+/**
+ * What the machine outside the browser used over a run (cores): all of it (from /proc/stat,
+ * minus the browser's threads), its busiest processes by name, and the CPU time the hypervisor
+ * took from this virtual machine (steal).
+ */
+function othersOver(
+  m0: ReturnType<typeof machineCpu>,
+  m1: ReturnType<typeof machineCpu>,
+  browserCores: number,
+  ms: number,
+): { cores: number; steal: number; top: [string, number][] } {
+  const browser = new Set(browserProcesses().map((p) => p.pid));
+  const byName = new Map<string, number>();
+  for (const [pid, p] of m1.procs) {
+    if (browser.has(pid)) continue;
+    const d = (p.ms - (m0.procs.get(pid)?.ms ?? 0)) / ms;
+    if (d > 0) byName.set(p.name, (byName.get(p.name) ?? 0) + d);
+  }
+  const top = [...byName].sort((a, b) => b[1] - a[1]).slice(0, 4);
+  return {
+    cores: Math.max(0, (m1.busyMs - m0.busyMs) / ms - browserCores),
+    steal: (m1.stealMs - m0.stealMs) / ms,
+    top,
+  };
+}
+
+/**
  * Plays `ms` of the take and reads the per-frame samples taken meanwhile: the main thread's
  * (the player's frame callback: the clock, the pose, the timeline) and, when the view is drawn
  * in a worker, the worker's (the frames it drew: what the viewer sees of the figure).
@@ -155,12 +211,20 @@ async function playFor(page: Page, ms: number) {
     return { replaced: w0?.replaced ?? 0, empty: w0?.empty ?? 0 };
   });
   const cpu0 = cpuByThread();
+  const m0 = machineCpu();
   await page.waitForTimeout(ms);
+  const m1 = machineCpu();
   const cpu1 = cpuByThread();
   // the browser's CPU over the run, in cores (CPU ms per wall ms), busiest threads first
   const cpu = [...cpu1]
     .map(([k, v]) => [k, (v - (cpu0.get(k) ?? 0)) / ms] as const)
     .sort((a, b) => b[1] - a[1]);
+  const others = othersOver(
+    m0,
+    m1,
+    cpu.reduce((a, [, v]) => a + v, 0),
+    ms,
+  );
   const s = await page.evaluate(async () => {
     const r = window.__review!;
     const n = Math.min(r.samples.next, r.samples.workMs.length);
@@ -186,6 +250,7 @@ async function playFor(page: Page, ms: number) {
     interval: stats(s.interval),
     frames: s.work.length,
     cpu,
+    others,
     worker: s.worker && {
       interval: stats(s.worker.interval),
       work: stats(s.worker.work),
@@ -212,7 +277,11 @@ function cpuRow(label: string, r: Run): string {
     .slice(0, 7)
     .map(([k, v]) => `${k} ${v.toFixed(2)}`)
     .join(", ");
-  return `| ${label} | ${total.toFixed(2)} | ${top} |`;
+  const others = r.others.top
+    .filter(([, v]) => v >= 0.01)
+    .map(([k, v]) => `${k} ${v.toFixed(2)}`)
+    .join(", ");
+  return `| ${label} | ${total.toFixed(2)} | ${top} | ${r.others.cores.toFixed(2)}${others ? `: ${others}` : ""}; steal ${r.others.steal.toFixed(2)} |`;
 }
 
 /** One table row per playback run: the main thread's rAF and the worker's drawn frames. */
@@ -223,7 +292,7 @@ function runRows(label: string, runs: Run[]): string[] {
       ? `${ms(w.interval)} (${late(w.interval)}) / ${ms(w.work)} (${w.frames}, ${w.replaced} replaced, ${w.empty} empty)`
       : "no worker";
     const settling = k === 0 ? " (the resolution settling)" : "";
-    return `| ${label}, run ${k + 1} of ${runs.length}${settling}: main rAF interval (late) / JS per frame (frames); worker frame interval (late) / work per frame (frames drawn) | ${ms(r.interval)} (${late(r.interval)}) / ${ms(r.work)} (${r.frames}); ${worker} |`;
+    return `| ${label}, run ${k + 1} of ${runs.length}${settling}: main rAF interval (late) / JS per frame (frames); worker frame interval (late) / work per frame (frames drawn); the rest of the machine (the hypervisor's steal) | ${ms(r.interval)} (${late(r.interval)}) / ${ms(r.work)} (${r.frames}); ${worker}; ${r.others.cores.toFixed(2)} cores (steal ${r.others.steal.toFixed(2)}) |`;
   });
 }
 
@@ -440,8 +509,8 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     "",
     "The browser's CPU over one 8 s run, in cores (CPU time over wall time; the machine has 2). CDP's throttle busy-waits in the throttled thread's signal handler, so the renderer's main thread is busy most of the time even when idle; `gpu-process:Thread<##>` are SwiftShader's rasterisers, `VizCompositorTh` the software compositor:",
     "",
-    "| run | total | busiest threads |",
-    "| --- | --- | --- |",
+    "| run | total | busiest threads | the rest of the machine (cores: busiest processes; the hypervisor's steal) |",
+    "| --- | --- | --- | --- |",
     cpuRow("software compositing, in the worker (last run)", soft.runs[RUNS - 1]!),
     cpuRow("software compositing, in the worker, main thread at nice 19 (last run)", yielding.runs[RUNS - 1]!),
     cpuRow("software compositing, on the main thread (last run)", onMain.runs[RUNS - 1]!),
