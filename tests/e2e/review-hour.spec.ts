@@ -13,8 +13,10 @@
  *    DevTools throttle does not reach workers (Chromium refuses Emulation.setCPUThrottlingRate
  *    for a worker target, and the page's setting leaves a worker's JS at full speed), so the
  *    worker emulates it: in each animation frame it busy-waits three times that frame's work
- *    before drawing, as CDP's own throttle busy-waits the main thread (Blink's
- *    ThreadCPUThrottler). Each run also reads the browser's CPU per thread from /proc.
+ *    before drawing, as CDP's own throttle busy-waits the main
+ *    thread (Blink's ThreadCPUThrottler). One more run has the worker clear the canvas instead
+ *    of drawing: the frame pipeline's floor in the same conditions. Each run also reads the
+ *    browser's CPU per thread from /proc, and what the rest of the machine used.
  *    Three more runs put the throttled main thread at nice 19: CDP's spin runs 3/4 of the wall
  *    time whether the thread has work or not, and on this 2-core machine it takes CPU that the
  *    compositor and the worker need; at nice 19 it yields to them (the thread's own work is
@@ -430,7 +432,7 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   // 2. playback under a 4x CPU throttle, with the session's 500 comments in the list and on
   // the timeline
   await expect(page.getByRole("button", { name: /^Comments/ })).toContainText(String(COMMENTS));
-  const soft = await throttledPlayback(page, true);
+  const soft = await throttledPlayback(page, true, false, true);
   await page.screenshot({ path: join(OUT, "screenshots", "review-hour-throttled.png") });
   const drawn = soft.runs[RUNS - 1]!;
   const view = soft.view;
@@ -497,6 +499,7 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
     `| every frame in and solved (${loading.requests.length} range requests) | ${loading.completeMs.toFixed(0)} ms |`,
     ...runRows("software compositing (--disable-gpu)", soft.runs),
     `| software compositing: draw calls / triangles a frame, multisampling, pixel ratio at the end | ${viewRow(view)} |`,
+    ...runRows("software compositing, the worker clearing instead of drawing (the frame pipeline's floor)", [soft.pipeline!]).map((r) => r.replace(", run 1 of 1 (the resolution settling)", "")),
     ...runRows("software compositing, the throttled main thread at nice 19", yielding.runs),
     ...runRows("software compositing, drawn on the main thread (?render=main) for comparison", onMain.runs),
     `| the same on the main thread: draw calls / triangles, multisampling, pixel ratio at the end | ${viewRow(onMain.view)} |`,
@@ -562,6 +565,8 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   // the figure's late frames 16-18 % against 5-13 % in a quiet A/B)
   expect(view.triangles).toBeLessThanOrEqual(3500);
   expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);
+  // clearing only, the worker keeps up with the page at least as well as drawing
+  expect(soft.pipeline!.worker!.frames).toBeGreaterThan(0.5 * soft.pipeline!.frames);
 
 });
 
@@ -569,7 +574,12 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
  * Three playback runs with the draw (the first lets the adaptive resolution settle) and one
  * without it, the main thread throttled 4× by CDP and the render worker 4× by emulation.
  */
-async function throttledPlayback(page: Page, undrawnRun: boolean, spinYields = false) {
+async function throttledPlayback(
+  page: Page,
+  undrawnRun: boolean,
+  spinYields = false,
+  clearRun = false,
+) {
   const cdp = await page.context().newCDPSession(page);
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 4 });
   // CDP's throttle spins the renderer's main thread for 3/4 of the wall time, idle or not; at
@@ -597,6 +607,14 @@ async function throttledPlayback(page: Page, undrawnRun: boolean, spinYields = f
       readout: document.querySelector("[data-testid=renderer]")?.textContent ?? null,
     };
   });
+  // the worker's frames with the scene's draw replaced by a clear: what the frame pipeline
+  // (commit, read-back, compositing) and the machine cost without the rasteriser's work
+  let pipeline: Run | null = null;
+  if (clearRun) {
+    await page.evaluate(() => window.__review!.viewport!.setWorkerDrawsScene(false));
+    pipeline = await playFor(page, 8000);
+    await page.evaluate(() => window.__review!.viewport!.setWorkerDrawsScene(true));
+  }
   let undrawn = runs[0]!;
   if (undrawnRun) {
     await page.evaluate(() => {
@@ -611,5 +629,5 @@ async function throttledPlayback(page: Page, undrawnRun: boolean, spinYields = f
   for (const tid of mains) setPriority(tid, 0);
   await cdp.send("Emulation.setCPUThrottlingRate", { rate: 1 });
   await cdp.detach();
-  return { runs, view, undrawn, timelineDraws };
+  return { runs, view, undrawn, timelineDraws, pipeline };
 }

@@ -355,6 +355,15 @@ export class Viewport {
     this.post({ type: 'throttle', rate });
   }
 
+  /**
+   * Whether the worker draws the scene (true) or only clears the canvas, each frame it would
+   * have drawn (false): the frame pipeline's own floor (commit, read-back, compositing) without
+   * the rasteriser's work, for the browser test to tell the draw's cost from the machine's.
+   */
+  setWorkerDrawsScene(on: boolean): void {
+    this.post({ type: 'drawScene', on });
+  }
+
   private listen(el: HTMLCanvasElement): void {
     el.addEventListener('pointerdown', this.onPointerDown, { capture: true });
     el.addEventListener('pointermove', this.onPointerMove);

@@ -32,6 +32,8 @@ interface State {
 }
 
 let state: State | null = null;
+/** false: each frame only clears the canvas (Viewport.setWorkerDrawsScene). */
+let drawsScene = true;
 let pending: Float32Array | null = null;
 let pendingSeq = 0;
 let scheduled = false;
@@ -148,7 +150,10 @@ function drawNow(nowMs: number, delayMs: number): void {
       post({ type: 'resolution', ratio: s.resolution.ratio, changes: s.resolution.changes });
     }
   }
-  if (s.mirror.apply(packet)) s.renderer.render(s.scene, s.camera);
+  if (s.mirror.apply(packet)) {
+    if (drawsScene) s.renderer.render(s.scene, s.camera);
+    else s.renderer.clear();
+  }
   drawn++;
   lastDrawMs = nowMs;
   lastSpentMs = performance.now() - begin;
@@ -191,6 +196,8 @@ self.onmessage = (e: MessageEvent<ToWorker>) => {
       state.adaptive = m.on;
     } else if (m.type === 'throttle' && state) {
       state.throttle = m.rate;
+    } else if (m.type === 'drawScene') {
+      drawsScene = m.on;
     } else if (m.type === 'stats') {
       const s = state;
       const r = s?.renderer.info.render;

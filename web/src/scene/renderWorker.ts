@@ -32,6 +32,8 @@ export type ToWorker =
   | { type: 'frame'; packet: Float32Array; seq: number }
   | { type: 'adaptive'; on: boolean }
   | { type: 'throttle'; rate: number }
+  /** false: apply each packet but only clear the canvas (the pipeline's floor; the test's). */
+  | { type: 'drawScene'; on: boolean }
   | { type: 'stats'; id: number; reset: boolean };
 
 /** The worker's figures (what the browser test and the readout read). */
