@@ -163,6 +163,21 @@ describe('Mannequin, drawn cheaply', () => {
     m.dispose();
   });
 
+  it('draws no ball hidden in the next joint’s ball, and no disc inside a ball', () => {
+    // the test rig: an arm with its hand, whose upper arm's and forearm's end balls lie inside
+    // the forearm's and hand's joint balls; the rest-pose forearm and the shins end in balls
+    const m = new Mannequin(spec);
+    let triangles = 0;
+    m.traverseVisible((o) => {
+      if (!(o instanceof Mesh)) return;
+      const g = o.geometry;
+      const n = (g.index ? g.index.count : g.getAttribute('position').count) / 3;
+      triangles += o instanceof InstancedMesh ? n * o.count : n;
+    });
+    expect(triangles).toBe(3352 - 2 * 120 - 3 * 24); // 2 balls (10 × 7) and 3 cylinders' discs
+    m.dispose();
+  });
+
   it('draws each joint’s ball at its joint, posed', () => {
     const { m } = posed();
     let balls: InstancedMesh | null = null;

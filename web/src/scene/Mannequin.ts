@@ -89,6 +89,11 @@ function kindOf(name: string, isRoot: boolean, lengthM: number): Kind {
   return 'other';
 }
 
+/** The radius (m) of the ball at a bone's joint, by the bone's kind (a little wider than it). */
+function jointRadius(kind: Kind): number {
+  return kind === 'torso' ? 0.06 : radii(kind)[0] * 1.05;
+}
+
 /** Radii (m) at the joint and at the end of a limb of this kind. */
 function radii(kind: Kind): [number, number] {
   switch (kind) {
@@ -260,9 +265,20 @@ export class Mannequin extends Group {
       else if (kind === 'hand') this.buildHand(bone, L, limb.material);
       else if (kind === 'foot') this.buildFoot(bone, L, limb.material);
       else if (kind === 'head') this.buildHead(bone, L, limb.material, 0);
-      else this.buildLimb(bone, L, radii(kind), limb.material);
+      else {
+        // a child's joint ball, at its end with no offset and as wide, covers the limb's end
+        // (its discs stay: the sensor wizard's highlight widens a limb past its balls)
+        const r1 = radii(kind)[1];
+        const covered = spec.parents.some(
+          (p, c) =>
+            p === b &&
+            Math.hypot(...[0, 1, 2].map((k) => (spec.offsetM[3 * c + k] as number) ?? 0)) < 1e-6 &&
+            jointRadius(kinds[c] as Kind) >= r1,
+        );
+        this.buildLimb(bone, L, radii(kind), limb.material, { endBall: !covered });
+      }
       const joint = new Object3D();
-      joint.scale.setScalar(kind === 'torso' ? 0.06 : radii(kind)[0] * 1.05);
+      joint.scale.setScalar(jointRadius(kind));
       this.joints.push(joint);
       // what the rig lacks: a head on the torso, forearms and hands at the arms' ends
       if (kind === 'torso' && !kinds.includes('head')) this.buildHead(bone, L, limb.material, L);
@@ -272,7 +288,7 @@ export class Mannequin extends Group {
           const rest = this.limb(side, true);
           const fore = new Group();
           fore.position.set(L, 0, 0);
-          this.buildLimb(fore, 0.26, radii('lower'), rest.material);
+          this.buildLimb(fore, 0.26, radii('lower'), rest.material, { open: true });
           const hand = new Group();
           hand.position.set(0.26, 0, 0);
           this.buildHand(hand, 0.17, rest.material);
@@ -416,18 +432,27 @@ export class Mannequin extends Group {
     return { material: this.material(base), base, muted };
   }
 
-  /** A tapered limb from the joint along +x, with a ball at its end. */
+  /**
+   * A tapered limb from the joint along +x, with a ball at its end. Nothing hidden is drawn
+   * (a software rasteriser pays for every triangle, seen or not): `open` leaves out the
+   * cylinder's two discs where a ball at each end covers them (a ball at least as wide as the
+   * limb there: the rest-pose forearm and shins), `endBall` false leaves out the end's ball
+   * where the next bone's joint ball covers it (the hour take's rig, an arm with its hand: 3 352
+   * triangles before, 3 040 now).
+   */
   private buildLimb(
     parent: Object3D,
     L: number,
     [r0, r1]: [number, number],
     material: MeshMatcapMaterial,
+    { open = false, endBall = true }: { open?: boolean; endBall?: boolean } = {},
   ): void {
     if (L <= 0) return;
-    const g = this.keep(new CylinderGeometry(r1, r0, L, 12, 1));
+    const g = this.keep(new CylinderGeometry(r1, r0, L, 12, 1, open));
     g.rotateZ(-Math.PI / 2); // the cylinder's +y to +x: its top (r1) at the limb's end
     g.translate(L / 2, 0, 0);
     parent.add(new Mesh(g, material));
+    if (!endBall) return;
     const cap = this.keep(new SphereGeometry(r1, 10, 7));
     cap.translate(L, 0, 0);
     parent.add(new Mesh(cap, material));
@@ -479,7 +504,7 @@ export class Mannequin extends Group {
       this.buildLimb(hip, thigh, [0.07, 0.05], limb.material);
       const knee = new Group();
       knee.position.set(thigh, 0, 0);
-      this.buildLimb(knee, shin, [0.05, 0.038], limb.material);
+      this.buildLimb(knee, shin, [0.05, 0.038], limb.material, { open: true }); // in the knee's ball
       hip.add(knee);
       const foot = new Mesh(this.keep(new BoxGeometry(0.07, 0.09, 0.24)), limb.material);
       foot.position.set(thigh + shin + 0.02, 0, 0.07); // toes forward: the torso's −z is its front
