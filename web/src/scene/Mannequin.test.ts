@@ -1,4 +1,4 @@
-import { Box3, Color, InstancedMesh, Matrix4, Mesh, MeshMatcapMaterial, Vector3 } from 'three';
+import { Box3, Color, Float32BufferAttribute, Mesh, Vector3, type Object3D } from 'three';
 import { describe, expect, it } from 'vitest';
 import { chainPositions } from '../mocap/chain';
 import { globalFromLimb, globalFromLimbQuaternion } from '../mocap/orientation';
@@ -33,12 +33,34 @@ function posed(twist = [0.2, -1, 2.5, 0, 0.4], hasSensor?: boolean[]) {
   return { m, R };
 }
 
-function colorsOf(o: { traverse: Mesh['traverse'] }): Set<string> {
-  const out = new Set<string>();
-  o.traverse((c) => {
-    if (c instanceof Mesh && c.material instanceof MeshMatcapMaterial)
-      out.add(c.material.color.getHexString());
-  });
+function colorsOf(m: Mannequin, b: number): Set<string> {
+  return new Set(m.drawnColors(b).map((c) => c.getHexString()));
+}
+
+/** The figure's vertices as drawn now (the body posed as before a draw), world frame. */
+function drawnBox(m: Mannequin): Box3 {
+  m.updateMatrixWorld(true);
+  m.poseBody();
+  const box = new Box3().setFromBufferAttribute(
+    m.body.geometry.getAttribute('position') as Float32BufferAttribute,
+  );
+  return box.applyMatrix4(m.body.matrixWorld);
+}
+
+/** The drawn colour of each of the body's vertices that part `o` moves. */
+function vertexColors(m: Mannequin, o: Object3D): string[] {
+  m.updateMatrixWorld(true);
+  m.poseBody();
+  const drawn = new Set(m.drawnVertices(o).map((v) => v.toArray().join()));
+  const g = m.body.geometry;
+  const p = g.getAttribute('position');
+  const c = g.getAttribute('color');
+  const out: string[] = [];
+  for (let i = 0; i < p.count; i++) {
+    const at = new Vector3().fromBufferAttribute(p, i).applyMatrix4(m.body.matrixWorld);
+    if (drawn.has(at.toArray().join()))
+      out.push(new Color(c.getX(i), c.getY(i), c.getZ(i)).getHexString());
+  }
   return out;
 }
 
@@ -63,8 +85,7 @@ describe('Mannequin', () => {
 
   it('reads as a person: head above the torso, legs to the floor, a shadow under it', () => {
     const { m } = posed([0, 0, 0, 0, 0]);
-    m.updateMatrixWorld(true);
-    const box = new Box3().setFromObject(m);
+    const box = drawnBox(m);
     expect(box.max.z).toBeGreaterThan(1.5 + 0.2); // torso ends at 1.5 m, the head above it
     expect(box.min.z).toBeLessThan(0.08); // legs and feet reach the floor
     const framed = m.box(new Box3());
@@ -81,8 +102,8 @@ describe('Mannequin', () => {
     expect(sideOf('RightHand')).toBe('right');
     expect(sideOf('torso')).toBe('centre');
     const { m } = posed(undefined, [true, true, true, true, false]);
-    const right = colorsOf(m.bones[1]!);
-    const leftMuted = colorsOf(m.bones[4]!);
+    const right = colorsOf(m, 1);
+    const leftMuted = colorsOf(m, 4);
     expect(right.has(new Color(SIDE_COLORS.right).getHexString())).toBe(true);
     expect(leftMuted.has(new Color(SIDE_COLORS.left).getHexString())).toBe(false);
     expect(leftMuted.size).toBeGreaterThan(0);
@@ -106,6 +127,13 @@ describe('Mannequin', () => {
     m.showSensors(true, true);
     m.setReadings(cols, 0, bones);
     expect(m.tintedBones()).toEqual([2]);
+    // drawn in the tint: the (orange) forearm's vertices go red, the upper arm's stay orange
+    const orange = new Color(SIDE_COLORS.right).getHexString();
+    expect(new Set(vertexColors(m, m.bones[1]!))).toEqual(new Set([orange]));
+    const forearm = new Set(vertexColors(m, m.bones[2]!));
+    expect(forearm.size).toBe(1);
+    expect(forearm.has(orange)).toBe(false);
+    expect(new Color(`#${[...forearm][0]}`).g).toBeLessThan(0.4);
     const arrow = m.gravity[2]!;
     expect(arrow.visible).toBe(true);
     expect(arrow.scale.y).toBeGreaterThan(0.25 * 1.5); // longer than 1 g
@@ -152,14 +180,13 @@ describe('Mannequin without per-limb readings', () => {
 });
 
 describe('Mannequin, drawn cheaply', () => {
-  it('merges each bone’s fixed pieces and the joints: 10 draw calls for the demo rig, were 29', () => {
+  it('draws the whole figure in one call and its shadow in another: 2, were 10 (29 before)', () => {
     const m = new Mannequin(spec);
     let meshes = 0;
     m.traverseVisible((o) => {
       if (o instanceof Mesh) meshes++;
     });
-    // 5 bones + the left arm's rest-pose forearm and hand + the joints + 2 legs + the shadow
-    expect(meshes).toBe(10);
+    expect(meshes).toBe(2);
     m.dispose();
   });
 
@@ -171,28 +198,39 @@ describe('Mannequin, drawn cheaply', () => {
     m.traverseVisible((o) => {
       if (!(o instanceof Mesh)) return;
       const g = o.geometry;
-      const n = (g.index ? g.index.count : g.getAttribute('position').count) / 3;
-      triangles += o instanceof InstancedMesh ? n * o.count : n;
+      triangles += (g.index ? g.index.count : g.getAttribute('position').count) / 3;
     });
     expect(triangles).toBe(3352 - 2 * 120 - 3 * 24); // 2 balls (10 × 7) and 3 cylinders' discs
     m.dispose();
   });
 
-  it('draws each joint’s ball at its joint, posed', () => {
-    const { m } = posed();
-    let balls: InstancedMesh | null = null;
-    m.traverse((o) => {
-      if (o instanceof InstancedMesh) balls = o;
-    });
-    const at = new Vector3();
+  it('draws each joint’s ball at its joint and each bone’s pieces along it, posed', () => {
+    const { m, R } = posed();
+    m.updateMatrixWorld(true);
+    m.poseBody();
     const joint = new Vector3();
-    const matrix = new Matrix4();
     for (let b = 0; b < 5; b++) {
-      (balls as unknown as InstancedMesh).getMatrixAt(b, matrix);
-      at.setFromMatrixPosition(matrix);
+      const ball = m.drawnVertices(m.joints[b]!);
+      expect(ball.length).toBeGreaterThan(50);
       m.jointPosition(b, joint);
-      expect(at.distanceTo(joint)).toBeLessThan(1e-6);
+      expect(
+        new Box3().setFromPoints(ball).getCenter(new Vector3()).distanceTo(joint),
+      ).toBeLessThan(1e-5);
+      // the bone's own pieces run along its x (R's first column) from the joint, its length
+      const along = new Vector3(R[9 * b]!, R[9 * b + 3]!, R[9 * b + 6]!);
+      const t = m.drawnVertices(m.bones[b]!).map((v) => v.sub(joint).dot(along));
+      expect(t.length).toBeGreaterThan(50);
+      expect(Math.min(...t)).toBeGreaterThan(-0.15);
+      expect(Math.max(...t)).toBeGreaterThan(0.8 * spec.lengthM[b]!);
     }
+    // moved again when the pose changes
+    const before = m.drawnVertices(m.bones[1]!)[0]!.clone();
+    const quat = new Float32Array(20);
+    for (let k = 0; k < 5; k++) quat[4 * k + 3] = 1;
+    m.setPose(quat, 0, [0, 0, 0, 0, 0]);
+    m.updateMatrixWorld(true);
+    m.poseBody();
+    expect(m.drawnVertices(m.bones[1]!)[0]!.distanceTo(before)).toBeGreaterThan(0.05);
     m.dispose();
   });
 });

@@ -33,7 +33,7 @@ import {
   DataTexture,
   Float32BufferAttribute,
   Group,
-  InstancedMesh,
+  DynamicDrawUsage,
   LinearFilter,
   Matrix4,
   Mesh,
@@ -196,8 +196,20 @@ export class Mannequin extends Group {
   readonly bones: Object3D[] = [];
   /** One per rig bone, at its joint (placed by setPose; drawn as instances of `jointBalls`). */
   readonly joints: Object3D[] = [];
-  /** Every joint's ball in one draw call. */
-  private readonly jointBalls: InstancedMesh;
+  /** The figure (its pieces and joints' balls) in one draw call (bakeBody). */
+  readonly body: Mesh;
+  /** What the body's vertices are made of: `poseBody` moves them by their parts. */
+  private readonly bodyShape = {
+    parts: [] as Object3D[],
+    tones: [] as MeshMatcapMaterial[],
+    partOf: new Uint16Array(0),
+    toneOf: new Uint16Array(0),
+    rest: new Float32Array(0),
+    restNormal: new Float32Array(0),
+    /** The parts' matrices and the tones' colours as last written (NaN: not yet). */
+    matrices: new Float32Array(0),
+    colors: new Float32Array(0),
+  };
   readonly sides: Side[];
   /** Per bone: the reliability of its own reading at the posed frame (1 when unknown). */
   readonly boneReliability: Float32Array;
@@ -347,14 +359,214 @@ export class Mannequin extends Group {
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
-    this.jointBalls = new InstancedMesh(jointGeometry, jointMaterial, B);
-    this.jointBalls.frustumCulled = false; // the instances move; the figure is always in view
-    this.add(this.jointBalls);
     // one matrix update for every part: merging one group's parts moves nothing in another's
     this.updateMatrixWorld(true);
     for (const bone of this.bones) this.mergeParts(bone);
     this.mergeParts(this.legs);
+    // the joints are objects of the figure (placed by setPose), so their matrices are the
+    // scene's, as the bones' are, and the body's balls move with them
+    for (const j of this.joints) this.add(j);
+    const holders: Object3D[] = [...this.bones];
+    if (this.legs.children.length > 0) holders.push(this.legs);
+    this.body = this.bakeBody(holders, jointGeometry, jointMaterial);
     this.freezeStatic();
+  }
+
+  /**
+   * The whole figure in one draw call: every bone's merged pieces, the rest-pose legs and the
+   * joints' balls in one geometry. Each vertex keeps its place and normal in its part's frame
+   * (the bone, the legs or the joint that moves it) and its tone (the limb material whose colour
+   * the tint changes); before each draw `poseBody` moves the vertices by their parts' world
+   * matrices and colours them by their tones, here and in the render worker alike (its scene
+   * has the same objects; SceneMirror mirrors the tones through `userData.mirrorMaterials`).
+   * A software rasteriser pays for each draw call as well as for the pixels: in an A/B under
+   * the 4x throttle with a third of a core of other load, one call for the figure instead of
+   * ten took SwiftShader's threads from 0.13 to 0.10 cores each and the figure's late frames
+   * from 5-7 % to 3-5 % (the canvas cleared only: 3-5 %). Moving the vertices in the vertex
+   * shader instead (a matrix per part in a uniform array) cost SwiftShader more than it saved.
+   */
+  private bakeBody(
+    holders: Object3D[],
+    jointGeometry: BufferGeometry,
+    jointMaterial: MeshMatcapMaterial,
+  ): Mesh {
+    const pieces: { part: number; geometry: BufferGeometry; tone: MeshMatcapMaterial }[] = [];
+    const parts: Object3D[] = [...holders, ...this.joints];
+    holders.forEach((h, k) => {
+      for (const c of [...h.children]) {
+        if (!(c instanceof Mesh) || !(c.material instanceof MeshMatcapMaterial)) continue;
+        if (this.sensors.includes(c)) continue;
+        c.updateMatrix();
+        pieces.push({
+          part: k,
+          geometry: (c.geometry as BufferGeometry).clone().applyMatrix4(c.matrix),
+          tone: c.material,
+        });
+        c.removeFromParent();
+        const i = this.geometries.indexOf(c.geometry as BufferGeometry);
+        if (i >= 0) (this.geometries.splice(i, 1)[0] as BufferGeometry).dispose();
+      }
+    });
+    this.joints.forEach((_, b) =>
+      pieces.push({
+        part: holders.length + b,
+        geometry: jointGeometry.clone(),
+        tone: jointMaterial,
+      }),
+    );
+    const tones = [...new Set(pieces.map((p) => p.tone))];
+    const partOf: number[] = [];
+    const toneOf: number[] = [];
+    const geometries = pieces.map(({ part, geometry, tone }) => {
+      for (const name of Object.keys(geometry.attributes))
+        if (name !== 'position' && name !== 'normal') geometry.deleteAttribute(name);
+      const n = geometry.getAttribute('position').count;
+      for (let i = 0; i < n; i++) {
+        partOf.push(part);
+        toneOf.push(tones.indexOf(tone));
+      }
+      return geometry;
+    });
+    const merged = mergeGeometries(geometries) as BufferGeometry;
+    for (const g of geometries) g.dispose();
+    const n = merged.getAttribute('position').count;
+    const body = this.bodyShape;
+    body.parts = parts;
+    body.tones = tones;
+    body.partOf = Uint16Array.from(partOf);
+    body.toneOf = Uint16Array.from(toneOf);
+    body.rest = Float32Array.from(merged.getAttribute('position').array);
+    body.restNormal = Float32Array.from(merged.getAttribute('normal').array);
+    body.matrices = new Float32Array(16 * parts.length).fill(NaN);
+    body.colors = new Float32Array(3 * tones.length).fill(NaN);
+    const position = new Float32BufferAttribute(new Float32Array(3 * n), 3);
+    const normal = new Float32BufferAttribute(new Float32Array(3 * n), 3);
+    const color = new Float32BufferAttribute(new Float32Array(3 * n), 3);
+    for (const a of [position, normal]) a.setUsage(DynamicDrawUsage);
+    merged.setAttribute('position', position);
+    merged.setAttribute('normal', normal);
+    merged.setAttribute('color', color);
+    const material = new MeshMatcapMaterial({
+      color: 0xffffff,
+      matcap: this.matcap,
+      vertexColors: true,
+    });
+    this.materials.push(material);
+    const mesh = new Mesh(this.keep(merged), material);
+    mesh.name = 'figure';
+    mesh.frustumCulled = false; // its vertices move each frame; the figure is always in view
+    mesh.userData.mirrorMaterials = tones;
+    mesh.onBeforeRender = () => this.poseBody();
+    this.add(mesh);
+    return mesh;
+  }
+
+  /**
+   * The body's vertices where their parts are now, coloured as their tones are now (before each
+   * draw; what has not changed since the last is not written again). Allocates nothing.
+   */
+  poseBody(): void {
+    const body = this.bodyShape;
+    const mesh = this.body;
+    const g = mesh.geometry as BufferGeometry;
+    _inverse.copy(mesh.matrixWorld).invert();
+    let moved = false;
+    const M = body.matrices;
+    for (let k = 0; k < body.parts.length; k++) {
+      _m.multiplyMatrices(_inverse, (body.parts[k] as Object3D).matrixWorld);
+      const e = _m.elements;
+      for (let j = 0; j < 16; j++) {
+        if (M[16 * k + j] !== e[j]) {
+          moved = true;
+          M[16 * k + j] = e[j] as number;
+        }
+      }
+    }
+    if (moved) {
+      const pos = g.getAttribute('position') as Float32BufferAttribute;
+      const nrm = g.getAttribute('normal') as Float32BufferAttribute;
+      const p = pos.array as Float32Array;
+      const q = nrm.array as Float32Array;
+      const { rest, restNormal, partOf } = body;
+      for (let i = 0; i < partOf.length; i++) {
+        const o = 16 * (partOf[i] as number);
+        const x = rest[3 * i] as number;
+        const y = rest[3 * i + 1] as number;
+        const z = rest[3 * i + 2] as number;
+        p[3 * i] =
+          (M[o] as number) * x +
+          (M[o + 4] as number) * y +
+          (M[o + 8] as number) * z +
+          (M[o + 12] as number);
+        p[3 * i + 1] =
+          (M[o + 1] as number) * x +
+          (M[o + 5] as number) * y +
+          (M[o + 9] as number) * z +
+          (M[o + 13] as number);
+        p[3 * i + 2] =
+          (M[o + 2] as number) * x +
+          (M[o + 6] as number) * y +
+          (M[o + 10] as number) * z +
+          (M[o + 14] as number);
+        // a part's matrix turns and scales evenly (the joints' balls, the wizard's highlight):
+        // its 3 × 3 turns the normal (the fragment shader normalises it)
+        const a = restNormal[3 * i] as number;
+        const b = restNormal[3 * i + 1] as number;
+        const c = restNormal[3 * i + 2] as number;
+        q[3 * i] = (M[o] as number) * a + (M[o + 4] as number) * b + (M[o + 8] as number) * c;
+        q[3 * i + 1] =
+          (M[o + 1] as number) * a + (M[o + 5] as number) * b + (M[o + 9] as number) * c;
+        q[3 * i + 2] =
+          (M[o + 2] as number) * a + (M[o + 6] as number) * b + (M[o + 10] as number) * c;
+      }
+      pos.needsUpdate = true;
+      nrm.needsUpdate = true;
+    }
+    let tinted = false;
+    const C = body.colors;
+    for (let t = 0; t < body.tones.length; t++) {
+      const c = (body.tones[t] as MeshMatcapMaterial).color;
+      if (C[3 * t] !== c.r || C[3 * t + 1] !== c.g || C[3 * t + 2] !== c.b) {
+        tinted = true;
+        C[3 * t] = c.r;
+        C[3 * t + 1] = c.g;
+        C[3 * t + 2] = c.b;
+      }
+    }
+    if (tinted) {
+      const col = g.getAttribute('color') as Float32BufferAttribute;
+      const a = col.array as Float32Array;
+      const { toneOf } = body;
+      for (let i = 0; i < toneOf.length; i++) {
+        const t = 3 * (toneOf[i] as number);
+        a[3 * i] = C[t] as number;
+        a[3 * i + 1] = C[t + 1] as number;
+        a[3 * i + 2] = C[t + 2] as number;
+      }
+      col.needsUpdate = true;
+    }
+  }
+
+  /** The colours the body draws bone b's own pieces in (its limb's, and any rest-pose part's). */
+  drawnColors(b: number): Color[] {
+    const body = this.bodyShape;
+    const k = body.parts.indexOf(this.bones[b] as Object3D);
+    const seen = new Set<number>();
+    for (let i = 0; i < body.partOf.length; i++)
+      if (body.partOf[i] === k) seen.add(body.toneOf[i] as number);
+    return [...seen].map((t) => (body.tones[t] as MeshMatcapMaterial).color);
+  }
+
+  /** Bone b's vertices where the body draws them now (after `poseBody`), world frame. */
+  drawnVertices(part: Object3D): Vector3[] {
+    const body = this.bodyShape;
+    const k = body.parts.indexOf(part);
+    const p = (this.body.geometry as BufferGeometry).getAttribute('position');
+    const out: Vector3[] = [];
+    for (let i = 0; i < body.partOf.length; i++)
+      if (body.partOf[i] === k)
+        out.push(new Vector3().fromBufferAttribute(p, i).applyMatrix4(this.body.matrixWorld));
+    return out;
   }
 
   /**
@@ -407,7 +619,7 @@ export class Mannequin extends Group {
    * keep their local matrix: three.js recomposes only what setPose moves, per frame.
    */
   private freezeStatic(): void {
-    const posed = new Set<Object3D>([this, ...this.bones, this.legs, this.shadow]);
+    const posed = new Set<Object3D>([this, ...this.bones, ...this.joints, this.legs, this.shadow]);
     this.traverse((o) => {
       if (posed.has(o) || o instanceof ArrowHelper || o.parent instanceof ArrowHelper) return;
       o.updateMatrix();
@@ -524,11 +736,6 @@ export class Mannequin extends Group {
     // feet on the ground where the session says so (Rig does the same): the lowest joint
     // touches z = 0, and the shadow lies under it
     poseFrame(quat, frame, twistRad, this.spec, Boolean(this.spec.ground), this);
-    for (let b = 0; b < this.joints.length; b++) {
-      const j = this.joints[b] as Object3D;
-      this.jointBalls.setMatrixAt(b, _m.compose(j.position, j.quaternion, j.scale));
-    }
-    this.jointBalls.instanceMatrix.needsUpdate = true;
     this.boneReliability.fill(reliable ? 1 : 0); // setReadings refines it per limb
     this.placeLegs();
     this.tint();

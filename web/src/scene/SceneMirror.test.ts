@@ -83,6 +83,16 @@ describe('SceneMirror', () => {
         );
     }
     expect(moved).toBeGreaterThan(10); // the figure was posed, not left at rest
+    // the figure's tones (the tint the body's vertices are coloured by) are the main thread's
+    for (let k = 0; k < 5; k++) {
+      const tinted = main.figure.drawnColors(k).map((c) => c.getHex());
+      expect(worker.figure.drawnColors(k).map((c) => c.getHex())).toEqual(tinted);
+      expect(tinted).not.toEqual(
+        view()
+          .figure.drawnColors(k)
+          .map((c) => c.getHex()),
+      );
+    }
     // the renderer reads these and recomputes nothing
     expect(worker.scene.matrixWorldAutoUpdate).toBe(false);
     worker.camera.matrixWorld.elements.forEach((v, k) =>

@@ -5,7 +5,8 @@
  * Mannequin from its spec), so their objects match in traversal order; the main thread poses,
  * follows and orbits as before, then `pack`s what the renderer reads: the camera's matrices,
  * every object's world matrix and visibility, the instanced meshes' matrices and the materials'
- * colour and opacity. The worker `apply`s it and renders without recomputing any matrix.
+ * colour and opacity (a mesh's own, and those in its `userData.mirrorMaterials`). The worker
+ * `apply`s it and renders without recomputing any matrix.
  *
  * Layout: [objects, materials, instanced floats, camera world (16), camera projection (16),
  * then per object world (16) + visible, per instanced mesh its count · 16 matrices, per material
@@ -45,7 +46,10 @@ function layoutOf(scene: Scene): Layout {
       instanceFloats += o.instanceMatrix.array.length;
     }
     const m = (o as Mesh).material as Material | Material[] | undefined;
-    for (const x of Array.isArray(m) ? m : m ? [m] : [])
+    // and the materials an object draws with by other means (the Mannequin's body: its tones,
+    // whose colours it copies into its vertices)
+    const extra = (o.userData.mirrorMaterials as Material[] | undefined) ?? [];
+    for (const x of [...(Array.isArray(m) ? m : m ? [m] : []), ...extra])
       if (!seen.has(x)) {
         seen.add(x);
         materials.push(x);
