@@ -76,6 +76,20 @@ describe('AdaptiveResolution', () => {
     expect(a.ratio).toBeLessThan(0.85);
   });
 
+  it('steps down from a ratio where one frame in ten stutters, and does not step back up', () => {
+    // two late frames in every 20 above 0.85 (the p95 a vsync late), none below: it used to
+    // rest there, a window with two stutters counted neither too slow nor on time
+    const a = new AdaptiveResolution({ maxRatio: 1 });
+    let late = 0;
+    for (let f = 0; f < 3000; f++) {
+      const stutter = a.ratio > 0.85 && (f % 20 === 3 || f % 20 === 13);
+      if (stutter) late++;
+      a.frame(stutter ? 2 * VSYNC_MS : VSYNC_MS);
+    }
+    expect(a.ratio).toBeLessThan(0.85);
+    expect(late / 3000).toBeLessThan(0.02); // the tries above come back at once
+  });
+
   it('a single stutter in a window does not change the ratio', () => {
     const a = new AdaptiveResolution({ maxRatio: 1 });
     for (let f = 0; f < 2000; f++) a.frame(f % 20 === 7 ? 2 * VSYNC_MS : VSYNC_MS);

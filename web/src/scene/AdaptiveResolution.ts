@@ -22,7 +22,10 @@ export interface AdaptiveResolutionSettings {
   step: number;
   /** Windows on time before a step up is tried (ms of good frames ≈ window · targetMs · this). */
   patience: number;
-  /** The share of a window's frames that may stutter (come a vsync late) before a step down. */
+  /**
+   * The share of a window's frames that may stutter (come a vsync late) before a step down; a
+   * step up needs windows with none.
+   */
   stutters: number;
 }
 
@@ -32,7 +35,7 @@ export const ADAPTIVE_DEFAULTS: Omit<AdaptiveResolutionSettings, 'maxRatio'> = {
   window: 20,
   step: 0.8,
   patience: 6,
-  stutters: 0.1,
+  stutters: 0.05,
 };
 
 export class AdaptiveResolution {
@@ -70,7 +73,10 @@ export class AdaptiveResolution {
     const median = medianOf(this.intervals, this.sorted);
     // a vsync step late (at 60 Hz: 33 ms instead of 16.7) is what a viewer sees as a stutter:
     // the window is too slow when most frames are late, and also when the median keeps time
-    // but more than one frame in ten stutters (a draw just over the frame, every few frames)
+    // but more than one frame in twenty stutters (a draw just over the frame, every few frames:
+    // the 95th percentile a vsync late). It was one in ten, with a window on time at one
+    // stutter: the ratio then rested where about one frame in twenty stuttered, the p95 on the
+    // edge, and under load the figure's p95 was 33 ms while the ratio stood above its floor
     const lateAt = 1.25 * s.targetMs;
     const late = countOver(this.sorted, lateAt);
     if (median > lateAt || late > s.window * s.stutters) {
@@ -87,8 +93,8 @@ export class AdaptiveResolution {
       return this.set(Math.max(s.minRatio, this.ratio * factor));
     }
     this.upFrom = 0;
-    // a window keeps time when its median is on time and at most one frame stutters
-    if (median > 1.1 * s.targetMs || late > 1 || this.ratio >= s.maxRatio) {
+    // a window keeps time when its median is on time and no frame stutters
+    if (median > 1.1 * s.targetMs || late > 0 || this.ratio >= s.maxRatio) {
       this.goodWindows = 0;
       return false;
     }
