@@ -560,10 +560,14 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   // comments, on the demo)
   expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.2);
   expect(onMain.view.where).toBe("main");
-  expect(view.calls).toBeLessThanOrEqual(14); // 12 on the demo's rig, with the grid
-  // the rasteriser's time goes with the triangles too: 3 102 on the demo's rig (7 314 before,
-  // the figure's late frames 16-18 % against 5-13 % in a quiet A/B)
-  expect(view.triangles).toBeLessThanOrEqual(3500);
+  // the grid, the shadow and the figure in one call each (12 calls before, 31 before that: a
+  // software rasteriser pays for each; with a third of a core of other load, the figure's late
+  // frames went from 3-7 % to 2-4 % with this and the stricter adaptive resolution)
+  expect(view.calls).toBeLessThanOrEqual(4);
+  // the rasteriser's time goes with the triangles too: 3 064 on the hour's rig (3 352 with
+  // balls and discs hidden inside other balls, 7 314 before that, when the figure's late
+  // frames were 16-18 % against 5-13 % in a quiet A/B)
+  expect(view.triangles).toBeLessThanOrEqual(3100);
   expect(soft.undrawn.frames).toBeGreaterThanOrEqual(0.9 * drawn.frames);
   // clearing only, the worker keeps up with the page at least as well as drawing
   expect(soft.pipeline!.worker!.frames).toBeGreaterThan(0.5 * soft.pipeline!.frames);
