@@ -170,14 +170,15 @@ async function run(c: Config): Promise<string> {
     scene.traverse((o) => {
       if (!(o instanceof Mesh) || !(o.material instanceof MeshMatcapMaterial)) return;
       const color = o.material.color;
+      const vertexColors = o.material.vertexColors; // the figure's body: its tones per vertex
       o.material =
         kind === 'standard'
-          ? new MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.05 })
+          ? new MeshStandardMaterial({ color, vertexColors, roughness: 0.55, metalness: 0.05 })
           : kind === 'lambert'
-            ? new MeshLambertMaterial({ color })
+            ? new MeshLambertMaterial({ color, vertexColors })
             : kind === 'phong'
-              ? new MeshPhongMaterial({ color })
-              : new MeshBasicMaterial({ color });
+              ? new MeshPhongMaterial({ color, vertexColors })
+              : new MeshBasicMaterial({ color, vertexColors });
     });
   const { intervals, work } = await animationFrames(240, (k) => {
     twist[1] = k * 0.05;

@@ -12,10 +12,11 @@
  *
  * Cheap to draw (issue 15: a software or tablet rasteriser spends the frame on pixels and draw
  * calls): the light is baked into one small matcap texture (MeshMatcapMaterial: one texture read
- * a pixel, no light loop), each bone's fixed pieces are merged into one mesh per material, and
- * the joints' balls are one InstancedMesh, and the pieces are tessellated for a figure a tablet's
- * height at most (12 sides to a limb, 12 × 8 to a joint's ball: 3 102 triangles on the demo's rig,
- * 7 314 before; the rasteriser's threads went from 0.15 to 0.12 cores each and the figure's late
+ * a pixel, no light loop), the whole figure is one mesh drawn in one call (bakeBody: each
+ * vertex moved by its bone and coloured by its limb's tone before each draw), nothing is drawn
+ * that another part hides, and the pieces are tessellated for a figure a tablet's height at
+ * most (12 sides to a limb, 12 × 8 to a joint's ball: 3 102 triangles on the demo's rig, 7 314
+ * before; the rasteriser's threads went from 0.15 to 0.12 cores each and the figure's late
  * frames in the render worker under the throttle from 16-18 % to 5-13 %, with no difference to
  * see at the review page's sizes). The contact shadow is a disc whose vertices carry its
  * darkness (shadowDisc), not a textured square: no texture read a pixel, no empty corners to blend.
@@ -194,7 +195,7 @@ export class Mannequin extends Group {
   readonly spec: RigSpec;
   /** One per rig bone: at its joint, turned by its R_global_from_limb (as Rig's bones). */
   readonly bones: Object3D[] = [];
-  /** One per rig bone, at its joint (placed by setPose; drawn as instances of `jointBalls`). */
+  /** One per rig bone, at its joint (placed by setPose; its ball is drawn in the body). */
   readonly joints: Object3D[] = [];
   /** The figure (its pieces and joints' balls) in one draw call (bakeBody). */
   readonly body: Mesh;
