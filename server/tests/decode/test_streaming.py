@@ -81,10 +81,19 @@ def test_recycled_block_buffers_give_the_same_frames(monkeypatch):
         return ready
 
     monkeypatch.setattr(restore.BlockRestorer, "prepare", spy)
+    # counted with the blocks prepared in turn on this thread: with the read-ahead thread, how
+    # many find a spare depends on which thread runs first (7 fresh of 13 once, on a loaded CI
+    # machine); in turn, every block but the first two (and the last, shorter) finds one
+    monkeypatch.setattr(
+        stream,
+        "_read_ahead",
+        lambda wav, block, prepare, as_stored=False: (
+            prepare(c) for c in wav.chunks(block, as_stored)
+        ),
+    )
     decode_file(wav)
-    assert (
-        len({id(x) for x in seen}) < len(seen) / 2
-    )  # most blocks were written into a recycled buffer
+    assert len(seen) > 10
+    assert len({id(x) for x in seen}) <= 3  # the first two blocks' buffers, and the last's
     monkeypatch.setattr(restore.BlockRestorer, "recycle", lambda self, done: None)
     fresh = decode_file(wav)
     assert np.array_equal(recycled.t_s, fresh.t_s) and np.array_equal(recycled.flags, fresh.flags)
