@@ -540,25 +540,26 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   expect(view.ratio).toBeGreaterThanOrEqual(view.minRatio);
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
-  // the worker. Measured on the 2-core machine with the session's 500 comments: the page's
-  // frames (clock, timeline, controls) at 16.7 / 16.7-16.8 ms (median / p95, 0-3 % late);
-  // the figure's frames in the worker at 16.7 / 16.8 ms, 1-4 % late, 464-477 of 480 in 8 s,
-  // this test alone on an idle machine; 16.7 / 16.8-33.3 ms, 3-13 % late, in the whole suite
-  // (16-18 % with last round's figure and shadow in an A/B on the demo). With other jobs on the
-  // machine (load 4-7) 16.7 / 33-50 ms and 320-420 frames. The bounds leave room for load and
-  // fail when either thread's frames come a vsync late as a rule, or the figure misses half of
-  // the page's frames (as with the screencast or a too-costly draw)
+  // the worker. Measured on the 2-core machine with the session's 500 comments, in the whole
+  // suite on clean clones (three CI runs): the page's frames (clock, timeline, controls) at
+  // 16.7 / 16.7-16.8 ms (median / p95, 0.2-1.0 % late); the figure's frames in the worker at
+  // 16.7 / 16.8 ms, 0.4-2.8 % late, 469-481 of 480 in 8 s (3-13 % late last round, with the
+  // figure in 12 draw calls). With the machine running our JS three times slower (one CI run's
+  // later comparison runs) 6-12 % late; with other jobs on the machine (load 4-7) 16.7 /
+  // 33-50 ms and 320-420 frames (last round). The bounds leave room for load and fail when
+  // either thread's frames come a vsync late as a rule, or the figure misses half of the page's
+  // frames (as with the screencast or a too-costly draw)
   for (const r of soft.runs.slice(1)) {
     expect(r.interval.median).toBeLessThanOrEqual(20);
     expect(r.worker!.interval.median).toBeLessThanOrEqual(20);
     expect(r.worker!.frames).toBeGreaterThan(0.5 * r.frames);
   }
-  // the figure stutters (a frame a vsync late or more) less than one frame in five in the
-  // better of the settled runs: 1-4 % alone, 3-13 % in the whole suite, 16-18 % with last
-  // round's figure, 33-45 % with the screencast; the page's 500 comments cost nothing
-  // measurable once the trace's DOM snapshots were off (5-8 % with them against 5-7 % without
-  // comments, on the demo)
-  expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.2);
+  // the figure stutters (a frame a vsync late or more) less than one frame in ten in the
+  // better of the settled runs (it was one in five): 0.4-2.8 % in the whole suite now, 3-13 %
+  // last round, 16-18 % with the round before's figure, 33-45 % with the screencast; the
+  // page's 500 comments cost nothing measurable once the trace's DOM snapshots were off (5-8 %
+  // with them against 5-7 % without comments, on the demo)
+  expect(Math.min(...soft.runs.slice(1).map((r) => r.worker!.interval.late))).toBeLessThan(0.1);
   expect(onMain.view.where).toBe("main");
   // the grid, the shadow and the figure in one call each (12 calls before, 31 before that: a
   // software rasteriser pays for each; with a third of a core of other load, the figure's late
