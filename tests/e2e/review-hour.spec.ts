@@ -541,9 +541,9 @@ test("a one-hour take: the figure first, the frames behind it; playback under a 
   if (view.ratio < view.maxRatio) expect(view.resolution).toMatch(/Resolution \d+ %/);
   // what the viewer sees, software compositing, 4x throttle on the main thread and emulated in
   // the worker. Measured on the 2-core machine with the session's 500 comments, in the whole
-  // suite on clean clones (three CI runs): the page's frames (clock, timeline, controls) at
+  // suite on clean clones (four CI runs): the page's frames (clock, timeline, controls) at
   // 16.7 / 16.7-16.8 ms (median / p95, 0.2-1.0 % late); the figure's frames in the worker at
-  // 16.7 / 16.8 ms, 0.4-2.8 % late, 469-481 of 480 in 8 s (3-13 % late last round, with the
+  // 16.7 / 16.8 ms, 0.4-2.8 % late, 468-481 of 480 in 8 s (3-13 % late last round, with the
   // figure in 12 draw calls). With the machine running our JS three times slower (one CI run's
   // later comparison runs) 6-12 % late; with other jobs on the machine (load 4-7) 16.7 /
   // 33-50 ms and 320-420 frames (last round). The bounds leave room for load and fail when
