@@ -94,7 +94,9 @@ def errors(kt, ks, t_fine, s_fine, fps=30.0):
     return B.timing_errors_ms(t, np.interp(t, kt, ks), t_fine, s_fine)
 
 
-def one(work: Path, case, seed: int) -> None:
+def problem(work: Path, case, seed: int):
+    """The case's take and clip (simulated once into ``work``) set up as retime sets them up:
+    the problem, its start spans found and the clip smoothed on its own clock for the first."""
     _, motion, pace, tag = B.case_setup(work, case, seed)
     if not (work / f"{tag}.csv").exists():
         B.one_case(work, case, seed, ())
@@ -102,15 +104,19 @@ def one(work: Path, case, seed: int) -> None:
     sensors = [p.sensor for p in pp]
     anim = load_animation(work / f"{tag}.bvh", pp)
     take = load_take(work / f"{tag}.csv", None, sensors)
+    prob = R._Problem(anim, take, sensors)
+    key_hz = 1.0 / anim.bvh.frame_time_s
+    spans, ends = plan_starts(prob.warp_problem(), R.clip_curves(anim), key_hz, [], R.PIN_GAP_S)
+    prob.smooth_on_source_clock(anim.duration_s / (spans[0][1] - spans[0][0]))
+    return motion, pace, tag, anim, take, sensors, prob, ends
+
+
+def one(work: Path, case, seed: int) -> None:
+    motion, pace, tag, anim, take, sensors, prob, ends = problem(work, case, seed)
     S = anim.duration_s
     duration = motion.stop_s + 1.5
     t_fine = np.arange(0.0, duration, 0.0005)
     s_fine = np.minimum(pace.source(motion.motion_time(t_fine)), S)
-
-    prob = R._Problem(anim, take, sensors)
-    key_hz = 1.0 / anim.bvh.frame_time_s
-    spans, ends = plan_starts(prob.warp_problem(), R.clip_curves(anim), key_hz, [], R.PIN_GAP_S)
-    prob.smooth_on_source_clock(S / (spans[0][1] - spans[0][0]))
     prob.ends = ends
     truth = np.minimum(pace.source(motion.motion_time(prob.t)), S)
     wp = prob.warp_problem()
@@ -142,17 +148,8 @@ def one(work: Path, case, seed: int) -> None:
 
 def curves(work: Path, case, seed: int, first_s: float) -> None:
     """--curves: take, noiseless truth and resynthesis under the true warp (see above)."""
-    _, motion, pace, tag = B.case_setup(work, case, seed)
-    if not (work / f"{tag}.csv").exists():
-        B.one_case(work, case, seed, ())
-    pp = parse_pairs(case[3])
-    sensors = [p.sensor for p in pp]
-    anim = load_animation(work / f"{tag}.bvh", pp)
+    motion, pace, tag, anim, _, sensors, prob, _ = problem(work, case, seed)
     S = anim.duration_s
-    prob = R._Problem(anim, load_take(work / f"{tag}.csv", None, sensors), sensors)
-    key_hz = 1.0 / anim.bvh.frame_time_s
-    spans, _ = plan_starts(prob.warp_problem(), R.clip_curves(anim), key_hz, [], R.PIN_GAP_S)
-    prob.smooth_on_source_clock(S / (spans[0][1] - spans[0][0]))
     truth = np.minimum(pace.source(motion.motion_time(prob.t)), S)
     n = prob.pairs
     f = motion.specific_force_g(prob.t)[:, [s - 1 for s in sensors]]  # (N, P, 3), sensor frame
