@@ -51,17 +51,7 @@ function drawnBox(m: Mannequin): Box3 {
 function vertexColors(m: Mannequin, o: Object3D): string[] {
   m.updateMatrixWorld(true);
   m.poseBody();
-  const drawn = new Set(m.drawnVertices(o).map((v) => v.toArray().join()));
-  const g = m.body.geometry;
-  const p = g.getAttribute('position');
-  const c = g.getAttribute('color');
-  const out: string[] = [];
-  for (let i = 0; i < p.count; i++) {
-    const at = new Vector3().fromBufferAttribute(p, i).applyMatrix4(m.body.matrixWorld);
-    if (drawn.has(at.toArray().join()))
-      out.push(new Color(c.getX(i), c.getY(i), c.getZ(i)).getHexString());
-  }
-  return out;
+  return m.drawnVertices(o).map((v) => v.color.getHexString());
 }
 
 describe('Mannequin', () => {
@@ -210,7 +200,7 @@ describe('Mannequin, drawn cheaply', () => {
     m.poseBody();
     const joint = new Vector3();
     for (let b = 0; b < 5; b++) {
-      const ball = m.drawnVertices(m.joints[b]!);
+      const ball = m.drawnVertices(m.joints[b]!).map((v) => v.at);
       expect(ball.length).toBeGreaterThan(50);
       m.jointPosition(b, joint);
       expect(
@@ -218,19 +208,19 @@ describe('Mannequin, drawn cheaply', () => {
       ).toBeLessThan(1e-5);
       // the bone's own pieces run along its x (R's first column) from the joint, its length
       const along = new Vector3(R[9 * b]!, R[9 * b + 3]!, R[9 * b + 6]!);
-      const t = m.drawnVertices(m.bones[b]!).map((v) => v.sub(joint).dot(along));
+      const t = m.drawnVertices(m.bones[b]!).map((v) => v.at.sub(joint).dot(along));
       expect(t.length).toBeGreaterThan(50);
       expect(Math.min(...t)).toBeGreaterThan(-0.15);
       expect(Math.max(...t)).toBeGreaterThan(0.8 * spec.lengthM[b]!);
     }
     // moved again when the pose changes
-    const before = m.drawnVertices(m.bones[1]!)[0]!.clone();
+    const before = m.drawnVertices(m.bones[1]!)[0]!.at;
     const quat = new Float32Array(20);
     for (let k = 0; k < 5; k++) quat[4 * k + 3] = 1;
     m.setPose(quat, 0, [0, 0, 0, 0, 0]);
     m.updateMatrixWorld(true);
     m.poseBody();
-    expect(m.drawnVertices(m.bones[1]!)[0]!.distanceTo(before)).toBeGreaterThan(0.05);
+    expect(m.drawnVertices(m.bones[1]!)[0]!.at.distanceTo(before)).toBeGreaterThan(0.05);
     m.dispose();
   });
 });

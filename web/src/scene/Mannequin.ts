@@ -360,10 +360,8 @@ export class Mannequin extends Group {
     this.shadow.position.z = 0.002;
     this.shadow.renderOrder = -1;
     this.add(this.shadow);
-    // one matrix update for every part: merging one group's parts moves nothing in another's
+    // one matrix update for every part: baking one group's pieces moves nothing in another's
     this.updateMatrixWorld(true);
-    for (const bone of this.bones) this.mergeParts(bone);
-    this.mergeParts(this.legs);
     // the joints are objects of the figure (placed by setPose), so their matrices are the
     // scene's, as the bones' are, and the body's balls move with them
     for (const j of this.joints) this.add(j);
@@ -383,7 +381,7 @@ export class Mannequin extends Group {
    * A software rasteriser pays for each draw call as well as for the pixels: in an A/B under
    * the 4x throttle with a third of a core of other load, one call for the figure instead of
    * ten took SwiftShader's threads from 0.13 to 0.10 cores each and the figure's late frames
-   * from 5-7 % to 3-5 % (the canvas cleared only: 3-5 %). Moving the vertices in the vertex
+   * from 5-7 % to 3-5 % (with the figure left out: 3-5 %). Moving the vertices in the vertex
    * shader instead (a matrix per part in a uniform array) cost SwiftShader more than it saved.
    */
   private bakeBody(
@@ -394,19 +392,36 @@ export class Mannequin extends Group {
     const pieces: { part: number; geometry: BufferGeometry; tone: MeshMatcapMaterial }[] = [];
     const parts: Object3D[] = [...holders, ...this.joints];
     holders.forEach((h, k) => {
-      for (const c of [...h.children]) {
-        if (!(c instanceof Mesh) || !(c.material instanceof MeshMatcapMaterial)) continue;
-        if (this.sensors.includes(c)) continue;
-        c.updateMatrix();
+      // every fixed piece under the part (its rest-pose forearm and hand too), in its frame;
+      // sensors (shown on demand) stay meshes of their own
+      _inverse.copy(h.matrixWorld).invert();
+      const meshes: Mesh[] = [];
+      const visit = (o: Object3D) => {
+        for (const c of o.children) {
+          if (this.sensors.includes(c as Mesh)) continue;
+          if (c instanceof Mesh && c.material instanceof MeshMatcapMaterial) meshes.push(c);
+          visit(c);
+        }
+      };
+      visit(h);
+      for (const c of meshes) {
         pieces.push({
           part: k,
-          geometry: (c.geometry as BufferGeometry).clone().applyMatrix4(c.matrix),
-          tone: c.material,
+          geometry: (c.geometry as BufferGeometry)
+            .clone()
+            .applyMatrix4(_m.multiplyMatrices(_inverse, c.matrixWorld)),
+          tone: c.material as MeshMatcapMaterial,
         });
         c.removeFromParent();
         const i = this.geometries.indexOf(c.geometry as BufferGeometry);
         if (i >= 0) (this.geometries.splice(i, 1)[0] as BufferGeometry).dispose();
       }
+      // the groups that only held pieces (a rest-pose forearm, a hip) are empty now
+      const empty: Object3D[] = [];
+      h.traverse((o) => {
+        if (o !== h && !(o instanceof Mesh) && o.children.length === 0) empty.push(o);
+      });
+      for (const o of empty) o.removeFromParent();
     });
     this.joints.forEach((_, b) =>
       pieces.push({
@@ -558,61 +573,24 @@ export class Mannequin extends Group {
     return [...seen].map((t) => (body.tones[t] as MeshMatcapMaterial).color);
   }
 
-  /** Bone b's vertices where the body draws them now (after `poseBody`), world frame. */
-  drawnVertices(part: Object3D): Vector3[] {
+  /**
+   * The vertices a part (a bone, the legs, a joint) moves, where and in what colour the body
+   * draws them now (after `poseBody`), world frame.
+   */
+  drawnVertices(part: Object3D): { at: Vector3; color: Color }[] {
     const body = this.bodyShape;
     const k = body.parts.indexOf(part);
-    const p = (this.body.geometry as BufferGeometry).getAttribute('position');
-    const out: Vector3[] = [];
+    const g = this.body.geometry as BufferGeometry;
+    const p = g.getAttribute('position');
+    const c = g.getAttribute('color');
+    const out: { at: Vector3; color: Color }[] = [];
     for (let i = 0; i < body.partOf.length; i++)
       if (body.partOf[i] === k)
-        out.push(new Vector3().fromBufferAttribute(p, i).applyMatrix4(this.body.matrixWorld));
+        out.push({
+          at: new Vector3().fromBufferAttribute(p, i).applyMatrix4(this.body.matrixWorld),
+          color: new Color(c.getX(i), c.getY(i), c.getZ(i)),
+        });
     return out;
-  }
-
-  /**
-   * The fixed pieces under a posed group (a bone, the rest-pose legs) merged into one mesh per
-   * material, in the group's frame: a bone with its forearm and hand in rest pose is two draw
-   * calls instead of six. Sensors (shown on demand) stay apart. The world matrices must be up
-   * to date (the constructor updates them once for every group).
-   */
-  private mergeParts(root: Object3D): void {
-    _inverse.copy(root.matrixWorld).invert();
-    const byMaterial = new Map<MeshMatcapMaterial, Mesh[]>();
-    const visit = (o: Object3D) => {
-      for (const c of o.children) {
-        if (this.sensors.includes(c as Mesh)) continue;
-        if (c instanceof Mesh && c.material instanceof MeshMatcapMaterial) {
-          const list = byMaterial.get(c.material) ?? [];
-          list.push(c);
-          byMaterial.set(c.material, list);
-        }
-        visit(c);
-      }
-    };
-    visit(root);
-    for (const [material, meshes] of byMaterial) {
-      const parts = meshes.map((m) => {
-        const g = (m.geometry as BufferGeometry).clone();
-        g.applyMatrix4(_m.multiplyMatrices(_inverse, m.matrixWorld));
-        return g;
-      });
-      const merged = mergeGeometries(parts);
-      for (const g of parts) g.dispose();
-      if (!merged) continue;
-      for (const m of meshes) {
-        m.removeFromParent();
-        const i = this.geometries.indexOf(m.geometry as BufferGeometry);
-        if (i >= 0) (this.geometries.splice(i, 1)[0] as BufferGeometry).dispose();
-      }
-      root.add(new Mesh(this.keep(merged), material));
-    }
-    // the groups that only held pieces (a rest-pose forearm, a hip) are empty now
-    const empty: Object3D[] = [];
-    root.traverse((o) => {
-      if (o !== root && !(o instanceof Mesh) && o.children.length === 0) empty.push(o);
-    });
-    for (const o of empty) o.removeFromParent();
   }
 
   /**
@@ -650,8 +628,8 @@ export class Mannequin extends Group {
    * (a software rasteriser pays for every triangle, seen or not): `open` leaves out the
    * cylinder's two discs where a ball at each end covers them (a ball at least as wide as the
    * limb there: the rest-pose forearm and shins), `endBall` false leaves out the end's ball
-   * where the next bone's joint ball covers it (the hour take's rig, an arm with its hand: 3 352
-   * triangles before, 3 040 now).
+   * where the next bone's joint ball covers it (the unit test's rig, an arm with its hand: 3 352
+   * triangles before, 3 040 now; the hour take's, as the renderer counts them, 3 064).
    */
   private buildLimb(
     parent: Object3D,
