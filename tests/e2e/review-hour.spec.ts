@@ -78,18 +78,37 @@ function stats(xs: number[]): { median: number; p95: number; late: number } {
   return { median: at(0.5), p95: at(0.95), late: s.filter((x) => x > 25).length / Math.max(1, s.length) };
 }
 
-/** This test worker's descendant processes (the browser's), each with its Chromium process type. */
-function browserProcesses(): { pid: number; type: string }[] {
-  const parent = new Map<number, number>();
+const TICK_MS = 10; // ms per clock tick (USER_HZ 100)
+
+/** A process's or thread's /proc stat file: its name, its parent and its CPU time (ms). */
+function readStat(path: string): { name: string; ppid: number; ms: number } | null {
+  try {
+    const st = readFileSync(path, "utf8");
+    const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
+    return {
+      name: st.slice(st.indexOf("(") + 1, st.lastIndexOf(")")),
+      ppid: Number(rest[1]),
+      ms: (Number(rest[11]) + Number(rest[12])) * TICK_MS,
+    };
+  } catch {
+    return null; // gone
+  }
+}
+
+/** Every process on the machine now, by pid. */
+function processes(): Map<number, { name: string; ppid: number; ms: number }> {
+  const out = new Map<number, { name: string; ppid: number; ms: number }>();
   for (const d of readdirSync("/proc")) {
     if (!/^\d+$/.test(d)) continue;
-    try {
-      const st = readFileSync(`/proc/${d}/stat`, "utf8");
-      parent.set(Number(d), Number(st.slice(st.lastIndexOf(")") + 2).split(" ")[1]));
-    } catch {
-      /* gone */
-    }
+    const st = readStat(`/proc/${d}/stat`);
+    if (st) out.set(Number(d), st);
   }
+  return out;
+}
+
+/** This test worker's descendant processes (the browser's), each with its Chromium process type. */
+function browserProcesses(): { pid: number; type: string }[] {
+  const parent = new Map([...processes()].map(([pid, p]) => [pid, p.ppid]));
   const mine = (pid: number): boolean => {
     for (let p = pid, k = 0; p > 1 && k < 20; p = parent.get(p) ?? 0, k++) if (p === process.pid) return pid !== process.pid;
     return false;
@@ -118,7 +137,6 @@ function rendererMainThreads(): number[] {
 /** CPU time (ms) per thread name of this test worker's descendant processes (the browser's). */
 function cpuByThread(): Map<string, number> {
   const out = new Map<string, number>();
-  const tick = 10; // ms per clock tick (USER_HZ 100)
   for (const { pid, type: pname } of browserProcesses()) {
     let tasks: string[] = [];
     try {
@@ -127,16 +145,10 @@ function cpuByThread(): Map<string, number> {
       continue;
     }
     for (const tid of tasks) {
-      try {
-        const st = readFileSync(`/proc/${pid}/task/${tid}/stat`, "utf8");
-        const name = st.slice(st.indexOf("(") + 1, st.lastIndexOf(")"));
-        const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
-        const ms = (Number(rest[11]) + Number(rest[12])) * tick;
-        const key = `${pname}:${name.replace(/\d+$/, "#")}`;
-        out.set(key, (out.get(key) ?? 0) + ms);
-      } catch {
-        /* gone */
-      }
+      const st = readStat(`/proc/${pid}/task/${tid}/stat`);
+      if (!st) continue;
+      const key = `${pname}:${st.name.replace(/\d+$/, "#")}`;
+      out.set(key, (out.get(key) ?? 0) + st.ms);
     }
   }
   return out;
@@ -151,25 +163,13 @@ function machineCpu(): {
   stealMs: number;
   procs: Map<number, { name: string; ms: number }>;
 } {
-  const tick = 10;
-  const procs = new Map<number, { name: string; ms: number }>();
-  for (const d of readdirSync("/proc")) {
-    if (!/^\d+$/.test(d)) continue;
-    try {
-      const st = readFileSync(`/proc/${d}/stat`, "utf8");
-      const name = st.slice(st.indexOf("(") + 1, st.lastIndexOf(")"));
-      const rest = st.slice(st.lastIndexOf(")") + 2).split(" ");
-      procs.set(Number(d), { name, ms: (Number(rest[11]) + Number(rest[12])) * tick });
-    } catch {
-      /* gone */
-    }
-  }
+  const procs = processes();
   const cpu = readFileSync("/proc/stat", "utf8").split("\n")[0]!.trim().split(/\s+/).slice(1).map(Number);
   // user nice system idle iowait irq softirq steal: busy is the first three and irq, softirq;
   // steal is the time the hypervisor gave this machine's CPUs to another (a virtual machine's)
   const at = (k: number) => cpu[k] ?? 0;
-  const busyMs = (at(0) + at(1) + at(2) + at(5) + at(6)) * tick;
-  return { busyMs, stealMs: at(7) * tick, procs };
+  const busyMs = (at(0) + at(1) + at(2) + at(5) + at(6)) * TICK_MS;
+  return { busyMs, stealMs: at(7) * TICK_MS, procs };
 }
 
 /**
